@@ -1,0 +1,1 @@
+"""fourtle.core: the mathematics, pure Python and numpy; never imports Qt."""

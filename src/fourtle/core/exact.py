@@ -1,0 +1,171 @@
+"""Exact integer arithmetic on squared edges: areas, classifications, vertex roles, angles.
+
+A triangle is described by the squared lengths of its edges.  When the vertices are given as
+floats, every float is a dyadic rational, so scaling by a power of two makes all squared edges
+integers and every decision below (obtuse, right, isosceles, which edge is longest) is exact.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Iterable, Sequence
+
+from .errors import DegenerateTriangleError, InvalidInputError
+
+Triple = tuple[int, int, int]
+
+
+def area16(a: int, b: int, c: int) -> int:
+    """Return ``16·Area²`` of the triangle with squared edges ``a, b, c`` (Heron, exact)."""
+    return 2 * (a * b + b * c + c * a) - (a * a + b * b + c * c)
+
+
+def sort_desc(a: int, b: int, c: int) -> Triple:
+    """Return the three numbers sorted in decreasing order."""
+    if a < b:
+        a, b = b, a
+    if b < c:
+        b, c = c, b
+        if a < b:
+            a, b = b, a
+    return (a, b, c)
+
+
+def reduce_triple(triple: Iterable[int]) -> Triple:
+    """Divide a triple of positive integers by their greatest common divisor."""
+    a, b, c = triple
+    g = math.gcd(a, b, c)
+    return (a // g, b // g, c // g)
+
+
+def is_obtuse(t: Triple) -> bool:
+    a, b, c = t
+    return a > b + c
+
+
+def is_right(t: Triple) -> bool:
+    a, b, c = t
+    return a == b + c
+
+
+def next_class(t: Triple) -> Triple:
+    """The class of the new child of the 4T-LE partition, scaled by 2 (SPEC §2).
+
+    The child has edges ``r2/2, r3/2`` and the median ``m`` to the longest edge; with
+    ``4m² = 2b + 2c - a`` and the factor 2, its squared edges are ``b, c, 2b + 2c - a``.
+    """
+    a, b, c = t
+    return sort_desc(b, c, 2 * b + 2 * c - a)
+
+
+def to_fraction(x: float, what: str = "coordinate") -> Fraction:
+    """The exact rational value of a finite float, or a clear error."""
+    try:
+        xf = float(x)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"The {what} {x!r} is not a number.") from None
+    if not math.isfinite(xf):
+        raise InvalidInputError(f"The {what} {x!r} is not a finite number.")
+    return Fraction(xf)
+
+
+def integer_scale(values: Sequence[Fraction]) -> list[int]:
+    """Multiply rationals by the least common denominator so they become integers."""
+    den = 1
+    for v in values:
+        den = den * v.denominator // math.gcd(den, v.denominator)
+    return [int(v * den) for v in values]
+
+
+def check_nondegenerate(a: int, b: int, c: int) -> None:
+    if min(a, b, c) <= 0 or area16(a, b, c) <= 0:
+        raise DegenerateTriangleError(
+            "The triangle is degenerate: its vertices are collinear or two of them coincide, "
+            "so it has no area and no angles."
+        )
+
+
+def _atan2_exact(d: int, x: int) -> float:
+    """``atan2(sqrt(d), x)`` for integers ``d > 0`` and ``x`` of any size, in floating point."""
+    if x == 0:
+        return math.pi / 2
+    try:
+        tan2 = d / (x * x)  # int/int is correctly rounded, also for huge integers
+    except OverflowError:
+        tan2 = math.inf
+    t = math.atan(math.sqrt(tan2))
+    return t if x > 0 else math.pi - t
+
+
+def angles(t: Triple) -> tuple[float, float, float]:
+    """Angles ``(gamma, beta, alpha)`` in radians opposite the sorted squared edges ``a >= b >= c``.
+
+    Uses ``tan(angle) = 4·Area / (sum of the adjacent squares minus the opposite one)`` so that a
+    tiny angle keeps its relative precision.
+    """
+    a, b, c = t
+    d = area16(a, b, c)
+    return (_atan2_exact(d, b + c - a), _atan2_exact(d, a + c - b), _atan2_exact(d, a + b - c))
+
+
+def normalized_apex(t: Triple) -> tuple[float, float]:
+    """Apex of the class mapped onto the longest edge ``[0, 1]`` with ``Re z <= 1/2`` (SPEC §5).
+
+    ``|z|² = c/a`` (the shortest edge starts at 0) and ``|z - 1|² = b/a``.
+    """
+    a, b, c = t
+    x = (a + c - b) / (2 * a)
+    d = area16(a, b, c)
+    try:
+        y = math.sqrt(d / (4 * a * a))
+    except OverflowError:  # pragma: no cover - d <= a² always
+        y = math.inf
+    return (x, y)
+
+
+def roles(e01: int, e12: int, e02: int) -> tuple[int, int, int]:
+    """Vertex roles ``(P, Q, X)`` of a triangle with vertices 0, 1, 2 and squared edges given.
+
+    ``PQ`` is the longest edge, ``X`` the apex opposite it, and ``P`` the end of the longest edge
+    that also ends the second-longest edge.  Ties are broken by the fixed order
+    ``e01, e12, e02`` (SPEC §1: any fixed rule; the classes do not depend on it).
+    """
+    edges = [(e01, 0, (0, 1)), (e12, 1, (1, 2)), (e02, 2, (0, 2))]
+    edges.sort(key=lambda e: (-e[0], e[1]))
+    longest, second = edges[0][2], edges[1][2]
+    p = next(v for v in longest if v in second)
+    q = longest[0] if longest[1] == p else longest[1]
+    x = 3 - p - q
+    return (p, q, x)
+
+
+def compare_smallest_angles(t: Triple, u: Triple) -> int:
+    """Sign of ``alpha(t) - alpha(u)`` for two triples with the same area (one orbit), exact.
+
+    The smallest angle is acute and ``tan(alpha) = sqrt(16·Area²)/(a + b - c)``; with equal areas
+    the larger denominator is the smaller angle.
+    """
+    st, su = t[0] + t[1] - t[2], u[0] + u[1] - u[2]
+    return (st < su) - (st > su)
+
+
+def compare_middle_angles(t: Triple, u: Triple) -> int:
+    """Sign of ``beta(t) - beta(u)`` for two triples with the same area, exact (beta < 90°)."""
+    st, su = t[0] + t[2] - t[1], u[0] + u[2] - u[1]
+    return (st < su) - (st > su)
+
+
+def compare_half_smallest(t: Triple, u: Triple) -> int:
+    """Sign of ``alpha(t)/2 - alpha(u)`` for two triples with the same area, exact.
+
+    ``tan(alpha/2) = sqrt(D) / (2·sqrt(ab) + a + b - c)`` and ``tan(alpha) = sqrt(D)/(a+b-c)``, so
+    ``alpha(t)/2 < alpha(u)`` iff ``2·sqrt(a_t b_t) > (a_u + b_u - c_u) - (a_t + b_t - c_t)``.
+    """
+    d = (u[0] + u[1] - u[2]) - (t[0] + t[1] - t[2])
+    lhs2 = 4 * t[0] * t[1]
+    if d < 0:
+        return -1
+    rhs2 = d * d
+    # alpha(t)/2 < alpha(u) iff lhs > d
+    return (lhs2 < rhs2) - (lhs2 > rhs2)

@@ -1,0 +1,199 @@
+"""Uniform 4T-LE refinement of one triangle as an indexed mesh, vectorized with numpy.
+
+Every vertex of the level-``L`` mesh is a midpoint of an edge one level up, so all vertices lie
+on the regular grid of barycentric coordinates with denominator ``n = 2^L``; the mesh is
+conforming and uses every grid point.  Faces are tracked as grid ids ``i·(n+1) + j`` (linear in
+the grid coordinates, so a midpoint's id is the mean of two ids) with their vertices in role
+order ``(P, Q, X)``: ``PQ`` the longest edge, ``P`` also ending the second-longest edge, ``X``
+the apex.  A class-``j`` face with midpoints ``M`` of ``PQ``, ``A`` of ``PX``, ``B`` of ``QX``
+has children ``(P, M, A)`` and ``(M, Q, B)`` (similar to it, roles kept) and ``(M, X, A)``,
+``(M, X, B)`` (class ``next(j)``, roles from that class's exact squared edges).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import exact
+from .errors import InvalidInputError, LevelTooLargeError
+from .orbit import DEFAULT_MAX_CLASSES, Orbit, compute_orbit
+from .triangle import Triangle
+
+# bytes per final face: faces int32 (12) + labels int32 (4) + points float64 (~8) + work arrays
+_BYTES_PER_FACE = 48
+MAX_LEVEL = 13
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """An indexed triangle mesh: ``points (P, 2) float64``, ``faces (F, 3) int32`` in role order
+    ``(P, Q, X)``, ``labels (F,) int32`` the class index of each face."""
+
+    points: np.ndarray
+    faces: np.ndarray
+    labels: np.ndarray
+    level: int
+
+    @property
+    def n_faces(self) -> int:
+        return int(self.faces.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.points.nbytes + self.faces.nbytes + self.labels.nbytes)
+
+
+def estimate_bytes(level: int) -> int:
+    """Peak memory that :func:`refine` needs at ``level`` (an upper estimate)."""
+    return _BYTES_PER_FACE * 4**level
+
+
+def memory_limit() -> int:
+    """Half of the memory the system reports available (Linux), else 2 GiB."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024 // 2
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    return 2 << 30
+
+
+def _check_level(level: int, max_bytes: int | None) -> None:
+    if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or level < 0:
+        raise InvalidInputError(f"The refinement level must be a whole number >= 0, got {level!r}.")
+    limit = memory_limit() if max_bytes is None else max_bytes
+    need = estimate_bytes(int(level))
+    if level > MAX_LEVEL or need > limit:
+        raise LevelTooLargeError(
+            f"Level {level} has {4**level:,} triangles and needs about {need / 2**20:,.0f} MiB, "
+            f"more than the {limit / 2**20:,.0f} MiB allowed; choose a lower level "
+            "(the per-class counts stay exact at any level)."
+        )
+
+
+def _child_roles(orbit: Orbit) -> tuple[np.ndarray, np.ndarray]:
+    """Per class ``j``: role order of the children ``(M, X, A)`` and ``(M, X, B)``.
+
+    Scaled by 4, class ``j``'s edges are ``|PQ|² = a``, ``|PX|² = b``, ``|QX|² = c``, so in
+    ``(M, X, A)``: ``|MX|² = 2b + 2c - a``, ``|XA|² = b``, ``|MA|² = c``, and in ``(M, X, B)``:
+    ``|MX|²`` the same, ``|XB|² = c``, ``|MB|² = b``.
+    """
+    ra = np.empty((orbit.K, 3), np.intp)
+    rb = np.empty((orbit.K, 3), np.intp)
+    for j, (a, b, c) in enumerate(orbit.triples):
+        m = 2 * b + 2 * c - a
+        ra[j] = exact.roles(m, b, c)  # vertices 0=M, 1=X, 2=A: e01=MX, e12=XA, e02=MA
+        rb[j] = exact.roles(m, c, b)
+    return ra, rb
+
+
+def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
+           max_bytes: int | None = None, max_classes: int = DEFAULT_MAX_CLASSES) -> Mesh:
+    """The uniformly 4T-LE-refined mesh of ``triangle`` at ``level`` (``4^level`` faces).
+
+    Raises :class:`LevelTooLargeError` when the level would not fit in memory.
+    """
+    _check_level(level, max_bytes)
+    level = int(level)
+    if orbit is None:
+        orbit = compute_orbit(triangle.squared_edges, max_classes)
+    n = 1 << level
+    grid = _grid(level)
+    # level 0: vertices 0, 1, 2 at grid (0,0), (n,0), (0,n); roles from the exact edges
+    grid_id = [0, n * grid.w, n]
+    p0, q0, x0 = triangle.roles()
+    P = np.array([grid_id[p0]], grid.dtype)
+    Q = np.array([grid_id[q0]], grid.dtype)
+    X = np.array([grid_id[x0]], grid.dtype)
+    counts = [1] + [0] * (orbit.K - 1)
+    if level == 0:
+        faces = grid.lut[np.stack([P, Q, X], axis=1)]
+        return Mesh(_points(triangle, grid), faces, np.zeros(1, np.int32), 0)
+    ra, rb = _child_roles(orbit)
+    # faces are kept grouped by class: segment j holds counts[j] faces of class j.  The last
+    # level writes compact vertex indices straight into the output (the lookup then touches
+    # each parent's six vertices once instead of each child's three).
+    for m in range(level):
+        last = m == level - 1
+        present = range(min(m + 1, orbit.K))
+        new = [0] * orbit.K
+        for j in present:
+            new[j] += 2 * counts[j]
+            new[orbit.next_index(j)] += 2 * counts[j]
+        cursor = np.concatenate([[0], np.cumsum(new)]).tolist()[:-1]
+        F = 4 * P.size
+        if last:
+            faces = np.empty((F, 3), np.int32)
+            cols = (faces[:, 0], faces[:, 1], faces[:, 2])
+        else:
+            cols = (np.empty(F, grid.dtype), np.empty(F, grid.dtype), np.empty(F, grid.dtype))
+        s0 = 0
+        for j in present:
+            cnt = counts[j]
+            if not cnt:
+                continue
+            p, q, x = P[s0:s0 + cnt], Q[s0:s0 + cnt], X[s0:s0 + cnt]
+            s0 += cnt
+            mid, a, b = (p + q) >> 1, (p + x) >> 1, (q + x) >> 1
+            if last:
+                lut = grid.lut
+                p, q, x, mid, a, b = lut[p], lut[q], lut[x], lut[mid], lut[a], lut[b]
+            nj = orbit.next_index(j)
+            blocks = ((j, (p, mid, a)), (j, (mid, q, b)),
+                      (nj, tuple((mid, x, a)[r] for r in ra[nj])),
+                      (nj, tuple((mid, x, b)[r] for r in rb[nj])))
+            for cls, vs in blocks:
+                o = cursor[cls]
+                for col, vals in zip(cols, vs):
+                    col[o:o + cnt] = vals
+                cursor[cls] = o + cnt
+        if not last:
+            P, Q, X = cols
+        counts = new
+    labels = np.repeat(np.arange(orbit.K, dtype=np.int32), counts)
+    return Mesh(_points(triangle, grid), faces, labels, level)
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """The barycentric grid of one level: grid id ``i·w + j`` to compact index, and ``i/n, j/n``."""
+
+    w: int
+    dtype: type
+    lut: np.ndarray
+    s: np.ndarray
+    t: np.ndarray
+
+
+@functools.lru_cache(maxsize=2)
+def _grid(level: int) -> _Grid:
+    n = 1 << level
+    w = n + 1
+    i = np.arange(w, dtype=np.int64)
+    row_start = i * w - i * (i - 1) // 2  # compact index of (i, 0)
+    ii = np.repeat(i, w - i)
+    jj = np.arange(ii.size, dtype=np.int64) - row_start[ii]
+    lut = np.zeros(w * w, np.int32)
+    lut[ii * w + jj] = np.arange(ii.size, dtype=np.int32)
+    for a in (lut, ii, jj):
+        a.flags.writeable = False
+    s, t = ii / n, jj / n
+    s.flags.writeable = t.flags.writeable = False
+    return _Grid(w, np.int32 if w * w < 2**31 else np.int64, lut, s, t)
+
+
+def _points(triangle: Triangle, grid: _Grid) -> np.ndarray:
+    v = np.asarray(triangle.vertices, np.float64)
+    e1, e2 = v[1] - v[0], v[2] - v[0]
+    pts = np.empty((grid.s.size, 2), np.float64)
+    for k in range(2):  # one coordinate at a time: broadcasting over a length-2 axis is slow
+        col = grid.s * e1[k]
+        col += grid.t * e2[k]
+        col += v[0, k]
+        pts[:, k] = col
+    return pts

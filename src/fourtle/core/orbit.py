@@ -1,0 +1,121 @@
+"""The orbit: the sequence of dissimilar triangles of the iterated 4T-LE partition (SPEC §2)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+from . import exact
+from .errors import OrbitTooLongError
+
+DEFAULT_MAX_CLASSES = 250_000
+
+ENDING_TEXT = {
+    1: "t_{N-1} ⇄ t_N: the first non-obtuse class and the obtuse class before it form a 2-cycle",
+    2: "t_N is right and reproduces itself: f(t_N) = t_N",
+    3: "t_N ⇄ t_{N+1}: the first non-obtuse class and a new obtuse class form a 2-cycle",
+}
+
+
+@dataclass(frozen=True)
+class TriangleClass:
+    """One similarity class ``t_index`` of the orbit."""
+
+    index: int
+    squared_edges: exact.Triple
+
+    @cached_property
+    def angles(self) -> tuple[float, float, float]:
+        """``(gamma, beta, alpha)`` in radians."""
+        return exact.angles(self.squared_edges)
+
+    @property
+    def angles_deg(self) -> tuple[float, float, float]:
+        return tuple(math.degrees(x) for x in self.angles)  # type: ignore[return-value]
+
+    @property
+    def obtuse(self) -> bool:
+        return exact.is_obtuse(self.squared_edges)
+
+    @property
+    def right(self) -> bool:
+        return exact.is_right(self.squared_edges)
+
+    @property
+    def apex(self) -> tuple[float, float]:
+        """Normalized apex: longest edge ``[0, 1]``, ``Re z <= 1/2`` (SPEC §5)."""
+        return exact.normalized_apex(self.squared_edges)
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """``t_0, t_1 = f(t_0), …`` up to the first repeat.
+
+    Attributes
+    ----------
+    classes : the ``K`` distinct classes in order.
+    cycle_start : index of ``f(t_{K-1})``: the orbit ends in the cycle ``t_cycle_start … t_{K-1}``.
+    first_nonobtuse : ``N``, the index of the first class that is not obtuse.
+    ending_case : 1, 2 or 3 as in Diagram 2 of the paper (Theorem 3).
+    """
+
+    classes: tuple[TriangleClass, ...]
+    cycle_start: int
+    first_nonobtuse: int
+    ending_case: int
+
+    @property
+    def K(self) -> int:
+        return len(self.classes)
+
+    @property
+    def triples(self) -> list[exact.Triple]:
+        return [c.squared_edges for c in self.classes]
+
+    def next_index(self, j: int) -> int:
+        """Index of the class of the new child of a class-``j`` triangle."""
+        return j + 1 if j + 1 < len(self.classes) else self.cycle_start
+
+    @property
+    def ending_text(self) -> str:
+        return ENDING_TEXT[self.ending_case]
+
+
+def orbit_triples(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> tuple[list[exact.Triple], int]:
+    """The distinct triples of the orbit of ``t0`` and the index where the cycle starts."""
+    seen: dict[exact.Triple, int] = {}
+    seq: list[exact.Triple] = []
+    t = exact.sort_desc(*t0)
+    f = exact.next_class
+    while t not in seen:
+        if len(seq) >= max_classes:
+            raise OrbitTooLongError(
+                f"This triangle has more than {max_classes:,} dissimilar classes (it is nearly "
+                "degenerate); raise the cap (max_classes) to compute them all."
+            )
+        seen[t] = len(seq)
+        seq.append(t)
+        t = f(t)
+    return seq, seen[t]
+
+
+def compute_orbit(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> Orbit:
+    """The orbit of the class with squared edges ``t0`` (exact), with its ending case."""
+    exact.check_nondegenerate(*t0)
+    seq, start = orbit_triples(t0, max_classes)
+    K = len(seq)
+    n = next((i for i, t in enumerate(seq) if not exact.is_obtuse(t)), None)
+    if n is None:  # pragma: no cover - Theorem 3 says the orbit always reaches a non-obtuse class
+        raise AssertionError(f"orbit of {t0} has no non-obtuse class")
+    cycle_len = K - start
+    if cycle_len == 1:
+        case = 2
+    elif cycle_len == 2 and start == n - 1:
+        case = 1
+    elif cycle_len == 2 and start == n:
+        case = 3
+    else:  # pragma: no cover - contradicts Theorem 3; surfaced, never hidden
+        raise AssertionError(f"orbit of {t0} ends in a cycle of length {cycle_len} at {start}, N={n}")
+    classes = tuple(TriangleClass(i, t) for i, t in enumerate(seq))
+    return Orbit(classes, start, n, case)

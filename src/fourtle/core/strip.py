@@ -1,0 +1,116 @@
+"""The strip construction of Lemma 6 and Remark 7 (Figs. 4 and 5 of the paper, SPEC §5).
+
+From a triangle with longest edge ``PQ`` and apex ``X`` (``P`` also ending the second-longest
+edge), the next orbit triangle at twice the child's size is ``(P, X, X')`` with
+``X' = P + Q - X``: it shares the edge ``PX`` and its edge ``PX'`` is a translate of the shortest
+edge ``QX``.  So while the shortest edge stays the same the triangles sit between two parallel
+lines ``r`` and ``s``; when a triangle's shortest edge changes, the pattern turns and that
+triangle starts a new run with new lines.  All drawn triangles have the area of ``t_0`` scaled
+to a unit longest edge.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import exact
+from .orbit import Orbit
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class StripTriangle:
+    index: int  # orbit class index
+    vertices: tuple[Point, Point, Point]  # roles (P, Q, X)
+    obtuse: bool
+    run: int
+
+
+@dataclass(frozen=True)
+class Run:
+    """Triangles ``first … last`` between the parallel lines ``r`` (their shortest edges' line
+    through the first triangle's base) and ``s`` (through its apex)."""
+
+    first: int
+    last: int
+    origin: Point  # the base vertex where the segment cos β starts, on r
+    direction: Point  # unit vector along r and s
+    normal: Point  # unit vector from r towards s
+    height: float  # distance between r and s
+    base: float  # length of the shortest edge: the pieces
+    projection: float  # length of the longest edge's projection on r (= cos β for unit longest edge)
+    phi: float  # projection / base (exact rational, shown as float)
+
+
+@dataclass(frozen=True)
+class Strip:
+    triangles: tuple[StripTriangle, ...]
+    runs: tuple[Run, ...]
+    scale: float  # drawn length of t_0's longest edge (1)
+
+
+def _roles_of(tri: exact.Triple, e_px: int, e_xx: int, e_pxx: int) -> tuple[int, int, int]:
+    return exact.roles(e_px, e_xx, e_pxx)
+
+
+def strip_construction(orbit: Orbit, max_triangles: int = 2000) -> Strip:
+    """Geometry of the strip construction for the first ``max_triangles`` classes of the orbit.
+
+    ``t_0`` is placed with its longest edge of length 1, its shortest edge on the x-axis (line
+    ``r`` of Fig. 4) and its apex above.
+    """
+    triples = orbit.triples[:max_triangles]
+    a, b, c = triples[0]
+    # t_0: P end of longest+second, Q other end of longest, X apex; shortest edge QX on y = 0
+    la, lc = 1.0, math.sqrt(c / a)
+    beta = orbit.classes[0].angles[1]  # angle at Q, between QP (longest) and QX (shortest)
+    Q = np.array([0.0, 0.0])
+    X = np.array([lc, 0.0])
+    P = np.array([la * math.cos(beta), la * math.sin(beta)])
+    verts = [(P, Q, X)]
+    for k in range(1, len(triples)):
+        Pk, Qk, Xk = verts[-1]
+        a, b, c = triples[k - 1]
+        cand = (Pk, Xk, Pk + Qk - Xk)
+        # squared edges of (P, X, X'): |PX|² = b, |XX'|² = 2b + 2c - a, |PX'|² = c
+        p, q, x = exact.roles(b, 2 * b + 2 * c - a, c)
+        verts.append((cand[p], cand[q], cand[x]))
+    # runs: a new one starts after a triangle whose shortest edge differs from its parent's
+    run_of = [0]
+    for k in range(1, len(triples)):
+        turned = k >= 2 and triples[k - 1][2] != triples[k - 2][2]
+        run_of.append(run_of[-1] + (1 if turned else 0))
+    tris = tuple(
+        StripTriangle(k, tuple((float(v[0]), float(v[1])) for v in verts[k]),  # type: ignore[arg-type]
+                      exact.is_obtuse(triples[k]), run_of[k])
+        for k in range(len(triples))
+    )
+    runs = []
+    for r in range(run_of[-1] + 1):
+        members = [k for k in range(len(triples)) if run_of[k] == r]
+        first = members[0] if r == 0 else members[0] - 1  # the turning triangle starts the run
+        last = members[-1]
+        runs.append(_run(first, last, triples[first], verts[first]))
+    return Strip(tris, tuple(runs), 1.0)
+
+
+def _run(first: int, last: int, t: exact.Triple, v) -> Run:
+    P, Q, X = (np.asarray(p) for p in v)
+    a, b, c = t
+    base_vec = X - Q  # the shortest edge
+    base = float(np.hypot(*base_vec))
+    d = base_vec / base
+    nrm = np.array([-d[1], d[0]])
+    if np.dot(P - Q, nrm) < 0:
+        nrm = -nrm
+    height = float(np.dot(P - Q, nrm))
+    proj = float(abs(np.dot(P - Q, d)))
+    if np.dot(P - Q, d) < 0:
+        d = -d
+    phi = (a + c - b) / (2 * c)
+    return Run(first, last, (float(Q[0]), float(Q[1])), (float(d[0]), float(d[1])),
+               (float(nrm[0]), float(nrm[1])), height, base, proj, phi)

@@ -1,0 +1,177 @@
+"""The input triangle: float vertices for drawing, exact integer squared edges for mathematics."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Iterable, Sequence
+
+from . import exact
+from .errors import DegenerateTriangleError, InvalidInputError
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Triangle:
+    """A triangle given by three vertices.
+
+    ``vertices`` are floats (what the user dragged or typed, or a layout computed from angles).
+    ``edge_squares[k]`` is the squared length of the edge opposite vertex ``k``, as integers scaled
+    by a common factor and reduced by their gcd: exactly proportional to the true squared edges.
+    Build one with :meth:`from_vertices`, :meth:`from_angles` or :meth:`from_squared_edges`.
+    """
+
+    vertices: tuple[Point, Point, Point]
+    edge_squares: tuple[int, int, int]
+    name: str | None = None
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_vertices(cls, vertices: Iterable[Sequence[float]], name: str | None = None) -> "Triangle":
+        """Triangle with the given three ``(x, y)`` vertices, analysed exactly as the floats are."""
+        pts = _three_points(vertices)
+        fr = [exact.to_fraction(v) for p in pts for v in p]
+        ints = exact.integer_scale(fr)
+        ip = [(ints[0], ints[1]), (ints[2], ints[3]), (ints[4], ints[5])]
+
+        def sq(i: int, j: int) -> int:
+            return (ip[i][0] - ip[j][0]) ** 2 + (ip[i][1] - ip[j][1]) ** 2
+
+        e = (sq(1, 2), sq(0, 2), sq(0, 1))
+        exact.check_nondegenerate(*e)
+        g = math.gcd(*e)
+        return cls(
+            tuple((float(x), float(y)) for x, y in pts),  # type: ignore[arg-type]
+            (e[0] // g, e[1] // g, e[2] // g),
+            name,
+        )
+
+    @classmethod
+    def from_squared_edges(cls, a: int, b: int, c: int, name: str | None = None) -> "Triangle":
+        """Triangle with squared edges proportional to the positive integers ``a, b, c``.
+
+        The vertices are laid out with the longest edge ``[0, 1]`` and the apex in
+        ``Re z <= 1/2``, ``Im z > 0``: the normalized position of SPEC §5.
+        """
+        vals = []
+        for v in (a, b, c):
+            if isinstance(v, bool) or not isinstance(v, int):
+                fv = exact.to_fraction(v, "squared edge")
+                if fv.denominator != 1:
+                    raise InvalidInputError(f"Squared edges must be integers, got {v!r}.")
+                v = int(fv)
+            vals.append(int(v))
+        t = exact.sort_desc(*vals)
+        exact.check_nondegenerate(*t)
+        t = exact.reduce_triple(t)
+        x, y = exact.normalized_apex(t)
+        # vertex 0 = (0,0), 1 = (1,0), 2 = apex; |apex|² = c, |apex - 1|² = b
+        return cls(((0.0, 0.0), (1.0, 0.0), (x, y)), (t[1], t[2], t[0]), name)
+
+    @classmethod
+    def from_angles(cls, *angles_deg: float, name: str | None = None) -> "Triangle":
+        """Triangle with the given three angles in degrees, in any order, rescaled to sum 180.
+
+        Squared edges are proportional to the squared sines (law of sines).  Angles that are
+        equal as given yield exactly equal edges, and a largest angle of exactly 90° yields an
+        exactly right triangle, so typed shapes keep the symmetry the user meant.
+        """
+        if len(angles_deg) == 1 and isinstance(angles_deg[0], (list, tuple)):
+            angles_deg = tuple(angles_deg[0])
+        if len(angles_deg) != 3:
+            raise InvalidInputError(f"A triangle has three angles; {len(angles_deg)} were given.")
+        vals = []
+        for v in angles_deg:
+            f = float(exact.to_fraction(v, "angle"))
+            if f <= 0:
+                raise InvalidInputError(f"Every angle must be positive; {v!r} is not.")
+            vals.append(f)
+        total = sum(vals)
+        scaled = sorted((v * 180.0 / total for v in vals), reverse=True)
+        g, b, a = scaled
+        if a <= 0 or g >= 180.0:
+            raise DegenerateTriangleError(
+                "The triangle is degenerate: an angle of 180° leaves no area."
+            )
+        s = [Fraction(math.sin(math.radians(v)) ** 2) for v in scaled]
+        # symmetry the user typed is kept exactly
+        if scaled[0] == scaled[1]:
+            s[1] = s[0]
+        if scaled[1] == scaled[2]:
+            s[2] = s[1]
+        if scaled[0] == 90.0:
+            s[0] = s[1] + s[2]
+        ints = exact.integer_scale(s)
+        return cls.from_squared_edges(*ints, name=name)
+
+    # ------------------------------------------------------------------ exact properties
+    @property
+    def squared_edges(self) -> exact.Triple:
+        """The squared edges sorted ``a >= b >= c`` (exact integers, gcd-reduced)."""
+        return exact.sort_desc(*self.edge_squares)
+
+    @property
+    def angles(self) -> tuple[float, float, float]:
+        """Sorted angles ``(gamma, beta, alpha)`` in radians, from the exact triple."""
+        return exact.angles(self.squared_edges)
+
+    @property
+    def angles_deg(self) -> tuple[float, float, float]:
+        return tuple(math.degrees(x) for x in self.angles)  # type: ignore[return-value]
+
+    @property
+    def obtuse(self) -> bool:
+        return exact.is_obtuse(self.squared_edges)
+
+    @property
+    def right(self) -> bool:
+        return exact.is_right(self.squared_edges)
+
+    @property
+    def vertex_angles_deg(self) -> tuple[float, float, float]:
+        """The angle at each vertex, in degrees, in vertex order (for labels)."""
+        e = self.edge_squares
+        d = exact.area16(*e)
+        out = []
+        for k in range(3):
+            i, j = [m for m in range(3) if m != k]
+            out.append(math.degrees(exact._atan2_exact(d, e[i] + e[j] - e[k])))
+        return tuple(out)  # type: ignore[return-value]
+
+    @property
+    def edge_lengths(self) -> tuple[float, float, float]:
+        """Float length of the edge opposite each vertex, from the float vertices."""
+        p = self.vertices
+        return tuple(math.dist(p[(k + 1) % 3], p[(k + 2) % 3]) for k in range(3))  # type: ignore[return-value]
+
+    def longest_edge(self) -> tuple[int, int]:
+        """The vertex indices ``(P, Q)`` of the longest edge (exact, ties by a fixed rule)."""
+        p, q, _ = self.roles()
+        return (p, q)
+
+    def roles(self) -> tuple[int, int, int]:
+        """Vertex indices ``(P, Q, X)``: longest edge ``PQ``, apex ``X``; see :func:`exact.roles`."""
+        e = self.edge_squares
+        return exact.roles(e[2], e[0], e[1])
+
+    def with_vertex(self, k: int, point: Sequence[float]) -> "Triangle":
+        """A new triangle with vertex ``k`` moved to ``point`` (raises if degenerate)."""
+        pts = list(self.vertices)
+        pts[k] = (float(point[0]), float(point[1]))
+        return Triangle.from_vertices(pts)
+
+
+def _three_points(vertices: Iterable[Sequence[float]]) -> list[Point]:
+    try:
+        pts = [tuple(p) for p in vertices]
+    except TypeError:
+        raise InvalidInputError("Vertices must be three (x, y) pairs.") from None
+    if len(pts) != 3 or any(len(p) != 2 for p in pts):
+        raise InvalidInputError("Vertices must be three (x, y) pairs.")
+    out = []
+    for p in pts:
+        x, y = (float(exact.to_fraction(v)) for v in p)
+        out.append((x, y))
+    return out
