@@ -1,0 +1,61 @@
+"""Command line: ``fourtle`` opens the window; ``fourtle <command> …`` runs headless.
+
+Each command lives in :mod:`fourtle.commands` as a module with ``add_arguments(parser)`` and
+``run(args) -> int``.  Errors fourtle raises on purpose become one line on stderr and exit
+status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .core.errors import FourtleError
+
+# command name -> module in fourtle.commands
+COMMANDS = {
+    "analyze": "analyze",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, status 2, as argparse does, but never a usage dump
+        self.exit(2, f"fourtle: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    p = _Parser(prog="fourtle", description="4T-LE Explorer: the four-triangles longest-edge partition, "
+                "computed exactly. With no command, opens the window.")
+    p.add_argument("--version", action="version", version=f"fourtle {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, module in COMMANDS.items():
+        mod = importlib.import_module(f"fourtle.commands.{module}")
+        sp = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(sp)
+        sp.set_defaults(_run=mod.run)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        if args.command is None:
+            from .gui.app import run_app
+
+            return run_app([])
+        return int(args._run(args) or 0)
+    except FourtleError as e:
+        print(f"fourtle: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:  # pragma: no cover
+        return 130
+    except BrokenPipeError:  # pragma: no cover - e.g. piped into head
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
