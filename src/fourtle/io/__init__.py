@@ -1,0 +1,1 @@
+"""Files: sessions, data tables and mesh formats; pure Python, never imports Qt."""
