@@ -1,0 +1,285 @@
+"""Session files: one triangle, its level and how the window looked, as versioned JSON.
+
+    {"format": "fourtle-session", "version": 1,
+     "vertices": [[x, y], [x, y], [x, y]],     # floats as repr: read back bit for bit
+     "level": 6,
+     "view_options": {...},                    # JSON object owned by the views
+     "window_state": "base64…" | null,         # QMainWindow.saveState(), opaque here
+     "selected_class": 3 | null,
+     "name": "T1" | null}                      # the preset's name, if any
+
+Reading validates everything before returning: a file that is not JSON, cut short, from another
+version, or edited by hand into nonsense raises :class:`SessionError` naming the file and the
+problem, and nothing is returned half-built.  Writing is atomic (:mod:`fourtle.io.atomic`).
+This module never imports Qt: the window state is a string the window encodes and decodes.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import copy
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from ..core.errors import FourtleError
+from ..core.triangle import Triangle
+from .atomic import atomic_write_text
+
+FORMAT = "fourtle-session"
+VERSION = 1
+# a session is a few kilobytes; anything much bigger is not one of ours
+MAX_FILE_BYTES = 16 * 2**20
+# counts are exact at any level, but a hand-edited 10**9 would make analyze run for hours
+MAX_LEVEL = 100_000
+
+
+class SessionError(FourtleError):
+    """A session file cannot be read or written; the message names the file and the problem."""
+
+
+@dataclass(frozen=True)
+class Session:
+    """What a session file holds.  ``triangle`` is built from the exact saved vertices."""
+
+    triangle: Triangle
+    level: int = 6
+    view_options: Mapping[str, Any] = field(default_factory=dict)
+    window_state: str | None = None
+    selected_class: int | None = None
+
+    def __post_init__(self):
+        # the same rules as for a loaded file, so a bad session is never written either
+        problem = (_level_problem(self.level) or _options_problem(self.view_options)
+                   or _window_state_problem(self.window_state) or _selected_problem(self.selected_class))
+        if problem:
+            raise SessionError(f"Invalid session: {problem}.")
+        if not isinstance(self.triangle, Triangle):
+            raise SessionError("Invalid session: 'triangle' must be a fourtle Triangle.")
+        # private copy: later changes to the caller's dict do not leak into a frozen session
+        object.__setattr__(self, "view_options", copy.deepcopy(dict(self.view_options)))
+
+    @property
+    def vertices(self) -> tuple[tuple[float, float], ...]:
+        return self.triangle.vertices
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "vertices": [[x, y] for x, y in self.triangle.vertices],
+            "level": self.level,
+            "view_options": copy.deepcopy(dict(self.view_options)),
+            "window_state": self.window_state,
+            "selected_class": self.selected_class,
+            "name": self.triangle.name,
+        }
+
+
+def encode_window_state(data: bytes) -> str:
+    """Bytes from ``QMainWindow.saveState()`` (``bytes(qbytearray)``) as the session's string."""
+    return base64.b64encode(bytes(data)).decode("ascii")
+
+
+def decode_window_state(text: str) -> bytes:
+    return base64.b64decode(text.encode("ascii"), validate=True)
+
+
+# ---------------------------------------------------------------------------------- writing
+def session_text(session: Session) -> str:
+    """The file's text: one top-level key per line, readable and diffable by hand."""
+    doc = session.to_json()
+    lines = [f" {json.dumps(k)}: {json.dumps(v, ensure_ascii=False, allow_nan=False)}" for k, v in doc.items()]
+    return "{\n" + ",\n".join(lines) + "\n}\n"
+
+
+def save_session(path: str | os.PathLike, session: Session) -> None:
+    """Write ``session`` to ``path`` atomically: the old file survives any failure intact."""
+    name = os.fspath(path)
+    text = session_text(session)  # serialize first: a failure here never touches the disk
+    try:
+        atomic_write_text(name, text)
+    except OSError as e:
+        raise SessionError(f"Could not save the session to {name}: {e.strerror or e}.") from None
+
+
+# ---------------------------------------------------------------------------------- reading
+def load_session(path: str | os.PathLike) -> Session:
+    """Read and validate a session file; raise :class:`SessionError` if anything is wrong."""
+    name = os.fspath(path)
+
+    def fail(problem: str) -> SessionError:
+        return SessionError(f"Cannot open session {name}: {problem}.")
+
+    try:
+        with open(name, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise fail("no such file") from None
+    except IsADirectoryError:
+        raise fail("it is a directory, not a file") from None
+    except OSError as e:
+        raise fail(e.strerror or str(e)) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise fail(f"the file is larger than {MAX_FILE_BYTES // 2**20} MiB, too large to be a session")
+    if not raw.strip():
+        raise fail("the file is empty")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise fail("it is not a text (UTF-8) file") from None
+    try:
+        doc = json.loads(text, parse_constant=_reject_constant)
+    except _NonFinite as e:
+        raise fail(f"it contains {e.args[0]}, which is not a finite number") from None
+    except json.JSONDecodeError as e:
+        what = "the file is cut short (truncated)" if e.pos >= len(text.rstrip()) else "it is not valid JSON"
+        raise fail(f"{what} (line {e.lineno}, column {e.colno}: {e.msg})") from None
+    except RecursionError:
+        raise fail("it is nested too deeply to be a session") from None
+    return _from_document(doc, fail)
+
+
+class _NonFinite(ValueError):
+    pass
+
+
+def _reject_constant(name: str):
+    raise _NonFinite(name)
+
+
+def _from_document(doc: Any, fail) -> Session:
+    if not isinstance(doc, dict):
+        raise fail(f"expected a JSON object at the top, found {_kind(doc)}")
+    if doc.get("format") != FORMAT:
+        raise fail(f"it is not a fourtle session file (no \"format\": \"{FORMAT}\")")
+    if "version" not in doc:
+        raise fail("the schema \"version\" is missing")
+    version = doc["version"]
+    if not _is_int(version):
+        raise fail(f"the schema \"version\" must be a whole number, found {_kind(version)}")
+    if version != VERSION:
+        newer = " (written by a newer fourtle)" if version > VERSION else ""
+        raise fail(f"it has schema version {version}{newer}; this fourtle reads version {VERSION}")
+    for key in ("vertices", "level"):
+        if key not in doc:
+            raise fail(f"the key \"{key}\" is missing")
+
+    verts = doc["vertices"]
+    if not (isinstance(verts, list) and len(verts) == 3
+            and all(isinstance(p, list) and len(p) == 2 for p in verts)):
+        raise fail("\"vertices\" must be three [x, y] pairs")
+    for k, p in enumerate(verts):
+        for v in p:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise fail(f"vertex {k + 1} has a coordinate that is {_kind(v)}, not a number")
+            if not math.isfinite(float(v)):  # e.g. 1e999, which JSON reads as infinity
+                raise fail(f"vertex {k + 1} has a coordinate that is not a finite number ({v!r})")
+    tname = doc.get("name")
+    if tname is not None and not isinstance(tname, str):
+        raise fail(f"\"name\" must be a text or null, found {_kind(tname)}")
+    try:
+        triangle = Triangle.from_vertices([(float(x), float(y)) for x, y in verts], name=tname)
+    except OverflowError:
+        raise fail("a vertex coordinate is too large") from None
+    except FourtleError as e:
+        raise fail(f"the saved triangle is unusable: {_sentence(e)}") from None
+
+    level = doc["level"]
+    options = doc.get("view_options", {})
+    state = doc.get("window_state")
+    selected = doc.get("selected_class")
+    problem = (_level_problem(level) or _options_problem(options)
+               or _window_state_problem(state) or _selected_problem(selected))
+    if problem:
+        raise fail(problem)
+    return Session(triangle, level, options, state, selected)
+
+
+# ---------------------------------------------------------------------------------- checks
+def _level_problem(level: Any) -> str | None:
+    if not _is_int(level):
+        return f"\"level\" must be a whole number, found {_kind(level)}"
+    if level < 0:
+        return f"\"level\" must be 0 or more, found {level}"
+    if level > MAX_LEVEL:
+        return f"\"level\" {level} is beyond the largest level fourtle analyses ({MAX_LEVEL})"
+    return None
+
+
+def _options_problem(options: Any) -> str | None:
+    if not isinstance(options, Mapping):
+        return f"\"view_options\" must be a JSON object, found {_kind(options)}"
+    try:
+        json.dumps(dict(options), allow_nan=False)
+    except (TypeError, ValueError) as e:
+        return f"\"view_options\" holds something JSON cannot store ({e})"
+    return _nonfinite_in(options, "view_options")
+
+
+def _nonfinite_in(value: Any, where: str) -> str | None:
+    # json.loads turns 1e999 into inf even with parse_constant; catch it inside the options too
+    if isinstance(value, float) and not math.isfinite(value):
+        return f"\"{where}\" holds a number that is not finite"
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            if not isinstance(k, str):
+                return f"\"{where}\" has a key that is not a string ({k!r})"
+            p = _nonfinite_in(v, f"{where}.{k}")
+            if p:
+                return p
+    if isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            p = _nonfinite_in(v, f"{where}[{i}]")
+            if p:
+                return p
+    return None
+
+
+def _window_state_problem(state: Any) -> str | None:
+    if state is None:
+        return None
+    if not isinstance(state, str):
+        return f"\"window_state\" must be a base64 string or null, found {_kind(state)}"
+    try:
+        decode_window_state(state)
+    except (binascii.Error, ValueError, UnicodeEncodeError):
+        return "\"window_state\" is not valid base64"
+    return None
+
+
+def _selected_problem(selected: Any) -> str | None:
+    if selected is None:
+        return None
+    if not _is_int(selected) or selected < 0:
+        return f"\"selected_class\" must be a class index (0 or more) or null, found {selected!r}"
+    return None
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _kind(v: Any) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "true/false"
+    if isinstance(v, str):
+        return f"the text {v!r}" if len(v) <= 40 else "a text"
+    if isinstance(v, (int, float)):
+        return f"the number {v!r}"
+    if isinstance(v, list):
+        return "a list"
+    if isinstance(v, dict):
+        return "an object"
+    return type(v).__name__
+
+
+def _sentence(e: Exception) -> str:
+    s = str(e).strip()
+    s = s[:1].lower() + s[1:] if s else type(e).__name__
+    return s.rstrip(".")
