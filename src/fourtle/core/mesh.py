@@ -77,7 +77,7 @@ def _check_level(level: int, max_bytes: int | None) -> None:
 
 
 def _child_roles(orbit: Orbit) -> tuple[np.ndarray, np.ndarray]:
-    """Per class ``j``: role order of the children ``(M, X, A)`` and ``(M, X, B)``.
+    """Per parent class ``j``: role order of its new children ``(M, X, A)`` and ``(M, X, B)``.
 
     Scaled by 4, class ``j``'s edges are ``|PQ|² = a``, ``|PX|² = b``, ``|QX|² = c``, so in
     ``(M, X, A)``: ``|MX|² = 2b + 2c - a``, ``|XA|² = b``, ``|MA|² = c``, and in ``(M, X, B)``:
@@ -145,8 +145,8 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
                 p, q, x, mid, a, b = lut[p], lut[q], lut[x], lut[mid], lut[a], lut[b]
             nj = orbit.next_index(j)
             blocks = ((j, (p, mid, a)), (j, (mid, q, b)),
-                      (nj, tuple((mid, x, a)[r] for r in ra[nj])),
-                      (nj, tuple((mid, x, b)[r] for r in rb[nj])))
+                      (nj, tuple((mid, x, a)[r] for r in ra[j])),
+                      (nj, tuple((mid, x, b)[r] for r in rb[j])))
             for cls, vs in blocks:
                 o = cursor[cls]
                 for col, vals in zip(cols, vs):
