@@ -2,6 +2,7 @@
 
     {"format": "fourtle-session", "version": 1,
      "vertices": [[x, y], [x, y], [x, y]],     # floats as repr: read back bit for bit
+     "edge_squares": [a, b, c],                # exact integers the mathematics uses (optional)
      "level": 6,
      "view_options": {...},                    # JSON object owned by the views
      "window_state": "base64…" | null,         # QMainWindow.saveState(), opaque here
@@ -11,7 +12,9 @@
 Reading validates everything before returning: a file that is not JSON, cut short, from another
 version, or edited by hand into nonsense raises :class:`SessionError` naming the file and the
 problem, and nothing is returned half-built.  Writing is atomic (:mod:`fourtle.io.atomic`).
-This module never imports Qt: the window state is a string the window encodes and decodes.
+``edge_squares`` is kept because a preset's float vertices only approximate its exact shape
+(the 30-60-90 triangle laid out in floats is not exactly right, and its orbit differs); a file
+without it is analysed from the vertices exactly as they are.  This module never imports Qt: the window state is a string the window encodes and decodes.
 """
 
 from __future__ import annotations
@@ -71,6 +74,7 @@ class Session:
             "format": FORMAT,
             "version": VERSION,
             "vertices": [[x, y] for x, y in self.triangle.vertices],
+            "edge_squares": list(self.triangle.edge_squares),
             "level": self.level,
             "view_options": copy.deepcopy(dict(self.view_options)),
             "window_state": self.window_state,
@@ -187,6 +191,8 @@ def _from_document(doc: Any, fail) -> Session:
         raise fail("a vertex coordinate is too large") from None
     except FourtleError as e:
         raise fail(f"the saved triangle is unusable: {_sentence(e)}") from None
+    if doc.get("edge_squares") is not None:
+        triangle = _with_exact_edges(triangle, doc["edge_squares"], fail)
 
     level = doc["level"]
     options = doc.get("view_options", {})
@@ -197,6 +203,26 @@ def _from_document(doc: Any, fail) -> Session:
     if problem:
         raise fail(problem)
     return Session(triangle, level, options, state, selected)
+
+
+def _with_exact_edges(triangle: Triangle, edges: Any, fail) -> Triangle:
+    """The saved vertices with the saved exact squared edges, if the two describe one shape."""
+    from ..core import exact
+
+    if not (isinstance(edges, list) and len(edges) == 3 and all(_is_int(e) for e in edges)):
+        raise fail("\"edge_squares\" must be three whole numbers")
+    try:
+        exact.check_nondegenerate(*edges)
+    except FourtleError as e:
+        raise fail(f"\"edge_squares\" is unusable: {_sentence(e)}") from None
+    # a guard against stale data (vertices edited by hand), not a proof: floats only approximate
+    fl = [float(e) for e in triangle.edge_squares]
+    ex = [float(e) for e in edges]
+    if any(abs(f / sum(fl) - e / sum(ex)) > 1e-9 for f, e in zip(fl, ex)):
+        raise fail("\"edge_squares\" does not match the vertices (were the vertices edited? "
+                   "remove \"edge_squares\" to use the vertices as they are)")
+    g = math.gcd(*edges)
+    return Triangle(triangle.vertices, tuple(e // g for e in edges), triangle.name)
 
 
 # ---------------------------------------------------------------------------------- checks

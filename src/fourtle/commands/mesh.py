@@ -1,0 +1,31 @@
+"""``fourtle mesh``: write the uniformly refined mesh to a VTU, Gmsh MSH or OBJ file."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ._common import add_level_argument, add_triangle_arguments, level_from_args, triangle_from_args
+
+HELP = "write the 4T-LE refined mesh with its class labels (.vtu, .msh or .obj, by extension)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_triangle_arguments(p, session=True)
+    add_level_argument(p, default=5)
+    p.add_argument("-o", "--output", required=True, metavar="FILE",
+                   help="output file: .vtu (ParaView), .msh (Gmsh) or .obj")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..core.mesh import refine
+    from ..io.meshes import labels_written, mesh_format, write_mesh
+
+    mesh_format(args.output)  # a bad extension fails before any refinement work
+    level = level_from_args(args)
+    mesh = refine(triangle_from_args(args), level)
+    write_mesh(mesh, args.output)
+    print(f"wrote {args.output}: level {level}, {mesh.n_faces:,} triangles, "
+          f"{mesh.points.shape[0]:,} points; class labels {labels_written(args.output)}",
+          file=sys.stderr)
+    return 0

@@ -1,0 +1,140 @@
+"""The refined mesh as a file for solvers and viewers, written by meshio.
+
+=========  ==========  ===============================================================
+extension  format      class labels
+=========  ==========  ===============================================================
+``.vtu``   VTK XML     cell data ``class`` (int32); ParaView colours by it directly
+``.msh``   Gmsh 4.1    cell data ``class``, and physical group ``class + 1`` per face
+                       (Gmsh's physical tags must be positive), so Gmsh lists one
+                       group per class
+``.obj``   Wavefront   OBJ has no per-face data.  Faces are written grouped by class,
+                       one ``g t<j>`` group per class, so viewers that read groups
+                       (Blender, MeshLab) and meshio (``obj:group_ids``) see them;
+                       the labels are not written as numbers
+=========  ==========  ===============================================================
+
+Points are written with ``z = 0`` (the three formats are 3-D).  Files are written atomically.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..core.errors import FourtleError
+from .atomic import atomic_path
+
+if TYPE_CHECKING:  # pragma: no cover
+    import meshio
+
+    from ..core.mesh import Mesh
+
+# extension -> meshio file_format
+FORMATS = {".vtu": "vtu", ".msh": "gmsh", ".obj": "obj"}
+LABEL_NAME = "class"
+
+
+class MeshFormatError(FourtleError):
+    """The file name does not say which mesh format to write."""
+
+
+class MeshWriteError(FourtleError):
+    """The mesh file could not be written."""
+
+
+def mesh_format(path: str | os.PathLike) -> str:
+    """The meshio format for ``path`` from its extension, or a clear error."""
+    ext = Path(path).suffix.lower()
+    try:
+        return FORMATS[ext]
+    except KeyError:
+        got = f"'{ext}'" if ext else "no extension"
+        raise MeshFormatError(
+            f"Cannot tell the mesh format of {os.fspath(path)} ({got}); "
+            f"use one of {', '.join(FORMATS)} (VTK XML, Gmsh MSH, Wavefront OBJ)."
+        ) from None
+
+
+def labels_written(path: str | os.PathLike) -> str:
+    """How the class labels end up in a file of this kind (for messages)."""
+    fmt = mesh_format(path)
+    if fmt == "obj":
+        return "as face groups t0, t1, … (OBJ stores no per-face numbers)"
+    if fmt == "gmsh":
+        return f"as cell data '{LABEL_NAME}' and physical groups class + 1"
+    return f"as cell data '{LABEL_NAME}'"
+
+
+def to_meshio(mesh: "Mesh", fmt: str = "vtu") -> "meshio.Mesh":
+    """A :class:`meshio.Mesh` of ``mesh`` laid out for ``fmt`` (see the table above)."""
+    import meshio
+
+    pts = np.zeros((mesh.points.shape[0], 3), np.float64)
+    pts[:, :2] = mesh.points
+    faces = np.ascontiguousarray(mesh.faces, dtype=np.int32)
+    labels = np.ascontiguousarray(mesh.labels, dtype=np.int32)
+    if fmt == "obj":
+        # one block per class; the group lines are added after meshio writes (see _obj_groups)
+        blocks = [("triangle", faces[labels == j]) for j in np.unique(labels)]
+        return meshio.Mesh(pts, blocks)
+    cell_data = {LABEL_NAME: [labels]}
+    point_data = {}
+    if fmt == "gmsh":
+        cell_data["gmsh:physical"] = [labels + 1]
+        cell_data["gmsh:geometrical"] = [np.ones_like(labels)]
+        # every node on the one surface entity (dim 2, tag 1): without it meshio warns and guesses
+        point_data["gmsh:dim_tags"] = np.tile(np.array([[2, 1]], np.int32), (pts.shape[0], 1))
+    return meshio.Mesh(pts, [("triangle", faces)], point_data=point_data, cell_data=cell_data)
+
+
+def write_mesh(mesh: "Mesh", path: str | os.PathLike) -> str:
+    """Write ``mesh`` to ``path`` in the format its extension names; return that format."""
+    fmt = mesh_format(path)
+    m = to_meshio(mesh, fmt)
+    try:
+        with atomic_path(path) as tmp:
+            if fmt == "obj":
+                m.write(tmp, file_format=fmt)
+                _obj_groups(tmp, np.unique(mesh.labels), [len(c.data) for c in m.cells])
+            elif fmt == "gmsh":
+                m.write(tmp, file_format=fmt, binary=True)
+            else:
+                m.write(tmp, file_format=fmt, binary=True, compression="zlib")
+    except OSError as e:
+        raise MeshWriteError(f"Could not write {os.fspath(path)}: {e.strerror or e}.") from None
+    return fmt
+
+
+def _obj_groups(path: Path, classes: np.ndarray, sizes: list[int]) -> None:
+    """Insert ``g t<j>`` before each class's run of ``f`` lines in a meshio-written OBJ."""
+    starts, n = {}, 0
+    for j, size in zip(classes, sizes):
+        starts[n] = int(j)
+        n += size
+    src = path.with_name(path.name + ".src")
+    os.replace(path, src)
+    try:
+        with open(src, "r", encoding="utf-8") as fin, open(path, "w", encoding="utf-8") as fout:
+            face = 0
+            for line in fin:
+                if line.startswith("f "):
+                    if face in starts:
+                        fout.write(f"g t{starts[face]}\n")
+                    face += 1
+                fout.write(line)
+    finally:
+        src.unlink()
+
+
+def read_labels(m: "meshio.Mesh") -> np.ndarray:
+    """The per-face class labels of a mesh read back by meshio from any of the three formats."""
+    if LABEL_NAME in m.cell_data:
+        return np.concatenate(m.cell_data[LABEL_NAME]).astype(np.int32)
+    if "obj:group_ids" in m.cell_data:
+        # groups were written for the classes present, which are t0 … t_n without gaps
+        return np.concatenate([np.full(len(c.data), g, np.int32)
+                               for c, g in zip(m.cells, m.cell_data["obj:group_ids"])])
+    raise MeshFormatError("The mesh file holds no class labels.")
