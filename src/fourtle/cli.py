@@ -40,11 +40,24 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _have_screen() -> bool:
+    import os
+
+    if os.environ.get("QT_QPA_PLATFORM") or sys.platform in ("win32", "darwin"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     try:
         if args.command is None:
+            if not _have_screen():
+                print("fourtle: no screen found (DISPLAY/WAYLAND_DISPLAY not set), so here is the "
+                      "headless analysis of the paper's T1 instead; see `fourtle analyze --help`.",
+                      file=sys.stderr)
+                return main(["analyze", "--preset", "T1"])
             from .gui.app import run_app
 
             return run_app([])
