@@ -1,0 +1,128 @@
+"""Speed of the core: uniform refinement, exact counts, a long orbit.
+
+Refinement to level 10 (1 048 576 triangles) is timed next to two peers in the same run:
+matplotlib's ``UniformTriRefiner.refine_triangulation(subdiv=10)`` (the regular 4-split a user
+would otherwise reach for) and a plain numpy copy of our output arrays (the floor: touching the
+output once).  Ratios, not absolute times, are the result: the machines are shared and noisy.
+
+    python benchmarks/bench_core.py [--level 10] [--repeat 7]
+
+Prints a table and writes benchmarks/results/bench_core.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+from fourtle import Triangle, class_counts, preset, refine
+from fourtle.core import mesh as mesh_mod
+from fourtle.core.orbit import compute_orbit
+
+
+def timed(fn, repeat):
+    ts = []
+    out = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts), min(ts), out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--level", type=int, default=10)
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_core.json"))
+    args = ap.parse_args()
+    L = args.level
+    t = preset("T1")
+    orbit = compute_orbit(t.squared_edges)
+
+    mesh_mod._grid.cache_clear()
+    t0 = time.perf_counter()
+    m = refine(t, L, orbit=orbit)
+    cold = time.perf_counter() - t0
+    ref_med, ref_min, m = timed(lambda: refine(t, L, orbit=orbit), args.repeat)
+    copy_med, copy_min, _ = timed(lambda: (m.points.copy(), m.faces.copy(), m.labels.copy()), args.repeat)
+
+    from matplotlib.tri import Triangulation, UniformTriRefiner
+
+    v = np.asarray(t.vertices)
+    tri = Triangulation(v[:, 0], v[:, 1], [[0, 1, 2]])
+    mpl_med, mpl_min, mt = timed(lambda: UniformTriRefiner(tri).refine_triangulation(subdiv=L),
+                                 max(1, args.repeat // 3))
+    assert len(mt.triangles) == m.n_faces == 4**L
+
+    # peak memory of one refinement (numpy reports its buffers to tracemalloc)
+    mesh_mod._grid.cache_clear()
+    tracemalloc.start()
+    m2 = refine(t, L, orbit=orbit)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    out_bytes = m2.nbytes
+    del m2
+
+    cnt_med, cnt_min, c = timed(lambda: class_counts(t, 2000), args.repeat)
+    assert sum(c) == 4**2000
+    n = 200_000
+    needle = Triangle.from_vertices([(0, 0), (1, 0), (1 / n, 1 / n)])
+    orb_med, orb_min, o = timed(lambda: compute_orbit(needle.squared_edges), 3)
+
+    rows = [
+        ("refine T1 to level %d (fourtle, warm)" % L, ref_med, ref_min),
+        ("refine T1 to level %d (fourtle, first call)" % L, cold, cold),
+        ("matplotlib UniformTriRefiner subdiv=%d" % L, mpl_med, mpl_min),
+        ("numpy copy of the output arrays", copy_med, copy_min),
+        ("exact counts of T1 at level 2000", cnt_med, cnt_min),
+        ("orbit of a needle, K = %d" % o.K, orb_med, orb_min),
+    ]
+    ratios = {
+        "matplotlib_over_fourtle": mpl_med / ref_med,
+        "fourtle_over_copy": ref_med / copy_med,
+        "fourtle_first_call_over_copy": cold / copy_med,
+        "peak_memory_over_output": peak / out_bytes,
+    }
+    targets = {
+        "matplotlib_over_fourtle": (">=", 3.0),
+        "fourtle_over_copy": ("<=", 5.0),
+        "counts_level_2000_ms": ("<", 50.0),
+        "peak_memory_over_output": ("<", 2.0),
+    }
+    measured = dict(ratios, counts_level_2000_ms=cnt_med * 1e3)
+    print(f"{'what':48s} {'median ms':>10s} {'min ms':>10s}")
+    for name, med, mn in rows:
+        print(f"{name:48s} {med * 1e3:10.2f} {mn * 1e3:10.2f}")
+    print()
+    print(f"{'target':32s} {'measured':>10s}  {'goal':>8s}  met")
+    for k, (op, goal) in targets.items():
+        val = measured[k]
+        ok = val >= goal if op == ">=" else val <= goal if op == "<=" else val < goal
+        print(f"{k:32s} {val:10.2f}  {op}{goal:7g}  {'yes' if ok else 'NO'}")
+    print(f"(first call, grid not cached: {ratios['fourtle_first_call_over_copy']:.1f}x the copy; "
+          f"output {out_bytes / 2**20:.1f} MiB, peak {peak / 2**20:.1f} MiB)")
+    res = {
+        "machine": {"python": platform.python_version(), "numpy": np.__version__, "cpu": platform.processor()},
+        "level": L,
+        "times_s": {name: {"median": med, "min": mn} for name, med, mn in rows},
+        "ratios": ratios,
+        "counts_level_2000_ms": cnt_med * 1e3,
+        "output_bytes": out_bytes,
+        "peak_bytes": peak,
+        "targets": {k: {"op": op, "goal": g, "measured": measured[k]} for k, (op, g) in targets.items()},
+    }
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(res, indent=1))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
