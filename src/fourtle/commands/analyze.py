@@ -98,13 +98,12 @@ def format_text(a: Analysis, max_rows: int = 60) -> str:
     out.append("Every published claim (SPEC §4): the paper's formula against the exact value")
     rows = []
     for k, bd in a.bounds.items():
-        rows.append([k, bd.claim, _num(bd.value), _num(bd.observed), _mark(bd),
+        rows.append([k, bd.claim, _num(bd.value), _num(bd.observed), _mark(bd) + ("" if bd.exact else " ≈"),
                      "yes" if bd.hypothesis_met else "no", bd.ref])
     out += ["  " + x for x in _table(["key", "claim", "paper", "exact", "holds", "hyp. met", "ref"], rows,
                                      right={2, 3})]
-    notes = [f"  {k}: {bd.note}" for k, bd in a.bounds.items() if bd.note and not bd.note.startswith(("decided", "evaluated", "equality"))]
-    if notes:
-        out += notes
+    out.append("  ≈: decided in floating point (the formula compares ratios of angles); all else exactly")
+    out += [f"  {k}: {bd.note}" for k, bd in a.bounds.items() if bd.note]
     out.append("")
     out.append(f"Triangles of each class per refinement level (level {a.level}: {4**a.level:,} triangles)")
     ncols = min(a.K, a.level + 1)

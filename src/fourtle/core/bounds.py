@@ -38,6 +38,7 @@ class Bound:
     hypothesis_met: bool
     unit: str = ""
     note: str = ""
+    exact: bool = True  # whether ``holds`` was decided without rounding
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -50,6 +51,7 @@ class Bound:
             "hypothesis": self.hypothesis,
             "unit": self.unit,
             "note": self.note,
+            "exact": self.exact,
         }
 
 
@@ -192,7 +194,7 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     # eq. (1), Theorem 4 (Rivara–Iribarren)
     ri = math.ceil((g0 - math.pi / 3) / a0) + 1
     add(Bound("ri_bound", "RI bound", "K ≤ ⌈(γ₀ − π/3)/α₀⌉ + 1", "eq. (1), Thm 4", ri, K, K <= ri,
-              "t₀ obtuse", obtuse0, "classes", "floating point"))
+              "t₀ obtuse", obtuse0, "classes", exact=False))
 
     # eq. (2), Theorem 5
     if right0:
@@ -204,16 +206,16 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
         holds, claim = K <= imp, "K ≤ ⌊|(γ₀ − π/2)/α₀|⌋ + 2"
     add(Bound("improved_bound", "Improved bound", claim, "eq. (2), Thm 5", imp, K, holds,
               "none (acute, right and obtuse cases)", True, "classes",
-              "acute/right decided exactly; the obtuse case in floating point"))
+              exact=not obtuse0))
 
     # eq. (3), Lemma 6: cos β₀ sin γ₀ / sin α₀ = (a + c - b) / (2c), rational
     low = -((b - a - c) // (2 * c))  # exact ceiling
     add(Bound("lower_bound", "Lower bound", "⌈cos β₀ sin γ₀ / sin α₀⌉ ≤ K", "eq. (3), Lemma 6", low, K,
-              low <= K, "none stated", True, "classes", f"φ₀ = {(a + c - b) / (2 * c):.6g}, exact"))
+              low <= K, "none stated", True, "classes", f"φ₀ = {(a + c - b) / (2 * c):.6g}"))
 
     # Theorems 8 and 9, the printed algorithms evaluated exactly
     alg = printed_algorithms_exact(t0, max_iter=K + 1000)
-    note = "evaluated exactly" if alg.terminated else "the printed loop did not end; no value"
+    note = "" if alg.terminated else "the printed loop did not end; no value"
     add(Bound("quasi_exact_bound", "Quasi-exact bound", "K ≤ U (upper bound algorithm)", "Thm 8", alg.U, K,
               alg.U is not None and K <= alg.U, "none stated", True, "classes", note))
     add(Bound("exact_procedure", "Exact procedure", "K = exact number algorithm", "Thm 9", alg.K, K,
@@ -230,14 +232,13 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     # tan(bound) = 2c/√D and tan α_MAX = √D/s_max
     add(Bound("alpha_max_lower", "α_MAX lower bound", "arctan(sin α₀ / (sin γ₀ sin β₀)) ≤ α_MAX",
               "eq. (9), Cor 12", _deg(lb), _deg(amax), 2 * c * s_max <= D, "t₀ obtuse", obtuse0, "deg",
-              f"α_MAX is the smallest angle of t_{i_max}; decided exactly"))
+              f"α_MAX is the smallest angle of t_{i_max}"))
     ub = 2 * math.atan(sa / (2 * sg * sb))
     # bound = 2 arctan(c/√D); below 90° iff c² < D, then tan(bound) = 2c√D/(D - c²)
     holds = c * c >= D or D - c * c <= 2 * c * s_max
     add(Bound("alpha_max_upper", "α_MAX upper bound", "α_MAX ≤ 2 arctan(sin α₀ / (2 sin γ₀ sin β₀))",
               "eq. (9), Cor 12", _deg(ub), _deg(amax), holds,
-              "t₀ obtuse and sin α₀ / sin γ₀ ≤ sin β₀", obtuse0 and 4 * c * c <= D, "deg",
-              "decided exactly"))
+              "t₀ obtuse and sin α₀ / sin γ₀ ≤ sin β₀", obtuse0 and 4 * c * c <= D, "deg"))
 
     # alpha_min, the smallest angle of the whole orbit, found exactly
     i_min = 0
@@ -247,7 +248,7 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     amin = cls[i_min].angles[2]
     add(Bound("alpha_min_half", "Rosenberg–Stenger", "α₀/2 ≤ α_min", "Rosenberg–Stenger (1975)",
               _deg(a0 / 2), _deg(amin), exact.compare_half_smallest(t0, t[i_min]) <= 0, "none stated", True,
-              "deg", f"α_min is the smallest angle of t_{i_min}; decided exactly"))
+              "deg", f"α_min is the smallest angle of t_{i_min}"))
 
     aN = cls[N].angles[2]
     if exact.compare_half_smallest(t[N], t0) >= 0:  # α_N/2 >= α₀: the claim reads α_min = α₀
@@ -255,14 +256,14 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     else:  # the claim reads α_min = α_N/2
         claimed, holds = aN / 2, exact.compare_half_smallest(t[N], t[i_min]) == 0
     add(Bound("alpha_min_cor13", "α_min (Cor 13)", "α_min = min(α₀, α_N/2)", "Cor 13", _deg(claimed),
-              _deg(amin), holds, "t₀ obtuse", obtuse0, "deg", "equality decided exactly"))
+              _deg(amin), holds, "t₀ obtuse", obtuse0, "deg"))
 
     # Corollary 14: beta_0 < … < beta_N, decided exactly
     hyp14 = obtuse0 and c < b
     fail = next((i for i in range(N) if exact.compare_middle_angles(t[i + 1], t[i]) <= 0), None)
     add(Bound("beta_increasing", "β increasing", "β₀ < β₁ < … < β_N", "Cor 14", f"increasing to N = {N}",
               "increasing" if fail is None else f"β_{fail + 1} ≤ β_{fail}", fail is None,
-              "α₀ < β₀ < π/2 < γ₀", hyp14, "", "decided exactly"))
+              "α₀ < β₀ < π/2 < γ₀", hyp14))
 
     # eq. (10), Corollary 15: tan(bound) = √D/(2c), tan β_i = √D/(a_i + c_i - b_i)
     obtuse_idx = [i for i in range(N + 1) if exact.is_obtuse(t[i])]
@@ -275,7 +276,7 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     holds = all(t[i][0] + t[i][2] - t[i][1] >= 2 * c for i in obtuse_idx)
     add(Bound("beta_upper", "β upper bound", "β_i ≤ arctan(sin β₀ sin γ₀ / sin α₀) for obtuse t_i",
               "eq. (10), Cor 15", _deg(bu), _deg(bmax), holds, "α₀ < β₀ < π/2 < γ₀", hyp14, "deg",
-              f"β_MAX over the obtuse t_0 … t_{N - 1}: β of t_{i_b}; decided exactly"))
+              f"β_MAX over the obtuse t_0 … t_{N - 1}: β of t_{i_b}"))
     return out
 
 
