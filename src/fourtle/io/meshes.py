@@ -4,16 +4,18 @@
 extension  format      class labels
 =========  ==========  ===============================================================
 ``.vtu``   VTK XML     cell data ``class`` (int32); ParaView colours by it directly
-``.msh``   Gmsh 4.1    cell data ``class``, and physical group ``class + 1`` per face
-                       (Gmsh's physical tags must be positive), so Gmsh lists one
-                       group per class
+``.msh``   Gmsh 4.1    cell data ``class``, and one surface entity and physical group
+                       ``class + 1`` per class (Gmsh's tags must be positive), so
+                       Gmsh lists one group per class
 ``.obj``   Wavefront   OBJ has no per-face data.  Faces are written grouped by class,
                        one ``g t<j>`` group per class, so viewers that read groups
                        (Blender, MeshLab) and meshio (``obj:group_ids``) see them;
                        the labels are not written as numbers
 =========  ==========  ===============================================================
 
-Points are written with ``z = 0`` (the three formats are 3-D).  Files are written atomically.
+Points are written with ``z = 0`` (the three formats are 3-D).  VTU and OBJ keep fourtle's point
+numbering; MSH numbers points by the class entity they are classified on (what Gmsh requires), so
+there the same triangles refer to renumbered points.  Files are written atomically.
 """
 
 from __future__ import annotations
@@ -80,14 +82,27 @@ def to_meshio(mesh: "Mesh", fmt: str = "vtu") -> "meshio.Mesh":
         # one block per class; the group lines are added after meshio writes (see _obj_groups)
         blocks = [("triangle", faces[labels == j]) for j in np.unique(labels)]
         return meshio.Mesh(pts, blocks)
-    cell_data = {LABEL_NAME: [labels]}
-    point_data = {}
     if fmt == "gmsh":
-        cell_data["gmsh:physical"] = [labels + 1]
-        cell_data["gmsh:geometrical"] = [np.ones_like(labels)]
-        # every node on the one surface entity (dim 2, tag 1): without it meshio warns and guesses
-        point_data["gmsh:dim_tags"] = np.tile(np.array([[2, 1]], np.int32), (pts.shape[0], 1))
-    return meshio.Mesh(pts, [("triangle", faces)], point_data=point_data, cell_data=cell_data)
+        # Gmsh's physical tags belong to geometric entities, not to elements: one surface
+        # entity (and one block) per class, entity tag = physical tag = class + 1
+        classes = np.unique(labels)
+        blocks = [("triangle", faces[labels == j]) for j in classes]
+        tags = [np.full(len(b[1]), j + 1, np.int32) for j, b in zip(classes, blocks)]
+        # each node is classified on the entity of one of its faces; meshio writes (and reads
+        # back) nodes grouped by entity, so number them in that order here and the file's
+        # numbering is the one we write.  Faces and classes keep their order.
+        node_entity = np.empty(pts.shape[0], np.int32)
+        node_entity[faces.ravel()] = np.repeat(labels + 1, 3)
+        order = np.argsort(node_entity, kind="stable")
+        new_index = np.empty_like(order)
+        new_index[order] = np.arange(order.size)
+        pts, node_entity = pts[order], node_entity[order]
+        blocks = [(t, new_index[f].astype(np.int32)) for t, f in blocks]
+        dim_tags = np.stack([np.full_like(node_entity, 2), node_entity], axis=1)
+        return meshio.Mesh(pts, blocks, point_data={"gmsh:dim_tags": dim_tags},
+                           cell_data={LABEL_NAME: [t - 1 for t in tags], "gmsh:physical": tags,
+                                      "gmsh:geometrical": [t.copy() for t in tags]})
+    return meshio.Mesh(pts, [("triangle", faces)], cell_data={LABEL_NAME: [labels]})
 
 
 def write_mesh(mesh: "Mesh", path: str | os.PathLike) -> str:
