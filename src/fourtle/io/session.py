@@ -140,11 +140,20 @@ def load_session(path: str | os.PathLike) -> Session:
     except _NonFinite as e:
         raise fail(f"it contains {e.args[0]}, which is not a finite number") from None
     except json.JSONDecodeError as e:
-        what = "the file is cut short (truncated)" if e.pos >= len(text.rstrip()) else "it is not valid JSON"
+        what = "the file is cut short (truncated)" if _looks_truncated(text, e.pos) else "it is not valid JSON"
         raise fail(f"{what} (line {e.lineno}, column {e.colno}: {e.msg})") from None
     except RecursionError:
         raise fail("it is nested too deeply to be a session") from None
     return _from_document(doc, fail)
+
+
+def _looks_truncated(text: str, pos: int) -> bool:
+    """JSON that went wrong only at its end, or a JSON object whose brackets never close."""
+    body = text.rstrip()
+    if pos >= len(body):
+        return True
+    opened = sum(body.count(c) for c in "{[") - sum(body.count(c) for c in "}]")
+    return body.lstrip().startswith('{"') and opened > 0
 
 
 class _NonFinite(ValueError):
@@ -239,11 +248,14 @@ def _level_problem(level: Any) -> str | None:
 def _options_problem(options: Any) -> str | None:
     if not isinstance(options, Mapping):
         return f"\"view_options\" must be a JSON object, found {_kind(options)}"
+    problem = _nonfinite_in(options, "view_options")
+    if problem:
+        return problem
     try:
         json.dumps(dict(options), allow_nan=False)
     except (TypeError, ValueError) as e:
         return f"\"view_options\" holds something JSON cannot store ({e})"
-    return _nonfinite_in(options, "view_options")
+    return None
 
 
 def _nonfinite_in(value: Any, where: str) -> str | None:
