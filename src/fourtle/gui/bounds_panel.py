@@ -1,0 +1,113 @@
+"""Every published claim of SPEC §4: the paper's value next to the exact one."""
+
+from __future__ import annotations
+
+import math
+
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from . import style
+from .document import Document
+
+COLUMNS = ("Claim", "Paper", "Exact", "Holds", "Hyp. met", "Reference")
+HEADER_TIPS = ("The published claim (hover a row for its formula)", "The paper's formula, evaluated as printed",
+               "The exact quantity the claim speaks about", "Whether the claim is true for this triangle",
+               "Whether the triangle meets the claim's stated hypothesis", "Where the paper states it")
+
+
+def format_value(v, unit: str = "") -> str:
+    """A bound's value for a table cell: integers as is, angles to 3 decimals with °."""
+    if v is None:
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "∞" if v > 0 else "—"
+        return f"{v:.3f}°" if unit == "deg" else f"{v:.4g}"
+    return str(v)
+
+
+class BoundsPanel(QtWidgets.QWidget):
+    """K, N and the ending case above a table of every claim: holds ✓/✗ coloured."""
+
+    def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
+        super().__init__(parent)
+        self.doc = document
+        self.header = QtWidgets.QLabel()
+        self.header.setObjectName("boundsHeader")
+        self.header.setWordWrap(True)
+        self.header.setTextFormat(QtCore.Qt.TextFormat.RichText)
+        self.table = QtWidgets.QTableWidget(0, len(COLUMNS))
+        self.table.setObjectName("boundsTable")
+        self.table.setHorizontalHeaderLabels(COLUMNS)
+        self.table.verticalHeader().setVisible(False)
+        self.table.setEditTriggers(QtWidgets.QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.table.setSelectionBehavior(QtWidgets.QAbstractItemView.SelectionBehavior.SelectRows)
+        self.table.setAlternatingRowColors(False)
+        self.table.setWordWrap(False)
+        h = self.table.horizontalHeader()
+        for c in range(len(COLUMNS)):
+            h.setSectionResizeMode(c, QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
+            self.table.horizontalHeaderItem(c).setToolTip(HEADER_TIPS[c])
+        h.setStretchLastSection(True)
+        self.table.setToolTip("Each published claim evaluated as printed; hover a row for the formula")
+        lay = QtWidgets.QVBoxLayout(self)
+        lay.setContentsMargins(2, 2, 2, 2)
+        lay.addWidget(self.header)
+        lay.addWidget(self.table, 1)
+        self._keys: list[str] = []
+        document.changed.connect(self._on_changed)
+        document.selectionChanged.connect(lambda _j: self._update_header(self.doc.analysis))
+        self._on_changed(document.analysis)
+
+    def _on_changed(self, a) -> None:
+        keys = list(a.bounds)
+        if keys != self._keys:
+            self.table.setRowCount(len(keys))
+            for r in range(len(keys)):
+                for c in range(len(COLUMNS)):
+                    it = QtWidgets.QTableWidgetItem()
+                    if c in (1, 2):
+                        it.setTextAlignment(QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter)
+                    elif c in (3, 4):
+                        it.setTextAlignment(QtCore.Qt.AlignmentFlag.AlignCenter)
+                    self.table.setItem(r, c, it)
+            self._keys = keys
+        holds_bg = QtGui.QBrush(QtGui.QColor(style.HOLDS))
+        fails_bg = QtGui.QBrush(QtGui.QColor(style.FAILS))
+        for r, k in enumerate(keys):
+            b = a.bounds[k]
+            cells = (b.title, format_value(b.value, b.unit), format_value(b.observed, b.unit),
+                     "✓" if b.holds else "✗", "yes" if b.hypothesis_met else "no", b.ref)
+            tip = (f"<b>{b.title}</b> ({b.ref})<br>claim: {b.claim}<br>hypothesis: {b.hypothesis}"
+                   + (f"<br>{b.note}" if b.note else ""))
+            for c, text in enumerate(cells):
+                it = self.table.item(r, c)
+                it.setText(text)
+                it.setToolTip(tip)
+            hold = self.table.item(r, 3)
+            hold.setBackground(holds_bg if b.holds else fails_bg)
+            hold.setForeground(QtGui.QBrush(QtGui.QColor("#146614" if b.holds else "#a00000")))
+            f = hold.font()
+            f.setBold(True)
+            hold.setFont(f)
+            hyp = self.table.item(r, 4)
+            hyp.setForeground(QtGui.QBrush(QtGui.QColor("#000000" if b.hypothesis_met else "#888888")))
+        self._update_header(a)
+
+    def _update_header(self, a) -> None:
+        cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
+        fails = [b.title for b in a.bounds.values() if not b.holds]
+        verdict = (f"<span style='color:#a00000'><b>{len(fails)} claim(s) fail</b> for this triangle</span>"
+                   if fails else "<span style='color:#146614'>every claim holds</span>")
+        txt = (f"<b>K = {a.K}</b> dissimilar triangles &nbsp;·&nbsp; first non-obtuse <b>N = "
+               f"{a.first_nonobtuse}</b> &nbsp;·&nbsp; ending case ({a.ending_case}): {cyc}"
+               f"{' (fixed)' if a.K - a.cycle_start == 1 else ''} &nbsp;·&nbsp; {verdict}")
+        j = self.doc.selected
+        if 0 <= j < a.K:
+            c = a.classes[j]
+            txt += (f"<br>selected <b>{style.class_name(j)}</b>: γ, β, α = {style.angles_text(c.angles_deg)}"
+                    f" ({'obtuse' if c.obtuse else 'right' if c.right else 'acute'})")
+        self.header.setText(txt)
+        self.header.setToolTip(a.orbit.ending_text)

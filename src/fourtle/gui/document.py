@@ -1,0 +1,268 @@
+"""The one document of the window: the triangle, the level, the selected class, and undo.
+
+Every view takes the :class:`Document` in its constructor, draws the :class:`~fourtle.Analysis`
+it emits with :attr:`Document.changed`, and writes back only through the methods here, which
+push :class:`QUndoCommand` objects (selection excepted: it is a highlight, not an edit).
+
+A vertex drag is *live*: :meth:`Document.drag_to` re-analyses at most once per frame and emits
+``changed`` without touching the undo stack; :meth:`Document.end_drag` records the whole drag as
+one command.  A drag through a degenerate position emits :attr:`Document.previewChanged` with the
+reason and keeps the last valid analysis, so the other views never see an invalid triangle.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from PySide6 import QtCore, QtGui
+
+from ..core.analysis import Analysis, analyze
+from ..core.errors import FourtleError
+from ..core.presets import preset
+from ..core.triangle import Triangle
+
+#: Highest level the document accepts: counts stay exact at any level, but the table shows one
+#: row per level and the fractions plot one point per level.
+MAX_LEVEL = 40
+#: Orbits longer than this (nearly degenerate needles) are refused while editing: analysing
+#: hundreds of thousands of classes takes seconds and would freeze a drag.
+MAX_CLASSES = 20_000
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Preview:
+    """What the editor shows while a vertex is being moved.
+
+    ``vertices`` are where the user put them (possibly degenerate); ``error`` is ``None`` when
+    they form a valid triangle, else the sentence that says why they do not.
+    """
+
+    vertices: tuple[Point, Point, Point]
+    error: str | None
+
+
+class _StateCommand(QtGui.QUndoCommand):
+    """Replace (triangle, level) by another; consecutive level steps merge into one command."""
+
+    LEVEL_ID = 1
+
+    def __init__(self, doc: "Document", before, after, text: str, merge_level: bool = False):
+        super().__init__(text)
+        self._doc, self.before, self.after = doc, before, after
+        self._merge_level = merge_level
+
+    def id(self) -> int:  # noqa: A003 - Qt's name
+        return self.LEVEL_ID if self._merge_level else -1
+
+    def mergeWith(self, other: QtGui.QUndoCommand) -> bool:  # noqa: N802 - Qt's name
+        if not isinstance(other, _StateCommand) or not other._merge_level:
+            return False
+        self.after = other.after
+        self.setText(other.text())
+        return True
+
+    def redo(self) -> None:
+        self._doc._apply(*self.after)
+
+    def undo(self) -> None:
+        self._doc._apply(*self.before)
+
+
+class Document(QtCore.QObject):
+    """State of the window and the undo stack; the single source every view draws from.
+
+    Parameters
+    ----------
+    triangle : the initial triangle (the paper's T1 when omitted).
+    level : the initial refinement level.
+    throttle_ms : shortest interval between two live re-analyses during a drag (one frame);
+        0 re-analyses on every move (benchmarks, tests that count updates).
+    """
+
+    #: A new valid analysis (after an edit, an undo, or a live drag step).
+    changed = QtCore.Signal(object)
+    #: The selected class index, or -1 for none.
+    selectionChanged = QtCore.Signal(int)
+    #: A :class:`Preview` while a vertex moves (valid or degenerate); ``None`` when it is over.
+    previewChanged = QtCore.Signal(object)
+    #: True when a vertex drag starts, False when it ends.
+    dragStateChanged = QtCore.Signal(bool)
+    #: A sentence for the status bar (an edit refused, a degenerate position).
+    message = QtCore.Signal(str)
+
+    def __init__(self, triangle: Triangle | None = None, level: int = 6,
+                 parent: QtCore.QObject | None = None, throttle_ms: int = 16):
+        super().__init__(parent)
+        self.undo_stack = QtGui.QUndoStack(self)
+        self._cache: dict = {}
+        self._triangle = triangle if triangle is not None else preset("T1")
+        self._level = int(level)
+        self._analysis = self._analyze(self._triangle, self._level)
+        self._selected = -1
+        self._drag: dict | None = None
+        self._preview: Preview | None = None
+        self._throttle_s = throttle_ms / 1000.0
+        self._last_live = 0.0
+        self._pending: tuple[int, Point] | None = None
+        self._timer = QtCore.QTimer(self)
+        self._timer.setSingleShot(True)
+        self._timer.timeout.connect(self._flush)
+
+    # ------------------------------------------------------------------ reading
+    @property
+    def triangle(self) -> Triangle:
+        return self._triangle
+
+    @property
+    def level(self) -> int:
+        return self._level
+
+    @property
+    def analysis(self) -> Analysis:
+        """The analysis of the current (always valid) triangle."""
+        return self._analysis
+
+    @property
+    def selected(self) -> int:
+        """Selected class index, -1 for none."""
+        return self._selected
+
+    @property
+    def dragging(self) -> bool:
+        return self._drag is not None
+
+    @property
+    def preview(self) -> Preview | None:
+        return self._preview
+
+    # ------------------------------------------------------------------ edits (undoable)
+    def set_triangle(self, triangle: Triangle, text: str = "Set triangle") -> None:
+        """Replace the triangle (one undo step)."""
+        self._push((triangle, self._level), text)
+
+    def load_preset(self, name: str) -> None:
+        """Load a core preset by name (one undo step)."""
+        self.set_triangle(preset(name), f"Preset {name}")
+
+    def move_vertex(self, k: int, point: Point, text: str | None = None) -> bool:
+        """Move vertex ``k`` to ``point`` (one undo step); False, with a message, if degenerate."""
+        try:
+            t = self._triangle.with_vertex(k, point)
+        except FourtleError as e:
+            self.message.emit(str(e))
+            return False
+        self._push((t, self._level), text or f"Move vertex {'ABC'[k]}")
+        return True
+
+    def set_level(self, level: int) -> None:
+        """Change the refinement level; consecutive level changes undo as one step."""
+        level = max(0, min(MAX_LEVEL, int(level)))
+        if level != self._level:
+            self._push((self._triangle, level), f"Level {level}", merge_level=True)
+
+    # ------------------------------------------------------------------ live drag
+    def begin_drag(self, k: int) -> None:
+        """Vertex ``k`` starts moving: live updates follow, no undo step until :meth:`end_drag`."""
+        if self._drag is not None:
+            self.end_drag()
+        self._drag = {"k": k, "before": (self._triangle, self._level)}
+        self.dragStateChanged.emit(True)
+
+    def drag_to(self, k: int, point: Point) -> None:
+        """The dragged vertex is at ``point``: re-analyse now, or at the next frame."""
+        if self._drag is None:
+            self.begin_drag(k)
+        self._pending = (k, (float(point[0]), float(point[1])))
+        wait = self._last_live + self._throttle_s - time.perf_counter()
+        if wait <= 0:
+            self._timer.stop()
+            self._flush()
+        elif not self._timer.isActive():
+            self._timer.start(max(1, int(wait * 1000)))
+
+    def end_drag(self) -> None:
+        """The drag is over: apply the last position and record one undo command."""
+        if self._drag is None:
+            return
+        self._timer.stop()
+        self._flush()
+        before = self._drag["before"]
+        k = self._drag["k"]
+        self._drag = None
+        after = (self._triangle, self._level)
+        if self._preview is not None and self._preview.error:
+            self.message.emit("The drag ended on a degenerate triangle; the last valid one is kept.")
+        self._preview = None
+        self.previewChanged.emit(None)
+        if after[0] != before[0]:
+            # the document already shows `after`; the command's first redo is a no-op
+            self.undo_stack.push(_StateCommand(self, before, after, f"Drag vertex {'ABC'[k]}"))
+        self.dragStateChanged.emit(False)
+
+    def _flush(self) -> None:
+        if self._pending is None:
+            return
+        k, point = self._pending
+        self._pending = None
+        self._last_live = time.perf_counter()
+        pts = list(self._triangle.vertices)
+        pts[k] = point
+        try:
+            t = self._triangle.with_vertex(k, point)
+            a = self._analyze(t, self._level)
+        except FourtleError as e:
+            self._preview = Preview(tuple(pts), str(e))  # type: ignore[arg-type]
+            self.previewChanged.emit(self._preview)
+            return
+        self._preview = Preview(t.vertices, None)
+        self.previewChanged.emit(self._preview)
+        self._set_state(t, self._level, a)
+
+    # ------------------------------------------------------------------ selection
+    def select(self, j: int) -> None:
+        """Highlight class ``j`` everywhere (-1, or the selected class again, clears it)."""
+        j = int(j)
+        if j >= self._analysis.K or j < -1:
+            j = -1
+        if j == self._selected:
+            return
+        self._selected = j
+        self.selectionChanged.emit(j)
+
+    # ------------------------------------------------------------------ internals
+    def _push(self, after, text: str, merge_level: bool = False) -> None:
+        before = (self._triangle, self._level)
+        if after == before:
+            return
+        try:
+            self._analyze(*after)  # refuse, with a message, before the stack records it
+        except FourtleError as e:
+            self.message.emit(str(e))
+            return
+        self.undo_stack.push(_StateCommand(self, before, after, text, merge_level))
+
+    def _apply(self, triangle: Triangle, level: int) -> None:
+        if triangle == self._triangle and level == self._level:
+            return
+        self._set_state(triangle, level, self._analyze(triangle, level))
+
+    def _set_state(self, triangle: Triangle, level: int, a: Analysis) -> None:
+        self._triangle, self._level, self._analysis = triangle, level, a
+        if self._selected >= a.K:
+            self._selected = -1
+            self.selectionChanged.emit(-1)
+        self.changed.emit(a)
+
+    def _analyze(self, triangle: Triangle, level: int) -> Analysis:
+        # undo/redo and the check in _push revisit the same states: keep the last few
+        key = (triangle, level)
+        a = self._cache.pop(key, None)
+        if a is None:
+            a = analyze(triangle, level, max_classes=MAX_CLASSES)
+        self._cache[key] = a
+        while len(self._cache) > 16:
+            self._cache.pop(next(iter(self._cache)))
+        return a

@@ -1,0 +1,310 @@
+"""The main window: the editor in the middle, every other view in a dock, menus and toolbar."""
+
+from __future__ import annotations
+
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from ..core.presets import presets
+from .bounds_panel import BoundsPanel
+from .counts_panel import CountsPanel
+from .dialogs import AboutDialog, ExactEntryDialog
+from .document import Document
+from .editor import GRID_STEPS, TriangleEditor
+from .evolution_view import EvolutionView
+from .mesh_view import MAX_DRAWN_LEVEL, MeshView
+from .strip_view import StripView
+
+#: Bump when the dock layout changes, so an old saved state is not applied to new docks.
+STATE_VERSION = 1
+
+
+class MainWindow(QtWidgets.QMainWindow):
+    """One window, every view live.
+
+    Parameters
+    ----------
+    document : the state every view draws; a new one (the paper's T1) when omitted.
+    settings : where the dock arrangement and view options are saved; the user's fourtle
+        settings when omitted.  Pass ``QSettings`` on a temporary file in tests and screenshots.
+    """
+
+    def __init__(self, document: Document | None = None, settings: QtCore.QSettings | None = None,
+                 parent: QtWidgets.QWidget | None = None):
+        super().__init__(parent)
+        self.doc = document if document is not None else Document(parent=self)
+        self.settings = settings if settings is not None else QtCore.QSettings("fourtle", "fourtle")
+        self.setWindowTitle("fourtle — 4T-LE Explorer")
+        self.setDockOptions(QtWidgets.QMainWindow.DockOption.AnimatedDocks
+                            | QtWidgets.QMainWindow.DockOption.AllowTabbedDocks
+                            | QtWidgets.QMainWindow.DockOption.AllowNestedDocks)
+
+        self.editor = TriangleEditor(self.doc)
+        self.setCentralWidget(self.editor)
+        self.mesh_view = MeshView(self.doc)
+        self.strip_view = StripView(self.doc)
+        self.evolution_view = EvolutionView(self.doc)
+        self.bounds_panel = BoundsPanel(self.doc)
+        self.counts_panel = CountsPanel(self.doc)
+        self.docks: dict[str, QtWidgets.QDockWidget] = {}
+        self._build_docks()
+        self._build_actions()
+        self._build_menus()
+        self._build_toolbar()
+        self._build_status()
+        self.doc.changed.connect(self._on_changed)
+        self.doc.message.connect(lambda m: self.statusBar().showMessage(m, 6000))
+        self.doc.previewChanged.connect(self._on_preview)
+        self.doc.undo_stack.cleanChanged.connect(lambda _c: self._on_changed(self.doc.analysis))
+        self._on_changed(self.doc.analysis)
+        self.resize(1600, 1000)
+        self._default_state = self.saveState(STATE_VERSION)
+        self.restore_settings()
+
+    # ------------------------------------------------------------------ construction
+    def _build_docks(self) -> None:
+        C = QtCore.Qt
+        self.setCorner(C.Corner.BottomLeftCorner, C.DockWidgetArea.BottomDockWidgetArea)
+        self.setCorner(C.Corner.BottomRightCorner, C.DockWidgetArea.BottomDockWidgetArea)
+        specs = (
+            ("mesh", "Mesh", self.mesh_view, C.DockWidgetArea.RightDockWidgetArea),
+            ("bounds", "Bounds", self.bounds_panel, C.DockWidgetArea.RightDockWidgetArea),
+            ("strip", "Strip (Figs. 4–5)", self.strip_view, C.DockWidgetArea.BottomDockWidgetArea),
+            ("evolution", "Evolution (Figs. 10–11)", self.evolution_view, C.DockWidgetArea.BottomDockWidgetArea),
+            ("counts", "Counts (Prop. 10, Fig. 7)", self.counts_panel, C.DockWidgetArea.BottomDockWidgetArea),
+        )
+        for name, title, widget, area in specs:
+            d = QtWidgets.QDockWidget(title, self)
+            d.setObjectName(f"dock_{name}")  # saveState() keys docks by object name
+            d.setWidget(widget)
+            self.addDockWidget(area, d)
+            self.docks[name] = d
+        self.splitDockWidget(self.docks["mesh"], self.docks["bounds"], C.Orientation.Horizontal)
+        self.splitDockWidget(self.docks["strip"], self.docks["evolution"], C.Orientation.Horizontal)
+        self.splitDockWidget(self.docks["evolution"], self.docks["counts"], C.Orientation.Horizontal)
+
+    def _arrange(self) -> None:
+        """Default sizes: a 3 × 2 grid, the editor top left."""
+        w, h = self.width(), self.height()
+        self.resizeDocks([self.docks["mesh"], self.docks["bounds"]], [int(w * 0.32), int(w * 0.38)],
+                         QtCore.Qt.Orientation.Horizontal)
+        self.resizeDocks([self.docks["strip"], self.docks["evolution"], self.docks["counts"]],
+                         [int(w * 0.31), int(w * 0.27), int(w * 0.42)], QtCore.Qt.Orientation.Horizontal)
+        self.resizeDocks([self.docks["strip"]], [int(h * 0.45)], QtCore.Qt.Orientation.Vertical)
+
+    def _action(self, text: str, slot, shortcut=None, tip: str = "", checkable: bool = False) -> QtGui.QAction:
+        a = QtGui.QAction(text, self)
+        if shortcut is not None:
+            if isinstance(shortcut, (list, tuple)):
+                a.setShortcuts([QtGui.QKeySequence(s) for s in shortcut])
+            else:
+                a.setShortcut(QtGui.QKeySequence(shortcut))
+        a.setCheckable(checkable)
+        keys = a.shortcut().toString(QtGui.QKeySequence.SequenceFormat.NativeText)
+        a.setToolTip(f"{tip or text.replace('&', '').rstrip('…')}" + (f" ({keys})" if keys else ""))
+        a.setStatusTip(tip or text.replace("&", ""))
+        (a.toggled if checkable else a.triggered).connect(slot)
+        self.addAction(a)  # shortcuts work whichever view has focus
+        return a
+
+    def _build_actions(self) -> None:
+        S = QtGui.QKeySequence.StandardKey
+        st = self.doc.undo_stack
+        self.act_undo = st.createUndoAction(self, "&Undo")
+        self.act_undo.setShortcut(QtGui.QKeySequence("Ctrl+Z"))
+        self.act_redo = st.createRedoAction(self, "&Redo")
+        self.act_redo.setShortcuts([QtGui.QKeySequence("Ctrl+Shift+Z"), QtGui.QKeySequence("Ctrl+Y")])
+        for a, tip in ((self.act_undo, "Undo the last edit (Ctrl+Z)"),
+                       (self.act_redo, "Redo (Ctrl+Shift+Z)")):
+            a.setToolTip(tip)
+            self.addAction(a)
+        self.act_exact = self._action("&Enter triangle exactly…", self.enter_exactly, "Ctrl+E",
+                                      "Type the vertices or the angles exactly")
+        self.act_snap = self._action("&Snap to grid", self.editor.set_snap, "Ctrl+G",
+                                     "Snap dragged and nudged vertices to the grid", checkable=True)
+        self.grid_group = QtGui.QActionGroup(self)
+        self.grid_actions = []
+        for step in GRID_STEPS:
+            a = QtGui.QAction(f"Grid 1/{round(1 / step)}", self, checkable=True)
+            a.setData(step)
+            a.triggered.connect(lambda _c=False, s=step: self.editor.set_snap(self.editor.snap, s))
+            self.grid_group.addAction(a)
+            self.grid_actions.append(a)
+        self.act_prev = self._action("&Previous level", lambda: self.doc.set_level(self.doc.level - 1),
+                                     "PgDown", "One refinement level coarser")
+        self.act_next = self._action("&Next level", lambda: self.doc.set_level(self.doc.level + 1),
+                                     "PgUp", "One refinement level finer")
+        self.act_play = self._action("&Play levels", self.mesh_view.set_playing, "Ctrl+P",
+                                     f"Animate the levels 0 … {MAX_DRAWN_LEVEL}", checkable=True)
+        self.mesh_view.play.toggled.connect(self.act_play.setChecked)
+        self.act_clear = self._action("&Clear selection", lambda: self.doc.select(-1), "Esc",
+                                      "Highlight no class")
+        self.act_reset = self._action("&Reset layout", self.reset_layout, None, "Put every view back in place")
+        self.act_picture = self._action("Save window &picture…", self.save_picture, S.Save,
+                                        "Save a PNG of the whole window")
+        self.act_quit = self._action("&Quit", self.close, S.Quit)
+        self.act_about = self._action("&About fourtle", lambda: AboutDialog(self).exec())
+        self.preset_actions = []
+        for i, (name, p) in enumerate(presets().items()):
+            a = self._action(f"{name} — {p.title}", lambda _c=False, n=name: self.doc.load_preset(n),
+                             f"Ctrl+{i + 1}" if i < 9 else None, f"Load preset {name}: {p.title}")
+            a.setData(name)
+            self.preset_actions.append(a)
+        self.editor.snapChanged.connect(self._sync_snap)
+
+    def _build_menus(self) -> None:
+        mb = self.menuBar()
+        m = mb.addMenu("&File")
+        m.addAction(self.act_picture)
+        m.addSeparator()
+        m.addAction(self.act_quit)
+        m = mb.addMenu("&Edit")
+        m.addAction(self.act_undo)
+        m.addAction(self.act_redo)
+        m.addSeparator()
+        m.addAction(self.act_exact)
+        m.addAction(self.act_snap)
+        g = m.addMenu("Grid step")
+        for a in self.grid_actions:
+            g.addAction(a)
+        m.addSeparator()
+        m.addAction(self.act_clear)
+        m = mb.addMenu("&Presets")
+        for a in self.preset_actions:
+            m.addAction(a)
+        m = mb.addMenu("&View")
+        m.addAction(self.act_next)
+        m.addAction(self.act_prev)
+        m.addAction(self.act_play)
+        m.addSeparator()
+        for d in self.docks.values():
+            m.addAction(d.toggleViewAction())
+        m.addSeparator()
+        m.addAction(self.act_reset)
+        m = mb.addMenu("&Help")
+        m.addAction(self.act_about)
+
+    def _build_toolbar(self) -> None:
+        tb = self.addToolBar("Main")
+        tb.setObjectName("toolbar_main")
+        tb.setToolButtonStyle(QtCore.Qt.ToolButtonStyle.ToolButtonTextOnly)
+        tb.addAction(self.act_undo)
+        tb.addAction(self.act_redo)
+        tb.addSeparator()
+        self.preset_box = QtWidgets.QComboBox()
+        self.preset_box.setObjectName("presetBox")
+        self.preset_box.setToolTip("Load a preset triangle (Presets menu, Ctrl+1 …)")
+        self.preset_box.addItem("Preset…", None)
+        for name, p in presets().items():
+            self.preset_box.addItem(name, name)
+            self.preset_box.setItemData(self.preset_box.count() - 1, p.title, QtCore.Qt.ItemDataRole.ToolTipRole)
+        self.preset_box.activated.connect(self._preset_chosen)
+        tb.addWidget(self.preset_box)
+        tb.addAction(self.act_exact)
+        tb.addAction(self.act_snap)
+        tb.addSeparator()
+        tb.addAction(self.act_prev)
+        tb.addAction(self.act_next)
+        tb.addAction(self.act_play)
+        tb.addSeparator()
+        tb.addAction(self.act_clear)
+        self.toolbar = tb
+
+    def _build_status(self) -> None:
+        self.status_label = QtWidgets.QLabel()
+        self.status_label.setObjectName("statusSummary")
+        self.statusBar().addPermanentWidget(self.status_label)
+
+    # ------------------------------------------------------------------ reactions
+    def _on_changed(self, a) -> None:
+        t = a.triangle
+        g, b, al = t.angles_deg
+        name = t.name or "custom triangle"
+        self.status_label.setText(f"{name}: γ = {g:.3f}°, β = {b:.3f}°, α = {al:.3f}°  ·  K = {a.K}"
+                                  f"  ·  level {a.level}: {4**a.level:,} triangles")
+        dirty = "" if self.doc.undo_stack.isClean() else " *"
+        self.setWindowTitle(f"fourtle — 4T-LE Explorer — {name}{dirty}")
+
+    def _on_preview(self, p) -> None:
+        if p is not None and p.error:
+            self.statusBar().showMessage(f"Degenerate: {p.error}", 3000)
+
+    def _preset_chosen(self, i: int) -> None:
+        name = self.preset_box.itemData(i)
+        if name:
+            self.doc.load_preset(name)
+        self.preset_box.setCurrentIndex(0)
+
+    def _sync_snap(self, on: bool) -> None:
+        self.act_snap.blockSignals(True)
+        self.act_snap.setChecked(on)
+        self.act_snap.blockSignals(False)
+        for a in self.grid_actions:
+            a.setChecked(a.data() == self.editor.grid_step)
+
+    def enter_exactly(self) -> None:
+        dlg = ExactEntryDialog(self.doc.triangle, self)
+        if dlg.exec() == QtWidgets.QDialog.DialogCode.Accepted and dlg.triangle() is not None:
+            self.doc.set_triangle(dlg.triangle(), "Enter triangle")
+
+    def save_picture(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Save window picture", "fourtle.png",
+                                                        "PNG images (*.png)")
+        if path:
+            self.grab().save(path, "PNG")
+
+    def reset_layout(self) -> None:
+        self.restoreState(self._default_state, STATE_VERSION)
+        for d in self.docks.values():
+            d.show()
+        self._arrange()
+
+    # ------------------------------------------------------------------ settings
+    def restore_settings(self) -> None:
+        """Geometry, docks and view options, one QSettings group per component."""
+        s = self.settings
+        s.beginGroup("MainWindow")
+        geom = s.value("geometry", None)
+        state = s.value("state", None)
+        s.endGroup()
+        s.beginGroup("Editor")
+        snap = s.value("snap", False, type=bool)
+        step = s.value("gridStep", GRID_STEPS[1], type=float)
+        s.endGroup()
+        s.beginGroup("MeshView")
+        self.mesh_view.play_timer.setInterval(s.value("playIntervalMs", 700, type=int))
+        s.endGroup()
+        self.editor.set_snap(snap, step if step in GRID_STEPS else GRID_STEPS[1])
+        self._sync_snap(snap)
+        restored = False
+        if isinstance(geom, QtCore.QByteArray) and not geom.isEmpty():
+            self.restoreGeometry(geom)
+        if isinstance(state, QtCore.QByteArray) and not state.isEmpty():
+            restored = self.restoreState(state, STATE_VERSION)
+        # docks only take sizes once laid out: arrange at the first show
+        self._needs_arrange = not restored
+
+    def save_settings(self) -> None:
+        s = self.settings
+        s.beginGroup("MainWindow")
+        s.setValue("geometry", self.saveGeometry())
+        s.setValue("state", self.saveState(STATE_VERSION))
+        s.endGroup()
+        s.beginGroup("Editor")
+        s.setValue("snap", self.editor.snap)
+        s.setValue("gridStep", self.editor.grid_step)
+        s.endGroup()
+        s.beginGroup("MeshView")
+        s.setValue("playIntervalMs", self.mesh_view.play_timer.interval())
+        s.endGroup()
+        s.sync()
+
+    def showEvent(self, ev: QtGui.QShowEvent) -> None:  # noqa: N802
+        super().showEvent(ev)
+        if self._needs_arrange:
+            self._needs_arrange = False
+            self._arrange()
+
+    def closeEvent(self, ev: QtGui.QCloseEvent) -> None:  # noqa: N802
+        self.mesh_view.set_playing(False)
+        self.save_settings()
+        super().closeEvent(ev)

@@ -1,0 +1,186 @@
+"""The strip construction of Lemma 6 and Remark 7 (the paper's Figs. 4 and 5)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from . import style
+from .document import Document
+
+_RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
+
+
+def _triangles_path(tris) -> QtGui.QPainterPath:
+    path = QtGui.QPainterPath()
+    for t in tris:
+        path.addPolygon(QtGui.QPolygonF([QtCore.QPointF(x, y) for x, y in t.vertices + t.vertices[:1]]))
+    return path
+
+
+class StripView(QtWidgets.QWidget):
+    """The chained orbit triangles between the parallel lines ``r`` and ``s`` of each run.
+
+    Draws what :attr:`Analysis.strip` holds: obtuse and non-obtuse triangles in two colours,
+    the division of the segment ``cos β₀`` into pieces of the shortest edge, and a new pair of
+    lines where the pattern turns.  Clicking a triangle selects its class.
+    """
+
+    def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
+        super().__init__(parent)
+        self.doc = document
+        self.plot = pg.PlotWidget(background=style.BACKGROUND)
+        pi = self.plot.getPlotItem()
+        pi.setAspectLocked(True)
+        pi.hideButtons()
+        pi.setMenuEnabled(False)
+        for ax in ("left", "bottom"):
+            pi.getAxis(ax).enableAutoSIPrefix(False)
+        pi.showGrid(x=True, y=True, alpha=0.15)
+        self.vb = pi.getViewBox()
+        self._items: list = []
+        self._sel_label = None
+        self._sel_item = QtWidgets.QGraphicsPathItem()
+        self._sel_item.setPen(pg.mkPen(style.HIGHLIGHT, width=3, cosmetic=True))
+        self._sel_item.setZValue(30)
+        self.vb.addItem(self._sel_item)
+        self.caption = QtWidgets.QLabel()
+        self.caption.setObjectName("stripCaption")
+        self.caption.setWordWrap(True)
+        lay = QtWidgets.QVBoxLayout(self)
+        lay.setContentsMargins(2, 2, 2, 2)
+        lay.addWidget(self.caption)
+        lay.addWidget(self.plot, 1)
+        self.plot.scene().sigMouseClicked.connect(self._clicked)
+        document.changed.connect(self._on_changed)
+        document.selectionChanged.connect(self._on_selection)
+        self._on_changed(document.analysis)
+
+    def _on_changed(self, a) -> None:
+        for it in self._items:
+            self.vb.removeItem(it)
+        self._items = []
+        self._sel_label = None
+        strip = a.strip
+        tris = strip.triangles
+        self._verts = np.array([t.vertices for t in tris], float)  # (n, 3, 2)
+        obt = [t for t in tris if t.obtuse]
+        non = [t for t in tris if not t.obtuse]
+        for group, colour, name in ((obt, style.OBTUSE, "obtuse"), (non, style.NONOBTUSE, "non-obtuse")):
+            item = QtWidgets.QGraphicsPathItem(_triangles_path(group))
+            c = QtGui.QColor(colour)
+            c.setAlpha(90)
+            item.setBrush(QtGui.QBrush(c))
+            item.setPen(pg.mkPen(colour, width=1.2, cosmetic=True))
+            self._add(item)
+        lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
+        for r, run in enumerate(strip.runs):
+            self._draw_run(r, run, self._verts[run.first:run.last + 1])
+        # chained triangles share vertices and their centroids crowd: label only the first,
+        # the cycle at the end and where a run starts (the selected one is labelled on select)
+        marked = {0, a.cycle_start, len(tris) - 1} | {r.first for r in strip.runs}
+        for k in sorted(j for j in marked if j < len(tris)):
+            self._label(k, tris[k])
+        pad = 0.05 * max(hi - lo)
+        self.vb.setRange(xRange=(lo[0] - pad, hi[0] + pad), yRange=(lo[1] - pad, hi[1] + pad), padding=0)
+        r0 = strip.runs[0]
+        more = f"; the pattern turns {len(strip.runs) - 1}× (new lines r, s)" if len(strip.runs) > 1 else ""
+        shown = "" if len(tris) == a.K else f" (first {len(tris)} of K = {a.K})"
+        self.caption.setText(
+            f"<span style='color:{style.OBTUSE}'>■</span> obtuse &nbsp;"
+            f"<span style='color:{style.NONOBTUSE}'>■</span> non-obtuse &nbsp;·&nbsp; "
+            f"{len(tris)} triangles{shown} between r and s; <span style='color:#d62728'>cos β₀ = "
+            f"{r0.projection:.4f}</span> holds φ₀ = {r0.phi:.3f} pieces |AC| = {r0.base:.4f}; "
+            f"height sin β₀ = {r0.height:.4f}{more}")
+        self._on_selection(self.doc.selected)
+
+    def _label(self, k: int, t, selected: bool = False):
+        c = np.mean(t.vertices, axis=0)
+        weight = "bold" if selected else "normal"
+        txt = pg.TextItem(html=f"<span style='font-size:9pt; font-weight:{weight}; "
+                          f"background:rgba(255,255,255,190)'>t{k}</span>", anchor=(0.5, 0.5))
+        txt.setPos(c[0], c[1])
+        txt.setZValue(40)
+        self.vb.addItem(txt)
+        self._items.append(txt)
+        return txt
+
+    def _draw_run(self, r: int, run, verts: np.ndarray) -> None:
+        o, d, n = (np.asarray(x) for x in (run.origin, run.direction, run.normal))
+        colour = _RUN_COLOURS[r % len(_RUN_COLOURS)]
+        along = (verts.reshape(-1, 2) - o) @ d
+        t0, t1 = min(along.min(), 0.0), max(along.max(), run.projection)
+        ext = 0.08 * (t1 - t0)
+        for off, name in ((0.0, "r"), (run.height, "s")):
+            a = o + n * off + d * (t0 - ext)
+            b = o + n * off + d * (t1 + ext)
+            line = pg.PlotCurveItem([a[0], b[0]], [a[1], b[1]],
+                                    pen=pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DashLine))
+            self._add(line)
+            lab = pg.TextItem(html=f"<i style='font-size:11pt; color:{colour}'>{name}"
+                              f"{'' if r == 0 else str(r + 1)}</i>", anchor=(0, 1))
+            at = o + n * off + d * t0
+            lab.setPos(at[0], at[1])
+            self._add(lab)
+        # the segment cos β on r, cut into pieces of the shortest edge (Lemma 6)
+        k = np.arange(int(np.floor(run.phi + 1e-12)) + 1)
+        ticks = o + np.outer(k * run.base, d)
+        end = o + d * run.projection
+        seg = pg.PlotCurveItem([o[0], end[0]], [o[1], end[1]], pen=pg.mkPen("#d62728", width=3))
+        self._add(seg)
+        tick = pg.ScatterPlotItem(np.r_[ticks[:, 0], end[0]], np.r_[ticks[:, 1], end[1]],
+                                  symbol="|", size=12, pen=pg.mkPen("#d62728", width=2), brush=None)
+        tick.setToolTip(f"cos β of t{run.first} on r, cut into pieces of length |AC| = {run.base:.4g}: "
+                        f"φ = {run.phi:.4f}")
+        self._add(tick)
+        if r > 0:
+            c = verts[0].mean(0)
+            lab = pg.TextItem(html=f"<b style='color:{colour}'>new run at t{run.first}</b>",
+                              anchor=(0.5, 1.5))
+            lab.setPos(c[0], c[1])
+            self._add(lab)
+
+    def _add(self, item) -> None:
+        self.vb.addItem(item)
+        self._items.append(item)
+
+    def _on_selection(self, j: int) -> None:
+        if self._sel_label is not None:
+            self.vb.removeItem(self._sel_label)
+            self._items.remove(self._sel_label)
+            self._sel_label = None
+        if 0 <= j < len(self._verts):
+            v = self._verts[j]
+            self._sel_item.setPath(_poly_path(v))
+            self._sel_label = self._label(j, self.doc.analysis.strip.triangles[j], selected=True)
+        else:
+            self._sel_item.setPath(QtGui.QPainterPath())
+
+    def triangle_at(self, x: float, y: float) -> int:
+        """Index of the strip triangle under ``(x, y)``, -1 if none."""
+        v = self._verts
+        if not len(v):
+            return -1
+        a, b, c = v[:, 0], v[:, 1], v[:, 2]
+
+        def side(p, q):
+            return (q[:, 0] - p[:, 0]) * (y - p[:, 1]) - (q[:, 1] - p[:, 1]) * (x - p[:, 0])
+
+        s = np.stack([side(a, b), side(b, c), side(c, a)])
+        hit = np.flatnonzero((s >= 0).all(0) | (s <= 0).all(0))
+        return int(hit[-1]) if hit.size else -1
+
+    def _clicked(self, ev) -> None:
+        if ev.button() != QtCore.Qt.MouseButton.LeftButton:
+            return
+        p = self.vb.mapSceneToView(ev.scenePos())
+        j = self.triangle_at(p.x(), p.y())
+        if j >= 0:
+            self.doc.select(-1 if j == self.doc.selected else j)
+
+
+def _poly_path(v: np.ndarray) -> QtGui.QPainterPath:
+    path = QtGui.QPainterPath()
+    path.addPolygon(QtGui.QPolygonF([QtCore.QPointF(x, y) for x, y in np.vstack([v, v[:1]])]))
+    return path
