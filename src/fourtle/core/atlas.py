@@ -456,7 +456,8 @@ def evaluate_triples(a, b, c, *, max_classes: int = DEFAULT_ATLAS_MAX_CLASSES,
             out[f"value:{key}"] = np.asarray(value, np.float64)
             out[f"observed:{key}"] = np.asarray(observed, np.float64)
             out[f"severity:{key}"] = np.where(out[f"holds:{key}"], 0.0, np.asarray(severity, np.float64))
-        out.update(beta0=b0)
+        # the raw float formulas of eq. (1) and (2), to tell rounding from real violations
+        out.update(beta0=b0, **{"formula:ri_bound": v_ri, "formula:improved_bound": v_imp})
 
     out.update(K=K, N=N, cycle_start=cycle_start, ending_case=ending, capped=capped,
                alpha0=a0, gamma0=g0, alpha_max=amax, alpha_min=amin,
