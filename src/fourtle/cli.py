@@ -16,6 +16,7 @@ from .core.errors import FourtleError
 # command name -> module in fourtle.commands
 COMMANDS = {
     "analyze": "analyze",
+    "audit": "audit",
     "shot": "shot",
     "mesh": "mesh",
 }
