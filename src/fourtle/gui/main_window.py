@@ -54,7 +54,8 @@ class MainWindow(QtWidgets.QMainWindow):
         self.doc.changed.connect(self._on_changed)
         self.doc.message.connect(lambda m: self.statusBar().showMessage(m, 6000))
         self.doc.previewChanged.connect(self._on_preview)
-        self.doc.undo_stack.cleanChanged.connect(lambda _c: self._on_changed(self.doc.analysis))
+        self._clean = True
+        self.doc.undo_stack.cleanChanged.connect(self._on_clean_changed)
         self._on_changed(self.doc.analysis)
         self.resize(1600, 1000)
         self._default_state = self.saveState(STATE_VERSION)
@@ -221,8 +222,13 @@ class MainWindow(QtWidgets.QMainWindow):
         name = t.name or "custom triangle"
         self.status_label.setText(f"{name}: γ = {g:.3f}°, β = {b:.3f}°, α = {al:.3f}°  ·  K = {a.K}"
                                   f"  ·  level {a.level}: {4**a.level:,} triangles")
-        dirty = "" if self.doc.undo_stack.isClean() else " *"
+        dirty = "" if self._clean else " *"
         self.setWindowTitle(f"fourtle — 4T-LE Explorer — {name}{dirty}")
+
+    def _on_clean_changed(self, clean: bool) -> None:
+        # the flag, not undo_stack.isClean(): the stack may be mid-destruction when it signals
+        self._clean = clean
+        self._on_changed(self.doc.analysis)
 
     def _on_preview(self, p) -> None:
         if p is not None and p.error:
