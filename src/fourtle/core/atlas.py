@@ -48,6 +48,7 @@ CLAIM_KEYS: tuple[str, ...] = _bounds.KEYS
 DEFAULT_ATLAS_MAX_CLASSES = 20_000
 MAX_RESOLUTION = 4096
 Y_MAX = 0.875  # 7/8: just above the equilateral apex √3/2 ≈ 0.866, and a small denominator
+_CHUNK = 16384  # points per block of the vectorized iteration
 _INT64_A_MAX = (2**63 - 1) // 16  # iteration of f needs 12·a₀ (and a little slack) in int64
 
 _INT_FIELDS = {"K": np.int32, "N": np.int32, "cycle_start": np.int32, "ending_case": np.int8,
@@ -327,7 +328,8 @@ def _near_integer(v: np.ndarray) -> np.ndarray:
 
 
 def evaluate_triples(a, b, c, *, max_classes: int = DEFAULT_ATLAS_MAX_CLASSES,
-                     cancel: CancelFn | None = None, details: bool = True) -> dict[str, np.ndarray]:
+                     cancel: CancelFn | None = None, details: bool = True,
+                     claims: bool = True) -> dict[str, np.ndarray]:
     """The orbit and every claim of SPEC §4 for many integer triples at once.
 
     Parameters
@@ -344,11 +346,20 @@ def evaluate_triples(a, b, c, *, max_classes: int = DEFAULT_ATLAS_MAX_CLASSES,
     key.  With ``details`` also ``beta0`` and, per claim, ``value:<key>`` / ``observed:<key>``
     (floats as in :class:`bounds.Bound`, degrees for angle claims) and ``severity:<key>`` (how
     far a failing claim is off, in classes or degrees; 0 where it holds), for the audit.
+    With ``claims=False`` only ``K N cycle_start ending_case capped`` (a quick preview).
     """
     a = np.ascontiguousarray(a, dtype=np.int64)
     b = np.ascontiguousarray(b, dtype=np.int64)
     c = np.ascontiguousarray(c, dtype=np.int64)
     _check_triples(a, b, c)
+    if a.size > _CHUNK:  # blocks that fit in cache are ~2x faster than one pass over everything
+        parts = [_evaluate(a[s:s + _CHUNK], b[s:s + _CHUNK], c[s:s + _CHUNK], max_classes, cancel, details, claims)
+                 for s in range(0, a.size, _CHUNK)]
+        return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    return _evaluate(a, b, c, max_classes, cancel, details, claims)
+
+
+def _evaluate(a, b, c, max_classes, cancel, details, claims) -> dict[str, np.ndarray]:
     n = a.size
     it = _iterate_orbits(a, b, c, max_classes, cancel)
     N, capped = it["N"], it["capped"]
@@ -370,6 +381,11 @@ def evaluate_triples(a, b, c, *, max_classes: int = DEFAULT_ATLAS_MAX_CLASSES,
     cycle_start = np.where(case1, N - 1, N)
     capped = capped | (K > max_classes)
     unverified = ~capped & (ending == 0)
+    if not claims:
+        out = dict(K=K, N=N, cycle_start=cycle_start, ending_case=ending, capped=capped)
+        for i in np.flatnonzero(unverified):  # pragma: no cover - would contradict Theorem 3
+            _fill_scalar(out, int(i), (int(a[i]), int(b[i]), int(c[i])), max_classes)
+        return out
 
     # ---- angles (float, for values and display; decisions are exact below)
     p0 = a + c - b
@@ -478,8 +494,9 @@ def _fill_scalar(out: dict, i: int, t: exact.Triple, max_classes: int) -> None: 
     out["K"][i], out["N"][i], out["cycle_start"][i] = o.K, o.first_nonobtuse, o.cycle_start
     out["ending_case"][i] = o.ending_case
     for key in CLAIM_KEYS:
-        out[f"holds:{key}"][i] = bd[key].holds
-        out[f"hyp:{key}"][i] = bd[key].hypothesis_met
+        if f"holds:{key}" in out:
+            out[f"holds:{key}"][i] = bd[key].holds
+            out[f"hyp:{key}"][i] = bd[key].hypothesis_met
 
 
 # ====================================================================== the grid and the Atlas
@@ -621,7 +638,7 @@ def compute_atlas(resolution: int | tuple[int, int] = 256, *, max_classes: int =
     hyp = {k: np.zeros((ny, nx), bool) for k in CLAIM_KEYS}
     capped = np.zeros((ny, nx), bool)
     if chunk_rows is None:
-        chunk_rows = max(1, 65536 // nx)
+        chunk_rows = max(1, _CHUNK // nx)
     i32 = np.iinfo(np.int32)
     # the bottom rows hold the long orbits; small chunks keep progress and cancel responsive
     for j0 in range(0, ny, chunk_rows):
