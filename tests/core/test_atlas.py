@@ -257,3 +257,16 @@ def test_npz_round_trip_and_csv(atlas36):
     row = next(ln.split(",") for ln in lines[1:] if ln.startswith("14,16,"))
     assert float(row[hdr.index("x")]) == atlas36.x[14] and int(row[hdr.index("K")]) == 1
     assert row[hdr.index("holds_lower_bound")] == "1"
+
+
+def test_orbit_only_preview_matches_the_exact_orbit():
+    rng = random.Random(8)
+    ts = random_apex_triples(2**20, 200, rng) + [(2, 1, 1), (1, 1, 1)]
+    ts.append(Triangle.from_vertices([(0, 0), (1, 0), (1 / 256, 1 / 256)]).squared_edges)
+    r = evaluate_list(ts, claims=False)
+    assert "holds:ri_bound" not in r
+    for i, t in enumerate(ts):
+        o = compute_orbit(t)
+        assert (r["K"][i], r["N"][i], r["cycle_start"][i], r["ending_case"][i]) == (
+            o.K, o.first_nonobtuse, o.cycle_start, o.ending_case), t
+    assert evaluate_list(ts[-1:], claims=False, max_classes=20)["capped"][0]

@@ -234,6 +234,39 @@ def _iterate_orbits(a, b, c, max_classes: int, cancel: CancelFn | None):
                 beta_drop=beta_drop)
 
 
+def _iterate_orbits_lean(a, b, c, max_classes: int, cancel: CancelFn | None):
+    """:func:`_iterate_orbits` keeping only what the ending needs (the ``claims=False`` preview)."""
+    n = a.size
+    N = np.zeros(n, np.int64)
+    ta, tb, tc = a.copy(), b.copy(), c.copy()
+    pa, pb, pc = np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64)
+    capped = np.zeros(n, bool)
+    idx = np.flatnonzero(a > b + c)
+    A, B, C = a[idx], b[idx], c[idx]
+    step = 0
+    while idx.size:
+        if step >= max_classes:
+            capped[idx] = True
+            N[idx] = step
+            break
+        if cancel is not None and step % 64 == 63 and cancel():
+            raise ComputationCancelled("The computation was cancelled.")
+        NA, NB, NC = _f(A, B, C)
+        step += 1
+        still = NA > NB + NC
+        if not still.all():
+            done = ~still
+            g = idx[done]
+            N[g] = step
+            ta[g], tb[g], tc[g] = NA[done], NB[done], NC[done]
+            pa[g], pb[g], pc[g] = A[done], B[done], C[done]
+            idx, A, B, C = idx[still], NA[still], NB[still], NC[still]
+        else:
+            A, B, C = NA, NB, NC
+    s0 = a + b - c
+    return dict(N=N, ta=ta, tb=tb, tc=tc, pa=pa, pb=pb, pc=pc, smin=s0, smax=s0, capped=capped)
+
+
 def _area16_float(a, b, c):
     """``16·Area² = 4ac - (a + c - b)²`` computed exactly, then rounded once to float64.
 
@@ -361,7 +394,7 @@ def evaluate_triples(a, b, c, *, max_classes: int = DEFAULT_ATLAS_MAX_CLASSES,
 
 def _evaluate(a, b, c, max_classes, cancel, details, claims) -> dict[str, np.ndarray]:
     n = a.size
-    it = _iterate_orbits(a, b, c, max_classes, cancel)
+    it = (_iterate_orbits if claims else _iterate_orbits_lean)(a, b, c, max_classes, cancel)
     N, capped = it["N"], it["capped"]
     ta, tb, tc = it["ta"], it["tb"], it["tc"]
     pa, pb, pc = it["pa"], it["pb"], it["pc"]
