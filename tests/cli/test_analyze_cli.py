@@ -69,3 +69,16 @@ def test_bad_arguments_give_one_line_and_status_2(argv, msg):
 def test_long_orbits_are_abbreviated(capsys):
     code, out, _ = run(capsys, "analyze", "--vertices", "0", "0", "1", "0", "0.001", "0.001", "--level", "2")
     assert code == 0 and "more rows" in out
+
+
+def test_session_input_takes_the_sessions_level_unless_given(tmp_path, capsys):
+    from fourtle import preset
+    from fourtle.io.session import Session, save_session
+
+    f = tmp_path / "s.json"
+    save_session(f, Session(preset("T4"), level=3))
+    code, out, _ = run(capsys, "analyze", "--session", str(f), "--json")
+    d = json.loads(out)
+    assert d["K"] == 4 and len(d["counts"]["levels"]) == 4
+    code, out, _ = run(capsys, "analyze", "--session", str(f), "--level", "1", "--json")
+    assert len(json.loads(out)["counts"]["levels"]) == 2

@@ -21,8 +21,9 @@ def add_triangle_arguments(p: argparse.ArgumentParser, *, session: bool = False,
 
 
 def add_level_argument(p: argparse.ArgumentParser, default: int = 6) -> None:
-    p.add_argument("--level", type=int, default=default, metavar="M",
-                   help=f"refinement level (default {default})")
+    p.add_argument("--level", type=int, default=None, metavar="M",
+                   help=f"refinement level (default {default}, or the session's)")
+    p.set_defaults(_level_default=default)
 
 
 def triangle_from_args(args: argparse.Namespace) -> Triangle:
@@ -41,6 +42,14 @@ def triangle_from_args(args: argparse.Namespace) -> Triangle:
 
 
 def level_from_args(args: argparse.Namespace) -> int:
-    if args.level < 0:
-        raise InvalidInputError(f"--level must be 0 or more, got {args.level}.")
-    return args.level
+    """``--level`` if given, else the session's level (with ``--session``), else the default."""
+    level = args.level
+    if level is None and getattr(args, "session", None):
+        from ..io.session import load_session
+
+        level = load_session(args.session).level
+    if level is None:
+        level = args._level_default
+    if level < 0:
+        raise InvalidInputError(f"--level must be 0 or more, got {level}.")
+    return level
