@@ -8,6 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
+from .items import fixed_lines, set_text
 
 COLUMNS = ("Claim", "Paper", "Exact", "Holds", "Hyp. met", "Reference")
 HEADER_TIPS = ("The published claim (hover a row for its formula)", "The paper's formula, evaluated as printed",
@@ -38,6 +39,7 @@ class BoundsPanel(QtWidgets.QWidget):
         self.header.setObjectName("boundsHeader")
         self.header.setWordWrap(True)
         self.header.setTextFormat(QtCore.Qt.TextFormat.RichText)
+        fixed_lines(self.header, 3)
         self.table = QtWidgets.QTableWidget(0, len(COLUMNS))
         self.table.setObjectName("boundsTable")
         self.table.setHorizontalHeaderLabels(COLUMNS)
@@ -48,7 +50,9 @@ class BoundsPanel(QtWidgets.QWidget):
         self.table.setWordWrap(False)
         h = self.table.horizontalHeader()
         for c in range(len(COLUMNS)):
-            h.setSectionResizeMode(c, QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
+            # fitted on demand, not on every cell change: ResizeToContents re-measures the whole
+            # column each time a cell's text changes, 60 times a second during a drag
+            h.setSectionResizeMode(c, QtWidgets.QHeaderView.ResizeMode.Interactive)
             self.table.horizontalHeaderItem(c).setToolTip(HEADER_TIPS[c])
         h.setStretchLastSection(True)
         self.table.setToolTip("Each published claim evaluated as printed; hover a row for the formula")
@@ -59,6 +63,7 @@ class BoundsPanel(QtWidgets.QWidget):
         self._keys: list[str] = []
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(lambda _j: self._update_header(self.doc.analysis))
+        document.dragStateChanged.connect(self._fit_columns)
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
@@ -84,17 +89,30 @@ class BoundsPanel(QtWidgets.QWidget):
                    + (f"<br>{b.note}" if b.note else ""))
             for c, text in enumerate(cells):
                 it = self.table.item(r, c)
-                it.setText(text)
-                it.setToolTip(tip)
+                set_text(it, text)
+                if it.toolTip() != tip:
+                    it.setToolTip(tip)
             hold = self.table.item(r, 3)
-            hold.setBackground(holds_bg if b.holds else fails_bg)
-            hold.setForeground(QtGui.QBrush(QtGui.QColor("#146614" if b.holds else "#a00000")))
-            f = hold.font()
-            f.setBold(True)
-            hold.setFont(f)
+            if hold.data(QtCore.Qt.ItemDataRole.UserRole) != b.holds:  # restyle only on a change
+                hold.setData(QtCore.Qt.ItemDataRole.UserRole, b.holds)
+                hold.setBackground(holds_bg if b.holds else fails_bg)
+                hold.setForeground(QtGui.QBrush(QtGui.QColor("#146614" if b.holds else "#a00000")))
+                f = hold.font()
+                f.setBold(True)
+                hold.setFont(f)
             hyp = self.table.item(r, 4)
-            hyp.setForeground(QtGui.QBrush(QtGui.QColor("#000000" if b.hypothesis_met else "#888888")))
+            if hyp.data(QtCore.Qt.ItemDataRole.UserRole) != b.hypothesis_met:
+                hyp.setData(QtCore.Qt.ItemDataRole.UserRole, b.hypothesis_met)
+                hyp.setForeground(QtGui.QBrush(QtGui.QColor("#000000" if b.hypothesis_met else "#888888")))
         self._update_header(a)
+        if not self.doc.dragging:
+            self._fit_columns(False)
+
+    def _fit_columns(self, dragging: bool) -> None:
+        if not dragging:
+            h = self.table.horizontalHeader()
+            for c in range(len(COLUMNS) - 1):  # the last column stretches
+                h.resizeSection(c, max(h.sectionSizeHint(c), self.table.sizeHintForColumn(c)))
 
     def _update_header(self, a) -> None:
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
@@ -109,5 +127,5 @@ class BoundsPanel(QtWidgets.QWidget):
             c = a.classes[j]
             txt += (f"<br>selected <b>{style.class_name(j)}</b>: γ, β, α = {style.angles_text(c.angles_deg)}"
                     f" ({'obtuse' if c.obtuse else 'right' if c.right else 'acute'})")
-        self.header.setText(txt)
+        set_text(self.header, txt)
         self.header.setToolTip(a.orbit.ending_text)

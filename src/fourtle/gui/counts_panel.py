@@ -8,6 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
+from .items import fixed_lines
 
 #: Fraction curves drawn for at most this many classes (the table keeps them all).
 MAX_CURVES = 40
@@ -115,13 +116,15 @@ class CountsPanel(QtWidgets.QWidget):
         self.table.setModel(self.model)
         self.table.setEditTriggers(QtWidgets.QAbstractItemView.EditTrigger.NoEditTriggers)
         self.table.setSelectionMode(QtWidgets.QAbstractItemView.SelectionMode.NoSelection)
-        self.table.horizontalHeader().setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
+        # fitted when the table changes shape, not re-measured on every change (see _on_changed)
+        self.table.horizontalHeader().setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Interactive)
         self.table.verticalHeader().setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Fixed)
         self.table.verticalHeader().setDefaultSectionSize(20)
         self.table.horizontalHeader().sectionClicked.connect(self._header_clicked)
         self.note = QtWidgets.QLabel()
         self.note.setObjectName("countsNote")
         self.note.setWordWrap(True)
+        fixed_lines(self.note, 2)
         self.plot = pg.PlotWidget(background=style.BACKGROUND)
         pi = self.plot.getPlotItem()
         pi.hideButtons()
@@ -135,6 +138,7 @@ class CountsPanel(QtWidgets.QWidget):
         self.vb = pi.getViewBox()
         self.vb.setMouseEnabled(x=False, y=False)
         self._curves: list[pg.PlotDataItem] = []
+        self._key = None
         self._limits: list = []
         self.plot.setToolTip("Fraction of each class per level (Fig. 7); dashed: Corollary 11's limits")
         split = QtWidgets.QSplitter(QtCore.Qt.Orientation.Vertical)
@@ -155,7 +159,15 @@ class CountsPanel(QtWidgets.QWidget):
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
+        # the counts depend only on the orbit's shape (K, the cycle) and the level: during a drag
+        # they rarely change, and then nothing here needs redoing
+        key = (a.level, a.K, a.cycle_start, a.counts.prop10_note)
+        if key == self._key:
+            self.model._a = a  # tooltips show this analysis' angles
+            return
+        self._key = key
         self.model.set_analysis(a)
+        self.table.resizeColumnsToContents()
         self.model.selected = self.doc.selected
         levels = a.counts.levels
         m = np.arange(a.level + 1)

@@ -10,6 +10,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document, Preview
+from .items import fixed_lines, set_html, set_text
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
@@ -121,6 +122,7 @@ class TriangleEditor(QtWidgets.QWidget):
         self.info = QtWidgets.QLabel()
         self.info.setObjectName("editorInfo")
         self.info.setWordWrap(True)
+        fixed_lines(self.info, 2)
         self.info.setTextFormat(QtCore.Qt.TextFormat.RichText)
         self.info.setToolTip("The triangle t₀ being edited: sorted angles γ ≥ β ≥ α")
         lay = QtWidgets.QVBoxLayout(self)
@@ -235,7 +237,7 @@ class TriangleEditor(QtWidgets.QWidget):
             self.angle_labels[k].setPos(v[k, 0] + off[0] * px, v[k, 1] + off[1] * py)
             txt = f"{VERTEX_NAMES[k]}  {angles[k]:.3f}°" if valid else VERTEX_NAMES[k]
             sel = "<u>" if k == self.selected_vertex else ""
-            self.angle_labels[k].setHtml(
+            set_html(self.angle_labels[k],
                 f"<span style='font-size:11pt; font-weight:bold; background:rgba(255,255,255,200)'>"
                 f"{sel}{txt}{'</u>' if sel else ''}</span>")
             i, j = (k + 1) % 3, (k + 2) % 3
@@ -252,13 +254,13 @@ class TriangleEditor(QtWidgets.QWidget):
             on_screen = np.hypot(*(scr[j] - scr[i]))
             txt = f"{lengths[k]:.4g}" if valid and on_screen > 90 else ""
             colour = style.OBTUSE if longest else "#333333"
-            self.edge_labels[k].setHtml(
+            set_html(self.edge_labels[k],
                 f"<span style='font-size:10pt; color:{colour}; background:rgba(255,255,255,180)'>"
                 f"{txt}{' (longest)' if longest and txt else ''}</span>")
 
     def _update_info(self) -> None:
         if self._error:
-            self.info.setText(f"<b style='color:{style.DEGENERATE}'>Degenerate triangle:</b> "
+            set_text(self.info, f"<b style='color:{style.DEGENERATE}'>Degenerate triangle:</b> "
                               f"{self._error} The other views keep the last valid triangle.")
             return
         t = self.doc.triangle
@@ -278,7 +280,7 @@ class TriangleEditor(QtWidgets.QWidget):
                + ", &nbsp;".join(edges))
         if self.snap:
             txt += f" &nbsp;·&nbsp; snapping to 1/{round(1 / self.grid_step)}"
-        self.info.setText(txt)
+        set_text(self.info, txt)
 
     # ------------------------------------------------------------------ view -> document
     def _snapped(self, p):

@@ -9,6 +9,7 @@ from PySide6 import QtCore, QtWidgets
 from ..core.shape_space import EQUILATERAL, boundary_curves
 from . import style
 from .document import Document
+from .items import ItemPool, fixed_lines, frame, set_html, set_text
 
 #: Apexes labelled with their index up to this many.
 MAX_LABELS = 30
@@ -42,7 +43,7 @@ class EvolutionView(QtWidgets.QWidget):
             self.vb.addItem(pg.PlotCurveItem(c[:, 0], c[:, 1], pen=pen))
         rc = curves["right_circle"]
         self.vb.addItem(pg.PlotCurveItem(rc[:, 0], rc[:, 1],
-                                         pen=pg.mkPen("#d62728", width=1.5, style=QtCore.Qt.PenStyle.DashLine)))
+                                         pen=pg.mkPen("#d62728", width=1.5)))  # solid: dashes cost a frame
         eq = pg.ScatterPlotItem([EQUILATERAL[0]], [EQUILATERAL[1]], symbol="star", size=16,
                                 brush=pg.mkBrush("#ffd700"), pen=pg.mkPen("k"))
         eq.setToolTip("The equilateral apex 1/2 + i√3/2")
@@ -64,11 +65,13 @@ class EvolutionView(QtWidgets.QWidget):
         self.vb.addItem(self.points)
         self.selected_point = pg.ScatterPlotItem(size=20, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2.5))
         self.vb.addItem(self.selected_point)
-        self._labels: list[pg.TextItem] = []
+        self._labels = ItemPool(self.vb, lambda: pg.TextItem(anchor=(-0.3, 1.0)))
         self._z = np.zeros((0, 2))
+        self._brushes: list = []
         self.caption = QtWidgets.QLabel()
         self.caption.setObjectName("evolutionCaption")
         self.caption.setWordWrap(True)
+        fixed_lines(self.caption, 2)
         self.zoom = QtWidgets.QCheckBox("zoom to the orbit")
         self.zoom.setObjectName("evolutionZoom")
         self.zoom.setChecked(True)
@@ -93,20 +96,20 @@ class EvolutionView(QtWidgets.QWidget):
         z = a.apexes
         self._z = z
         self.path.setData(z[:, 0], z[:, 1])
-        brushes = [pg.mkBrush(style.class_color(j)) for j in range(len(z))]
+        while len(self._brushes) < len(z):
+            self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
+        brushes = self._brushes[:len(z)]
         self.points.setData(x=z[:, 0], y=z[:, 1], brush=brushes, data=np.arange(len(z)))
-        for t in self._labels:
-            self.vb.removeItem(t)
-        self._labels = []
+        self._labels.begin()
         if len(z) <= MAX_LABELS:
             for j, (x, y) in enumerate(z):
-                t = pg.TextItem(html=f"<span style='font-size:8pt'>{j}</span>", anchor=(-0.3, 1.0))
+                t = self._labels.take()
+                set_html(t, f"<span style='font-size:8pt'>{j}</span>")
                 t.setPos(x, y)
-                self.vb.addItem(t)
-                self._labels.append(t)
+        self._labels.end()
         self._frame()
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
-        self.caption.setText(f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], joined in orbit "
+        set_text(self.caption, f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], joined in orbit "
                              f"order; ends in {cyc}")
         self._on_selection(self.doc.selected)
 
@@ -118,7 +121,7 @@ class EvolutionView(QtWidgets.QWidget):
         size = max(float(max(hi - lo)), 0.05)
         c = (lo + hi) / 2
         h = 0.6 * size
-        self.vb.setRange(xRange=(c[0] - h, c[0] + h), yRange=(max(-0.01, c[1] - h), c[1] + h), padding=0)
+        frame(self.vb, c[0] - h, c[0] + h, max(-0.01, c[1] - h), c[1] + h, self.doc.dragging)
 
     def _on_selection(self, j: int) -> None:
         if 0 <= j < len(self._z):

@@ -11,6 +11,7 @@ from .dialogs import AboutDialog, ExactEntryDialog
 from .document import Document
 from .editor import GRID_STEPS, TriangleEditor
 from .evolution_view import EvolutionView
+from .items import set_text
 from .mesh_view import MAX_DRAWN_LEVEL, MeshView
 from .strip_view import StripView
 
@@ -213,6 +214,11 @@ class MainWindow(QtWidgets.QMainWindow):
     def _build_status(self) -> None:
         self.status_label = QtWidgets.QLabel()
         self.status_label.setObjectName("statusSummary")
+        # fixed width: a summary that changes width every frame re-lays out the status bar
+        sample = "custom triangle: γ = 179.999°, β = 179.999°, α = 179.999°  ·  K = 99999  ·  level 40: 1,208,925,819,614,629,174,706,176 triangles"
+        self.status_label.setFixedWidth(self.status_label.fontMetrics().horizontalAdvance(sample) + 8)
+        self.status_label.setAlignment(QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter)
+        self.status_label.setAutoFillBackground(True)
         self.statusBar().addPermanentWidget(self.status_label)
 
     # ------------------------------------------------------------------ reactions
@@ -220,7 +226,7 @@ class MainWindow(QtWidgets.QMainWindow):
         t = a.triangle
         g, b, al = t.angles_deg
         name = t.name or "custom triangle"
-        self.status_label.setText(f"{name}: γ = {g:.3f}°, β = {b:.3f}°, α = {al:.3f}°  ·  K = {a.K}"
+        set_text(self.status_label, f"{name}: γ = {g:.3f}°, β = {b:.3f}°, α = {al:.3f}°  ·  K = {a.K}"
                                   f"  ·  level {a.level}: {4**a.level:,} triangles")
         dirty = "" if self._clean else " *"
         self.setWindowTitle(f"fourtle — 4T-LE Explorer — {name}{dirty}")

@@ -10,11 +10,13 @@ from ..core.errors import LevelTooLargeError
 from ..core.mesh import Mesh, refine
 from . import style
 from .document import MAX_LEVEL, Document
+from .items import fixed_lines, frame, set_text
 
 #: Finest level drawn (4^9 = 262,144 faces, ~0.3 s to draw); above it the view says so.
 MAX_DRAWN_LEVEL = 9
-#: Finest level drawn while a vertex is dragged (a frame's worth of painting).
-DRAG_LEVEL = 6
+#: Finest level drawn while a vertex is dragged: 1,024 faces paint in a few ms, so the whole
+#: window keeps up with the mouse; 4,096 take about as long as every other view together.
+DRAG_LEVEL = 5
 #: Face outlines are drawn up to this level; finer, they would only darken the fill.
 EDGES_LEVEL = 4
 #: Triangles flatter than this (height / width) are stretched vertically unless "true shape"
@@ -105,6 +107,7 @@ class MeshView(QtWidgets.QWidget):
         super().__init__(parent)
         self.doc = document
         self.drawn_level: int | None = None
+        self._ratio = None
         self.mesh: Mesh | None = None
         self._mesh_key = None
 
@@ -152,8 +155,10 @@ class MeshView(QtWidgets.QWidget):
         self.status = QtWidgets.QLabel()
         self.status.setObjectName("meshStatus")
         self.status.setWordWrap(True)
+        fixed_lines(self.status, 3)
         self.hover_label = QtWidgets.QLabel(" ")
         self.hover_label.setObjectName("meshHover")
+        fixed_lines(self.hover_label, 1)
         self.true_shape = QtWidgets.QCheckBox("true shape")
         self.true_shape.setObjectName("meshTrueShape")
         self.true_shape.setToolTip("Equal aspect always; unchecked, very flat triangles are stretched "
@@ -215,9 +220,14 @@ class MeshView(QtWidgets.QWidget):
         if not self.true_shape.isChecked() and min(w, h) < FLAT * max(w, h):
             self.stretch = STRETCHED * max(w, h) / min(w, h)
         # pyqtgraph's ratio is the view's y-pixels per x-pixel of one data unit
-        self.vb.setAspectLocked(True, ratio=1.0 / self.stretch if h < w else self.stretch)
-        self.vb.setRange(xRange=(v[:, 0].min(), v[:, 0].max()), yRange=(v[:, 1].min(), v[:, 1].max()),
-                         padding=0.04)
+        ratio = 1.0 / self.stretch if h < w else self.stretch
+        live = self.doc.dragging
+        if ratio != self._ratio:
+            self.vb.setAspectLocked(True, ratio=ratio)
+            self._ratio = ratio
+            live = False
+        pw, ph = 0.04 * (w or 1), 0.04 * (h or 1)
+        frame(self.vb, v[:, 0].min() - pw, v[:, 0].max() + pw, v[:, 1].min() - ph, v[:, 1].max() + ph, live)
         self._update_status(a)
 
     def _update_status(self, a) -> None:
@@ -235,32 +245,44 @@ class MeshView(QtWidgets.QWidget):
                    f"shown at level {d}. The counts stay exact.")
         if getattr(self, "stretch", 1.0) > 1.0:
             txt += f" Stretched ×{self.stretch:.3g} across its longest side to be seen (see “true shape”)."
-        self.status.setText(txt)
+        set_text(self.status, txt)
 
     def _update_legend(self, a) -> None:
         present = min(a.level + 1, a.K) if self.drawn_level is None else min(self.drawn_level + 1, a.K)
         counts = a.counts.levels[self.drawn_level if self.drawn_level is not None else a.level]
-        self.legend.blockSignals(True)
-        self.legend.clear()
         shown = min(present, 60)  # a legend of thousands helps nobody; the counts table has them
+        rows = shown + (1 if present > shown else 0)
+        self.legend.blockSignals(True)
+        # items are reused: rebuilding the list on every frame of a drag is what costs
+        while self.legend.count() > rows:
+            self.legend.takeItem(self.legend.count() - 1)
+        while self.legend.count() < rows:
+            self.legend.addItem(QtWidgets.QListWidgetItem())
         for j in range(shown):
             c = a.classes[j]
-            pm = QtGui.QPixmap(14, 14)
-            pm.fill(style.class_color(j))
-            it = QtWidgets.QListWidgetItem(QtGui.QIcon(pm), f"{style.class_name(j)}  "
-                                           f"{c.angles_deg[0]:.1f}° {c.angles_deg[1]:.1f}° "
-                                           f"{c.angles_deg[2]:.1f}°")
-            it.setData(QtCore.Qt.ItemDataRole.UserRole, j)
+            it = self.legend.item(j)
+            if it.data(QtCore.Qt.ItemDataRole.UserRole) != j:
+                it.setData(QtCore.Qt.ItemDataRole.UserRole, j)
+                it.setIcon(self._icon(j))
+            g, b, al = c.angles_deg
+            set_text(it, f"{style.class_name(j)}  {g:.1f}° {b:.1f}° {al:.1f}°")
             cnt = counts[j] if j < len(counts) else 0
             it.setToolTip(f"{style.class_name(j)}: γ, β, α = {style.angles_text(c.angles_deg)} "
                           f"({'obtuse' if c.obtuse else 'right' if c.right else 'acute'}); "
                           f"{cnt:,} faces at this level")
-            self.legend.addItem(it)
-            if j == self.doc.selected:
-                it.setSelected(True)
+            if it.isSelected() != (j == self.doc.selected):
+                it.setSelected(j == self.doc.selected)
         if present > shown:
-            self.legend.addItem(f"… {present - shown} more classes")
+            it = self.legend.item(shown)
+            it.setData(QtCore.Qt.ItemDataRole.UserRole, None)
+            it.setIcon(QtGui.QIcon())
+            set_text(it, f"… {present - shown} more classes")
         self.legend.blockSignals(False)
+
+    def _icon(self, j: int) -> QtGui.QIcon:
+        pm = QtGui.QPixmap(14, 14)
+        pm.fill(style.class_color(j))
+        return QtGui.QIcon(pm)
 
     def _on_selection(self, j: int) -> None:
         self.item.set_selected(j)

@@ -8,6 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
+from .items import ItemPool, fixed_lines, frame, set_html, set_text
 
 _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 
@@ -37,10 +38,16 @@ class StripView(QtWidgets.QWidget):
         pi.setMenuEnabled(False)
         for ax in ("left", "bottom"):
             pi.getAxis(ax).enableAutoSIPrefix(False)
-        pi.showGrid(x=True, y=True, alpha=0.15)
         self.vb = pi.getViewBox()
-        self._items: list = []
-        self._sel_label = None
+        self._obtuse_item = self._group_item(style.OBTUSE)
+        self._nonobtuse_item = self._group_item(style.NONOBTUSE)
+        self._lines = ItemPool(self.vb, pg.PlotCurveItem)
+        self._ticks = ItemPool(self.vb, lambda: pg.PlotCurveItem(pen=pg.mkPen("#d62728", width=2)))
+        self._texts = ItemPool(self.vb, lambda: _text_item(40))
+        self._line_labels = ItemPool(self.vb, lambda: _text_item(40, anchor=(0, 1)))
+        self._pools = (self._lines, self._ticks, self._texts, self._line_labels)
+        self._sel_label = _text_item(41)
+        self.vb.addItem(self._sel_label)
         self._sel_item = QtWidgets.QGraphicsPathItem()
         self._sel_item.setPen(pg.mkPen(style.HIGHLIGHT, width=3, cosmetic=True))
         self._sel_item.setZValue(30)
@@ -48,6 +55,7 @@ class StripView(QtWidgets.QWidget):
         self.caption = QtWidgets.QLabel()
         self.caption.setObjectName("stripCaption")
         self.caption.setWordWrap(True)
+        fixed_lines(self.caption, 2)
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addWidget(self.caption)
@@ -58,53 +66,43 @@ class StripView(QtWidgets.QWidget):
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
-        for it in self._items:
-            self.vb.removeItem(it)
-        self._items = []
-        self._sel_label = None
         strip = a.strip
         tris = strip.triangles
         self._verts = np.array([t.vertices for t in tris], float)  # (n, 3, 2)
-        obt = [t for t in tris if t.obtuse]
-        non = [t for t in tris if not t.obtuse]
-        for group, colour, name in ((obt, style.OBTUSE, "obtuse"), (non, style.NONOBTUSE, "non-obtuse")):
-            item = QtWidgets.QGraphicsPathItem(_triangles_path(group))
-            c = QtGui.QColor(colour)
-            c.setAlpha(90)
-            item.setBrush(QtGui.QBrush(c))
-            item.setPen(pg.mkPen(colour, width=1.2, cosmetic=True))
-            self._add(item)
-        lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
+        self._obtuse_item.setPath(_triangles_path(t for t in tris if t.obtuse))
+        self._nonobtuse_item.setPath(_triangles_path(t for t in tris if not t.obtuse))
+        for pool in self._pools:
+            pool.begin()
         for r, run in enumerate(strip.runs):
             self._draw_run(r, run, self._verts[run.first:run.last + 1])
         # chained triangles share vertices and their centroids crowd: label only the first,
         # the cycle at the end and where a run starts (the selected one is labelled on select)
         marked = {0, a.cycle_start, len(tris) - 1} | {r.first for r in strip.runs}
         for k in sorted(j for j in marked if j < len(tris)):
-            self._label(k, tris[k])
+            self._label(self._texts.take(), k, tris[k])
+        for pool in self._pools:
+            pool.end()
+        lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
         pad = 0.05 * max(hi - lo)
-        self.vb.setRange(xRange=(lo[0] - pad, hi[0] + pad), yRange=(lo[1] - pad, hi[1] + pad), padding=0)
+        frame(self.vb, lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad, self.doc.dragging)
         r0 = strip.runs[0]
         more = f"; the pattern turns {len(strip.runs) - 1}× (new lines r, s)" if len(strip.runs) > 1 else ""
         shown = "" if len(tris) == a.K else f" (first {len(tris)} of K = {a.K})"
-        self.caption.setText(
-            f"<span style='color:{style.OBTUSE}'>■</span> obtuse &nbsp;"
-            f"<span style='color:{style.NONOBTUSE}'>■</span> non-obtuse &nbsp;·&nbsp; "
-            f"{len(tris)} triangles{shown} between r and s; <span style='color:#d62728'>cos β₀ = "
-            f"{r0.projection:.4f}</span> holds φ₀ = {r0.phi:.3f} pieces |AC| = {r0.base:.4f}; "
-            f"height sin β₀ = {r0.height:.4f}{more}")
+        set_text(self.caption,
+                 f"<span style='color:{style.OBTUSE}'>■</span> obtuse &nbsp;"
+                 f"<span style='color:{style.NONOBTUSE}'>■</span> non-obtuse &nbsp;·&nbsp; "
+                 f"{len(tris)} triangles{shown} between r and s; <span style='color:#d62728'>cos β₀ = "
+                 f"{r0.projection:.4f}</span> holds φ₀ = {r0.phi:.3f} pieces |AC| = {r0.base:.4f}; "
+                 f"height sin β₀ = {r0.height:.4f}{more}")
         self._on_selection(self.doc.selected)
 
-    def _label(self, k: int, t, selected: bool = False):
+    @staticmethod
+    def _label(item: pg.TextItem, k: int, t, selected: bool = False) -> None:
         c = np.mean(t.vertices, axis=0)
         weight = "bold" if selected else "normal"
-        txt = pg.TextItem(html=f"<span style='font-size:9pt; font-weight:{weight}; "
-                          f"background:rgba(255,255,255,190)'>t{k}</span>", anchor=(0.5, 0.5))
-        txt.setPos(c[0], c[1])
-        txt.setZValue(40)
-        self.vb.addItem(txt)
-        self._items.append(txt)
-        return txt
+        set_html(item, f"<span style='font-size:9pt; font-weight:{weight}; "
+                       f"background:rgba(255,255,255,190)'>t{k}</span>")
+        item.setPos(c[0], c[1])
 
     def _draw_run(self, r: int, run, verts: np.ndarray) -> None:
         o, d, n = (np.asarray(x) for x in (run.origin, run.direction, run.normal))
@@ -115,47 +113,53 @@ class StripView(QtWidgets.QWidget):
         for off, name in ((0.0, "r"), (run.height, "s")):
             a = o + n * off + d * (t0 - ext)
             b = o + n * off + d * (t1 + ext)
-            line = pg.PlotCurveItem([a[0], b[0]], [a[1], b[1]],
-                                    pen=pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DashLine))
-            self._add(line)
-            lab = pg.TextItem(html=f"<i style='font-size:11pt; color:{colour}'>{name}"
-                              f"{'' if r == 0 else str(r + 1)}</i>", anchor=(0, 1))
+            line = self._lines.take()
+            line.setData([a[0], b[0]], [a[1], b[1]])
+            line.setPen(pg.mkPen(colour, width=1.2))  # solid: dashed pens are slow to rasterize
+            lab = self._line_labels.take()
+            set_html(lab, f"<i style='font-size:11pt; color:{colour}'>{name}{'' if r == 0 else str(r + 1)}</i>")
             at = o + n * off + d * t0
             lab.setPos(at[0], at[1])
-            self._add(lab)
         # the segment cos β on r, cut into pieces of the shortest edge (Lemma 6)
         k = np.arange(int(np.floor(run.phi + 1e-12)) + 1)
         ticks = o + np.outer(k * run.base, d)
         end = o + d * run.projection
-        seg = pg.PlotCurveItem([o[0], end[0]], [o[1], end[1]], pen=pg.mkPen("#d62728", width=3))
-        self._add(seg)
-        tick = pg.ScatterPlotItem(np.r_[ticks[:, 0], end[0]], np.r_[ticks[:, 1], end[1]],
-                                  symbol="|", size=12, pen=pg.mkPen("#d62728", width=2), brush=None)
+        seg = self._lines.take()
+        seg.setData([o[0], end[0]], [o[1], end[1]])
+        seg.setPen(pg.mkPen("#d62728", width=3))
+        # ticks as short segments across r: one curve item, far cheaper than a scatter per frame
+        marks = np.vstack([ticks, end])
+        h = 0.04 * max(run.height, run.projection) * n
+        seg_pts = np.empty((2 * len(marks), 2))
+        seg_pts[0::2] = marks - h
+        seg_pts[1::2] = marks + h
+        tick = self._ticks.take()
+        tick.setData(seg_pts[:, 0], seg_pts[:, 1], connect="pairs")
         tick.setToolTip(f"cos β of t{run.first} on r, cut into pieces of length |AC| = {run.base:.4g}: "
                         f"φ = {run.phi:.4f}")
-        self._add(tick)
         if r > 0:
             c = verts[0].mean(0)
-            lab = pg.TextItem(html=f"<b style='color:{colour}'>new run at t{run.first}</b>",
-                              anchor=(0.5, 1.5))
+            lab = self._texts.take()
+            set_html(lab, f"<b style='color:{colour}'>new run at t{run.first}</b>")
             lab.setPos(c[0], c[1])
-            self._add(lab)
-
-    def _add(self, item) -> None:
-        self.vb.addItem(item)
-        self._items.append(item)
 
     def _on_selection(self, j: int) -> None:
-        if self._sel_label is not None:
-            self.vb.removeItem(self._sel_label)
-            self._items.remove(self._sel_label)
-            self._sel_label = None
         if 0 <= j < len(self._verts):
-            v = self._verts[j]
-            self._sel_item.setPath(_poly_path(v))
-            self._sel_label = self._label(j, self.doc.analysis.strip.triangles[j], selected=True)
+            self._sel_item.setPath(_poly_path(self._verts[j]))
+            self._label(self._sel_label, j, self.doc.analysis.strip.triangles[j], selected=True)
+            self._sel_label.show()
         else:
             self._sel_item.setPath(QtGui.QPainterPath())
+            self._sel_label.hide()
+
+    def _group_item(self, colour: str) -> QtWidgets.QGraphicsPathItem:
+        item = QtWidgets.QGraphicsPathItem()
+        c = QtGui.QColor(colour)
+        c.setAlpha(90)
+        item.setBrush(QtGui.QBrush(c))
+        item.setPen(pg.mkPen(colour, width=1.2, cosmetic=True))
+        self.vb.addItem(item)
+        return item
 
     def triangle_at(self, x: float, y: float) -> int:
         """Index of the strip triangle under ``(x, y)``, -1 if none."""
@@ -178,6 +182,12 @@ class StripView(QtWidgets.QWidget):
         j = self.triangle_at(p.x(), p.y())
         if j >= 0:
             self.doc.select(-1 if j == self.doc.selected else j)
+
+
+def _text_item(z: float, anchor=(0.5, 0.5)) -> pg.TextItem:
+    t = pg.TextItem(anchor=anchor)
+    t.setZValue(z)
+    return t
 
 
 def _poly_path(v: np.ndarray) -> QtGui.QPainterPath:

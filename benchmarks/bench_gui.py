@@ -1,0 +1,168 @@
+"""How fast the window follows a dragged vertex, and how fast it first appears.
+
+For levels 4, 6 and 8: the time from one vertex move (``Document.drag_to``, the editor's call
+during a mouse drag) to every view repainted (the event queue drained, then the whole window
+repainted synchronously, offscreen), median and 95th percentile over 200 moves.  The document's
+frame throttle is off, so every move is analysed and drawn; the mesh view degrades fine levels
+during the drag as it does for a user.  Then the time from launching a fresh Python process to
+the window's first paint.  Prints a table and writes ``benchmarks/results/bench_gui.json``.
+
+    QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui.py [--moves 200] [--launches 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+TARGETS_MS = {4: None, 6: 16.0, 8: 50.0}
+FIRST_PAINT_TARGET_S = 1.5
+
+_CHILD = r"""
+import time, os, sys, tempfile
+t_import = time.perf_counter()
+from fourtle.gui.app import application, build_window
+from PySide6 import QtCore
+app = application()
+settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
+win = build_window(settings=settings)
+
+class FirstPaint(QtCore.QObject):
+    def eventFilter(self, obj, ev):
+        if ev.type() == QtCore.QEvent.Type.Paint:
+            # children paint in the same cycle; report when the loop is back
+            QtCore.QTimer.singleShot(0, self.done)
+            obj.removeEventFilter(self)
+        return False
+    def done(self):
+        print("painted", flush=True)
+        app.quit()
+
+f = FirstPaint()
+win.installEventFilter(f)
+win.resize(1600, 1000)
+win.show()
+app.exec()
+"""
+
+
+def percentile(xs, q):
+    s = sorted(xs)
+    k = (len(s) - 1) * q
+    lo, hi = math.floor(k), math.ceil(k)
+    return s[lo] + (s[hi] - s[lo]) * (k - lo)
+
+
+def bench_moves(levels, moves):
+    from PySide6 import QtCore
+
+    from fourtle import preset
+    from fourtle.gui.app import application
+    from fourtle.gui.document import Document
+    from fourtle.gui.main_window import MainWindow
+    from fourtle.gui.mesh_view import DRAG_LEVEL, MAX_DRAWN_LEVEL
+
+    app = application()
+    tmp = tempfile.mkdtemp()
+    settings = QtCore.QSettings(os.path.join(tmp, "f.ini"), QtCore.QSettings.Format.IniFormat)
+    doc = Document(preset("T1"), level=4, throttle_ms=0)
+    win = MainWindow(doc, settings)
+    win.resize(1600, 1000)
+    win.show()
+    for _ in range(5):
+        app.processEvents()
+    rows = []
+    x0, y0 = doc.triangle.vertices[2]
+    for level in levels:
+        doc.set_level(level)
+        app.processEvents()
+        win.repaint()
+        times = []
+        doc.begin_drag(2)
+        for i in range(moves + 10):
+            # a small circle around the apex: T1 stays obtuse with K near 15
+            th = 2 * math.pi * i / 50
+            p = (x0 + 0.004 * math.cos(th), y0 + 0.004 * math.sin(th))
+            t0 = time.perf_counter()
+            doc.drag_to(2, p)
+            app.processEvents()
+            win.repaint()
+            t1 = time.perf_counter()
+            if i >= 10:  # the first moves warm caches (fonts, paths)
+                times.append((t1 - t0) * 1000)
+        drawn = win.mesh_view.drawn_level
+        doc.end_drag()
+        t0 = time.perf_counter()
+        app.processEvents()
+        win.repaint()
+        settle = (time.perf_counter() - t0) * 1000
+        rows.append({
+            "level": level, "moves": moves, "drawn_level_during_drag": drawn,
+            "median_ms": statistics.median(times), "p95_ms": percentile(times, 0.95),
+            "max_ms": max(times), "final_redraw_ms": settle, "target_p95_ms": TARGETS_MS.get(level),
+        })
+    win.close()
+    return rows, {"DRAG_LEVEL": DRAG_LEVEL, "MAX_DRAWN_LEVEL": MAX_DRAWN_LEVEL}
+
+
+def bench_launch(n):
+    out = []
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
+    for _ in range(n):
+        t0 = time.perf_counter()
+        p = subprocess.Popen([sys.executable, "-c", _CHILD], stdout=subprocess.PIPE, text=True, env=env)
+        line = p.stdout.readline()
+        t1 = time.perf_counter()
+        p.wait(timeout=30)
+        if line.strip() != "painted":
+            raise RuntimeError("the window did not report its first paint")
+        out.append(t1 - t0)
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--moves", type=int, default=200)
+    ap.add_argument("--launches", type=int, default=3)
+    ap.add_argument("--levels", type=int, nargs="+", default=[4, 6, 8])
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_gui.json"))
+    args = ap.parse_args(argv)
+    rows, config = bench_moves(args.levels, args.moves)
+    launches = bench_launch(args.launches)
+    print(f"vertex move -> every view repainted (offscreen, T1, {args.moves} moves, 1600x1000 window)")
+    print(f"{'level':>5}  {'drawn':>5}  {'median ms':>9}  {'p95 ms':>7}  {'max ms':>7}  {'target p95':>10}  "
+          f"{'after drag ms':>13}")
+    for r in rows:
+        tgt = f"< {r['target_p95_ms']:g}" if r["target_p95_ms"] else "—"
+        ok = "" if not r["target_p95_ms"] else (" ok" if r["p95_ms"] < r["target_p95_ms"] else " MISSED")
+        print(f"{r['level']:>5}  {r['drawn_level_during_drag']:>5}  {r['median_ms']:>9.2f}  {r['p95_ms']:>7.2f}  "
+              f"{r['max_ms']:>7.2f}  {tgt:>10}{ok}  {r['final_redraw_ms']:>13.1f}")
+    med = statistics.median(launches)
+    print(f"launch -> first painted window: median {med:.2f} s over {len(launches)} "
+          f"({', '.join(f'{x:.2f}' for x in launches)}), target < {FIRST_PAINT_TARGET_S} s"
+          f"{' ok' if med < FIRST_PAINT_TARGET_S else ' MISSED'}")
+    result = {
+        "moves": rows, "config": config,
+        "first_paint_s": {"runs": launches, "median": med, "target": FIRST_PAINT_TARGET_S},
+        "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
+                    "qpa": os.environ.get("QT_QPA_PLATFORM")},
+    }
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,86 @@
+"""Graphics helpers shared by the views: reused items and a framing rule for live drags.
+
+A live drag re-draws every view up to 60 times a second; creating and destroying pyqtgraph
+items on each frame costs more than drawing them, so views keep pools and change only what
+changed.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import pyqtgraph as pg
+from PySide6 import QtCore
+
+
+class ItemPool:
+    """Items of one kind in one view box, reused from one redraw to the next.
+
+    Call :meth:`begin`, then :meth:`take` for each item the picture needs, then :meth:`end`,
+    which hides the ones not taken this time.
+    """
+
+    def __init__(self, vb: pg.ViewBox, factory: Callable[[], object]):
+        self._vb, self._factory = vb, factory
+        self._items: list = []
+        self._used = 0
+
+    def begin(self) -> None:
+        self._used = 0
+
+    def take(self):
+        if self._used < len(self._items):
+            item = self._items[self._used]
+        else:
+            item = self._factory()
+            self._vb.addItem(item)
+            self._items.append(item)
+        self._used += 1
+        item.setVisible(True)
+        return item
+
+    def end(self) -> None:
+        for item in self._items[self._used:]:
+            item.setVisible(False)
+
+
+def set_html(item: pg.TextItem, html: str) -> None:
+    """``setHtml`` only when the text changes (re-laying out rich text is the slow part)."""
+    if getattr(item, "_fourtle_html", None) != html:
+        item.setHtml(html)
+        item._fourtle_html = html
+
+
+def set_text(widget, text: str) -> None:
+    """``setText`` on a label or table item only when the text changes."""
+    if widget.text() != text:
+        widget.setText(text)
+
+
+def frame(vb: pg.ViewBox, x0: float, x1: float, y0: float, y1: float, live: bool) -> None:
+    """Show ``[x0, x1] × [y0, y1]`` in ``vb``.
+
+    During a drag (``live``) the view stays still while the picture fits and fills at least half
+    of it: a view that re-zooms on every frame is hard to watch and re-lays out its axes.
+    """
+    if live:
+        (vx0, vx1), (vy0, vy1) = vb.viewRange()
+        inside = vx0 <= x0 and x1 <= vx1 and vy0 <= y0 and y1 <= vy1
+        big = max((x1 - x0) / max(vx1 - vx0, 1e-300), (y1 - y0) / max(vy1 - vy0, 1e-300)) > 0.5
+        if inside and big:
+            return
+    vb.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0)
+
+
+def fixed_lines(label, lines: int) -> None:
+    """Give a caption a fixed height of ``lines`` text lines.
+
+    A label whose size may change makes its new text re-run the window's layout and repaint
+    every dock, once per frame of a drag; a fixed size confines the repaint to the label.
+    """
+    # opaque: a transparent label's every change repaints each ancestor under it, up to the window
+    label.setAutoFillBackground(True)
+    label.setAttribute(QtCore.Qt.WidgetAttribute.WA_OpaquePaintEvent, True)
+    fm = label.fontMetrics()
+    label.setFixedHeight(lines * fm.lineSpacing() + 4)
+    label.setAlignment(label.alignment() | QtCore.Qt.AlignmentFlag.AlignTop)
