@@ -11,8 +11,10 @@ from .dialogs import AboutDialog, ExactEntryDialog
 from .document import Document
 from .editor import GRID_STEPS, TriangleEditor
 from .evolution_view import EvolutionView
+from .export_actions import install_export
 from .items import set_text
 from .mesh_view import MAX_DRAWN_LEVEL, MeshView
+from .session_actions import install_sessions
 from .strip_view import StripView
 
 #: Bump when the dock layout changes, so an old saved state is not applied to new docks.
@@ -61,6 +63,8 @@ class MainWindow(QtWidgets.QMainWindow):
         self.resize(1600, 1000)
         self._default_state = self.saveState(STATE_VERSION)
         self.restore_settings()
+        install_export(self)
+        install_sessions(self)
 
     # ------------------------------------------------------------------ construction
     def _build_docks(self) -> None:

@@ -1,0 +1,498 @@
+"""File > Export, the views' context menus and the export shortcuts of the main window.
+
+Every action is a dialog in front of a plain function that takes a path (:func:`export_view`,
+:func:`export_table`, :func:`export_analysis`, :func:`export_mesh`, :func:`copy_view`), so tests
+and scripts run the same code without dialogs.  The dialogs themselves are module functions
+(:func:`ask_picture`, :func:`ask_path`) that a test can replace.
+
+A view's picture is its plot: the same pixels as on screen for PNG, vector for SVG (see
+:mod:`fourtle.gui.export`).  A size in pixels lays the view out at that size for the export
+(the plot is resized, rendered, and put back), so an aspect-locked picture is never stretched.
+Errors become a message box and a status message, never a traceback.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from dataclasses import dataclass
+from typing import Callable, Iterator
+
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from ..core.errors import FourtleError
+from . import export as ex
+
+#: name -> (menu title, attribute of the window holding the view); the view's ``.plot`` is drawn
+VIEWS: dict[str, tuple[str, str]] = {
+    "editor": ("Editor", "editor"),
+    "mesh": ("Mesh", "mesh_view"),
+    "strip": ("Strip", "strip_view"),
+    "evolution": ("Evolution", "evolution_view"),
+    "counts-plot": ("Counts plot", "counts_panel"),
+}
+#: what ``export_view`` accepts: every view and the whole window
+PICTURES = (*VIEWS, "window")
+TABLES = {"bounds": "Bounds table", "counts": "Counts table"}
+MESH_FILTER = "VTK XML (*.vtu);;Gmsh (*.msh);;Wavefront OBJ (*.obj)"
+#: smallest and largest side of a picture laid out at a chosen size
+MIN_SIDE, MAX_SIDE = 16, 8000
+
+
+@dataclass(frozen=True)
+class PictureOptions:
+    """What the picture dialog asks: where, and how big."""
+
+    path: str
+    size: tuple[int, int] | None = None  # lay the view out at this size (pixels / SVG units)
+    scale: float = 1.0                   # PNG only: pixels per screen pixel
+    transparent: bool = False
+
+
+# ================================================================================ targets
+def view_widget(window, name: str) -> QtWidgets.QWidget:
+    """The whole view (plot, caption, controls) called ``name`` in ``window``."""
+    if name == "window":
+        return window
+    try:
+        return getattr(window, VIEWS[name][1])
+    except KeyError:
+        raise ex.ExportError(f"There is no view called {name!r}; choose one of {', '.join(PICTURES)}.") from None
+
+
+def view_target(window, name: str) -> QtWidgets.QWidget:
+    """What a picture of ``name`` shows: the view's plot, or the whole window."""
+    w = view_widget(window, name)
+    return w if name == "window" else w.plot
+
+
+@contextlib.contextmanager
+def laid_out(widget: QtWidgets.QWidget, size: tuple[int, int] | None) -> Iterator[None]:
+    """Give ``widget`` the size ``size`` while the block runs, then put it back.
+
+    A resize reaches a shown widget at once (pyqtgraph re-frames its view boxes in its resize
+    handlers), and no layout runs until the event loop does, so nothing else moves meanwhile.
+    """
+    if size is None or (widget.width(), widget.height()) == tuple(size):
+        yield
+        return
+    w, h = int(size[0]), int(size[1])
+    if not (MIN_SIDE <= w <= MAX_SIDE and MIN_SIDE <= h <= MAX_SIDE):
+        raise ex.ExportError(f"A picture of {w}x{h} is outside {MIN_SIDE}x{MIN_SIDE} … {MAX_SIDE}x{MAX_SIDE}.")
+    old_geom, old_min = widget.geometry(), widget.minimumSize()
+    widget.setMinimumSize(0, 0)
+    widget.resize(w, h)
+    try:
+        yield
+    finally:
+        widget.setMinimumSize(old_min)
+        widget.setGeometry(old_geom)
+
+
+def _check_format(path: str) -> str:
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in ex.PICTURE_FORMATS:
+        raise ex.ExportError(f"Cannot tell the picture format of {path}; the name must end in .png or .svg.")
+    return ext[1:]
+
+
+# ================================================================================ the functions
+def export_view(window, name: str, path: str | os.PathLike, *, size: tuple[int, int] | None = None,
+                scale: float = 1.0, transparent: bool = False) -> str:
+    """Write a picture of view ``name`` (or ``"window"``) to ``path``; PNG or SVG by extension.
+
+    ``size`` lays a view out at that many pixels (the whole window is scaled to it instead);
+    ``scale`` multiplies a PNG's resolution.  Returns a sentence saying what was written.
+    Raises :class:`fourtle.gui.export.ExportError` with a message for the user.
+    """
+    path = os.fspath(path)
+    fmt = _check_format(path)
+    target = view_target(window, name)
+    what = "the window" if name == "window" else f"the {VIEWS[name][0].lower()} view"
+    if name == "window":
+        ctx, opts_size = contextlib.nullcontext(), size
+    else:
+        ctx, opts_size = laid_out(target, size), None
+    note = ""
+    with ctx:
+        if fmt == "png":
+            ex.export_png(target, path, size=opts_size, scale=scale, transparent=transparent)
+            img_w = opts_size[0] if opts_size else round(target.width() * scale)
+            img_h = opts_size[1] if opts_size else round(target.height() * scale)
+            dims = f"{img_w}x{img_h} pixels"
+        else:
+            if name != "window" and ex.vector_complexity(target) > ex.MAX_SVG_ELEMENTS:
+                note = " (too fine for a vector file: the picture is embedded as an image)"
+            elif name == "window":
+                note = " (several views: embedded as an image)"
+            ex.export_svg(target, path, size=opts_size, transparent=transparent)
+            w, h = opts_size if opts_size else (target.width(), target.height())
+            dims = f"{w}x{h}"
+    return f"Wrote {what} to {path} ({dims}){note}."
+
+
+def copy_view(window, name: str) -> str:
+    """Put a picture of view ``name`` on the clipboard (an image, and an SVG for a plot)."""
+    target = view_target(window, name)
+    ex.copy_to_clipboard(target, with_svg=name != "window")
+    title = "the window" if name == "window" else f"the {VIEWS[name][0].lower()} view"
+    return f"Copied {title} to the clipboard."
+
+
+def export_table(window, which: str, path: str | os.PathLike) -> str:
+    """Write the bounds or the counts table of the current analysis as CSV."""
+    from ..io.tables import write_csv_file
+
+    if which not in TABLES:
+        raise ex.ExportError(f"There is no table called {which!r}; choose bounds or counts.")
+    write_csv_file(window.doc.analysis, which, path)
+    return f"Wrote the {which} table to {os.fspath(path)}."
+
+
+def export_analysis(window, path: str | os.PathLike) -> str:
+    """Write the whole analysis as the JSON of DESIGN.md (what ``fourtle analyze --json`` prints)."""
+    from ..io.tables import write_json_file
+
+    write_json_file(window.doc.analysis, path)
+    return f"Wrote the analysis (JSON) to {os.fspath(path)}."
+
+
+def export_mesh(window, path: str | os.PathLike) -> str:
+    """Write the refined mesh at the document's level with meshio (format by extension)."""
+    from ..core.mesh import refine
+    from ..io.meshes import labels_written, mesh_format, write_mesh
+    from .mesh_view import MAX_DRAWN_LEVEL
+
+    mesh_format(path)  # a bad extension fails before any work
+    doc, view = window.doc, window.mesh_view
+    level = doc.level
+    if level > MAX_DRAWN_LEVEL:
+        raise ex.ExportError(f"Level {level} has {4**level:,} triangles, more than the finest drawn level "
+                             f"({MAX_DRAWN_LEVEL}); choose level {MAX_DRAWN_LEVEL} or less to write the mesh.")
+    mesh = view.mesh if getattr(view, "drawn_level", None) == level and view.mesh is not None \
+        else refine(doc.triangle, level, orbit=doc.analysis.orbit)
+    write_mesh(mesh, path)
+    return (f"Wrote the level-{level} mesh ({mesh.n_faces:,} triangles) to {os.fspath(path)}; "
+            f"class labels {labels_written(path)}.")
+
+
+# ================================================================================ dialogs
+def ask_path(window, title: str, default_name: str, filters: str) -> str | None:
+    """A save-file dialog; ``None`` when cancelled.  Replaced in tests."""
+    start = os.path.join(_last_dir(window), default_name)
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(window, title, start, filters)
+    if path:
+        _remember_dir(window, path)
+    return path or None
+
+
+class PictureDialog(QtWidgets.QDialog):
+    """File, format, size or scale, and transparency of one picture."""
+
+    def __init__(self, window, name: str, default_path: str):
+        super().__init__(window)
+        self.setObjectName("pictureDialog")
+        self._window, self._name = window, name
+        target = view_target(window, name)
+        title = "the whole window" if name == "window" else f"the {VIEWS[name][0].lower()} view"
+        self.setWindowTitle(f"Export {title}")
+        self.path = QtWidgets.QLineEdit(default_path)
+        self.path.setObjectName("picturePath")
+        browse = QtWidgets.QPushButton("Browse…")
+        browse.clicked.connect(self._browse)
+        self.fmt = QtWidgets.QComboBox()
+        self.fmt.setObjectName("pictureFormat")
+        self.fmt.addItem("PNG (pixels)", "png")
+        self.fmt.addItem("SVG (vector)", "svg")
+        self.fmt.setCurrentIndex(1 if default_path.lower().endswith(".svg") else 0)
+        self.width_box, self.height_box = QtWidgets.QSpinBox(), QtWidgets.QSpinBox()
+        for box, v in ((self.width_box, target.width()), (self.height_box, target.height())):
+            box.setRange(MIN_SIDE, MAX_SIDE)
+            box.setSuffix(" px")
+            box.setValue(max(MIN_SIDE, v))
+        self.resize_box = QtWidgets.QCheckBox("lay the view out at this size")
+        self.resize_box.setToolTip("Unchecked, the picture is the view as it is on screen")
+        self.resize_box.setVisible(name != "window")
+        self.scale = QtWidgets.QDoubleSpinBox()
+        self.scale.setObjectName("pictureScale")
+        self.scale.setRange(0.25, 8.0)
+        self.scale.setSingleStep(0.5)
+        self.scale.setValue(2.0)
+        self.scale.setSuffix(" ×")
+        self.scale.setToolTip("PNG resolution: 2 × gives a sharper picture of the same layout")
+        self.transparent = QtWidgets.QCheckBox("transparent background")
+        self.transparent.setObjectName("pictureTransparent")
+        size_row = QtWidgets.QHBoxLayout()
+        size_row.addWidget(self.width_box)
+        size_row.addWidget(QtWidgets.QLabel("×"))
+        size_row.addWidget(self.height_box)
+        size_row.addWidget(self.resize_box)
+        path_row = QtWidgets.QHBoxLayout()
+        path_row.addWidget(self.path, 1)
+        path_row.addWidget(browse)
+        form = QtWidgets.QFormLayout()
+        form.addRow("File", path_row)
+        form.addRow("Format", self.fmt)
+        form.addRow("Size", size_row)
+        form.addRow("Scale", self.scale)
+        form.addRow("", self.transparent)
+        buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.StandardButton.Save
+                                             | QtWidgets.QDialogButtonBox.StandardButton.Cancel)
+        buttons.accepted.connect(self.accept)
+        buttons.rejected.connect(self.reject)
+        lay = QtWidgets.QVBoxLayout(self)
+        lay.addLayout(form)
+        lay.addWidget(buttons)
+        self.fmt.currentIndexChanged.connect(self._format_changed)
+        self.resize_box.toggled.connect(self._sync)
+        self._sync()
+
+    def _format_changed(self) -> None:
+        fmt = self.fmt.currentData()
+        stem, ext = os.path.splitext(self.path.text())
+        if ext.lower() in ex.PICTURE_FORMATS:
+            self.path.setText(f"{stem}.{fmt}")
+        self._sync()
+
+    def _sync(self) -> None:
+        png = self.fmt.currentData() == "png"
+        self.scale.setEnabled(png)
+        chosen = self.resize_box.isChecked() and self._name != "window"
+        self.width_box.setEnabled(chosen)
+        self.height_box.setEnabled(chosen)
+
+    def _browse(self) -> None:
+        fmt = self.fmt.currentData()
+        filt = "PNG images (*.png)" if fmt == "png" else "SVG images (*.svg)"
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, self.windowTitle(), self.path.text(), filt)
+        if path:
+            self.path.setText(path)
+
+    def options(self) -> PictureOptions:
+        path = self.path.text().strip()
+        fmt = self.fmt.currentData()
+        if not os.path.splitext(path)[1]:
+            path += f".{fmt}"
+        chosen = self.resize_box.isChecked() and self._name != "window"
+        size = (self.width_box.value(), self.height_box.value()) if chosen else None
+        return PictureOptions(path, size, self.scale.value() if fmt == "png" else 1.0,
+                              self.transparent.isChecked())
+
+
+def ask_picture(window, name: str, fmt: str = "png") -> PictureOptions | None:
+    """The picture dialog; ``None`` when cancelled.  Replaced in tests."""
+    stem = "fourtle" if name == "window" else f"fourtle-{name}"
+    dlg = PictureDialog(window, name, os.path.join(_last_dir(window), f"{stem}.{fmt}"))
+    try:
+        if dlg.exec() != QtWidgets.QDialog.DialogCode.Accepted or not dlg.path.text().strip():
+            return None
+        opts = dlg.options()
+    finally:
+        dlg.deleteLater()
+    _remember_dir(window, opts.path)
+    return opts
+
+
+def _last_dir(window) -> str:
+    d = window.settings.value("Export/lastDir", "", type=str)
+    return d if d and os.path.isdir(d) else os.path.expanduser("~")
+
+
+def _remember_dir(window, path: str) -> None:
+    window.settings.setValue("Export/lastDir", os.path.dirname(os.path.abspath(path)))
+
+
+# ================================================================================ reporting
+def report_error(window, title: str, text: str) -> QtWidgets.QMessageBox:
+    """A message box (window-modal, not blocking the caller) and the status bar say what failed."""
+    window.statusBar().showMessage(text, 10000)
+    box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.Icon.Warning, title, text,
+                                QtWidgets.QMessageBox.StandardButton.Ok, window)
+    box.setObjectName("fourtleError")
+    box.setAttribute(QtCore.Qt.WidgetAttribute.WA_DeleteOnClose)
+    box.open()
+    return box
+
+
+def run_reported(window, title: str, fn: Callable[[], str]) -> bool:
+    """Run ``fn``; its sentence goes to the status bar, any failure to :func:`report_error`."""
+    try:
+        done = fn()
+    except FourtleError as e:
+        report_error(window, title, str(e))
+        return False
+    except OSError as e:  # pragma: no cover - every writer turns these into FourtleError
+        report_error(window, title, f"{title} failed: {e.strerror or e}.")
+        return False
+    window.statusBar().showMessage(done, 8000)
+    return True
+
+
+# ================================================================================ the actions
+class ExportActions(QtCore.QObject):
+    """The export actions of one window (``window.export_actions``)."""
+
+    def __init__(self, window):
+        super().__init__(window)
+        self.window = window
+        self.picture_actions: dict[tuple[str, str], QtGui.QAction] = {}
+        self.table_actions: dict[str, QtGui.QAction] = {}
+        self.last_menu: QtWidgets.QMenu | None = None
+        self._build()
+
+    # ---------------------------------------------------------------- dialogs in front of functions
+    def export_picture(self, name: str, fmt: str = "png") -> bool:
+        opts = ask_picture(self.window, name, fmt)
+        if opts is None:
+            return False
+        return run_reported(self.window, "Export picture", lambda: export_view(
+            self.window, name, opts.path, size=opts.size, scale=opts.scale, transparent=opts.transparent))
+
+    def copy_picture(self, name: str) -> bool:
+        return run_reported(self.window, "Copy picture", lambda: copy_view(self.window, name))
+
+    def export_table(self, which: str) -> bool:
+        path = ask_path(self.window, f"Export the {which} table", f"fourtle-{which}.csv", "CSV files (*.csv)")
+        return path is not None and run_reported(self.window, "Export table",
+                                                 lambda: export_table(self.window, which, path))
+
+    def export_analysis(self) -> bool:
+        path = ask_path(self.window, "Export the analysis", "fourtle-analysis.json", "JSON files (*.json)")
+        return path is not None and run_reported(self.window, "Export analysis",
+                                                 lambda: export_analysis(self.window, path))
+
+    def export_mesh(self) -> bool:
+        path = ask_path(self.window, "Export the mesh", "fourtle-mesh.vtu", MESH_FILTER)
+        return path is not None and run_reported(self.window, "Export mesh",
+                                                 lambda: export_mesh(self.window, path))
+
+    def current_view(self) -> str:
+        """The view holding the keyboard focus (or under the pointer); the editor otherwise."""
+        w = self.window
+        for probe in (QtWidgets.QApplication.focusWidget(),
+                      QtWidgets.QApplication.widgetAt(QtGui.QCursor.pos())):
+            while probe is not None:
+                for name in VIEWS:
+                    if probe is view_widget(w, name):
+                        return name
+                probe = probe.parentWidget()
+        return "editor"
+
+    # ---------------------------------------------------------------- construction
+    def _action(self, text: str, slot, shortcut: str | None = None, tip: str = "") -> QtGui.QAction:
+        a = QtGui.QAction(text, self.window)
+        if shortcut:
+            a.setShortcut(QtGui.QKeySequence(shortcut))
+            a.setShortcutContext(QtCore.Qt.ShortcutContext.WindowShortcut)
+        a.setStatusTip(tip or text.replace("&", "").rstrip("…"))
+        a.triggered.connect(lambda _checked=False: slot())
+        self.window.addAction(a)  # shortcuts work whichever view has focus
+        return a
+
+    def _build(self) -> None:
+        w = self.window
+        for name in PICTURES:
+            title = "Whole window" if name == "window" else VIEWS[name][0]
+            for fmt in ("png", "svg"):
+                self.picture_actions[(name, fmt)] = self._action(
+                    f"{title} as {fmt.upper()}…", lambda n=name, f=fmt: self.export_picture(n, f),
+                    tip=f"Export a picture of {title.lower()} as {fmt.upper()}")
+        for which, title in TABLES.items():
+            self.table_actions[which] = self._action(f"{title} as CSV…", lambda k=which: self.export_table(k))
+        self.act_json = self._action("Analysis as JSON…", self.export_analysis,
+                                     tip="The whole analysis, as fourtle analyze --json prints it")
+        self.act_mesh = self._action("Mesh file (VTU, MSH, OBJ)…", self.export_mesh,
+                                     tip="The refined mesh at this level with its class labels (meshio)")
+        self.act_export_current = self._action("Export current view…",
+                                               lambda: self.export_picture(self.current_view()),
+                                               "Ctrl+Shift+E", "Export the view with the focus as a picture")
+        self.act_copy_current = self._action("Copy current view", lambda: self.copy_picture(self.current_view()),
+                                             "Ctrl+Shift+C", "Copy the view with the focus to the clipboard")
+
+        menu = QtWidgets.QMenu("&Export", w)
+        menu.setObjectName("exportMenu")
+        menu.addAction(self.act_export_current)
+        menu.addAction(self.act_copy_current)
+        menu.addSeparator()
+        for name in PICTURES:
+            if name == "window":
+                menu.addSeparator()
+            for fmt in ("png", "svg"):
+                menu.addAction(self.picture_actions[(name, fmt)])
+        menu.addSeparator()
+        for a in self.table_actions.values():
+            menu.addAction(a)
+        menu.addAction(self.act_json)
+        menu.addAction(self.act_mesh)
+        self.menu = menu
+        file_menu = find_menu(w, "File")
+        if file_menu is None:
+            file_menu = w.menuBar().addMenu("&File")
+        acts = file_menu.actions()
+        # above the window's own picture action (or else the first separator, before Quit)
+        picture = getattr(w, "act_picture", None)
+        before = picture if picture in acts else next((a for a in acts if a.isSeparator()), None)
+        file_menu.insertMenu(before, menu) if before is not None else file_menu.addMenu(menu)
+
+        for name in VIEWS:
+            self._install_context_menu(name)
+        bounds = getattr(w, "bounds_panel", None)
+        if bounds is not None:
+            bounds.setContextMenuPolicy(QtCore.Qt.ContextMenuPolicy.CustomContextMenu)
+            bounds.customContextMenuRequested.connect(
+                lambda pos: self._popup(self.bounds_menu(), bounds.mapToGlobal(pos)))
+
+    def _install_context_menu(self, name: str) -> None:
+        view = view_widget(self.window, name)
+        for widget in (view, view.plot):
+            widget.setContextMenuPolicy(QtCore.Qt.ContextMenuPolicy.CustomContextMenu)
+            widget.customContextMenuRequested.connect(
+                lambda pos, n=name, src=widget: self.show_context_menu(n, src.mapToGlobal(pos)))
+
+    def context_menu(self, name: str) -> QtWidgets.QMenu:
+        """The context menu of view ``name`` (built each time: it is cheap)."""
+        title = VIEWS[name][0].lower()
+        m = QtWidgets.QMenu(self.window)
+        m.setObjectName(f"contextMenu_{name}")
+        m.setAttribute(QtCore.Qt.WidgetAttribute.WA_DeleteOnClose)
+        m.addAction(f"Export the {title} view as PNG…", lambda: self.export_picture(name, "png"))
+        m.addAction(f"Export the {title} view as SVG…", lambda: self.export_picture(name, "svg"))
+        m.addAction(f"Copy the {title} view", lambda: self.copy_picture(name))
+        if name == "counts-plot":
+            m.addSeparator()
+            m.addAction(self.table_actions["counts"])
+        if name == "mesh":
+            m.addSeparator()
+            m.addAction(self.act_mesh)
+        return m
+
+    def bounds_menu(self) -> QtWidgets.QMenu:
+        m = QtWidgets.QMenu(self.window)
+        m.setObjectName("contextMenu_bounds")
+        m.setAttribute(QtCore.Qt.WidgetAttribute.WA_DeleteOnClose)
+        m.addAction(self.table_actions["bounds"])
+        m.addAction(self.act_json)
+        return m
+
+    def show_context_menu(self, name: str, global_pos: QtCore.QPoint) -> QtWidgets.QMenu:
+        return self._popup(self.context_menu(name), global_pos)
+
+    def _popup(self, m: QtWidgets.QMenu, global_pos: QtCore.QPoint) -> QtWidgets.QMenu:
+        self.last_menu = m
+        m.popup(global_pos)
+        return m
+
+
+def find_menu(window, title: str) -> QtWidgets.QMenu | None:
+    """The menu bar's menu whose title (without '&') is ``title``."""
+    for a in window.menuBar().actions():
+        if a.menu() is not None and a.text().replace("&", "") == title:
+            return a.menu()
+    return None
+
+
+def install_export(window) -> ExportActions:
+    """Add File > Export, the views' context menus and the export shortcuts to ``window``."""
+    actions = ExportActions(window)
+    window.export_actions = actions
+    return actions

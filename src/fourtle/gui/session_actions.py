@@ -1,0 +1,349 @@
+"""File > Open session…, Save session, Save session as…, Open Recent, and the last session at start.
+
+A session (:mod:`fourtle.io.session`) holds the exact vertices, the level, the selected class,
+the views' options and the window arrangement.  Opening one checks everything first -- the file
+(``load_session``), the view options, the arrangement, and that the document can analyse the
+triangle at that level -- and only then changes the window, as one undo step; a bad file is
+reported and changes nothing.  Saving is atomic and marks the undo stack clean.
+
+QSettings group ``Sessions``: ``recent`` (a JSON list of paths, newest first, at most
+:data:`MAX_RECENT`; missing files are pruned when the menu opens) and ``last`` (the session last
+opened or saved, whose triangle, level and options come back at the next start; the arrangement
+comes from the window's own settings, which are newer).
+
+The dialogs are module functions (:func:`ask_open_path`, :func:`ask_save_path`) that tests
+replace; :func:`open_session_file` and :func:`save_session_file` take a path.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+from typing import Any, Mapping
+
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from ..core.errors import FourtleError
+from ..io.session import Session, SessionError, decode_window_state, encode_window_state, load_session, save_session
+from .export_actions import find_menu, report_error
+
+MAX_RECENT = 8
+SESSION_FILTER = "fourtle sessions (*.fourtle.json *.json);;All files (*)"
+SETTINGS_GROUP = "Sessions"
+#: QMainWindow.saveState() starts with this marker, then the state version (big-endian int32)
+_STATE_MARKER = b"\x00\x00\x00\xff"
+
+
+# ================================================================================ view options
+def view_options(window) -> dict[str, dict[str, Any]]:
+    """What the views let the user choose, as plain JSON."""
+    return {
+        "mesh": {"true_shape": window.mesh_view.true_shape.isChecked()},
+        "evolution": {"zoom_to_orbit": window.evolution_view.zoom.isChecked()},
+        "editor": {"snap": bool(window.editor.snap), "grid_step": float(window.editor.grid_step)},
+    }
+
+
+def _options_problem(options: Mapping[str, Any]) -> str | None:
+    """Why hand-edited view options cannot be applied; unknown keys are ignored (newer files)."""
+    from .editor import GRID_STEPS
+
+    bools = {("mesh", "true_shape"), ("evolution", "zoom_to_orbit"), ("editor", "snap")}
+    for section, values in options.items():
+        if section in ("mesh", "evolution", "editor") and not isinstance(values, Mapping):
+            return f"\"view_options.{section}\" must be a JSON object"
+    for section, key in bools:
+        v = options.get(section, {}).get(key)
+        if v is not None and not isinstance(v, bool):
+            return f"\"view_options.{section}.{key}\" must be true or false, found {v!r}"
+    step = options.get("editor", {}).get("grid_step")
+    if step is not None and (isinstance(step, bool) or not isinstance(step, (int, float))
+                             or not any(abs(step - s) < 1e-12 for s in GRID_STEPS)):
+        steps = ", ".join(f"{s:g}" for s in GRID_STEPS)
+        return f"\"view_options.editor.grid_step\" must be one of {steps}, found {step!r}"
+    return None
+
+
+def _apply_view_options(window, options: Mapping[str, Any]) -> None:
+    from .editor import GRID_STEPS
+
+    mesh, evo, ed = (options.get(k, {}) for k in ("mesh", "evolution", "editor"))
+    if "true_shape" in mesh:
+        window.mesh_view.true_shape.setChecked(mesh["true_shape"])
+    if "zoom_to_orbit" in evo:
+        window.evolution_view.zoom.setChecked(evo["zoom_to_orbit"])
+    if "snap" in ed or "grid_step" in ed:
+        step = ed.get("grid_step", window.editor.grid_step)
+        step = min(GRID_STEPS, key=lambda s: abs(s - step))  # the very float the editor offers
+        window.editor.set_snap(ed.get("snap", window.editor.snap), step)
+
+
+# ================================================================================ state <-> session
+def _state_version() -> int:
+    from .main_window import STATE_VERSION
+
+    return STATE_VERSION
+
+
+def current_session(window) -> Session:
+    """The window as a session: the document, the views' options, the arrangement."""
+    doc = window.doc
+    state = encode_window_state(bytes(window.saveState(_state_version())))
+    return Session(doc.triangle, doc.level, view_options(window), state,
+                   doc.selected if doc.selected >= 0 else None)
+
+
+def _arrangement(session: Session, fail) -> bytes | None:
+    """The saved window state if this window can use it; ``None`` if it is from another layout."""
+    if session.window_state is None:
+        return None
+    data = decode_window_state(session.window_state)
+    if len(data) < 8 or data[:4] != _STATE_MARKER:
+        raise fail("\"window_state\" is not a window arrangement saved by fourtle")
+    if struct.unpack(">i", data[4:8])[0] != _state_version():
+        return None  # a layout of another fourtle: keep this window's arrangement
+    return data
+
+
+def apply_session(window, session: Session, *, name: str = "session", arrangement: bool = True,
+                  undoable: bool = True) -> list[str]:
+    """Make ``window`` show ``session`` (one undo step), after checking it can.
+
+    Raises :class:`SessionError` -- with nothing changed -- when the document refuses the
+    triangle or the level, the selected class does not exist, or the options or the arrangement
+    are nonsense.  Returns notes for the status bar (an arrangement that was not applied).
+    """
+    from ..core.analysis import analyze
+    from .document import MAX_CLASSES, MAX_LEVEL
+
+    def fail(problem: str) -> SessionError:
+        return SessionError(f"Cannot open session {name}: {problem}.")
+
+    doc = window.doc
+    if session.level > MAX_LEVEL:
+        raise fail(f"level {session.level} is beyond the window's finest level ({MAX_LEVEL})")
+    problem = _options_problem(session.view_options)
+    if problem:
+        raise fail(problem)
+    state = _arrangement(session, fail) if arrangement else None
+    try:
+        a = analyze(session.triangle, session.level, max_classes=MAX_CLASSES)
+    except FourtleError as e:
+        raise fail(f"the window cannot show its triangle: {str(e).rstrip('.')}") from None
+    if session.selected_class is not None and session.selected_class >= a.K:
+        raise fail(f"\"selected_class\" is {session.selected_class}, but the triangle has only "
+                   f"{a.K} classes (t0 … t{a.K - 1})")
+
+    # everything is checked: from here on nothing fails
+    stack = doc.undo_stack
+    if (session.triangle, session.level) != (doc.triangle, doc.level):
+        stack.beginMacro(f"Open session {os.path.basename(name)}")
+        doc.set_triangle(session.triangle, "Open session")
+        doc.set_level(session.level)
+        stack.endMacro()
+        if not undoable:
+            stack.clear()
+    doc.select(-1 if session.selected_class is None else session.selected_class)
+    _apply_view_options(window, session.view_options)
+    notes = []
+    if arrangement and session.window_state is not None:
+        if state is None or not window.restoreState(QtCore.QByteArray(state), _state_version()):
+            notes.append("its window arrangement is from another version of fourtle and was not applied")
+    return notes
+
+
+# ================================================================================ files
+def save_session_file(window, path: str | os.PathLike) -> str:
+    """Save the window as a session at ``path`` (atomically); the sentence for the status bar."""
+    path = os.fspath(path)
+    save_session(path, current_session(window))
+    window.doc.undo_stack.setClean()
+    sessions = window.session_actions
+    sessions.path = path
+    sessions.remember(path)
+    return f"Saved the session to {path}."
+
+
+def open_session_file(window, path: str | os.PathLike) -> str:
+    """Open the session at ``path`` in ``window``; :class:`SessionError` and no change if it is bad."""
+    path = os.fspath(path)
+    session = load_session(path)
+    notes = apply_session(window, session, name=path)
+    window.doc.undo_stack.setClean()
+    sessions = window.session_actions
+    sessions.path = path
+    sessions.remember(path)
+    t = session.triangle
+    return (f"Opened the session {path}: {t.name or 'custom triangle'}, level {session.level}"
+            + "".join(f"; {n}" for n in notes) + ".")
+
+
+def ask_open_path(window) -> str | None:
+    """An open-file dialog; ``None`` when cancelled.  Replaced in tests."""
+    path, _ = QtWidgets.QFileDialog.getOpenFileName(window, "Open session", _start_dir(window), SESSION_FILTER)
+    return path or None
+
+
+def ask_save_path(window) -> str | None:
+    """A save-file dialog; ``None`` when cancelled.  Replaced in tests."""
+    start = os.path.join(_start_dir(window), f"{window.doc.triangle.name or 'triangle'}.fourtle.json")
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(window, "Save session", start, SESSION_FILTER)
+    return path or None
+
+
+def _start_dir(window) -> str:
+    current = window.session_actions.path
+    if current and os.path.isdir(os.path.dirname(current)):
+        return os.path.dirname(current)
+    return os.path.expanduser("~")
+
+
+# ================================================================================ the actions
+class SessionActions(QtCore.QObject):
+    """The session actions and recent files of one window (``window.session_actions``)."""
+
+    def __init__(self, window):
+        super().__init__(window)
+        self.window = window
+        self.path: str | None = None  # the session file the window was last saved to or opened from
+        self._build()
+
+    # ---------------------------------------------------------------- settings
+    def recent_files(self) -> list[str]:
+        """Recent sessions, newest first; a list the settings garbled reads as empty."""
+        raw = self.window.settings.value(f"{SETTINGS_GROUP}/recent", "[]", type=str)
+        try:
+            paths = json.loads(raw)
+        except (TypeError, ValueError):
+            return []
+        if not isinstance(paths, list):
+            return []
+        return [p for p in paths if isinstance(p, str) and p][:MAX_RECENT]
+
+    def _set_recent(self, paths: list[str]) -> None:
+        s = self.window.settings
+        s.setValue(f"{SETTINGS_GROUP}/recent", json.dumps(paths[:MAX_RECENT]))
+        s.sync()
+
+    def remember(self, path: str) -> None:
+        """``path`` goes to the top of the recent files and becomes the last session."""
+        path = os.path.abspath(path)
+        self._set_recent([path] + [p for p in self.recent_files() if p != path])
+        self.window.settings.setValue(f"{SETTINGS_GROUP}/last", path)
+        self.window.settings.sync()
+
+    def prune_recent(self) -> list[str]:
+        """Drop recent files that no longer exist; the ones left."""
+        paths = self.recent_files()
+        kept = [p for p in paths if os.path.isfile(p)]
+        if kept != paths:
+            self._set_recent(kept)
+        return kept
+
+    # ---------------------------------------------------------------- dialogs in front of functions
+    def open_session(self, path: str | None = None) -> bool:
+        path = path or ask_open_path(self.window)
+        if not path:
+            return False
+        return self._run("Open session", lambda: open_session_file(self.window, path))
+
+    def save(self) -> bool:
+        if self.path is None:
+            return self.save_as()
+        return self._run("Save session", lambda: save_session_file(self.window, self.path))
+
+    def save_as(self) -> bool:
+        path = ask_save_path(self.window)
+        if not path:
+            return False
+        return self._run("Save session", lambda: save_session_file(self.window, path))
+
+    def _run(self, title: str, fn) -> bool:
+        from .export_actions import run_reported
+
+        return run_reported(self.window, title, fn)
+
+    def restore_last(self) -> str | None:
+        """Reopen the last session (not as an undo step); the status message, if any."""
+        last = self.window.settings.value(f"{SETTINGS_GROUP}/last", "", type=str)
+        if not last:
+            return None
+        try:
+            session = load_session(last)
+            # the dock arrangement comes from the window's own settings, saved at its last close
+            notes = apply_session(self.window, session, name=last, arrangement=False,
+                                  undoable=self.window.doc.undo_stack.count() == 0)
+        except FourtleError as e:
+            msg = f"The last session could not be restored, so the default triangle is shown. {e}"
+            self.window.statusBar().showMessage(msg, 15000)
+            return msg
+        self.window.doc.undo_stack.setClean()
+        self.path = last
+        msg = f"Restored the last session {last}" + "".join(f"; {n}" for n in notes) + "."
+        self.window.statusBar().showMessage(msg, 8000)
+        return msg
+
+    # ---------------------------------------------------------------- construction
+    def _action(self, text: str, slot, shortcut: str | None, tip: str) -> QtGui.QAction:
+        a = QtGui.QAction(text, self.window)
+        if shortcut:
+            a.setShortcut(QtGui.QKeySequence(shortcut))
+        a.setStatusTip(tip)
+        a.setToolTip(f"{tip} ({shortcut})" if shortcut else tip)
+        a.triggered.connect(lambda _checked=False: slot())
+        self.window.addAction(a)
+        return a
+
+    def _build(self) -> None:
+        w = self.window
+        # the window's picture action had Ctrl+S; a shortcut on two actions fires neither
+        picture = getattr(w, "act_picture", None)
+        if picture is not None and picture.shortcut() == QtGui.QKeySequence("Ctrl+S"):
+            picture.setShortcut(QtGui.QKeySequence())
+            picture.setToolTip("Save a PNG of the whole window")
+        self.act_open = self._action("&Open session…", self.open_session, "Ctrl+O",
+                                     "Open a saved session: triangle, level, views and arrangement")
+        self.act_save = self._action("&Save session", self.save, "Ctrl+S",
+                                     "Save the session to its file (asks for one the first time)")
+        self.act_save_as = self._action("Save session &as…", self.save_as, "Ctrl+Shift+S",
+                                        "Save the session to a new file")
+        self.recent_menu = QtWidgets.QMenu("Open &Recent", w)
+        self.recent_menu.setObjectName("recentMenu")
+        self.recent_menu.aboutToShow.connect(self.rebuild_recent_menu)
+        file_menu = find_menu(w, "File")
+        if file_menu is None:
+            file_menu = w.menuBar().addMenu("&File")
+        first = file_menu.actions()[0] if file_menu.actions() else None
+        for item in (self.act_open, self.recent_menu, self.act_save, self.act_save_as):
+            if isinstance(item, QtWidgets.QMenu):
+                file_menu.insertMenu(first, item)
+            else:
+                file_menu.insertAction(first, item)
+        file_menu.insertSeparator(first)
+        self.rebuild_recent_menu()
+
+    def rebuild_recent_menu(self) -> None:
+        m = self.recent_menu
+        m.clear()
+        paths = self.prune_recent()
+        for i, p in enumerate(paths):
+            a = m.addAction(f"&{i + 1} {os.path.basename(p)}")
+            a.setData(p)
+            a.setToolTip(p)
+            a.setStatusTip(p)
+            a.triggered.connect(lambda _c=False, path=p: self.open_session(path))
+        if not paths:
+            m.addAction("No recent sessions").setEnabled(False)
+        m.addSeparator()
+        clear = m.addAction("Clear recent sessions")
+        clear.setEnabled(bool(paths))
+        clear.triggered.connect(lambda: (self._set_recent([]), self.rebuild_recent_menu()))
+
+
+def install_sessions(window) -> SessionActions:
+    """Add the session actions and recent files to ``window`` and reopen the last session."""
+    actions = SessionActions(window)
+    window.session_actions = actions
+    actions.restore_last()
+    return actions
