@@ -122,7 +122,7 @@ class TriangleEditor(QtWidgets.QWidget):
         self.info = QtWidgets.QLabel()
         self.info.setObjectName("editorInfo")
         self.info.setWordWrap(True)
-        fixed_lines(self.info, 2)
+        fixed_lines(self.info, 3)
         self.info.setTextFormat(QtCore.Qt.TextFormat.RichText)
         self.info.setToolTip("The triangle t₀ being edited: sorted angles γ ≥ β ≥ α")
         lay = QtWidgets.QVBoxLayout(self)
@@ -275,7 +275,7 @@ class TriangleEditor(QtWidgets.QWidget):
             if {(k + 1) % 3, (k + 2) % 3} == {p, q}:
                 e = f"<span style='color:{style.OBTUSE}'><b>{e}</b> (longest)</span>"
             edges.append(e)
-        mark = " — obtuse angle marked in red" if t.obtuse else " — right angle marked" if t.right else ""
+        mark = ", arc at the obtuse angle" if t.obtuse else ", arc at the right angle" if t.right else ""
         txt = (f"<b>t₀</b>: γ = {g:.3f}°, β = {b:.3f}°, α = {a:.3f}° ({kind}{mark})<br>"
                + ", &nbsp;".join(edges))
         if self.snap:

@@ -65,7 +65,7 @@ class EvolutionView(QtWidgets.QWidget):
         self.vb.addItem(self.points)
         self.selected_point = pg.ScatterPlotItem(size=20, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2.5))
         self.vb.addItem(self.selected_point)
-        self._labels = ItemPool(self.vb, lambda: pg.TextItem(anchor=(-0.3, 1.0)))
+        self._labels = ItemPool(self.vb, lambda: pg.TextItem(color="k", anchor=(-0.3, 1.0)))
         self._z = np.zeros((0, 2))
         self._brushes: list = []
         self.caption = QtWidgets.QLabel()

@@ -78,9 +78,8 @@ def fixed_lines(label, lines: int) -> None:
     A label whose size may change makes its new text re-run the window's layout and repaint
     every dock, once per frame of a drag; a fixed size confines the repaint to the label.
     """
-    # opaque: a transparent label's every change repaints each ancestor under it, up to the window
+    # filled: a transparent label's every change repaints each ancestor under it
     label.setAutoFillBackground(True)
-    label.setAttribute(QtCore.Qt.WidgetAttribute.WA_OpaquePaintEvent, True)
     fm = label.fontMetrics()
     label.setFixedHeight(lines * fm.lineSpacing() + 4)
     label.setAlignment(label.alignment() | QtCore.Qt.AlignmentFlag.AlignTop)

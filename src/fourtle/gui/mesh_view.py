@@ -79,14 +79,16 @@ class MeshItem(pg.GraphicsObject):
     def paint(self, p: QtGui.QPainter, *_):
         edge_pen = pg.mkPen(20, 20, 20, 150, width=1, cosmetic=True) if self._edges \
             else QtGui.QPen(QtCore.Qt.PenStyle.NoPen)
+        # fade the others only if the selected class is drawn at this level
+        fade = any(j == self._selected for j, _ in self._paths)
         for j, path in self._paths:
             c = style.class_color(j)
-            if self._selected >= 0 and j != self._selected:
+            if fade and j != self._selected:
                 c.setAlpha(55)  # the selected class stands out, the others stay legible
             p.setBrush(QtGui.QBrush(c))
             p.setPen(edge_pen)
             p.drawPath(path)
-        if self._selected >= 0:
+        if fade and self._edges:  # finer, an outline per tiny face would paint the class black
             for j, path in self._paths:
                 if j == self._selected:
                     p.setBrush(QtCore.Qt.BrushStyle.NoBrush)

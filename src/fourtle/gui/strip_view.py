@@ -55,7 +55,7 @@ class StripView(QtWidgets.QWidget):
         self.caption = QtWidgets.QLabel()
         self.caption.setObjectName("stripCaption")
         self.caption.setWordWrap(True)
-        fixed_lines(self.caption, 2)
+        fixed_lines(self.caption, 3)
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addWidget(self.caption)
@@ -185,7 +185,7 @@ class StripView(QtWidgets.QWidget):
 
 
 def _text_item(z: float, anchor=(0.5, 0.5)) -> pg.TextItem:
-    t = pg.TextItem(anchor=anchor)
+    t = pg.TextItem(color="k", anchor=anchor)
     t.setZValue(z)
     return t
 
