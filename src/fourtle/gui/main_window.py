@@ -5,6 +5,7 @@ from __future__ import annotations
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ..core.presets import presets
+from .atlas_actions import install_atlas
 from .bounds_panel import BoundsPanel
 from .counts_panel import CountsPanel
 from .dialogs import AboutDialog, ExactEntryDialog
@@ -65,6 +66,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.restore_settings()
         install_export(self)
         install_sessions(self)
+        install_atlas(self)
 
     # ------------------------------------------------------------------ construction
     def _build_docks(self) -> None:

@@ -1,0 +1,76 @@
+"""Put the atlas and the audit into the main window: docks, View menu toggles, their connection."""
+
+from __future__ import annotations
+
+from PySide6 import QtCore, QtWidgets
+
+from .atlas_view import AtlasView
+from .audit_panel import AuditPanel
+
+
+def _view_menu(window: QtWidgets.QMainWindow) -> QtWidgets.QMenu | None:
+    for a in window.menuBar().actions():
+        m = a.menu()
+        if m is not None and a.text().replace("&", "") == "View":
+            return m
+    return None
+
+
+def install_atlas(window) -> None:
+    """Add the atlas dock (tabbed with the evolution) and the audit dock (tabbed with the bounds).
+
+    The atlas computes on the first show of its dock, so the window opens at once.  Selecting a
+    claim in the audit paints its failures in the atlas; the two views only meet here.
+    """
+    from .main_window import STATE_VERSION as version  # here: main_window imports this module
+
+    C = QtCore.Qt
+    view = AtlasView(window.doc)
+    panel = AuditPanel(window.doc)
+    window.atlas_view = view
+    window.audit_panel = panel
+    panel.claimSelected.connect(lambda key: view.set_failure_claim(key or None))
+
+    # lay the new docks out against the default arrangement, so "Reset layout" knows them too;
+    # then re-apply the user's saved arrangement (restored before these docks existed)
+    default = getattr(window, "_default_state", None)
+    if default is not None:
+        window.restoreState(default, version)
+    specs = (("atlas", "Shape atlas", view, "evolution", C.DockWidgetArea.BottomDockWidgetArea),
+             ("audit", "Audit of the claims", panel, "bounds", C.DockWidgetArea.RightDockWidgetArea))
+    for name, title, widget, neighbour, area in specs:
+        d = QtWidgets.QDockWidget(title, window)
+        d.setObjectName(f"dock_{name}")  # saveState() keys docks by object name
+        d.setWidget(widget)
+        other = window.docks.get(neighbour)
+        if other is not None:
+            window.tabifyDockWidget(other, d)
+            other.raise_()  # the existing view stays in front; the new one is a tab away
+        else:
+            window.addDockWidget(area, d)
+        window.docks[name] = d
+    if default is not None:
+        window._default_state = window.saveState(version)
+    state = window.settings.value("MainWindow/state", None)
+    if isinstance(state, QtCore.QByteArray) and not state.isEmpty():
+        window.restoreState(state, version)
+
+    menu = _view_menu(window)
+    if menu is not None:
+        acts = menu.actions()
+        reset = getattr(window, "act_reset", None)
+        anchor = None
+        if reset in acts:
+            i = acts.index(reset)
+            anchor = acts[i - 1] if i > 0 and acts[i - 1].isSeparator() else reset
+        for name in ("atlas", "audit"):
+            a = window.docks[name].toggleViewAction()
+            if anchor is not None:
+                menu.insertAction(anchor, a)
+            else:
+                menu.addAction(a)
+
+    app = QtWidgets.QApplication.instance()
+    if app is not None:
+        app.aboutToQuit.connect(view.shutdown)
+        app.aboutToQuit.connect(panel.shutdown)

@@ -1,0 +1,781 @@
+"""The shape-space atlas: the normalized region coloured by a per-shape quantity or a claim.
+
+Every point of the region (SPEC §5) is a similarity class of triangles; the atlas
+(:func:`fourtle.core.atlas.compute_atlas`) is computed in a worker thread, the view stays usable
+meanwhile, and only the overlay -- the current triangle's apex and its orbit -- follows the
+document live.  Clicking a point makes that shape the current triangle (one undo step).
+"""
+
+from __future__ import annotations
+
+import atexit
+import math
+import os
+import threading
+from typing import Any, Callable
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from ..core.atlas import (CLAIM_KEYS, QUANTITIES, STATUS_CAPPED, STATUS_FAILS, STATUS_FAILS_OUTSIDE_HYPOTHESIS,
+                          STATUS_HOLDS, Atlas, ComputationCancelled, compute_atlas)
+from ..core.errors import FourtleError
+from ..core.shape_space import EQUILATERAL, boundary_curves, in_region
+from ..core.triangle import Triangle
+from ..io.atlas_data import save_atlas_csv, save_atlas_npz
+from . import export, style
+from .document import Document
+from .items import set_text
+
+RESOLUTIONS = (128, 256, 512, 1024)
+DEFAULT_RESOLUTION = 256
+#: Orbits with more classes than this are drawn as a path only (points would slow a live drag).
+MAX_DRAWN_POINTS = 2000
+COLORMAP = "viridis"
+FAIL_COLOR = (220, 0, 0, 255)  # red on viridis (blue–green–yellow) cannot be mistaken
+FAIL_OUTSIDE_COLOR = (255, 120, 120, 90)  # faint: outside the hypothesis a failure is no violation
+STATUS_COLORS = {
+    STATUS_HOLDS: (200, 236, 200, 255),
+    STATUS_FAILS: FAIL_COLOR,
+    STATUS_FAILS_OUTSIDE_HYPOTHESIS: FAIL_OUTSIDE_COLOR,
+    STATUS_CAPPED: (150, 150, 150, 255),
+}
+STATUS_LABELS = {
+    STATUS_HOLDS: "holds",
+    STATUS_FAILS: "fails (hypothesis met)",
+    STATUS_FAILS_OUTSIDE_HYPOTHESIS: "fails, hypothesis not met",
+    STATUS_CAPPED: "not evaluated (K capped)",
+}
+ENDING_COLORS = {1: (31, 119, 180, 255), 2: (255, 215, 0, 255), 3: (44, 160, 44, 255)}
+ENDING_LABELS = {1: "case 1: t_{N−1} ⇄ t_N", 2: "case 2: t_N right, fixed", 3: "case 3: t_N ⇄ t_{N+1}"}
+
+
+# ====================================================================== background work
+class BackgroundJob(QtCore.QThread):
+    """Run ``fn(progress, cancel)`` in a thread; the result comes back as a queued signal.
+
+    Jobs have no Qt parent and are kept alive here until they finish, so a view that is closed
+    (or deleted) mid-computation only cancels its job: a running ``QThread`` is never destroyed.
+    """
+
+    progressed = QtCore.Signal(float)
+    succeeded = QtCore.Signal(object)
+    cancelled = QtCore.Signal()
+    failed = QtCore.Signal(str)
+
+    _alive: set["BackgroundJob"] = set()
+
+    def __init__(self, fn: Callable[[Callable[[float], None], Callable[[], bool]], Any]):
+        super().__init__()
+        self._fn = fn
+        self._cancel = threading.Event()
+        BackgroundJob._alive.add(self)
+        self.finished.connect(self._release_later)
+
+    def cancel(self) -> None:
+        self._cancel.set()
+
+    @property
+    def is_cancelled(self) -> bool:
+        return self._cancel.is_set()
+
+    def run(self) -> None:  # the worker thread
+        try:
+            result = self._fn(self.progressed.emit, self._cancel.is_set)
+        except ComputationCancelled:
+            self.cancelled.emit()
+            return
+        except FourtleError as e:
+            self.failed.emit(str(e))
+            return
+        except Exception as e:  # noqa: BLE001 - reported to the user, not swallowed
+            self.failed.emit(f"{type(e).__name__}: {e}")
+            return
+        if self._cancel.is_set():
+            self.cancelled.emit()
+        else:
+            self.succeeded.emit(result)
+
+    def _release_later(self) -> None:
+        # not here: dropping the last reference would delete the job while Qt delivers to it
+        QtCore.QTimer.singleShot(0, lambda job=self: (job.wait(), BackgroundJob._alive.discard(job)))
+
+
+    @classmethod
+    def stop_all(cls, timeout_ms: int = 5000) -> None:
+        """Cancel every running job and wait for it (at exit: Qt aborts on a running QThread)."""
+        for job in list(cls._alive):
+            job.cancel()
+        for job in list(cls._alive):
+            job.wait(timeout_ms)
+
+
+atexit.register(BackgroundJob.stop_all)
+
+
+def wait_for(predicate: Callable[[], bool], timeout_ms: int) -> bool:
+    """Run the event loop until ``predicate()`` is true or ``timeout_ms`` passed."""
+    timer = QtCore.QElapsedTimer()
+    timer.start()
+    app = QtWidgets.QApplication.instance()
+    while not predicate():
+        if timer.elapsed() > timeout_ms:
+            return False
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 20)
+        QtCore.QThread.msleep(2)  # yield to the worker between event batches
+    return True
+
+
+# ====================================================================== colouring
+def _nice_log_ticks(lo: float, hi: float, shift: float) -> list[list[tuple[float, str]]]:
+    """Major and minor ticks at 1, 2, 5 × 10^k of ``v`` for a bar showing ``log10(v + shift)``."""
+    vlo, vhi = 10**lo - shift, 10**hi - shift
+    major, minor = [], []
+    k0 = math.floor(math.log10(max(vlo + shift, 1e-300))) - 1
+    k1 = math.ceil(math.log10(max(vhi + shift, 1e-300))) + 1
+    for k in range(k0, k1 + 1):
+        for m in range(1, 10):
+            v = m * 10.0**k - shift if shift else m * 10.0**k
+            if v + shift <= 0:
+                continue
+            pos = math.log10(v + shift)
+            if not lo - 1e-9 <= pos <= hi + 1e-9:
+                continue
+            if m in (1, 2, 5):
+                major.append((pos, f"{v:g}"))
+            else:
+                minor.append((pos, ""))
+    if shift and lo <= 1e-9:  # the bottom of a shifted scale is v = 1 - shift (e.g. 0)
+        major.append((0.0, f"{1 - shift:g}"))
+    return [major, minor]
+
+
+class _Colouring:
+    """An RGBA picture of the atlas plus what the colour bar or the legend must say."""
+
+    def __init__(self, rgba: np.ndarray, *, levels=None, ticks=None, label: str = "",
+                 legend: list[tuple[tuple[int, int, int, int], str]] | None = None):
+        self.rgba, self.levels, self.ticks, self.label, self.legend = rgba, levels, ticks, label, legend
+
+
+def _colour_field(atlas: Atlas, key: str, log: bool, cmap: pg.ColorMap) -> _Colouring:
+    q = Atlas.quantity(key)
+    v = atlas.image(key)  # (ny, nx), NaN outside
+    ok = np.isfinite(v)
+    rgba = np.zeros(v.shape + (4,), np.uint8)
+    unit = f" ({q.unit})" if q.unit else ""
+    if q.kind == "category":
+        legend = []
+        for code, colour in ENDING_COLORS.items():
+            m = ok & (v == code)
+            rgba[m] = colour
+            if m.any():
+                legend.append((colour, ENDING_LABELS[code]))
+        return _Colouring(rgba, label=q.title, legend=legend)
+    if not ok.any():
+        return _Colouring(rgba, levels=(0.0, 1.0), label=q.title + unit)
+    vals = v[ok]
+    shift = 0.0
+    if log:
+        vmin = float(vals.min())
+        shift = 0.0 if vmin > 0 else 1.0 - vmin  # log10(v + shift), labelled by v
+        t = np.log10(vals + shift)
+    else:
+        t = vals
+    lo, hi = float(t.min()), float(t.max())
+    if hi - lo < 1e-12:
+        lo, hi = lo - 0.5, hi + 0.5
+    rgba[ok] = cmap.map((t - lo) / (hi - lo), mode="byte")
+    label = q.title + unit
+    if log:
+        label += " — log scale" if not shift else f" — log scale of {q.title} + {shift:g}"
+    ticks = _nice_log_ticks(lo, hi, shift) if log else None
+    return _Colouring(rgba, levels=(lo, hi), ticks=ticks, label=label)
+
+
+def _colour_status(status: np.ndarray, title: str) -> _Colouring:
+    rgba = np.zeros(status.shape + (4,), np.uint8)
+    legend = []
+    for code, colour in STATUS_COLORS.items():
+        m = status == code
+        rgba[m] = colour
+        n = int(m.sum())
+        if n or code in (STATUS_HOLDS, STATUS_FAILS):
+            legend.append((colour, f"{STATUS_LABELS[code]} ({n:,})"))
+    return _Colouring(rgba, label=title, legend=legend)
+
+
+# ====================================================================== the view
+class AtlasView(QtWidgets.QWidget):
+    """The normalized region coloured by a quantity of the atlas, with the current orbit on top.
+
+    Parameters
+    ----------
+    document : the document whose triangle the overlay shows and clicks replace.
+    resolution : the grid, ``resolution × resolution`` (one of :data:`RESOLUTIONS` in the box).
+    autostart : compute the atlas on the first show (not in the constructor: the window must
+        open at once).  Call :meth:`start` to compute now.
+    """
+
+    #: A new atlas is shown.
+    atlasReady = QtCore.Signal(object)
+    #: A computation started (True) or ended, finished or not (False).
+    computingChanged = QtCore.Signal(bool)
+    #: Fraction done of the running computation.
+    progressChanged = QtCore.Signal(float)
+
+    def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None,
+                 resolution: int = DEFAULT_RESOLUTION, autostart: bool = True):
+        super().__init__(parent)
+        self.doc = document
+        self.atlas: Atlas | None = None
+        self.last_error: str | None = None
+        self._job: BackgroundJob | None = None
+        self._autostart = autostart
+        self._titles = {k: (b.title, b.ref) for k, b in document.analysis.bounds.items()}
+        self._cmap = pg.colormap.get(COLORMAP)
+        self._failure_key: str | None = None
+        self._colouring: _Colouring | None = None
+        self._build_plot()
+        self._build_controls()
+        self._build_actions()
+        lay = QtWidgets.QVBoxLayout(self)
+        lay.setContentsMargins(2, 2, 2, 2)
+        lay.setSpacing(2)
+        lay.addLayout(self._controls)
+        lay.addWidget(self.plot, 1)
+        lay.addLayout(self._status_row)
+        self.set_resolution_box(resolution)
+        document.changed.connect(self._on_changed)
+        self._on_changed(document.analysis)
+        self._show_message("computing…" if autostart else "not computed yet")
+
+    # ------------------------------------------------------------------ construction
+    def _build_plot(self) -> None:
+        self.plot = pg.PlotWidget(background=style.BACKGROUND)
+        self.plot.setObjectName("atlasPlot")
+        pi = self.plot.getPlotItem()
+        pi.setAspectLocked(True)
+        pi.hideButtons()
+        pi.setMenuEnabled(False)
+        pi.setLabel("bottom", "Re z")
+        pi.setLabel("left", "Im z")
+        for ax in ("left", "bottom"):
+            pi.getAxis(ax).enableAutoSIPrefix(False)
+        self.vb = pi.getViewBox()
+        self.vb.setMenuEnabled(False)
+        self.image = pg.ImageItem(axisOrder="row-major")
+        self.image.setZValue(-10)
+        self.vb.addItem(self.image)
+        self.failures = pg.ImageItem(axisOrder="row-major")
+        self.failures.setZValue(-9)
+        self.vb.addItem(self.failures)
+        curves = boundary_curves()
+        pen = pg.mkPen("k", width=2)
+        for key in ("outer_arc", "symmetry_line", "base"):
+            c = curves[key]
+            it = pg.PlotCurveItem(c[:, 0], c[:, 1], pen=pen)
+            it.setZValue(5)
+            self.vb.addItem(it)
+        rc = curves["right_circle"]
+        self.right_circle = pg.PlotCurveItem(rc[:, 0], rc[:, 1])
+        self.right_circle.setZValue(5)
+        self._set_circle_pen("w")
+        self.vb.addItem(self.right_circle)
+        eq = pg.ScatterPlotItem([EQUILATERAL[0]], [EQUILATERAL[1]], symbol="star", size=14,
+                                brush=pg.mkBrush("#ffd700"), pen=pg.mkPen("k"))
+        eq.setZValue(6)
+        self.vb.addItem(eq)
+        for txt, x, y, anchor in (("|z − ½| = ½ (right angle)", 0.36, 0.49, (0.5, 1.0)),
+                                  ("Re z = ½", 0.5, 0.78, (-0.08, 0.5))):
+            t = pg.TextItem(html=f"<span style='font-size:9pt; color:#222; background-color:rgba(255,255,255,170)'>"
+                                 f"{txt}</span>", anchor=anchor)
+            t.setPos(x, y)
+            t.setZValue(6)
+            self.vb.addItem(t)
+        # the orbit: a dark halo under a white path, so it reads on every colour of the map
+        self.path_halo = pg.PlotCurveItem(pen=pg.mkPen("k", width=3.5))
+        self.path_halo.setZValue(10)
+        self.path = pg.PlotCurveItem(pen=pg.mkPen("w", width=1.5))
+        self.path.setZValue(11)
+        self.points = pg.ScatterPlotItem(size=7, pen=pg.mkPen("k", width=0.8))
+        self.points.setZValue(12)
+        self.apex = pg.ScatterPlotItem(size=15, symbol="o", brush=pg.mkBrush("w"), pen=pg.mkPen("k", width=2.5))
+        self.apex.setZValue(13)
+        self.apex.setToolTip("the current triangle t₀")
+        for it in (self.path_halo, self.path, self.points, self.apex):
+            self.vb.addItem(it)
+        self.message = pg.TextItem(anchor=(0.5, 0.5))
+        self.message.setZValue(20)
+        self.message.setPos(0.25, 0.45)
+        self.vb.addItem(self.message)
+        self.colorbar = pg.ColorBarItem(values=(0, 1), colorMap=self._cmap, interactive=False,
+                                        colorMapMenu=False, width=18)
+        pi.layout.addItem(self.colorbar, 2, 5)
+        pi.layout.setColumnFixedWidth(4, 5)
+        self.legend = pg.LegendItem(offset=(8, 8), brush=pg.mkBrush(255, 255, 255, 220), pen=pg.mkPen("#888"),
+                                    labelTextColor="k", labelTextSize="9pt")
+        self.legend.setParentItem(self.vb)
+        self.legend.setVisible(False)
+        self.vb.setRange(xRange=(-0.01, 0.51), yRange=(-0.01, 0.885), padding=0)
+        self.plot.scene().sigMouseMoved.connect(self._hover)
+        self.plot.scene().sigMouseClicked.connect(self._clicked)
+
+    def _build_controls(self) -> None:
+        self.colour_box = QtWidgets.QComboBox()
+        self.colour_box.setObjectName("atlasColourBy")
+        self.colour_box.setToolTip("What colours the region: a per-shape quantity, or where a claim holds")
+        for q in QUANTITIES:
+            self.colour_box.addItem(q.title + (f" ({q.unit})" if q.unit else ""), ("field", q.key))
+            self.colour_box.setItemData(self.colour_box.count() - 1, q.description,
+                                        QtCore.Qt.ItemDataRole.ToolTipRole)
+        self.colour_box.insertSeparator(self.colour_box.count())
+        for k in CLAIM_KEYS:
+            title, ref = self._titles.get(k, (k, ""))
+            self.colour_box.addItem(f"Claim: {title} — {ref}", ("claim", k))
+        self.log_box = QtWidgets.QCheckBox("log")
+        self.log_box.setObjectName("atlasLog")
+        self.log_box.setToolTip("Logarithmic colour scale")
+        self.log_box.setChecked(True)
+        self.failure_box = QtWidgets.QComboBox()
+        self.failure_box.setObjectName("atlasFailures")
+        self.failure_box.setToolTip("Paint in red the shapes where this claim fails")
+        self.failure_box.addItem("no claim", None)
+        for k in CLAIM_KEYS:
+            title, ref = self._titles.get(k, (k, ""))
+            self.failure_box.addItem(f"{title} — {ref}", k)
+        self.resolution_box = QtWidgets.QComboBox()
+        self.resolution_box.setObjectName("atlasResolution")
+        self.resolution_box.setToolTip("Grid of shapes computed (columns × rows)")
+        for r in RESOLUTIONS:
+            self.resolution_box.addItem(f"{r} × {r}", r)
+        for box in (self.colour_box, self.failure_box):
+            # long claim names must not make the dock (and the window) wide
+            box.setSizeAdjustPolicy(QtWidgets.QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+            box.setMinimumContentsLength(10)
+        self.export_button = QtWidgets.QToolButton()
+        self.export_button.setText("Export")
+        self.export_button.setPopupMode(QtWidgets.QToolButton.ToolButtonPopupMode.InstantPopup)
+        c = QtWidgets.QHBoxLayout()
+        c.setSpacing(6)
+        c.addWidget(QtWidgets.QLabel("Colour by"))
+        c.addWidget(self.colour_box, 2)
+        c.addWidget(self.log_box)
+        c.addWidget(QtWidgets.QLabel("Failures of"))
+        c.addWidget(self.failure_box, 2)
+        c.addWidget(self.resolution_box)
+        c.addWidget(self.export_button)
+        self._controls = c
+        self.readout = QtWidgets.QLabel()
+        self.readout.setObjectName("atlasReadout")
+        self.readout.setTextInteractionFlags(QtCore.Qt.TextInteractionFlag.TextSelectableByMouse)
+        self.readout.setMinimumWidth(50)
+        self.progress = QtWidgets.QProgressBar()
+        self.progress.setObjectName("atlasProgress")
+        self.progress.setRange(0, 1000)
+        self.progress.setMaximumWidth(180)
+        self.progress.setVisible(False)
+        self.cancel_button = QtWidgets.QPushButton("Cancel")
+        self.cancel_button.setObjectName("atlasCancel")
+        self.cancel_button.setVisible(False)
+        self.cancel_button.clicked.connect(self.cancel)
+        self.compute_button = QtWidgets.QPushButton("Compute")
+        self.compute_button.setObjectName("atlasCompute")
+        self.compute_button.setToolTip("Compute the atlas at the chosen resolution")
+        self.compute_button.clicked.connect(lambda: self.start())
+        s = QtWidgets.QHBoxLayout()
+        s.addWidget(self.readout, 1)
+        s.addWidget(self.progress)
+        s.addWidget(self.cancel_button)
+        s.addWidget(self.compute_button)
+        self._status_row = s
+        self.colour_box.currentIndexChanged.connect(self._on_colour_choice)
+        self.log_box.toggled.connect(lambda _on: self._redraw())
+        self.failure_box.currentIndexChanged.connect(
+            lambda _i: self.set_failure_claim(self.failure_box.currentData()))
+        self.resolution_box.activated.connect(lambda _i: self.start(self.resolution_box.currentData()))
+
+    def _build_actions(self) -> None:
+        def act(text, slot):
+            a = QtGui.QAction(text, self)
+            a.triggered.connect(slot)
+            return a
+
+        self.act_png = act("Export PNG…", lambda: self._export_dialog("png"))
+        self.act_svg = act("Export SVG…", lambda: self._export_dialog("svg"))
+        self.act_npz = act("Export data as NPZ…", lambda: self._export_dialog("npz"))
+        self.act_csv = act("Export data as CSV…", lambda: self._export_dialog("csv"))
+        self.act_copy = act("Copy picture", self.copy_picture)
+        menu = QtWidgets.QMenu(self)
+        for a in (self.act_png, self.act_svg, self.act_npz, self.act_csv, self.act_copy):
+            menu.addAction(a)
+            self.plot.addAction(a)
+        self.export_menu = menu
+        self.export_button.setMenu(menu)
+        self.plot.setContextMenuPolicy(QtCore.Qt.ContextMenuPolicy.ActionsContextMenu)
+
+    # ------------------------------------------------------------------ state
+    @property
+    def resolution(self) -> int:
+        return int(self.resolution_box.currentData())
+
+    def set_resolution_box(self, resolution: int) -> None:
+        i = self.resolution_box.findData(int(resolution))
+        if i < 0:
+            self.resolution_box.addItem(f"{resolution} × {resolution}", int(resolution))
+            i = self.resolution_box.count() - 1
+        self.resolution_box.setCurrentIndex(i)
+
+    @property
+    def computing(self) -> bool:
+        return self._job is not None
+
+    @property
+    def colour_key(self) -> tuple[str, str]:
+        """``("field", quantity key)`` or ``("claim", claim key)``."""
+        return tuple(self.colour_box.currentData())  # type: ignore[return-value]
+
+    def set_colour(self, key: str) -> None:
+        """Colour by quantity ``key`` (a key of ``QUANTITIES``) or by claim ``"claim:<key>"``."""
+        data = ("claim", key[len("claim:"):]) if key.startswith("claim:") else ("field", key)
+        for i in range(self.colour_box.count()):
+            d = self.colour_box.itemData(i)
+            if d is not None and tuple(d) == data:
+                self.colour_box.setCurrentIndex(i)
+                return
+        raise FourtleError(f"The atlas cannot be coloured by {key!r}.")
+
+    def set_failure_claim(self, key: str | None) -> None:
+        """Paint the shapes where claim ``key`` fails in red (None: no claim)."""
+        key = key or None
+        if key is not None and key not in CLAIM_KEYS:
+            raise FourtleError(f"Unknown claim {key!r}.")
+        i = self.failure_box.findData(key) if key is not None else 0
+        if self.failure_box.currentIndex() != i:
+            self.failure_box.blockSignals(True)
+            self.failure_box.setCurrentIndex(i)
+            self.failure_box.blockSignals(False)
+        self._failure_key = key
+        self._redraw_failures()
+        self._update_legend()
+
+    @property
+    def failure_claim(self) -> str | None:
+        return self._failure_key
+
+    # ------------------------------------------------------------------ computing
+    def showEvent(self, ev: QtGui.QShowEvent) -> None:  # noqa: N802
+        super().showEvent(ev)
+        if self._autostart and self.atlas is None and self._job is None and self.last_error is None:
+            self._autostart = False
+            # after this show has been painted: the window appears before any work starts
+            QtCore.QTimer.singleShot(0, self._start_if_idle)
+
+    def _start_if_idle(self) -> None:
+        if self.atlas is None and self._job is None:
+            self.start()
+
+    def start(self, resolution: int | None = None, *, chunk_rows: int | None = None) -> None:
+        """Compute the atlas at ``resolution`` in a worker (cancelling one that runs)."""
+        self._autostart = False
+        if resolution is not None:
+            self.set_resolution_box(resolution)
+        res = self.resolution
+        if chunk_rows is None:
+            chunk_rows = max(1, res // 64)  # about 64 progress steps
+        self._drop_job()
+        self.last_error = None
+        job = BackgroundJob(lambda progress, cancel: compute_atlas(res, progress=progress, cancel=cancel,
+                                                                    chunk_rows=chunk_rows))
+        job.progressed.connect(self._on_progress)
+        job.succeeded.connect(self._on_atlas)
+        job.cancelled.connect(self._on_cancelled)
+        job.failed.connect(self._on_failed)
+        self.destroyed.connect(job.cancel)
+        self._job = job
+        self._set_busy(True, f"Computing {res} × {res} shapes…")
+        if self.atlas is None:
+            self._show_message("computing…")
+        self.computingChanged.emit(True)
+        job.start()
+
+    def cancel(self) -> None:
+        """Stop the running computation; the atlas shown (if any) stays."""
+        if self._job is None:
+            return
+        self._drop_job()
+        self._set_busy(False, "Cancelled." + ("" if self.atlas is not None else " Press Compute to start again."))
+        if self.atlas is None:
+            self._show_message("cancelled")
+        self.computingChanged.emit(False)
+
+    def shutdown(self) -> None:
+        """Cancel and wait for the worker (the application quits)."""
+        job = self._job
+        self._drop_job()
+        if job is not None:
+            job.wait(5000)
+
+    def wait_until_ready(self, timeout_ms: int = 20_000) -> bool:
+        """Start if needed and run the event loop until the atlas is shown (tests, shots)."""
+        if self.atlas is None and self._job is None:
+            self.start()
+        return wait_for(lambda: self._job is None, timeout_ms) and self.atlas is not None
+
+    def _drop_job(self) -> None:
+        job, self._job = self._job, None
+        if job is not None:
+            job.cancel()
+            for sig, slot in ((job.progressed, self._on_progress), (job.succeeded, self._on_atlas),
+                              (job.cancelled, self._on_cancelled), (job.failed, self._on_failed)):
+                sig.disconnect(slot)
+
+    def _set_busy(self, busy: bool, text: str) -> None:
+        self.progress.setVisible(busy)
+        self.progress.setValue(0)
+        self.cancel_button.setVisible(busy)
+        self.compute_button.setVisible(not busy)
+        self.compute_button.setEnabled(self.atlas is None or self.atlas.shape[1] != self.resolution)
+        set_text(self.readout, text)
+
+    def _from_current_job(self) -> bool:
+        # a result queued by a job that was replaced or cancelled meanwhile is not ours any more
+        return self._job is not None and self.sender() is self._job
+
+    def _on_progress(self, f: float) -> None:
+        if not self._from_current_job():
+            return
+        self.progress.setValue(int(round(1000 * f)))
+        self.progressChanged.emit(float(f))
+
+    def _on_atlas(self, atlas: Atlas) -> None:
+        if not self._from_current_job():
+            return
+        self._job = None
+        self.set_atlas(atlas)
+        ny, nx = atlas.shape
+        self._set_busy(False, f"{nx} × {ny} shapes in {atlas.seconds:.2f} s. Hover for values, click to load a shape.")
+        self.computingChanged.emit(False)
+
+    def _on_cancelled(self) -> None:
+        if not self._from_current_job():
+            return
+        self._job = None
+        self._set_busy(False, "Cancelled.")
+        self.computingChanged.emit(False)
+
+    def _on_failed(self, text: str) -> None:
+        if not self._from_current_job():
+            return
+        self._job = None
+        self.last_error = text
+        self._set_busy(False, f"The atlas could not be computed: {text}")
+        if self.atlas is None:
+            self._show_message("failed")
+        self.computingChanged.emit(False)
+
+    def set_atlas(self, atlas: Atlas) -> None:
+        """Show ``atlas`` (computed here, or loaded from a file)."""
+        self.atlas = atlas
+        self._show_message("")
+        self._redraw()
+        self.atlasReady.emit(atlas)
+
+    # ------------------------------------------------------------------ drawing
+    def _show_message(self, text: str) -> None:
+        self.message.setHtml(f"<span style='font-size:14pt; color:#333; background-color:rgba(255,255,255,200)'>"
+                             f"&nbsp;{text}&nbsp;</span>" if text else "")
+        self.message.setVisible(bool(text))
+
+    def _on_colour_choice(self, _i: int) -> None:
+        kind, key = self.colour_key
+        # the box keeps the user's choice; it only applies where a log scale makes sense
+        self.log_box.setEnabled(kind == "field" and Atlas.quantity(key).log_scale)
+        self._redraw()
+
+    def _redraw(self) -> None:
+        a = self.atlas
+        kind, key = self.colour_key
+        pi = self.plot.getPlotItem()
+        if kind == "field":
+            q = Atlas.quantity(key)
+            pi.setTitle(f"<span style='font-size:10pt'>{q.title}: {q.description}</span>")
+        else:
+            pi.setTitle(f"<span style='font-size:10pt'>Where {self.claim_title(key)} holds</span>")
+        if a is None:
+            return
+        if kind == "field":
+            q = Atlas.quantity(key)
+            col = _colour_field(a, key, self.log_box.isChecked() and q.log_scale, self._cmap)
+        else:
+            col = _colour_status(a.claim_status(key), self.claim_title(key))
+        self._colouring = col
+        self._set_circle_pen("w" if kind == "field" else "#333")
+        self.image.setImage(col.rgba, autoLevels=False, levels=(0, 255))
+        self.image.setRect(self._rect())  # after setImage: the transform needs the image size
+        bar = self.colorbar
+        bar.setVisible(col.levels is not None)
+        pi.layout.setColumnFixedWidth(5, 70 if col.levels is not None else 0)
+        if col.levels is not None:
+            bar.setLevels(col.levels)
+            bar.axis.setTicks(col.ticks)  # None: automatic ticks
+            bar.getAxis("left").setLabel(col.label)
+        self._redraw_failures()
+        self._update_legend()
+
+    def _set_circle_pen(self, colour: str) -> None:
+        # white reads on the dark colour maps, dark grey on the pale claim maps
+        self.right_circle.setPen(pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DashLine))
+
+    def _rect(self) -> QtCore.QRectF:
+        x0, x1, y0, y1 = self.atlas.extent
+        return QtCore.QRectF(x0, y0, x1 - x0, y1 - y0)
+
+    def claim_title(self, key: str) -> str:
+        """``α_min (Cor 13)``: the claim's title with its reference, once."""
+        title, ref = self._titles.get(key, (key, ""))
+        return title if not ref or ref in title else f"{title} ({ref})"
+
+    def _redraw_failures(self) -> None:
+        a, key = self.atlas, self._failure_key
+        if a is None or key is None or self.colour_key == ("claim", key):
+            self.failures.setVisible(False)
+            return
+        st = a.claim_status(key)
+        rgba = np.zeros(st.shape + (4,), np.uint8)
+        rgba[st == STATUS_FAILS] = FAIL_COLOR
+        rgba[st == STATUS_FAILS_OUTSIDE_HYPOTHESIS] = FAIL_OUTSIDE_COLOR
+        self.failures.setImage(rgba, autoLevels=False, levels=(0, 255))
+        self.failures.setRect(self._rect())
+        self.failures.setVisible(True)
+
+    def _update_legend(self) -> None:
+        self.legend.clear()
+        entries: list[tuple[tuple[int, int, int, int], str]] = []
+        col = self._colouring
+        if col is not None and col.legend:
+            entries += col.legend
+        a, key = self.atlas, self._failure_key
+        if a is not None and key is not None and self.colour_key != ("claim", key):
+            st = a.claim_status(key)
+            nf, no = int((st == STATUS_FAILS).sum()), int((st == STATUS_FAILS_OUTSIDE_HYPOTHESIS).sum())
+            entries.append((FAIL_COLOR, f"{self.claim_title(key)} fails: {nf:,} shapes"))
+            if no:
+                entries.append((FAIL_OUTSIDE_COLOR, f"fails, hypothesis not met: {no:,}"))
+        for colour, text in entries:
+            sample = pg.ScatterPlotItem(symbol="s", size=12, brush=pg.mkBrush(*colour), pen=pg.mkPen("#444"))
+            self.legend.addItem(sample, text)
+        self.legend.setVisible(bool(entries))
+
+    def _on_changed(self, a) -> None:
+        z = a.apexes
+        self.path_halo.setData(z[:, 0], z[:, 1])
+        self.path.setData(z[:, 0], z[:, 1])
+        if len(z) <= MAX_DRAWN_POINTS:
+            self.points.setData(x=z[:, 0], y=z[:, 1], brush=[pg.mkBrush(style.class_color(j)) for j in range(len(z))])
+        else:
+            self.points.setData([], [])
+        self.apex.setData([z[0, 0]], [z[0, 1]])
+
+    # ------------------------------------------------------------------ mouse
+    def _view_point(self, scene_pos) -> tuple[float, float] | None:
+        if not self.vb.sceneBoundingRect().contains(scene_pos):
+            return None
+        p = self.vb.mapSceneToView(scene_pos)
+        return float(p.x()), float(p.y())
+
+    def describe(self, x: float, y: float) -> str:
+        """What the readout says about the shape with apex ``(x, y)``."""
+        head = f"z = {x:.4f} + {y:.4f}i"
+        a = self.atlas
+        if a is None:
+            return head + (" — the atlas is being computed" if self.computing else "")
+        ij = a.pixel_at(x, y)
+        if ij is None or not a.mask[ij[1], ij[0]]:
+            return head + " — outside the region of shapes"
+        i, j = ij
+        K = int(a.fields["K"][j, i])
+        parts = [f"K ≥ {K:,} (capped)" if a.capped[j, i] else f"K = {K:,}"]
+        kind, key = self.colour_key
+        if kind == "field" and key != "K" and not a.capped[j, i]:
+            q = Atlas.quantity(key)
+            v = a.fields[key][j, i]
+            parts.append(f"{q.title} = {v:.4g}" + (f" {q.unit}" if q.unit and q.unit != "classes" else ""))
+        claims = [k for k in (key if kind == "claim" else None, self._failure_key) if k]
+        for k in dict.fromkeys(claims):
+            st = int(a.claim_status(k)[j, i])
+            parts.append(f"{self._titles.get(k, (k,))[0]}: {STATUS_LABELS.get(st, 'outside')}")
+        return f"z = {a.x[i]:.4f} + {a.y[j]:.4f}i — " + " · ".join(parts)
+
+    def _hover(self, scene_pos) -> None:
+        p = self._view_point(scene_pos)
+        if p is None or self.computing and self.atlas is None:
+            return
+        set_text(self.readout, self.describe(*p))
+
+    def _clicked(self, ev) -> None:
+        if ev.button() != QtCore.Qt.MouseButton.LeftButton or ev.double():
+            return
+        p = self._view_point(ev.scenePos())
+        if p is not None:
+            self.load_shape_at(*p)
+
+    def shape_at(self, x: float, y: float) -> Triangle | None:
+        """The triangle a click at ``(x, y)`` loads: the atlas's exact grid shape, else the apex."""
+        a = self.atlas
+        if a is not None:
+            ij = a.pixel_at(x, y)
+            if ij is None or not a.mask[ij[1], ij[0]]:
+                return None
+            return a.triangle(*ij)
+        if not bool(in_region(np.array([x]), np.array([y]))[0]):
+            return None
+        return Triangle.from_vertices([(0.0, 0.0), (1.0, 0.0), (x, y)])
+
+    def load_shape_at(self, x: float, y: float) -> bool:
+        """Make the shape at ``(x, y)`` the current triangle (one undo step); False outside."""
+        t = self.shape_at(x, y)
+        if t is None:
+            return False
+        self.doc.set_triangle(t, "Atlas shape")
+        return True
+
+    # ------------------------------------------------------------------ exports
+    def picture_target(self):
+        """What picture exports draw: the plot with its colour bar and legend."""
+        return self.plot.getPlotItem()
+
+    def export_png(self, path: str | os.PathLike, **options) -> None:
+        export.export_png(self.picture_target(), path, **options)
+
+    def export_svg(self, path: str | os.PathLike, **options) -> None:
+        export.export_svg(self.picture_target(), path, **options)
+
+    def _require_atlas(self) -> Atlas:
+        if self.atlas is None:
+            raise export.ExportError("The atlas is not computed yet; wait for it (or press Compute) and try again.")
+        return self.atlas
+
+    def export_npz(self, path: str | os.PathLike) -> None:
+        save_atlas_npz(self._require_atlas(), path)
+
+    def export_csv(self, path: str | os.PathLike) -> int:
+        return save_atlas_csv(self._require_atlas(), path)
+
+    def copy_picture(self) -> None:
+        export.copy_to_clipboard(self.picture_target())
+
+    def _export_dialog(self, kind: str) -> None:
+        filters = {"png": "PNG images (*.png)", "svg": "SVG drawings (*.svg)",
+                   "npz": "NumPy archives (*.npz)", "csv": "CSV tables (*.csv)"}
+        kind_name = self.colour_key[1]
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export the atlas", f"atlas-{kind_name}.{kind}",
+                                                        filters[kind])
+        if not path:
+            return
+        try:
+            {"png": self.export_png, "svg": self.export_svg, "npz": self.export_npz,
+             "csv": self.export_csv}[kind](path)
+        except (FourtleError, OSError) as e:
+            QtWidgets.QMessageBox.warning(self, "Export failed", str(e))
