@@ -19,6 +19,7 @@ COMMANDS = {
     "audit": "audit",
     "shot": "shot",
     "mesh": "mesh",
+    "export": "export",
 }
 
 

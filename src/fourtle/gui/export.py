@@ -416,6 +416,8 @@ def _vector_svg(root, width: float, height: float, transparent: bool) -> bytes:
         data = exp.export(toBytes=True)
     # pyqtgraph writes ' viewBox ="…"', legal XML; give viewers a size as well
     text = data.decode("utf-8")
+    # an empty item (a cleared highlight) becomes d="", which Qt's own SVG reader calls invalid
+    text = re.sub(r'[ \t]*<path\b[^>]*\sd=""[^>]*/>\n?', "", text)
     text = text.replace(' viewBox ="', f' width="{width:g}" height="{height:g}" viewBox="', 1)
     return text.encode("utf-8")
 

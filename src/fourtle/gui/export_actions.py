@@ -82,11 +82,25 @@ def laid_out(widget: QtWidgets.QWidget, size: tuple[int, int] | None) -> Iterato
     old_geom, old_min = widget.geometry(), widget.minimumSize()
     widget.setMinimumSize(0, 0)
     widget.resize(w, h)
+    _prepare(widget)
     try:
         yield
     finally:
         widget.setMinimumSize(old_min)
         widget.setGeometry(old_geom)
+        _prepare(widget)
+
+
+def _prepare(widget: QtWidgets.QWidget) -> None:
+    """Bring the view boxes' transforms up to date now: pyqtgraph updates them lazily at the next
+    paint, and the SVG exporter reads them without painting."""
+    views = widget.findChildren(QtWidgets.QGraphicsView)
+    if isinstance(widget, QtWidgets.QGraphicsView):
+        views.append(widget)
+    for v in views:
+        scene = v.scene()
+        if scene is not None and hasattr(scene, "prepareForPaint"):
+            scene.prepareForPaint()
 
 
 def _check_format(path: str) -> str:

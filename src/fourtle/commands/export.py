@@ -1,0 +1,102 @@
+"""``fourtle export``: a picture of one view, or of the whole window, without a screen.
+
+The real window is built offscreen (as ``fourtle shot`` does) and the view is exported with the
+window's own export code (:func:`fourtle.gui.export_actions.export_view`), so the file is what
+File > Export writes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import sys
+import tempfile
+
+from ..core.errors import InvalidInputError
+from ._common import add_level_argument, add_triangle_arguments, level_from_args, triangle_from_args
+from .shot import parse_size
+
+HELP = "write a picture (PNG or SVG) of one view or of the whole window, rendered offscreen"
+
+VIEW_CHOICES = ("window", "editor", "mesh", "strip", "evolution", "counts-plot")
+WINDOW_SIZE = "1600x1000"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_triangle_arguments(p, session=True)
+    add_level_argument(p)
+    p.add_argument("--view", required=True, choices=VIEW_CHOICES,
+                   help="what to draw: the whole window or one view")
+    p.add_argument("--size", metavar="WxH",
+                   help=f"picture size in pixels: the view is laid out at this size "
+                        f"(default: its size in a {WINDOW_SIZE} window; for --view window, {WINDOW_SIZE})")
+    p.add_argument("--scale", type=float, default=1.0, metavar="F",
+                   help="PNG only: pixels per layout pixel, for a sharper picture (default 1)")
+    p.add_argument("--transparent", action="store_true", help="leave the background out")
+    p.add_argument("--select", type=int, default=None, metavar="J",
+                   help="highlight class t_J in every view")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.(png|svg)",
+                   help="the picture to write; PNG or SVG by extension")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..gui.document import MAX_LEVEL
+
+    out = args.output
+    ext = os.path.splitext(out)[1].lower()
+    if ext not in (".png", ".svg"):
+        raise InvalidInputError(f"-o must name a .png or .svg file, got {out!r}.")
+    if not (0.1 <= args.scale <= 8):
+        raise InvalidInputError(f"--scale must be between 0.1 and 8, got {args.scale:g}.")
+    if ext == ".svg" and args.scale != 1.0:
+        raise InvalidInputError("--scale applies to PNG pictures; give an SVG its size with --size.")
+    size = parse_size(args.size) if args.size else None
+    level = level_from_args(args)
+    if level > MAX_LEVEL:
+        raise InvalidInputError(f"--level {level} is beyond the window's finest level ({MAX_LEVEL}).")
+    session = None
+    if args.session:
+        from ..io.session import load_session
+
+        session = dataclasses.replace(load_session(args.session), level=level)
+        triangle = session.triangle
+    else:
+        triangle = triangle_from_args(args)
+
+    # a picture never needs a screen, and must not flash a window on one
+    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+    from PySide6 import QtCore
+
+    from ..gui.app import application, build_window
+    from ..gui.export_actions import export_view
+    from ..gui.session_actions import apply_session
+
+    app = application()
+    with tempfile.TemporaryDirectory() as tmp:
+        # fresh settings: the picture shows the default layout, never the user's last session
+        settings = QtCore.QSettings(os.path.join(tmp, "fourtle.ini"), QtCore.QSettings.Format.IniFormat)
+        win = build_window(triangle, level, settings)
+        try:
+            win.resize(*(size if args.view == "window" and size else parse_size(WINDOW_SIZE)))
+            win.show()
+            for _ in range(3):
+                app.processEvents()
+            if session is not None:
+                apply_session(win, session, name=args.session)
+                app.processEvents()
+            if args.select is not None:
+                if not 0 <= args.select < win.doc.analysis.K:
+                    raise InvalidInputError(f"--select {args.select}: the triangle has classes "
+                                            f"t0 … t{win.doc.analysis.K - 1}.")
+                win.doc.select(args.select)
+                app.processEvents()
+            done = export_view(win, args.view, out, size=None if args.view == "window" else size,
+                               scale=args.scale, transparent=args.transparent)
+        finally:
+            win.mesh_view.set_playing(False)
+            win.close()
+            win.deleteLater()
+            app.processEvents()
+    print(done.replace("Wrote", "wrote", 1), file=sys.stderr)
+    return 0
