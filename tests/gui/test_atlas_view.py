@@ -232,7 +232,7 @@ def test_failures_of_a_claim_are_painted_red(ready):
     assert red_pixels(ready.image.image) == fails
     assert not ready.colorbar.isVisible() and ready.legend.isVisible()
     labels = [label.text for _, label in ready.legend.items]
-    assert any(t.startswith("holds") for t in labels) and any(t.startswith("fails (hypothesis met)") for t in labels)
+    assert any(t.startswith("holds") for t in labels) and any(t.startswith("fails, hypothesis met") for t in labels)
 
 
 def test_every_quantity_can_colour_the_map(ready):
@@ -355,3 +355,18 @@ def test_window_has_atlas_and_audit_docks_connected(qtbot, window):
     assert window.atlas_view.failure_claim == "beta_upper" and window.atlas_view.failures.isVisible()
     panel.select_claim(None)
     assert window.atlas_view.failure_claim is None
+
+
+def test_colour_bar_is_labelled_in_the_quantity_itself(ready):
+    major = ready.colorbar.axis._tickLevels[0]  # the ticks set_ticks gave the bar
+    K = ready.atlas.fields["K"][ready.atlas.mask]
+    lo, hi = ready.colorbar.levels()
+    assert lo == pytest.approx(np.log10(K.min())) and hi == pytest.approx(np.log10(K.max()))
+    expected = [v for v in (1, 2, 5, 10, 20, 50, 100, 200, 500) if K.min() <= v <= K.max()]
+    assert [t for _, t in major] == [str(v) for v in expected]
+    np.testing.assert_allclose([p for p, _ in major], np.log10(expected))
+    ready.set_colour("N")  # N = 0 for acute shapes: a log scale of N + 1, still labelled by N
+    labels = [t for _, t in ready.colorbar.axis._tickLevels[0]]
+    assert labels[:3] == ["0", "1", "2"]
+    ready.log_box.setChecked(False)
+    assert ready.colorbar.axis._tickLevels is None

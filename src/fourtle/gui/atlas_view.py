@@ -33,6 +33,8 @@ DEFAULT_RESOLUTION = 256
 #: Orbits with more classes than this are drawn as a path only (points would slow a live drag).
 MAX_DRAWN_POINTS = 2000
 COLORMAP = "viridis"
+#: Linear float scales span the CLIP_PERCENT … 100 − CLIP_PERCENT percentiles (outliers clipped).
+CLIP_PERCENT = 0.5
 FAIL_COLOR = (220, 0, 0, 255)  # red on viridis (blue–green–yellow) cannot be mistaken
 FAIL_OUTSIDE_COLOR = (255, 120, 120, 90)  # faint: outside the hypothesis a failure is no violation
 STATUS_COLORS = {
@@ -43,7 +45,7 @@ STATUS_COLORS = {
 }
 STATUS_LABELS = {
     STATUS_HOLDS: "holds",
-    STATUS_FAILS: "fails (hypothesis met)",
+    STATUS_FAILS: "fails, hypothesis met",
     STATUS_FAILS_OUTSIDE_HYPOTHESIS: "fails, hypothesis not met",
     STATUS_CAPPED: "not evaluated (K capped)",
 }
@@ -129,25 +131,25 @@ def wait_for(predicate: Callable[[], bool], timeout_ms: int) -> bool:
 
 # ====================================================================== colouring
 def _nice_log_ticks(lo: float, hi: float, shift: float) -> list[list[tuple[float, str]]]:
-    """Major and minor ticks at 1, 2, 5 × 10^k of ``v`` for a bar showing ``log10(v + shift)``."""
-    vlo, vhi = 10**lo - shift, 10**hi - shift
-    major, minor = [], []
-    k0 = math.floor(math.log10(max(vlo + shift, 1e-300))) - 1
-    k1 = math.ceil(math.log10(max(vhi + shift, 1e-300))) + 1
-    for k in range(k0, k1 + 1):
-        for m in range(1, 10):
-            v = m * 10.0**k - shift if shift else m * 10.0**k
-            if v + shift <= 0:
-                continue
-            pos = math.log10(v + shift)
-            if not lo - 1e-9 <= pos <= hi + 1e-9:
-                continue
-            if m in (1, 2, 5):
-                major.append((pos, f"{v:g}"))
-            else:
-                minor.append((pos, ""))
-    if shift and lo <= 1e-9:  # the bottom of a shifted scale is v = 1 - shift (e.g. 0)
-        major.append((0.0, f"{1 - shift:g}"))
+    """Ticks of a bar showing ``log10(v + shift)`` on ``[lo, hi]``, at v = 1, 2, 5 × 10^k (and 0).
+
+    Major ticks carry the value ``v`` itself; minor ticks mark the other multiples of 10^k.
+    """
+    major: list[tuple[float, str]] = []
+    minor: list[tuple[float, str]] = []
+    vmax = 10**hi - shift
+    candidates = [0.0] if shift > 0 else []
+    k0 = math.floor(lo) - 1 if shift == 0 else 0  # a shifted scale is of whole numbers
+    for k in range(k0, math.ceil(math.log10(max(vmax, 1e-300))) + 2):
+        candidates += [m * 10.0**k for m in range(1, 10)]
+    for v in candidates:
+        if v + shift <= 0:
+            continue
+        pos = math.log10(v + shift)
+        if not lo - 1e-9 <= pos <= hi + 1e-9:
+            continue
+        m = round(v / 10 ** math.floor(math.log10(v))) if v > 0 else 1
+        (major if m in (1, 2, 5) else minor).append((pos, f"{v:g}" if m in (1, 2, 5) else ""))
     return [major, minor]
 
 
@@ -157,6 +159,11 @@ class _Colouring:
     def __init__(self, rgba: np.ndarray, *, levels=None, ticks=None, label: str = "",
                  legend: list[tuple[tuple[int, int, int, int], str]] | None = None):
         self.rgba, self.levels, self.ticks, self.label, self.legend = rgba, levels, ticks, label, legend
+
+
+def _log_available(q) -> bool:
+    # the angle ratios are positive and heavy-tailed (near-degenerate shapes): log reads better
+    return q.log_scale or q.kind == "float"
 
 
 def _colour_field(atlas: Atlas, key: str, log: bool, cmap: pg.ColorMap) -> _Colouring:
@@ -184,12 +191,21 @@ def _colour_field(atlas: Atlas, key: str, log: bool, cmap: pg.ColorMap) -> _Colo
     else:
         t = vals
     lo, hi = float(t.min()), float(t.max())
+    clipped = False
+    if q.kind == "float":
+        # a few near-degenerate shapes reach extreme ratios: spend the colours on the rest
+        plo, phi = (float(p) for p in np.percentile(t, [CLIP_PERCENT, 100 - CLIP_PERCENT]))
+        if phi - plo > 1e-12 and (plo > lo or phi < hi):
+            lo, hi, clipped = plo, phi, True
     if hi - lo < 1e-12:
         lo, hi = lo - 0.5, hi + 0.5
-    rgba[ok] = cmap.map((t - lo) / (hi - lo), mode="byte")
-    label = q.title + unit
+    rgba[ok] = cmap.map(np.clip((t - lo) / (hi - lo), 0.0, 1.0), mode="byte")
+    notes = [q.unit] if q.unit else []
     if log:
-        label += " — log scale" if not shift else f" — log scale of {q.title} + {shift:g}"
+        notes.append("log scale" if not shift else f"log scale of {q.title} + {shift:g}")
+    if clipped:
+        notes.append(f"{2 * CLIP_PERCENT:g} % of shapes beyond the bar")
+    label = q.title + (f" ({'; '.join(notes)})" if notes else "")
     ticks = _nice_log_ticks(lo, hi, shift) if log else None
     return _Colouring(rgba, levels=(lo, hi), ticks=ticks, label=label)
 
@@ -202,7 +218,7 @@ def _colour_status(status: np.ndarray, title: str) -> _Colouring:
         rgba[m] = colour
         n = int(m.sum())
         if n or code in (STATUS_HOLDS, STATUS_FAILS):
-            legend.append((colour, f"{STATUS_LABELS[code]} ({n:,})"))
+            legend.append((colour, f"{STATUS_LABELS[code]}: {n:,}"))
     return _Colouring(rgba, label=title, legend=legend)
 
 
@@ -332,8 +348,7 @@ class AtlasView(QtWidgets.QWidget):
                                         QtCore.Qt.ItemDataRole.ToolTipRole)
         self.colour_box.insertSeparator(self.colour_box.count())
         for k in CLAIM_KEYS:
-            title, ref = self._titles.get(k, (k, ""))
-            self.colour_box.addItem(f"Claim: {title} — {ref}", ("claim", k))
+            self.colour_box.addItem(f"Claim: {self.claim_title(k)}", ("claim", k))
         self.log_box = QtWidgets.QCheckBox("log")
         self.log_box.setObjectName("atlasLog")
         self.log_box.setToolTip("Logarithmic colour scale")
@@ -343,8 +358,7 @@ class AtlasView(QtWidgets.QWidget):
         self.failure_box.setToolTip("Paint in red the shapes where this claim fails")
         self.failure_box.addItem("no claim", None)
         for k in CLAIM_KEYS:
-            title, ref = self._titles.get(k, (k, ""))
-            self.failure_box.addItem(f"{title} — {ref}", k)
+            self.failure_box.addItem(self.claim_title(k), k)
         self.resolution_box = QtWidgets.QComboBox()
         self.resolution_box.setObjectName("atlasResolution")
         self.resolution_box.setToolTip("Grid of shapes computed (columns × rows)")
@@ -591,7 +605,7 @@ class AtlasView(QtWidgets.QWidget):
     def _on_colour_choice(self, _i: int) -> None:
         kind, key = self.colour_key
         # the box keeps the user's choice; it only applies where a log scale makes sense
-        self.log_box.setEnabled(kind == "field" and Atlas.quantity(key).log_scale)
+        self.log_box.setEnabled(kind == "field" and _log_available(Atlas.quantity(key)))
         self._redraw()
 
     def _redraw(self) -> None:
@@ -607,7 +621,7 @@ class AtlasView(QtWidgets.QWidget):
             return
         if kind == "field":
             q = Atlas.quantity(key)
-            col = _colour_field(a, key, self.log_box.isChecked() and q.log_scale, self._cmap)
+            col = _colour_field(a, key, self.log_box.isChecked() and _log_available(q), self._cmap)
         else:
             col = _colour_status(a.claim_status(key), self.claim_title(key))
         self._colouring = col
