@@ -130,6 +130,7 @@ class AuditPanel(QtWidgets.QWidget):
         t.setSelectionBehavior(QtWidgets.QAbstractItemView.SelectionBehavior.SelectRows)
         t.setSelectionMode(QtWidgets.QAbstractItemView.SelectionMode.SingleSelection)
         t.verticalHeader().setVisible(False)
+        t.verticalHeader().setDefaultSectionSize(t.fontMetrics().height() + 8)  # compact rows
         t.horizontalHeader().setStretchLastSection(True)
         t.setAlternatingRowColors(False)
         return t
@@ -268,7 +269,7 @@ class AuditPanel(QtWidgets.QWidget):
         c.setRowCount(len(self._counterexamples))
         for row, (key, ce) in enumerate(self._counterexamples):
             r = report.claims[key]
-            cells = (r.title, ce.kind, style.angles_text(ce.angles_deg), f"{ce.K:,}", _fmt(ce.value),
+            cells = (r.title, ce.kind.replace("_", "-"), style.angles_text(ce.angles_deg), f"{ce.K:,}", _fmt(ce.value),
                      _fmt(ce.observed), _fmt(ce.hypothesis_met), _fmt(ce.confirmed))
             for col, text in enumerate(cells):
                 it = QtWidgets.QTableWidgetItem(text)
