@@ -1,10 +1,11 @@
 """How fast the window follows a dragged vertex, and how fast it first appears.
 
 For levels 4, 6 and 8: the time from one vertex move (``Document.drag_to``, the editor's call
-during a mouse drag) to every view repainted (the event queue drained, then the whole window
-repainted synchronously, offscreen), median and 95th percentile over 200 moves.  The document's
-frame throttle is off, so every move is analysed and drawn; the mesh view degrades fine levels
-during the drag as it does for a user.  Then the time from launching a fresh Python process to
+during a mouse drag) to every view repainted (the event queue drained, which lays out and paints what changed, then
+every visible widget that did not paint yet repainted too, offscreen), median and 95th
+percentile over 200 moves; a move that leaves a plot unpainted is an error.  The document's
+frame throttle is off, so every move is analysed and drawn; the views degrade during the drag
+as they do for a user, and the table says how.  Then the time from launching a fresh Python process to
 the window's first paint.  Prints a table and writes ``benchmarks/results/bench_gui.json``.
 
     QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui.py [--moves 200] [--launches 3]
@@ -64,14 +65,44 @@ def percentile(xs, q):
     return s[lo] + (s[hi] - s[lo]) * (k - lo)
 
 
+class _PaintLog:
+    """Which widgets received a paint event since :meth:`clear`."""
+
+    def __init__(self, widgets):
+        from PySide6 import QtCore
+
+        painted = self.painted = set()
+
+        class Filter(QtCore.QObject):
+            def eventFilter(self, obj, ev):  # noqa: N802
+                if ev.type() == QtCore.QEvent.Type.Paint:
+                    painted.add(id(obj))
+                return False
+
+        self._filter = Filter()
+        self.widgets = list(widgets)
+        for w in self.widgets:
+            w.installEventFilter(self._filter)
+
+    def clear(self) -> None:
+        self.painted.clear()
+
+    def unpainted(self) -> list:
+        return [w for w in self.widgets if id(w) not in self.painted]
+
+    def remove(self) -> None:
+        for w in self.widgets:
+            w.removeEventFilter(self._filter)
+
+
 def bench_moves(levels, moves):
-    from PySide6 import QtCore
+    from PySide6 import QtCore, QtWidgets
 
     from fourtle import preset
     from fourtle.gui.app import application
     from fourtle.gui.document import Document
     from fourtle.gui.main_window import MainWindow
-    from fourtle.gui.mesh_view import DRAG_LEVEL, MAX_DRAWN_LEVEL
+    from fourtle.gui import mesh_view
 
     app = application()
     tmp = tempfile.mkdtemp()
@@ -88,19 +119,37 @@ def bench_moves(levels, moves):
         doc.set_level(level)
         app.processEvents()
         win.repaint()
+        # widgets with something on screen (a frame covered by its viewport never paints)
+        widgets = [w for w in win.findChildren(QtWidgets.QWidget)
+                   if w.isVisible() and not w.visibleRegion().isEmpty()]
+        log = _PaintLog(widgets)
+        plots = [getattr(win, n).plot.viewport() for n in
+                 ("editor", "mesh_view", "strip_view", "evolution_view", "counts_panel")]
         times = []
+        forced = []
         doc.begin_drag(2)
         for i in range(moves + 10):
             # a small circle around the apex: T1 stays obtuse with K near 15
             th = 2 * math.pi * i / 50
             p = (x0 + 0.004 * math.cos(th), y0 + 0.004 * math.sin(th))
+            log.clear()
             t0 = time.perf_counter()
             doc.drag_to(2, p)
+            app.processEvents()  # what the event loop does: lay out, paint what changed
+            # then every widget that did not paint yet paints too (QWidget.repaint() on the
+            # window would skip its opaque children, the plots among them)
+            rest = log.unpainted()
+            for w in rest:
+                w.update()
             app.processEvents()
-            win.repaint()
             t1 = time.perf_counter()
+            if log.unpainted() or any(id(vp) not in log.painted for vp in plots):
+                raise RuntimeError(f"level {level}: a move left widgets unpainted: "
+                                   + ", ".join(f"{type(w).__name__} {w.objectName()!r} {w.size().toTuple()}" for w in log.unpainted()))
             if i >= 10:  # the first moves warm caches (fonts, paths)
                 times.append((t1 - t0) * 1000)
+                forced.append(len(rest))
+        log.remove()
         drawn = win.mesh_view.drawn_level
         doc.end_drag()
         t0 = time.perf_counter()
@@ -110,10 +159,23 @@ def bench_moves(levels, moves):
         rows.append({
             "level": level, "moves": moves, "drawn_level_during_drag": drawn,
             "median_ms": statistics.median(times), "p95_ms": percentile(times, 0.95),
-            "max_ms": max(times), "final_redraw_ms": settle, "target_p95_ms": TARGETS_MS.get(level),
+            "max_ms": max(times), "final_redraw_ms": settle, "widgets": len(widgets),
+            "widgets_repainted_by_the_app_median": len(widgets) - statistics.median(forced), "target_p95_ms": TARGETS_MS.get(level),
         })
     win.close()
-    return rows, {"DRAG_LEVEL": DRAG_LEVEL, "MAX_DRAWN_LEVEL": MAX_DRAWN_LEVEL}
+    config = {"DRAG_LEVEL": mesh_view.DRAG_LEVEL, "MAX_DRAWN_LEVEL": mesh_view.MAX_DRAWN_LEVEL,
+              "painted_every_move": "every visible widget", "degraded_during_drag": _degraded()}
+    return rows, config
+
+
+def _degraded() -> list[str]:
+    """What the window draws differently while a vertex is dragged (the views' own words)."""
+    from fourtle.gui import mesh_view
+
+    out = getattr(mesh_view, "DRAG_DEGRADATION", None)
+    if out is None:  # older code: only the mesh level was degraded
+        out = [f"mesh drawn at level {mesh_view.DRAG_LEVEL} at most"]
+    return list(out)
 
 
 def bench_launch(n):
@@ -140,7 +202,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     rows, config = bench_moves(args.levels, args.moves)
     launches = bench_launch(args.launches)
-    print(f"vertex move -> every view repainted (offscreen, T1, {args.moves} moves, 1600x1000 window)")
+    print(f"vertex move -> every view repainted (offscreen, T1, {args.moves} moves, 1600x1000 window, "
+          f"every visible widget painted per move, throttle off)")
+    print("degraded during a drag: " + "; ".join(config["degraded_during_drag"]))
     print(f"{'level':>5}  {'drawn':>5}  {'median ms':>9}  {'p95 ms':>7}  {'max ms':>7}  {'target p95':>10}  "
           f"{'after drag ms':>13}")
     for r in rows:

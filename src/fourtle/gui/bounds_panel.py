@@ -8,7 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
-from .items import fixed_lines, set_text
+from .items import Caption, set_text
 
 COLUMNS = ("Claim", "Paper", "Exact", "Holds", "Hyp. met", "Reference")
 HEADER_TIPS = ("The published claim (hover a row for its formula)", "The paper's formula, evaluated as printed",
@@ -35,11 +35,8 @@ class BoundsPanel(QtWidgets.QWidget):
     def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
         super().__init__(parent)
         self.doc = document
-        self.header = QtWidgets.QLabel()
+        self.header = Caption(3)
         self.header.setObjectName("boundsHeader")
-        self.header.setWordWrap(True)
-        self.header.setTextFormat(QtCore.Qt.TextFormat.RichText)
-        fixed_lines(self.header, 3)
         self.table = QtWidgets.QTableWidget(0, len(COLUMNS))
         self.table.setObjectName("boundsTable")
         self.table.setHorizontalHeaderLabels(COLUMNS)

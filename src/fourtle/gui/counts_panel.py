@@ -2,20 +2,32 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
-from .items import fixed_lines
+from .items import Caption
 
 #: Fraction curves drawn for at most this many classes (the table keeps them all).
 MAX_CURVES = 40
+#: While a vertex is dragged, the table and the plot are rebuilt at most this often when the
+#: counts change (a new K); exactly at the end of the drag.  Rebuilding them takes a frame.
+DRAG_INTERVAL_MS = 250
 
 
-class CountsModel(QtCore.QAbstractTableModel):
-    """Rows: levels ``0 … m``; columns: classes present, then eq. (4)'s verdict if it applies."""
+class CountsModel(QtGui.QStandardItemModel):
+    """Rows: levels ``0 … m``; columns: classes present, then eq. (4)'s verdict if it applies.
+
+    The cells are standard items, filled when the counts change (a new level, orbit length or
+    cycle): the table then paints without calling Python for each cell and role, which a drag
+    repaints on every frame.
+    """
+
+    _RIGHT = QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter
 
     def __init__(self, parent=None):
         super().__init__(parent)
@@ -25,83 +37,71 @@ class CountsModel(QtCore.QAbstractTableModel):
         self.selected = -1
 
     def set_analysis(self, a) -> None:
-        self.beginResetModel()
         self._a = a
-        self._ncls = min(a.K, a.level + 1)
+        self._ncls = ncls = min(a.K, a.level + 1)
         self._prop = a.counts.prop10_agrees is not None
+        rows, cols = a.level + 1, ncls + (1 if self._prop else 0)
+        levels, prop = a.counts.levels, a.counts.prop10
+        self.blockSignals(True)  # one reset below instead of a signal per cell
+        self.clear()
+        self.setRowCount(rows)
+        self.setColumnCount(cols)
+        sel_bg = QtGui.QBrush(QtGui.QColor("#fff2a8"))
+        for m in range(rows):
+            row = levels[m]
+            self.setVerticalHeaderItem(m, QtGui.QStandardItem(f"m = {m}"))
+            for j in range(ncls):
+                n = row[j] if j < len(row) else 0
+                it = QtGui.QStandardItem(str(row[j]) if j < len(row) else "")
+                it.setTextAlignment(self._RIGHT)
+                tip = f"level {m}, {style.class_name(j)}: {n:,} of {4**m:,} triangles (exact)"
+                if prop is not None:
+                    tip += f"; eq. (4) gives {prop[m][j]}"
+                it.setToolTip(tip)
+                if j == self.selected:
+                    it.setBackground(sel_bg)
+                self.setItem(m, j, it)
+            if self._prop:
+                ok = a.counts.prop10_agrees[m]
+                it = QtGui.QStandardItem("✓ agrees" if ok else "✗ differs")
+                it.setBackground(QtGui.QBrush(QtGui.QColor(style.HOLDS if ok else style.FAILS)))
+                it.setToolTip(f"Proposition 10, eq. (4), at level {m}: " + ", ".join(str(x) for x in prop[m]))
+                it.setTextAlignment(QtCore.Qt.AlignmentFlag.AlignCenter)
+                self.setItem(m, ncls, it)
+        for j in range(ncls):
+            h = QtGui.QStandardItem(style.class_name(j))
+            pm = QtGui.QPixmap(10, 10)
+            pm.fill(style.class_color(j))
+            h.setIcon(QtGui.QIcon(pm))
+            self.setHorizontalHeaderItem(j, h)
+        if self._prop:
+            self.setHorizontalHeaderItem(ncls, QtGui.QStandardItem("eq. (4)"))
+        self.blockSignals(False)
+        self.beginResetModel()
         self.endResetModel()
 
     def set_selected(self, j: int) -> None:
-        self.selected = j
-        if self.rowCount() and self.columnCount():
-            self.dataChanged.emit(self.index(0, 0), self.index(self.rowCount() - 1, self.columnCount() - 1),
-                                  [QtCore.Qt.ItemDataRole.BackgroundRole])
+        old, self.selected = self.selected, j
+        for col, brush in ((old, QtGui.QBrush()), (j, QtGui.QBrush(QtGui.QColor("#fff2a8")))):
+            if 0 <= col < self._ncls:
+                for m in range(self.rowCount()):
+                    it = self.item(m, col)
+                    if it is not None:
+                        it.setBackground(brush)
 
     @property
     def n_classes(self) -> int:
         return self._ncls
 
-    def rowCount(self, parent=QtCore.QModelIndex()) -> int:  # noqa: N802
-        return 0 if self._a is None or parent.isValid() else self._a.level + 1
-
-    def columnCount(self, parent=QtCore.QModelIndex()) -> int:  # noqa: N802
-        return 0 if self._a is None or parent.isValid() else self._ncls + (1 if self._prop else 0)
-
-    def data(self, index, role=QtCore.Qt.ItemDataRole.DisplayRole):
-        a = self._a
-        if a is None or not index.isValid():
-            return None
-        m, j = index.row(), index.column()
-        if j < self._ncls:
-            if role == QtCore.Qt.ItemDataRole.DisplayRole:
-                row = a.counts.levels[m]
-                return str(row[j]) if j < len(row) else ""
-            if role == QtCore.Qt.ItemDataRole.TextAlignmentRole:
-                return int(QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter)
-            if role == QtCore.Qt.ItemDataRole.BackgroundRole and j == self.selected:
-                return QtGui.QBrush(QtGui.QColor("#fff2a8"))
-            if role == QtCore.Qt.ItemDataRole.ToolTipRole:
-                row = a.counts.levels[m]
-                n = row[j] if j < len(row) else 0
-                tip = f"level {m}, {style.class_name(j)}: {n:,} of {4**m:,} triangles (exact)"
-                if a.counts.prop10 is not None:
-                    tip += f"; eq. (4) gives {a.counts.prop10[m][j]}"
-                return tip
-            return None
-        ok = a.counts.prop10_agrees[m]
-        if role == QtCore.Qt.ItemDataRole.DisplayRole:
-            return "✓ agrees" if ok else "✗ differs"
-        if role == QtCore.Qt.ItemDataRole.BackgroundRole:
-            return QtGui.QBrush(QtGui.QColor(style.HOLDS if ok else style.FAILS))
-        if role == QtCore.Qt.ItemDataRole.ToolTipRole:
-            return f"Proposition 10, eq. (4), at level {m}: " + ", ".join(str(x) for x in a.counts.prop10[m])
-        if role == QtCore.Qt.ItemDataRole.TextAlignmentRole:
-            return int(QtCore.Qt.AlignmentFlag.AlignCenter)
-        return None
-
     def headerData(self, section, orientation, role=QtCore.Qt.ItemDataRole.DisplayRole):  # noqa: N802
-        if self._a is None:
-            return None
-        if orientation == QtCore.Qt.Orientation.Vertical:
-            if role == QtCore.Qt.ItemDataRole.DisplayRole:
-                return f"m = {section}"
-            return None
-        if section < self._ncls:
-            if role == QtCore.Qt.ItemDataRole.DisplayRole:
-                return style.class_name(section)
-            if role == QtCore.Qt.ItemDataRole.DecorationRole:
-                pm = QtGui.QPixmap(10, 10)
-                pm.fill(style.class_color(section))
-                return QtGui.QIcon(pm)
-            if role == QtCore.Qt.ItemDataRole.ToolTipRole:
+        # tooltips of the class columns follow the live analysis (their angles move in a drag)
+        if (role == QtCore.Qt.ItemDataRole.ToolTipRole and self._a is not None
+                and orientation == QtCore.Qt.Orientation.Horizontal):
+            if section < self._ncls:
                 c = self._a.classes[section]
                 return f"{style.class_name(section)}: γ, β, α = {style.angles_text(c.angles_deg)}; click to select"
-            return None
-        if role == QtCore.Qt.ItemDataRole.DisplayRole:
-            return "eq. (4)"
-        if role == QtCore.Qt.ItemDataRole.ToolTipRole:
             return "Does Proposition 10's closed form agree with the exact counts at this level?"
-        return None
+        return super().headerData(section, orientation, role)
 
 
 class CountsPanel(QtWidgets.QWidget):
@@ -121,10 +121,8 @@ class CountsPanel(QtWidgets.QWidget):
         self.table.verticalHeader().setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Fixed)
         self.table.verticalHeader().setDefaultSectionSize(20)
         self.table.horizontalHeader().sectionClicked.connect(self._header_clicked)
-        self.note = QtWidgets.QLabel()
+        self.note = Caption(2)
         self.note.setObjectName("countsNote")
-        self.note.setWordWrap(True)
-        fixed_lines(self.note, 2)
         self.plot = pg.PlotWidget(background=style.BACKGROUND)
         pi = self.plot.getPlotItem()
         pi.hideButtons()
@@ -154,17 +152,36 @@ class CountsPanel(QtWidgets.QWidget):
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addWidget(split)
+        self._last_rebuild = -1e9
+        self._later = QtCore.QTimer(self)
+        self._later.setSingleShot(True)
+        self._later.timeout.connect(lambda: self._on_changed(self.doc.analysis))
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(self._on_selection)
+        document.dragStateChanged.connect(lambda d: None if d else self._on_changed(self.doc.analysis))
         self._on_changed(document.analysis)
+
+    @property
+    def pending(self) -> bool:
+        """True while the counts shown lag the document (during a drag, for a moment)."""
+        return self._later.isActive()
 
     def _on_changed(self, a) -> None:
         # the counts depend only on the orbit's shape (K, the cycle) and the level: during a drag
         # they rarely change, and then nothing here needs redoing
         key = (a.level, a.K, a.cycle_start, a.counts.prop10_note)
+        self.model._a = a  # tooltips show this analysis' angles
         if key == self._key:
-            self.model._a = a  # tooltips show this analysis' angles
+            self._later.stop()
             return
+        now = time.perf_counter()
+        wait = self._last_rebuild + DRAG_INTERVAL_MS / 1000 - now
+        if self.doc.dragging and wait > 0:
+            if not self._later.isActive():
+                self._later.start(max(1, int(wait * 1000)))
+            return
+        self._later.stop()
+        self._last_rebuild = now
         self._key = key
         self.model.set_analysis(a)
         self.table.resizeColumnsToContents()

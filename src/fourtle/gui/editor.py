@@ -10,7 +10,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document, Preview
-from .items import fixed_lines, set_html, set_text
+from .items import Caption, set_html, set_text
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
@@ -119,11 +119,8 @@ class TriangleEditor(QtWidgets.QWidget):
         for t in self.angle_labels + self.edge_labels:
             t.setZValue(15)
             self.vb.addItem(t)
-        self.info = QtWidgets.QLabel()
+        self.info = Caption(3)
         self.info.setObjectName("editorInfo")
-        self.info.setWordWrap(True)
-        fixed_lines(self.info, 3)
-        self.info.setTextFormat(QtCore.Qt.TextFormat.RichText)
         self.info.setToolTip("The triangle t₀ being edited: sorted angles γ ≥ β ≥ α")
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)

@@ -9,7 +9,7 @@ from PySide6 import QtCore, QtWidgets
 from ..core.shape_space import EQUILATERAL, boundary_curves
 from . import style
 from .document import Document
-from .items import ItemPool, fixed_lines, frame, set_html, set_text
+from .items import Caption, ItemPool, frame, set_html, set_text
 
 #: Apexes labelled with their index up to this many.
 MAX_LABELS = 30
@@ -68,10 +68,8 @@ class EvolutionView(QtWidgets.QWidget):
         self._labels = ItemPool(self.vb, lambda: pg.TextItem(color="k", anchor=(-0.3, 1.0)))
         self._z = np.zeros((0, 2))
         self._brushes: list = []
-        self.caption = QtWidgets.QLabel()
+        self.caption = Caption(2)
         self.caption.setObjectName("evolutionCaption")
-        self.caption.setWordWrap(True)
-        fixed_lines(self.caption, 2)
         self.zoom = QtWidgets.QCheckBox("zoom to the orbit")
         self.zoom.setObjectName("evolutionZoom")
         self.zoom.setChecked(True)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Callable
 
 import pyqtgraph as pg
-from PySide6 import QtCore
+from PySide6 import QtCore, QtGui, QtWidgets
 
 
 class ItemPool:
@@ -70,6 +70,16 @@ def frame(vb: pg.ViewBox, x0: float, x1: float, y0: float, y1: float, live: bool
         if inside and big:
             return
     vb.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0)
+    apply_range(vb)
+
+
+def apply_range(vb: pg.ViewBox) -> None:
+    """Move the view now rather than when it next paints.
+
+    pyqtgraph defers the new transform to the start of the next paint; the items then move
+    during that paint, which dirties the scene again and paints the whole view a second time.
+    """
+    vb.updateMatrix()
 
 
 def fixed_lines(label, lines: int) -> None:
@@ -83,3 +93,63 @@ def fixed_lines(label, lines: int) -> None:
     fm = label.fontMetrics()
     label.setFixedHeight(lines * fm.lineSpacing() + 4)
     label.setAlignment(label.alignment() | QtCore.Qt.AlignmentFlag.AlignTop)
+
+
+class Caption(QtWidgets.QWidget):
+    """Wrapped text of a fixed number of lines (rich text like a ``QLabel``'s) that repaints only
+    itself when its text changes.
+
+    A ``QLabel``'s ``setText`` always re-runs its parent's layout, and that layout's parent's, up
+    to the main window's (Qt skips it only for widgets fixed in both directions): once per frame
+    of a drag, for every caption.  This widget's size never depends on its text.
+
+    Parameters
+    ----------
+    lines : the height, in lines of the widget's font; text beyond it is cut off.
+    """
+
+    def __init__(self, lines: int = 1, parent: QtWidgets.QWidget | None = None):
+        super().__init__(parent)
+        self._text = ""
+        self._doc = QtGui.QTextDocument(self)
+        self._doc.setDocumentMargin(2)
+        self._doc.setDefaultFont(self.font())
+        # opaque: a change repaints this widget only, not the dock under it
+        self.setAutoFillBackground(True)
+        self._height = lines * self.fontMetrics().lineSpacing() + 4
+        self.setFixedHeight(self._height)
+        self.setSizePolicy(QtWidgets.QSizePolicy.Policy.Ignored, QtWidgets.QSizePolicy.Policy.Fixed)
+
+    def text(self) -> str:
+        return self._text
+
+    def setText(self, text: str) -> None:  # noqa: N802 - QLabel's name
+        if text == self._text:
+            return
+        self._text = text
+        if QtGui.Qt.mightBeRichText(text):
+            self._doc.setHtml(text)
+        else:
+            self._doc.setPlainText(text)
+        self.update()
+
+    def sizeHint(self) -> QtCore.QSize:  # noqa: N802
+        return QtCore.QSize(240, self._height)
+
+    def minimumSizeHint(self) -> QtCore.QSize:  # noqa: N802
+        return QtCore.QSize(40, self._height)
+
+    def changeEvent(self, ev: QtCore.QEvent) -> None:  # noqa: N802
+        if ev.type() == QtCore.QEvent.Type.FontChange:
+            self._doc.setDefaultFont(self.font())
+        super().changeEvent(ev)
+
+    def paintEvent(self, _ev) -> None:  # noqa: N802
+        p = QtGui.QPainter(self)
+        self._doc.setTextWidth(self.width())
+        ctx = QtGui.QAbstractTextDocumentLayout.PaintContext()
+        ctx.palette.setColor(QtGui.QPalette.ColorRole.Text, self.palette().color(QtGui.QPalette.ColorRole.WindowText))
+        ctx.clip = QtCore.QRectF(self.rect())
+        p.setClipRect(self.rect())
+        self._doc.documentLayout().draw(p, ctx)
+        p.end()

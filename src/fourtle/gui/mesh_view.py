@@ -10,13 +10,16 @@ from ..core.errors import LevelTooLargeError
 from ..core.mesh import Mesh, refine
 from . import style
 from .document import MAX_LEVEL, Document
-from .items import fixed_lines, frame, set_text
+from .items import Caption, frame, set_text
 
 #: Finest level drawn (4^9 = 262,144 faces, ~0.3 s to draw); above it the view says so.
 MAX_DRAWN_LEVEL = 9
 #: Finest level drawn while a vertex is dragged: 1,024 faces paint in a few ms, so the whole
 #: window keeps up with the mouse; 4,096 take about as long as every other view together.
 DRAG_LEVEL = 5
+#: During a drag the vertical stretch of a flat triangle is kept while the exact one stays
+#: within this fraction of it.
+RATIO_SLACK = 0.25
 #: Face outlines are drawn up to this level; finer, they would only darken the fill.
 EDGES_LEVEL = 4
 #: Triangles flatter than this (height / width) are stretched vertically unless "true shape"
@@ -110,6 +113,7 @@ class MeshView(QtWidgets.QWidget):
         self.doc = document
         self.drawn_level: int | None = None
         self._ratio = None
+        self._ratio_stale = False
         self.mesh: Mesh | None = None
         self._mesh_key = None
 
@@ -154,13 +158,10 @@ class MeshView(QtWidgets.QWidget):
         self.play.toggled.connect(self.set_playing)
         self.slider.valueChanged.connect(self.doc.set_level)
         self.spin.valueChanged.connect(self.doc.set_level)
-        self.status = QtWidgets.QLabel()
+        self.status = Caption(3)
         self.status.setObjectName("meshStatus")
-        self.status.setWordWrap(True)
-        fixed_lines(self.status, 3)
-        self.hover_label = QtWidgets.QLabel(" ")
+        self.hover_label = Caption(1)
         self.hover_label.setObjectName("meshHover")
-        fixed_lines(self.hover_label, 1)
         self.true_shape = QtWidgets.QCheckBox("true shape")
         self.true_shape.setObjectName("meshTrueShape")
         self.true_shape.setToolTip("Equal aspect always; unchecked, very flat triangles are stretched "
@@ -200,6 +201,8 @@ class MeshView(QtWidgets.QWidget):
                 w.blockSignals(False)
         level = self._target_level()
         key = (a.triangle, level)
+        if key == self._mesh_key and self._ratio_stale and not self.doc.dragging:
+            self._frame(a)  # the drag is over: the exact stretch
         if key != self._mesh_key:
             try:
                 self.mesh = refine(a.triangle, level, orbit=a.orbit)
@@ -218,12 +221,19 @@ class MeshView(QtWidgets.QWidget):
     def _frame(self, a) -> None:
         v = np.asarray(a.triangle.vertices)
         w, h = np.ptp(v[:, 0]), np.ptp(v[:, 1])
-        self.stretch = 1.0
+        stretch = 1.0
         if not self.true_shape.isChecked() and min(w, h) < FLAT * max(w, h):
-            self.stretch = STRETCHED * max(w, h) / min(w, h)
+            stretch = STRETCHED * max(w, h) / min(w, h)
         # pyqtgraph's ratio is the view's y-pixels per x-pixel of one data unit
-        ratio = 1.0 / self.stretch if h < w else self.stretch
+        ratio = 1.0 / stretch if h < w else stretch
         live = self.doc.dragging
+        self._ratio_stale = False
+        if live and self._ratio is not None and stretch > 1.0 and abs(ratio / self._ratio - 1) < RATIO_SLACK:
+            # the stretch follows the shape, which changes on every frame of a drag: a new
+            # aspect re-zooms the whole view each time; keep it until the drag ends
+            ratio, self._ratio_stale = self._ratio, True
+            stretch = 1.0 / ratio if h < w else ratio
+        self.stretch = stretch
         if ratio != self._ratio:
             self.vb.setAspectLocked(True, ratio=ratio)
             self._ratio = ratio

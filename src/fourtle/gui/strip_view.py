@@ -8,7 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
-from .items import ItemPool, fixed_lines, frame, set_html, set_text
+from .items import Caption, ItemPool, frame, set_html, set_text
 
 _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 
@@ -52,10 +52,8 @@ class StripView(QtWidgets.QWidget):
         self._sel_item.setPen(pg.mkPen(style.HIGHLIGHT, width=3, cosmetic=True))
         self._sel_item.setZValue(30)
         self.vb.addItem(self._sel_item)
-        self.caption = QtWidgets.QLabel()
+        self.caption = Caption(3)
         self.caption.setObjectName("stripCaption")
-        self.caption.setWordWrap(True)
-        fixed_lines(self.caption, 3)
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addWidget(self.caption)
