@@ -271,9 +271,10 @@ class SessionActions(QtCore.QObject):
             return None
         try:
             session = load_session(last)
-            # the dock arrangement comes from the window's own settings, saved at its last close
+            # the dock arrangement comes from the window's own settings, saved at its last close;
+            # on a fresh document the session is where the history starts, not an undo step
             notes = apply_session(self.window, session, name=last, arrangement=False,
-                                  undoable=self.window.doc.undo_stack.count() == 0)
+                                  undoable=self.window.doc.undo_stack.count() > 0)
         except FourtleError as e:
             msg = f"The last session could not be restored, so the default triangle is shown. {e}"
             self.window.statusBar().showMessage(msg, 15000)
