@@ -91,7 +91,8 @@ def run(args: argparse.Namespace) -> int:
                                             f"t0 … t{win.doc.analysis.K - 1}.")
                 win.doc.select(args.select)
                 app.processEvents()
-            done = export_view(win, args.view, out, size=None if args.view == "window" else size,
+            # a window smaller than its docks allow keeps its minimum size: scale that to the size asked
+            done = export_view(win, args.view, out, size=size,
                                scale=args.scale, transparent=args.transparent)
         finally:
             win.mesh_view.set_playing(False)
