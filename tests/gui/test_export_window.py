@@ -28,6 +28,21 @@ VIEWS = list(ea.VIEWS)
 ODD = Triangle.from_vertices([(0.1, 0.2), (1.3333333333333333, 0.1000000000000001), (0.323456789012345, 0.287654321)])  # K = 6
 
 
+@pytest.fixture(scope="module")
+def shown(qapp, tmp_path_factory):
+    """One window (T4, level 4) for the tests that only read it: building one costs 0.3 s."""
+    settings = QtCore.QSettings(str(tmp_path_factory.mktemp("settings") / "fourtle.ini"),
+                                QtCore.QSettings.Format.IniFormat)
+    win = MainWindow(Document(preset("T4"), level=4, throttle_ms=0), settings)
+    win.resize(1400, 900)
+    win.show()
+    QtCore.QCoreApplication.processEvents()
+    yield win
+    win.close()
+    win.deleteLater()
+    QtCore.QCoreApplication.processEvents()
+
+
 def pixels(path):
     img = QtGui.QImage(str(path))
     assert not img.isNull(), f"{path} is not a PNG Qt can read"
@@ -73,43 +88,43 @@ def close_messages(window):
 
 # ---------------------------------------------------------------------------------- pictures
 @pytest.mark.parametrize("name", VIEWS)
-def test_every_view_png_at_the_size_asked_and_not_blank(window, tmp_path, name):
+def test_every_view_png_at_the_size_asked_and_not_blank(shown, tmp_path, name):
     out = tmp_path / f"{name}.png"
-    before = ea.view_target(window, name).size()
-    done = ea.export_view(window, name, out, size=(520, 360))
+    before = ea.view_target(shown, name).size()
+    done = ea.export_view(shown, name, out, size=(520, 360))
     px = pixels(out)
     assert px.shape[:2] == (360, 520)
     assert not_blank(px)
     assert "520x360" in done
-    assert ea.view_target(window, name).size() == before  # the view is put back
+    assert ea.view_target(shown, name).size() == before  # the view is put back
 
 
-def test_png_scale_and_transparency_of_a_view(window, tmp_path):
+def test_png_scale_and_transparency_of_a_view(shown, tmp_path):
     out = tmp_path / "strip.png"
-    w, h = window.strip_view.plot.width(), window.strip_view.plot.height()
-    ea.export_view(window, "strip", out, scale=2, transparent=True)
+    w, h = shown.strip_view.plot.width(), shown.strip_view.plot.height()
+    ea.export_view(shown, "strip", out, scale=2, transparent=True)
     px = pixels(out)
     assert px.shape[:2] == (2 * h, 2 * w)
     assert (px[..., 3] == 0).mean() > 0.3  # the background is left out
     assert (px[..., 3] == 255).mean() > 0.01  # the drawing is not
 
 
-def test_whole_window_png_and_svg(window, tmp_path):
-    ea.export_view(window, "window", tmp_path / "w.png", scale=0.5)
+def test_whole_window_png_and_svg(shown, tmp_path):
+    ea.export_view(shown, "window", tmp_path / "w.png", scale=0.5)
     px = pixels(tmp_path / "w.png")
-    assert px.shape[:2] == (round(window.height() / 2), round(window.width() / 2))
+    assert px.shape[:2] == (round(shown.height() / 2), round(shown.width() / 2))
     assert not_blank(px)
-    done = ea.export_view(window, "window", tmp_path / "w.svg")
+    done = ea.export_view(shown, "window", tmp_path / "w.svg")
     root = ET.parse(tmp_path / "w.svg").getroot()
-    assert (root.get("width"), root.get("height")) == (str(window.width()), str(window.height()))
+    assert (root.get("width"), root.get("height")) == (str(shown.width()), str(shown.height()))
     assert root.find(f"{SVG}image").get("{http://www.w3.org/1999/xlink}href").startswith("data:image/png;base64,")
     assert "embedded as an image" in done
 
 
 @pytest.mark.parametrize("name", VIEWS)
-def test_every_view_svg_is_xml_of_the_view_at_the_size_asked(window, tmp_path, name):
+def test_every_view_svg_is_xml_of_the_view_at_the_size_asked(shown, tmp_path, name):
     out = tmp_path / f"{name}.svg"
-    ea.export_view(window, name, out, size=(500, 400))
+    ea.export_view(shown, name, out, size=(500, 400))
     root = ET.parse(out).getroot()
     assert root.tag == f"{SVG}svg"
     assert (root.get("width"), root.get("height")) == ("500", "400")
@@ -117,22 +132,22 @@ def test_every_view_svg_is_xml_of_the_view_at_the_size_asked(window, tmp_path, n
     assert root.find(f".//{SVG}clipPath") is not None  # clipped to the view
 
 
-def test_svgs_contain_the_triangles(window, tmp_path):
-    a = window.doc.analysis
-    ea.export_view(window, "mesh", tmp_path / "mesh.svg")
+def test_svgs_contain_the_triangles(shown, tmp_path):
+    a = shown.doc.analysis
+    ea.export_view(shown, "mesh", tmp_path / "mesh.svg")
     assert subpaths(tmp_path / "mesh.svg") >= 4**a.level  # every face of the level-4 mesh
-    ea.export_view(window, "strip", tmp_path / "strip.svg")
+    ea.export_view(shown, "strip", tmp_path / "strip.svg")
     assert subpaths(tmp_path / "strip.svg") >= len(a.strip.triangles)
     # the editor's triangle: its vertices, mapped to the picture, are points of an SVG path
-    ea.export_view(window, "editor", tmp_path / "editor.svg")
-    vb = window.editor.vb
-    origin = window.editor.plot.getPlotItem().sceneBoundingRect().topLeft()
-    want = [vb.mapViewToScene(QtCore.QPointF(x, y)) - origin for x, y in window.doc.triangle.vertices]
+    ea.export_view(shown, "editor", tmp_path / "editor.svg")
+    vb = shown.editor.vb
+    origin = shown.editor.plot.getPlotItem().sceneBoundingRect().topLeft()
+    want = [vb.mapViewToScene(QtCore.QPointF(x, y)) - origin for x, y in shown.doc.triangle.vertices]
     drawn = list(polygons(tmp_path / "editor.svg"))
     assert any(len(poly) == 3 and all(np.hypot(*(np.array(p) - q.toTuple())) < 0.5 for p, q in zip(poly, want))
                for poly in drawn), (drawn, want)
     # evolution: one apex per class
-    ea.export_view(window, "evolution", tmp_path / "evo.svg")
+    ea.export_view(shown, "evolution", tmp_path / "evo.svg")
     assert subpaths(tmp_path / "evo.svg") >= a.K
 
 
@@ -145,30 +160,30 @@ def test_too_fine_mesh_svg_is_an_image_and_says_so(window, tmp_path):
     assert os.path.getsize(tmp_path / "m.svg") < 5e6
 
 
-def test_bad_picture_requests_raise_with_a_sentence(window, tmp_path):
+def test_bad_picture_requests_raise_with_a_sentence(shown, tmp_path):
     with pytest.raises(ea.ex.ExportError, match=r"\.png or \.svg"):
-        ea.export_view(window, "strip", tmp_path / "x.jpg")
+        ea.export_view(shown, "strip", tmp_path / "x.jpg")
     with pytest.raises(ea.ex.ExportError, match="no view called"):
-        ea.export_view(window, "atlas-of-nothing", tmp_path / "x.png")
+        ea.export_view(shown, "atlas-of-nothing", tmp_path / "x.png")
     with pytest.raises(ea.ex.ExportError, match="Could not write"):
-        ea.export_view(window, "strip", tmp_path / "missing" / "x.png")
+        ea.export_view(shown, "strip", tmp_path / "missing" / "x.png")
     assert not (tmp_path / "missing").exists()
 
 
 # ---------------------------------------------------------------------------------- data files
-def test_tables_json_and_mesh_files(window, tmp_path):
-    a = window.doc.analysis
-    ea.export_table(window, "bounds", tmp_path / "b.csv")
+def test_tables_json_and_mesh_files(shown, tmp_path):
+    a = shown.doc.analysis
+    ea.export_table(shown, "bounds", tmp_path / "b.csv")
     rows = (tmp_path / "b.csv").read_text().splitlines()
     assert rows[0].startswith("key,title,claim") and len(rows) == 1 + len(a.bounds)
-    ea.export_table(window, "counts", tmp_path / "c.csv")
+    ea.export_table(shown, "counts", tmp_path / "c.csv")
     rows = (tmp_path / "c.csv").read_text().splitlines()
     assert len(rows) == 1 + a.level + 1 and rows[-1].split(",")[1] == str(4**a.level)
-    ea.export_analysis(window, tmp_path / "a.json")
+    ea.export_analysis(shown, tmp_path / "a.json")
     assert json.loads((tmp_path / "a.json").read_text())["K"] == a.K
-    done = ea.export_mesh(window, tmp_path / "m.vtu")
+    done = ea.export_mesh(shown, tmp_path / "m.vtu")
     m = meshio.read(tmp_path / "m.vtu")
-    ref = refine(window.doc.triangle, a.level)
+    ref = refine(shown.doc.triangle, a.level)
     np.testing.assert_array_equal(m.cells[0].data, ref.faces)
     np.testing.assert_array_equal(m.cell_data["class"][0], ref.labels)
     assert "256 triangles" in done
@@ -179,18 +194,18 @@ def menu_texts(menu):
     return [a.text().replace("&", "") for a in menu.actions()]
 
 
-def test_file_menu_has_sessions_and_export(window):
-    file_menu = ea.find_menu(window, "File")
+def test_file_menu_has_sessions_and_export(shown):
+    file_menu = ea.find_menu(shown, "File")
     texts = menu_texts(file_menu)
     for t in ("Open session…", "Open Recent", "Save session", "Save session as…", "Export", "Quit"):
         assert t in texts
-    export = menu_texts(window.export_actions.menu)
+    export = menu_texts(shown.export_actions.menu)
     for name in ("Editor", "Mesh", "Strip", "Evolution", "Counts plot", "Whole window"):
         assert f"{name} as PNG…" in export and f"{name} as SVG…" in export
     for t in ("Bounds table as CSV…", "Counts table as CSV…", "Analysis as JSON…", "Mesh file (VTU, MSH, OBJ)…"):
         assert t in export
     # one action per shortcut: the window's picture action gave Ctrl+S to the session
-    keys = [s.toString() for a in window.findChildren(QtGui.QAction) for s in a.shortcuts()]
+    keys = [s.toString() for a in shown.findChildren(QtGui.QAction) for s in a.shortcuts()]
     for k in ("Ctrl+S", "Ctrl+Shift+S", "Ctrl+O", "Ctrl+Shift+E", "Ctrl+Shift+C"):
         assert keys.count(k) == 1, k
 
@@ -240,8 +255,8 @@ def test_errors_become_a_message_box_not_a_traceback(window, tmp_path, monkeypat
     close_messages(window)
 
 
-def test_picture_dialog_options(window, tmp_path):
-    dlg = ea.PictureDialog(window, "strip", str(tmp_path / "s.png"))
+def test_picture_dialog_options(shown, tmp_path):
+    dlg = ea.PictureDialog(shown, "strip", str(tmp_path / "s.png"))
     dlg.fmt.setCurrentIndex(1)
     assert dlg.path.text().endswith("s.svg")
     assert not dlg.scale.isEnabled()  # the scale is for pixels
@@ -446,3 +461,21 @@ def test_corrupt_last_session_is_reported_and_the_default_shown(qtbot, settings,
     msg = win.statusBar().currentMessage()
     assert "could not be restored" in msg and "truncated" in msg
     assert not messages(win)  # reported in the status bar, no box at start
+
+
+def test_the_real_picture_dialog_exports(window, qtbot, tmp_path):
+    out = tmp_path / "dialog.png"
+
+    def fill_in():
+        dlg = QtWidgets.QApplication.activeModalWidget()
+        assert isinstance(dlg, ea.PictureDialog)
+        dlg.path.setText(str(out))
+        dlg.resize_box.setChecked(True)
+        dlg.width_box.setValue(300)
+        dlg.height_box.setValue(200)
+        dlg.scale.setValue(1.5)
+        dlg.accept()
+
+    QtCore.QTimer.singleShot(0, fill_in)
+    assert window.export_actions.export_picture("evolution") is True
+    assert pixels(out).shape[:2] == (300, 450)  # laid out at 300 x 200, drawn at 1.5 x
