@@ -116,7 +116,6 @@ def test_bad_arguments_exit_2_with_one_line(qapp, tmp_path, monkeypatch, capsys,
         status = e.code
     assert status == 2
     err = capsys.readouterr().err.strip().splitlines()
-    err = [line for line in err if "propagateSizeHints" not in line]  # Qt's note on the offscreen platform
     assert len(err) == 1 and err[0].startswith("fourtle: error:") and message in err[0], err
     assert not list(tmp_path.glob("**/x.*"))
 

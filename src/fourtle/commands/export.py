@@ -8,6 +8,7 @@ File > Export writes.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import os
 import sys
@@ -73,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     from ..gui.session_actions import apply_session
 
     app = application()
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp, _without_platform_notes():
         # fresh settings: the picture shows the default layout, never the user's last session
         settings = QtCore.QSettings(os.path.join(tmp, "fourtle.ini"), QtCore.QSettings.Format.IniFormat)
         win = build_window(triangle, level, settings)
@@ -101,3 +102,29 @@ def run(args: argparse.Namespace) -> int:
             app.processEvents()
     print(done.replace("Wrote", "wrote", 1), file=sys.stderr)
     return 0
+
+
+#: what the offscreen platform says about itself on every window: not news for a user
+_PLATFORM_NOTES = ("This plugin does not support propagateSizeHints()",)
+
+
+@contextlib.contextmanager
+def _without_platform_notes():
+    """Keep Qt's notes about the offscreen platform off stderr; every other message goes on."""
+    from PySide6 import QtCore
+
+    previous = None
+
+    def handler(mode, context, message):
+        if message in _PLATFORM_NOTES:
+            return
+        if callable(previous):
+            previous(mode, context, message)
+        else:
+            sys.stderr.write(message + "\n")
+
+    previous = QtCore.qInstallMessageHandler(handler)
+    try:
+        yield
+    finally:
+        QtCore.qInstallMessageHandler(previous)
