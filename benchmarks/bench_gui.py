@@ -169,13 +169,19 @@ def bench_moves(levels, moves):
 
 
 def _degraded() -> list[str]:
-    """What the window draws differently while a vertex is dragged (the views' own words)."""
-    from fourtle.gui import mesh_view
+    """What the window draws differently while a vertex is dragged, from the views' settings."""
+    from fourtle.gui import counts_panel, mesh_view
 
-    out = getattr(mesh_view, "DRAG_DEGRADATION", None)
-    if out is None:  # older code: only the mesh level was degraded
-        out = [f"mesh drawn at level {mesh_view.DRAG_LEVEL} at most"]
-    return list(out)
+    out = [f"mesh drawn at level {mesh_view.DRAG_LEVEL} at most, without face outlines "
+           f"(the chosen level when the drag ends)"]
+    if hasattr(mesh_view, "RATIO_SLACK"):
+        out.append(f"a flat triangle's vertical stretch in the mesh view kept while within "
+                   f"{mesh_view.RATIO_SLACK:.0%} of the exact one")
+    if hasattr(counts_panel, "DRAG_INTERVAL_MS"):
+        out.append(f"counts table and fractions plot rebuilt at most every "
+                   f"{counts_panel.DRAG_INTERVAL_MS} ms when K changes")
+    out.append("views keep their zoom while the picture fits; bounds table columns fitted at the end")
+    return out
 
 
 def bench_launch(n):

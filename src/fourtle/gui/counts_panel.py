@@ -10,7 +10,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
-from .items import Caption
+from .items import Caption, cache_axes, cached
 
 #: Fraction curves drawn for at most this many classes (the table keeps them all).
 MAX_CURVES = 40
@@ -133,6 +133,7 @@ class CountsPanel(QtWidgets.QWidget):
         pi.setLabel("left", "fraction t_j^(m) / 4^m")
         pi.showGrid(x=True, y=True, alpha=0.2)
         pi.setYRange(0, 1.02, padding=0)
+        cache_axes(pi)
         self.vb = pi.getViewBox()
         self.vb.setMouseEnabled(x=False, y=False)
         self._curves: list[pg.PlotDataItem] = []
@@ -191,6 +192,8 @@ class CountsPanel(QtWidgets.QWidget):
         n = min(self.model.n_classes, MAX_CURVES)
         while len(self._curves) < n:
             c = pg.PlotDataItem(symbol="o", symbolSize=5)
+            cached(c.curve)
+            cached(c.scatter)
             self.plot.addItem(c)
             self._curves.append(c)
         for j, curve in enumerate(self._curves):
@@ -216,7 +219,7 @@ class CountsPanel(QtWidgets.QWidget):
             line = pg.InfiniteLine(pos=v, angle=0, pen=pg.mkPen("#444", width=1.2, style=QtCore.Qt.PenStyle.DashLine),
                                    label=f"Cor. 11 limit {v:g} ({names})",
                                    labelOpts={"position": 0.98, "color": "#333", "anchors": [(1, 1), (1, 1)]})
-            self.plot.addItem(line)
+            self.plot.addItem(cached(line))
             self._limits.append(line)
         self.plot.getPlotItem().setXRange(0, max(1, a.level), padding=0.03)
         note = f"Exact counts t_j^(m) per level m (rows) and class (columns). Proposition 10: {a.counts.prop10_note}"

@@ -10,7 +10,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document, Preview
-from .items import Caption, set_html, set_text
+from .items import Caption, LabelsItem, cache_axes, set_text
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
@@ -94,6 +94,7 @@ class TriangleEditor(QtWidgets.QWidget):
         pi.setMenuEnabled(False)
         for ax in ("left", "bottom"):
             pi.getAxis(ax).enableAutoSIPrefix(False)
+        cache_axes(pi)
         self.vb = pi.getViewBox()
         self.vb.disableAutoRange()
 
@@ -114,11 +115,10 @@ class TriangleEditor(QtWidgets.QWidget):
         self.handles = [VertexHandle(k, self) for k in range(3)]
         for h in self.handles:
             self.vb.addItem(h)
-        self.angle_labels = [pg.TextItem(color="k", anchor=(0.5, 0.5)) for _ in range(3)]
-        self.edge_labels = [pg.TextItem(color="#333333", anchor=(0.5, 0.5)) for _ in range(3)]
-        for t in self.angle_labels + self.edge_labels:
-            t.setZValue(15)
-            self.vb.addItem(t)
+        # the three angles and three lengths, one item (placed apart from each other)
+        self.labels = LabelsItem(10.0, centred=True)
+        self.labels.setZValue(15)
+        self.vb.addItem(self.labels)
         self.info = Caption(3)
         self.info.setObjectName("editorInfo")
         self.info.setToolTip("The triangle t₀ being edited: sorted angles γ ≥ β ≥ α")
@@ -221,6 +221,7 @@ class TriangleEditor(QtWidgets.QWidget):
         lengths = t.edge_lengths if valid else (float("nan"),) * 3
         p, q, x = t.roles() if valid else (-1, -1, -1)
         scr = v / np.array([px, py])  # screen pixels: directions measured as the user sees them
+        angle_labels, edge_labels = [], []
         for k in range(3):
             # outside the triangle along the external bisector, so labels of two vertices that
             # are close on screen (a flat triangle) go to opposite sides
@@ -231,12 +232,9 @@ class TriangleEditor(QtWidgets.QWidget):
                 d = scr[k] - scr.mean(0)
             d /= np.hypot(*d) or 1.0
             off = d * np.array([48, 16])  # labels are wide and short
-            self.angle_labels[k].setPos(v[k, 0] + off[0] * px, v[k, 1] + off[1] * py)
             txt = f"{VERTEX_NAMES[k]}  {angles[k]:.3f}°" if valid else VERTEX_NAMES[k]
-            sel = "<u>" if k == self.selected_vertex else ""
-            set_html(self.angle_labels[k],
-                f"<span style='font-size:11pt; font-weight:bold; background:rgba(255,255,255,200)'>"
-                f"{sel}{txt}{'</u>' if sel else ''}</span>")
+            angle_labels.append((v[k, 0] + off[0] * px, v[k, 1] + off[1] * py, txt, "#000000", True, 11.0,
+                                 k == self.selected_vertex))
             i, j = (k + 1) % 3, (k + 2) % 3
             mid = (v[i] + v[j]) / 2
             e = v[j] - v[i]
@@ -244,16 +242,15 @@ class TriangleEditor(QtWidgets.QWidget):
             nrm /= np.hypot(*nrm) or 1.0
             if np.dot(nrm, [(mid - c)[0] / px, (mid - c)[1] / py]) < 0:
                 nrm = -nrm
-            self.edge_labels[k].setPos(mid[0] + nrm[0] * 14 * px, mid[1] + nrm[1] * 14 * py)
             longest = valid and {i, j} == {p, q}
             # an edge shorter on screen than its label would hide a vertex label: the info line
             # above the plot lists every length anyway
             on_screen = np.hypot(*(scr[j] - scr[i]))
-            txt = f"{lengths[k]:.4g}" if valid and on_screen > 90 else ""
-            colour = style.OBTUSE if longest else "#333333"
-            set_html(self.edge_labels[k],
-                f"<span style='font-size:10pt; color:{colour}; background:rgba(255,255,255,180)'>"
-                f"{txt}{' (longest)' if longest and txt else ''}</span>")
+            if valid and on_screen > 90:
+                edge_labels.append((mid[0] + nrm[0] * 14 * px, mid[1] + nrm[1] * 14 * py,
+                                    f"{lengths[k]:.4g}{' (longest)' if longest else ''}",
+                                    style.OBTUSE if longest else "#333333", False, 10.0))
+        self.labels.set_labels(angle_labels + edge_labels)
 
     def _update_info(self) -> None:
         if self._error:

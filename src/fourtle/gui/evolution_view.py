@@ -9,7 +9,7 @@ from PySide6 import QtCore, QtWidgets
 from ..core.shape_space import EQUILATERAL, boundary_curves
 from . import style
 from .document import Document
-from .items import Caption, ItemPool, frame, set_html, set_text
+from .items import Caption, LabelsItem, cache_axes, cached, frame, set_html, set_text
 
 #: Apexes labelled with their index up to this many.
 MAX_LABELS = 30
@@ -36,14 +36,15 @@ class EvolutionView(QtWidgets.QWidget):
         for ax in ("left", "bottom"):
             pi.getAxis(ax).enableAutoSIPrefix(False)
         self.vb = pi.getViewBox()
+        cache_axes(pi)
         curves = boundary_curves()
         pen = pg.mkPen("k", width=1.5)
         for key in ("outer_arc", "symmetry_line", "base"):
             c = curves[key]
-            self.vb.addItem(pg.PlotCurveItem(c[:, 0], c[:, 1], pen=pen))
+            self.vb.addItem(cached(pg.PlotCurveItem(c[:, 0], c[:, 1], pen=pen)))
         rc = curves["right_circle"]
-        self.vb.addItem(pg.PlotCurveItem(rc[:, 0], rc[:, 1],
-                                         pen=pg.mkPen("#d62728", width=1.5)))  # solid: dashes cost a frame
+        self.vb.addItem(cached(pg.PlotCurveItem(rc[:, 0], rc[:, 1],
+                                                pen=pg.mkPen("#d62728", width=1.5))))  # solid: dashes cost a frame
         eq = pg.ScatterPlotItem([EQUILATERAL[0]], [EQUILATERAL[1]], symbol="star", size=16,
                                 brush=pg.mkBrush("#ffd700"), pen=pg.mkPen("k"))
         eq.setToolTip("The equilateral apex 1/2 + i√3/2")
@@ -56,7 +57,7 @@ class EvolutionView(QtWidgets.QWidget):
                                   ("equilateral", 0.5, 0.866, (-0.15, 0.5))):
             t = pg.TextItem(html=f"<span style='font-size:9pt; color:#555'>{txt}</span>", anchor=anchor)
             t.setPos(x, y)
-            self.vb.addItem(t)
+            self.vb.addItem(cached(t))
         self.path = pg.PlotCurveItem(pen=pg.mkPen("#666666", width=1))
         self.vb.addItem(self.path)
         self.points = pg.ScatterPlotItem(size=9, pen=pg.mkPen("k", width=0.8), hoverable=True,
@@ -65,7 +66,9 @@ class EvolutionView(QtWidgets.QWidget):
         self.vb.addItem(self.points)
         self.selected_point = pg.ScatterPlotItem(size=20, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2.5))
         self.vb.addItem(self.selected_point)
-        self._labels = ItemPool(self.vb, lambda: pg.TextItem(color="k", anchor=(-0.3, 1.0)))
+        self._labels = LabelsItem(8.0, background=False)
+        self._labels.setZValue(5)
+        self.vb.addItem(self._labels)
         self._z = np.zeros((0, 2))
         self._brushes: list = []
         self.caption = Caption(2)
@@ -98,13 +101,12 @@ class EvolutionView(QtWidgets.QWidget):
             self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
         brushes = self._brushes[:len(z)]
         self.points.setData(x=z[:, 0], y=z[:, 1], brush=brushes, data=np.arange(len(z)))
-        self._labels.begin()
+        labels = []
         if len(z) <= MAX_LABELS:
-            for j, (x, y) in enumerate(z):
-                t = self._labels.take()
-                set_html(t, f"<span style='font-size:8pt'>{j}</span>")
-                t.setPos(x, y)
-        self._labels.end()
+            # the cycle first: its points sit close together and must not hide each other's index
+            order = list(range(a.cycle_start, len(z))) + list(range(min(a.cycle_start, len(z))))
+            labels = [(z[j, 0], z[j, 1], str(j), "#000000", j >= a.cycle_start) for j in order]
+        self._labels.set_labels(labels)
         self._frame()
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
         set_text(self.caption, f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], joined in orbit "

@@ -153,3 +153,114 @@ class Caption(QtWidgets.QWidget):
         p.setClipRect(self.rect())
         self._doc.documentLayout().draw(p, ctx)
         p.end()
+
+
+def cached(item):
+    """Paint ``item`` from a pixmap of itself until it changes (or the view zooms).
+
+    For the parts of a plot that a drag leaves alone (axes and grids, the region's curves, the
+    counts' curves): every view is repainted each frame, and replaying their paths and text
+    costs more than copying a pixmap.  Returns ``item``.
+    """
+    item.setCacheMode(QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache)
+    return item
+
+
+def cache_axes(plot_item) -> None:
+    """:func:`cached` for every axis of a ``PlotItem`` (their grid lines included)."""
+    for name in ("left", "bottom", "top", "right"):
+        cached(plot_item.getAxis(name))
+
+
+class LabelsItem(pg.GraphicsObject):
+    """Short texts at points of a view, drawn by one item and kept apart on screen.
+
+    One item instead of one ``TextItem`` per label: a drag repaints every label on every frame,
+    and a text item each costs a rich-text layout and a transform.  Each label is placed at the
+    first of its candidate offsets (in pixels) whose box overlaps no label placed before it, so
+    labels of points that crowd on screen (a 2-cycle, the turn of a strip) do not overprint.
+
+    ``set_labels`` takes ``(x, y, text, colour, bold)`` tuples, or with a sixth element, a
+    point size, and a seventh, underlined, in priority order.
+    """
+
+    #: Candidate offsets of a label's box from its point, as fractions of the box (left, top):
+    #: up-right, up-left, down-right, down-left, and further out.
+    AROUND = ((0.15, -1.1), (-1.15, -1.1), (0.15, 0.1), (-1.15, 0.1),
+              (-0.5, -2.1), (-0.5, 1.1), (1.2, -0.5), (-2.2, -0.5))
+    #: ... or centred on the point first (labels inside shapes).
+    CENTRED = ((-0.5, -0.5), (-0.5, -1.6), (-0.5, 0.6), (0.6, -0.5), (-1.6, -0.5)) + AROUND
+
+    def __init__(self, point_size: float = 9.0, centred: bool = False, background: bool = True):
+        super().__init__()
+        self._labels: list = []
+        self._size = point_size
+        self._fonts: dict = {}
+        self._candidates = self.CENTRED if centred else self.AROUND
+        self._background = background
+        self._rect = QtCore.QRectF()
+        self.placed: list[QtCore.QRectF] = []  # the boxes of the last paint, in pixels (tests)
+
+    def _font(self, bold: bool, size: float, underline: bool = False):
+        f = self._fonts.get((bold, size, underline))
+        if f is None:
+            font = QtGui.QFont()
+            font.setPointSizeF(size)
+            font.setBold(bold)
+            font.setUnderline(underline)
+            f = self._fonts[(bold, size, underline)] = (font, QtGui.QFontMetricsF(font))
+        return f
+
+    def set_labels(self, labels) -> None:
+        labels = [(float(lab[0]), float(lab[1]), str(lab[2]), QtGui.QColor(lab[3]), bool(lab[4]),
+                   float(lab[5]) if len(lab) > 5 else self._size, len(lab) > 6 and bool(lab[6]))
+                  for lab in labels]
+        if labels == self._labels:
+            return
+        self.prepareGeometryChange()
+        self._labels = labels
+        self._update_rect()
+        self.update()
+
+    def _update_rect(self) -> None:
+        vb = self.getViewBox()
+        # the texts reach past their points by a number of pixels: cover the whole view
+        self._rect = vb.viewRect() if vb is not None and self._labels else QtCore.QRectF()
+
+    def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's hook
+        self.prepareGeometryChange()
+        self._update_rect()
+
+    def dataBounds(self, ax, frac=1.0, orthoRange=None):  # noqa: N802
+        return [None, None]  # labels never widen an automatic range
+
+    def boundingRect(self) -> QtCore.QRectF:  # noqa: N802
+        return self._rect
+
+    def paint(self, p: QtGui.QPainter, *_):
+        tr = p.transform()
+        p.save()
+        p.resetTransform()
+        placed: list[QtCore.QRectF] = []
+        bg = QtGui.QColor(255, 255, 255, 200)
+        for x, y, text, colour, bold, size, underline in self._labels:
+            font, fm = self._font(bold, size, underline)
+            w, h = fm.horizontalAdvance(text) + 4, fm.height()
+            at = tr.map(QtCore.QPointF(x, y))
+            box = None
+            for fx, fy in self._candidates:
+                r = QtCore.QRectF(at.x() + fx * w, at.y() + fy * h, w, h)
+                if not any(r.intersects(o) for o in placed):
+                    box = r
+                    break
+            if box is None:
+                fx, fy = self._candidates[0]
+                box = QtCore.QRectF(at.x() + fx * w, at.y() + fy * h, w, h)
+            placed.append(box)
+            if self._background:
+                p.fillRect(box, bg)
+            p.setFont(font)
+            p.setPen(colour)
+            p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)
+        p.restore()
+        self.placed = placed

@@ -14,9 +14,9 @@ from .items import Caption, frame, set_text
 
 #: Finest level drawn (4^9 = 262,144 faces, ~0.3 s to draw); above it the view says so.
 MAX_DRAWN_LEVEL = 9
-#: Finest level drawn while a vertex is dragged: 1,024 faces paint in a few ms, so the whole
-#: window keeps up with the mouse; 4,096 take about as long as every other view together.
-DRAG_LEVEL = 5
+#: Finest level drawn while a vertex is dragged: 256 faces are refined and painted in well under
+#: a millisecond, so the whole window keeps up with the mouse; 1,024 take 3 ms of a 16 ms frame.
+DRAG_LEVEL = 4
 #: During a drag the vertical stretch of a flat triangle is kept while the exact one stays
 #: within this fraction of it.
 RATIO_SLACK = 0.25
@@ -210,7 +210,9 @@ class MeshView(QtWidgets.QWidget):
                 self.mesh = None
             self._mesh_key = key
             self.drawn_level = level if self.mesh is not None else None
-            self.item.set_mesh(self.mesh, edges=level <= EDGES_LEVEL)
+            # no outlines on the coarse stand-in of a drag: it keeps the look of the finer mesh
+            coarse = level < min(a.level, MAX_DRAWN_LEVEL)
+            self.item.set_mesh(self.mesh, edges=level <= EDGES_LEVEL and not coarse)
             v = np.asarray(a.triangle.vertices)
             loop = np.vstack([v, v[:1]])
             self.outline.setData(loop[:, 0], loop[:, 1])

@@ -8,7 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
-from .items import Caption, ItemPool, frame, set_html, set_text
+from .items import Caption, ItemPool, LabelsItem, cache_axes, frame, set_html, set_text
 
 _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 
@@ -38,14 +38,17 @@ class StripView(QtWidgets.QWidget):
         pi.setMenuEnabled(False)
         for ax in ("left", "bottom"):
             pi.getAxis(ax).enableAutoSIPrefix(False)
+        cache_axes(pi)
         self.vb = pi.getViewBox()
         self._obtuse_item = self._group_item(style.OBTUSE)
         self._nonobtuse_item = self._group_item(style.NONOBTUSE)
         self._lines = ItemPool(self.vb, pg.PlotCurveItem)
         self._ticks = ItemPool(self.vb, lambda: pg.PlotCurveItem(pen=pg.mkPen("#d62728", width=2)))
-        self._texts = ItemPool(self.vb, lambda: _text_item(40))
-        self._line_labels = ItemPool(self.vb, lambda: _text_item(40, anchor=(0, 1)))
-        self._pools = (self._lines, self._ticks, self._texts, self._line_labels)
+        # every label in one item, which keeps them apart where the pattern turns
+        self._labels = LabelsItem(9.0, centred=True)
+        self._labels.setZValue(40)
+        self.vb.addItem(self._labels)
+        self._pools = (self._lines, self._ticks)
         self._sel_label = _text_item(41)
         self.vb.addItem(self._sel_label)
         self._sel_item = QtWidgets.QGraphicsPathItem()
@@ -71,13 +74,18 @@ class StripView(QtWidgets.QWidget):
         self._nonobtuse_item.setPath(_triangles_path(t for t in tris if not t.obtuse))
         for pool in self._pools:
             pool.begin()
+        labels: list = []
         for r, run in enumerate(strip.runs):
-            self._draw_run(r, run, self._verts[run.first:run.last + 1])
+            self._draw_run(r, run, self._verts[run.first:run.last + 1], labels)
         # chained triangles share vertices and their centroids crowd: label only the first,
         # the cycle at the end and where a run starts (the selected one is labelled on select)
         marked = {0, a.cycle_start, len(tris) - 1} | {r.first for r in strip.runs}
+        centroids = self._verts.mean(axis=1)
         for k in sorted(j for j in marked if j < len(tris)):
-            self._label(self._texts.take(), k, tris[k])
+            labels.append((centroids[k, 0], centroids[k, 1], f"t{k}", "#000000", False))
+        # "new run at t9" goes beside t9's own label, after it
+        labels.sort(key=lambda lab: lab[2].startswith("new run"))
+        self._labels.set_labels(labels)
         for pool in self._pools:
             pool.end()
         lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
@@ -102,7 +110,7 @@ class StripView(QtWidgets.QWidget):
                        f"background:rgba(255,255,255,190)'>t{k}</span>")
         item.setPos(c[0], c[1])
 
-    def _draw_run(self, r: int, run, verts: np.ndarray) -> None:
+    def _draw_run(self, r: int, run, verts: np.ndarray, labels: list) -> None:
         o, d, n = (np.asarray(x) for x in (run.origin, run.direction, run.normal))
         colour = _RUN_COLOURS[r % len(_RUN_COLOURS)]
         along = (verts.reshape(-1, 2) - o) @ d
@@ -114,10 +122,8 @@ class StripView(QtWidgets.QWidget):
             line = self._lines.take()
             line.setData([a[0], b[0]], [a[1], b[1]])
             line.setPen(pg.mkPen(colour, width=1.2))  # solid: dashed pens are slow to rasterize
-            lab = self._line_labels.take()
-            set_html(lab, f"<i style='font-size:11pt; color:{colour}'>{name}{'' if r == 0 else str(r + 1)}</i>")
             at = o + n * off + d * t0
-            lab.setPos(at[0], at[1])
+            labels.append((at[0], at[1], f"{name}{'' if r == 0 else str(r + 1)}", colour, True, 10.0))
         # the segment cos β on r, cut into pieces of the shortest edge (Lemma 6)
         k = np.arange(int(np.floor(run.phi + 1e-12)) + 1)
         ticks = o + np.outer(k * run.base, d)
@@ -136,10 +142,9 @@ class StripView(QtWidgets.QWidget):
         tick.setToolTip(f"cos β of t{run.first} on r, cut into pieces of length |AC| = {run.base:.4g}: "
                         f"φ = {run.phi:.4f}")
         if r > 0:
+            # beside the run's first triangle, which keeps its own index label
             c = verts[0].mean(0)
-            lab = self._texts.take()
-            set_html(lab, f"<b style='color:{colour}'>new run at t{run.first}</b>")
-            lab.setPos(c[0], c[1])
+            labels.append((c[0], c[1], f"new run at t{run.first}", colour, True))
 
     def _on_selection(self, j: int) -> None:
         if 0 <= j < len(self._verts):
