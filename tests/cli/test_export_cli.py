@@ -23,7 +23,7 @@ def pixels(path):
     return a[:, : 4 * img.width()].reshape(img.height(), img.width(), 4).copy()
 
 
-@pytest.mark.parametrize("view", VIEWS)
+@pytest.mark.parametrize("view", VIEWS + ["atlas"])
 def test_each_view_as_png_at_the_size_asked(qapp, tmp_path, capsys, view):
     out = tmp_path / f"{view}.png"
     assert main(["export", "--preset", "T1", "--level", "3", "--view", view, "--size", "640x400",
@@ -44,6 +44,15 @@ def test_each_view_as_svg(qapp, tmp_path, view):
         assert root.find(f"{SVG}image") is not None  # several views: one embedded picture
     else:
         assert root.find(f".//{SVG}image") is None and root.find(f".//{SVG}clipPath") is not None
+
+
+def test_atlas_svg_has_the_map_and_vector_curves(qapp, tmp_path):
+    out = tmp_path / "atlas.svg"
+    assert main(["export", "--preset", "T1", "--view", "atlas", "-o", str(out)]) == 0
+    root = ET.parse(out).getroot()
+    # the map of K is a raster by nature; the region's curves and the orbit stay vectors
+    assert len(list(root.iter(f"{SVG}image"))) >= 1
+    assert len(list(root.iter(f"{SVG}path"))) > 10 and root.find(f".//{SVG}clipPath") is not None
 
 
 def test_mesh_svg_holds_every_face(qapp, tmp_path):

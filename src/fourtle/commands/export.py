@@ -20,7 +20,7 @@ from .shot import parse_size
 
 HELP = "write a picture (PNG or SVG) of one view or of the whole window, rendered offscreen"
 
-VIEW_CHOICES = ("window", "editor", "mesh", "strip", "evolution", "counts-plot")
+VIEW_CHOICES = ("window", "editor", "mesh", "strip", "evolution", "counts-plot", "atlas")
 WINDOW_SIZE = "1600x1000"
 
 
@@ -92,6 +92,8 @@ def run(args: argparse.Namespace) -> int:
                                             f"t0 … t{win.doc.analysis.K - 1}.")
                 win.doc.select(args.select)
                 app.processEvents()
+            if args.view == "atlas":
+                _show_atlas(win, app)
             # a window smaller than its docks allow keeps its minimum size: scale that to the size asked
             done = export_view(win, args.view, out, size=size,
                                scale=args.scale, transparent=args.transparent)
@@ -102,6 +104,19 @@ def run(args: argparse.Namespace) -> int:
             app.processEvents()
     print(done.replace("Wrote", "wrote", 1), file=sys.stderr)
     return 0
+
+
+def _show_atlas(win, app) -> None:
+    """Bring the atlas tab to the front and wait for its worker (it computes on first show)."""
+    from ..core.errors import FourtleError
+
+    dock = win.docks["atlas"]
+    dock.show()
+    dock.raise_()
+    app.processEvents()
+    if not win.atlas_view.wait_until_ready():
+        raise FourtleError("The shape atlas did not finish computing; nothing was written.")
+    app.processEvents()
 
 
 #: what the offscreen platform says about itself on every window: not news for a user
