@@ -114,7 +114,7 @@ def settings(tmp_path):
     (["--vertices", "0", "0", "1", "0", "2", "0", "--view", "strip", "-o", "x.png"], "ollinear"),
     (["--session", "missing.json", "--view", "strip", "-o", "x.png"], "no such file"),
     (["--preset", "T1", "--view", "strip", "-o", "no/such/dir/x.png"], "Could not write"),
-    (["--preset", "T1", "--view", "atlas", "-o", "x.png"], "invalid choice"),
+    (["--preset", "T1", "--view", "nonsense", "-o", "x.png"], "invalid choice"),
     (["--view", "strip", "-o", "x.png"], "one of the arguments"),
 ])
 def test_bad_arguments_exit_2_with_one_line(qapp, tmp_path, monkeypatch, capsys, args, message):

@@ -93,10 +93,11 @@ def run(args: argparse.Namespace) -> int:
                 win.doc.select(args.select)
                 app.processEvents()
             if args.view == "atlas":
-                _show_atlas(win, app)
-            # a window smaller than its docks allow keeps its minimum size: scale that to the size asked
-            done = export_view(win, args.view, out, size=size,
-                               scale=args.scale, transparent=args.transparent)
+                done = _export_atlas(win, app, out, ext, size, args.scale, args.transparent)
+            else:
+                # a window smaller than its docks allow keeps its minimum size: scale that to the size asked
+                done = export_view(win, args.view, out, size=size,
+                                   scale=args.scale, transparent=args.transparent)
         finally:
             win.mesh_view.set_playing(False)
             win.close()
@@ -106,17 +107,24 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _show_atlas(win, app) -> None:
-    """Bring the atlas tab to the front and wait for its worker (it computes on first show)."""
+def _export_atlas(win, app, out, ext, size, scale, transparent) -> str:
+    """The atlas computes on first show in a worker: bring its tab up, wait, then export it."""
     from ..core.errors import FourtleError
+    from ..gui.export_actions import laid_out
 
     dock = win.docks["atlas"]
     dock.show()
     dock.raise_()
     app.processEvents()
-    if not win.atlas_view.wait_until_ready():
+    view = win.atlas_view
+    if not view.wait_until_ready():
         raise FourtleError("The shape atlas did not finish computing; nothing was written.")
-    app.processEvents()
+    with laid_out(view.plot, size):
+        if ext == ".png":
+            view.export_png(out, scale=scale, transparent=transparent)
+        else:
+            view.export_svg(out, transparent=transparent)
+    return f"Wrote the atlas view to {out}."
 
 
 #: what the offscreen platform says about itself on every window: not news for a user

@@ -517,9 +517,34 @@ def copy_to_clipboard(target: Any, *, size: Size | None = None, scale: float = 1
         mime.setImageData(img)
         mime.setData("image/svg+xml", QtCore.QByteArray(svg_bytes(target, size=size, transparent=transparent)))
         clipboard.setMimeData(mime)
+        _release_clipboard_at_exit()
     else:
         clipboard.setImage(img)
     return img
+
+
+_clipboard_release_registered = False
+
+
+def _release_clipboard_at_exit() -> None:
+    """Empty the clipboard while Python is still alive if it holds mime data we made.
+
+    A ``QMimeData`` created in Python is a shiboken wrapper; the offscreen platform keeps the
+    clipboard in a C++ global destroyed after Python has finalized, and destroying the wrapper
+    then crashes the process (SIGSEGV in ``Shiboken::Object::destroy``) after all work is done.
+    """
+    global _clipboard_release_registered
+    if _clipboard_release_registered:
+        return
+    _clipboard_release_registered = True
+
+    def release() -> None:
+        if QtGui.QGuiApplication.instance() is not None:
+            QtGui.QGuiApplication.clipboard().clear()
+
+    import atexit
+
+    atexit.register(release)
 
 
 def _write(path: str | os.PathLike, data: bytes) -> None:

@@ -30,10 +30,7 @@ VIEWS: dict[str, tuple[str, str]] = {
     "strip": ("Strip", "strip_view"),
     "evolution": ("Evolution", "evolution_view"),
     "counts-plot": ("Counts plot", "counts_panel"),
-    "atlas": ("Atlas", "atlas_view"),
 }
-#: views with a context menu of their own (the atlas adds its data exports to it)
-OWN_CONTEXT_MENU = {"atlas"}
 #: what ``export_view`` accepts: every view and the whole window
 PICTURES = (*VIEWS, "window")
 TABLES = {"bounds": "Bounds table", "counts": "Counts table"}
@@ -452,8 +449,7 @@ class ExportActions(QtCore.QObject):
         file_menu.insertMenu(before, menu) if before is not None else file_menu.addMenu(menu)
 
         for name in VIEWS:
-            if name not in OWN_CONTEXT_MENU:
-                self._install_context_menu(name)
+            self._install_context_menu(name)
         bounds = getattr(w, "bounds_panel", None)
         if bounds is not None:
             bounds.setContextMenuPolicy(QtCore.Qt.ContextMenuPolicy.CustomContextMenu)
