@@ -26,7 +26,7 @@ from ..core.triangle import Triangle
 from ..io.atlas_data import save_atlas_csv, save_atlas_npz
 from . import export, style
 from .document import Document
-from .items import set_text
+from .items import equal_aspect_plot, move_points, set_text
 
 RESOLUTIONS = (128, 256, 512, 1024)
 DEFAULT_RESOLUTION = 256
@@ -263,23 +263,17 @@ class AtlasView(QtWidgets.QWidget):
         lay.addWidget(self.plot, 1)
         lay.addLayout(self._status_row)
         self.set_resolution_box(resolution)
+        self._overlay_stale = False
+        # every paint and picture export of the plot asks its scene to prepare first
+        self.plot.scene().sigPrepareForPaint.connect(self._draw_stale_overlay)
         document.changed.connect(self._on_changed)
         self._on_changed(document.analysis)
         self._show_message("computing…" if autostart else "not computed yet")
 
     # ------------------------------------------------------------------ construction
     def _build_plot(self) -> None:
-        self.plot = pg.PlotWidget(background=style.BACKGROUND)
+        self.plot, pi, self.vb = equal_aspect_plot("Re z", "Im z", cache=False)
         self.plot.setObjectName("atlasPlot")
-        pi = self.plot.getPlotItem()
-        pi.setAspectLocked(True)
-        pi.hideButtons()
-        pi.setMenuEnabled(False)
-        pi.setLabel("bottom", "Re z")
-        pi.setLabel("left", "Im z")
-        for ax in ("left", "bottom"):
-            pi.getAxis(ax).enableAutoSIPrefix(False)
-        self.vb = pi.getViewBox()
         self.vb.setMenuEnabled(False)
         self.image = pg.ImageItem(axisOrder="row-major")
         self.image.setZValue(-10)
@@ -481,6 +475,7 @@ class AtlasView(QtWidgets.QWidget):
     # ------------------------------------------------------------------ computing
     def showEvent(self, ev: QtGui.QShowEvent) -> None:  # noqa: N802
         super().showEvent(ev)
+        self._draw_stale_overlay()
         if self._autostart and self.atlas is None and self._job is None and self.last_error is None:
             self._autostart = False
             # after this show has been painted: the window appears before any work starts
@@ -683,14 +678,29 @@ class AtlasView(QtWidgets.QWidget):
         self.legend.setVisible(bool(entries))
 
     def _on_changed(self, a) -> None:
+        if not self.isVisible():
+            # a tab behind the evolution view or a closed dock: moving its overlay on every
+            # frame of a drag costs a millisecond for nothing; it is drawn when shown again
+            self._overlay_stale = True
+            return
+        self._draw_overlay(a)
+
+    def _draw_stale_overlay(self) -> None:
+        if self._overlay_stale:
+            self._draw_overlay(self.doc.analysis)
+
+    def _draw_overlay(self, a) -> None:
+        self._overlay_stale = False
         z = a.apexes
         self.path_halo.setData(z[:, 0], z[:, 1])
         self.path.setData(z[:, 0], z[:, 1])
         if len(z) <= MAX_DRAWN_POINTS:
-            self.points.setData(x=z[:, 0], y=z[:, 1], brush=[pg.mkBrush(style.class_color(j)) for j in range(len(z))])
+            if not move_points(self.points, z[:, 0], z[:, 1]):  # point j has class j's colour
+                self.points.setData(x=z[:, 0], y=z[:, 1], brush=[pg.mkBrush(style.class_color(j)) for j in range(len(z))])
         else:
             self.points.setData([], [])
-        self.apex.setData([z[0, 0]], [z[0, 1]])
+        if not move_points(self.apex, z[:1, 0], z[:1, 1]):
+            self.apex.setData(z[:1, 0], z[:1, 1])
 
     # ------------------------------------------------------------------ mouse
     def _view_point(self, scene_pos) -> tuple[float, float] | None:
@@ -758,6 +768,7 @@ class AtlasView(QtWidgets.QWidget):
     # ------------------------------------------------------------------ exports
     def picture_target(self):
         """What picture exports draw: the plot with its colour bar and legend."""
+        self._draw_stale_overlay()  # a hidden atlas exports the current orbit too
         return self.plot.getPlotItem()
 
     def export_png(self, path: str | os.PathLike, **options) -> None:

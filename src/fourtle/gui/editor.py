@@ -10,7 +10,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document, Preview
-from .items import Caption, LabelsItem, cache_axes, set_text
+from .items import Caption, LabelsItem, equal_aspect_plot, set_text
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
@@ -85,17 +85,9 @@ class TriangleEditor(QtWidgets.QWidget):
         self.snap = False
         self.grid_step = GRID_STEPS[1]
         self.selected_vertex = 2
-        self.plot = _EditorPlot(self)
+        self.plot, pi, self.vb = equal_aspect_plot(widget=_EditorPlot(self))
         self.plot.setToolTip("")
-        pi = self.plot.getPlotItem()
-        pi.setAspectLocked(True)
         pi.showGrid(x=True, y=True, alpha=0.25)
-        pi.hideButtons()
-        pi.setMenuEnabled(False)
-        for ax in ("left", "bottom"):
-            pi.getAxis(ax).enableAutoSIPrefix(False)
-        cache_axes(pi)
-        self.vb = pi.getViewBox()
         self.vb.disableAutoRange()
 
         self._fill = QtWidgets.QGraphicsPolygonItem()

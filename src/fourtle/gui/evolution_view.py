@@ -9,7 +9,7 @@ from PySide6 import QtCore, QtWidgets
 from ..core.shape_space import EQUILATERAL, boundary_curves
 from . import style
 from .document import Document
-from .items import Caption, LabelsItem, cache_axes, cached, frame, set_html, set_text
+from .items import Caption, LabelsItem, cached, equal_aspect_plot, frame, move_points, set_html, set_text
 
 #: Apexes labelled with their index up to this many.
 MAX_LABELS = 30
@@ -26,17 +26,7 @@ class EvolutionView(QtWidgets.QWidget):
     def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
         super().__init__(parent)
         self.doc = document
-        self.plot = pg.PlotWidget(background=style.BACKGROUND)
-        pi = self.plot.getPlotItem()
-        pi.setAspectLocked(True)
-        pi.hideButtons()
-        pi.setMenuEnabled(False)
-        pi.setLabel("bottom", "Re z")
-        pi.setLabel("left", "Im z")
-        for ax in ("left", "bottom"):
-            pi.getAxis(ax).enableAutoSIPrefix(False)
-        self.vb = pi.getViewBox()
-        cache_axes(pi)
+        self.plot, _, self.vb = equal_aspect_plot("Re z", "Im z")
         curves = boundary_curves()
         pen = pg.mkPen("k", width=1.5)
         for key in ("outer_arc", "symmetry_line", "base"):
@@ -97,10 +87,12 @@ class EvolutionView(QtWidgets.QWidget):
         z = a.apexes
         self._z = z
         self.path.setData(z[:, 0], z[:, 1])
-        while len(self._brushes) < len(z):
-            self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
-        brushes = self._brushes[:len(z)]
-        self.points.setData(x=z[:, 0], y=z[:, 1], brush=brushes, data=np.arange(len(z)))
+        # point j is always class j's colour: the same number of points only moves them
+        if not move_points(self.points, z[:, 0], z[:, 1]):
+            while len(self._brushes) < len(z):
+                self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
+            brushes = self._brushes[:len(z)]
+            self.points.setData(x=z[:, 0], y=z[:, 1], brush=brushes, data=np.arange(len(z)))
         labels = []
         if len(z) <= MAX_LABELS:
             # the cycle first: its points sit close together and must not hide each other's index
@@ -125,7 +117,9 @@ class EvolutionView(QtWidgets.QWidget):
 
     def _on_selection(self, j: int) -> None:
         if 0 <= j < len(self._z):
-            self.selected_point.setData([self._z[j, 0]], [self._z[j, 1]])
+            x, y = self._z[j:j + 1, 0], self._z[j:j + 1, 1]
+            if not move_points(self.selected_point, x, y):
+                self.selected_point.setData(x, y)
         else:
             self.selected_point.setData([], [])
 

@@ -12,6 +12,62 @@ from typing import Callable
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from . import style
+
+
+def equal_aspect_plot(x_label: str | None = None, y_label: str | None = None, *,
+                      widget: pg.PlotWidget | None = None, axes: bool = True,
+                      cache: bool = True) -> tuple[pg.PlotWidget, pg.PlotItem, pg.ViewBox]:
+    """The plot every view draws on: equal aspect, no buttons or context menu, plain axis numbers.
+
+    Parameters
+    ----------
+    x_label, y_label : the bottom and left axis labels, if any.
+    widget : a ``PlotWidget`` (subclass) to set up instead of a new one on the views' background.
+    axes : False hides the left and bottom axes (a picture without coordinates).
+    cache : paint the axes from pixmaps (:func:`cache_axes`).
+
+    Returns
+    -------
+    The widget, its ``PlotItem`` and its ``ViewBox``.
+    """
+    plot = widget if widget is not None else pg.PlotWidget(background=style.BACKGROUND)
+    pi = plot.getPlotItem()
+    pi.setAspectLocked(True)
+    pi.hideButtons()
+    pi.setMenuEnabled(False)
+    if not axes:
+        pi.hideAxis("left")
+        pi.hideAxis("bottom")
+    else:
+        if x_label is not None:
+            pi.setLabel("bottom", x_label)
+        if y_label is not None:
+            pi.setLabel("left", y_label)
+        for ax in ("left", "bottom"):
+            pi.getAxis(ax).enableAutoSIPrefix(False)
+        if cache:
+            cache_axes(pi)
+    return plot, pi, pi.getViewBox()
+
+
+def move_points(item: pg.ScatterPlotItem, x, y) -> bool:
+    """Move the spots of ``item`` to ``(x, y)`` in place; False (nothing done) if their number differs.
+
+    ``setData`` rebuilds every spot (its style, its place in the symbol atlas) on each call, which
+    during a drag costs more than drawing them; the spots' looks stay, only their places change.
+    """
+    d = item.data
+    if len(d) != len(x) or len(d) == 0:
+        return False
+    d["x"] = x
+    d["y"] = y
+    item.prepareGeometryChange()
+    item.informViewBoundsChanged()
+    item.bounds = [None, None]
+    item.invalidate()
+    return True
+
 
 class ItemPool:
     """Items of one kind in one view box, reused from one redraw to the next.

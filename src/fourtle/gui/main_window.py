@@ -220,9 +220,11 @@ class MainWindow(QtWidgets.QMainWindow):
     def _build_status(self) -> None:
         self.status_label = QtWidgets.QLabel()
         self.status_label.setObjectName("statusSummary")
-        # fixed width: a summary that changes width every frame re-lays out the status bar
+        # fixed in both directions: Qt re-runs the layouts up to the main window's on every
+        # setText of a label unless its size is fixed, once per frame of a drag
         sample = "custom triangle: γ = 179.999°, β = 179.999°, α = 179.999°  ·  K = 99999  ·  level 40: 1,208,925,819,614,629,174,706,176 triangles"
-        self.status_label.setFixedWidth(self.status_label.fontMetrics().horizontalAdvance(sample) + 8)
+        self.status_label.setFixedSize(self.status_label.fontMetrics().horizontalAdvance(sample) + 8,
+                                       self.status_label.sizeHint().height())
         self.status_label.setAlignment(QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter)
         self.status_label.setAutoFillBackground(True)
         self.statusBar().addPermanentWidget(self.status_label)

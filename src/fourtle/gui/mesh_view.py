@@ -10,7 +10,7 @@ from ..core.errors import LevelTooLargeError
 from ..core.mesh import Mesh, refine
 from . import style
 from .document import MAX_LEVEL, Document
-from .items import Caption, frame, set_text
+from .items import Caption, equal_aspect_plot, frame, set_text
 
 #: Finest level drawn (4^9 = 262,144 faces, ~0.3 s to draw); above it the view says so.
 MAX_DRAWN_LEVEL = 9
@@ -117,14 +117,7 @@ class MeshView(QtWidgets.QWidget):
         self.mesh: Mesh | None = None
         self._mesh_key = None
 
-        self.plot = pg.PlotWidget(background=style.BACKGROUND)
-        pi = self.plot.getPlotItem()
-        pi.setAspectLocked(True)
-        pi.hideButtons()
-        pi.setMenuEnabled(False)
-        pi.hideAxis("left")
-        pi.hideAxis("bottom")
-        self.vb = pi.getViewBox()
+        self.plot, _, self.vb = equal_aspect_plot(axes=False)
         self.item = MeshItem()
         self.vb.addItem(self.item)
         self.outline = pg.PlotCurveItem(pen=pg.mkPen("k", width=2))

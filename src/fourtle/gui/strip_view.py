@@ -8,9 +8,12 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
 from .document import Document
-from .items import Caption, ItemPool, LabelsItem, cache_axes, frame, set_html, set_text
+from .items import Caption, ItemPool, LabelsItem, equal_aspect_plot, frame, set_html, set_text
 
 _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
+#: Width of the triangles' outlines and the lines r, s; during a drag 1, which the raster engine
+#: draws on its fast path (a wider pen is stroked as a polygon: four times the paint of the view).
+LINE_WIDTH, DRAG_LINE_WIDTH = 1.2, 1.0
 
 
 def _triangles_path(tris) -> QtGui.QPainterPath:
@@ -31,15 +34,7 @@ class StripView(QtWidgets.QWidget):
     def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
         super().__init__(parent)
         self.doc = document
-        self.plot = pg.PlotWidget(background=style.BACKGROUND)
-        pi = self.plot.getPlotItem()
-        pi.setAspectLocked(True)
-        pi.hideButtons()
-        pi.setMenuEnabled(False)
-        for ax in ("left", "bottom"):
-            pi.getAxis(ax).enableAutoSIPrefix(False)
-        cache_axes(pi)
-        self.vb = pi.getViewBox()
+        self.plot, _, self.vb = equal_aspect_plot()
         self._obtuse_item = self._group_item(style.OBTUSE)
         self._nonobtuse_item = self._group_item(style.NONOBTUSE)
         self._lines = ItemPool(self.vb, pg.PlotCurveItem)
@@ -64,12 +59,20 @@ class StripView(QtWidgets.QWidget):
         self.plot.scene().sigMouseClicked.connect(self._clicked)
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(self._on_selection)
+        # the end of a drag changes no state (nothing is emitted) but the pens' width
+        document.dragStateChanged.connect(lambda d: None if d else self._on_changed(self.doc.analysis))
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
         strip = a.strip
         tris = strip.triangles
         self._verts = np.array([t.vertices for t in tris], float)  # (n, 3, 2)
+        self._width = DRAG_LINE_WIDTH if self.doc.dragging else LINE_WIDTH
+        for item in (self._obtuse_item, self._nonobtuse_item):
+            if item.pen().widthF() != self._width:
+                pen = item.pen()
+                pen.setWidthF(self._width)
+                item.setPen(pen)
         self._obtuse_item.setPath(_triangles_path(t for t in tris if t.obtuse))
         self._nonobtuse_item.setPath(_triangles_path(t for t in tris if not t.obtuse))
         for pool in self._pools:
@@ -121,7 +124,7 @@ class StripView(QtWidgets.QWidget):
             b = o + n * off + d * (t1 + ext)
             line = self._lines.take()
             line.setData([a[0], b[0]], [a[1], b[1]])
-            line.setPen(pg.mkPen(colour, width=1.2))  # solid: dashed pens are slow to rasterize
+            line.setPen(pg.mkPen(colour, width=self._width))  # solid: dashed pens are slow to rasterize
             at = o + n * off + d * t0
             labels.append((at[0], at[1], f"{name}{'' if r == 0 else str(r + 1)}", colour, True, 10.0))
         # the segment cos β on r, cut into pieces of the shortest edge (Lemma 6)
@@ -160,7 +163,7 @@ class StripView(QtWidgets.QWidget):
         c = QtGui.QColor(colour)
         c.setAlpha(90)
         item.setBrush(QtGui.QBrush(c))
-        item.setPen(pg.mkPen(colour, width=1.2, cosmetic=True))
+        item.setPen(pg.mkPen(colour, width=LINE_WIDTH, cosmetic=True))
         self.vb.addItem(item)
         return item
 
