@@ -180,6 +180,11 @@ def _degraded() -> list[str]:
     if hasattr(counts_panel, "DRAG_INTERVAL_MS"):
         out.append(f"counts table and fractions plot rebuilt at most every "
                    f"{counts_panel.DRAG_INTERVAL_MS} ms when K changes")
+    from fourtle.gui import strip_view
+    if hasattr(strip_view, "DRAG_LINE_WIDTH"):
+        out.append(f"strip outlines and lines r, s {strip_view.DRAG_LINE_WIDTH:g} px wide "
+                   f"({strip_view.LINE_WIDTH:g} px when the drag ends)")
+    out.append("the shape atlas, hidden behind the evolution tab, moves its orbit only when shown")
     out.append("views keep their zoom while the picture fits; bounds table columns fitted at the end")
     return out
 
