@@ -126,6 +126,8 @@ def bench_moves(levels, moves):
         plots = [getattr(win, n).plot.viewport() for n in
                  ("editor", "mesh_view", "strip_view", "evolution_view", "counts_panel")]
         times = []
+        app_times = []  # move -> event queue drained: what the application itself repaints
+        app_views = []  # how many of the five view plots the application repainted by then
         forced = []
         doc.begin_drag(2)
         for i in range(moves + 10):
@@ -136,6 +138,8 @@ def bench_moves(levels, moves):
             t0 = time.perf_counter()
             doc.drag_to(2, p)
             app.processEvents()  # what the event loop does: lay out, paint what changed
+            t_app = time.perf_counter()
+            views_painted = sum(id(vp) in log.painted for vp in plots)
             # then every widget that did not paint yet paints too (QWidget.repaint() on the
             # window would skip its opaque children, the plots among them)
             rest = log.unpainted()
@@ -148,6 +152,8 @@ def bench_moves(levels, moves):
                                    + ", ".join(f"{type(w).__name__} {w.objectName()!r} {w.size().toTuple()}" for w in log.unpainted()))
             if i >= 10:  # the first moves warm caches (fonts, paths)
                 times.append((t1 - t0) * 1000)
+                app_times.append((t_app - t0) * 1000)
+                app_views.append(views_painted)
                 forced.append(len(rest))
         log.remove()
         drawn = win.mesh_view.drawn_level
@@ -159,7 +165,9 @@ def bench_moves(levels, moves):
         rows.append({
             "level": level, "moves": moves, "drawn_level_during_drag": drawn,
             "median_ms": statistics.median(times), "p95_ms": percentile(times, 0.95),
-            "max_ms": max(times), "final_redraw_ms": settle, "widgets": len(widgets),
+            "max_ms": max(times), "final_redraw_ms": settle,
+            "app_median_ms": statistics.median(app_times), "app_p95_ms": percentile(app_times, 0.95),
+            "app_views_repainted_min": min(app_views), "widgets": len(widgets),
             "widgets_repainted_by_the_app_median": len(widgets) - statistics.median(forced), "target_p95_ms": TARGETS_MS.get(level),
         })
     win.close()
@@ -223,6 +231,11 @@ def main(argv=None) -> int:
         ok = "" if not r["target_p95_ms"] else (" ok" if r["p95_ms"] < r["target_p95_ms"] else " MISSED")
         print(f"{r['level']:>5}  {r['drawn_level_during_drag']:>5}  {r['median_ms']:>9.2f}  {r['p95_ms']:>7.2f}  "
               f"{r['max_ms']:>7.2f}  {tgt:>10}{ok}  {r['final_redraw_ms']:>13.1f}")
+    print("as the application repaints (move -> event queue drained: the widgets whose content "
+          "changed repaint, unchanged ones such as the menu bar do not):")
+    print(f"{'level':>5}  {'median ms':>9}  {'p95 ms':>7}  {'views repainted (of 5), fewest':>31}")
+    for r in rows:
+        print(f"{r['level']:>5}  {r['app_median_ms']:>9.2f}  {r['app_p95_ms']:>7.2f}  {r['app_views_repainted_min']:>31}")
     med = statistics.median(launches)
     print(f"launch -> first painted window: median {med:.2f} s over {len(launches)} "
           f"({', '.join(f'{x:.2f}' for x in launches)}), target < {FIRST_PAINT_TARGET_S} s"
