@@ -17,24 +17,15 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 
+from _timing import timed  # benchmarks/ is on sys.path when a script runs
 from fourtle.core.atlas import CLAIM_KEYS, compute_atlas, evaluate_triples, grid_axes
 from fourtle.core.bounds import evaluate
 from fourtle.core.orbit import compute_orbit
-
-
-def timed(fn, repeat):
-    ts, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts), min(ts), out
 
 
 def main() -> None:

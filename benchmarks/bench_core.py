@@ -15,26 +15,16 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import statistics
 import time
 import tracemalloc
 from pathlib import Path
 
 import numpy as np
 
+from _timing import timed  # benchmarks/ is on sys.path when a script runs
 from fourtle import Triangle, class_counts, preset, refine
 from fourtle.core import mesh as mesh_mod
 from fourtle.core.orbit import compute_orbit
-
-
-def timed(fn, repeat):
-    ts = []
-    out = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts), min(ts), out
 
 
 def main() -> None:
@@ -88,6 +78,7 @@ def main() -> None:
     ratios = {
         "matplotlib_over_fourtle": mpl_med / ref_med,
         "fourtle_over_copy": ref_med / copy_med,
+        "fourtle_over_copy_best_of_each": ref_min / copy_min,
         "fourtle_first_call_over_copy": cold / copy_med,
         "peak_memory_over_output": peak / out_bytes,
     }
