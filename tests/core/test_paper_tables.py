@@ -12,7 +12,6 @@ checked twice:
 The bounds of Tables 3–5 are formulas of the initial angles and are checked from the printed inputs.
 """
 
-import math
 
 import pytest
 

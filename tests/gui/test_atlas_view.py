@@ -14,7 +14,8 @@ from fourtle import preset
 from fourtle.core import exact
 from fourtle.core.atlas import STATUS_FAILS, ComputationCancelled
 from fourtle.gui import atlas_view as av
-from fourtle.gui.atlas_view import AtlasView, BackgroundJob
+from fourtle.gui.atlas_view import AtlasView
+from fourtle.gui.worker import BackgroundJob
 from fourtle.gui.audit_panel import AuditPanel
 from fourtle.gui.document import Document
 from fourtle.gui.export import ExportError

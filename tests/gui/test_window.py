@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from fourtle import preset, presets
@@ -226,7 +225,7 @@ def test_hover_tells_face_class(qtbot, window):
     j = mv.face_at(*c)
     assert 0 <= j < window.doc.analysis.K
     mv._hover(mv.vb.mapViewToScene(QtCore.QPointF(*c)))
-    assert f"class t" in mv.hover_label.text()
+    assert "class t" in mv.hover_label.text()
     assert mv.face_at(10.0, 10.0) == -1
 
 

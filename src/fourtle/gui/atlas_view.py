@@ -8,18 +8,15 @@ document live.  Clicking a point makes that shape the current triangle (one undo
 
 from __future__ import annotations
 
-import atexit
 import math
 import os
-import threading
-from typing import Any, Callable
 
 import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ..core.atlas import (CLAIM_KEYS, QUANTITIES, STATUS_CAPPED, STATUS_FAILS, STATUS_FAILS_OUTSIDE_HYPOTHESIS,
-                          STATUS_HOLDS, Atlas, ComputationCancelled, compute_atlas)
+                          STATUS_HOLDS, Atlas, compute_atlas)
 from ..core.errors import FourtleError
 from ..core.shape_space import EQUILATERAL, boundary_curves, in_region
 from ..core.triangle import Triangle
@@ -27,6 +24,7 @@ from ..io.atlas_data import save_atlas_csv, save_atlas_npz
 from . import export, style
 from .document import Document
 from .items import equal_aspect_plot, move_points, set_text
+from .worker import BackgroundJob, wait_for
 
 RESOLUTIONS = (128, 256, 512, 1024)
 DEFAULT_RESOLUTION = 256
@@ -51,82 +49,6 @@ STATUS_LABELS = {
 }
 ENDING_COLORS = {1: (31, 119, 180, 255), 2: (255, 215, 0, 255), 3: (44, 160, 44, 255)}
 ENDING_LABELS = {1: "case 1: t_{N−1} ⇄ t_N", 2: "case 2: t_N right, fixed", 3: "case 3: t_N ⇄ t_{N+1}"}
-
-
-# ====================================================================== background work
-class BackgroundJob(QtCore.QThread):
-    """Run ``fn(progress, cancel)`` in a thread; the result comes back as a queued signal.
-
-    Jobs have no Qt parent and are kept alive here until they finish, so a view that is closed
-    (or deleted) mid-computation only cancels its job: a running ``QThread`` is never destroyed.
-    """
-
-    progressed = QtCore.Signal(float)
-    succeeded = QtCore.Signal(object)
-    cancelled = QtCore.Signal()
-    failed = QtCore.Signal(str)
-
-    _alive: set["BackgroundJob"] = set()
-
-    def __init__(self, fn: Callable[[Callable[[float], None], Callable[[], bool]], Any]):
-        super().__init__()
-        self._fn = fn
-        self._cancel = threading.Event()
-        BackgroundJob._alive.add(self)
-        self.finished.connect(self._release_later)
-
-    def cancel(self) -> None:
-        self._cancel.set()
-
-    @property
-    def is_cancelled(self) -> bool:
-        return self._cancel.is_set()
-
-    def run(self) -> None:  # the worker thread
-        try:
-            result = self._fn(self.progressed.emit, self._cancel.is_set)
-        except ComputationCancelled:
-            self.cancelled.emit()
-            return
-        except FourtleError as e:
-            self.failed.emit(str(e))
-            return
-        except Exception as e:  # noqa: BLE001 - reported to the user, not swallowed
-            self.failed.emit(f"{type(e).__name__}: {e}")
-            return
-        if self._cancel.is_set():
-            self.cancelled.emit()
-        else:
-            self.succeeded.emit(result)
-
-    def _release_later(self) -> None:
-        # not here: dropping the last reference would delete the job while Qt delivers to it
-        QtCore.QTimer.singleShot(0, lambda job=self: (job.wait(), BackgroundJob._alive.discard(job)))
-
-
-    @classmethod
-    def stop_all(cls, timeout_ms: int = 5000) -> None:
-        """Cancel every running job and wait for it (at exit: Qt aborts on a running QThread)."""
-        for job in list(cls._alive):
-            job.cancel()
-        for job in list(cls._alive):
-            job.wait(timeout_ms)
-
-
-atexit.register(BackgroundJob.stop_all)
-
-
-def wait_for(predicate: Callable[[], bool], timeout_ms: int) -> bool:
-    """Run the event loop until ``predicate()`` is true or ``timeout_ms`` passed."""
-    timer = QtCore.QElapsedTimer()
-    timer.start()
-    app = QtWidgets.QApplication.instance()
-    while not predicate():
-        if timer.elapsed() > timeout_ms:
-            return False
-        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 20)
-        QtCore.QThread.msleep(2)  # yield to the worker between event batches
-    return True
 
 
 # ====================================================================== colouring

@@ -13,7 +13,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ..core.audit import MAX_SAMPLES, AuditReport, Counterexample, run_audit
 from ..core.triangle import Triangle
 from . import style
-from .atlas_view import BackgroundJob, wait_for
+from .worker import BackgroundJob, wait_for
 from .document import Document
 
 DEFAULT_SAMPLES = 10_000

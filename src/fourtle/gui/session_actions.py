@@ -26,7 +26,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from ..core.errors import FourtleError
 from ..io.session import Session, SessionError, decode_window_state, encode_window_state, load_session, save_session
-from .export_actions import find_menu, report_error
+from .export_actions import find_menu
 
 MAX_RECENT = 8
 SESSION_FILTER = "fourtle sessions (*.fourtle.json *.json);;All files (*)"
