@@ -300,3 +300,25 @@ def test_shot_command_writes_png(qtbot, tmp_path):
     img = QtGui.QImage(str(out))
     assert (img.width(), img.height()) == (900, 600)
     assert main(["shot", "--size", "9", "-o", str(out)]) == 2
+
+
+def test_bounds_panel_tells_violations_from_failures_outside_the_hypothesis(qtbot, window):
+    from fourtle import preset
+    from fourtle.gui.bounds_panel import claim_status
+
+    panel = window.bounds_panel
+    # T4: Cor 13 fails with its hypothesis met, a real violation
+    a = window.doc.analysis
+    assert claim_status(a.bounds["alpha_min_cor13"]) == "violated"
+    assert "1 claim(s) fail" in panel.header.text()
+    row = list(a.bounds).index("alpha_min_cor13")
+    assert panel.table.item(row, 3).text() == "✗" and panel.table.item(row, 3).data(QtCore.Qt.ItemDataRole.UserRole) == "violated"
+    # right isosceles: Cor 13 fails, but the triangle is not obtuse, so it is no violation
+    window.doc.load_preset("right-isosceles")
+    qtbot.wait(1)
+    a = window.doc.analysis
+    assert not a.bounds["alpha_min_cor13"].holds and not a.bounds["alpha_min_cor13"].hypothesis_met
+    assert "claim(s) fail" not in panel.header.text()
+    assert "every claim whose hypothesis holds, holds" in panel.header.text()
+    assert panel.table.item(row, 3).data(QtCore.Qt.ItemDataRole.UserRole) == "outside"
+    assert preset("right-isosceles").right

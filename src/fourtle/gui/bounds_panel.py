@@ -16,6 +16,13 @@ HEADER_TIPS = ("The published claim (hover a row for its formula)", "The paper's
                "Whether the triangle meets the claim's stated hypothesis", "Where the paper states it")
 
 
+def claim_status(b) -> str:
+    """``holds``, ``violated`` (fails with its hypothesis met) or ``outside`` (fails, hypothesis not met)."""
+    if b.holds:
+        return "holds"
+    return "violated" if b.hypothesis_met else "outside"
+
+
 def format_value(v, unit: str = "") -> str:
     """A bound's value for a table cell: integers as is, angles to 3 decimals with °."""
     if v is None:
@@ -76,8 +83,10 @@ class BoundsPanel(QtWidgets.QWidget):
                         it.setTextAlignment(QtCore.Qt.AlignmentFlag.AlignCenter)
                     self.table.setItem(r, c, it)
             self._keys = keys
-        holds_bg = QtGui.QBrush(QtGui.QColor(style.HOLDS))
-        fails_bg = QtGui.QBrush(QtGui.QColor(style.FAILS))
+        # holds / fails with its hypothesis met (a violation) / fails outside its hypothesis
+        looks = {"holds": (QtGui.QBrush(QtGui.QColor(style.HOLDS)), QtGui.QColor("#146614")),
+                 "violated": (QtGui.QBrush(QtGui.QColor(style.FAILS)), QtGui.QColor("#a00000")),
+                 "outside": (QtGui.QBrush(QtGui.QColor(style.FAILS_OUTSIDE)), QtGui.QColor("#888888"))}
         for r, k in enumerate(keys):
             b = a.bounds[k]
             cells = (b.title, format_value(b.value, b.unit), format_value(b.observed, b.unit),
@@ -90,10 +99,12 @@ class BoundsPanel(QtWidgets.QWidget):
                 if it.toolTip() != tip:
                     it.setToolTip(tip)
             hold = self.table.item(r, 3)
-            if hold.data(QtCore.Qt.ItemDataRole.UserRole) != b.holds:  # restyle only on a change
-                hold.setData(QtCore.Qt.ItemDataRole.UserRole, b.holds)
-                hold.setBackground(holds_bg if b.holds else fails_bg)
-                hold.setForeground(QtGui.QBrush(QtGui.QColor("#146614" if b.holds else "#a00000")))
+            look = claim_status(b)
+            if hold.data(QtCore.Qt.ItemDataRole.UserRole) != look:  # restyle only on a change
+                hold.setData(QtCore.Qt.ItemDataRole.UserRole, look)
+                bg, fg = looks[look]
+                hold.setBackground(bg)
+                hold.setForeground(QtGui.QBrush(fg))
                 f = hold.font()
                 f.setBold(True)
                 hold.setFont(f)
@@ -113,9 +124,13 @@ class BoundsPanel(QtWidgets.QWidget):
 
     def _update_header(self, a) -> None:
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
-        fails = [b.title for b in a.bounds.values() if not b.holds]
-        verdict = (f"<span style='color:#a00000'><b>{len(fails)} claim(s) fail</b> for this triangle</span>"
-                   if fails else "<span style='color:#146614'>every claim holds</span>")
+        status = [claim_status(b) for b in a.bounds.values()]
+        violated, outside = status.count("violated"), status.count("outside")
+        verdict = (f"<span style='color:#a00000'><b>{violated} claim(s) fail</b> for this triangle</span>"
+                   if violated else "<span style='color:#146614'>every claim whose hypothesis holds, holds</span>")
+        if outside:
+            verdict += (f" <span style='color:#888888'>({outside} fail(s) outside the claim's "
+                        "hypothesis)</span>")
         txt = (f"<b>K = {a.K}</b> dissimilar triangles &nbsp;·&nbsp; first non-obtuse <b>N = "
                f"{a.first_nonobtuse}</b> &nbsp;·&nbsp; ending case ({a.ending_case}): {cyc}"
                f"{' (fixed)' if a.K - a.cycle_start == 1 else ''} &nbsp;·&nbsp; {verdict}")

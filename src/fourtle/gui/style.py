@@ -17,6 +17,7 @@ NONOBTUSE = "#2f7ed8"  # cool: the classes the orbit ends in
 HIGHLIGHT = "#000000"
 HOLDS = "#c8ecc8"
 FAILS = "#f6c4c4"
+FAILS_OUTSIDE = "#ececec"  # a claim that fails where its hypothesis does not hold: no violation
 DEGENERATE = "#c00000"
 BACKGROUND = "w"
 FOREGROUND = "k"
