@@ -419,11 +419,8 @@ class AtlasView(QtWidgets.QWidget):
         self.last_error = None
         job = BackgroundJob(lambda progress, cancel: compute_atlas(res, progress=progress, cancel=cancel,
                                                                     chunk_rows=chunk_rows))
-        job.progressed.connect(self._on_progress)
-        job.succeeded.connect(self._on_atlas)
-        job.cancelled.connect(self._on_cancelled)
-        job.failed.connect(self._on_failed)
-        self.destroyed.connect(job.cancel)
+        job.attach(self, progressed=self._on_progress, succeeded=self._on_atlas,
+                   cancelled=self._on_cancelled, failed=self._on_failed)
         self._job = job
         self._set_busy(True, f"Computing {res} × {res} shapes…")
         if self.atlas is None:
@@ -457,10 +454,7 @@ class AtlasView(QtWidgets.QWidget):
     def _drop_job(self) -> None:
         job, self._job = self._job, None
         if job is not None:
-            job.cancel()
-            for sig, slot in ((job.progressed, self._on_progress), (job.succeeded, self._on_atlas),
-                              (job.cancelled, self._on_cancelled), (job.failed, self._on_failed)):
-                sig.disconnect(slot)
+            job.detach()
 
     def _set_busy(self, busy: bool, text: str) -> None:
         self.progress.setVisible(busy)

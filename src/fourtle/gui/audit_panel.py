@@ -150,11 +150,8 @@ class AuditPanel(QtWidgets.QWidget):
         self._drop_job()
         self.last_error = None
         job = BackgroundJob(lambda progress, cancel: run_audit(n, s, progress=progress, cancel=cancel))
-        job.progressed.connect(self._on_progress)
-        job.succeeded.connect(self._on_report)
-        job.cancelled.connect(self._on_cancelled)
-        job.failed.connect(self._on_failed)
-        self.destroyed.connect(job.cancel)
+        job.attach(self, progressed=self._on_progress, succeeded=self._on_report,
+                   cancelled=self._on_cancelled, failed=self._on_failed)
         self._job = job
         self._busy(True)
         self.progress.setRange(0, 0)  # busy until the first fraction arrives
@@ -183,10 +180,7 @@ class AuditPanel(QtWidgets.QWidget):
     def _drop_job(self) -> None:
         job, self._job = self._job, None
         if job is not None:
-            job.cancel()
-            for sig, slot in ((job.progressed, self._on_progress), (job.succeeded, self._on_report),
-                              (job.cancelled, self._on_cancelled), (job.failed, self._on_failed)):
-                sig.disconnect(slot)
+            job.detach()
 
     def _busy(self, busy: bool) -> None:
         self.run_button.setEnabled(not busy)

@@ -48,7 +48,23 @@ class BackgroundJob(QtCore.QObject):
         self._timer = QtCore.QTimer(self)
         self._timer.setInterval(self.POLL_MS)
         self._timer.timeout.connect(self._deliver)
+        self._slots: tuple = ()
         BackgroundJob._alive.add(self)
+
+    def attach(self, owner: QtCore.QObject, *, progressed, succeeded, cancelled, failed) -> None:
+        """Connect ``owner``'s slots to the job's signals; the job is cancelled with ``owner``."""
+        self._slots = ((self.progressed, progressed), (self.succeeded, succeeded),
+                       (self.cancelled, cancelled), (self.failed, failed))
+        for sig, slot in self._slots:
+            sig.connect(slot)
+        owner.destroyed.connect(self.cancel)
+
+    def detach(self) -> None:
+        """Cancel the job and disconnect the owner's slots: nothing more reaches the owner."""
+        self.cancel()
+        for sig, slot in self._slots:
+            sig.disconnect(slot)
+        self._slots = ()
 
     def start(self) -> None:
         self._thread.start()
