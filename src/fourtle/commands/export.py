@@ -8,11 +8,9 @@ File > Export writes.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
 import os
 import sys
-import tempfile
 
 from ..core.errors import InvalidInputError
 from ._common import add_level_argument, add_triangle_arguments, level_from_args, triangle_from_args
@@ -65,44 +63,18 @@ def run(args: argparse.Namespace) -> int:
     else:
         triangle = triangle_from_args(args)
 
-    # a picture never needs a screen, and must not flash a window on one
-    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    from PySide6 import QtCore
-
-    from ..gui.app import application, build_window
+    from ..gui.app import offscreen_window
     from ..gui.export_actions import export_view
-    from ..gui.session_actions import apply_session
 
-    app = application()
-    with tempfile.TemporaryDirectory() as tmp, _without_platform_notes():
-        # fresh settings: the picture shows the default layout, never the user's last session
-        settings = QtCore.QSettings(os.path.join(tmp, "fourtle.ini"), QtCore.QSettings.Format.IniFormat)
-        win = build_window(triangle, level, settings)
-        try:
-            win.resize(*(size if args.view == "window" and size else parse_size(WINDOW_SIZE)))
-            win.show()
-            for _ in range(3):
-                app.processEvents()
-            if session is not None:
-                apply_session(win, session, name=args.session)
-                app.processEvents()
-            if args.select is not None:
-                if not 0 <= args.select < win.doc.analysis.K:
-                    raise InvalidInputError(f"--select {args.select}: the triangle has classes "
-                                            f"t0 … t{win.doc.analysis.K - 1}.")
-                win.doc.select(args.select)
-                app.processEvents()
-            if args.view == "atlas":
-                done = _export_atlas(win, app, out, ext, size, args.scale, args.transparent)
-            else:
-                # a window smaller than its docks allow keeps its minimum size: scale that to the size asked
-                done = export_view(win, args.view, out, size=size,
-                                   scale=args.scale, transparent=args.transparent)
-        finally:
-            win.mesh_view.set_playing(False)
-            win.close()
-            win.deleteLater()
-            app.processEvents()
+    window_size = size if args.view == "window" and size else parse_size(WINDOW_SIZE)
+    with offscreen_window(triangle, level, window_size, session=session, session_name=args.session,
+                          select=args.select) as (app, win):
+        if args.view == "atlas":
+            done = _export_atlas(win, app, out, ext, size, args.scale, args.transparent)
+        else:
+            # a window smaller than its docks allow keeps its minimum size: scale that to the size asked
+            done = export_view(win, args.view, out, size=size,
+                               scale=args.scale, transparent=args.transparent)
     print(done.replace("Wrote", "wrote", 1), file=sys.stderr)
     return 0
 
@@ -125,29 +97,3 @@ def _export_atlas(win, app, out, ext, size, scale, transparent) -> str:
         else:
             view.export_svg(out, transparent=transparent)
     return f"Wrote the atlas view to {out}."
-
-
-#: what the offscreen platform says about itself on every window: not news for a user
-_PLATFORM_NOTES = ("This plugin does not support propagateSizeHints()",)
-
-
-@contextlib.contextmanager
-def _without_platform_notes():
-    """Keep Qt's notes about the offscreen platform off stderr; every other message goes on."""
-    from PySide6 import QtCore
-
-    previous = None
-
-    def handler(mode, context, message):
-        if message in _PLATFORM_NOTES:
-            return
-        if callable(previous):
-            previous(mode, context, message)
-        else:
-            sys.stderr.write(message + "\n")
-
-    previous = QtCore.qInstallMessageHandler(handler)
-    try:
-        yield
-    finally:
-        QtCore.qInstallMessageHandler(previous)

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import os
 import re
-import tempfile
 
 from ..core.errors import InvalidInputError
 from ._common import add_level_argument, add_triangle_arguments, level_from_args, triangle_from_args
@@ -43,27 +41,11 @@ def run(args: argparse.Namespace) -> int:
     out = args.output
     if not out.lower().endswith(".png"):
         raise InvalidInputError(f"-o must name a .png file, got {out!r}.")
-    # a shot never needs a screen, and must not flash a window on one
-    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    from PySide6 import QtCore
+    from ..gui.app import offscreen_window
 
-    from ..gui.app import application, build_window
-
-    app = application()
-    with tempfile.TemporaryDirectory() as tmp:
-        # a fresh settings file: the picture shows the default layout, not the user's
-        settings = QtCore.QSettings(os.path.join(tmp, "fourtle.ini"), QtCore.QSettings.Format.IniFormat)
-        win = build_window(triangle, level, settings)
-        win.resize(w, h)
-        win.show()
-        if args.select >= 0:
-            win.doc.select(args.select)
-        for _ in range(3):
-            app.processEvents()
+    select = args.select if args.select >= 0 else None
+    with offscreen_window(triangle, level, (w, h), select=select) as (_app, win):
         ok = win.grab().save(out, "PNG")
-        win.close()
-        win.deleteLater()
-        app.processEvents()
     if not ok:
         raise InvalidInputError(f"Could not write {out!r}.")
     print(f"wrote {out} ({w}x{h}, {triangle.name or 'custom triangle'}, level {level})")
