@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 from fractions import Fraction
 from math import comb
 
+from .errors import InvalidInputError
 from .orbit import Orbit
 
 
@@ -22,7 +24,7 @@ def _levels(orbit: Orbit, level: int):
     Each class-``j`` triangle gives 2 of class ``j`` and 2 of class ``next(j)``; only classes
     ``0 … m-1`` can be non-zero before step ``m``, which keeps long orbits cheap.
     """
-    _check_level(level)
+    level = require_level(level)
     K = orbit.K
     nxt = [orbit.next_index(j) for j in range(K)]
     c = [0] * K
@@ -111,8 +113,12 @@ def compute_counts(orbit: Orbit, level: int) -> Counts:
     return Counts(levels, prop, note, limit_fractions(orbit))
 
 
-def _check_level(level: int) -> None:
-    from .errors import InvalidInputError
-
-    if isinstance(level, bool) or not isinstance(level, int) or level < 0:
+def require_level(level) -> int:
+    """``level`` as a Python int, or a clear error unless it is a whole number >= 0."""
+    try:
+        value = None if isinstance(level, bool) else operator.index(level)
+    except TypeError:
+        value = None
+    if value is None or value < 0:
         raise InvalidInputError(f"The refinement level must be a whole number >= 0, got {level!r}.")
+    return value

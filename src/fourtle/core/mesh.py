@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import exact
-from .errors import InvalidInputError, LevelTooLargeError
+from .counts import require_level
+from .errors import LevelTooLargeError
 from .orbit import DEFAULT_MAX_CLASSES, Orbit, compute_orbit
 from .triangle import Triangle
 
@@ -63,9 +64,7 @@ def memory_limit() -> int:
     return 2 << 30
 
 
-def _check_level(level: int, max_bytes: int | None) -> None:
-    if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or level < 0:
-        raise InvalidInputError(f"The refinement level must be a whole number >= 0, got {level!r}.")
+def _check_memory(level: int, max_bytes: int | None) -> None:
     limit = memory_limit() if max_bytes is None else max_bytes
     need = estimate_bytes(int(level))
     if level > MAX_LEVEL or need > limit:
@@ -98,8 +97,8 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
 
     Raises :class:`LevelTooLargeError` when the level would not fit in memory.
     """
-    _check_level(level, max_bytes)
-    level = int(level)
+    level = require_level(level)
+    _check_memory(level, max_bytes)
     if orbit is None:
         orbit = compute_orbit(triangle.squared_edges, max_classes)
     n = 1 << level

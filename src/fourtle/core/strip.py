@@ -53,10 +53,6 @@ class Strip:
     scale: float  # drawn length of t_0's longest edge (1)
 
 
-def _roles_of(tri: exact.Triple, e_px: int, e_xx: int, e_pxx: int) -> tuple[int, int, int]:
-    return exact.roles(e_px, e_xx, e_pxx)
-
-
 def strip_construction(orbit: Orbit, max_triangles: int = 2000) -> Strip:
     """Geometry of the strip construction for the first ``max_triangles`` classes of the orbit.
 
