@@ -157,9 +157,7 @@ def printed_algorithms_exact(t0: exact.Triple, max_iter: int = 100_000) -> Print
     if degenerate:
         last_angles = (0.0, HALF_PI, HALF_PI)
     else:
-        d = exact.area16(*last)
-        ga = exact._atan2_exact(d, last[1] + last[2] - last[0])
-        be = exact._atan2_exact(d, last[0] + last[2] - last[1])
+        ga, be, _ = exact.angles(last)
         last_angles = (ga, be, math.pi - ga - be)
     return PrintedAlgorithms(U, K, runs, last_angles)
 

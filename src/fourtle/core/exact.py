@@ -99,9 +99,9 @@ def _atan2_exact(d: int, x: int) -> float:
 
 
 def angles(t: Triple) -> tuple[float, float, float]:
-    """Angles ``(gamma, beta, alpha)`` in radians opposite the sorted squared edges ``a >= b >= c``.
+    """Angles in radians opposite the squared edges ``(a, b, c)``, in that order.
 
-    Uses ``tan(angle) = 4·Area / (sum of the adjacent squares minus the opposite one)`` so that a
+    For sorted edges ``a >= b >= c`` these are ``(gamma, beta, alpha)``.  Uses ``tan(angle) = 4·Area / (sum of the adjacent squares minus the opposite one)`` so that a
     tiny angle keeps its relative precision.
     """
     a, b, c = t

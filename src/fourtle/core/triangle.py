@@ -132,13 +132,7 @@ class Triangle:
     @property
     def vertex_angles_deg(self) -> tuple[float, float, float]:
         """The angle at each vertex, in degrees, in vertex order (for labels)."""
-        e = self.edge_squares
-        d = exact.area16(*e)
-        out = []
-        for k in range(3):
-            i, j = [m for m in range(3) if m != k]
-            out.append(math.degrees(exact._atan2_exact(d, e[i] + e[j] - e[k])))
-        return tuple(out)  # type: ignore[return-value]
+        return tuple(math.degrees(x) for x in exact.angles(self.edge_squares))  # type: ignore[return-value]
 
     @property
     def edge_lengths(self) -> tuple[float, float, float]:
