@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from .core.errors import FourtleError
@@ -23,9 +24,20 @@ COMMANDS = {
 }
 
 
+# What argparse takes for a number rather than an option after an option that wants values:
+# its own pattern (``-1``, ``-.5``) misses exponents, infinities and fractions, so
+# ``--vertices 0 0 1 0 0.5 -1e-3`` was refused as "expected 6 arguments".
+NEGATIVE_NUMBER = re.compile(
+    r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|\d+/\d+|inf(?:inity)?|nan)$", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NEGATIVE_NUMBER
+
     def error(self, message: str):  # one line, status 2, as argparse does, but never a usage dump
-        self.exit(2, f"fourtle: error: {message}\n")
+        self.exit(2, f"fourtle: error: {' '.join(message.split())}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -52,6 +64,10 @@ def _have_screen() -> bool:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # exact counts above level ~7 100 have more than 4 300 digits, Python's default limit for
+    # int <-> str; the CLI prints them in full (the commands bound the levels themselves)
+    if hasattr(sys, "set_int_max_str_digits"):
+        sys.set_int_max_str_digits(0)
     parser = build_parser()
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     try:

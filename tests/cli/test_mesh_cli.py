@@ -21,8 +21,8 @@ def test_mesh_vertices_and_default_level(tmp_path):
     out = tmp_path / "v.msh"
     assert main(["mesh", "--vertices", "0", "0", "1", "0", "0.2", "0.1", "-o", str(out)]) == 0
     m = meshio.read(out)
-    ref = refine(Triangle.from_vertices([(0, 0), (1, 0), (0.2, 0.1)]), 5)
-    assert sum(len(c.data) for c in m.cells) == 4**5
+    ref = refine(Triangle.from_vertices([(0, 0), (1, 0), (0.2, 0.1)]), 6)  # the README's default
+    assert sum(len(c.data) for c in m.cells) == 4**6
     np.testing.assert_array_equal(np.sort(m.points[:, :2], axis=0), np.sort(ref.points, axis=0))
 
 
@@ -49,7 +49,7 @@ def test_mesh_bad_session_and_level(tmp_path, capsys):
     assert main(["mesh", "--session", str(bad), "-o", str(tmp_path / "x.vtu")]) == 2
     assert "schema version 9" in capsys.readouterr().err
     assert main(["mesh", "--preset", "T1", "--level", "-1", "-o", str(tmp_path / "x.vtu")]) == 2
-    assert "--level must be 0 or more" in capsys.readouterr().err
+    assert "--level must be between 0 and 13, got -1." in capsys.readouterr().err
     assert main(["mesh", "--preset", "T1", "--level", "40", "-o", str(tmp_path / "x.vtu")]) == 2
-    assert "Level 40" in capsys.readouterr().err
+    assert "--level must be at most 13, got 40." in capsys.readouterr().err
     assert not (tmp_path / "x.vtu").exists()

@@ -71,9 +71,9 @@ BAD = {
     "NaN": (json.dumps(good_doc()).replace("0.05", "NaN").encode(), "NaN, which is not a finite number"),
     "Infinity": (json.dumps(good_doc()).replace("0.05", "-Infinity").encode(), "not a finite number"),
     "overflow": (json.dumps(good_doc()).replace("0.05", "1e999").encode(), "not a finite number"),
-    "negative level": (json.dumps(good_doc(level=-1)).encode(), "\"level\" must be 0 or more"),
+    "negative level": (json.dumps(good_doc(level=-1)).encode(), "\"level\" must be between 0 and 10,000, got -1"),
     "float level": (json.dumps(good_doc(level=2.5)).encode(), "\"level\" must be a whole number"),
-    "huge level": (json.dumps(good_doc(level=10**9)).encode(), "beyond the largest level"),
+    "huge level": (json.dumps(good_doc(level=10**9)).encode(), "\"level\" must be at most 10,000"),
     "options list": (json.dumps(good_doc(view_options=[1])).encode(), "\"view_options\" must be a JSON object"),
     "options inf": (json.dumps(good_doc()).replace('"edges": true', '"edges": 1e400').encode(), "not finite"),
     "window state": (json.dumps(good_doc(window_state="not base64!")).encode(), "not valid base64"),
@@ -179,7 +179,7 @@ def test_saving_is_atomic_on_interrupt_during_write(tmp_path, monkeypatch):
 
 def test_invalid_session_is_not_written(tmp_path):
     path = tmp_path / "s.json"
-    with pytest.raises(SessionError, match="\"level\" must be 0 or more"):
+    with pytest.raises(SessionError, match="\"level\" must be between 0 and 10,000, got -3"):
         save_session(path, Session(preset("T1"), -3))
     with pytest.raises(SessionError, match="view_options"):
         Session(preset("T1"), 2, {"zoom": math.inf})

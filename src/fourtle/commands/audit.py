@@ -6,36 +6,41 @@ import argparse
 import json
 import sys
 
-from ..core.errors import InvalidInputError
+from ._common import check_count, plural, whole
+
+# what core.audit.run_audit accepts
+MAX_SEED = 2**63 - 1
+MAX_CLASSES = 10**7
 
 HELP = "test every published claim (SPEC §4) on random triangles and report counterexamples"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--samples", type=int, default=10_000, metavar="N",
-                   help="number of random triangles (default 10000)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
-    p.add_argument("--max-classes", type=int, default=None, metavar="K",
-                   help="orbits longer than this are not tested (default 100000)")
+    from ..core.audit import DEFAULT_MAX_CLASSES, MAX_SAMPLES
+
+    p.add_argument("--samples", type=whole, default=10_000, metavar="N",
+                   help=f"number of random triangles, 1 to {MAX_SAMPLES:,} (default 10000)")
+    p.add_argument("--seed", type=whole, default=0, metavar="S", help="random seed, 0 to 2**63-1 (default 0)")
+    p.add_argument("--max-classes", type=whole, default=None, metavar="K",
+                   help=f"orbits longer than this are not tested, 1 to {MAX_CLASSES:,} "
+                        f"(default {DEFAULT_MAX_CLASSES})")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
     from ..core import audit
 
-    if args.samples < 1:
-        raise InvalidInputError(f"--samples must be at least 1, got {args.samples}.")
-    if args.seed < 0:
-        raise InvalidInputError(f"--seed must be 0 or more, got {args.seed}.")
+    samples = check_count(args.samples, "--samples", 1, audit.MAX_SAMPLES)
+    seed = check_count(args.seed, "--seed", 0, MAX_SEED)
     mc = audit.DEFAULT_MAX_CLASSES if args.max_classes is None else args.max_classes
-    if mc < 1:
-        raise InvalidInputError(f"--max-classes must be at least 1, got {mc}.")
-    report = audit.run_audit(args.samples, args.seed, max_classes=mc)
+    mc = check_count(mc, "--max-classes", 1, MAX_CLASSES)
+    report = audit.run_audit(samples, seed, max_classes=mc)
+    # the whole answer first, then one write: an error never leaves half a report on stdout
     if args.json:
-        json.dump(report.to_json(), sys.stdout, indent=1, ensure_ascii=False)
-        sys.stdout.write("\n")
+        text = json.dumps(report.to_json(), indent=1, ensure_ascii=False) + "\n"
     else:
-        sys.stdout.write(format_text(report))
+        text = format_text(report)
+    sys.stdout.write(text)
     return 0
 
 
@@ -55,12 +60,13 @@ def _angles(ce) -> str:
 def format_text(report) -> str:
     from ..core.audit import KIND_TEXT
 
-    out = [f"Audit of the published claims: {report.samples:,} triangles, seed {report.seed}, "
+    out = [f"Audit of the published claims: {plural(report.samples, 'triangle')}, seed {report.seed}, "
            f"{report.seconds:.1f} s"]
     for kind, n in report.kinds.items():
         out.append(f"  {n:>9,}  {KIND_TEXT[kind]}")
     if report.capped:
-        out.append(f"  {report.capped:,} triangles with more than {report.max_classes:,} classes were not tested")
+        out.append(f"  {plural(report.capped, 'triangle')} with more than {plural(report.max_classes, 'class', 'classes')} "
+                   f"{'was' if report.capped == 1 else 'were'} not tested")
     out.append("")
     rows = []
     for key, c in report.claims.items():

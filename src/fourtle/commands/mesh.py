@@ -5,14 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_level_argument, add_triangle_arguments, level_from_args, triangle_from_args
+from ..core.mesh import MAX_LEVEL
+from ._common import add_level_argument, add_triangle_arguments, level_from_args, plural, triangle_from_args
 
 HELP = "write the 4T-LE refined mesh with its class labels (.vtu, .msh or .obj, by extension)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_triangle_arguments(p, session=True)
-    add_level_argument(p, default=5)
+    add_level_argument(p, default=6, maximum=MAX_LEVEL)
     p.add_argument("-o", "--output", required=True, metavar="FILE",
                    help="output file: .vtu (ParaView), .msh (Gmsh) or .obj")
 
@@ -25,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     level = level_from_args(args)
     mesh = refine(triangle_from_args(args), level)
     write_mesh(mesh, args.output)
-    print(f"wrote {args.output}: level {level}, {mesh.n_faces:,} triangles, "
-          f"{mesh.points.shape[0]:,} points; class labels {labels_written(args.output)}",
+    print(f"wrote {args.output}: level {level}, {plural(mesh.n_faces, 'triangle')}, "
+          f"{plural(mesh.points.shape[0], 'point')}; class labels {labels_written(args.output)}",
           file=sys.stderr)
     return 0

@@ -3,6 +3,7 @@
     {"format": "fourtle-session", "version": 1,
      "vertices": [[x, y], [x, y], [x, y]],     # floats as repr: read back bit for bit
      "edge_squares": [a, b, c],                # exact integers the mathematics uses (optional)
+     "shape_check": "9f86d081884c7d65",        # digest of the vertices and edge_squares (optional)
      "level": 6,
      "view_options": {...},                    # JSON object owned by the views
      "window_state": "base64…" | null,         # QMainWindow.saveState(), opaque here
@@ -14,7 +15,19 @@ version, or edited by hand into nonsense raises :class:`SessionError` naming the
 problem, and nothing is returned half-built.  Writing is atomic (:mod:`fourtle.io.atomic`).
 ``edge_squares`` is kept because a preset's float vertices only approximate its exact shape
 (the 30-60-90 triangle laid out in floats is not exactly right, and its orbit differs); a file
-without it is analysed from the vertices exactly as they are.  This module never imports Qt: the window state is a string the window encodes and decodes.
+without it is analysed from the vertices exactly as they are.  The exact shape is never guessed:
+``edge_squares`` is accepted only when it is exactly the squared edges of the saved vertices
+(floats are dyadic rationals, so those are exact), or when ``shape_check`` proves that vertices
+and edges are the ones fourtle wrote together (a file without ``shape_check``: when the vertices
+are bit for bit fourtle's layout of those edges).  Anything else is refused, so a hand-edited
+or corrupted file never becomes a different exact triangle; a file edited on purpose drops
+``edge_squares`` and ``shape_check`` and is analysed from its vertices.
+
+Sizes are bounded before anything big is built: the file (:data:`MAX_FILE_BYTES`), every
+integer in it (:data:`MAX_INT_DIGITS`), the nesting (:data:`MAX_DEPTH`) and the level (the
+commands' limit, :data:`fourtle.core.limits.MAX_COUNT_LEVEL`).  Opening or saving a session
+also removes temporary files that a killed save left in that folder (:mod:`fourtle.io.atomic`).
+This module never imports Qt: the window state is a string the window encodes and decodes.
 """
 
 from __future__ import annotations
@@ -22,22 +35,28 @@ from __future__ import annotations
 import base64
 import binascii
 import copy
+import hashlib
 import json
 import math
 import os
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from ..core import limits
 from ..core.errors import FourtleError
 from ..core.triangle import Triangle
-from .atomic import atomic_write_text
+from .atomic import atomic_write_text, remove_stale_temp_files
 
 FORMAT = "fourtle-session"
 VERSION = 1
 # a session is a few kilobytes; anything much bigger is not one of ours
 MAX_FILE_BYTES = 16 * 2**20
-# counts are exact at any level, but a hand-edited 10**9 would make analyze run for hours
-MAX_LEVEL = 100_000
+# the same limit as `fourtle analyze --level`: a hand-edited 10**9 is refused, not run for hours
+MAX_LEVEL = limits.MAX_COUNT_LEVEL
+# the squared edges of float vertices have at most ~1 270 digits (coordinates 2**-1074 … 2**1024)
+MAX_INT_DIGITS = 1_500
+# a session is three levels deep; the window's options a few more
+MAX_DEPTH = 32
 
 
 class SessionError(FourtleError):
@@ -64,6 +83,9 @@ class Session:
             raise SessionError("Invalid session: 'triangle' must be a fourtle Triangle.")
         # private copy: later changes to the caller's dict do not leak into a frozen session
         object.__setattr__(self, "view_options", copy.deepcopy(dict(self.view_options)))
+        for e in self.triangle.edge_squares:
+            if e.bit_length() > MAX_INT_DIGITS * 3.3:
+                raise SessionError("Invalid session: the triangle's exact squared edges are too large to store.")
 
     @property
     def vertices(self) -> tuple[tuple[float, float], ...]:
@@ -75,12 +97,21 @@ class Session:
             "version": VERSION,
             "vertices": [[x, y] for x, y in self.triangle.vertices],
             "edge_squares": list(self.triangle.edge_squares),
+            "shape_check": shape_check(self.triangle.vertices, self.triangle.edge_squares),
             "level": self.level,
             "view_options": copy.deepcopy(dict(self.view_options)),
             "window_state": self.window_state,
             "selected_class": self.selected_class,
             "name": self.triangle.name,
         }
+
+
+def shape_check(vertices, edges) -> str:
+    """The digest that ties a session's vertices and exact edges together: 16 hex digits of the
+    SHA-256 of ``json.dumps([[[x, y], …], [a, b, c]])`` (floats as ``repr``).  It catches a
+    changed digit, not a deliberate forgery."""
+    doc = [[[float(x), float(y)] for x, y in vertices], [int(e) for e in edges]]
+    return hashlib.sha256(json.dumps(doc).encode("ascii")).hexdigest()[:16]
 
 
 def encode_window_state(data: bytes) -> str:
@@ -103,6 +134,8 @@ def session_text(session: Session) -> str:
 def save_session(path: str | os.PathLike, session: Session) -> None:
     """Write ``session`` to ``path`` atomically: the old file survives any failure intact."""
     name = os.fspath(path)
+    if not isinstance(session, Session):
+        raise SessionError(f"Could not save the session to {name}: expected a Session, got {type(session).__name__}.")
     text = session_text(session)  # serialize first: a failure here never touches the disk
     try:
         atomic_write_text(name, text)
@@ -118,6 +151,7 @@ def load_session(path: str | os.PathLike) -> Session:
     def fail(problem: str) -> SessionError:
         return SessionError(f"Cannot open session {name}: {problem}.")
 
+    remove_stale_temp_files(os.path.dirname(os.path.abspath(name)))
     try:
         with open(name, "rb") as f:
             raw = f.read(MAX_FILE_BYTES + 1)
@@ -136,15 +170,44 @@ def load_session(path: str | os.PathLike) -> Session:
     except UnicodeDecodeError:
         raise fail("it is not a text (UTF-8) file") from None
     try:
-        doc = json.loads(text, parse_constant=_reject_constant)
+        doc = json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
     except _NonFinite as e:
         raise fail(f"it contains {e.args[0]}, which is not a finite number") from None
+    except _TooLong as e:
+        raise fail(f"it contains a whole number of {e.args[0]:,} digits; a session's numbers have at most "
+                   f"{MAX_INT_DIGITS:,}") from None
     except json.JSONDecodeError as e:
         what = "the file is cut short (truncated)" if _looks_truncated(text, e.pos) else "it is not valid JSON"
         raise fail(f"{what} (line {e.lineno}, column {e.colno}: {e.msg})") from None
     except RecursionError:
         raise fail("it is nested too deeply to be a session") from None
+    if _depth(doc) > MAX_DEPTH:
+        raise fail(f"it is nested more than {MAX_DEPTH} levels deep, too deep to be a session")
     return _from_document(doc, fail)
+
+
+class _TooLong(ValueError):
+    pass
+
+
+def _parse_int(text: str) -> int:
+    digits = len(text.lstrip("-"))
+    if digits > MAX_INT_DIGITS:
+        raise _TooLong(digits)
+    return int(text)
+
+
+def _depth(doc: Any) -> int:
+    """How deeply lists and objects nest in ``doc`` (without recursion: any depth is safe)."""
+    deepest, stack = 0, [(doc, 1)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, (list, dict)):
+            deepest = max(deepest, d)
+            if deepest > MAX_DEPTH:
+                return deepest
+            stack.extend((x, d + 1) for x in (v.values() if isinstance(v, dict) else v))
+    return deepest
 
 
 def _looks_truncated(text: str, pos: int) -> bool:
@@ -189,7 +252,11 @@ def _from_document(doc: Any, fail) -> Session:
         for v in p:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise fail(f"vertex {k + 1} has a coordinate that is {_kind(v)}, not a number")
-            if not math.isfinite(float(v)):  # e.g. 1e999, which JSON reads as infinity
+            try:
+                finite = math.isfinite(float(v))
+            except OverflowError:  # an integer beyond the largest float
+                raise fail(f"vertex {k + 1} has a coordinate too large for a float") from None
+            if not finite:  # e.g. 1e999, which JSON reads as infinity
                 raise fail(f"vertex {k + 1} has a coordinate that is not a finite number ({v!r})")
     tname = doc.get("name")
     if tname is not None and not isinstance(tname, str):
@@ -201,7 +268,7 @@ def _from_document(doc: Any, fail) -> Session:
     except FourtleError as e:
         raise fail(f"the saved triangle is unusable: {_sentence(e)}") from None
     if doc.get("edge_squares") is not None:
-        triangle = _with_exact_edges(triangle, doc["edge_squares"], fail)
+        triangle = _with_exact_edges(triangle, doc["edge_squares"], doc.get("shape_check"), fail)
 
     level = doc["level"]
     options = doc.get("view_options", {})
@@ -214,8 +281,9 @@ def _from_document(doc: Any, fail) -> Session:
     return Session(triangle, level, options, state, selected)
 
 
-def _with_exact_edges(triangle: Triangle, edges: Any, fail) -> Triangle:
-    """The saved vertices with the saved exact squared edges, if the two describe one shape."""
+def _with_exact_edges(triangle: Triangle, edges: Any, check: Any, fail) -> Triangle:
+    """The saved vertices (``triangle``) with the saved exact squared edges, if they are one
+    triangle (see the module's docstring for the rule)."""
     from ..core import exact
 
     if not (isinstance(edges, list) and len(edges) == 3 and all(_is_int(e) for e in edges)):
@@ -224,24 +292,39 @@ def _with_exact_edges(triangle: Triangle, edges: Any, fail) -> Triangle:
         exact.check_nondegenerate(*edges)
     except FourtleError as e:
         raise fail(f"\"edge_squares\" is unusable: {_sentence(e)}") from None
-    # a guard against stale data (vertices edited by hand), not a proof: floats only approximate
-    fl = [float(e) for e in triangle.edge_squares]
-    ex = [float(e) for e in edges]
-    if any(abs(f / sum(fl) - e / sum(ex)) > 1e-9 for f, e in zip(fl, ex)):
-        raise fail("\"edge_squares\" does not match the vertices (were the vertices edited? "
-                   "remove \"edge_squares\" to use the vertices as they are)")
     g = math.gcd(*edges)
-    return Triangle(triangle.vertices, tuple(e // g for e in edges), triangle.name)
+    reduced = tuple(e // g for e in edges)
+    if check is not None:
+        if check != shape_check(triangle.vertices, edges):
+            raise fail("the vertices or \"edge_squares\" were changed after fourtle wrote them (\"shape_check\" "
+                       "does not match); remove \"edge_squares\" and \"shape_check\" to use the vertices as they are")
+        if reduced != tuple(triangle.edge_squares) and not _close(triangle.edge_squares, reduced):
+            raise fail("\"edge_squares\" does not match the vertices")  # only a forged digest gets here
+    elif reduced != tuple(triangle.edge_squares):
+        try:
+            layout = Triangle.from_squared_edges(*reduced)
+        except (FourtleError, OverflowError, ValueError):
+            layout = None
+        if layout is None or layout.vertices != triangle.vertices or layout.edge_squares != reduced:
+            raise fail("\"edge_squares\" does not match the vertices exactly (were they edited? "
+                       "remove \"edge_squares\" to use the vertices exactly as they are)")
+    return Triangle(triangle.vertices, reduced, triangle.name)
+
+
+def _close(got: tuple[int, ...], want: tuple[int, ...], rel: int = 10**9) -> bool:
+    """``got`` and ``want`` proportional to 1/rel of their sums (exact integers, no overflow)."""
+    sg, sw = sum(got), sum(want)
+    return all(rel * abs(x * sw - y * sg) <= sg * sw for x, y in zip(got, want))
 
 
 # ---------------------------------------------------------------------------------- checks
 def _level_problem(level: Any) -> str | None:
     if not _is_int(level):
         return f"\"level\" must be a whole number, found {_kind(level)}"
-    if level < 0:
-        return f"\"level\" must be 0 or more, found {level}"
-    if level > MAX_LEVEL:
-        return f"\"level\" {level} is beyond the largest level fourtle analyses ({MAX_LEVEL})"
+    try:
+        limits.check_level(level, "\"level\"", MAX_LEVEL)
+    except FourtleError as e:
+        return _sentence(e)
     return None
 
 
@@ -292,8 +375,8 @@ def _window_state_problem(state: Any) -> str | None:
 def _selected_problem(selected: Any) -> str | None:
     if selected is None:
         return None
-    if not _is_int(selected) or selected < 0:
-        return f"\"selected_class\" must be a class index (0 or more) or null, found {selected!r}"
+    if not _is_int(selected) or not 0 <= selected <= 10**9:
+        return f"\"selected_class\" must be a class index (0 or more) or null, found {_kind(selected)}"
     return None
 
 
@@ -308,7 +391,9 @@ def _kind(v: Any) -> str:
         return "true/false"
     if isinstance(v, str):
         return f"the text {v!r}" if len(v) <= 40 else "a text"
-    if isinstance(v, (int, float)):
+    if isinstance(v, int):
+        return "a whole number too long to show" if v.bit_length() > 200 else f"the number {v!r}"
+    if isinstance(v, float):
         return f"the number {v!r}"
     if isinstance(v, list):
         return "a list"
