@@ -12,6 +12,7 @@ import numpy as np
 from . import bounds as _bounds
 from .counts import Counts, compute_counts, counts_at
 from .orbit import DEFAULT_MAX_CLASSES, Orbit, TriangleClass, compute_orbit
+from .sequence import SequenceRow, sequence_rows
 from .shape_space import apex_points
 from .strip import Strip, strip_construction
 from .triangle import Triangle
@@ -59,6 +60,11 @@ class Analysis:
     def apexes(self) -> np.ndarray:
         """``(K, 2)`` normalized apexes (SPEC §5), in orbit order."""
         return apex_points(self.orbit)
+
+    @cached_property
+    def sequence(self) -> tuple[SequenceRow, ...]:
+        """Table 2: one row per class (angles, kind, exact φ, strip run), see :mod:`.sequence`."""
+        return sequence_rows(self.orbit)
 
     def to_json(self) -> dict[str, Any]:
         """The JSON document of DESIGN.md (numbers as JSON numbers, big counts as integers)."""
