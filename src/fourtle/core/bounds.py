@@ -9,7 +9,9 @@ triples (all classes of an orbit share one area, see :mod:`fourtle.core.exact`).
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 from . import exact
@@ -90,6 +92,8 @@ def printed_algorithms_float(gamma: float, beta: float, alpha: float, max_iter: 
             return PrintedAlgorithms(None, None, runs, last, terminated=False)
         a, b, g = sorted((last[2], last[1], last[0]))
         phi = math.cos(b) * math.sin(g) / math.sin(a)
+        if not math.isfinite(phi):  # sin α below float precision: the printed steps have no value
+            return PrintedAlgorithms(None, None, runs, last, terminated=False)
         U += math.ceil(phi) - 1
         runs.append(UpperBoundRun((g, b, a), phi, U))
         h = math.sin(b)
@@ -134,7 +138,7 @@ def printed_algorithms_exact(t0: exact.Triple, max_iter: int = 100_000) -> Print
         phi = Fraction(a + c - b, 2 * c)
         ce, fl = math.ceil(phi), math.floor(phi)
         U += ce - 1
-        runs.append(UpperBoundRun(exact.angles(cur), float(phi), U))
+        runs.append(UpperBoundRun(exact.angles(cur), exact.ratio(phi.numerator, phi.denominator), U))
         up, down = ce - phi, phi - fl
         x, y = max(up, down), min(up, down)
         if x == 0:  # phi an integer: arctan(h/0) = pi/2 twice, gamma = 0, the loop ends
@@ -157,13 +161,32 @@ def printed_algorithms_exact(t0: exact.Triple, max_iter: int = 100_000) -> Print
     if degenerate:
         last_angles = (0.0, HALF_PI, HALF_PI)
     else:
-        ga, be, _ = exact.angles(last)
-        last_angles = (ga, be, math.pi - ga - be)
+        last_angles = exact.angles(last)  # each from the integers: a tiny one keeps its precision
     return PrintedAlgorithms(U, K, runs, last_angles)
 
 
 def _deg(x: float) -> float:
     return math.degrees(x)
+
+
+def _over_alpha0(num: float, alpha0: float, t0: exact.Triple) -> Fraction:
+    """``num / α₀`` as a rational, for the RI and improved bounds, at any size.
+
+    When the float quotient is finite it is used as is (what the printed formula gives in
+    floating point).  Past the float range, or when α₀ is below the normal floats, the quotient
+    is formed exactly: from the floats when α₀ is normal, else from ``tan α₀ = √D / s``
+    (``s = a + b - c``), which equals α₀ to far more than float precision when α₀ < 1e-300.
+    """
+    if alpha0 >= sys.float_info.min:
+        q = num / alpha0
+        if math.isfinite(q):
+            return Fraction(q)
+        return Fraction(num) / Fraction(alpha0)
+    a, b, c = t0
+    d = exact.area16(a, b, c)
+    k = 64 + max(0, 64 - d.bit_length() // 2)
+    sqrt_d = Fraction(math.isqrt(d << (2 * k)), 1 << k)  # √D to 2^-k absolute, ≥ 64 bits
+    return Fraction(num) * (a + b - c) / sqrt_d
 
 
 def evaluate(orbit: Orbit) -> dict[str, Bound]:
@@ -183,14 +206,13 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     D = exact.area16(a, b, c)
     g0, b0, a0 = cls[0].angles
     obtuse0, right0 = exact.is_obtuse(t0), exact.is_right(t0)
-    sa, sb, sg = math.sin(a0), math.sin(b0), math.sin(g0)
     out: dict[str, Bound] = {}
 
     def add(bound: Bound) -> None:
         out[bound.key] = bound
 
     # eq. (1), Theorem 4 (Rivara–Iribarren)
-    ri = math.ceil((g0 - math.pi / 3) / a0) + 1
+    ri = math.ceil(_over_alpha0(g0 - math.pi / 3, a0, t0)) + 1  # an exact int of any size
     add(Bound("ri_bound", "RI bound", "K ≤ ⌈(γ₀ − π/3)/α₀⌉ + 1", "eq. (1), Thm 4", ri, K, K <= ri,
               "t₀ obtuse", obtuse0, "classes", exact=False))
 
@@ -200,7 +222,7 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     elif not obtuse0:
         imp, holds, claim = 2, K == 2, "K = 2 (acute t₀)"
     else:
-        imp = math.floor(abs((g0 - HALF_PI) / a0)) + 2
+        imp = math.floor(abs(_over_alpha0(g0 - HALF_PI, a0, t0))) + 2
         holds, claim = K <= imp, "K ≤ ⌊|(γ₀ − π/2)/α₀|⌋ + 2"
     add(Bound("improved_bound", "Improved bound", claim, "eq. (2), Thm 5", imp, K, holds,
               "none (acute, right and obtuse cases)", True, "classes",
@@ -209,7 +231,7 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     # eq. (3), Lemma 6: cos β₀ sin γ₀ / sin α₀ = (a + c - b) / (2c), rational
     low = -((b - a - c) // (2 * c))  # exact ceiling
     add(Bound("lower_bound", "Lower bound", "⌈cos β₀ sin γ₀ / sin α₀⌉ ≤ K", "eq. (3), Lemma 6", low, K,
-              low <= K, "none stated", True, "classes", f"φ₀ = {(a + c - b) / (2 * c):.6g}"))
+              low <= K, "none stated", True, "classes", f"φ₀ = {exact.ratio(a + c - b, 2 * c):.6g}"))
 
     # Theorems 8 and 9, the printed algorithms evaluated exactly
     alg = printed_algorithms_exact(t0, max_iter=K + 1000)
@@ -226,12 +248,14 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
             i_max = i
     amax = cls[i_max].angles[2]
     s_max = t[i_max][0] + t[i_max][1] - t[i_max][2]
-    lb = math.atan(sa / (sg * sb))
+    # sin α₀ / (sin γ₀ sin β₀) = 2c/√D: formed from the integers, so no product of small sines
+    # underflows (needles) and no quotient overflows
+    lb = math.atan(exact.sqrt_ratio(4 * c * c, D))
     # tan(bound) = 2c/√D and tan α_MAX = √D/s_max
     add(Bound("alpha_max_lower", "α_MAX lower bound", "arctan(sin α₀ / (sin γ₀ sin β₀)) ≤ α_MAX",
               "eq. (9), Cor 12", _deg(lb), _deg(amax), 2 * c * s_max <= D, "t₀ obtuse", obtuse0, "deg",
               f"α_MAX is the smallest angle of t_{i_max}"))
-    ub = 2 * math.atan(sa / (2 * sg * sb))
+    ub = 2 * math.atan(exact.sqrt_ratio(c * c, D))  # sin α₀ / (2 sin γ₀ sin β₀) = c/√D
     # bound = 2 arctan(c/√D); below 90° iff c² < D, then tan(bound) = 2c√D/(D - c²)
     holds = c * c >= D or D - c * c <= 2 * c * s_max
     add(Bound("alpha_max_upper", "α_MAX upper bound", "α_MAX ≤ 2 arctan(sin α₀ / (2 sin γ₀ sin β₀))",
@@ -270,7 +294,7 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
         if exact.compare_middle_angles(t[i], t[i_b]) > 0:
             i_b = i
     bmax = cls[i_b].angles[1]
-    bu = math.atan(sb * sg / sa)
+    bu = math.atan(exact.sqrt_ratio(D, 4 * c * c))  # sin β₀ sin γ₀ / sin α₀ = √D/(2c)
     holds = all(t[i][0] + t[i][2] - t[i][1] >= 2 * c for i in obtuse_idx)
     add(Bound("beta_upper", "β upper bound", "β_i ≤ arctan(sin β₀ sin γ₀ / sin α₀) for obtuse t_i",
               "eq. (10), Cor 15", _deg(bu), _deg(bmax), holds, "α₀ < β₀ < π/2 < γ₀", hyp14, "deg",

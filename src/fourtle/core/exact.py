@@ -60,14 +60,28 @@ def next_class(t: Triple) -> Triple:
 
 
 def to_fraction(x: float, what: str = "coordinate") -> Fraction:
-    """The exact rational value of a finite float, or a clear error."""
+    """The exact rational value of a finite float, or a clear error.
+
+    Bools are refused (``True`` is not a coordinate), and so are numbers beyond the float range:
+    every coordinate must be a float a user could have typed.
+    """
+    if isinstance(x, bool):
+        raise InvalidInputError(f"The {what} {x!r} is not a number.")
     try:
         xf = float(x)
     except (TypeError, ValueError):
-        raise InvalidInputError(f"The {what} {x!r} is not a number.") from None
+        raise InvalidInputError(f"The {what} {_short(x)} is not a number.") from None
+    except OverflowError:
+        raise InvalidInputError(f"The {what} {_short(x)} is too large: beyond ±1.8e308.") from None
     if not math.isfinite(xf):
-        raise InvalidInputError(f"The {what} {x!r} is not a finite number.")
+        raise InvalidInputError(f"The {what} {_short(x)} is not a finite number.")
     return Fraction(xf)
+
+
+def _short(x) -> str:
+    from .limits import _short as short
+
+    return short(x)
 
 
 def integer_scale(values: Sequence[Fraction]) -> list[int]:
@@ -86,23 +100,59 @@ def check_nondegenerate(a: int, b: int, c: int) -> None:
         )
 
 
+#: the smallest positive float: an angle below it is reported as this, never as 0
+TINIEST = math.ulp(0.0)
+
+
+def sqrt_ratio(n: int, d: int) -> float:
+    """``sqrt(n / d)`` for integers ``n >= 0``, ``d > 0`` of any size, to about one ulp.
+
+    Nothing is squared or converted to float before the ratio is formed: ``n`` and ``d`` are
+    scaled by a common power of two so that ``n / d`` is about ``2**128``, its integer square
+    root carries 64 significant bits, and the power of two is put back with ``ldexp``.  Ratios
+    beyond the float range give ``inf``; below it, a subnormal or ``0.0``.
+    """
+    if n <= 0:
+        return 0.0
+    e = n.bit_length() - d.bit_length()  # n / d is within a factor 2 of 2**e
+    s = (128 - e) // 2
+    num, den = (n << (2 * s), d) if s >= 0 else (n, d << (-2 * s))
+    q = math.isqrt(num // den)  # about 2**64; sqrt(n/d) = q · 2**-s to 2**-62 relative
+    try:
+        return math.ldexp(float(q), -s)
+    except OverflowError:
+        return math.inf
+
+
+def ratio(n: int, d: int) -> float:
+    """``n / d`` for integers of any size, correctly rounded; ``±inf`` beyond the float range."""
+    try:
+        return n / d  # int/int is correctly rounded, also for huge integers (underflow gives 0.0)
+    except OverflowError:
+        return math.inf if (n > 0) == (d > 0) else -math.inf
+
+
 def _atan2_exact(d: int, x: int) -> float:
-    """``atan2(sqrt(d), x)`` for integers ``d > 0`` and ``x`` of any size, in floating point."""
+    """``atan2(sqrt(d), x)`` for integers ``d > 0`` and ``x`` of any size, in floating point.
+
+    Accurate to a few ulps for every size (the tangent ``sqrt(d)/|x|`` is formed by
+    :func:`sqrt_ratio`, never by squaring floats); an angle below the smallest positive float
+    is reported as :data:`TINIEST`, so a triangle never has an angle of exactly 0.
+    """
     if x == 0:
         return math.pi / 2
-    try:
-        tan2 = d / (x * x)  # int/int is correctly rounded, also for huge integers
-    except OverflowError:
-        tan2 = math.inf
-    t = math.atan(math.sqrt(tan2))
+    t = math.atan(sqrt_ratio(d, x * x))
+    if t == 0.0:
+        t = TINIEST
     return t if x > 0 else math.pi - t
 
 
 def angles(t: Triple) -> tuple[float, float, float]:
     """Angles in radians opposite the squared edges ``(a, b, c)``, in that order.
 
-    For sorted edges ``a >= b >= c`` these are ``(gamma, beta, alpha)``.  Uses ``tan(angle) = 4·Area / (sum of the adjacent squares minus the opposite one)`` so that a
-    tiny angle keeps its relative precision.
+    For sorted edges ``a >= b >= c`` these are ``(gamma, beta, alpha)``.  Uses
+    ``tan(angle) = 4·Area / (sum of the adjacent squares minus the opposite one)`` so that a
+    tiny angle keeps its relative precision, for integers of any size.
     """
     a, b, c = t
     d = area16(a, b, c)
@@ -112,15 +162,13 @@ def angles(t: Triple) -> tuple[float, float, float]:
 def normalized_apex(t: Triple) -> tuple[float, float]:
     """Apex of the class mapped onto the longest edge ``[0, 1]`` with ``Re z <= 1/2`` (SPEC §5).
 
-    ``|z|² = c/a`` (the shortest edge starts at 0) and ``|z - 1|² = b/a``.
+    ``|z|² = c/a`` (the shortest edge starts at 0) and ``|z - 1|² = b/a``, so
+    ``x = (a + c - b) / 2a`` and ``y = sqrt(16·Area²) / 2a``, both formed from the integers
+    without overflow (``y`` underflows to ``0.0`` only below the smallest float).
     """
     a, b, c = t
-    x = (a + c - b) / (2 * a)
-    d = area16(a, b, c)
-    try:
-        y = math.sqrt(d / (4 * a * a))
-    except OverflowError:  # pragma: no cover - d <= a² always
-        y = math.inf
+    x = ratio(a + c - b, 2 * a)
+    y = sqrt_ratio(area16(a, b, c), 4 * a * a)
     return (x, y)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterable, Sequence
@@ -74,9 +75,14 @@ class Triangle:
     def from_angles(cls, *angles_deg: float, name: str | None = None) -> "Triangle":
         """Triangle with the given three angles in degrees, in any order, rescaled to sum 180.
 
-        Squared edges are proportional to the squared sines (law of sines).  Angles that are
-        equal as given yield exactly equal edges, and a largest angle of exactly 90° yields an
-        exactly right triangle, so typed shapes keep the symmetry the user meant.
+        The angles are rescaled exactly (as rationals, so no size overflows) and the vertices are
+        laid out from them: the two smaller angles at ``(0, 0)`` and ``(1, 0)`` and the apex at
+        ``C = sin α (cos β, sin β) / sin(α + β)`` (never ``sin γ``, which cancels near 180°); the
+        exact triangle is then the one of these float vertices.  Angles that are equal as given
+        yield exactly equal edges (the apex at ``x = 1/2`` exactly), a largest angle of exactly
+        90° yields an exactly right triangle (the right angle at the origin, legs on the axes),
+        and three equal angles the exactly equilateral triangle, so typed shapes keep the
+        symmetry the user meant.
         """
         if len(angles_deg) == 1 and isinstance(angles_deg[0], (list, tuple)):
             angles_deg = tuple(angles_deg[0])
@@ -84,27 +90,37 @@ class Triangle:
             raise InvalidInputError(f"A triangle has three angles; {len(angles_deg)} were given.")
         vals = []
         for v in angles_deg:
-            f = float(exact.to_fraction(v, "angle"))
+            f = Fraction(v) if isinstance(v, int) and not isinstance(v, bool) else exact.to_fraction(v, "angle")
             if f <= 0:
-                raise InvalidInputError(f"Every angle must be positive; {v!r} is not.")
+                raise InvalidInputError(f"Every angle must be positive; {exact._short(v)} is not.")
             vals.append(f)
         total = sum(vals)
-        scaled = sorted((v * 180.0 / total for v in vals), reverse=True)
-        g, b, a = scaled
-        if a <= 0 or g >= 180.0:
+        g, b, a = sorted((float(v * 180 / total) for v in vals), reverse=True)  # correctly rounded
+        if g == b == a:
+            return cls.from_squared_edges(1, 1, 1, name=name)
+        if a == 0.0:  # below the smallest float once rescaled
             raise DegenerateTriangleError(
-                "The triangle is degenerate: an angle of 180° leaves no area."
+                "The smallest angle is too small next to the others to lay the triangle out in floating "
+                "point; give the vertices or the squared edges instead."
             )
-        s = [Fraction(math.sin(math.radians(v)) ** 2) for v in scaled]
-        # symmetry the user typed is kept exactly
-        if scaled[0] == scaled[1]:
-            s[1] = s[0]
-        if scaled[1] == scaled[2]:
-            s[2] = s[1]
-        if scaled[0] == 90.0:
-            s[0] = s[1] + s[2]
-        ints = exact.integer_scale(s)
-        return cls.from_squared_edges(*ints, name=name)
+        rad = math.radians
+        if g == b:  # the two largest equal: isosceles with the shortest edge as base
+            x, y = 0.5, 0.5 / math.tan(rad(a) / 2)  # from the small angle: exact near 0°
+        elif b == a:  # the two smallest equal: isosceles on the longest edge
+            x, y = 0.5, (0.5 if g == 90.0 else 0.5 * math.tan(rad(a)))
+        elif g == 90.0:  # exactly right: right angle at (0, 0), angle α at (1, 0)
+            x, y = 0.0, math.tan(rad(a))
+        else:  # angle β at (0, 0), α at (1, 0): |AC| = sin α / sin γ = sin α / sin(α + β)
+            ra, rb = rad(a), rad(b)
+            r = math.sin(ra) / math.sin(ra + rb)
+            x, y = r * math.cos(rb), r * math.sin(rb)
+        tiny = sys.float_info.min
+        if not (tiny <= y < math.inf) or 0 < x < tiny:
+            raise DegenerateTriangleError(
+                f"The smallest angle ({a:.3g}°) is too small next to the others to lay the triangle "
+                "out in floating point; give the vertices or the squared edges instead."
+            )
+        return cls.from_vertices([(0.0, 0.0), (1.0, 0.0), (x, y)], name=name)
 
     # ------------------------------------------------------------------ exact properties
     @property
