@@ -1,0 +1,272 @@
+"""Table 2 in the window: the sequence of dissimilar triangles, one row per class, and its chart.
+
+The table lists ``n, γₙ, βₙ, αₙ``, the kind, ``φₙ`` and the strip run of every class (for the
+paper's T1–T4 also the printed angles and the deviation); the chart draws ``γ, β, α`` against
+``n`` with the bounds of eq. (9) (on ``α_MAX``), eq. (10) (on ``β`` of the obtuse classes) and
+the right angle, as the paper's Diagram 1 and Figs. 8–9 do.  A row or a point selects its class
+in every view.  Rows come from a lazy model, so an orbit of 20 000 classes costs what is visible.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from .. import style
+from ..document import Document
+from ..items import Caption, cache_axes, set_text
+
+BASE_COLUMNS = ("n", "γₙ", "βₙ", "αₙ", "kind", "φₙ", "run")
+PRINTED_COLUMNS = ("paper γₙ", "paper βₙ", "paper αₙ", "max |Δ|")
+TIPS = {
+    "n": "Index of the class tₙ in the orbit",
+    "γₙ": "Largest angle (degrees)", "βₙ": "Middle angle (degrees)", "αₙ": "Smallest angle (degrees)",
+    "kind": "obtuse, right or acute, decided exactly from the squared edges; ↺ marks the final cycle",
+    "φₙ": "φ = cos β sin γ / sin α = (a + c − b)/2c: the pieces of Lemma 6 (exact rational, shown rounded)",
+    "run": "The strip-construction run (Remark 7): a new run starts where the pattern turns",
+    "paper γₙ": "γₙ as printed in the paper's Table 2", "paper βₙ": "βₙ as printed in Table 2",
+    "paper αₙ": "αₙ as printed in Table 2",
+    "max |Δ|": "Largest difference between fourtle's angles and the printed ones (degrees): the printed "
+               "input is rounded to 3 decimals and late rows amplify that",
+}
+#: above this many classes the chart draws lines without symbols
+SYMBOL_LIMIT = 200
+ANGLE_COLORS = {"γ": "#d62728", "β": "#2ca02c", "α": "#1f77b4"}
+
+
+class SequenceModel(QtCore.QAbstractTableModel):
+    """The rows of :attr:`Analysis.sequence` (and the paper's printed rows) for a table view."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self._rows: tuple = ()
+        self._printed = None
+        self._dev: list = []
+        self._decimals = 3
+        self.selected = -1
+
+    def set_analysis(self, a, printed, decimals: int) -> None:
+        from ...core.sequence import printed_deviation
+
+        self.beginResetModel()
+        self._rows = a.sequence
+        self._printed = printed
+        self._dev = printed_deviation(self._rows, printed) if printed is not None else []
+        self._decimals = decimals
+        self.endResetModel()
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        return BASE_COLUMNS + (PRINTED_COLUMNS if self._printed is not None else ())
+
+    def rowCount(self, parent=QtCore.QModelIndex()) -> int:  # noqa: N802 - Qt's name
+        return 0 if parent.isValid() else len(self._rows)
+
+    def columnCount(self, parent=QtCore.QModelIndex()) -> int:  # noqa: N802
+        return 0 if parent.isValid() else len(self.columns)
+
+    def text(self, row: int, col: int) -> str:
+        r = self._rows[row]
+        d = self._decimals
+        if col == 0:
+            return str(r.n)
+        if col in (1, 2, 3):
+            return f"{r.angles_deg[col - 1]:.{d}f}"
+        if col == 4:
+            return r.kind + (" ↺" if r.in_cycle else "")
+        if col == 5:
+            return f"{float(r.phi):.4f}"
+        if col == 6:
+            return str(r.run)
+        k = col - len(BASE_COLUMNS)
+        if self._printed is None or row >= len(self._printed):
+            return "—"
+        return f"{self._printed[row][k]:.3f}" if k < 3 else f"{self._dev[row]:.4f}"
+
+    def data(self, index, role=QtCore.Qt.ItemDataRole.DisplayRole):
+        if not index.isValid():
+            return None
+        row, col = index.row(), index.column()
+        if role == QtCore.Qt.ItemDataRole.DisplayRole:
+            return self.text(row, col)
+        if role == QtCore.Qt.ItemDataRole.TextAlignmentRole:
+            align = QtCore.Qt.AlignmentFlag.AlignLeft if col == 4 else QtCore.Qt.AlignmentFlag.AlignRight
+            return int(align | QtCore.Qt.AlignmentFlag.AlignVCenter)
+        if role == QtCore.Qt.ItemDataRole.BackgroundRole:
+            if row == self.selected:
+                return QtGui.QBrush(QtGui.QColor("#fff2a8"))
+            if col == 4:
+                kind = self._rows[row].kind
+                return QtGui.QBrush(QtGui.QColor("#fbe3d6" if kind == "obtuse" else "#dbe8f8"))
+        if role == QtCore.Qt.ItemDataRole.ForegroundRole and col == 0:
+            return QtGui.QBrush(style.class_color(row))
+        if role == QtCore.Qt.ItemDataRole.ToolTipRole:
+            r = self._rows[row]
+            return (f"{style.class_name(r.n)}: γ, β, α = {r.angles_deg[0]:.{self._decimals}f}°, "
+                    f"{r.angles_deg[1]:.{self._decimals}f}°, {r.angles_deg[2]:.{self._decimals}f}° "
+                    f"({r.kind}); φ = {float(r.phi):.6g}; click to select")
+        return None
+
+    def headerData(self, section, orientation, role=QtCore.Qt.ItemDataRole.DisplayRole):  # noqa: N802
+        if orientation != QtCore.Qt.Orientation.Horizontal or not 0 <= section < len(self.columns):
+            return None
+        name = self.columns[section]
+        if role == QtCore.Qt.ItemDataRole.DisplayRole:
+            return name
+        if role == QtCore.Qt.ItemDataRole.ToolTipRole:
+            return TIPS[name]
+        return None
+
+    def set_selected(self, j: int) -> None:
+        old, self.selected = self.selected, j
+        last = self.columnCount() - 1
+        for r in (old, j):
+            if 0 <= r < len(self._rows):
+                self.dataChanged.emit(self.index(r, 0), self.index(r, last))
+
+
+class SequencePanel(QtWidgets.QWidget):
+    """Table 2 for the current triangle above the chart of its angles against ``n``."""
+
+    def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
+        super().__init__(parent)
+        self.doc = document
+        self.header = Caption(2)
+        self.header.setObjectName("sequenceHeader")
+        self.model = SequenceModel(self)
+        self.table = QtWidgets.QTableView()
+        self.table.setObjectName("sequenceTable")
+        self.table.setModel(self.model)
+        self.table.verticalHeader().setVisible(False)
+        self.table.verticalHeader().setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Fixed)
+        self.table.verticalHeader().setDefaultSectionSize(20)
+        self.table.setEditTriggers(QtWidgets.QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.table.setSelectionMode(QtWidgets.QAbstractItemView.SelectionMode.NoSelection)
+        self.table.horizontalHeader().setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Interactive)
+        self.table.horizontalHeader().setStretchLastSection(True)
+        self.table.clicked.connect(lambda idx: self.doc.select(idx.row()))
+        self.table.setToolTip("Table 2 of the paper for this triangle; click a row to select its class")
+
+        self.plot = pg.PlotWidget(background=style.BACKGROUND)
+        self.plot.setObjectName("sequenceChart")
+        pi = self.plot.getPlotItem()
+        pi.hideButtons()
+        pi.setMenuEnabled(False)
+        pi.setLabel("bottom", "class n")
+        pi.setLabel("left", "angle (degrees)")
+        pi.showGrid(x=True, y=True, alpha=0.2)
+        for ax in ("left", "bottom"):
+            pi.getAxis(ax).enableAutoSIPrefix(False)
+        cache_axes(pi)
+        self.legend = pi.addLegend(offset=(-8, 8), labelTextSize="8pt")
+        self.vb = pi.getViewBox()
+        self.vb.setMouseEnabled(x=True, y=False)
+        self.curves = {}
+        for name, color in ANGLE_COLORS.items():
+            pen = pg.mkPen(color, width=2)
+            self.curves[name] = pi.plot([], [], pen=pen, name=f"{name}ₙ", symbol="o", symbolSize=5,
+                                        symbolBrush=color, symbolPen=None)
+        dash = QtCore.Qt.PenStyle.DashLine
+        self.lines = {
+            "right": pg.InfiniteLine(90, angle=0, pen=pg.mkPen("#555555", width=1, style=dash)),
+            "alpha_max_lower": pg.InfiniteLine(angle=0, pen=pg.mkPen(ANGLE_COLORS["α"], width=1, style=dash)),
+            "alpha_max_upper": pg.InfiniteLine(angle=0, pen=pg.mkPen(ANGLE_COLORS["α"], width=1,
+                                                                    style=QtCore.Qt.PenStyle.DotLine)),
+            "beta_upper": pg.InfiniteLine(angle=0, pen=pg.mkPen(ANGLE_COLORS["β"], width=1, style=dash)),
+        }
+        names = {"right": "90°", "alpha_max_lower": "eq. (9) lower bound on α_MAX",
+                 "alpha_max_upper": "eq. (9) upper bound on α_MAX", "beta_upper": "eq. (10) bound on β (obtuse)"}
+        for key, line in self.lines.items():
+            pi.addItem(line)
+            # a legend entry for each bound line, drawn with the line's own pen
+            self.legend.addItem(pg.PlotDataItem([], [], pen=line.pen), names[key])
+        self.cursor = pg.InfiniteLine(angle=90, pen=pg.mkPen(style.HIGHLIGHT, width=1))
+        self.cursor.setVisible(False)
+        pi.addItem(self.cursor)
+        self.plot.scene().sigMouseClicked.connect(self._chart_clicked)
+        self.plot.setToolTip("γ, β, α of every class against n, with the paper's bounds; click to select a class")
+
+        split = QtWidgets.QSplitter(QtCore.Qt.Orientation.Vertical)
+        split.addWidget(self.table)
+        split.addWidget(self.plot)
+        split.setStretchFactor(0, 1)
+        split.setStretchFactor(1, 1)
+        lay = QtWidgets.QVBoxLayout(self)
+        lay.setContentsMargins(2, 2, 2, 2)
+        lay.addWidget(self.header)
+        lay.addWidget(split, 1)
+        self._fitted_for = None
+        document.changed.connect(self._on_changed)
+        document.selectionChanged.connect(self._on_selected)
+        self._on_changed(document.analysis)
+
+    # ------------------------------------------------------------------ drawing
+    def _on_changed(self, a) -> None:
+        from ...core.sequence import angle_decimals, printed_table2
+
+        rows = a.sequence
+        printed = printed_table2(a.triangle.name)
+        decimals = angle_decimals(rows)
+        self.model.set_analysis(a, printed, decimals)
+        self.model.set_selected(self.doc.selected)
+        n = np.arange(len(rows), dtype=float)
+        ang = np.array([r.angles_deg for r in rows], dtype=float).reshape(-1, 3)
+        symbols = len(rows) <= SYMBOL_LIMIT
+        for k, name in enumerate(ANGLE_COLORS):
+            c = self.curves[name]
+            c.setData(n, ang[:, k], symbol="o" if symbols else None)
+        for key in ("alpha_max_lower", "alpha_max_upper", "beta_upper"):
+            b = a.bounds[key]
+            ok = isinstance(b.value, (int, float)) and not isinstance(b.value, bool) and math.isfinite(b.value) \
+                and 0 <= b.value <= 180
+            self.lines[key].setVisible(ok)
+            if ok:
+                self.lines[key].setValue(float(b.value))
+        self.vb.setLimits(xMin=-0.5, xMax=max(len(rows) - 0.5, 1.5), yMin=-5, yMax=185)
+        self.vb.setRange(xRange=(-0.5, max(len(rows) - 0.5, 1.5)), yRange=(0, 180), padding=0.02)
+        self.plot.getPlotItem().getAxis("bottom").setTickSpacing(*_integer_ticks(len(rows)))
+        key = (len(rows), printed is not None)
+        if key != self._fitted_for and not self.doc.dragging:
+            self.table.resizeColumnsToContents()
+            self._fitted_for = key
+        self._update_header(a, printed, decimals)
+        self._on_selected(self.doc.selected)
+
+    def _update_header(self, a, printed, decimals: int) -> None:
+        txt = (f"<b>Table 2</b>: {a.K} dissimilar {'triangle' if a.K == 1 else 'triangles'}; "
+               f"first non-obtuse N = {a.first_nonobtuse}; the orbit cycles from "
+               f"{style.class_name(a.cycle_start)}; angles to {decimals} decimals")
+        if printed is not None:
+            dev = [d for d in self.model._dev if d is not None]
+            txt += (f"<br>paper's printed rows beside fourtle's (largest difference {max(dev):.4f}°: "
+                    "the printed input is rounded to 3 decimals)")
+        set_text(self.header, txt)
+
+    def _on_selected(self, j: int) -> None:
+        self.model.set_selected(j)
+        K = self.model.rowCount()
+        self.cursor.setVisible(0 <= j < K)
+        if 0 <= j < K:
+            self.cursor.setValue(j)
+            self.table.scrollTo(self.model.index(j, 0))
+
+    def _chart_clicked(self, ev) -> None:
+        # a click anywhere over the chart picks the nearest class index
+        if ev.button() != QtCore.Qt.MouseButton.LeftButton or not self.vb.sceneBoundingRect().contains(ev.scenePos()):
+            return
+        j = int(round(self.vb.mapSceneToView(ev.scenePos()).x()))
+        if 0 <= j < self.model.rowCount():
+            self.doc.select(j)
+
+
+def _integer_ticks(K: int) -> tuple[float, float]:
+    """Major and minor tick spacing on the class axis: whole numbers, about 10 labels."""
+    major = 1
+    for step in (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000):
+        major = step
+        if K / step <= 12:
+            break
+    return float(major), float(max(1, major // 5 if major >= 5 else major))
