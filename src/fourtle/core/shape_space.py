@@ -40,3 +40,22 @@ def in_region(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Whether apexes lie in the closed normalized region (floating point, for drawing)."""
     x, y = np.asarray(x), np.asarray(y)
     return (x <= 0.5) & (y > 0) & ((x - 1) ** 2 + y**2 <= 1)
+
+
+def log_apex(t: tuple[int, int, int]) -> tuple[float, float]:
+    """``(Re z, log10 Im z)`` of the normalized apex of the sorted triple ``t``, from the integers.
+
+    ``Im z = sqrt(16·Area²) / (2a)`` (``a`` the longest squared edge), so its logarithm is taken from the exact integers: it stays
+    finite for needles whose ``Im z`` is far below the smallest float.
+    """
+    from . import exact
+
+    a, b, c = t
+    d = exact.area16(a, b, c)
+    x = (a + c - b) / (2 * a)
+    return (x, 0.5 * math.log10(d) - math.log10(2 * a))
+
+
+def log_apex_points(orbit: Orbit) -> np.ndarray:
+    """``(K, 2)`` of :func:`log_apex` for every class, in orbit order (the shape editor's coordinates)."""
+    return np.array([log_apex(c.squared_edges) for c in orbit.classes], np.float64).reshape(-1, 2)

@@ -31,6 +31,14 @@ MAX_CLASSES = 20_000
 
 Point = tuple[float, float]
 
+#: the "vertex" index of a shape drag: the normalized apex z of the triangle (0, 0), (1, 0), z
+SHAPE = -1
+
+
+def shape_triangle(z: Point) -> Triangle:
+    """The triangle ``(0, 0), (1, 0), z``: exactly the shape whose normalized apex is ``z`` (SPEC §7)."""
+    return Triangle.from_vertices([(0.0, 0.0), (1.0, 0.0), (float(z[0]), float(z[1]))])
+
 
 @dataclass(frozen=True)
 class Preview:
@@ -163,16 +171,28 @@ class Document(QtCore.QObject):
         if level != self._level:
             self._push((self._triangle, level), f"Level {level}", merge_level=True)
 
+    def set_shape(self, z: Point, text: str = "Set shape") -> bool:
+        """Make the triangle ``(0, 0), (1, 0), z``: the shape with normalized apex ``z`` (one undo step)."""
+        try:
+            t = shape_triangle(z)
+        except FourtleError as e:
+            self.message.emit(str(e))
+            return False
+        self._push((t, self._level), text)
+        return True
+
     # ------------------------------------------------------------------ live drag
     def begin_drag(self, k: int) -> None:
-        """Vertex ``k`` starts moving: live updates follow, no undo step until :meth:`end_drag`."""
+        """Vertex ``k`` (or :data:`SHAPE`, the normalized apex) starts moving: live updates
+        follow, no undo step until :meth:`end_drag`."""
         if self._drag is not None:
             self.end_drag()
         self._drag = {"k": k, "before": (self._triangle, self._level)}
         self.dragStateChanged.emit(True)
 
     def drag_to(self, k: int, point: Point) -> None:
-        """The dragged vertex is at ``point``: re-analyse now, or at the next frame."""
+        """The dragged vertex (or, for ``k = SHAPE``, the normalized apex) is at ``point``:
+        re-analyse now, or at the next frame."""
         if self._drag is None:
             self.begin_drag(k)
         self._pending = (k, (float(point[0]), float(point[1])))
@@ -199,7 +219,8 @@ class Document(QtCore.QObject):
         self.previewChanged.emit(None)
         if after[0] != before[0]:
             # the document already shows `after`; the command's first redo is a no-op
-            self.undo_stack.push(_StateCommand(self, before, after, f"Drag vertex {'ABC'[k]}"))
+            what = "Drag shape" if k == SHAPE else f"Drag vertex {'ABC'[k]}"
+            self.undo_stack.push(_StateCommand(self, before, after, what))
         self.dragStateChanged.emit(False)
 
     def _flush(self) -> None:
@@ -208,10 +229,13 @@ class Document(QtCore.QObject):
         k, point = self._pending
         self._pending = None
         self._last_live = time.perf_counter()
-        pts = list(self._triangle.vertices)
-        pts[k] = point
+        if k == SHAPE:
+            pts = [(0.0, 0.0), (1.0, 0.0), point]
+        else:
+            pts = list(self._triangle.vertices)
+            pts[k] = point
         try:
-            t = self._triangle.with_vertex(k, point)
+            t = shape_triangle(point) if k == SHAPE else self._triangle.with_vertex(k, point)
             a = self._analyze(t, self._level)
         except FourtleError as e:
             self._preview = Preview(tuple(pts), str(e))  # type: ignore[arg-type]
