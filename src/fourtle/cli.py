@@ -56,11 +56,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _have_screen() -> bool:
-    import os
+    """Whether the window can open here (see :func:`fourtle.gui.display.choose_platform`)."""
+    from .gui.display import choose_platform
 
-    if os.environ.get("QT_QPA_PLATFORM") or sys.platform in ("win32", "darwin"):
-        return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return choose_platform().platform is not None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -69,25 +68,69 @@ def main(argv: list[str] | None = None) -> int:
     if hasattr(sys, "set_int_max_str_digits"):
         sys.set_int_max_str_digits(0)
     parser = build_parser()
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    except SystemExit as e:  # a usage error (one line, already printed), --help or --version
+        return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
     try:
         if args.command is None:
-            if not _have_screen():
-                print("fourtle: no screen found (DISPLAY/WAYLAND_DISPLAY not set), so here is the "
-                      "headless analysis of the paper's T1 instead; see `fourtle analyze --help`.",
-                      file=sys.stderr)
+            import os
+
+            from .gui.display import choose_platform
+
+            # probed before Qt loads: Qt aborts (134) on a display it cannot use
+            choice = choose_platform()
+            if choice.platform is None:
+                print(f"fourtle: {choice.reason}, so here is the headless analysis of the paper's T1 "
+                      "instead; see `fourtle analyze --help`.", file=sys.stderr)
                 return main(["analyze", "--preset", "T1"])
+            if choice.platform:
+                os.environ["QT_QPA_PLATFORM"] = choice.platform
             from .gui.app import run_app
 
             return run_app([])
-        return int(args._run(args) or 0)
+        code = int(args._run(args) or 0)
+        sys.stdout.flush()  # a full disk behind `> out.json` is an error here, not at exit
+        return code
     except FourtleError as e:
-        print(f"fourtle: error: {e}", file=sys.stderr)
-        return 2
+        return _fail(f"fourtle: error: {e}", 2)
     except KeyboardInterrupt:  # pragma: no cover
         return 130
-    except BrokenPipeError:  # pragma: no cover - e.g. piped into head
+    except BrokenPipeError:  # e.g. piped into head: the reader has what it wanted
+        _discard_stdout()
         return 0
+    except OSError as e:  # the output could not be written (stdout to a full disk, a closed pipe)
+        _discard_stdout()
+        where = f" ({e.filename})" if getattr(e, "filename", None) else ""
+        return _fail(f"fourtle: error: could not write the output{where}: {e.strerror or e}.", 2)
+    except Exception as e:  # a bug: still one line, unless asked for the traceback
+        import os
+
+        if os.environ.get("FOURTLE_DEBUG"):
+            raise
+        return _fail(f"fourtle: internal error (a bug; FOURTLE_DEBUG=1 shows the traceback): "
+                     f"{type(e).__name__}: {e}", 1)
+
+
+def _fail(message: str, code: int) -> int:
+    """``message`` as exactly one line on stderr; returns ``code``."""
+    line = " ".join(message.split())
+    if len(line) > 2000:
+        line = line[:1997] + "..."
+    print(line, file=sys.stderr)
+    return code
+
+
+def _discard_stdout() -> None:
+    """Point stdout at /dev/null so Python's flush at exit does not fail a second time."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # pragma: no cover - stdout is not a file
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -57,3 +57,23 @@ def test_bad_arguments_exit_2_with_a_sentence(capsys, argv, word):
     code, out, err = run(capsys, "audit", *argv)
     assert code == 2 and not out
     assert err.startswith("fourtle: error:") and word in err
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["--samples", "-1"], "--samples must be between 1 and 10,000,000, got -1."),
+    (["--samples", "10000001"], "--samples must be between 1 and 10,000,000, got 10,000,001."),
+    (["--samples", "1" + "0" * 40], "--samples must be between 1 and 10,000,000, got 10,000,000,000,000,000,000,000,000,000,000,000,000,000."),
+    (["--samples", "1e3"], "expected a whole number, got '1e3'"),
+    (["--seed", str(2**63)], "--seed must be between 0 and 9,223,372,036,854,775,807"),
+    (["--max-classes", "10000001"], "--max-classes must be between 1 and 10,000,000"),
+])
+def test_every_count_is_bounded_with_one_line(capsys, argv, msg):
+    code, out, err = run(capsys, "audit", *argv)
+    assert code == 2 and not out and msg in err and len(err.splitlines()) == 1, err
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
+def test_a_handful_of_samples_works(capsys, n):
+    code, out, err = run(capsys, "audit", "--samples", str(n), "--seed", "2")
+    assert code == 0, err
+    assert out.startswith(f"Audit of the published claims: {n} triangle{'' if n == 1 else 's'}, seed 2")

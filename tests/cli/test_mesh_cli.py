@@ -53,3 +53,24 @@ def test_mesh_bad_session_and_level(tmp_path, capsys):
     assert main(["mesh", "--preset", "T1", "--level", "40", "-o", str(tmp_path / "x.vtu")]) == 2
     assert "--level must be at most 13, got 40." in capsys.readouterr().err
     assert not (tmp_path / "x.vtu").exists()
+
+
+def test_mesh_unwritable_output_fails_before_any_work(tmp_path, capsys, monkeypatch):
+    import fourtle.core.mesh as core_mesh
+
+    def never(*a, **k):  # the refinement must not even start
+        raise AssertionError("refine called")
+
+    monkeypatch.setattr(core_mesh, "refine", never)
+    (tmp_path / "dir.vtu").mkdir()
+    for out, msg in [(tmp_path / "no" / "such" / "x.vtu", "does not exist"),
+                     (tmp_path / "dir.vtu", "it is a directory")]:
+        assert main(["mesh", "--preset", "T1", "--level", "13", "-o", str(out)]) == 2
+        cap = capsys.readouterr()
+        assert cap.out == "" and msg in cap.err and len(cap.err.splitlines()) == 1, cap.err
+
+
+def test_mesh_reports_on_stderr_only(tmp_path, capsys):
+    assert main(["mesh", "--preset", "right-isosceles", "--level", "0", "-o", str(tmp_path / "a.obj")]) == 0
+    cap = capsys.readouterr()
+    assert cap.out == "" and cap.err.startswith("wrote ") and "1 triangle," in cap.err and "3 points" in cap.err

@@ -204,3 +204,114 @@ def test_io_never_imports_qt():
             "print([m for m in sys.modules if m.startswith(('PySide6', 'pyqtgraph'))])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+# ------------------------------------------------------------------ exactness and sizes
+BIG = [(0.0, 0.0), (1e200, 0.0), (1.0, 1e200)]
+
+
+def test_huge_coordinates_save_reopen_and_analyze(tmp_path, capsys):
+    from fourtle.cli import main
+
+    t = Triangle.from_vertices(BIG)
+    path = tmp_path / "big.json"
+    save_session(path, Session(t, 6))
+    back = load_session(path)
+    assert back.triangle == t and back.triangle.vertices == tuple(BIG)
+    assert main(["analyze", "--session", str(path), "--level", "3", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["input"]["squared_edges"] == list(t.squared_edges)
+
+
+def _doc(path):
+    return json.loads(path.read_text())
+
+
+def test_edge_squares_must_be_exactly_those_of_the_vertices(tmp_path):
+    path = tmp_path / "r.json"
+    t = Triangle.from_vertices([(0, 0), (1, 0), (0, 0.1)])  # right at vertex 0
+    save_session(path, Session(t, 2))
+    doc = _doc(path)
+    assert load_session(path).triangle.right
+    # adding 1 to one edge square would make it obtuse: refused, with or without the digest
+    doc["edge_squares"][0] += 1
+    path.write_text(json.dumps(doc))
+    with pytest.raises(SessionError, match="changed after fourtle wrote them"):
+        load_session(path)
+    del doc["shape_check"]
+    path.write_text(json.dumps(doc))
+    with pytest.raises(SessionError, match="does not match the vertices exactly"):
+        load_session(path)
+    # without edge_squares the vertices are used exactly as they are
+    del doc["edge_squares"]
+    path.write_text(json.dumps(doc))
+    assert load_session(path).triangle == t
+
+
+@pytest.mark.parametrize("name", ["T2", "30-60-90"])
+def test_no_single_digit_change_gives_another_exact_triangle(tmp_path, name):
+    import re
+
+    t = preset(name)
+    text = S.session_text(Session(t, 6))
+    start = text.index('"vertices"')
+    end = text.index('"level"')  # the digits of vertices, edge_squares and shape_check
+    path = tmp_path / "s.json"
+    tried = 0
+    for m in re.finditer(r"[0-9a-f]", text[start:end]):
+        k = start + m.start()
+        for d in "1357e":
+            if d == text[k] or (d == "e" and not text[k].isdigit()):
+                continue
+            path.write_text(text[:k] + d + text[k + 1:])
+            tried += 1
+            try:
+                back = load_session(path).triangle
+            except SessionError:
+                continue
+            assert back.edge_squares == t.edge_squares and back.vertices == t.vertices, text[k - 20:k + 5]
+    assert tried > 100
+
+
+def test_a_file_without_shape_check_keeps_a_preset_only_when_the_vertices_are_its_layout(tmp_path):
+    path = tmp_path / "old.json"
+    doc = Session(preset("30-60-90"), 2).to_json()
+    del doc["shape_check"]  # as written by fourtle before the digest
+    path.write_text(json.dumps(doc))
+    assert load_session(path).triangle.edge_squares == (3, 1, 4)
+    doc["vertices"][2][1] = 0.4330127018922194  # one ulp away: not the layout of (3, 1, 4)
+    path.write_text(json.dumps(doc))
+    with pytest.raises(SessionError, match="does not match the vertices exactly"):
+        load_session(path)
+
+
+def _with(text_value: str) -> bytes:
+    return (b'{"format": "fourtle-session", "version": 1, "vertices": [[0, 0], [1, 0], [0, 1]], '
+            + text_value.encode() + b'}')
+
+
+@pytest.mark.parametrize("data, msg", [
+    (_with('"level": 1' + "0" * 5000), "a whole number of 5,001 digits"),
+    (_with('"level": 1' + "0" * 400), "\"level\" must be at most 10,000, got a number of about 401 digits"),
+    (_with('"level": 6, "selected_class": 1' + "0" * 400), "\"selected_class\" must be a class index"),
+    (_with('"level": 6, "edge_squares": [1' + "0" * 2000 + ', 1, 1]'), "digits"),
+    (b'{"format": "fourtle-session", "version": 1, "vertices": [[0, 0], [1, 0], [0, 1' + b"0" * 400
+     + b']], "level": 6}', "vertex 3 has a coordinate too large for a float"),
+    (_with('"level": 6, "view_options": {"a": ' + "[" * 900 + "]" * 900 + "}"), "nested more than 32 levels"),
+    (b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+    (_with('"level": 6, "view_options": {"a": "' + "x" * (17 * 2**20) + '"}'), "too large to be a session"),
+])
+def test_oversized_numbers_and_deep_nesting_are_refused(tmp_path, data, msg):
+    path = tmp_path / "x.json"
+    path.write_bytes(data)
+    with pytest.raises(SessionError) as info:
+        load_session(path)
+    assert msg in str(info.value) and str(path) in str(info.value)
+
+
+def test_session_level_holds_the_commands_limits(tmp_path):
+    from fourtle.core.limits import MAX_COUNT_LEVEL
+
+    assert S.MAX_LEVEL == MAX_COUNT_LEVEL
+    Session(preset("T1"), MAX_COUNT_LEVEL)
+    with pytest.raises(SessionError, match="at most 10,000"):
+        Session(preset("T1"), MAX_COUNT_LEVEL + 1)

@@ -154,7 +154,7 @@ def format_text(a: Analysis, max_rows: int = 60) -> str:
 def _total(level: int) -> str:
     """How many triangles level ``level`` has: 4^level in full when short, else its size."""
     if level <= 100:
-        return f"{4**level:,} triangles"
+        return plural(4**level, "triangle")
     return f"4^{level:,} ≈ 10^{level * 0.6020599913:,.1f} triangles"
 
 

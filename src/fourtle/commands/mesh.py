@@ -20,9 +20,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..core.mesh import refine
-    from ..io.meshes import labels_written, mesh_format, write_mesh
+    from ..io.atomic import writable_problem
+    from ..io.meshes import MeshWriteError, labels_written, mesh_format, write_mesh
 
-    mesh_format(args.output)  # a bad extension fails before any refinement work
+    mesh_format(args.output)  # a bad extension or an unwritable path fails before any refinement work
+    problem = writable_problem(args.output)
+    if problem:
+        raise MeshWriteError(f"Could not write {args.output}: {problem}.")
     level = level_from_args(args)
     mesh = refine(triangle_from_args(args), level)
     write_mesh(mesh, args.output)

@@ -269,6 +269,8 @@ def _from_document(doc: Any, fail) -> Session:
         raise fail(f"the saved triangle is unusable: {_sentence(e)}") from None
     if doc.get("edge_squares") is not None:
         triangle = _with_exact_edges(triangle, doc["edge_squares"], doc.get("shape_check"), fail)
+    elif doc.get("shape_check") is not None:  # the digest vouches for edges that are gone
+        raise fail("it has a \"shape_check\" but no \"edge_squares\" (remove both to use the vertices as they are)")
 
     level = doc["level"]
     options = doc.get("view_options", {})

@@ -7,12 +7,14 @@ Booleans are ``true``/``false``; a missing value is an empty cell.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import math
 import os
-from typing import TYPE_CHECKING, Any, TextIO
+import sys
+from typing import TYPE_CHECKING, Any, Iterator, TextIO
 
 from ..core.errors import FourtleError, InvalidInputError
 from .atomic import atomic_write_text
@@ -28,6 +30,22 @@ BOUNDS_COLUMNS = ["key", "title", "claim", "ref", "value", "observed", "holds",
 
 class ExportError(FourtleError):
     """A file could not be written (the message names it and says why)."""
+
+
+@contextlib.contextmanager
+def exact_int_text() -> Iterator[None]:
+    """Let ``str()`` of integers of any size work meanwhile: counts above level ~7 100 have more
+    than Python's default 4 300 digits (the levels themselves are bounded by core.limits)."""
+    get = getattr(sys, "get_int_max_str_digits", None)
+    if get is None:  # pragma: no cover - Python without the limit
+        yield
+        return
+    old = get()
+    sys.set_int_max_str_digits(0)
+    try:
+        yield
+    finally:
+        sys.set_int_max_str_digits(old)
 
 
 def _cell(v: Any) -> str:
@@ -50,7 +68,8 @@ def bounds_rows(a: "Analysis") -> list[list[str]]:
 
 def counts_rows(a: "Analysis") -> list[list[str]]:
     """One row per level: ``level, total, t0 … t_{K-1}`` (0 for classes not yet present), and
-    ``eq4_agrees`` when Proposition 10's closed form applies to this orbit."""
+    ``eq4_agrees`` when Proposition 10's closed form applies to this orbit.  Above the table
+    limit the rows stop there and one last row holds the requested level (``eq4_agrees`` empty)."""
     K = a.K
     agrees = a.counts.prop10_agrees
     header = ["level", "total"] + [f"t{j}" for j in range(K)]
@@ -62,6 +81,15 @@ def counts_rows(a: "Analysis") -> list[list[str]]:
         cells = [str(m), str(sum(full))] + [str(x) for x in full]
         if agrees is not None:
             cells.append(_cell(agrees[m]))
+        rows.append(cells)
+    # above the table limit (core.limits.MAX_TABLE_LEVEL) the core keeps the rows up to it and
+    # the requested level's counts on their own: they are the last row
+    at_level = getattr(a.counts, "at_level", None)
+    if at_level is not None and len(a.counts.levels) - 1 < a.level:
+        full = list(at_level) + [0] * (K - len(at_level))
+        cells = [str(a.level), str(sum(full))] + [str(x) for x in full]
+        if agrees is not None:
+            cells.append("")
         rows.append(cells)
     return rows
 
@@ -84,9 +112,11 @@ _ROWS = {"bounds": bounds_rows, "counts": counts_rows, "classes": classes_rows}
 def write_csv(analysis: "Analysis", which: str, stream: TextIO) -> None:
     """Write one table (``"bounds"``, ``"counts"`` or ``"classes"``) as CSV to ``stream``."""
     try:
-        rows = _ROWS[which](analysis)
-    except KeyError:
+        make = _ROWS[which]
+    except (KeyError, TypeError):
         raise InvalidInputError(f"Unknown table {which!r}; choose one of {', '.join(TABLES)}.") from None
+    with exact_int_text():
+        rows = make(analysis)
     csv.writer(stream, lineterminator="\n").writerows(rows)
 
 
@@ -113,7 +143,8 @@ def classes_csv(analysis: "Analysis") -> str:
 def analysis_json(analysis: "Analysis", indent: int | None = 1) -> str:
     """The DESIGN.md JSON document as text: strict JSON (no NaN), big counts as integers."""
     try:
-        return json.dumps(analysis.to_json(), indent=indent, ensure_ascii=False, allow_nan=False) + "\n"
+        with exact_int_text():
+            return json.dumps(analysis.to_json(), indent=indent, ensure_ascii=False, allow_nan=False) + "\n"
     except ValueError as e:  # a non-finite float slipped through: a bug, but never write bad JSON
         raise ExportError(f"The analysis holds a number JSON cannot represent ({e}).") from None
 
