@@ -1,32 +1,44 @@
-"""Start the desktop application: ``fourtle`` with no arguments."""
+"""Start the desktop application (``fourtle`` with no arguments) and tear Qt down cleanly.
+
+PySide destroys a ``QApplication`` still alive at interpreter exit by visiting every Python
+wrapper it knows, and pyqtgraph's graphics items then run Python overrides while Python is
+being finalized: a segfault (status 139) *after* the work is done, in some runs only (DESIGN.md
+pitfalls).  So nothing is left for that step: :func:`dispose_window` deletes a window at once
+(a ``deleteLater`` outside an event loop would wait until exit), and :func:`shutdown_application`
+deletes what is left and then the application, from an ``atexit`` hook, which Python runs
+before PySide's own clean-up.
+"""
 
 from __future__ import annotations
 
+import atexit
 import contextlib
+import gc
 import os
+import signal
+import socket
 import sys
 import tempfile
 from typing import Iterator
 
 
-def _ensure_platform() -> None:
-    """Fall back to offscreen rendering when there is no display (SSH, CI, containers)."""
-    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-
-
 def application(argv: list[str] | None = None):
-    """The running ``QApplication`` (created, with fourtle's names and pyqtgraph's options, if needed)."""
-    _ensure_platform()
+    """The running ``QApplication`` (created, with fourtle's names and pyqtgraph's options, if needed).
+
+    The platform is whatever ``QT_QPA_PLATFORM`` says; :mod:`fourtle.gui.display` chooses it
+    for the window, and pictures use ``offscreen``.
+    """
     import pyqtgraph as pg
     from PySide6 import QtWidgets
 
     app = QtWidgets.QApplication.instance()
     if app is None:
         app = QtWidgets.QApplication(["fourtle", *(argv or [])])
+        _register_shutdown()
     app.setOrganizationName("fourtle")
     app.setApplicationName("fourtle")
-    app.setApplicationDisplayName("fourtle")
+    # no setApplicationDisplayName: once set, X11 and Wayland append it to every window title
+    # ("fourtle — 4T-LE Explorer — T1 — fourtle"), and the title already starts with it
     # antialiasing makes million-face meshes many times slower to paint (DESIGN.md pitfalls)
     pg.setConfigOptions(antialias=False, foreground="k", background="w")
     return app
@@ -43,6 +55,99 @@ def build_window(triangle=None, level: int = 6, settings=None):
     return win
 
 
+# ================================================================================ teardown
+def _flush_deletes() -> None:
+    """Run every pending ``deleteLater`` now (outside an event loop Qt would keep them to exit)."""
+    from PySide6 import QtCore
+
+    QtCore.QCoreApplication.sendPostedEvents(None, QtCore.QEvent.Type.DeferredDelete)
+    QtCore.QCoreApplication.processEvents()
+    QtCore.QCoreApplication.sendPostedEvents(None, QtCore.QEvent.Type.DeferredDelete)
+    gc.collect()
+
+
+def stop_window(win) -> None:
+    """Stop everything of ``win`` that runs by itself: the level animation and the workers."""
+    import shiboken6
+
+    if not shiboken6.isValid(win):
+        return
+    mesh_view = getattr(win, "mesh_view", None)
+    if mesh_view is not None and shiboken6.isValid(mesh_view):
+        mesh_view.set_playing(False)
+    for name in ("atlas_view", "audit_panel"):
+        view = getattr(win, name, None)
+        if view is not None and shiboken6.isValid(view):
+            view.shutdown()
+
+
+def dispose_window(win) -> None:
+    """Close ``win`` (its settings are saved as File > Quit saves them) and delete it now."""
+    import shiboken6
+
+    if not shiboken6.isValid(win):
+        return
+    stop_window(win)
+    if win.isVisible():
+        win.close()
+    win.deleteLater()
+    _flush_deletes()
+
+
+def shutdown_application() -> None:
+    """Delete every window, pyqtgraph's stray items and the ``QApplication``, while Python runs.
+
+    Called when the event loop has ended (``run_app``) and at exit (``atexit``, which runs
+    before PySide's clean-up).  After it nothing of Qt is left for interpreter finalization.
+    """
+    import shiboken6
+    from PySide6 import QtWidgets
+
+    from .worker import BackgroundJob
+
+    app = QtWidgets.QApplication.instance()
+    if app is None:
+        return
+    BackgroundJob.release_all()
+    from .main_window import MainWindow
+
+    for w in app.topLevelWidgets():
+        if isinstance(w, MainWindow):
+            dispose_window(w)
+    # what has no parent is left: pyqtgraph's view-box menus, dialogs, ...
+    for w in app.topLevelWidgets():
+        if shiboken6.isValid(w) and w.parent() is None:
+            w.close()
+            w.deleteLater()
+    _flush_deletes()
+    # graphics items in no scene belong to their Python wrappers; delete them now, while their
+    # Python overrides can still run
+    for o in gc.get_objects():
+        try:
+            stray = (isinstance(o, QtWidgets.QGraphicsItem) and shiboken6.isValid(o)
+                     and o.scene() is None and o.parentItem() is None)
+        except (RuntimeError, ReferenceError):  # a wrapper whose C++ object has just gone
+            continue
+        if stray:
+            shiboken6.delete(o)
+    _flush_deletes()
+    with contextlib.suppress(Exception):
+        app.clipboard().clear()
+    app.shutdown()  # PySide6: deletes the application now; a new one may be created afterwards
+    gc.collect()
+
+
+_shutdown_registered = False
+
+
+def _register_shutdown() -> None:
+    global _shutdown_registered
+    if not _shutdown_registered:
+        _shutdown_registered = True
+        atexit.register(shutdown_application)
+
+
+# ================================================================================ pictures
 #: what the offscreen platform says about itself on every window: not news for a user
 _PLATFORM_NOTES = ("This plugin does not support propagateSizeHints()",)
 
@@ -75,14 +180,15 @@ def offscreen_window(triangle, level: int, size: tuple[int, int], *, session=Non
     """``(app, window)``: the real window shown offscreen, for pictures without a screen.
 
     It has fresh settings (the default layout, never the user's last session), then ``session``
-    applied and class ``select`` highlighted if given; it is closed afterwards.
+    applied and class ``select`` highlighted if given; it is closed and deleted afterwards.
     """
-    # a picture never needs a screen, and must not flash a window on one
-    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    from PySide6 import QtCore
+    from PySide6 import QtCore, QtWidgets
 
     from ..core.errors import InvalidInputError
 
+    if QtWidgets.QApplication.instance() is None:
+        # a picture never needs a screen, and must not flash a window on one
+        os.environ["QT_QPA_PLATFORM"] = "offscreen"
     app = application()
     with tempfile.TemporaryDirectory() as tmp, quiet_platform_notes():
         settings = QtCore.QSettings(os.path.join(tmp, "fourtle.ini"), QtCore.QSettings.Format.IniFormat)
@@ -105,18 +211,75 @@ def offscreen_window(triangle, level: int, size: tuple[int, int], *, session=Non
                 app.processEvents()
             yield app, win
         finally:
-            win.mesh_view.set_playing(False)
-            win.close()
-            win.deleteLater()
-            app.processEvents()
+            dispose_window(win)
+
+
+# ================================================================================ the window
+class _QuitOnSignal:
+    """SIGINT and SIGTERM close the window as File > Quit does (layout saved), then quit.
+
+    Python runs a signal handler only between bytecodes, and none run while Qt waits for
+    events; the C-level handler writes the signal number to a socket (``signal.set_wakeup_fd``)
+    that a ``QSocketNotifier`` watches, so the event loop wakes up and Python gets to run.
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self, app, win):
+        from PySide6 import QtCore
+
+        self.app, self.win = app, win
+        self.received: int | None = None
+        self._read, self._write = socket.socketpair()
+        for s in (self._read, self._write):
+            s.setblocking(False)
+        self._old_fd = signal.set_wakeup_fd(self._write.fileno(), warn_on_full_buffer=False)
+        self._old = {s: signal.signal(s, self._handle) for s in self.SIGNALS}
+        self._notifier = QtCore.QSocketNotifier(self._read.fileno(), QtCore.QSocketNotifier.Type.Read)
+        self._notifier.activated.connect(self._drain)
+
+    def _drain(self, *_):
+        with contextlib.suppress(OSError):
+            while self._read.recv(64):
+                pass
+
+    def _handle(self, signum, _frame):
+        from PySide6 import QtWidgets
+
+        self.received = signum
+        for w in self.app.topLevelWidgets():  # a modal dialog's own event loop would keep running
+            if isinstance(w, QtWidgets.QDialog) and w.isVisible():
+                w.reject()
+        self.win.close()  # closeEvent saves the layout, as File > Quit does
+        self.app.quit()
+
+    def restore(self) -> None:
+        self._notifier.setEnabled(False)
+        self._notifier.deleteLater()
+        signal.set_wakeup_fd(self._old_fd)
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        self._read.close()
+        self._write.close()
 
 
 def run_app(argv: list[str]) -> int:
-    """Open the window and run the event loop; the exit status of the application."""
+    """Open the window and run the event loop; the exit status of the application.
+
+    Quitting by the menu, by closing the window, or by SIGINT/SIGTERM all save the layout and
+    exit 0; Qt is torn down before returning.
+    """
     app = application(argv)
     win = build_window()
-    win.show()
-    return int(app.exec())
+    quit_on_signal = _QuitOnSignal(app, win)
+    try:
+        win.show()
+        status = int(app.exec())
+    finally:
+        quit_on_signal.restore()
+        dispose_window(win)
+        shutdown_application()
+    return status
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -130,6 +130,16 @@ class BackgroundJob(QtCore.QObject):
             job.wait(timeout_ms)
 
 
+    @classmethod
+    def release_all(cls, timeout_ms: int = 5000) -> None:
+        """Stop every job and delete it and its timer now (before the application goes)."""
+        cls.stop_all(timeout_ms)
+        for job in list(cls._alive):
+            job._timer.stop()
+            job.deleteLater()
+        cls._alive.clear()
+
+
 atexit.register(BackgroundJob.stop_all)
 
 
