@@ -1,0 +1,276 @@
+"""The shape editor: drag the normalized apex z of the triangle in its region, at any zoom.
+
+Every shape is one point ``z = x + iy`` of the region ``Re z ≤ 1/2``, ``|z − 1| ≤ 1``, ``Im z > 0``
+(SPEC §5; the evolution view's coordinates), and the triangle ``(0, 0), (1, 0), z`` has exactly
+that shape.  The ``Im z`` axis is logarithmic, so a needle with ``Im z = 1e-6`` (or ``1e-200``) is as
+easy to edit as an equilateral triangle: the zoom has no floor.  The region's boundary, the
+right-angle circle and the current orbit are drawn in the same coordinates.
+
+Drag the ring (Shift: a precision drag, ×0.1), nudge with the arrow keys (a step is 1% of what is
+visible; Shift: 10%), fit onto the shape with F, a double-click or the Fit button (the whole orbit:
+Shift+F or Orbit); the zoom is the user's until
+they fit again, kept across nudges, undo and level changes (a preset or typed triangle that lands
+outside the view is fitted).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from ...core.shape_space import log_apex_points
+from .. import style
+from ..document import SHAPE, Document
+from ..items import Caption, set_text
+
+#: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
+LOG_Y_MIN = -300.0
+LOG_Y_MAX = math.log10(math.sqrt(3) / 2)
+X_MIN = 1e-300
+#: the ring is grabbed within this many pixels
+GRAB_PX = 14
+PRECISION = 0.1
+
+
+def region_curves(samples: int = 400) -> dict[str, np.ndarray]:
+    """The region's boundary and the right-angle circle in ``(Re z, log10 Im z)`` coordinates.
+
+    Sampled geometrically towards ``z = 0``, where both curves run to ``−∞`` side by side
+    (``Im z ≈ √(2x)`` and ``√x``): the cusp of the needles.
+    """
+    x = np.concatenate([np.geomspace(1e-300, 1e-3, samples // 2), np.linspace(1e-3, 0.5, samples // 2)[1:]])
+    outer = np.column_stack([x, 0.5 * np.log10(2 * x - x * x)])  # |z − 1| = 1
+    right = np.column_stack([x, 0.5 * np.log10(x * (1 - x))])  # |z − 1/2| = 1/2
+    sym = np.array([[0.5, LOG_Y_MIN], [0.5, LOG_Y_MAX]])
+    return {"outer_arc": outer, "right_circle": right, "symmetry_line": sym}
+
+
+def clamp_to_region(x: float, v: float) -> tuple[float, float]:
+    """The nearest point of the region (in editor coordinates ``x, v = log10 Im z``)."""
+    x = min(max(x, X_MIN), 0.5)
+    top = 0.5 * math.log10(2 * x - x * x)
+    return x, min(max(v, LOG_Y_MIN), top)
+
+
+class LogAxis(pg.AxisItem):
+    """An axis over ``log10 Im z`` that prints ``Im z`` itself."""
+
+    def tickStrings(self, values, scale, spacing):  # noqa: N802 - pyqtgraph's name
+        out = []
+        for v in values:
+            y = 10.0 ** v if v > -320 else 0.0
+            if spacing >= 1 and abs(v - round(v)) < 1e-9:
+                out.append(f"1e{int(round(v))}" if round(v) not in (0, -1) else f"{y:g}")
+            else:
+                out.append(f"{y:.4g}")
+        return out
+
+
+class ShapeViewBox(pg.ViewBox):
+    """Pans and zooms as usual, except that a drag starting on the ring moves the shape."""
+
+    def __init__(self, editor: "ShapeEditor"):
+        super().__init__()
+        self._editor = editor
+        self._drag = None
+
+    def mouseDragEvent(self, ev, axis=None):  # noqa: N802 - pyqtgraph's name
+        ed = self._editor
+        if ev.button() != QtCore.Qt.MouseButton.LeftButton:
+            return super().mouseDragEvent(ev, axis)
+        if ev.isStart():
+            if not ed.near_handle(ev.buttonDownScenePos()):
+                self._drag = None
+                return super().mouseDragEvent(ev, axis)
+            self._drag = (ed.handle_pos(), self.mapSceneToView(ev.buttonDownScenePos()))
+            ed.doc.begin_drag(SHAPE)
+        if self._drag is None:
+            return super().mouseDragEvent(ev, axis)
+        ev.accept()
+        (x0, v0), start = self._drag
+        p = self.mapSceneToView(ev.scenePos())
+        f = PRECISION if ev.modifiers() & QtCore.Qt.KeyboardModifier.ShiftModifier else 1.0
+        ed.drag_handle_to(x0 + f * (p.x() - start.x()), v0 + f * (p.y() - start.y()))
+        if ev.isFinish():
+            self._drag = None
+            ed.doc.end_drag()
+
+    def mouseClickEvent(self, ev):  # noqa: N802
+        if ev.double() and ev.button() == QtCore.Qt.MouseButton.LeftButton:
+            ev.accept()
+            self._editor.fit()
+            return
+        super().mouseClickEvent(ev)
+
+
+class ShapeEditor(QtWidgets.QWidget):
+    """The normalized apex of the document's triangle, draggable, on a log-scale ``Im z`` axis."""
+
+    def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
+        super().__init__(parent)
+        self.doc = document
+        self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
+        self.vb = ShapeViewBox(self)
+        self.plot = pg.PlotWidget(background=style.BACKGROUND, viewBox=self.vb,
+                                  axisItems={"left": LogAxis("left")})
+        self.plot.setObjectName("shapeEditorPlot")
+        pi = self.plot.getPlotItem()
+        pi.hideButtons()
+        pi.setMenuEnabled(False)
+        pi.setLabel("bottom", "Re z")
+        pi.setLabel("left", "Im z (log scale)")
+        pi.getAxis("bottom").enableAutoSIPrefix(False)
+        pi.getAxis("left").enableAutoSIPrefix(False)
+        pi.showGrid(x=True, y=True, alpha=0.15)
+        self.vb.setLimits(xMin=-0.05, xMax=0.55, yMin=LOG_Y_MIN - 5, yMax=LOG_Y_MAX + 0.5)
+        curves = region_curves()
+        self.vb.addItem(pg.PlotCurveItem(*curves["outer_arc"].T, pen=pg.mkPen("k", width=1.5)))
+        self.vb.addItem(pg.PlotCurveItem(*curves["symmetry_line"].T, pen=pg.mkPen("k", width=1.5)))
+        self.vb.addItem(pg.PlotCurveItem(*curves["right_circle"].T, pen=pg.mkPen("#d62728", width=1.5)))
+        self.path = pg.PlotCurveItem(pen=pg.mkPen("#666666", width=1))
+        self.vb.addItem(self.path)
+        self.points = pg.ScatterPlotItem(size=7, pen=pg.mkPen("k", width=0.6))
+        self.points.sigClicked.connect(self._point_clicked)
+        self.vb.addItem(self.points)
+        self.selected_point = pg.ScatterPlotItem(size=18, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2))
+        self.vb.addItem(self.selected_point)
+        self.handle = pg.ScatterPlotItem(size=2 * GRAB_PX - 4, brush=pg.mkBrush(255, 255, 255, 60),
+                                         pen=pg.mkPen("#000000", width=2.5))
+        self.handle.setZValue(10)
+        self.vb.addItem(self.handle)
+        self.fit_button = QtWidgets.QToolButton()
+        self.fit_button.setText("Fit")
+        self.fit_button.setToolTip("Zoom onto the current shape and its next classes (F, or double-click the plot)")
+        self.fit_button.clicked.connect(self.fit)
+        self.orbit_button = QtWidgets.QToolButton()
+        self.orbit_button.setText("Orbit")
+        self.orbit_button.setToolTip("Zoom to the whole orbit t₀ … t_K−1 (Shift+F)")
+        self.orbit_button.clicked.connect(self.fit_orbit)
+        self.caption = Caption(2)
+        self.caption.setObjectName("shapeEditorCaption")
+        top = QtWidgets.QHBoxLayout()
+        top.setContentsMargins(0, 0, 0, 0)
+        top.addWidget(self.caption, 1)
+        top.addWidget(self.fit_button, 0, QtCore.Qt.AlignmentFlag.AlignTop)
+        top.addWidget(self.orbit_button, 0, QtCore.Qt.AlignmentFlag.AlignTop)
+        lay = QtWidgets.QVBoxLayout(self)
+        lay.setContentsMargins(2, 2, 2, 2)
+        lay.addLayout(top)
+        lay.addWidget(self.plot, 1)
+        self.plot.setToolTip("Drag the ring to change the shape (Shift: precision ×0.1); arrows nudge; "
+                             "F or double-click fits; the wheel zooms")
+        self._pts = np.zeros((0, 2))
+        self._own_change = False
+        document.changed.connect(self._on_changed)
+        document.selectionChanged.connect(lambda _j: self._draw_selection())
+        self._on_changed(document.analysis)
+        self.fit()
+
+    # ------------------------------------------------------------------ coordinates
+    def handle_pos(self) -> tuple[float, float]:
+        """The current shape in editor coordinates ``(Re z, log10 Im z)``."""
+        return float(self._pts[0, 0]), float(self._pts[0, 1])
+
+    def near_handle(self, scene_pos) -> bool:
+        x, v = self.handle_pos()
+        hp = self.vb.mapViewToScene(QtCore.QPointF(x, v))
+        d = scene_pos - hp
+        return math.hypot(d.x(), d.y()) <= GRAB_PX
+
+    def drag_handle_to(self, x: float, v: float) -> None:
+        x, v = clamp_to_region(x, v)
+        self._own_change = True
+        try:
+            self.doc.drag_to(SHAPE, (x, 10.0 ** v))
+        finally:
+            self._own_change = False
+
+    # ------------------------------------------------------------------ drawing
+    def _on_changed(self, a) -> None:
+        self._pts = log_apex_points(a.orbit)
+        pts = self._pts
+        self.path.setData(pts[:, 0], pts[:, 1])
+        colors = [pg.mkBrush(style.class_color(j)) for j in range(len(pts))] if len(pts) <= 2000 else \
+            pg.mkBrush(style.OBTUSE)
+        self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=np.arange(len(pts)))
+        self.handle.setData([pts[0, 0]], [pts[0, 1]])
+        self._draw_selection()
+        self._caption(a)
+        if not self._own_change and not self.doc.dragging and not self._visible(pts[0]):
+            self.fit()
+
+    def _caption(self, a) -> None:
+        x, v = self.handle_pos()
+        g, b, al = a.triangle.angles_deg
+        set_text(self.caption, f"<b>z</b> = {x:.6g} + i·{_sci(v)} &nbsp;·&nbsp; γ, β, α = {g:.4g}°, "
+                               f"{b:.4g}°, {al:.4g}° &nbsp;·&nbsp; K = {a.K}<br>"
+                               "<span style='color:#555'>Im z on a log scale; red: right angle "
+                               "(obtuse inside); grey: the orbit t₀ → t₁ → …</span>")
+
+    def _draw_selection(self) -> None:
+        j = self.doc.selected
+        if 0 <= j < len(self._pts):
+            self.selected_point.setData([self._pts[j, 0]], [self._pts[j, 1]])
+        else:
+            self.selected_point.setData([], [])
+
+    def _visible(self, p) -> bool:
+        (x0, x1), (y0, y1) = self.vb.viewRange()
+        return x0 <= p[0] <= x1 and y0 <= p[1] <= y1
+
+    def fit(self) -> None:
+        """Zoom onto the current shape and its next classes: what a drag or a nudge edits."""
+        self._frame(self._pts[: min(3, len(self._pts))])
+
+    def fit_orbit(self) -> None:
+        """Zoom to the whole orbit."""
+        self._frame(self._pts)
+
+    def _frame(self, pts) -> None:
+        x0, x1 = float(pts[:, 0].min()), float(pts[:, 0].max())
+        y0, y1 = float(pts[:, 1].min()), float(pts[:, 1].max())
+        # at least a little room around a single point, scaled to where it is
+        wx = max(x1 - x0, 0.02 * max(abs(x0), 1e-300), 1e-300)
+        wy = max(y1 - y0, 0.05)
+        self.vb.setRange(xRange=(max(x0 - 0.15 * wx, -0.05), min(x1 + 0.15 * wx, 0.55)),
+                         yRange=(y0 - 0.15 * wy, min(y1 + 0.15 * wy, LOG_Y_MAX + 0.5)), padding=0)
+
+    # ------------------------------------------------------------------ keys and clicks
+    def keyPressEvent(self, ev: QtGui.QKeyEvent) -> None:  # noqa: N802
+        key = ev.key()
+        if key == QtCore.Qt.Key.Key_F:
+            if ev.modifiers() & QtCore.Qt.KeyboardModifier.ShiftModifier:
+                self.fit_orbit()
+            else:
+                self.fit()
+            return
+        steps = {QtCore.Qt.Key.Key_Left: (-1, 0), QtCore.Qt.Key.Key_Right: (1, 0),
+                 QtCore.Qt.Key.Key_Up: (0, 1), QtCore.Qt.Key.Key_Down: (0, -1)}
+        if key in steps:
+            dx, dy = steps[key]
+            (x0, x1), (y0, y1) = self.vb.viewRange()
+            f = 0.1 if ev.modifiers() & QtCore.Qt.KeyboardModifier.ShiftModifier else 0.01
+            x, v = self.handle_pos()
+            x, v = clamp_to_region(x + dx * f * (x1 - x0), v + dy * f * (y1 - y0))
+            self._own_change = True
+            try:
+                self.doc.set_shape((x, 10.0 ** v), "Nudge shape")
+            finally:
+                self._own_change = False
+            return
+        super().keyPressEvent(ev)
+
+    def _point_clicked(self, _item, spots, _ev=None) -> None:
+        if len(spots):
+            self.doc.select(int(spots[0].data()))
+
+
+def _sci(v: float) -> str:
+    """``10**v`` as text, also where it is below the smallest float."""
+    if v > -300:
+        return f"{10.0 ** v:.6g}"
+    e = math.floor(v)
+    return f"{10.0 ** (v - e):.6g}e{e}"
