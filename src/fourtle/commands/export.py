@@ -12,9 +12,10 @@ import dataclasses
 import os
 import sys
 
+from ..core import limits
 from ..core.errors import InvalidInputError
-from ._common import add_level_argument, add_triangle_arguments, level_from_args, triangle_from_args
-from .shot import parse_size
+from ._common import add_level_argument, add_triangle_arguments, number, triangle_from_args
+from .shot import add_select_argument, check_output, check_pixels, check_select, parse_size, window_level
 
 HELP = "write a picture (PNG or SVG) of one view or of the whole window, rendered offscreen"
 
@@ -24,36 +25,32 @@ WINDOW_SIZE = "1600x1000"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_triangle_arguments(p, session=True)
-    add_level_argument(p)
-    p.add_argument("--view", required=True, choices=VIEW_CHOICES,
+    add_level_argument(p, maximum=limits.MAX_WINDOW_LEVEL)
+    p.add_argument("--view", required=True, choices=VIEW_CHOICES, type=str.lower,
                    help="what to draw: the whole window or one view")
     p.add_argument("--size", metavar="WxH",
                    help=f"picture size in pixels: the view is laid out at this size "
                         f"(default: its size in a {WINDOW_SIZE} window; for --view window, {WINDOW_SIZE})")
-    p.add_argument("--scale", type=float, default=1.0, metavar="F",
-                   help="PNG only: pixels per layout pixel, for a sharper picture (default 1)")
+    p.add_argument("--scale", type=number, default=1.0, metavar="F",
+                   help="PNG only: pixels per layout pixel, 0.1 to 8, for a sharper picture (default 1)")
     p.add_argument("--transparent", action="store_true", help="leave the background out")
-    p.add_argument("--select", type=int, default=None, metavar="J",
-                   help="highlight class t_J in every view")
+    add_select_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="FILE.(png|svg)",
                    help="the picture to write; PNG or SVG by extension")
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..gui.document import MAX_LEVEL
-
+    # everything that can be checked is checked before the window is built (that takes seconds)
     out = args.output
-    ext = os.path.splitext(out)[1].lower()
-    if ext not in (".png", ".svg"):
-        raise InvalidInputError(f"-o must name a .png or .svg file, got {out!r}.")
+    ext = check_output(out, (".png", ".svg"))
     if not (0.1 <= args.scale <= 8):
         raise InvalidInputError(f"--scale must be between 0.1 and 8, got {args.scale:g}.")
     if ext == ".svg" and args.scale != 1.0:
         raise InvalidInputError("--scale applies to PNG pictures; give an SVG its size with --size.")
     size = parse_size(args.size) if args.size else None
-    level = level_from_args(args)
-    if level > MAX_LEVEL:
-        raise InvalidInputError(f"--level {level} is beyond the window's finest level ({MAX_LEVEL}).")
+    check_pixels(*(size or parse_size(WINDOW_SIZE)), args.scale)
+    check_select(args.select)
+    level = window_level(args)
     session = None
     if args.session:
         from ..io.session import load_session
