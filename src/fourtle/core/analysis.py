@@ -11,6 +11,8 @@ import numpy as np
 
 from . import bounds as _bounds
 from .counts import Counts, compute_counts, counts_at
+from .errors import InvalidInputError
+from .limits import check_level
 from .orbit import DEFAULT_MAX_CLASSES, Orbit, TriangleClass, compute_orbit
 from .sequence import SequenceRow, sequence_rows
 from .shape_space import apex_points
@@ -52,6 +54,11 @@ class Analysis:
     def ending_case(self) -> int:
         return self.orbit.ending_case
 
+    @property
+    def counts_at_level(self) -> list[int]:
+        """Exact counts of the classes present at ``level`` (``min(level + 1, K)`` of them)."""
+        return self.counts.at_level
+
     @cached_property
     def strip(self) -> Strip:
         return strip_construction(self.orbit)
@@ -90,6 +97,10 @@ class Analysis:
                 if self.counts.prop10 is not None else None,
                 "prop10_note": self.counts.prop10_note,
                 "limits": self.counts.limits,
+                "level": self.counts.level,
+                "at_level": self.counts.at_level,
+                "prop10_at_level": [_json_num(x) for x in self.counts.prop10_at_level]
+                if self.counts.prop10_at_level is not None else None,
             },
         }
 
@@ -101,15 +112,32 @@ def _json_num(x):
 
 
 def _json_safe(d: dict) -> dict:
-    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else _json_num(v)) for k, v in d.items()}
 
 
 def analyze(triangle: Triangle, level: int = 6, *, max_classes: int = DEFAULT_MAX_CLASSES) -> Analysis:
-    """Analyse ``triangle`` exactly: orbit, ending case, every published claim, counts to ``level``."""
+    """Analyse ``triangle`` exactly: orbit, ending case, every published claim, counts to ``level``.
+
+    The level is checked first (:data:`limits.MAX_COUNT_LEVEL`); the table of every level stops
+    at :data:`limits.MAX_TABLE_LEVEL` and the requested level's counts are
+    :attr:`Analysis.counts_at_level`.
+    """
+    level = check_level(level)
+    _check_triangle(triangle)
     orbit = compute_orbit(triangle.squared_edges, max_classes)
     return Analysis(triangle, level, orbit, _bounds.evaluate(orbit), compute_counts(orbit, level))
 
 
 def class_counts(triangle: Triangle, level: int, *, max_classes: int = DEFAULT_MAX_CLASSES) -> list[int]:
     """Exact number of triangles of each class ``t_0 … t_{K-1}`` at ``level`` (Python ints)."""
+    level = check_level(level)
+    _check_triangle(triangle)
     return counts_at(compute_orbit(triangle.squared_edges, max_classes), level)
+
+
+def _check_triangle(triangle) -> None:
+    if not isinstance(triangle, Triangle):
+        raise InvalidInputError(
+            f"Expected a Triangle (Triangle.from_vertices, from_angles or from_squared_edges), "
+            f"got {type(triangle).__name__}."
+        )

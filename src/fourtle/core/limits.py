@@ -8,6 +8,8 @@ command passes or fails the same way every time on a given machine.
 
 from __future__ import annotations
 
+import os
+
 from .errors import InvalidInputError, LevelTooLargeError
 
 #: highest level for exact class counts (``class_counts``, ``analyze``): counts at level m have
@@ -18,8 +20,51 @@ MAX_COUNT_LEVEL = 10_000
 #: table stops here and the requested level's counts are given on their own
 MAX_TABLE_LEVEL = 1_000
 
+#: the table of every level also stops before its rows hold more than this many digits in all
+#: (row m has min(m + 1, K) counts of about 0.6·m digits): long orbits get a shorter table, so
+#: an analysis and its JSON stay tens of megabytes, not gigabytes
+MAX_TABLE_DIGITS = 20_000_000
+
 #: highest level the window's level control offers (counts exact; the mesh is drawn coarser)
 MAX_WINDOW_LEVEL = 40
+
+#: highest level :func:`fourtle.core.mesh.refine` builds (4**13 = 67 million faces; the grid
+#: ids of level 15 would overflow int32)
+MAX_MESH_LEVEL = 13
+
+#: peak bytes per final face of ``refine``, measured (``resource`` maxrss in a fresh process,
+#: levels 9–13): 47–48 B for T1, T2 and the needle, 55–56 B for the equilateral and right
+#: isosceles triangles (one class, so one segment of full-size temporaries), 60 B with the
+#: points formed as convex combinations; 72 keeps a 20 % margin
+MESH_BYTES_PER_FACE = 72
+
+#: the mesh memory budget is this fraction of the machine's physical memory, capped below:
+#: fixed for a machine, so the same command passes or fails the same way every time
+MESH_MEMORY_FRACTION = 0.5
+MESH_MEMORY_CAP = 8 << 30
+
+#: largest squared edge accepted, in bits (float vertices give at most about 4 300 bits)
+MAX_EDGE_BITS = 100_000
+
+#: an orbit's classes may hold at most this many bits of squared edges in all (memory)
+MAX_ORBIT_BITS = 1 << 31
+
+
+def physical_memory() -> int | None:
+    """Total physical memory in bytes, or None where the system does not say."""
+    try:
+        pages, size = os.sysconf("SC_PHYS_PAGES"), os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):  # pragma: no cover - not POSIX
+        return None
+    return pages * size if pages > 0 and size > 0 else None
+
+
+def mesh_memory_budget() -> int:
+    """Bytes a refined mesh may use: half the physical memory, at most 8 GiB (2 GiB if unknown)."""
+    phys = physical_memory()
+    if phys is None:  # pragma: no cover - not POSIX
+        return 2 << 30
+    return min(int(phys * MESH_MEMORY_FRACTION), MESH_MEMORY_CAP)
 
 
 def check_int(value, what: str, lo: int, hi: int, error=InvalidInputError) -> int:
@@ -30,6 +75,8 @@ def check_int(value, what: str, lo: int, hi: int, error=InvalidInputError) -> in
     """
     if isinstance(value, bool):
         raise InvalidInputError(f"{what} must be a whole number, got {value!r}.")
+    if isinstance(value, (str, bytes)):
+        raise InvalidInputError(f"{what} must be a whole number, got {_short(value)}.")
     if not isinstance(value, int):
         try:
             f = float(value)
@@ -38,16 +85,39 @@ def check_int(value, what: str, lo: int, hi: int, error=InvalidInputError) -> in
         if f != f or f in (float("inf"), float("-inf")) or f != int(f):
             raise InvalidInputError(f"{what} must be a whole number, got {_short(value)}.")
         value = int(f)
-    if not lo <= value <= hi:
+    if value < lo:
+        raise InvalidInputError(f"{what} must be between {lo:,} and {hi:,}, got {_short(value)}.")
+    if value > hi:
         raise error(f"{what} must be between {lo:,} and {hi:,}, got {_short(value)}.")
     return value
 
 
 def check_level(level, what: str = "The level", maximum: int = MAX_COUNT_LEVEL) -> int:
-    """A refinement level in ``0 … maximum`` (``LevelTooLargeError`` above it)."""
+    """A refinement level in ``0 … maximum``: ``LevelTooLargeError`` above it,
+    ``InvalidInputError`` for a negative or non-whole level.  Costs nothing for any size."""
     if isinstance(level, int) and not isinstance(level, bool) and level > maximum:
         raise LevelTooLargeError(f"{what} must be at most {maximum:,}, got {_short(level)}.")
     return check_int(level, what, 0, maximum, error=LevelTooLargeError)
+
+
+def table_level(K: int, level: int) -> int:
+    """The last level of the table of every level that an analysis of an orbit with ``K``
+    classes keeps for ``level``: at most ``level`` and :data:`MAX_TABLE_LEVEL`, and at most
+    :data:`MAX_TABLE_DIGITS` digits of counts in all (never below level 0)."""
+    top = min(level, MAX_TABLE_LEVEL)
+    digits = 0
+    for m in range(top + 1):
+        digits += min(m + 1, K) * (m * 0.60206 + 1)  # 4^m has 0.602·m + 1 digits
+        if digits > MAX_TABLE_DIGITS:
+            return max(0, m - 1)
+    return top
+
+
+def plural(n: int, word: str, many: str | None = None) -> str:
+    """``"1 class"``, ``"2 classes"``: a count with its noun in the right number."""
+    if n == 1:
+        return f"1 {word}"
+    return f"{_short(n)} {many or (word + 'es' if word.endswith(('s', 'x', 'ch', 'sh')) else word + 's')}"
 
 
 def _short(value) -> str:

@@ -17,15 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import exact
-from .counts import require_level
+from . import exact, limits
 from .errors import LevelTooLargeError
 from .orbit import DEFAULT_MAX_CLASSES, Orbit, compute_orbit
 from .triangle import Triangle
 
-# bytes per final face: faces int32 (12) + labels int32 (4) + points float64 (~8) + work arrays
-_BYTES_PER_FACE = 48
-MAX_LEVEL = 13
+MAX_LEVEL = limits.MAX_MESH_LEVEL
 
 
 @dataclass(frozen=True)
@@ -48,31 +45,30 @@ class Mesh:
 
 
 def estimate_bytes(level: int) -> int:
-    """Peak memory that :func:`refine` needs at ``level`` (an upper estimate)."""
-    return _BYTES_PER_FACE * 4**level
+    """Peak memory that :func:`refine` needs at ``level``: an upper estimate, measured
+    (:data:`limits.MESH_BYTES_PER_FACE` bytes per final face)."""
+    return limits.MESH_BYTES_PER_FACE * 4**level
 
 
 def memory_limit() -> int:
-    """Half of the memory the system reports available (Linux), else 2 GiB."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024 // 2
-    except OSError:  # pragma: no cover - not Linux
-        pass
-    return 2 << 30
+    """The fixed memory budget of a refined mesh (:func:`limits.mesh_memory_budget`): a fraction
+    of the physical memory, not of the momentarily free memory, so a level passes or fails the
+    same way every time on one machine."""
+    return limits.mesh_memory_budget()
 
 
-def _check_memory(level: int, max_bytes: int | None) -> None:
-    limit = memory_limit() if max_bytes is None else max_bytes
-    need = estimate_bytes(int(level))
-    if level > MAX_LEVEL or need > limit:
+def check_level(level, max_bytes: int | None = None) -> int:
+    """``level`` if :func:`refine` may build it, else a clear error; no work for any size."""
+    level = limits.check_level(level, "The mesh level", limits.MAX_MESH_LEVEL)
+    limit = memory_limit() if max_bytes is None else limits.check_int(max_bytes, "max_bytes", 0, 1 << 62)
+    need = estimate_bytes(level)
+    if need > limit:
         raise LevelTooLargeError(
             f"Level {level} has {4**level:,} triangles and needs about {need / 2**20:,.0f} MiB, "
             f"more than the {limit / 2**20:,.0f} MiB allowed; choose a lower level "
             "(the per-class counts stay exact at any level)."
         )
+    return level
 
 
 def _child_roles(orbit: Orbit) -> tuple[np.ndarray, np.ndarray]:
@@ -97,8 +93,7 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
 
     Raises :class:`LevelTooLargeError` when the level would not fit in memory.
     """
-    level = require_level(level)
-    _check_memory(level, max_bytes)
+    level = check_level(level, max_bytes)
     if orbit is None:
         orbit = compute_orbit(triangle.squared_edges, max_classes)
     n = 1 << level
@@ -187,12 +182,19 @@ def _grid(level: int) -> _Grid:
 
 
 def _points(triangle: Triangle, grid: _Grid) -> np.ndarray:
+    """Grid points as the convex combinations ``(1-s-t)·v0 + s·v1 + t·v2``: every partial sum
+    is bounded by the largest coordinate, so extreme vertices (±1e308) never overflow, and the
+    corners are the vertices exactly."""
     v = np.asarray(triangle.vertices, np.float64)
-    e1, e2 = v[1] - v[0], v[2] - v[0]
     pts = np.empty((grid.s.size, 2), np.float64)
+    tmp = np.empty(grid.s.size, np.float64)
     for k in range(2):  # one coordinate at a time: broadcasting over a length-2 axis is slow
-        col = grid.s * e1[k]
-        col += grid.t * e2[k]
-        col += v[0, k]
+        col = grid.s * v[1, k]
+        np.multiply(grid.t, v[2, k], out=tmp)
+        col += tmp
+        np.subtract(1.0, grid.s, out=tmp)  # 1 - s - t is exact: s, t are dyadic, denominator 2**level
+        tmp -= grid.t
+        tmp *= v[0, k]
+        col += tmp
         pts[:, k] = col
     return pts

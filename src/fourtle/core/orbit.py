@@ -8,6 +8,7 @@ from functools import cached_property
 
 from . import exact
 from .errors import OrbitTooLongError
+from .limits import MAX_ORBIT_BITS, check_int, plural
 
 DEFAULT_MAX_CLASSES = 250_000
 
@@ -83,16 +84,27 @@ class Orbit:
 
 
 def orbit_triples(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> tuple[list[exact.Triple], int]:
-    """The distinct triples of the orbit of ``t0`` and the index where the cycle starts."""
+    """The distinct triples of the orbit of ``t0`` and the index where the cycle starts.
+
+    At most ``max_classes`` classes (the library parameter; the commands and the window use the
+    default), and fewer when the squared edges are so long that the classes would not fit in
+    memory (:data:`limits.MAX_ORBIT_BITS` bits of squared edges in all).
+    """
+    max_classes = check_int(max_classes, "max_classes", 1, 10**9)
+    bits = max(1, 3 * max(abs(x) for x in t0).bit_length())
+    cap = min(max_classes, max(1000, MAX_ORBIT_BITS // bits))
     seen: dict[exact.Triple, int] = {}
     seq: list[exact.Triple] = []
     t = exact.sort_desc(*t0)
     f = exact.next_class
     while t not in seen:
-        if len(seq) >= max_classes:
+        if len(seq) >= cap:
+            why = ("the cap set by the library parameter max_classes" if cap == max_classes else
+                   "as many as fit in memory with squared edges this long")
             raise OrbitTooLongError(
-                f"This triangle has more than {max_classes:,} dissimilar classes (it is nearly "
-                "degenerate); raise the cap (max_classes) to compute them all."
+                f"This triangle has more than {plural(cap, 'dissimilar class', 'dissimilar classes')}, "
+                f"the most fourtle analyses ({why}): it is too close to degenerate to analyse all "
+                "its classes; choose a less flat triangle."
             )
         seen[t] = len(seq)
         seq.append(t)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterable, Sequence
 
-from . import exact
+from . import exact, limits
 from .errors import DegenerateTriangleError, InvalidInputError
 
 Point = tuple[float, float]
@@ -63,7 +63,13 @@ class Triangle:
                 if fv.denominator != 1:
                     raise InvalidInputError(f"Squared edges must be integers, got {v!r}.")
                 v = int(fv)
-            vals.append(int(v))
+            v = int(v)
+            if v.bit_length() > limits.MAX_EDGE_BITS:
+                raise InvalidInputError(
+                    f"A squared edge may have at most {limits.MAX_EDGE_BITS:,} bits (about "
+                    f"{int(limits.MAX_EDGE_BITS * 0.30103):,} digits); got {limits._short(v)}."
+                )
+            vals.append(v)
         t = exact.sort_desc(*vals)
         exact.check_nondegenerate(*t)
         t = exact.reduce_triple(t)
@@ -90,7 +96,8 @@ class Triangle:
             raise InvalidInputError(f"A triangle has three angles; {len(angles_deg)} were given.")
         vals = []
         for v in angles_deg:
-            f = Fraction(v) if isinstance(v, int) and not isinstance(v, bool) else exact.to_fraction(v, "angle")
+            exact_type = isinstance(v, (int, Fraction)) and not isinstance(v, bool)
+            f = Fraction(v) if exact_type else exact.to_fraction(v, "angle")
             if f <= 0:
                 raise InvalidInputError(f"Every angle must be positive; {exact._short(v)} is not.")
             vals.append(f)
