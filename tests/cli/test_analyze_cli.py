@@ -207,3 +207,21 @@ def test_csv_is_written_only_once_the_whole_table_is_known(capsys, monkeypatch):
     monkeypatch.setitem(tables._ROWS, "counts", lambda a: list(broken(a)))
     code, out, err = run(capsys, "analyze", "--preset", "T1", "--csv", "counts")
     assert code == 2 and out == "" and "half-way" in err
+
+
+def test_levels_above_the_table_print_exact_counts(capsys):
+    from fourtle.core.limits import MAX_COUNT_LEVEL, MAX_TABLE_LEVEL
+
+    code, out, err = run(capsys, "analyze", "--preset", "T1", "--level", "7200", "--json")
+    assert code == 0, err
+    d = json.loads(out)["counts"]
+    assert d["level"] == 7200 and len(d["levels"]) == MAX_TABLE_LEVEL + 1
+    assert sum(d["at_level"]) == 4**7200 and len(str(d["at_level"][13])) > 4300  # past Python's default limit
+    code, out, err = run(capsys, "analyze", "--preset", "T1", "--level", str(MAX_COUNT_LEVEL), "--csv", "counts")
+    assert code == 0, err
+    last = out.splitlines()[-1].split(",")
+    assert last[0] == str(MAX_COUNT_LEVEL) and int(last[1]) == 4**MAX_COUNT_LEVEL == sum(map(int, last[2:17]))
+    code, out, err = run(capsys, "analyze", "--preset", "T4", "--level", "7200")
+    assert code == 0, err
+    at = [int(ln.split("=")[1]) for ln in out.splitlines() if ln.startswith("    t") and " = " in ln]
+    assert "the counts at level 7,200 follow" in out and len(at) == 4 and sum(at) == 4**7200
