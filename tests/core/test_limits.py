@@ -54,7 +54,7 @@ def test_mesh_budget_is_fixed_and_follows_physical_memory():
 
 
 _PEAK = """
-import resource, sys
+import sys
 from fourtle import preset, refine
 from fourtle.core.mesh import estimate_bytes
 t = preset(sys.argv[1]); L = int(sys.argv[2])
@@ -62,7 +62,10 @@ refine(t, 2)
 with open("/proc/self/statm") as f:
     base = int(f.read().split()[1]) * 4096
 m = refine(t, L, max_bytes=1 << 40)
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+# VmHWM: this process's peak RSS since exec (getrusage's maxrss would include the parent's
+# RSS at fork time, as Linux carries it over exec)
+with open("/proc/self/status") as f:
+    peak = next(int(line.split()[1]) * 1024 for line in f if line.startswith("VmHWM:"))
 print(peak - base, estimate_bytes(L))
 """
 
