@@ -7,7 +7,7 @@ import pytest
 
 from fourtle.core import exact
 from fourtle.core.atlas import CLAIM_KEYS
-from fourtle.core.audit import KIND_FRACTIONS, run_audit, sample_triangles
+from fourtle.core.audit import KIND_FRACTIONS, MAX_SAMPLES, run_audit, sample_triangles
 from fourtle.core.bounds import evaluate
 from fourtle.core.errors import InvalidInputError
 from fourtle.core.orbit import compute_orbit
@@ -113,3 +113,18 @@ def test_bad_arguments_are_clear_errors(kw):
     args = {"samples": 10, "seed": 0, **kw}
     with pytest.raises(InvalidInputError):
         run_audit(args.pop("samples"), args.pop("seed"), **args)
+
+
+@pytest.mark.parametrize("n", range(1, 13))
+def test_every_small_sample_count_works(n):
+    # kinds with a share that rounds to no sample used to fail ("need at least one array")
+    r = run_audit(samples=n, crosscheck=3, confirm=2)
+    assert r.samples == n and sum(r.kinds.values()) == n
+    assert all(c.tested <= n for c in r.claims.values())
+
+
+@pytest.mark.parametrize("bad", [0, -1, 10**5000, 2.5, True, MAX_SAMPLES + 1], ids=["0", "-1", "1e5000", "2.5", "True", "max+1"])
+def test_sample_count_bounds_are_checked_up_front(bad):
+    with pytest.raises(InvalidInputError) as e:
+        run_audit(samples=bad)
+    assert len(str(e.value)) < 200

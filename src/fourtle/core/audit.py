@@ -26,6 +26,7 @@ from . import bounds as _bounds
 from . import exact
 from .atlas import CLAIM_KEYS, CancelFn, ProgressFn, evaluate_triples
 from .errors import InvalidInputError
+from .limits import _short, check_int
 from .orbit import compute_orbit
 from .triangle import Triangle
 
@@ -85,7 +86,7 @@ def sample_triangles(n: int, seed: int) -> Samples:
         return X[ok], Y[ok]
 
     def draw(gen, count):
-        xs, ys = [], []
+        xs, ys = [np.empty(0, np.int64)], [np.empty(0, np.int64)]  # a kind may get no samples
         got = 0
         while got < count:
             X, Y = keep(*gen(2 * (count - got) + 16))
@@ -287,10 +288,8 @@ def _counterexample(samples: Samples, i: int, key: str, severity: float, max_cla
 
 def _check(n: int, name: str, lo: int, hi: int) -> int:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        raise InvalidInputError(f"{name} must be a whole number, got {n!r}.")
-    if not lo <= n <= hi:
-        raise InvalidInputError(f"{name} must be between {lo:,} and {hi:,}, got {n:,}.")
-    return int(n)
+        raise InvalidInputError(f"{name} must be a whole number, got {_short(n)}.")
+    return check_int(int(n), name, lo, hi)  # never formats a huge number in full
 
 
 def run_audit(samples: int = 10_000, seed: int = 0, *, max_classes: int = DEFAULT_MAX_CLASSES,
@@ -306,6 +305,8 @@ def run_audit(samples: int = 10_000, seed: int = 0, *, max_classes: int = DEFAUL
     n = _check(samples, "The number of samples", 1, MAX_SAMPLES)
     seed = _check(seed, "The seed", 0, 2**63 - 1)
     max_classes = _check(max_classes, "max_classes", 1, 10**7)
+    confirm = _check(confirm, "confirm", 0, MAX_SAMPLES)
+    crosscheck = _check(crosscheck, "crosscheck", 0, MAX_SAMPLES)
     s = sample_triangles(n, seed)
     r = evaluate_triples(s.a, s.b, s.c, max_classes=max_classes, cancel=cancel)
     if progress is not None:
