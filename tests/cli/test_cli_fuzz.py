@@ -71,7 +71,7 @@ def _bad_sessions(d) -> list[str]:
     put("binary.json", b"\xff\xfe\x00\x01")
     put("deep.json", head + b'"level": 1, "view_options": {"a": ' + b"[" * 900 + b"]" * 900 + b"}}")
     put("deeper.json", b"[" * 50_000 + b"]" * 50_000)
-    put("bigint.json", head + b'"level": 1' + b"0" * 5000 + b"}")
+    put("bigint.json", head + b'"level": 1' + b"0" * 40000 + b"}")
     put("bigcoord.json", head.replace(b"[0, 1]]", b"[0, 1" + b"0" * 400 + b"]]") + b'"level": 1}')
     put("level.json", head + b'"level": 100000}')
     put("edges.json", head + b'"level": 1, "edge_squares": [2, 1, 2]}')

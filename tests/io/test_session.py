@@ -290,10 +290,10 @@ def _with(text_value: str) -> bytes:
 
 
 @pytest.mark.parametrize("data, msg", [
-    (_with('"level": 1' + "0" * 5000), "a whole number of 5,001 digits"),
+    (_with('"level": 1' + "0" * 40000), "a whole number of 40,001 digits"),
     (_with('"level": 1' + "0" * 400), "\"level\" must be at most 10,000, got a number of about 401 digits"),
     (_with('"level": 6, "selected_class": 1' + "0" * 400), "\"selected_class\" must be a class index"),
-    (_with('"level": 6, "edge_squares": [1' + "0" * 2000 + ', 1, 1]'), "digits"),
+    (_with('"level": 6, "edge_squares": [1' + "0" * 31000 + ', 1, 1]'), "digits"),
     (b'{"format": "fourtle-session", "version": 1, "vertices": [[0, 0], [1, 0], [0, 1' + b"0" * 400
      + b']], "level": 6}', "vertex 3 has a coordinate too large for a float"),
     (_with('"level": 6, "view_options": {"a": ' + "[" * 900 + "]" * 900 + "}"), "nested more than 32 levels"),
@@ -315,3 +315,18 @@ def test_session_level_holds_the_commands_limits(tmp_path):
     Session(preset("T1"), MAX_COUNT_LEVEL)
     with pytest.raises(SessionError, match="at most 10,000"):
         Session(preset("T1"), MAX_COUNT_LEVEL + 1)
+
+
+def test_exact_edges_with_thousands_of_digits_round_trip(tmp_path):
+    import sys
+
+    a = 10**5000
+    t = Triangle.from_squared_edges(a + 2, a + 1, a)  # nearly equilateral, gcd 1
+    old = sys.get_int_max_str_digits()
+    sys.set_int_max_str_digits(4300)  # Python's default, whatever an earlier test set
+    try:
+        save_session(tmp_path / "e.json", Session(t, 2))
+        back = load_session(tmp_path / "e.json")
+    finally:
+        sys.set_int_max_str_digits(old)
+    assert back.triangle.edge_squares == t.edge_squares

@@ -46,6 +46,7 @@ from ..core import limits
 from ..core.errors import FourtleError
 from ..core.triangle import Triangle
 from .atomic import atomic_write_text, remove_stale_temp_files
+from .tables import exact_int_text
 
 FORMAT = "fourtle-session"
 VERSION = 1
@@ -53,8 +54,9 @@ VERSION = 1
 MAX_FILE_BYTES = 16 * 2**20
 # the same limit as `fourtle analyze --level`: a hand-edited 10**9 is refused, not run for hours
 MAX_LEVEL = limits.MAX_COUNT_LEVEL
-# the squared edges of float vertices have at most ~1 270 digits (coordinates 2**-1074 … 2**1024)
-MAX_INT_DIGITS = 1_500
+# the largest squared edge the core accepts (limits.MAX_EDGE_BITS), in decimal digits; float
+# vertices give at most ~1 270 (coordinates 2**-1074 … 2**1024)
+MAX_INT_DIGITS = int(limits.MAX_EDGE_BITS * 0.30103) + 2
 # a session is three levels deep; the window's options a few more
 MAX_DEPTH = 32
 
@@ -84,7 +86,7 @@ class Session:
         # private copy: later changes to the caller's dict do not leak into a frozen session
         object.__setattr__(self, "view_options", copy.deepcopy(dict(self.view_options)))
         for e in self.triangle.edge_squares:
-            if e.bit_length() > MAX_INT_DIGITS * 3.3:
+            if e.bit_length() > limits.MAX_EDGE_BITS:
                 raise SessionError("Invalid session: the triangle's exact squared edges are too large to store.")
 
     @property
@@ -111,7 +113,9 @@ def shape_check(vertices, edges) -> str:
     SHA-256 of ``json.dumps([[[x, y], …], [a, b, c]])`` (floats as ``repr``).  It catches a
     changed digit, not a deliberate forgery."""
     doc = [[[float(x), float(y)] for x, y in vertices], [int(e) for e in edges]]
-    return hashlib.sha256(json.dumps(doc).encode("ascii")).hexdigest()[:16]
+    with exact_int_text():
+        text = json.dumps(doc)
+    return hashlib.sha256(text.encode("ascii")).hexdigest()[:16]
 
 
 def encode_window_state(data: bytes) -> str:
@@ -126,8 +130,9 @@ def decode_window_state(text: str) -> bytes:
 # ---------------------------------------------------------------------------------- writing
 def session_text(session: Session) -> str:
     """The file's text: one top-level key per line, readable and diffable by hand."""
-    doc = session.to_json()
-    lines = [f" {json.dumps(k)}: {json.dumps(v, ensure_ascii=False, allow_nan=False)}" for k, v in doc.items()]
+    with exact_int_text():  # exact edges may have more digits than Python prints by default
+        doc = session.to_json()
+        lines = [f" {json.dumps(k)}: {json.dumps(v, ensure_ascii=False, allow_nan=False)}" for k, v in doc.items()]
     return "{\n" + ",\n".join(lines) + "\n}\n"
 
 
@@ -170,7 +175,8 @@ def load_session(path: str | os.PathLike) -> Session:
     except UnicodeDecodeError:
         raise fail("it is not a text (UTF-8) file") from None
     try:
-        doc = json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
+        with exact_int_text():  # _parse_int bounds the digits
+            doc = json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
     except _NonFinite as e:
         raise fail(f"it contains {e.args[0]}, which is not a finite number") from None
     except _TooLong as e:
