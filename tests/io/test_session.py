@@ -330,3 +330,18 @@ def test_exact_edges_with_thousands_of_digits_round_trip(tmp_path):
     finally:
         sys.set_int_max_str_digits(old)
     assert back.triangle.edge_squares == t.edge_squares
+
+
+def test_a_shape_too_thin_for_float_vertices_keeps_its_exact_edges(tmp_path):
+    a = 10**700
+    t = Triangle.from_squared_edges(a + 7, a, 5)  # its float layout is collinear
+    with pytest.raises(FourtleError):
+        Triangle.from_vertices(t.vertices)
+    save_session(tmp_path / "n.json", Session(t, 2))
+    back = load_session(tmp_path / "n.json").triangle
+    assert back.edge_squares == t.edge_squares and back.vertices == t.vertices
+    doc = json.loads((tmp_path / "n.json").read_text())
+    doc["edge_squares"][2] = 6  # without a matching digest the collinear vertices are refused
+    (tmp_path / "n.json").write_text(json.dumps(doc))
+    with pytest.raises(SessionError, match="degenerate"):
+        load_session(tmp_path / "n.json")

@@ -267,13 +267,22 @@ def _from_document(doc: Any, fail) -> Session:
     tname = doc.get("name")
     if tname is not None and not isinstance(tname, str):
         raise fail(f"\"name\" must be a text or null, found {_kind(tname)}")
+    floats = tuple((float(x), float(y)) for x, y in verts)
     try:
-        triangle = Triangle.from_vertices([(float(x), float(y)) for x, y in verts], name=tname)
+        triangle = Triangle.from_vertices(floats, name=tname)
     except OverflowError:
         raise fail("a vertex coordinate is too large") from None
     except FourtleError as e:
-        raise fail(f"the saved triangle is unusable: {_sentence(e)}") from None
-    if doc.get("edge_squares") is not None:
+        # a shape far thinner than floats can draw (exact edges from angles or integers) lays out
+        # as collinear floats; its exact edges, vouched for by the digest, are still the triangle
+        check, edges = doc.get("shape_check"), doc.get("edge_squares")
+        if not (check is not None and edges is not None and _is_int_triple(edges)
+                and check == shape_check(floats, edges)):
+            raise fail(f"the saved triangle is unusable: {_sentence(e)}") from None
+        triangle = None
+    if triangle is None:
+        triangle = _exact_edges_only(floats, doc["edge_squares"], tname, fail)
+    elif doc.get("edge_squares") is not None:
         triangle = _with_exact_edges(triangle, doc["edge_squares"], doc.get("shape_check"), fail)
     elif doc.get("shape_check") is not None:  # the digest vouches for edges that are gone
         raise fail("it has a \"shape_check\" but no \"edge_squares\" (remove both to use the vertices as they are)")
@@ -317,6 +326,26 @@ def _with_exact_edges(triangle: Triangle, edges: Any, check: Any, fail) -> Trian
             raise fail("\"edge_squares\" does not match the vertices exactly (were they edited? "
                        "remove \"edge_squares\" to use the vertices exactly as they are)")
     return Triangle(triangle.vertices, reduced, triangle.name)
+
+
+def _is_int_triple(edges: Any) -> bool:
+    return isinstance(edges, list) and len(edges) == 3 and all(_is_int(e) for e in edges)
+
+
+def _exact_edges_only(floats, edges: list[int], name, fail) -> Triangle:
+    """The saved exact edges with vertices that only draw them (too thin for floats)."""
+    from ..core import exact
+
+    try:
+        exact.check_nondegenerate(*edges)
+        t = Triangle.from_squared_edges(*edges)
+    except FourtleError as e:
+        raise fail(f"\"edge_squares\" is unusable: {_sentence(e)}") from None
+    g = math.gcd(*edges)
+    reduced = tuple(e // g for e in edges)
+    if sorted(reduced) != sorted(t.edge_squares):  # pragma: no cover - from_squared_edges reduces by the gcd
+        raise fail("\"edge_squares\" is unusable")
+    return Triangle(floats, reduced, name)
 
 
 def _close(got: tuple[int, ...], want: tuple[int, ...], rel: int = 10**9) -> bool:
