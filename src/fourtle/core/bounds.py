@@ -91,7 +91,8 @@ def printed_algorithms_float(gamma: float, beta: float, alpha: float, max_iter: 
         if len(runs) >= max_iter:
             return PrintedAlgorithms(None, None, runs, last, terminated=False)
         a, b, g = sorted((last[2], last[1], last[0]))
-        phi = math.cos(b) * math.sin(g) / math.sin(a)
+        sa = math.sin(a)
+        phi = math.cos(b) * math.sin(g) / sa if sa > 0 else math.inf
         if not math.isfinite(phi):  # sin α below float precision: the printed steps have no value
             return PrintedAlgorithms(None, None, runs, last, terminated=False)
         U += math.ceil(phi) - 1

@@ -62,7 +62,7 @@ def strip_construction(orbit: Orbit, max_triangles: int = 2000) -> Strip:
     triples = orbit.triples[:max_triangles]
     a, b, c = triples[0]
     # t_0: P end of longest+second, Q other end of longest, X apex; shortest edge QX on y = 0
-    la, lc = 1.0, math.sqrt(c / a)
+    la, lc = 1.0, exact.sqrt_ratio(c, a)  # from the integers: no underflow for needles
     beta = orbit.classes[0].angles[1]  # angle at Q, between QP (longest) and QX (shortest)
     Q = np.array([0.0, 0.0])
     X = np.array([lc, 0.0])
@@ -99,7 +99,9 @@ def _run(first: int, last: int, t: exact.Triple, v) -> Run:
     a, b, c = t
     base_vec = X - Q  # the shortest edge
     base = float(np.hypot(*base_vec))
-    d = base_vec / base
+    # a shortest edge below the float range (a needle of angle < 1e-308) has no direction of its
+    # own: draw the run along the x-axis rather than divide by zero
+    d = base_vec / base if base > 0 else np.array([1.0, 0.0])
     nrm = np.array([-d[1], d[0]])
     if np.dot(P - Q, nrm) < 0:
         nrm = -nrm
@@ -107,6 +109,6 @@ def _run(first: int, last: int, t: exact.Triple, v) -> Run:
     proj = float(abs(np.dot(P - Q, d)))
     if np.dot(P - Q, d) < 0:
         d = -d
-    phi = (a + c - b) / (2 * c)
+    phi = exact.ratio(a + c - b, 2 * c)  # inf past the float range, never OverflowError
     return Run(first, last, (float(Q[0]), float(Q[1])), (float(d[0]), float(d[1])),
                (float(nrm[0]), float(nrm[1])), height, base, proj, phi)

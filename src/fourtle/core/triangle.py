@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import sys
 from dataclasses import dataclass
@@ -105,12 +106,12 @@ class Triangle:
         g, b, a = sorted((float(v * 180 / total) for v in vals), reverse=True)  # correctly rounded
         if g == b == a:
             return cls.from_squared_edges(1, 1, 1, name=name)
-        if a == 0.0:  # below the smallest float once rescaled
-            raise DegenerateTriangleError(
-                "The smallest angle is too small next to the others to lay the triangle out in floating "
-                "point; give the vertices or the squared edges instead."
-            )
         rad = math.radians
+        if rad(a) / 2 < sys.float_info.min:  # below the normal floats once rescaled: no precision left
+            raise DegenerateTriangleError(
+                f"The smallest angle ({a:.3g}°) is too small next to the others to lay the triangle out "
+                "in floating point; give the vertices or the squared edges instead."
+            )
         if g == b:  # the two largest equal: isosceles with the shortest edge as base
             x, y = 0.5, 0.5 / math.tan(rad(a) / 2)  # from the small angle: exact near 0°
         elif b == a:  # the two smallest equal: isosceles on the longest edge
@@ -161,6 +162,7 @@ class Triangle:
     def edge_lengths(self) -> tuple[float, float, float]:
         """Float length of the edge opposite each vertex, from the float vertices."""
         p = self.vertices
+        # inf when an edge is longer than the largest float (vertices near ±1.8e308)
         return tuple(math.dist(p[(k + 1) % 3], p[(k + 2) % 3]) for k in range(3))  # type: ignore[return-value]
 
     def longest_edge(self) -> tuple[int, int]:
@@ -175,14 +177,16 @@ class Triangle:
 
     def with_vertex(self, k: int, point: Sequence[float]) -> "Triangle":
         """A new triangle with vertex ``k`` moved to ``point`` (raises if degenerate)."""
-        pts = list(self.vertices)
-        pts[k] = (float(point[0]), float(point[1]))
+        if isinstance(k, bool) or k not in (0, 1, 2):
+            raise InvalidInputError(f"A triangle has vertices 0, 1 and 2; got {exact._short(k)}.")
+        pts: list = list(self.vertices)
+        pts[k] = point  # checked by from_vertices like any typed vertex
         return Triangle.from_vertices(pts)
 
 
 def _three_points(vertices: Iterable[Sequence[float]]) -> list[Point]:
-    try:
-        pts = [tuple(p) for p in vertices]
+    try:  # at most 4 items of at most 3 numbers are read: a huge iterable is refused, not consumed
+        pts = [tuple(itertools.islice(p, 3)) for p in itertools.islice(iter(vertices), 4)]
     except TypeError:
         raise InvalidInputError("Vertices must be three (x, y) pairs.") from None
     if len(pts) != 3 or any(len(p) != 2 for p in pts):
