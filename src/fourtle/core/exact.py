@@ -102,6 +102,7 @@ def check_nondegenerate(a: int, b: int, c: int) -> None:
 
 #: the smallest positive float: an angle below it is reported as this, never as 0
 TINIEST = math.ulp(0.0)
+_NORMAL_MIN = 2.2250738585072014e-308  # sys.float_info.min
 
 
 def sqrt_ratio(n: int, d: int) -> float:
@@ -141,7 +142,15 @@ def _atan2_exact(d: int, x: int) -> float:
     """
     if x == 0:
         return math.pi / 2
-    t = math.atan(sqrt_ratio(d, x * x))
+    x2 = x * x
+    try:
+        tan2 = d / x2  # int/int is correctly rounded, also for huge integers
+    except OverflowError:
+        tan2 = math.inf
+    # the float square root is as accurate while tan² is a normal float; past that range the
+    # tangent itself is formed from the integers (tan² would underflow for angles < 1e-154)
+    tan = math.sqrt(tan2) if _NORMAL_MIN <= tan2 < math.inf else sqrt_ratio(d, x2)
+    t = math.atan(tan)
     if t == 0.0:
         t = TINIEST
     return t if x > 0 else math.pi - t
