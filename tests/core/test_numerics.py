@@ -123,3 +123,36 @@ def test_ri_bound_of_a_needle_is_its_exact_huge_integer():
     # (gamma0 - pi/3)/alpha0 + 1 with gamma0 ~ pi: about (2pi/3)/2e-200
     assert ri == pytest.approx((a.classes[0].angles[0] - math.pi / 3) / alpha, rel=1e-12)
     assert a.bounds["ri_bound"].holds
+
+
+def _bracket_ok(theta: float, d: int, x: int, rel: float = 1e-12) -> bool:
+    """tan(θ(1-rel))² <= d/x² <= tan(θ(1+rel))², decided exactly on rationals."""
+    lo, hi = math.tan(theta * (1 - rel)), math.tan(theta * (1 + rel))
+    return Fraction(lo) ** 2 <= Fraction(d, x * x) <= Fraction(hi) ** 2
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=300, deadline=None, database=None, derandomize=True)
+@given(st.floats(-0.5, 1.5), st.floats(1e-300, 10), st.integers(-320, 300), st.integers(-320, 300))
+def test_angles_are_accurate_for_every_scale(x, y, ex, ey):
+    # apex (x·10^ex, y·10^ey) over the edge [0, 1]: angles from 1e-600 to pi, integers of thousands of bits
+    px, py = x * 10.0**ex, y * 10.0**ey
+    if not (math.isfinite(px) and math.isfinite(py)) or py == 0:
+        return
+    try:
+        t = Triangle.from_vertices([(0, 0), (1, 0), (px, py)])
+    except FourtleError:
+        return
+    a, b, c = t.squared_edges
+    d = exact.area16(a, b, c)
+    for theta, xx in zip(t.angles, (b + c - a, a + c - b, a + b - c)):
+        assert theta > 0
+        if xx == 0:
+            assert theta == math.pi / 2
+        elif theta >= 1e-300 and abs(theta - math.pi / 2) > 1e-6 and (xx > 0 or math.pi - theta > 1e-3):
+            small = theta if xx > 0 else math.pi - theta  # atan(√d/|x|); an obtuse one is checked
+            # through its supplement only where that keeps its precision (the sum checks the rest)
+            assert _bracket_ok(small, d, abs(xx)), (px, py, t.angles)
+    assert abs(sum(t.angles) - math.pi) <= 1e-15 * math.pi
