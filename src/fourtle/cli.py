@@ -21,6 +21,7 @@ COMMANDS = {
     "shot": "shot",
     "mesh": "mesh",
     "export": "export",
+    "figures": "figures",
 }
 
 
