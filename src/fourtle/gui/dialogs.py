@@ -27,8 +27,9 @@ class ExactEntryDialog(QtWidgets.QDialog):
     while the input is not a triangle.
     """
 
-    def __init__(self, triangle: Triangle, parent: QtWidgets.QWidget | None = None):
+    def __init__(self, triangle: Triangle, parent: QtWidgets.QWidget | None = None, level: int = 0):
         super().__init__(parent)
+        self._level = level
         self.setWindowTitle("Enter the triangle exactly")
         self._result: Triangle | None = None
         self.tabs = QtWidgets.QTabWidget()
@@ -82,12 +83,28 @@ class ExactEntryDialog(QtWidgets.QDialog):
 
     def accept(self) -> None:
         try:
-            self._result = self._build()
-        except (FourtleError, ValueError, ZeroDivisionError) as e:
-            msg = str(e) if isinstance(e, FourtleError) else "Every field must be a number, e.g. 0.25 or 1/4."
-            self.error.setText(msg)
-            return
+            t = self._build()
+        except FourtleError as e:
+            return self._refuse(str(e))
+        except (ValueError, ZeroDivisionError, OverflowError, ArithmeticError):
+            return self._refuse("Every field must be a number, e.g. 0.25 or 1/4.")
+        # the window analyses what it is given: refuse here, in the dialog, what it cannot analyse
+        try:
+            from ..core.analysis import analyze
+            from .document import MAX_CLASSES
+
+            analyze(t, self._level, max_classes=MAX_CLASSES)
+        except FourtleError as e:
+            return self._refuse(str(e))
+        except Exception as e:  # noqa: BLE001 - shown to the user; the window keeps its triangle
+            return self._refuse(f"fourtle cannot analyse this triangle ({type(e).__name__}: {e}).")
+        self._result = t
         super().accept()
+
+    def _refuse(self, message: str) -> None:
+        """Keep the dialog open with ``message`` under the fields."""
+        self._result = None
+        self.error.setText(message)
 
 
 class AboutDialog(QtWidgets.QMessageBox):

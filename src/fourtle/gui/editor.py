@@ -16,6 +16,43 @@ VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
 
 
+#: the widest range handed to pyqtgraph: it computes widths, paddings and pixel sizes of a range,
+#: and those must stay finite (a triangle at 1e308 would give inf and "Cannot set range")
+MAX_RANGE = 1e300
+
+
+def _span(lo: np.ndarray, hi: np.ndarray) -> float:
+    """The larger side of the box ``lo … hi``, finite (halves first, so ±1e308 do not overflow)."""
+    half = max(hi[0] / 2 - lo[0] / 2, hi[1] / 2 - lo[1] / 2)
+    return 2 * float(min(half, MAX_RANGE / 2)) if math.isfinite(half) else MAX_RANGE
+
+
+def safe_range(lo: float, hi: float, pad: float) -> tuple[float, float]:
+    """``(lo - pad, hi + pad)`` as a range pyqtgraph can hold: finite, non-empty, at most
+    :data:`MAX_RANGE` wide (a triangle wider than that is shown around its centre)."""
+    lo, hi, pad = float(lo), float(hi), float(pad)
+    centre = lo / 2 + hi / 2
+    half = min((hi / 2 - lo / 2) + pad, MAX_RANGE / 2)
+    if not math.isfinite(centre):
+        centre = 0.0
+    # a range narrower than the floats near its centre can resolve is empty to pyqtgraph
+    half = max(half, abs(centre) * 1e-12, 1e-300)
+    centre = max(-1e307, min(1e307, centre))
+    return centre - half, centre + half
+
+
+def _unit(a: np.ndarray) -> np.ndarray:
+    """``a`` scaled to length 1; zeros when it has no finite direction (zero, inf or NaN)."""
+    with np.errstate(all="ignore"):
+        n = np.hypot(*a)
+        if not math.isfinite(n) or n <= 0:
+            m = np.max(np.abs(a)) if np.all(np.isfinite(a)) else 0.0
+            if m > 0:  # a finite vector whose length overflows: scale it first
+                return _unit(a / m)
+            return np.zeros(2)
+        return a / n
+
+
 class VertexHandle(pg.TargetItem):
     """A vertex the user drags; it reports start, moves and finish, and never moves itself.
 
@@ -181,29 +218,34 @@ class TriangleEditor(QtWidgets.QWidget):
             return
         _, _, x = t.roles()
         o = v[x]
-        a, b = v[(x + 1) % 3] - o, v[(x + 2) % 3] - o
-        r = 0.25 * min(np.hypot(*a), np.hypot(*b))
-        t0, t1 = math.atan2(a[1], a[0]), math.atan2(b[1], b[0])
-        d = (t1 - t0 + math.pi) % (2 * math.pi) - math.pi
-        th = t0 + np.linspace(0, d, 40)
-        self._arc.setData(o[0] + r * np.cos(th), o[1] + r * np.sin(th))
+        with np.errstate(all="ignore"):
+            a, b = v[(x + 1) % 3] - o, v[(x + 2) % 3] - o
+            r = 0.25 * min(np.hypot(*a), np.hypot(*b))
+            if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b)) and math.isfinite(r)):
+                self._arc.setData([], [])  # beyond the floats (coordinates near 1e308)
+                return
+            t0, t1 = math.atan2(a[1], a[0]), math.atan2(b[1], b[0])
+            d = (t1 - t0 + math.pi) % (2 * math.pi) - math.pi
+            th = t0 + np.linspace(0, d, 40)
+            xs, ys = o[0] + r * np.cos(th), o[1] + r * np.sin(th)
+        self._arc.setData(xs, ys)
 
     def _recentre(self, v: np.ndarray, force: bool = False) -> None:
-        lo, hi = v.min(0), v.max(0)
-        size = max(hi - lo)
-        vr = self.vb.viewRange()
-        inside = (vr[0][0] <= lo[0] and hi[0] <= vr[0][1] and vr[1][0] <= lo[1] and hi[1] <= vr[1][1])
-        view_size = max(vr[0][1] - vr[0][0], vr[1][1] - vr[1][0])
-        if inside and size > 0.4 * view_size and not force:
-            return  # a nudge or an undo nearby: keep the user's view still
+        with np.errstate(all="ignore"):  # coordinates near the float limits: checked below instead
+            lo, hi = v.min(0), v.max(0)
+            size = max(hi - lo)
+            vr = self.vb.viewRange()
+            inside = (vr[0][0] <= lo[0] and hi[0] <= vr[0][1] and vr[1][0] <= lo[1] and hi[1] <= vr[1][1])
+            view_size = max(vr[0][1] - vr[0][0], vr[1][1] - vr[1][0])
+            if inside and size > 0.4 * view_size and not force and math.isfinite(size):
+                return  # a nudge or an undo nearby: keep the user's view still
         # room for the vertex labels, which are wider than tall
-        px, py = 0.4 * size, 0.14 * size
-        self.vb.setRange(xRange=(lo[0] - px, hi[0] + px), yRange=(lo[1] - py, hi[1] + py), padding=0)
+        self.vb.setRange(xRange=safe_range(lo[0], hi[0], 0.4 * _span(lo, hi)),
+                         yRange=safe_range(lo[1], hi[1], 0.14 * _span(lo, hi)), padding=0)
         self._user_view = False
 
     def _place_labels(self, *_):
         v = np.asarray(self._vertices, float)
-        c = v.mean(0)
         px, py = self.vb.viewPixelSize() if self.vb.width() > 0 else (1e-3, 1e-3)
         if not (np.isfinite(px) and np.isfinite(py)) or px <= 0 or py <= 0:
             px = py = 1e-3
@@ -212,36 +254,42 @@ class TriangleEditor(QtWidgets.QWidget):
         angles = t.vertex_angles_deg if valid else (float("nan"),) * 3
         lengths = t.edge_lengths if valid else (float("nan"),) * 3
         p, q, x = t.roles() if valid else (-1, -1, -1)
-        scr = v / np.array([px, py])  # screen pixels: directions measured as the user sees them
         angle_labels, edge_labels = [], []
-        for k in range(3):
-            # outside the triangle along the external bisector, so labels of two vertices that
-            # are close on screen (a flat triangle) go to opposite sides
-            u = scr[(k + 1) % 3] - scr[k]
-            w = scr[(k + 2) % 3] - scr[k]
-            d = -(u / (np.hypot(*u) or 1) + w / (np.hypot(*w) or 1))
-            if np.hypot(*d) < 1e-6:
-                d = scr[k] - scr.mean(0)
-            d /= np.hypot(*d) or 1.0
-            off = d * np.array([48, 16])  # labels are wide and short
-            txt = f"{VERTEX_NAMES[k]}  {angles[k]:.3f}°" if valid else VERTEX_NAMES[k]
-            angle_labels.append((v[k, 0] + off[0] * px, v[k, 1] + off[1] * py, txt, "#000000", True, 11.0,
-                                 k == self.selected_vertex))
-            i, j = (k + 1) % 3, (k + 2) % 3
-            mid = (v[i] + v[j]) / 2
-            e = v[j] - v[i]
-            nrm = np.array([-e[1] / py, e[0] / px])
-            nrm /= np.hypot(*nrm) or 1.0
-            if np.dot(nrm, [(mid - c)[0] / px, (mid - c)[1] / py]) < 0:
-                nrm = -nrm
-            longest = valid and {i, j} == {p, q}
-            # an edge shorter on screen than its label would hide a vertex label: the info line
-            # above the plot lists every length anyway
-            on_screen = np.hypot(*(scr[j] - scr[i]))
-            if valid and on_screen > 90:
-                edge_labels.append((mid[0] + nrm[0] * 14 * px, mid[1] + nrm[1] * 14 * py,
-                                    f"{lengths[k]:.4g}{' (longest)' if longest else ''}",
-                                    style.OBTUSE if longest else "#333333", False, 10.0))
+        # coordinates near the float limits overflow on the way to pixels: every direction is
+        # checked and replaced when it is not finite, so nothing warns and nothing NaN is drawn
+        with np.errstate(all="ignore"):
+            c = (v / 3).sum(0)
+            scr = (v - c) / np.array([px, py])  # screen pixels: directions measured as the user sees them
+            for k in range(3):
+                # outside the triangle along the external bisector, so labels of two vertices that
+                # are close on screen (a flat triangle) go to opposite sides
+                u = _unit(scr[(k + 1) % 3] - scr[k])
+                w = _unit(scr[(k + 2) % 3] - scr[k])
+                d = _unit(-(u + w))
+                if not d.any():
+                    d = _unit(scr[k])
+                if not d.any():
+                    d = np.array([0.0, 1.0])
+                off = d * np.array([48, 16])  # labels are wide and short
+                txt = f"{VERTEX_NAMES[k]}  {angles[k]:.3f}°" if valid else VERTEX_NAMES[k]
+                lx, ly = v[k, 0] + off[0] * px, v[k, 1] + off[1] * py
+                if math.isfinite(lx) and math.isfinite(ly):
+                    angle_labels.append((lx, ly, txt, "#000000", True, 11.0, k == self.selected_vertex))
+                i, j = (k + 1) % 3, (k + 2) % 3
+                e = scr[j] - scr[i]
+                nrm = _unit(np.array([-e[1], e[0]]))
+                mid = scr[i] / 2 + scr[j] / 2
+                if np.dot(nrm, mid) < 0:
+                    nrm = -nrm
+                longest = valid and {i, j} == {p, q}
+                # an edge shorter on screen than its label would hide a vertex label: the info line
+                # above the plot lists every length anyway
+                on_screen = np.hypot(*e)
+                if valid and nrm.any() and math.isfinite(on_screen) and on_screen > 90:
+                    ex_, ey_ = v[i] / 2 + v[j] / 2 + nrm * 14 * np.array([px, py])
+                    if math.isfinite(ex_) and math.isfinite(ey_):
+                        edge_labels.append((ex_, ey_, f"{lengths[k]:.4g}{' (longest)' if longest else ''}",
+                                            style.OBTUSE if longest else "#333333", False, 10.0))
         self.labels.set_labels(angle_labels + edge_labels)
 
     def _update_info(self) -> None:

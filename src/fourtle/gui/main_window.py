@@ -37,7 +37,7 @@ class MainWindow(QtWidgets.QMainWindow):
         super().__init__(parent)
         self.doc = document if document is not None else Document(parent=self)
         self.settings = settings if settings is not None else QtCore.QSettings("fourtle", "fourtle")
-        self.setWindowTitle("fourtle — 4T-LE Explorer")
+        self.setWindowTitle("fourtle — 4T-LE Explorer")  # the application's display name is never set (app.py)
         self.setDockOptions(QtWidgets.QMainWindow.DockOption.AnimatedDocks
                             | QtWidgets.QMainWindow.DockOption.AllowTabbedDocks
                             | QtWidgets.QMainWindow.DockOption.AllowNestedDocks)
@@ -262,7 +262,7 @@ class MainWindow(QtWidgets.QMainWindow):
             a.setChecked(a.data() == self.editor.grid_step)
 
     def enter_exactly(self) -> None:
-        dlg = ExactEntryDialog(self.doc.triangle, self)
+        dlg = ExactEntryDialog(self.doc.triangle, self, level=self.doc.level)
         if dlg.exec() == QtWidgets.QDialog.DialogCode.Accepted and dlg.triangle() is not None:
             self.doc.set_triangle(dlg.triangle(), "Enter triangle")
 

@@ -64,7 +64,9 @@ class MeshItem(pg.GraphicsObject):
             path = pg.arrayToQPath(pts[idx, 0], pts[idx, 1], connect=conn.ravel(), finiteCheck=False)
             self._paths.append((int(labels[s]), path))
         lo, hi = pts.min(0), pts.max(0)
-        self._rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
+        with np.errstate(all="ignore"):  # near the float limits a width overflows: clamp it
+            wh = np.minimum(hi - lo, 1e300)
+        self._rect = QtCore.QRectF(lo[0], lo[1], wh[0], wh[1])
         self.update()
 
     def set_selected(self, j: int) -> None:
@@ -214,8 +216,16 @@ class MeshView(QtWidgets.QWidget):
         self._update_legend(a)
 
     def _frame(self, a) -> None:
+        from .editor import safe_range
+
         v = np.asarray(a.triangle.vertices)
-        w, h = np.ptp(v[:, 0]), np.ptp(v[:, 1])
+        with np.errstate(all="ignore"):
+            w, h = np.ptp(v[:, 0]), np.ptp(v[:, 1])
+        if not (np.isfinite(w) and np.isfinite(h)):  # coordinates near ±1e308: no stretch, a safe range
+            (x0, x1), (y0, y1) = (safe_range(v[:, k].min(), v[:, k].max(), 0.0) for k in (0, 1))
+            frame(self.vb, x0, x1, y0, y1, self.doc.dragging)
+            self._update_status(a)
+            return
         stretch = 1.0
         if not self.true_shape.isChecked() and min(w, h) < FLAT * max(w, h):
             stretch = STRETCHED * max(w, h) / min(w, h)

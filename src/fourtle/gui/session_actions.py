@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import os
 import struct
+import sys
 from typing import Any, Mapping
 
 from PySide6 import QtCore, QtGui, QtWidgets
@@ -275,9 +276,12 @@ class SessionActions(QtCore.QObject):
             # on a fresh document the session is where the history starts, not an undo step
             notes = apply_session(self.window, session, name=last, arrangement=False,
                                   undoable=self.window.doc.undo_stack.count() > 0)
-        except FourtleError as e:
-            msg = f"The last session could not be restored, so the default triangle is shown. {e}"
+        except Exception as e:  # noqa: BLE001 - a bad saved session must never stop the window from starting
+            why = str(e) if isinstance(e, FourtleError) else f"{type(e).__name__}: {e}"
+            msg = " ".join(f"The last session {last} could not be restored, so the default triangle "
+                           f"is shown. {why}".split())
             self.window.statusBar().showMessage(msg, 15000)
+            print(f"fourtle: {msg}", file=sys.stderr)
             return msg
         self.window.doc.undo_stack.setClean()
         self.path = last
