@@ -33,7 +33,8 @@ FIRST_PAINT_TARGET_S = 1.5
 _CHILD = r"""
 import time, os, sys, tempfile
 t_import = time.perf_counter()
-from fourtle.gui.app import application, build_window
+from fourtle.gui.app import application
+from fourtle.gui.launch import build_window
 from PySide6 import QtCore
 app = application()
 settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
@@ -102,7 +103,7 @@ def bench_moves(levels, moves):
     from fourtle.gui.app import application
     from fourtle.gui.document import Document
     from fourtle.gui.main_window import MainWindow
-    from fourtle.gui import mesh_view
+    from fourtle.gui.views import mesh_view
 
     app = application()
     tmp = tempfile.mkdtemp()
@@ -178,7 +179,7 @@ def bench_moves(levels, moves):
 
 def _degraded() -> list[str]:
     """What the window draws differently while a vertex is dragged, from the views' settings."""
-    from fourtle.gui import counts_panel, mesh_view
+    from fourtle.gui.views import counts_panel, mesh_view
 
     out = [f"mesh drawn at level {mesh_view.DRAG_LEVEL} at most, without face outlines "
            f"(the chosen level when the drag ends)"]
@@ -188,7 +189,7 @@ def _degraded() -> list[str]:
     if hasattr(counts_panel, "DRAG_INTERVAL_MS"):
         out.append(f"counts table and fractions plot rebuilt at most every "
                    f"{counts_panel.DRAG_INTERVAL_MS} ms when K changes")
-    from fourtle.gui import strip_view
+    from fourtle.gui.views import strip_view
     if hasattr(strip_view, "DRAG_LINE_WIDTH"):
         out.append(f"strip outlines and lines r, s {strip_view.DRAG_LINE_WIDTH:g} px wide "
                    f"({strip_view.LINE_WIDTH:g} px when the drag ends)")

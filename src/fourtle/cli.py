@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
                 return main(["analyze", "--preset", "T1"])
             if choice.platform:
                 os.environ["QT_QPA_PLATFORM"] = choice.platform
-            from .gui.app import run_app
+            from .gui.launch import run_app
 
             return run_app([])
         code = int(args._run(args) or 0)

@@ -75,7 +75,7 @@ def test_scale_transparent_and_session(qapp, tmp_path):
 
 def test_same_pixels_as_the_window_export(qapp, qtbot, tmp_path, settings):
     """The command draws what File > Export draws for the same window size."""
-    from fourtle.gui import export_actions as ea
+    from fourtle.gui.actions import export as ea
     from fourtle.gui.document import Document
     from fourtle.gui.main_window import MainWindow
 

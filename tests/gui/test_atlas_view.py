@@ -13,10 +13,10 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from fourtle import preset
 from fourtle.core import exact
 from fourtle.core.atlas import STATUS_FAILS, ComputationCancelled
-from fourtle.gui import atlas_view as av
-from fourtle.gui.atlas_view import AtlasView
+from fourtle.gui.views import atlas_view as av
+from fourtle.gui.views.atlas_view import AtlasView
 from fourtle.gui.worker import BackgroundJob
-from fourtle.gui.audit_panel import AuditPanel
+from fourtle.gui.views.audit_panel import AuditPanel
 from fourtle.gui.document import Document
 from fourtle.gui.export import ExportError
 from fourtle.io.atlas_data import csv_header, load_atlas_npz

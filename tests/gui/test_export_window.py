@@ -11,8 +11,8 @@ import pytest
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from fourtle import Triangle, preset, refine
-from fourtle.gui import export_actions as ea
-from fourtle.gui import session_actions as sa
+from fourtle.gui.actions import export as ea
+from fourtle.gui.actions import sessions as sa
 from fourtle.gui.document import Document
 from fourtle.gui.main_window import MainWindow
 from fourtle.io.session import Session, save_session

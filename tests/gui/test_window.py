@@ -6,7 +6,7 @@ import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from fourtle import preset, presets
-from fourtle.gui.mesh_view import MAX_DRAWN_LEVEL
+from fourtle.gui.views.mesh_view import MAX_DRAWN_LEVEL
 
 L = QtCore.Qt.MouseButton.LeftButton
 
@@ -280,7 +280,7 @@ def test_dock_layout_saved_and_restored(qtbot, window, settings):
 
 
 def test_live_drag_degrades_fine_mesh(qtbot, window):
-    from fourtle.gui.mesh_view import DRAG_LEVEL
+    from fourtle.gui.views.mesh_view import DRAG_LEVEL
 
     doc, mv = window.doc, window.mesh_view
     doc.set_level(DRAG_LEVEL + 2)
@@ -304,13 +304,13 @@ def test_shot_command_writes_png(qtbot, tmp_path):
 
 def test_bounds_panel_tells_violations_from_failures_outside_the_hypothesis(qtbot, window):
     from fourtle import preset
-    from fourtle.gui.bounds_panel import claim_status
+    from fourtle.gui.views.bounds_panel import claim_status
 
     panel = window.bounds_panel
     # T4: Cor 13 fails with its hypothesis met, a real violation
     a = window.doc.analysis
     assert claim_status(a.bounds["alpha_min_cor13"]) == "violated"
-    assert "1 claim(s) fail" in panel.header.text()
+    assert "1 claim fails" in panel.header.text()
     row = list(a.bounds).index("alpha_min_cor13")
     assert panel.table.item(row, 3).text() == "✗" and panel.table.item(row, 3).data(QtCore.Qt.ItemDataRole.UserRole) == "violated"
     # right isosceles: Cor 13 fails, but the triangle is not obtuse, so it is no violation
@@ -318,7 +318,8 @@ def test_bounds_panel_tells_violations_from_failures_outside_the_hypothesis(qtbo
     qtbot.wait(1)
     a = window.doc.analysis
     assert not a.bounds["alpha_min_cor13"].holds and not a.bounds["alpha_min_cor13"].hypothesis_met
-    assert "claim(s) fail" not in panel.header.text()
+    assert "claim fails" not in panel.header.text() and "claims fail" not in panel.header.text()
+    assert "(1 fails outside its hypothesis)" in panel.header.text()
     assert "every claim whose hypothesis holds, holds" in panel.header.text()
     assert panel.table.item(row, 3).data(QtCore.Qt.ItemDataRole.UserRole) == "outside"
     assert preset("right-isosceles").right

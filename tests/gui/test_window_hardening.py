@@ -86,7 +86,7 @@ def test_exact_entry_shows_errors_in_the_dialog(qtbot, window, monkeypatch):
 
 
 def test_a_session_that_cannot_be_restored_never_stops_the_window(qtbot, settings, tmp_path, monkeypatch, capsys):
-    from fourtle.gui import session_actions
+    from fourtle.gui.actions import sessions as session_actions
     from fourtle.gui.document import Document
     from fourtle.gui.main_window import MainWindow
 
@@ -109,7 +109,7 @@ def test_a_session_that_cannot_be_restored_never_stops_the_window(qtbot, setting
 def test_the_1e200_session_saves_reopens_and_restarts_the_window(qtbot, settings, tmp_path):
     from fourtle.gui.document import Document
     from fourtle.gui.main_window import MainWindow
-    from fourtle.gui.session_actions import open_session_file, save_session_file
+    from fourtle.gui.actions.sessions import open_session_file, save_session_file
 
     t = Triangle.from_vertices([(0, 0), (1e200, 0), (1, 1e200)])
     win = MainWindow(Document(throttle_ms=0), settings)

@@ -26,7 +26,8 @@ def drive_window(out: str) -> int:
     import pyqtgraph as pg
     from PySide6 import QtCore, QtTest, QtWidgets
 
-    from fourtle.gui.app import application, build_window, shutdown_application
+    from fourtle.gui.app import application, shutdown_application
+    from fourtle.gui.launch import build_window
 
     messages: list[str] = []
     QtCore.qInstallMessageHandler(lambda mode, ctx, msg: messages.append(msg))

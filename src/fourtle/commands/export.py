@@ -1,7 +1,7 @@
 """``fourtle export``: a picture of one view, or of the whole window, without a screen.
 
 The real window is built offscreen (as ``fourtle shot`` does) and the view is exported with the
-window's own export code (:func:`fourtle.gui.export_actions.export_view`), so the file is what
+window's own export code (:func:`fourtle.gui.actions.export.export_view`), so the file is what
 File > Export writes.
 """
 
@@ -60,8 +60,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         triangle = triangle_from_args(args)
 
-    from ..gui.app import offscreen_window
-    from ..gui.export_actions import export_view
+    from ..gui.launch import offscreen_window
+    from ..gui.actions.export import export_view
 
     window_size = size if args.view == "window" and size else parse_size(WINDOW_SIZE)
     with offscreen_window(triangle, level, window_size, session=session, session_name=args.session,
@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
 def _export_atlas(win, app, out, ext, size, scale, transparent) -> str:
     """The atlas computes on first show in a worker: bring its tab up, wait, then export it."""
     from ..core.errors import FourtleError
-    from ..gui.export_actions import laid_out
+    from ..gui.actions.export import laid_out
 
     dock = win.docks["atlas"]
     dock.show()

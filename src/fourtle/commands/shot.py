@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     has_triangle = args.angles or args.vertices or args.preset
     triangle = triangle_from_args(args) if has_triangle else preset("T1")
 
-    from ..gui.app import offscreen_window
+    from ..gui.launch import offscreen_window
     from ..gui.export import ExportError, image_png_bytes
     from ..io.atomic import atomic_write_bytes
 

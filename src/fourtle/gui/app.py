@@ -1,4 +1,4 @@
-"""Start the desktop application (``fourtle`` with no arguments) and tear Qt down cleanly.
+"""The application and its lifecycle: one QApplication, a clean Qt teardown, SIGINT/SIGTERM as Quit.
 
 PySide destroys a ``QApplication`` still alive at interpreter exit by visiting every Python
 wrapper it knows, and pyqtgraph's graphics items then run Python overrides while Python is
@@ -14,12 +14,14 @@ from __future__ import annotations
 import atexit
 import contextlib
 import gc
-import os
 import signal
 import socket
 import sys
-import tempfile
 from typing import Iterator
+
+
+#: version of the dock arrangement the window saves (QMainWindow.saveState); bump it when the docks change
+STATE_VERSION = 1
 
 
 def application(argv: list[str] | None = None):
@@ -42,17 +44,6 @@ def application(argv: list[str] | None = None):
     # antialiasing makes million-face meshes many times slower to paint (DESIGN.md pitfalls)
     pg.setConfigOptions(antialias=False, foreground="k", background="w")
     return app
-
-
-def build_window(triangle=None, level: int = 6, settings=None):
-    """A :class:`~fourtle.gui.main_window.MainWindow` on a new document (not shown)."""
-    from .document import Document
-    from .main_window import MainWindow
-
-    doc = Document(triangle, level)
-    win = MainWindow(doc, settings)
-    doc.setParent(win)
-    return win
 
 
 # ================================================================================ teardown
@@ -109,10 +100,9 @@ def shutdown_application() -> None:
     if app is None:
         return
     BackgroundJob.release_all()
-    from .main_window import MainWindow
-
+    # fourtle's windows (main windows on a document); not imported, the frame never imports them
     for w in app.topLevelWidgets():
-        if isinstance(w, MainWindow):
+        if isinstance(w, QtWidgets.QMainWindow) and hasattr(w, "doc"):
             dispose_window(w)
     # what has no parent is left: pyqtgraph's view-box menus, dialogs, ...
     for w in app.topLevelWidgets():
@@ -174,48 +164,8 @@ def quiet_platform_notes() -> Iterator[None]:
         QtCore.qInstallMessageHandler(previous)
 
 
-@contextlib.contextmanager
-def offscreen_window(triangle, level: int, size: tuple[int, int], *, session=None,
-                     session_name: str = "session", select: int | None = None):
-    """``(app, window)``: the real window shown offscreen, for pictures without a screen.
-
-    It has fresh settings (the default layout, never the user's last session), then ``session``
-    applied and class ``select`` highlighted if given; it is closed and deleted afterwards.
-    """
-    from PySide6 import QtCore, QtWidgets
-
-    from ..core.errors import InvalidInputError
-
-    if QtWidgets.QApplication.instance() is None:
-        # a picture never needs a screen, and must not flash a window on one
-        os.environ["QT_QPA_PLATFORM"] = "offscreen"
-    app = application()
-    with tempfile.TemporaryDirectory() as tmp, quiet_platform_notes():
-        settings = QtCore.QSettings(os.path.join(tmp, "fourtle.ini"), QtCore.QSettings.Format.IniFormat)
-        win = build_window(triangle, level, settings)
-        try:
-            win.resize(*size)
-            win.show()
-            for _ in range(3):
-                app.processEvents()
-            if session is not None:
-                from .session_actions import apply_session
-
-                apply_session(win, session, name=session_name)
-                app.processEvents()
-            if select is not None:
-                K = win.doc.analysis.K
-                if not 0 <= select < K:
-                    raise InvalidInputError(f"--select {select}: the triangle has classes t0 … t{K - 1}.")
-                win.doc.select(select)
-                app.processEvents()
-            yield app, win
-        finally:
-            dispose_window(win)
-
-
 # ================================================================================ the window
-class _QuitOnSignal:
+class QuitOnSignal:
     """SIGINT and SIGTERM close the window as File > Quit does (layout saved), then quit.
 
     Python runs a signal handler only between bytecodes, and none run while Qt waits for
@@ -261,26 +211,3 @@ class _QuitOnSignal:
             signal.signal(s, h)
         self._read.close()
         self._write.close()
-
-
-def run_app(argv: list[str]) -> int:
-    """Open the window and run the event loop; the exit status of the application.
-
-    Quitting by the menu, by closing the window, or by SIGINT/SIGTERM all save the layout and
-    exit 0; Qt is torn down before returning.
-    """
-    app = application(argv)
-    win = build_window()
-    quit_on_signal = _QuitOnSignal(app, win)
-    try:
-        win.show()
-        status = int(app.exec())
-    finally:
-        quit_on_signal.restore()
-        dispose_window(win)
-        shutdown_application()
-    return status
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(run_app(sys.argv[1:]))

@@ -7,12 +7,32 @@ changed.
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
+
+
+#: the widest range handed to pyqtgraph: it computes widths, paddings and pixel sizes of a range,
+#: and those must stay finite (a triangle at 1e308 would give inf and "Cannot set range")
+MAX_RANGE = 1e300
+
+
+def safe_range(lo: float, hi: float, pad: float) -> tuple[float, float]:
+    """``(lo - pad, hi + pad)`` as a range pyqtgraph can hold: finite, non-empty, at most
+    :data:`MAX_RANGE` wide (a triangle wider than that is shown around its centre)."""
+    lo, hi, pad = float(lo), float(hi), float(pad)
+    centre = lo / 2 + hi / 2
+    half = min((hi / 2 - lo / 2) + pad, MAX_RANGE / 2)
+    if not math.isfinite(centre):
+        centre = 0.0
+    # a range narrower than the floats near its centre can resolve is empty to pyqtgraph
+    half = max(half, abs(centre) * 1e-12, 1e-300)
+    centre = max(-1e307, min(1e307, centre))
+    return centre - half, centre + half
 
 
 def equal_aspect_plot(x_label: str | None = None, y_label: str | None = None, *,

@@ -5,21 +5,20 @@ from __future__ import annotations
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ..core.presets import presets
-from .atlas_actions import install_atlas
-from .bounds_panel import BoundsPanel
-from .counts_panel import CountsPanel
+from .actions.atlas import install_atlas
+from .app import STATE_VERSION
+from .views.bounds_panel import BoundsPanel
+from .views.counts_panel import CountsPanel
 from .dialogs import AboutDialog, ExactEntryDialog
 from .document import Document
-from .editor import GRID_STEPS, TriangleEditor
-from .evolution_view import EvolutionView
-from .export_actions import install_export
+from .views.editor import GRID_STEPS, TriangleEditor
+from .views.evolution_view import EvolutionView
+from .actions.export import install_export
 from .items import set_text
-from .mesh_view import MAX_DRAWN_LEVEL, MeshView
-from .session_actions import install_sessions
-from .strip_view import StripView
+from .views.mesh_view import MAX_DRAWN_LEVEL, MeshView
+from .actions.sessions import install_sessions
+from .views.strip_view import StripView
 
-#: Bump when the dock layout changes, so an old saved state is not applied to new docks.
-STATE_VERSION = 1
 
 
 class MainWindow(QtWidgets.QMainWindow):

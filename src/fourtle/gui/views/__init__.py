@@ -1,0 +1,1 @@
+"""The window's views: one module per picture or panel; each draws a Document's Analysis."""

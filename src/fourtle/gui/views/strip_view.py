@@ -6,9 +6,9 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from . import style
-from .document import Document
-from .items import Caption, ItemPool, LabelsItem, equal_aspect_plot, frame, set_html, set_text
+from .. import style
+from ..document import Document
+from ..items import Caption, ItemPool, LabelsItem, equal_aspect_plot, frame, set_html, set_text
 
 _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 #: Width of the triangles' outlines and the lines r, s; during a drag 1, which the raster engine

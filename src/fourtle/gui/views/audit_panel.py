@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ..core.audit import MAX_SAMPLES, AuditReport, Counterexample, run_audit
-from ..core.triangle import Triangle
-from . import style
-from .worker import BackgroundJob, wait_for
-from .document import Document
+from ...core.audit import MAX_SAMPLES, AuditReport, Counterexample, run_audit
+from ...core.triangle import Triangle
+from .. import style
+from ..worker import BackgroundJob, wait_for
+from ..document import Document
 
 DEFAULT_SAMPLES = 10_000
 DEFAULT_SEED = 1

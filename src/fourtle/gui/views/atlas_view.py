@@ -15,16 +15,16 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ..core.atlas import (CLAIM_KEYS, QUANTITIES, STATUS_CAPPED, STATUS_FAILS, STATUS_FAILS_OUTSIDE_HYPOTHESIS,
+from ...core.atlas import (CLAIM_KEYS, QUANTITIES, STATUS_CAPPED, STATUS_FAILS, STATUS_FAILS_OUTSIDE_HYPOTHESIS,
                           STATUS_HOLDS, Atlas, compute_atlas)
-from ..core.errors import FourtleError
-from ..core.shape_space import EQUILATERAL, boundary_curves, in_region
-from ..core.triangle import Triangle
-from ..io.atlas_data import save_atlas_csv, save_atlas_npz
-from . import export, style
-from .document import Document
-from .items import equal_aspect_plot, move_points, set_text
-from .worker import BackgroundJob, wait_for
+from ...core.errors import FourtleError
+from ...core.shape_space import EQUILATERAL, boundary_curves, in_region
+from ...core.triangle import Triangle
+from ...io.atlas_data import save_atlas_csv, save_atlas_npz
+from .. import export, style
+from ..document import Document
+from ..items import equal_aspect_plot, move_points, set_text
+from ..worker import BackgroundJob, wait_for
 
 RESOLUTIONS = (128, 256, 512, 1024)
 DEFAULT_RESOLUTION = 256

@@ -8,37 +8,18 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from . import style
-from .document import Document, Preview
-from .items import Caption, LabelsItem, equal_aspect_plot, set_text
+from .. import style
+from ..document import Document, Preview
+from ..items import MAX_RANGE, Caption, LabelsItem, equal_aspect_plot, safe_range, set_text
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
-
-
-#: the widest range handed to pyqtgraph: it computes widths, paddings and pixel sizes of a range,
-#: and those must stay finite (a triangle at 1e308 would give inf and "Cannot set range")
-MAX_RANGE = 1e300
 
 
 def _span(lo: np.ndarray, hi: np.ndarray) -> float:
     """The larger side of the box ``lo … hi``, finite (halves first, so ±1e308 do not overflow)."""
     half = max(hi[0] / 2 - lo[0] / 2, hi[1] / 2 - lo[1] / 2)
     return 2 * float(min(half, MAX_RANGE / 2)) if math.isfinite(half) else MAX_RANGE
-
-
-def safe_range(lo: float, hi: float, pad: float) -> tuple[float, float]:
-    """``(lo - pad, hi + pad)`` as a range pyqtgraph can hold: finite, non-empty, at most
-    :data:`MAX_RANGE` wide (a triangle wider than that is shown around its centre)."""
-    lo, hi, pad = float(lo), float(hi), float(pad)
-    centre = lo / 2 + hi / 2
-    half = min((hi / 2 - lo / 2) + pad, MAX_RANGE / 2)
-    if not math.isfinite(centre):
-        centre = 0.0
-    # a range narrower than the floats near its centre can resolve is empty to pyqtgraph
-    half = max(half, abs(centre) * 1e-12, 1e-300)
-    centre = max(-1e307, min(1e307, centre))
-    return centre - half, centre + half
 
 
 def _unit(a: np.ndarray) -> np.ndarray:

@@ -6,10 +6,10 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtWidgets
 
-from ..core.shape_space import EQUILATERAL, boundary_curves
-from . import style
-from .document import Document
-from .items import Caption, LabelsItem, cached, equal_aspect_plot, frame, move_points, set_text
+from ...core.shape_space import EQUILATERAL, boundary_curves
+from .. import style
+from ..document import Document
+from ..items import Caption, LabelsItem, cached, equal_aspect_plot, frame, move_points, set_text
 
 #: Apexes labelled with their index up to this many.
 MAX_LABELS = 30

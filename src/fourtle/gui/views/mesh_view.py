@@ -6,11 +6,11 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ..core.errors import LevelTooLargeError
-from ..core.mesh import Mesh, refine
-from . import style
-from .document import MAX_LEVEL, Document
-from .items import Caption, equal_aspect_plot, frame, set_text
+from ...core.errors import LevelTooLargeError
+from ...core.mesh import Mesh, refine
+from .. import style
+from ..document import MAX_LEVEL, Document
+from ..items import Caption, equal_aspect_plot, frame, set_text
 
 #: Finest level drawn (4^9 = 262,144 faces, ~0.3 s to draw); above it the view says so.
 MAX_DRAWN_LEVEL = 9
@@ -216,7 +216,7 @@ class MeshView(QtWidgets.QWidget):
         self._update_legend(a)
 
     def _frame(self, a) -> None:
-        from .editor import safe_range
+        from ..items import safe_range
 
         v = np.asarray(a.triangle.vertices)
         with np.errstate(all="ignore"):

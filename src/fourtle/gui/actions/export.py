@@ -20,8 +20,8 @@ from typing import Callable, Iterator
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ..core.errors import FourtleError
-from . import export as ex
+from ...core.errors import FourtleError
+from .. import export as ex
 
 #: name -> (menu title, attribute of the window holding the view); the view's ``.plot`` is drawn
 VIEWS: dict[str, tuple[str, str]] = {
@@ -155,7 +155,7 @@ def copy_view(window, name: str) -> str:
 
 def export_table(window, which: str, path: str | os.PathLike) -> str:
     """Write the bounds or the counts table of the current analysis as CSV."""
-    from ..io.tables import write_csv_file
+    from ...io.tables import write_csv_file
 
     if which not in TABLES:
         raise ex.ExportError(f"There is no table called {which!r}; choose bounds or counts.")
@@ -165,7 +165,7 @@ def export_table(window, which: str, path: str | os.PathLike) -> str:
 
 def export_analysis(window, path: str | os.PathLike) -> str:
     """Write the whole analysis as the JSON of DESIGN.md (what ``fourtle analyze --json`` prints)."""
-    from ..io.tables import write_json_file
+    from ...io.tables import write_json_file
 
     write_json_file(window.doc.analysis, path)
     return f"Wrote the analysis (JSON) to {os.fspath(path)}."
@@ -173,9 +173,9 @@ def export_analysis(window, path: str | os.PathLike) -> str:
 
 def export_mesh(window, path: str | os.PathLike) -> str:
     """Write the refined mesh at the document's level with meshio (format by extension)."""
-    from ..core.mesh import refine
-    from ..io.meshes import labels_written, mesh_format, write_mesh
-    from .mesh_view import MAX_DRAWN_LEVEL
+    from ...core.mesh import refine
+    from ...io.meshes import labels_written, mesh_format, write_mesh
+    from ..views.mesh_view import MAX_DRAWN_LEVEL
 
     mesh_format(path)  # a bad extension fails before any work
     doc, view = window.doc, window.mesh_view

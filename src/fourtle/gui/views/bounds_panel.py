@@ -6,9 +6,9 @@ import math
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from . import style
-from .document import Document
-from .items import Caption, set_text
+from .. import style
+from ..document import Document
+from ..items import Caption, set_text
 
 COLUMNS = ("Claim", "Paper", "Exact", "Holds", "Hyp. met", "Reference")
 HEADER_TIPS = ("The published claim (hover a row for its formula)", "The paper's formula, evaluated as printed",
@@ -126,12 +126,13 @@ class BoundsPanel(QtWidgets.QWidget):
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
         status = [claim_status(b) for b in a.bounds.values()]
         violated, outside = status.count("violated"), status.count("outside")
-        verdict = (f"<span style='color:#a00000'><b>{violated} claim(s) fail</b> for this triangle</span>"
+        verdict = (f"<span style='color:#a00000'><b>{violated} {'claim fails' if violated == 1 else 'claims fail'}"
+                   "</b> for this triangle</span>"
                    if violated else "<span style='color:#146614'>every claim whose hypothesis holds, holds</span>")
         if outside:
-            verdict += (f" <span style='color:#888888'>({outside} fail(s) outside the claim's "
-                        "hypothesis)</span>")
-        txt = (f"<b>K = {a.K}</b> dissimilar triangles &nbsp;·&nbsp; first non-obtuse <b>N = "
+            verdict += (f" <span style='color:#888888'>({outside} {'fails' if outside == 1 else 'fail'} outside "
+                        f"{'its' if outside == 1 else 'their'} hypothesis)</span>")
+        txt = (f"<b>K = {a.K}</b> dissimilar {'triangle' if a.K == 1 else 'triangles'} &nbsp;·&nbsp; first non-obtuse <b>N = "
                f"{a.first_nonobtuse}</b> &nbsp;·&nbsp; ending case ({a.ending_case}): {cyc}"
                f"{' (fixed)' if a.K - a.cycle_start == 1 else ''} &nbsp;·&nbsp; {verdict}")
         j = self.doc.selected

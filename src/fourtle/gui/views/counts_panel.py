@@ -8,9 +8,9 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from . import style
-from .document import Document
-from .items import Caption, cache_axes, cached
+from .. import style
+from ..document import Document
+from ..items import Caption, cache_axes, cached
 
 #: Fraction curves drawn for at most this many classes (the table keeps them all).
 MAX_CURVES = 40

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from PySide6 import QtCore, QtWidgets
 
-from .atlas_view import AtlasView
-from .audit_panel import AuditPanel
+from ..views.atlas_view import AtlasView
+from ..views.audit_panel import AuditPanel
 
 
 def _view_menu(window: QtWidgets.QMainWindow) -> QtWidgets.QMenu | None:
@@ -22,7 +22,7 @@ def install_atlas(window) -> None:
     The atlas computes on the first show of its dock, so the window opens at once.  Selecting a
     claim in the audit paints its failures in the atlas; the two views only meet here.
     """
-    from .main_window import STATE_VERSION as version  # here: main_window imports this module
+    from ..app import STATE_VERSION as version
 
     C = QtCore.Qt
     view = AtlasView(window.doc)

@@ -25,9 +25,9 @@ from typing import Any, Mapping
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ..core.errors import FourtleError
-from ..io.session import Session, SessionError, decode_window_state, encode_window_state, load_session, save_session
-from .export_actions import find_menu
+from ...core.errors import FourtleError
+from ...io.session import Session, SessionError, decode_window_state, encode_window_state, load_session, save_session
+from .export import find_menu
 
 MAX_RECENT = 8
 SESSION_FILTER = "fourtle sessions (*.fourtle.json *.json);;All files (*)"
@@ -48,7 +48,7 @@ def view_options(window) -> dict[str, dict[str, Any]]:
 
 def _options_problem(options: Mapping[str, Any]) -> str | None:
     """Why hand-edited view options cannot be applied; unknown keys are ignored (newer files)."""
-    from .editor import GRID_STEPS
+    from ..views.editor import GRID_STEPS
 
     bools = {("mesh", "true_shape"), ("evolution", "zoom_to_orbit"), ("editor", "snap")}
     for section, values in options.items():
@@ -67,7 +67,7 @@ def _options_problem(options: Mapping[str, Any]) -> str | None:
 
 
 def _apply_view_options(window, options: Mapping[str, Any]) -> None:
-    from .editor import GRID_STEPS
+    from ..views.editor import GRID_STEPS
 
     mesh, evo, ed = (options.get(k, {}) for k in ("mesh", "evolution", "editor"))
     if "true_shape" in mesh:
@@ -82,7 +82,7 @@ def _apply_view_options(window, options: Mapping[str, Any]) -> None:
 
 # ================================================================================ state <-> session
 def _state_version() -> int:
-    from .main_window import STATE_VERSION
+    from ..app import STATE_VERSION
 
     return STATE_VERSION
 
@@ -115,8 +115,8 @@ def apply_session(window, session: Session, *, name: str = "session", arrangemen
     triangle or the level, the selected class does not exist, or the options or the arrangement
     are nonsense.  Returns notes for the status bar (an arrangement that was not applied).
     """
-    from ..core.analysis import analyze
-    from .document import MAX_CLASSES, MAX_LEVEL
+    from ...core.analysis import analyze
+    from ..document import MAX_CLASSES, MAX_LEVEL
 
     def fail(problem: str) -> SessionError:
         return SessionError(f"Cannot open session {name}: {problem}.")
@@ -261,7 +261,7 @@ class SessionActions(QtCore.QObject):
         return self._run("Save session", lambda: save_session_file(self.window, path))
 
     def _run(self, title: str, fn) -> bool:
-        from .export_actions import run_reported
+        from .export import run_reported
 
         return run_reported(self.window, title, fn)
 

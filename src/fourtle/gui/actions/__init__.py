@@ -1,0 +1,1 @@
+"""What installs the window's menus, shortcuts and context menus: export, sessions, atlas."""
