@@ -19,7 +19,7 @@ from .shot import add_select_argument, check_output, check_pixels, check_select,
 
 HELP = "write a picture (PNG or SVG) of one view or of the whole window, rendered offscreen"
 
-VIEW_CHOICES = ("window", "editor", "mesh", "strip", "evolution", "counts-plot", "atlas")
+VIEW_CHOICES = ("window", "editor", "shape", "mesh", "strip", "evolution", "counts-plot", "sequence-chart", "atlas")
 WINDOW_SIZE = "1600x1000"
 
 

@@ -21,7 +21,7 @@ from typing import Iterator
 
 
 #: version of the dock arrangement the window saves (QMainWindow.saveState); bump it when the docks change
-STATE_VERSION = 1
+STATE_VERSION = 2
 
 
 def application(argv: list[str] | None = None):

@@ -16,6 +16,8 @@ from .views.evolution_view import EvolutionView
 from .actions.export import install_export
 from .items import set_text
 from .views.mesh_view import MAX_DRAWN_LEVEL, MeshView
+from .views.sequence_panel import SequencePanel
+from .views.shape_editor import ShapeEditor
 from .actions.sessions import install_sessions
 from .views.strip_view import StripView
 
@@ -42,7 +44,19 @@ class MainWindow(QtWidgets.QMainWindow):
                             | QtWidgets.QMainWindow.DockOption.AllowNestedDocks)
 
         self.editor = TriangleEditor(self.doc)
-        self.setCentralWidget(self.editor)
+        self.shape_editor = ShapeEditor(self.doc)
+        # the two editors side by side: vertices, and the shape's normalized apex z
+        self.editors = QtWidgets.QSplitter(QtCore.Qt.Orientation.Horizontal)
+        self.editors.setObjectName("editors")
+        self.editors.setChildrenCollapsible(False)
+        self.editors.addWidget(self.editor)
+        self.editors.addWidget(self.shape_editor)
+        for w in (self.editor, self.shape_editor):
+            w.setMinimumSize(60, 120)  # a small window (or a picture at a small size) still fits
+        self.editors.setStretchFactor(0, 3)
+        self.editors.setStretchFactor(1, 2)
+        self.setCentralWidget(self.editors)
+        self.sequence_panel = SequencePanel(self.doc)
         self.mesh_view = MeshView(self.doc)
         self.strip_view = StripView(self.doc)
         self.evolution_view = EvolutionView(self.doc)
@@ -75,6 +89,7 @@ class MainWindow(QtWidgets.QMainWindow):
         specs = (
             ("mesh", "Mesh", self.mesh_view, C.DockWidgetArea.RightDockWidgetArea),
             ("bounds", "Bounds", self.bounds_panel, C.DockWidgetArea.RightDockWidgetArea),
+            ("sequence", "Sequence (Table 2)", self.sequence_panel, C.DockWidgetArea.RightDockWidgetArea),
             ("strip", "Strip (Figs. 4–5)", self.strip_view, C.DockWidgetArea.BottomDockWidgetArea),
             ("evolution", "Evolution (Figs. 10–11)", self.evolution_view, C.DockWidgetArea.BottomDockWidgetArea),
             ("counts", "Counts (Prop. 10, Fig. 7)", self.counts_panel, C.DockWidgetArea.BottomDockWidgetArea),
@@ -86,6 +101,8 @@ class MainWindow(QtWidgets.QMainWindow):
             self.addDockWidget(area, d)
             self.docks[name] = d
         self.splitDockWidget(self.docks["mesh"], self.docks["bounds"], C.Orientation.Horizontal)
+        self.tabifyDockWidget(self.docks["bounds"], self.docks["sequence"])
+        self.docks["bounds"].raise_()
         self.splitDockWidget(self.docks["strip"], self.docks["evolution"], C.Orientation.Horizontal)
         self.splitDockWidget(self.docks["evolution"], self.docks["counts"], C.Orientation.Horizontal)
 

@@ -26,10 +26,12 @@ from .. import export as ex
 #: name -> (menu title, attribute of the window holding the view); the view's ``.plot`` is drawn
 VIEWS: dict[str, tuple[str, str]] = {
     "editor": ("Editor", "editor"),
+    "shape": ("Shape editor", "shape_editor"),
     "mesh": ("Mesh", "mesh_view"),
     "strip": ("Strip", "strip_view"),
     "evolution": ("Evolution", "evolution_view"),
     "counts-plot": ("Counts plot", "counts_panel"),
+    "sequence-chart": ("Sequence chart", "sequence_panel"),
 }
 #: what ``export_view`` accepts: every view and the whole window
 PICTURES = (*VIEWS, "window")
