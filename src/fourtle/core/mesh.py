@@ -71,7 +71,7 @@ def check_level(level, max_bytes: int | None = None) -> int:
     return level
 
 
-def _child_roles(orbit: Orbit) -> tuple[np.ndarray, np.ndarray]:
+def child_roles(orbit: Orbit) -> tuple[np.ndarray, np.ndarray]:
     """Per parent class ``j``: role order of its new children ``(M, X, A)`` and ``(M, X, B)``.
 
     Scaled by 4, class ``j``'s edges are ``|PQ|² = a``, ``|PX|² = b``, ``|QX|² = c``, so in
@@ -108,7 +108,7 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
     if level == 0:
         faces = grid.lut[np.stack([P, Q, X], axis=1)]
         return Mesh(_points(triangle, grid), faces, np.zeros(1, np.int32), 0)
-    ra, rb = _child_roles(orbit)
+    ra, rb = child_roles(orbit)
     # faces are kept grouped by class: segment j holds counts[j] faces of class j.  The last
     # level writes compact vertex indices straight into the output (the lookup then touches
     # each parent's six vertices once instead of each child's three).

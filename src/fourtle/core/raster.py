@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import exact
 from .limits import check_level
+from .mesh import child_roles
 from .orbit import Orbit
 from .triangle import Triangle
 
@@ -39,22 +39,6 @@ class Located:
     labels: np.ndarray
     ids: np.ndarray
     id_level: int
-
-
-def child_roles(orbit: Orbit) -> tuple[np.ndarray, np.ndarray]:
-    """Per parent class ``j``: role order of its new children ``(M, X, A)`` and ``(M, X, B)``.
-
-    Scaled by 4, class ``j``'s edges are ``|PQ|² = a``, ``|PX|² = b``, ``|QX|² = c``, so in
-    ``(M, X, A)``: ``|MX|² = 2b + 2c − a``, ``|XA|² = b``, ``|MA|² = c``, and in ``(M, X, B)``:
-    ``|MX|²`` the same, ``|XB|² = c``, ``|MB|² = b``.
-    """
-    ra = np.empty((orbit.K, 3), np.intp)
-    rb = np.empty((orbit.K, 3), np.intp)
-    for j, (a, b, c) in enumerate(orbit.triples):
-        m = 2 * b + 2 * c - a
-        ra[j] = exact.roles(m, b, c)  # vertices 0=M, 1=X, 2=A: e01=MX, e12=XA, e02=MA
-        rb[j] = exact.roles(m, c, b)
-    return ra, rb
 
 
 def barycentric(triangle: Triangle, x: np.ndarray, y: np.ndarray) -> np.ndarray:
