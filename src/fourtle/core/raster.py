@@ -41,11 +41,8 @@ class Located:
     id_level: int
 
 
-def barycentric(triangle: Triangle, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """``(N, 3)`` int64 barycentric numerators over ``2⁶⁰`` of the points, in role order ``(P, Q, X)``.
-
-    Points outside the triangle are clipped onto it (:func:`locate` reports them as outside).
-    """
+def _float_barycentric(triangle: Triangle, x, y) -> tuple[np.ndarray, np.ndarray]:
+    """``(λQ, λX)`` of the points in role order ``(P, Q, X)``, in floating point."""
     p, q, xr = triangle.roles()
     v = np.asarray(triangle.vertices, np.float64)
     P, Q, X = v[p], v[q], v[xr]
@@ -53,8 +50,15 @@ def barycentric(triangle: Triangle, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     det = e1[0] * e2[1] - e1[1] * e2[0]
     dx, dy = np.asarray(x, np.float64) - P[0], np.asarray(y, np.float64) - P[1]
     with np.errstate(all="ignore"):
-        lq = (dx * e2[1] - dy * e2[0]) / det
-        lx = (e1[0] * dy - e1[1] * dx) / det
+        return (dx * e2[1] - dy * e2[0]) / det, (e1[0] * dy - e1[1] * dx) / det
+
+
+def barycentric(triangle: Triangle, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``(N, 3)`` int64 barycentric numerators over ``2⁶⁰`` of the points, in role order ``(P, Q, X)``.
+
+    Points outside the triangle are clipped onto it (:func:`locate` reports them as outside).
+    """
+    lq, lx = _float_barycentric(triangle, x, y)
     D = float(1 << DENOMINATOR_BITS)
     nq = np.clip(np.nan_to_num(lq) * D, 0, D).astype(np.int64)
     nx = np.minimum(np.clip(np.nan_to_num(lx) * D, 0, D).astype(np.int64), (1 << DENOMINATOR_BITS) - nq)
@@ -66,15 +70,7 @@ def barycentric(triangle: Triangle, x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def inside_triangle(triangle: Triangle, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Whether each point lies in the closed triangle (floating point, for drawing)."""
-    p, q, xr = triangle.roles()
-    v = np.asarray(triangle.vertices, np.float64)
-    P, Q, X = v[p], v[q], v[xr]
-    e1, e2 = Q - P, X - P
-    det = e1[0] * e2[1] - e1[1] * e2[0]
-    dx, dy = np.asarray(x, np.float64) - P[0], np.asarray(y, np.float64) - P[1]
-    with np.errstate(all="ignore"):
-        lq = (dx * e2[1] - dy * e2[0]) / det
-        lx = (e1[0] * dy - e1[1] * dx) / det
+    lq, lx = _float_barycentric(triangle, x, y)
     return (lq >= 0) & (lx >= 0) & (lq + lx <= 1)
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..core.sequence import angle_decimals, printed_deviation, printed_table2, sequence_rows
+from .tables import csv_cell as _csv_cell
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..core.analysis import Analysis
@@ -122,16 +123,6 @@ TABLES = {"table2": table2, "table3": table3, "table4": table4, "table5": table5
 def paper_tables(a: "Analysis") -> list[Table]:
     """Tables 2–5 for this analysis, in order."""
     return [f(a) for f in TABLES.values()]
-
-
-def _csv_cell(v: Any) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else ("nan" if math.isnan(v) else ("inf" if v > 0 else "-inf"))
-    return str(v)
 
 
 def _tex_cell(v: Any, decimals: int) -> str:

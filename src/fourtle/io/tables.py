@@ -48,7 +48,7 @@ def exact_int_text() -> Iterator[None]:
         sys.set_int_max_str_digits(old)
 
 
-def _cell(v: Any) -> str:
+def csv_cell(v: Any) -> str:
     if v is None:
         return ""
     if isinstance(v, bool):
@@ -61,7 +61,7 @@ def _cell(v: Any) -> str:
 def bounds_rows(a: "Analysis") -> list[list[str]]:
     rows = [BOUNDS_COLUMNS]
     for key, b in a.bounds.items():
-        rows.append([_cell(x) for x in (key, b.title, b.claim, b.ref, b.value, b.observed, b.holds,
+        rows.append([csv_cell(x) for x in (key, b.title, b.claim, b.ref, b.value, b.observed, b.holds,
                                         b.hypothesis, b.hypothesis_met, b.unit, b.note)])
     return rows
 
@@ -80,7 +80,7 @@ def counts_rows(a: "Analysis") -> list[list[str]]:
         full = list(row) + [0] * (K - len(row))
         cells = [str(m), str(sum(full))] + [str(x) for x in full]
         if agrees is not None:
-            cells.append(_cell(agrees[m]))
+            cells.append(csv_cell(agrees[m]))
         rows.append(cells)
     # above the table limit (core.limits.MAX_TABLE_LEVEL) the core keeps the rows up to it and
     # the requested level's counts on their own: they are the last row
@@ -101,7 +101,7 @@ def classes_rows(a: "Analysis") -> list[list[str]]:
     for c in a.classes:
         kind = "obtuse" if c.obtuse else "right" if c.right else "acute"
         nxt = a.orbit.next_index(c.index)
-        rows.append([_cell(x) for x in (c.index, *c.angles_deg, kind, c.obtuse, c.right,
+        rows.append([csv_cell(x) for x in (c.index, *c.angles_deg, kind, c.obtuse, c.right,
                                         *c.squared_edges, *c.apex, nxt)])
     return rows
 

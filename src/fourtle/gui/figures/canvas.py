@@ -311,17 +311,7 @@ class Axes:
             x = plot.center().x() - sum(widths) / 2
             cy = y + lh / 2
             for i, w in zip(row, widths):
-                lab, pen, brush = self.legend[i]
-                if brush is not None:
-                    p.setPen(pen or QtCore.Qt.PenStyle.NoPen)
-                    p.setBrush(brush)
-                    p.drawRect(QtCore.QRectF(x + 4, cy - 5, 18, 10))
-                elif pen is not None:
-                    p.setPen(pen)
-                    p.drawLine(QtCore.QPointF(x + 3, cy), QtCore.QPointF(x + 23, cy))
-                p.setPen(QtGui.QColor("#000000"))
-                p.drawText(QtCore.QRectF(x + 28, cy - lh / 2, w - 28, lh),
-                           QtCore.Qt.AlignmentFlag.AlignLeft | QtCore.Qt.AlignmentFlag.AlignVCenter, lab)
+                _legend_entry(p, self.legend[i], x, cy, w, lh)
                 x += w
             y += lh
 
@@ -338,18 +328,23 @@ class Axes:
         p.setBrush(QtGui.QColor(255, 255, 255, 225))
         p.drawRect(box)
         p.setFont(f)
-        for i, (lab, pen, brush) in enumerate(self.legend):
-            cy = y + 3 + lh * i + lh / 2
-            if brush is not None:
-                p.setPen(pen or QtCore.Qt.PenStyle.NoPen)
-                p.setBrush(brush)
-                p.drawRect(QtCore.QRectF(x + 6, cy - 5, 18, 10))
-            elif pen is not None:
-                p.setPen(pen)
-                p.drawLine(QtCore.QPointF(x + 5, cy), QtCore.QPointF(x + 25, cy))
-            p.setPen(QtGui.QColor("#000000"))
-            p.drawText(QtCore.QRectF(x + 30, cy - lh / 2, w - 32, lh),
-                       QtCore.Qt.AlignmentFlag.AlignLeft | QtCore.Qt.AlignmentFlag.AlignVCenter, lab)
+        for i, entry in enumerate(self.legend):
+            _legend_entry(p, entry, x + 2, y + 3 + lh * i + lh / 2, w - 2, lh)
+
+
+def _legend_entry(p: QtGui.QPainter, entry, x: float, cy: float, w: float, lh: float) -> None:
+    """One legend entry at ``x``, centred on ``cy``: a swatch (filled box or line), then its label."""
+    lab, pen, brush = entry
+    if brush is not None:
+        p.setPen(pen or QtCore.Qt.PenStyle.NoPen)
+        p.setBrush(brush)
+        p.drawRect(QtCore.QRectF(x + 4, cy - 5, 18, 10))
+    elif pen is not None:
+        p.setPen(pen)
+        p.drawLine(QtCore.QPointF(x + 3, cy), QtCore.QPointF(x + 23, cy))
+    p.setPen(QtGui.QColor("#000000"))
+    p.drawText(QtCore.QRectF(x + 28, cy - lh / 2, w - 28, lh),
+               QtCore.Qt.AlignmentFlag.AlignLeft | QtCore.Qt.AlignmentFlag.AlignVCenter, lab)
 
 
 @dataclass
