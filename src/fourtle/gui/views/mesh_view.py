@@ -1,36 +1,75 @@
-"""The uniformly refined mesh at the current level, faces filled by class."""
+"""The uniformly refined mesh at the current level, drawn truthfully.
+
+* True shape by default: a flat triangle is drawn flat.  Stretching it across its longest side
+  is an opt-in (uncheck "true shape"), and a stretched picture says so on the picture itself.
+* The chosen level is the level drawn, during a drag too.  Up to :data:`VECTOR_LEVEL` the faces
+  are polygons (one path per class); finer, every pixel is coloured by the class of the face that
+  holds it (:func:`fourtle.core.raster.locate`, exact at any level).  During a drag the image may
+  be computed at a lower resolution to keep up with the mouse (the caption says so).
+* Outlines are chosen by the size of a face on screen (:func:`fourtle.core.raster.outline_level`),
+  not by level: faces at least ~6 px across get them, so zooming in brings them back.
+* Colour by class or by the class's smallest angle (a colour bar in degrees on the picture).
+* Wheel / drag zoom into the mesh; the image is re-rendered for the visible region at full
+  pixel resolution (a magnifier).  Double-click fits the triangle again.
+"""
 
 from __future__ import annotations
+
+import contextlib
+import math
+import time
 
 import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ...core.errors import LevelTooLargeError
+from ...core.errors import FourtleError
 from ...core.mesh import Mesh, refine
+from ...core.raster import MAX_ID_LEVEL, locate, outline_level
 from .. import style
 from ..document import MAX_LEVEL, Document
-from ..items import Caption, equal_aspect_plot, frame, set_text
+from ..items import Caption, equal_aspect_plot, frame, safe_range, set_text
 
-#: Finest level drawn (4^9 = 262,144 faces, ~0.3 s to draw); above it the view says so.
+#: Finest level the play button steps to and a mesh file is written at (4^9 = 262,144 faces).
 MAX_DRAWN_LEVEL = 9
-#: Finest level drawn while a vertex is dragged: 256 faces are refined and painted in well under
-#: a millisecond, so the whole window keeps up with the mouse; 1,024 take 3 ms of a 16 ms frame.
-DRAG_LEVEL = 4
+#: Up to this level faces are vector polygons (4^6 = 4,096 faces paint in a few ms); finer, an image.
+VECTOR_LEVEL = 6
+#: During a drag an image frame should cost at most this long; its resolution is lowered to fit.
+DRAG_BUDGET_S = 0.030
+#: ... but never below this fraction of the screen resolution (per side).
+MIN_DRAG_SCALE = 0.25
 #: During a drag the vertical stretch of a flat triangle is kept while the exact one stays
 #: within this fraction of it.
 RATIO_SLACK = 0.25
-#: Face outlines are drawn up to this level; finer, they would only darken the fill.
-EDGES_LEVEL = 4
-#: Triangles flatter than this (height / width) are stretched vertically unless "true shape"
-#: is checked: at equal aspect the paper's T2 is a single line of pixels.
+#: Triangles flatter than this (height / width) are stretched when stretching is asked for ...
 FLAT = 1 / 8
-#: ... and stretched to this height / width.
+#: ... to this height / width.
 STRETCHED = 1 / 4
+#: Faces at least this many pixels across get outlines.
+OUTLINE_PIXELS = 6.0
+#: Colour modes
+COLOUR_BY = ("class", "smallest-angle")
+#: Classes listed in the key drawn on the picture
+KEY_ROWS = 12
+_OUTLINE_RGBA = (25, 25, 25, 200)
+_FADED_ALPHA = 55
+
+
+def _class_rgba(n: int) -> np.ndarray:
+    """``(n, 4)`` uint8 colours of classes ``0 … n-1`` (style.class_color)."""
+    have = _class_rgba.cache
+    if have.shape[0] < n:
+        extra = [style.class_color(j).getRgb() for j in range(have.shape[0], n)]
+        _class_rgba.cache = have = np.vstack([have, np.array(extra, np.uint8).reshape(-1, 4)])
+    return have[:n]
+
+
+_class_rgba.cache = np.zeros((0, 4), np.uint8)
+_COLORMAP = pg.colormap.get("viridis")
 
 
 class MeshItem(pg.GraphicsObject):
-    """All faces of a mesh as one path per class: a million faces are a few paths, not items.
+    """All faces of a mesh as one path per colour, plus the outlines of a (coarser) level.
 
     Its shape is its bounding box, so hover and click hit-tests never walk the paths.
     """
@@ -38,14 +77,17 @@ class MeshItem(pg.GraphicsObject):
     def __init__(self):
         super().__init__()
         self._paths: list[tuple[int, QtGui.QPainterPath]] = []
+        self._colours: dict[int, QtGui.QColor] = {}
+        self._outlines = QtGui.QPainterPath()
         self._rect = QtCore.QRectF()
         self._selected = -1
-        self._edges = False
 
-    def set_mesh(self, mesh: Mesh | None, edges: bool) -> None:
+    def set_mesh(self, mesh: Mesh | None, colours: dict[int, QtGui.QColor] | None = None,
+                 outlines: Mesh | None = None) -> None:
         self.prepareGeometryChange()
         self._paths = []
-        self._edges = edges
+        self._colours = colours or {}
+        self._outlines = QtGui.QPainterPath()
         if mesh is None:
             self._rect = QtCore.QRectF()
             self.update()
@@ -55,23 +97,30 @@ class MeshItem(pg.GraphicsObject):
         cuts = np.flatnonzero(np.diff(labels)) + 1
         starts = np.concatenate([[0], cuts])
         ends = np.concatenate([cuts, [labels.size]])
-        pts = mesh.points
         for s, e in zip(starts, ends):
-            f = mesh.faces[s:e]
-            idx = np.concatenate([f, f[:, :1]], axis=1).ravel()
-            conn = np.ones((e - s, 4), np.int32)
-            conn[:, 3] = 0  # each triangle is its own closed subpath
-            path = pg.arrayToQPath(pts[idx, 0], pts[idx, 1], connect=conn.ravel(), finiteCheck=False)
-            self._paths.append((int(labels[s]), path))
+            self._paths.append((int(labels[s]), _faces_path(mesh.points, mesh.faces[s:e])))
+        if outlines is not None:
+            self._outlines = _faces_path(outlines.points, outlines.faces)
+        pts = mesh.points
         lo, hi = pts.min(0), pts.max(0)
         with np.errstate(all="ignore"):  # near the float limits a width overflows: clamp it
             wh = np.minimum(hi - lo, 1e300)
         self._rect = QtCore.QRectF(lo[0], lo[1], wh[0], wh[1])
         self.update()
 
+    def set_colours(self, colours: dict[int, QtGui.QColor]) -> None:
+        self._colours = colours
+        self.update()
+
     def set_selected(self, j: int) -> None:
         self._selected = j
         self.update()
+
+    def has_outlines(self) -> bool:
+        return not self._outlines.isEmpty()
+
+    def export_complexity(self) -> int:
+        return sum(p.elementCount() for _, p in self._paths) + self._outlines.elementCount()
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802
         return self._rect
@@ -82,23 +131,124 @@ class MeshItem(pg.GraphicsObject):
         return p
 
     def paint(self, p: QtGui.QPainter, *_):
-        edge_pen = pg.mkPen(20, 20, 20, 150, width=1, cosmetic=True) if self._edges \
-            else QtGui.QPen(QtCore.Qt.PenStyle.NoPen)
-        # fade the others only if the selected class is drawn at this level
         fade = any(j == self._selected for j, _ in self._paths)
+        p.setPen(QtGui.QPen(QtCore.Qt.PenStyle.NoPen))
         for j, path in self._paths:
-            c = style.class_color(j)
+            c = QtGui.QColor(self._colours.get(j, style.class_color(j)))
             if fade and j != self._selected:
-                c.setAlpha(55)  # the selected class stands out, the others stay legible
+                c.setAlpha(_FADED_ALPHA)  # the selected class stands out, the others stay legible
             p.setBrush(QtGui.QBrush(c))
-            p.setPen(edge_pen)
             p.drawPath(path)
-        if fade and self._edges:  # finer, an outline per tiny face would paint the class black
-            for j, path in self._paths:
-                if j == self._selected:
-                    p.setBrush(QtCore.Qt.BrushStyle.NoBrush)
-                    p.setPen(pg.mkPen(style.HIGHLIGHT, width=1.5, cosmetic=True))
-                    p.drawPath(path)
+        if not self._outlines.isEmpty():
+            p.setBrush(QtCore.Qt.BrushStyle.NoBrush)
+            p.setPen(pg.mkPen(*_OUTLINE_RGBA[:3], 150, width=1, cosmetic=True))
+            p.drawPath(self._outlines)
+
+
+def _faces_path(points: np.ndarray, faces: np.ndarray) -> QtGui.QPainterPath:
+    idx = np.concatenate([faces, faces[:, :1]], axis=1).ravel()
+    conn = np.ones((len(faces), 4), np.int32)
+    conn[:, 3] = 0  # each triangle is its own closed subpath
+    return pg.arrayToQPath(points[idx, 0], points[idx, 1], connect=conn.ravel(), finiteCheck=False)
+
+
+class PictureNotes(pg.GraphicsObject):
+    """What the picture itself must say, drawn in the view box's pixels: a note at the top left
+    (the stretch) and a key at the top right (the classes, or a colour bar in degrees)."""
+
+    PAD = 6
+
+    def __init__(self, vb: pg.ViewBox):
+        super().__init__()
+        self.setParentItem(vb)
+        self.setZValue(1e6)
+        self._vb = vb
+        self.note = ""
+        self.rows: list[tuple[QtGui.QColor, str]] = []
+        self.bar: tuple[float, float] | None = None  # colour bar from, to (degrees)
+        self.show_key = False
+        self._font = QtGui.QFont()
+        self._font.setPointSizeF(9)
+        vb.sigResized.connect(self._resized)
+
+    def _resized(self, *_):
+        self.prepareGeometryChange()
+        self.update()
+
+    def set_content(self, note: str, rows, bar, show_key: bool) -> None:
+        if (note, rows, bar, show_key) != (self.note, self.rows, self.bar, self.show_key):
+            self.note, self.rows, self.bar, self.show_key = note, rows, bar, show_key
+            self.update()
+
+    def key_width(self) -> float:
+        fm = QtGui.QFontMetricsF(self._font)
+        if self.bar is not None:
+            return 14 + 6 + fm.horizontalAdvance("179.999°") + 2 * self.PAD
+        if not self.rows:
+            return 0.0
+        return 16 + max(fm.horizontalAdvance(t) for _, t in self.rows) + 2 * self.PAD
+
+    def key_rect(self) -> QtCore.QRectF:
+        """Where the key is drawn (view box pixels); empty when there is none."""
+        if not (self.show_key or self.bar is not None):
+            return QtCore.QRectF()
+        fm = QtGui.QFontMetricsF(self._font)
+        lh = fm.lineSpacing()
+        w = self.key_width()
+        if self.bar is not None:
+            h = min(180.0, max(60.0, self._vb.height() - 4 * lh)) + 2 * lh + 2 * self.PAD
+        elif self.rows:
+            h = len(self.rows) * lh + 2 * self.PAD
+        else:
+            return QtCore.QRectF()
+        r = self._vb.boundingRect()
+        return QtCore.QRectF(r.right() - w - 2, r.top() + 2, w, h)
+
+    def boundingRect(self) -> QtCore.QRectF:  # noqa: N802
+        return self._vb.boundingRect()
+
+    def paint(self, p: QtGui.QPainter, *_):
+        p.setFont(self._font)
+        fm = QtGui.QFontMetricsF(self._font)
+        lh = fm.lineSpacing()
+        box = QtGui.QColor(255, 255, 255, 225)
+        if self.note:
+            w = fm.horizontalAdvance(self.note) + 2 * self.PAD
+            p.setPen(QtCore.Qt.PenStyle.NoPen)
+            p.setBrush(box)
+            p.drawRect(QtCore.QRectF(2, 2, w, lh + self.PAD))
+            p.setPen(QtGui.QColor(150, 0, 0))
+            p.drawText(QtCore.QPointF(2 + self.PAD, 2 + self.PAD / 2 + fm.ascent()), self.note)
+        r = self.key_rect()
+        if r.isEmpty():
+            return
+        p.setPen(pg.mkPen(120, 120, 120))
+        p.setBrush(box)
+        p.drawRect(r)
+        x, y = r.left() + self.PAD, r.top() + self.PAD
+        p.setPen(QtGui.QColor(0, 0, 0))
+        if self.bar is not None:
+            lo, hi = self.bar
+            p.drawText(QtCore.QPointF(x, y + fm.ascent()), "α (°)")
+            top, bottom = y + lh + 4, r.bottom() - self.PAD - lh
+            grad = QtGui.QLinearGradient(0, bottom, 0, top)
+            for s in np.linspace(0, 1, 9):
+                grad.setColorAt(float(s), _COLORMAP.map(float(s), mode="qcolor"))
+            p.setPen(QtCore.Qt.PenStyle.NoPen)
+            p.setBrush(QtGui.QBrush(grad))
+            p.drawRect(QtCore.QRectF(x, top, 14, bottom - top))
+            p.setPen(QtGui.QColor(0, 0, 0))
+            digits = 1 if hi - lo >= 1 else 3
+            for s, v in ((0.0, lo), (0.5, (lo + hi) / 2), (1.0, hi)):
+                yy = bottom - s * (bottom - top)
+                p.drawLine(QtCore.QPointF(x + 14, yy), QtCore.QPointF(x + 18, yy))
+                p.drawText(QtCore.QPointF(x + 20, yy + fm.ascent() / 2 - 1), f"{v:.{digits}f}°")
+            return
+        for c, text in self.rows:
+            if c is not None:
+                p.fillRect(QtCore.QRectF(x, y + (lh - 10) / 2, 10, 10), c)
+            p.drawText(QtCore.QPointF(x + 16, y + fm.ascent()), text)
+            y += lh
 
 
 class MeshView(QtWidgets.QWidget):
@@ -114,18 +264,43 @@ class MeshView(QtWidgets.QWidget):
         super().__init__(parent)
         self.doc = document
         self.drawn_level: int | None = None
+        self.outline_level: int | None = None
+        self.mode = "vector"
+        self.render_scale = 1.0       # image pixels per screen pixel (per side) of the last frame
+        self.stretch = 1.0
+        self.colour_by = "class"
+        self.last_render_s = 0.0
         self._ratio = None
         self._ratio_stale = False
-        self.mesh: Mesh | None = None
-        self._mesh_key = None
+        self._mesh_cache: tuple | None = None
+        self._image_key = None
+        self._user_zoom = False
+        self._framing = False
+        self._picture = False
+        self._picture_selection = True
+        self._cost_per_px: dict[int, float] = {}
+        self._hover_scene: QtCore.QPointF | None = None
+        self._angles_cache: tuple | None = None
 
         self.plot, _, self.vb = equal_aspect_plot(axes=False)
+        self.vb.setMouseEnabled(True, True)
         self.item = MeshItem()
         self.vb.addItem(self.item)
+        self.image = pg.ImageItem(axisOrder="row-major")
+        self.image.setVisible(False)
+        self.vb.addItem(self.image)
         self.outline = pg.PlotCurveItem(pen=pg.mkPen("k", width=2))
         self.vb.addItem(self.outline)
+        self.notes = PictureNotes(self.vb)
         self.plot.scene().sigMouseMoved.connect(self._hover)
         self.plot.scene().sigMouseClicked.connect(self._clicked)
+        self.vb.sigRangeChangedManually.connect(self._zoomed_by_user)
+        self.vb.sigRangeChanged.connect(self._range_changed)
+        self.vb.sigResized.connect(self._range_changed)
+        self._rerender = QtCore.QTimer(self)
+        self._rerender.setSingleShot(True)
+        self._rerender.setInterval(15)
+        self._rerender.timeout.connect(lambda: self._draw(self.doc.analysis))
 
         self.legend = QtWidgets.QListWidget()
         self.legend.setObjectName("meshLegend")
@@ -141,8 +316,8 @@ class MeshView(QtWidgets.QWidget):
         self.spin = QtWidgets.QSpinBox()
         self.spin.setRange(0, MAX_LEVEL)
         self.spin.setPrefix("level ")
-        self.spin.setToolTip(f"Refinement level; counts stay exact up to {MAX_LEVEL}, the mesh is "
-                             f"drawn up to level {MAX_DRAWN_LEVEL}")
+        self.spin.setToolTip(f"Refinement level 0 … {MAX_LEVEL}: every level is drawn exactly (finer "
+                             f"than {VECTOR_LEVEL}, pixel by pixel); zoom in to see small faces")
         self.play = QtWidgets.QToolButton()
         self.play.setCheckable(True)
         self.play.setText("▶")
@@ -159,114 +334,348 @@ class MeshView(QtWidgets.QWidget):
         self.hover_label.setObjectName("meshHover")
         self.true_shape = QtWidgets.QCheckBox("true shape")
         self.true_shape.setObjectName("meshTrueShape")
-        self.true_shape.setToolTip("Equal aspect always; unchecked, very flat triangles are stretched "
-                                   "vertically so their faces can be seen")
-        self.true_shape.toggled.connect(lambda _on: self._frame(self.doc.analysis))
+        self.true_shape.setChecked(True)
+        self.true_shape.setToolTip("Checked (the default): equal aspect, the triangle as it is. Unchecked, "
+                                   "very flat triangles are stretched across their longest side so their "
+                                   "faces can be seen, and the picture says so")
+        self.true_shape.toggled.connect(self._true_shape_toggled)
+        self.colour_box = QtWidgets.QComboBox()
+        self.colour_box.setObjectName("meshColourBy")
+        self.colour_box.addItem("by class", "class")
+        self.colour_box.addItem("by smallest angle", "smallest-angle")
+        self.colour_box.setMaximumWidth(170)
+        self.colour_box.setToolTip("Colour each face by its class, or by its class's smallest angle "
+                                   "(a colour bar in degrees on the picture)")
+        self.colour_box.currentIndexChanged.connect(lambda _i: self.set_colour_by(self.colour_box.currentData()))
+        self.fit_button = QtWidgets.QToolButton()
+        self.fit_button.setText("Fit")
+        self.fit_button.setObjectName("meshFit")
+        self.fit_button.setToolTip("Show the whole triangle again (or double-click the mesh)")
+        self.fit_button.clicked.connect(self.fit)
 
         controls = QtWidgets.QHBoxLayout()
         controls.addWidget(self.play)
         controls.addWidget(self.slider, 1)
         controls.addWidget(self.spin)
-        controls.addWidget(self.true_shape)
         left = QtWidgets.QVBoxLayout()
         left.addWidget(self.plot, 1)
         left.addLayout(controls)
         left.addWidget(self.status)
         left.addWidget(self.hover_label)
+        # the picture's options sit above the legend: the column is there anyway, and the
+        # controls row stays as narrow as it was
+        options = QtWidgets.QHBoxLayout()
+        options.addWidget(self.true_shape, 1)
+        options.addWidget(self.fit_button)
+        right = QtWidgets.QVBoxLayout()
+        right.addLayout(options)
+        right.addWidget(self.colour_box)
+        right.addWidget(self.legend, 1)
         lay = QtWidgets.QHBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addLayout(left, 1)
-        lay.addWidget(self.legend)
+        lay.addLayout(right)
 
         document.changed.connect(self._on_changed)
-        document.dragStateChanged.connect(lambda _d: self._on_changed(self.doc.analysis))
+        document.dragStateChanged.connect(self._drag_state)
         document.selectionChanged.connect(self._on_selection)
         self._on_changed(document.analysis)
 
-    # ------------------------------------------------------------------ drawing
-    def _target_level(self) -> int:
-        m = min(self.doc.level, MAX_DRAWN_LEVEL)
-        return min(m, DRAG_LEVEL) if self.doc.dragging else m
+    # ------------------------------------------------------------------ public
+    @property
+    def mesh(self) -> Mesh | None:
+        """The refined mesh at the drawn level (made on demand; None past :data:`MAX_DRAWN_LEVEL`)."""
+        a, m = self.doc.analysis, self.drawn_level
+        if m is None or m > MAX_DRAWN_LEVEL:
+            return None
+        key = (a.triangle, m)
+        if self._mesh_cache is None or self._mesh_cache[0] != key:
+            self._mesh_cache = (key, refine(a.triangle, m, orbit=a.orbit))
+        return self._mesh_cache[1]
 
+    def set_colour_by(self, mode: str) -> None:
+        """``"class"`` or ``"smallest-angle"``."""
+        if mode not in COLOUR_BY:
+            raise FourtleError(f"Colour by must be one of {', '.join(COLOUR_BY)}, got {mode!r}.")
+        i = self.colour_box.findData(mode)
+        if self.colour_box.currentIndex() != i:
+            self.colour_box.setCurrentIndex(i)  # comes back here through the signal
+            return
+        if mode != self.colour_by:
+            self.colour_by = mode
+            self._image_key = None
+            self._draw(self.doc.analysis)
+            self._frame(self.doc.analysis)  # the colour bar takes room at the right
+
+    def fit(self) -> None:
+        """Frame the whole triangle (forgets the user's zoom)."""
+        self._user_zoom = False
+        self._frame(self.doc.analysis)
+
+    def zoom_to(self, x0: float, y0: float, x1: float, y1: float) -> None:
+        """Show the data rectangle ``[x0, x1] × [y0, y1]`` (kept like a wheel zoom)."""
+        self._user_zoom = True
+        self._framing = True
+        try:
+            self.vb.setRange(xRange=(min(x0, x1), max(x0, x1)), yRange=(min(y0, y1), max(y0, y1)), padding=0)
+            self.vb.updateMatrix()
+        finally:
+            self._framing = False
+        self._draw(self.doc.analysis)
+
+    @contextlib.contextmanager
+    def picture_mode(self, selection: bool = False):
+        """While the block runs the view is a picture: the key is drawn on it, the selection is
+        not highlighted (unless ``selection``), the image is rendered at full resolution whenever
+        the view is laid out anew, and the triangle is framed with room for the key."""
+        self._picture, self._picture_selection = True, selection
+        self._rerender.stop()
+        try:
+            self._draw(self.doc.analysis)
+            if not self._user_zoom:
+                self._frame(self.doc.analysis)
+            yield self
+        finally:
+            self._picture, self._picture_selection = False, True
+            self._draw(self.doc.analysis)
+            if not self._user_zoom:
+                self._frame(self.doc.analysis)
+
+    # ------------------------------------------------------------------ drawing
     def _on_changed(self, a) -> None:
         for w, v in ((self.slider, min(a.level, self.slider.maximum())), (self.spin, a.level)):
             if w.value() != v:
                 w.blockSignals(True)
                 w.setValue(v)
                 w.blockSignals(False)
-        level = self._target_level()
-        key = (a.triangle, level)
-        if key == self._mesh_key and self._ratio_stale and not self.doc.dragging:
-            self._frame(a)  # the drag is over: the exact stretch
-        if key != self._mesh_key:
-            try:
-                self.mesh = refine(a.triangle, level, orbit=a.orbit)
-            except LevelTooLargeError:
-                self.mesh = None
-            self._mesh_key = key
-            self.drawn_level = level if self.mesh is not None else None
-            # no outlines on the coarse stand-in of a drag: it keeps the look of the finer mesh
-            coarse = level < min(a.level, MAX_DRAWN_LEVEL)
-            self.item.set_mesh(self.mesh, edges=level <= EDGES_LEVEL and not coarse)
+        new_triangle = self._mesh_cache is None or getattr(self, "_triangle", None) != a.triangle
+        self._triangle = a.triangle
+        if new_triangle:
             v = np.asarray(a.triangle.vertices)
             loop = np.vstack([v, v[:1]])
             self.outline.setData(loop[:, 0], loop[:, 1])
-            self._frame(a)
-        self._update_status(a)
+        if new_triangle or self._ratio_stale and not self.doc.dragging:
+            self._frame(a, draw=False)
+        self._draw(a)
         self._update_legend(a)
+        self._refresh_hover()
 
-    def _frame(self, a) -> None:
-        from ..items import safe_range
+    def _drag_state(self, dragging: bool) -> None:
+        a = self.doc.analysis
+        if not dragging and self._ratio_stale:
+            self._frame(a, draw=False)
+        self._image_key = None  # the end of a drag brings the full resolution
+        self._draw(a)
 
+    def _true_shape_toggled(self, _on: bool) -> None:
+        self._frame(self.doc.analysis)
+
+    def _zoomed_by_user(self, *_):
+        self._user_zoom = True
+
+    def _range_changed(self, *_):
+        if self._framing:
+            return
+        if self._picture:
+            self._draw(self.doc.analysis)
+        else:
+            self._rerender.start()
+
+    def _frame(self, a, draw: bool = True) -> None:
         v = np.asarray(a.triangle.vertices)
         with np.errstate(all="ignore"):
             w, h = np.ptp(v[:, 0]), np.ptp(v[:, 1])
-        if not (np.isfinite(w) and np.isfinite(h)):  # coordinates near ±1e308: no stretch, a safe range
-            (x0, x1), (y0, y1) = (safe_range(v[:, k].min(), v[:, k].max(), 0.0) for k in (0, 1))
-            frame(self.vb, x0, x1, y0, y1, self.doc.dragging)
-            self._update_status(a)
-            return
-        stretch = 1.0
-        if not self.true_shape.isChecked() and min(w, h) < FLAT * max(w, h):
-            stretch = STRETCHED * max(w, h) / min(w, h)
-        # pyqtgraph's ratio is the view's y-pixels per x-pixel of one data unit
-        ratio = 1.0 / stretch if h < w else stretch
-        live = self.doc.dragging
-        self._ratio_stale = False
-        if live and self._ratio is not None and stretch > 1.0 and abs(ratio / self._ratio - 1) < RATIO_SLACK:
-            # the stretch follows the shape, which changes on every frame of a drag: a new
-            # aspect re-zooms the whole view each time; keep it until the drag ends
-            ratio, self._ratio_stale = self._ratio, True
-            stretch = 1.0 / ratio if h < w else ratio
-        self.stretch = stretch
-        if ratio != self._ratio:
-            self.vb.setAspectLocked(True, ratio=ratio)
-            self._ratio = ratio
-            live = False
-        pw, ph = 0.04 * (w or 1), 0.04 * (h or 1)
-        frame(self.vb, v[:, 0].min() - pw, v[:, 0].max() + pw, v[:, 1].min() - ph, v[:, 1].max() + ph, live)
+        self._framing = True
+        try:
+            if not (np.isfinite(w) and np.isfinite(h)):  # coordinates near ±1e308: no stretch, a safe range
+                (x0, x1), (y0, y1) = (safe_range(v[:, k].min(), v[:, k].max(), 0.0) for k in (0, 1))
+                self.stretch = 1.0
+                frame(self.vb, x0, x1, y0, y1, self.doc.dragging)
+                return
+            stretch = 1.0
+            if not self.true_shape.isChecked() and min(w, h) < FLAT * max(w, h):
+                stretch = STRETCHED * max(w, h) / min(w, h)
+            # pyqtgraph's ratio is the view's y-pixels per x-pixel of one data unit
+            ratio = 1.0 / stretch if h < w else stretch
+            live = self.doc.dragging
+            self._ratio_stale = False
+            if live and self._ratio is not None and stretch > 1.0 and abs(ratio / self._ratio - 1) < RATIO_SLACK:
+                # the stretch follows the shape, which changes on every frame of a drag: a new
+                # aspect re-zooms the whole view each time; keep it until the drag ends
+                ratio, self._ratio_stale = self._ratio, True
+                stretch = 1.0 / ratio if h < w else ratio
+            self.stretch = stretch
+            if ratio != self._ratio:
+                self.vb.setAspectLocked(True, ratio=ratio)
+                self._ratio = ratio
+                live = False
+            if self._user_zoom and not self._picture:
+                return
+            pw, ph = 0.04 * (w or 1), 0.04 * (h or 1)
+            x0, x1 = v[:, 0].min() - pw, v[:, 0].max() + pw
+            y0, y1 = v[:, 1].min() - ph, v[:, 1].max() + ph
+            room = self.notes.key_width() + 8 if self._picture or self.colour_by != "class" else 0.0
+            if room and self.vb.width() > 3 * room:
+                # the key sits at the right: give it room beside the triangle
+                f = room / self.vb.width()
+                x1 = x0 + (x1 - x0) / (1 - f)
+                live = False
+            frame(self.vb, x0, x1, y0, y1, live)
+        finally:
+            self._framing = False
+            if draw:
+                self._draw(a)
+
+    def _face_pixels(self, a) -> float:
+        """The height of t₀ (across its longest side) on screen, in pixels."""
+        sx, sy = self.vb.viewPixelSize()
+        if not (sx > 0 and sy > 0 and math.isfinite(sx) and math.isfinite(sy)):
+            return 0.0
+        v = np.asarray(a.triangle.vertices, np.float64) / np.array([sx, sy])
+        e = np.roll(v, -1, axis=0) - v
+        longest = np.hypot(e[:, 0], e[:, 1]).max()
+        area2 = abs(e[0, 0] * e[1, 1] - e[0, 1] * e[1, 0])
+        with np.errstate(all="ignore"):
+            hpx = area2 / longest
+        return float(hpx) if np.isfinite(hpx) else 0.0
+
+    def _class_colours(self, a, n: int) -> np.ndarray:
+        """``(n, 4)`` uint8 colours of classes ``0 … n-1`` in the current colour mode."""
+        if self.colour_by == "class":
+            return _class_rgba(n).copy()
+        alphas = self._smallest_angles(a, n)
+        lo, hi = self._angle_range(a, n)
+        s = np.zeros(n) if hi <= lo else (alphas - lo) / (hi - lo)
+        return _COLORMAP.map(s, mode="byte").astype(np.uint8)
+
+    def _smallest_angles(self, a, n: int) -> np.ndarray:
+        key = (a.triangle, n)
+        if self._angles_cache is None or self._angles_cache[0] != key:
+            self._angles_cache = (key, np.array([a.classes[j].angles_deg[2] for j in range(n)], np.float64))
+        return self._angles_cache[1]
+
+    def _angle_range(self, a, n: int) -> tuple[float, float]:
+        al = self._smallest_angles(a, n)
+        return float(al.min()), float(al.max())
+
+    def _present(self, a) -> int:
+        return min(a.level + 1, a.K)
+
+    def _draw(self, a) -> None:
+        """Draw level ``a.level``: polygons or an image, with outlines where faces are big enough."""
+        self._rerender.stop()
+        level = a.level
+        self.drawn_level = level
+        n = self._present(a)
+        face_px = self._face_pixels(a)
+        ol = outline_level(level, face_px, OUTLINE_PIXELS)
+        self.outline_level = ol if ol else None  # level 0's outline is the triangle's own
+        rgba = self._class_colours(a, n)
+        if level <= VECTOR_LEVEL:
+            self.mode = "vector"
+            self.render_scale = 1.0
+            self.image.setVisible(False)
+            self._image_key = None
+            mesh = self.mesh
+            lines = refine(a.triangle, self.outline_level, orbit=a.orbit) if self.outline_level else None
+            colours = {j: QtGui.QColor(*map(int, rgba[j])) for j in range(n)}
+            key = (a.triangle, level, self.outline_level, self.colour_by)
+            if getattr(self, "_vector_key", None) != key:
+                self.item.set_mesh(mesh, colours, lines)
+                self._vector_key = key
+            self.item.set_selected(self.doc.selected if self._picture_selection else -1)
+            self.item.setVisible(True)
+        else:
+            self.mode = "image"
+            self._vector_key = None
+            self.item.set_mesh(None)
+            self._draw_image(a, level, rgba)
+        self._update_notes(a, n)
         self._update_status(a)
 
+    def _draw_image(self, a, level: int, rgba: np.ndarray) -> None:
+        v = np.asarray(a.triangle.vertices, np.float64)
+        (vx0, vx1), (vy0, vy1) = self.vb.viewRange()
+        x0, x1 = max(vx0, v[:, 0].min()), min(vx1, v[:, 0].max())
+        y0, y1 = max(vy0, v[:, 1].min()), min(vy1, v[:, 1].max())
+        sx, sy = self.vb.viewPixelSize()
+        if not (x1 > x0 and y1 > y0 and sx > 0 and sy > 0):
+            self.image.setVisible(False)
+            return
+        full_w = max(1, min(4096, math.ceil((x1 - x0) / sx)))
+        full_h = max(1, min(4096, math.ceil((y1 - y0) / sy)))
+        scale = 1.0
+        if self.doc.dragging and not self._picture:
+            cost = self._cost_per_px.get(level)
+            if cost:
+                scale = min(1.0, max(MIN_DRAG_SCALE, math.sqrt(DRAG_BUDGET_S / (cost * full_w * full_h))))
+        W, H = max(1, round(full_w * scale)), max(1, round(full_h * scale))
+        sel = self.doc.selected if self._picture_selection else -1
+        key = (a.triangle, level, self.outline_level, self.colour_by, sel, (x0, x1, y0, y1), W, H)
+        self.render_scale = scale
+        if key == self._image_key:
+            self.image.setVisible(True)
+            return
+        t0 = time.perf_counter()
+        xs = x0 + (np.arange(W) + 0.5) * ((x1 - x0) / W)
+        ys = y0 + (np.arange(H) + 0.5) * ((y1 - y0) / H)
+        X, Y = np.meshgrid(xs, ys)
+        ol = self.outline_level
+        loc = locate(a.triangle, a.orbit, level, X, Y, id_level=min(ol, MAX_ID_LEVEL) if ol else 0)
+        labels = loc.labels.reshape(H, W)
+        inside = labels >= 0
+        lut = rgba.copy()
+        if 0 <= sel < len(lut):
+            lut[:, 3] = _FADED_ALPHA
+            lut[sel, 3] = 255
+        img = np.zeros((H, W, 4), np.uint8)
+        img[inside] = lut[labels[inside]]
+        if ol:
+            ids = loc.ids.reshape(H, W)
+            edge = np.zeros((H, W), bool)
+            edge[:, :-1] |= (ids[:, :-1] != ids[:, 1:]) & inside[:, :-1] & inside[:, 1:]
+            edge[:-1, :] |= (ids[:-1, :] != ids[1:, :]) & inside[:-1, :] & inside[1:, :]
+            img[edge] = _OUTLINE_RGBA
+        self.image.setImage(img, autoLevels=False, levels=(0, 255))
+        self.image.setRect(QtCore.QRectF(x0, y0, x1 - x0, y1 - y0))
+        self.image.setVisible(True)
+        self._image_key = key
+        dt = time.perf_counter() - t0
+        self.last_render_s = dt
+        self._cost_per_px[level] = dt / (W * H)
+
+    def _update_notes(self, a, n: int) -> None:
+        note = ""
+        if self.stretch > 1.0:
+            note = f"stretched ×{self.stretch:.3g} across its longest side (not true shape)"
+        bar = self._angle_range(a, n) if self.colour_by == "smallest-angle" else None
+        rows = []
+        if bar is None and self._picture:
+            shown = min(n, KEY_ROWS)
+            rows = [(style.class_color(j), f"{style.class_name(j)}  "
+                     f"{' '.join(f'{x:.1f}°' for x in a.classes[j].angles_deg)}") for j in range(shown)]
+            if n > shown:
+                rows.append((None, f"… {n - shown} more classes"))
+        self.notes.set_content(note, rows, bar, self._picture)
+
     def _update_status(self, a) -> None:
-        m, d = a.level, self.drawn_level
+        m = a.level
         n = 4**m
-        if d is None:
-            txt = f"Level {m}: {n:,} triangles — too many to draw; the counts stay exact."
-        elif d == m:
-            txt = f"Level {m}: {n:,} triangles, {min(m + 1, a.K)} of the K = {a.K} classes present."
-        elif self.doc.dragging:
-            txt = (f"Level {m}: {n:,} triangles — drawn at level {d} while dragging; "
-                   f"level {m} when the drag ends.")
+        how = "" if m <= VECTOR_LEVEL else " (drawn pixel by pixel)"
+        txt = f"Level {m}: {n:,} triangles{how}, {min(m + 1, a.K)} of the K = {a.K} classes present."
+        if self.mode == "image" and self.render_scale < 1.0:
+            txt += f" Drawn at {self.render_scale:.0%} resolution while dragging."
+        if self.outline_level:
+            txt += f" Outlines: level-{self.outline_level} faces."
         else:
-            txt = (f"Level {m}: {n:,} triangles — finer than level {MAX_DRAWN_LEVEL}, the finest drawn; "
-                   f"shown at level {d}. The counts stay exact.")
-        if getattr(self, "stretch", 1.0) > 1.0:
-            txt += f" Stretched ×{self.stretch:.3g} across its longest side to be seen (see “true shape”)."
+            txt += " No outlines: faces under 6 px (zoom in)."
+        if self.stretch > 1.0:
+            txt += f" Stretched ×{self.stretch:.3g} across its longest side (see “true shape”)."
         set_text(self.status, txt)
 
     def _update_legend(self, a) -> None:
-        present = min(a.level + 1, a.K) if self.drawn_level is None else min(self.drawn_level + 1, a.K)
-        counts = a.counts.levels[self.drawn_level if self.drawn_level is not None else a.level]
+        present = self._present(a)
+        counts = a.counts_at_level
         shown = min(present, 60)  # a legend of thousands helps nobody; the counts table has them
         rows = shown + (1 if present > shown else 0)
         self.legend.blockSignals(True)
@@ -303,40 +712,44 @@ class MeshView(QtWidgets.QWidget):
 
     def _on_selection(self, j: int) -> None:
         self.item.set_selected(j)
+        if self.mode == "image":
+            self._draw(self.doc.analysis)
         for i in range(self.legend.count()):
             it = self.legend.item(i)
             it.setSelected(it.data(QtCore.Qt.ItemDataRole.UserRole) == j)
 
     # ------------------------------------------------------------------ interaction
     def face_at(self, x: float, y: float) -> int:
-        """Class of the drawn face under ``(x, y)``, -1 outside the mesh."""
-        m = self.mesh
-        if m is None:
+        """Class of the drawn level's face under ``(x, y)``, -1 outside the triangle."""
+        a = self.doc.analysis
+        if self.drawn_level is None:
             return -1
-        tri = m.points[m.faces]  # (F, 3, 2)
-        a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
-
-        def side(p, q):
-            return (q[:, 0] - p[:, 0]) * (y - p[:, 1]) - (q[:, 1] - p[:, 1]) * (x - p[:, 0])
-
-        s1, s2, s3 = side(a, b), side(b, c), side(c, a)
-        inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
-        hit = np.flatnonzero(inside)
-        return int(m.labels[hit[0]]) if hit.size else -1
+        loc = locate(a.triangle, a.orbit, self.drawn_level, [x], [y], id_level=0)
+        return int(loc.labels[0])
 
     def _hover(self, pos) -> None:
-        if self.mesh is None or not self.vb.sceneBoundingRect().contains(pos):
+        if not self.vb.sceneBoundingRect().contains(pos):
             return
-        p = self.vb.mapSceneToView(pos)
+        self._hover_scene = QtCore.QPointF(pos)
+        self._refresh_hover()
+
+    def _refresh_hover(self) -> None:
+        """The readout for the point under the pointer in the current triangle."""
+        if self._hover_scene is None:
+            return
+        p = self.vb.mapSceneToView(self._hover_scene)
         j = self.face_at(p.x(), p.y())
         if j < 0:
-            self.hover_label.setText(" ")
+            set_text(self.hover_label, " ")
             return
         c = self.doc.analysis.classes[j]
-        self.hover_label.setText(f"Face under the pointer: class {style.class_name(j)} "
-                                 f"(γ, β, α = {style.angles_text(c.angles_deg)})")
+        set_text(self.hover_label, f"Face under the pointer: class {style.class_name(j)} "
+                                   f"(γ, β, α = {style.angles_text(c.angles_deg)})")
 
     def _clicked(self, ev) -> None:
+        if ev.double():
+            self.fit()
+            return
         if ev.button() != QtCore.Qt.MouseButton.LeftButton:
             return
         p = self.vb.mapSceneToView(ev.scenePos())
