@@ -21,6 +21,10 @@ from .views.shape_editor import ShapeEditor
 from .actions.sessions import install_sessions
 from .views.strip_view import StripView
 
+#: Default widths (px) below which the layout does not squeeze the two editors, and the mesh
+#: dock (picture, controls and legend; its level slider needs about 80 px of it).
+EDITORS_MIN_WIDTH = 480
+MESH_MIN_WIDTH = 400
 
 
 class MainWindow(QtWidgets.QMainWindow):
@@ -39,8 +43,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.doc = document if document is not None else Document(parent=self)
         self.settings = settings if settings is not None else QtCore.QSettings("fourtle", "fourtle")
         self.setWindowTitle("fourtle — 4T-LE Explorer")  # the application's display name is never set (app.py)
-        self.setDockOptions(QtWidgets.QMainWindow.DockOption.AnimatedDocks
-                            | QtWidgets.QMainWindow.DockOption.AllowTabbedDocks
+        self.setDockOptions(QtWidgets.QMainWindow.DockOption.AllowTabbedDocks
                             | QtWidgets.QMainWindow.DockOption.AllowNestedDocks)
 
         self.editor = TriangleEditor(self.doc)
@@ -68,6 +71,8 @@ class MainWindow(QtWidgets.QMainWindow):
         self._build_menus()
         self._build_toolbar()
         self._build_status()
+        # the atlas and audit docks before the default arrangement is saved (see install_atlas)
+        install_atlas(self)
         self.doc.changed.connect(self._on_changed)
         self.doc.message.connect(lambda m: self.statusBar().showMessage(m, 6000))
         self.doc.previewChanged.connect(self._on_preview)
@@ -79,7 +84,6 @@ class MainWindow(QtWidgets.QMainWindow):
         self.restore_settings()
         install_export(self)
         install_sessions(self)
-        install_atlas(self)
 
     # ------------------------------------------------------------------ construction
     def _build_docks(self) -> None:
@@ -107,13 +111,27 @@ class MainWindow(QtWidgets.QMainWindow):
         self.splitDockWidget(self.docks["evolution"], self.docks["counts"], C.Orientation.Horizontal)
 
     def _arrange(self) -> None:
-        """Default sizes: a 3 × 2 grid, the editor top left."""
+        """Default sizes for this window size: the editors top left, the mesh and the bounds
+        beside them, the strip, the evolution and the counts below.
+
+        The editors get at least :data:`EDITORS_MIN_WIDTH` (both stay usable side by side), the
+        mesh at least :data:`MESH_MIN_WIDTH` (its level slider and controls under the picture,
+        its legend beside it); the bounds take the rest up to the width their table needs.
+        """
         w, h = self.width(), self.height()
-        self.resizeDocks([self.docks["mesh"], self.docks["bounds"]], [int(w * 0.32), int(w * 0.38)],
+        mesh = max(MESH_MIN_WIDTH, int(w * 0.27))
+        editors = max(EDITORS_MIN_WIDTH, int(w * 0.38))
+        bounds = max(w - editors - mesh, 320)
+        self.resizeDocks([self.docks["mesh"], self.docks["bounds"]], [mesh, bounds],
                          QtCore.Qt.Orientation.Horizontal)
         self.resizeDocks([self.docks["strip"], self.docks["evolution"], self.docks["counts"]],
-                         [int(w * 0.31), int(w * 0.27), int(w * 0.42)], QtCore.Qt.Orientation.Horizontal)
-        self.resizeDocks([self.docks["strip"]], [int(h * 0.45)], QtCore.Qt.Orientation.Vertical)
+                         [int(w * 0.30), int(w * 0.32), int(w * 0.38)], QtCore.Qt.Orientation.Horizontal)
+        # the top row (editors, mesh, bounds) takes a little more than half the height
+        self.resizeDocks([self.docks["strip"]], [int(h * 0.42)], QtCore.Qt.Orientation.Vertical)
+        sizes = self.editors.sizes()
+        if sum(sizes) > 0:
+            total = sum(sizes)
+            self.editors.setSizes([int(total * 0.56), total - int(total * 0.56)])
 
     def _action(self, text: str, slot, shortcut=None, tip: str = "", checkable: bool = False) -> QtGui.QAction:
         a = QtGui.QAction(text, self)
@@ -339,6 +357,32 @@ class MainWindow(QtWidgets.QMainWindow):
         if self._needs_arrange:
             self._needs_arrange = False
             self._arrange()
+        self.hide_stray_tab_bars()
+
+    def event(self, ev: QtCore.QEvent) -> bool:
+        done = super().event(ev)
+        if ev.type() == QtCore.QEvent.Type.LayoutRequest:
+            self.hide_stray_tab_bars()
+        return done
+
+    def hide_stray_tab_bars(self) -> list[QtWidgets.QTabBar]:
+        """Hide the dock tab bars Qt left over; returns those hidden.
+
+        Qt 6 leaves a tab bar behind, shown and never moved again, when a second group of
+        tabbed docks is formed or a state restored (two bars for one group, one of them floating
+        over another dock).  The bar of a group sits in a strip of its own beside the group's
+        dock, so a bar overlapping a shown dock or the editors belongs to no group.
+        """
+        hidden = []
+        docks = [d.geometry() for d in self.docks.values() if d.isVisible() and not d.isFloating()]
+        central = self.centralWidget()
+        if central is not None:
+            docks.append(central.geometry())
+        for bar in self.findChildren(QtWidgets.QTabBar, options=QtCore.Qt.FindChildOption.FindDirectChildrenOnly):
+            if bar.isVisible() and any(bar.geometry().intersects(r) for r in docks):
+                bar.hide()
+                hidden.append(bar)
+        return hidden
 
     def closeEvent(self, ev: QtGui.QCloseEvent) -> None:  # noqa: N802
         self.mesh_view.set_playing(False)

@@ -16,14 +16,26 @@ def _view_menu(window: QtWidgets.QMainWindow) -> QtWidgets.QMenu | None:
     return None
 
 
+def _scrolled(widget: QtWidgets.QWidget) -> QtWidgets.QScrollArea:
+    """``widget`` in a scroll area: a tab's minimum width is its whole group's, and the atlas'
+    and the audit's rows of controls would otherwise widen the evolution's and the bounds' dock
+    beyond what a 1280 px window can give them."""
+    area = QtWidgets.QScrollArea()
+    area.setWidgetResizable(True)
+    area.setFrameShape(QtWidgets.QFrame.Shape.NoFrame)
+    area.setWidget(widget)
+    return area
+
+
 def install_atlas(window) -> None:
     """Add the atlas dock (tabbed with the evolution) and the audit dock (tabbed with the bounds).
+
+    Call it while the window is built, after its docks and menus and before it saves its default
+    arrangement and restores the user's (:meth:`MainWindow.restore_settings`).
 
     The atlas computes on the first show of its dock, so the window opens at once.  Selecting a
     claim in the audit paints its failures in the atlas; the two views only meet here.
     """
-    from ..app import STATE_VERSION as version
-
     C = QtCore.Qt
     view = AtlasView(window.doc)
     panel = AuditPanel(window.doc)
@@ -31,17 +43,14 @@ def install_atlas(window) -> None:
     window.audit_panel = panel
     panel.claimSelected.connect(lambda key: view.set_failure_claim(key or None))
 
-    # lay the new docks out against the default arrangement, so "Reset layout" knows them too;
-    # then re-apply the user's saved arrangement (restored before these docks existed)
-    default = getattr(window, "_default_state", None)
-    if default is not None:
-        window.restoreState(default, version)
+    # the docks join the window while it is being built, before its default arrangement is saved
+    # and the user's restored: a restoreState after tabifying leaves stray tab bars behind
     specs = (("atlas", "Shape atlas", view, "evolution", C.DockWidgetArea.BottomDockWidgetArea),
              ("audit", "Audit of the claims", panel, "bounds", C.DockWidgetArea.RightDockWidgetArea))
     for name, title, widget, neighbour, area in specs:
         d = QtWidgets.QDockWidget(title, window)
         d.setObjectName(f"dock_{name}")  # saveState() keys docks by object name
-        d.setWidget(widget)
+        d.setWidget(_scrolled(widget))
         other = window.docks.get(neighbour)
         if other is not None:
             window.tabifyDockWidget(other, d)
@@ -49,11 +58,6 @@ def install_atlas(window) -> None:
         else:
             window.addDockWidget(area, d)
         window.docks[name] = d
-    if default is not None:
-        window._default_state = window.saveState(version)
-    state = window.settings.value("MainWindow/state", None)
-    if isinstance(state, QtCore.QByteArray) and not state.isEmpty():
-        window.restoreState(state, version)
 
     menu = _view_menu(window)
     if menu is not None:
