@@ -1,11 +1,27 @@
-"""The triangle editor: three draggable vertices, live angle and edge labels."""
+"""The triangle editor: three draggable vertices, live angle and edge labels.
+
+Made for the flat triangles of the paper as much as for the round ones.  The picture is always
+true to shape (equal aspect; the editor has no stretch option).  Fit the triangle with F, a
+double-click on the plot or the Fit button; a preset or a typed triangle (any change that does not
+move just one vertex, or that moves one out of sight) is fitted by itself.  Otherwise the zoom is
+the user's (wheel: zoom about the pointer; right-, middle- or left-drag on the background: pan),
+kept across nudges, undo, redo and level changes.  Shift while dragging moves the vertex by a
+tenth of the mouse's motion (a precision drag); the arrow keys move the selected vertex by 1% of
+the visible width (Shift: 10%), on the grid when snapping.  A press where handles overlap takes
+the one whose centre is nearest (ties: the selected vertex).  Vertex labels sit outside the
+triangle, clear of every handle; :meth:`TriangleEditor.picture_mode` hides the handles (and the
+selection highlight) while a picture is taken.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import math
+from typing import Iterator
 
 import numpy as np
 import pyqtgraph as pg
+from pyqtgraph import functions as fn
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
@@ -14,6 +30,21 @@ from ..items import MAX_RANGE, Caption, LabelsItem, equal_aspect_plot, safe_rang
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
+#: a Shift-drag moves the vertex by this fraction of the mouse's motion
+PRECISION = 0.1
+#: an arrow nudge moves the vertex by this fraction of the visible width (Shift: ten times more)
+NUDGE = 0.01
+#: the handles' diameter, and the radius (pixels) around a handle's centre a press grabs it in
+HANDLE_SIZE = 13
+GRAB_PX = 9.0
+#: room (pixels) a handle takes on screen: its radius and its pen
+HANDLE_RADIUS_PX = HANDLE_SIZE / 2 + 1.5
+#: gap (pixels) between a handle and its vertex's label
+LABEL_GAP_PX = 4.0
+#: a fit leaves this many pixels beside and above/below the triangle for the vertex labels
+FIT_ROOM_PX = (112.0, 40.0)
+#: ... but never more than this fraction of the plot on each side
+FIT_ROOM_MAX = 0.3
 
 
 def _span(lo: np.ndarray, hi: np.ndarray) -> float:
@@ -38,52 +69,168 @@ class VertexHandle(pg.TargetItem):
     """A vertex the user drags; it reports start, moves and finish, and never moves itself.
 
     The editor places the handle where the document says the vertex is, so snapping, undo and
-    degenerate positions are all decided in one place.
+    degenerate positions are all decided in one place.  Where handles overlap, the editor decides
+    which vertex a press takes (the nearest centre), whichever handle Qt gave the event to.
     """
 
     def __init__(self, k: int, editor: "TriangleEditor"):
-        super().__init__(pos=(0, 0), size=13, symbol="o", pen=pg.mkPen("k", width=1.5),
+        super().__init__(pos=(0, 0), size=HANDLE_SIZE, symbol="o", pen=pg.mkPen("k", width=1.5),
                          brush=pg.mkBrush(255, 255, 255, 230), hoverPen=pg.mkPen("#d62728", width=2),
                          hoverBrush=pg.mkBrush("#ffd0d0"), movable=True)
         self.k = k
         self._editor = editor
-        self._offset = None
         self.setZValue(20)
-        self.setToolTip(f"Vertex {VERTEX_NAMES[k]}: drag it; click it (or press "
-                        f"{VERTEX_NAMES[k]}) and the arrow keys nudge it (Shift: ×10)")
+        self.setToolTip(f"Vertex {VERTEX_NAMES[k]}: drag it (Shift: precision ×{PRECISION:g}); click it "
+                        f"(or press {VERTEX_NAMES[k]}) and the arrow keys nudge it by 1% of the visible "
+                        "width (Shift: 10%)")
+
+    def hoverEvent(self, ev):  # noqa: N802 - pyqtgraph's name
+        # only the handle a press would take lights up
+        if not ev.isExit() and self._editor.pick(ev.scenePos()) != self.k:
+            self.setMouseHover(False)
+            return
+        super().hoverEvent(ev)
 
     def mouseDragEvent(self, ev):  # noqa: N802 - pyqtgraph's name
-        if ev.button() != QtCore.Qt.MouseButton.LeftButton:
-            return
-        ev.accept()
-        if ev.isStart():
-            self._offset = self.pos() - self.mapToView(ev.buttonDownPos())
-            self._editor._drag_started(self.k)
-        if self._offset is None:
-            return
-        p = self._offset + self.mapToView(ev.pos())
-        self._editor._drag_moved(self.k, (p.x(), p.y()))
-        if ev.isFinish():
-            self._offset = None
-            self._editor._drag_finished(self.k)
+        if ev.button() != QtCore.Qt.MouseButton.LeftButton or not self._editor._drag_event(ev):
+            ev.ignore()
 
     def mouseClickEvent(self, ev):  # noqa: N802
         if ev.button() == QtCore.Qt.MouseButton.LeftButton:
+            k = self._editor.pick(ev.scenePos())
             ev.accept()
-            self._editor.set_selected_vertex(self.k)
+            self._editor.set_selected_vertex(self.k if k is None else k)
+
+
+class _EditorViewBox(pg.ViewBox):
+    """Zoom and pan that keep the aspect: the wheel zooms both axes about the pointer, a right,
+    middle or left drag on the background pans, a double-click fits; a left drag near a vertex
+    moves that vertex."""
+
+    def __init__(self, editor: "TriangleEditor"):
+        super().__init__()
+        self._editor = editor
+
+    def wheelEvent(self, ev, axis=None):  # noqa: N802 - pyqtgraph's name
+        super().wheelEvent(ev, None)  # over an axis too: both axes, or the picture would stretch
+
+    def mouseDragEvent(self, ev, axis=None):  # noqa: N802
+        b = ev.button()
+        if b == QtCore.Qt.MouseButton.LeftButton and self._editor._drag_event(ev):
+            return
+        if b == QtCore.Qt.MouseButton.RightButton:  # pyqtgraph's right drag scales; here it pans
+            ev.accept()
+            tr = fn.invertQTransform(self.childGroup.transform())
+            d = tr.map(ev.lastPos()) - tr.map(ev.pos())
+            self._resetTarget()
+            self.translateBy(x=d.x(), y=d.y())
+            self.sigRangeChangedManually.emit(self.state["mouseEnabled"])
+            return
+        super().mouseDragEvent(ev, None)
+
+    def mouseClickEvent(self, ev):  # noqa: N802
+        if ev.double() and ev.button() == QtCore.Qt.MouseButton.LeftButton:
+            ev.accept()
+            self._editor.fit()
+            return
+        super().mouseClickEvent(ev)
 
 
 class _EditorPlot(pg.PlotWidget):
     """The plot, with arrow keys routed to the editor (before QGraphicsView scrolls with them)."""
 
     def __init__(self, editor: "TriangleEditor"):
-        super().__init__(background=style.BACKGROUND)
+        super().__init__(background=style.BACKGROUND, viewBox=_EditorViewBox(editor))
         self._editor = editor
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
 
     def keyPressEvent(self, ev):  # noqa: N802
         if not self._editor.handle_key(ev):
             super().keyPressEvent(ev)
+
+
+class EditorLabels(LabelsItem):
+    """The vertex and edge labels, each pushed out from its point along a direction of its own and
+    kept clear of the handles, of each other and (when it can) of the plot's edges.
+
+    ``set_labels`` takes ``(x, y, text, colour, bold, size, underline, dx, dy, gap)``: the label's
+    box lies beyond ``gap`` pixels from ``(x, y)`` in the screen direction ``(dx, dy)`` (y down),
+    or turned from it as little as it takes to clear what was placed before and the obstacles.
+    """
+
+    #: turns (degrees) tried from a label's own direction, nearest first, then further out
+    TURNS = (0, 25, -25, 50, -50, 75, -75, 100, -100, 130, -130, 160, -160, 180)
+    FURTHER = (0.0, 10.0, 24.0)
+
+    def __init__(self):
+        super().__init__(10.0, centred=True)
+        self._obstacles: list[tuple[float, float]] = []
+        self._obstacle_px = HANDLE_RADIUS_PX
+
+    def set_labels(self, labels) -> None:
+        labels = [(float(a[0]), float(a[1]), str(a[2]), QtGui.QColor(a[3]), bool(a[4]), float(a[5]), bool(a[6]),
+                   float(a[7]), float(a[8]), float(a[9])) for a in labels]
+        if labels == self._labels:
+            return
+        self.prepareGeometryChange()
+        self._labels = labels
+        self._update_rect()
+        self.update()
+
+    def set_obstacles(self, points, radius_px: float) -> None:
+        """Circles of ``radius_px`` pixels around the data points ``points`` no label may cover."""
+        pts = [(float(x), float(y)) for x, y in points]
+        if pts != self._obstacles or radius_px != self._obstacle_px:
+            self._obstacles, self._obstacle_px = pts, float(radius_px)
+            self.update()
+
+    def paint(self, p: QtGui.QPainter, *_):
+        tr = p.transform()
+        vb = self.getViewBox()
+        view = tr.mapRect(vb.viewRect()) if vb is not None else None
+        p.save()
+        p.resetTransform()
+        r = self._obstacle_px
+        blocks = []
+        for x, y in self._obstacles:
+            c = tr.map(QtCore.QPointF(x, y))
+            if math.isfinite(c.x()) and math.isfinite(c.y()):
+                blocks.append(QtCore.QRectF(c.x() - r, c.y() - r, 2 * r, 2 * r))
+        placed: list[QtCore.QRectF] = []
+        bg = QtGui.QColor(255, 255, 255, 200)
+        for x, y, text, colour, bold, size, underline, dx, dy, gap in self._labels:
+            font, fm = self._font(bold, size, underline)
+            w, h = fm.horizontalAdvance(text) + 4, fm.height()
+            at = tr.map(QtCore.QPointF(x, y))
+            box = self._place(at, w, h, dx, dy, gap, placed + blocks, view)
+            placed.append(box)
+            if self._background:
+                p.fillRect(box, bg)
+            p.setFont(font)
+            p.setPen(colour)
+            p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)
+        p.restore()
+        self.placed = placed
+
+    def _place(self, at, w, h, dx, dy, gap, blocks, view) -> QtCore.QRectF:
+        base = math.atan2(dy, dx) if (dx or dy) else -math.pi / 2
+        first = clear = None
+        for extra in self.FURTHER:
+            for turn in self.TURNS:
+                a = base + math.radians(turn)
+                ux, uy = math.cos(a), math.sin(a)
+                # the box's centre so far out that the whole box is beyond `gap` along (ux, uy)
+                d = gap + extra + abs(ux) * w / 2 + abs(uy) * h / 2
+                box = QtCore.QRectF(at.x() + ux * d - w / 2, at.y() + uy * d - h / 2, w, h)
+                if first is None:
+                    first = box
+                if any(box.intersects(o) for o in blocks):
+                    continue
+                if view is None or view.contains(box):
+                    return box
+                if clear is None:
+                    clear = box  # clear of everything, though past the plot's edge
+        return clear if clear is not None else first
 
 
 class TriangleEditor(QtWidgets.QWidget):
@@ -103,8 +250,12 @@ class TriangleEditor(QtWidgets.QWidget):
         self.snap = False
         self.grid_step = GRID_STEPS[1]
         self.selected_vertex = 2
+        self._highlight = True  # the selected vertex's label underlined (off in pictures)
         self.plot, pi, self.vb = equal_aspect_plot(widget=_EditorPlot(self))
-        self.plot.setToolTip("")
+        self.plot.setObjectName("editorPlot")
+        self.plot.setToolTip(f"Drag a vertex (Shift: precision ×{PRECISION:g}); A, B, C pick the vertex the "
+                             "arrow keys nudge by 1% of the visible width (Shift: 10%); F, a double-click or "
+                             "Fit frames the triangle; the wheel zooms; right- or middle-drag pans")
         pi.showGrid(x=True, y=True, alpha=0.25)
         self.vb.disableAutoRange()
 
@@ -125,41 +276,66 @@ class TriangleEditor(QtWidgets.QWidget):
         self.handles = [VertexHandle(k, self) for k in range(3)]
         for h in self.handles:
             self.vb.addItem(h)
-        # the three angles and three lengths, one item (placed apart from each other)
-        self.labels = LabelsItem(10.0, centred=True)
+        # the three angles and three lengths, one item (placed apart from each other and the handles)
+        self.labels = EditorLabels()
         self.labels.setZValue(15)
         self.vb.addItem(self.labels)
         self.info = Caption(3)
         self.info.setObjectName("editorInfo")
         self.info.setToolTip("The triangle t₀ being edited: sorted angles γ ≥ β ≥ α")
+        self.fit_button = QtWidgets.QToolButton()
+        self.fit_button.setObjectName("editorFit")
+        self.fit_button.setText("Fit")
+        self.fit_button.setToolTip("Zoom onto the whole triangle (F, or double-click the plot)")
+        self.fit_button.clicked.connect(self.fit)
+        top = QtWidgets.QHBoxLayout()
+        top.setContentsMargins(0, 0, 0, 0)
+        top.addWidget(self.info, 1)
+        top.addWidget(self.fit_button, 0, QtCore.Qt.AlignmentFlag.AlignTop)
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
-        lay.addWidget(self.info)
+        lay.addLayout(top)
         lay.addWidget(self.plot, 1)
 
         self._vertices = document.triangle.vertices
         self._error: str | None = None
+        self._drag: tuple | None = None  # (k, vertex at the start, press point) of this editor's drag
+        self._own = False  # the document is changing because of this editor's nudge
         self.vb.sigRangeChanged.connect(self._place_labels)
         self._user_view = False
+        self._zoom: tuple | None = None  # the user's view: its centre and data units per pixel
         self.vb.sigRangeChangedManually.connect(self._user_moved_view)
         self.vb.sigResized.connect(self._resized)
         document.changed.connect(self._on_changed)
         document.previewChanged.connect(self._on_preview)
         document.selectionChanged.connect(lambda _j: self._update_info())
-        self._show(document.triangle.vertices, None, recentre=True)
+        self._show(document.triangle.vertices, None)
+        self.fit()
 
     # ------------------------------------------------------------------ document -> view
     def _on_changed(self, _analysis) -> None:
-        t = self.doc.triangle
-        self._show(t.vertices, None, recentre=not self.doc.dragging)
+        new = self.doc.triangle.vertices
+        refit = not self._own and self._drag is None and self._needs_fit(self._vertices, new)
+        self._show(new, None)
+        if refit:
+            self.fit()
 
     def _on_preview(self, preview: Preview | None) -> None:
         if preview is None:  # drag over: back to the document's triangle
-            self._show(self.doc.triangle.vertices, None, recentre=False)
+            self._show(self.doc.triangle.vertices, None)
         elif preview.error:
-            self._show(preview.vertices, preview.error, recentre=False)
+            self._show(preview.vertices, preview.error)
 
-    def _show(self, vertices, error: str | None, recentre: bool) -> None:
+    def _needs_fit(self, old, new) -> bool:
+        """A change the user did not make here, to be fitted: more than one vertex moved (a
+        preset, a typed triangle, a shape set in the shape editor), or a moved vertex is out of sight."""
+        moved = [k for k in range(3) if tuple(old[k]) != tuple(new[k])]
+        if len(moved) > 1:
+            return True
+        (x0, x1), (y0, y1) = self.vb.viewRange()
+        return any(not (x0 <= new[k][0] <= x1 and y0 <= new[k][1] <= y1) for k in moved)
+
+    def _show(self, vertices, error: str | None) -> None:
         self._vertices, self._error = vertices, error
         for h, v in zip(self.handles, vertices):
             h.setPos(v)
@@ -180,17 +356,27 @@ class TriangleEditor(QtWidgets.QWidget):
             self._fill.hide()
             self._longest.setData([], [])
             self._arc.setData([], [])
-        if recentre:
-            self._recentre(np.asarray(vertices))
         self._place_labels()
         self._update_info()
 
     def _user_moved_view(self, *_):
+        (x0, x1), (y0, y1) = self.vb.viewRange()
         self._user_view = True
+        self._zoom = ((x0 / 2 + x1 / 2, y0 / 2 + y1 / 2), (x1 - x0) / max(self.vb.width(), 1.0))
 
     def _resized(self, *_):
-        if not self._user_view and not self.doc.dragging:
-            self._recentre(np.asarray(self._vertices), force=True)
+        """A fitted view is fitted again; the user's zoom keeps its centre and scale (an axis whose
+        tick labels widen by a pixel would otherwise rescale it)."""
+        if not self._user_view:
+            if not self.doc.dragging:
+                self.fit()
+            return
+        if self._zoom is not None:
+            (cx, cy), s = self._zoom
+            w, h = self.vb.width(), self.vb.height()
+            if math.isfinite(s) and s > 0 and w > 0 and h > 0:
+                self.vb.setRange(xRange=safe_range(cx, cx, s * w / 2), yRange=safe_range(cy, cy, s * h / 2),
+                                 padding=0)
 
     def _draw_arc(self, t, v) -> None:
         """The obtuse (or right) angle, marked with an arc at its vertex."""
@@ -211,20 +397,33 @@ class TriangleEditor(QtWidgets.QWidget):
             xs, ys = o[0] + r * np.cos(th), o[1] + r * np.sin(th)
         self._arc.setData(xs, ys)
 
-    def _recentre(self, v: np.ndarray, force: bool = False) -> None:
-        with np.errstate(all="ignore"):  # coordinates near the float limits: checked below instead
+    # ------------------------------------------------------------------ zoom
+    def fit(self) -> None:
+        """Frame the whole triangle (the attempted one while a drag is degenerate), true to shape,
+        with room around it for the vertex labels; the view is the editor's again (a resize refits)."""
+        v = np.asarray(self._vertices, float)
+        w, h = float(self.vb.width()), float(self.vb.height())
+        if w < 40 or h < 40:  # not laid out yet: a plausible plot
+            w, h = 600.0, 400.0
+        mx = min(FIT_ROOM_PX[0], FIT_ROOM_MAX * w)
+        my = min(FIT_ROOM_PX[1], FIT_ROOM_MAX * h)
+        with np.errstate(all="ignore"):  # coordinates near the float limits: halves, checked below
             lo, hi = v.min(0), v.max(0)
-            size = max(hi - lo)
-            vr = self.vb.viewRange()
-            inside = (vr[0][0] <= lo[0] and hi[0] <= vr[0][1] and vr[1][0] <= lo[1] and hi[1] <= vr[1][1])
-            view_size = max(vr[0][1] - vr[0][0], vr[1][1] - vr[1][0])
-            if inside and size > 0.4 * view_size and not force and math.isfinite(size):
-                return  # a nudge or an undo nearby: keep the user's view still
-        # room for the vertex labels, which are wider than tall
-        self.vb.setRange(xRange=safe_range(lo[0], hi[0], 0.4 * _span(lo, hi)),
-                         yRange=safe_range(lo[1], hi[1], 0.14 * _span(lo, hi)), padding=0)
+            half = hi / 2 - lo / 2
+            centre = lo / 2 + hi / 2
+            if not (np.all(np.isfinite(half)) and np.all(np.isfinite(centre))):
+                half = np.array([MAX_RANGE / 2] * 2)
+                centre = np.zeros(2)
+            # data per pixel, the same on both axes, so the triangle fits inside the room left
+            s = max(float(half[0]) / ((w - 2 * mx) / 2), float(half[1]) / ((h - 2 * my) / 2))
+        if not math.isfinite(s) or s <= 0:
+            s = _span(lo, hi) / w if math.isfinite(_span(lo, hi)) else MAX_RANGE / w
+        self.vb.setRange(xRange=safe_range(centre[0], centre[0], s * w / 2),
+                         yRange=safe_range(centre[1], centre[1], s * h / 2), padding=0)
         self._user_view = False
+        self._zoom = None
 
+    # ------------------------------------------------------------------ labels
     def _place_labels(self, *_):
         v = np.asarray(self._vertices, float)
         px, py = self.vb.viewPixelSize() if self.vb.width() > 0 else (1e-3, 1e-3)
@@ -236,14 +435,15 @@ class TriangleEditor(QtWidgets.QWidget):
         lengths = t.edge_lengths if valid else (float("nan"),) * 3
         p, q, x = t.roles() if valid else (-1, -1, -1)
         angle_labels, edge_labels = [], []
+        gap = HANDLE_RADIUS_PX + LABEL_GAP_PX
         # coordinates near the float limits overflow on the way to pixels: every direction is
         # checked and replaced when it is not finite, so nothing warns and nothing NaN is drawn
         with np.errstate(all="ignore"):
             c = (v / 3).sum(0)
-            scr = (v - c) / np.array([px, py])  # screen pixels: directions measured as the user sees them
+            scr = (v - c) / np.array([px, py])  # pixels from the centroid, y up, as the user sees them
             for k in range(3):
-                # outside the triangle along the external bisector, so labels of two vertices that
-                # are close on screen (a flat triangle) go to opposite sides
+                # outside the triangle along the external bisector (away from the centroid), so
+                # labels of two vertices that are close on screen (a flat triangle) go to opposite sides
                 u = _unit(scr[(k + 1) % 3] - scr[k])
                 w = _unit(scr[(k + 2) % 3] - scr[k])
                 d = _unit(-(u + w))
@@ -251,11 +451,10 @@ class TriangleEditor(QtWidgets.QWidget):
                     d = _unit(scr[k])
                 if not d.any():
                     d = np.array([0.0, 1.0])
-                off = d * np.array([48, 16])  # labels are wide and short
                 txt = f"{VERTEX_NAMES[k]}  {angles[k]:.3f}°" if valid else VERTEX_NAMES[k]
-                lx, ly = v[k, 0] + off[0] * px, v[k, 1] + off[1] * py
-                if math.isfinite(lx) and math.isfinite(ly):
-                    angle_labels.append((lx, ly, txt, "#000000", True, 11.0, k == self.selected_vertex))
+                if math.isfinite(v[k, 0]) and math.isfinite(v[k, 1]):
+                    angle_labels.append((v[k, 0], v[k, 1], txt, "#000000", True, 11.0,
+                                         self._highlight and k == self.selected_vertex, d[0], -d[1], gap))
                 i, j = (k + 1) % 3, (k + 2) % 3
                 e = scr[j] - scr[i]
                 nrm = _unit(np.array([-e[1], e[0]]))
@@ -263,14 +462,16 @@ class TriangleEditor(QtWidgets.QWidget):
                 if np.dot(nrm, mid) < 0:
                     nrm = -nrm
                 longest = valid and {i, j} == {p, q}
-                # an edge shorter on screen than its label would hide a vertex label: the info line
-                # above the plot lists every length anyway
+                # an edge shorter on screen than its label would crowd the vertex labels: the info
+                # line above the plot lists every length anyway
                 on_screen = np.hypot(*e)
                 if valid and nrm.any() and math.isfinite(on_screen) and on_screen > 90:
-                    ex_, ey_ = v[i] / 2 + v[j] / 2 + nrm * 14 * np.array([px, py])
+                    ex_, ey_ = v[i] / 2 + v[j] / 2
                     if math.isfinite(ex_) and math.isfinite(ey_):
                         edge_labels.append((ex_, ey_, f"{lengths[k]:.4g}{' (longest)' if longest else ''}",
-                                            style.OBTUSE if longest else "#333333", False, 10.0))
+                                            style.OBTUSE if longest else "#333333", False, 10.0, False,
+                                            nrm[0], -nrm[1], 3.0))
+        self.labels.set_obstacles([xy for xy in self._vertices if all(map(math.isfinite, xy))], HANDLE_RADIUS_PX)
         self.labels.set_labels(angle_labels + edge_labels)
 
     def _update_info(self) -> None:
@@ -297,7 +498,69 @@ class TriangleEditor(QtWidgets.QWidget):
             txt += f" &nbsp;·&nbsp; snapping to 1/{round(1 / self.grid_step)}"
         set_text(self.info, txt)
 
+    # ------------------------------------------------------------------ pictures
+    @contextlib.contextmanager
+    def picture_mode(self, keep_highlight: bool = False) -> Iterator["TriangleEditor"]:
+        """While the ``with`` block runs, the plot shows no UI: the vertex handles are hidden, and
+        the selected vertex's highlight (its underlined label) too unless ``keep_highlight``.
+
+        Everything is put back afterwards, also when the block raises; nested blocks are fine.
+        The labels keep their places, so a picture shows them where the screen does.
+        """
+        shown = [h for h in self.handles if h.isVisible()]
+        before = self._highlight
+        for h in shown:
+            h.hide()
+        self._highlight = before and keep_highlight
+        self._place_labels()
+        try:
+            yield self
+        finally:
+            for h in shown:
+                h.show()
+            self._highlight = before
+            self._place_labels()
+
     # ------------------------------------------------------------------ view -> document
+    def pick(self, scene_pos) -> int | None:
+        """The vertex a press at ``scene_pos`` takes: the handle whose centre is nearest, within
+        :data:`GRAB_PX` pixels; the selected vertex among those as near as the nearest."""
+        best, dist = None, math.inf
+        near = []
+        for k, xy in enumerate(self._vertices):
+            c = self.vb.mapViewToScene(QtCore.QPointF(*xy))
+            dd = math.hypot(c.x() - scene_pos.x(), c.y() - scene_pos.y())
+            if math.isfinite(dd) and dd <= GRAB_PX:
+                near.append((dd, k))
+                if dd < dist:
+                    best, dist = k, dd
+        if best is not None and any(k == self.selected_vertex and dd <= dist + 0.5 for dd, k in near):
+            return self.selected_vertex
+        return best
+
+    def _drag_event(self, ev) -> bool:
+        """A left-button drag from a handle or the plot: the picked vertex follows the mouse (a
+        tenth of its motion with Shift, measured from the press). False if it is not a vertex drag."""
+        if ev.isStart():
+            k = self.pick(ev.buttonDownScenePos())
+            if k is None:
+                self._drag = None
+                return False
+            press = self.vb.mapSceneToView(ev.buttonDownScenePos())
+            self._drag = (k, tuple(self._vertices[k]), (press.x(), press.y()))
+            self._drag_started(k)
+        if self._drag is None:
+            return False
+        ev.accept()
+        k, (x0, y0), (sx, sy) = self._drag
+        m = self.vb.mapSceneToView(ev.scenePos())
+        f = PRECISION if ev.modifiers() & QtCore.Qt.KeyboardModifier.ShiftModifier else 1.0
+        self._drag_moved(k, (x0 + f * (m.x() - sx), y0 + f * (m.y() - sy)))
+        if ev.isFinish():
+            self._drag = None
+            self._drag_finished(k)
+        return True
+
     def _snapped(self, p):
         if not self.snap:
             return p
@@ -328,27 +591,47 @@ class TriangleEditor(QtWidgets.QWidget):
         self._update_info()
         self.snapChanged.emit(self.snap)
 
+    def nudge_step(self, big: bool = False) -> float:
+        """How far an arrow key moves a vertex: 1% of the visible width (10% if ``big``); a whole
+        number of grid steps (at least one) when snapping."""
+        (x0, x1), _ = self.vb.viewRange()
+        step = (x1 - x0) * NUDGE * (10 if big else 1)
+        if not math.isfinite(step) or step <= 0:
+            step = max(self.doc.triangle.edge_lengths) / 512 * (10 if big else 1)
+        if self.snap:
+            step = self.grid_step * max(1, round(step / self.grid_step))
+        return step
+
     def nudge(self, dx: int, dy: int, big: bool = False) -> bool:
-        """Move the selected vertex by one step (the grid step when snapping) — one undo step."""
+        """Move the selected vertex by one step (:meth:`nudge_step`) — one undo step; the view stays."""
         t = self.doc.triangle
-        step = self.grid_step if self.snap else max(t.edge_lengths) / 512
-        step *= 10 if big else 1
+        step = self.nudge_step(big)
         x, y = t.vertices[self.selected_vertex]
         p = self._snapped((x + dx * step, y + dy * step))
-        return self.doc.move_vertex(self.selected_vertex, p,
-                                    f"Nudge vertex {VERTEX_NAMES[self.selected_vertex]}")
+        self._own = True
+        try:
+            return self.doc.move_vertex(self.selected_vertex, p,
+                                        f"Nudge vertex {VERTEX_NAMES[self.selected_vertex]}")
+        finally:
+            self._own = False
 
     def handle_key(self, ev: QtGui.QKeyEvent) -> bool:
         keys = {QtCore.Qt.Key.Key_Left: (-1, 0), QtCore.Qt.Key.Key_Right: (1, 0),
                 QtCore.Qt.Key.Key_Up: (0, 1), QtCore.Qt.Key.Key_Down: (0, -1)}
+        mods = ev.modifiers()
         if ev.key() in keys:
-            big = bool(ev.modifiers() & QtCore.Qt.KeyboardModifier.ShiftModifier)
+            big = bool(mods & QtCore.Qt.KeyboardModifier.ShiftModifier)
             self.nudge(*keys[ev.key()], big=big)
+            return True
+        plain = not mods & (QtCore.Qt.KeyboardModifier.ControlModifier | QtCore.Qt.KeyboardModifier.AltModifier
+                            | QtCore.Qt.KeyboardModifier.MetaModifier)
+        if ev.key() == QtCore.Qt.Key.Key_F and plain:
+            self.fit()
             return True
         # Tab belongs to focus navigation; A, B, C (or 1, 2, 3) pick the vertex the arrows move
         picks = {QtCore.Qt.Key.Key_A: 0, QtCore.Qt.Key.Key_B: 1, QtCore.Qt.Key.Key_C: 2,
                  QtCore.Qt.Key.Key_1: 0, QtCore.Qt.Key.Key_2: 1, QtCore.Qt.Key.Key_3: 2}
-        if ev.key() in picks and not ev.modifiers() & QtCore.Qt.KeyboardModifier.ControlModifier:
+        if ev.key() in picks and not mods & QtCore.Qt.KeyboardModifier.ControlModifier:
             self.set_selected_vertex(picks[ev.key()])
             return True
         return False
