@@ -8,6 +8,7 @@ changed.
 from __future__ import annotations
 
 import math
+import weakref
 from typing import Callable
 
 import pyqtgraph as pg
@@ -172,29 +173,52 @@ def fixed_lines(label, lines: int) -> None:
 
 
 class Caption(QtWidgets.QWidget):
-    """Wrapped text of a fixed number of lines (rich text like a ``QLabel``'s) that repaints only
-    itself when its text changes.
+    """Wrapped text (rich text like a ``QLabel``'s) that takes the lines it needs and repaints
+    only itself when a new text fits the lines it has.
 
     A ``QLabel``'s ``setText`` always re-runs its parent's layout, and that layout's parent's, up
     to the main window's (Qt skips it only for widgets fixed in both directions): once per frame
-    of a drag, for every caption.  This widget's size never depends on its text.
+    of a drag, for every caption.  This widget's height changes only when the number of wrapped
+    lines does (a new width, a longer text), and while :meth:`hold` is on (a drag) not at all:
+    the captions then reflow once, when the drag ends.
 
     Parameters
     ----------
-    lines : the height, in lines of the widget's font; text beyond it is cut off.
+    lines : the fewest lines shown (the height it starts with).
+    max_lines : the most: a window made very small still fits its views (the text is then cut).
     """
 
-    def __init__(self, lines: int = 1, parent: QtWidgets.QWidget | None = None):
+    _held = False
+    _all: "weakref.WeakSet[Caption]" = weakref.WeakSet()
+
+    def __init__(self, lines: int = 1, parent: QtWidgets.QWidget | None = None, max_lines: int = 5):
         super().__init__(parent)
         self._text = ""
+        self._min_lines = max(1, int(lines))
+        self._max_lines = max(self._min_lines, int(max_lines))
         self._doc = QtGui.QTextDocument(self)
         self._doc.setDocumentMargin(2)
         self._doc.setDefaultFont(self.font())
         # opaque: a change repaints this widget only, not the dock under it
         self.setAutoFillBackground(True)
-        self._height = lines * self.fontMetrics().lineSpacing() + 4
+        self._height = self._lines_height(self._min_lines)
         self.setFixedHeight(self._height)
         self.setSizePolicy(QtWidgets.QSizePolicy.Policy.Ignored, QtWidgets.QSizePolicy.Policy.Fixed)
+        Caption._all.add(self)
+
+    @classmethod
+    def hold(cls, on: bool) -> None:
+        """Keep every caption's height while ``on`` (a drag); reflow them all when it ends."""
+        cls._held = bool(on)
+        if not on:
+            for c in list(cls._all):
+                try:
+                    c._refit()
+                except RuntimeError:  # deleted on the C++ side
+                    cls._all.discard(c)
+
+    def _lines_height(self, lines: int) -> int:
+        return lines * self.fontMetrics().lineSpacing() + 4
 
     def text(self) -> str:
         return self._text
@@ -207,7 +231,32 @@ class Caption(QtWidgets.QWidget):
             self._doc.setHtml(text)
         else:
             self._doc.setPlainText(text)
+        self._refit()
         self.update()
+
+    def needed_height(self, width: int | None = None) -> int:
+        """The height the whole text needs at ``width`` (this widget's by default)."""
+        self._doc.setTextWidth(self.width() if width is None else width)
+        return int(math.ceil(self._doc.size().height())) + 2
+
+    @property
+    def clipped(self) -> bool:
+        """True while the text needs more height than shown (during a drag, for a moment)."""
+        return self.needed_height() > self.height()
+
+    def _refit(self) -> None:
+        if Caption._held or self.width() <= 0:
+            return
+        need = min(max(self._lines_height(self._min_lines), self.needed_height()),
+                   self._lines_height(self._max_lines))
+        if need != self._height:
+            self._height = need
+            self.setFixedHeight(need)
+
+    def resizeEvent(self, ev) -> None:  # noqa: N802
+        super().resizeEvent(ev)
+        if ev.oldSize().width() != ev.size().width():
+            self._refit()
 
     def sizeHint(self) -> QtCore.QSize:  # noqa: N802
         return QtCore.QSize(240, self._height)
@@ -218,6 +267,7 @@ class Caption(QtWidgets.QWidget):
     def changeEvent(self, ev: QtCore.QEvent) -> None:  # noqa: N802
         if ev.type() == QtCore.QEvent.Type.FontChange:
             self._doc.setDefaultFont(self.font())
+            self._refit()
         super().changeEvent(ev)
 
     def paintEvent(self, _ev) -> None:  # noqa: N802

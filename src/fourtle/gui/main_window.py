@@ -14,7 +14,7 @@ from .document import Document
 from .views.editor import GRID_STEPS, TriangleEditor
 from .views.evolution_view import EvolutionView
 from .actions.export import install_export
-from .items import set_text
+from .items import Caption, set_text
 from .views.mesh_view import MAX_DRAWN_LEVEL, MeshView
 from .views.sequence_panel import SequencePanel
 from .views.shape_editor import ShapeEditor
@@ -76,6 +76,8 @@ class MainWindow(QtWidgets.QMainWindow):
         self.doc.changed.connect(self._on_changed)
         self.doc.message.connect(lambda m: self.statusBar().showMessage(m, 6000))
         self.doc.previewChanged.connect(self._on_preview)
+        # captions keep their heights during a drag (no window layout per frame), reflow after
+        self.doc.dragStateChanged.connect(Caption.hold)
         self._clean = True
         self.doc.undo_stack.cleanChanged.connect(self._on_clean_changed)
         self._on_changed(self.doc.analysis)

@@ -58,16 +58,21 @@ class BoundsPanel(QtWidgets.QWidget):
             # column each time a cell's text changes, 60 times a second during a drag
             h.setSectionResizeMode(c, QtWidgets.QHeaderView.ResizeMode.Interactive)
             self.table.horizontalHeaderItem(c).setToolTip(HEADER_TIPS[c])
-        h.setStretchLastSection(True)
+        # the last column is fitted like the others (a stretched one is cut when the dock is narrow:
+        # "Rosenberg–Stenger (19…"); the table scrolls sideways instead
+        h.setStretchLastSection(False)
+        self.table.setTextElideMode(QtCore.Qt.TextElideMode.ElideNone)
         self.table.setToolTip("Each published claim evaluated as printed; hover a row for the formula")
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addWidget(self.header)
         lay.addWidget(self.table, 1)
         self._keys: list[str] = []
+        self._decimals: int | None = None
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(lambda _j: self._update_header(self.doc.analysis))
         document.dragStateChanged.connect(self._fit_columns)
+        document.dragStateChanged.connect(lambda d: None if d else self._update_header(self.doc.analysis))
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
@@ -119,11 +124,11 @@ class BoundsPanel(QtWidgets.QWidget):
     def _fit_columns(self, dragging: bool) -> None:
         if not dragging:
             h = self.table.horizontalHeader()
-            for c in range(len(COLUMNS) - 1):  # the last column stretches
+            for c in range(len(COLUMNS)):
                 h.resizeSection(c, max(h.sectionSizeHint(c), self.table.sizeHintForColumn(c)))
 
     def _update_header(self, a) -> None:
-        cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
+        cyc = " ⇄ ".join(style.class_name(j) for j in range(a.cycle_start, a.K))
         status = [claim_status(b) for b in a.bounds.values()]
         violated, outside = status.count("violated"), status.count("outside")
         verdict = (f"<span style='color:#a00000'><b>{violated} {'claim fails' if violated == 1 else 'claims fail'}"
@@ -137,8 +142,15 @@ class BoundsPanel(QtWidgets.QWidget):
                f"{' (fixed)' if a.K - a.cycle_start == 1 else ''} &nbsp;·&nbsp; {verdict}")
         j = self.doc.selected
         if 0 <= j < a.K:
+            from ...core.sequence import angle_decimals
+
             c = a.classes[j]
-            txt += (f"<br>selected <b>{style.class_name(j)}</b>: γ, β, α = {style.angles_text(c.angles_deg)}"
+            # as many decimals as keep this orbit's classes apart (linear in K: during a drag
+            # the last count is kept, and the header is redone when the drag ends)
+            if self._decimals is None or not self.doc.dragging:
+                self._decimals = angle_decimals(a.sequence)
+            d = self._decimals
+            txt += (f"<br>selected <b>{style.class_name(j)}</b>: γ, β, α = {style.angles_text(c.angles_deg, d)}"
                     f" ({'obtuse' if c.obtuse else 'right' if c.right else 'acute'})")
         set_text(self.header, txt)
         self.header.setToolTip(a.orbit.ending_text)

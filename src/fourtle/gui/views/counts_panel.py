@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -54,7 +55,7 @@ class CountsModel(QtGui.QStandardItemModel):
                 n = row[j] if j < len(row) else 0
                 it = QtGui.QStandardItem(str(row[j]) if j < len(row) else "")
                 it.setTextAlignment(self._RIGHT)
-                tip = f"level {m}, {style.class_name(j)}: {n:,} of {4**m:,} triangles (exact)"
+                tip = f"level {m}, {style.class_name(j)}: {n:,} of {style.plural(4**m, 'triangle')} (exact)"
                 if prop is not None:
                     tip += f"; eq. (4) gives {prop[m][j]}"
                 it.setToolTip(tip)
@@ -71,7 +72,7 @@ class CountsModel(QtGui.QStandardItemModel):
         for j in range(ncls):
             h = QtGui.QStandardItem(style.class_name(j))
             pm = QtGui.QPixmap(10, 10)
-            pm.fill(style.class_color(j))
+            pm.fill(style.class_color(j, a.K))
             h.setIcon(QtGui.QIcon(pm))
             self.setHorizontalHeaderItem(j, h)
         if self._prop:
@@ -98,14 +99,24 @@ class CountsModel(QtGui.QStandardItemModel):
         if (role == QtCore.Qt.ItemDataRole.ToolTipRole and self._a is not None
                 and orientation == QtCore.Qt.Orientation.Horizontal):
             if section < self._ncls:
+                from ...core.sequence import angle_decimals
+
                 c = self._a.classes[section]
-                return f"{style.class_name(section)}: γ, β, α = {style.angles_text(c.angles_deg)}; click to select"
+                d = angle_decimals(self._a.sequence)  # computed on hover only
+                return f"{style.class_name(section)}: γ, β, α = {style.angles_text(c.angles_deg, d)}; click to select"
             return "Does Proposition 10's closed form agree with the exact counts at this level?"
         return super().headerData(section, orientation, role)
 
 
 class CountsPanel(QtWidgets.QWidget):
-    """The exact counts table above the plot of ``t_j^(m) / 4^m`` with Corollary 11's limits."""
+    """The exact counts table above the plot of the fractions tⱼ⁽ᵐ⁾ / 4ᵐ with Corollary 11's limits.
+
+    While a drag outpaces it (it rebuilds at most every :data:`DRAG_INTERVAL_MS`), its caption
+    says "updating…" and the table is greyed until it has caught up.
+    """
+
+    #: Classes named in the plot's legend (the rest are in the table's header).
+    LEGEND_CLASSES = 7
 
     def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
         super().__init__(parent)
@@ -130,10 +141,12 @@ class CountsPanel(QtWidgets.QWidget):
         for ax in ("left", "bottom"):
             pi.getAxis(ax).enableAutoSIPrefix(False)
         pi.setLabel("bottom", "level m")
-        pi.setLabel("left", "fraction t_j^(m) / 4^m")
+        pi.setLabel("left", "fraction tⱼ⁽ᵐ⁾ / 4ᵐ")
         pi.showGrid(x=True, y=True, alpha=0.2)
         pi.setYRange(0, 1.02, padding=0)
         cache_axes(pi)
+        self.legend = pi.addLegend(offset=(-4, 4), brush=pg.mkBrush(255, 255, 255, 215),
+                                   pen=pg.mkPen("#bbb"), labelTextSize="8pt", verSpacing=-6)
         self.vb = pi.getViewBox()
         self.vb.setMouseEnabled(x=False, y=False)
         self._curves: list[pg.PlotDataItem] = []
@@ -154,6 +167,8 @@ class CountsPanel(QtWidgets.QWidget):
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addWidget(split)
         self._last_rebuild = -1e9
+        self._stale = False
+        self._note = ""
         self._later = QtCore.QTimer(self)
         self._later.setSingleShot(True)
         self._later.timeout.connect(lambda: self._on_changed(self.doc.analysis))
@@ -167,6 +182,17 @@ class CountsPanel(QtWidgets.QWidget):
         """True while the counts shown lag the document (during a drag, for a moment)."""
         return self._later.isActive()
 
+    def _set_stale(self, stale: bool) -> None:
+        if stale != self._stale:
+            self._stale = stale
+            self.table.setEnabled(not stale)  # greyed while it lags the document
+            self.note.setText(self._note_text(stale))
+
+    def _note_text(self, stale: bool) -> str:
+        if not stale:
+            return self._note
+        return "<span style='color:#9a5b00'><b>updating…</b> (the counts follow the drag)</span> " + self._note
+
     def _on_changed(self, a) -> None:
         # the counts depend only on the orbit's shape (K, the cycle) and the level: during a drag
         # they rarely change, and then nothing here needs redoing
@@ -174,18 +200,21 @@ class CountsPanel(QtWidgets.QWidget):
         self.model._a = a  # tooltips show this analysis' angles
         if key == self._key:
             self._later.stop()
+            self._set_stale(False)
             return
         now = time.perf_counter()
         wait = self._last_rebuild + DRAG_INTERVAL_MS / 1000 - now
         if self.doc.dragging and wait > 0:
             if not self._later.isActive():
                 self._later.start(max(1, int(wait * 1000)))
+            self._set_stale(True)
             return
         self._later.stop()
         self._last_rebuild = now
         self._key = key
         self.model.set_analysis(a)
         self.table.resizeColumnsToContents()
+        self.table.scrollToBottom()  # the newest level in sight
         self.model.selected = self.doc.selected
         levels = a.counts.levels
         m = np.arange(a.level + 1)
@@ -194,18 +223,23 @@ class CountsPanel(QtWidgets.QWidget):
             c = pg.PlotDataItem(symbol="o", symbolSize=5)
             cached(c.curve)
             cached(c.scatter)
-            self.plot.addItem(c)
+            self.plot.getPlotItem().addItem(c)  # not in the legend by itself
             self._curves.append(c)
+        self.legend.clear()
         for j, curve in enumerate(self._curves):
             if j >= n:
                 curve.setData([], [])
                 continue
             frac = [levels[k][j] / 4**k if j < len(levels[k]) else 0.0 for k in range(a.level + 1)]
-            col = style.class_color(j)
+            col = style.class_color(j, a.K)
             curve.setData(m, frac)
             curve.setPen(pg.mkPen(col, width=3 if j == self.doc.selected else 1.5))
             curve.setSymbolBrush(pg.mkBrush(col))
             curve.setSymbolPen(pg.mkPen(col))
+            if j < self.LEGEND_CLASSES:
+                self.legend.addItem(curve, style.class_name(j))
+        if n > self.LEGEND_CLASSES:
+            self.legend.addItem(pg.PlotDataItem(pen=None), f"… {style.class_name(n - 1)}")
         for it in self._limits:
             self.plot.removeItem(it)
         self._limits = []
@@ -215,23 +249,30 @@ class CountsPanel(QtWidgets.QWidget):
             if v:
                 by_value.setdefault(v, []).append(j)
         for v, js in by_value.items():
-            names = ", ".join(f"t{j}" for j in js)
+            names = ", ".join(style.class_name(j) for j in js)
+            # labelled at the left, under the line: the legend holds the top right corner
             line = pg.InfiniteLine(pos=v, angle=0, pen=pg.mkPen("#444", width=1.2, style=QtCore.Qt.PenStyle.DashLine),
                                    label=f"Cor. 11 limit {v:g} ({names})",
-                                   labelOpts={"position": 0.98, "color": "#333", "anchors": [(1, 1), (1, 1)]})
+                                   labelOpts={"position": 0.2, "color": "#333", "anchors": [(0, 0), (0, 0)],
+                                              "fill": pg.mkBrush(255, 255, 255, 200)})
             self.plot.addItem(cached(line))
             self._limits.append(line)
         self.plot.getPlotItem().setXRange(0, max(1, a.level), padding=0.03)
-        note = f"Exact counts t_j^(m) per level m (rows) and class (columns). Proposition 10: {a.counts.prop10_note}"
+        step = max(1, math.ceil(a.level / 8))  # whole levels only
+        self.plot.getPlotItem().getAxis("bottom").setTickSpacing(step, step)
+        note = f"Exact counts tⱼ⁽ᵐ⁾ per level m (rows) and class (columns). Proposition 10: {a.counts.prop10_note}"
         if a.counts.prop10_agrees is not None:
             note += " — " + ("agrees at every level" if all(a.counts.prop10_agrees)
                              else "differs at some levels")
-        self.note.setText(note)
+        self._note = note
+        self._stale = False
+        self.table.setEnabled(True)
+        self.note.setText(self._note_text(False))
 
     def _on_selection(self, j: int) -> None:
         self.model.set_selected(j)
         for i, c in enumerate(self._curves):
-            c.setPen(pg.mkPen(style.class_color(i), width=3 if i == j else 1.5))
+            c.setPen(pg.mkPen(style.class_color(i, self.doc.analysis.K), width=3 if i == j else 1.5))
 
     def _header_clicked(self, section: int) -> None:
         if section < self.model.n_classes:
