@@ -196,13 +196,26 @@ class EditorLabels(LabelsItem):
             c = tr.map(QtCore.QPointF(x, y))
             if math.isfinite(c.x()) and math.isfinite(c.y()):
                 blocks.append(QtCore.QRectF(c.x() - r, c.y() - r, 2 * r, 2 * r))
-        placed: list[QtCore.QRectF] = []
-        bg = QtGui.QColor(255, 255, 255, 200)
+        sized = []
         for x, y, text, colour, bold, size, underline, dx, dy, gap in self._labels:
             font, fm = self._font(bold, size, underline)
-            w, h = fm.horizontalAdvance(text) + 4, fm.height()
-            at = tr.map(QtCore.QPointF(x, y))
-            box = self._place(at, w, h, dx, dy, gap, placed + blocks, view)
+            sized.append((tr.map(QtCore.QPointF(x, y)), fm.horizontalAdvance(text) + 4, fm.height(), dx, dy, gap))
+        # first every label that fits where it points (the apex of a flat triangle above it, say),
+        # then the others, turned as little as they must
+        boxes: list = [None] * len(sized)
+        for i, (at, w, h, dx, dy, gap) in enumerate(sized):
+            box = self._place(at, w, h, dx, dy, gap, [b for b in boxes if b is not None] + blocks, view,
+                              turns=(0,), further=(0.0,))
+            if box is not None:
+                boxes[i] = box
+        for i, (at, w, h, dx, dy, gap) in enumerate(sized):
+            if boxes[i] is None:
+                boxes[i] = self._place(at, w, h, dx, dy, gap, [b for b in boxes if b is not None] + blocks, view,
+                                       strict=False)
+        placed: list[QtCore.QRectF] = []
+        bg = QtGui.QColor(255, 255, 255, 200)
+        for box, (_x, _y, text, colour, bold, size, underline, *_rest) in zip(boxes, self._labels):
+            font, _fm = self._font(bold, size, underline)
             placed.append(box)
             if self._background:
                 p.fillRect(box, bg)
@@ -212,11 +225,14 @@ class EditorLabels(LabelsItem):
         p.restore()
         self.placed = placed
 
-    def _place(self, at, w, h, dx, dy, gap, blocks, view) -> QtCore.QRectF:
+    def _place(self, at, w, h, dx, dy, gap, blocks, view, turns=TURNS, further=FURTHER,
+               strict=True) -> QtCore.QRectF | None:
+        """The box of a label: clear of ``blocks`` and inside ``view``; None if there is none and
+        ``strict``, else the first clear box (or the first box) tried."""
         base = math.atan2(dy, dx) if (dx or dy) else -math.pi / 2
         first = clear = None
-        for extra in self.FURTHER:
-            for turn in self.TURNS:
+        for extra in further:
+            for turn in turns:
                 a = base + math.radians(turn)
                 ux, uy = math.cos(a), math.sin(a)
                 # the box's centre so far out that the whole box is beyond `gap` along (ux, uy)
@@ -230,6 +246,8 @@ class EditorLabels(LabelsItem):
                     return box
                 if clear is None:
                     clear = box  # clear of everything, though past the plot's edge
+        if strict:
+            return None
         return clear if clear is not None else first
 
 
