@@ -102,7 +102,7 @@ def test_every_view_png_at_the_size_asked_and_not_blank(shown, tmp_path, name):
 def test_png_scale_and_transparency_of_a_view(shown, tmp_path):
     out = tmp_path / "strip.png"
     w, h = shown.strip_view.plot.width(), shown.strip_view.plot.height()
-    ea.export_view(shown, "strip", out, scale=2, transparent=True)
+    ea.export_view(shown, "strip", out, scale=2, transparent=True, crop=False)  # cropping: test_exports_publication
     px = pixels(out)
     assert px.shape[:2] == (2 * h, 2 * w)
     assert (px[..., 3] == 0).mean() > 0.3  # the background is left out
@@ -155,7 +155,8 @@ def test_too_fine_mesh_svg_is_an_image_and_says_so(window, tmp_path):
     window.doc.set_level(8)  # 65,536 faces: more path elements than a sensible SVG
     done = ea.export_view(window, "mesh", tmp_path / "m.svg")
     root = ET.parse(tmp_path / "m.svg").getroot()
-    assert root.find(f"{SVG}image") is not None
+    # finer than level 6 the mesh view draws an image of the faces: the SVG holds it, nested
+    assert root.find(f".//{SVG}image") is not None
     assert "embedded as an image" in done
     assert os.path.getsize(tmp_path / "m.svg") < 5e6
 

@@ -419,7 +419,8 @@ def _vector_svg(root, width: float, height: float, transparent: bool) -> bytes:
     # an empty item (a cleared highlight) becomes d="", which Qt's own SVG reader calls invalid
     text = re.sub(r'[ \t]*<path\b[^>]*\sd=""[^>]*/>\n?', "", text)
     text = text.replace(' viewBox ="', f' width="{width:g}" height="{height:g}" viewBox="', 1)
-    return text.encode("utf-8")
+    # QSvgGenerator and pyqtgraph clip with <clipPath> only: cut the geometry itself too
+    return clip_svg_to_views(text.encode("utf-8"))
 
 
 def _raster_svg(target, width: float, height: float, transparent: bool, reason: str) -> bytes:
@@ -480,6 +481,194 @@ def export_svg(target: Any, path: str | os.PathLike, *, size: Size | None = None
     """Write an SVG of ``target`` to ``path`` (atomically); see :func:`svg_bytes`."""
     _write(path, svg_bytes(target, size=size, transparent=transparent,
                            too_complex=too_complex, max_elements=max_elements))
+
+
+# =============================================================================== cropping, clipping
+#: blank pixels kept around the content of a cropped picture (per unit of scale)
+CROP_MARGIN = 4
+
+
+def _rgba_array(img: QtGui.QImage):
+    import numpy as np
+
+    img = img.convertToFormat(QtGui.QImage.Format.Format_RGBA8888)
+    w, h = img.width(), img.height()
+    a = np.frombuffer(img.constBits(), np.uint8, count=img.sizeInBytes())
+    # a copy: the array must not outlive the converted image's memory
+    return a.reshape(h, img.bytesPerLine())[:, : 4 * w].reshape(h, w, 4).copy()
+
+
+def content_box(img: QtGui.QImage) -> tuple[int, int, int, int] | None:
+    """``(x0, y0, x1, y1)`` (exclusive ends) of the pixels that differ from the background, taken
+    as the colour of the picture's corners (transparent pictures: the non-transparent pixels);
+    None for a blank picture."""
+    import numpy as np
+
+    a = _rgba_array(img)
+    if a.size == 0:
+        return None
+    corners = np.array([a[0, 0], a[0, -1], a[-1, 0], a[-1, -1]])
+    vals, counts = np.unique(corners, axis=0, return_counts=True)
+    bg = vals[np.argmax(counts)]
+    differs = (a[..., 3] > 0) if bg[3] == 0 else np.any(a != bg, axis=2)
+    ys, xs = np.nonzero(differs)
+    if ys.size == 0:
+        return None
+    return int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1
+
+
+def _padded(box, w: int, h: int, margin: int) -> tuple[int, int, int, int]:
+    x0, y0, x1, y1 = box
+    return max(0, x0 - margin), max(0, y0 - margin), min(w, x1 + margin), min(h, y1 + margin)
+
+
+def crop_to_content(img: QtGui.QImage, margin: int = CROP_MARGIN) -> QtGui.QImage:
+    """``img`` cut to its content (see :func:`content_box`) plus ``margin`` pixels."""
+    box = content_box(img)
+    if box is None:
+        return img
+    x0, y0, x1, y1 = _padded(box, img.width(), img.height(), margin)
+    return img.copy(x0, y0, x1 - x0, y1 - y0)
+
+
+def crop_svg(data: bytes, box: tuple[float, float, float, float]) -> bytes:
+    """The SVG ``data`` with its ``width``, ``height`` and ``viewBox`` set to ``box`` (x0, y0, x1, y1
+    in the SVG's own units): the picture shows that rectangle only."""
+    x0, y0, x1, y1 = box
+    w, h = x1 - x0, y1 - y0
+    text = data.decode("utf-8")
+    head_end = text.index(">", text.index("<svg"))
+    head = text[:head_end]
+    head = re.sub(r'\swidth="[^"]*"', f' width="{w:g}"', head, count=1)
+    head = re.sub(r'\sheight="[^"]*"', f' height="{h:g}"', head, count=1)
+    head = re.sub(r'\sviewBox\s*="[^"]*"', f' viewBox="{x0:g} {y0:g} {w:g} {h:g}"', head, count=1)
+    text = head + text[head_end:]
+    # the background rectangle follows the picture
+    text = re.sub(r'<rect width="100%" height="100%"',
+                  f'<rect x="{x0:g}" y="{y0:g}" width="{w:g}" height="{h:g}"', text, count=1)
+    return text.encode("utf-8")
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def _clip_segment(x0, y0, x1, y1, r):
+    """Liang–Barsky: the part of segment ``(x0, y0)–(x1, y1)`` inside ``r = (l, t, r, b)``, or None."""
+    left, top, right, bottom = r
+    dx, dy = x1 - x0, y1 - y0
+    t0, t1 = 0.0, 1.0
+    for p, q in ((-dx, x0 - left), (dx, right - x0), (-dy, y0 - top), (dy, bottom - y0)):
+        if p == 0:
+            if q < 0:
+                return None
+            continue
+        t = q / p
+        if p < 0:
+            if t > t1:
+                return None
+            t0 = max(t0, t)
+        else:
+            if t < t0:
+                return None
+            t1 = min(t1, t)
+    return x0 + t0 * dx, y0 + t0 * dy, x0 + t1 * dx, y0 + t1 * dy
+
+
+def _clip_polyline(points: list[tuple[float, float]], rect) -> list[list[tuple[float, float]]]:
+    """The pieces of a polyline inside ``rect``."""
+    pieces: list[list[tuple[float, float]]] = []
+    cur: list[tuple[float, float]] = []
+    for (ax, ay), (bx, by) in zip(points, points[1:]):
+        seg = _clip_segment(ax, ay, bx, by, rect)
+        if seg is None:
+            if cur:
+                pieces.append(cur)
+                cur = []
+            continue
+        p, q = (seg[0], seg[1]), (seg[2], seg[3])
+        if cur and cur[-1] == p:
+            cur.append(q)
+        else:
+            if cur:
+                pieces.append(cur)
+            cur = [p, q]
+        if q != (bx, by):  # left the rectangle
+            pieces.append(cur)
+            cur = []
+    if cur:
+        pieces.append(cur)
+    return pieces
+
+
+def clip_svg_to_views(data: bytes) -> bytes:
+    """Cut the geometry of each clipped group of a pyqtgraph SVG to its view rectangle.
+
+    pyqtgraph clips a view box with a ``<clipPath>``; viewers that do not implement it (SVG Tiny,
+    Qt's own renderer, some editors) draw everything past the view, over the axes.  Here the
+    polylines are cut to the rectangle exactly (Liang–Barsky), paths wholly outside are dropped
+    and the points of paths that cross the border are moved onto it.  Elements carrying their
+    own ``transform`` are left alone (their coordinates are not the clip rectangle's).
+    """
+    from xml.dom import minidom
+
+    text = data.decode("utf-8")
+    if "clip-path" not in text:
+        return data
+    doc = minidom.parseString(data)
+    rects = {}
+    for cp in doc.getElementsByTagName("clipPath"):
+        nums = [float(v) for v in re.findall(_NUMBER, " ".join(p.getAttribute("d")
+                                                              for p in cp.getElementsByTagName("path")))]
+        if len(nums) >= 4:
+            xs, ys = nums[0::2], nums[1::2]
+            rects[cp.getAttribute("id")] = (min(xs), min(ys), max(xs), max(ys))
+    for g in doc.getElementsByTagName("g"):
+        m = re.fullmatch(r"url\(#(.+)\)", g.getAttribute("clip-path") or "")
+        if not m or m.group(1) not in rects:
+            continue
+        r = rects[m.group(1)]
+        for el in list(g.getElementsByTagName("polyline")):
+            if _has_transform(el, g):
+                continue
+            nums = [float(v) for v in re.findall(_NUMBER, el.getAttribute("points"))]
+            pts = list(zip(nums[0::2], nums[1::2]))
+            pieces = _clip_polyline(pts, r)
+            parent = el.parentNode
+            for piece in pieces:
+                new = el.cloneNode(False)
+                new.setAttribute("points", " ".join(f"{x:.6g},{y:.6g}" for x, y in piece))
+                parent.insertBefore(new, el)
+            parent.removeChild(el)
+        for el in list(g.getElementsByTagName("path")):
+            if _has_transform(el, g):
+                continue
+            d = el.getAttribute("d")
+            nums = [float(v) for v in re.findall(_NUMBER, d)]
+            if len(nums) < 2:
+                continue
+            xs, ys = nums[0::2], nums[1::2]
+            if min(xs) >= r[0] and max(xs) <= r[2] and min(ys) >= r[1] and max(ys) <= r[3]:
+                continue
+            if max(xs) < r[0] or min(xs) > r[2] or max(ys) < r[1] or min(ys) > r[3]:
+                el.parentNode.removeChild(el)
+                continue
+            it = iter(range(len(nums)))
+            clamped = []
+            for i in it:
+                lo, hi = (r[0], r[2]) if i % 2 == 0 else (r[1], r[3])
+                clamped.append(min(hi, max(lo, nums[i])))
+            vals = iter(clamped)
+            el.setAttribute("d", re.sub(_NUMBER, lambda _m: f"{next(vals):.6g}", d))
+    return doc.toxml(encoding="utf-8")
+
+
+def _has_transform(el, top) -> bool:
+    node = el
+    while node is not None and node is not top:
+        if getattr(node, "hasAttribute", None) and node.hasAttribute("transform"):
+            return True
+        node = node.parentNode
+    return False
 
 
 # =============================================================================== files, clipboard

@@ -114,37 +114,63 @@ def _check_format(path: str) -> str:
 
 # ================================================================================ the functions
 def export_view(window, name: str, path: str | os.PathLike, *, size: tuple[int, int] | None = None,
-                scale: float = 1.0, transparent: bool = False) -> str:
+                scale: float = 1.0, transparent: bool = False, crop: bool | None = None) -> str:
     """Write a picture of view ``name`` (or ``"window"``) to ``path``; PNG or SVG by extension.
 
     ``size`` lays a view out at that many pixels (the whole window is scaled to it instead);
-    ``scale`` multiplies a PNG's resolution.  Returns a sentence saying what was written.
+    ``scale`` multiplies a PNG's resolution.  The view is drawn as a picture: a view with a
+    ``picture_mode()`` context manager (the editors: no handles or selection highlight; the mesh:
+    its key drawn on the picture) is in it while the picture is made.  ``crop`` (default: when no
+    ``size`` is asked for, and not for the whole window) cuts the picture to its content.
+    Returns a sentence saying what was written.
     Raises :class:`fourtle.gui.export.ExportError` with a message for the user.
     """
     path = os.fspath(path)
     fmt = _check_format(path)
     target = view_target(window, name)
     what = "the window" if name == "window" else f"the {VIEWS[name][0].lower()} view"
+    if crop is None:
+        crop = size is None and name != "window"
     if name == "window":
-        ctx, opts_size = contextlib.nullcontext(), size
+        ctx, opts_size, picture = contextlib.nullcontext(), size, contextlib.nullcontext()
     else:
         ctx, opts_size = laid_out(target, size), None
+        picture = picture_mode(view_widget(window, name))
     note = ""
-    with ctx:
+    with ctx, picture:
+        _prepare(target)
         if fmt == "png":
-            ex.export_png(target, path, size=opts_size, scale=scale, transparent=transparent)
-            img_w = opts_size[0] if opts_size else round(target.width() * scale)
-            img_h = opts_size[1] if opts_size else round(target.height() * scale)
-            dims = f"{img_w}x{img_h} pixels"
+            img = ex.render_image(target, size=opts_size, scale=scale, transparent=transparent)
+            if crop:
+                img = ex.crop_to_content(img, max(1, round(ex.CROP_MARGIN * scale)))
+            ex._write(path, ex.image_png_bytes(img))
+            dims = f"{img.width()}x{img.height()} pixels"
         else:
-            if name != "window" and ex.vector_complexity(target) > ex.MAX_SVG_ELEMENTS:
+            raster = name != "window" and ex.vector_complexity(target) > ex.MAX_SVG_ELEMENTS
+            if raster:
                 note = " (too fine for a vector file: the picture is embedded as an image)"
             elif name == "window":
                 note = " (several views: embedded as an image)"
-            ex.export_svg(target, path, size=opts_size, transparent=transparent)
+            elif getattr(view_widget(window, name), "mode", None) == "image":
+                note = " (faces drawn pixel by pixel: embedded as an image; outline and key stay vector)"
+            data = ex.svg_bytes(target, size=opts_size, transparent=transparent)
             w, h = opts_size if opts_size else (target.width(), target.height())
+            if crop and not raster:
+                box = ex.content_box(ex.render_image(target, transparent=transparent))
+                if box is not None:
+                    box = ex._padded(box, w, h, ex.CROP_MARGIN)
+                    data = ex.crop_svg(data, box)
+                    w, h = box[2] - box[0], box[3] - box[1]
+            ex._write(path, data)
             dims = f"{w}x{h}"
     return f"Wrote {what} to {path} ({dims}){note}."
+
+
+def picture_mode(view) -> contextlib.AbstractContextManager:
+    """The view's ``picture_mode()`` (no handles, no selection highlight, legends on the picture)
+    if it has one, else nothing."""
+    pm = getattr(view, "picture_mode", None)
+    return pm() if callable(pm) else contextlib.nullcontext()
 
 
 def copy_view(window, name: str) -> str:

@@ -35,7 +35,7 @@ MAX_DRAWN_LEVEL = 9
 #: Up to this level faces are vector polygons (4^6 = 4,096 faces paint in a few ms); finer, an image.
 VECTOR_LEVEL = 6
 #: During a drag an image frame should cost at most this long; its resolution is lowered to fit.
-DRAG_BUDGET_S = 0.030
+DRAG_BUDGET_S = 0.018
 #: ... but never below this fraction of the screen resolution (per side).
 MIN_DRAG_SCALE = 0.25
 #: During a drag the vertical stretch of a flat triangle is kept while the exact one stays
@@ -167,6 +167,8 @@ class PictureNotes(pg.GraphicsObject):
         self.rows: list[tuple[QtGui.QColor, str]] = []
         self.bar: tuple[float, float] | None = None  # colour bar from, to (degrees)
         self.show_key = False
+        self.below = False
+        self.anchor: tuple[float, float] | None = None
         self._font = QtGui.QFont()
         self._font.setPointSizeF(9)
         vb.sigResized.connect(self._resized)
@@ -188,20 +190,26 @@ class PictureNotes(pg.GraphicsObject):
             return 0.0
         return 16 + max(fm.horizontalAdvance(t) for _, t in self.rows) + 2 * self.PAD
 
-    def key_rect(self) -> QtCore.QRectF:
-        """Where the key is drawn (view box pixels); empty when there is none."""
-        if not (self.show_key or self.bar is not None):
-            return QtCore.QRectF()
+    def key_height(self) -> float:
         fm = QtGui.QFontMetricsF(self._font)
         lh = fm.lineSpacing()
-        w = self.key_width()
         if self.bar is not None:
-            h = min(180.0, max(60.0, self._vb.height() - 4 * lh)) + 2 * lh + 2 * self.PAD
-        elif self.rows:
-            h = len(self.rows) * lh + 2 * self.PAD
-        else:
+            return min(180.0, max(60.0, self._vb.height() - 4 * lh)) + 2 * lh + 2 * self.PAD
+        return len(self.rows) * lh + 2 * self.PAD if self.rows else 0.0
+
+    def key_rect(self) -> QtCore.QRectF:
+        """Where the key is drawn (view box pixels); empty when there is none.  A colour bar sits
+        at the top right; a list of classes at the top right or, below a wide flat triangle, at the
+        bottom left (:attr:`below`)."""
+        if not (self.show_key or self.bar is not None) or (self.bar is None and not self.rows):
             return QtCore.QRectF()
+        w, h = self.key_width(), self.key_height()
         r = self._vb.boundingRect()
+        if self.anchor is not None:  # beside the framed triangle (view coordinates)
+            p = self._vb.mapFromView(QtCore.QPointF(*self.anchor))
+            x = min(max(p.x() + 4, r.left() + 2), r.right() - w - 2)
+            y = min(max(p.y() + (4 if self.below else 0), r.top() + 2), r.bottom() - h - 2)
+            return QtCore.QRectF(x, y, w, h)
         return QtCore.QRectF(r.right() - w - 2, r.top() + 2, w, h)
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802
@@ -514,17 +522,39 @@ class MeshView(QtWidgets.QWidget):
             pw, ph = 0.04 * (w or 1), 0.04 * (h or 1)
             x0, x1 = v[:, 0].min() - pw, v[:, 0].max() + pw
             y0, y1 = v[:, 1].min() - ph, v[:, 1].max() + ph
-            room = self.notes.key_width() + 8 if self._picture or self.colour_by != "class" else 0.0
-            if room and self.vb.width() > 3 * room:
-                # the key sits at the right: give it room beside the triangle
-                f = room / self.vb.width()
-                x1 = x0 + (x1 - x0) / (1 - f)
-                live = False
-            frame(self.vb, x0, x1, y0, y1, live)
+            x0, x1, y0, y1, moved = self._room_for_key(x0, x1, y0, y1)
+            frame(self.vb, x0, x1, y0, y1, live and not moved)
         finally:
             self._framing = False
             if draw:
                 self._draw(a)
+
+    def _room_for_key(self, x0, x1, y0, y1):
+        """Widen the framed rectangle so the key drawn on the picture leaves the triangle free:
+        room at the right, or below when that leaves the triangle bigger."""
+        notes = self.notes
+        if not (self._picture or self.colour_by != "class"):
+            return x0, x1, y0, y1, False
+        kw, kh = notes.key_width() + 6, notes.key_height() + 6
+        W, H = self.vb.width(), self.vb.height()
+        sx, sy = self.vb.viewPixelSize()
+        notes.anchor = None
+        if kw <= 6 or not (W > kw + 20 and H > 20 and sx > 0 and sy > 0):
+            return x0, x1, y0, y1, False
+        A = ((y1 - y0) / sy) / max((x1 - x0) / sx, 1e-300)  # height / width of the picture in pixels
+        at_right = min(W - kw, H / A)
+        below = min(W, (H - kh) / A) if notes.bar is None and H > kh + 20 else 0.0
+        notes.below = below > at_right
+        if notes.below:
+            # the triangle's final scale is set by its width: the key goes right under it
+            unit_y = sy / sx * (x1 - x0) / below  # data y per pixel once framed
+            notes.anchor = (x0, y0)
+            y0 = y0 - kh * unit_y
+        else:
+            unit_x = (x1 - x0) / at_right
+            notes.anchor = (x1, y1)
+            x1 = x1 + kw * unit_x
+        return x0, x1, y0, y1, True
 
     def _face_pixels(self, a) -> float:
         """The height of t₀ (across its longest side) on screen, in pixels."""
