@@ -191,7 +191,7 @@ class Caption(QtWidgets.QWidget):
     _held = False
     _all: "weakref.WeakSet[Caption]" = weakref.WeakSet()
 
-    def __init__(self, lines: int = 1, parent: QtWidgets.QWidget | None = None, max_lines: int = 5):
+    def __init__(self, lines: int = 1, parent: QtWidgets.QWidget | None = None, max_lines: int = 6):
         super().__init__(parent)
         self._text = ""
         self._min_lines = max(1, int(lines))
@@ -237,7 +237,7 @@ class Caption(QtWidgets.QWidget):
     def needed_height(self, width: int | None = None) -> int:
         """The height the whole text needs at ``width`` (this widget's by default)."""
         self._doc.setTextWidth(self.width() if width is None else width)
-        return int(math.ceil(self._doc.size().height())) + 2
+        return int(math.ceil(self._doc.size().height()))
 
     @property
     def clipped(self) -> bool:
@@ -316,6 +316,8 @@ class LabelsItem(pg.GraphicsObject):
               (-0.5, -2.1), (-0.5, 1.1), (1.2, -0.5), (-2.2, -0.5))
     #: ... or centred on the point first (labels inside shapes).
     CENTRED = ((-0.5, -0.5), (-0.5, -1.6), (-0.5, 0.6), (0.6, -0.5), (-1.6, -0.5)) + AROUND
+    #: True: a label with no free candidate place is not drawn (the earlier ones have priority)
+    drop = False
 
     def __init__(self, point_size: float = 9.0, centred: bool = False, background: bool = True):
         super().__init__()
@@ -379,6 +381,8 @@ class LabelsItem(pg.GraphicsObject):
                 if not any(r.intersects(o) for o in placed):
                     box = r
                     break
+            if box is None and self.drop:  # no free place: leave it out rather than overprint
+                continue
             if box is None:
                 fx, fy = self._candidates[0]
                 box = QtCore.QRectF(at.x() + fx * w, at.y() + fy * h, w, h)

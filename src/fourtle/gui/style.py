@@ -28,7 +28,7 @@ FOREGROUND = "k"
 def _colour_map() -> list[tuple[int, int, int]]:
     import pyqtgraph as pg
 
-    lut = pg.colormap.get("viridis").getLookupTable(0.0, 0.92, nPts=256)  # its last yellow is too pale
+    lut = pg.colormap.get("viridis").getLookupTable(0.0, 0.92, nPts=4096)  # its last yellow is too pale
     return [tuple(int(c) for c in row[:3]) for row in lut]
 
 

@@ -146,7 +146,7 @@ class CountsPanel(QtWidgets.QWidget):
         pi.setYRange(0, 1.02, padding=0)
         cache_axes(pi)
         self.legend = pi.addLegend(offset=(-4, 4), brush=pg.mkBrush(255, 255, 255, 215),
-                                   pen=pg.mkPen("#bbb"), labelTextSize="8pt", verSpacing=-6)
+                                   pen=pg.mkPen("#bbb"), labelTextSize="8pt", verSpacing=-8, colCount=4)
         self.vb = pi.getViewBox()
         self.vb.setMouseEnabled(x=False, y=False)
         self._curves: list[pg.PlotDataItem] = []
@@ -214,7 +214,8 @@ class CountsPanel(QtWidgets.QWidget):
         self._key = key
         self.model.set_analysis(a)
         self.table.resizeColumnsToContents()
-        self.table.scrollToBottom()  # the newest level in sight
+        self.table.scrollToBottom()  # the newest level in sight (again once laid out)
+        QtCore.QTimer.singleShot(0, self.table.scrollToBottom)
         self.model.selected = self.doc.selected
         levels = a.counts.levels
         m = np.arange(a.level + 1)

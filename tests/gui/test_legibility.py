@@ -1,0 +1,196 @@
+"""Legible at every size and every K: the window at 1280×800, 1600×1000 and 1920×1080 for T1, T2,
+the needle and a K ≥ 1000 triangle, with no two texts of a view overlapping and none cut.
+
+Texts collected, in window coordinates: captions (items.Caption: cut when they need more height
+than shown), word-wrapped QLabels (cut when their text needs more height), pyqtgraph TextItems and
+LabelItems (axis labels, legends, line labels) and fourtle's LabelsItem boxes.  Within each view
+(the widget of a dock or an editor) they must not overlap pairwise and must lie inside the view's
+viewport.  One window per size; the triangles are switched in it.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import pyqtgraph as pg
+import pytest
+from PySide6 import QtCore, QtWidgets
+
+from fourtle import Triangle, preset
+from fourtle.gui.items import Caption, LabelsItem
+
+SIZES = ((1280, 800), (1600, 1000), (1920, 1080))
+TRIANGLES = {
+    "T1": lambda: preset("T1"),
+    "T2": lambda: preset("T2"),
+    "needle": lambda: preset("needle"),
+    "K1024": lambda: Triangle.from_vertices([(0, 0), (1, 0), (1 / 2048, 1 / 2048)]),
+}
+#: Views other engineers are fixing at the same time; their findings are reported, not failed.
+OTHERS = {"editor", "shape_editor", "mesh", "strip", "evolution", "sequence", "atlas"}
+
+
+def _views(win) -> dict[str, QtWidgets.QWidget]:
+    views = {"editor": win.editor, "shape_editor": win.shape_editor}
+    for name, dock in win.docks.items():
+        if dock.isVisible() and not dock.visibleRegion().isEmpty():
+            views[name] = dock.widget()
+    return views
+
+
+def _scene_texts(plot: pg.GraphicsView, win) -> list[tuple[str, QtCore.QRectF]]:
+    """Visible text of one pyqtgraph scene, as (name, rect in window coordinates)."""
+    out = []
+    scene = plot.scene()
+    vp = plot.viewport()
+
+    def to_win(scene_rect: QtCore.QRectF) -> QtCore.QRectF:
+        poly = plot.mapFromScene(scene_rect)
+        r = QtCore.QRectF(poly.boundingRect())
+        return r.translated(QtCore.QPointF(vp.mapTo(win, QtCore.QPoint(0, 0))))
+
+    for item in scene.items():
+        if not item.isVisible() or not item.isVisibleTo(None):
+            continue
+        if isinstance(item, pg.TextItem):
+            if item.textItem.toPlainText().strip():
+                r = item.textItem.mapRectToScene(item.textItem.boundingRect())
+                out.append((f"text {item.textItem.toPlainText()[:30]!r}", to_win(r)))
+        elif isinstance(item, pg.LabelItem):
+            if item.text and item.item.toPlainText().strip():
+                ti = item.item
+                out.append((f"label {ti.toPlainText()[:30]!r}", to_win(ti.mapRectToScene(ti.boundingRect()))))
+        elif isinstance(item, LabelsItem):
+            base = QtCore.QPointF(vp.mapTo(win, QtCore.QPoint(0, 0)))
+            for lab, box in zip(item._labels, item.placed):
+                out.append((f"labels {lab[2]!r}", QtCore.QRectF(box).translated(base)))
+    return out
+
+
+def _widget_texts(view: QtWidgets.QWidget, win) -> tuple[list, list]:
+    """Texts of the widgets of one view and the cut ones."""
+    texts, cut = [], []
+    for w in [view, *view.findChildren(QtWidgets.QWidget)]:
+        if not w.isVisible() or w.visibleRegion().isEmpty():
+            continue
+        rect = QtCore.QRectF(QtCore.QRect(w.mapTo(win, QtCore.QPoint(0, 0)), w.size()))
+        if isinstance(w, Caption) and w.text():
+            texts.append((f"caption {w.objectName() or w.text()[:30]!r}", rect))
+            if w.clipped:
+                cut.append(f"caption {w.text()[:60]!r} needs {w.needed_height()} px, has {w.height()}")
+        elif isinstance(w, QtWidgets.QLabel) and w.text() and w.wordWrap():
+            texts.append((f"qlabel {w.text()[:30]!r}", rect))
+            if w.heightForWidth(w.width()) > w.height() + 1:
+                cut.append(f"label {w.text()[:60]!r} needs {w.heightForWidth(w.width())} px, has {w.height()}")
+        elif isinstance(w, pg.GraphicsView):
+            texts.extend(_scene_texts(w, win))
+    return texts, cut
+
+
+def problems(win) -> dict[str, list[str]]:
+    """Overlaps, texts outside their view and cut texts, per view."""
+    found: dict[str, list[str]] = {}
+    for name, view in _views(win).items():
+        area = QtCore.QRectF(QtCore.QRect(view.mapTo(win, QtCore.QPoint(0, 0)), view.size()))
+        texts, cut = _widget_texts(view, win)
+        msgs = list(cut)
+        for label, r in texts:
+            if not area.adjusted(-1, -1, 1, 1).contains(r):
+                msgs.append(f"{label} at {r.getRect()} outside the view {area.getRect()}")
+        for (la, ra), (lb, rb) in itertools.combinations(texts, 2):
+            inter = ra.intersected(rb)
+            if inter.width() > 1 and inter.height() > 1:
+                msgs.append(f"{la} overlaps {lb}")
+        if msgs:
+            found[name] = msgs
+    return found
+
+
+@pytest.fixture(scope="module")
+def windows(qapp, tmp_path_factory):
+    from fourtle.gui.document import Document
+    from fourtle.gui.main_window import MainWindow
+
+    made = {}
+    for size in SIZES:
+        tmp = tmp_path_factory.mktemp(f"w{size[0]}")
+        settings = QtCore.QSettings(str(tmp / "fourtle.ini"), QtCore.QSettings.Format.IniFormat)
+        doc = Document(preset("T1"), level=6, throttle_ms=0)
+        win = MainWindow(doc, settings)
+        doc.setParent(win)
+        win.resize(*size)
+        win.show()
+        for _ in range(3):
+            qapp.processEvents()
+        made[size] = win
+    yield made
+    for win in made.values():
+        win.mesh_view.set_playing(False)
+        win.close()
+        win.deleteLater()
+    qapp.processEvents()
+
+
+def _show(win, qapp, triangle) -> None:
+    win.doc.set_triangle(triangle, "test")
+    for _ in range(4):
+        qapp.processEvents()
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_no_text_overlaps_or_is_cut(qapp, windows, size):
+    win = windows[size]
+    mine: dict[str, list[str]] = {}
+    theirs: dict[str, list[str]] = {}
+    for tname, make in TRIANGLES.items():
+        _show(win, qapp, make())
+        for view, msgs in problems(win).items():
+            (theirs if view in OTHERS else mine).setdefault(f"{view} / {tname}", []).extend(msgs)
+    assert (win.width(), win.height()) == size
+    assert not mine, "\n".join(f"{k}: {m}" for k, ms in mine.items() for m in ms)
+    if theirs:
+        pytest.xfail("views fixed by others: " + "; ".join(f"{k}: {ms[0]}" for k, ms in theirs.items()))
+
+
+def test_layout_has_no_stray_tab_bar_and_editors_have_room(qapp, windows):
+    for size, win in windows.items():
+        docks = [d.geometry() for d in win.docks.values() if d.isVisible() and not d.isFloating()]
+        bars = [b for b in win.findChildren(QtWidgets.QTabBar, options=QtCore.Qt.FindChildOption.FindDirectChildrenOnly)
+                if b.isVisible()]
+        assert len(bars) == 2, size  # bounds | sequence | audit, evolution | atlas
+        for b in bars:
+            assert not any(b.geometry().intersects(r) for r in docks), (size, b.geometry())
+        assert sum(win.editors.sizes()) >= 440, (size, win.editors.sizes())
+        assert min(win.editors.sizes()) >= 180, (size, win.editors.sizes())
+
+
+def test_caption_reflows_and_holds_during_a_drag(qtbot):
+    c = Caption(1)
+    qtbot.addWidget(c)
+    c.resize(200, c.height())
+    c.show()
+    one = c.height()
+    c.setText("a caption long enough to need several lines at two hundred pixels of width, "
+              "which a fixed caption would cut")
+    assert c.height() > 2 * one - 8 and not c.clipped
+    c.setText("short")
+    assert c.height() == one
+    Caption.hold(True)
+    try:
+        held = c.height()
+        c.setText("x " * 60)
+        assert c.height() == held and c.clipped  # no layout during the drag
+    finally:
+        Caption.hold(False)
+    assert not c.clipped and c.height() > held
+
+
+def test_palette_is_colour_blind_safe_and_never_repeats():
+    from fourtle.gui import style
+
+    first = [style.class_color(j).name() for j in range(7)]
+    assert first == ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#f0e442"]
+    for K in (20, 60, 100):
+        names = [style.class_color(j, K).name() for j in range(K)]
+        assert len(set(names)) == K, K
+    assert len({style.class_color(j).name() for j in range(60)}) == 60
