@@ -300,7 +300,7 @@ def test_labels_are_not_covered_by_the_handles(editor, qtbot, name, make, size):
     ed = editor(make(), size=size)
     boxes = _label_boxes(ed)
     assert len(boxes) >= 3
-    degree = [b for b, lab in zip(boxes, ed.labels._labels) if "°" in lab[2]]
+    degree = [b for b, text in zip(boxes, ed.labels.placed_texts) if "°" in text]
     assert len(degree) == 3  # the three angles are shown
     handles = [h.sceneBoundingRect() for h in ed.handles]
     for b in boxes:
@@ -359,3 +359,39 @@ def test_fit_and_nudge_at_extreme_coordinates_warn_nothing(editor, qtbot, vertic
     qtbot.keyClick(ed.plot, QtCore.Qt.Key.Key_F)
     qtbot.keyClick(ed.plot, QtCore.Qt.Key.Key_Left)
     ed.plot.grab()
+
+
+def test_in_the_window_presets_are_fitted_and_f_fits(qtbot, window):
+    ed = window.editor
+    by_name = {a.data(): a for a in window.preset_actions}
+    for name in ("T2", "needle", "equilateral"):
+        wheel(ed.plot.viewport(), QtCore.QPoint(6, 6), 12)
+        assert not framed(ed)
+        by_name[name].trigger()
+        assert framed(ed), name
+    wheel(ed.plot.viewport(), QtCore.QPoint(6, 6), 12)
+    window.activateWindow()
+    ed.plot.setFocus()
+    qtbot.keyClick(ed.plot, QtCore.Qt.Key.Key_F)
+    assert framed(ed)
+    # the zoom stays through the window's undo and level actions
+    wheel(ed.plot.viewport(), pixel(ed, *window.doc.triangle.vertices[2]), 4)
+    zoom = zoom_of(ed)
+    qtbot.keyClick(ed.plot, QtCore.Qt.Key.Key_Up)
+    window.act_undo.trigger()
+    window.doc.set_level(2)
+    qtbot.wait(5)
+    assert same_zoom(zoom_of(ed), zoom)
+
+
+def test_zoomed_in_no_label_is_cut_and_the_arc_stays_inside(editor, qtbot):
+    ed = editor(Triangle.from_angles(179, 0.6, 0.4), size=(560, 420))
+    k = apex(ed)
+    wheel(ed.plot.viewport(), pixel(ed, *ed.doc.triangle.vertices[k]), 8)
+    boxes = _label_boxes(ed)
+    view = ed.vb.sceneBoundingRect().adjusted(-1, -1, 1, 1)
+    assert boxes and all(view.contains(b) for b in boxes)  # the long edge's label, far away, is left out
+    assert ed.labels.placed_texts[0].startswith("C") or any(t.startswith("ABC"[k]) for t in ed.labels.placed_texts)
+    # the obtuse angle's arc lies inside the triangle (under the apex, above the longest edge)
+    xs, ys = ed._arc.getData()
+    assert len(xs) and ys.min() >= -1e-12 and ys.max() <= ed.doc.triangle.vertices[k][1] + 1e-12

@@ -166,6 +166,7 @@ class EditorLabels(LabelsItem):
         super().__init__(10.0, centred=True)
         self._obstacles: list[tuple[float, float]] = []
         self._obstacle_px = HANDLE_RADIUS_PX
+        self.placed_texts: list[str] = []  # the texts of ``placed``, box for box (tests)
 
     def set_labels(self, labels) -> None:
         labels = [(float(a[0]), float(a[1]), str(a[2]), QtGui.QColor(a[3]), bool(a[4]), float(a[5]), bool(a[6]),
@@ -204,26 +205,33 @@ class EditorLabels(LabelsItem):
         # then the others, turned as little as they must
         boxes: list = [None] * len(sized)
         for i, (at, w, h, dx, dy, gap) in enumerate(sized):
-            box = self._place(at, w, h, dx, dy, gap, [b for b in boxes if b is not None] + blocks, view,
+            if view is not None and not view.contains(at):
+                boxes[i] = False  # its point is out of sight: a label there would be cut
+                continue
+            box = self._place(at, w, h, dx, dy, gap, [b for b in boxes if isinstance(b, QtCore.QRectF)] + blocks, view,
                               turns=(0,), further=(0.0,))
             if box is not None:
                 boxes[i] = box
         for i, (at, w, h, dx, dy, gap) in enumerate(sized):
             if boxes[i] is None:
-                boxes[i] = self._place(at, w, h, dx, dy, gap, [b for b in boxes if b is not None] + blocks, view,
+                boxes[i] = self._place(at, w, h, dx, dy, gap, [b for b in boxes if isinstance(b, QtCore.QRectF)] + blocks, view,
                                        strict=False)
         placed: list[QtCore.QRectF] = []
+        texts: list[str] = []
         bg = QtGui.QColor(255, 255, 255, 200)
         for box, (_x, _y, text, colour, bold, size, underline, *_rest) in zip(boxes, self._labels):
+            if box is False:
+                continue
             font, _fm = self._font(bold, size, underline)
             placed.append(box)
+            texts.append(text)
             if self._background:
                 p.fillRect(box, bg)
             p.setFont(font)
             p.setPen(colour)
             p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)
         p.restore()
-        self.placed = placed
+        self.placed, self.placed_texts = placed, texts
 
     def _place(self, at, w, h, dx, dy, gap, blocks, view, turns=TURNS, further=FURTHER,
                strict=True) -> QtCore.QRectF | None:
@@ -319,7 +327,7 @@ class TriangleEditor(QtWidgets.QWidget):
         self._error: str | None = None
         self._drag: tuple | None = None  # (k, vertex at the start, press point) of this editor's drag
         self._own = False  # the document is changing because of this editor's nudge
-        self.vb.sigRangeChanged.connect(self._place_labels)
+        self.vb.sigRangeChanged.connect(self._view_changed)
         self._user_view = False
         self._zoom: tuple | None = None  # the user's view: its centre and data units per pixel
         self.vb.sigRangeChangedManually.connect(self._user_moved_view)
@@ -396,8 +404,15 @@ class TriangleEditor(QtWidgets.QWidget):
                 self.vb.setRange(xRange=safe_range(cx, cx, s * w / 2), yRange=safe_range(cy, cy, s * h / 2),
                                  padding=0)
 
+    def _view_changed(self, *_):
+        if self._error is None:
+            t = self.doc.triangle
+            self._draw_arc(t, np.asarray(t.vertices))
+        self._place_labels()
+
     def _draw_arc(self, t, v) -> None:
-        """The obtuse (or right) angle, marked with an arc at its vertex."""
+        """The obtuse (or right) angle, marked with an arc at its vertex: inside the triangle (at
+        most 0.6 of the vertex's height over the longest edge) unless that is under 12 pixels."""
         if not (t.obtuse or t.right):
             self._arc.setData([], [])
             return
@@ -406,6 +421,10 @@ class TriangleEditor(QtWidgets.QWidget):
         with np.errstate(all="ignore"):
             a, b = v[(x + 1) % 3] - o, v[(x + 2) % 3] - o
             r = 0.25 * min(np.hypot(*a), np.hypot(*b))
+            height = abs(a[0] * b[1] - a[1] * b[0]) / np.hypot(*(b - a))
+            px = self.vb.viewPixelSize()[0] if self.vb.width() > 0 else 0.0
+            if math.isfinite(height) and math.isfinite(px):
+                r = min(r, max(0.6 * height, 12 * px))
             if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b)) and math.isfinite(r)):
                 self._arc.setData([], [])  # beyond the floats (coordinates near 1e308)
                 return
