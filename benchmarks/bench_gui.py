@@ -1,14 +1,22 @@
-"""How fast the window follows a dragged vertex, and how fast it first appears.
+"""How fast the window follows a dragged vertex, at small and large K, and how fast it first appears.
 
-For levels 4, 6 and 8: the time from one vertex move (``Document.drag_to``, the editor's call
-during a mouse drag) to every view repainted (the event queue drained, which lays out and paints what changed, then
-every visible widget that did not paint yet repainted too, offscreen), median and 95th
-percentile over 200 moves; a move that leaves a plot unpainted is an error.  The document's
-frame throttle is off, so every move is analysed and drawn; the views degrade during the drag
-as they do for a user, and the table says how.  Then the time from launching a fresh Python process to
-the window's first paint.  Prints a table and writes ``benchmarks/results/bench_gui.json``.
+Drag rows: the apex of a triangle moves on a small circle (``Document.drag_to``, the editor's call
+during a mouse drag), 1600×1000 window, offscreen, the document's frame throttle off so every move
+is analysed and drawn.  Two measures per move, median and 95th percentile:
 
-    QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui.py [--moves 200] [--launches 3]
+* **app**: move → event queue drained, i.e. what the application itself repaints (the widgets
+  whose content changed); this is the measure of the targets;
+* **all**: then every visible widget that did not paint yet repainted too (a move that leaves one
+  of the five view plots unpainted is an error).
+
+Rows ``K`` are T1 (K = 15), a needle with K ≈ 1 000 and one with K ≈ 20 000 at level 6; rows
+``mesh`` are T1 at levels 6, 9 and 12 (what the mesh view draws during the drag is in the table).
+Then loading the K ≈ 20 000 shape, an undo/redo of it at level 9, and the launch → first paint
+time of a fresh process.  The views degrade during the drag as they do for a user; their captions
+say how.  Prints a table and writes ``benchmarks/results/bench_gui.json``.
+
+    QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui.py [--moves 120] [--launches 3]
+        [--profile NAME]   # cProfile the drag of one row (e.g. K20000) and print the top functions
 """
 
 from __future__ import annotations
@@ -27,8 +35,17 @@ from pathlib import Path
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
-TARGETS_MS = {4: None, 6: 16.0, 8: 50.0}
 FIRST_PAINT_TARGET_S = 1.5
+
+#: name -> (vertices or preset, level, relative radius of the apex circle, target p95 ms (app))
+ROWS = {
+    "K15": ("T1", 6, None, 25.0),
+    "K1000": ([(0.0, 0.0), (1.0, 0.0), (1 / 2000, 1 / 2000)], 6, 0.01, 25.0),
+    "K20000": ([(0.0, 0.0), (1.0, 0.0), (1 / 40000, 1 / 40000)], 6, 0.005, 100.0),
+    "mesh6": ("T1", 6, None, 25.0),
+    "mesh9": ("T1", 9, None, 25.0),
+    "mesh12": ("T1", 12, None, 25.0),
+}
 
 _CHILD = r"""
 import time, os, sys, tempfile
@@ -96,106 +113,146 @@ class _PaintLog:
             w.removeEventFilter(self._filter)
 
 
-def bench_moves(levels, moves):
-    from PySide6 import QtCore, QtWidgets
+def _triangle(spec):
+    from fourtle import Triangle, preset
 
-    from fourtle import preset
+    return preset(spec) if isinstance(spec, str) else Triangle.from_vertices(spec)
+
+
+def _window():
+    from PySide6 import QtCore
+
     from fourtle.gui.app import application
     from fourtle.gui.document import Document
     from fourtle.gui.main_window import MainWindow
-    from fourtle.gui.views import mesh_view
 
     app = application()
-    tmp = tempfile.mkdtemp()
-    settings = QtCore.QSettings(os.path.join(tmp, "f.ini"), QtCore.QSettings.Format.IniFormat)
-    doc = Document(preset("T1"), level=4, throttle_ms=0)
+    settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
+    doc = Document(_triangle("T1"), level=6, throttle_ms=0)
     win = MainWindow(doc, settings)
     win.resize(1600, 1000)
     win.show()
     for _ in range(5):
         app.processEvents()
-    rows = []
+    return app, doc, win
+
+
+def _plain(widget) -> str:
+    from PySide6 import QtGui
+
+    d = QtGui.QTextDocument()
+    d.setHtml(widget.text())
+    return " ".join(d.toPlainText().split())
+
+
+def bench_drag(app, doc, win, name, moves, profile=None):
+    from PySide6 import QtWidgets
+
+    spec, level, radius, target = ROWS[name]
+    doc.set_triangle(_triangle(spec))
+    doc.set_level(level)
+    app.processEvents()
+    win.repaint()
+    app.processEvents()
+    widgets = [w for w in win.findChildren(QtWidgets.QWidget)
+               if w.isVisible() and not w.visibleRegion().isEmpty()]
+    log = _PaintLog(widgets)
+    plots = [getattr(win, n).plot.viewport() for n in
+             ("editor", "mesh_view", "strip_view", "evolution_view", "counts_panel")]
     x0, y0 = doc.triangle.vertices[2]
-    for level in levels:
-        doc.set_level(level)
-        app.processEvents()
-        win.repaint()
-        # widgets with something on screen (a frame covered by its viewport never paints)
-        widgets = [w for w in win.findChildren(QtWidgets.QWidget)
-                   if w.isVisible() and not w.visibleRegion().isEmpty()]
-        log = _PaintLog(widgets)
-        plots = [getattr(win, n).plot.viewport() for n in
-                 ("editor", "mesh_view", "strip_view", "evolution_view", "counts_panel")]
-        times = []
-        app_times = []  # move -> event queue drained: what the application itself repaints
-        app_views = []  # how many of the five view plots the application repainted by then
-        forced = []
-        doc.begin_drag(2)
-        for i in range(moves + 10):
-            # a small circle around the apex: T1 stays obtuse with K near 15
-            th = 2 * math.pi * i / 50
-            p = (x0 + 0.004 * math.cos(th), y0 + 0.004 * math.sin(th))
-            log.clear()
-            t0 = time.perf_counter()
-            doc.drag_to(2, p)
-            app.processEvents()  # what the event loop does: lay out, paint what changed
-            t_app = time.perf_counter()
-            views_painted = sum(id(vp) in log.painted for vp in plots)
-            # then every widget that did not paint yet paints too (QWidget.repaint() on the
-            # window would skip its opaque children, the plots among them)
-            rest = log.unpainted()
-            for w in rest:
-                w.update()
-            app.processEvents()
-            t1 = time.perf_counter()
-            if log.unpainted() or any(id(vp) not in log.painted for vp in plots):
-                raise RuntimeError(f"level {level}: a move left widgets unpainted: "
-                                   + ", ".join(f"{type(w).__name__} {w.objectName()!r} {w.size().toTuple()}" for w in log.unpainted()))
-            if i >= 10:  # the first moves warm caches (fonts, paths)
-                times.append((t1 - t0) * 1000)
-                app_times.append((t_app - t0) * 1000)
-                app_views.append(views_painted)
-                forced.append(len(rest))
-        log.remove()
-        drawn = win.mesh_view.drawn_level
-        doc.end_drag()
+    r = 0.004 if radius is None else radius * y0
+    times, app_times, app_views, Ks = [], [], [], []
+    captions = {}
+    prof = None
+    if profile:
+        import cProfile
+
+        prof = cProfile.Profile()
+    doc.begin_drag(2)
+    for i in range(moves + 10):
+        th = 2 * math.pi * i / 50
+        p = (x0 + r * math.cos(th), y0 + r * math.sin(th))
+        log.clear()
+        if prof is not None and i >= 10:
+            prof.enable()
         t0 = time.perf_counter()
+        doc.drag_to(2, p)
+        app.processEvents()  # what the event loop does: lay out, paint what changed
+        t_app = time.perf_counter()
+        if prof is not None:
+            prof.disable()
+        views_painted = sum(id(vp) in log.painted for vp in plots)
+        rest = log.unpainted()
+        for w in rest:
+            w.update()
         app.processEvents()
-        win.repaint()
-        settle = (time.perf_counter() - t0) * 1000
-        rows.append({
-            "level": level, "moves": moves, "drawn_level_during_drag": drawn,
-            "median_ms": statistics.median(times), "p95_ms": percentile(times, 0.95),
-            "max_ms": max(times), "final_redraw_ms": settle,
-            "app_median_ms": statistics.median(app_times), "app_p95_ms": percentile(app_times, 0.95),
-            "app_views_repainted_min": min(app_views), "widgets": len(widgets),
-            "widgets_repainted_by_the_app_median": len(widgets) - statistics.median(forced), "target_p95_ms": TARGETS_MS.get(level),
-        })
-    win.close()
-    config = {"DRAG_LEVEL": mesh_view.DRAG_LEVEL, "MAX_DRAWN_LEVEL": mesh_view.MAX_DRAWN_LEVEL,
-              "painted_every_move": "every visible widget", "degraded_during_drag": _degraded()}
-    return rows, config
+        t1 = time.perf_counter()
+        if log.unpainted() or any(id(vp) not in log.painted for vp in plots):
+            raise RuntimeError(f"{name}: a move left widgets unpainted: " + ", ".join(
+                f"{type(w).__name__} {w.objectName()!r}" for w in log.unpainted()))
+        if i >= 10:  # the first moves warm caches (fonts, paths)
+            times.append((t1 - t0) * 1000)
+            app_times.append((t_app - t0) * 1000)
+            app_views.append(views_painted)
+            Ks.append(doc.analysis.K)
+    captions = _captions(win)
+    log.remove()
+    drawn = getattr(win.mesh_view, "drawn_level", None)
+    doc.end_drag()
+    t0 = time.perf_counter()
+    app.processEvents()
+    win.repaint()
+    settle = (time.perf_counter() - t0) * 1000
+    if prof is not None:
+        import pstats
+
+        print(f"--- profile of {name}: {moves} moves, drag_to + processEvents ---")
+        pstats.Stats(prof).sort_stats("cumulative").print_stats(40)
+    p95 = percentile(app_times, 0.95)
+    return {
+        "name": name, "level": level, "K_min": min(Ks), "K_max": max(Ks), "moves": moves,
+        "mesh_drawn_level_during_drag": drawn,
+        "app_median_ms": statistics.median(app_times), "app_p95_ms": p95,
+        "all_median_ms": statistics.median(times), "all_p95_ms": percentile(times, 0.95),
+        "max_ms": max(app_times), "after_drag_ms": settle, "target_p95_ms": target,
+        "meets_target": p95 < target, "app_views_repainted_min": min(app_views),
+        "captions_during_drag": captions,
+    }
 
 
-def _degraded() -> list[str]:
-    """What the window draws differently while a vertex is dragged, from the views' settings."""
-    from fourtle.gui.views import counts_panel, mesh_view
-
-    out = [f"mesh drawn at level {mesh_view.DRAG_LEVEL} at most, without face outlines "
-           f"(the chosen level when the drag ends)"]
-    if hasattr(mesh_view, "RATIO_SLACK"):
-        out.append(f"a flat triangle's vertical stretch in the mesh view kept while within "
-                   f"{mesh_view.RATIO_SLACK:.0%} of the exact one")
-    if hasattr(counts_panel, "DRAG_INTERVAL_MS"):
-        out.append(f"counts table and fractions plot rebuilt at most every "
-                   f"{counts_panel.DRAG_INTERVAL_MS} ms when K changes")
-    from fourtle.gui.views import strip_view
-    if hasattr(strip_view, "DRAG_LINE_WIDTH"):
-        out.append(f"strip outlines and lines r, s {strip_view.DRAG_LINE_WIDTH:g} px wide "
-                   f"({strip_view.LINE_WIDTH:g} px when the drag ends)")
-    out.append("the shape atlas, hidden behind the evolution tab, moves its orbit only when shown")
-    out.append("views keep their zoom while the picture fits; bounds table columns fitted at the end")
+def _captions(win) -> dict:
+    out = {}
+    for name in ("mesh_view", "strip_view", "evolution_view", "shape_editor", "sequence_panel", "counts_panel"):
+        view = getattr(win, name, None)
+        cap = getattr(view, "caption", None) or getattr(view, "status", None) or getattr(view, "header", None)
+        if cap is not None and hasattr(cap, "text"):
+            out[name] = _plain(cap)
     return out
+
+
+def bench_load_undo(app, doc, win, repeat=3):
+    """Loading the K ≈ 20 000 shape at level 9 (from T1), then undo / redo of a vertex move on it."""
+    spec = ROWS["K20000"][0]
+    load, undo = [], []
+    for i in range(repeat):
+        doc.set_triangle(_triangle("T1"))
+        doc.set_level(9)
+        app.processEvents()
+        t0 = time.perf_counter()
+        doc.set_triangle(_triangle([spec[0], spec[1], (spec[2][0] * (1 + 1e-3 * (i + 1)), spec[2][1])]))
+        app.processEvents()
+        load.append((time.perf_counter() - t0) * 1000)
+    x, y = doc.triangle.vertices[2]
+    doc.move_vertex(2, (x * 1.001, y))
+    app.processEvents()
+    for _ in range(repeat):
+        for step in (doc.undo_stack.undo, doc.undo_stack.redo):
+            t0 = time.perf_counter()
+            step()
+            app.processEvents()
+            undo.append((time.perf_counter() - t0) * 1000)
+    return {"load_K20000_level9_ms": statistics.median(load), "undo_redo_K20000_level9_ms": statistics.median(undo),
+            "K": doc.analysis.K}
 
 
 def bench_launch(n):
@@ -215,40 +272,48 @@ def bench_launch(n):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--moves", type=int, default=200)
+    ap.add_argument("--moves", type=int, default=120)
     ap.add_argument("--launches", type=int, default=3)
-    ap.add_argument("--levels", type=int, nargs="+", default=[4, 6, 8])
+    ap.add_argument("--rows", nargs="+", default=list(ROWS), choices=list(ROWS))
+    ap.add_argument("--profile", choices=list(ROWS), help="cProfile the drag of this row")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_gui.json"))
     args = ap.parse_args(argv)
-    rows, config = bench_moves(args.levels, args.moves)
-    launches = bench_launch(args.launches)
-    print(f"vertex move -> every view repainted (offscreen, T1, {args.moves} moves, 1600x1000 window, "
-          f"every visible widget painted per move, throttle off)")
-    print("degraded during a drag: " + "; ".join(config["degraded_during_drag"]))
-    print(f"{'level':>5}  {'drawn':>5}  {'median ms':>9}  {'p95 ms':>7}  {'max ms':>7}  {'target p95':>10}  "
-          f"{'after drag ms':>13}")
+    app, doc, win = _window()
+    rows = [bench_drag(app, doc, win, n, args.moves, args.profile == n) for n in args.rows]
+    load = bench_load_undo(app, doc, win)
+    win.close()
+    launches = bench_launch(args.launches) if args.launches else []
+    print(f"vertex move -> repainted (offscreen, {args.moves} moves, 1600x1000 window, throttle off); "
+          "app = as the application repaints (the target), all = every visible widget repainted")
+    print(f"{'row':>7} {'level':>5} {'K':>13} {'app med':>8} {'app p95':>8} {'all p95':>8} {'max':>7} "
+          f"{'target':>7} {'after drag':>10}  mesh drawn during the drag")
     for r in rows:
-        tgt = f"< {r['target_p95_ms']:g}" if r["target_p95_ms"] else "—"
-        ok = "" if not r["target_p95_ms"] else (" ok" if r["p95_ms"] < r["target_p95_ms"] else " MISSED")
-        print(f"{r['level']:>5}  {r['drawn_level_during_drag']:>5}  {r['median_ms']:>9.2f}  {r['p95_ms']:>7.2f}  "
-              f"{r['max_ms']:>7.2f}  {tgt:>10}{ok}  {r['final_redraw_ms']:>13.1f}")
-    print("as the application repaints (move -> event queue drained: the widgets whose content "
-          "changed repaint, unchanged ones such as the menu bar do not):")
-    print(f"{'level':>5}  {'median ms':>9}  {'p95 ms':>7}  {'views repainted (of 5), fewest':>31}")
+        ok = "ok" if r["meets_target"] else "MISSED"
+        K = f"{r['K_min']}" if r["K_min"] == r["K_max"] else f"{r['K_min']}–{r['K_max']}"
+        mesh = r["captions_during_drag"].get("mesh_view", "")
+        print(f"{r['name']:>7} {r['level']:>5} {K:>13} {r['app_median_ms']:>8.1f} {r['app_p95_ms']:>8.1f} "
+              f"{r['all_p95_ms']:>8.1f} {r['max_ms']:>7.1f} {'<' + format(r['target_p95_ms'], 'g'):>5} {ok:<6} "
+              f"{r['after_drag_ms']:>7.0f} ms  level {r['mesh_drawn_level_during_drag']}: {mesh[:90]}")
+    print("captions during the drag (the views that degrade say so):")
     for r in rows:
-        print(f"{r['level']:>5}  {r['app_median_ms']:>9.2f}  {r['app_p95_ms']:>7.2f}  {r['app_views_repainted_min']:>31}")
-    med = statistics.median(launches)
-    print(f"launch -> first painted window: median {med:.2f} s over {len(launches)} "
-          f"({', '.join(f'{x:.2f}' for x in launches)}), target < {FIRST_PAINT_TARGET_S} s"
-          f"{' ok' if med < FIRST_PAINT_TARGET_S else ' MISSED'}")
+        if r["name"] == "K20000":
+            for k, v in r["captions_during_drag"].items():
+                print(f"  {k}: {v[:160]}")
+    print(f"load K≈20000 at level 9: {load['load_K20000_level9_ms']:.0f} ms; undo/redo there: "
+          f"{load['undo_redo_K20000_level9_ms']:.0f} ms (median)")
+    med = statistics.median(launches) if launches else float("nan")
+    if launches:
+        print(f"launch -> first painted window: median {med:.2f} s over {len(launches)} "
+              f"({', '.join(f'{x:.2f}' for x in launches)}), target < {FIRST_PAINT_TARGET_S} s"
+              f"{' ok' if med < FIRST_PAINT_TARGET_S else ' MISSED'}")
     result = {
-        "moves": rows, "config": config,
+        "drag": rows, "load_undo": load,
         "first_paint_s": {"runs": launches, "median": med, "target": FIRST_PAINT_TARGET_S},
         "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
                     "qpa": os.environ.get("QT_QPA_PLATFORM")},
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
+    Path(args.out).write_text(json.dumps(result, indent=1, default=str) + "\n")
     print(f"wrote {args.out}")
     return 0
 

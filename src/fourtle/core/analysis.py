@@ -14,8 +14,8 @@ from .counts import Counts, compute_counts, counts_at
 from .errors import InvalidInputError
 from .limits import check_level
 from .orbit import DEFAULT_MAX_CLASSES, Orbit, TriangleClass, compute_orbit
-from .sequence import SequenceRow, sequence_rows
-from .shape_space import apex_points
+from .sequence import SequenceRow, kind, phi, run_indices, sequence_rows
+from .shape_space import apex_points, log_apex
 from .strip import Strip, strip_construction
 from .triangle import Triangle
 
@@ -73,6 +73,42 @@ class Analysis:
         """Table 2: one row per class (angles, kind, exact φ, strip run), see :mod:`.sequence`."""
         return sequence_rows(self.orbit)
 
+    # ------------------------------------------------------------------ parts, on demand
+    # A needle has 20 000 classes and each of them costs exact work (its angles, its apex); a
+    # view that shows a few hundred of them during a drag asks for those only.  Every value
+    # equals the corresponding entry of the whole (tests/core/test_perf_equivalence.py).
+
+    @cached_property
+    def rows(self) -> "LazyRows":
+        """:attr:`sequence` as a lazy sequence: row ``n`` is computed when first read."""
+        return LazyRows(self)
+
+    def apexes_at(self, indices) -> np.ndarray:
+        """``apexes[indices]``: the normalized apexes of those classes only (unless all are known)."""
+        idx = np.asarray(indices, np.intp).ravel()
+        if "apexes" in self.__dict__:
+            return self.apexes[idx]
+        cls = self.orbit.classes
+        return np.array([cls[j].apex for j in idx.tolist()], np.float64).reshape(-1, 2)
+
+    def log_apexes_at(self, indices) -> np.ndarray:
+        """``(Re z, log10 Im z)`` of those classes (the shape editor's coordinates, see
+        :func:`.shape_space.log_apex`); all of them with ``range(K)``."""
+        idx = np.asarray(indices, np.intp).ravel()
+        cls = self.orbit.classes
+        return np.array([log_apex(cls[j].squared_edges) for j in idx.tolist()], np.float64).reshape(-1, 2)
+
+    def strip_prefix(self, n: int) -> Strip:
+        """The strip of the first ``n`` classes: the first ``n`` triangles of :attr:`strip`,
+        its runs cut at the ``n``-th (the construction is sequential)."""
+        if "strip" in self.__dict__ and n >= len(self.strip.triangles):
+            return self.strip
+        return strip_construction(self.orbit, max(1, min(int(n), 2000)))
+
+    def sample(self, limit: int, keep=()) -> np.ndarray:
+        """At most about ``limit`` class indices that outline the orbit: see :func:`sample_indices`."""
+        return sample_indices(self.K, self.cycle_start, limit, keep)
+
     def to_json(self) -> dict[str, Any]:
         """The JSON document of DESIGN.md (numbers as JSON numbers, big counts as integers)."""
         return {
@@ -103,6 +139,66 @@ class Analysis:
                 if self.counts.prop10_at_level is not None else None,
             },
         }
+
+
+class LazyRows:
+    """The rows of Table 2 (:func:`.sequence.sequence_rows`), each computed when first read.
+
+    ``len``, indexing (an int or a slice) and iteration behave as on the tuple
+    :attr:`Analysis.sequence`, and each row equals the row there.
+    """
+
+    def __init__(self, analysis: Analysis):
+        self._a = analysis
+        self._orbit = analysis.orbit
+        self._rows: dict[int, SequenceRow] = {}
+        self._runs: list[int] | None = None
+
+    def __len__(self) -> int:
+        return self._orbit.K
+
+    def __iter__(self):
+        return (self[n] for n in range(len(self)))
+
+    def __getitem__(self, n):
+        if isinstance(n, slice):
+            return tuple(self[i] for i in range(*n.indices(len(self))))
+        K = len(self)
+        n = int(n)
+        if n < 0:
+            n += K
+        if not 0 <= n < K:
+            raise IndexError("row index out of range")
+        if "sequence" in self._a.__dict__:
+            return self._a.sequence[n]
+        row = self._rows.get(n)
+        if row is None:
+            if self._runs is None:
+                self._runs = run_indices(self._orbit.triples)
+            c = self._orbit.classes[n]
+            t = c.squared_edges
+            row = self._rows[n] = SequenceRow(n, c.angles_deg, kind(t), phi(t), self._runs[n],
+                                              n >= self._orbit.cycle_start)
+        return row
+
+
+def sample_indices(K: int, cycle_start: int, limit: int, keep=()) -> np.ndarray:
+    """Sorted distinct class indices, about ``limit`` of ``0 … K-1`` (all when ``K <= limit``).
+
+    A drag through a needle redraws its orbit on every move; a picture of ``limit`` classes
+    outlines the same curve.  Always in: ``t_0`` and the first classes (what the shape editor
+    edits), the final cycle, the last classes before it, and ``keep`` (e.g. the selected
+    class); the rest evenly spaced.
+    """
+    K, limit = int(K), max(8, int(limit))
+    keep = [int(j) for j in keep if 0 <= int(j) < K]
+    if K <= limit:
+        return np.arange(K, dtype=np.intp)
+    head = min(K, limit // 8)
+    tail = range(max(0, cycle_start - limit // 16), K)
+    mid = np.linspace(head, max(head, cycle_start - limit // 16), max(0, limit - head - len(tail)), dtype=np.intp)
+    parts = [np.arange(head, dtype=np.intp), mid, np.fromiter(tail, np.intp), np.asarray(keep, np.intp)]
+    return np.unique(np.concatenate(parts))
 
 
 def _json_num(x):

@@ -71,20 +71,40 @@ def check_level(level, max_bytes: int | None = None) -> int:
     return level
 
 
-def child_roles(orbit: Orbit) -> tuple[np.ndarray, np.ndarray]:
-    """Per parent class ``j``: role order of its new children ``(M, X, A)`` and ``(M, X, B)``.
+def child_roles(orbit: Orbit, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Per parent class ``j < count`` (all ``K`` by default): role order of its new children
+    ``(M, X, A)`` and ``(M, X, B)``.
 
     Scaled by 4, class ``j``'s edges are ``|PQ|² = a``, ``|PX|² = b``, ``|QX|² = c``, so in
     ``(M, X, A)``: ``|MX|² = 2b + 2c - a``, ``|XA|² = b``, ``|MA|² = c``, and in ``(M, X, B)``:
     ``|MX|²`` the same, ``|XB|² = c``, ``|MB|² = b``.
+
+    A level-``m`` descent only splits classes ``0 … min(m, K) - 1``, so :func:`refine` and the
+    raster ask for ``count = min(level, K)`` rows instead of all ``K`` (a needle has 20 000
+    classes, a level-9 mesh uses 9 of them).  Rows are kept on the orbit and extended on demand.
     """
-    ra = np.empty((orbit.K, 3), np.intp)
-    rb = np.empty((orbit.K, 3), np.intp)
-    for j, (a, b, c) in enumerate(orbit.triples):
-        m = 2 * b + 2 * c - a
-        ra[j] = exact.roles(m, b, c)  # vertices 0=M, 1=X, 2=A: e01=MX, e12=XA, e02=MA
-        rb[j] = exact.roles(m, c, b)
-    return ra, rb
+    K = orbit.K
+    count = K if count is None else max(0, min(int(count), K))
+    cache = orbit.cache.get("child_roles")
+    have = 0 if cache is None else cache[0].shape[0]
+    if have < count:
+        ra = np.empty((count, 3), np.intp)
+        rb = np.empty((count, 3), np.intp)
+        if have:
+            ra[:have], rb[:have] = cache
+        triples = orbit.triples
+        for j in range(have, count):
+            a, b, c = triples[j]
+            m = 2 * b + 2 * c - a
+            ra[j] = exact.roles(m, b, c)  # vertices 0=M, 1=X, 2=A: e01=MX, e12=XA, e02=MA
+            rb[j] = exact.roles(m, c, b)
+        for r in (ra, rb):
+            r.flags.writeable = False
+        orbit.cache["child_roles"] = cache = (ra, rb)
+    if cache is None:  # count == 0
+        return np.empty((0, 3), np.intp), np.empty((0, 3), np.intp)
+    ra, rb = cache
+    return ra[:count].copy(), rb[:count].copy()
 
 
 def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
@@ -108,7 +128,7 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
     if level == 0:
         faces = grid.lut[np.stack([P, Q, X], axis=1)]
         return Mesh(_points(triangle, grid), faces, np.zeros(1, np.int32), 0)
-    ra, rb = child_roles(orbit)
+    ra, rb = child_roles(orbit, min(level, orbit.K))
     # faces are kept grouped by class: segment j holds counts[j] faces of class j.  The last
     # level writes compact vertex indices straight into the output (the lookup then touches
     # each parent's six vertices once instead of each child's three).

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 from . import exact
@@ -65,6 +65,9 @@ class Orbit:
     cycle_start: int
     first_nonobtuse: int
     ending_case: int
+    #: what consumers derive from the orbit and keep with it (e.g. the mesh's child roles): the
+    #: orbit is immutable, so anything computed from it stays valid as long as it lives
+    cache: dict = field(default_factory=dict, compare=False, hash=False, repr=False)
 
     @property
     def K(self) -> int:
@@ -72,7 +75,10 @@ class Orbit:
 
     @property
     def triples(self) -> list[exact.Triple]:
-        return [c.squared_edges for c in self.classes]
+        t = self.cache.get("triples")
+        if t is None:
+            t = self.cache["triples"] = tuple(c.squared_edges for c in self.classes)
+        return list(t)
 
     def next_index(self, j: int) -> int:
         """Index of the class of the new child of a class-``j`` triangle."""
@@ -117,7 +123,8 @@ def compute_orbit(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> O
     exact.check_nondegenerate(*t0)
     seq, start = orbit_triples(t0, max_classes)
     K = len(seq)
-    n = next((i for i, t in enumerate(seq) if not exact.is_obtuse(t)), None)
+    # obtuse iff a > b + c (exact.is_obtuse), inlined: a needle's N is about K
+    n = next((i for i, (a, b, c) in enumerate(seq) if a <= b + c), None)
     if n is None:  # pragma: no cover - Theorem 3 says the orbit always reaches a non-obtuse class
         raise AssertionError(f"orbit of {t0} has no non-obtuse class")
     cycle_len = K - start
@@ -129,5 +136,14 @@ def compute_orbit(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> O
         case = 3
     else:  # pragma: no cover - contradicts Theorem 3; surfaced, never hidden
         raise AssertionError(f"orbit of {t0} ends in a cycle of length {cycle_len} at {start}, N={n}")
-    classes = tuple(TriangleClass(i, t) for i, t in enumerate(seq))
-    return Orbit(classes, start, n, case)
+    # the frozen dataclass's __init__ (object.__setattr__ per field) is most of the cost of a
+    # 20 000-class orbit; the same two fields, set directly
+    new = object.__new__
+    classes = []
+    for i, t in enumerate(seq):
+        c = new(TriangleClass)
+        c.__dict__.update(index=i, squared_edges=t)
+        classes.append(c)
+    orbit = Orbit(tuple(classes), start, n, case)
+    orbit.cache["triples"] = tuple(seq)
+    return orbit

@@ -92,7 +92,7 @@ def locate(triangle: Triangle, orbit: Orbit, level: int, x, y, *, id_level: int 
     D = np.int64(1 << DENOMINATOR_BITS)
     K = orbit.K
     nxt = np.array([orbit.next_index(j) for j in range(K)], np.intp)
-    ra, rb = child_roles(orbit)
+    ra, rb = child_roles(orbit, min(level, orbit.K))  # j < min(level, K) during the descent
     # per class: which of (M, X, other) becomes P', Q', X' in the A and in the B child
     ra_t, rb_t = [np.ascontiguousarray(r.T) for r in (ra, rb)]
     j = np.zeros(idx.size, np.intp)

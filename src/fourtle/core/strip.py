@@ -85,11 +85,13 @@ def strip_construction(orbit: Orbit, max_triangles: int = 2000) -> Strip:
                       exact.is_obtuse(triples[k]), run_of[k])
         for k in range(len(triples))
     )
+    # run r holds the classes k with run_of[k] == r: a block of consecutive k (run_of never
+    # decreases), found in one pass rather than one scan of every class per run
+    starts = [0] + [k for k in range(1, len(triples)) if run_of[k] != run_of[k - 1]]
+    ends = [k - 1 for k in starts[1:]] + [len(triples) - 1]
     runs = []
-    for r in range(run_of[-1] + 1):
-        members = [k for k in range(len(triples)) if run_of[k] == r]
-        first = members[0] if r == 0 else members[0] - 1  # the turning triangle starts the run
-        last = members[-1]
+    for r, (s0, last) in enumerate(zip(starts, ends)):
+        first = s0 if r == 0 else s0 - 1  # the turning triangle starts the run
         runs.append(_run(first, last, triples[first], verts[first]))
     return Strip(tris, tuple(runs), 1.0)
 

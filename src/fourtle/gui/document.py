@@ -18,7 +18,8 @@ from dataclasses import dataclass
 from PySide6 import QtCore, QtGui
 
 from ..core.analysis import Analysis, analyze
-from ..core.errors import FourtleError
+from ..core.errors import FourtleError, OrbitTooLongError
+from ..core.orbit import DEFAULT_MAX_CLASSES
 from ..core.presets import preset
 from ..core.triangle import Triangle
 
@@ -26,8 +27,10 @@ from ..core.triangle import Triangle
 #: row per level and the fractions plot one point per level.
 MAX_LEVEL = 40
 #: Orbits longer than this (nearly degenerate needles) are refused while editing: analysing
-#: hundreds of thousands of classes takes seconds and would freeze a drag.
-MAX_CLASSES = 20_000
+#: hundreds of thousands of classes takes seconds and would freeze a drag.  Above the 20 000 that
+#: a drag keeps under 100 ms (benchmarks/bench_gui.py), so that a drag through K ≈ 20 000 is not
+#: refused half-way.
+MAX_CLASSES = 25_000
 
 Point = tuple[float, float]
 
@@ -38,6 +41,16 @@ SHAPE = -1
 def shape_triangle(z: Point) -> Triangle:
     """The triangle ``(0, 0), (1, 0), z``: exactly the shape whose normalized apex is ``z`` (SPEC §7)."""
     return Triangle.from_vertices([(0.0, 0.0), (1.0, 0.0), (float(z[0]), float(z[1]))])
+
+
+def cap_message() -> str:
+    """What the window says when a shape has more classes than it analyses while editing: what
+    happened and what a user of the window can do about it (the library's message speaks of a
+    parameter the window does not have)."""
+    return (f"This shape has more than {MAX_CLASSES:,} dissimilar classes".replace(",", " ")
+            + " — too close to degenerate to analyse while editing; drag the apex (the vertex "
+            "opposite the longest side) away from that side, or use `fourtle analyze` for up to "
+            + f"{DEFAULT_MAX_CLASSES:,} classes.".replace(",", " "))
 
 
 @dataclass(frozen=True)
@@ -285,7 +298,12 @@ class Document(QtCore.QObject):
         key = (triangle, level)
         a = self._cache.pop(key, None)
         if a is None:
-            a = analyze(triangle, level, max_classes=MAX_CLASSES)
+            try:
+                a = analyze(triangle, level, max_classes=MAX_CLASSES)
+            except OrbitTooLongError as e:
+                if "max_classes" not in str(e):  # the memory cap: its own sentence says it all
+                    raise
+                raise OrbitTooLongError(cap_message()) from None
         self._cache[key] = a
         while len(self._cache) > 16:
             self._cache.pop(next(iter(self._cache)))

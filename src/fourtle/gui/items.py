@@ -370,6 +370,7 @@ class LabelsItem(pg.GraphicsObject):
         p.save()
         p.resetTransform()
         placed: list[QtCore.QRectF] = []
+        texts: list[str] = []
         bg = QtGui.QColor(255, 255, 255, 200)
         for x, y, text, colour, bold, size, underline in self._labels:
             font, fm = self._font(bold, size, underline)
@@ -387,10 +388,11 @@ class LabelsItem(pg.GraphicsObject):
                 fx, fy = self._candidates[0]
                 box = QtCore.QRectF(at.x() + fx * w, at.y() + fy * h, w, h)
             placed.append(box)
+            texts.append(text)
             if self._background:
                 p.fillRect(box, bg)
             p.setFont(font)
             p.setPen(colour)
             p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)
         p.restore()
-        self.placed = placed
+        self.placed, self.placed_texts = placed, texts

@@ -11,8 +11,12 @@ from .. import style
 from ..document import Document
 from ..items import Caption, LabelsItem, cached, equal_aspect_plot, frame, move_points, set_text
 
-#: Apexes labelled with their index up to this many.
+#: Apexes labelled with their index: all of them up to this many, else t₀, the cycle, the
+#: selected class and this many more spread along the orbit (those that find a free place).
 MAX_LABELS = 30
+#: Apexes drawn while a vertex is dragged (a sample that outlines the orbit; all when the drag
+#: ends): a needle has 20 000 classes and each apex is exact work.
+DRAG_POINTS = 400
 
 
 class EvolutionView(QtWidgets.QWidget):
@@ -57,10 +61,13 @@ class EvolutionView(QtWidgets.QWidget):
         self.selected_point = pg.ScatterPlotItem(size=20, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2.5))
         self.vb.addItem(self.selected_point)
         self._labels = LabelsItem(8.0, background=False)
+        self._labels.drop = True  # crowded apexes: the labels that find no free place are left out
         self._labels.setZValue(5)
         self.vb.addItem(self._labels)
         self._z = np.zeros((0, 2))
+        self._idx = np.zeros(0, np.intp)
         self._brushes: list = []
+        self._degraded = False
         self.caption = Caption(2)
         self.caption.setObjectName("evolutionCaption")
         self.zoom = QtWidgets.QCheckBox("zoom to the orbit")
@@ -77,33 +84,58 @@ class EvolutionView(QtWidgets.QWidget):
         lay.addWidget(self.plot, 1)
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(self._on_selection)
+        # a drag that drew a sample ends with the whole orbit
+        document.dragStateChanged.connect(
+            lambda d: None if d or not self._degraded else self._on_changed(self.doc.analysis))
         self._on_changed(document.analysis)
+
+    def _brush(self, j: int):
+        while len(self._brushes) <= j:
+            self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
+        return self._brushes[j]
 
     def _tip(self, x, y, data):
         c = self.doc.analysis.classes[int(data)]
         return f"{style.class_name(c.index)}: γ, β, α = {style.angles_text(c.angles_deg)}"
 
     def _on_changed(self, a) -> None:
-        z = a.apexes
-        self._z = z
+        live = self.doc.dragging and a.K > DRAG_POINTS
+        self._degraded = live
+        if live:
+            idx = a.sample(DRAG_POINTS, keep=[self.doc.selected] if self.doc.selected >= 0 else ())
+            z = a.apexes_at(idx)
+        else:
+            idx = np.arange(a.K, dtype=np.intp)
+            z = a.apexes
+        same = len(idx) == len(self._idx) and np.array_equal(idx, self._idx)
+        self._z, self._idx = z, idx
         self.path.setData(z[:, 0], z[:, 1])
-        # point j is always class j's colour: the same number of points only moves them
-        if not move_points(self.points, z[:, 0], z[:, 1]):
-            while len(self._brushes) < len(z):
-                self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
-            brushes = self._brushes[:len(z)]
-            self.points.setData(x=z[:, 0], y=z[:, 1], brush=brushes, data=np.arange(len(z)))
-        labels = []
-        if len(z) <= MAX_LABELS:
-            # the cycle first: its points sit close together and must not hide each other's index
-            order = list(range(a.cycle_start, len(z))) + list(range(min(a.cycle_start, len(z))))
-            labels = [(z[j, 0], z[j, 1], str(j), "#000000", j >= a.cycle_start) for j in order]
-        self._labels.set_labels(labels)
+        # point j is always class j's colour: the same classes only move
+        if not same or not move_points(self.points, z[:, 0], z[:, 1]):
+            self.points.setData(x=z[:, 0], y=z[:, 1], brush=[self._brush(j) for j in idx.tolist()], data=idx)
+        self._labels.set_labels(self._label_list(a))
         self._frame()
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
-        set_text(self.caption, f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], joined in orbit "
-                             f"order; ends in {cyc}")
+        txt = f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], joined in orbit order; ends in {cyc}"
+        if live:
+            txt += (f"<br><b>While dragging: {len(idx)} of the K = {a.K} apexes drawn</b> "
+                    "(t₀, the first classes, the cycle and a sample; all when the drag ends)")
+        set_text(self.caption, txt)
         self._on_selection(self.doc.selected)
+
+    def _label_list(self, a) -> list:
+        """Index labels in priority order: the selected class, t₀, the cycle, then the others
+        (all up to MAX_LABELS classes, else MAX_LABELS of them spread along the orbit)."""
+        idx, z = self._idx, self._z
+        pos = {j: i for i, j in enumerate(idx.tolist())}
+        sel = self.doc.selected
+        first = ([sel] if sel in pos else []) + [0] + list(range(a.cycle_start, a.K))
+        if len(idx) <= MAX_LABELS:
+            rest = idx.tolist()
+        else:
+            rest = [int(idx[i]) for i in np.linspace(0, len(idx) - 1, MAX_LABELS).astype(int)]
+        order = [j for j in dict.fromkeys(first + rest) if j in pos]
+        return [(z[pos[j], 0], z[pos[j], 1], str(j), "#000000", j >= a.cycle_start or j == sel) for j in order]
 
     def _frame(self) -> None:
         if not self.zoom.isChecked() or not len(self._z):
@@ -116,12 +148,16 @@ class EvolutionView(QtWidgets.QWidget):
         frame(self.vb, c[0] - h, c[0] + h, max(-0.01, c[1] - h), c[1] + h, self.doc.dragging)
 
     def _on_selection(self, j: int) -> None:
-        if 0 <= j < len(self._z):
-            x, y = self._z[j:j + 1, 0], self._z[j:j + 1, 1]
+        a = self.doc.analysis
+        if 0 <= j < a.K:
+            p = a.apexes_at([j])
+            x, y = p[:, 0], p[:, 1]
             if not move_points(self.selected_point, x, y):
                 self.selected_point.setData(x, y)
         else:
             self.selected_point.setData([], [])
+        if len(self._idx):
+            self._labels.set_labels(self._label_list(a))
 
     def _clicked(self, _item, points, _ev) -> None:
         if len(points):

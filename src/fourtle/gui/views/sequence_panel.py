@@ -34,6 +34,9 @@ TIPS = {
 }
 #: above this many classes the chart draws lines without symbols
 SYMBOL_LIMIT = 200
+#: classes drawn on the chart while a vertex is dragged (a sample that outlines the orbit; all
+#: of them, and the decimals of all of them, when the drag ends)
+DRAG_POINTS = 400
 ANGLE_COLORS = {"γ": "#d62728", "β": "#2ca02c", "α": "#1f77b4"}
 
 
@@ -52,7 +55,7 @@ class SequenceModel(QtCore.QAbstractTableModel):
         from ...core.sequence import printed_deviation
 
         self.beginResetModel()
-        self._rows = a.sequence
+        self._rows = a.rows  # lazy: a row is computed when the table first shows it
         self._printed = printed
         self._dev = printed_deviation(self._rows, printed) if printed is not None else []
         self._decimals = decimals
@@ -199,7 +202,10 @@ class SequencePanel(QtWidgets.QWidget):
         lay.addWidget(self.header)
         lay.addWidget(split, 1)
         self._fitted_for = None
+        self._degraded = False
         document.changed.connect(self._on_changed)
+        document.dragStateChanged.connect(
+            lambda d: None if d or not self._degraded else self._on_changed(self.doc.analysis))
         document.selectionChanged.connect(self._on_selected)
         self._on_changed(document.analysis)
 
@@ -207,14 +213,21 @@ class SequencePanel(QtWidgets.QWidget):
     def _on_changed(self, a) -> None:
         from ...core.sequence import angle_decimals, printed_table2
 
-        rows = a.sequence
+        live = self.doc.dragging and a.K > DRAG_POINTS
+        self._degraded = live
+        rows = a.rows
         printed = printed_table2(a.triangle.name)
-        decimals = angle_decimals(rows)
+        if live:
+            idx = a.sample(DRAG_POINTS)
+            shown = [rows[i] for i in idx.tolist()]
+        else:
+            shown = a.sequence
+        decimals = angle_decimals(shown)
         self.model.set_analysis(a, printed, decimals)
         self.model.set_selected(self.doc.selected)
-        n = np.arange(len(rows), dtype=float)
-        ang = np.array([r.angles_deg for r in rows], dtype=float).reshape(-1, 3)
-        symbols = len(rows) <= SYMBOL_LIMIT
+        n = np.array([r.n for r in shown], dtype=float)
+        ang = np.array([r.angles_deg for r in shown], dtype=float).reshape(-1, 3)
+        symbols = len(shown) <= SYMBOL_LIMIT
         for k, name in enumerate(ANGLE_COLORS):
             c = self.curves[name]
             c.setData(n, ang[:, k], symbol="o" if symbols else None)
@@ -232,14 +245,17 @@ class SequencePanel(QtWidgets.QWidget):
         if key != self._fitted_for and not self.doc.dragging:
             self.table.resizeColumnsToContents()
             self._fitted_for = key
-        self._update_header(a, printed, decimals)
+        self._update_header(a, printed, decimals, len(shown) if live else None)
         self._on_selected(self.doc.selected)
 
-    def _update_header(self, a, printed, decimals: int) -> None:
+    def _update_header(self, a, printed, decimals: int, sample: int | None = None) -> None:
         txt = (f"<b>Table 2</b>: {a.K} dissimilar {'triangle' if a.K == 1 else 'triangles'}; "
                f"first non-obtuse N = {a.first_nonobtuse}; the orbit cycles from "
                f"{style.class_name(a.cycle_start)}; angles to {decimals} decimals")
-        if printed is not None:
+        if sample is not None:
+            txt += (f"<br><b>While dragging: the chart draws {sample} of the {a.K} classes</b> and the "
+                    "decimals fit those; all when the drag ends")
+        elif printed is not None:
             dev = [d for d in self.model._dev if d is not None]
             txt += (f"<br>paper's printed rows beside fourtle's (largest difference {max(dev):.4f}°: "
                     "the printed input is rounded to 3 decimals)")

@@ -15,6 +15,7 @@ outside the view is fitted).
 
 from __future__ import annotations
 
+import html
 import math
 
 import numpy as np
@@ -33,6 +34,9 @@ X_MIN = 1e-300
 #: the ring is grabbed within this many pixels
 GRAB_PX = 14
 PRECISION = 0.1
+#: Orbit points drawn while the shape is dragged (a sample: t₀ and its next classes, the cycle,
+#: the selected class and evenly spaced ones; all when the drag ends)
+DRAG_POINTS = 400
 
 
 def region_curves(samples: int = 400) -> dict[str, np.ndarray]:
@@ -163,9 +167,14 @@ class ShapeEditor(QtWidgets.QWidget):
         self.plot.setToolTip("Drag the ring to change the shape (Shift: precision ×0.1); arrows nudge; "
                              "F or double-click fits; the wheel zooms")
         self._pts = np.zeros((0, 2))
+        self._idx = np.zeros(0, np.intp)
+        self._degraded = False
         self._own_change = False
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(lambda _j: self._draw_selection())
+        document.dragStateChanged.connect(
+            lambda d: None if d or not self._degraded else self._on_changed(self.doc.analysis))
+        document.previewChanged.connect(self._on_preview)
         self._on_changed(document.analysis)
         self.fit()
 
@@ -190,30 +199,53 @@ class ShapeEditor(QtWidgets.QWidget):
 
     # ------------------------------------------------------------------ drawing
     def _on_changed(self, a) -> None:
-        self._pts = log_apex_points(a.orbit)
+        live = self.doc.dragging and a.K > DRAG_POINTS
+        self._degraded = live
+        if live:
+            sel = self.doc.selected
+            self._idx = a.sample(DRAG_POINTS, keep=[sel] if sel >= 0 else ())
+            self._pts = a.log_apexes_at(self._idx)
+        else:
+            self._idx = np.arange(a.K, dtype=np.intp)
+            self._pts = log_apex_points(a.orbit)
         pts = self._pts
         self.path.setData(pts[:, 0], pts[:, 1])
-        colors = [pg.mkBrush(style.class_color(j)) for j in range(len(pts))] if len(pts) <= 2000 else \
+        colors = [pg.mkBrush(style.class_color(j)) for j in self._idx.tolist()] if len(pts) <= 2000 else \
             pg.mkBrush(style.OBTUSE)
-        self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=np.arange(len(pts)))
+        self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=self._idx)
         self.handle.setData([pts[0, 0]], [pts[0, 1]])
         self._draw_selection()
-        self._caption(a)
+        self._caption(a, live)
         if not self._own_change and not self.doc.dragging and not self._visible(pts[0]):
             self.fit()
 
-    def _caption(self, a) -> None:
+    def _caption(self, a, live: bool = False) -> None:
         x, v = self.handle_pos()
         g, b, al = a.triangle.angles_deg
+        second = ("<span style='color:#555'>Im z on a log scale; red: right angle "
+                  "(obtuse inside); grey: the orbit t₀ → t₁ → …</span>")
+        if live:
+            second = (f"<b>While dragging: {len(self._idx)} of the K = {a.K} orbit points drawn</b> "
+                      "<span style='color:#555'>(all when the drag ends)</span>")
         set_text(self.caption, f"<b>z</b> = {x:.6g} + i·{_sci(v)} &nbsp;·&nbsp; γ, β, α = {g:.4g}°, "
-                               f"{b:.4g}°, {al:.4g}° &nbsp;·&nbsp; K = {a.K}<br>"
-                               "<span style='color:#555'>Im z on a log scale; red: right angle "
-                               "(obtuse inside); grey: the orbit t₀ → t₁ → …</span>")
+                               f"{b:.4g}°, {al:.4g}° &nbsp;·&nbsp; K = {a.K}<br>" + second)
+
+    def _on_preview(self, preview) -> None:
+        """A drag to where no triangle can be analysed (degenerate, or too many classes): say
+        why in the caption, in place of its second line; the last valid shape stays drawn."""
+        if preview is not None and preview.error:
+            a = self.doc.analysis
+            set_text(self.caption, f"<span style='color:#b00000'><b>Not analysed:</b> "
+                                   f"{html.escape(preview.error)}</span> (showing K = {a.K})")
+        else:
+            self._caption(self.doc.analysis, self._degraded)
 
     def _draw_selection(self) -> None:
         j = self.doc.selected
-        if 0 <= j < len(self._pts):
-            self.selected_point.setData([self._pts[j, 0]], [self._pts[j, 1]])
+        a = self.doc.analysis
+        if 0 <= j < a.K:
+            p = a.log_apexes_at([j])
+            self.selected_point.setData([p[0, 0]], [p[0, 1]])
         else:
             self.selected_point.setData([], [])
 

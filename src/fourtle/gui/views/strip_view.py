@@ -8,12 +8,15 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document
-from ..items import Caption, ItemPool, LabelsItem, equal_aspect_plot, frame, set_html, set_text
+from ..items import Caption, ItemPool, LabelsItem, equal_aspect_plot, frame, set_text
 
 _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 #: Width of the triangles' outlines and the lines r, s; during a drag 1, which the raster engine
 #: draws on its fast path (a wider pen is stroked as a polygon: four times the paint of the view).
 LINE_WIDTH, DRAG_LINE_WIDTH = 1.2, 1.0
+#: Triangles drawn while a vertex is dragged (the first ones of the strip; all, up to the
+#: strip's 2 000, when the drag ends): a needle's strip is thousands of chained triangles.
+DRAG_TRIANGLES = 200
 
 
 def _triangles_path(tris) -> QtGui.QPainterPath:
@@ -39,13 +42,14 @@ class StripView(QtWidgets.QWidget):
         self._nonobtuse_item = self._group_item(style.NONOBTUSE)
         self._lines = ItemPool(self.vb, pg.PlotCurveItem)
         self._ticks = ItemPool(self.vb, lambda: pg.PlotCurveItem(pen=pg.mkPen("#d62728", width=2)))
-        # every label in one item, which keeps them apart where the pattern turns
+        # every label in one item, which keeps them apart (and drops what finds no free place)
         self._labels = LabelsItem(9.0, centred=True)
+        self._labels.drop = True
         self._labels.setZValue(40)
         self.vb.addItem(self._labels)
+        self._base_labels: list = []
         self._pools = (self._lines, self._ticks)
-        self._sel_label = _text_item(41)
-        self.vb.addItem(self._sel_label)
+        self._strip = None
         self._sel_item = QtWidgets.QGraphicsPathItem()
         self._sel_item.setPen(pg.mkPen(style.HIGHLIGHT, width=3, cosmetic=True))
         self._sel_item.setZValue(30)
@@ -64,7 +68,9 @@ class StripView(QtWidgets.QWidget):
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
-        strip = a.strip
+        live = self.doc.dragging and a.K > DRAG_TRIANGLES
+        strip = a.strip_prefix(DRAG_TRIANGLES) if live else a.strip
+        self._strip = strip
         tris = strip.triangles
         self._verts = np.array([t.vertices for t in tris], float)  # (n, 3, 2)
         self._width = DRAG_LINE_WIDTH if self.doc.dragging else LINE_WIDTH
@@ -81,14 +87,16 @@ class StripView(QtWidgets.QWidget):
         for r, run in enumerate(strip.runs):
             self._draw_run(r, run, self._verts[run.first:run.last + 1], labels)
         # chained triangles share vertices and their centroids crowd: label only the first,
-        # the cycle at the end and where a run starts (the selected one is labelled on select)
+        # the cycle at the end and where a run starts (the selected one is labelled on select);
+        # index labels first (t0 and the cycle before the rest), then r, s, then "new run"
         marked = {0, a.cycle_start, len(tris) - 1} | {r.first for r in strip.runs}
         centroids = self._verts.mean(axis=1)
-        for k in sorted(j for j in marked if j < len(tris)):
-            labels.append((centroids[k, 0], centroids[k, 1], f"t{k}", "#000000", False))
-        # "new run at t9" goes beside t9's own label, after it
-        labels.sort(key=lambda lab: lab[2].startswith("new run"))
-        self._labels.set_labels(labels)
+        first = [k for k in (0, a.cycle_start, a.cycle_start + 1, len(tris) - 1) if k < len(tris)]
+        order = list(dict.fromkeys(first + sorted(j for j in marked if j < len(tris))))
+        index_labels = [(centroids[k, 0], centroids[k, 1], f"t{k}", "#000000", False) for k in order]
+        rank = {"r": 0, "s": 0}
+        labels.sort(key=lambda lab: 1 if lab[2].startswith("new run") else rank.get(lab[2][:1], 0))
+        self._base_labels = index_labels + labels
         for pool in self._pools:
             pool.end()
         lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
@@ -97,6 +105,8 @@ class StripView(QtWidgets.QWidget):
         r0 = strip.runs[0]
         more = f"; the pattern turns {len(strip.runs) - 1}× (new lines r, s)" if len(strip.runs) > 1 else ""
         shown = "" if len(tris) == a.K else f" (first {len(tris)} of K = {a.K})"
+        if live:
+            shown = f" (first {len(tris)} of K = {a.K} while dragging; up to {min(a.K, 2000)} when the drag ends)"
         set_text(self.caption,
                  f"<span style='color:{style.OBTUSE}'>■</span> obtuse &nbsp;"
                  f"<span style='color:{style.NONOBTUSE}'>■</span> non-obtuse &nbsp;·&nbsp; "
@@ -104,14 +114,6 @@ class StripView(QtWidgets.QWidget):
                  f"{r0.projection:.4f}</span> holds φ₀ = {r0.phi:.3f} pieces |AC| = {r0.base:.4f}; "
                  f"height sin β₀ = {r0.height:.4f}{more}")
         self._on_selection(self.doc.selected)
-
-    @staticmethod
-    def _label(item: pg.TextItem, k: int, t, selected: bool = False) -> None:
-        c = np.mean(t.vertices, axis=0)
-        weight = "bold" if selected else "normal"
-        set_html(item, f"<span style='font-size:9pt; font-weight:{weight}; "
-                       f"background:rgba(255,255,255,190)'>t{k}</span>")
-        item.setPos(c[0], c[1])
 
     def _draw_run(self, r: int, run, verts: np.ndarray, labels: list) -> None:
         o, d, n = (np.asarray(x) for x in (run.origin, run.direction, run.normal))
@@ -125,7 +127,8 @@ class StripView(QtWidgets.QWidget):
             line = self._lines.take()
             line.setData([a[0], b[0]], [a[1], b[1]])
             line.setPen(pg.mkPen(colour, width=self._width))  # solid: dashed pens are slow to rasterize
-            at = o + n * off + d * t0
+            # at the run's own far end (past its last triangle), where no other run's lines are
+            at = o + n * off + d * (t1 + 0.5 * ext)
             labels.append((at[0], at[1], f"{name}{'' if r == 0 else str(r + 1)}", colour, True, 10.0))
         # the segment cos β on r, cut into pieces of the shortest edge (Lemma 6)
         k = np.arange(int(np.floor(run.phi + 1e-12)) + 1)
@@ -145,18 +148,21 @@ class StripView(QtWidgets.QWidget):
         tick.setToolTip(f"cos β of t{run.first} on r, cut into pieces of length |AC| = {run.base:.4g}: "
                         f"φ = {run.phi:.4f}")
         if r > 0:
-            # beside the run's first triangle, which keeps its own index label
-            c = verts[0].mean(0)
+            # off the run's first triangle along the run's normal (beyond line s), so it does not
+            # sit on that triangle's own index label
+            c = verts[0].mean(0) + n * run.height * 0.9
             labels.append((c[0], c[1], f"new run at t{run.first}", colour, True))
 
     def _on_selection(self, j: int) -> None:
+        labels = list(self._base_labels)
         if 0 <= j < len(self._verts):
             self._sel_item.setPath(_poly_path(self._verts[j]))
-            self._label(self._sel_label, j, self.doc.analysis.strip.triangles[j], selected=True)
-            self._sel_label.show()
+            c = self._verts[j].mean(0)
+            # the selected class first: it always gets its place; its plain label goes
+            labels = [(c[0], c[1], f"t{j}", "#000000", True)] + [lab for lab in labels if lab[2] != f"t{j}"]
         else:
             self._sel_item.setPath(QtGui.QPainterPath())
-            self._sel_label.hide()
+        self._labels.set_labels(labels)
 
     def _group_item(self, colour: str) -> QtWidgets.QGraphicsPathItem:
         item = QtWidgets.QGraphicsPathItem()
@@ -188,12 +194,6 @@ class StripView(QtWidgets.QWidget):
         j = self.triangle_at(p.x(), p.y())
         if j >= 0:
             self.doc.select(-1 if j == self.doc.selected else j)
-
-
-def _text_item(z: float, anchor=(0.5, 0.5)) -> pg.TextItem:
-    t = pg.TextItem(color="k", anchor=anchor)
-    t.setZValue(z)
-    return t
 
 
 def _poly_path(v: np.ndarray) -> QtGui.QPainterPath:
