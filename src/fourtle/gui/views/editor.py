@@ -508,6 +508,10 @@ class TriangleEditor(QtWidgets.QWidget):
                         edge_labels.append((ex_, ey_, f"{lengths[k]:.4g}{' (longest)' if longest else ''}",
                                             style.OBTUSE if longest else "#333333", False, 10.0, False,
                                             nrm[0], -nrm[1], 3.0))
+        # labels of points out of sight would be cut at the plot's edge: left out
+        (vx0, vx1), (vy0, vy1) = self.vb.viewRange()
+        angle_labels, edge_labels = ([lab for lab in labs if vx0 <= lab[0] <= vx1 and vy0 <= lab[1] <= vy1]
+                                     for labs in (angle_labels, edge_labels))
         self.labels.set_obstacles([xy for xy in self._vertices if all(map(math.isfinite, xy))], HANDLE_RADIUS_PX)
         self.labels.set_labels(angle_labels + edge_labels)
 
