@@ -19,6 +19,10 @@ from .shot import add_select_argument, check_output, check_pixels, check_select,
 
 HELP = "write a picture (PNG or SVG) of one view or of the whole window, rendered offscreen"
 
+#: the mesh view's colour modes (fourtle.gui.views.mesh_view.COLOUR_BY, without importing Qt)
+COLOUR_BY = ("class", "smallest-angle")
+#: views that a --zoom rectangle applies to (they have a data view box)
+ZOOMABLE = ("editor", "shape", "mesh", "strip", "evolution", "counts-plot", "sequence-chart", "atlas")
 VIEW_CHOICES = ("window", "editor", "shape", "mesh", "strip", "evolution", "counts-plot", "sequence-chart", "atlas")
 WINDOW_SIZE = "1600x1000"
 
@@ -35,6 +39,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="PNG only: pixels per layout pixel, 0.1 to 8, for a sharper picture (default 1)")
     p.add_argument("--transparent", action="store_true", help="leave the background out")
     add_select_argument(p)
+    shape = p.add_mutually_exclusive_group()
+    shape.add_argument("--true-shape", dest="stretch", action="store_false", default=None,
+                       help="mesh: draw the triangle at equal aspect (the default)")
+    shape.add_argument("--stretch", dest="stretch", action="store_true", default=None,
+                       help="mesh: stretch a very flat triangle across its longest side (labelled on the picture)")
+    p.add_argument("--zoom", nargs=4, type=number, metavar=("X0", "Y0", "X1", "Y1"),
+                   help="the data rectangle of the view to picture (mesh, editor, evolution, …); "
+                        "the mesh is re-rendered at full resolution inside it")
+    p.add_argument("--colour-by", choices=COLOUR_BY, type=str.lower, default=None,
+                   help="mesh: colour faces by class (default) or by their class's smallest angle")
     p.add_argument("-o", "--output", required=True, metavar="FILE.(png|svg)",
                    help="the picture to write; PNG or SVG by extension")
 
@@ -50,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
     size = parse_size(args.size) if args.size else None
     check_pixels(*(size or parse_size(WINDOW_SIZE)), args.scale)
     check_select(args.select)
+    check_view_options(args)
     level = window_level(args)
     session = None
     if args.session:
@@ -66,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
     window_size = size if args.view == "window" and size else parse_size(WINDOW_SIZE)
     with offscreen_window(triangle, level, window_size, session=session, session_name=args.session,
                           select=args.select) as (app, win):
+        apply_view_options(win, args)
         if args.view == "atlas":
             done = _export_atlas(win, app, out, ext, size, args.scale, args.transparent)
         else:
@@ -94,3 +110,46 @@ def _export_atlas(win, app, out, ext, size, scale, transparent) -> str:
         else:
             view.export_svg(out, transparent=transparent)
     return f"Wrote the atlas view to {out}."
+
+
+def check_view_options(args: argparse.Namespace) -> None:
+    """--stretch/--true-shape, --colour-by and --zoom: one sentence each when they cannot apply."""
+    import math
+
+    mesh_views = ("mesh", "window")
+    if args.stretch is not None and args.view not in mesh_views:
+        flag = "--stretch" if args.stretch else "--true-shape"
+        raise InvalidInputError(f"{flag} applies to --view mesh (or window), not {args.view}.")
+    if args.colour_by is not None and args.view not in mesh_views:
+        raise InvalidInputError(f"--colour-by applies to --view mesh (or window), not {args.view}.")
+    if args.zoom is not None:
+        if args.view not in ZOOMABLE:
+            raise InvalidInputError(f"--zoom applies to one view ({', '.join(ZOOMABLE)}), not {args.view}.")
+        x0, y0, x1, y1 = args.zoom
+        if not all(math.isfinite(v) for v in args.zoom):
+            raise InvalidInputError("--zoom needs four finite numbers X0 Y0 X1 Y1.")
+        if not (x1 > x0 and y1 > y0):
+            raise InvalidInputError(f"--zoom X0 Y0 X1 Y1 needs X0 < X1 and Y0 < Y1, got {x0:g} {y0:g} {x1:g} {y1:g}.")
+        if max(abs(v) for v in args.zoom) > 1e300 or (x1 - x0) < 1e-300 * max(1.0, abs(x0)) \
+                or (y1 - y0) < 1e-300 * max(1.0, abs(y0)):
+            raise InvalidInputError("--zoom's rectangle is too large or too small to draw.")
+
+
+def apply_view_options(win, args: argparse.Namespace) -> None:
+    """Set the mesh's shape and colour options and the view's zoom in the built window."""
+    mv = win.mesh_view
+    if args.stretch is not None:
+        mv.true_shape.setChecked(not args.stretch)
+    if args.colour_by is not None:
+        mv.set_colour_by(args.colour_by)
+    if args.zoom is not None:
+        x0, y0, x1, y1 = args.zoom
+        if args.view == "mesh":
+            mv.zoom_to(x0, y0, x1, y1)
+            return
+        from ..gui.actions.export import view_widget
+
+        view = win.atlas_view if args.view == "atlas" else view_widget(win, args.view)
+        vb = getattr(view, "vb", None) or view.plot.getPlotItem().getViewBox()
+        vb.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0)
+        vb.updateMatrix()

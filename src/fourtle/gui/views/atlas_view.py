@@ -8,6 +8,7 @@ document live.  Clicking a point makes that shape the current triangle (one undo
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 
@@ -687,11 +688,47 @@ class AtlasView(QtWidgets.QWidget):
         self._draw_stale_overlay()  # a hidden atlas exports the current orbit too
         return self.plot.getPlotItem()
 
+    def picture_size(self) -> tuple[int, int]:
+        """The smallest size at which the picture holds its whole title and colour bar (with its
+        label), and at least the plot's size now."""
+        pi = self.plot.getPlotItem()
+        title = pi.titleLabel.item.boundingRect().width() if pi.titleLabel.isVisible() else 0.0
+        bar = 0.0
+        if self.colorbar.isVisible():
+            label = self.colorbar.getAxis("left").label
+            bar = label.boundingRect().width() + 80  # the label runs along the bar, upright
+        w = max(self.plot.width(), math.ceil(title + 24))
+        h = max(self.plot.height(), math.ceil(bar), 200)
+        return w, h
+
+    @contextlib.contextmanager
+    def picture_mode(self):
+        """While the block runs the plot is at least :meth:`picture_size`: a narrow dock would cut
+        the title, a low one the colour bar's label."""
+        w, h = self.picture_size()
+        plot = self.plot
+        if (w, h) == (plot.width(), plot.height()):
+            yield self
+            return
+        old_geom, old_min = plot.geometry(), plot.minimumSize()
+        plot.setMinimumSize(0, 0)
+        plot.resize(w, h)
+        plot.getPlotItem().layout.activate()
+        plot.scene().prepareForPaint()
+        try:
+            yield self
+        finally:
+            plot.setMinimumSize(old_min)
+            plot.setGeometry(old_geom)
+            plot.scene().prepareForPaint()
+
     def export_png(self, path: str | os.PathLike, **options) -> None:
-        export.export_png(self.picture_target(), path, **options)
+        with self.picture_mode():
+            export.export_png(self.picture_target(), path, **options)
 
     def export_svg(self, path: str | os.PathLike, **options) -> None:
-        export.export_svg(self.picture_target(), path, **options)
+        with self.picture_mode():
+            export.export_svg(self.picture_target(), path, **options)
 
     def _require_atlas(self) -> Atlas:
         if self.atlas is None:
