@@ -289,6 +289,7 @@ class MeshView(QtWidgets.QWidget):
         self._cost_per_px: dict[int, float] = {}
         self._hover_scene: QtCore.QPointF | None = None
         self._angles_cache: tuple | None = None
+        self.outline_mask: np.ndarray | None = None  # image pixels darkened as outlines
 
         self.plot, _, self.vb = equal_aspect_plot(axes=False)
         self.vb.setMouseEnabled(True, True)
@@ -665,7 +666,12 @@ class MeshView(QtWidgets.QWidget):
             edge = np.zeros((H, W), bool)
             edge[:, :-1] |= (ids[:, :-1] != ids[:, 1:]) & inside[:, :-1] & inside[:, 1:]
             edge[:-1, :] |= (ids[:-1, :] != ids[1:, :]) & inside[:-1, :] & inside[1:, :]
-            img[edge] = _OUTLINE_RGBA
+            # darkened, not painted over: where faces are ~6 px the outlines are a third of the
+            # pixels, and the classes must still read through them
+            dark = np.array(_OUTLINE_RGBA[:3], np.float32)
+            img[edge, :3] = (0.45 * img[edge, :3] + 0.55 * dark).astype(np.uint8)
+            img[edge, 3] = 255
+        self.outline_mask = edge if ol else None
         self.image.setImage(img, autoLevels=False, levels=(0, 255))
         self.image.setRect(QtCore.QRectF(x0, y0, x1 - x0, y1 - y0))
         self.image.setVisible(True)
