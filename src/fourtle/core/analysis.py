@@ -10,12 +10,13 @@ from typing import Any
 import numpy as np
 
 from . import bounds as _bounds
+from . import exact
 from .counts import Counts, compute_counts, counts_at
 from .errors import InvalidInputError
 from .limits import check_level
 from .orbit import DEFAULT_MAX_CLASSES, Orbit, TriangleClass, compute_orbit
 from .sequence import SequenceRow, kind, phi, run_indices, sequence_rows
-from .shape_space import apex_points, log_apex
+from .shape_space import log_apex
 from .strip import Strip, strip_construction
 from .triangle import Triangle
 
@@ -65,8 +66,14 @@ class Analysis:
 
     @cached_property
     def apexes(self) -> np.ndarray:
-        """``(K, 2)`` normalized apexes (SPEC §5), in orbit order."""
-        return apex_points(self.orbit)
+        """``(K, 2)`` normalized apexes (SPEC §5), in orbit order: :func:`.shape_space.apex_points`,
+        with :func:`.exact.normalized_apex` inlined (the per-class calls are most of its cost)."""
+        ratio, sqrt_ratio = exact.ratio, exact.sqrt_ratio
+        out = []
+        for a, b, c in self.orbit.triples:
+            d = 2 * (a * b + b * c + c * a) - (a * a + b * b + c * c)  # exact.area16
+            out.append((ratio(a + c - b, 2 * a), sqrt_ratio(d, 4 * a * a)))
+        return np.array(out, np.float64).reshape(-1, 2)
 
     @cached_property
     def sequence(self) -> tuple[SequenceRow, ...]:

@@ -595,7 +595,7 @@ class AtlasView(QtWidgets.QWidget):
         self.legend.setVisible(bool(entries))
 
     def _on_changed(self, a) -> None:
-        if not self.isVisible():
+        if not self.isVisible() or self.visibleRegion().isEmpty():  # hidden, or a tab behind another
             # a tab behind the evolution view or a closed dock: moving its overlay on every
             # frame of a drag costs a millisecond for nothing; it is drawn when shown again
             self._overlay_stale = True

@@ -203,6 +203,8 @@ class SequencePanel(QtWidgets.QWidget):
         lay.addWidget(split, 1)
         self._fitted_for = None
         self._degraded = False
+        self._stale = False
+        self.plot.scene().sigPrepareForPaint.connect(self._draw_stale)
         document.changed.connect(self._on_changed)
         document.dragStateChanged.connect(
             lambda d: None if d or not self._degraded else self._on_changed(self.doc.analysis))
@@ -211,7 +213,20 @@ class SequencePanel(QtWidgets.QWidget):
 
     # ------------------------------------------------------------------ drawing
     def _on_changed(self, a) -> None:
+        if self.visibleRegion().isEmpty() and self.isVisible() and self.doc.dragging:
+            # a tab behind Bounds (Qt moves it off screen, it stays "visible"): drawn when shown
+            self._stale = True
+            return
+        self._draw(a)
+
+    def _draw_stale(self) -> None:
+        if self._stale:
+            self._draw(self.doc.analysis)
+
+    def _draw(self, a) -> None:
         from ...core.sequence import angle_decimals, printed_table2
+
+        self._stale = False
 
         live = self.doc.dragging and a.K > DRAG_POINTS
         self._degraded = live

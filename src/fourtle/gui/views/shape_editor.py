@@ -168,6 +168,8 @@ class ShapeEditor(QtWidgets.QWidget):
                              "F or double-click fits; the wheel zooms")
         self._pts = np.zeros((0, 2))
         self._idx = np.zeros(0, np.intp)
+        self._brushes: list = []
+        self._one_brush = pg.mkBrush(style.OBTUSE)
         self._degraded = False
         self._own_change = False
         document.changed.connect(self._on_changed)
@@ -210,8 +212,9 @@ class ShapeEditor(QtWidgets.QWidget):
             self._pts = log_apex_points(a.orbit)
         pts = self._pts
         self.path.setData(pts[:, 0], pts[:, 1])
-        colors = [pg.mkBrush(style.class_color(j)) for j in self._idx.tolist()] if len(pts) <= 2000 else \
-            pg.mkBrush(style.OBTUSE)
+        # the same brush objects from one frame to the next: the scatter renders one symbol per
+        # new brush, and a drag through a needle would render hundreds a frame
+        colors = [self._brush(j) for j in self._idx.tolist()] if len(pts) <= 2000 else self._one_brush
         self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=self._idx)
         self.handle.setData([pts[0, 0]], [pts[0, 1]])
         self._draw_selection()
@@ -229,6 +232,11 @@ class ShapeEditor(QtWidgets.QWidget):
                       "<span style='color:#555'>(all when the drag ends)</span>")
         set_text(self.caption, f"<b>z</b> = {x:.6g} + i·{_sci(v)} &nbsp;·&nbsp; γ, β, α = {g:.4g}°, "
                                f"{b:.4g}°, {al:.4g}° &nbsp;·&nbsp; K = {a.K}<br>" + second)
+
+    def _brush(self, j: int):
+        while len(self._brushes) <= j:
+            self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
+        return self._brushes[j]
 
     def _on_preview(self, preview) -> None:
         """A drag to where no triangle can be analysed (degenerate, or too many classes): say

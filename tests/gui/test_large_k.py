@@ -1,0 +1,162 @@
+"""Large K in the window: a drag through a needle with K ≥ 1 000 updates every view, the views that
+draw a sample during the drag say so and draw everything after it, the class cap speaks to a GUI
+user, and the strip and evolution labels never overlap.  (Speed is measured in
+benchmarks/bench_gui.py, never asserted here.)"""
+
+from __future__ import annotations
+
+import itertools
+
+import pytest
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from fourtle import Triangle, preset
+from fourtle.gui import document as document_mod
+from fourtle.gui.document import SHAPE, Document, cap_message
+from fourtle.gui.views import evolution_view, sequence_panel, shape_editor, strip_view
+from fourtle.gui.views.evolution_view import EvolutionView
+from fourtle.gui.views.strip_view import StripView
+
+L = QtCore.Qt.MouseButton.LeftButton
+NO = QtCore.Qt.KeyboardModifier.NoModifier
+NEEDLE_1500 = (1 / 3000, 1 / 3000)  # the shape (0, 0), (1, 0), z with K ≈ 1 500
+
+
+def mouse(widget, kind, pos, buttons):
+    p = QtCore.QPointF(pos)
+    g = QtCore.QPointF(widget.mapToGlobal(pos))
+    button = L if kind != QtCore.QEvent.Type.MouseMove else QtCore.Qt.MouseButton.NoButton
+    QtWidgets.QApplication.sendEvent(widget, QtGui.QMouseEvent(kind, p, p, g, button, buttons, NO))
+
+
+def plain(caption) -> str:
+    d = QtGui.QTextDocument()
+    d.setHtml(caption.text())
+    return " ".join(d.toPlainText().split())
+
+
+def handle_pixel(ed) -> QtCore.QPoint:
+    x, v = ed.handle_pos()
+    return ed.plot.mapFromScene(ed.vb.mapViewToScene(QtCore.QPointF(x, v)))
+
+
+def degraded_texts(win):
+    return {"strip": plain(win.strip_view.caption), "evolution": plain(win.evolution_view.caption),
+            "shape": plain(win.shape_editor.caption), "sequence": plain(win.sequence_panel.header)}
+
+
+def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_samples(qtbot, window):
+    doc, ed = window.doc, window.shape_editor
+    window.docks["sequence"].raise_()  # its tab in front: a tab behind another is drawn when shown
+    doc.set_shape(NEEDLE_1500)
+    ed.fit()
+    qtbot.wait(1)
+    K0 = doc.analysis.K
+    assert K0 >= 1000
+    vp = ed.plot.viewport()
+    start = handle_pixel(ed)
+    mouse(vp, QtCore.QEvent.Type.MouseButtonPress, start, L)
+    for d in (2, 4, 8):  # pyqtgraph starts a drag after a few pixels
+        mouse(vp, QtCore.QEvent.Type.MouseMove, start + QtCore.QPoint(d, 0), L)
+    seen_K = set()
+    for d in (12, 18, 24, 30):
+        mouse(vp, QtCore.QEvent.Type.MouseMove, start + QtCore.QPoint(d, -d // 2), L)
+        qtbot.wait(1)
+        a = doc.analysis
+        seen_K.add(a.K)
+        assert doc.dragging and a.K >= 1000
+        # every view draws the current analysis ...
+        texts = degraded_texts(window)
+        assert f"K = {a.K}" in texts["strip"] and f"K = {a.K}" in texts["shape"]
+        assert f"t{a.K - 1}" in texts["evolution"] and f"{a.K} dissimilar" in texts["sequence"]
+        assert win_counts_K(window) == a.K and window.editor.doc.analysis is a
+        # ... and the ones that draw a sample of it say so
+        assert f"first {strip_view.DRAG_TRIANGLES} of K = {a.K} while dragging" in texts["strip"]
+        assert len(window.strip_view._verts) == strip_view.DRAG_TRIANGLES
+        assert "While dragging" in texts["evolution"] and "While dragging" in texts["shape"]
+        assert "While dragging" in texts["sequence"]
+        n_evo = len(window.evolution_view.points.data)
+        assert 0 < n_evo <= evolution_view.DRAG_POINTS + 1 < a.K
+        assert 0 < len(ed.points.data) <= shape_editor.DRAG_POINTS + 1
+        assert window.sequence_panel.model.rowCount() == a.K  # the table has every row, lazily
+        assert len(window.sequence_panel.curves["γ"].xData) <= sequence_panel.DRAG_POINTS + 1
+    assert len(seen_K | {K0}) > 1  # the drag went through shapes of different K
+    end = start + QtCore.QPoint(30, -15)
+    mouse(vp, QtCore.QEvent.Type.MouseButtonRelease, end, QtCore.Qt.MouseButton.NoButton)
+    qtbot.wait(1)
+    a = doc.analysis
+    assert not doc.dragging and doc.undo_stack.count() >= 1
+    texts = degraded_texts(window)
+    assert all("dragging" not in t for t in texts.values()), texts
+    assert len(window.strip_view._verts) == min(a.K, 2000)
+    assert len(window.evolution_view.points.data) == a.K and len(ed.points.data) == a.K
+    assert len(window.sequence_panel.curves["γ"].xData) == a.K
+
+
+def win_counts_K(win) -> int:
+    """K as the bounds panel's document reports it (the panel draws doc.analysis)."""
+    return win.bounds_panel.doc.analysis.K
+
+
+def test_past_the_class_cap_the_window_says_what_to_do(qtbot, monkeypatch):
+    monkeypatch.setattr(document_mod, "MAX_CLASSES", 2_000)  # a cap reached in milliseconds
+    msg = cap_message()
+    assert "more than 2 000 dissimilar classes" in msg and "drag the apex" in msg
+    assert "fourtle analyze" in msg and "max_classes" not in msg and "cap" not in msg.lower()
+    doc = Document(preset("T1"), level=4, throttle_ms=0)
+    ed = shape_editor.ShapeEditor(doc)
+    qtbot.addWidget(ed)
+    ed.resize(700, 500)
+    ed.show()
+    messages = []
+    doc.message.connect(messages.append)
+    before = doc.triangle
+    doc.set_shape((1 / 6000, 1 / 6000))  # K ≈ 3 000
+    assert messages == [msg] and doc.triangle == before and doc.undo_stack.count() == 0
+    # dragged there: the preview says it, the editor shows it, the last valid shape stays
+    doc.begin_drag(SHAPE)
+    doc.drag_to(SHAPE, (1 / 6000, 1 / 6000))
+    assert doc.preview.error == msg and doc.analysis.triangle == before
+    assert "Not analysed: This shape has more than 2 000 dissimilar classes" in plain(ed.caption)
+    doc.drag_to(SHAPE, (0.3, 0.2))
+    assert doc.preview.error is None and "Not analysed" not in plain(ed.caption)
+    doc.end_drag()
+    assert doc.undo_stack.count() == 1
+
+
+def test_the_window_cap_admits_a_needle_of_20000_classes():
+    assert document_mod.MAX_CLASSES >= 20_000
+
+
+LABEL_SHAPES = {
+    "T1": lambda: preset("T1"), "T2": lambda: preset("T2"), "needle": lambda: preset("needle"),
+    "K1024": lambda: Triangle.from_vertices([(0, 0), (1, 0), (1 / 1024, 1 / 1024)]),
+    "turning": lambda: Triangle.from_vertices([(0, 0), (1, 0), (0.3, 1e-4)]),
+}
+
+
+def _overlaps(rects):
+    return [(i, j) for (i, r), (j, s) in itertools.combinations(enumerate(rects), 2) if r.intersects(s)]
+
+
+@pytest.mark.parametrize("name", list(LABEL_SHAPES))
+@pytest.mark.parametrize("view_cls", [StripView, EvolutionView], ids=["strip", "evolution"])
+def test_labels_never_overlap_at_600x400(qtbot, name, view_cls):
+    doc = Document(LABEL_SHAPES[name](), level=4, throttle_ms=0)
+    view = view_cls(doc)
+    qtbot.addWidget(view)
+    view.resize(600, 400)
+    view.show()
+    qtbot.waitExposed(view)
+    a = doc.analysis
+    for sel in (-1, a.K - 1, a.K // 2):
+        doc.select(sel)
+        view.grab()  # paints: the labels item places its boxes
+        labels = view._labels
+        assert labels.placed and not _overlaps(labels.placed), (name, sel, labels.placed_texts)
+        texts = labels.placed_texts
+        if view_cls is EvolutionView:
+            must = {"0"} | {str(j) for j in range(a.cycle_start, a.K)} | ({str(sel)} if sel >= 0 else set())
+        else:
+            must = {"t0"} | ({f"t{sel}"} if 0 <= sel < len(view._verts) else set())
+        assert must <= set(texts), (name, sel, texts)
