@@ -113,7 +113,7 @@ def test_outlines_follow_the_size_of_a_face_on_screen(view, qtbot):
     mv.plot.setFixedSize(10, 10)
     qtbot.waitUntil(lambda: mv.vb.width() < 12, timeout=2000)
     mv.fit()
-    assert mv.outline_level is None and "No outlines" in mv.status.text()
+    assert mv.outline_level is None and mv.outline_mask is None and "px tall" in mv.status.text()
 
 
 def test_level_drawn_during_a_drag_is_the_chosen_level_and_pixels_are_exact(view, qtbot):

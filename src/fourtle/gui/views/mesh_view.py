@@ -194,7 +194,7 @@ class PictureNotes(pg.GraphicsObject):
         fm = QtGui.QFontMetricsF(self._font)
         lh = fm.lineSpacing()
         if self.bar is not None:
-            return min(180.0, max(60.0, self._vb.height() - 4 * lh)) + 2 * lh + 2 * self.PAD
+            return min(120.0, max(60.0, self._vb.height() - 4 * lh)) + 2 * lh + 2 * self.PAD
         return len(self.rows) * lh + 2 * self.PAD if self.rows else 0.0
 
     def key_rect(self) -> QtCore.QRectF:
@@ -701,7 +701,10 @@ class MeshView(QtWidgets.QWidget):
         txt = f"Level {m}: {n:,} triangles{how}, {min(m + 1, a.K)} of the K = {a.K} classes present."
         if self.mode == "image" and self.render_scale < 1.0:
             txt += f" Drawn at {self.render_scale:.0%} resolution while dragging."
-        if self.outline_level:
+        tall = self._face_pixels(a)
+        if tall < 12 and self.stretch == 1.0 and not self._user_zoom:
+            txt += f" Flat: {tall:.0f} px tall in true shape; wheel to zoom in, or uncheck “true shape”."
+        elif self.outline_level:
             txt += f" Outlines: level-{self.outline_level} faces."
         else:
             txt += " No outlines: faces under 6 px (zoom in)."
