@@ -125,8 +125,9 @@ def test_level_stepping_sets_face_count(qtbot, window):
 def test_above_drawable_level_counts_stay_exact(qtbot, window):
     doc, mv = window.doc, window.mesh_view
     doc.set_level(MAX_DRAWN_LEVEL + 3)
-    assert mv.drawn_level == MAX_DRAWN_LEVEL and mv.mesh.n_faces == 4**MAX_DRAWN_LEVEL
-    assert f"finer than level {MAX_DRAWN_LEVEL}" in mv.status.text()
+    # above the polygon levels the chosen level itself is drawn, pixel by pixel (core.raster)
+    assert mv.drawn_level == MAX_DRAWN_LEVEL + 3 and mv.mode == "image" and mv.mesh is None
+    assert "drawn pixel by pixel" in mv.status.text()
     model = window.counts_panel.model
     last = [int(model.data(model.index(model.rowCount() - 1, c))) for c in range(model.n_classes)]
     assert sum(last) == 4 ** (MAX_DRAWN_LEVEL + 3)
@@ -279,17 +280,17 @@ def test_dock_layout_saved_and_restored(qtbot, window, settings):
     assert not again.docks["strip"].isHidden()
 
 
-def test_live_drag_degrades_fine_mesh(qtbot, window):
-    from fourtle.gui.views.mesh_view import DRAG_LEVEL
-
+def test_live_drag_keeps_the_level(qtbot, window):
     doc, mv = window.doc, window.mesh_view
-    doc.set_level(DRAG_LEVEL + 2)
-    x, y = doc.triangle.vertices[2]
-    doc.begin_drag(2)
-    doc.drag_to(2, (x + 0.01, y))
-    assert mv.drawn_level == DRAG_LEVEL and "while dragging" in mv.status.text()
-    doc.end_drag()
-    assert mv.drawn_level == DRAG_LEVEL + 2 and mv.mesh.n_faces == 4 ** (DRAG_LEVEL + 2)
+    for level, mode in ((6, "vector"), (8, "image")):
+        doc.set_level(level)
+        x, y = doc.triangle.vertices[2]
+        doc.begin_drag(2)
+        doc.drag_to(2, (x + 0.01, y))
+        assert mv.drawn_level == level and mv.mode == mode  # no swap to a coarser level
+        doc.end_drag()
+        assert mv.drawn_level == level
+    assert mv.mesh is None or mv.mesh.n_faces == 4**8
 
 
 def test_shot_command_writes_png(qtbot, tmp_path):
