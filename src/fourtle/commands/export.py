@@ -25,6 +25,8 @@ COLOUR_BY = ("class", "smallest-angle")
 ZOOMABLE = ("editor", "shape", "mesh", "strip", "evolution", "counts-plot", "sequence-chart", "atlas")
 VIEW_CHOICES = ("window", "editor", "shape", "mesh", "strip", "evolution", "counts-plot", "sequence-chart", "atlas")
 WINDOW_SIZE = "1600x1000"
+#: the layout size of one view exported without --size (then cropped to its content)
+VIEW_SIZE = "900x600"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -34,7 +36,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="what to draw: the whole window or one view")
     p.add_argument("--size", metavar="WxH",
                    help=f"picture size in pixels: the view is laid out at this size "
-                        f"(default: its size in a {WINDOW_SIZE} window; for --view window, {WINDOW_SIZE})")
+                        f"(default: a view is laid out at {VIEW_SIZE} and cropped to its content; "
+                        f"the window at {WINDOW_SIZE})")
     p.add_argument("--scale", type=number, default=1.0, metavar="F",
                    help="PNG only: pixels per layout pixel, 0.1 to 8, for a sharper picture (default 1)")
     p.add_argument("--transparent", action="store_true", help="leave the background out")
@@ -85,8 +88,13 @@ def run(args: argparse.Namespace) -> int:
         if args.view == "atlas":
             done = _export_atlas(win, app, out, ext, size, args.scale, args.transparent)
         else:
-            # a window smaller than its docks allow keeps its minimum size: scale that to the size asked
-            done = export_view(win, args.view, out, size=size,
+            # a window smaller than its docks allow keeps its minimum size: scale that to the size asked.
+            # A view asked without a size is laid out at a picture's size (a dock in the default
+            # window can be a few hundred pixels wide) and cropped to its content.
+            crop = None
+            if size is None and args.view != "window":
+                size, crop = parse_size(VIEW_SIZE), True
+            done = export_view(win, args.view, out, size=size, crop=crop,
                                scale=args.scale, transparent=args.transparent)
     print(done.replace("Wrote", "wrote", 1), file=sys.stderr)
     return 0
