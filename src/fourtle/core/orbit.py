@@ -13,9 +13,9 @@ from .limits import MAX_ORBIT_BITS, check_int, plural
 DEFAULT_MAX_CLASSES = 250_000
 
 ENDING_TEXT = {
-    1: "t_{N-1} ⇄ t_N: the first non-obtuse class and the obtuse class before it form a 2-cycle",
-    2: "t_N is right and reproduces itself: f(t_N) = t_N",
-    3: "t_N ⇄ t_{N+1}: the first non-obtuse class and a new obtuse class form a 2-cycle",
+    1: "t(N−1) ⇄ t(N): the first non-obtuse class and the obtuse class before it form a 2-cycle",
+    2: "t(N) is right and reproduces itself: f(t(N)) = t(N)",
+    3: "t(N) ⇄ t(N+1): the first non-obtuse class and a new obtuse class form a 2-cycle",
 }
 
 

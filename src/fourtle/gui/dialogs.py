@@ -90,10 +90,9 @@ class ExactEntryDialog(QtWidgets.QDialog):
             return self._refuse("Every field must be a number, e.g. 0.25 or 1/4.")
         # the window analyses what it is given: refuse here, in the dialog, what it cannot analyse
         try:
-            from ..core.analysis import analyze
-            from .document import MAX_CLASSES
+            from .document import analyze_for_window
 
-            analyze(t, self._level, max_classes=MAX_CLASSES)
+            analyze_for_window(t, self._level)
         except FourtleError as e:
             return self._refuse(str(e))
         except Exception as e:  # noqa: BLE001 - shown to the user; the window keeps its triangle

@@ -53,6 +53,16 @@ def cap_message() -> str:
             + f"{DEFAULT_MAX_CLASSES:,} classes.".replace(",", " "))
 
 
+def analyze_for_window(triangle: Triangle, level: int) -> Analysis:
+    """``analyze`` with the window's class cap, its refusal in the window's words (:func:`cap_message`)."""
+    try:
+        return analyze(triangle, level, max_classes=MAX_CLASSES)
+    except OrbitTooLongError as e:
+        if "max_classes" not in str(e):  # the memory cap: its own sentence says it all
+            raise
+        raise OrbitTooLongError(cap_message()) from None
+
+
 @dataclass(frozen=True)
 class Preview:
     """What the editor shows while a vertex is being moved.
@@ -298,12 +308,7 @@ class Document(QtCore.QObject):
         key = (triangle, level)
         a = self._cache.pop(key, None)
         if a is None:
-            try:
-                a = analyze(triangle, level, max_classes=MAX_CLASSES)
-            except OrbitTooLongError as e:
-                if "max_classes" not in str(e):  # the memory cap: its own sentence says it all
-                    raise
-                raise OrbitTooLongError(cap_message()) from None
+            a = analyze_for_window(triangle, level)
         self._cache[key] = a
         while len(self._cache) > 16:
             self._cache.pop(next(iter(self._cache)))

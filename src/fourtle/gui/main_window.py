@@ -282,7 +282,7 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def _on_preview(self, p) -> None:
         if p is not None and p.error:
-            self.statusBar().showMessage(f"Degenerate: {p.error}", 3000)
+            self.statusBar().showMessage(p.error, 3000)
 
     def _preset_chosen(self, i: int) -> None:
         name = self.preset_box.itemData(i)

@@ -115,8 +115,7 @@ def apply_session(window, session: Session, *, name: str = "session", arrangemen
     triangle or the level, the selected class does not exist, or the options or the arrangement
     are nonsense.  Returns notes for the status bar (an arrangement that was not applied).
     """
-    from ...core.analysis import analyze
-    from ..document import MAX_CLASSES, MAX_LEVEL
+    from ..document import MAX_LEVEL, analyze_for_window
 
     def fail(problem: str) -> SessionError:
         return SessionError(f"Cannot open session {name}: {problem}.")
@@ -129,7 +128,7 @@ def apply_session(window, session: Session, *, name: str = "session", arrangemen
         raise fail(problem)
     state = _arrangement(session, fail) if arrangement else None
     try:
-        a = analyze(session.triangle, session.level, max_classes=MAX_CLASSES)
+        a = analyze_for_window(session.triangle, session.level)
     except FourtleError as e:
         raise fail(f"the window cannot show its triangle: {str(e).rstrip('.')}") from None
     if session.selected_class is not None and session.selected_class >= a.K:

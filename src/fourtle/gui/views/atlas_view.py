@@ -49,7 +49,7 @@ STATUS_LABELS = {
     STATUS_CAPPED: "not evaluated (K capped)",
 }
 ENDING_COLORS = {1: (31, 119, 180, 255), 2: (255, 215, 0, 255), 3: (44, 160, 44, 255)}
-ENDING_LABELS = {1: "case 1: t_{N−1} ⇄ t_N", 2: "case 2: t_N right, fixed", 3: "case 3: t_N ⇄ t_{N+1}"}
+ENDING_LABELS = {1: "case 1: t(N−1) ⇄ t(N)", 2: "case 2: t(N) right, fixed", 3: "case 3: t(N) ⇄ t(N+1)"}
 
 
 # ====================================================================== colouring

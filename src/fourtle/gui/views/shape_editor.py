@@ -153,16 +153,22 @@ class ShapeEditor(QtWidgets.QWidget):
         self.orbit_button.setText("Orbit")
         self.orbit_button.setToolTip("Zoom to the whole orbit t₀ … t_K−1 (Shift+F)")
         self.orbit_button.clicked.connect(self.fit_orbit)
-        self.caption = Caption(2)
+        self.caption = Caption(2, max_lines=5)
         self.caption.setObjectName("shapeEditorCaption")
-        top = QtWidgets.QHBoxLayout()
-        top.setContentsMargins(0, 0, 0, 0)
-        top.addWidget(self.caption, 1)
-        top.addWidget(self.fit_button, 0, QtCore.Qt.AlignmentFlag.AlignTop)
-        top.addWidget(self.orbit_button, 0, QtCore.Qt.AlignmentFlag.AlignTop)
+        self.caption.setToolTip("Im z is on a log scale; red: the right angle (obtuse shapes inside); "
+                                "grey: the orbit t₀ → t₁ → …")
+        # the caption gets the whole width (the editors share a narrow central area); the zoom
+        # buttons sit in their own row under it
+        buttons = QtWidgets.QHBoxLayout()
+        buttons.setContentsMargins(0, 0, 0, 0)
+        buttons.addStretch(1)
+        buttons.addWidget(self.fit_button)
+        buttons.addWidget(self.orbit_button)
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
-        lay.addLayout(top)
+        lay.setSpacing(1)
+        lay.addWidget(self.caption)
+        lay.addLayout(buttons)
         lay.addWidget(self.plot, 1)
         self.plot.setToolTip("Drag the ring to change the shape (Shift: precision ×0.1); arrows nudge; "
                              "F or double-click fits; the wheel zooms")
@@ -225,13 +231,10 @@ class ShapeEditor(QtWidgets.QWidget):
     def _caption(self, a, live: bool = False) -> None:
         x, v = self.handle_pos()
         g, b, al = a.triangle.angles_deg
-        second = ("<span style='color:#555'>Im z on a log scale; red: right angle "
-                  "(obtuse inside); grey: the orbit t₀ → t₁ → …</span>")
+        text = f"<b>z</b> = {x:.6g} + i·{_sci(v)}<br>γ, β, α = {g:.4g}°, {b:.4g}°, {al:.4g}° · K = {a.K}"
         if live:
-            second = (f"<b>While dragging: {len(self._idx)} of the K = {a.K} orbit points drawn</b> "
-                      "<span style='color:#555'>(all when the drag ends)</span>")
-        set_text(self.caption, f"<b>z</b> = {x:.6g} + i·{_sci(v)} &nbsp;·&nbsp; γ, β, α = {g:.4g}°, "
-                               f"{b:.4g}°, {al:.4g}° &nbsp;·&nbsp; K = {a.K}<br>" + second)
+            text += f"<br><b>While dragging: {len(self._idx)} of {a.K} points drawn</b>"
+        set_text(self.caption, text)
 
     def _brush(self, j: int):
         while len(self._brushes) <= j:
