@@ -78,7 +78,10 @@ def test_exact_entry_shows_errors_in_the_dialog(qtbot, window, monkeypatch):
     def boom(*_a, **_k):
         raise ZeroDivisionError("float division by zero")
 
+    from fourtle.gui import document
+
     monkeypatch.setattr(analysis, "analyze", boom)
+    monkeypatch.setattr(document, "analyze", boom)  # the dialog analyses as the window does
     dlg.vertex_edits[2][1].setText("1")
     dlg.accept()
     assert dlg.triangle() is None and "cannot analyse this triangle" in dlg.error.text()

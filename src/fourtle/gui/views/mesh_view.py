@@ -562,11 +562,11 @@ class MeshView(QtWidgets.QWidget):
         sx, sy = self.vb.viewPixelSize()
         if not (sx > 0 and sy > 0 and math.isfinite(sx) and math.isfinite(sy)):
             return 0.0
-        v = np.asarray(a.triangle.vertices, np.float64) / np.array([sx, sy])
-        e = np.roll(v, -1, axis=0) - v
-        longest = np.hypot(e[:, 0], e[:, 1]).max()
-        area2 = abs(e[0, 0] * e[1, 1] - e[0, 1] * e[1, 0])
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"):  # coordinates near ±1e308 overflow in pixels: no outlines then
+            v = np.asarray(a.triangle.vertices, np.float64) / np.array([sx, sy])
+            e = np.roll(v, -1, axis=0) - v
+            longest = np.hypot(e[:, 0], e[:, 1]).max()
+            area2 = abs(e[0, 0] * e[1, 1] - e[0, 1] * e[1, 0])
             hpx = area2 / longest
         return float(hpx) if np.isfinite(hpx) else 0.0
 
