@@ -164,14 +164,17 @@ class SequencePanel(QtWidgets.QWidget):
         for ax in ("left", "bottom"):
             pi.getAxis(ax).enableAutoSIPrefix(False)
         cache_axes(pi)
-        self.legend = pi.addLegend(offset=(-8, 8), labelTextSize="8pt")
+        # the key sits under the axes, in the plot's own layout, so it never hides a curve
+        self.legend = pg.LegendItem(labelTextSize="8pt", colCount=4, horSpacing=12, verSpacing=-6)
+        pi.layout.addItem(self.legend, 4, 1)
         self.vb = pi.getViewBox()
         self.vb.setMouseEnabled(x=True, y=False)
         self.curves = {}
         for name, color in ANGLE_COLORS.items():
             pen = pg.mkPen(color, width=2)
-            self.curves[name] = pi.plot([], [], pen=pen, name=f"{name}ₙ", symbol="o", symbolSize=5,
+            self.curves[name] = pi.plot([], [], pen=pen, symbol="o", symbolSize=5,
                                         symbolBrush=color, symbolPen=None)
+            self.legend.addItem(self.curves[name], f"{name}ₙ")
         dash = QtCore.Qt.PenStyle.DashLine
         self.lines = {
             "right": pg.InfiniteLine(90, angle=0, pen=pg.mkPen("#555555", width=1, style=dash)),
@@ -180,12 +183,14 @@ class SequencePanel(QtWidgets.QWidget):
                                                                     style=QtCore.Qt.PenStyle.DotLine)),
             "beta_upper": pg.InfiniteLine(angle=0, pen=pg.mkPen(ANGLE_COLORS["β"], width=1, style=dash)),
         }
-        names = {"right": "90°", "alpha_max_lower": "eq. (9) lower bound on α_MAX",
-                 "alpha_max_upper": "eq. (9) upper bound on α_MAX", "beta_upper": "eq. (10) bound on β (obtuse)"}
+        names = {"right": "90°", "alpha_max_lower": "α_MAX ≥ eq. (9)",
+                 "alpha_max_upper": "α_MAX ≤ eq. (9)", "beta_upper": "β ≤ eq. (10), obtuse"}
         for key, line in self.lines.items():
             pi.addItem(line)
             # a legend entry for each bound line, drawn with the line's own pen
             self.legend.addItem(pg.PlotDataItem([], [], pen=line.pen), names[key])
+        self.legend.setToolTip("Dashed and dotted lines: the paper's bounds eq. (9) on α_MAX (lower and "
+                               "upper), eq. (10) on β of the obtuse classes, and the right angle")
         self.cursor = pg.InfiniteLine(angle=90, pen=pg.mkPen(style.HIGHLIGHT, width=1))
         self.cursor.setVisible(False)
         pi.addItem(self.cursor)
