@@ -16,7 +16,6 @@ from .errors import InvalidInputError
 from .limits import check_level
 from .orbit import DEFAULT_MAX_CLASSES, Orbit, TriangleClass, compute_orbit
 from .sequence import SequenceRow, kind, phi, run_indices, sequence_rows
-from .shape_space import log_apex
 from .strip import Strip, strip_construction
 from .triangle import Triangle
 
@@ -95,15 +94,24 @@ class Analysis:
         idx = np.asarray(indices, np.intp).ravel()
         if "apexes" in self.__dict__:
             return self.apexes[idx]
-        cls = self.orbit.classes
-        return np.array([cls[j].apex for j in idx.tolist()], np.float64).reshape(-1, 2)
+        # every triple of one orbit has the same 16·Area² D (SPEC §2): Im z = √D / 2a, so the
+        # per-class work is one subtraction and two quotients of integers
+        ratio, sqrt_ratio = exact.ratio, exact.sqrt_ratio
+        tr = self.orbit.triples
+        D = exact.area16(*tr[0])
+        out = [(ratio(a + c - b, 2 * a), sqrt_ratio(D, 4 * a * a)) for a, b, c in (tr[j] for j in idx.tolist())]
+        return np.array(out, np.float64).reshape(-1, 2)
 
     def log_apexes_at(self, indices) -> np.ndarray:
         """``(Re z, log10 Im z)`` of those classes (the shape editor's coordinates, see
         :func:`.shape_space.log_apex`); all of them with ``range(K)``."""
         idx = np.asarray(indices, np.intp).ravel()
-        cls = self.orbit.classes
-        return np.array([log_apex(cls[j].squared_edges) for j in idx.tolist()], np.float64).reshape(-1, 2)
+        tr = self.orbit.triples
+        # log10 Im z = ½ log10 D − log10 2a with the orbit's one D (see apexes_at)
+        half_log_d = 0.5 * math.log10(exact.area16(*tr[0]))
+        ratio, log10 = exact.ratio, math.log10
+        out = [(ratio(a + c - b, 2 * a), half_log_d - log10(2 * a)) for a, b, c in (tr[j] for j in idx.tolist())]
+        return np.array(out, np.float64).reshape(-1, 2)
 
     def strip_prefix(self, n: int) -> Strip:
         """The strip of the first ``n`` classes: the first ``n`` triangles of :attr:`strip`,
