@@ -167,6 +167,9 @@ class CountsPanel(QtWidgets.QWidget):
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addWidget(split)
         self._last_rebuild = -1e9
+        self._legend_key = None
+        self._limits_key = None
+        self._needs_fit = False
         self._stale = False
         self._note = ""
         self._later = QtCore.QTimer(self)
@@ -201,6 +204,8 @@ class CountsPanel(QtWidgets.QWidget):
         if key == self._key:
             self._later.stop()
             self._set_stale(False)
+            if self._needs_fit and not self.doc.dragging:
+                self._fit_table()
             return
         now = time.perf_counter()
         wait = self._last_rebuild + DRAG_INTERVAL_MS / 1000 - now
@@ -213,9 +218,10 @@ class CountsPanel(QtWidgets.QWidget):
         self._last_rebuild = now
         self._key = key
         self.model.set_analysis(a)
-        self.table.resizeColumnsToContents()
-        self.table.scrollToBottom()  # the newest level in sight (again once laid out)
-        QtCore.QTimer.singleShot(0, self.table.scrollToBottom)
+        if self.doc.dragging:  # measuring every column is the slowest step: once, at the end
+            self._needs_fit = True
+        else:
+            self._fit_table()
         self.model.selected = self.doc.selected
         levels = a.counts.levels
         m = np.arange(a.level + 1)
@@ -226,7 +232,6 @@ class CountsPanel(QtWidgets.QWidget):
             cached(c.scatter)
             self.plot.getPlotItem().addItem(c)  # not in the legend by itself
             self._curves.append(c)
-        self.legend.clear()
         for j, curve in enumerate(self._curves):
             if j >= n:
                 curve.setData([], [])
@@ -237,27 +242,23 @@ class CountsPanel(QtWidgets.QWidget):
             curve.setPen(pg.mkPen(col, width=3 if j == self.doc.selected else 1.5))
             curve.setSymbolBrush(pg.mkBrush(col))
             curve.setSymbolPen(pg.mkPen(col))
-            if j < self.LEGEND_CLASSES:
+        # the legend's samples draw their curve's own pen: rebuilt only when its entries change
+        legend_key = (min(n, self.LEGEND_CLASSES), n if n > self.LEGEND_CLASSES else None)
+        if legend_key != self._legend_key:
+            self._legend_key = legend_key
+            self.legend.clear()
+            for j, curve in enumerate(self._curves[: min(n, self.LEGEND_CLASSES)]):
                 self.legend.addItem(curve, style.class_name(j))
-        if n > self.LEGEND_CLASSES:
-            self.legend.addItem(pg.PlotDataItem(pen=None), f"… {style.class_name(n - 1)}")
-        for it in self._limits:
-            self.plot.removeItem(it)
-        self._limits = []
-        lim = a.counts.limits
+            if n > self.LEGEND_CLASSES:
+                self.legend.addItem(pg.PlotDataItem(pen=None), f"… {style.class_name(n - 1)}")
         by_value: dict[float, list[int]] = {}
-        for j, v in enumerate(lim):
+        for j, v in enumerate(a.counts.limits):
             if v:
                 by_value.setdefault(v, []).append(j)
-        for v, js in by_value.items():
-            names = ", ".join(style.class_name(j) for j in js)
-            # labelled at the left, under the line: the legend holds the top right corner
-            line = pg.InfiniteLine(pos=v, angle=0, pen=pg.mkPen("#444", width=1.2, style=QtCore.Qt.PenStyle.DashLine),
-                                   label=f"Cor. 11 limit {v:g} ({names})",
-                                   labelOpts={"position": 0.2, "color": "#333", "anchors": [(0, 0), (0, 0)],
-                                              "fill": pg.mkBrush(255, 255, 255, 200)})
-            self.plot.addItem(cached(line))
-            self._limits.append(line)
+        limits_key = tuple((v, tuple(js)) for v, js in by_value.items())
+        if limits_key != self._limits_key:  # the lines are rebuilt only when they change
+            self._limits_key = limits_key
+            self._draw_limits(by_value)
         self.plot.getPlotItem().setXRange(0, max(1, a.level), padding=0.03)
         step = max(1, math.ceil(a.level / 8))  # whole levels only
         self.plot.getPlotItem().getAxis("bottom").setTickSpacing(step, step)
@@ -269,6 +270,27 @@ class CountsPanel(QtWidgets.QWidget):
         self._stale = False
         self.table.setEnabled(True)
         self.note.setText(self._note_text(False))
+
+    def _draw_limits(self, by_value: dict) -> None:
+        """Corollary 11's limits as dashed lines, each labelled with its classes."""
+        for it in self._limits:
+            self.plot.removeItem(it)
+        self._limits = []
+        for v, js in by_value.items():
+            names = ", ".join(style.class_name(j) for j in js)
+            # labelled at the left, under the line: the legend holds the top right corner
+            line = pg.InfiniteLine(pos=v, angle=0, pen=pg.mkPen("#444", width=1.2, style=QtCore.Qt.PenStyle.DashLine),
+                                   label=f"Cor. 11 limit {v:g} ({names})",
+                                   labelOpts={"position": 0.2, "color": "#333", "anchors": [(0, 0), (0, 0)],
+                                              "fill": pg.mkBrush(255, 255, 255, 200)})
+            self.plot.addItem(cached(line))
+            self._limits.append(line)
+
+    def _fit_table(self) -> None:
+        self._needs_fit = False
+        self.table.resizeColumnsToContents()
+        self.table.scrollToBottom()  # the newest level in sight (again once laid out)
+        QtCore.QTimer.singleShot(0, self.table.scrollToBottom)
 
     def _on_selection(self, j: int) -> None:
         self.model.set_selected(j)
