@@ -552,7 +552,7 @@ def crop_svg(data: bytes, box: tuple[float, float, float, float]) -> bytes:
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
-def _clip_segment(x0, y0, x1, y1, r):
+def clip_segment(x0, y0, x1, y1, r):
     """Liang–Barsky: the part of segment ``(x0, y0)–(x1, y1)`` inside ``r = (l, t, r, b)``, or None."""
     left, top, right, bottom = r
     dx, dy = x1 - x0, y1 - y0
@@ -574,12 +574,12 @@ def _clip_segment(x0, y0, x1, y1, r):
     return x0 + t0 * dx, y0 + t0 * dy, x0 + t1 * dx, y0 + t1 * dy
 
 
-def _clip_polyline(points: list[tuple[float, float]], rect) -> list[list[tuple[float, float]]]:
-    """The pieces of a polyline inside ``rect``."""
+def clip_polyline(points: list[tuple[float, float]], rect) -> list[list[tuple[float, float]]]:
+    """The pieces of a polyline inside ``rect = (left, top, right, bottom)``."""
     pieces: list[list[tuple[float, float]]] = []
     cur: list[tuple[float, float]] = []
     for (ax, ay), (bx, by) in zip(points, points[1:]):
-        seg = _clip_segment(ax, ay, bx, by, rect)
+        seg = clip_segment(ax, ay, bx, by, rect)
         if seg is None:
             if cur:
                 pieces.append(cur)
@@ -632,7 +632,7 @@ def clip_svg_to_views(data: bytes) -> bytes:
                 continue
             nums = [float(v) for v in re.findall(_NUMBER, el.getAttribute("points"))]
             pts = list(zip(nums[0::2], nums[1::2]))
-            pieces = _clip_polyline(pts, r)
+            pieces = clip_polyline(pts, r)
             parent = el.parentNode
             for piece in pieces:
                 new = el.cloneNode(False)

@@ -36,6 +36,17 @@ def safe_range(lo: float, hi: float, pad: float) -> tuple[float, float]:
     return centre - half, centre + half
 
 
+class DoubleClickFits:
+    """A ``pg.ViewBox`` mixin: a double-click on the background calls ``self._editor.fit()``."""
+
+    def mouseClickEvent(self, ev):  # noqa: N802 - pyqtgraph's name
+        if ev.double() and ev.button() == QtCore.Qt.MouseButton.LeftButton:
+            ev.accept()
+            self._editor.fit()
+            return
+        super().mouseClickEvent(ev)
+
+
 def equal_aspect_plot(x_label: str | None = None, y_label: str | None = None, *,
                       widget: pg.PlotWidget | None = None, axes: bool = True,
                       cache: bool = True) -> tuple[pg.PlotWidget, pg.PlotItem, pg.ViewBox]:
@@ -371,7 +382,6 @@ class LabelsItem(pg.GraphicsObject):
         p.resetTransform()
         placed: list[QtCore.QRectF] = []
         texts: list[str] = []
-        bg = QtGui.QColor(255, 255, 255, 200)
         for x, y, text, colour, bold, size, underline in self._labels:
             font, fm = self._font(bold, size, underline)
             w, h = fm.horizontalAdvance(text) + 4, fm.height()
@@ -389,10 +399,14 @@ class LabelsItem(pg.GraphicsObject):
                 box = QtCore.QRectF(at.x() + fx * w, at.y() + fy * h, w, h)
             placed.append(box)
             texts.append(text)
-            if self._background:
-                p.fillRect(box, bg)
-            p.setFont(font)
-            p.setPen(colour)
-            p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)
+            self._draw_box(p, box, text, font, colour)
         p.restore()
         self.placed, self.placed_texts = placed, texts
+
+    def _draw_box(self, p: QtGui.QPainter, box: QtCore.QRectF, text: str, font, colour) -> None:
+        """One label in its box (on the light background, if the item has one)."""
+        if self._background:
+            p.fillRect(box, QtGui.QColor(255, 255, 255, 200))
+        p.setFont(font)
+        p.setPen(colour)
+        p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)

@@ -424,46 +424,11 @@ class Figure:
 
 
 def clip_polyline(pts: list[QtCore.QPointF], rect: QtCore.QRectF) -> list[list[QtCore.QPointF]]:
-    """The parts of a polyline inside ``rect`` (Liang–Barsky on each segment)."""
-    x0, x1, y0, y1 = rect.left(), rect.right(), rect.top(), rect.bottom()
-    pieces: list[list[QtCore.QPointF]] = []
-    cur: list[QtCore.QPointF] = []
-    for a, b in zip(pts, pts[1:]):
-        seg = _clip_segment(a.x(), a.y(), b.x(), b.y(), x0, x1, y0, y1)
-        if seg is None:
-            if len(cur) >= 2:
-                pieces.append(cur)
-            cur = []
-            continue
-        (ax, ay), (bx, by) = seg
-        pa, pb = QtCore.QPointF(ax, ay), QtCore.QPointF(bx, by)
-        if cur and (cur[-1] - pa).manhattanLength() < 1e-9:
-            cur.append(pb)
-        else:
-            if len(cur) >= 2:
-                pieces.append(cur)
-            cur = [pa, pb]
-    if len(cur) >= 2:
-        pieces.append(cur)
-    return pieces
+    """The parts of a polyline inside ``rect`` (the SVG exporter's Liang–Barsky clipping)."""
+    from ..export import clip_polyline as clip_points
 
-
-def _clip_segment(ax, ay, bx, by, x0, x1, y0, y1):
-    dx, dy = bx - ax, by - ay
-    t0, t1 = 0.0, 1.0
-    for p, q in ((-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)):
-        if p == 0:
-            if q < 0:
-                return None
-            continue
-        t = q / p
-        if p < 0:
-            t0 = max(t0, t)
-        else:
-            t1 = min(t1, t)
-        if t0 > t1:
-            return None
-    return (ax + t0 * dx, ay + t0 * dy), (ax + t1 * dx, ay + t1 * dy)
+    pieces = clip_points([(p.x(), p.y()) for p in pts], (rect.left(), rect.top(), rect.right(), rect.bottom()))
+    return [[QtCore.QPointF(x, y) for x, y in piece] for piece in pieces if len(piece) >= 2]
 
 
 def clip_polygon(pts: list[QtCore.QPointF], rect: QtCore.QRectF) -> list[QtCore.QPointF]:

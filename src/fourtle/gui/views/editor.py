@@ -26,7 +26,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document, Preview
-from ..items import MAX_RANGE, Caption, LabelsItem, equal_aspect_plot, safe_range, set_text
+from ..items import MAX_RANGE, Caption, DoubleClickFits, LabelsItem, equal_aspect_plot, safe_range, set_text
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
@@ -102,7 +102,7 @@ class VertexHandle(pg.TargetItem):
             self._editor.set_selected_vertex(self.k if k is None else k)
 
 
-class _EditorViewBox(pg.ViewBox):
+class _EditorViewBox(DoubleClickFits, pg.ViewBox):
     """Zoom and pan that keep the aspect: the wheel zooms both axes about the pointer, a right,
     middle or left drag on the background pans, a double-click fits; a left drag near a vertex
     moves that vertex."""
@@ -128,12 +128,6 @@ class _EditorViewBox(pg.ViewBox):
             return
         super().mouseDragEvent(ev, None)
 
-    def mouseClickEvent(self, ev):  # noqa: N802
-        if ev.double() and ev.button() == QtCore.Qt.MouseButton.LeftButton:
-            ev.accept()
-            self._editor.fit()
-            return
-        super().mouseClickEvent(ev)
 
 
 class _EditorPlot(pg.PlotWidget):
@@ -218,18 +212,13 @@ class EditorLabels(LabelsItem):
                                        strict=False)
         placed: list[QtCore.QRectF] = []
         texts: list[str] = []
-        bg = QtGui.QColor(255, 255, 255, 200)
         for box, (_x, _y, text, colour, bold, size, underline, *_rest) in zip(boxes, self._labels):
             if box is False:
                 continue
             font, _fm = self._font(bold, size, underline)
             placed.append(box)
             texts.append(text)
-            if self._background:
-                p.fillRect(box, bg)
-            p.setFont(font)
-            p.setPen(colour)
-            p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)
+            self._draw_box(p, box, text, font, colour)
         p.restore()
         self.placed, self.placed_texts = placed, texts
 

@@ -25,7 +25,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, set_text
+from ..items import Caption, DoubleClickFits, set_text
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -73,7 +73,7 @@ class LogAxis(pg.AxisItem):
         return out
 
 
-class ShapeViewBox(pg.ViewBox):
+class ShapeViewBox(DoubleClickFits, pg.ViewBox):
     """Pans and zooms as usual, except that a drag starting on the ring moves the shape."""
 
     def __init__(self, editor: "ShapeEditor"):
@@ -102,12 +102,6 @@ class ShapeViewBox(pg.ViewBox):
             self._drag = None
             ed.doc.end_drag()
 
-    def mouseClickEvent(self, ev):  # noqa: N802
-        if ev.double() and ev.button() == QtCore.Qt.MouseButton.LeftButton:
-            ev.accept()
-            self._editor.fit()
-            return
-        super().mouseClickEvent(ev)
 
 
 class ShapeEditor(QtWidgets.QWidget):
