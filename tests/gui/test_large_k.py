@@ -71,8 +71,9 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
         assert f"t{a.K - 1}" in texts["evolution"] and f"{a.K} dissimilar" in texts["sequence"]
         assert win_counts_K(window) == a.K and window.editor.doc.analysis is a
         # ... and the ones that draw a sample of it say so
-        assert f"first {strip_view.DRAG_TRIANGLES} of K = {a.K} while dragging" in texts["strip"]
+        assert f"first {strip_view.DRAG_TRIANGLES} of K = {a.K}, outlined, while dragging" in texts["strip"]
         assert len(window.strip_view._verts) == strip_view.DRAG_TRIANGLES
+        assert window.strip_view._obtuse_item.brush().style() == QtCore.Qt.BrushStyle.NoBrush  # outlined
         assert "While dragging" in texts["evolution"] and "While dragging" in texts["shape"]
         assert "While dragging" in texts["sequence"]
         n_evo = len(window.evolution_view.points.data)
@@ -88,6 +89,7 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
     assert not doc.dragging and doc.undo_stack.count() >= 1
     texts = degraded_texts(window)
     assert all("dragging" not in t for t in texts.values()), texts
+    assert window.strip_view._obtuse_item.brush().style() == QtCore.Qt.BrushStyle.SolidPattern  # filled again
     assert len(window.strip_view._verts) == min(a.K, 2000)
     assert len(window.evolution_view.points.data) == a.K and len(ed.points.data) == a.K
     assert len(window.sequence_panel.curves["γ"].xData) == a.K

@@ -16,7 +16,7 @@ _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 LINE_WIDTH, DRAG_LINE_WIDTH = 1.2, 1.0
 #: Triangles drawn while a vertex is dragged (the first ones of the strip; all, up to the
 #: strip's 2 000, when the drag ends): a needle's strip is thousands of chained triangles.
-DRAG_TRIANGLES = 200
+DRAG_TRIANGLES = 100
 
 
 def _triangles_path(tris) -> QtGui.QPainterPath:
@@ -74,11 +74,17 @@ class StripView(QtWidgets.QWidget):
         tris = strip.triangles
         self._verts = np.array([t.vertices for t in tris], float)  # (n, 3, 2)
         self._width = DRAG_LINE_WIDTH if self.doc.dragging else LINE_WIDTH
-        for item in (self._obtuse_item, self._nonobtuse_item):
+        # filling hundreds of long, overlapping translucent triangles is most of this view's paint
+        # when K is large: during such a drag the triangles are outlined only (the caption says so)
+        self._outlines_only = live
+        for item, colour in ((self._obtuse_item, style.OBTUSE), (self._nonobtuse_item, style.NONOBTUSE)):
             if item.pen().widthF() != self._width:
                 pen = item.pen()
                 pen.setWidthF(self._width)
                 item.setPen(pen)
+            fill = QtCore.Qt.BrushStyle.NoBrush if live else QtCore.Qt.BrushStyle.SolidPattern
+            if item.brush().style() != fill:
+                item.setBrush(QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush) if live else _fill(colour))
         self._obtuse_item.setPath(_triangles_path(t for t in tris if t.obtuse))
         self._nonobtuse_item.setPath(_triangles_path(t for t in tris if not t.obtuse))
         for pool in self._pools:
@@ -106,7 +112,8 @@ class StripView(QtWidgets.QWidget):
         more = f"; the pattern turns {len(strip.runs) - 1}× (new lines r, s)" if len(strip.runs) > 1 else ""
         shown = "" if len(tris) == a.K else f" (first {len(tris)} of K = {a.K})"
         if live:
-            shown = f" (first {len(tris)} of K = {a.K} while dragging; up to {min(a.K, 2000)} when the drag ends)"
+            shown = (f" (first {len(tris)} of K = {a.K}, outlined, while dragging; up to {min(a.K, 2000)} "
+                     "filled when the drag ends)")
         set_text(self.caption,
                  f"<span style='color:{style.OBTUSE}'>■</span> obtuse &nbsp;"
                  f"<span style='color:{style.NONOBTUSE}'>■</span> non-obtuse &nbsp;·&nbsp; "
@@ -166,9 +173,7 @@ class StripView(QtWidgets.QWidget):
 
     def _group_item(self, colour: str) -> QtWidgets.QGraphicsPathItem:
         item = QtWidgets.QGraphicsPathItem()
-        c = QtGui.QColor(colour)
-        c.setAlpha(90)
-        item.setBrush(QtGui.QBrush(c))
+        item.setBrush(_fill(colour))
         item.setPen(pg.mkPen(colour, width=LINE_WIDTH, cosmetic=True))
         self.vb.addItem(item)
         return item
@@ -200,3 +205,10 @@ def _poly_path(v: np.ndarray) -> QtGui.QPainterPath:
     path = QtGui.QPainterPath()
     path.addPolygon(QtGui.QPolygonF([QtCore.QPointF(x, y) for x, y in np.vstack([v, v[:1]])]))
     return path
+
+
+def _fill(colour: str) -> QtGui.QBrush:
+    """The translucent fill of the strip's triangles (they overlap: the overlaps read darker)."""
+    c = QtGui.QColor(colour)
+    c.setAlpha(90)
+    return QtGui.QBrush(c)
