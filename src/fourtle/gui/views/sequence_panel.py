@@ -165,7 +165,7 @@ class SequencePanel(QtWidgets.QWidget):
             pi.getAxis(ax).enableAutoSIPrefix(False)
         cache_axes(pi)
         # the key sits under the axes, in the plot's own layout, so it never hides a curve
-        self.legend = pg.LegendItem(labelTextSize="8pt", colCount=4, horSpacing=12, verSpacing=-6)
+        self.legend = pg.LegendItem(labelTextSize="8pt", colCount=2, horSpacing=12, verSpacing=-6)
         pi.layout.addItem(self.legend, 4, 1)
         self.vb = pi.getViewBox()
         self.vb.setMouseEnabled(x=True, y=False)
