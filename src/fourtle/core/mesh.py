@@ -207,14 +207,14 @@ def _points(triangle: Triangle, grid: _Grid) -> np.ndarray:
     corners are the vertices exactly."""
     v = np.asarray(triangle.vertices, np.float64)
     pts = np.empty((grid.s.size, 2), np.float64)
+    w0 = np.subtract(1.0, grid.s)  # 1 - s - t is exact: s, t are dyadic, denominator 2**level
+    w0 -= grid.t
     tmp = np.empty(grid.s.size, np.float64)
-    for k in range(2):  # one coordinate at a time: broadcasting over a length-2 axis is slow
-        col = grid.s * v[1, k]
+    for k in range(2):  # one coordinate at a time, written straight into the output's column
+        col = pts[:, k]
+        np.multiply(grid.s, v[1, k], out=col)
         np.multiply(grid.t, v[2, k], out=tmp)
         col += tmp
-        np.subtract(1.0, grid.s, out=tmp)  # 1 - s - t is exact: s, t are dyadic, denominator 2**level
-        tmp -= grid.t
-        tmp *= v[0, k]
+        np.multiply(w0, v[0, k], out=tmp)
         col += tmp
-        pts[:, k] = col
     return pts
