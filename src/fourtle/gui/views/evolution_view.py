@@ -16,7 +16,7 @@ from ..items import Caption, LabelsItem, cached, equal_aspect_plot, frame, move_
 MAX_LABELS = 30
 #: Apexes drawn while a vertex is dragged (a sample that outlines the orbit; all when the drag
 #: ends): a needle has 20 000 classes and each apex is exact work.
-DRAG_POINTS = 400
+DRAG_POINTS = 150
 
 
 class EvolutionView(QtWidgets.QWidget):

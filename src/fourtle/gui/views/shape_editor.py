@@ -36,7 +36,7 @@ GRAB_PX = 14
 PRECISION = 0.1
 #: Orbit points drawn while the shape is dragged (a sample: t₀ and its next classes, the cycle,
 #: the selected class and evenly spaced ones; all when the drag ends)
-DRAG_POINTS = 400
+DRAG_POINTS = 150
 
 
 def region_curves(samples: int = 400) -> dict[str, np.ndarray]:

@@ -16,7 +16,7 @@ _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 LINE_WIDTH, DRAG_LINE_WIDTH = 1.2, 1.0
 #: Triangles drawn while a vertex is dragged (the first ones of the strip; all, up to the
 #: strip's 2 000, when the drag ends): a needle's strip is thousands of chained triangles.
-DRAG_TRIANGLES = 100
+DRAG_TRIANGLES = 50
 
 
 def _triangles_path(tris) -> QtGui.QPainterPath:
