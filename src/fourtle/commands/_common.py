@@ -62,7 +62,8 @@ def whole(text: str) -> int:
     return int(t)
 
 
-def add_triangle_arguments(p: argparse.ArgumentParser, *, session: bool = False, required: bool = True) -> None:
+def add_triangle_arguments(p: argparse.ArgumentParser, *, session: bool = False, required: bool = True,
+                           mesh: bool = False) -> None:
     g = p.add_mutually_exclusive_group(required=required)
     g.add_argument("--angles", nargs=3, type=number, metavar=("G", "B", "A"),
                    help="three angles in degrees, any order (rescaled to sum 180); fractions like 1/3 allowed")
@@ -71,6 +72,9 @@ def add_triangle_arguments(p: argparse.ArgumentParser, *, session: bool = False,
     g.add_argument("--preset", metavar="NAME", help=f"a named triangle: {', '.join(presets())}")
     if session:
         g.add_argument("--session", metavar="FILE", help="a saved session file")
+    if mesh:
+        g.add_argument("--mesh", metavar="FILE", help="a triangulation (.msh, .vtu, .vtk, .obj, .off, .ply, .stl …): "
+                       "the report of every element and of the whole mesh at --level")
 
 
 def add_level_argument(p: argparse.ArgumentParser, default: int = 6, maximum: int = limits.MAX_COUNT_LEVEL) -> None:

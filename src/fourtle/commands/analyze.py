@@ -14,17 +14,24 @@ HELP = "print the orbit, the paper's bounds against the exact values, and the pe
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_triangle_arguments(p, session=True)
+    add_triangle_arguments(p, session=True, mesh=True)
     add_level_argument(p, maximum=MAX_COUNT_LEVEL)
     fmt = p.add_mutually_exclusive_group()
     fmt.add_argument("--json", action="store_true", help="print the whole analysis as JSON")
-    fmt.add_argument("--csv", choices=["bounds", "counts", "classes"],
-                     help="print one table as CSV")
+    fmt.add_argument("--csv", choices=["bounds", "counts", "classes", "elements", "shapes", "histogram"],
+                     help="print one table as CSV (elements, shapes, histogram: with --mesh)")
+    from .mesh_report import add_mesh_arguments
+
+    add_mesh_arguments(p)
     p.add_argument("--max-rows", type=whole, default=60, metavar="N",
                    help="longest table printed in full (default 60; 0 for no limit)")
 
 
 def run(args: argparse.Namespace) -> int:
+    from .mesh_report import check_mesh_options, run_mesh
+
+    if check_mesh_options(args):
+        return run_mesh(args)
     max_rows = check_count(args.max_rows, "--max-rows", 0, 10**9)
     level = level_from_args(args)
     a = analyze(triangle_from_args(args), level)

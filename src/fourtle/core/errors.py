@@ -19,3 +19,7 @@ class OrbitTooLongError(FourtleError):
 
 class LevelTooLargeError(FourtleError):
     """A refinement level would need more memory than fourtle allows."""
+
+
+class MeshError(FourtleError):
+    """A mesh file fourtle cannot analyse: unreadable, not planar, no triangles, bad points or elements."""

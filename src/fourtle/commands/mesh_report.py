@@ -1,0 +1,103 @@
+"""``fourtle analyze --mesh FILE``: the exact report of a mesh under iterated 4T-LE (issue 10).
+
+:mod:`fourtle.commands.analyze` adds these options and hands over to :func:`run_mesh` when
+``--mesh`` is given.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..core.errors import InvalidInputError
+from ._common import level_from_args, number, plural
+
+MESH_TABLES = ("elements", "shapes", "histogram")
+
+
+def add_mesh_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--skip-degenerate", action="store_true",
+                   help="with --mesh: leave degenerate elements out (and say which) instead of refusing the mesh")
+    p.add_argument("--threshold", type=number, default=None, metavar="DEG",
+                   help="with --mesh: the fraction of triangles whose smallest angle is below DEG degrees (default 20)")
+
+
+def check_mesh_options(args: argparse.Namespace) -> bool:
+    """Whether this is a mesh report; a mesh-only option without ``--mesh`` (or a triangle table
+    with it) is one clear sentence."""
+    mesh = getattr(args, "mesh", None)
+    csv = getattr(args, "csv", None)
+    if mesh is None:
+        if csv in MESH_TABLES:
+            raise InvalidInputError(f"--csv {csv} is a table of a mesh: give the mesh with --mesh FILE.")
+        for opt, given in (("--skip-degenerate", args.skip_degenerate), ("--threshold", args.threshold is not None)):
+            if given:
+                raise InvalidInputError(f"{opt} is for a mesh: give the mesh with --mesh FILE.")
+        return False
+    if csv is not None and csv not in MESH_TABLES:
+        raise InvalidInputError(f"--csv {csv} is a table of one triangle; a mesh has --csv elements, shapes or histogram.")
+    return True
+
+
+def run_mesh(args: argparse.Namespace) -> int:
+    from ..core.limits import check_level
+    from ..core.mesh_analysis import MAX_MESH_LEVEL, analyze_mesh
+    from ..io.mesh_read import read_mesh
+
+    level = check_level(level_from_args(args), "--level", MAX_MESH_LEVEL)
+    thr = 20.0 if args.threshold is None else args.threshold
+    mesh = read_mesh(args.mesh, skip_degenerate=args.skip_degenerate)
+    report = analyze_mesh(mesh, level, threshold_deg=thr)
+    if args.json:
+        text = report.to_json()
+    elif args.csv:
+        text = report.csv(args.csv)
+    else:
+        text = format_text(report, getattr(args, "max_rows", 60))
+    sys.stdout.write(text)
+    return 0
+
+
+def _g(n: int) -> str:
+    return f"{n:,}".replace(",", " ")
+
+
+def format_text(r, max_rows: int = 60) -> str:
+    out = [f"Mesh {r.path or ''}".rstrip()]
+    out.append(f"  {plural(r.n_elements, 'element')} analysed; {plural(len(r.shapes), 'distinct shape')} "
+               f"(similarity classes); the refined mesh will ever hold {plural(r.distinct_shapes_ever, 'distinct shape')}")
+    if r.skipped:
+        shown = ", ".join(f"{_g(e)} ({why})" for e, why in r.skipped[:10])
+        more = f", … {len(r.skipped) - 10} more" if len(r.skipped) > 10 else ""
+        out.append(f"  skipped {plural(len(r.skipped), 'degenerate element')}: {shown}{more}")
+    out += [f"  {n}" for n in r.notes]
+    out.append("  K (dissimilar triangles per element): " + ", ".join(
+        f"K = {k}: {plural(n, 'element')}" for k, n in r.K_distribution.items()) + f"; K_max = {r.K_max}")
+    out.append("")
+    sa, where = r.smallest_angle_deg, r.worst_where
+    out.append(f"Worst smallest angle (elements numbered from 0 in the file's order of triangles)")
+    out.append(f"  level 0          {sa['level_0']:9.4f}°  element {_g(where['level_0']['element'])}")
+    out.append(f"  level {r.level:<10,} {sa['level_m']:9.4f}°  element {_g(where['level_m']['element'])}, "
+               f"class t{where['level_m']['class']}")
+    out.append(f"  limit            {sa['limit']:9.4f}°  element {_g(where['limit']['element'])}, "
+               f"class t{where['limit']['class']}")
+    fb = r.fraction_below
+    out.append(f"  fraction of triangles with smallest angle below {r.threshold_deg:g}°: level 0 {float(fb['level_0']):.6g}, "
+               f"level {r.level:,} {float(fb['level_m']):.6g}, limit {float(fb['limit']):.6g}")
+    deg = r.degrading_elements
+    if deg:
+        shown = ", ".join(_g(e) for e in deg[:20]) + (f", … {len(deg) - 20} more" if len(deg) > 20 else "")
+        out.append(f"  {plural(len(deg), 'element')} will have descendants with a smaller smallest angle: {shown}")
+    else:
+        out.append("  no element has a descendant with a smaller smallest angle")
+    out.append("")
+    h = r.histogram
+    out.append(f"Smallest angles: triangles per bin at level 0 and level {r.level:,} (exact), fraction in the limit")
+    e = h["edges_deg"]
+    rows = [[f"{e[k]:g}–{e[k + 1]:g}°", str(h["level_0"][k]), str(h["level_m"][k]), f"{h['limit_fraction'][k]:.6f}"]
+            for k in range(len(e) - 1)]
+    w = [max(len(x[i]) for x in rows + [["bin", "level 0", f"level {r.level}", "limit"]]) for i in range(4)]
+    out.append("  " + "  ".join(s.rjust(w[i]) for i, s in enumerate(["bin", "level 0", f"level {r.level}", "limit"])))
+    out += ["  " + "  ".join(s.rjust(w[i]) for i, s in enumerate(row)) for row in rows]
+    out.append("")
+    return "\n".join(out)

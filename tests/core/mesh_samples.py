@@ -1,0 +1,53 @@
+"""Meshes made at test time: by gmsh (the issue's real mesher) and by hand with numpy + meshio."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def gmsh_square_with_hole(path, size: float = 0.1, version: str = "4.1", hole: float = 0.25) -> str:
+    """A Delaunay mesh of the unit square minus a disc of radius ``hole`` at its centre, written by
+    gmsh as a ``.msh`` file of the given version (``"2.2"`` or ``"4.1"``).  Returns ``str(path)``."""
+    import gmsh
+
+    gmsh.initialize(["-noenv"], readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("square_hole")
+        occ = gmsh.model.occ
+        sq = occ.addRectangle(0, 0, 0, 1, 1)
+        disc = occ.addDisk(0.5, 0.5, 0, hole, hole)
+        occ.cut([(2, sq)], [(2, disc)])
+        occ.synchronize()
+        gmsh.option.setNumber("Mesh.Algorithm", 5)  # Delaunay
+        gmsh.option.setNumber("Mesh.MeshSizeMin", size)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+        gmsh.option.setNumber("Mesh.MshFileVersion", float(version))
+        gmsh.model.mesh.generate(2)
+        gmsh.write(str(path))
+    finally:
+        gmsh.finalize()
+    return str(path)
+
+
+def grid_mesh(nx: int, ny: int, jitter: float = 0.0, seed: int = 0):
+    """Points and triangles of an ``nx`` × ``ny`` grid of the unit square, each cell cut in two,
+    inner points moved by up to ``jitter`` cells (so the elements are not all similar)."""
+    rng = np.random.default_rng(seed)
+    x, y = np.meshgrid(np.linspace(0, 1, nx + 1), np.linspace(0, 1, ny + 1))
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    if jitter:
+        inner = (pts[:, 0] > 0) & (pts[:, 0] < 1) & (pts[:, 1] > 0) & (pts[:, 1] < 1)
+        pts[inner] += rng.uniform(-jitter, jitter, (inner.sum(), 2)) / max(nx, ny)
+    idx = np.arange((nx + 1) * (ny + 1)).reshape(ny + 1, nx + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    tri = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    return pts, tri
+
+
+def write(path, points, cells) -> str:
+    """Write ``cells`` (a list of ``(type, array)``) with meshio."""
+    import meshio
+
+    meshio.write(str(path), meshio.Mesh(np.asarray(points, dtype=float), [(t, np.asarray(c)) for t, c in cells]))
+    return str(path)
