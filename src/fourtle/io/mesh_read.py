@@ -11,6 +11,8 @@ points from 0 in the file's order.  Numbers in messages are grouped with spaces 
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import warnings
 from dataclasses import dataclass, field
@@ -51,53 +53,69 @@ class TriMesh:
         return int(self.triangles.shape[0])
 
 
+def _say(path, text: str) -> str:
+    """``path: text`` for a file, else the sentence capitalized."""
+    return f"{path}: {text}" if path else text[0].upper() + text[1:]
+
+
 def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str | None = None,
-                notes: list | None = None) -> TriMesh:
-    """Check points and triangles given as arrays (the same checks as :func:`read_mesh`)."""
-    where = f" in {path}" if path else ""
+                notes: list | None = None, other_cells=()) -> TriMesh:
+    """Check points and triangles given as arrays (the same checks as :func:`read_mesh`).
+
+    ``other_cells``: point-number arrays of the cells that are not triangles (ignored, but their
+    points are not "unused")."""
+    notes = list(notes or [])
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
-        raise MeshError(f"The points{where} are not a list of 2-D or 3-D coordinates (shape {pts.shape}).")
+        raise MeshError(_say(path, f"the points are not a list of 2-D or 3-D coordinates (shape {pts.shape})."))
     tri = np.asarray(triangles)
     if tri.size == 0:
-        raise MeshError(f"The mesh{where} holds no triangles.")
+        raise MeshError(_say(path, "the mesh holds no triangles."))
     if tri.ndim != 2 or tri.shape[1] != 3 or not np.issubdtype(tri.dtype, np.integer):
-        raise MeshError(f"The triangles{where} are not a list of three point numbers each.")
+        raise MeshError(_say(path, "the triangles are not a list of three point numbers each."))
     tri = tri.astype(np.int64)
     P = pts.shape[0]
     bad = ~np.isfinite(pts).all(axis=1)
     if bad.any():
         i = int(np.argmax(bad))
-        raise MeshError(f"Point {grouped(i)}{where} has a coordinate that is not a finite number: "
-                        f"{tuple(float(v) for v in pts[i])}.")
+        raise MeshError(_say(path, f"point {grouped(i)} has a coordinate that is not a finite number: "
+                                   f"{tuple(float(v) for v in pts[i])}."))
     if pts.shape[1] == 3:
         z = pts[:, 2]
         off = z != z[0]
         if off.any():
             i = int(np.argmax(off))
-            raise MeshError(f"The mesh{where} is not planar: point {grouped(i)} has z = {z[i]!r} but point 0 has "
-                            f"z = {z[0]!r}; fourtle analyses plane triangulations (constant z).")
+            raise MeshError(_say(path, f"the mesh is not planar: point {grouped(i)} has z = {float(z[i])!r} but "
+                                       f"point 0 has z = {float(z[0])!r}; fourtle analyses plane triangulations "
+                                       "(constant z)."))
         pts = np.ascontiguousarray(pts[:, :2])
     out = (tri < 0) | (tri >= P)
     if out.any():
         e = int(np.argmax(out.any(axis=1)))
-        raise MeshError(f"Element {grouped(e)}{where} refers to point {grouped(int(tri[out][0]))}, "
-                        f"but the mesh has {grouped(P)} points.")
+        raise MeshError(_say(path, f"element {grouped(e)} refers to point {grouped(int(tri[out][0]))}, "
+                                   f"but the mesh has {grouped(P)} points."))
     used = np.zeros(P, dtype=bool)
     used[tri.ravel()] = True
+    on_triangles = int(used.sum())
+    for c in other_cells:
+        c = np.asarray(c, dtype=np.int64).ravel()
+        used[c[(c >= 0) & (c < P)]] = True
+    if int(used.sum()) > on_triangles:
+        k = int(used.sum()) - on_triangles
+        notes.append(f"{grouped(k)} {'point is' if k == 1 else 'points are'} on ignored cells only")
     if not used.all():
         unused = np.flatnonzero(~used)
         more = f" (and {grouped(len(unused) - 1)} more)" if len(unused) > 1 else ""
-        raise MeshError(f"Point {grouped(int(unused[0]))}{where} is used by no triangle{more}: "
-                        "a triangulation's points are all vertices of its elements.")
+        raise MeshError(_say(path, f"point {grouped(int(unused[0]))} is used by no element{more}: "
+                                   "a triangulation's points are all vertices of its elements."))
     order = np.lexsort((pts[:, 1], pts[:, 0]))
     sp = pts[order]
     same = (sp[1:] == sp[:-1]).all(axis=1)
     if same.any():
         k = int(np.argmax(same))
         i, j = sorted((int(order[k]), int(order[k + 1])))
-        raise MeshError(f"Points {grouped(i)} and {grouped(j)}{where} are duplicates: both are at "
-                        f"({pts[i, 0]!r}, {pts[i, 1]!r}).")
+        raise MeshError(_say(path, f"points {grouped(i)} and {grouped(j)} are duplicates: both are at "
+                                   f"({float(pts[i, 0])!r}, {float(pts[i, 1])!r})."))
     triples, degenerate = element_triples(pts, tri)
     ids = np.arange(tri.shape[0], dtype=np.int64)
     skipped: list = []
@@ -107,15 +125,15 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
             more = (f" ({grouped(len(degenerate) - 1)} more degenerate "
                     f"{'element' if len(degenerate) == 2 else 'elements'}; --skip-degenerate leaves them out)"
                     if len(degenerate) > 1 else " (--skip-degenerate leaves it out)")
-            raise MeshError(f"Element {grouped(e)}{where} is degenerate: {why}{more}.")
+            raise MeshError(_say(path, f"element {grouped(e)} is degenerate: {why}{more}."))
         skipped = degenerate
         keep = np.ones(tri.shape[0], dtype=bool)
         keep[[e for e, _ in degenerate]] = False
         if not keep.any():
-            raise MeshError(f"Every element of the mesh{where} is degenerate.")
+            raise MeshError(_say(path, "every element of the mesh is degenerate."))
         tri, ids = tri[keep], ids[keep]
         triples = [t for t, k in zip(triples, keep) if k]
-    return TriMesh(pts, tri, ids, skipped, list(notes or []), path, triples)
+    return TriMesh(pts, tri, ids, skipped, notes, path, triples)
 
 
 def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
@@ -125,19 +143,24 @@ def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
     p = Path(os.fspath(path))
     if not p.is_file():
         raise MeshError(f"There is no mesh file {p}." if not p.exists() else f"{p} is not a file.")
+    said = io.StringIO()
     try:
-        with warnings.catch_warnings():
+        # meshio prints why a format failed and then calls sys.exit(1): keep both to ourselves
+        with warnings.catch_warnings(), contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
             warnings.simplefilter("ignore")
             m = meshio.read(str(p))
-    except Exception as e:  # meshio raises many kinds (ReadError, KeyError, ValueError …)
-        why = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise MeshError(f"meshio cannot read {p} as a mesh: {why}") from None
-    blocks, other = [], {}
+    except (Exception, SystemExit) as e:  # meshio raises many kinds (ReadError, KeyError, ValueError …)
+        text = str(e).strip() if not isinstance(e, SystemExit) else ""
+        text = text or " ".join(said.getvalue().split()) or type(e).__name__
+        raise MeshError(f"meshio cannot read {p} as a mesh: {text.splitlines()[0]}") from None
+    blocks, other, other_cells = [], {}, []
     for cb in m.cells:
         if cb.type == "triangle":
             blocks.append(np.asarray(cb.data))
         else:
             other[cb.type] = other.get(cb.type, 0) + len(cb.data)
+            if cb.type != "vertex":  # a Gmsh geometry point is no element: its node must be on one
+                other_cells.append(cb.data)
     kinds = ", ".join(f"{grouped(n)} {t}" for t, n in other.items())
     if not blocks or sum(len(b) for b in blocks) == 0:
         held = f" (it holds {kinds} cells)" if other else ""
@@ -145,4 +168,5 @@ def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
     notes = [f"ignored {kinds} cells: fourtle analyses the triangles"] if other else []
     tri = np.concatenate(blocks) if len(blocks) > 1 else blocks[0]
     points = np.asarray(m.points)
-    return from_arrays(points, tri, skip_degenerate=skip_degenerate, path=str(p), notes=notes)
+    return from_arrays(points, tri, skip_degenerate=skip_degenerate, path=str(p), notes=notes,
+                       other_cells=other_cells)
