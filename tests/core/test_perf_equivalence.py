@@ -7,6 +7,8 @@ one at a time, the apexes of a few classes, and the drag sample of class indices
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -156,3 +158,83 @@ def test_sample_keeps_the_first_classes_the_cycle_and_what_is_asked(K, start, li
         assert s.tolist() == list(range(K))
     else:
         assert len(s) <= limit + 1 and set(range(limit // 8)) <= set(s.tolist())
+
+
+def reference_orbit_triples(t0):
+    """The orbit loop as first written: exact.next_class per class, no inlining."""
+    seen, seq = {}, []
+    t = exact.sort_desc(*t0)
+    while t not in seen:
+        seen[t] = len(seq)
+        seq.append(t)
+        t = exact.next_class(t)
+    return seq, seen[t]
+
+
+BIG = {**SHAPES, "K16000": lambda: Triangle.from_vertices([(0, 0), (1, 0), (2**-15, 2**-15)]),
+       "tie": lambda: Triangle.from_squared_edges(5, 4, 1)}
+
+
+@pytest.mark.parametrize("name", list(BIG))
+def test_inlined_orbit_loop_equals_next_class(name):
+    t0 = BIG[name]().squared_edges
+    assert orbit_triples(t0) == reference_orbit_triples(t0)
+
+
+def test_lazy_classes_behave_as_the_tuple(tri):
+    orbit = compute_orbit(tri.squared_edges)
+    seq, _ = reference_orbit_triples(tri.squared_edges)
+    full = tuple(TriangleClass(i, t) for i, t in enumerate(seq))
+    cls = orbit.classes
+    assert len(cls) == len(full) and cls[-1] == full[-1] and cls[0] is cls[0]
+    assert cls[1:4] == full[1:4] and cls[::-1] == full[::-1] and list(cls) == list(full)
+    assert cls == full and full == cls and cls == compute_orbit(tri.squared_edges).classes
+    assert hash(cls) == hash(full)
+    assert cls != full[:-1] + (TriangleClass(len(full) - 1, (7, 5, 3)),)
+    with pytest.raises(IndexError):
+        cls[len(full)]
+
+
+@pytest.mark.parametrize("name", ["needle", "K1000", "K16000", "T1"])
+def test_refine_counts_only_the_present_classes(name):
+    from fourtle.core.counts import counts_at
+
+    t = BIG[name]()
+    orbit = compute_orbit(t.squared_edges)
+    for level in (0, 1, 4, 6):
+        mesh = refine(t, level, orbit=orbit)
+        assert mesh.labels.dtype == np.int32 and mesh.n_faces == 4**level
+        assert np.array_equal(np.bincount(mesh.labels, minlength=orbit.K), counts_at(orbit, level))
+
+
+@pytest.mark.parametrize("name", list(BIG))
+def test_bounds_search_the_orbit_as_the_straightforward_loops(name):
+    """The indices and exact decisions of bounds.evaluate, found the way first written."""
+    from fourtle.core.bounds import evaluate
+
+    orbit = compute_orbit(BIG[name]().squared_edges)
+    t, K, N = orbit.triples, orbit.K, orbit.first_nonobtuse
+    got = evaluate(orbit)
+    s_alpha = [x[0] + x[1] - x[2] for x in t]
+    s_beta = [x[0] + x[2] - x[1] for x in t]
+    i_max = min(range(K), key=s_alpha.__getitem__)
+    i_min = max(range(K), key=s_alpha.__getitem__)
+    assert got["alpha_max_lower"].note == f"α_MAX is the smallest angle of t_{i_max}"
+    assert got["alpha_min_half"].note == f"α_min is the smallest angle of t_{i_min}"
+    fail = next((i for i in range(N) if s_beta[i + 1] >= s_beta[i]), None)
+    assert got["beta_increasing"].holds == (fail is None)
+    assert got["beta_increasing"].observed == ("increasing" if fail is None else f"β_{fail + 1} ≤ β_{fail}")
+    obtuse_idx = [i for i in range(N + 1) if exact.is_obtuse(t[i])]
+    c = t[0][2]
+    assert got["beta_upper"].holds == all(s_beta[i] >= 2 * c for i in obtuse_idx)
+    i_b = min(obtuse_idx, key=s_beta.__getitem__) if obtuse_idx else 0
+    assert got["beta_upper"].observed == pytest.approx(math.degrees(orbit.classes[i_b].angles[1]), abs=0)
+
+
+@pytest.mark.parametrize("name", ["T1", "needle", "K1000", "K16000", "right", "acute"])
+def test_counts_table_rows_equal_the_closed_form(name):
+    from fourtle.core.counts import counts_at, counts_table
+
+    orbit = compute_orbit(BIG[name]().squared_edges)
+    for m, row in enumerate(counts_table(orbit, 12)):
+        assert row == counts_at(orbit, m)[: min(m + 1, orbit.K)]

@@ -247,7 +247,7 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     # angle a smaller a + c − b (exact.compare_smallest_angles / compare_middle_angles, for all K at once)
     s_alpha = [x[0] + x[1] - x[2] for x in t]
     s_beta = [x[0] + x[2] - x[1] for x in t]
-    i_max = min(range(K), key=s_alpha.__getitem__)  # the first largest smallest angle
+    i_max = s_alpha.index(min(s_alpha))  # the first largest smallest angle
     amax = cls[i_max].angles[2]
     s_max = t[i_max][0] + t[i_max][1] - t[i_max][2]
     # sin α₀ / (sin γ₀ sin β₀) = 2c/√D: formed from the integers, so no product of small sines
@@ -265,7 +265,7 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
               "t₀ obtuse and sin α₀ / sin γ₀ ≤ sin β₀", obtuse0 and 4 * c * c <= D, "deg"))
 
     # alpha_min, the smallest angle of the whole orbit, found exactly
-    i_min = max(range(K), key=s_alpha.__getitem__)  # the first smallest smallest angle
+    i_min = s_alpha.index(max(s_alpha))  # the first smallest smallest angle
     amin = cls[i_min].angles[2]
     add(Bound("alpha_min_half", "Rosenberg–Stenger", "α₀/2 ≤ α_min", "Rosenberg–Stenger (1975)",
               _deg(a0 / 2), _deg(amin), exact.compare_half_smallest(t0, t[i_min]) <= 0, "none stated", True,
@@ -281,17 +281,18 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
 
     # Corollary 14: beta_0 < … < beta_N, decided exactly
     hyp14 = obtuse0 and c < b
-    fail = next((i for i in range(N) if s_beta[i + 1] >= s_beta[i]), None)
+    fail = next((i for i, (x, y) in enumerate(zip(s_beta[:N], s_beta[1:N + 1])) if y >= x), None)
     add(Bound("beta_increasing", "β increasing", "β₀ < β₁ < … < β_N", "Cor 14", f"increasing to N = {N}",
               "increasing" if fail is None else f"β_{fail + 1} ≤ β_{fail}", fail is None,
               "α₀ < β₀ < π/2 < γ₀", hyp14))
 
     # eq. (10), Corollary 15: tan(bound) = √D/(2c), tan β_i = √D/(a_i + c_i - b_i)
-    obtuse_idx = [i for i in range(N + 1) if exact.is_obtuse(t[i])]
+    obtuse_idx = [i for i, (x, y, z) in enumerate(t[:N + 1]) if x > y + z]  # exact.is_obtuse, inlined
     i_b = min(obtuse_idx, key=s_beta.__getitem__) if obtuse_idx else 0  # the first largest β
     bmax = cls[i_b].angles[1]
     bu = math.atan(exact.sqrt_ratio(D, 4 * c * c))  # sin β₀ sin γ₀ / sin α₀ = √D/(2c)
-    holds = all(s_beta[i] >= 2 * c for i in obtuse_idx)
+    c2 = 2 * c
+    holds = all(s_beta[i] >= c2 for i in obtuse_idx)
     add(Bound("beta_upper", "β upper bound", "β_i ≤ arctan(sin β₀ sin γ₀ / sin α₀) for obtuse t_i",
               "eq. (10), Cor 15", _deg(bu), _deg(bmax), holds, "α₀ < β₀ < π/2 < γ₀", hyp14, "deg",
               f"β_MAX over the obtuse t_0 … t_{N - 1}: β of t_{i_b}"))

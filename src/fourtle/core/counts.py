@@ -29,19 +29,21 @@ def _binomials(n: int, count: int) -> list[int]:
 
 
 def _levels(orbit: Orbit, level: int):
-    """Yield the full count vector of levels ``0 … level``.
+    """Yield the count vector of levels ``0 … level``: classes ``0 … min(level, K-1)``, the
+    only ones present up to ``level`` (the others count 0).
 
     Each class-``j`` triangle gives 2 of class ``j`` and 2 of class ``next(j)``; only classes
     ``0 … m-1`` can be non-zero before step ``m``, which keeps long orbits cheap.
     """
     level = require_level(level)
     K = orbit.K
-    nxt = [orbit.next_index(j) for j in range(K)]
-    c = [0] * K
+    W = min(level + 1, K)  # next(j) <= j + 1, or the cycle start when j = K - 1
+    nxt = [orbit.next_index(j) for j in range(W)]
+    c = [0] * W
     c[0] = 1
     yield c
     for m in range(1, level + 1):
-        out = [0] * K
+        out = [0] * W
         for j in range(min(m, K)):
             n = c[j]
             if n:

@@ -124,7 +124,10 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
     P = np.array([grid_id[p0]], grid.dtype)
     Q = np.array([grid_id[q0]], grid.dtype)
     X = np.array([grid_id[x0]], grid.dtype)
-    counts = [1] + [0] * (orbit.K - 1)
+    # a level-m face is of a class < min(m + 1, K) (next_index(j) <= j + 1): count only those,
+    # not all K (a needle has 20 000 classes, a level-6 mesh 7 of them)
+    nk = min(level + 1, orbit.K)
+    counts = [1] + [0] * (nk - 1)
     if level == 0:
         faces = grid.lut[np.stack([P, Q, X], axis=1)]
         return Mesh(_points(triangle, grid), faces, np.zeros(1, np.int32), 0)
@@ -135,7 +138,7 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
     for m in range(level):
         last = m == level - 1
         present = range(min(m + 1, orbit.K))
-        new = [0] * orbit.K
+        new = [0] * nk
         for j in present:
             new[j] += 2 * counts[j]
             new[orbit.next_index(j)] += 2 * counts[j]
@@ -169,7 +172,7 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
         if not last:
             P, Q, X = cols
         counts = new
-    labels = np.repeat(np.arange(orbit.K, dtype=np.int32), counts)
+    labels = np.repeat(np.arange(nk, dtype=np.int32), counts)
     return Mesh(_points(triangle, grid), faces, labels, level)
 
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import operator
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -49,6 +51,63 @@ class TriangleClass:
         return exact.normalized_apex(self.squared_edges)
 
 
+class ClassSequence(Sequence):
+    """The orbit's classes ``t_0 … t_{K-1}`` as an immutable sequence that makes each
+    :class:`TriangleClass` when it is first read.
+
+    A needle's drag re-analyses 20 000 classes per frame and reads a few of them; building every
+    object was a third of the analysis.  Indexing, slices (tuples), iteration, ``len``, equality
+    (also with a tuple of the same classes) and ``hash`` behave as on the tuple of all classes.
+    """
+
+    __slots__ = ("_triples", "_made")
+
+    def __init__(self, triples):
+        self._triples = tuple(triples)
+        self._made: list = [None] * len(self._triples)
+
+    def __len__(self) -> int:
+        return len(self._triples)
+
+    def _make(self, i: int) -> TriangleClass:
+        c = object.__new__(TriangleClass)
+        # the frozen dataclass's __init__ (object.__setattr__ per field), bypassed: the same fields
+        c.__dict__.update(index=i, squared_edges=self._triples[i])
+        self._made[i] = c
+        return c
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return tuple(self[j] for j in range(*i.indices(len(self._triples))))
+        i = operator.index(i)
+        K = len(self._triples)
+        if i < 0:
+            i += K
+        if not 0 <= i < K:
+            raise IndexError("class index out of range")
+        c = self._made[i]
+        return c if c is not None else self._make(i)
+
+    def __iter__(self):
+        made, make = self._made, self._make
+        for i in range(len(made)):
+            c = made[i]
+            yield c if c is not None else make(i)
+
+    def __eq__(self, other):
+        if isinstance(other, ClassSequence):
+            return self._triples == other._triples  # class i is (i, triples[i])
+        if isinstance(other, tuple):
+            return tuple(self) == other
+        return NotImplemented
+
+    def __hash__(self) -> int:
+        return hash(tuple(self))
+
+    def __repr__(self) -> str:
+        return f"ClassSequence({len(self)} classes)"
+
+
 @dataclass(frozen=True)
 class Orbit:
     """``t_0, t_1 = f(t_0), …`` up to the first repeat.
@@ -61,7 +120,7 @@ class Orbit:
     ending_case : 1, 2 or 3 as in Diagram 2 of the paper (Theorem 3).
     """
 
-    classes: tuple[TriangleClass, ...]
+    classes: Sequence[TriangleClass]  # a tuple, or the lazy ClassSequence of compute_orbit
     cycle_start: int
     first_nonobtuse: int
     ending_case: int
@@ -102,9 +161,10 @@ def orbit_triples(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> t
     seen: dict[exact.Triple, int] = {}
     seq: list[exact.Triple] = []
     t = exact.sort_desc(*t0)
-    f = exact.next_class
+    append = seq.append
+    n = 0
     while t not in seen:
-        if len(seq) >= cap:
+        if n >= cap:
             why = ("the cap set by the library parameter max_classes" if cap == max_classes else
                    "as many as fit in memory with squared edges this long")
             raise OrbitTooLongError(
@@ -112,9 +172,14 @@ def orbit_triples(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> t
                 f"the most fourtle analyses ({why}): it is too close to degenerate to analyse all "
                 "its classes; choose a less flat triangle."
             )
-        seen[t] = len(seq)
-        seq.append(t)
-        t = f(t)
+        seen[t] = n
+        append(t)
+        n += 1
+        # exact.next_class with exact.sort_desc inlined (a needle's orbit is tens of thousands
+        # of steps): t = (a, b, c) is sorted, so sorting (b, c, d) only places d
+        a, b, c = t
+        d = 2 * (b + c) - a
+        t = (b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c)
     return seq, seen[t]
 
 
@@ -136,14 +201,9 @@ def compute_orbit(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> O
         case = 3
     else:  # pragma: no cover - contradicts Theorem 3; surfaced, never hidden
         raise AssertionError(f"orbit of {t0} ends in a cycle of length {cycle_len} at {start}, N={n}")
-    # the frozen dataclass's __init__ (object.__setattr__ per field) is most of the cost of a
-    # 20 000-class orbit; the same two fields, set directly
-    new = object.__new__
-    classes = []
-    for i, t in enumerate(seq):
-        c = new(TriangleClass)
-        c.__dict__.update(index=i, squared_edges=t)
-        classes.append(c)
-    orbit = Orbit(tuple(classes), start, n, case)
-    orbit.cache["triples"] = tuple(seq)
+    # each class object is made when first read (ClassSequence): most readers of a needle's
+    # orbit read its triples and a few classes
+    classes = ClassSequence(seq)
+    orbit = Orbit(classes, start, n, case)
+    orbit.cache["triples"] = classes._triples
     return orbit
