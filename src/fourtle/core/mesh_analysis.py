@@ -21,6 +21,7 @@ import csv
 import io
 import json
 import math
+from bisect import bisect_right
 from collections import Counter
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -103,14 +104,10 @@ def element_triples(points: np.ndarray, triangles: np.ndarray) -> tuple[list, li
     return triples, degenerate
 
 
-def _bin_index(deg: float, edges) -> int:
+def _bin_index(deg: float, edges: list) -> int:
     """Index of the bin ``[edges[i], edges[i+1])`` holding ``deg`` (the last bin closed)."""
-    d = round(deg, 9)
-    n = len(edges) - 1
-    for i in range(n):
-        if d < edges[i + 1]:
-            return max(i, 0)
-    return n - 1
+    i = bisect_right(edges, round(deg, 9)) - 1
+    return min(max(i, 0), len(edges) - 2)
 
 
 @dataclass
@@ -136,7 +133,13 @@ class MeshReport:
     histogram_largest: dict
     fraction_below: dict
     class_counts: dict = field(repr=False)  # triple -> exact count at level m
-    limit_fractions: dict = field(repr=False)  # triple -> Fraction of the mesh in the limit
+    limit_shares: dict = field(repr=False)  # triple -> its share of the mesh in the limit, over 2·n_elements
+
+    @property
+    def limit_fractions(self) -> dict:
+        """Corollary 11 for the whole mesh: triple -> exact fraction of its triangles in the limit."""
+        d = 2 * self.n_elements
+        return {u: Fraction(v, d) for u, v in self.limit_shares.items()}
 
     @property
     def K_max(self) -> int:
@@ -181,7 +184,7 @@ class MeshReport:
             "degrading_elements": self.degrading_elements,
             "histogram": self.histogram,
             "histogram_largest": self.histogram_largest,
-            "limit_classes": len(self.limit_fractions),
+            "limit_classes": len(self.limit_shares),
         }
 
     def to_json(self) -> str:
@@ -253,27 +256,31 @@ def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
     for e, s in enumerate(element_shape.tolist()):
         first_element.setdefault(s, e)
 
-    angle_cache: dict = {}
+    cache: dict = {}  # class triple -> (smallest°, largest°, smallest-angle bin, largest-angle bin)
+    bl, bg = list(bins), list(bins_largest)
 
-    def deg(t):
-        v = angle_cache.get(t)
-        if v is None:
-            v = angle_cache[t] = _deg(t)
-        return v
+    def classes(seq):
+        out = []
+        for t in seq:
+            v = cache.get(t)
+            if v is None:
+                lo, hi = _deg(t)
+                v = cache[t] = (lo, hi, _bin_index(lo, bl), _bin_index(hi, bg))
+            out.append(v)
+        return out
 
     orbits: list[Orbit] = []
     info = []
     ever: set = set()
     counts: dict = {}
-    limit: dict = {}
+    limit: dict = {}  # triple -> numerator over 2n
     n = len(triples)
-    h0 = [0] * (len(bins) - 1)
-    hm = [0] * (len(bins) - 1)
-    hl = [Fraction(0)] * (len(bins) - 1)
-    g0 = [0] * (len(bins_largest) - 1)
-    gm = [0] * (len(bins_largest) - 1)
-    below0 = belowm = 0
-    belowl = Fraction(0)
+    h0 = [0] * (len(bl) - 1)
+    hm = [0] * (len(bl) - 1)
+    hl = [0] * (len(bl) - 1)  # numerators over 2n
+    g0 = [0] * (len(bg) - 1)
+    gm = [0] * (len(bg) - 1)
+    below0 = belowm = belowl = 0
     worst = {"level_0": (math.inf, None), "level_m": (math.inf, None), "limit": (math.inf, None)}
     for s, (t, w) in enumerate(zip(shapes, mult)):
         try:
@@ -283,33 +290,31 @@ def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
         orbits.append(o)
         seq = o.triples
         K, cs = o.K, o.cycle_start
-        key = [p + q - r for p, q, r in seq]  # larger: smaller smallest angle (same area)
-        jmin = max(range(K), key=key.__getitem__)
-        jmax = min(range(K), key=key.__getitem__)
+        ang = classes(seq)
+        key = [p + q - r for p, q, r in seq]  # larger: smaller smallest angle (same area, exact)
+        rk = range(K)
+        jmin = max(rk, key=key.__getitem__)
+        jmax = min(rk, key=key.__getitem__)
         jcyc = max(range(cs, K), key=key.__getitem__)
-        a_now = deg(seq[0])[0]
+        top = min(m, K - 1)  # classes 0 … top are present at level m
+        jm = jmin if top == K - 1 else max(range(top + 1), key=key.__getitem__)
         info.append({
             "K": K, "cycle_start": cs, "ending_case": o.ending_case, "first_nonobtuse": o.first_nonobtuse,
-            "alpha_now_deg": a_now, "alpha_min_deg": deg(seq[jmin])[0], "alpha_max_deg": deg(seq[jmax])[0],
-            "alpha_limit_bulk_deg": deg(seq[jcyc])[0], "alpha_min_class": jmin, "alpha_max_class": jmax,
-            # exact: same area, so compare a + b - c
+            "alpha_now_deg": ang[0][0], "alpha_min_deg": ang[jmin][0], "alpha_max_deg": ang[jmax][0],
+            "alpha_limit_bulk_deg": ang[jcyc][0], "alpha_min_class": jmin, "alpha_max_class": jmax,
             "degrades": key[jmin] > key[0],
             "improves": key[jcyc] < key[0],
         })
         ever.update(seq)
-        # level m: classes 0 … min(m, K-1) are present; the worst of them
-        top = min(m, K - 1)
-        jm = max(range(top + 1), key=key.__getitem__)
         for name, j in (("level_0", 0), ("level_m", jm), ("limit", jmin)):
-            a = deg(seq[j])[0]
-            if a < worst[name][0]:
-                worst[name] = (a, (int(mesh.element_ids[first_element[s]]), j))
-        lo, hi = deg(seq[0])
-        h0[_bin_index(lo, bins)] += w
-        g0[_bin_index(hi, bins_largest)] += w
+            if ang[j][0] < worst[name][0]:
+                worst[name] = (ang[j][0], (s, j))
+        lo, hi, bi, bj = ang[0]
+        h0[bi] += w
+        g0[bj] += w
         if lo < thr:
             below0 += w
-        cm = counts_at(o, m)
+        cm = counts_at(o, m) if m else (1,)
         for j in range(top + 1):
             c = cm[j]
             if not c:
@@ -317,19 +322,23 @@ def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
             c *= w
             u = seq[j]
             counts[u] = counts.get(u, 0) + c
-            lo, hi = deg(u)
-            hm[_bin_index(lo, bins)] += c
-            gm[_bin_index(hi, bins_largest)] += c
+            lo, hi, bi, bj = ang[j]
+            hm[bi] += c
+            gm[bj] += c
             if lo < thr:
                 belowm += c
-        share = Fraction(w, n) if K - cs == 1 else Fraction(w, 2 * n)  # Corollary 11
+        share = 2 * w if K - cs == 1 else w  # Corollary 11: all of it, or half each, over 2n
         for j in range(cs, K):
             u = seq[j]
             limit[u] = limit.get(u, 0) + share
-            lo = deg(u)[0]
-            hl[_bin_index(lo, bins)] += share
-            if lo < thr:
+            hl[ang[j][2]] += share
+            if ang[j][0] < thr:
                 belowl += share
+    for k, v in worst.items():  # the element first holding that shape, by its number in the file
+        s, j = v[1]
+        worst[k] = (v[0], (int(mesh.element_ids[first_element[s]]), j))
+    hl = [Fraction(v, 2 * n) for v in hl]
+    belowl = Fraction(belowl, 2 * n)
     total = n * 4**m
     hist = {"edges_deg": list(bins), "level_0": h0, "level_m": hm,
             "limit_fraction": [float(x) for x in hl],
@@ -344,5 +353,5 @@ def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
         worst_where={k: {"element": v[1][0], "class": v[1][1]} for k, v in worst.items()},
         histogram=hist, histogram_largest=hist_l,
         fraction_below={"level_0": Fraction(below0, n), "level_m": Fraction(belowm, total), "limit": belowl},
-        class_counts=counts, limit_fractions=limit,
+        class_counts=counts, limit_shares=limit,
     )
