@@ -65,7 +65,7 @@ def test_other_cells_are_reported_and_ignored(tmp_path):
     m = read_mesh(write(tmp_path / "mix.vtu", p3, [("triangle", tri[:4]), ("quad", [[3, 4, 7, 6]]),
                                                     ("line", [[0, 1], [1, 2]])]))
     assert m.n_elements == 4
-    assert m.notes == ["ignored 1 quad, 2 line cells: fourtle analyses the triangles",
+    assert m.notes == ["ignored 1 quad cell, 2 line cells: fourtle analyses the triangles",
                        "1 point is on ignored cells only"]
 
 

@@ -161,11 +161,11 @@ def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
             other[cb.type] = other.get(cb.type, 0) + len(cb.data)
             if cb.type != "vertex":  # a Gmsh geometry point is no element: its node must be on one
                 other_cells.append(cb.data)
-    kinds = ", ".join(f"{grouped(n)} {t}" for t, n in other.items())
+    kinds = ", ".join(f"{grouped(n)} {t} {'cell' if n == 1 else 'cells'}" for t, n in other.items())
     if not blocks or sum(len(b) for b in blocks) == 0:
-        held = f" (it holds {kinds} cells)" if other else ""
+        held = f" (it holds {kinds})" if other else ""
         raise MeshError(f"{p} holds no triangles{held}; fourtle analyses triangulations.")
-    notes = [f"ignored {kinds} cells: fourtle analyses the triangles"] if other else []
+    notes = [f"ignored {kinds}: fourtle analyses the triangles"] if other else []
     tri = np.concatenate(blocks) if len(blocks) > 1 else blocks[0]
     points = np.asarray(m.points)
     return from_arrays(points, tri, skip_degenerate=skip_degenerate, path=str(p), notes=notes,
