@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import itertools
 
+import numpy as np
 import pytest
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from fourtle import Triangle, preset
 from fourtle.gui import document as document_mod
+from fourtle.gui import style
 from fourtle.gui.document import SHAPE, Document, cap_message
 from fourtle.gui.views import evolution_view, sequence_panel, shape_editor, strip_view
 from fourtle.gui.views.evolution_view import EvolutionView
@@ -79,6 +81,17 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
         n_evo = len(window.evolution_view.points.data)
         assert 0 < n_evo <= evolution_view.DRAG_POINTS + 1 < a.K
         assert 0 < len(ed.points.data) <= shape_editor.DRAG_POINTS + 1
+        # the drawn points are the current classes where they are now (moved in place when the
+        # sample is unchanged), in their class colours, one brush object per colour
+        ev = window.evolution_view
+        idx = ev.points.data["data"].astype(int)
+        assert np.allclose(np.c_[ev.points.data["x"], ev.points.data["y"]], a.apexes_at(idx), rtol=0, atol=1e-12)
+        sidx = ed.points.data["data"].astype(int)
+        assert np.allclose(np.c_[ed.points.data["x"], ed.points.data["y"]], a.log_apexes_at(sidx), rtol=0, atol=1e-12)
+        for item, ids in ((ev.points, idx), (ed.points, sidx)):
+            brushes = list(item.data["brush"])
+            assert [b.color().rgba() for b in brushes] == [style.class_color(j).rgba() for j in ids.tolist()]
+            assert len({id(b) for b in brushes}) == len({b.color().rgba() for b in brushes})
         assert window.sequence_panel.model.rowCount() == a.K  # the table has every row, lazily
         assert len(window.sequence_panel.curves["γ"].xData) <= sequence_panel.DRAG_POINTS + 1
     assert len(seen_K | {K0}) > 1  # the drag went through shapes of different K

@@ -67,6 +67,7 @@ class EvolutionView(QtWidgets.QWidget):
         self._z = np.zeros((0, 2))
         self._idx = np.zeros(0, np.intp)
         self._brushes: list = []
+        self._brush_by_colour: dict = {}
         self._degraded = False
         self.caption = Caption(2)
         self.caption.setObjectName("evolutionCaption")
@@ -90,9 +91,20 @@ class EvolutionView(QtWidgets.QWidget):
         self._on_changed(document.analysis)
 
     def _brush(self, j: int):
-        while len(self._brushes) <= j:
-            self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
-        return self._brushes[j]
+        # one brush object per colour, not per class: the scatter's symbol atlas keys its
+        # symbols by brush object, and a needle's 20 000 classes share ~260 colours (a drag's
+        # changing sample rendered and re-packed dozens of new symbols a frame)
+        brushes = self._brushes
+        if len(brushes) <= j:
+            by_colour = self._brush_by_colour
+            for i in range(len(brushes), j + 1):
+                col = style.class_color(i)
+                key = col.rgba()
+                b = by_colour.get(key)
+                if b is None:
+                    b = by_colour[key] = pg.mkBrush(col)
+                brushes.append(b)
+        return brushes[j]
 
     def _tip(self, x, y, data):
         c = self.doc.analysis.classes[int(data)]

@@ -25,7 +25,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, DoubleClickFits, set_text
+from ..items import Caption, DoubleClickFits, move_points, set_text
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -169,6 +169,8 @@ class ShapeEditor(QtWidgets.QWidget):
         self._pts = np.zeros((0, 2))
         self._idx = np.zeros(0, np.intp)
         self._brushes: list = []
+        self._brush_by_colour: dict = {}
+        self._drawn_idx = None  # the class indices of the drawn points
         self._one_brush = pg.mkBrush(style.OBTUSE)
         self._degraded = False
         self._own_change = False
@@ -214,8 +216,12 @@ class ShapeEditor(QtWidgets.QWidget):
         self.path.setData(pts[:, 0], pts[:, 1])
         # the same brush objects from one frame to the next: the scatter renders one symbol per
         # new brush, and a drag through a needle would render hundreds a frame
-        colors = [self._brush(j) for j in self._idx.tolist()] if len(pts) <= 2000 else self._one_brush
-        self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=self._idx)
+        # the same classes as drawn last (a drag through a steady K): only their places change
+        same = self._drawn_idx is not None and np.array_equal(self._idx, self._drawn_idx)
+        if not same or not move_points(self.points, pts[:, 0], pts[:, 1]):
+            colors = [self._brush(j) for j in self._idx.tolist()] if len(pts) <= 2000 else self._one_brush
+            self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=self._idx)
+        self._drawn_idx = self._idx
         self.handle.setData([pts[0, 0]], [pts[0, 1]])
         self._draw_selection()
         self._caption(a, live)
@@ -231,9 +237,20 @@ class ShapeEditor(QtWidgets.QWidget):
         set_text(self.caption, text)
 
     def _brush(self, j: int):
-        while len(self._brushes) <= j:
-            self._brushes.append(pg.mkBrush(style.class_color(len(self._brushes))))
-        return self._brushes[j]
+        # one brush object per colour, not per class: the scatter's symbol atlas keys its
+        # symbols by brush object, and a needle's 20 000 classes share ~260 colours (a drag's
+        # changing sample rendered and re-packed dozens of new symbols a frame)
+        brushes = self._brushes
+        if len(brushes) <= j:
+            by_colour = self._brush_by_colour
+            for i in range(len(brushes), j + 1):
+                col = style.class_color(i)
+                key = col.rgba()
+                b = by_colour.get(key)
+                if b is None:
+                    b = by_colour[key] = pg.mkBrush(col)
+                brushes.append(b)
+        return brushes[j]
 
     def _on_preview(self, preview) -> None:
         """A drag to where no triangle can be analysed (degenerate, or too many classes): say
