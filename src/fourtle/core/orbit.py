@@ -161,9 +161,9 @@ def orbit_triples(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> t
     seen: dict[exact.Triple, int] = {}
     seq: list[exact.Triple] = []
     t = exact.sort_desc(*t0)
-    append = seq.append
+    append, first_index = seq.append, seen.setdefault  # one hash of t per class, not two
     n = 0
-    while t not in seen:
+    while (j := first_index(t, n)) == n:  # t is new
         if n >= cap:
             why = ("the cap set by the library parameter max_classes" if cap == max_classes else
                    "as many as fit in memory with squared edges this long")
@@ -172,7 +172,6 @@ def orbit_triples(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> t
                 f"the most fourtle analyses ({why}): it is too close to degenerate to analyse all "
                 "its classes; choose a less flat triangle."
             )
-        seen[t] = n
         append(t)
         n += 1
         # exact.next_class with exact.sort_desc inlined (a needle's orbit is tens of thousands
@@ -180,7 +179,7 @@ def orbit_triples(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> t
         a, b, c = t
         d = 2 * (b + c) - a
         t = (b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c)
-    return seq, seen[t]
+    return seq, j
 
 
 def compute_orbit(t0: exact.Triple, max_classes: int = DEFAULT_MAX_CLASSES) -> Orbit:
