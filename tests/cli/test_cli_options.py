@@ -62,5 +62,9 @@ def test_readme_defaults_and_ranges_match_the_code():
     row = next(ln for ln in CLI_SECTION.splitlines() if ln.startswith("| `--samples N`"))
     assert f"1 to {audit.MAX_SAMPLES:,}" in row and "(default 10,000)" in row and "(default 100,000)" in row
     assert "go to\nstderr" in CLI_SECTION or "go to stderr" in CLI_SECTION.replace("\n", " ")
+    from fourtle.commands.mesh_report import DEFAULT_THRESHOLD_DEG as threshold
+
+    row = next(ln for ln in CLI_SECTION.splitlines() if ln.startswith("| `--mesh FILE`"))
+    assert f"(default {threshold:g})" in row
     for text in re.findall(r"default (\d[\d,]*)", CLI_SECTION):
-        assert int(text.replace(",", "")) in {6, 60, 10_000, 0, 100_000}, text
+        assert int(text.replace(",", "")) in {6, 60, 10_000, 0, 100_000, threshold}, text

@@ -13,13 +13,16 @@ from ..core.errors import InvalidInputError
 from ._common import level_from_args, number, plural
 
 MESH_TABLES = ("elements", "shapes", "histogram")
+#: the smallest angle (degrees) below which a triangle counts as poor in the report
+DEFAULT_THRESHOLD_DEG = 20.0
 
 
 def add_mesh_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--skip-degenerate", action="store_true",
                    help="with --mesh: leave degenerate elements out (and say which) instead of refusing the mesh")
     p.add_argument("--threshold", type=number, default=None, metavar="DEG",
-                   help="with --mesh: the fraction of triangles whose smallest angle is below DEG degrees (default 20)")
+                   help="with --mesh: the fraction of triangles whose smallest angle is below DEG degrees "
+                        f"(default {DEFAULT_THRESHOLD_DEG:g})")
 
 
 def check_mesh_options(args: argparse.Namespace) -> bool:
@@ -45,7 +48,7 @@ def run_mesh(args: argparse.Namespace) -> int:
     from ..io.mesh_read import read_mesh
 
     level = check_level(level_from_args(args), "--level", MAX_MESH_LEVEL)
-    thr = 20.0 if args.threshold is None else args.threshold
+    thr = DEFAULT_THRESHOLD_DEG if args.threshold is None else args.threshold
     mesh = read_mesh(args.mesh, skip_degenerate=args.skip_degenerate)
     report = analyze_mesh(mesh, level, threshold_deg=thr)
     if args.json:
