@@ -76,6 +76,12 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
         assert f"first {strip_view.DRAG_TRIANGLES} of K = {a.K}, outlined, while dragging" in texts["strip"]
         assert len(window.strip_view._verts) == strip_view.DRAG_TRIANGLES
         assert window.strip_view._obtuse_item.brush().style() == QtCore.Qt.BrushStyle.NoBrush  # outlined
+        # φ₀ ≈ K ticks on cos β₀: one in k during the drag, and the caption says which k
+        sv = window.strip_view
+        n_ticks = sum(len(it.xData) // 2 for it in sv._ticks._items if it.isVisible())
+        phi0 = sv._strip.runs[0].phi
+        assert n_ticks <= len(sv._strip.runs) * (strip_view.DRAG_TICKS + 2) < phi0
+        assert f"1 tick in {sv._tick_step}" in texts["strip"] and sv._tick_step > 1
         assert "While dragging" in texts["evolution"] and "While dragging" in texts["shape"]
         assert "While dragging" in texts["sequence"]
         n_evo = len(window.evolution_view.points.data)
@@ -104,6 +110,8 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
     assert all("dragging" not in t for t in texts.values()), texts
     assert window.strip_view._obtuse_item.brush().style() == QtCore.Qt.BrushStyle.SolidPattern  # filled again
     assert len(window.strip_view._verts) == min(a.K, 2000)
+    n_ticks = sum(len(it.xData) // 2 for it in window.strip_view._ticks._items if it.isVisible())
+    assert n_ticks == sum(int(r.phi + 1e-12) + 2 for r in window.strip_view._strip.runs)  # all, and the end
     assert len(window.evolution_view.points.data) == a.K and len(ed.points.data) == a.K
     assert len(window.sequence_panel.curves["γ"].xData) == a.K
 

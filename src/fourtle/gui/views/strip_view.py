@@ -17,6 +17,8 @@ LINE_WIDTH, DRAG_LINE_WIDTH = 1.2, 1.0
 #: Triangles drawn while a vertex is dragged (the first ones of the strip; all, up to the
 #: strip's 2 000, when the drag ends): a needle's strip is thousands of chained triangles.
 DRAG_TRIANGLES = 50
+#: Most ticks on the segment cos β of one run while a vertex is dragged (every k-th of them)
+DRAG_TICKS = 400
 
 
 def _triangles_path(tris) -> QtGui.QPainterPath:
@@ -90,6 +92,7 @@ class StripView(QtWidgets.QWidget):
         for pool in self._pools:
             pool.begin()
         labels: list = []
+        self._tick_step = 1
         for r, run in enumerate(strip.runs):
             self._draw_run(r, run, self._verts[run.first:run.last + 1], labels)
         # chained triangles share vertices and their centroids crowd: label only the first,
@@ -112,8 +115,10 @@ class StripView(QtWidgets.QWidget):
         more = f"; the pattern turns {len(strip.runs) - 1}× (new lines r, s)" if len(strip.runs) > 1 else ""
         shown = "" if len(tris) == a.K else f" (first {len(tris)} of K = {a.K})"
         if live:
-            shown = (f" (first {len(tris)} of K = {a.K}, outlined, while dragging; up to {min(a.K, 2000)} "
-                     "filled when the drag ends)")
+            ticks = "" if self._tick_step == 1 else f", 1 tick in {self._tick_step}"
+            after = "when the drag ends" if self._tick_step == 1 else "after it"
+            shown = (f" (first {len(tris)} of K = {a.K}, outlined, while dragging{ticks}; up to "
+                     f"{min(a.K, 2000)} filled {after})")
         set_text(self.caption,
                  f"<span style='color:{style.OBTUSE}'>■</span> obtuse &nbsp;"
                  f"<span style='color:{style.NONOBTUSE}'>■</span> non-obtuse &nbsp;·&nbsp; "
@@ -138,7 +143,14 @@ class StripView(QtWidgets.QWidget):
             at = o + n * off + d * (t1 + 0.5 * ext)
             labels.append((at[0], at[1], f"{name}{'' if r == 0 else str(r + 1)}", colour, True, 10.0))
         # the segment cos β on r, cut into pieces of the shortest edge (Lemma 6)
-        k = np.arange(int(np.floor(run.phi + 1e-12)) + 1)
+        n_ticks = int(np.floor(run.phi + 1e-12)) + 1
+        step = 1
+        if self._outlines_only and n_ticks > DRAG_TICKS:
+            # a needle's φ₀ is about K: 20 000 ticks, tens to a pixel, were most of this view's
+            # paint; during the drag every step-th (the caption says so)
+            step = -(-n_ticks // DRAG_TICKS)
+            self._tick_step = max(self._tick_step, step)
+        k = np.arange(0, n_ticks, step)
         ticks = o + np.outer(k * run.base, d)
         end = o + d * run.projection
         seg = self._lines.take()
