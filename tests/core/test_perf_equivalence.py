@@ -238,3 +238,27 @@ def test_counts_table_rows_equal_the_closed_form(name):
     orbit = compute_orbit(BIG[name]().squared_edges)
     for m, row in enumerate(counts_table(orbit, 12)):
         assert row == counts_at(orbit, m)[: min(m + 1, orbit.K)]
+
+
+@pytest.mark.parametrize("name", ["T1", "needle", "K1000", "acute", "turning"])
+def test_equal_topology_keys_mean_equal_faces_and_affine_points(name):
+    from fourtle.core.mesh import grid_coordinates, topology_key
+
+    t = BIG[name]()
+    v = np.asarray(t.vertices, float)
+    keys = set()
+    for level in (0, 3, 6):
+        st = grid_coordinates(level)
+        base = refine(t, level)
+        for f in (1.0, 1.0005, 1.002, 0.999, 1.3):
+            moved = Triangle.from_vertices([tuple(v[0]), tuple(v[1]), (v[2, 0] * f, v[2, 1])])
+            orbit = compute_orbit(moved.squared_edges)
+            m = refine(moved, level, orbit=orbit)
+            w = np.asarray(moved.vertices, float)
+            affine = w[0] + st[:, :1] * (w[1] - w[0]) + st[:, 1:] * (w[2] - w[0])
+            assert np.allclose(m.points, affine, rtol=0, atol=1e-12 * np.abs(w).max())
+            key = topology_key(moved, orbit, level)
+            keys.add(key)
+            if key == topology_key(t, compute_orbit(t.squared_edges), level):
+                assert np.array_equal(m.faces, base.faces) and np.array_equal(m.labels, base.labels)
+    assert len(keys) >= 3  # the levels differ at least

@@ -183,3 +183,32 @@ def test_labels_never_overlap_at_600x400(qtbot, name, view_cls):
         else:
             must = {"t0"} | ({f"t{sel}"} if 0 <= sel < len(view._verts) else set())
         assert must <= set(texts), (name, sel, texts)
+
+
+def _pixels(widget):
+    img = widget.grab().toImage().convertToFormat(QtGui.QImage.Format.Format_RGBA8888)
+    return np.frombuffer(img.constBits(), np.uint8).reshape(img.height(), img.width(), 4).astype(int)
+
+
+def test_a_drag_moves_the_mesh_paths_by_the_affine_map_and_draws_the_same_picture(qtbot, window):
+    doc, ed, mv = window.doc, window.shape_editor, window.mesh_view
+    doc.set_shape((0.3, 0.45))
+    ed.fit()
+    qtbot.wait(1)
+    vp = ed.plot.viewport()
+    start = handle_pixel(ed)
+    mouse(vp, QtCore.QEvent.Type.MouseButtonPress, start, L)
+    for d in (2, 4, 8, 10, 12):
+        mouse(vp, QtCore.QEvent.Type.MouseMove, start + QtCore.QPoint(d, 0), L)
+        qtbot.wait(1)
+    assert doc.dragging and mv.mode == "vector"
+    assert mv.item._transform is not None  # paths on the grid coordinates, moved by a transform
+    live = _pixels(mv.plot)
+    mouse(vp, QtCore.QEvent.Type.MouseButtonRelease, start + QtCore.QPoint(12, 0), QtCore.Qt.MouseButton.NoButton)
+    qtbot.wait(1)
+    assert not doc.dragging and mv.item._transform is None  # the exact paths again
+    assert sum(p.elementCount() for _, p in mv.item._paths) == 4 * 4**doc.level
+    exact_px = _pixels(mv.plot)
+    assert live.shape == exact_px.shape
+    differ = (np.abs(live - exact_px).max(-1) > 24).mean()
+    assert differ < 0.002, differ

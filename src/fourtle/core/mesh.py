@@ -221,3 +221,22 @@ def _points(triangle: Triangle, grid: _Grid) -> np.ndarray:
         np.multiply(w0, v[0, k], out=tmp)
         col += tmp
     return pts
+
+
+def grid_coordinates(level: int) -> np.ndarray:
+    """``(P, 2)`` coordinates ``(s, t)`` of the level's grid points, in the order of
+    :func:`refine`'s points: point ``i`` of a triangle ``v0, v1, v2`` is
+    ``(1 - s - t)·v0 + s·v1 + t·v2``, so one affine map takes these to any triangle's points."""
+    g = _grid(limits.check_level(level, "The mesh level", limits.MAX_MESH_LEVEL))
+    return np.column_stack([g.s, g.t])
+
+
+def topology_key(triangle: Triangle, orbit: Orbit, level: int) -> tuple:
+    """What the faces and labels of ``refine(triangle, level, orbit=orbit)`` depend on: two
+    triangles with equal keys have equal faces and labels (their points differ by an affine map,
+    see :func:`grid_coordinates`).  A drag moves a vertex a little: the key mostly stays."""
+    level = int(level)
+    nk = min(level + 1, orbit.K)
+    ra, rb = child_roles(orbit, min(level, orbit.K))
+    return (level, triangle.roles(), ra.tobytes(), rb.tobytes(),
+            tuple(orbit.next_index(j) for j in range(nk)))

@@ -24,7 +24,7 @@ import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ...core.errors import FourtleError
-from ...core.mesh import Mesh, refine
+from ...core.mesh import Mesh, grid_coordinates, refine, topology_key
 from ...core.raster import MAX_ID_LEVEL, locate, outline_level
 from .. import style
 from ..document import MAX_LEVEL, Document
@@ -81,31 +81,46 @@ class MeshItem(pg.GraphicsObject):
         self._outlines = QtGui.QPainterPath()
         self._rect = QtCore.QRectF()
         self._selected = -1
+        self._transform: QtGui.QTransform | None = None
 
     def set_mesh(self, mesh: Mesh | None, colours: dict[int, QtGui.QColor] | None = None,
-                 outlines: Mesh | None = None) -> None:
+                 outlines: Mesh | None = None, unit: tuple | None = None,
+                 transform: QtGui.QTransform | None = None) -> None:
+        """Draw ``mesh`` (faces by class) and the faces of ``outlines``.
+
+        With ``unit = (points, outline_points)`` the paths are built on those points instead (the
+        grid coordinates of :func:`.mesh.grid_coordinates`) and painted through ``transform``,
+        which maps them onto the triangle: a drag then moves the paths with :meth:`set_transform`
+        while the faces stay the same (:func:`.mesh.topology_key`).
+        """
         self.prepareGeometryChange()
         self._paths = []
         self._colours = colours or {}
         self._outlines = QtGui.QPainterPath()
+        self._transform = transform if unit is not None else None
         if mesh is None:
             self._rect = QtCore.QRectF()
             self.update()
             return
+        pts, opts = unit if unit is not None else (mesh.points, None if outlines is None else outlines.points)
         labels = mesh.labels
         # refine() keeps faces grouped by class; the boundaries are where the label changes
         cuts = np.flatnonzero(np.diff(labels)) + 1
         starts = np.concatenate([[0], cuts])
         ends = np.concatenate([cuts, [labels.size]])
         for s, e in zip(starts, ends):
-            self._paths.append((int(labels[s]), _faces_path(mesh.points, mesh.faces[s:e])))
+            self._paths.append((int(labels[s]), _faces_path(pts, mesh.faces[s:e])))
         if outlines is not None:
-            self._outlines = _faces_path(outlines.points, outlines.faces)
-        pts = mesh.points
-        lo, hi = pts.min(0), pts.max(0)
-        with np.errstate(all="ignore"):  # near the float limits a width overflows: clamp it
-            wh = np.minimum(hi - lo, 1e300)
-        self._rect = QtCore.QRectF(lo[0], lo[1], wh[0], wh[1])
+            self._outlines = _faces_path(opts, outlines.faces)
+        self._rect = _points_rect(mesh.points)
+        self.update()
+
+    def set_transform(self, transform: QtGui.QTransform, points: np.ndarray) -> None:
+        """Move the paths built on unit points (see :meth:`set_mesh`) onto another triangle,
+        ``points`` its vertices (the bounding box)."""
+        self.prepareGeometryChange()
+        self._transform = transform
+        self._rect = _points_rect(points)
         self.update()
 
     def set_colours(self, colours: dict[int, QtGui.QColor]) -> None:
@@ -131,6 +146,17 @@ class MeshItem(pg.GraphicsObject):
         return p
 
     def paint(self, p: QtGui.QPainter, *_):
+        if self._transform is not None:
+            p.save()
+            p.setTransform(self._transform, True)
+            try:
+                self._paint(p)
+            finally:
+                p.restore()
+        else:
+            self._paint(p)
+
+    def _paint(self, p: QtGui.QPainter) -> None:
         fade = any(j == self._selected for j, _ in self._paths)
         p.setPen(QtGui.QPen(QtCore.Qt.PenStyle.NoPen))
         for j, path in self._paths:
@@ -143,6 +169,25 @@ class MeshItem(pg.GraphicsObject):
             p.setBrush(QtCore.Qt.BrushStyle.NoBrush)
             p.setPen(pg.mkPen(*_OUTLINE_RGBA[:3], 150, width=1, cosmetic=True))
             p.drawPath(self._outlines)
+
+
+def _points_rect(pts: np.ndarray) -> QtCore.QRectF:
+    pts = np.asarray(pts, np.float64)
+    lo, hi = pts.min(0), pts.max(0)
+    with np.errstate(all="ignore"):  # near the float limits a width overflows: clamp it
+        wh = np.minimum(hi - lo, 1e300)
+    return QtCore.QRectF(lo[0], lo[1], wh[0], wh[1])
+
+
+def _unit_transform(vertices) -> QtGui.QTransform | None:
+    """The affine map of grid coordinates ``(s, t)`` onto the triangle (``v0 + s·(v1 − v0) +
+    t·(v2 − v0)``), or None where its terms overflow (coordinates near ±1e308)."""
+    v = np.asarray(vertices, np.float64)
+    with np.errstate(all="ignore"):
+        e1, e2 = v[1] - v[0], v[2] - v[0]
+    if not (np.isfinite(e1).all() and np.isfinite(e2).all()):
+        return None
+    return QtGui.QTransform(e1[0], e1[1], e2[0], e2[1], v[0, 0], v[0, 1])
 
 
 def _faces_path(points: np.ndarray, faces: np.ndarray) -> QtGui.QPainterPath:
@@ -281,6 +326,7 @@ class MeshView(QtWidgets.QWidget):
         self._ratio = None
         self._ratio_stale = False
         self._mesh_cache: tuple | None = None
+        self._live_key: tuple | None = None  # what the paths moved by a transform during a drag show
         self._image_key = None
         self._user_zoom = False
         self._framing = False
@@ -607,18 +653,35 @@ class MeshView(QtWidgets.QWidget):
             self.render_scale = 1.0
             self.image.setVisible(False)
             self._image_key = None
-            mesh = self.mesh
-            lines = refine(a.triangle, self.outline_level, orbit=a.orbit) if self.outline_level else None
             colours = {j: QtGui.QColor(*map(int, rgba[j])) for j in range(n)}
-            key = (a.triangle, level, self.outline_level, self.colour_by)
-            if getattr(self, "_vector_key", None) != key:
-                self.item.set_mesh(mesh, colours, lines)
-                self._vector_key = key
+            ol = self.outline_level
+            transform = _unit_transform(a.triangle.vertices) if self.doc.dragging and not self._picture else None
+            if transform is not None:
+                # a drag: the faces mostly stay (same topology key), the paths built once on the
+                # grid coordinates are moved by the triangle's affine map (identical pictures:
+                # refine's points are that map of the grid, see core.mesh.grid_coordinates)
+                live_key = (topology_key(a.triangle, a.orbit, level), ol, self.colour_by)
+                if self._live_key != live_key:
+                    lines = refine(a.triangle, ol, orbit=a.orbit) if ol else None
+                    unit = (grid_coordinates(level), grid_coordinates(ol) if ol else None)
+                    self.item.set_mesh(self.mesh, colours, lines, unit=unit, transform=transform)
+                    self._live_key = live_key
+                else:
+                    self.item.set_transform(transform, np.asarray(a.triangle.vertices, np.float64))
+                    self.item.set_colours(colours)
+                self._vector_key = None  # the exact paths once the drag ends
+            else:
+                self._live_key = None
+                key = (a.triangle, level, ol, self.colour_by)
+                if getattr(self, "_vector_key", None) != key:
+                    lines = refine(a.triangle, ol, orbit=a.orbit) if ol else None
+                    self.item.set_mesh(self.mesh, colours, lines)
+                    self._vector_key = key
             self.item.set_selected(self.doc.selected if self._picture_selection else -1)
             self.item.setVisible(True)
         else:
             self.mode = "image"
-            self._vector_key = None
+            self._vector_key = self._live_key = None
             self.item.set_mesh(None)
             self._draw_image(a, level, rgba)
         self._update_notes(a, n)
