@@ -114,6 +114,14 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
     assert n_ticks == sum(int(r.phi + 1e-12) + 2 for r in window.strip_view._strip.runs)  # all, and the end
     assert len(window.evolution_view.points.data) == a.K and len(ed.points.data) == a.K
     assert len(window.sequence_panel.curves["γ"].xData) == a.K
+    # the counts plot (its curves set only where they changed during the drag) draws this analysis
+    cp = window.counts_panel
+    assert not cp.pending
+    for j, curve in enumerate(cp._curves[: min(a.level + 1, a.K)]):
+        want = [a.counts.levels[k][j] / 4**k if j < len(a.counts.levels[k]) else 0.0 for k in range(a.level + 1)]
+        assert list(curve.getData()[1]) == want
+        assert curve.opts["pen"].color().rgba() == style.class_color(j, a.K).rgba()
+        assert curve.opts["symbolBrush"].color().rgba() == style.class_color(j, a.K).rgba()
 
 
 def win_counts_K(win) -> int:

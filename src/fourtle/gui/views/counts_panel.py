@@ -233,15 +233,24 @@ class CountsPanel(QtWidgets.QWidget):
             self.plot.getPlotItem().addItem(c)  # not in the legend by itself
             self._curves.append(c)
         for j, curve in enumerate(self._curves):
+            # each setter rebuilds the curve and its symbols: only what changed (during a needle's
+            # drag a new K changes the cycle's names, not the first classes' fractions or colours)
             if j >= n:
-                curve.setData([], [])
+                if getattr(curve, "_fourtle_data", None) != ():
+                    curve.setData([], [])
+                    curve._fourtle_data = ()
                 continue
             frac = [levels[k][j] / 4**k if j < len(levels[k]) else 0.0 for k in range(a.level + 1)]
             col = style.class_color(j, a.K)
-            curve.setData(m, frac)
-            curve.setPen(pg.mkPen(col, width=3 if j == self.doc.selected else 1.5))
-            curve.setSymbolBrush(pg.mkBrush(col))
-            curve.setSymbolPen(pg.mkPen(col))
+            look = (col.rgba(), 3 if j == self.doc.selected else 1.5)
+            if getattr(curve, "_fourtle_look", None) != look:
+                curve.setPen(pg.mkPen(col, width=look[1]))
+                curve.setSymbolBrush(pg.mkBrush(col))
+                curve.setSymbolPen(pg.mkPen(col))
+                curve._fourtle_look = look
+            if getattr(curve, "_fourtle_data", None) != tuple(frac):
+                curve.setData(m, frac)
+                curve._fourtle_data = tuple(frac)
         # the legend's samples draw their curve's own pen: rebuilt only when its entries change
         legend_key = (min(n, self.LEGEND_CLASSES), n if n > self.LEGEND_CLASSES else None)
         if legend_key != self._legend_key:
@@ -296,6 +305,7 @@ class CountsPanel(QtWidgets.QWidget):
         self.model.set_selected(j)
         for i, c in enumerate(self._curves):
             c.setPen(pg.mkPen(style.class_color(i, self.doc.analysis.K), width=3 if i == j else 1.5))
+            c._fourtle_look = None  # the pen changed: set all of the look again next time
 
     def _header_clicked(self, section: int) -> None:
         if section < self.model.n_classes:
