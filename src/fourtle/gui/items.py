@@ -36,6 +36,29 @@ def safe_range(lo: float, hi: float, pad: float) -> tuple[float, float]:
     return centre - half, centre + half
 
 
+class ClassBrushes:
+    """``brushes[j]``: the brush of class ``j``, one brush object per colour, not per class.
+
+    pyqtgraph's scatter keys its symbol atlas by brush object, and a needle's 20 000 classes
+    share ~260 colours: a brush per class made a drag's changing sample render and re-pack dozens
+    of new symbols a frame.
+    """
+
+    def __init__(self):
+        self._brushes: list = []
+        self._by_colour: dict = {}
+
+    def __getitem__(self, j: int):
+        brushes = self._brushes
+        for i in range(len(brushes), j + 1):
+            col = style.class_color(i)
+            b = self._by_colour.get(col.rgba())
+            if b is None:
+                b = self._by_colour[col.rgba()] = pg.mkBrush(col)
+            brushes.append(b)
+        return brushes[j]
+
+
 class DoubleClickFits:
     """A ``pg.ViewBox`` mixin: a double-click on the background calls ``self._editor.fit()``."""
 

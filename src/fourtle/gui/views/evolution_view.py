@@ -9,7 +9,7 @@ from PySide6 import QtWidgets
 from ...core.shape_space import EQUILATERAL, boundary_curves
 from .. import style
 from ..document import Document
-from ..items import Caption, LabelsItem, cached, equal_aspect_plot, frame, move_points, set_text
+from ..items import Caption, ClassBrushes, LabelsItem, cached, equal_aspect_plot, frame, move_points, set_text
 
 #: Apexes labelled with their index: all of them up to this many, else t₀, the cycle, the
 #: selected class and this many more spread along the orbit (those that find a free place).
@@ -66,8 +66,7 @@ class EvolutionView(QtWidgets.QWidget):
         self.vb.addItem(self._labels)
         self._z = np.zeros((0, 2))
         self._idx = np.zeros(0, np.intp)
-        self._brushes: list = []
-        self._brush_by_colour: dict = {}
+        self._brushes = ClassBrushes()
         self._degraded = False
         self.caption = Caption(2)
         self.caption.setObjectName("evolutionCaption")
@@ -90,22 +89,6 @@ class EvolutionView(QtWidgets.QWidget):
             lambda d: None if d or not self._degraded else self._on_changed(self.doc.analysis))
         self._on_changed(document.analysis)
 
-    def _brush(self, j: int):
-        # one brush object per colour, not per class: the scatter's symbol atlas keys its
-        # symbols by brush object, and a needle's 20 000 classes share ~260 colours (a drag's
-        # changing sample rendered and re-packed dozens of new symbols a frame)
-        brushes = self._brushes
-        if len(brushes) <= j:
-            by_colour = self._brush_by_colour
-            for i in range(len(brushes), j + 1):
-                col = style.class_color(i)
-                key = col.rgba()
-                b = by_colour.get(key)
-                if b is None:
-                    b = by_colour[key] = pg.mkBrush(col)
-                brushes.append(b)
-        return brushes[j]
-
     def _tip(self, x, y, data):
         c = self.doc.analysis.classes[int(data)]
         return f"{style.class_name(c.index)}: γ, β, α = {style.angles_text(c.angles_deg)}"
@@ -124,7 +107,7 @@ class EvolutionView(QtWidgets.QWidget):
         self.path.setData(z[:, 0], z[:, 1])
         # point j is always class j's colour: the same classes only move
         if not same or not move_points(self.points, z[:, 0], z[:, 1]):
-            self.points.setData(x=z[:, 0], y=z[:, 1], brush=[self._brush(j) for j in idx.tolist()], data=idx)
+            self.points.setData(x=z[:, 0], y=z[:, 1], brush=[self._brushes[j] for j in idx.tolist()], data=idx)
         self._labels.set_labels(self._label_list(a))
         self._frame()
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))

@@ -25,7 +25,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, DoubleClickFits, move_points, set_text
+from ..items import Caption, ClassBrushes, DoubleClickFits, move_points, set_text
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -168,8 +168,7 @@ class ShapeEditor(QtWidgets.QWidget):
                              "F or double-click fits; the wheel zooms")
         self._pts = np.zeros((0, 2))
         self._idx = np.zeros(0, np.intp)
-        self._brushes: list = []
-        self._brush_by_colour: dict = {}
+        self._brushes = ClassBrushes()
         self._drawn_idx = None  # the class indices of the drawn points
         self._one_brush = pg.mkBrush(style.OBTUSE)
         self._degraded = False
@@ -219,7 +218,7 @@ class ShapeEditor(QtWidgets.QWidget):
         # the same classes as drawn last (a drag through a steady K): only their places change
         same = self._drawn_idx is not None and np.array_equal(self._idx, self._drawn_idx)
         if not same or not move_points(self.points, pts[:, 0], pts[:, 1]):
-            colors = [self._brush(j) for j in self._idx.tolist()] if len(pts) <= 2000 else self._one_brush
+            colors = [self._brushes[j] for j in self._idx.tolist()] if len(pts) <= 2000 else self._one_brush
             self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=self._idx)
         self._drawn_idx = self._idx
         self.handle.setData([pts[0, 0]], [pts[0, 1]])
@@ -235,22 +234,6 @@ class ShapeEditor(QtWidgets.QWidget):
         if live:
             text += f"<br><b>While dragging: {len(self._idx)} of {a.K} points drawn</b>"
         set_text(self.caption, text)
-
-    def _brush(self, j: int):
-        # one brush object per colour, not per class: the scatter's symbol atlas keys its
-        # symbols by brush object, and a needle's 20 000 classes share ~260 colours (a drag's
-        # changing sample rendered and re-packed dozens of new symbols a frame)
-        brushes = self._brushes
-        if len(brushes) <= j:
-            by_colour = self._brush_by_colour
-            for i in range(len(brushes), j + 1):
-                col = style.class_color(i)
-                key = col.rgba()
-                b = by_colour.get(key)
-                if b is None:
-                    b = by_colour[key] = pg.mkBrush(col)
-                brushes.append(b)
-        return brushes[j]
 
     def _on_preview(self, preview) -> None:
         """A drag to where no triangle can be analysed (degenerate, or too many classes): say
