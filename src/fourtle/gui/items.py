@@ -73,7 +73,16 @@ class DoubleClickFits:
 def equal_aspect_plot(x_label: str | None = None, y_label: str | None = None, *,
                       widget: pg.PlotWidget | None = None, axes: bool = True,
                       cache: bool = True) -> tuple[pg.PlotWidget, pg.PlotItem, pg.ViewBox]:
-    """The plot every view draws on: equal aspect, no buttons or context menu, plain axis numbers.
+    """The plot the views of shapes draw on: :func:`plain_plot` with equal aspect."""
+    plot, pi, vb = plain_plot(x_label, y_label, widget=widget, axes=axes, cache=cache)
+    pi.setAspectLocked(True)
+    return plot, pi, vb
+
+
+def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
+               widget: pg.PlotWidget | None = None, axes: bool = True,
+               cache: bool = True) -> tuple[pg.PlotWidget, pg.PlotItem, pg.ViewBox]:
+    """The plot every view draws on: no buttons or context menu, plain axis numbers.
 
     Parameters
     ----------
@@ -88,7 +97,6 @@ def equal_aspect_plot(x_label: str | None = None, y_label: str | None = None, *,
     """
     plot = widget if widget is not None else pg.PlotWidget(background=style.BACKGROUND)
     pi = plot.getPlotItem()
-    pi.setAspectLocked(True)
     pi.hideButtons()
     pi.setMenuEnabled(False)
     if not axes:
@@ -373,10 +381,13 @@ class LabelsItem(pg.GraphicsObject):
             f = self._fonts[(bold, size, underline)] = (font, QtGui.QFontMetricsF(font))
         return f
 
+    def _label(self, lab) -> tuple:
+        """One label as the item keeps it: ``(x, y, text, colour, bold, size, underline)``."""
+        return (float(lab[0]), float(lab[1]), str(lab[2]), QtGui.QColor(lab[3]), bool(lab[4]),
+                float(lab[5]) if len(lab) > 5 else self._size, len(lab) > 6 and bool(lab[6]))
+
     def set_labels(self, labels) -> None:
-        labels = [(float(lab[0]), float(lab[1]), str(lab[2]), QtGui.QColor(lab[3]), bool(lab[4]),
-                   float(lab[5]) if len(lab) > 5 else self._size, len(lab) > 6 and bool(lab[6]))
-                  for lab in labels]
+        labels = [self._label(lab) for lab in labels]
         if labels == self._labels:
             return
         self.prepareGeometryChange()

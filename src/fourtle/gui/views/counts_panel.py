@@ -11,7 +11,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document
-from ..items import Caption, cache_axes, cached
+from ..items import Caption, cached, plain_plot
 
 #: Fraction curves drawn for at most this many classes (the table keeps them all).
 MAX_CURVES = 40
@@ -134,17 +134,9 @@ class CountsPanel(QtWidgets.QWidget):
         self.table.horizontalHeader().sectionClicked.connect(self._header_clicked)
         self.note = Caption(2)
         self.note.setObjectName("countsNote")
-        self.plot = pg.PlotWidget(background=style.BACKGROUND)
-        pi = self.plot.getPlotItem()
-        pi.hideButtons()
-        pi.setMenuEnabled(False)
-        for ax in ("left", "bottom"):
-            pi.getAxis(ax).enableAutoSIPrefix(False)
-        pi.setLabel("bottom", "level m")
-        pi.setLabel("left", "fraction tⱼ⁽ᵐ⁾ / 4ᵐ")
+        self.plot, pi, _ = plain_plot("level m", "fraction tⱼ⁽ᵐ⁾ / 4ᵐ")
         pi.showGrid(x=True, y=True, alpha=0.2)
         pi.setYRange(0, 1.02, padding=0)
-        cache_axes(pi)
         self.legend = pi.addLegend(offset=(-4, 4), brush=pg.mkBrush(255, 255, 255, 215),
                                    pen=pg.mkPen("#bbb"), labelTextSize="8pt", verSpacing=-8, colCount=4)
         self.vb = pi.getViewBox()

@@ -162,15 +162,9 @@ class EditorLabels(LabelsItem):
         self._obstacle_px = HANDLE_RADIUS_PX
         self.placed_texts: list[str] = []  # the texts of ``placed``, box for box (tests)
 
-    def set_labels(self, labels) -> None:
-        labels = [(float(a[0]), float(a[1]), str(a[2]), QtGui.QColor(a[3]), bool(a[4]), float(a[5]), bool(a[6]),
-                   float(a[7]), float(a[8]), float(a[9])) for a in labels]
-        if labels == self._labels:
-            return
-        self.prepareGeometryChange()
-        self._labels = labels
-        self._update_rect()
-        self.update()
+    def _label(self, a) -> tuple:
+        # LabelsItem's label, then the direction (dx, dy) it leans and its gap from the point
+        return (*super()._label(a), float(a[7]), float(a[8]), float(a[9]))
 
     def set_obstacles(self, points, radius_px: float) -> None:
         """Circles of ``radius_px`` pixels around the data points ``points`` no label may cover."""

@@ -17,7 +17,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document
-from ..items import Caption, cache_axes, set_text
+from ..items import Caption, plain_plot, set_text
 
 BASE_COLUMNS = ("n", "γₙ", "βₙ", "αₙ", "kind", "φₙ", "run")
 PRINTED_COLUMNS = ("paper γₙ", "paper βₙ", "paper αₙ", "max |Δ|")
@@ -153,17 +153,9 @@ class SequencePanel(QtWidgets.QWidget):
         self.table.clicked.connect(lambda idx: self.doc.select(idx.row()))
         self.table.setToolTip("Table 2 of the paper for this triangle; click a row to select its class")
 
-        self.plot = pg.PlotWidget(background=style.BACKGROUND)
+        self.plot, pi, _ = plain_plot("class n", "angle (degrees)")
         self.plot.setObjectName("sequenceChart")
-        pi = self.plot.getPlotItem()
-        pi.hideButtons()
-        pi.setMenuEnabled(False)
-        pi.setLabel("bottom", "class n")
-        pi.setLabel("left", "angle (degrees)")
         pi.showGrid(x=True, y=True, alpha=0.2)
-        for ax in ("left", "bottom"):
-            pi.getAxis(ax).enableAutoSIPrefix(False)
-        cache_axes(pi)
         # the key sits under the axes, in the plot's own layout, so it never hides a curve
         self.legend = pg.LegendItem(labelTextSize="8pt", colCount=2, horSpacing=12, verSpacing=-6)
         pi.layout.addItem(self.legend, 4, 1)

@@ -25,7 +25,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, ClassBrushes, DoubleClickFits, move_points, set_text
+from ..items import Caption, ClassBrushes, DoubleClickFits, move_points, plain_plot, set_text
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -112,16 +112,9 @@ class ShapeEditor(QtWidgets.QWidget):
         self.doc = document
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
         self.vb = ShapeViewBox(self)
-        self.plot = pg.PlotWidget(background=style.BACKGROUND, viewBox=self.vb,
-                                  axisItems={"left": LogAxis("left")})
+        self.plot, pi, _ = plain_plot("Re z", "Im z (log scale)", cache=False, widget=pg.PlotWidget(
+            background=style.BACKGROUND, viewBox=self.vb, axisItems={"left": LogAxis("left")}))
         self.plot.setObjectName("shapeEditorPlot")
-        pi = self.plot.getPlotItem()
-        pi.hideButtons()
-        pi.setMenuEnabled(False)
-        pi.setLabel("bottom", "Re z")
-        pi.setLabel("left", "Im z (log scale)")
-        pi.getAxis("bottom").enableAutoSIPrefix(False)
-        pi.getAxis("left").enableAutoSIPrefix(False)
         pi.showGrid(x=True, y=True, alpha=0.15)
         self.vb.setLimits(xMin=-0.05, xMax=0.55, yMin=LOG_Y_MIN - 5, yMax=LOG_Y_MAX + 0.5)
         curves = region_curves()
