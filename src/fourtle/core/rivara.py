@@ -1,0 +1,343 @@
+"""Local 4T-LE refinement with longest-edge propagation (Rivara 1984; Rivara–Iribarren 1996; issue 11).
+
+One step refines the marked elements by the 4T-LE partition and keeps the mesh conforming:
+
+1. every edge of a marked element is to be bisected;
+2. closure: an element with an edge to be bisected must have its longest edge bisected too (its
+   first cut is the longest-edge bisection), which marks an edge of the neighbour across it, and so
+   on — the longest-edge propagation.  The set only grows and is finite, so it terminates;
+3. every element is then cut by the pattern of its bisected edges, the longest one first:
+   only the longest → 2 triangles (2T-LE), the longest and one other → 3 (3T-LE), all three → the
+   4T-LE partition (4 triangles).  Each shared edge is bisected at the same new point on both sides
+   (points are numbered by edge, never compared as floats), so the result is conforming.
+
+Exact: coordinates are integers on one power-of-two grid (SPEC §2: a float is ``n·2^k``), the grid
+halves only when a midpoint would not be on it, so midpoints are exact, and longest edges are
+decided by exact integer squared lengths.  Ties for the longest edge are broken by the fixed order
+of the element's edges (SPEC §1: any fixed rule).  Refining every element is one uniform 4T-LE
+level.  The work per step is vectorized over elements and edges; only the propagation front is
+walked, a few numpy operations per round.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import FourtleError
+from .mesh_analysis import _grid_integers
+
+#: where a triangle of a step came from
+KEPT, MARKED, PROPAGATED = 0, 1, 2
+ORIGIN_NAMES = ("kept", "marked", "propagation")
+
+#: integer coordinates up to this size keep exact squared lengths in int64 (3·(2·2^30)² < 2^63)
+_INT64_SAFE = 1 << 30
+
+
+@dataclass(frozen=True)
+class LocalMesh:
+    """A conforming triangulation on an integer grid: point ``i`` is ``(X[i], Y[i])·2^exp``.
+
+    ``X, Y`` hold Python integers (object arrays) or int64 when small; ``triangles (T, 3)``
+    int64; ``longest (T,)`` the local index ``k`` of each element's longest edge, the edge
+    opposite vertex ``k``; ``origin (T,)`` how the step that made the mesh produced each element
+    (:data:`KEPT`, :data:`MARKED`, :data:`PROPAGATED`); ``parent (T,)`` the element of the previous
+    mesh it lies in (itself for the initial mesh).
+    """
+
+    X: np.ndarray
+    Y: np.ndarray
+    exp: int
+    triangles: np.ndarray
+    longest: np.ndarray
+    origin: np.ndarray
+    parent: np.ndarray
+    step: int = 0
+
+    @property
+    def n_elements(self) -> int:
+        return int(self.triangles.shape[0])
+
+    @property
+    def n_points(self) -> int:
+        return int(self.X.shape[0])
+
+    def points(self) -> np.ndarray:
+        """Float coordinates ``(P, 2)`` (each the exact value rounded once)."""
+        x = np.ldexp(self.X.astype(np.float64), self.exp)
+        y = np.ldexp(self.Y.astype(np.float64), self.exp)
+        return np.column_stack([x, y])
+
+
+@dataclass
+class StepStats:
+    """What one step did: counts, the smallest angle (degrees, from the exact triples) and shapes."""
+
+    step: int
+    elements: int
+    points: int
+    marked: int
+    bisected_edges: int
+    from_marked: int
+    from_propagation: int
+    smallest_angle_deg: float
+    distinct_shapes: int
+    extra: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        d = {k: getattr(self, k) for k in ("step", "elements", "points", "marked", "bisected_edges",
+                                           "from_marked", "from_propagation", "smallest_angle_deg",
+                                           "distinct_shapes")}
+        d.update(self.extra)
+        return d
+
+
+def _squared_edges(X, Y, tri):
+    """``(T, 3)`` squared length of the edge opposite each vertex (exact)."""
+    i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
+
+    def sq(i, j):
+        dx, dy = X[j] - X[i], Y[j] - Y[i]
+        return dx * dx + dy * dy
+
+    return np.column_stack([sq(i1, i2), sq(i2, i0), sq(i0, i1)])
+
+
+def _longest(X, Y, tri) -> np.ndarray:
+    """Local index of the longest edge of each element; ties to the lowest index (exact)."""
+    if tri.shape[0] == 0:
+        return np.empty(0, np.int8)
+    e = _squared_edges(X, Y, tri)
+    k = np.zeros(tri.shape[0], np.int8)
+    best = e[:, 0]
+    for j in (1, 2):
+        better = e[:, j] > best
+        k[better] = j
+        best = np.where(better, e[:, j], best)
+    return k
+
+
+def _coords(v: np.ndarray) -> np.ndarray:
+    """int64 when every value is small enough for exact squared lengths, else Python ints."""
+    if v.dtype == object and v.size:
+        if max(abs(int(v.max())), abs(int(v.min()))) < _INT64_SAFE:
+            return v.astype(np.int64)
+        return v
+    if v.dtype != object and v.size and int(np.abs(v).max()) >= _INT64_SAFE:
+        return v.astype(object)
+    return v
+
+
+def from_trimesh(mesh) -> LocalMesh:
+    """The start of a local refinement: a checked :class:`~fourtle.io.mesh_read.TriMesh`."""
+    pts = np.asarray(mesh.points, dtype=np.float64)[:, :2]
+    ints = _grid_integers(pts)
+    # the grid of _grid_integers is the finest 2^k holding every coordinate; find k again exactly
+    m, e = np.frexp(pts.ravel())
+    M = np.ldexp(m, 53).astype(np.int64)
+    k = e.astype(np.int64) - 53
+    nz = M != 0
+    if nz.any():
+        a = np.abs(M[nz])
+        tz = np.log2((a & -a).astype(np.float64)).astype(np.int64)
+        exp = int((k[nz] + tz).min())
+    else:
+        exp = 0
+    X = _coords(np.array(ints[0::2], dtype=object))
+    Y = _coords(np.array(ints[1::2], dtype=object))
+    tri = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
+    T = tri.shape[0]
+    return LocalMesh(X, Y, exp, tri, _longest(X, Y, tri), np.zeros(T, np.int8), np.arange(T, dtype=np.int64))
+
+
+def _edges(tri: np.ndarray):
+    """Unique edges and, per element, the edge id opposite each local vertex."""
+    T = tri.shape[0]
+    a = np.concatenate([tri[:, 1], tri[:, 2], tri[:, 0]])  # edge opposite vertex 0, 1, 2
+    b = np.concatenate([tri[:, 2], tri[:, 0], tri[:, 1]])
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    n = int(tri.max()) + 1 if T else 1
+    key = lo * n + hi
+    uniq, inv = np.unique(key, return_inverse=True)
+    E = inv.reshape(3, T).T.copy()
+    ends = np.column_stack([uniq // n, uniq % n])
+    return ends, E
+
+
+def _edge_elements(E: np.ndarray, n_edges: int) -> np.ndarray:
+    """``(n_edges, 2)`` the elements on each edge (−1 where there is none: a boundary edge)."""
+    T = E.shape[0]
+    flat = E.ravel()
+    owner = np.repeat(np.arange(T, dtype=np.int64), 3)
+    order = np.argsort(flat, kind="stable")
+    fe, fo = flat[order], owner[order]
+    out = np.full((n_edges, 2), -1, np.int64)
+    first = np.ones(fe.size, bool)
+    first[1:] = fe[1:] != fe[:-1]
+    out[fe[first], 0] = fo[first]
+    second = ~first
+    out[fe[second], 1] = fo[second]
+    counts = np.bincount(flat, minlength=n_edges)
+    if counts.size and counts.max() > 2:
+        e = int(np.argmax(counts > 2))
+        raise FourtleError(f"The mesh is not a manifold triangulation: an edge is shared by {int(counts[e])} elements.")
+    return out
+
+
+def marked_mask(mesh: LocalMesh, marked) -> np.ndarray:
+    """A boolean mask of the elements from element numbers or a mask; a clear error otherwise."""
+    T = mesh.n_elements
+    m = np.asarray(marked)
+    if m.dtype == bool:
+        if m.shape != (T,):
+            raise FourtleError(f"The marking has {m.size} entries but the mesh has {T} elements.")
+        return m.copy()
+    m = m.ravel()
+    if m.size and not np.issubdtype(m.dtype, np.integer):
+        raise FourtleError("The marking is not a list of element numbers.")
+    m = m.astype(np.int64)
+    bad = (m < 0) | (m >= T)
+    if bad.any():
+        raise FourtleError(f"The marking names element {int(m[bad][0])}, but the mesh has elements 0 … {T - 1}.")
+    out = np.zeros(T, bool)
+    out[m] = True
+    return out
+
+
+def closure(mesh: LocalMesh, mask: np.ndarray, E: np.ndarray, edge_elems: np.ndarray) -> np.ndarray:
+    """The edges to bisect: those of the marked elements, closed under longest-edge propagation."""
+    n_edges = edge_elems.shape[0]
+    cut = np.zeros(n_edges, bool)
+    rows = np.arange(E.shape[0])
+    longest_edge = E[rows, mesh.longest]
+    front = np.unique(E[mask].ravel())
+    cut[front] = True
+    while front.size:
+        elems = edge_elems[front].ravel()
+        elems = np.unique(elems[elems >= 0])
+        le = longest_edge[elems]
+        new = np.unique(le[~cut[le]])
+        cut[new] = True
+        front = new
+    return cut
+
+
+def refine_step(mesh: LocalMesh, marked) -> tuple[LocalMesh, dict]:
+    """One local refinement step of ``marked`` elements (numbers or a mask); returns the new mesh
+    and what happened (``marked``, ``bisected_edges``, ``from_marked``, ``from_propagation``)."""
+    mask = marked_mask(mesh, marked)
+    if not mask.any():
+        raise FourtleError("The marking names no element: nothing to refine.")
+    tri = mesh.triangles
+    T = tri.shape[0]
+    ends, E = _edges(tri)
+    edge_elems = _edge_elements(E, ends.shape[0])
+    cut = closure(mesh, mask, E, edge_elems)
+
+    # midpoints, numbered by edge; the grid halves if a midpoint is not on it
+    ce = np.flatnonzero(cut)
+    a, b = ends[ce, 0], ends[ce, 1]
+    X, Y, exp = mesh.X, mesh.Y, mesh.exp
+    sx, sy = X[a] + X[b], Y[a] + Y[b]
+    if sx.size and (np.any(sx % 2 != 0) or np.any(sy % 2 != 0)):
+        X, Y, exp = X * 2, Y * 2, exp - 1
+        mx, my = sx, sy
+    else:
+        mx, my = sx // 2, sy // 2
+    P = X.shape[0]
+    X = _coords(np.concatenate([X, mx]))
+    Y = _coords(np.concatenate([Y, my]))
+    mid = np.full(ends.shape[0], -1, np.int64)
+    mid[ce] = P + np.arange(ce.size)
+
+    # per element: rotate so that vertex 0 is opposite the longest edge
+    L = mesh.longest.astype(np.int64)
+    rows = np.arange(T)
+    A = tri[rows, L]
+    B = tri[rows, (L + 1) % 3]
+    C = tri[rows, (L + 2) % 3]
+    m_bc = mid[E[rows, L]]            # the longest edge BC
+    n_ca = mid[E[rows, (L + 1) % 3]]  # edge CA (opposite B)
+    n_ab = mid[E[rows, (L + 2) % 3]]  # edge AB (opposite C)
+    split = m_bc >= 0
+    has_ab, has_ca = n_ab >= 0, n_ca >= 0
+    if np.any(~split & (has_ab | has_ca)):  # the closure guarantees this never happens
+        raise AssertionError("an element has a bisected edge but not its longest one")
+    keep = ~split
+    two = split & ~has_ab & ~has_ca
+    ab = split & has_ab & ~has_ca
+    ca = split & ~has_ab & has_ca
+    four = split & has_ab & has_ca
+
+    pieces, parents = [tri[keep]], [rows[keep]]
+
+    def add(sel, *faces):
+        for f in faces:
+            pieces.append(np.column_stack([v[sel] for v in f]))
+            parents.append(rows[sel])
+
+    add(two, (A, B, m_bc), (A, m_bc, C))
+    add(ab, (A, n_ab, m_bc), (n_ab, B, m_bc), (A, m_bc, C))
+    add(ca, (A, B, m_bc), (A, m_bc, n_ca), (n_ca, m_bc, C))
+    add(four, (A, n_ab, m_bc), (n_ab, B, m_bc), (A, m_bc, n_ca), (n_ca, m_bc, C))
+    new_tri = np.concatenate(pieces).astype(np.int64)
+    parent = np.concatenate(parents).astype(np.int64)
+    origin = np.where(mask[parent], MARKED, PROPAGATED).astype(np.int8)
+    n_keep = int(keep.sum())
+    origin[:n_keep] = KEPT
+    longest = np.empty(new_tri.shape[0], np.int8)
+    longest[:n_keep] = mesh.longest[keep]
+    longest[n_keep:] = _longest(X, Y, new_tri[n_keep:])
+    out = LocalMesh(X, Y, exp, new_tri, longest, origin, parent, mesh.step + 1)
+    info = {"marked": int(mask.sum()), "bisected_edges": int(ce.size),
+            "from_marked": int((origin == MARKED).sum()), "from_propagation": int((origin == PROPAGATED).sum())}
+    return out, info
+
+
+def reduced_triples(mesh: LocalMesh) -> list:
+    """Each element's reduced sorted exact squared edges (SPEC §2)."""
+    e = _squared_edges(mesh.X, mesh.Y, mesh.triangles)
+    out = []
+    for p, q, r in e.tolist():
+        g = math.gcd(int(p), int(q), int(r))
+        t = sorted((int(p) // g, int(q) // g, int(r) // g), reverse=True)
+        out.append(tuple(t))
+    return out
+
+
+def smallest_angles_deg(mesh: LocalMesh) -> np.ndarray:
+    """Each element's smallest angle in degrees (floats from exact squared edges, for showing)."""
+    e = _squared_edges(mesh.X, mesh.Y, mesh.triangles)
+    e = np.sort(e, axis=1)  # c <= b <= a
+    c, b, a = (e[:, i] for i in range(3))
+    d16 = 2 * (a * b + b * c + c * a) - (a * a + b * b + c * c)  # 16·Area², exact
+    num = a + b - c  # the smallest angle is opposite c: tan = sqrt(16·Area²)/(a + b - c)
+    if e.dtype == object:
+        # ratios of big integers as floats without overflow
+        r = np.array([_ratio(int(d), int(n) * int(n)) for d, n in zip(d16.tolist(), num.tolist())])
+    else:
+        r = d16.astype(np.float64) / (num.astype(np.float64) ** 2)
+    return np.degrees(np.arctan(np.sqrt(r)))
+
+
+def _ratio(n: int, d: int) -> float:
+    if d == 0:
+        return math.inf
+    shift = max(n.bit_length(), d.bit_length()) - 60
+    if shift > 0:
+        n, d = n >> shift, d >> shift
+    return n / d if d else math.inf
+
+
+def stats(mesh: LocalMesh, info: dict | None = None) -> StepStats:
+    """The statistics of a mesh after a step (or of the initial mesh without ``info``)."""
+    info = info or {}
+    ang = smallest_angles_deg(mesh)
+    return StepStats(step=mesh.step, elements=mesh.n_elements, points=mesh.n_points,
+                     marked=info.get("marked", 0), bisected_edges=info.get("bisected_edges", 0),
+                     from_marked=info.get("from_marked", 0), from_propagation=info.get("from_propagation", 0),
+                     smallest_angle_deg=float(ang.min()) if ang.size else math.nan,
+                     distinct_shapes=len(set(reduced_triples(mesh))))
