@@ -6,6 +6,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from ..core.presets import presets
 from .actions.atlas import install_atlas
+from .actions.mesh import install_mesh
 from .app import STATE_VERSION
 from .views.bounds_panel import BoundsPanel
 from .views.counts_panel import CountsPanel
@@ -73,6 +74,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self._build_status()
         # the atlas and audit docks before the default arrangement is saved (see install_atlas)
         install_atlas(self)
+        install_mesh(self)  # the Mesh workspace dock, hidden until a mesh is opened
         self.doc.changed.connect(self._on_changed)
         self.doc.message.connect(lambda m: self.statusBar().showMessage(m, 6000))
         self.doc.previewChanged.connect(self._on_preview)

@@ -1,0 +1,176 @@
+"""File > Open mesh…, a mesh file dropped on the window, Help > Open sample mesh, and the Mesh
+workspace dock they show (tabbed with the mesh view, hidden until a mesh is opened).
+
+A mesh that cannot be read or analysed is reported in a message box with the reader's sentence
+(:class:`~fourtle.core.errors.MeshError`); the window keeps everything it showed.  The dialog and
+the message box are module functions (:func:`ask_mesh_path`, :func:`show_error`) tests replace.
+"""
+
+from __future__ import annotations
+
+import os
+
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from ..views.mesh_workspace import MeshWorkspace
+from .export import find_menu
+
+#: file name endings of the formats meshio reads that can hold triangles
+MESH_SUFFIXES = (".msh", ".vtu", ".vtk", ".obj", ".off", ".ply", ".stl", ".mesh", ".xdmf", ".xmf", ".med",
+                 ".inp", ".dat", ".node", ".ele", ".e", ".exo", ".ugrid", ".su2", ".f3grid", ".tri", ".wkt",
+                 ".avs", ".bdf", ".fem", ".nas", ".h5m", ".vol", ".svg", ".dxf", ".mdpa", ".1", ".2", ".3")
+#: the dialog's filter: the common formats first, then everything
+MESH_FILTER = ("Triangle meshes (*.msh *.vtu *.vtk *.obj *.off *.ply *.stl *.mesh *.xdmf *.xmf *.med *.inp "
+               "*.su2 *.ugrid *.node *.ele *.e *.exo *.avs *.bdf *.fem *.nas *.h5m *.vol *.mdpa *.wkt);;"
+               "Gmsh (*.msh);;VTK (*.vtu *.vtk);;OBJ, OFF, PLY, STL (*.obj *.off *.ply *.stl);;All files (*)")
+
+
+def looks_like_mesh(path: str) -> bool:
+    return os.path.isfile(path) and path.lower().endswith(MESH_SUFFIXES)
+
+
+def ask_mesh_path(window) -> str | None:
+    """An open-file dialog; ``None`` when cancelled.  Replaced in tests."""
+    path, _ = QtWidgets.QFileDialog.getOpenFileName(window, "Open mesh", os.path.expanduser("~"), MESH_FILTER)
+    return path or None
+
+
+def show_error(window, title: str, text: str) -> None:
+    """The message box of a refused mesh (and the status bar).  Replaced in tests."""
+    window.statusBar().showMessage(text, 10000)
+    QtWidgets.QMessageBox.warning(window, title, text)
+
+
+def _samples():
+    try:
+        from ...io import samples
+    except ImportError:
+        return None
+    return samples
+
+
+class MeshActions(QtCore.QObject):
+    """The mesh actions of one window (``window.mesh_actions``); filters drops on the window."""
+
+    def __init__(self, window, workspace: MeshWorkspace, dock: QtWidgets.QDockWidget):
+        super().__init__(window)
+        self.window, self.workspace, self.dock = window, workspace, dock
+        workspace.meshOpened.connect(self._opened)
+        workspace.failed.connect(self._failed)
+        a = QtGui.QAction("Open &mesh…", window)
+        a.setShortcut(QtGui.QKeySequence("Ctrl+Shift+O"))
+        a.setStatusTip("Open a triangulation (Gmsh .msh, .vtu, .obj, .off, .ply, .stl …) in the Mesh workspace")
+        a.setToolTip("Open a triangle mesh in the Mesh workspace (Ctrl+Shift+O)")
+        a.triggered.connect(lambda _c=False: self.open_mesh())
+        window.addAction(a)
+        self.act_open = a
+        file_menu = find_menu(window, "File") or window.menuBar().addMenu("&File")
+        first = file_menu.actions()[0] if file_menu.actions() else None
+        file_menu.insertAction(first, a)
+        file_menu.insertSeparator(first)
+        self.sample_menu = QtWidgets.QMenu("Open &sample mesh", window)
+        self.sample_menu.setObjectName("sampleMeshMenu")
+        self.sample_actions: list[QtGui.QAction] = []
+        samples = _samples()
+        for name, text in (samples.SAMPLES.items() if samples is not None else ()):
+            s = self.sample_menu.addAction(f"{name} — {text}")
+            s.setData(name)
+            s.setStatusTip(text)
+            s.triggered.connect(lambda _c=False, n=name: self.open_sample(n))
+            self.sample_actions.append(s)
+        if not self.sample_actions:
+            self.sample_menu.addAction("No sample meshes installed").setEnabled(False)
+        help_menu = find_menu(window, "Help") or window.menuBar().addMenu("&Help")
+        help_first = help_menu.actions()[0] if help_menu.actions() else None
+        help_menu.insertMenu(help_first, self.sample_menu)
+        help_menu.insertSeparator(help_first)
+        window.setAcceptDrops(True)
+        window.installEventFilter(self)
+
+    # ---------------------------------------------------------------- opening
+    def open_mesh(self, path: str | None = None) -> bool:
+        path = path or ask_mesh_path(self.window)
+        if not path:
+            return False
+        self.window.statusBar().showMessage(f"Opening the mesh {path}…", 4000)
+        self.workspace.open_path(path)
+        return True
+
+    def open_sample(self, name: str) -> bool:
+        samples = _samples()
+        return self.open_mesh(str(samples.sample_path(name)))
+
+    def _opened(self, path: str) -> None:
+        was_shown = self.dock.isVisible()
+        self.dock.show()
+        self.dock.raise_()
+        if not was_shown and not self.dock.isFloating():
+            # a mesh and its statistics need more room than the single triangle's mesh view
+            w = self.window
+            w.resizeDocks([self.dock], [max(560, int(w.width() * 0.42))], QtCore.Qt.Orientation.Horizontal)
+        ws = self.workspace
+        self.window.statusBar().showMessage(
+            f"Opened the mesh {path}: {ws.mesh.n_elements:,} elements, {len(ws.report.shapes):,} distinct shapes."
+            .replace(",", " "), 8000)
+
+    def _failed(self, text: str) -> None:
+        show_error(self.window, "Open mesh", text)
+
+    # ---------------------------------------------------------------- drag and drop
+    @staticmethod
+    def _dropped_mesh(ev) -> str | None:
+        md = ev.mimeData()
+        if md is None or not md.hasUrls():
+            return None
+        for url in md.urls():
+            if url.isLocalFile() and looks_like_mesh(url.toLocalFile()):
+                return url.toLocalFile()
+        return None
+
+    def eventFilter(self, obj, ev) -> bool:  # noqa: N802 - Qt's name
+        t = ev.type()
+        if obj is self.window and t in (QtCore.QEvent.Type.DragEnter, QtCore.QEvent.Type.DragMove):
+            if self._dropped_mesh(ev):
+                ev.acceptProposedAction()
+                return True
+        elif obj is self.window and t == QtCore.QEvent.Type.Drop:
+            path = self._dropped_mesh(ev)
+            if path:
+                ev.acceptProposedAction()
+                self.open_mesh(path)
+                return True
+        return False
+
+
+def install_mesh(window) -> MeshActions:
+    """Add the Mesh workspace dock (tabbed with the mesh view, hidden), File > Open mesh…, Help >
+    Open sample mesh and drops of mesh files.  Call it while the window is built, with
+    ``install_atlas``: before the default arrangement is saved and the user's restored."""
+    ws = MeshWorkspace(window.doc)
+    window.mesh_workspace = ws
+    d = QtWidgets.QDockWidget("Mesh workspace", window)
+    d.setObjectName("dock_workspace")
+    d.setWidget(ws)
+    neighbour = window.docks.get("mesh")
+    if neighbour is not None:
+        window.tabifyDockWidget(neighbour, d)
+        neighbour.raise_()
+    else:
+        window.addDockWidget(QtCore.Qt.DockWidgetArea.RightDockWidgetArea, d)
+    window.docks["workspace"] = d
+    d.hide()
+    view = find_menu(window, "View")
+    if view is not None:
+        reset = getattr(window, "act_reset", None)
+        acts = view.actions()
+        anchor = None
+        if reset in acts:
+            i = acts.index(reset)
+            anchor = acts[i - 1] if i > 0 and acts[i - 1].isSeparator() else reset
+        view.insertAction(anchor, d.toggleViewAction()) if anchor is not None else view.addAction(d.toggleViewAction())
+    actions = MeshActions(window, ws, d)
+    window.mesh_actions = actions
+    app = QtWidgets.QApplication.instance()
+    if app is not None:
+        app.aboutToQuit.connect(ws.shutdown)
+    return actions
