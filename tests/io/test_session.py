@@ -345,3 +345,40 @@ def test_a_shape_too_thin_for_float_vertices_keeps_its_exact_edges(tmp_path):
     (tmp_path / "n.json").write_text(json.dumps(doc))
     with pytest.raises(SessionError, match="degenerate"):
         load_session(tmp_path / "n.json")
+
+
+def test_mesh_path_round_trips_and_relative_paths_are_from_the_session_folder(tmp_path):
+    t = Triangle.from_vertices(VERTS)
+    mesh = str(tmp_path / "domain.msh")
+    path = tmp_path / "m.fourtle.json"
+    save_session(path, Session(t, level=3, mesh=mesh))
+    assert json.loads(path.read_text())["mesh"] == mesh
+    back = load_session(path)
+    assert back.mesh == mesh and S.mesh_path(back, path) == mesh
+    # an older file without the key, or null: no mesh
+    for doc in (good_doc(), good_doc(mesh=None)):
+        path.write_text(json.dumps(doc))
+        assert load_session(path).mesh is None and S.mesh_path(load_session(path), path) is None
+    # a relative path (files moved together) is taken from the session's folder
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    rel = sub / "r.json"
+    rel.write_text(json.dumps(good_doc(mesh="meshes/a.msh")))
+    assert S.mesh_path(load_session(rel), rel) == os.path.join(str(sub), "meshes/a.msh")
+    # the file need not exist to be read: the window says it is missing and loads the rest
+    assert load_session(rel).triangle.vertices == tuple(VERTS)
+
+
+@pytest.mark.parametrize("value, message", [(5, "\"mesh\" must be the path of a mesh file or null, found the number 5"),
+                                            ("", "\"mesh\" must be the path of a mesh file"),
+                                            (["a.msh"], "found a list"),
+                                            ("a\u0000.msh", "not a usable file path"),
+                                            ("x" * 5000, "not a usable file path")])
+def test_bad_mesh_path_is_refused(tmp_path, value, message):
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(good_doc(mesh=value)))
+    with pytest.raises(SessionError, match="Cannot open session") as info:
+        load_session(path)
+    assert message in str(info.value)
+    with pytest.raises(SessionError, match="Invalid session"):
+        Session(Triangle.from_vertices(VERTS), mesh=value)

@@ -8,7 +8,8 @@
      "view_options": {...},                    # JSON object owned by the views
      "window_state": "base64…" | null,         # QMainWindow.saveState(), opaque here
      "selected_class": 3 | null,
-     "name": "T1" | null}                      # the preset's name, if any
+     "name": "T1" | null,                      # the preset's name, if any
+     "mesh": "/path/to/domain.msh" | null}     # the mesh file of the Mesh workspace (optional)
 
 Reading validates everything before returning: a file that is not JSON, cut short, from another
 version, or edited by hand into nonsense raises :class:`SessionError` naming the file and the
@@ -74,11 +75,13 @@ class Session:
     view_options: Mapping[str, Any] = field(default_factory=dict)
     window_state: str | None = None
     selected_class: int | None = None
+    mesh: str | None = None  # the Mesh workspace's file; relative paths are from the session's folder
 
     def __post_init__(self):
         # the same rules as for a loaded file, so a bad session is never written either
         problem = (_level_problem(self.level) or _options_problem(self.view_options)
-                   or _window_state_problem(self.window_state) or _selected_problem(self.selected_class))
+                   or _window_state_problem(self.window_state) or _selected_problem(self.selected_class)
+                   or _mesh_problem(self.mesh))
         if problem:
             raise SessionError(f"Invalid session: {problem}.")
         if not isinstance(self.triangle, Triangle):
@@ -105,6 +108,7 @@ class Session:
             "window_state": self.window_state,
             "selected_class": self.selected_class,
             "name": self.triangle.name,
+            "mesh": self.mesh,
         }
 
 
@@ -291,11 +295,12 @@ def _from_document(doc: Any, fail) -> Session:
     options = doc.get("view_options", {})
     state = doc.get("window_state")
     selected = doc.get("selected_class")
+    mesh = doc.get("mesh")
     problem = (_level_problem(level) or _options_problem(options)
-               or _window_state_problem(state) or _selected_problem(selected))
+               or _window_state_problem(state) or _selected_problem(selected) or _mesh_problem(mesh))
     if problem:
         raise fail(problem)
-    return Session(triangle, level, options, state, selected)
+    return Session(triangle, level, options, state, selected, mesh)
 
 
 def _with_exact_edges(triangle: Triangle, edges: Any, check: Any, fail) -> Triangle:
@@ -415,6 +420,30 @@ def _selected_problem(selected: Any) -> str | None:
     if not _is_int(selected) or not 0 <= selected <= 10**9:
         return f"\"selected_class\" must be a class index (0 or more) or null, found {_kind(selected)}"
     return None
+
+
+#: the longest mesh path a session holds (longer than any file system's)
+MAX_PATH_CHARS = 4096
+
+
+def _mesh_problem(mesh: Any) -> str | None:
+    if mesh is None:
+        return None
+    if not isinstance(mesh, str) or not mesh:
+        return f"\"mesh\" must be the path of a mesh file or null, found {_kind(mesh)}"
+    if len(mesh) > MAX_PATH_CHARS or "\x00" in mesh:
+        return "\"mesh\" is not a usable file path"
+    return None
+
+
+def mesh_path(session: Session, session_path: str | os.PathLike | None = None) -> str | None:
+    """The session's mesh file as a path to open: a relative one is taken from the folder of the
+    session file ``session_path`` (files moved together stay together)."""
+    if session.mesh is None:
+        return None
+    if os.path.isabs(session.mesh) or session_path is None:
+        return session.mesh
+    return os.path.join(os.path.dirname(os.path.abspath(os.fspath(session_path))), session.mesh)
 
 
 def _is_int(v: Any) -> bool:

@@ -26,7 +26,8 @@ from typing import Any, Mapping
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ...core.errors import FourtleError
-from ...io.session import Session, SessionError, decode_window_state, encode_window_state, load_session, save_session
+from ...io.session import (Session, SessionError, decode_window_state, encode_window_state, load_session, mesh_path,
+                           save_session)
 from .export import find_menu
 
 MAX_RECENT = 8
@@ -91,8 +92,10 @@ def current_session(window) -> Session:
     """The window as a session: the document, the views' options, the arrangement."""
     doc = window.doc
     state = encode_window_state(bytes(window.saveState(_state_version())))
+    workspace = getattr(window, "mesh_workspace", None)
+    mesh = workspace.path if workspace is not None else None
     return Session(doc.triangle, doc.level, view_options(window), state,
-                   doc.selected if doc.selected >= 0 else None)
+                   doc.selected if doc.selected >= 0 else None, os.path.abspath(mesh) if mesh else None)
 
 
 def _arrangement(session: Session, fail) -> bytes | None:
@@ -150,7 +153,24 @@ def apply_session(window, session: Session, *, name: str = "session", arrangemen
     if arrangement and session.window_state is not None:
         if state is None or not window.restoreState(QtCore.QByteArray(state), _state_version()):
             notes.append("its window arrangement is from another version of fourtle and was not applied")
+    notes.extend(_reopen_mesh(window, session, name))
     return notes
+
+
+def _reopen_mesh(window, session: Session, name: str) -> list[str]:
+    """Open the session's mesh file in the Mesh workspace (read in the worker; a mesh that fails
+    to read is reported by the workspace); a note when the file is gone."""
+    actions = getattr(window, "mesh_actions", None)
+    path = mesh_path(session, name if os.path.isfile(name) else None)
+    if path is None or actions is None:
+        return []
+    if not os.path.isfile(path):
+        return [f"its mesh file {path} is missing, so the Mesh workspace was left as it was"]
+    workspace = window.mesh_workspace
+    if workspace.path is not None and os.path.abspath(workspace.path) == os.path.abspath(path):
+        return []
+    actions.open_mesh(path)
+    return [f"opening its mesh {os.path.basename(path)}"]
 
 
 # ================================================================================ files
