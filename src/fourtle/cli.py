@@ -22,6 +22,7 @@ COMMANDS = {
     "mesh": "mesh",
     "export": "export",
     "figures": "figures",
+    "refine": "refine",
 }
 
 

@@ -80,6 +80,8 @@ class StepStats:
     elements: int
     points: int
     marked: int
+    kept: int
+    cut_by_propagation: int
     bisected_edges: int
     from_marked: int
     from_propagation: int
@@ -88,7 +90,8 @@ class StepStats:
     extra: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("step", "elements", "points", "marked", "bisected_edges",
+        d = {k: getattr(self, k) for k in ("step", "elements", "points", "marked", "kept", "cut_by_propagation",
+                                           "bisected_edges",
                                            "from_marked", "from_propagation", "smallest_angle_deg",
                                            "distinct_shapes")}
         d.update(self.extra)
@@ -292,7 +295,8 @@ def refine_step(mesh: LocalMesh, marked) -> tuple[LocalMesh, dict]:
     longest[:n_keep] = mesh.longest[keep]
     longest[n_keep:] = _longest(X, Y, new_tri[n_keep:])
     out = LocalMesh(X, Y, exp, new_tri, longest, origin, parent, mesh.step + 1)
-    info = {"marked": int(mask.sum()), "bisected_edges": int(ce.size),
+    info = {"marked": int(mask.sum()), "bisected_edges": int(ce.size), "kept": n_keep,
+            "cut_by_propagation": int(split.sum() - mask.sum()),
             "from_marked": int((origin == MARKED).sum()), "from_propagation": int((origin == PROPAGATED).sum())}
     return out, info
 
@@ -337,7 +341,9 @@ def stats(mesh: LocalMesh, info: dict | None = None) -> StepStats:
     info = info or {}
     ang = smallest_angles_deg(mesh)
     return StepStats(step=mesh.step, elements=mesh.n_elements, points=mesh.n_points,
-                     marked=info.get("marked", 0), bisected_edges=info.get("bisected_edges", 0),
+                     marked=info.get("marked", 0), kept=info.get("kept", mesh.n_elements),
+                     cut_by_propagation=info.get("cut_by_propagation", 0),
+                     bisected_edges=info.get("bisected_edges", 0),
                      from_marked=info.get("from_marked", 0), from_propagation=info.get("from_propagation", 0),
                      smallest_angle_deg=float(ang.min()) if ang.size else math.nan,
                      distinct_shapes=len(set(reduced_triples(mesh))))
