@@ -6,6 +6,9 @@ is analysed and drawn.  Two measures per move, median and 95th percentile:
 
 * **app**: move → event queue drained, i.e. what the application itself repaints (the widgets
   whose content changed); this is the measure of the targets;
+* **cpu**: the process CPU time (``time.process_time``) of the same span as *app*: on a shared
+  machine the wall time includes waiting for a core, the CPU time does not, so before/after
+  comparisons under load read this column (the targets are on the wall time *app*);
 * **all**: then every visible widget that did not paint yet repainted too (a move that leaves one
   of the five view plots unpainted is an error).
 
@@ -161,7 +164,7 @@ def bench_drag(app, doc, win, name, moves, profile=None):
              ("editor", "mesh_view", "strip_view", "evolution_view", "counts_panel")]
     x0, y0 = doc.triangle.vertices[2]
     r = 0.004 if radius is None else radius * y0
-    times, app_times, app_views, Ks = [], [], [], []
+    times, app_times, app_views, Ks, cpu_times = [], [], [], [], []
     captions = {}
     prof = None
     if profile:
@@ -175,10 +178,10 @@ def bench_drag(app, doc, win, name, moves, profile=None):
         log.clear()
         if prof is not None and i >= 10:
             prof.enable()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         doc.drag_to(2, p)
         app.processEvents()  # what the event loop does: lay out, paint what changed
-        t_app = time.perf_counter()
+        t_app, c_app = time.perf_counter(), time.process_time()
         if prof is not None:
             prof.disable()
         views_painted = sum(id(vp) in log.painted for vp in plots)
@@ -193,6 +196,7 @@ def bench_drag(app, doc, win, name, moves, profile=None):
         if i >= 10:  # the first moves warm caches (fonts, paths)
             times.append((t1 - t0) * 1000)
             app_times.append((t_app - t0) * 1000)
+            cpu_times.append((c_app - c0) * 1000)
             app_views.append(views_painted)
             Ks.append(doc.analysis.K)
     captions = _captions(win)
@@ -213,6 +217,7 @@ def bench_drag(app, doc, win, name, moves, profile=None):
         "name": name, "level": level, "K_min": min(Ks), "K_max": max(Ks), "moves": moves,
         "mesh_drawn_level_during_drag": drawn,
         "app_median_ms": statistics.median(app_times), "app_p95_ms": p95,
+        "cpu_median_ms": statistics.median(cpu_times), "cpu_p95_ms": percentile(cpu_times, 0.95),
         "all_median_ms": statistics.median(times), "all_p95_ms": percentile(times, 0.95),
         "max_ms": max(app_times), "after_drag_ms": settle, "target_p95_ms": target,
         "meets_target": p95 < target, "app_views_repainted_min": min(app_views),
@@ -284,15 +289,15 @@ def main(argv=None) -> int:
     win.close()
     launches = bench_launch(args.launches) if args.launches else []
     print(f"vertex move -> repainted (offscreen, {args.moves} moves, 1600x1000 window, throttle off); "
-          "app = as the application repaints (the target), all = every visible widget repainted")
-    print(f"{'row':>7} {'level':>5} {'K':>13} {'app med':>8} {'app p95':>8} {'all p95':>8} {'max':>7} "
+          "app = as the application repaints (the target), cpu = its process CPU time, all = every visible widget repainted")
+    print(f"{'row':>7} {'level':>5} {'K':>13} {'app med':>8} {'app p95':>8} {'cpu med':>8} {'cpu p95':>8} {'all p95':>8} {'max':>7} "
           f"{'target':>7} {'after drag':>10}  mesh drawn during the drag")
     for r in rows:
         ok = "ok" if r["meets_target"] else "MISSED"
         K = f"{r['K_min']}" if r["K_min"] == r["K_max"] else f"{r['K_min']}–{r['K_max']}"
         mesh = r["captions_during_drag"].get("mesh_view", "")
         print(f"{r['name']:>7} {r['level']:>5} {K:>13} {r['app_median_ms']:>8.1f} {r['app_p95_ms']:>8.1f} "
-              f"{r['all_p95_ms']:>8.1f} {r['max_ms']:>7.1f} {'<' + format(r['target_p95_ms'], 'g'):>5} {ok:<6} "
+              f"{r['cpu_median_ms']:>8.1f} {r['cpu_p95_ms']:>8.1f} {r['all_p95_ms']:>8.1f} {r['max_ms']:>7.1f} {'<' + format(r['target_p95_ms'], 'g'):>5} {ok:<6} "
               f"{r['after_drag_ms']:>7.0f} ms  level {r['mesh_drawn_level_during_drag']}: {mesh[:90]}")
     print("captions during the drag (the views that degrade say so):")
     for r in rows:

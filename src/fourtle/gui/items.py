@@ -176,6 +176,11 @@ def set_text(widget, text: str) -> None:
         widget.setText(text)
 
 
+#: How much larger than the picture a view is framed when a drag moves the picture out of it
+#: (the picture then still fills 1 / LIVE_ROOM of it, more than the half ``frame`` keeps)
+LIVE_ROOM = 1.25
+
+
 def frame(vb: pg.ViewBox, x0: float, x1: float, y0: float, y1: float, live: bool) -> None:
     """Show ``[x0, x1] × [y0, y1]`` in ``vb``.
 
@@ -188,6 +193,11 @@ def frame(vb: pg.ViewBox, x0: float, x1: float, y0: float, y1: float, live: bool
         big = max((x1 - x0) / max(vx1 - vx0, 1e-300), (y1 - y0) / max(vy1 - vy0, 1e-300)) > 0.5
         if inside and big:
             return
+        # refit with room to move: a picture fitted exactly leaves the view at the next move, and
+        # every refit re-lays out both axes and repaints the whole view (the end of the drag
+        # fits it exactly again)
+        cx, cy, hx, hy = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2 * LIVE_ROOM, (y1 - y0) / 2 * LIVE_ROOM
+        x0, x1, y0, y1 = cx - hx, cx + hx, cy - hy, cy + hy
     vb.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0)
     apply_range(vb)
 
