@@ -10,6 +10,7 @@ from mesh_samples import gmsh_square_with_hole, grid_mesh
 
 import fourtle
 from fourtle import Triangle
+from fourtle.core import exact
 from fourtle.core.errors import LevelTooLargeError
 from fourtle.core.mesh_analysis import SMALLEST_BINS, analyze_mesh
 from fourtle.io.mesh_read import from_arrays, read_mesh
@@ -143,3 +144,102 @@ def test_a_50000_element_mesh(tmp_path):
     assert math.isfinite(r.smallest_angle_deg["limit"])
     print(f"\n{mesh.n_elements} elements ({len(r.shapes)} distinct shapes, K_max {r.K_max}): gmsh {t1 - t0:.2f} s, "
           f"read + check {t2 - t1:.2f} s, report at level 1000 {t3 - t2:.2f} s")
+
+
+# ------------------------------------------------------------ the fast path against the reference
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from fourtle.core.mesh_analysis import ENDING_CASES, PER_ELEMENT, _reference_analyze_mesh  # noqa: E402
+from fourtle.io.samples import SAMPLES, sample_path  # noqa: E402
+
+
+def assert_same_as_reference(mesh, level, threshold=20.0):
+    """Every field of the report equals the shape-by-shape reference, floats bit for bit."""
+    r = analyze_mesh(mesh, level, threshold_deg=threshold)
+    ref = _reference_analyze_mesh(mesh, level, threshold_deg=threshold)
+    assert r.shapes == ref["shapes"] and r.multiplicity == ref["multiplicity"]
+    assert r.element_shape.tolist() == ref["element_shape"].tolist()
+    assert list(r.shape_info) == ref["shape_info"]
+    for o, p in zip(r.orbits, ref["orbits"]):
+        assert (o.triples, o.cycle_start, o.first_nonobtuse, o.ending_case) == \
+            (p.triples, p.cycle_start, p.first_nonobtuse, p.ending_case)
+    for k in ("distinct_shapes_ever", "smallest_angle_deg", "worst_where", "histogram", "histogram_largest",
+              "fraction_below", "class_counts", "limit_shares", "level", "n_elements"):
+        assert getattr(r, k) == ref[k], k
+    return r
+
+
+def _random_mesh(seed, nx, ny, jitter, squash, grid):
+    pts, tri = grid_mesh(nx, ny, jitter=jitter, seed=seed)
+    if grid:  # coordinates on a dyadic grid: exact right and isosceles elements
+        pts = np.round(pts * 64) / 64
+    pts[:, 1] *= squash
+    return from_arrays(pts, tri)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10**6), nx=st.integers(1, 7), ny=st.integers(1, 5),
+       jitter=st.sampled_from([0.0, 0.1, 0.3, 0.45]), squash=st.sampled_from([1.0, 0.3, 0.02, 1e-4]),
+       grid=st.booleans(), level=st.sampled_from([0, 1, 2, 5, 40, 1000]),
+       threshold=st.sampled_from([0.0, 10.0, 20.0, 45.0, 60.0]))
+def test_fast_report_equals_the_reference_on_random_meshes(seed, nx, ny, jitter, squash, grid, level, threshold):
+    try:
+        mesh = _random_mesh(seed, nx, ny, jitter, squash, grid)
+    except fourtle.FourtleError:  # rounding to the grid can fold an element: not a mesh
+        return
+    assert_same_as_reference(mesh, level, threshold)
+
+
+@pytest.mark.parametrize("level", [0, 3, 1000])
+def test_fast_report_equals_the_reference_on_gmsh_and_sample_meshes(gmsh_mesh, level):
+    for mesh in [gmsh_mesh, poor_mesh(), *(read_mesh(sample_path(n)) for n in SAMPLES)]:
+        assert_same_as_reference(mesh, level)
+
+
+def test_stats_at_any_level_equals_the_report_of_that_level():
+    mesh = read_mesh(sample_path("slivers"))
+    r = analyze_mesh(mesh, 0)
+    for m in [0, 1, 4, 17, 25, 1000]:
+        s, full = r.stats_at(m), analyze_mesh(mesh, m)
+        assert s.level == m and s.triangles == mesh.n_elements * 4**m
+        for k in ("smallest_angle_deg", "worst_where", "histogram", "histogram_largest", "fraction_below",
+                  "class_counts"):
+            assert getattr(s, k) == getattr(full, k), (m, k)
+        exact_mean = sum(c * Fraction(math.degrees(exact.angles(u)[2]))
+                         for u, c in s.class_counts.items()) / s.triangles
+        assert s.mean_smallest_deg == pytest.approx(float(exact_mean), rel=1e-12)
+    with pytest.raises(LevelTooLargeError):
+        r.stats_at(1001)
+
+
+def test_level_series_is_the_worst_and_mean_of_each_level():
+    mesh = read_mesh(sample_path("slivers"))
+    r = analyze_mesh(mesh)
+    ser = r.level_series(range(41))
+    assert ser["levels"] == list(range(41))
+    for m in [0, 1, 2, 9, 20, 40]:
+        s = r.stats_at(m)
+        assert ser["worst"][m] == s.smallest_angle_deg["level_m"]
+        assert ser["worst_where"][m] == s.worst_where["level_m"]
+        assert ser["mean"][m] == s.mean_smallest_deg
+    assert ser["worst"] == sorted(ser["worst"], reverse=True)  # classes only ever get added
+    assert ser["worst"][0] == r.smallest_angle_deg["level_0"] and ser["worst"][40] == r.smallest_angle_deg["limit"]
+
+
+def test_per_element_values():
+    mesh = read_mesh(sample_path("slivers"))
+    r = analyze_mesh(mesh)
+    info = [r.shape_info[s] for s in r.element_shape]
+    assert set(PER_ELEMENT) == {"K", "alpha_now_deg", "alpha_min_deg", "alpha_limit_deg", "improvement", "ending_case"}
+    for name, key in [("K", "K"), ("alpha_now_deg", "alpha_now_deg"), ("alpha_min_deg", "alpha_min_deg"),
+                      ("alpha_limit_deg", "alpha_limit_bulk_deg"), ("ending_case", "ending_case")]:
+        v = r.per_element(name)
+        assert v.shape == (mesh.n_elements,) and v.tolist() == [i[key] for i in info], name
+    imp = r.per_element("improvement")
+    assert imp.tolist() == [i["alpha_limit_bulk_deg"] / i["alpha_now_deg"] for i in info]
+    assert set(r.per_element("ending_case").tolist()) <= {1, 2, 3} and len(ENDING_CASES) == 3
+    assert (r.per_element("alpha_min_deg") <= r.per_element("alpha_now_deg")).all()
+    assert (r.per_element("alpha_min_deg") <= r.per_element("alpha_limit_deg")).all()
+    with pytest.raises(fourtle.FourtleError, match="no per-element value 'area'"):
+        r.per_element("area")

@@ -22,8 +22,11 @@ import io
 import json
 import math
 from bisect import bisect_right
+import operator
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from fractions import Fraction
 
 import numpy as np
@@ -32,7 +35,7 @@ from . import exact
 from .counts import counts_at
 from .errors import FourtleError, MeshError
 from .limits import check_level
-from .orbit import Orbit, compute_orbit
+from .orbit import ClassSequence, Orbit, compute_orbit
 
 #: default histogram bins of the smallest angle (degrees) and of the largest angle
 SMALLEST_BINS = tuple(range(0, 61, 5))
@@ -110,30 +113,371 @@ def _bin_index(deg: float, edges: list) -> int:
     return min(max(i, 0), len(edges) - 2)
 
 
-@dataclass
-class MeshReport:
-    """Everything the report of a mesh says; ``to_json()`` is the CLI's ``--json``."""
+#: the names :meth:`MeshReport.per_element` knows
+PER_ELEMENT = ("K", "alpha_now_deg", "alpha_min_deg", "alpha_limit_deg", "improvement", "ending_case")
+#: short names of the ending cases of Theorem 3: ``ENDING_CASES[code - 1]`` for the codes 1, 2, 3
+#: of ``per_element("ending_case")`` (and ``Orbit.ending_case``)
+ENDING_CASES = ("t(N−1) ⇄ t(N)", "t(N) right, fixed", "t(N) ⇄ t(N+1)")
 
-    path: str | None
-    n_elements: int
-    element_ids: np.ndarray
-    skipped: list
-    notes: list
+_RAD2DEG = 180.0 / math.pi  # what math.degrees multiplies by (so is np.degrees)
+#: obtuse orbits longer than this are handed to orbit.compute_orbit (its caps and messages)
+_LOOP_CAP = 20_000
+
+
+def _atan2_deg(d: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``degrees(exact._atan2_exact(d_i, x_i))`` for object arrays of Python ints, the same floats.
+
+    ``tan² = d / x²`` is the correctly rounded quotient of the integers (as there); the square root
+    is IEEE (correctly rounded in numpy as in ``math``); ``atan`` is ``math.atan``.  Entries where
+    ``tan²`` is not a normal float go through :func:`exact._atan2_exact` itself.
+    """
+    n = len(d)
+    out = np.empty(n, dtype=np.float64)
+    if n == 0:
+        return out
+    zero = x == 0
+    x2 = x * x
+    if zero.any():
+        x2 = np.where(zero, 1, x2)
+    try:
+        tan2 = (d / x2).astype(np.float64)
+    except OverflowError:  # integers beyond the float range: one at a time, as exact does
+        return np.fromiter((math.degrees(exact._atan2_exact(p, q)) for p, q in zip(d.tolist(), x.tolist())),
+                           np.float64, n)
+    ok = (tan2 >= exact._NORMAL_MIN) & (tan2 < math.inf) & ~zero
+    t = np.fromiter(map(math.atan, np.sqrt(np.where(ok, tan2, 1.0)).tolist()), np.float64, n)
+    t[t == 0.0] = exact.TINIEST
+    neg = (x < 0).astype(bool)
+    t = np.where(neg, math.pi - t, t)
+    t[zero] = math.pi / 2
+    for i in np.flatnonzero(~ok & ~zero).tolist():
+        t[i] = exact._atan2_exact(int(d[i]), int(x[i]))
+    np.multiply(t, _RAD2DEG, out=out)
+    return out
+
+
+def _bins_of(deg: np.ndarray, edges) -> np.ndarray:
+    """:func:`_bin_index` of every entry (``round(deg, 9)`` as Python rounds it near the edges)."""
+    e = np.asarray(edges, dtype=np.float64)
+    idx = np.searchsorted(e, np.round(deg, 9), side="right") - 1
+    near = np.abs(deg[:, None] - e[None, :]).min(axis=1) < 1e-7 if len(deg) else np.zeros(0, bool)
+    el = list(edges)
+    for i in np.flatnonzero(near).tolist():
+        idx[i] = bisect_right(el, round(float(deg[i]), 9)) - 1
+    return np.clip(idx, 0, len(e) - 2)
+
+
+def _obj(values) -> np.ndarray:
+    a = np.empty(len(values), dtype=object)
+    a[:] = values
+    return a
+
+
+class _Tables:
+    """The orbits of a mesh's distinct shapes as flat arrays (built once per mesh, any level after).
+
+    Per shape ``s``: ``K, cs`` (cycle start), ``N``, ``case``, ``w`` (elements), ``off`` (its first
+    class in the flat class arrays), ``jmin, jmax, jcyc`` (exact: smallest smallest angle over the
+    orbit, largest, smallest over the cycle).  Per class: ``trip`` (Python tuple), ``shape``, ``j``,
+    ``alpha, gamma`` (degrees), ``bs, bg`` (bins), ``cid`` (which count it takes, see
+    :meth:`count_values`).  ``rec_*``: the classes where a new smallest smallest angle of the orbit
+    first appears (exact), ``rec_off`` per shape.
+    """
+
+    def __init__(self, shapes, w, first_element, element_ids, bins, bins_largest, thr):
+        S = len(shapes)
+        A0 = _obj([t[0] for t in shapes])
+        B0 = _obj([t[1] for t in shapes])
+        C0 = _obj([t[2] for t in shapes])
+        d = 2 * (A0 * B0 + B0 * C0 + C0 * A0) - (A0 * A0 + B0 * B0 + C0 * C0)  # 16·Area², one per orbit
+        bad = ((d <= 0) | (C0 <= 0)).astype(bool)
+        for s in np.flatnonzero(bad).tolist():  # compute_orbit says why, as the reference did
+            _orbit_or_mesh_error(shapes[s], element_ids[first_element[s]])
+        diff = (A0 - (B0 + C0))
+        obtuse = (diff > 0).astype(bool)
+        right = (diff == 0).astype(bool)
+        K = np.where(right, 1, 2).astype(np.int64)
+        cs = np.zeros(S, dtype=np.int64)
+        N = np.zeros(S, dtype=np.int64)
+        case = np.where(right, 2, 3).astype(np.int64)
+        # acute t0 = (a, b, c): t1 = f(t0) = (2b + 2c - a, b, c), already sorted (2b + 2c - a > b + c),
+        # and f(t1) = t0: K = 2, the 2-cycle t0 ⇄ t1 (case 3, N = 0); right: f(t0) = t0 (case 2)
+        T1 = 2 * (B0 + C0) - A0
+        seqs: list = [None] * S
+        tl1 = T1.tolist()
+        for s, (t, r) in enumerate(zip(shapes, right.tolist())):
+            seqs[s] = (t,) if r else (t, (tl1[s], t[1], t[2]))
+        for s in np.flatnonzero(obtuse).tolist():
+            seq, start, n, c = _obtuse_orbit(shapes[s], element_ids[first_element[s]])
+            seqs[s] = seq
+            K[s], cs[s], N[s], case[s] = len(seq), start, n, c
+        self.S, self.K, self.cs, self.N, self.case = S, K, cs, N, case
+        self.w = np.asarray(w, dtype=np.int64)
+        self.off = np.zeros(S + 1, dtype=np.int64)
+        np.cumsum(K, out=self.off[1:])
+        Ct = int(self.off[-1])
+        self.trip = [t for seq in seqs for t in seq]
+        self.shape = np.repeat(np.arange(S, dtype=np.int64), K)
+        self.j = np.arange(Ct, dtype=np.int64) - self.off[:-1][self.shape]
+        A = _obj([t[0] for t in self.trip])
+        B = _obj([t[1] for t in self.trip])
+        C = _obj([t[2] for t in self.trip])
+        dc = d[self.shape]
+        key = A + B - C  # the larger, the smaller the smallest angle (the same area within an orbit)
+        self.alpha = _atan2_deg(dc, key)
+        self.gamma = _atan2_deg(dc, B + C - A)
+        self.bs = _bins_of(self.alpha, bins)
+        self.bg = _bins_of(self.gamma, bins_largest)
+        # exact extremes of each orbit: vectorized for K <= 2, one loop per longer orbit
+        o = self.off[:-1]
+        k0 = key[o]
+        two = K == 2
+        k1 = np.where(two, key[np.minimum(o + 1, Ct - 1)], k0)
+        up = (k1 > k0).astype(bool) & two  # t1 has the smaller smallest angle
+        down = (k1 < k0).astype(bool) & two
+        self.jmin = up.astype(np.int64)
+        self.jmax = down.astype(np.int64)
+        self.jcyc = np.where(cs == 0, self.jmin, cs)  # K = 2 with cs = 1: the fixed class t1
+        rec_counts = 1 + up.astype(np.int64)
+        recs: dict = {}
+        long_ = np.flatnonzero(K > 2).tolist()
+        keys = key.tolist() if long_ else None
+        for s in long_:
+            a, b = int(o[s]), int(o[s] + K[s])
+            ks = keys[a:b]
+            r, best, lo, jl = [0], ks[0], ks[0], 0
+            for jj in range(1, b - a):
+                v = ks[jj]
+                if v > best:
+                    best = v
+                    r.append(jj)
+                if v < lo:
+                    lo, jl = v, jj
+            c0 = int(cs[s])
+            sub = ks[c0:]
+            self.jmin[s], self.jmax[s] = r[-1], jl
+            self.jcyc[s] = c0 + max(range(len(sub)), key=sub.__getitem__)
+            recs[s] = r
+            rec_counts[s] = len(r)
+        self.rec_off = np.zeros(S + 1, dtype=np.int64)
+        np.cumsum(rec_counts, out=self.rec_off[1:])
+        rec_j = np.zeros(int(self.rec_off[-1]), dtype=np.int64)
+        rec_j[self.rec_off[:-1][up] + 1] = 1
+        for s, r in recs.items():
+            rec_j[int(self.rec_off[s]):int(self.rec_off[s + 1])] = r
+        self.rec_j = rec_j
+        self.rec_cls = np.repeat(o, rec_counts) + rec_j
+        self.degrades = up.copy()
+        self.improves = down & (cs == 1)
+        for s in long_:
+            ks = keys[int(o[s]):int(o[s] + K[s])]
+            self.degrades[s] = ks[int(self.jmin[s])] > ks[0]
+            self.improves[s] = ks[int(self.jcyc[s])] < ks[0]
+        # count ids: class j < cs takes 2^m C(m, j) (id j); a cycle class takes the cycle's
+        # share, which depends on (cs, cycle length, position): ids P + 2g + position
+        P = int(cs.max()) + 1 if S else 1
+        L = K - cs
+        g_key = cs * 2 + (L - 1)
+        groups, g_of = np.unique(g_key, return_inverse=True)
+        self.P = P
+        self.groups = [(int(gk) // 2, int(gk) % 2 + 1) for gk in groups]  # (cs, L)
+        cs_c, L_c = cs[self.shape], L[self.shape]
+        pos = self.j - cs_c
+        self.cid = np.where(pos < 0, self.j, P + 2 * g_of.reshape(-1)[self.shape] + np.maximum(pos, 0))
+        self.n_ids = P + 2 * len(groups)
+        wc = self.w[self.shape].astype(np.float64)  # exact: weights are element counts < 2^53
+        nb, ng = len(bins) - 1, len(bins_largest) - 1
+        self.W_s = np.bincount(self.cid * nb + self.bs, wc, self.n_ids * nb).reshape(self.n_ids, nb)
+        self.W_g = np.bincount(self.cid * ng + self.bg, wc, self.n_ids * ng).reshape(self.n_ids, ng)
+        self.W_below = np.bincount(self.cid, wc * (self.alpha < thr), self.n_ids)
+        self.A_sum = np.bincount(self.cid, wc * self.alpha, self.n_ids)  # for the mean (float)
+        self.cycle = pos >= 0
+        self.L_c = L_c
+
+    def count_values(self, m: int) -> list:
+        """Exact count of one class with count id ``i`` at level ``m``, per id (SPEC §3 closed form,
+        the one of :func:`counts.counts_at`): ``2^m C(m, j)`` before the cycle; a fixed right class
+        holds the rest ``4^m − Σ_{j<cs} 2^m C(m, j)``, a 2-cycle's second class ``2·rest_{m-1}`` and
+        its first the remainder."""
+        P = self.P
+        pre = [b << m for b in _binomials(m, P)]
+        pref = [0]
+        for v in pre:
+            pref.append(pref[-1] + v)
+        if m:
+            b1 = _binomials(m - 1, P)
+            pref1 = [0]
+            for v in b1:
+                pref1.append(pref1[-1] + v)
+        out = pre + [0] * (2 * len(self.groups))
+        full = 1 << (2 * m)
+        for g, (c0, L) in enumerate(self.groups):
+            rest = full - pref[c0]
+            if L == 1:
+                out[P + 2 * g] = rest
+            else:
+                last = 2 * ((1 << (2 * (m - 1))) - (pref1[c0] << (m - 1))) if m else 0
+                out[P + 2 * g], out[P + 2 * g + 1] = rest - last, last
+        return out
+
+
+def _binomials(n: int, count: int) -> list[int]:
+    from .counts import _binomials as b
+
+    return b(n, count)
+
+
+def _orbit_or_mesh_error(t, element_id):
+    try:
+        return compute_orbit(t)
+    except FourtleError as err:
+        raise MeshError(f"Element {_grouped(int(element_id))}: {err}") from None
+
+
+def _obtuse_orbit(t, element_id):
+    """``(classes, cycle_start, N, case)`` of an obtuse ``t`` (the loop of orbit.orbit_triples
+    without its per-call set-up); a very long orbit goes to :func:`orbit.compute_orbit`."""
+    seen = {}
+    seq = []
+    n = 0
+    first = seen.setdefault
+    while (j := first(t, n)) == n:
+        if n >= _LOOP_CAP:
+            o = _orbit_or_mesh_error(seq[0], element_id)
+            return tuple(o.triples), o.cycle_start, o.first_nonobtuse, o.ending_case
+        seq.append(t)
+        n += 1
+        a, b, c = t
+        d = 2 * (b + c) - a
+        t = (b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c)
+    K = len(seq)
+    N = next(i for i, (a, b, c) in enumerate(seq) if a <= b + c)
+    L = K - j
+    if L == 1:
+        case = 2
+    elif L == 2 and j == N - 1:
+        case = 1
+    elif L == 2 and j == N:
+        case = 3
+    else:  # pragma: no cover - contradicts Theorem 3 (compute_orbit raises the same)
+        raise AssertionError(f"orbit of {seq[0]} ends in a cycle of length {L} at {j}, N={N}")
+    return tuple(seq), j, N, case
+
+
+class _LazyList(Sequence):
+    """A read-only list whose items are made when read (orbits, shape infos of 64 000 shapes)."""
+
+    def __init__(self, n, make):
+        self._n, self._make, self._made = n, make, {}
+
+    def __len__(self):
+        return self._n
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(self._n))]
+        i = operator.index(i)
+        if i < 0:
+            i += self._n
+        if not 0 <= i < self._n:
+            raise IndexError("index out of range")
+        v = self._made.get(i)
+        if v is None:
+            v = self._made[i] = self._make(i)
+        return v
+
+
+@dataclass
+class LevelStats:
+    """The level-``m`` part of a mesh report (:meth:`MeshReport.stats_at`): exact integers, angles
+    shown as floats.  ``class_counts`` (orbit triple -> exact count) is made when first read."""
+
     level: int
+    triangles: int
     threshold_deg: float
-    shapes: list  # distinct reduced triples, in order of first appearance
-    multiplicity: list
-    orbits: list
-    element_shape: np.ndarray  # (T,) index into shapes
-    shape_info: list  # dicts per shape: K, cycle_start, ending_case, angles …
-    distinct_shapes_ever: int
-    smallest_angle_deg: dict
-    worst_where: dict
-    histogram: dict
-    histogram_largest: dict
-    fraction_below: dict
-    class_counts: dict = field(repr=False)  # triple -> exact count at level m
-    limit_shares: dict = field(repr=False)  # triple -> its share of the mesh in the limit, over 2·n_elements
+    smallest_angle_deg: dict  # level_0, level_m, limit
+    worst_where: dict  # the same keys -> {"element", "class"}
+    histogram: dict  # edges_deg, level_0, level_m, limit_fraction, limit_fraction_exact
+    histogram_largest: dict  # edges_deg, level_0, level_m
+    fraction_below: dict  # level_0, level_m, limit (Fractions)
+    mean_smallest_deg: float
+    _tables: object = field(repr=False, compare=False, default=None)
+    _cv: list = field(repr=False, compare=False, default=None)
+
+    @cached_property
+    def class_counts(self) -> dict:
+        t, cv = self._tables, self._cv
+        w = t.w.tolist()
+        out: dict = {}
+        get = out.get
+        for u, s, i in zip(t.trip, t.shape.tolist(), t.cid.tolist()):
+            c = cv[i]
+            if c:
+                c *= w[s]
+                out[u] = get(u, 0) + c
+        return out
+
+
+class MeshReport:
+    """Everything the report of a mesh says; ``to_json()`` is the CLI's ``--json``.
+
+    Built once per mesh (the orbits of its distinct shapes as flat arrays); ``stats_at(m)`` gives
+    any level without recomputing an orbit, ``per_element(name)`` one value per element and
+    ``level_series(levels)`` the worst and mean smallest angle per level.  The attributes of level
+    :attr:`level` (``histogram``, ``class_counts`` …) are those of ``stats_at(level)``.
+    """
+
+    def __init__(self, mesh, tables: _Tables, shapes, element_shape, first_element, level, thr, bins, bins_largest):
+        self._t = t = tables
+        self.path = getattr(mesh, "path", None)
+        self.element_ids = np.asarray(mesh.element_ids)
+        self.n_elements = int(len(element_shape))
+        self.skipped = list(getattr(mesh, "skipped", []))
+        self.notes = list(getattr(mesh, "notes", []))
+        self.threshold_deg = thr
+        self.shapes = shapes
+        self.multiplicity = t.w.tolist()
+        self.element_shape = element_shape
+        self._first = first_element  # (S,) the first element holding each shape
+        self._bins, self._bins_largest = list(bins), list(bins_largest)
+        self.orbits = _LazyList(t.S, self._make_orbit)
+        self.shape_info = _LazyList(t.S, self._make_info)
+        self.distinct_shapes_ever = len(set(t.trip))
+        self._fixed()
+        self.level = level
+        self._stats = self.stats_at(level)
+
+    # ------------------------------------------------------------- level-independent parts
+    def _fixed(self):
+        t, n = self._t, self.n_elements
+        o = t.off[:-1]
+        nb, ng = len(self._bins) - 1, len(self._bins_largest) - 1
+        wf = t.w.astype(np.float64)
+        self._h0 = np.bincount(t.bs[o], wf, nb).astype(np.int64).tolist()
+        self._g0 = np.bincount(t.bg[o], wf, ng).astype(np.int64).tolist()
+        self._below0 = Fraction(int(t.w[t.alpha[o] < self.threshold_deg].sum()), n)
+        # Corollary 11: the cycle holds everything in the limit, half each in a 2-cycle (over 2n)
+        share = np.where(t.L_c == 1, 2, 1) * t.w[t.shape] * t.cycle
+        self._share = share
+        hl = np.bincount(t.bs, share.astype(np.float64), nb).astype(np.int64).tolist()
+        self._hl = [Fraction(v, 2 * n) for v in hl]
+        self._belowl = Fraction(int(share[t.alpha < self.threshold_deg].sum()), 2 * n)
+        a0 = t.alpha[o]
+        s0 = int(np.argmin(a0))
+        amin = t.alpha[o + t.jmin]
+        sl = int(np.argmin(amin))
+        self._worst0 = (float(a0[s0]), s0, 0)
+        self._worstl = (float(amin[sl]), sl, int(t.jmin[sl]))
+
+    @cached_property
+    def limit_shares(self) -> dict:
+        """Orbit triple -> its share of the mesh in the limit, over ``2·n_elements`` (exact)."""
+        out: dict = {}
+        get = out.get
+        for u, v in zip(self._t.trip, self._share.tolist()):
+            if v:
+                out[u] = get(u, 0) + v
+        return out
 
     @property
     def limit_fractions(self) -> dict:
@@ -141,21 +485,155 @@ class MeshReport:
         d = 2 * self.n_elements
         return {u: Fraction(v, d) for u, v in self.limit_shares.items()}
 
+    def _where(self, s: int, j: int) -> dict:
+        return {"element": int(self.element_ids[self._first[s]]), "class": int(j)}
+
+    # ------------------------------------------------------------------ any level
+    def _active_records(self, m: int) -> np.ndarray:
+        """Per shape, the class (flat index) with the smallest smallest angle among ``t_0 … t_m``."""
+        t = self._t
+        idx = np.where(t.rec_j <= m, np.arange(len(t.rec_j)), -1)
+        return t.rec_cls[np.maximum.reduceat(idx, t.rec_off[:-1])] if t.S else idx
+
+    def stats_at(self, m: int) -> LevelStats:
+        """The level-``m`` statistics, exact, from the orbits already computed (any ``m`` up to
+        :data:`MAX_MESH_LEVEL`)."""
+        m = check_level(m, "The level", MAX_MESH_LEVEL)
+        t, n = self._t, self.n_elements
+        cv = t.count_values(m)
+        cvo = _obj(cv)
+        nz = np.flatnonzero(t.W_s.any(axis=1))
+        hm = [int(x) for x in t.W_s[nz].astype(np.int64).astype(object).T.dot(cvo[nz])] if len(nz) else \
+            [0] * (len(self._bins) - 1)
+        gm = [int(x) for x in t.W_g[nz].astype(np.int64).astype(object).T.dot(cvo[nz])] if len(nz) else \
+            [0] * (len(self._bins_largest) - 1)
+        wb = t.W_below.astype(np.int64)
+        belowm = sum(cv[i] * int(wb[i]) for i in np.flatnonzero(wb).tolist())
+        total = n << (2 * m)
+        full = 1 << (2 * m)
+        mean = float(sum((cv[i] / full) * float(t.A_sum[i]) for i in nz.tolist())) / n
+        act = self._active_records(m)
+        am = t.alpha[act]
+        sm = int(np.argmin(am))
+        worst = {"level_0": self._worst0, "level_m": (float(am[sm]), sm, int(t.j[act[sm]])),
+                 "limit": self._worstl}
+        hl = self._hl
+        hist = {"edges_deg": list(self._bins), "level_0": list(self._h0), "level_m": hm,
+                "limit_fraction": [float(x) for x in hl],
+                "limit_fraction_exact": [f"{x.numerator}/{x.denominator}" for x in hl]}
+        hist_l = {"edges_deg": list(self._bins_largest), "level_0": list(self._g0), "level_m": gm}
+        return LevelStats(
+            level=m, triangles=total, threshold_deg=self.threshold_deg,
+            smallest_angle_deg={k: v[0] for k, v in worst.items()},
+            worst_where={k: self._where(v[1], v[2]) for k, v in worst.items()},
+            histogram=hist, histogram_largest=hist_l,
+            fraction_below={"level_0": self._below0, "level_m": Fraction(belowm, total), "limit": self._belowl},
+            mean_smallest_deg=mean, _tables=t, _cv=cv)
+
+    def level_series(self, levels) -> dict:
+        """``{"levels", "worst", "mean", "worst_where"}``: per level, the worst smallest angle
+        (degrees; the exact smallest of each orbit's classes present, shown as a float) and the
+        mean smallest angle over all triangles of that level (float)."""
+        levels = [check_level(m, "The level", MAX_MESH_LEVEL) for m in levels]
+        t, n = self._t, self.n_elements
+        worst, mean, where = [], [], []
+        A = t.A_sum
+        ids = np.flatnonzero(A).tolist()
+        for m in levels:
+            act = self._active_records(m)
+            am = t.alpha[act]
+            s = int(np.argmin(am))
+            worst.append(float(am[s]))
+            where.append(self._where(s, int(t.j[act[s]])))
+            cv, full = t.count_values(m), 1 << (2 * m)
+            mean.append(float(sum((cv[i] / full) * float(A[i]) for i in ids)) / n)
+        return {"levels": levels, "worst": worst, "mean": mean, "worst_where": where}
+
+    def per_element(self, name: str) -> np.ndarray:
+        """One value per element (in the order of :attr:`element_shape`): ``K``,
+        ``alpha_now_deg``, ``alpha_min_deg`` (the smallest angle any descendant will ever have),
+        ``alpha_limit_deg`` (the smallest angle among the classes of the orbit's final cycle, which
+        hold all triangles in the limit), ``improvement`` (``alpha_limit / alpha_now``) or
+        ``ending_case`` (1, 2, 3; named by ``ENDING_CASES[code - 1]``)."""
+        t = self._t
+        o = t.off[:-1]
+        if name == "K":
+            per = t.K
+        elif name == "alpha_now_deg":
+            per = t.alpha[o]
+        elif name == "alpha_min_deg":
+            per = t.alpha[o + t.jmin]
+        elif name == "alpha_limit_deg":
+            per = t.alpha[o + t.jcyc]
+        elif name == "improvement":
+            per = t.alpha[o + t.jcyc] / t.alpha[o]
+        elif name == "ending_case":
+            per = t.case
+        else:
+            raise FourtleError(f"There is no per-element value {name!r}: {', '.join(PER_ELEMENT)}.")
+        return per[self.element_shape]
+
+    # ---------------------------------------------------------------- per-shape objects
+    def _make_orbit(self, s: int) -> Orbit:
+        t = self._t
+        a, b = int(t.off[s]), int(t.off[s + 1])
+        seq = t.trip[a:b]
+        classes = ClassSequence(seq)
+        orbit = Orbit(classes, int(t.cs[s]), int(t.N[s]), int(t.case[s]))
+        orbit.cache["triples"] = classes._triples
+        return orbit
+
+    def _make_info(self, s: int) -> dict:
+        t = self._t
+        o = int(t.off[s])
+        jmin, jmax, jcyc = int(t.jmin[s]), int(t.jmax[s]), int(t.jcyc[s])
+        return {
+            "K": int(t.K[s]), "cycle_start": int(t.cs[s]), "ending_case": int(t.case[s]),
+            "first_nonobtuse": int(t.N[s]),
+            "alpha_now_deg": float(t.alpha[o]), "alpha_min_deg": float(t.alpha[o + jmin]),
+            "alpha_max_deg": float(t.alpha[o + jmax]), "alpha_limit_bulk_deg": float(t.alpha[o + jcyc]),
+            "alpha_min_class": jmin, "alpha_max_class": jmax,
+            "degrades": bool(t.degrades[s]), "improves": bool(t.improves[s]),
+        }
+
+    # ---------------------------------------------------------------- level m (the report's)
+    @property
+    def smallest_angle_deg(self) -> dict:
+        return self._stats.smallest_angle_deg
+
+    @property
+    def worst_where(self) -> dict:
+        return self._stats.worst_where
+
+    @property
+    def histogram(self) -> dict:
+        return self._stats.histogram
+
+    @property
+    def histogram_largest(self) -> dict:
+        return self._stats.histogram_largest
+
+    @property
+    def fraction_below(self) -> dict:
+        return self._stats.fraction_below
+
+    @property
+    def class_counts(self) -> dict:
+        return self._stats.class_counts
+
     @property
     def K_max(self) -> int:
-        return max(s["K"] for s in self.shape_info)
+        return int(self._t.K.max())
 
     @property
     def K_distribution(self) -> dict:
-        c = Counter()
-        for s, w in zip(self.shape_info, self.multiplicity):
-            c[s["K"]] += w
-        return dict(sorted(c.items()))
+        tot = np.bincount(self._t.K, self._t.w.astype(np.float64))
+        return {int(k): int(tot[k]) for k in np.unique(self._t.K)}
 
     @property
     def degrading_elements(self) -> list[int]:
-        bad = {i for i, s in enumerate(self.shape_info) if s["degrades"]}
-        return [int(self.element_ids[e]) for e, s in enumerate(self.element_shape.tolist()) if s in bad]
+        bad = self._t.degrades[self.element_shape]
+        return [int(e) for e in self.element_ids[np.flatnonzero(bad)]]
 
     def element_rows(self):
         """One row per element: its number in the file, its shape and what its orbit says."""
@@ -218,8 +696,34 @@ class MeshReport:
         return buf.getvalue()
 
 
+
 def _f(x: float) -> str:
     return f"{x:.6f}"
+
+
+def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
+                 bins=SMALLEST_BINS, bins_largest=LARGEST_BINS) -> MeshReport:
+    """The exact report of a :class:`~fourtle.io.mesh_read.TriMesh` at refinement level ``level``
+    (any other level: :meth:`MeshReport.stats_at`)."""
+    m = check_level(level, "The level", MAX_MESH_LEVEL)
+    thr = float(threshold_deg)
+    if not (0.0 <= thr <= 180.0):
+        raise FourtleError(f"The threshold angle {threshold_deg!r} is not between 0 and 180 degrees.")
+    triples = mesh.triples
+    if triples is None:
+        triples, degenerate = element_triples(mesh.points, mesh.triangles)
+        if degenerate:
+            e, why = degenerate[0]
+            raise MeshError(f"Element {_grouped(int(mesh.element_ids[e]))} is degenerate: {why}.")
+    index: dict = {}
+    put = index.setdefault
+    element_shape = np.fromiter((put(t, len(index)) for t in triples), np.int64, len(triples))
+    shapes = list(index)
+    mult = np.bincount(element_shape, minlength=len(shapes))
+    first_element = np.unique(element_shape, return_index=True)[1]  # shapes are numbered as first seen
+    ids = np.asarray(mesh.element_ids)
+    tables = _Tables(shapes, mult, first_element, ids, bins, bins_largest, thr)
+    return MeshReport(mesh, tables, shapes, element_shape, first_element, m, thr, bins, bins_largest)
 
 
 def _deg(t: exact.Triple) -> tuple[float, float]:
@@ -228,9 +732,11 @@ def _deg(t: exact.Triple) -> tuple[float, float]:
     return math.degrees(al), math.degrees(g)
 
 
-def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
-                 bins=SMALLEST_BINS, bins_largest=LARGEST_BINS) -> MeshReport:
-    """The exact report of a :class:`~fourtle.io.mesh_read.TriMesh` at refinement level ``level``."""
+def _reference_analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
+                            bins=SMALLEST_BINS, bins_largest=LARGEST_BINS) -> dict:
+    """The report's fields computed shape by shape in plain Python (the first implementation,
+    kept as the reference the fast :func:`analyze_mesh` is tested against): a dict of
+    :class:`MeshReport`'s fields."""
     m = check_level(level, "The level", MAX_MESH_LEVEL)
     thr = float(threshold_deg)
     if not (0.0 <= thr <= 180.0):
@@ -344,7 +850,7 @@ def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
             "limit_fraction": [float(x) for x in hl],
             "limit_fraction_exact": [f"{x.numerator}/{x.denominator}" for x in hl]}
     hist_l = {"edges_deg": list(bins_largest), "level_0": g0, "level_m": gm}
-    return MeshReport(
+    return dict(
         path=getattr(mesh, "path", None), n_elements=n, element_ids=np.asarray(mesh.element_ids),
         skipped=list(getattr(mesh, "skipped", [])), notes=list(getattr(mesh, "notes", [])),
         level=m, threshold_deg=thr, shapes=shapes, multiplicity=mult, orbits=orbits,
