@@ -1,0 +1,403 @@
+"""Uniform 4T-LE refinement of a whole triangulation to level ``L`` (issue 10, part 4).
+
+Every element is refined as :func:`fourtle.core.mesh.refine` refines one triangle: its level-``L``
+faces are triangles of the element's barycentric grid with denominator ``n = 2^L``, found by the
+same descent (faces in role order ``(P, Q, X)``, middle children ordered by the exact per-class
+roles of :func:`fourtle.core.mesh.child_roles`), here vectorized over all elements at once.
+
+Points are numbered **combinatorially**, never by comparing floats, so the mesh is conforming and
+holds no duplicate points:
+
+* ``0 … V-1``: the mesh's own points;
+* then ``n - 1`` points on every edge of the input mesh (edges numbered once from the sorted pairs
+  of point numbers, points counted from the edge's lower-numbered end), so the two elements that
+  share an edge share its points;
+* then the ``(n-1)(n-2)/2`` grid points inside every element.
+
+Which edge of an element is longest is decided exactly: from the float squared lengths where an
+error bound proves the comparison (a few ulps against a margin of ``1e-14``), else from the exact
+integer squared edges of the element's vertices on the mesh's dyadic grid (SPEC §2).  Roles of
+the children come from the exact orbit triples by the rule of :func:`fourtle.core.exact.roles`
+(tested equal to ``child_roles`` for every shape); no length is recomputed in floats.
+
+Coordinates: a refined point is the convex combination ``(1-s-t)·v0 + s·v1 + t·v2`` of its
+element's vertices (``s, t`` dyadic, denominator ``2^L``), evaluated in float64 exactly as
+:func:`fourtle.core.mesh.refine` evaluates it, so each element's points are bit for bit those of
+the single-triangle refinement.  The exact point is a dyadic rational on the mesh's grid refined
+``L`` times; its float is that number rounded to nearest (products and sums each rounded once),
+exact whenever it fits in 53 bits (e.g. midpoints of points with a few significant bits).  An
+edge point is computed once, from the edge (the same two products an element would form), so
+shared points are one point whatever the rounding.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import exact, limits
+from .errors import LevelTooLargeError, MeshError
+from .mesh_analysis import _grid_integers
+
+#: peak bytes per output face of :func:`refine_trimesh`, an upper estimate (outputs are 44 B per
+#: face: triangles int64, element int64, shape int64, cls int32; points and the last level's
+#: temporaries the rest)
+BYTES_PER_FACE = 120
+
+#: float comparisons of squared lengths are trusted when they differ by more than this fraction
+#: of their sum (the computed squared length of an edge is within 5 ulps of the exact one)
+_FLOAT_MARGIN = 1e-14
+_FLOAT_RANGE = (1e-290, 1e290)
+
+
+@dataclass(frozen=True)
+class RefinedTriMesh:
+    """The uniformly refined mesh.
+
+    ``points (N, 2) float64``; ``triangles (F, 3) int64`` with each face's vertices in its role
+    order ``(P, Q, X)`` (``PQ`` the longest edge); ``element (F,) int64`` the row in the input's
+    ``mesh.triangles`` of each face's parent element (faces are grouped by element, ``4^level``
+    each, in element order); ``cls (F,) int32`` the face's class index in its element's orbit;
+    ``shape (F,) int64`` an index into ``shapes``, the distinct reduced squared-edge triples of the
+    refined mesh (the input's element shapes first, in the order of ``MeshReport.shapes``);
+    ``element_ids (T,)`` the input elements' numbers in their file.
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    element: np.ndarray
+    cls: np.ndarray
+    shape: np.ndarray
+    shapes: list
+    level: int
+    element_ids: np.ndarray
+
+    @property
+    def n_faces(self) -> int:
+        return int(self.triangles.shape[0])
+
+
+def estimate_bytes(n_elements: int, level: int) -> int:
+    """Peak memory :func:`refine_trimesh` needs for ``n_elements`` elements at ``level``."""
+    return BYTES_PER_FACE * n_elements * 4**level
+
+
+def check_level(n_elements: int, level, max_bytes: int | None = None) -> int:
+    """``level`` if a mesh of ``n_elements`` elements may be refined to it, else a clear error."""
+    level = limits.check_level(level, "The mesh level", limits.MAX_MESH_LEVEL)
+    limit = limits.mesh_memory_budget() if max_bytes is None else limits.check_int(
+        max_bytes, "max_bytes", 0, 1 << 62)
+    need = estimate_bytes(n_elements, level)
+    if need > limit:
+        raise LevelTooLargeError(
+            f"Refining {limits.plural(n_elements, 'element')} to level {level} makes "
+            f"{n_elements * 4**level:,} triangles and needs about {need / 2**20:,.0f} MiB, more than "
+            f"the {limit / 2**20:,.0f} MiB allowed; choose a lower level (the mesh report's counts "
+            "stay exact at any level)."
+        )
+    return level
+
+
+# --------------------------------------------------------------------------- exact roles by table
+def _sign(x, y) -> int:
+    return (x > y) - (x < y)
+
+
+def _roles_table() -> np.ndarray:
+    """``table[s01_12 + 1, s01_02 + 1, s12_02 + 1]`` = :func:`exact.roles` ``(P, Q, X)`` of a triangle
+    whose squared edges ``e01, e12, e02`` compare with those signs (ties broken as exact.roles does)."""
+    tab = np.full((3, 3, 3, 3), -1, np.int8)
+    for e in itertools.product(range(1, 4), repeat=3):
+        s = (_sign(e[0], e[1]), _sign(e[0], e[2]), _sign(e[1], e[2]))
+        tab[s[0] + 1, s[1] + 1, s[2] + 1] = exact.roles(*e)
+    return tab
+
+
+_ROLES = _roles_table()
+
+
+def _signs(x, y) -> np.ndarray:
+    return (x > y).astype(np.int8) - (x < y).astype(np.int8)
+
+
+# --------------------------------------------------------------------------- the classes of level L
+@dataclass
+class _Classes:
+    """Every (element shape, class j) a level-``L`` refinement meets, numbered ``g``."""
+
+    first: np.ndarray  # (S,) g of class 0 of each element shape
+    j: np.ndarray  # (G,) class index in its orbit
+    nxt: np.ndarray  # (G,) g of the class of the middle children
+    ra: np.ndarray  # (G, 3) roles of the child (M, X, A)
+    rb: np.ndarray  # (G, 3) roles of the child (M, X, B)
+    shape: np.ndarray  # (G,) index into shapes
+    shapes: list
+
+
+def _heads(t0s: list, level: int, orbits=None):
+    """Per step ``j`` (``0 … level``): the shapes that have a class ``j``, its triple as three
+    object arrays, and for ``j < level`` the index of the class after it (``next_index``)."""
+    S = len(t0s)
+    if orbits is not None:
+        steps = []
+        n = [min(level + 1, o.K) for o in orbits]
+        heads = [o.triples[:k] for o, k in zip(orbits, n)]
+        nxt_of = [[o.next_index(j) for j in range(min(level, o.K))] for o in orbits]
+        for j in range(level + 1):
+            idx = np.array([s for s in range(S) if n[s] > j], np.int64)
+            tj = [heads[s][j] for s in idx.tolist()]
+            cols = _obj_columns(tj)
+            nx = np.array([nxt_of[s][j] for s in idx.tolist()], np.int64) if j < level else None
+            steps.append((idx, cols, nx))
+        return steps
+    A, B, C = _obj_columns(t0s)
+    idx = np.arange(S, dtype=np.int64)
+    hist = [(A, B, C)]  # hist[i]: class i of the shapes in idx (kept aligned with idx)
+    steps = []
+    for j in range(level + 1):
+        if j == level:
+            steps.append((idx, hist[j], None))
+            break
+        a, b, c = hist[j]
+        d = 2 * (b + c) - a
+        # f(t) = sort_desc(b, c, d), with b >= c known
+        le_c, le_b = d <= c, d <= b
+        na = np.where(le_b, b, d)
+        nb = np.where(le_c, c, np.where(le_b, d, b))
+        nc = np.where(le_c, d, c)
+        nx = np.full(idx.size, j + 1, np.int64)
+        closed = np.zeros(idx.size, bool)
+        for i in range(j + 1):
+            pa, pb, pc = hist[i]
+            eq = (na == pa) & (nb == pb) & (nc == pc) & ~closed
+            nx[eq] = i
+            closed |= eq
+        steps.append((idx, hist[j], nx))
+        keep = ~closed
+        idx = idx[keep]
+        hist = [tuple(x[keep] for x in h) for h in hist] + [(na[keep], nb[keep], nc[keep])]
+    return steps
+
+
+def _obj_columns(triples: list):
+    if not triples:
+        e = np.empty(0, object)
+        return e, e.copy(), e.copy()
+    arr = np.empty((len(triples), 3), object)
+    arr[:] = triples
+    return arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy()
+
+
+def _classes(t0s: list, level: int, orbits=None) -> _Classes:
+    S = len(t0s)
+    steps = _heads(t0s, level, orbits)
+    count = np.zeros(S, np.int64)
+    for idx, _, _ in steps:
+        count[idx] += 1
+    first = np.zeros(S, np.int64)
+    np.cumsum(count[:-1], out=first[1:])
+    G = int(count.sum())
+    j_of = np.empty(G, np.int32)
+    nxt = np.full(G, -1, np.int64)
+    ra = np.zeros((G, 3), np.int8)
+    rb = np.zeros((G, 3), np.int8)
+    shape = np.empty(G, np.int64)
+    shapes = list(t0s)
+    index = {t: s for s, t in enumerate(shapes)}
+    for j, (idx, (a, b, c), nx) in enumerate(steps):
+        g = first[idx] + j
+        j_of[g] = j
+        if j == 0:
+            shape[g] = idx
+        else:
+            ids = []
+            for t in zip(a.tolist(), b.tolist(), c.tolist()):
+                s = index.get(t)
+                if s is None:
+                    s = index[t] = len(shapes)
+                    shapes.append(t)
+                ids.append(s)
+            shape[g] = ids
+        if nx is None:
+            continue
+        nxt[g] = first[idx] + nx
+        # exact.roles(m, b, c) and exact.roles(m, c, b), m = |MX|² (child_roles)
+        m = 2 * (b + c) - a
+        smb, smc, sbc = _signs(m, b), _signs(m, c), _signs(b, c)
+        ra[g] = _ROLES[smb + 1, smc + 1, sbc + 1]
+        rb[g] = _ROLES[smc + 1, smb + 1, 1 - sbc]
+    return _Classes(first, j_of, nxt, ra, rb, shape, shapes)
+
+
+# --------------------------------------------------------------------------- elements' own roles
+def element_roles(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """``(T, 3)`` vertex positions ``(P, Q, X)`` (0, 1, 2 in the element's vertex order) of every
+    element, as :meth:`Triangle.roles` gives them for ``Triangle.from_vertices(points[tri])``."""
+    p = points[triangles]  # (T, 3, 2)
+    pairs = ((0, 1), (0, 2), (1, 2))
+    signs = np.empty((p.shape[0], 3), np.int8)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):  # such elements are not "sure"
+        d01, d12, d02 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 2] - p[:, 0]
+        L = np.stack([np.einsum("ij,ij->i", d, d) for d in (d01, d12, d02)], axis=1)  # e01, e12, e02
+        sure = np.all((L >= _FLOAT_RANGE[0]) & (L <= _FLOAT_RANGE[1]), axis=1)
+        for k, (u, w) in enumerate(pairs):
+            diff = L[:, u] - L[:, w]
+            signs[:, k] = np.sign(diff)
+            sure &= np.abs(diff) > _FLOAT_MARGIN * (L[:, u] + L[:, w])
+    unsure = np.flatnonzero(~sure)
+    if unsure.size:
+        sub = triangles[unsure]
+        used, inv = np.unique(sub, return_inverse=True)
+        ints = _grid_integers(points[used])
+        X = np.array(ints[0::2], dtype=object)[inv.reshape(sub.shape)]
+        Y = np.array(ints[1::2], dtype=object)[inv.reshape(sub.shape)]
+
+        def sq(i, k):
+            dx, dy = X[:, k] - X[:, i], Y[:, k] - Y[:, i]
+            return dx * dx + dy * dy
+
+        E = (sq(0, 1), sq(1, 2), sq(0, 2))
+        for k, (u, w) in enumerate(pairs):
+            signs[unsure, k] = _signs(E[u], E[w])
+    return _ROLES[signs[:, 0] + 1, signs[:, 1] + 1, signs[:, 2] + 1].astype(np.int64)
+
+
+# --------------------------------------------------------------------------- the grid of one element
+@dataclass(frozen=True)
+class _Grid:
+    n: int
+    w: int
+    ii: np.ndarray  # compact point -> i (weight of v1 times n)
+    jj: np.ndarray  # compact point -> j (weight of v2 times n)
+    lut: np.ndarray  # grid id i*w + j -> compact point
+
+
+def _grid(level: int) -> _Grid:
+    n = 1 << level
+    w = n + 1
+    i = np.arange(w, dtype=np.int64)
+    ii = np.repeat(i, w - i)
+    row_start = i * w - i * (i - 1) // 2
+    jj = np.arange(ii.size, dtype=np.int64) - row_start[ii]
+    lut = np.zeros(w * w, np.int64)
+    lut[ii * w + jj] = np.arange(ii.size)
+    return _Grid(n, w, ii, jj, lut)
+
+
+# --------------------------------------------------------------------------- refinement
+def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
+    """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
+    :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
+
+    ``report``: a :class:`~fourtle.core.mesh_analysis.MeshReport` of this mesh, whose shapes and
+    orbits are then reused.  Raises :class:`LevelTooLargeError` before any work when the result
+    would not fit in the memory budget.
+    """
+    tri = np.asarray(mesh.triangles, dtype=np.int64)
+    pts = np.asarray(mesh.points, dtype=np.float64)
+    T, V = tri.shape[0], pts.shape[0]
+    L = check_level(T, level, max_bytes)
+    if report is not None:
+        if report.n_elements != T:
+            raise MeshError(f"The report is of a mesh of {report.n_elements:,} elements, not of this one ({T:,}).")
+        element_shape = np.asarray(report.element_shape, np.int64)
+        classes = _classes(list(report.shapes), L, report.orbits)
+    else:
+        triples = mesh.triples
+        if triples is None:
+            from .mesh_analysis import element_triples
+
+            triples, degenerate = element_triples(pts, tri)
+            if degenerate:
+                e, why = degenerate[0]
+                raise MeshError(f"Element {int(mesh.element_ids[e]):,} is degenerate: {why}.")
+        index: dict = {}
+        element_shape = np.fromiter((index.setdefault(t, len(index)) for t in triples), np.int64, T)
+        classes = _classes(list(index), L)
+
+    g = _grid(L)
+    n, w = g.n, g.w
+    nP = g.ii.size
+    # ---- global numbering of every grid point of every element
+    ek = np.concatenate([np.sort(tri[:, [0, 1]], 1), np.sort(tri[:, [0, 2]], 1), np.sort(tri[:, [1, 2]], 1)])
+    key = ek[:, 0] * V + ek[:, 1]
+    ukey, inv = np.unique(key, return_inverse=True)
+    E = ukey.size
+    edge_u, edge_w = ukey // V, ukey % V
+    eid = inv.reshape(3, T)  # local edges (v0,v1), (v0,v2), (v1,v2)
+    frm = (tri[:, 0], tri[:, 0], tri[:, 1])  # fractions are counted from this end
+    ii, jj = g.ii, g.jj
+    kk = n - ii - jj
+    gmap = np.empty((T, nP), np.int64)
+    gmap[:, (ii == 0) & (jj == 0)] = tri[:, [0]]
+    gmap[:, ii == n] = tri[:, [1]]
+    gmap[:, jj == n] = tri[:, [2]]
+    for e_loc, (sel, f) in enumerate((((jj == 0) & (ii > 0) & (ii < n), ii),
+                                      ((ii == 0) & (jj > 0) & (jj < n), jj),
+                                      ((kk == 0) & (ii > 0) & (jj > 0), jj))):
+        cols = np.flatnonzero(sel)
+        fr = f[cols][None, :]
+        flip = (frm[e_loc] != edge_u[eid[e_loc]])[:, None]
+        gmap[:, cols] = V + eid[e_loc][:, None] * (n - 1) + np.where(flip, n - fr, fr) - 1
+    inner = np.flatnonzero((ii > 0) & (jj > 0) & (kk > 0))
+    nI = inner.size
+    base = V + E * (n - 1)
+    gmap[:, inner] = base + np.arange(T, dtype=np.int64)[:, None] * nI + np.arange(nI)[None, :]
+
+    # ---- points
+    points = np.empty((base + T * nI, 2), np.float64)
+    points[:V] = pts
+    if n > 1:
+        k = np.arange(1, n, dtype=np.int64)
+        s = (k / n)[None, :]
+        r = 1.0 - s
+        for c in range(2):
+            pu, pw = pts[edge_u, c][:, None], pts[edge_w, c][:, None]
+            points[V:base, c] = (s * pw + r * pu).ravel()
+    if nI:
+        si, ti = (ii[inner] / n)[None, :], (jj[inner] / n)[None, :]
+        wi = (1.0 - si) - ti
+        for c in range(2):
+            v0, v1, v2 = (pts[tri[:, q], c][:, None] for q in range(3))
+            col = si * v1
+            col += ti * v2
+            col += wi * v0
+            points[base:, c] = col.ravel()
+
+    # ---- descent on the grid ids, all elements at once (faces element-major)
+    roles = element_roles(pts, tri)
+    corner = np.array([0, n * w, n], np.int64)
+    P, Q, X = (corner[roles[:, k]][:, None] for k in range(3))
+    Gc = classes.first[element_shape][:, None]
+    out = np.empty((T, 4**L, 3), np.int64)
+    if L == 0:
+        out[:, 0, :] = tri[np.arange(T)[:, None], roles]
+    rows = (np.arange(T, dtype=np.int64) * nP)[:, None]
+    flat = gmap.ravel()
+    for m in range(L):
+        last = m == L - 1
+        M, A, B = (P + Q) >> 1, (P + X) >> 1, (Q + X) >> 1
+        if last:
+            P, Q, X, M, A, B = (flat[rows + g.lut[v]] for v in (P, Q, X, M, A, B))
+        ra, rb = classes.ra[Gc], classes.rb[Gc]  # (T, k, 3)
+        mids = []
+        for r, O in ((ra, A), (rb, B)):
+            mids.append([np.where(r[..., q] == 0, M, np.where(r[..., q] == 1, X, O)) for q in range(3)])
+        cols = [np.stack([P, M, mids[0][0], mids[1][0]], axis=-1),
+                np.stack([M, Q, mids[0][1], mids[1][1]], axis=-1),
+                np.stack([A, B, mids[0][2], mids[1][2]], axis=-1)]
+        Nx = classes.nxt[Gc]
+        Gc = np.stack([Gc, Gc, Nx, Nx], axis=-1).reshape(T, -1)
+        if last:
+            for q in range(3):
+                out[:, :, q] = cols[q].reshape(T, -1)
+        else:
+            P, Q, X = (c.reshape(T, -1) for c in cols)
+    Gf = Gc.ravel()
+    return RefinedTriMesh(
+        points=points, triangles=out.reshape(-1, 3), element=np.repeat(np.arange(T, dtype=np.int64), 4**L),
+        cls=classes.j[Gf], shape=classes.shape[Gf], shapes=classes.shapes, level=L,
+        element_ids=np.asarray(mesh.element_ids),
+    )
