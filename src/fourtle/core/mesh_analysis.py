@@ -167,6 +167,41 @@ def _bins_of(deg: np.ndarray, edges) -> np.ndarray:
     return np.clip(idx, 0, len(e) - 2)
 
 
+def _dense_ranks(key: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """Rank of each exact integer ``key`` (object array) among those of its segment ``seg``
+    (non-decreasing ids): 0 for the smallest, equal keys equal ranks.
+
+    Sorted by the correctly rounded floats (monotone: ``x < y`` implies ``fl(x) <= fl(y)``, so a
+    strict float order is the exact order); runs of equal floats are ordered by the integers."""
+    n = len(key)
+    try:
+        kf = key.astype(np.float64)
+    except OverflowError:
+        kf = np.array([float(k) if k.bit_length() < 1020 else math.inf for k in key.tolist()])
+    order = np.lexsort((kf, seg))
+    ks, ss = kf[order], seg[order]
+    same = np.zeros(n, dtype=bool)  # same[i]: sorted i is in the segment of i-1 with the same float
+    same[1:] = (ss[1:] == ss[:-1]) & (ks[1:] == ks[:-1])
+    new = ~same
+    if same.any():  # runs of equal floats: order them by the exact integers
+        starts = np.flatnonzero(new[:-1] & same[1:])
+        ends = np.searchsorted(np.flatnonzero(new), starts, side="right")
+        bounds = np.append(np.flatnonzero(new), n)
+        for st, e in zip(starts.tolist(), bounds[ends].tolist()):
+            idx = sorted(order[st:e].tolist(), key=lambda i: (key[i], i))
+            order[st:e] = idx
+            vals = [key[i] for i in idx]
+            for q in range(1, len(idx)):
+                new[st + q] = vals[q] != vals[q - 1]
+    ranks = np.cumsum(new) - 1
+    seg_start = np.ones(n, dtype=bool)
+    seg_start[1:] = ss[1:] != ss[:-1]
+    base = np.maximum.accumulate(np.where(seg_start, ranks, 0))
+    out = np.empty(n, dtype=np.int64)
+    out[order] = ranks - base
+    return out
+
+
 def _obj(values) -> np.ndarray:
     a = np.empty(len(values), dtype=object)
     a[:] = values
@@ -228,51 +263,29 @@ class _Tables:
         self.gamma = _atan2_deg(dc, B + C - A)
         self.bs = _bins_of(self.alpha, bins)
         self.bg = _bins_of(self.gamma, bins_largest)
-        # exact extremes of each orbit: vectorized for K <= 2, one loop per longer orbit
+        # exact extremes of each orbit from the exact rank of every class's key within its orbit
         o = self.off[:-1]
-        k0 = key[o]
-        two = K == 2
-        k1 = np.where(two, key[np.minimum(o + 1, Ct - 1)], k0)
-        up = (k1 > k0).astype(bool) & two  # t1 has the smaller smallest angle
-        down = (k1 < k0).astype(bool) & two
-        self.jmin = up.astype(np.int64)
-        self.jmax = down.astype(np.int64)
-        self.jcyc = np.where(cs == 0, self.jmin, cs)  # K = 2 with cs = 1: the fixed class t1
-        rec_counts = 1 + up.astype(np.int64)
-        recs: dict = {}
-        long_ = np.flatnonzero(K > 2).tolist()
-        keys = key.tolist() if long_ else None
-        for s in long_:
-            a, b = int(o[s]), int(o[s] + K[s])
-            ks = keys[a:b]
-            r, best, lo, jl = [0], ks[0], ks[0], 0
-            for jj in range(1, b - a):
-                v = ks[jj]
-                if v > best:
-                    best = v
-                    r.append(jj)
-                if v < lo:
-                    lo, jl = v, jj
-            c0 = int(cs[s])
-            sub = ks[c0:]
-            self.jmin[s], self.jmax[s] = r[-1], jl
-            self.jcyc[s] = c0 + max(range(len(sub)), key=sub.__getitem__)
-            recs[s] = r
-            rec_counts[s] = len(r)
+        r = _dense_ranks(key, self.shape)
+        big = r + self.shape * (int(K.max()) + 1)  # one increasing run per orbit: a segmented max
+        run = np.maximum.accumulate(big)
+        rec = np.ones(Ct, dtype=bool)
+        rec[1:] = big[1:] > run[:-1]  # a new strict maximum of the key: a new smallest angle
+        rec[o] = True
+        self.rec_cls = np.flatnonzero(rec)
+        self.rec_j = self.j[self.rec_cls]
+        rec_counts = np.bincount(self.shape[self.rec_cls], minlength=S)
         self.rec_off = np.zeros(S + 1, dtype=np.int64)
         np.cumsum(rec_counts, out=self.rec_off[1:])
-        rec_j = np.zeros(int(self.rec_off[-1]), dtype=np.int64)
-        rec_j[self.rec_off[:-1][up] + 1] = 1
-        for s, r in recs.items():
-            rec_j[int(self.rec_off[s]):int(self.rec_off[s + 1])] = r
-        self.rec_j = rec_j
-        self.rec_cls = np.repeat(o, rec_counts) + rec_j
-        self.degrades = up.copy()
-        self.improves = down & (cs == 1)
-        for s in long_:
-            ks = keys[int(o[s]):int(o[s] + K[s])]
-            self.degrades[s] = ks[int(self.jmin[s])] > ks[0]
-            self.improves[s] = ks[int(self.jcyc[s])] < ks[0]
+        self.jmin = self.rec_j[self.rec_off[1:] - 1]  # the last record: the first class of largest key
+        zero = np.flatnonzero(r == 0)  # rank 0: the smallest key, the largest smallest angle
+        first0 = np.full(S, -1, dtype=np.int64)
+        first0[self.shape[zero[::-1]]] = zero[::-1]  # the first of them per orbit (last write wins)
+        self.jmax = first0 - o
+        two_cycle = (K - cs) == 2
+        c1 = np.minimum(o + cs + 1, Ct - 1)
+        self.jcyc = np.where(two_cycle & (r[c1] > r[o + cs]), cs + 1, cs)
+        self.degrades = self.jmin > 0
+        self.improves = r[o + self.jcyc] < r[o]
         # count ids: class j < cs takes 2^m C(m, j) (id j); a cycle class takes the cycle's
         # share, which depends on (cs, cycle length, position): ids P + 2g + position
         P = int(cs.max()) + 1 if S else 1
@@ -335,33 +348,42 @@ def _orbit_or_mesh_error(t, element_id):
 
 
 def _obtuse_orbit(t, element_id):
-    """``(classes, cycle_start, N, case)`` of an obtuse ``t`` (the loop of orbit.orbit_triples
-    without its per-call set-up); a very long orbit goes to :func:`orbit.compute_orbit`."""
-    seen = {}
-    seq = []
-    n = 0
-    first = seen.setdefault
-    while (j := first(t, n)) == n:
-        if n >= _LOOP_CAP:
-            o = _orbit_or_mesh_error(seq[0], element_id)
-            return tuple(o.triples), o.cycle_start, o.first_nonobtuse, o.ending_case
-        seq.append(t)
-        n += 1
-        a, b, c = t
+    """``(classes, cycle_start, N, case)`` of an obtuse ``t``.
+
+    While a class is obtuse its longest squared edge strictly decreases (``2(b+c) - a < b + c <
+    a``), so the obtuse classes are distinct; at the first non-obtuse class ``t_N`` Theorem 3's
+    three endings are recognised exactly (``f(t_N) = t_N``, ``= t_{N-1}``, or a new
+    ``t_{N+1}`` with ``f(t_{N+1}) = t_N``).  Anything else, or a very long orbit, is handed to
+    :func:`orbit.compute_orbit` (its caps, messages and checks).
+    """
+    seq = [t]
+    append = seq.append
+    a, b, c = t
+    while a > b + c:
+        if len(seq) > _LOOP_CAP:
+            return _long_orbit(seq[0], element_id)
         d = 2 * (b + c) - a
         t = (b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c)
-    K = len(seq)
-    N = next(i for i, (a, b, c) in enumerate(seq) if a <= b + c)
-    L = K - j
-    if L == 1:
-        case = 2
-    elif L == 2 and j == N - 1:
-        case = 1
-    elif L == 2 and j == N:
-        case = 3
-    else:  # pragma: no cover - contradicts Theorem 3 (compute_orbit raises the same)
-        raise AssertionError(f"orbit of {seq[0]} ends in a cycle of length {L} at {j}, N={N}")
-    return tuple(seq), j, N, case
+        append(t)
+        a, b, c = t
+    N = len(seq) - 1
+    d = 2 * (b + c) - a
+    u = (b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c)
+    if u == t:
+        return tuple(seq), N, N, 2
+    if N and u == seq[N - 1]:
+        return tuple(seq), N - 1, N, 1
+    p, q, r = u
+    d = 2 * (q + r) - p
+    if ((q, r, d) if d <= r else (q, d, r) if d <= q else (d, q, r)) == t:
+        append(u)
+        return tuple(seq), N, N, 3
+    return _long_orbit(seq[0], element_id)  # pragma: no cover - contradicts Theorem 3
+
+
+def _long_orbit(t, element_id):
+    o = _orbit_or_mesh_error(t, element_id)
+    return tuple(o.triples), o.cycle_start, o.first_nonobtuse, o.ending_case
 
 
 class _LazyList(Sequence):
