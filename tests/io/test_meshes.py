@@ -49,7 +49,7 @@ def write_and_path(tmp_path, mesh, ext):
     return path
 
 
-@pytest.mark.parametrize("name", ["mesh.stl", "mesh", "mesh.vtk"])
+@pytest.mark.parametrize("name", ["mesh.stl", "mesh", "mesh.ply"])
 def test_unknown_extension_is_refused_clearly(tmp_path, mesh5, name):
     with pytest.raises(MeshFormatError, match=r"use one of \.vtu, \.msh, \.obj"):
         write_mesh(mesh5, tmp_path / name)
@@ -72,3 +72,49 @@ def test_failed_write_leaves_old_file(tmp_path, mesh5, monkeypatch):
         write_mesh(mesh5, path)
     assert path.read_bytes() == b"old mesh"
     assert [p.name for p in tmp_path.iterdir()] == ["m.vtu"]
+
+
+# --------------------------------------------------------------------------- refined meshes (issue 10)
+@pytest.fixture(scope="module")
+def refined():
+    from fourtle.core.mesh_refine import refine_trimesh
+    from fourtle.io.mesh_read import read_mesh
+    from fourtle.io.samples import sample_path
+
+    mesh = read_mesh(sample_path("slivers"))
+    # renumber the elements as a file with skipped elements would (element_ids not 0 … T-1)
+    mesh.element_ids = mesh.element_ids * 3 + 7
+    return refine_trimesh(mesh, 2)
+
+
+@pytest.mark.parametrize("ext", [".vtu", ".vtk", ".msh"])
+def test_refined_mesh_round_trip_with_class_shape_element(tmp_path, refined, ext):
+    from fourtle.io.meshes import read_refined_data
+
+    path = tmp_path / f"r{ext}"
+    assert write_mesh(refined, path) == mesh_format(path)
+    m = meshio.read(path)
+    faces = np.concatenate([c.data for c in m.cells if c.type == "triangle"])
+    np.testing.assert_array_equal(faces, refined.triangles)  # same points and faces, same order
+    np.testing.assert_array_equal(m.points[:, :2], refined.points)
+    assert np.all(m.points[:, 2] == 0)
+    d = read_refined_data(m)
+    np.testing.assert_array_equal(d["class"], refined.cls)
+    np.testing.assert_array_equal(d["shape"], refined.shape)
+    np.testing.assert_array_equal(d["element"], refined.element_ids[refined.element])
+    assert d["element"].min() == 7
+
+
+def test_refined_mesh_obj_groups_faces_by_class(tmp_path, refined):
+    from fourtle.io.meshes import read_refined_data
+
+    path = tmp_path / "r.obj"
+    write_mesh(refined, path)
+    m = meshio.read(path)
+    faces = np.concatenate([c.data for c in m.cells])
+    order = np.argsort(refined.cls, kind="stable")
+    np.testing.assert_array_equal(faces, refined.triangles[order])
+    np.testing.assert_array_equal(m.points[:, :2], refined.points)
+    np.testing.assert_array_equal(read_refined_data(m)["class"], refined.cls[order])
+    groups = [line for line in path.read_text().splitlines() if line.startswith("g ")]
+    assert groups == [f"g t{j}" for j in np.unique(refined.cls)]

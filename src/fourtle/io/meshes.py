@@ -13,7 +13,16 @@ extension  format      class labels
                        the labels are not written as numbers
 =========  ==========  ===============================================================
 
-Points are written with ``z = 0`` (the three formats are 3-D).  VTU and OBJ keep fourtle's point
+``.vtk`` (legacy VTK) is written like ``.vtu``.
+
+A refined *mesh* (:class:`~fourtle.core.mesh_refine.RefinedTriMesh`, ``fourtle mesh --mesh``) is
+written with three cell data arrays: ``class`` (the face's class index in its element's orbit),
+``shape`` (index into the refined mesh's distinct shapes) and ``element`` (the parent element's
+number in the input file).  VTU/VTK/MSH keep its point and face order (MSH puts every face on one
+surface entity, physical group 1); OBJ keeps the points and writes faces grouped by ``class``
+(``g t<j>``, stable within a class) and holds no ``shape`` or ``element``.
+
+Points are written with ``z = 0`` (the formats are 3-D).  VTU and OBJ keep fourtle's point
 numbering; MSH numbers points by the class entity they are classified on (what Gmsh requires), so
 there the same triangles refer to renumbered points.  Files are written atomically.
 """
@@ -35,7 +44,9 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..core.mesh import Mesh
 
 # extension -> meshio file_format
-FORMATS = {".vtu": "vtu", ".msh": "gmsh", ".obj": "obj"}
+FORMATS = {".vtu": "vtu", ".msh": "gmsh", ".obj": "obj", ".vtk": "vtk"}
+#: the cell data of a refined mesh, in the order written
+REFINED_DATA = ("class", "shape", "element")
 LABEL_NAME = "class"
 
 
@@ -56,13 +67,18 @@ def mesh_format(path: str | os.PathLike) -> str:
         got = f"'{ext}'" if ext else "no extension"
         raise MeshFormatError(
             f"Cannot tell the mesh format of {os.fspath(path)} ({got}); "
-            f"use one of {', '.join(FORMATS)} (VTK XML, Gmsh MSH, Wavefront OBJ)."
+            f"use one of {', '.join(FORMATS)} (VTK XML, Gmsh MSH, Wavefront OBJ, legacy VTK)."
         ) from None
 
 
-def labels_written(path: str | os.PathLike) -> str:
-    """How the class labels end up in a file of this kind (for messages)."""
+def labels_written(path: str | os.PathLike, refined: bool = False) -> str:
+    """How the class labels end up in a file of this kind (for messages); ``refined``: of a
+    refined mesh (class, shape and element)."""
     fmt = mesh_format(path)
+    if refined:
+        if fmt == "obj":
+            return "class as face groups t0, t1, … (OBJ stores no per-face numbers, so no shape or element)"
+        return "cell data 'class', 'shape' and 'element'"
     if fmt == "obj":
         return "as face groups t0, t1, … (OBJ stores no per-face numbers)"
     if fmt == "gmsh":
@@ -70,9 +86,49 @@ def labels_written(path: str | os.PathLike) -> str:
     return f"as cell data '{LABEL_NAME}'"
 
 
+def _is_refined(mesh) -> bool:
+    return hasattr(mesh, "cls") and hasattr(mesh, "triangles")
+
+
+def refined_to_meshio(mesh, fmt: str = "vtu") -> "meshio.Mesh":
+    """A :class:`meshio.Mesh` of a :class:`~fourtle.core.mesh_refine.RefinedTriMesh` for ``fmt``."""
+    import meshio
+
+    pts = np.zeros((mesh.points.shape[0], 3), np.float64)
+    pts[:, :2] = mesh.points
+    big = mesh.points.shape[0] >= 2**31 or mesh.element_ids.size and int(np.max(mesh.element_ids)) >= 2**31
+    faces = np.ascontiguousarray(mesh.triangles, dtype=np.int64 if big else np.int32)
+    data = {"class": np.ascontiguousarray(mesh.cls, dtype=np.int32),
+            "shape": np.ascontiguousarray(mesh.shape, dtype=np.int64 if len(mesh.shapes) >= 2**31 else np.int32),
+            "element": np.asarray(mesh.element_ids, dtype=np.int64 if big else np.int32)[mesh.element]}
+    if fmt == "obj":
+        order = np.argsort(data["class"], kind="stable")
+        cls = data["class"][order]
+        bounds = np.flatnonzero(np.diff(cls)) + 1
+        return meshio.Mesh(pts, [("triangle", b) for b in np.split(faces[order], bounds)])
+    if fmt == "gmsh":
+        ones = np.ones(faces.shape[0], np.int32)
+        dim_tags = np.column_stack([np.full(pts.shape[0], 2, np.int32), np.ones(pts.shape[0], np.int32)])
+        return meshio.Mesh(pts, [("triangle", faces)], point_data={"gmsh:dim_tags": dim_tags},
+                           cell_data={**{k: [v] for k, v in data.items()},
+                                      "gmsh:physical": [ones], "gmsh:geometrical": [ones.copy()]})
+    return meshio.Mesh(pts, [("triangle", faces)], cell_data={k: [v] for k, v in data.items()})
+
+
+def read_refined_data(m: "meshio.Mesh") -> dict:
+    """``{"class": …, "shape": …, "element": …}`` (int64 arrays) of a refined mesh read back by
+    meshio; an OBJ gives ``class`` only."""
+    if "class" in m.cell_data:
+        return {k: np.concatenate(m.cell_data[k]).astype(np.int64) for k in REFINED_DATA if k in m.cell_data}
+    return {"class": read_labels(m).astype(np.int64)}
+
+
 def to_meshio(mesh: "Mesh", fmt: str = "vtu") -> "meshio.Mesh":
     """A :class:`meshio.Mesh` of ``mesh`` laid out for ``fmt`` (see the table above)."""
     import meshio
+
+    if _is_refined(mesh):
+        return refined_to_meshio(mesh, fmt)
 
     pts = np.zeros((mesh.points.shape[0], 3), np.float64)
     pts[:, :2] = mesh.points
@@ -106,15 +162,17 @@ def to_meshio(mesh: "Mesh", fmt: str = "vtu") -> "meshio.Mesh":
 
 
 def write_mesh(mesh: "Mesh", path: str | os.PathLike) -> str:
-    """Write ``mesh`` to ``path`` in the format its extension names; return that format."""
+    """Write ``mesh`` (a one-triangle :class:`~fourtle.core.mesh.Mesh` or a refined mesh) to ``path``
+    in the format its extension names; return that format."""
     fmt = mesh_format(path)
     m = to_meshio(mesh, fmt)
     try:
         with atomic_path(path) as tmp:
             if fmt == "obj":
                 m.write(tmp, file_format=fmt)
-                _obj_groups(tmp, np.unique(mesh.labels), [len(c.data) for c in m.cells])
-            elif fmt == "gmsh":
+                labels = mesh.cls if _is_refined(mesh) else mesh.labels
+                _obj_groups(tmp, np.unique(labels), [len(c.data) for c in m.cells])
+            elif fmt in ("gmsh", "vtk"):
                 m.write(tmp, file_format=fmt, binary=True)
             else:
                 m.write(tmp, file_format=fmt, binary=True, compression="zlib")
