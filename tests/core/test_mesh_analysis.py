@@ -243,3 +243,21 @@ def test_per_element_values():
     assert (r.per_element("alpha_min_deg") <= r.per_element("alpha_limit_deg")).all()
     with pytest.raises(fourtle.FourtleError, match="no per-element value 'area'"):
         r.per_element("area")
+
+
+def test_needles_long_orbits_and_orbits_too_long_match_the_reference():
+    from fourtle.core.errors import MeshError
+
+    def needle(k):  # apex (1 + i)/2^k over the edge [0, 1] (SPEC §2: K grows like 2^k / 2)
+        h = 2.0**-k
+        return from_arrays(np.array([[0, 0], [1, 0], [h, h], [0.5, -0.3]]), np.array([[0, 1, 2], [0, 3, 1]]))
+
+    r = assert_same_as_reference(needle(6), 1000)  # K of tens: finished on its own
+    assert r.K_max > 20
+    r = assert_same_as_reference(needle(16), 3)  # past the loop's cap: handed to compute_orbit
+    assert r.K_max > 20_000
+    with pytest.raises(MeshError) as fast:
+        analyze_mesh(needle(19))  # K ~ 2^18: more classes than fourtle analyses
+    with pytest.raises(MeshError) as ref:
+        _reference_analyze_mesh(needle(19))
+    assert str(fast.value) == str(ref.value) and str(fast.value).startswith("Element 0: This triangle has more than")

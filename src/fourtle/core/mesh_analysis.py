@@ -160,7 +160,8 @@ def _bins_of(deg: np.ndarray, edges) -> np.ndarray:
     """:func:`_bin_index` of every entry (``round(deg, 9)`` as Python rounds it near the edges)."""
     e = np.asarray(edges, dtype=np.float64)
     idx = np.searchsorted(e, np.round(deg, 9), side="right") - 1
-    near = np.abs(deg[:, None] - e[None, :]).min(axis=1) < 1e-7 if len(deg) else np.zeros(0, bool)
+    lo, hi = e[np.clip(idx, 0, len(e) - 1)], e[np.clip(idx + 1, 0, len(e) - 1)]
+    near = (np.abs(deg - lo) < 1e-7) | (np.abs(deg - hi) < 1e-7)  # where the two roundings could differ
     el = list(edges)
     for i in np.flatnonzero(near).tolist():
         idx[i] = bisect_right(el, round(float(deg[i]), 9)) - 1
@@ -228,35 +229,14 @@ class _Tables:
         bad = ((d <= 0) | (C0 <= 0)).astype(bool)
         for s in np.flatnonzero(bad).tolist():  # compute_orbit says why, as the reference did
             _orbit_or_mesh_error(shapes[s], element_ids[first_element[s]])
-        diff = (A0 - (B0 + C0))
-        obtuse = (diff > 0).astype(bool)
-        right = (diff == 0).astype(bool)
-        K = np.where(right, 1, 2).astype(np.int64)
-        cs = np.zeros(S, dtype=np.int64)
-        N = np.zeros(S, dtype=np.int64)
-        case = np.where(right, 2, 3).astype(np.int64)
-        # acute t0 = (a, b, c): t1 = f(t0) = (2b + 2c - a, b, c), already sorted (2b + 2c - a > b + c),
-        # and f(t1) = t0: K = 2, the 2-cycle t0 ⇄ t1 (case 3, N = 0); right: f(t0) = t0 (case 2)
-        T1 = 2 * (B0 + C0) - A0
-        seqs: list = [None] * S
-        tl1 = T1.tolist()
-        for s, (t, r) in enumerate(zip(shapes, right.tolist())):
-            seqs[s] = (t,) if r else (t, (tl1[s], t[1], t[2]))
-        for s in np.flatnonzero(obtuse).tolist():
-            seq, start, n, c = _obtuse_orbit(shapes[s], element_ids[first_element[s]])
-            seqs[s] = seq
-            K[s], cs[s], N[s], case[s] = len(seq), start, n, c
+        K, cs, N, case, (A, B, C), sh, jj = _orbits(shapes, A0, B0, C0, lambda s: element_ids[first_element[s]])
         self.S, self.K, self.cs, self.N, self.case = S, K, cs, N, case
         self.w = np.asarray(w, dtype=np.int64)
         self.off = np.zeros(S + 1, dtype=np.int64)
         np.cumsum(K, out=self.off[1:])
         Ct = int(self.off[-1])
-        self.trip = [t for seq in seqs for t in seq]
-        self.shape = np.repeat(np.arange(S, dtype=np.int64), K)
-        self.j = np.arange(Ct, dtype=np.int64) - self.off[:-1][self.shape]
-        A = _obj([t[0] for t in self.trip])
-        B = _obj([t[1] for t in self.trip])
-        C = _obj([t[2] for t in self.trip])
+        self.shape, self.j = sh, jj
+        self.trip = list(zip(A.tolist(), B.tolist(), C.tolist()))
         dc = d[self.shape]
         key = A + B - C  # the larger, the smaller the smallest angle (the same area within an orbit)
         self.alpha = _atan2_deg(dc, key)
@@ -345,6 +325,88 @@ def _orbit_or_mesh_error(t, element_id):
         return compute_orbit(t)
     except FourtleError as err:
         raise MeshError(f"Element {_grouped(int(element_id))}: {err}") from None
+
+
+def _sorted_f(a, b, c):
+    """``f`` on object arrays of sorted triples: ``sort_desc(b, c, 2(b + c) - a)`` per entry."""
+    d = 2 * (b + c) - a
+    m1 = (d <= c).astype(bool)
+    m2 = (d <= b).astype(bool)
+    return np.where(m2, b, d), np.where(m1, c, np.where(m2, d, b)), np.where(m1, d, c)
+
+
+def _orbits(shapes, A0, B0, C0, element_of):
+    """The orbits of all shapes at once, as flat object arrays ordered by (shape, class).
+
+    All shapes step together while obtuse (the longest squared edge then strictly decreases, so
+    obtuse classes never repeat); at its first non-obtuse class ``t_N`` each orbit ends in one of
+    Theorem 3's three ways, recognised exactly: ``f(t_N) = t_N`` (case 2), ``f(t_N) = t_{N-1}``
+    (case 1), or a new ``t_{N+1}`` with ``f(t_{N+1}) = t_N`` (case 3).  The last few long orbits
+    finish one at a time (:func:`_obtuse_orbit`), very long ones in :func:`orbit.compute_orbit`.
+    Returns ``K, cs, N, case, (A, B, C), shape, j``.
+    """
+    S = len(shapes)
+    K = np.zeros(S, dtype=np.int64)
+    cs = np.zeros(S, dtype=np.int64)
+    N = np.zeros(S, dtype=np.int64)
+    case = np.zeros(S, dtype=np.int64)
+    parts = [(A0, B0, C0, np.arange(S, dtype=np.int64), 0)]
+    alone: list = []  # shapes finished one at a time
+    idx = np.arange(S, dtype=np.int64)
+    a, b, c = A0, B0, C0
+    pa = pb = pc = None  # t_{j-1} of the active shapes
+    j = 0
+    while len(idx):
+        ob = (a > b + c).astype(bool)
+        fin = ~ob
+        if fin.any():
+            fa, fb, fc, fi = a[fin], b[fin], c[fin], idx[fin]
+            ua, ub, uc = _sorted_f(fa, fb, fc)
+            fixed = ((ua == fa) & (ub == fb) & (uc == fc)).astype(bool)
+            back = np.zeros(len(fi), dtype=bool)
+            if j:
+                back = ((ua == pa[fin]) & (ub == pb[fin]) & (uc == pc[fin])).astype(bool) & ~fixed
+            va, vb, vc = _sorted_f(ua, ub, uc)
+            three = ((va == fa) & (vb == fb) & (vc == fc)).astype(bool) & ~fixed & ~back
+            odd = ~(fixed | back | three)
+            if odd.any():  # pragma: no cover - contradicts Theorem 3; compute_orbit raises it
+                for s in fi[odd].tolist():
+                    _orbit_or_mesh_error(shapes[s], element_of(s))
+                raise AssertionError("an orbit that ends in none of Theorem 3's ways")
+            N[fi] = j
+            K[fi] = j + 1 + three
+            cs[fi] = np.where(back, j - 1, j)
+            case[fi] = np.where(fixed, 2, np.where(back, 1, 3))
+            if three.any():
+                parts.append((ua[three], ub[three], uc[three], fi[three], j + 1))
+        if not ob.any():
+            break
+        idx, a, b, c = idx[ob], a[ob], b[ob], c[ob]
+        if len(idx) <= 16 and j >= 64:  # a few long orbits: one at a time
+            alone = idx.tolist()
+            break
+        pa, pb, pc = a, b, c
+        a, b, c = _sorted_f(a, b, c)
+        j += 1
+        parts.append((a, b, c, idx, j))
+    A = np.concatenate([p[0] for p in parts])
+    B = np.concatenate([p[1] for p in parts])
+    C = np.concatenate([p[2] for p in parts])
+    sh = np.concatenate([p[3] for p in parts])
+    jj = np.concatenate([np.full(len(p[3]), p[4], dtype=np.int64) for p in parts])
+    if alone:
+        keep = ~np.isin(sh, alone)
+        A, B, C, sh, jj = A[keep], B[keep], C[keep], sh[keep], jj[keep]
+        more = [(s, _obtuse_orbit(shapes[s], element_of(s))) for s in alone]
+        for s, (seq, start, n, c_) in more:
+            K[s], cs[s], N[s], case[s] = len(seq), start, n, c_
+        A = np.concatenate([A] + [_obj([t[0] for t in m[1][0]]) for m in more])
+        B = np.concatenate([B] + [_obj([t[1] for t in m[1][0]]) for m in more])
+        C = np.concatenate([C] + [_obj([t[2] for t in m[1][0]]) for m in more])
+        sh = np.concatenate([sh] + [np.full(len(m[1][0]), m[0], dtype=np.int64) for m in more])
+        jj = np.concatenate([jj] + [np.arange(len(m[1][0]), dtype=np.int64) for m in more])
+    order = np.lexsort((jj, sh))
+    return K, cs, N, case, (A[order], B[order], C[order]), sh[order], jj[order]
 
 
 def _obtuse_orbit(t, element_id):
