@@ -200,9 +200,9 @@ def _classes(t0s: list, level: int, orbits=None) -> _Classes:
     np.cumsum(count[:-1], out=first[1:])
     G = int(count.sum())
     j_of = np.empty(G, np.int32)
-    nxt = np.full(G, -1, np.int64)
-    ra = np.zeros((G, 3), np.int8)
-    rb = np.zeros((G, 3), np.int8)
+    nxt = np.full(G, -1, np.int32)
+    ra = np.zeros((G, 3), np.intp)
+    rb = np.zeros((G, 3), np.intp)
     shape = np.empty(G, np.int64)
     shapes = list(t0s)
     index = {t: s for s, t in enumerate(shapes)}
@@ -291,8 +291,8 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
 
-    ``report``: a :class:`~fourtle.core.mesh_analysis.MeshReport` of this mesh, whose shapes and
-    orbits are then reused.  Raises :class:`LevelTooLargeError` before any work when the result
+    ``report``: a :class:`~fourtle.core.mesh_analysis.MeshReport` of this mesh, whose distinct
+    shapes and element grouping are then reused.  Raises :class:`LevelTooLargeError` before any work when the result
     would not fit in the memory budget.
     """
     tri = np.asarray(mesh.triangles, dtype=np.int64)
@@ -303,7 +303,9 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         if report.n_elements != T:
             raise MeshError(f"The report is of a mesh of {report.n_elements:,} elements, not of this one ({T:,}).")
         element_shape = np.asarray(report.element_shape, np.int64)
-        classes = _classes(list(report.shapes), L, report.orbits)
+        # the report's shapes and grouping; its orbits are made lazily, one compute_orbit each,
+        # while the truncated orbits below cost a few vectorized steps for all shapes at once
+        classes = _classes(list(report.shapes), L)
     else:
         triples = mesh.triples
         if triples is None:
@@ -330,21 +332,25 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     frm = (tri[:, 0], tri[:, 0], tri[:, 1])  # fractions are counted from this end
     ii, jj = g.ii, g.jj
     kk = n - ii - jj
-    gmap = np.empty((T, nP), np.int64)
-    gmap[:, (ii == 0) & (jj == 0)] = tri[:, [0]]
-    gmap[:, ii == n] = tri[:, [1]]
-    gmap[:, jj == n] = tri[:, [2]]
+    gid = ii * w + jj  # grid id of each compact point
+    W = w * w
+    # gmap[t, grid id] = the global point; indexed by grid id (entries off the grid never read),
+    # so the descent's ids t·W + grid id index it directly
+    gmap = np.empty((T, W), np.int64)
+    gmap[:, gid[(ii == 0) & (jj == 0)]] = tri[:, [0]]
+    gmap[:, gid[ii == n]] = tri[:, [1]]
+    gmap[:, gid[jj == n]] = tri[:, [2]]
     for e_loc, (sel, f) in enumerate((((jj == 0) & (ii > 0) & (ii < n), ii),
                                       ((ii == 0) & (jj > 0) & (jj < n), jj),
                                       ((kk == 0) & (ii > 0) & (jj > 0), jj))):
         cols = np.flatnonzero(sel)
         fr = f[cols][None, :]
         flip = (frm[e_loc] != edge_u[eid[e_loc]])[:, None]
-        gmap[:, cols] = V + eid[e_loc][:, None] * (n - 1) + np.where(flip, n - fr, fr) - 1
+        gmap[:, gid[cols]] = V + eid[e_loc][:, None] * (n - 1) + np.where(flip, n - fr, fr) - 1
     inner = np.flatnonzero((ii > 0) & (jj > 0) & (kk > 0))
     nI = inner.size
     base = V + E * (n - 1)
-    gmap[:, inner] = base + np.arange(T, dtype=np.int64)[:, None] * nI + np.arange(nI)[None, :]
+    gmap[:, gid[inner]] = base + np.arange(T, dtype=np.int64)[:, None] * nI + np.arange(nI)[None, :]
 
     # ---- points
     points = np.empty((base + T * nI, 2), np.float64)
@@ -366,35 +372,46 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             col += wi * v0
             points[base:, c] = col.ravel()
 
-    # ---- descent on the grid ids, all elements at once (faces element-major)
+    # ---- descent on the grid ids, all elements at once (faces element-major).  Element t's
+    # grid id v is carried as t·W + v: the mean of two such ids is t·W + their mean, so midpoints
+    # stay in the element, and the last level reads gmap.ravel() at them directly
     roles = element_roles(pts, tri)
-    corner = np.array([0, n * w, n], np.int64)
-    P, Q, X = (corner[roles[:, k]][:, None] for k in range(3))
-    Gc = classes.first[element_shape][:, None]
+    dt = np.int32 if T * W < 2**31 else np.int64
+    corner = np.array([0, n * w, n], dt)
+    offset = (np.arange(T, dtype=dt) * dt(W))[:, None]
+    P, Q, X = (corner[roles[:, k]][:, None] + offset for k in range(3))
+    Gc = classes.first[element_shape].astype(np.int32)[:, None]
     out = np.empty((T, 4**L, 3), np.int64)
     if L == 0:
         out[:, 0, :] = tri[np.arange(T)[:, None], roles]
-    rows = (np.arange(T, dtype=np.int64) * nP)[:, None]
     flat = gmap.ravel()
     for m in range(L):
         last = m == L - 1
         M, A, B = (P + Q) >> 1, (P + X) >> 1, (Q + X) >> 1
         if last:
-            P, Q, X, M, A, B = (flat[rows + g.lut[v]] for v in (P, Q, X, M, A, B))
-        ra, rb = classes.ra[Gc], classes.rb[Gc]  # (T, k, 3)
-        mids = []
-        for r, O in ((ra, A), (rb, B)):
-            mids.append([np.where(r[..., q] == 0, M, np.where(r[..., q] == 1, X, O)) for q in range(3)])
-        cols = [np.stack([P, M, mids[0][0], mids[1][0]], axis=-1),
-                np.stack([M, Q, mids[0][1], mids[1][1]], axis=-1),
-                np.stack([A, B, mids[0][2], mids[1][2]], axis=-1)]
-        Nx = classes.nxt[Gc]
-        Gc = np.stack([Gc, Gc, Nx, Nx], axis=-1).reshape(T, -1)
+            P, Q, X, M, A, B = (flat[v] for v in (P, Q, X, M, A, B))
+        k = P.shape[1]
+        # the middle children (M, X, A) and (M, X, B) in their classes' role order
+        c2 = np.take_along_axis(np.stack([M, X, A], axis=-1), classes.ra[Gc], axis=-1)
+        c3 = np.take_along_axis(np.stack([M, X, B], axis=-1), classes.rb[Gc], axis=-1)
         if last:
-            for q in range(3):
-                out[:, :, q] = cols[q].reshape(T, -1)
+            o = out.reshape(T, k, 4, 3)
+            o[:, :, 0, 0], o[:, :, 0, 1], o[:, :, 0, 2] = P, M, A
+            o[:, :, 1, 0], o[:, :, 1, 1], o[:, :, 1, 2] = M, Q, B
+            o[:, :, 2, :] = c2
+            o[:, :, 3, :] = c3
         else:
-            P, Q, X = (c.reshape(T, -1) for c in cols)
+            new = np.empty((3, T, k, 4), dt)
+            new[0, :, :, 0], new[1, :, :, 0], new[2, :, :, 0] = P, M, A
+            new[0, :, :, 1], new[1, :, :, 1], new[2, :, :, 1] = M, Q, B
+            new[:, :, :, 2] = np.moveaxis(c2, -1, 0)
+            new[:, :, :, 3] = np.moveaxis(c3, -1, 0)
+            P, Q, X = (c.reshape(T, 4 * k) for c in new)
+        Nx = classes.nxt[Gc]
+        G2 = np.empty((T, k, 4), np.int32)
+        G2[:, :, 0] = G2[:, :, 1] = Gc
+        G2[:, :, 2] = G2[:, :, 3] = Nx
+        Gc = G2.reshape(T, 4 * k)
     Gf = Gc.ravel()
     return RefinedTriMesh(
         points=points, triangles=out.reshape(-1, 3), element=np.repeat(np.arange(T, dtype=np.int64), 4**L),
