@@ -184,3 +184,16 @@ def test_memory_limit_is_a_clear_error_before_any_work(gmsh_mesh):
     with pytest.raises(LevelTooLargeError, match="at most 13"):
         refine_trimesh(gmsh_mesh, 14)
     assert gmsh_mesh.n_elements == 60
+
+
+@pytest.mark.parametrize("L", [1, 2, 3])
+def test_per_topology_faces_equal_the_per_element_descent(gmsh_mesh, monkeypatch, L):
+    from fourtle.core import mesh_refine
+
+    for mesh in all_meshes(gmsh_mesh):
+        a = refine_trimesh(mesh, L)
+        monkeypatch.setattr(mesh_refine, "_TEMPLATE_LEVEL", 0)  # every element descends on its own
+        b = refine_trimesh(mesh, L)
+        monkeypatch.undo()
+        for f in ("points", "triangles", "element", "cls", "shape"):
+            np.testing.assert_array_equal(getattr(a, f), getattr(b, f))

@@ -287,6 +287,69 @@ def _grid(level: int) -> _Grid:
 
 
 # --------------------------------------------------------------------------- refinement
+#: up to this level faces are made once per topology (see :func:`_topology_keys`), above it per element
+_TEMPLATE_LEVEL = 5
+
+
+def _topology_keys(classes: _Classes, level: int) -> np.ndarray:
+    """Per element shape, an integer that fixes, with the element's roles, the faces of its
+    level-``level`` refinement on the grid (as :func:`fourtle.core.mesh.topology_key` does):
+    per class ``j < level`` the roles of its middle children and the index of their class."""
+    S = classes.first.size
+    base = 9 * 9 * (level + 2)
+    key = np.zeros(S, np.int64)
+    count = np.diff(np.append(classes.first, classes.j.size))
+    for j in range(level):
+        has = count > j
+        g = classes.first[has] + j
+        split = classes.nxt[g] >= 0  # class j is split at some level < level
+        g = g[split]
+        code = np.zeros(S, np.int64)
+        ra, rb = classes.ra[g], classes.rb[g]
+        rel = classes.nxt[g] - classes.first[np.flatnonzero(has)[split]]
+        code[np.flatnonzero(has)[split]] = 1 + ((ra[:, 0] * 3 + ra[:, 1]) * 9 + rb[:, 0] * 3 + rb[:, 1]) \
+            * (level + 2) + rel
+        key = key * base + code
+    return key
+
+
+def _descend(P, Q, X, Gc, classes: _Classes, L: int, dt, flat=None):
+    """Faces ``(R, 4^L, 3)`` in role order and their classes ``g`` ``(R, 4^L)`` of the level-``L``
+    descent of ``R`` triangles given by their grid ids ``P, Q, X`` ``(R, 1)`` and classes ``Gc``.
+    Ids ``t·W + v`` stay in their triangle (the mean of two is ``t·W`` + their mean); with
+    ``flat`` the last level's ids are looked up in it."""
+    R = P.shape[0]
+    out = np.empty((R, 4**L, 3), np.int64 if flat is not None else dt)
+    for m in range(L):
+        last = m == L - 1
+        M, A, B = (P + Q) >> 1, (P + X) >> 1, (Q + X) >> 1
+        if last and flat is not None:
+            P, Q, X, M, A, B = (flat[v] for v in (P, Q, X, M, A, B))
+        k = P.shape[1]
+        # the middle children (M, X, A) and (M, X, B) in their classes' role order
+        c2 = np.take_along_axis(np.stack([M, X, A], axis=-1), classes.ra[Gc], axis=-1)
+        c3 = np.take_along_axis(np.stack([M, X, B], axis=-1), classes.rb[Gc], axis=-1)
+        if last:
+            o = out.reshape(R, k, 4, 3)
+            o[:, :, 0, 0], o[:, :, 0, 1], o[:, :, 0, 2] = P, M, A
+            o[:, :, 1, 0], o[:, :, 1, 1], o[:, :, 1, 2] = M, Q, B
+            o[:, :, 2, :] = c2
+            o[:, :, 3, :] = c3
+        else:
+            new = np.empty((3, R, k, 4), dt)
+            new[0, :, :, 0], new[1, :, :, 0], new[2, :, :, 0] = P, M, A
+            new[0, :, :, 1], new[1, :, :, 1], new[2, :, :, 1] = M, Q, B
+            new[:, :, :, 2] = np.moveaxis(c2, -1, 0)
+            new[:, :, :, 3] = np.moveaxis(c3, -1, 0)
+            P, Q, X = (c.reshape(R, 4 * k) for c in new)
+        Nx = classes.nxt[Gc]
+        G2 = np.empty((R, k, 4), np.int32)
+        G2[:, :, 0] = G2[:, :, 1] = Gc
+        G2[:, :, 2] = G2[:, :, 3] = Nx
+        Gc = G2.reshape(R, 4 * k)
+    return out, Gc
+
+
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
     """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
@@ -372,49 +435,35 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             col += wi * v0
             points[base:, c] = col.ravel()
 
-    # ---- descent on the grid ids, all elements at once (faces element-major).  Element t's
-    # grid id v is carried as t·W + v: the mean of two such ids is t·W + their mean, so midpoints
-    # stay in the element, and the last level reads gmap.ravel() at them directly
+    # ---- descent on the grid ids (faces element-major)
     roles = element_roles(pts, tri)
     dt = np.int32 if T * W < 2**31 else np.int64
     corner = np.array([0, n * w, n], dt)
-    offset = (np.arange(T, dtype=dt) * dt(W))[:, None]
-    P, Q, X = (corner[roles[:, k]][:, None] + offset for k in range(3))
-    Gc = classes.first[element_shape].astype(np.int32)[:, None]
-    out = np.empty((T, 4**L, 3), np.int64)
-    if L == 0:
-        out[:, 0, :] = tri[np.arange(T)[:, None], roles]
     flat = gmap.ravel()
-    for m in range(L):
-        last = m == L - 1
-        M, A, B = (P + Q) >> 1, (P + X) >> 1, (Q + X) >> 1
-        if last:
-            P, Q, X, M, A, B = (flat[v] for v in (P, Q, X, M, A, B))
-        k = P.shape[1]
-        # the middle children (M, X, A) and (M, X, B) in their classes' role order
-        c2 = np.take_along_axis(np.stack([M, X, A], axis=-1), classes.ra[Gc], axis=-1)
-        c3 = np.take_along_axis(np.stack([M, X, B], axis=-1), classes.rb[Gc], axis=-1)
-        if last:
-            o = out.reshape(T, k, 4, 3)
-            o[:, :, 0, 0], o[:, :, 0, 1], o[:, :, 0, 2] = P, M, A
-            o[:, :, 1, 0], o[:, :, 1, 1], o[:, :, 1, 2] = M, Q, B
-            o[:, :, 2, :] = c2
-            o[:, :, 3, :] = c3
-        else:
-            new = np.empty((3, T, k, 4), dt)
-            new[0, :, :, 0], new[1, :, :, 0], new[2, :, :, 0] = P, M, A
-            new[0, :, :, 1], new[1, :, :, 1], new[2, :, :, 1] = M, Q, B
-            new[:, :, :, 2] = np.moveaxis(c2, -1, 0)
-            new[:, :, :, 3] = np.moveaxis(c3, -1, 0)
-            P, Q, X = (c.reshape(T, 4 * k) for c in new)
-        Nx = classes.nxt[Gc]
-        G2 = np.empty((T, k, 4), np.int32)
-        G2[:, :, 0] = G2[:, :, 1] = Gc
-        G2[:, :, 2] = G2[:, :, 3] = Nx
-        Gc = G2.reshape(T, 4 * k)
-    Gf = Gc.ravel()
+    first = classes.first[element_shape]
+    if L == 0:
+        out = tri[np.arange(T)[:, None], roles]
+        cls = np.zeros(T, np.int32)
+    elif L <= _TEMPLATE_LEVEL:
+        # elements whose roles and orbit tables agree have the same faces on their grids: descend
+        # once per such topology (a few hundred at most), then map every element's copy
+        key = _topology_keys(classes, L)[element_shape] * 27 + (roles @ np.array([9, 3, 1]))
+        _, rep, inv = np.unique(key, return_index=True, return_inverse=True)
+        tfaces, tG = _descend(*(corner[roles[rep, k]][:, None] for k in range(3)),
+                              first[rep].astype(np.int32)[:, None], classes, L, dt)
+        tj = classes.j[tG]  # (R, 4^L) class index of each template face
+        local = tfaces[inv]
+        local += (np.arange(T, dtype=dt) * dt(W))[:, None, None]
+        out = flat[local]
+        cls = tj[inv].ravel()
+    else:
+        offset = (np.arange(T, dtype=dt) * dt(W))[:, None]
+        out, G = _descend(*(corner[roles[:, k]][:, None] + offset for k in range(3)),
+                          first.astype(np.int32)[:, None], classes, L, dt, flat)
+        cls = classes.j[G].ravel()
+    shape = classes.shape[np.repeat(first, 4**L) + cls]
     return RefinedTriMesh(
         points=points, triangles=out.reshape(-1, 3), element=np.repeat(np.arange(T, dtype=np.int64), 4**L),
-        cls=classes.j[Gf], shape=classes.shape[Gf], shapes=classes.shapes, level=L,
+        cls=cls, shape=shape, shapes=classes.shapes, level=L,
         element_ids=np.asarray(mesh.element_ids),
     )
