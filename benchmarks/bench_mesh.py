@@ -39,7 +39,7 @@ from fourtle.io.mesh_read import read_mesh  # noqa: E402
 
 #: gmsh sizes giving about 64 000 and 10 000 elements on the square with a hole
 SIZE_64K = 0.00578
-SIZE_10K = 0.01465
+SIZE_10K = 0.0145
 
 
 def main() -> None:

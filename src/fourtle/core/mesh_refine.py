@@ -136,29 +136,18 @@ class _Classes:
     shapes: list
 
 
-def _heads(t0s: list, level: int, orbits=None):
+def _heads(t0s: list, level: int):
     """Per step ``j`` (``0 … level``): the shapes that have a class ``j``, its triple as three
-    object arrays, and for ``j < level`` the index of the class after it (``next_index``)."""
+    object arrays, and for ``j < level`` the index of the class after it (``next_index``) and
+    ``2b + 2c - a`` (the squared median of the child, twice)."""
     S = len(t0s)
-    if orbits is not None:
-        steps = []
-        n = [min(level + 1, o.K) for o in orbits]
-        heads = [o.triples[:k] for o, k in zip(orbits, n)]
-        nxt_of = [[o.next_index(j) for j in range(min(level, o.K))] for o in orbits]
-        for j in range(level + 1):
-            idx = np.array([s for s in range(S) if n[s] > j], np.int64)
-            tj = [heads[s][j] for s in idx.tolist()]
-            cols = _obj_columns(tj)
-            nx = np.array([nxt_of[s][j] for s in idx.tolist()], np.int64) if j < level else None
-            steps.append((idx, cols, nx))
-        return steps
     A, B, C = _obj_columns(t0s)
     idx = np.arange(S, dtype=np.int64)
     hist = [(A, B, C)]  # hist[i]: class i of the shapes in idx (kept aligned with idx)
     steps = []
     for j in range(level + 1):
         if j == level:
-            steps.append((idx, hist[j], None))
+            steps.append((idx, hist[j], None, None))
             break
         a, b, c = hist[j]
         d = 2 * (b + c) - a
@@ -174,7 +163,7 @@ def _heads(t0s: list, level: int, orbits=None):
             eq = (na == pa) & (nb == pb) & (nc == pc) & ~closed
             nx[eq] = i
             closed |= eq
-        steps.append((idx, hist[j], nx))
+        steps.append((idx, hist[j], nx, d))
         keep = ~closed
         idx = idx[keep]
         hist = [tuple(x[keep] for x in h) for h in hist] + [(na[keep], nb[keep], nc[keep])]
@@ -190,11 +179,11 @@ def _obj_columns(triples: list):
     return arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy()
 
 
-def _classes(t0s: list, level: int, orbits=None) -> _Classes:
+def _classes(t0s: list, level: int) -> _Classes:
     S = len(t0s)
-    steps = _heads(t0s, level, orbits)
+    steps = _heads(t0s, level)
     count = np.zeros(S, np.int64)
-    for idx, _, _ in steps:
+    for idx, *_ in steps:
         count[idx] += 1
     first = np.zeros(S, np.int64)
     np.cumsum(count[:-1], out=first[1:])
@@ -204,31 +193,27 @@ def _classes(t0s: list, level: int, orbits=None) -> _Classes:
     ra = np.zeros((G, 3), np.intp)
     rb = np.zeros((G, 3), np.intp)
     shape = np.empty(G, np.int64)
-    shapes = list(t0s)
-    index = {t: s for s, t in enumerate(shapes)}
-    for j, (idx, (a, b, c), nx) in enumerate(steps):
+    index = dict.fromkeys(t0s)
+    for s, t in enumerate(index):
+        index[t] = s
+    steps_m = [m for *_, m in steps]
+    for j, (idx, (a, b, c), nx, _) in enumerate(steps):
         g = first[idx] + j
         j_of[g] = j
         if j == 0:
             shape[g] = idx
-        else:
-            ids = []
-            for t in zip(a.tolist(), b.tolist(), c.tolist()):
-                s = index.get(t)
-                if s is None:
-                    s = index[t] = len(shapes)
-                    shapes.append(t)
-                ids.append(s)
-            shape[g] = ids
+        else:  # dicts keep insertion order: the new triples are appended to the shapes
+            sd = index.setdefault
+            shape[g] = [sd(t, len(index)) for t in zip(a.tolist(), b.tolist(), c.tolist())]
         if nx is None:
             continue
         nxt[g] = first[idx] + nx
-        # exact.roles(m, b, c) and exact.roles(m, c, b), m = |MX|² (child_roles)
-        m = 2 * (b + c) - a
+        # exact.roles(m, b, c) and exact.roles(m, c, b), m = |MX|² = 2b + 2c - a (child_roles)
+        m = steps_m[j]
         smb, smc, sbc = _signs(m, b), _signs(m, c), _signs(b, c)
         ra[g] = _ROLES[smb + 1, smc + 1, sbc + 1]
         rb[g] = _ROLES[smc + 1, smb + 1, 1 - sbc]
-    return _Classes(first, j_of, nxt, ra, rb, shape, shapes)
+    return _Classes(first, j_of, nxt, ra, rb, shape, list(index))
 
 
 # --------------------------------------------------------------------------- elements' own roles
@@ -355,8 +340,8 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
 
     ``report``: a :class:`~fourtle.core.mesh_analysis.MeshReport` of this mesh, whose distinct
-    shapes and element grouping are then reused.  Raises :class:`LevelTooLargeError` before any work when the result
-    would not fit in the memory budget.
+    shapes and element grouping are then reused.  Raises :class:`LevelTooLargeError` before any
+    work when the result would not fit in the memory budget.
     """
     tri = np.asarray(mesh.triangles, dtype=np.int64)
     pts = np.asarray(mesh.points, dtype=np.float64)
