@@ -261,3 +261,26 @@ def test_needles_long_orbits_and_orbits_too_long_match_the_reference():
     with pytest.raises(MeshError) as ref:
         _reference_analyze_mesh(needle(19))
     assert str(fast.value) == str(ref.value) and str(fast.value).startswith("Element 0: This triangle has more than")
+
+
+def test_claims_per_element_and_over_the_mesh():
+    from fourtle.core import bounds
+    from fourtle.core.orbit import compute_orbit
+
+    mesh = read_mesh(sample_path("slivers"))
+    r = analyze_mesh(mesh)
+    for e in (0, 7, mesh.n_elements - 1):
+        want = bounds.evaluate(compute_orbit(mesh.triples[e]))
+        got = r.claims_of(e)
+        assert {k: (b.holds, b.hypothesis_met, b.value) for k, b in got.items()} == \
+            {k: (b.holds, b.hypothesis_met, b.value) for k, b in want.items()}
+    summary = r.claims_summary()
+    assert set(summary) == set(r.claims_of(0))
+    for key, d in summary.items():
+        assert d["holds"] + d["fails"] + d["hypothesis_not_met"] == mesh.n_elements
+        fails = [e for e in range(mesh.n_elements)
+                 if r.claims_of(e)[key].hypothesis_met and not r.claims_of(e)[key].holds]
+        assert d["fails"] == len(fails) and d["failing_elements"] == [int(mesh.element_ids[e]) for e in fails[:20]]
+    assert any(d["fails"] for d in summary.values())  # the poor mesh shows findings
+    with pytest.raises(fourtle.FourtleError, match="There is no element 360"):
+        r.claims_of(360)

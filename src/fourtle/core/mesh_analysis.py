@@ -657,6 +657,52 @@ class MeshReport:
             raise FourtleError(f"There is no per-element value {name!r}: {', '.join(PER_ELEMENT)}.")
         return per[self.element_shape]
 
+    # ---------------------------------------------------------------- SPEC §4 claims
+    def claims_of(self, element: int) -> dict:
+        """The published claims of SPEC §4 (:func:`bounds.evaluate`, key -> ``Bound``) for the element
+        at position ``element`` (the order of :attr:`element_shape` and :meth:`per_element`)."""
+        e = operator.index(element)
+        if not 0 <= e < self.n_elements:
+            raise FourtleError(f"There is no element {e}: the mesh has {_grouped(self.n_elements)} elements.")
+        return self._claims(int(self.element_shape[e]))
+
+    def _claims(self, s: int) -> dict:
+        from .bounds import evaluate
+
+        cache = self.__dict__.setdefault("_claims_cache", {})
+        v = cache.get(s)
+        if v is None:
+            v = cache[s] = evaluate(self.orbits[s])
+        return v
+
+    def claims_summary(self, progress=None) -> dict:
+        """Per claim of SPEC §4, over the elements: how many it holds for, fails for, and whose
+        triangle does not meet its hypothesis, and the first failing elements (numbers in the file).
+
+        Evaluates every distinct shape once (about 0.3 ms each: seconds for a mesh of tens of
+        thousands of shapes; run it in a worker).  ``progress(fraction)`` is called now and then."""
+        out: dict = {}
+        w = self._t.w.tolist()
+        failing: dict = {}
+        for s in range(self._t.S):
+            if progress is not None and s % 1024 == 0:
+                progress(s / max(1, self._t.S))
+            for key, b in self._claims(s).items():
+                d = out.setdefault(key, {"holds": 0, "fails": 0, "hypothesis_not_met": 0})
+                if not b.hypothesis_met:
+                    d["hypothesis_not_met"] += w[s]
+                elif b.holds:
+                    d["holds"] += w[s]
+                else:
+                    d["fails"] += w[s]
+                    failing.setdefault(key, []).append(s)
+        bad_shapes = {k: set(v) for k, v in failing.items()}
+        for key, d in out.items():
+            shapes = bad_shapes.get(key, set())
+            d["failing_elements"] = [int(self.element_ids[e]) for e in np.flatnonzero(
+                np.isin(self.element_shape, list(shapes)))[:20]] if shapes else []
+        return out
+
     # ---------------------------------------------------------------- per-shape objects
     def _make_orbit(self, s: int) -> Orbit:
         t = self._t
