@@ -454,3 +454,112 @@ class LabelsItem(pg.GraphicsObject):
         p.setFont(font)
         p.setPen(colour)
         p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)
+
+
+#: A drag whose pointer has not moved for this long is resting: the panels that wait for the end
+#: of a drag catch up then (a pause to read them is longer than this, a move is far shorter)
+REST_MS = 150
+
+
+class StaleBadge(QtWidgets.QLabel):
+    """A marker over a widget whose content lags the document while a drag goes on.
+
+    A child of ``over`` outside its layout, so showing and hiding it repaints the badge and
+    what it covers, never the window's layout.  It sits in the bottom right corner of ``area``
+    (a callable giving a rectangle of ``over``: by default its viewport, above the scroll bars, for
+    a scroll area, else all of it), or centred at its top with ``top=True``.
+    """
+
+    def __init__(self, over: QtWidgets.QWidget, text: str = "stale while dragging: updates when the pointer rests",
+                 area: Callable[[], QtCore.QRect] | None = None, top: bool = False):
+        super().__init__(text, over)
+        self.setObjectName("staleBadge")
+        self.setStyleSheet("QLabel { background: #fff3cd; color: #6b3f00; border: 1px solid #c08a00;"
+                           " border-radius: 3px; padding: 1px 4px; font-weight: bold; }")
+        self.setAttribute(QtCore.Qt.WidgetAttribute.WA_TransparentForMouseEvents)
+        self._over = over
+        if area is None:
+            area = (lambda: over.viewport().geometry()) if isinstance(over, QtWidgets.QAbstractScrollArea) \
+                else over.rect
+        self._area, self._top = area, top
+        self.hide()
+        over.installEventFilter(self)
+
+    def eventFilter(self, obj, ev) -> bool:  # noqa: N802 - Qt's name
+        if obj is self._over and ev.type() == QtCore.QEvent.Type.Resize and self.isVisible():
+            self._place()
+        return False
+
+    def _place(self) -> None:
+        r = self._area()
+        self.setWordWrap(False)  # the one-line size first (a wrapping label's hint is narrower)
+        hint = self.sizeHint()
+        self.setWordWrap(True)
+        w = min(hint.width(), max(60, r.width() - 8))
+        h = self.heightForWidth(w) if w < hint.width() else hint.height()  # wrapped when narrow
+        self.resize(w, max(h, hint.height()))
+        if self._top:
+            self.move(r.left() + max(0, (r.width() - w) // 2), r.top() + 4)
+        else:
+            self.move(max(r.left(), r.right() - w - 4), max(r.top(), r.bottom() - self.height() - 4))
+
+    def set_stale(self, stale: bool) -> None:
+        if stale != self.isVisible():
+            if stale:
+                self._place()
+                self.raise_()
+            self.setVisible(stale)
+
+
+class DragDeferral(QtCore.QObject):
+    """Defers a panel's update while a drag goes on, to when the pointer rests or the drag ends.
+
+    The panel calls :meth:`due` from its ``changed`` slot: outside a drag it is True (update
+    now); during one it is False, the panel is marked stale (the badges shown) and ``update``
+    runs once the pointer has rested :data:`REST_MS` or the drag has ended.
+    """
+
+    def __init__(self, document, update: Callable[[], None], badges=(), rest_ms: int = REST_MS,
+                 parent: QtCore.QObject | None = None):
+        super().__init__(parent)
+        self.doc = document
+        self._update = update
+        self.badges = list(badges)
+        self._stale = False
+        self._timer = QtCore.QTimer(self)
+        self._timer.setSingleShot(True)
+        self._timer.setInterval(int(rest_ms))
+        self._timer.timeout.connect(self.flush)
+        document.dragStateChanged.connect(lambda d: None if d else self.flush())
+
+    @property
+    def stale(self) -> bool:
+        """True while what the panel shows lags the document."""
+        return self._stale
+
+    def due(self) -> bool:
+        if not self.doc.dragging:
+            self._timer.stop()
+            self._mark(False)
+            return True
+        self._mark(True)
+        self._timer.start()  # restarted by every move: fires once the pointer rests
+        return False
+
+    def cancel(self) -> None:
+        """The panel shows the document's state again without an update (a drag came back to it)."""
+        self._timer.stop()
+        self._mark(False)
+
+    def flush(self) -> None:
+        """Bring the panel up to date now, if it lags."""
+        self._timer.stop()
+        if self._stale:
+            self._mark(False)
+            self._update()
+
+    def _mark(self, stale: bool) -> None:
+        if stale != self._stale:
+            self._stale = stale
+            for b in self.badges:
+                b.set_stale(stale)

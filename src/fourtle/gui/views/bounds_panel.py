@@ -8,7 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document
-from ..items import Caption, set_text
+from ..items import Caption, DragDeferral, StaleBadge, set_text
 
 COLUMNS = ("Claim", "Paper", "Exact", "Holds", "Hyp. met", "Reference")
 HEADER_TIPS = ("The published claim (hover a row for its formula)", "The paper's formula, evaluated as printed",
@@ -69,6 +69,11 @@ class BoundsPanel(QtWidgets.QWidget):
         lay.addWidget(self.table, 1)
         self._keys: list[str] = []
         self._decimals: int | None = None
+        # the header (K, N, the verdict) follows every move of a drag; the table of claims waits
+        # for the pointer to rest or the drag to end, greyed and marked stale meanwhile
+        self.stale_badge = StaleBadge(self.table)
+        self.deferral = DragDeferral(document, lambda: self._fill_table(self.doc.analysis),
+                                     [self.stale_badge], parent=self)
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(lambda _j: self._update_header(self.doc.analysis))
         document.dragStateChanged.connect(self._fit_columns)
@@ -76,6 +81,19 @@ class BoundsPanel(QtWidgets.QWidget):
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
+        self._update_header(a)
+        if self.deferral.due():
+            self._fill_table(a)
+        else:
+            self.table.setEnabled(False)
+
+    @property
+    def table_stale(self) -> bool:
+        """True while the table shows an earlier triangle than the document's (during a drag)."""
+        return self.deferral.stale
+
+    def _fill_table(self, a) -> None:
+        self.table.setEnabled(True)
         keys = list(a.bounds)
         if keys != self._keys:
             self.table.setRowCount(len(keys))
@@ -117,7 +135,6 @@ class BoundsPanel(QtWidgets.QWidget):
             if hyp.data(QtCore.Qt.ItemDataRole.UserRole) != b.hypothesis_met:
                 hyp.setData(QtCore.Qt.ItemDataRole.UserRole, b.hypothesis_met)
                 hyp.setForeground(QtGui.QBrush(QtGui.QColor("#000000" if b.hypothesis_met else "#888888")))
-        self._update_header(a)
         if not self.doc.dragging:
             self._fit_columns(False)
 

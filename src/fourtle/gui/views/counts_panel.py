@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pyqtgraph as pg
@@ -11,13 +10,10 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document
-from ..items import Caption, cached, plain_plot
+from ..items import Caption, DragDeferral, StaleBadge, cached, plain_plot
 
 #: Fraction curves drawn for at most this many classes (the table keeps them all).
 MAX_CURVES = 40
-#: While a vertex is dragged, the table and the plot are rebuilt at most this often when the
-#: counts change (a new K); exactly at the end of the drag.  Rebuilding them takes a frame.
-DRAG_INTERVAL_MS = 250
 
 
 class CountsModel(QtGui.QStandardItemModel):
@@ -111,8 +107,9 @@ class CountsModel(QtGui.QStandardItemModel):
 class CountsPanel(QtWidgets.QWidget):
     """The exact counts table above the plot of the fractions tⱼ⁽ᵐ⁾ / 4ᵐ with Corollary 11's limits.
 
-    While a drag outpaces it (it rebuilds at most every :data:`DRAG_INTERVAL_MS`), its caption
-    says "updating…" and the table is greyed until it has caught up.
+    While a drag changes the counts (a new K or cycle), the table and the plot wait for the pointer
+    to rest (:data:`~fourtle.gui.items.REST_MS`) or the drag to end: rebuilding them takes a frame.
+    Meanwhile the caption and a badge on the plot say they are stale and the table is greyed.
     """
 
     #: Classes named in the plot's legend (the rest are in the table's header).
@@ -158,24 +155,30 @@ class CountsPanel(QtWidgets.QWidget):
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
         lay.addWidget(split)
-        self._last_rebuild = -1e9
         self._legend_key = None
         self._limits_key = None
         self._needs_fit = False
         self._stale = False
         self._note = ""
-        self._later = QtCore.QTimer(self)
-        self._later.setSingleShot(True)
-        self._later.timeout.connect(lambda: self._on_changed(self.doc.analysis))
+        # at the top of the plot, in the middle of what the legend leaves of it
+        self.stale_badge = StaleBadge(self.plot, "stale while dragging", top=True, area=self._badge_area)
+        self.deferral = DragDeferral(document, lambda: self._rebuild(self.doc.analysis),
+                                     [self.stale_badge], parent=self)
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(self._on_selection)
         document.dragStateChanged.connect(lambda d: None if d else self._on_changed(self.doc.analysis))
         self._on_changed(document.analysis)
 
+    def _badge_area(self) -> QtCore.QRect:
+        r = self.plot.mapFromScene(self.vb.sceneBoundingRect()).boundingRect()
+        if self.legend.isVisible():
+            r.setRight(self.plot.mapFromScene(self.legend.sceneBoundingRect()).boundingRect().left() - 2)
+        return r
+
     @property
     def pending(self) -> bool:
-        """True while the counts shown lag the document (during a drag, for a moment)."""
-        return self._later.isActive()
+        """True while the counts shown lag the document (during a drag, until the pointer rests)."""
+        return self.deferral.stale
 
     def _set_stale(self, stale: bool) -> None:
         if stale != self._stale:
@@ -186,7 +189,8 @@ class CountsPanel(QtWidgets.QWidget):
     def _note_text(self, stale: bool) -> str:
         if not stale:
             return self._note
-        return "<span style='color:#9a5b00'><b>updating…</b> (the counts follow the drag)</span> " + self._note
+        # short: a caption keeps its lines during a drag (items.Caption.hold)
+        return "<span style='color:#9a5b00'><b>stale while dragging</b></span> · " + self._note
 
     def _on_changed(self, a) -> None:
         # the counts depend only on the orbit's shape (K, the cycle) and the level: during a drag
@@ -194,21 +198,18 @@ class CountsPanel(QtWidgets.QWidget):
         key = (a.level, a.K, a.cycle_start, a.counts.prop10_note)
         self.model._a = a  # tooltips show this analysis' angles
         if key == self._key:
-            self._later.stop()
+            self.deferral.cancel()  # what is shown are this analysis' counts
             self._set_stale(False)
             if self._needs_fit and not self.doc.dragging:
                 self._fit_table()
             return
-        now = time.perf_counter()
-        wait = self._last_rebuild + DRAG_INTERVAL_MS / 1000 - now
-        if self.doc.dragging and wait > 0:
-            if not self._later.isActive():
-                self._later.start(max(1, int(wait * 1000)))
+        if not self.deferral.due():
             self._set_stale(True)
             return
-        self._later.stop()
-        self._last_rebuild = now
-        self._key = key
+        self._rebuild(a)
+
+    def _rebuild(self, a) -> None:
+        self._key = (a.level, a.K, a.cycle_start, a.counts.prop10_note)
         self.model.set_analysis(a)
         if self.doc.dragging:  # measuring every column is the slowest step: once, at the end
             self._needs_fit = True

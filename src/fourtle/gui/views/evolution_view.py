@@ -84,9 +84,10 @@ class EvolutionView(QtWidgets.QWidget):
         lay.addWidget(self.plot, 1)
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(self._on_selection)
-        # a drag that drew a sample ends with the whole orbit
+        # a drag that drew a sample ends with the whole orbit; one that drew it all, refitted
+        # exactly (a drag frames with room to move: items.frame)
         document.dragStateChanged.connect(
-            lambda d: None if d or not self._degraded else self._on_changed(self.doc.analysis))
+            lambda d: None if d else self._on_changed(self.doc.analysis) if self._degraded else self._frame())
         self._on_changed(document.analysis)
 
     def _tip(self, x, y, data):

@@ -517,7 +517,7 @@ class MeshView(QtWidgets.QWidget):
 
     def _drag_state(self, dragging: bool) -> None:
         a = self.doc.analysis
-        if not dragging and self._ratio_stale:
+        if not dragging:  # the drag framed with room to move (items.frame): fit exactly again
             self._frame(a, draw=False)
         self._image_key = None  # the end of a drag brings the full resolution
         self._draw(a)

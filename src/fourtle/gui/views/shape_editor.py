@@ -168,11 +168,18 @@ class ShapeEditor(QtWidgets.QWidget):
         self._own_change = False
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(lambda _j: self._draw_selection())
-        document.dragStateChanged.connect(
-            lambda d: None if d or not self._degraded else self._on_changed(self.doc.analysis))
+        document.dragStateChanged.connect(self._drag_state)
         document.previewChanged.connect(self._on_preview)
         self._on_changed(document.analysis)
         self.fit()
+
+    def _drag_state(self, dragging: bool) -> None:
+        if dragging:
+            return
+        if self._degraded:  # a sample was drawn: the whole orbit now (and a fit if it is out of sight)
+            self._on_changed(self.doc.analysis)
+        elif not self._visible(self._pts[0]):  # a vertex drag took the shape out of sight
+            self.fit()
 
     # ------------------------------------------------------------------ coordinates
     def handle_pos(self) -> tuple[float, float]:
