@@ -24,6 +24,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from ...core import mesh_analysis
 from ...core.mesh_analysis import MAX_MESH_LEVEL, analyze_mesh
 from ...core.triangle import Triangle
 from ...io.mesh_read import grouped, read_mesh
@@ -72,6 +73,14 @@ def element_values(report, name: str) -> np.ndarray:
     else:
         per = np.array([i[key] for i in info], dtype=np.float64)
     return per[s]
+
+
+def ending_case_name(code) -> str:
+    """The ending case's name (SPEC §4's ``t(N−1) ⇄ t(N)`` …) for a code 1, 2, 3."""
+    names = getattr(mesh_analysis, "ENDING_CASES", None)
+    if names is not None and isinstance(code, (int, np.integer)) and 1 <= int(code) <= len(names):
+        return f"({int(code)}) {names[int(code) - 1]}"
+    return str(code)
 
 
 @dataclass
@@ -214,6 +223,20 @@ class FacesItem(pg.GraphicsObject):
             p.drawPath(self._highlight)
 
 
+class _LevelSlider(QtWidgets.QSlider):
+    """The workspace's level slider: with the focus it keeps its keys (PgUp/PgDown step the
+    document's level everywhere else in the window)."""
+
+    _KEYS = {QtCore.Qt.Key.Key_PageUp, QtCore.Qt.Key.Key_PageDown, QtCore.Qt.Key.Key_Home, QtCore.Qt.Key.Key_End,
+             QtCore.Qt.Key.Key_Left, QtCore.Qt.Key.Key_Right, QtCore.Qt.Key.Key_Up, QtCore.Qt.Key.Key_Down}
+
+    def event(self, ev: QtCore.QEvent) -> bool:
+        if ev.type() == QtCore.QEvent.Type.ShortcutOverride and ev.key() in self._KEYS:
+            ev.accept()
+            return True
+        return super().event(ev)
+
+
 # ================================================================================ the view
 class MeshWorkspace(QtWidgets.QWidget):
     """The workspace of one mesh file (``doc`` is the window's document).
@@ -263,7 +286,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.colour_box.currentIndexChanged.connect(lambda _i: self._recolour())
         row.addWidget(self.colour_box, 1)
         row.addWidget(QtWidgets.QLabel("Level:"))
-        self.level_slider = QtWidgets.QSlider(QtCore.Qt.Orientation.Horizontal)
+        self.level_slider = _LevelSlider(QtCore.Qt.Orientation.Horizontal)
         self.level_slider.setObjectName("workspaceLevelSlider")
         self.level_slider.setRange(0, MAX_MESH_LEVEL)
         self.level_slider.setPageStep(1)
@@ -525,11 +548,11 @@ class MeshWorkspace(QtWidgets.QWidget):
         mode = self.mode
         values = element_values(self.report, mode)
         if mode == "ending_case":
-            cats = sorted({str(v) for v in values.tolist()})
-            self.categories = cats
-            index = {c: i for i, c in enumerate(cats)}
-            ebins = np.array([index[str(v)] for v in values.tolist()], dtype=np.int64)
-            colours = [_CATEGORY_COLOURS[i % len(_CATEGORY_COLOURS)] for i in range(len(cats))]
+            codes = sorted({v for v in values.tolist()}, key=str)
+            self.categories = [ending_case_name(c) for c in codes]
+            index = {c: i for i, c in enumerate(codes)}
+            ebins = np.array([index[v] for v in values.tolist()], dtype=np.int64)
+            colours = [_CATEGORY_COLOURS[i % len(_CATEGORY_COLOURS)] for i in range(len(codes))]
             self.value_range = None
         else:
             v = values.astype(np.float64)
@@ -608,7 +631,8 @@ class MeshWorkspace(QtWidgets.QWidget):
     def selection_is_document(self) -> bool:
         if self.selected is None:
             return False
-        return tuple(self.doc.triangle.edge_squares) == tuple(self.report.shapes[int(self.report.element_shape[self.selected])])
+        mine = tuple(self.report.shapes[int(self.report.element_shape[self.selected])])
+        return tuple(sorted(self.doc.triangle.edge_squares, reverse=True)) == mine
 
     def _draw_stats(self) -> None:
         st = self.stats
