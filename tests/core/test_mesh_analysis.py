@@ -284,3 +284,19 @@ def test_claims_per_element_and_over_the_mesh():
     assert any(d["fails"] for d in summary.values())  # the poor mesh shows findings
     with pytest.raises(fourtle.FourtleError, match="There is no element 360"):
         r.claims_of(360)
+
+
+def test_csv_and_json_counts_agree_with_the_per_shape_fields(gmsh_mesh):
+    import csv
+    import io
+
+    for mesh, m in [(gmsh_mesh, 2), (read_mesh(sample_path("slivers")), 30)]:
+        r = analyze_mesh(mesh, m)
+        rows = list(csv.reader(io.StringIO(r.csv("elements"))))
+        assert len(rows) == mesh.n_elements + 1
+        for (e, s, i), row in zip(r.element_rows(), rows[1:]):
+            assert row == [str(v) for v in (e, s, i["K"], i["cycle_start"], i["ending_case"])] + \
+                [f"{i[k]:.6f}" for k in ("alpha_now_deg", "alpha_min_deg", "alpha_max_deg", "alpha_limit_bulk_deg")] + \
+                [str(int(i["improves"])), str(int(i["degrades"]))]
+        d = r.as_dict()
+        assert d["classes_at_level"] == len(r.class_counts) and d["limit_classes"] == len(r.limit_shares)

@@ -488,6 +488,16 @@ class LevelStats:
     _tables: object = field(repr=False, compare=False, default=None)
     _cv: list = field(repr=False, compare=False, default=None)
 
+    @property
+    def classes_at_level(self) -> int:
+        """How many distinct classes the mesh holds at this level."""
+        if "class_counts" in self.__dict__:
+            return len(self.class_counts)
+        t = self._tables
+        held = np.array([c != 0 for c in self._cv], dtype=bool)[t.cid]
+        trip = t.trip
+        return len({trip[i] for i in np.flatnonzero(held).tolist()})
+
     @cached_property
     def class_counts(self) -> dict:
         t, cv = self._tables, self._cv
@@ -562,6 +572,13 @@ class MeshReport:
             if v:
                 out[u] = get(u, 0) + v
         return out
+
+    def _limit_classes(self) -> int:
+        """How many distinct classes hold the mesh in the limit (those of the final cycles)."""
+        if "limit_shares" in self.__dict__:
+            return len(self.limit_shares)
+        trip = self._t.trip
+        return len({trip[i] for i in np.flatnonzero(self._share).tolist()})
 
     @property
     def limit_fractions(self) -> dict:
@@ -782,7 +799,7 @@ class MeshReport:
             "K_distribution": {str(k): n for k, n in self.K_distribution.items()},
             "level": self.level,
             "triangles_at_level": self.n_elements * 4**self.level,
-            "classes_at_level": len(self.class_counts),
+            "classes_at_level": self._stats.classes_at_level,
             "smallest_angle_deg": dict(self.smallest_angle_deg),
             "worst_element": dict(self.worst_where),
             "threshold_deg": self.threshold_deg,
@@ -792,7 +809,7 @@ class MeshReport:
             "degrading_elements": self.degrading_elements,
             "histogram": self.histogram,
             "histogram_largest": self.histogram_largest,
-            "limit_classes": len(self.limit_shares),
+            "limit_classes": self._limit_classes(),
         }
 
     def to_json(self) -> str:
@@ -805,10 +822,19 @@ class MeshReport:
         if table == "elements":
             w.writerow(["element", "shape", "K", "cycle_start", "ending_case", "alpha_now_deg",
                         "alpha_min_ever_deg", "alpha_max_deg", "alpha_limit_bulk_deg", "improves", "degrades"])
-            for e, s, i in self.element_rows():
-                w.writerow([e, s, i["K"], i["cycle_start"], i["ending_case"], _f(i["alpha_now_deg"]),
-                            _f(i["alpha_min_deg"]), _f(i["alpha_max_deg"]), _f(i["alpha_limit_bulk_deg"]),
-                            int(i["improves"]), int(i["degrades"])])
+            t, es = self._t, self.element_shape
+            o = t.off[:-1]
+
+            def col(v):
+                return v[es].tolist()
+
+            def deg(v):
+                return [f"{x:.6f}" for x in v[es].tolist()]
+
+            w.writerows(zip(self.element_ids.tolist(), es.tolist(), col(t.K), col(t.cs), col(t.case),
+                            deg(t.alpha[o]), deg(t.alpha[o + t.jmin]), deg(t.alpha[o + t.jmax]),
+                            deg(t.alpha[o + t.jcyc]), col(t.improves.astype(np.int64)),
+                            col(t.degrades.astype(np.int64))))
         elif table == "shapes":
             w.writerow(["shape", "a", "b", "c", "elements", "K", "cycle_start", "ending_case", "gamma_deg",
                         "beta_deg", "alpha_deg", "alpha_min_ever_deg", "alpha_max_deg"])
