@@ -300,3 +300,19 @@ def test_csv_and_json_counts_agree_with_the_per_shape_fields(gmsh_mesh):
                 [str(int(i["improves"])), str(int(i["degrades"]))]
         d = r.as_dict()
         assert d["classes_at_level"] == len(r.class_counts) and d["limit_classes"] == len(r.limit_shares)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.lists(st.integers(0, 6), min_size=1, max_size=8), min_size=1, max_size=6),
+       st.sampled_from([0, 2**60, 2**200, 10**400]))
+def test_exact_ranks_within_orbits_also_where_the_floats_tie(segments, base):
+    from fourtle.core.mesh_analysis import _dense_ranks, _obj
+
+    keys = [base + k for seg in segments for k in seg]  # equal floats, different integers
+    seg = np.repeat(np.arange(len(segments)), [len(s) for s in segments])
+    got = _dense_ranks(_obj(keys), seg).tolist()
+    want = []
+    for s in segments:
+        levels = sorted(set(s))
+        want += [levels.index(k) for k in s]
+    assert got == want
