@@ -100,8 +100,14 @@ def element_triples(points: np.ndarray, triangles: np.ndarray) -> tuple[list, li
         a = a.copy()
         a[flat], b[flat], c[flat] = 1, 1, 1
     g = np.gcd(np.gcd(a, b), c)
-    sd = exact.sort_desc
-    triples = [sd(p, q, r) for p, q, r in zip((a // g).tolist(), (b // g).tolist(), (c // g).tolist())]
+    a, b, c = a // g, b // g, c // g
+    # exact.sort_desc of every triple: a three-element sorting network on the exact integers
+    for i, j in ((0, 1), (1, 2), (0, 1)):
+        v = [a, b, c]
+        lt = (v[i] < v[j]).astype(bool)
+        v[i], v[j] = np.where(lt, v[j], v[i]), np.where(lt, v[i], v[j])
+        a, b, c = v
+    triples = list(zip(a.tolist(), b.tolist(), c.tolist()))
     for e, _ in degenerate:
         triples[e] = None
     return triples, degenerate
