@@ -316,3 +316,11 @@ def test_exact_ranks_within_orbits_also_where_the_floats_tie(segments, base):
         levels = sorted(set(s))
         want += [levels.index(k) for k in s]
     assert got == want
+
+
+@pytest.mark.parametrize("h", [1e-160, 1e-300, 2.0**-1000])
+def test_extremely_flat_elements_match_the_reference(h):
+    """Angles whose tangent squared is subnormal, integers of thousands of bits."""
+    mesh = from_arrays(np.array([[0, 0], [1, 0], [0.5, h], [0.5, -0.3]]), np.array([[0, 1, 2], [0, 3, 1]]))
+    r = assert_same_as_reference(mesh, 5)
+    assert 0 < r.smallest_angle_deg["level_0"] < 1e-150
