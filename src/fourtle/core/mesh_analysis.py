@@ -13,6 +13,24 @@ Within one orbit every triple has the same area (SPEC §2), so the smallest angl
 are compared exactly (:func:`exact.compare_smallest_angles`: the larger ``a + b - c``, the smaller
 the angle).  Angles shown are floats from the exact triples; a histogram bin is chosen from the
 angle in degrees rounded to 1e-9° (so a class of exactly 30° is in the bin that starts at 30°).
+
+How it is fast and still exact (a 63 000-element gmsh mesh: ~0.3 s, any level after in ~2 ms):
+
+* the orbits of all distinct shapes are stepped together on numpy object arrays of Python ints
+  (the squared edges of real meshes have ~100-200 bits: no int64), with Theorem 3's endings
+  recognised exactly (:func:`_orbits`); an acute shape ends after one step, an obtuse one after
+  its obtuse run, the last few long orbits go one at a time, very long ones to
+  :func:`orbit.compute_orbit`;
+* the orbit's extremes (smallest smallest angle, records per level …) come from the exact rank of
+  ``a + b - c`` within its orbit (:func:`_dense_ranks`: floats sort, integers break float ties);
+* angles are computed on arrays exactly as :func:`exact.angles` computes them (the same floats);
+* the counts at level ``m`` depend only on the class index, the cycle start and the cycle length
+  (the closed form of :func:`counts.counts_at`): every class gets a *count id* and the level-``m``
+  histogram is ``Σ_id count(id, m) · W[id, bin]`` with ``W`` the element weights per id and bin,
+  made once (:class:`_Tables`).
+
+:func:`_reference_analyze_mesh` is the first, shape-by-shape implementation; the tests check that
+the two agree field by field, floats bit for bit.
 """
 
 from __future__ import annotations
