@@ -282,9 +282,8 @@ class _Tables:
         np.cumsum(rec_counts, out=self.rec_off[1:])
         self.jmin = self.rec_j[self.rec_off[1:] - 1]  # the last record: the first class of largest key
         zero = np.flatnonzero(r == 0)  # rank 0: the smallest key, the largest smallest angle
-        first0 = np.full(S, -1, dtype=np.int64)
-        first0[self.shape[zero[::-1]]] = zero[::-1]  # the first of them per orbit (last write wins)
-        self.jmax = first0 - o
+        _, first = np.unique(self.shape[zero], return_index=True)  # every orbit has one; the first
+        self.jmax = zero[first] - o
         two_cycle = (K - cs) == 2
         c1 = np.minimum(o + cs + 1, Ct - 1)
         self.jcyc = np.where(two_cycle & (r[c1] > r[o + cs]), cs + 1, cs)
