@@ -132,6 +132,28 @@ def move_points(item: pg.ScatterPlotItem, x, y) -> bool:
     return True
 
 
+def restyle_points(item: pg.ScatterPlotItem, x, y, brushes: list, data) -> bool:
+    """Give the spots of ``item`` new places, brushes and data in place; False (nothing done) if
+    their number differs.
+
+    During a drag through shapes of changing K the sampled classes change from one frame to the
+    next while their number stays: ``setData`` would rebuild every spot and look each one up in
+    the symbol atlas again; here only the spots whose brush object changed are looked up.
+    """
+    d = item.data
+    if len(d) != len(x) or len(d) == 0:
+        return False
+    old = d["brush"]
+    changed = [i for i, b in enumerate(brushes) if b is not old[i]]
+    d["data"] = data
+    if changed:
+        for i in changed:
+            old[i] = brushes[i]
+        d["sourceRect"][changed] = 0  # looked up again by updateSpots
+        item.updateSpots(d)
+    return move_points(item, x, y)
+
+
 class ItemPool:
     """Items of one kind in one view box, reused from one redraw to the next.
 

@@ -9,7 +9,7 @@ from PySide6 import QtWidgets
 from ...core.shape_space import EQUILATERAL, boundary_curves
 from .. import style
 from ..document import Document
-from ..items import Caption, ClassBrushes, LabelsItem, cached, equal_aspect_plot, frame, move_points, set_text
+from ..items import Caption, ClassBrushes, LabelsItem, cached, equal_aspect_plot, frame, move_points, restyle_points, set_text
 
 #: Apexes labelled with their index: all of them up to this many, else t₀, the cycle, the
 #: selected class and this many more spread along the orbit (those that find a free place).
@@ -108,7 +108,10 @@ class EvolutionView(QtWidgets.QWidget):
         self.path.setData(z[:, 0], z[:, 1])
         # point j is always class j's colour: the same classes only move
         if not same or not move_points(self.points, z[:, 0], z[:, 1]):
-            self.points.setData(x=z[:, 0], y=z[:, 1], brush=[self._brushes[j] for j in idx.tolist()], data=idx)
+            brushes = [self._brushes[j] for j in idx.tolist()]
+            # a drag through shapes of changing K: other classes, as many, mostly the same colours
+            if not (self.doc.dragging and restyle_points(self.points, z[:, 0], z[:, 1], brushes, idx)):
+                self.points.setData(x=z[:, 0], y=z[:, 1], brush=brushes, data=idx)
         self._labels.set_labels(self._label_list(a))
         self._frame()
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))

@@ -25,7 +25,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, ClassBrushes, DoubleClickFits, move_points, plain_plot, set_text
+from ..items import Caption, ClassBrushes, DoubleClickFits, move_points, plain_plot, restyle_points, set_text
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -219,7 +219,10 @@ class ShapeEditor(QtWidgets.QWidget):
         same = self._drawn_idx is not None and np.array_equal(self._idx, self._drawn_idx)
         if not same or not move_points(self.points, pts[:, 0], pts[:, 1]):
             colors = [self._brushes[j] for j in self._idx.tolist()] if len(pts) <= 2000 else self._one_brush
-            self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=self._idx)
+            # a drag through shapes of changing K: other classes, as many, mostly the same colours
+            if not (live and isinstance(colors, list)
+                    and restyle_points(self.points, pts[:, 0], pts[:, 1], colors, self._idx)):
+                self.points.setData(pts[:, 0], pts[:, 1], brush=colors, data=self._idx)
         self._drawn_idx = self._idx
         self.handle.setData([pts[0, 0]], [pts[0, 1]])
         self._draw_selection()
