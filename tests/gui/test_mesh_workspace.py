@@ -77,7 +77,7 @@ def test_workspace_hidden_until_a_sample_opens_and_click_makes_the_element_the_d
     next(a for a in menu.actions() if a.data() == "lshape").trigger()
     wait_opened(ws, sample_path("lshape"))
     qtbot.waitUntil(dock.isVisible)
-    qtbot.wait(50)  # the dock's first layout
+    qtbot.wait(300)  # the dock's first layout and the room it is given (a deferred resize)
     mesh = read_mesh(sample_path("lshape"))
     assert "lshape.msh" in ws.caption.text() and f"{mesh.n_elements:,}".replace(",", " ") in ws.caption.text()
     # the largest element: a pixel's rounding keeps its centroid inside it

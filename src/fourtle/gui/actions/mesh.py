@@ -105,13 +105,20 @@ class MeshActions(QtCore.QObject):
         self.dock.show()
         self.dock.raise_()
         if not was_shown and not self.dock.isFloating():
-            # a mesh and its statistics need more room than the single triangle's mesh view
-            w = self.window
-            w.resizeDocks([self.dock], [max(560, int(w.width() * 0.42))], QtCore.Qt.Orientation.Horizontal)
+            QtCore.QTimer.singleShot(0, self._make_room)  # once the shown dock is laid out
         ws = self.workspace
         self.window.statusBar().showMessage(
             f"Opened the mesh {path}: {ws.mesh.n_elements:,} elements, {len(ws.report.shapes):,} distinct shapes."
             .replace(",", " "), 8000)
+
+    def _make_room(self) -> None:
+        """A mesh and its statistics need more room than the single triangle's mesh view."""
+        w = self.window
+        w.resizeDocks([self.dock], [max(560, int(w.width() * 0.42))], QtCore.Qt.Orientation.Horizontal)
+        w.resizeDocks([self.dock], [int(w.height() * 0.62)], QtCore.Qt.Orientation.Vertical)
+        split = self.workspace.split
+        total = sum(split.sizes())
+        split.setSizes([total // 2, total - total // 2])
 
     def _failed(self, text: str) -> None:
         show_error(self.window, "Open mesh", text)

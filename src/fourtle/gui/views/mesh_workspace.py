@@ -38,6 +38,8 @@ FACE_BUDGET = 1_000_000
 N_BINS = 64
 #: element outlines are drawn up to this many faces (beyond, they would be a grey blur)
 OUTLINE_MAX = 20_000
+#: outlines are drawn when a typical element (square root of twice its area) is this wide on screen
+OUTLINE_MIN_PX = 7
 #: the levels of the worst/mean smallest angle plot
 SERIES_LEVELS = tuple(range(0, 41)) + (60, 100, 200, 500, 1000)
 
@@ -159,6 +161,12 @@ def _faces_path(points: np.ndarray, faces: np.ndarray) -> QtGui.QPainterPath:
     return pg.arrayToQPath(points[idx, 0], points[idx, 1], connect=conn.ravel(), finiteCheck=False)
 
 
+def _scale(p: QtGui.QPainter) -> float:
+    """Pixels per data unit of the painter (the geometric mean of its two axes)."""
+    t = p.deviceTransform()
+    return abs(t.m11() * t.m22() - t.m12() * t.m21()) ** 0.5
+
+
 class FacesItem(pg.GraphicsObject):
     """Faces as one filled path per colour, optional outlines and one highlighted element."""
 
@@ -168,6 +176,7 @@ class FacesItem(pg.GraphicsObject):
         self._outlines = QtGui.QPainterPath()
         self._highlight = QtGui.QPainterPath()
         self._rect = QtCore.QRectF()
+        self._outline_size = 0.0
 
     def set_faces(self, points: np.ndarray, faces: np.ndarray, bins: np.ndarray, colours: list,
                   outlines: tuple[np.ndarray, np.ndarray] | None) -> None:
@@ -180,6 +189,11 @@ class FacesItem(pg.GraphicsObject):
         self._paths = [(QtGui.QColor(colours[int(sb[s])]), _faces_path(points, faces[order[s:e]]))
                        for s, e in zip(starts, ends)]
         self._outlines = _faces_path(*outlines) if outlines is not None else QtGui.QPainterPath()
+        if outlines is not None:  # the typical element's size: outlines only where elements are wide enough
+            op, ot = outlines
+            d = op[ot[:, 1]] - op[ot[:, 0]]
+            e = op[ot[:, 2]] - op[ot[:, 0]]
+            self._outline_size = float(np.median(np.abs(d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]))) ** 0.5
         lo, hi = points.min(0), points.max(0)
         self._rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
         self.update()
@@ -213,7 +227,7 @@ class FacesItem(pg.GraphicsObject):
             p.setBrush(QtGui.QBrush(c))
             p.drawPath(path)
         p.setBrush(QtCore.Qt.BrushStyle.NoBrush)
-        if not self._outlines.isEmpty():
+        if not self._outlines.isEmpty() and self._outline_size * _scale(p) >= OUTLINE_MIN_PX:
             p.setPen(pg.mkPen(255, 255, 255, 110, width=1, cosmetic=True))
             p.drawPath(self._outlines)
         if not self._highlight.isEmpty():
@@ -325,7 +339,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.plot, self.pi, self.vb = plain_plot(cache=False)
         self.pi.setAspectLocked(True)
         self.plot.setObjectName("workspacePlot")
-        self.plot.setMinimumSize(200, 160)
+        self.plot.setMinimumSize(160, 70)
         self.faces = FacesItem()
         self.vb.addItem(self.faces)
         self.colorbar = pg.ColorBarItem(values=(0, 1), colorMap=_CMAP, interactive=False, colorMapMenu=False, width=14)
@@ -349,9 +363,9 @@ class MeshWorkspace(QtWidgets.QWidget):
         bl.addWidget(self.stats_caption)
         plots = QtWidgets.QHBoxLayout()
         plots.setSpacing(2)
-        self.hist_plot, self.hist_pi, _ = plain_plot("smallest angle (°)", "share of triangles", cache=False)
+        self.hist_plot, self.hist_pi, _ = plain_plot("smallest angle (°)", "share", cache=False)
         self.hist_plot.setObjectName("workspaceHistogram")
-        self.hist_plot.setMinimumSize(160, 130)
+        self.hist_plot.setMinimumSize(120, 95)
         self.bars0 = pg.BarGraphItem(x=[], height=[], width=1, brush=pg.mkBrush(_LEVEL0), pen=pg.mkPen("#888"))
         self.barsm = pg.BarGraphItem(x=[], height=[], width=1, brush=pg.mkBrush(_LEVELM), pen=None)
         self.limit_curve = pg.PlotDataItem([], [], pen=pg.mkPen(_LIMIT, width=2), symbol="o", symbolSize=5,
@@ -359,9 +373,9 @@ class MeshWorkspace(QtWidgets.QWidget):
         for it in (self.bars0, self.barsm, self.limit_curve):
             self.hist_pi.addItem(it)
         plots.addWidget(self.hist_plot, 1)
-        self.series_plot, self.series_pi, _ = plain_plot("level", "smallest angle (°)", cache=False)
+        self.series_plot, self.series_pi, _ = plain_plot("level", "angle (°)", cache=False)
         self.series_plot.setObjectName("workspaceSeries")
-        self.series_plot.setMinimumSize(160, 130)
+        self.series_plot.setMinimumSize(120, 95)
         self.worst_curve = self.series_pi.plot([], [], pen=pg.mkPen(_LIMIT, width=2))
         self.mean_curve = self.series_pi.plot([], [], pen=pg.mkPen(_LEVELM, width=2))
         self.level_line = pg.InfiniteLine(0, angle=90, pen=pg.mkPen("#555", style=QtCore.Qt.PenStyle.DashLine))
@@ -369,8 +383,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         plots.addWidget(self.series_plot, 1)
         bl.addLayout(plots, 1)
         self.split.addWidget(below)
-        self.split.setStretchFactor(0, 3)
-        self.split.setStretchFactor(1, 2)
+        self.split.setStretchFactor(0, 1)
+        self.split.setStretchFactor(1, 1)
         lay.addWidget(self.split, 1)
         self._set_enabled(False)
 
