@@ -208,3 +208,21 @@ def test_bad_markings_are_refused(marking, message):
     m = R.from_trimesh(delaunay_mesh(20, 0))
     with pytest.raises(FourtleError, match=message):
         R.refine_step(m, marking)
+
+
+def test_a_refined_mesh_reports_exactly(hole_mesh):
+    """The mesh report of a locally refined mesh uses the exact grid triples (io.mesh_read.from_local):
+    every element's triple equals the one from its exact integer coordinates, and the report's worst
+    angle equals the step statistics."""
+    from fourtle.core.mesh_analysis import analyze_mesh
+    from fourtle.io.mesh_read import from_local
+
+    m = R.from_trimesh(hole_mesh)
+    for k in range(3):
+        cen = m.points()[m.triangles].mean(axis=1)
+        m, _ = R.refine_step(m, np.hypot(cen[:, 0], cen[:, 1]) < 0.4)
+    tm = from_local(m)
+    assert tm.triples == R.reduced_triples(m) and tm.n_elements == m.n_elements
+    rep = analyze_mesh(tm, 0)
+    assert rep.n_elements == m.n_elements
+    assert rep.smallest_angle_deg["level_0"] == pytest.approx(R.stats(m).smallest_angle_deg, abs=1e-9)

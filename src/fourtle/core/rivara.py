@@ -347,3 +347,4 @@ def stats(mesh: LocalMesh, info: dict | None = None) -> StepStats:
                      from_marked=info.get("from_marked", 0), from_propagation=info.get("from_propagation", 0),
                      smallest_angle_deg=float(ang.min()) if ang.size else math.nan,
                      distinct_shapes=len(set(reduced_triples(mesh))))
+

@@ -170,3 +170,14 @@ def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
     points = np.asarray(m.points)
     return from_arrays(points, tri, skip_degenerate=skip_degenerate, path=str(p), notes=notes,
                        other_cells=other_cells)
+
+
+def from_local(local, *, path: str | None = None, notes=()) -> TriMesh:
+    """A :class:`~fourtle.core.rivara.LocalMesh` (a locally refined mesh) as a TriMesh: float points
+    for drawing, and the exact ``triples`` from its integer grid, so the report of a refined mesh
+    stays exact where the float coordinates round."""
+    from ..core.rivara import reduced_triples
+
+    T = local.n_elements
+    return TriMesh(local.points(), local.triangles.copy(), np.arange(T, dtype=np.int64), [], list(notes), path,
+                   reduced_triples(local))
