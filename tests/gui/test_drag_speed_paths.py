@@ -173,3 +173,30 @@ def test_shape_editor_brings_the_shape_back_in_sight_after_a_vertex_drag(qtbot, 
     d.release()
     assert not doc.dragging and doc.analysis.K == 2
     assert se._visible(se._pts[0]), "the current shape is drawn where the shape editor shows it"
+
+
+def sequence_rows(model) -> list[list]:
+    return [[model.data(model.index(r, c)) for c in range(model.columnCount())] for r in range(model.rowCount())]
+
+
+def test_table2_in_front_is_stale_in_a_drag_and_follows_when_the_pointer_rests(qtbot, window):
+    doc, sp = window.doc, window.sequence_panel
+    window.docks["sequence"].raise_()
+    qtbot.waitUntil(lambda: not sp.visibleRegion().isEmpty(), timeout=3000)
+    before = sequence_rows(sp.model)
+    assert len(before) == doc.analysis.K == 4 and not sp.table_stale
+    d = Drag(window.editor, 2)
+    d.to(0.5, 0.6)  # acute: K = 2
+    assert doc.dragging and doc.analysis.K == 2
+    assert "2 dissimilar triangles" in sp.header.text()  # the header follows the drag ...
+    assert sp.table_stale and all(b.isVisible() for b in sp.stale_badges) and not sp.table.isEnabled()
+    assert sequence_rows(sp.model) == before and len(sp.curves["γ"].xData) == 4  # ... the rows wait
+    qtbot.waitUntil(lambda: not sp.table_stale, timeout=3000)
+    a = doc.analysis
+    assert doc.dragging and sp.table.isEnabled() and not any(b.isVisible() for b in sp.stale_badges)
+    assert sp.model.rowCount() == 2 and list(sp.curves["γ"].yData) == [c.angles_deg[0] for c in a.classes]
+    d.to(0.5, 0.62)
+    assert sp.table_stale
+    d.release()
+    assert not sp.table_stale and sp.table.isEnabled()
+    assert list(sp.curves["γ"].yData) == [c.angles_deg[0] for c in doc.analysis.classes]

@@ -83,7 +83,11 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
         assert n_ticks <= len(sv._strip.runs) * (strip_view.DRAG_TICKS + 2) < phi0
         assert f"1 tick in {sv._tick_step}" in texts["strip"] and sv._tick_step > 1
         assert "While dragging" in texts["evolution"] and "While dragging" in texts["shape"]
-        assert "While dragging" in texts["sequence"]
+        # Table 2 (its rows are exact angles) waits for the pointer to rest, and says it is stale
+        sp = window.sequence_panel
+        assert sp.table_stale and all(b.isVisible() for b in sp.stale_badges)
+        assert "stale while dragging" in sp.stale_badges[0].text()
+        assert sp.model.rowCount() == K0 and len(sp.curves["γ"].xData) == K0  # the shape the drag left
         n_evo = len(window.evolution_view.points.data)
         assert 0 < n_evo <= evolution_view.DRAG_POINTS + 1 < a.K
         assert 0 < len(ed.points.data) <= shape_editor.DRAG_POINTS + 1
@@ -98,9 +102,14 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
             brushes = list(item.data["brush"])
             assert [b.color().rgba() for b in brushes] == [style.class_color(j).rgba() for j in ids.tolist()]
             assert len({id(b) for b in brushes}) == len({b.color().rgba() for b in brushes})
-        assert window.sequence_panel.model.rowCount() == a.K  # the table has every row, lazily
-        assert len(window.sequence_panel.curves["γ"].xData) <= sequence_panel.DRAG_POINTS + 1
     assert len(seen_K | {K0}) > 1  # the drag went through shapes of different K
+    # the pointer rests: Table 2 catches up while the drag goes on, its chart a sample (it says so)
+    qtbot.waitUntil(lambda: not sp.table_stale, timeout=3000)
+    a = doc.analysis
+    assert doc.dragging and not any(b.isVisible() for b in sp.stale_badges)
+    assert sp.model.rowCount() == a.K  # the table has every row, lazily
+    assert len(sp.curves["γ"].xData) <= sequence_panel.DRAG_POINTS + 1
+    assert "While dragging" in plain(sp.header)
     end = start + QtCore.QPoint(30, -15)
     mouse(vp, QtCore.QEvent.Type.MouseButtonRelease, end, QtCore.Qt.MouseButton.NoButton)
     qtbot.wait(1)

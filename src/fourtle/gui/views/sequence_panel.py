@@ -17,7 +17,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document
-from ..items import Caption, plain_plot, set_text
+from ..items import Caption, DragDeferral, StaleBadge, plain_plot, set_text
 
 BASE_COLUMNS = ("n", "γₙ", "βₙ", "αₙ", "kind", "φₙ", "run")
 PRINTED_COLUMNS = ("paper γₙ", "paper βₙ", "paper αₙ", "max |Δ|")
@@ -201,6 +201,12 @@ class SequencePanel(QtWidgets.QWidget):
         self._fitted_for = None
         self._degraded = False
         self._stale = False
+        self._decimals = 0
+        # during a drag the table and the chart wait for the pointer to rest (rows are exact
+        # angles, hundreds a frame at large K); the header's K, N and cycle follow every move
+        self.stale_badges = [StaleBadge(self.table, "stale while dragging"), StaleBadge(self.plot, "stale while dragging", top=True,
+                                                                  area=self._chart_area)]
+        self.deferral = DragDeferral(document, lambda: self._draw(self.doc.analysis), self.stale_badges, parent=self)
         self.plot.scene().sigPrepareForPaint.connect(self._draw_stale)
         document.changed.connect(self._on_changed)
         document.dragStateChanged.connect(
@@ -214,7 +220,19 @@ class SequencePanel(QtWidgets.QWidget):
             # a tab behind Bounds (Qt moves it off screen, it stays "visible"): drawn when shown
             self._stale = True
             return
-        self._draw(a)
+        if self.deferral.due():
+            self._draw(a)
+        else:
+            self.table.setEnabled(False)  # greyed while it lags the document
+            self._update_header(a, None, self._decimals)
+
+    @property
+    def table_stale(self) -> bool:
+        """True while the table and the chart show an earlier triangle than the document's (in a drag)."""
+        return self.deferral.stale
+
+    def _chart_area(self) -> QtCore.QRect:
+        return self.plot.mapFromScene(self.vb.sceneBoundingRect()).boundingRect()
 
     def _draw_stale(self) -> None:
         if self._stale:
@@ -234,7 +252,8 @@ class SequencePanel(QtWidgets.QWidget):
             shown = [rows[i] for i in idx.tolist()]
         else:
             shown = a.sequence
-        decimals = angle_decimals(shown)
+        self.table.setEnabled(True)
+        decimals = self._decimals = angle_decimals(shown)
         self.model.set_analysis(a, printed, decimals)
         self.model.set_selected(self.doc.selected)
         n = np.array([r.n for r in shown], dtype=float)
