@@ -63,7 +63,8 @@ def whole(text: str) -> int:
 
 
 def add_triangle_arguments(p: argparse.ArgumentParser, *, session: bool = False, required: bool = True,
-                           mesh: bool = False) -> None:
+                           mesh: bool = False) -> argparse._MutuallyExclusiveGroup:
+    """The one-of group of the ways to give a triangle (returned, so a command can add its own way)."""
     g = p.add_mutually_exclusive_group(required=required)
     g.add_argument("--angles", nargs=3, type=number, metavar=("G", "B", "A"),
                    help="three angles in degrees, any order (rescaled to sum 180); fractions like 1/3 allowed")
@@ -75,6 +76,7 @@ def add_triangle_arguments(p: argparse.ArgumentParser, *, session: bool = False,
     if mesh:
         g.add_argument("--mesh", metavar="FILE", help="a triangulation (.msh, .vtu, .vtk, .obj, .off, .ply, .stl …): "
                        "the report of every element and of the whole mesh at --level")
+    return g
 
 
 def add_level_argument(p: argparse.ArgumentParser, default: int = 6, maximum: int = limits.MAX_COUNT_LEVEL) -> None:

@@ -15,9 +15,8 @@ HELP = ("write the 4T-LE refined mesh of a triangle or of a mesh file with its c
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_triangle_arguments(p, session=True)
     # --mesh is one more way to say what to refine: in the same one-of group as the triangle options
-    p._mutually_exclusive_groups[-1].add_argument(
+    add_triangle_arguments(p, session=True).add_argument(
         "--mesh", metavar="FILE",
         help="a triangulation (.msh, .vtu, .vtk, .obj, .off, .ply, .stl …): refine every element uniformly "
              "(conforming) and write cell data class, shape and element")
