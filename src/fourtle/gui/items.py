@@ -310,7 +310,9 @@ class Caption(QtWidgets.QWidget):
 
     def needed_height(self, width: int | None = None) -> int:
         """The height the whole text needs at ``width`` (this widget's by default)."""
-        self._doc.setTextWidth(self.width() if width is None else width)
+        width = self.width() if width is None else width
+        if self._doc.textWidth() != width:
+            self._doc.setTextWidth(width)
         return int(math.ceil(self._doc.size().height()))
 
     @property
@@ -346,7 +348,8 @@ class Caption(QtWidgets.QWidget):
 
     def paintEvent(self, _ev) -> None:  # noqa: N802
         p = QtGui.QPainter(self)
-        self._doc.setTextWidth(self.width())
+        if self._doc.textWidth() != self.width():  # a new width lays the whole text out again
+            self._doc.setTextWidth(self.width())
         ctx = QtGui.QAbstractTextDocumentLayout.PaintContext()
         ctx.palette.setColor(QtGui.QPalette.ColorRole.Text, self.palette().color(QtGui.QPalette.ColorRole.WindowText))
         ctx.clip = QtCore.QRectF(self.rect())
