@@ -270,8 +270,10 @@ class Axes:
                 p.drawText(QtCore.QRectF(c.x() - w - 5, c.y() - fm_t.height() / 2, w + 2, fm_t.height()),
                            QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter, s)
             p.setFont(f_label)
-            if self.xlabel:
-                p.drawText(QtCore.QRectF(plot.left(), rect.bottom() - fm_l.height() - 2, plot.width(), fm_l.height()),
+            if self.xlabel:  # above a legend below the axes
+                below = (QtGui.QFontMetricsF(_font(8.5)).height() + 4) * len(legend_rows) + (4 if legend_rows else 0)
+                p.drawText(QtCore.QRectF(plot.left(), rect.bottom() - below - fm_l.height() - 2, plot.width(),
+                                         fm_l.height()),
                            QtCore.Qt.AlignmentFlag.AlignCenter, self.xlabel)
             if self.ylabel:
                 p.save()
