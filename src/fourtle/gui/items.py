@@ -401,6 +401,7 @@ class LabelsItem(pg.GraphicsObject):
         self._labels: list = []
         self._size = point_size
         self._fonts: dict = {}
+        self._sizes: dict = {}  # (text, bold, size, underline) -> the label's box width, height
         self._candidates = self.CENTRED if centred else self.AROUND
         self._background = background
         self._rect = QtCore.QRectF()
@@ -450,22 +451,36 @@ class LabelsItem(pg.GraphicsObject):
         p.save()
         p.resetTransform()
         placed: list[QtCore.QRectF] = []
+        edges: list[tuple[float, float, float, float]] = []  # the placed boxes' left, top, right, bottom
         texts: list[str] = []
+        sizes = self._sizes
         for x, y, text, colour, bold, size, underline in self._labels:
             font, fm = self._font(bold, size, underline)
-            w, h = fm.horizontalAdvance(text) + 4, fm.height()
+            key = (text, bold, size, underline)
+            wh = sizes.get(key)
+            if wh is None:
+                wh = sizes[key] = (fm.horizontalAdvance(text) + 4, fm.height())
+            w, h = wh
             at = tr.map(QtCore.QPointF(x, y))
+            ax, ay = at.x(), at.y()
             box = None
+            # plain numbers, not a QRectF per candidate: this loop is most of a drag's label paint
             for fx, fy in self._candidates:
-                r = QtCore.QRectF(at.x() + fx * w, at.y() + fy * h, w, h)
-                if not any(r.intersects(o) for o in placed):
-                    box = r
+                left, top = ax + fx * w, ay + fy * h
+                right, bottom = left + w, top + h
+                for ol, ot, orr, ob in edges:
+                    if left < orr and ol < right and top < ob and ot < bottom:  # QRectF.intersects
+                        break
+                else:
+                    box = (left, top)
                     break
             if box is None and self.drop:  # no free place: leave it out rather than overprint
                 continue
             if box is None:
                 fx, fy = self._candidates[0]
-                box = QtCore.QRectF(at.x() + fx * w, at.y() + fy * h, w, h)
+                box = (ax + fx * w, ay + fy * h)
+            edges.append((box[0], box[1], box[0] + w, box[1] + h))
+            box = QtCore.QRectF(box[0], box[1], w, h)
             placed.append(box)
             texts.append(text)
             self._draw_box(p, box, text, font, colour)

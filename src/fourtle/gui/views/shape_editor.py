@@ -25,7 +25,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, ClassBrushes, DoubleClickFits, move_points, plain_plot, restyle_points, set_text
+from ..items import Caption, ClassBrushes, DoubleClickFits, cached, move_points, plain_plot, restyle_points, set_text
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -118,9 +118,11 @@ class ShapeEditor(QtWidgets.QWidget):
         pi.showGrid(x=True, y=True, alpha=0.15)
         self.vb.setLimits(xMin=-0.05, xMax=0.55, yMin=LOG_Y_MIN - 5, yMax=LOG_Y_MAX + 0.5)
         curves = region_curves()
-        self.vb.addItem(pg.PlotCurveItem(*curves["outer_arc"].T, pen=pg.mkPen("k", width=1.5)))
-        self.vb.addItem(pg.PlotCurveItem(*curves["symmetry_line"].T, pen=pg.mkPen("k", width=1.5)))
-        self.vb.addItem(pg.PlotCurveItem(*curves["right_circle"].T, pen=pg.mkPen("#d62728", width=1.5)))
+        # the region's curves never change: painted from pixmaps until the view zooms (their
+        # 1.5 px pens are stroked as polygons, on every frame of a drag otherwise)
+        self.vb.addItem(cached(pg.PlotCurveItem(*curves["outer_arc"].T, pen=pg.mkPen("k", width=1.5))))
+        self.vb.addItem(cached(pg.PlotCurveItem(*curves["symmetry_line"].T, pen=pg.mkPen("k", width=1.5))))
+        self.vb.addItem(cached(pg.PlotCurveItem(*curves["right_circle"].T, pen=pg.mkPen("#d62728", width=1.5))))
         self.path = pg.PlotCurveItem(pen=pg.mkPen("#666666", width=1))
         self.vb.addItem(self.path)
         self.points = pg.ScatterPlotItem(size=7, pen=pg.mkPen("k", width=0.6))
