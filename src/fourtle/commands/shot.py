@@ -1,8 +1,11 @@
 """``fourtle shot``: render the whole window offscreen to a PNG (a picture of the app without a screen).
 
 Everything the command can check is checked before the window is built (rendering takes
-seconds): the output path, the size, the level, the selected class's sign.  The PNG is written
-atomically, so a full disk leaves the old picture whole.
+seconds): the output path, the size, the level, the selected class's sign, and with ``--mesh``
+that the mesh file can be read.  ``--mesh FILE`` opens the mesh in the Mesh workspace (its dock
+shown and raised, as File > Open mesh does), waits for the workspace's worker to read and analyse
+it and to reach ``--level``, then grabs the window.  The PNG is written atomically, so a full
+disk leaves the old picture whole.
 """
 
 from __future__ import annotations
@@ -10,6 +13,7 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import time
 
 from ..core import limits
 from ..core.errors import InvalidInputError
@@ -17,23 +21,119 @@ from ._common import add_level_argument, add_triangle_arguments, level_from_args
 
 HELP = "render the whole window offscreen to a PNG file"
 
+#: seconds a command waits for the Mesh workspace to read, analyse and refine a mesh
+MESH_WAIT_S = 300.0
+#: --colour-by of the Mesh workspace: friendly names and the workspace's own mode keys -> mode key
+MESH_COLOUR_BY = {"limit": "alpha_limit_deg", "now": "alpha_now_deg", "ever": "alpha_min_deg",
+                  "improvement": "improvement", "k": "K", "ending": "ending_case"}
+MESH_COLOUR_BY.update({k.lower(): k for k in list(MESH_COLOUR_BY.values())})
+
 #: the largest picture a command renders, in pixels (512 MiB as 32-bit pixels), checked before
 #: any work: --size and --scale multiply
 MAX_PICTURE_PIXELS = 1 << 27
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_triangle_arguments(p, required=False)
+    add_mesh_argument(add_triangle_arguments(p, required=False),
+                      "a triangulation (.msh, .vtu, .vtk, .obj, .off, .ply, .stl …) opened in the Mesh workspace, "
+                      "its dock shown and raised")
     add_level_argument(p, maximum=limits.MAX_WINDOW_LEVEL)
     p.add_argument("--size", default="1600x1000", metavar="WxH",
                    help="window size in pixels, 320x240 to 8000x8000 (default 1600x1000)")
     add_select_argument(p)
+    add_mesh_colour_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="FILE.png", help="the PNG to write")
 
 
 def add_select_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--select", type=whole, default=None, metavar="J",
                    help="highlight class t_J (0, 1, …) in every view")
+
+
+def add_mesh_argument(group, text: str) -> None:
+    """``--mesh FILE`` in the triangle's one-of group (a triangle option with it is argparse's one line)."""
+    group.add_argument("--mesh", metavar="FILE", help=text)
+
+
+def add_mesh_colour_argument(p: argparse.ArgumentParser, extra: str = "") -> None:
+    p.add_argument("--colour-by", default=None, metavar="MODE",
+                   help="with --mesh: what colours each element: limit (the smallest angle in the limit, the "
+                        "default), now, ever, improvement, K or ending (or the workspace's keys alpha_limit_deg, "
+                        "alpha_now_deg, alpha_min_deg, ending_case)" + extra)
+
+
+def mesh_mode(text: str | None) -> str:
+    """The workspace's colour-mode key for ``--colour-by`` (default: the smallest angle in the limit)."""
+    if text is None:
+        return "alpha_limit_deg"
+    key = MESH_COLOUR_BY.get(text.strip().lower())
+    if key is None:
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        raise InvalidInputError(f"--colour-by {shown!r} is not a Mesh workspace mode: use limit, now, ever, "
+                                "improvement, K or ending.")
+    return key
+
+
+def mesh_level(args: argparse.Namespace) -> int:
+    """``--level`` of a mesh: 0 (as the workspace opens) unless given, at most the mesh's finest level."""
+    from ..core.mesh_analysis import MAX_MESH_LEVEL
+
+    if args.level is None:
+        return 0
+    if args.level < 0:
+        raise InvalidInputError(f"--level must be 0 or more, got {args.level}.")
+    return limits.check_level(args.level, "--level", MAX_MESH_LEVEL)
+
+
+def check_mesh_file(path: str):
+    """Read the mesh before any window is built: a bad file is one sentence (MeshError)."""
+    from ..io.mesh_read import read_mesh
+
+    return read_mesh(path)
+
+
+def _wait_workspace(app, ws, what: str, timeout: float) -> None:
+    from PySide6 import QtCore
+
+    from ..core.errors import FourtleError
+
+    deadline = time.monotonic() + timeout
+    while ws.busy:
+        if time.monotonic() > deadline:
+            ws.cancel()
+            raise FourtleError(f"The Mesh workspace did not finish {what} within {timeout:g} s; nothing was written.")
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 50)
+        time.sleep(0.002)
+
+
+def open_in_workspace(app, win, path: str, level: int, mode: str, timeout: float = MESH_WAIT_S):
+    """Open ``path`` in the window's Mesh workspace as File > Open mesh does, colour it by
+    ``mode``, go to ``level``, and wait for the worker each time; the workspace."""
+    from ..core.errors import FourtleError, MeshError
+    from ..gui.actions import mesh as mesh_actions
+
+    ws = win.mesh_workspace
+    errors: list[str] = []
+    shown = mesh_actions.show_error
+    # the window's message box would wait for a click: a refused mesh is this command's error
+    mesh_actions.show_error = lambda _window, _title, text: errors.append(text)
+    try:
+        win.mesh_actions.open_mesh(str(path))
+        _wait_workspace(app, ws, f"reading {path}", timeout)
+        if ws.mesh is None or errors:
+            raise MeshError(errors[0] if errors else f"The Mesh workspace could not open {path}.")
+        ws.set_mode(mode)
+        ws.set_level(level)
+        app.processEvents()
+        _wait_workspace(app, ws, f"level {level} of {path}", timeout)
+        if ws.stats is None or ws.stats.level != level:
+            why = ws.stats_caption.text() if hasattr(ws, "stats_caption") else ""
+            raise FourtleError(f"The Mesh workspace could not reach level {level}: {why or 'no statistics'}.")
+    finally:
+        mesh_actions.show_error = shown
+    for _ in range(4):  # the dock's first layout (it makes room for the mesh once shown)
+        app.processEvents()
+    return ws
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -100,6 +200,10 @@ def run(args: argparse.Namespace) -> int:
     w, h = parse_size(args.size)
     check_pixels(w, h)
     check_select(args.select)
+    if args.mesh is not None:
+        return _run_mesh(args, out, w, h)
+    if args.colour_by is not None:
+        raise InvalidInputError("--colour-by colours a mesh in the Mesh workspace: give the mesh with --mesh FILE.")
     level = window_level(args)
     has_triangle = args.angles or args.vertices or args.preset
     triangle = triangle_from_args(args) if has_triangle else preset("T1")
@@ -115,4 +219,32 @@ def run(args: argparse.Namespace) -> int:
     except OSError as e:
         raise ExportError(f"Could not write {out}: {e.strerror or e}.") from None
     print(f"wrote {out} ({w}x{h}, {triangle.name or 'custom triangle'}, level {level})", file=sys.stderr)
+    return 0
+
+
+def _run_mesh(args: argparse.Namespace, out: str, w: int, h: int) -> int:
+    """The window with ``--mesh`` open in its Mesh workspace (the dock shown and raised)."""
+    import os
+
+    from ..core.presets import preset
+
+    level = mesh_level(args)
+    mode = mesh_mode(args.colour_by)
+    check_mesh_file(args.mesh)
+
+    from ..gui.export import ExportError, image_png_bytes
+    from ..gui.launch import offscreen_window
+    from ..io.atomic import atomic_write_bytes
+
+    with offscreen_window(preset("T1"), 6, (w, h), select=args.select) as (app, win):
+        ws = open_in_workspace(app, win, args.mesh, level, mode)
+        n = ws.mesh.n_elements
+        data = image_png_bytes(win.grab().toImage())
+    try:
+        atomic_write_bytes(out, data)
+    except OSError as e:
+        raise ExportError(f"Could not write {out}: {e.strerror or e}.") from None
+    print(f"wrote {out} ({w}x{h}, the Mesh workspace on {os.path.basename(args.mesh)}, {n} elements, "
+          f"level {level})",
+          file=sys.stderr)
     return 0

@@ -242,7 +242,9 @@ class WorkspaceFigure(Figure):
             aspect = float(hi[1] - lo[1]) / max(float(hi[0] - lo[0]), 1e-300)
             room = width - 30 - (BAR_ROOM if pic.value_range is not None else 0)
             legend = 26 * max(1, math.ceil(len(pic.categories) / 2)) if pic.value_range is None else 0
-            mesh_h = min(max(room * aspect, 60), 0.8 * width) + 40 + legend
+            # a colour bar needs room for its label along it
+            least = self._bar_label_width() + 16 if pic.value_range is not None else 60
+            mesh_h = min(max(room * aspect, least), max(0.8 * width, least)) + 40 + legend
             height = int(mesh_h + self.hist_h)
         super().__init__([self.mesh_ax] + ([self.hist_ax] if self.hist_ax else []), width, height)
 
@@ -276,11 +278,15 @@ class WorkspaceFigure(Figure):
         title_w = fm.horizontalAdvance(ax.title) + 12
         return max((x1 - x0) * s + 16 + 2 * ax.inner_pad, min(title_w, room.width()), 160.0)
 
+    def _bar_label_width(self) -> float:
+        label = MODE_TEXT.get(self.pic.mode, ("", self.pic.mode))[1]
+        return QtGui.QFontMetricsF(_font(9.5)).horizontalAdvance(label)
+
     def _paint_bar(self, p: QtGui.QPainter, mesh: QtCore.QRectF, plot: QtCore.QRectF) -> None:
         lo, hi = self.pic.value_range
         if hi <= lo:
             hi = lo + (1.0 if self.pic.mode == "K" else 1e-9)
-        h = max(min(mesh.height(), 340.0), min(120.0, plot.height()))
+        h = max(min(mesh.height(), 340.0), min(max(120.0, self._bar_label_width() + 6), plot.height()))
         top = mesh.center().y() - h / 2
         top = min(max(top, plot.top()), plot.bottom() - h)
         x = min(mesh.right(), plot.right()) + 14
