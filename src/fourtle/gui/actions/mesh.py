@@ -57,6 +57,7 @@ class MeshActions(QtCore.QObject):
         self.window, self.workspace, self.dock = window, workspace, dock
         workspace.meshOpened.connect(self._opened)
         workspace.failed.connect(self._failed)
+        workspace.message.connect(lambda text: window.statusBar().showMessage(text, 10000))
         a = QtGui.QAction("Open &mesh…", window)
         a.setShortcut(QtGui.QKeySequence("Ctrl+Shift+O"))
         a.setStatusTip("Open a triangulation (Gmsh .msh, .vtu, .obj, .off, .ply, .stl …) in the Mesh workspace")

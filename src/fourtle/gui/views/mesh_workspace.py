@@ -17,17 +17,18 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ...core import mesh_analysis
+from ...core import marking, mesh_analysis, rivara
 from ...core.mesh_analysis import MAX_MESH_LEVEL, analyze_mesh
 from ...core.triangle import Triangle
-from ...io.mesh_read import grouped, read_mesh
+from ...io.indicator import read_indicator
+from ...io.mesh_read import from_local, grouped, read_mesh
 from .. import style
 from ..items import Caption, plain_plot
 from ..worker import BackgroundJob
@@ -61,75 +62,12 @@ _CATEGORY_COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D5
 
 
 # ================================================================================ data
-def element_values(report, name: str) -> np.ndarray:
-    """Per-element values of ``report`` (an array over its elements), from the report itself."""
-    if hasattr(report, "per_element"):
-        return np.asarray(report.per_element(name))
-    s = np.asarray(report.element_shape)
-    info = report.shape_info
-    if name == "ending_case":
-        return np.array([i["ending_case"] for i in info], dtype=object)[s]
-    key = {"alpha_limit_deg": "alpha_limit_bulk_deg"}.get(name, name)
-    if name == "improvement":
-        per = np.array([i["alpha_limit_bulk_deg"] / i["alpha_now_deg"] for i in info], dtype=np.float64)
-    else:
-        per = np.array([i[key] for i in info], dtype=np.float64)
-    return per[s]
-
-
 def ending_case_name(code) -> str:
     """The ending case's name (SPEC §4's ``t(N−1) ⇄ t(N)`` …) for a code 1, 2, 3."""
-    names = getattr(mesh_analysis, "ENDING_CASES", None)
-    if names is not None and isinstance(code, (int, np.integer)) and 1 <= int(code) <= len(names):
+    names = mesh_analysis.ENDING_CASES
+    if isinstance(code, (int, np.integer)) and 1 <= int(code) <= len(names):
         return f"({int(code)}) {names[int(code) - 1]}"
     return str(code)
-
-
-@dataclass
-class LevelStats:
-    """What the workspace shows of level ``m``: exact counts (Python ints) and angles shown."""
-
-    level: int
-    triangles: int
-    histogram: dict  # edges_deg, level_0, level_m, limit_fraction
-    smallest_angle_deg: dict  # level_0, level_m, limit
-    fraction_below: dict  # level_0, level_m, limit (Fractions)
-    threshold_deg: float
-
-
-def level_stats(mesh, report, m: int) -> LevelStats:
-    """The level-``m`` statistics: the report's own (no orbits recomputed) when it offers them."""
-    src = report.stats_at(m) if hasattr(report, "stats_at") else (report if report.level == m
-                                                                  else analyze_mesh(mesh, m, threshold_deg=report.threshold_deg))
-
-    def get(name, default=None):
-        return src.get(name, default) if isinstance(src, dict) else getattr(src, name, default)
-
-    n = report.n_elements
-    return LevelStats(m, int(get("triangles", None) or n * 4**m), dict(get("histogram")),
-                      dict(get("smallest_angle_deg")), dict(get("fraction_below", {}) or {}),
-                      report.threshold_deg)
-
-
-def level_series(mesh, report, levels) -> dict | None:
-    """``{"levels", "worst", "mean"}`` of the smallest angle per level, or None where the report
-    cannot give it without recomputing every orbit per level."""
-    if not hasattr(report, "level_series"):
-        return None
-    s = report.level_series(list(levels))
-    get = (lambda k: s[k]) if isinstance(s, dict) else (lambda k: getattr(s, k))
-    out = {"levels": list(levels)}
-    for key, names in (("worst", ("worst", "worst_deg", "worst_smallest_deg")),
-                       ("mean", ("mean", "mean_deg", "mean_smallest_deg"))):
-        for nm in names:
-            try:
-                out[key] = [float(v) for v in get(nm)]
-                break
-            except (KeyError, AttributeError, TypeError):
-                continue
-    if "worst" not in out:
-        return None
-    return out
 
 
 def _refine(mesh, m: int, report):
@@ -146,11 +84,200 @@ def can_refine() -> bool:
     return hasattr(mesh_refine, "refine_trimesh")
 
 
+#: (key, text) of the marking criteria of the local refinement; each evaluated on the mesh of its step
+CRITERIA = (
+    ("angle", "Smallest angle below θ"),
+    ("circle", "Inside a circle (x, y, r)"),
+    ("box", "Inside a box (x0, y0, x1, y1)"),
+    ("point", "Within a distance of a point (x, y, d)"),
+    ("field", "Indicator: a cell-data field of the mesh file"),
+    ("file", "Indicator: a .npy / .csv file"),
+)
+#: the numbers each criterion's form asks for: (label, default)
+CRITERION_FIELDS = {
+    "angle": (("θ (°)", "25"),),
+    "circle": (("x", "0"), ("y", "0"), ("r", "0.3")),
+    "box": (("x0", "-0.25"), ("y0", "-0.25"), ("x1", "0.25"), ("y1", "0.25")),
+    "point": (("x", "0"), ("y", "0"), ("d", "0.1")),
+}
+#: the "where from" colour mode, offered once a local refinement step has been made
+ORIGIN_MODE = ("origin", "Where from (kept / marked / propagation)",
+               "where the last step made it: kept, refined as marked, or cut by the propagation")
+_ORIGIN_COLOURS = ("#c8c8c8", "#D55E00", "#0072B2")
+_STEP_COLOURS = {"elements": "#0072B2", "distinct_shapes": "#009E73", "from_marked": "#D55E00",
+                 "from_propagation": "#CC79A7", "smallest_angle_deg": "#000000"}
+
+
+def skfem_available() -> bool:
+    try:
+        import skfem  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def cell_fields(path) -> list[str]:
+    """The cell-data fields of a mesh file that can be indicators (not gmsh's or VTK's own)."""
+    import contextlib
+    import io
+    import warnings
+
+    import meshio
+
+    if not path:
+        return []
+    said = io.StringIO()
+    try:
+        with warnings.catch_warnings(), contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
+            warnings.simplefilter("ignore")
+            m = meshio.read(os.fspath(path))
+    except (Exception, SystemExit):  # noqa: BLE001 - the mesh was read already; no fields then
+        return []
+    return sorted(k for k in m.cell_data if not k.startswith(("gmsh:", "vtk")))
+
+
+def criterion_mask(spec: dict, points, triangles, smallest_deg, initial) -> np.ndarray:
+    """The elements a criterion marks on a mesh (``smallest_deg()`` its smallest angles,
+    ``initial[e]`` the element of the opened mesh that ``e`` lies in): :mod:`fourtle.core.marking`."""
+    kind = spec["kind"]
+    if kind == "angle":
+        return marking.angle_below(smallest_deg(), spec["deg"])
+    if kind in ("circle", "point"):
+        return marking.near_point(points, triangles, *spec["numbers"])
+    if kind == "box":
+        return marking.in_box(points, triangles, *spec["numbers"])
+    values = np.asarray(spec["values"])[np.asarray(initial)]
+    return marking.by_indicator(values, threshold=spec.get("threshold"), fraction=spec.get("fraction"))
+
+
+def describe(spec: dict) -> str:
+    kind = spec["kind"]
+    if kind == "angle":
+        return f"smallest angle below {spec['deg']:g}°"
+    if kind == "circle":
+        return "inside the circle ({:g}, {:g}), r = {:g}".format(*spec["numbers"])
+    if kind == "point":
+        return "within {2:g} of ({0:g}, {1:g})".format(*spec["numbers"])
+    if kind == "box":
+        return "inside the box [{:g}, {:g}] × [{:g}, {:g}]".format(*(spec["numbers"][i] for i in (0, 2, 1, 3)))
+    how = (f"worst {spec['fraction']:.0%}" if spec.get("fraction") is not None else f"above {spec['threshold']:g}")
+    return f"indicator {spec['source']}, {how}"
+
+
+def locate(points, triangles, xy) -> np.ndarray:
+    """The triangle holding each point of ``xy (N, 2)`` (−1 outside): matplotlib's trapezoid map."""
+    from matplotlib.tri import Triangulation
+
+    tri = Triangulation(points[:, 0], points[:, 1], triangles)
+    return np.asarray(tri.get_trifinder()(xy[:, 0], xy[:, 1]), dtype=np.int64)
+
+
 @dataclass
-class Opened:
-    mesh: Any
+class Alternative:
+    """scikit-fem's red-green-blue refinement (``MeshTri.refined(marked)``) of the same marking
+    sequence: its mesh after each step and a row of statistics per step."""
+
+    meshes: list
+    rows: list
+    angles: np.ndarray  # the smallest angle of each element of the last mesh
+
+
+def _alt_row(m, step: int, marked: int) -> tuple[dict, np.ndarray]:
+    from types import SimpleNamespace
+
+    lm = rivara.from_trimesh(SimpleNamespace(points=np.asarray(m.p.T), triangles=np.asarray(m.t.T)))
+    st = rivara.stats(lm)
+    row = {"step": step, "elements": st.elements, "marked": marked, "from_marked": None, "from_propagation": None,
+           "smallest_angle_deg": st.smallest_angle_deg, "distinct_shapes": st.distinct_shapes}
+    return row, rivara.smallest_angles_deg(lm)
+
+
+def alternative_marks(recipe, m, ours, base) -> np.ndarray:
+    """The marking ``recipe`` of one step (criteria and hand marks, in order) on scikit-fem's mesh
+    ``m``: each criterion evaluated on ``m``; for hand marks, its elements whose centroids lie in
+    the hand-marked elements of ``ours`` (our mesh of that step)."""
+    p, t = np.asarray(m.p.T), np.asarray(m.t.T)
+    cent = p[t].mean(axis=1)
+    mask = np.zeros(t.shape[0], bool)
+    initial = in_ours = None
+    for kind, payload in recipe:
+        if kind == "criterion":
+            if payload["kind"] in ("field", "file") and initial is None:
+                initial = locate(base.points[:, :2], base.triangles, cent)
+            mask |= criterion_mask(payload, p, t, lambda: _alt_row(m, 0, 0)[1], initial)
+            continue
+        if in_ours is None:
+            in_ours = locate(ours.points(), ours.triangles, cent)
+        hit = np.isin(in_ours, np.asarray(payload, dtype=np.int64))
+        if kind == "hand_add":
+            mask |= hit
+        else:  # "hand_toggle"
+            mask ^= hit
+    return mask
+
+
+def run_alternative(state, prev: Alternative | None = None, cancel=lambda: False) -> Alternative | None:
+    """scikit-fem's RGB refinement through the marking recipes of ``state``'s steps (continuing
+    ``prev`` when it holds all steps but the last)."""
+    from skfem import MeshTri
+
+    n = len(state.recipes)
+    if prev is not None and len(prev.meshes) == n:
+        meshes, rows, angles = list(prev.meshes), list(prev.rows), prev.angles
+    else:
+        base = state.base
+        m0 = MeshTri(np.ascontiguousarray(base.points[:, :2].T), np.ascontiguousarray(base.triangles.T))
+        row, angles = _alt_row(m0, 0, 0)
+        meshes, rows = [m0], [row]
+    for k in range(len(meshes) - 1, n):
+        if cancel():
+            return None
+        m = meshes[-1]
+        mask = alternative_marks(state.recipes[k], m, state.locals_[k], state.base)
+        m2 = m.refined(np.flatnonzero(mask)) if mask.any() else m
+        row, angles = _alt_row(m2, k + 1, int(mask.sum()))
+        meshes.append(m2)
+        rows.append(row)
+    return Alternative(meshes, rows, angles)
+
+
+@dataclass(eq=False)
+class MeshState:
+    """What the workspace shows of one mesh after some local refinement steps: one undo step
+    swaps one state for another (identity matters, so no ``__eq__``)."""
+
+    session: int
+    base: Any  # the TriMesh opened
+    local: Any  # rivara.LocalMesh now
+    mesh: Any  # the TriMesh drawn and analysed (``base`` before any step)
     report: Any
     series: dict | None
+    initial: np.ndarray  # the element of ``base`` each element lies in
+    rows: list  # StepStats.as_dict() of step 0 … now
+    recipes: list = field(default_factory=list)  # the marking of each step made
+    locals_: list = field(default_factory=list)  # our mesh before each step
+    fields: list = field(default_factory=list)  # the cell-data fields of the file
+    alt: Alternative | None = None
+
+    @property
+    def step(self) -> int:
+        return len(self.recipes)
+
+
+class _StepCommand(QtGui.QUndoCommand):
+    """One local refinement step of the workspace, on the window's undo stack."""
+
+    def __init__(self, ws: "MeshWorkspace", before: MeshState, after: MeshState, text: str):
+        super().__init__(text)
+        self.ws, self.before, self.after = ws, before, after
+
+    def redo(self) -> None:
+        if self.ws.state is self.before:  # another mesh opened since: nothing of this one to redo
+            self.ws._apply_state(self.after)
+
+    def undo(self) -> None:
+        if self.ws.state is self.after:
+            self.ws._apply_state(self.before)
 
 
 # ================================================================================ drawing
@@ -175,8 +302,11 @@ class FacesItem(pg.GraphicsObject):
         self._paths: list[tuple[QtGui.QColor, QtGui.QPainterPath]] = []
         self._outlines = QtGui.QPainterPath()
         self._highlight = QtGui.QPainterPath()
+        self._marked = QtGui.QPainterPath()
         self._rect = QtCore.QRectF()
         self._outline_size = 0.0
+        #: ``handler(ev) -> bool``: a drag on the faces the handler takes (else the view pans)
+        self.drag_handler = None
 
     def set_faces(self, points: np.ndarray, faces: np.ndarray, bins: np.ndarray, colours: list,
                   outlines: tuple[np.ndarray, np.ndarray] | None) -> None:
@@ -206,9 +336,25 @@ class FacesItem(pg.GraphicsObject):
         self._highlight = p
         self.update()
 
+    def set_marked(self, points: np.ndarray | None, faces: np.ndarray | None) -> None:
+        """The marked elements, drawn hatched with an outline over their colours."""
+        self._marked = (_faces_path(points, faces) if faces is not None and len(faces)
+                        else QtGui.QPainterPath())
+        self.update()
+
+    @property
+    def marked_drawn(self) -> bool:
+        return not self._marked.isEmpty()
+
     @property
     def highlighted(self) -> bool:
         return not self._highlight.isEmpty()
+
+    def mouseDragEvent(self, ev) -> None:  # noqa: N802 - pyqtgraph's name
+        if self.drag_handler is not None and self.drag_handler(ev):
+            ev.accept()
+        else:
+            ev.ignore()
 
     def path_count(self) -> int:
         return len(self._paths)
@@ -230,6 +376,15 @@ class FacesItem(pg.GraphicsObject):
         if not self._outlines.isEmpty() and self._outline_size * _scale(p) >= OUTLINE_MIN_PX:
             p.setPen(pg.mkPen(255, 255, 255, 110, width=1, cosmetic=True))
             p.drawPath(self._outlines)
+        if not self._marked.isEmpty():
+            brush = QtGui.QBrush(QtGui.QColor(0, 0, 0, 200), QtCore.Qt.BrushStyle.BDiagPattern)
+            inv, ok = p.worldTransform().inverted()
+            if ok:  # the hatching in pixels, not in data units
+                brush.setTransform(inv)
+            p.setBrush(brush)
+            p.setPen(pg.mkPen(0, 0, 0, 230, width=1.2, cosmetic=True))
+            p.drawPath(self._marked)
+            p.setBrush(QtCore.Qt.BrushStyle.NoBrush)
         if not self._highlight.isEmpty():
             p.setPen(pg.mkPen(255, 255, 255, 255, width=5, cosmetic=True))
             p.drawPath(self._highlight)
@@ -252,31 +407,56 @@ class _LevelSlider(QtWidgets.QSlider):
 
 
 # ================================================================================ the view
+#: the tools of a press on the mesh: (key, text, tooltip)
+TOOLS = (
+    ("select", "Select", "A click makes the element the document's triangle; Shift+drag marks a box, Ctrl+click "
+                         "toggles a mark"),
+    ("mark", "Mark", "A click toggles the element's mark; Shift+drag marks a box"),
+    ("box", "Box", "A drag marks the elements that meet its rectangle; a click toggles a mark"),
+    ("brush", "Brush", "A drag marks the elements it passes over; a click toggles a mark"),
+)
+#: the brush's radius in pixels
+BRUSH_PX = 9
+_STEP_COLUMNS = (("step", "step"), ("method", ""), ("elements", "elements"), ("marked", "marked"),
+                 ("from_marked", "from\nmarked"), ("from_propagation", "from\npropag."),
+                 ("smallest_angle_deg", "smallest\nangle (°)"), ("distinct_shapes", "distinct\nshapes"))
+
+
 class MeshWorkspace(QtWidgets.QWidget):
     """The workspace of one mesh file (``doc`` is the window's document).
 
     Signals: ``meshOpened(path)`` when a mesh has been read and analysed, ``failed(text)`` when
-    reading or analysing refused it (the workspace then still shows what it showed before).
+    reading or analysing refused it (the workspace then still shows what it showed before),
+    ``message(text)`` for the status bar (a marking that names nothing, a step refused, …).
     """
 
     meshOpened = QtCore.Signal(str)
     failed = QtCore.Signal(str)
+    message = QtCore.Signal(str)
+    #: a local refinement step was applied, undone or redone (the step number now)
+    stepChanged = QtCore.Signal(int)
 
     def __init__(self, doc, parent: QtWidgets.QWidget | None = None):
         super().__init__(parent)
         self.doc = doc
+        self.state: MeshState | None = None
         self.mesh = None
         self.report = None
         self.series: dict | None = None
-        self.stats: LevelStats | None = None
+        self.stats = None
         self.refined = None  # the drawn refined mesh (level > 0 within the budget)
         self.drawn_level = 0
         self.selected: int | None = None  # element index (0 … n-1) in the mesh's arrays
         self.value_range: tuple[float, float] | None = None
         self.categories: list[str] = []
+        self.marked = np.zeros(0, bool)
+        self.recipe: list = []  # how the marked set was made since the last step (replayed for scikit-fem)
+        self._session = 0
         self._job: BackgroundJob | None = None
         self._job_kind = ""
         self._pending_level: int | None = None
+        self._drag_kind: str | None = None
+        self._brushed: set[int] = set()
         self._build()
         self.doc.changed.connect(self._on_document)
         self._show_placeholder()
@@ -297,6 +477,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         for key, text, _ in MODES:
             self.colour_box.addItem(text, key)
         self.colour_box.setToolTip("What colours each element")
+        self.colour_box.setSizeAdjustPolicy(QtWidgets.QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+        self.colour_box.setMinimumContentsLength(14)
         self.colour_box.currentIndexChanged.connect(lambda _i: self._recolour())
         row.addWidget(self.colour_box, 1)
         row.addWidget(QtWidgets.QLabel("Level:"))
@@ -317,6 +499,57 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.level_box.valueChanged.connect(self._level_requested)
         lay.addLayout(row)
 
+        # marking tools, the marked set, the step
+        trow = QtWidgets.QHBoxLayout()
+        trow.setSpacing(2)
+        self.tool_group = QtWidgets.QButtonGroup(self)
+        self.tool_group.setExclusive(True)
+        self.tool_buttons: dict[str, QtWidgets.QToolButton] = {}
+        for key, text, tip in TOOLS:
+            b = QtWidgets.QToolButton()
+            b.setText(text)
+            b.setCheckable(True)
+            b.setToolTip(tip)
+            b.setObjectName(f"workspaceTool_{key}")
+            self.tool_group.addButton(b)
+            self.tool_buttons[key] = b
+            trow.addWidget(b)
+        self.tool_buttons["select"].setChecked(True)
+        self.clear_button = QtWidgets.QToolButton()
+        self.clear_button.setText("Clear marks")
+        self.clear_button.setObjectName("workspaceClearMarks")
+        self.clear_button.setToolTip("Unmark every element")
+        self.clear_button.clicked.connect(self.clear_marks)
+        trow.addWidget(self.clear_button)
+        self.mark_label = QtWidgets.QLabel("0 marked")
+        self.mark_label.setObjectName("workspaceMarked")
+        self.mark_label.setMinimumWidth(70)
+        trow.addWidget(self.mark_label, 1)
+        self.act_refine = QtGui.QAction("Refine marked", self)
+        self.act_refine.setShortcut(QtGui.QKeySequence("R"))
+        self.act_refine.setShortcutContext(QtCore.Qt.ShortcutContext.WidgetWithChildrenShortcut)
+        self.act_refine.setToolTip("One step of local 4T-LE refinement of the marked elements, conforming by "
+                                   "longest-edge propagation (R; undo with Ctrl+Z)")
+        self.act_refine.triggered.connect(lambda _c=False: self.refine_marked())
+        self.addAction(self.act_refine)
+        self.refine_button = QtWidgets.QToolButton()
+        self.refine_button.setDefaultAction(self.act_refine)
+        self.refine_button.setObjectName("workspaceRefine")
+        self.refine_button.setText("Refine marked (R)")
+        trow.addWidget(self.refine_button)
+        self.alt_box = QtWidgets.QCheckBox("scikit-fem RGB beside")
+        self.alt_box.setObjectName("workspaceAlternative")
+        if skfem_available():
+            self.alt_box.setToolTip("Run the same marking sequence with scikit-fem's MeshTri.refined (red-green-blue) "
+                                    "and show its mesh beside this one, with its row in the step table")
+        else:
+            self.alt_box.setEnabled(False)
+            self.alt_box.setToolTip("scikit-fem is not installed (pip install scikit-fem): its red-green-blue "
+                                    "refinement cannot be shown beside")
+        self.alt_box.toggled.connect(self._alt_toggled)
+        trow.addWidget(self.alt_box)
+        lay.addLayout(trow)
+
         prow = QtWidgets.QHBoxLayout()
         self.progress = QtWidgets.QProgressBar()
         self.progress.setObjectName("workspaceProgress")
@@ -333,14 +566,18 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.progress_row.setVisible(False)
         lay.addWidget(self.progress_row)
 
-        # the mesh on top (true aspect, its colour bar or legend), the statistics below it
+        # the mesh on top (true aspect, its colour bar or legend; scikit-fem's beside), the statistics
+        # and the steps below, as tabs
         self.split = QtWidgets.QSplitter(QtCore.Qt.Orientation.Vertical)
         self.split.setChildrenCollapsible(False)
+        self.mesh_split = QtWidgets.QSplitter(QtCore.Qt.Orientation.Horizontal)
+        self.mesh_split.setChildrenCollapsible(False)
         self.plot, self.pi, self.vb = plain_plot(cache=False)
         self.pi.setAspectLocked(True)
         self.plot.setObjectName("workspacePlot")
         self.plot.setMinimumSize(160, 70)
         self.faces = FacesItem()
+        self.faces.drag_handler = self._drag
         self.vb.addItem(self.faces)
         self.colorbar = pg.ColorBarItem(values=(0, 1), colorMap=_CMAP, interactive=False, colorMapMenu=False, width=14)
         self.pi.layout.addItem(self.colorbar, 2, 5)
@@ -351,12 +588,38 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.legend.setVisible(False)
         self.placeholder = pg.TextItem(anchor=(0.5, 0.5), color="k")
         self.vb.addItem(self.placeholder)
+        self.band = QtWidgets.QGraphicsRectItem()
+        self.band.setPen(pg.mkPen("#D55E00", width=1.5, cosmetic=True, style=QtCore.Qt.PenStyle.DashLine))
+        self.band.setBrush(pg.mkBrush(213, 94, 0, 40))
+        self.band.setVisible(False)
+        self.band.setZValue(20)
+        self.vb.addItem(self.band, ignoreBounds=True)
         self.plot.scene().sigMouseClicked.connect(self._clicked)
-        self.split.addWidget(self.plot)
+        self.mesh_split.addWidget(self.plot)
 
-        below = QtWidgets.QWidget()
-        bl = QtWidgets.QVBoxLayout(below)
-        bl.setContentsMargins(0, 0, 0, 0)
+        self.alt_plot, self.alt_pi, self.alt_vb = plain_plot(cache=False)
+        self.alt_pi.setAspectLocked(True)
+        self.alt_plot.setObjectName("workspaceAlternativePlot")
+        self.alt_plot.setMinimumSize(160, 70)
+        self.alt_faces = FacesItem()
+        self.alt_vb.addItem(self.alt_faces)
+        self.alt_colorbar = pg.ColorBarItem(values=(0, 1), colorMap=_CMAP, interactive=False, colorMapMenu=False,
+                                            width=14)
+        self.alt_colorbar.axis.setLabel("now (°)")
+        self.alt_pi.layout.addItem(self.alt_colorbar, 2, 5)
+        self.alt_pi.layout.setColumnFixedWidth(4, 5)
+        self.alt_vb.setXLink(self.vb)
+        self.alt_vb.setYLink(self.vb)
+        self.alt_plot.setVisible(False)
+        self.mesh_split.addWidget(self.alt_plot)
+        self.split.addWidget(self.mesh_split)
+
+        self.tabs = QtWidgets.QTabWidget()
+        self.tabs.setObjectName("workspaceTabs")
+        self.tabs.setDocumentMode(True)
+        stats_tab = QtWidgets.QWidget()
+        bl = QtWidgets.QVBoxLayout(stats_tab)
+        bl.setContentsMargins(0, 2, 0, 0)
         bl.setSpacing(2)
         self.stats_caption = Caption(2, max_lines=4)
         self.stats_caption.setObjectName("workspaceStats")
@@ -365,7 +628,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         plots.setSpacing(2)
         self.hist_plot, self.hist_pi, _ = plain_plot("smallest angle (°)", "share", cache=False)
         self.hist_plot.setObjectName("workspaceHistogram")
-        self.hist_plot.setMinimumSize(120, 95)
+        self.hist_plot.setMinimumSize(120, 120)
         self.bars0 = pg.BarGraphItem(x=[], height=[], width=1, brush=pg.mkBrush(_LEVEL0), pen=pg.mkPen("#888"))
         self.barsm = pg.BarGraphItem(x=[], height=[], width=1, brush=pg.mkBrush(_LEVELM), pen=None)
         self.limit_curve = pg.PlotDataItem([], [], pen=pg.mkPen(_LIMIT, width=2), symbol="o", symbolSize=5,
@@ -375,22 +638,127 @@ class MeshWorkspace(QtWidgets.QWidget):
         plots.addWidget(self.hist_plot, 1)
         self.series_plot, self.series_pi, _ = plain_plot("level", "angle (°)", cache=False)
         self.series_plot.setObjectName("workspaceSeries")
-        self.series_plot.setMinimumSize(120, 95)
+        self.series_plot.setMinimumSize(120, 120)
         self.worst_curve = self.series_pi.plot([], [], pen=pg.mkPen(_LIMIT, width=2))
         self.mean_curve = self.series_pi.plot([], [], pen=pg.mkPen(_LEVELM, width=2))
         self.level_line = pg.InfiniteLine(0, angle=90, pen=pg.mkPen("#555", style=QtCore.Qt.PenStyle.DashLine))
         self.series_pi.addItem(self.level_line)
         plots.addWidget(self.series_plot, 1)
         bl.addLayout(plots, 1)
-        self.split.addWidget(below)
+        self.tabs.addTab(stats_tab, "Statistics")
+        self.tabs.addTab(self._build_steps(), "Local refinement")
+        self.split.addWidget(self.tabs)
         self.split.setStretchFactor(0, 1)
         self.split.setStretchFactor(1, 1)
         lay.addWidget(self.split, 1)
         self._set_enabled(False)
 
+    def _build_steps(self) -> QtWidgets.QWidget:
+        w = QtWidgets.QWidget()
+        v = QtWidgets.QVBoxLayout(w)
+        v.setContentsMargins(0, 2, 0, 0)
+        v.setSpacing(2)
+        # the criterion form: one row
+        form = QtWidgets.QHBoxLayout()
+        form.setSpacing(3)
+        form.addWidget(QtWidgets.QLabel("Mark:"))
+        self.criterion_box = QtWidgets.QComboBox()
+        self.criterion_box.setObjectName("workspaceCriterion")
+        for key, text in CRITERIA:
+            self.criterion_box.addItem(text, key)
+        self.criterion_box.setSizeAdjustPolicy(QtWidgets.QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+        self.criterion_box.setMinimumContentsLength(16)
+        form.addWidget(self.criterion_box, 2)
+        self.criterion_pages = QtWidgets.QStackedWidget()
+        self.criterion_fields: dict[str, list[QtWidgets.QLineEdit]] = {}
+        for key, _ in CRITERIA:
+            page = QtWidgets.QWidget()
+            h = QtWidgets.QHBoxLayout(page)
+            h.setContentsMargins(0, 0, 0, 0)
+            h.setSpacing(2)
+            edits = []
+            for label, default in CRITERION_FIELDS.get(key, ()):
+                h.addWidget(QtWidgets.QLabel(label))
+                e = QtWidgets.QLineEdit(default)
+                e.setObjectName(f"criterion_{key}_{label.split()[0]}")
+                e.setMaximumWidth(60)
+                e.returnPressed.connect(self.mark_by_criterion)
+                h.addWidget(e, 1)
+                edits.append(e)
+            if key == "field":
+                self.field_box = QtWidgets.QComboBox()
+                self.field_box.setObjectName("workspaceField")
+                self.field_box.setEditable(True)
+                self.field_box.setToolTip("A cell-data field of the mesh file, one value per element (type a name)")
+                self.field_box.setMinimumContentsLength(8)
+                h.addWidget(self.field_box, 1)
+            elif key == "file":
+                self.file_button = QtWidgets.QToolButton()
+                self.file_button.setText("Choose…")
+                self.file_button.setObjectName("workspaceIndicatorFile")
+                self.file_button.setToolTip("A .npy (1-D array) or .csv (one value per line) file: one value per element")
+                self.file_button.clicked.connect(self._choose_indicator)
+                h.addWidget(self.file_button)
+                self.file_label = QtWidgets.QLabel("")
+                self.file_label.setMinimumWidth(40)
+                h.addWidget(self.file_label, 1)
+                self.indicator_path: str | None = None
+            if key in ("field", "file"):
+                how = QtWidgets.QComboBox()
+                how.addItem("worst fraction", "fraction")
+                how.addItem("above", "threshold")
+                how.setObjectName(f"criterion_{key}_how")
+                how.setToolTip("Mark the fraction of the elements with the largest values (Dörfler-style), or "
+                               "every element whose value is above a threshold")
+                h.addWidget(how)
+                e = QtWidgets.QLineEdit("0.2")
+                e.setObjectName(f"criterion_{key}_value")
+                e.setMaximumWidth(60)
+                e.returnPressed.connect(self.mark_by_criterion)
+                h.addWidget(e, 1)
+                edits = [how, e]
+            self.criterion_fields[key] = edits
+            self.criterion_pages.addWidget(page)
+        self.criterion_box.currentIndexChanged.connect(self.criterion_pages.setCurrentIndex)
+        form.addWidget(self.criterion_pages, 3)
+        self.mark_button = QtWidgets.QPushButton("Mark")
+        self.mark_button.setObjectName("workspaceMark")
+        self.mark_button.setToolTip("Add the elements the criterion names to the marked set")
+        self.mark_button.clicked.connect(self.mark_by_criterion)
+        form.addWidget(self.mark_button)
+        v.addLayout(form)
+
+        body = QtWidgets.QHBoxLayout()
+        body.setSpacing(2)
+        self.step_table = QtWidgets.QTableWidget(0, len(_STEP_COLUMNS))
+        self.step_table.setObjectName("workspaceSteps")
+        self.step_table.setHorizontalHeaderLabels([h for _, h in _STEP_COLUMNS])
+        self.step_table.verticalHeader().setVisible(False)
+        self.step_table.setEditTriggers(QtWidgets.QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.step_table.horizontalHeader().setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
+        self.step_table.verticalHeader().setDefaultSectionSize(18)
+        f = self.step_table.font()
+        f.setPointSizeF(max(7.0, f.pointSizeF() - 1))
+        self.step_table.setFont(f)
+        self.step_table.horizontalHeader().setFont(f)
+        self.step_table.setMinimumWidth(200)
+        body.addWidget(self.step_table, 5)
+        self.count_plot, self.count_pi, _ = plain_plot("step", "elements, shapes", cache=False)
+        self.count_plot.setObjectName("workspaceStepCounts")
+        self.count_plot.setMinimumSize(120, 100)
+        self.angle_plot, self.angle_pi, _ = plain_plot("step", "smallest angle (°)", cache=False)
+        self.angle_plot.setObjectName("workspaceStepAngles")
+        self.angle_plot.setMinimumSize(120, 100)
+        body.addWidget(self.count_plot, 3)
+        body.addWidget(self.angle_plot, 3)
+        v.addLayout(body, 1)
+        return w
+
     def _set_enabled(self, on: bool) -> None:
-        for w in (self.colour_box, self.level_slider, self.level_box):
+        for w in (self.colour_box, self.level_slider, self.level_box, self.clear_button, self.mark_button,
+                  self.refine_button):
             w.setEnabled(on)
+        self.act_refine.setEnabled(on)
 
     def _show_placeholder(self) -> None:
         self.placeholder.setText("No mesh open: File > Open mesh… (Ctrl+Shift+O),\n"
@@ -410,10 +778,16 @@ class MeshWorkspace(QtWidgets.QWidget):
     def busy(self) -> bool:
         return self._job is not None
 
+    @property
+    def step(self) -> int:
+        return 0 if self.state is None else self.state.step
+
     def open_path(self, path, skip_degenerate: bool = False) -> None:
         """Read, check and analyse ``path`` in the worker; ``meshOpened`` or ``failed`` follows."""
         path = os.fspath(path)
         levels = SERIES_LEVELS
+        session = self._session + 1
+        alt = self.alt_box.isChecked()
 
         def work(progress, cancel):
             progress(0.05)
@@ -424,20 +798,32 @@ class MeshWorkspace(QtWidgets.QWidget):
             report = analyze_mesh(mesh, 0)
             if cancel():
                 return None
-            progress(0.8)
-            series = level_series(mesh, report, levels)
+            progress(0.7)
+            series = report.level_series(list(levels))
+            local = rivara.from_trimesh(mesh)
+            rows = [rivara.stats(local).as_dict()]
+            state = MeshState(session, mesh, local, mesh, report, series, np.arange(mesh.n_elements), rows,
+                              fields=cell_fields(path))
+            progress(0.9)
+            if alt:
+                state.alt = run_alternative(state, cancel=cancel)
             progress(1.0)
-            return Opened(mesh, report, series)
+            return state
 
         self._start("open", f"Reading and analysing {os.path.basename(path)}…", work)
 
     def cancel(self) -> None:
         """Cancel the running job: what is shown stays as it was."""
         if self._job is not None:
+            kind = self._job_kind
             self._job.detach()
             self._job = None
             self._pending_level = None
             self.progress_row.setVisible(False)
+            if kind == "alt":
+                self.alt_box.blockSignals(True)
+                self.alt_box.setChecked(False)
+                self.alt_box.blockSignals(False)
             self._caption()
 
     def _start(self, kind: str, text: str, work) -> None:
@@ -470,8 +856,10 @@ class MeshWorkspace(QtWidgets.QWidget):
         self._ended(job)
         if kind == "open":
             self.failed.emit(text)
-        else:
+        elif kind == "level":
             self.stats_caption.setText(f"Level {self.level_box.value()}: {text}")
+        else:
+            self.message.emit(text)
 
     def _done(self, job, result) -> None:
         if job is not self._job:
@@ -483,17 +871,39 @@ class MeshWorkspace(QtWidgets.QWidget):
             return
         if kind == "open":
             self._opened(result)
+        elif kind == "refine":
+            before, after = result
+            if before is self.state:
+                self.doc.undo_stack.push(_StepCommand(self, before, after, f"Refine step {after.step}"))
+        elif kind == "alt":
+            state, alt = result
+            state.alt = alt
+            if state is self.state:
+                self._draw_alternative()
+                self._draw_steps()
         else:
             self._level_done(*result)
         if self._pending_level is not None and self._job is None:
             m, self._pending_level = self._pending_level, None
             self._start_level(m)
 
-    def _opened(self, r: Opened) -> None:
-        self.mesh, self.report, self.series = r.mesh, r.report, r.series
+    def _opened(self, state: MeshState) -> None:
+        self._session = state.session
+        self.field_box.clear()
+        self.field_box.addItems(state.fields)
+        self._apply_state(state, fit=True)
+        self.meshOpened.emit(self.mesh.path or "")
+
+    def _apply_state(self, state: MeshState, fit: bool = False) -> None:
+        """Show ``state``: its mesh at level 0, no marks; the undo commands call this."""
+        self.state = state
+        self.mesh, self.report, self.series = state.mesh, state.report, state.series
         self.refined, self.drawn_level, self.selected = None, 0, None
+        self._pending_level = None
+        self.marked = np.zeros(state.mesh.n_elements, bool)
+        self.recipe = []
         self.placeholder.setText("")
-        self.stats = level_stats(self.mesh, self.report, 0)
+        self.stats = self.report.stats_at(0)
         self._set_enabled(True)
         self.level_box.blockSignals(True)
         self.level_slider.blockSignals(True)
@@ -501,11 +911,31 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.level_slider.setValue(0)
         self.level_box.blockSignals(False)
         self.level_slider.blockSignals(False)
+        self.level_line.setValue(0)
         self.faces.set_highlight(None)
-        self._recolour(fit=True)
+        self._sync_modes()
+        self._recolour(fit=fit)
+        self._draw_marks()
         self._draw_stats()
         self._draw_series()
-        self.meshOpened.emit(self.mesh.path or "")
+        self._draw_steps()
+        self._draw_alternative()
+        if state.step and not fit:
+            self.tabs.setCurrentIndex(1)
+        self.stepChanged.emit(state.step)
+
+    def _sync_modes(self) -> None:
+        """The "where from" colour mode exists once a step has been made."""
+        has = self.colour_box.findData(ORIGIN_MODE[0]) >= 0
+        want = self.state is not None and self.state.step > 0
+        if want and not has:
+            self.colour_box.addItem(ORIGIN_MODE[1], ORIGIN_MODE[0])
+        elif has and not want:
+            self.colour_box.blockSignals(True)
+            if self.mode == ORIGIN_MODE[0]:
+                self.colour_box.setCurrentIndex(0)
+            self.colour_box.removeItem(self.colour_box.findData(ORIGIN_MODE[0]))
+            self.colour_box.blockSignals(False)
 
     # ---------------------------------------------------------------- levels
     def set_level(self, m: int) -> None:
@@ -515,7 +945,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         if self.mesh is None:
             return
         if self._job is not None:
-            if self._job_kind == "open":
+            if self._job_kind != "level":
                 return
             self._pending_level = m  # the latest wins; a job in flight is not interrupted mid-refine
             return
@@ -530,7 +960,7 @@ class MeshWorkspace(QtWidgets.QWidget):
 
         def work(progress, cancel):
             progress(0.1)
-            stats = level_stats(mesh, report, m)
+            stats = report.stats_at(m)
             if cancel():
                 return None
             progress(0.4)
@@ -540,11 +970,12 @@ class MeshWorkspace(QtWidgets.QWidget):
 
         self._start("level", f"Level {m}…", work)
 
-    def _level_done(self, m: int, stats: LevelStats, refined) -> None:
+    def _level_done(self, m: int, stats, refined) -> None:
         self.stats = stats
         self.refined = refined
         self.drawn_level = m if refined is not None else 0
         self._recolour()
+        self._draw_marks()
         self._draw_stats()
         self.level_line.setValue(m)
 
@@ -554,23 +985,43 @@ class MeshWorkspace(QtWidgets.QWidget):
         return self.colour_box.currentData()
 
     def set_mode(self, key: str) -> None:
-        self.colour_box.setCurrentIndex(_MODE_KEYS.index(key))
+        i = self.colour_box.findData(key)
+        if i < 0:
+            raise ValueError(f"no colour mode {key!r} now")
+        self.colour_box.setCurrentIndex(i)
+
+    def _common_angle_range(self) -> tuple[float, float] | None:
+        """The range of the smallest angle over both meshes, when scikit-fem's is shown."""
+        alt = self.state.alt if self.state is not None and self.alt_box.isChecked() else None
+        if alt is None:
+            return None
+        now = self.report.per_element("alpha_now_deg")
+        return (float(min(now.min(), alt.angles.min())), float(max(now.max(), alt.angles.max())))
 
     def _recolour(self, fit: bool = False) -> None:
         if self.mesh is None:
             return
         mode = self.mode
-        values = element_values(self.report, mode)
-        if mode == "ending_case":
-            codes = sorted({v for v in values.tolist()}, key=str)
-            self.categories = [ending_case_name(c) for c in codes]
+        if mode in ("ending_case", ORIGIN_MODE[0]):
+            if mode == "ending_case":
+                values = self.report.per_element(mode)
+                codes = sorted({v for v in values.tolist()}, key=str)
+                self.categories = [ending_case_name(c) for c in codes]
+                colours = [_CATEGORY_COLOURS[i % len(_CATEGORY_COLOURS)] for i in range(len(codes))]
+            else:
+                values = np.asarray(self.state.local.origin, dtype=np.int64)
+                codes = list(range(len(rivara.ORIGIN_NAMES)))
+                self.categories = list(rivara.ORIGIN_NAMES)
+                colours = list(_ORIGIN_COLOURS)
             index = {c: i for i, c in enumerate(codes)}
             ebins = np.array([index[v] for v in values.tolist()], dtype=np.int64)
-            colours = [_CATEGORY_COLOURS[i % len(_CATEGORY_COLOURS)] for i in range(len(codes))]
             self.value_range = None
         else:
-            v = values.astype(np.float64)
+            v = np.asarray(self.report.per_element(mode), dtype=np.float64)
             lo, hi = float(v.min()), float(v.max())
+            common = self._common_angle_range() if mode == "alpha_now_deg" else None
+            if common is not None:
+                lo, hi = common
             self.value_range = (lo, hi)
             self.categories = []
             if mode == "K":
@@ -579,8 +1030,7 @@ class MeshWorkspace(QtWidgets.QWidget):
             else:
                 span = hi - lo if hi > lo else 1.0
                 ebins = np.clip(((v - lo) / span * N_BINS).astype(np.int64), 0, N_BINS - 1)
-            lut = _CMAP.getLookupTable(0.0, 1.0, nPts=N_BINS)
-            colours = [QtGui.QColor(int(r), int(g), int(b)) for r, g, b in lut[:, :3]]
+            colours = _bin_colours()
         pts = self.mesh.points
         if self.refined is not None:
             faces = np.asarray(self.refined.triangles)
@@ -624,7 +1074,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         n = self.mesh.n_elements
         name = os.path.basename(self.mesh.path or "mesh")
         m = self.level_box.value()
-        what = dict((k, t) for k, _, t in MODES)[self.mode]
+        what = dict((k, t) for k, _, t in MODES + (ORIGIN_MODE,))[self.mode]
         if self.refined is not None:
             drawn = (f"level {m} drawn: {grouped(len(self.refined.triangles))} faces, each coloured by its "
                      f"level-0 element")
@@ -640,7 +1090,8 @@ class MeshWorkspace(QtWidgets.QWidget):
             sel = f" · element {grouped(eid)} selected" + (" (the document's triangle)" if self.selection_is_document()
                                                            else "")
         skipped = f", {grouped(len(self.mesh.skipped))} degenerate skipped" if self.mesh.skipped else ""
-        self.caption.setText(f"<b>{name}</b>: {grouped(n)} elements{skipped} · {drawn} · colour: {what}{sel}")
+        step = f" after {self.step} local step{'s' if self.step != 1 else ''}" if self.step else ""
+        self.caption.setText(f"<b>{name}</b>{step}: {grouped(n)} elements{skipped} · {drawn} · colour: {what}{sel}")
 
     def selection_is_document(self) -> bool:
         if self.selected is None:
@@ -691,9 +1142,260 @@ class MeshWorkspace(QtWidgets.QWidget):
                                 f"━</span> mean smallest angle", size="8pt", color="k")
         lv = np.asarray(s["levels"], dtype=np.float64)
         keep = lv <= 40  # the levels beyond are the limit, within the plot's width
-        self.worst_curve.setData(lv[keep], np.asarray(s["worst"])[keep])
+        self.worst_curve.setData(lv[keep], np.asarray(s["worst"], dtype=np.float64)[keep])
         if "mean" in s:
-            self.mean_curve.setData(lv[keep], np.asarray(s["mean"])[keep])
+            self.mean_curve.setData(lv[keep], np.asarray(s["mean"], dtype=np.float64)[keep])
+
+    # ---------------------------------------------------------------- the steps
+    def step_rows(self) -> list[tuple[str, dict]]:
+        """The rows of the step table: ``("4T-LE", row)`` per step, with scikit-fem's after each."""
+        if self.state is None:
+            return []
+        alt = self.state.alt if self.alt_box.isChecked() else None
+        out = []
+        for k, r in enumerate(self.state.rows):
+            out.append(("4T-LE", r))
+            if alt is not None and k < len(alt.rows):
+                out.append(("RGB", alt.rows[k]))
+        return out
+
+    def _draw_steps(self) -> None:
+        rows = self.step_rows()
+        t = self.step_table
+        t.setRowCount(len(rows))
+        for i, (method, r) in enumerate(rows):
+            for j, (key, _) in enumerate(_STEP_COLUMNS):
+                if key == "method":
+                    text = "fourtle" if method == "4T-LE" else "scikit-fem"
+                else:
+                    v = r.get(key)
+                    text = ("—" if v is None else f"{v:.3f}" if key == "smallest_angle_deg" else grouped(int(v)))
+                it = QtWidgets.QTableWidgetItem(text)
+                it.setTextAlignment(QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter)
+                if method == "RGB":
+                    it.setForeground(QtGui.QBrush(QtGui.QColor("#666")))
+                t.setItem(i, j, it)
+        if rows:
+            t.scrollToBottom()
+        # the plots: fourtle solid, scikit-fem dashed
+        for pi in (self.count_pi, self.angle_pi):
+            pi.clear()
+        if self.state is None:
+            return
+        ours = self.state.rows
+        alt = self.state.alt.rows if self.state.alt is not None and self.alt_box.isChecked() else None
+        steps = np.arange(len(ours), dtype=np.float64)
+        legend = []
+        for key, name in (("elements", "elements"), ("distinct_shapes", "shapes"), ("from_marked", "from marked"),
+                          ("from_propagation", "from propag.")):
+            c = _STEP_COLOURS[key]
+            y = np.array([r[key] for r in ours], dtype=np.float64)
+            self.count_pi.plot(steps, y, pen=pg.mkPen(c, width=2), symbol="o", symbolSize=5, symbolBrush=c,
+                               symbolPen=None)
+            legend.append(f"<span style='color:{c}'>━</span> {name}")
+            if alt is not None and key in ("elements", "distinct_shapes"):
+                ya = np.array([r[key] for r in alt], dtype=np.float64)
+                self.count_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
+                                   pen=pg.mkPen(c, width=2, style=QtCore.Qt.PenStyle.DashLine))
+        self.count_pi.setTitle(" ".join(legend[:2]) + "<br>" + " ".join(legend[2:]), size="7pt", color="k")
+        y = np.array([r["smallest_angle_deg"] for r in ours], dtype=np.float64)
+        self.angle_pi.plot(steps, y, pen=pg.mkPen("k", width=2), symbol="o", symbolSize=5, symbolBrush="k",
+                           symbolPen=None)
+        half = ours[0]["smallest_angle_deg"] / 2
+        self.angle_pi.addItem(pg.InfiniteLine(half, angle=0, pen=pg.mkPen("#999", style=QtCore.Qt.PenStyle.DotLine)))
+        title = "<span style='color:#000'>━</span> fourtle <span style='color:#999'>┈</span> half of step 0"
+        if alt is not None:
+            ya = np.array([r["smallest_angle_deg"] for r in alt], dtype=np.float64)
+            self.angle_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
+                               pen=pg.mkPen("#D55E00", width=2, style=QtCore.Qt.PenStyle.DashLine))
+            title += " <span style='color:#D55E00'>╌</span> RGB"
+        self.angle_pi.setTitle(title, size="7pt", color="k")
+        n = max(len(ours), len(alt) if alt else 0)
+        for pi in (self.count_pi, self.angle_pi):
+            pi.setXRange(0, max(n - 1, 1), padding=0.06)
+        lo = min([half] + list(y) + ([r["smallest_angle_deg"] for r in alt] if alt else []))
+        hi = max(list(y) + ([r["smallest_angle_deg"] for r in alt] if alt else []))
+        self.angle_pi.setYRange(lo, hi, padding=0.1)
+
+    def _draw_alternative(self) -> None:
+        alt = self.state.alt if self.state is not None else None
+        show = alt is not None and self.alt_box.isChecked()
+        self.alt_plot.setVisible(show)
+        self.pi.setTitle("fourtle: 4T-LE + longest-edge propagation" if show else None, size="8pt", color="k")
+        if not show:
+            return
+        m = alt.meshes[-1]
+        p, t = np.asarray(m.p.T), np.asarray(m.t.T)
+        lo, hi = self._common_angle_range()
+        span = hi - lo if hi > lo else 1.0
+        bins = np.clip(((alt.angles - lo) / span * N_BINS).astype(np.int64), 0, N_BINS - 1)
+        self.alt_faces.set_faces(p, t, bins, _bin_colours(), (p, t) if len(t) <= OUTLINE_MAX else None)
+        self.alt_colorbar.setLevels((lo, hi if hi > lo else lo + 1e-9))
+        self.alt_pi.setTitle(f"scikit-fem RGB: {grouped(len(t))} elements, smallest angle {alt.angles.min():.3f}°",
+                             size="8pt", color="k")
+        if self.mode == "alpha_now_deg":
+            self._recolour()
+
+    def _alt_toggled(self, on: bool) -> None:
+        if self.state is None:
+            return
+        if on and self.state.alt is None:
+            if self._job is not None:
+                self.message.emit("The workspace is busy; scikit-fem's refinement follows when it is done: toggle again.")
+                self.alt_box.blockSignals(True)
+                self.alt_box.setChecked(False)
+                self.alt_box.blockSignals(False)
+                return
+            state = self.state
+
+            def work(progress, cancel):
+                progress(0.1)
+                return state, run_alternative(state, cancel=cancel)
+
+            self._start("alt", "scikit-fem RGB refinement…", work)
+            return
+        self._draw_alternative()
+        self._draw_steps()
+        if self.mode == "alpha_now_deg":
+            self._recolour()
+
+    def refine_marked(self) -> bool:
+        """One local refinement step of the marked elements, in the worker; the step is pushed on
+        the window's undo stack when it is done.  False, with a message, when there is nothing to do."""
+        if self.state is None:
+            self.message.emit("Open a mesh first: there is nothing to refine.")
+            return False
+        if self._job is not None:
+            self.message.emit("The workspace is busy: refine when it is done (or Cancel).")
+            return False
+        if not self.marked.any():
+            self.message.emit("No element is marked: mark by a click, a box, the brush or a criterion first.")
+            return False
+        before, mask, recipe = self.state, self.marked.copy(), list(self.recipe)
+        alt = self.alt_box.isChecked() and skfem_available()
+        levels = SERIES_LEVELS
+
+        def work(progress, cancel):
+            progress(0.05)
+            local, info = rivara.refine_step(before.local, mask)
+            progress(0.3)
+            mesh = from_local(local, path=before.base.path)
+            report = analyze_mesh(mesh, 0)
+            if cancel():
+                return None
+            progress(0.6)
+            series = report.level_series(list(levels))
+            after = MeshState(before.session, before.base, local, mesh, report, series,
+                              np.asarray(before.initial)[local.parent], before.rows + [rivara.stats(local, info).as_dict()],
+                              before.recipes + [recipe], before.locals_ + [before.local], before.fields)
+            progress(0.8)
+            if alt:
+                after.alt = run_alternative(after, before.alt, cancel=cancel)
+            progress(1.0)
+            return before, after
+
+        self._start("refine", f"Refining {grouped(int(mask.sum()))} marked elements…", work)
+        return True
+
+    # ---------------------------------------------------------------- marking
+    def _mark(self, mask: np.ndarray, entry, what: str) -> bool:
+        """Add ``mask`` to the marked set (``entry`` is its step in the recipe)."""
+        if not mask.any():
+            self.message.emit(f"The marking ({what}) names no element: nothing marked.")
+            return False
+        self.marked = self.marked | mask
+        self.recipe.append(entry)
+        self._draw_marks()
+        return True
+
+    def mark_elements(self, ids, what: str = "by hand") -> bool:
+        ids = np.asarray(sorted(set(int(i) for i in ids)), dtype=np.int64)
+        mask = np.zeros(self.mesh.n_elements, bool)
+        mask[ids] = True
+        return self._mark(mask, ("hand_add", ids), what)
+
+    def toggle_mark(self, e: int) -> None:
+        self.marked[int(e)] = not self.marked[int(e)]
+        self.recipe.append(("hand_toggle", np.array([int(e)], dtype=np.int64)))
+        self._draw_marks()
+
+    def clear_marks(self) -> None:
+        if self.mesh is None:
+            return
+        self.marked = np.zeros(self.mesh.n_elements, bool)
+        self.recipe = []
+        self._draw_marks()
+
+    def _draw_marks(self) -> None:
+        n = int(self.marked.sum()) if self.mesh is not None else 0
+        if n and self.drawn_level == 0:
+            self.faces.set_marked(self.mesh.points, self.mesh.triangles[self.marked])
+        elif n and self.refined is not None:  # the level-m faces of the marked elements
+            sel = self.marked[np.asarray(self.refined.element)]
+            self.faces.set_marked(np.asarray(self.refined.points), np.asarray(self.refined.triangles)[sel])
+        else:
+            self.faces.set_marked(None, None)
+        total = self.mesh.n_elements if self.mesh is not None else 0
+        self.mark_label.setText(f"<b>{grouped(n)}</b> of {grouped(total)} marked" if total else "0 marked")
+
+    def criterion_spec(self) -> dict:
+        """The criterion of the form as numbers (FourtleError with a sentence when one is not)."""
+        from ...core.errors import FourtleError
+
+        kind = self.criterion_box.currentData()
+        edits = self.criterion_fields[kind]
+        if kind in CRITERION_FIELDS:
+            nums = []
+            for (label, _), e in zip(CRITERION_FIELDS[kind], edits):
+                try:
+                    v = float(e.text().replace(",", ".").strip())
+                except ValueError:
+                    raise FourtleError(f"{label} = {e.text()!r} is not a number.") from None
+                nums.append(v)
+            if kind == "angle":
+                return {"kind": kind, "deg": nums[0]}
+            return {"kind": kind, "numbers": nums}
+        how, value = edits
+        try:
+            v = float(value.text().replace(",", ".").strip())
+        except ValueError:
+            raise FourtleError(f"The {how.currentData()} {value.text()!r} is not a number.") from None
+        if kind == "field":
+            source = self.field_box.currentText().strip()
+            if not source:
+                fields = self.state.fields if self.state is not None else []
+                raise FourtleError("Name a cell-data field of the mesh file" + (
+                    f" ({', '.join(fields)})." if fields else ": this file has none (choose a .npy/.csv file)."))
+        else:
+            source = self.indicator_path
+            if not source:
+                raise FourtleError("Choose a .npy or .csv indicator file first.")
+        values = read_indicator(source, self.state.base)
+        return {"kind": kind, "source": os.path.basename(source), how.currentData(): v, "values": values}
+
+    def mark_by_criterion(self) -> bool:
+        """Add the elements the form's criterion names (of the mesh shown) to the marked set."""
+        from ...core.errors import FourtleError
+
+        if self.state is None:
+            self.message.emit("Open a mesh first: there is nothing to mark.")
+            return False
+        try:
+            spec = self.criterion_spec()
+            st = self.state
+            mask = criterion_mask(spec, self.mesh.points, self.mesh.triangles,
+                                  lambda: rivara.smallest_angles_deg(st.local), st.initial)
+        except FourtleError as e:
+            self.message.emit(str(e))
+            return False
+        return self._mark(mask, ("criterion", spec), describe(spec))
+
+    def _choose_indicator(self) -> None:
+        path = ask_indicator_path(self)
+        if path:
+            self.indicator_path = path
+            self.file_label.setText(os.path.basename(path))
+            self.file_label.setToolTip(path)
 
     # ---------------------------------------------------------------- picking
     def element_at(self, x: float, y: float) -> int | None:
@@ -712,6 +1414,16 @@ class MeshWorkspace(QtWidgets.QWidget):
         hits = np.flatnonzero(inside)
         return int(hits[0]) if hits.size else None
 
+    @property
+    def tool(self) -> str:
+        for key, b in self.tool_buttons.items():
+            if b.isChecked():
+                return key
+        return "select"
+
+    def set_tool(self, key: str) -> None:
+        self.tool_buttons[key].setChecked(True)
+
     def _clicked(self, ev) -> None:
         if self.mesh is None or ev.button() != QtCore.Qt.MouseButton.LeftButton:
             return
@@ -719,9 +1431,56 @@ class MeshWorkspace(QtWidgets.QWidget):
             return
         pt = self.vb.mapSceneToView(ev.scenePos())
         e = self.element_at(pt.x(), pt.y())
-        if e is not None:
-            ev.accept()
+        if e is None:
+            return
+        ev.accept()
+        ctrl = bool(ev.modifiers() & QtCore.Qt.KeyboardModifier.ControlModifier)
+        if self.tool == "select" and not ctrl:
             self.select_element(e)
+        else:
+            self.toggle_mark(e)
+
+    def _drag(self, ev) -> bool:
+        """A drag on the mesh: a box (the Box tool, or Shift) or the brush marks; else the view pans."""
+        if self.mesh is None or ev.button() != QtCore.Qt.MouseButton.LeftButton:
+            return False
+        if ev.isStart():
+            shift = bool(ev.modifiers() & QtCore.Qt.KeyboardModifier.ShiftModifier)
+            kind = "brush" if self.tool == "brush" else "box" if (self.tool == "box" or shift) else None
+            if kind is None:
+                return False
+            self._drag_kind = kind
+            self._brushed = set()
+        kind = self._drag_kind
+        if kind is None:
+            return False
+        a, b = ev.buttonDownPos(), ev.pos()
+        if kind == "box":
+            rect = QtCore.QRectF(a, b).normalized()
+            self.band.setRect(rect)
+            self.band.setVisible(not ev.isFinish())
+            if ev.isFinish():
+                self._drag_kind = None
+                mask = marking.in_box(self.mesh.points, self.mesh.triangles, a.x(), a.y(), b.x(), b.y())
+                self._mark(mask, ("hand_add", np.flatnonzero(mask)), "the box")
+            return True
+        px = self.vb.viewPixelSize()
+        r = BRUSH_PX * float(max(px[0], px[1]))
+        pts = [a, b] if ev.isStart() else [b]
+        for q in pts:
+            hit = marking.near_point(self.mesh.points, self.mesh.triangles, q.x(), q.y(), r)
+            self._brushed.update(np.flatnonzero(hit).tolist())
+        if self._brushed:
+            live = self.marked.copy()
+            live[list(self._brushed)] = True
+            self.faces.set_marked(self.mesh.points, self.mesh.triangles[live]) if self.drawn_level == 0 else None
+        if ev.isFinish():
+            self._drag_kind = None
+            if self._brushed:
+                self.mark_elements(self._brushed, "the brush")
+            else:
+                self.message.emit("The brush passed over no element: nothing marked.")
+        return True
 
     def select_element(self, e: int) -> None:
         """Element ``e`` (index into the mesh's arrays) becomes the document's triangle."""
@@ -741,3 +1500,15 @@ class MeshWorkspace(QtWidgets.QWidget):
         if self._job is not None:
             self._job.detach()
             self._job = None
+
+
+def _bin_colours() -> list:
+    lut = _CMAP.getLookupTable(0.0, 1.0, nPts=N_BINS)
+    return [QtGui.QColor(int(r), int(g), int(b)) for r, g, b in lut[:, :3]]
+
+
+def ask_indicator_path(parent) -> str | None:
+    """An open-file dialog for an indicator array; ``None`` when cancelled.  Replaced in tests."""
+    path, _ = QtWidgets.QFileDialog.getOpenFileName(parent, "Indicator per element", os.path.expanduser("~"),
+                                                    "Indicator arrays (*.npy *.csv *.txt);;All files (*)")
+    return path or None
