@@ -112,7 +112,8 @@ class EvolutionView(QtWidgets.QWidget):
             # a drag through shapes of changing K: other classes, as many, mostly the same colours
             if not (self.doc.dragging and restyle_points(self.points, z[:, 0], z[:, 1], brushes, idx)):
                 self.points.setData(x=z[:, 0], y=z[:, 1], brush=brushes, data=idx)
-        self._labels.set_labels(self._label_list(a))
+        if not len(idx):
+            self._labels.set_labels([])  # (the labels are set with the selection, below)
         self._frame()
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
         txt = f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], joined in orbit order; ends in {cyc}"

@@ -21,11 +21,15 @@ DRAG_TRIANGLES = 50
 DRAG_TICKS = 400
 
 
-def _triangles_path(tris) -> QtGui.QPainterPath:
-    path = QtGui.QPainterPath()
-    for t in tris:
-        path.addPolygon(QtGui.QPolygonF([QtCore.QPointF(x, y) for x, y in t.vertices + t.vertices[:1]]))
-    return path
+def _triangles_path(verts: np.ndarray) -> QtGui.QPainterPath:
+    """One path of closed triangles ``verts`` (n, 3, 2): each a subpath of its 3 vertices and the first again."""
+    if not len(verts):
+        return QtGui.QPainterPath()
+    closed = np.concatenate([verts, verts[:, :1]], axis=1).reshape(-1, 2)
+    connect = np.ones(len(closed), np.int32)
+    connect[3::4] = 0  # a triangle's closing point does not lead to the next one
+    # built from the arrays at once (a QPolygonF of QPointFs per triangle was a tenth of a drag's strip)
+    return pg.arrayToQPath(closed[:, 0], closed[:, 1], connect=connect)
 
 
 class StripView(QtWidgets.QWidget):
@@ -87,8 +91,9 @@ class StripView(QtWidgets.QWidget):
             fill = QtCore.Qt.BrushStyle.NoBrush if live else QtCore.Qt.BrushStyle.SolidPattern
             if item.brush().style() != fill:
                 item.setBrush(QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush) if live else _fill(colour))
-        self._obtuse_item.setPath(_triangles_path(t for t in tris if t.obtuse))
-        self._nonobtuse_item.setPath(_triangles_path(t for t in tris if not t.obtuse))
+        obtuse = np.array([t.obtuse for t in tris], bool)
+        self._obtuse_item.setPath(_triangles_path(self._verts[obtuse]))
+        self._nonobtuse_item.setPath(_triangles_path(self._verts[~obtuse]))
         for pool in self._pools:
             pool.begin()
         labels: list = []
