@@ -239,7 +239,13 @@ def _run_mesh(args: argparse.Namespace, out: str, w: int, h: int) -> int:
     with offscreen_window(preset("T1"), 6, (w, h), select=args.select) as (app, win):
         ws = open_in_workspace(app, win, args.mesh, level, mode)
         n = ws.mesh.n_elements
-        data = image_png_bytes(win.grab().toImage())
+        img = win.grab().toImage()
+        if (img.width(), img.height()) != (w, h):
+            # the shown dock can hold the window above the size asked: draw it scaled to that size
+            from ..gui.export import render_image
+
+            img = render_image(win, size=(w, h))
+        data = image_png_bytes(img)
     try:
         atomic_write_bytes(out, data)
     except OSError as e:

@@ -29,7 +29,7 @@ from .canvas import Axes, Figure, _font, _pen, nice_ticks, tick_text
 #: colour bins of a continuous quantity (as the workspace)
 N_BINS = 64
 #: the ending cases' colours (as the workspace), in the order of the sorted codes
-CATEGORY_COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#F0E442", "#999999"]
+CATEGORY_COLOURS = ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#f0e442", "#999999"]
 LEVEL0, LEVELM, LIMIT = "#c4c4c4", "#0072B2", "#D55E00"
 #: the workspace's colour modes: key -> (what colours an element, the colour bar's label)
 MODE_TEXT = {
@@ -417,4 +417,13 @@ def figure_bytes(fig: Figure, fmt: str, *, scale: float = 1.0, crop: bool = True
     else:
         raise ExportError(f"Cannot write a figure as '{fmt}'; use PNG, SVG or PDF.")
     buf.close()
-    return bytes(buf.data()), (w, h)
+    data = bytes(buf.data())
+    if fmt == "svg":  # QSvgGenerator gives the size in millimetres: give it in layout pixels, as the views' SVGs
+        import re
+
+        text = data.decode("utf-8")
+        head_end = text.index(">", text.index("<svg"))
+        head = re.sub(r'\swidth="[^"]*"', f' width="{w}"', text[:head_end], count=1)
+        head = re.sub(r'\sheight="[^"]*"', f' height="{h}"', head, count=1)
+        data = (head + text[head_end:]).encode("utf-8")
+    return data, (w, h)
