@@ -148,7 +148,7 @@ def check_view_options(args: argparse.Namespace) -> None:
 
     mesh_views = ("mesh", "window")
     if args.colour_by is not None and args.view in mesh_views and args.colour_by not in COLOUR_BY:
-        raise InvalidInputError(f"--colour-by {args.colour_by} for --view {args.view}: use "
+        raise InvalidInputError(f"--colour-by {args.colour_by} is an invalid choice for --view {args.view}: use "
                                 f"{' or '.join(COLOUR_BY)} (the Mesh workspace's modes need --mesh FILE).")
     if args.stretch is not None and args.view not in mesh_views:
         flag = "--stretch" if args.stretch else "--true-shape"
