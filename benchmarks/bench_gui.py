@@ -16,7 +16,8 @@ Rows ``K`` are T1 (K = 15), a needle with K ≈ 1 000 and one with K ≈ 20 000 
 ``mesh`` are T1 at levels 6, 9 and 12 (what the mesh view draws during the drag is in the table).
 Then loading the K ≈ 20 000 shape, an undo/redo of it at level 9, and the launch → first paint
 time of a fresh process.  The views degrade during the drag as they do for a user; their captions
-say how.  Prints a table and writes ``benchmarks/results/bench_gui.json``.
+say how.  The tables (bounds, counts, Table 2) wait for the pointer to rest (``items.REST_MS``)
+or the drag to end, which a bench drag never does: they are marked stale (listed per row).  Prints a table and writes ``benchmarks/results/bench_gui.json``.
 
     QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui.py [--moves 120] [--launches 3]
         [--profile NAME]   # cProfile the drag of one row (e.g. K20000) and print the top functions
@@ -200,6 +201,8 @@ def bench_drag(app, doc, win, name, moves, profile=None):
             app_views.append(views_painted)
             Ks.append(doc.analysis.K)
     captions = _captions(win)
+    stale = {name: bool(getattr(getattr(win, name), attr, False)) for name, attr in
+             (("bounds_panel", "table_stale"), ("counts_panel", "pending"), ("sequence_panel", "table_stale"))}
     log.remove()
     drawn = getattr(win.mesh_view, "drawn_level", None)
     doc.end_drag()
@@ -221,7 +224,7 @@ def bench_drag(app, doc, win, name, moves, profile=None):
         "all_median_ms": statistics.median(times), "all_p95_ms": percentile(times, 0.95),
         "max_ms": max(app_times), "after_drag_ms": settle, "target_p95_ms": target,
         "meets_target": p95 < target, "app_views_repainted_min": min(app_views),
-        "captions_during_drag": captions,
+        "captions_during_drag": captions, "stale_during_drag": stale,
     }
 
 
@@ -299,6 +302,8 @@ def main(argv=None) -> int:
         print(f"{r['name']:>7} {r['level']:>5} {K:>13} {r['app_median_ms']:>8.1f} {r['app_p95_ms']:>8.1f} "
               f"{r['cpu_median_ms']:>8.1f} {r['cpu_p95_ms']:>8.1f} {r['all_p95_ms']:>8.1f} {r['max_ms']:>7.1f} {'<' + format(r['target_p95_ms'], 'g'):>5} {ok:<6} "
               f"{r['after_drag_ms']:>7.0f} ms  level {r['mesh_drawn_level_during_drag']}: {mesh[:90]}")
+    print("marked stale at the end of the drag (they catch up when the pointer rests): " + "; ".join(
+        f"{r['name']}: {', '.join(k for k, v in r['stale_during_drag'].items() if v) or 'none'}" for r in rows))
     print("captions during the drag (the views that degrade say so):")
     for r in rows:
         if r["name"] == "K20000":
