@@ -115,11 +115,18 @@ class MeshActions(QtCore.QObject):
     def _make_room(self) -> None:
         """A mesh and its statistics need more room than the single triangle's mesh view."""
         w = self.window
-        w.resizeDocks([self.dock], [max(560, int(w.width() * 0.42))], QtCore.Qt.Orientation.Horizontal)
-        w.resizeDocks([self.dock], [int(w.height() * 0.62)], QtCore.Qt.Orientation.Vertical)
+        w.resizeDocks([self.dock], [max(560, int(w.width() * 0.45))], QtCore.Qt.Orientation.Horizontal)
+        below = [d for d in (w.docks.get("strip"), w.docks.get("evolution"), w.docks.get("counts"))
+                 if d is not None and d.isVisible() and not d.isFloating()]
+        if below:  # the row below gives up height: the workspace's mesh and plots need it more
+            w.resizeDocks(below, [int(w.height() * 0.30)] * len(below), QtCore.Qt.Orientation.Vertical)
+        else:
+            w.resizeDocks([self.dock], [int(w.height() * 0.68)], QtCore.Qt.Orientation.Vertical)
         split = self.workspace.split
         total = sum(split.sizes())
-        split.setSizes([total // 2, total - total // 2])
+        top = int(total * 0.6)  # the mesh a little more than its statistics (tabs below it)
+        split.setSizes([top, total - top])
+        self.workspace.fit()
 
     def _failed(self, text: str) -> None:
         show_error(self.window, "Open mesh", text)

@@ -53,7 +53,6 @@ MODES = (
     ("K", "K (dissimilar classes)", "K, the number of dissimilar classes of its orbit"),
     ("ending_case", "Ending case", "how its orbit ends (SPEC §4)"),
 )
-_MODE_KEYS = [m[0] for m in MODES]
 _BAR_LABELS = {"alpha_limit_deg": "limit (°)", "alpha_now_deg": "now (°)", "alpha_min_deg": "ever (°)",
                "improvement": "limit / now", "K": "K"}
 _CMAP = pg.colormap.get("viridis")
@@ -417,7 +416,7 @@ TOOLS = (
 )
 #: the brush's radius in pixels
 BRUSH_PX = 9
-_STEP_COLUMNS = (("step", "step"), ("method", ""), ("elements", "elements"), ("marked", "marked"),
+_STEP_COLUMNS = (("step", "step"), ("elements", "elements"), ("marked", "marked"),
                  ("from_marked", "from\nmarked"), ("from_propagation", "from\npropag."),
                  ("smallest_angle_deg", "smallest\nangle (°)"), ("distinct_shapes", "distinct\nshapes"))
 
@@ -523,7 +522,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         trow.addWidget(self.clear_button)
         self.mark_label = QtWidgets.QLabel("0 marked")
         self.mark_label.setObjectName("workspaceMarked")
-        self.mark_label.setMinimumWidth(70)
+        self.mark_label.setMinimumWidth(20)
+        self.mark_label.setSizePolicy(QtWidgets.QSizePolicy.Policy.Ignored, QtWidgets.QSizePolicy.Policy.Preferred)
         trow.addWidget(self.mark_label, 1)
         self.act_refine = QtGui.QAction("Refine marked", self)
         self.act_refine.setShortcut(QtGui.QKeySequence("R"))
@@ -547,7 +547,6 @@ class MeshWorkspace(QtWidgets.QWidget):
             self.alt_box.setToolTip("scikit-fem is not installed (pip install scikit-fem): its red-green-blue "
                                     "refinement cannot be shown beside")
         self.alt_box.toggled.connect(self._alt_toggled)
-        trow.addWidget(self.alt_box)
         lay.addLayout(trow)
 
         prow = QtWidgets.QHBoxLayout()
@@ -595,6 +594,9 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.band.setZValue(20)
         self.vb.addItem(self.band, ignoreBounds=True)
         self.plot.scene().sigMouseClicked.connect(self._clicked)
+        self._auto_fit = True
+        self.vb.sigResized.connect(lambda *_: self._resized())
+        self.vb.sigRangeChangedManually.connect(lambda *_: setattr(self, "_auto_fit", False))
         self.mesh_split.addWidget(self.plot)
 
         self.alt_plot, self.alt_pi, self.alt_vb = plain_plot(cache=False)
@@ -646,10 +648,13 @@ class MeshWorkspace(QtWidgets.QWidget):
         plots.addWidget(self.series_plot, 1)
         bl.addLayout(plots, 1)
         self.tabs.addTab(stats_tab, "Statistics")
-        self.tabs.addTab(self._build_steps(), "Local refinement")
+        steps_tab, plots_tab = self._build_steps()
+        self.tabs.addTab(steps_tab, "Steps")
+        self.tabs.addTab(plots_tab, "Step plots")
+        self.tabs.setCornerWidget(self.alt_box, QtCore.Qt.Corner.TopRightCorner)
         self.split.addWidget(self.tabs)
-        self.split.setStretchFactor(0, 1)
-        self.split.setStretchFactor(1, 1)
+        self.split.setStretchFactor(0, 3)
+        self.split.setStretchFactor(1, 2)
         lay.addWidget(self.split, 1)
         self._set_enabled(False)
 
@@ -667,7 +672,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         for key, text in CRITERIA:
             self.criterion_box.addItem(text, key)
         self.criterion_box.setSizeAdjustPolicy(QtWidgets.QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
-        self.criterion_box.setMinimumContentsLength(16)
+        self.criterion_box.setMinimumContentsLength(10)
         form.addWidget(self.criterion_box, 2)
         self.criterion_pages = QtWidgets.QStackedWidget()
         self.criterion_fields: dict[str, list[QtWidgets.QLineEdit]] = {}
@@ -681,7 +686,8 @@ class MeshWorkspace(QtWidgets.QWidget):
                 h.addWidget(QtWidgets.QLabel(label))
                 e = QtWidgets.QLineEdit(default)
                 e.setObjectName(f"criterion_{key}_{label.split()[0]}")
-                e.setMaximumWidth(60)
+                e.setMaximumWidth(64)
+                e.setMinimumWidth(34)
                 e.returnPressed.connect(self.mark_by_criterion)
                 h.addWidget(e, 1)
                 edits.append(e)
@@ -713,7 +719,8 @@ class MeshWorkspace(QtWidgets.QWidget):
                 h.addWidget(how)
                 e = QtWidgets.QLineEdit("0.2")
                 e.setObjectName(f"criterion_{key}_value")
-                e.setMaximumWidth(60)
+                e.setMaximumWidth(64)
+                e.setMinimumWidth(34)
                 e.returnPressed.connect(self.mark_by_criterion)
                 h.addWidget(e, 1)
                 edits = [how, e]
@@ -727,9 +734,6 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.mark_button.clicked.connect(self.mark_by_criterion)
         form.addWidget(self.mark_button)
         v.addLayout(form)
-
-        body = QtWidgets.QHBoxLayout()
-        body.setSpacing(2)
         self.step_table = QtWidgets.QTableWidget(0, len(_STEP_COLUMNS))
         self.step_table.setObjectName("workspaceSteps")
         self.step_table.setHorizontalHeaderLabels([h for _, h in _STEP_COLUMNS])
@@ -742,17 +746,21 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.step_table.setFont(f)
         self.step_table.horizontalHeader().setFont(f)
         self.step_table.setMinimumWidth(200)
-        body.addWidget(self.step_table, 5)
-        self.count_plot, self.count_pi, _ = plain_plot("step", "elements, shapes", cache=False)
+        v.addWidget(self.step_table, 1)
+        pw = QtWidgets.QWidget()
+        body = QtWidgets.QHBoxLayout(pw)
+        body.setContentsMargins(0, 2, 0, 0)
+        body.setSpacing(2)
+        self.count_plot, self.count_pi, _ = plain_plot("step", "count", cache=False)
+        self.count_pi.setLogMode(False, True)
         self.count_plot.setObjectName("workspaceStepCounts")
         self.count_plot.setMinimumSize(120, 100)
         self.angle_plot, self.angle_pi, _ = plain_plot("step", "smallest angle (°)", cache=False)
         self.angle_plot.setObjectName("workspaceStepAngles")
         self.angle_plot.setMinimumSize(120, 100)
-        body.addWidget(self.count_plot, 3)
-        body.addWidget(self.angle_plot, 3)
-        v.addLayout(body, 1)
-        return w
+        body.addWidget(self.count_plot, 1)
+        body.addWidget(self.angle_plot, 1)
+        return w, pw
 
     def _set_enabled(self, on: bool) -> None:
         for w in (self.colour_box, self.level_slider, self.level_box, self.clear_button, self.mark_button,
@@ -920,7 +928,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self._draw_series()
         self._draw_steps()
         self._draw_alternative()
-        if state.step and not fit:
+        if state.step and not fit and self.tabs.currentIndex() == 0:
             self.tabs.setCurrentIndex(1)
         self.stepChanged.emit(state.step)
 
@@ -1042,7 +1050,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.faces.set_faces(fpts, faces, fbins, colours, outlines)
         self._draw_key(mode, colours)
         if fit:
-            self._fit()
+            self.fit()
         self._caption()
 
     def _draw_key(self, mode: str, colours) -> None:
@@ -1060,6 +1068,16 @@ class MeshWorkspace(QtWidgets.QWidget):
             self.colorbar.axis.setLabel(_BAR_LABELS[mode])
             self.colorbar.setVisible(True)
             self.legend.setVisible(False)
+
+    def fit(self) -> None:
+        """Show the whole mesh (and follow the plot's size until the view is panned or zoomed)."""
+        if self.mesh is not None:
+            self._auto_fit = True
+            self._fit()
+
+    def _resized(self) -> None:
+        if self._auto_fit and self.mesh is not None:
+            self._fit()
 
     def _fit(self) -> None:
         pts = self.mesh.points
@@ -1165,8 +1183,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         t.setRowCount(len(rows))
         for i, (method, r) in enumerate(rows):
             for j, (key, _) in enumerate(_STEP_COLUMNS):
-                if key == "method":
-                    text = "fourtle" if method == "4T-LE" else "scikit-fem"
+                if key == "step":
+                    text = f"{r['step']}" if method == "4T-LE" else f"{r['step']} RGB"
                 else:
                     v = r.get(key)
                     text = ("—" if v is None else f"{v:.3f}" if key == "smallest_angle_deg" else grouped(int(v)))
@@ -1186,18 +1204,20 @@ class MeshWorkspace(QtWidgets.QWidget):
         alt = self.state.alt.rows if self.state.alt is not None and self.alt_box.isChecked() else None
         steps = np.arange(len(ours), dtype=np.float64)
         legend = []
-        for key, name in (("elements", "elements"), ("distinct_shapes", "shapes"), ("from_marked", "from marked"),
-                          ("from_propagation", "from propag.")):
+        for key, name in (("elements", "elements"), ("distinct_shapes", "shapes"), ("from_marked", "marked"),
+                          ("from_propagation", "propag.")):
             c = _STEP_COLOURS[key]
             y = np.array([r[key] for r in ours], dtype=np.float64)
-            self.count_pi.plot(steps, y, pen=pg.mkPen(c, width=2), symbol="o", symbolSize=5, symbolBrush=c,
-                               symbolPen=None)
+            pos = y > 0  # a log axis: steps that made none are left out
+            self.count_pi.plot(steps[pos], y[pos], pen=pg.mkPen(c, width=2), symbol="o", symbolSize=5,
+                               symbolBrush=c, symbolPen=None)
             legend.append(f"<span style='color:{c}'>━</span> {name}")
             if alt is not None and key in ("elements", "distinct_shapes"):
                 ya = np.array([r[key] for r in alt], dtype=np.float64)
                 self.count_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
                                    pen=pg.mkPen(c, width=2, style=QtCore.Qt.PenStyle.DashLine))
-        self.count_pi.setTitle(" ".join(legend[:2]) + "<br>" + " ".join(legend[2:]), size="7pt", color="k")
+        self.count_pi.setTitle(" ".join(legend) + (" · RGB dashed" if alt is not None else ""), size="8pt",
+                               color="k")
         y = np.array([r["smallest_angle_deg"] for r in ours], dtype=np.float64)
         self.angle_pi.plot(steps, y, pen=pg.mkPen("k", width=2), symbol="o", symbolSize=5, symbolBrush="k",
                            symbolPen=None)
@@ -1209,10 +1229,11 @@ class MeshWorkspace(QtWidgets.QWidget):
             self.angle_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
                                pen=pg.mkPen("#D55E00", width=2, style=QtCore.Qt.PenStyle.DashLine))
             title += " <span style='color:#D55E00'>╌</span> RGB"
-        self.angle_pi.setTitle(title, size="7pt", color="k")
+        self.angle_pi.setTitle(title, size="8pt", color="k")
         n = max(len(ours), len(alt) if alt else 0)
         for pi in (self.count_pi, self.angle_pi):
             pi.setXRange(0, max(n - 1, 1), padding=0.06)
+            pi.getAxis("bottom").setTickSpacing(max(1, (n - 1) // 8 + 1), 1)
         lo = min([half] + list(y) + ([r["smallest_angle_deg"] for r in alt] if alt else []))
         hi = max(list(y) + ([r["smallest_angle_deg"] for r in alt] if alt else []))
         self.angle_pi.setYRange(lo, hi, padding=0.1)
@@ -1220,6 +1241,10 @@ class MeshWorkspace(QtWidgets.QWidget):
     def _draw_alternative(self) -> None:
         alt = self.state.alt if self.state is not None else None
         show = alt is not None and self.alt_box.isChecked()
+        if show and not self.alt_plot.isVisible():
+            total = sum(self.mesh_split.sizes())
+            self.alt_plot.setVisible(True)
+            self.mesh_split.setSizes([total // 2, total - total // 2])
         self.alt_plot.setVisible(show)
         self.pi.setTitle("fourtle: 4T-LE + longest-edge propagation" if show else None, size="8pt", color="k")
         if not show:
@@ -1336,7 +1361,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         else:
             self.faces.set_marked(None, None)
         total = self.mesh.n_elements if self.mesh is not None else 0
-        self.mark_label.setText(f"<b>{grouped(n)}</b> of {grouped(total)} marked" if total else "0 marked")
+        self.mark_label.setText(f"<b>{grouped(n)}</b> marked" if total else "0 marked")
+        self.mark_label.setToolTip(f"{grouped(n)} of the {grouped(total)} elements marked for the next step")
 
     def criterion_spec(self) -> dict:
         """The criterion of the form as numbers (FourtleError with a sentence when one is not)."""
