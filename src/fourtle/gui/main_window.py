@@ -383,7 +383,10 @@ class MainWindow(QtWidgets.QMainWindow):
         if central is not None:
             docks.append(central.geometry())
         for bar in self.findChildren(QtWidgets.QTabBar, options=QtCore.Qt.FindChildOption.FindDirectChildrenOnly):
-            if bar.isVisible() and any(bar.geometry().intersects(r) for r in docks):
+            # a bar Qt keeps off the window (with the tabs behind others) floats over nothing;
+            # hiding it made Qt show it again at once, a relayout on every pass of the event loop
+            if bar.isVisible() and self.rect().intersects(bar.geometry()) \
+                    and any(bar.geometry().intersects(r) for r in docks):
                 bar.hide()
                 hidden.append(bar)
         return hidden
