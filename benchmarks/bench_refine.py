@@ -9,7 +9,7 @@ squared-edge triples of the mesh's coordinates) and the time of the refinement c
 ``--repeat`` runs of that step from the same mesh).  Prints a table, writes
 ``benchmarks/results/bench_refine.json``.
 
-    python benchmarks/bench_refine.py [--size 0.05] [--steps 15] [--repeat 3]
+    python benchmarks/bench_refine.py [--size 0.2] [--steps 15] [--repeat 3]
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ def timed(fn, repeat):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--size", type=float, default=0.05)
+    ap.add_argument("--size", type=float, default=0.2)
     ap.add_argument("--steps", type=int, default=15)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
@@ -111,6 +111,8 @@ def main(argv=None) -> int:
         ours, theirs = ours_next, theirs_next
         row(k + 1, r, "fourtle 4T-LE", ours.points(), ours.triangles, m_ours.sum(), t_ours)
         row(k + 1, r, "scikit-fem RGB", theirs.p.T, theirs.t.T, m_theirs.sum(), t_theirs)
+        print(f"  step {k + 1}: {rows[-2]['elements']} / {rows[-1]['elements']} elements, "
+              f"{t_ours * 1000:.1f} / {t_theirs * 1000:.1f} ms", file=sys.stderr, flush=True)
 
     print(f"L-shape, gmsh Delaunay size {args.size} ({mesh.n_elements} elements), disc 0.3·0.7^k at the "
           f"re-entrant corner, {args.steps} steps; time = median of {args.repeat} runs of the step")

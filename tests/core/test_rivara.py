@@ -226,3 +226,26 @@ def test_a_refined_mesh_reports_exactly(hole_mesh):
     rep = analyze_mesh(tm, 0)
     assert rep.n_elements == m.n_elements
     assert rep.smallest_angle_deg["level_0"] == pytest.approx(R.stats(m).smallest_angle_deg, abs=1e-9)
+
+
+def test_the_float_filter_decides_longest_edges_as_the_integers_do(hole_mesh):
+    """Longest edges from the float filter (with exact fallback) equal the exact ones: on refined
+    gmsh and Triangle meshes, and on near-isosceles elements whose floats tie."""
+    for mesh in (hole_mesh, delaunay_mesh(200, 3)):
+        m = R.from_trimesh(mesh)
+        rng = np.random.default_rng(0)
+        for _ in range(4):
+            m, _ = R.refine_step(m, rng.random(m.n_elements) < 0.2)
+            assert np.array_equal(m.longest, R._longest(m.X, m.Y, m.triangles))
+    big = 1 << 60
+    # tall thin elements: |CA| and |CB| differ by 2^61 in 2^124, far below the floats' resolution
+    X = np.array([0, big, big // 2 + 1, big // 2 - 1], dtype=object)
+    Y = np.array([0, 0, 4 * big, 4 * big], dtype=object)
+    tri = np.array([[0, 1, 2], [0, 1, 3], [2, 0, 1]])
+    P = R._floats(X, Y, 0)
+    k, unsure = R._longest_float(P, tri)
+    assert unsure.all()
+    exact = R._longest(X, Y, tri).tolist()
+    # apex right of the middle: CA (opposite B, index 1) is longest; left of it: CB (index 0)
+    assert exact == [1, 0, 2]
+    assert R._longest(X, Y, tri, P).tolist() == exact

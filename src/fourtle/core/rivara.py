@@ -56,6 +56,8 @@ class LocalMesh:
     origin: np.ndarray
     parent: np.ndarray
     step: int = 0
+    #: float coordinates ``(P, 2)``, each the exact value rounded (for drawing and the float filter)
+    P: np.ndarray | None = None
 
     @property
     def n_elements(self) -> int:
@@ -66,10 +68,10 @@ class LocalMesh:
         return int(self.X.shape[0])
 
     def points(self) -> np.ndarray:
-        """Float coordinates ``(P, 2)`` (each the exact value rounded once)."""
-        x = np.ldexp(self.X.astype(np.float64), self.exp)
-        y = np.ldexp(self.Y.astype(np.float64), self.exp)
-        return np.column_stack([x, y])
+        """Float coordinates ``(P, 2)`` (each the exact value rounded)."""
+        if self.P is not None:
+            return self.P
+        return _floats(self.X, self.Y, self.exp)
 
 
 @dataclass
@@ -98,6 +100,52 @@ class StepStats:
         return d
 
 
+def _to_float(V: np.ndarray, exp: int) -> np.ndarray:
+    """``V·2^exp`` as floats, also for integers beyond the float range (then shifted first)."""
+    if V.dtype != object:
+        return np.ldexp(V.astype(np.float64), exp)
+    if V.size == 0:
+        return np.zeros(0)
+    top = max(abs(int(V.max())), abs(int(V.min())))
+    if top.bit_length() < 1000:
+        return np.ldexp(V.astype(np.float64), exp)
+    out = np.empty(V.size)
+    for i, n in enumerate(V.tolist()):
+        k = max(0, abs(n).bit_length() - 64)
+        out[i] = math.ldexp(float(n >> k), exp + k)
+    return out
+
+
+def _floats(X, Y, exp) -> np.ndarray:
+    return np.column_stack([_to_float(X, exp), _to_float(Y, exp)])
+
+
+_EPS = 2.0**-52
+
+
+def _longest_float(P: np.ndarray, tri: np.ndarray):
+    """Longest edge from float coordinates where an error bound proves it, and the rows it does not.
+
+    Each float coordinate is the exact one rounded (relative error ≤ 2⁻⁵³); a difference of two of
+    them is off by at most ``2ε·M`` (``M`` the largest coordinate magnitude of the element), a
+    squared length by ``≈ 4ε·M·(|dx| + |dy|) + 3ε·L``; doubled for safety.  A row is decided when
+    its largest float length exceeds each other by more than both bounds; ties (isosceles) and
+    anything near a tie, an overflow or an underflow go to the exact integers."""
+    p = P[tri]  # (T, 3, 2)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        d = np.stack([p[:, 2] - p[:, 1], p[:, 0] - p[:, 2], p[:, 1] - p[:, 0]], axis=1)  # opposite 0, 1, 2
+        L = (d * d).sum(axis=2)
+        M = np.abs(p).max(axis=(1, 2))
+        err = 8 * _EPS * M[:, None] * np.abs(d).sum(axis=2) + 6 * _EPS * L + 1e-300
+        k = np.argmax(L, axis=1)
+        rows = np.arange(tri.shape[0])
+        top, etop = L[rows, k], err[rows, k]
+        gap = top[:, None] - L - etop[:, None] - err
+        gap[rows, k] = np.inf
+        sure = (gap > 0).all(axis=1) & np.isfinite(L).all(axis=1) & (top > 1e-290) & (M < 1e150)
+    return k.astype(np.int8), ~sure
+
+
 def _squared_edges(X, Y, tri):
     """``(T, 3)`` squared length of the edge opposite each vertex (exact)."""
     i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
@@ -109,10 +157,18 @@ def _squared_edges(X, Y, tri):
     return np.column_stack([sq(i1, i2), sq(i2, i0), sq(i0, i1)])
 
 
-def _longest(X, Y, tri) -> np.ndarray:
-    """Local index of the longest edge of each element; ties to the lowest index (exact)."""
+def _longest(X, Y, tri, P: np.ndarray | None = None) -> np.ndarray:
+    """Local index of the longest edge of each element; ties to the lowest index (exact).
+
+    With float coordinates ``P``, rows the float filter proves are decided in floats, the others
+    from the exact integers."""
     if tri.shape[0] == 0:
         return np.empty(0, np.int8)
+    if P is not None:
+        k, unsure = _longest_float(P, tri)
+        if unsure.any():
+            k[unsure] = _longest(X, Y, tri[unsure])
+        return k
     e = _squared_edges(X, Y, tri)
     k = np.zeros(tri.shape[0], np.int8)
     best = e[:, 0]
@@ -153,7 +209,9 @@ def from_trimesh(mesh) -> LocalMesh:
     Y = _coords(np.array(ints[1::2], dtype=object))
     tri = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
     T = tri.shape[0]
-    return LocalMesh(X, Y, exp, tri, _longest(X, Y, tri), np.zeros(T, np.int8), np.arange(T, dtype=np.int64))
+    P = _floats(X, Y, exp)
+    return LocalMesh(X, Y, exp, tri, _longest(X, Y, tri), np.zeros(T, np.int8), np.arange(T, dtype=np.int64),
+                     P=P)
 
 
 def _edges(tri: np.ndarray):
@@ -250,11 +308,12 @@ def refine_step(mesh: LocalMesh, marked) -> tuple[LocalMesh, dict]:
         mx, my = sx, sy
     else:
         mx, my = sx // 2, sy // 2
-    P = X.shape[0]
+    n0 = X.shape[0]
     X = _coords(np.concatenate([X, mx]))
     Y = _coords(np.concatenate([Y, my]))
+    Pf = np.concatenate([mesh.points(), _floats(mx, my, exp)])  # old points keep their values
     mid = np.full(ends.shape[0], -1, np.int64)
-    mid[ce] = P + np.arange(ce.size)
+    mid[ce] = n0 + np.arange(ce.size)
 
     # per element: rotate so that vertex 0 is opposite the longest edge
     L = mesh.longest.astype(np.int64)
@@ -293,8 +352,8 @@ def refine_step(mesh: LocalMesh, marked) -> tuple[LocalMesh, dict]:
     origin[:n_keep] = KEPT
     longest = np.empty(new_tri.shape[0], np.int8)
     longest[:n_keep] = mesh.longest[keep]
-    longest[n_keep:] = _longest(X, Y, new_tri[n_keep:])
-    out = LocalMesh(X, Y, exp, new_tri, longest, origin, parent, mesh.step + 1)
+    longest[n_keep:] = _longest(X, Y, new_tri[n_keep:], Pf)
+    out = LocalMesh(X, Y, exp, new_tri, longest, origin, parent, mesh.step + 1, P=Pf)
     info = {"marked": int(mask.sum()), "bisected_edges": int(ce.size), "kept": n_keep,
             "cut_by_propagation": int(split.sum() - mask.sum()),
             "from_marked": int((origin == MARKED).sum()), "from_propagation": int((origin == PROPAGATED).sum())}
