@@ -221,10 +221,15 @@ def test_a_drag_moves_the_mesh_paths_by_the_affine_map_and_draws_the_same_pictur
     assert doc.dragging and mv.mode == "vector"
     assert mv.item._transform is not None  # paths on the grid coordinates, moved by a transform
     live = _pixels(mv.plot)
+    live_range = mv.vb.viewRange()
     mouse(vp, QtCore.QEvent.Type.MouseButtonRelease, start + QtCore.QPoint(12, 0), QtCore.Qt.MouseButton.NoButton)
     qtbot.wait(1)
     assert not doc.dragging and mv.item._transform is None  # the exact paths again
     assert sum(p.elementCount() for _, p in mv.item._paths) == 4 * 4**doc.level
+    # the drag framed the picture with room to move (items.frame), its end fits it exactly:
+    # the exact paths compared in the drag's range
+    mv.vb.setRange(xRange=live_range[0], yRange=live_range[1], padding=0)
+    qtbot.wait(1)
     exact_px = _pixels(mv.plot)
     assert live.shape == exact_px.shape
     differ = (np.abs(live - exact_px).max(-1) > 24).mean()

@@ -265,9 +265,13 @@ class Caption(QtWidgets.QWidget):
     _held = False
     _all: "weakref.WeakSet[Caption]" = weakref.WeakSet()
 
-    def __init__(self, lines: int = 1, parent: QtWidgets.QWidget | None = None, max_lines: int = 6):
+    def __init__(self, lines: int = 1, parent: QtWidgets.QWidget | None = None, max_lines: int = 6,
+                 drag_spare: int = 0):
         super().__init__(parent)
         self._text = ""
+        # lines taken beyond the text's when a drag starts: a caption whose text changes length
+        # during the drag (numbers, "While dragging: …") then still shows all of it
+        self._spare = max(0, int(drag_spare))
         self._min_lines = max(1, int(lines))
         self._max_lines = max(self._min_lines, int(max_lines))
         self._doc = QtGui.QTextDocument(self)
@@ -283,6 +287,13 @@ class Caption(QtWidgets.QWidget):
     @classmethod
     def hold(cls, on: bool) -> None:
         """Keep every caption's height while ``on`` (a drag); reflow them all when it ends."""
+        if on and not cls._held:
+            for c in list(cls._all):
+                try:
+                    if c._spare:
+                        c._refit(c._spare)
+                except RuntimeError:  # deleted on the C++ side
+                    cls._all.discard(c)
         cls._held = bool(on)
         if not on:
             for c in list(cls._all):
@@ -320,10 +331,11 @@ class Caption(QtWidgets.QWidget):
         """True while the text needs more height than shown (during a drag, for a moment)."""
         return self.needed_height() > self.height()
 
-    def _refit(self) -> None:
+    def _refit(self, spare: int = 0) -> None:
         if Caption._held or self.width() <= 0:
             return
-        need = min(max(self._lines_height(self._min_lines), self.needed_height()),
+        need = min(max(self._lines_height(self._min_lines),
+                       self.needed_height() + spare * self.fontMetrics().lineSpacing()),
                    self._lines_height(self._max_lines))
         if need != self._height:
             self._height = need

@@ -68,7 +68,7 @@ class EvolutionView(QtWidgets.QWidget):
         self._idx = np.zeros(0, np.intp)
         self._brushes = ClassBrushes()
         self._degraded = False
-        self.caption = Caption(2)
+        self.caption = Caption(2, drag_spare=1)
         self.caption.setObjectName("evolutionCaption")
         self.zoom = QtWidgets.QCheckBox("zoom to the orbit")
         self.zoom.setObjectName("evolutionZoom")
@@ -84,11 +84,20 @@ class EvolutionView(QtWidgets.QWidget):
         lay.addWidget(self.plot, 1)
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(self._on_selection)
-        # a drag that drew a sample ends with the whole orbit; one that drew it all, refitted
-        # exactly (a drag frames with room to move: items.frame)
-        document.dragStateChanged.connect(
-            lambda d: None if d else self._on_changed(self.doc.analysis) if self._degraded else self._frame())
+        document.dragStateChanged.connect(self._drag_state)
         self._on_changed(document.analysis)
+
+    def _drag_state(self, dragging: bool) -> None:
+        a = self.doc.analysis
+        if dragging:
+            if a.K > DRAG_POINTS:
+                # the sample from the start, and the caption's lines for what it says about it
+                # taken now, before the captions are held for the drag (items.Caption.hold)
+                self._on_changed(a)
+        elif self._degraded:  # a drag that drew a sample ends with the whole orbit
+            self._on_changed(a)
+        else:  # one that drew it all, fitted exactly (a drag frames with room to move: items.frame)
+            self._frame()
 
     def _tip(self, x, y, data):
         c = self.doc.analysis.classes[int(data)]
@@ -119,7 +128,7 @@ class EvolutionView(QtWidgets.QWidget):
         txt = f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], joined in orbit order; ends in {cyc}"
         if live:
             txt += (f"<br><b>While dragging: {len(idx)} of the K = {a.K} apexes drawn</b> "
-                    "(t₀, the first classes, the cycle and a sample; all when the drag ends)")
+                    "(the first, the cycle and a sample; all after the drag)")
         set_text(self.caption, txt)
         self._on_selection(self.doc.selected)
 

@@ -142,7 +142,7 @@ class ShapeEditor(QtWidgets.QWidget):
         self.orbit_button.setText("Orbit")
         self.orbit_button.setToolTip("Zoom to the whole orbit t₀ … t_K−1 (Shift+F)")
         self.orbit_button.clicked.connect(self.fit_orbit)
-        self.caption = Caption(2, max_lines=5)
+        self.caption = Caption(2, max_lines=5, drag_spare=1)
         self.caption.setObjectName("shapeEditorCaption")
         self.caption.setToolTip("Im z is on a log scale; red: the right angle (obtuse shapes inside); "
                                 "grey: the orbit t₀ → t₁ → …")
@@ -177,6 +177,10 @@ class ShapeEditor(QtWidgets.QWidget):
 
     def _drag_state(self, dragging: bool) -> None:
         if dragging:
+            if self.doc.analysis.K > DRAG_POINTS:
+                # the sample from the start, and the caption's lines for what it says about it
+                # taken now, before the captions are held for the drag (items.Caption.hold)
+                self._on_changed(self.doc.analysis)
             return
         if self._degraded:  # a sample was drawn: the whole orbit now (and a fit if it is out of sight)
             self._on_changed(self.doc.analysis)

@@ -69,8 +69,10 @@ class StripView(QtWidgets.QWidget):
         self.plot.scene().sigMouseClicked.connect(self._clicked)
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(self._on_selection)
-        # the end of a drag changes no state (nothing is emitted) but the pens' width
-        document.dragStateChanged.connect(lambda d: None if d else self._on_changed(self.doc.analysis))
+        # the start and the end of a drag change no state (nothing is emitted) but what is drawn:
+        # at the start the caption takes the lines its "while dragging" text needs, before the
+        # captions are held for the drag (items.Caption.hold); at the end the pens' width
+        document.dragStateChanged.connect(lambda d: self._on_changed(self.doc.analysis))
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
