@@ -130,8 +130,13 @@ def test_report_json_has_the_issue_schema(gmsh_mesh):
 
 
 def test_a_50000_element_mesh(tmp_path):
-    """Measured, not asserted (the issue's benchmarks are benchmarks/bench_mesh.py's job)."""
+    """A gmsh mesh of more than 50 000 elements: per-element K, cycle and smallest angles equal the
+    single-triangle core (on every 20th element, ~2 500 of them), and the level-1 prediction equals
+    the actually refined mesh (refine_trimesh, 4 faces an element).  Times are printed, not asserted
+    (speed targets are benchmarks/bench_mesh.py's job)."""
     pytest.importorskip("gmsh")
+    from fourtle.core.mesh_refine import refine_trimesh
+
     t0 = time.perf_counter()
     path = gmsh_square_with_hole(tmp_path / "big.msh", 0.0064)
     t1 = time.perf_counter()
@@ -142,8 +147,28 @@ def test_a_50000_element_mesh(tmp_path):
     assert mesh.n_elements >= 50_000
     assert sum(r.histogram["level_m"]) == mesh.n_elements * 4**1000
     assert math.isfinite(r.smallest_angle_deg["limit"])
+    K = r.per_element("K")
+    now = r.per_element("alpha_now_deg")
+    ever = r.per_element("alpha_min_deg")
+    for e in range(0, mesh.n_elements, 20):
+        a = fourtle.analyze(Triangle.from_vertices(mesh.points[mesh.triangles[e]]), level=0)
+        assert K[e] == a.K
+        assert r.shape_info[r.element_shape[e]]["cycle_start"] == a.cycle_start
+        assert now[e] == pytest.approx(a.classes[0].angles_deg[2], rel=1e-12)
+        assert ever[e] == pytest.approx(min(c.angles_deg[2] for c in a.classes), rel=1e-12)
+    one = refine_trimesh(mesh, 1, report=r)
+    got = np.bincount(np.digitize(np.round(_smallest_deg(one.points, one.triangles), 9), SMALLEST_BINS[1:-1]),
+                      minlength=len(SMALLEST_BINS) - 1)
+    assert got.tolist() == analyze_mesh(mesh, 1).histogram["level_m"]
     print(f"\n{mesh.n_elements} elements ({len(r.shapes)} distinct shapes, K_max {r.K_max}): gmsh {t1 - t0:.2f} s, "
           f"read + check {t2 - t1:.2f} s, report at level 1000 {t3 - t2:.2f} s")
+
+
+def _smallest_deg(points, tri):
+    p = points[tri]
+    e = np.sort(np.stack([((p[:, i] - p[:, (i + 1) % 3]) ** 2).sum(1) for i in range(3)], 1), axis=1)
+    c, b, a = e[:, 0], e[:, 1], e[:, 2]
+    return np.degrees(np.arccos(np.clip((a + b - c) / (2 * np.sqrt(a * b)), -1, 1)))
 
 
 # ------------------------------------------------------------ the fast path against the reference
