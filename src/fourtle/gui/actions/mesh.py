@@ -124,7 +124,7 @@ class MeshActions(QtCore.QObject):
             w.resizeDocks([self.dock], [int(w.height() * 0.68)], QtCore.Qt.Orientation.Vertical)
         split = self.workspace.split
         total = sum(split.sizes())
-        top = int(total * 0.6)  # the mesh a little more than its statistics (tabs below it)
+        top = int(total * 0.52)  # the mesh a little more than its statistics (tabs below it)
         split.setSizes([top, total - top])
         self.workspace.fit()
 

@@ -499,8 +499,10 @@ class MeshWorkspace(QtWidgets.QWidget):
         lay.addLayout(row)
 
         # marking tools, the marked set, the step
-        trow = QtWidgets.QHBoxLayout()
+        # a column of tools beside the mesh (the mesh keeps its aspect: the width is there, height is not)
+        trow = QtWidgets.QVBoxLayout()
         trow.setSpacing(2)
+        trow.setContentsMargins(0, 0, 0, 0)
         self.tool_group = QtWidgets.QButtonGroup(self)
         self.tool_group.setExclusive(True)
         self.tool_buttons: dict[str, QtWidgets.QToolButton] = {}
@@ -510,6 +512,7 @@ class MeshWorkspace(QtWidgets.QWidget):
             b.setCheckable(True)
             b.setToolTip(tip)
             b.setObjectName(f"workspaceTool_{key}")
+            b.setSizePolicy(QtWidgets.QSizePolicy.Policy.Expanding, QtWidgets.QSizePolicy.Policy.Fixed)
             self.tool_group.addButton(b)
             self.tool_buttons[key] = b
             trow.addWidget(b)
@@ -519,12 +522,14 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.clear_button.setObjectName("workspaceClearMarks")
         self.clear_button.setToolTip("Unmark every element")
         self.clear_button.clicked.connect(self.clear_marks)
+        self.clear_button.setSizePolicy(QtWidgets.QSizePolicy.Policy.Expanding, QtWidgets.QSizePolicy.Policy.Fixed)
         trow.addWidget(self.clear_button)
         self.mark_label = QtWidgets.QLabel("0 marked")
         self.mark_label.setObjectName("workspaceMarked")
-        self.mark_label.setMinimumWidth(20)
-        self.mark_label.setSizePolicy(QtWidgets.QSizePolicy.Policy.Ignored, QtWidgets.QSizePolicy.Policy.Preferred)
-        trow.addWidget(self.mark_label, 1)
+        self.mark_label.setWordWrap(True)
+        self.mark_label.setAlignment(QtCore.Qt.AlignmentFlag.AlignCenter)
+        trow.addWidget(self.mark_label)
+        trow.addStretch(1)
         self.act_refine = QtGui.QAction("Refine marked", self)
         self.act_refine.setShortcut(QtGui.QKeySequence("R"))
         self.act_refine.setShortcutContext(QtCore.Qt.ShortcutContext.WidgetWithChildrenShortcut)
@@ -535,7 +540,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.refine_button = QtWidgets.QToolButton()
         self.refine_button.setDefaultAction(self.act_refine)
         self.refine_button.setObjectName("workspaceRefine")
-        self.refine_button.setText("Refine marked (R)")
+        self.act_refine.setIconText("Refine\nmarked (R)")
+        self.refine_button.setSizePolicy(QtWidgets.QSizePolicy.Policy.Expanding, QtWidgets.QSizePolicy.Policy.Fixed)
         trow.addWidget(self.refine_button)
         self.alt_box = QtWidgets.QCheckBox("scikit-fem RGB beside")
         self.alt_box.setObjectName("workspaceAlternative")
@@ -547,7 +553,9 @@ class MeshWorkspace(QtWidgets.QWidget):
             self.alt_box.setToolTip("scikit-fem is not installed (pip install scikit-fem): its red-green-blue "
                                     "refinement cannot be shown beside")
         self.alt_box.toggled.connect(self._alt_toggled)
-        lay.addLayout(trow)
+        self.tool_column = QtWidgets.QWidget()
+        self.tool_column.setLayout(trow)
+        self.tool_column.setMaximumWidth(84)
 
         prow = QtWidgets.QHBoxLayout()
         self.progress = QtWidgets.QProgressBar()
@@ -610,27 +618,38 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.alt_colorbar.axis.setLabel("now (°)")
         self.alt_pi.layout.addItem(self.alt_colorbar, 2, 5)
         self.alt_pi.layout.setColumnFixedWidth(4, 5)
-        self.alt_vb.setXLink(self.vb)
-        self.alt_vb.setYLink(self.vb)
+        # scikit-fem's view follows this one (one way: two aspect-locked views of different sizes linked
+        # both ways push each other's ranges out)
+        self.vb.sigRangeChanged.connect(lambda *_: self._follow())
         self.alt_plot.setVisible(False)
         self.mesh_split.addWidget(self.alt_plot)
-        self.split.addWidget(self.mesh_split)
+        top = QtWidgets.QWidget()
+        th = QtWidgets.QHBoxLayout(top)
+        th.setContentsMargins(0, 0, 0, 0)
+        th.setSpacing(2)
+        th.addWidget(self.tool_column)
+        th.addWidget(self.mesh_split, 1)
+        self.split.addWidget(top)
 
         self.tabs = QtWidgets.QTabWidget()
         self.tabs.setObjectName("workspaceTabs")
         self.tabs.setDocumentMode(True)
         stats_tab = QtWidgets.QWidget()
-        bl = QtWidgets.QVBoxLayout(stats_tab)
+        bl = QtWidgets.QHBoxLayout(stats_tab)
         bl.setContentsMargins(0, 2, 0, 0)
         bl.setSpacing(2)
-        self.stats_caption = Caption(2, max_lines=4)
+        self.stats_caption = QtWidgets.QLabel()
         self.stats_caption.setObjectName("workspaceStats")
+        self.stats_caption.setWordWrap(True)
+        self.stats_caption.setAlignment(QtCore.Qt.AlignmentFlag.AlignTop | QtCore.Qt.AlignmentFlag.AlignLeft)
+        self.stats_caption.setFixedWidth(150)  # beside the plots: they keep the height
+        self.stats_caption.setSizePolicy(QtWidgets.QSizePolicy.Policy.Fixed, QtWidgets.QSizePolicy.Policy.Ignored)
         bl.addWidget(self.stats_caption)
         plots = QtWidgets.QHBoxLayout()
         plots.setSpacing(2)
         self.hist_plot, self.hist_pi, _ = plain_plot("smallest angle (°)", "share", cache=False)
         self.hist_plot.setObjectName("workspaceHistogram")
-        self.hist_plot.setMinimumSize(120, 120)
+        self.hist_plot.setMinimumSize(120, 80)
         self.bars0 = pg.BarGraphItem(x=[], height=[], width=1, brush=pg.mkBrush(_LEVEL0), pen=pg.mkPen("#888"))
         self.barsm = pg.BarGraphItem(x=[], height=[], width=1, brush=pg.mkBrush(_LEVELM), pen=None)
         self.limit_curve = pg.PlotDataItem([], [], pen=pg.mkPen(_LIMIT, width=2), symbol="o", symbolSize=5,
@@ -640,7 +659,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         plots.addWidget(self.hist_plot, 1)
         self.series_plot, self.series_pi, _ = plain_plot("level", "angle (°)", cache=False)
         self.series_plot.setObjectName("workspaceSeries")
-        self.series_plot.setMinimumSize(120, 120)
+        self.series_plot.setMinimumSize(120, 80)
+        self.series_pi.setLabel("left", "smallest angle (°)")
         self.worst_curve = self.series_pi.plot([], [], pen=pg.mkPen(_LIMIT, width=2))
         self.mean_curve = self.series_pi.plot([], [], pen=pg.mkPen(_LEVELM, width=2))
         self.level_line = pg.InfiniteLine(0, angle=90, pen=pg.mkPen("#555", style=QtCore.Qt.PenStyle.DashLine))
@@ -1146,7 +1166,7 @@ class MeshWorkspace(QtWidgets.QWidget):
             below = (f"<br>below {st.threshold_deg:g}°: level 0 {float(fb['level_0']):.2%}, level {st.level} "
                      f"{float(fb['level_m']):.2%}, limit {float(fb['limit']):.2%}")
         self.stats_caption.setText(
-            f"<b>Level {st.level}</b> (exact): {tri} triangles · worst smallest angle {a['level_m']:.3f}° "
+            f"<b>Level {st.level}</b> (exact): {tri} triangles<br>worst smallest angle {a['level_m']:.3f}° "
             f"(level 0: {a['level_0']:.3f}°, limit: {a['limit']:.3f}°){below}")
 
     def _draw_series(self) -> None:
@@ -1157,7 +1177,7 @@ class MeshWorkspace(QtWidgets.QWidget):
             self.series_pi.setTitle("worst and mean smallest angle: not available", size="8pt", color="k")
             return
         self.series_pi.setTitle(f"<span style='color:{_LIMIT}'>━</span> worst &nbsp;<span style='color:{_LEVELM}'>"
-                                f"━</span> mean smallest angle", size="8pt", color="k")
+                                f"━</span> mean", size="8pt", color="k")
         lv = np.asarray(s["levels"], dtype=np.float64)
         keep = lv <= 40  # the levels beyond are the limit, within the plot's width
         self.worst_curve.setData(lv[keep], np.asarray(s["worst"], dtype=np.float64)[keep])
@@ -1216,14 +1236,14 @@ class MeshWorkspace(QtWidgets.QWidget):
                 ya = np.array([r[key] for r in alt], dtype=np.float64)
                 self.count_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
                                    pen=pg.mkPen(c, width=2, style=QtCore.Qt.PenStyle.DashLine))
-        self.count_pi.setTitle(" ".join(legend) + (" · RGB dashed" if alt is not None else ""), size="8pt",
-                               color="k")
+        self.count_pi.setTitle(" ".join(legend[:2]) + (" (RGB dashed)" if alt is not None else "") + " "
+                               + " ".join(legend[2:]) + " (new elements)", size="8pt", color="k")
         y = np.array([r["smallest_angle_deg"] for r in ours], dtype=np.float64)
         self.angle_pi.plot(steps, y, pen=pg.mkPen("k", width=2), symbol="o", symbolSize=5, symbolBrush="k",
                            symbolPen=None)
         half = ours[0]["smallest_angle_deg"] / 2
         self.angle_pi.addItem(pg.InfiniteLine(half, angle=0, pen=pg.mkPen("#999", style=QtCore.Qt.PenStyle.DotLine)))
-        title = "<span style='color:#000'>━</span> fourtle <span style='color:#999'>┈</span> half of step 0"
+        title = "<span style='color:#000'>━</span> fourtle <span style='color:#999'>┈</span> half of step 0's"
         if alt is not None:
             ya = np.array([r["smallest_angle_deg"] for r in alt], dtype=np.float64)
             self.angle_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
@@ -1233,7 +1253,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         n = max(len(ours), len(alt) if alt else 0)
         for pi in (self.count_pi, self.angle_pi):
             pi.setXRange(0, max(n - 1, 1), padding=0.06)
-            pi.getAxis("bottom").setTickSpacing(max(1, (n - 1) // 8 + 1), 1)
+            every = max(1, (n - 1) // 8 + 1)  # whole steps, at most about 9 labels
+            pi.getAxis("bottom").setTicks([[(float(k), str(k)) for k in range(0, max(n, 2), every)]])
         lo = min([half] + list(y) + ([r["smallest_angle_deg"] for r in alt] if alt else []))
         hi = max(list(y) + ([r["smallest_angle_deg"] for r in alt] if alt else []))
         self.angle_pi.setYRange(lo, hi, padding=0.1)
@@ -1256,10 +1277,16 @@ class MeshWorkspace(QtWidgets.QWidget):
         bins = np.clip(((alt.angles - lo) / span * N_BINS).astype(np.int64), 0, N_BINS - 1)
         self.alt_faces.set_faces(p, t, bins, _bin_colours(), (p, t) if len(t) <= OUTLINE_MAX else None)
         self.alt_colorbar.setLevels((lo, hi if hi > lo else lo + 1e-9))
+        self._follow()
         self.alt_pi.setTitle(f"scikit-fem RGB: {grouped(len(t))} elements, smallest angle {alt.angles.min():.3f}°",
                              size="8pt", color="k")
         if self.mode == "alpha_now_deg":
             self._recolour()
+
+    def _follow(self) -> None:
+        if self.alt_plot.isVisible():
+            (x0, x1), (y0, y1) = self.vb.viewRange()
+            self.alt_vb.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0)
 
     def _alt_toggled(self, on: bool) -> None:
         if self.state is None:
