@@ -376,11 +376,10 @@ class FacesItem(pg.GraphicsObject):
             p.setPen(pg.mkPen(255, 255, 255, 110, width=1, cosmetic=True))
             p.drawPath(self._outlines)
         if not self._marked.isEmpty():
-            brush = QtGui.QBrush(QtGui.QColor(0, 0, 0, 200), QtCore.Qt.BrushStyle.BDiagPattern)
-            inv, ok = p.worldTransform().inverted()
-            if ok:  # the hatching in pixels, not in data units
-                brush.setTransform(inv)
-            p.setBrush(brush)
+            p.setBrush(QtGui.QBrush(QtGui.QColor(255, 255, 255, 110)))  # lighter under the hatching
+            p.setPen(QtCore.Qt.PenStyle.NoPen)
+            p.drawPath(self._marked)
+            p.setBrush(QtGui.QBrush(QtGui.QColor(0, 0, 0, 170), QtCore.Qt.BrushStyle.BDiagPattern))
             p.setPen(pg.mkPen(0, 0, 0, 230, width=1.2, cosmetic=True))
             p.drawPath(self._marked)
             p.setBrush(QtCore.Qt.BrushStyle.NoBrush)
@@ -1095,6 +1094,11 @@ class MeshWorkspace(QtWidgets.QWidget):
             self._auto_fit = True
             self._fit()
 
+    def show_region(self, x0: float, x1: float, y0: float, y1: float) -> None:
+        """Show the region (as a zoom by the user would: the view then stays where it is)."""
+        self._auto_fit = False
+        self.vb.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0)
+
     def _resized(self) -> None:
         if self._auto_fit and self.mesh is not None:
             self._fit()
@@ -1236,19 +1240,19 @@ class MeshWorkspace(QtWidgets.QWidget):
                 ya = np.array([r[key] for r in alt], dtype=np.float64)
                 self.count_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
                                    pen=pg.mkPen(c, width=2, style=QtCore.Qt.PenStyle.DashLine))
-        self.count_pi.setTitle(" ".join(legend[:2]) + (" (RGB dashed)" if alt is not None else "") + " "
-                               + " ".join(legend[2:]) + " (new elements)", size="8pt", color="k")
+        self.count_pi.setTitle(" ".join(legend[:2]) + (" (RGB ╌)" if alt is not None else "") + "<br>new: "
+                               + " ".join(legend[2:]), size="8pt", color="k")
         y = np.array([r["smallest_angle_deg"] for r in ours], dtype=np.float64)
         self.angle_pi.plot(steps, y, pen=pg.mkPen("k", width=2), symbol="o", symbolSize=5, symbolBrush="k",
                            symbolPen=None)
         half = ours[0]["smallest_angle_deg"] / 2
         self.angle_pi.addItem(pg.InfiniteLine(half, angle=0, pen=pg.mkPen("#999", style=QtCore.Qt.PenStyle.DotLine)))
-        title = "<span style='color:#000'>━</span> fourtle <span style='color:#999'>┈</span> half of step 0's"
+        title = "<span style='color:#000'>━</span> fourtle <span style='color:#999'>┈</span> half of step 0"
         if alt is not None:
             ya = np.array([r["smallest_angle_deg"] for r in alt], dtype=np.float64)
             self.angle_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
                                pen=pg.mkPen("#D55E00", width=2, style=QtCore.Qt.PenStyle.DashLine))
-            title += " <span style='color:#D55E00'>╌</span> RGB"
+            title += "<br><span style='color:#D55E00'>╌</span> scikit-fem RGB"
         self.angle_pi.setTitle(title, size="8pt", color="k")
         n = max(len(ours), len(alt) if alt else 0)
         for pi in (self.count_pi, self.angle_pi):
@@ -1267,7 +1271,12 @@ class MeshWorkspace(QtWidgets.QWidget):
             self.alt_plot.setVisible(True)
             self.mesh_split.setSizes([total // 2, total - total // 2])
         self.alt_plot.setVisible(show)
-        self.pi.setTitle("fourtle: 4T-LE + longest-edge propagation" if show else None, size="8pt", color="k")
+        if show:
+            sa = self.state.rows[-1]["smallest_angle_deg"]
+            self.pi.setTitle(f"fourtle 4T-LE<br>{grouped(self.mesh.n_elements)} · min {sa:.2f}°", size="8pt",
+                             color="k")
+        else:
+            self.pi.setTitle(None)
         if not show:
             return
         m = alt.meshes[-1]
@@ -1278,8 +1287,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.alt_faces.set_faces(p, t, bins, _bin_colours(), (p, t) if len(t) <= OUTLINE_MAX else None)
         self.alt_colorbar.setLevels((lo, hi if hi > lo else lo + 1e-9))
         self._follow()
-        self.alt_pi.setTitle(f"scikit-fem RGB: {grouped(len(t))} elements, smallest angle {alt.angles.min():.3f}°",
-                             size="8pt", color="k")
+        self.alt_pi.setTitle(f"scikit-fem RGB<br>{grouped(len(t))} · min {alt.angles.min():.2f}°", size="8pt",
+                             color="k")
         if self.mode == "alpha_now_deg":
             self._recolour()
 
