@@ -58,6 +58,8 @@ class LocalMesh:
     step: int = 0
     #: float coordinates ``(P, 2)``, each the exact value rounded (for drawing and the float filter)
     P: np.ndarray | None = None
+    #: what was computed once for this mesh (its exact triples)
+    cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def n_elements(self) -> int:
@@ -354,45 +356,56 @@ def refine_step(mesh: LocalMesh, marked) -> tuple[LocalMesh, dict]:
     longest[:n_keep] = mesh.longest[keep]
     longest[n_keep:] = _longest(X, Y, new_tri[n_keep:], Pf)
     out = LocalMesh(X, Y, exp, new_tri, longest, origin, parent, mesh.step + 1, P=Pf)
+    old = mesh.cache.get("triples")
+    if old is not None:  # kept elements keep their triples: only the new ones are computed
+        kept_rows = np.flatnonzero(keep).tolist()
+        out.cache["triples"] = [old[i] for i in kept_rows] + _triples_of(X, Y, new_tri[n_keep:])
     info = {"marked": int(mask.sum()), "bisected_edges": int(ce.size), "kept": n_keep,
             "cut_by_propagation": int(split.sum() - mask.sum()),
             "from_marked": int((origin == MARKED).sum()), "from_propagation": int((origin == PROPAGATED).sum())}
     return out, info
 
 
+def _triples_of(X, Y, tri) -> list:
+    """Reduced sorted exact squared edges of the elements ``tri`` (vectorized on the integers)."""
+    if tri.shape[0] == 0:
+        return []
+    e = _squared_edges(X, Y, tri)
+    p, q, r = e[:, 0], e[:, 1], e[:, 2]
+    hi, lo = np.maximum(p, q), np.minimum(p, q)  # a sorting network: a >= b >= c
+    a, m = np.maximum(hi, r), np.minimum(hi, r)
+    b, c = np.maximum(lo, m), np.minimum(lo, m)
+    g = np.gcd(np.gcd(a, b), c)
+    return list(zip((a // g).tolist(), (b // g).tolist(), (c // g).tolist()))
+
+
 def reduced_triples(mesh: LocalMesh) -> list:
-    """Each element's reduced sorted exact squared edges (SPEC §2)."""
-    e = _squared_edges(mesh.X, mesh.Y, mesh.triangles)
-    out = []
-    for p, q, r in e.tolist():
-        g = math.gcd(int(p), int(q), int(r))
-        t = sorted((int(p) // g, int(q) // g, int(r) // g), reverse=True)
-        out.append(tuple(t))
-    return out
+    """Each element's reduced sorted exact squared edges (SPEC §2), computed once per mesh: the
+    elements a step kept have their triples from the mesh before it."""
+    t = mesh.cache.get("triples")
+    if t is None:
+        t = mesh.cache["triples"] = _triples_of(mesh.X, mesh.Y, mesh.triangles)
+    return t
 
 
 def smallest_angles_deg(mesh: LocalMesh) -> np.ndarray:
-    """Each element's smallest angle in degrees (floats from exact squared edges, for showing)."""
-    e = _squared_edges(mesh.X, mesh.Y, mesh.triangles)
-    e = np.sort(e, axis=1)  # c <= b <= a
-    c, b, a = (e[:, i] for i in range(3))
-    d16 = 2 * (a * b + b * c + c * a) - (a * a + b * b + c * c)  # 16·Area², exact
-    num = a + b - c  # the smallest angle is opposite c: tan = sqrt(16·Area²)/(a + b - c)
-    if e.dtype == object:
-        # ratios of big integers as floats without overflow
-        r = np.array([_ratio(int(d), int(n) * int(n)) for d, n in zip(d16.tolist(), num.tolist())])
-    else:
-        r = d16.astype(np.float64) / (num.astype(np.float64) ** 2)
-    return np.degrees(np.arctan(np.sqrt(r)))
-
-
-def _ratio(n: int, d: int) -> float:
-    if d == 0:
-        return math.inf
-    shift = max(n.bit_length(), d.bit_length()) - 60
-    if shift > 0:
-        n, d = n >> shift, d >> shift
-    return n / d if d else math.inf
+    """Each element's smallest angle in degrees, for showing: ``atan2(|u × v|, u · v)`` of the two
+    edges at the vertex opposite the shortest edge, from the float coordinates (each the exact one
+    rounded; relative error about 2⁻⁵² times the coordinates' size over the element's)."""
+    a = mesh.cache.get("smallest_deg")
+    if a is not None:
+        return a
+    p = mesh.points()[mesh.triangles]
+    d = np.stack([p[:, 2] - p[:, 1], p[:, 0] - p[:, 2], p[:, 1] - p[:, 0]], axis=1)  # opposite 0, 1, 2
+    k = np.argmin((d * d).sum(axis=2), axis=1)
+    rows = np.arange(p.shape[0])
+    apex = p[rows, k]
+    u = p[rows, (k + 1) % 3] - apex
+    v = p[rows, (k + 2) % 3] - apex
+    cross = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    dot = (u * v).sum(axis=1)
+    a = mesh.cache["smallest_deg"] = np.degrees(np.arctan2(cross, dot))
+    return a
 
 
 def stats(mesh: LocalMesh, info: dict | None = None) -> StepStats:
