@@ -5,7 +5,7 @@ A gmsh Delaunay mesh of the L-shape ``[-1, 1]² \\ (0, 1] × [-1, 0)`` (re-entra
 origin); step ``k = 0 … 14`` marks the elements that meet the disc of radius ``0.3·0.7^k`` around
 the corner (:func:`fourtle.core.marking.near_point`, evaluated on each method's own mesh) and
 refines them.  Per step and method: elements, smallest angle, distinct shapes (exact reduced
-squared-edge triples of the mesh's coordinates) and the time of the refinement call (median of
+squared-edge triples: of fourtle's exact coordinates, of scikit-fem's float ones) and the time of the refinement call (median of
 ``--repeat`` runs of that step from the same mesh).  Prints a table, writes
 ``benchmarks/results/bench_refine.json``.
 
@@ -94,12 +94,17 @@ def main(argv=None) -> int:
     theirs = skfem.MeshTri(mesh.points.T.copy(), mesh.triangles.T.copy())
     rows = []
 
-    def row(step, radius, name, pts, tri, marked, seconds):
+    def row(step, radius, name, pts, tri, marked, seconds, exact_shapes=None):
+        floats = distinct_shapes(pts, tri)
         rows.append({"step": step, "radius": radius, "method": name, "elements": int(tri.shape[0]),
                      "marked": int(marked), "smallest_angle_deg": smallest_angle(pts, tri),
-                     "distinct_shapes": distinct_shapes(pts, tri), "seconds": seconds})
+                     "distinct_shapes": floats if exact_shapes is None else exact_shapes,
+                     "distinct_shapes_of_floats": floats, "seconds": seconds})
 
-    row(0, None, "fourtle 4T-LE", ours.points(), ours.triangles, 0, 0.0)
+    def exact(m):
+        return len(set(rivara.reduced_triples(m)))
+
+    row(0, None, "fourtle 4T-LE", ours.points(), ours.triangles, 0, 0.0, exact(ours))
     row(0, None, "scikit-fem RGB", theirs.p.T, theirs.t.T, 0, 0.0)
     for k in range(args.steps):
         r = 0.3 * 0.7**k
@@ -109,7 +114,7 @@ def main(argv=None) -> int:
         idx = np.flatnonzero(m_theirs)
         theirs_next, t_theirs = timed(lambda: theirs.refined(idx), args.repeat)
         ours, theirs = ours_next, theirs_next
-        row(k + 1, r, "fourtle 4T-LE", ours.points(), ours.triangles, m_ours.sum(), t_ours)
+        row(k + 1, r, "fourtle 4T-LE", ours.points(), ours.triangles, m_ours.sum(), t_ours, exact(ours))
         row(k + 1, r, "scikit-fem RGB", theirs.p.T, theirs.t.T, m_theirs.sum(), t_theirs)
         print(f"  step {k + 1}: {rows[-2]['elements']} / {rows[-1]['elements']} elements, "
               f"{t_ours * 1000:.1f} / {t_theirs * 1000:.1f} ms", file=sys.stderr, flush=True)
@@ -130,6 +135,8 @@ def main(argv=None) -> int:
         print(f"{k:>4} {rad:>8} | {cell(a)} | {cell(b)}")
     a0 = rows[0]["smallest_angle_deg"]
     print(f"initial smallest angle {a0:.3f}°; Rosenberg–Stenger bound for 4T-LE: {a0 / 2:.3f}°")
+    print("shapes: fourtle's exact (its points are exact dyadic midpoints; written as floats its last mesh has "
+          f"{rows[-2]['distinct_shapes_of_floats']} because the floats round); scikit-fem's of its float coordinates")
     out = ROOT / "results" / "bench_refine.json"
     out.parent.mkdir(exist_ok=True)
     out.write_text(json.dumps({"machine": platform.platform(), "python": sys.version.split()[0],
