@@ -103,6 +103,12 @@ class MeshActions(QtCore.QObject):
 
     def _opened(self, path: str) -> None:
         was_shown = self.dock.isVisible()
+        neighbour = self.window.docks.get("mesh")
+        if not was_shown and not self.dock.isFloating() and neighbour is not None and neighbour.isVisible() \
+                and not neighbour.isFloating() and self.dock not in self.window.tabifiedDockWidgets(neighbour):
+            # tabbed with the mesh view only now: a hidden dock in a tab group still holds the
+            # group's minimum height (a 900x600 window became 900x691)
+            self.window.tabifyDockWidget(neighbour, self.dock)
         self.dock.show()
         self.dock.raise_()
         if not was_shown and not self.dock.isFloating():
@@ -158,7 +164,7 @@ class MeshActions(QtCore.QObject):
 
 
 def install_mesh(window) -> MeshActions:
-    """Add the Mesh workspace dock (tabbed with the mesh view, hidden), File > Open mesh…, Help >
+    """Add the Mesh workspace dock (hidden; tabbed with the mesh view when a mesh opens), File > Open mesh…, Help >
     Open sample mesh and drops of mesh files.  Call it while the window is built, with
     ``install_atlas``: before the default arrangement is saved and the user's restored."""
     ws = MeshWorkspace(window.doc)
@@ -166,12 +172,7 @@ def install_mesh(window) -> MeshActions:
     d = QtWidgets.QDockWidget("Mesh workspace", window)
     d.setObjectName("dock_workspace")
     d.setWidget(ws)
-    neighbour = window.docks.get("mesh")
-    if neighbour is not None:
-        window.tabifyDockWidget(neighbour, d)
-        neighbour.raise_()
-    else:
-        window.addDockWidget(QtCore.Qt.DockWidgetArea.RightDockWidgetArea, d)
+    window.addDockWidget(QtCore.Qt.DockWidgetArea.RightDockWidgetArea, d)
     window.docks["workspace"] = d
     d.hide()
     view = find_menu(window, "View")
