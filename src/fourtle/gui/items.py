@@ -76,7 +76,17 @@ def equal_aspect_plot(x_label: str | None = None, y_label: str | None = None, *,
     """The plot the views of shapes draw on: :func:`plain_plot` with equal aspect."""
     plot, pi, vb = plain_plot(x_label, y_label, widget=widget, axes=axes, cache=cache)
     pi.setAspectLocked(True)
+    lock_axis_widths(pi)
     return plot, pi, vb
+
+
+def lock_axis_widths(pi: pg.PlotItem) -> None:
+    """Axis text space that grows but never shrinks by itself.  With the aspect locked, a narrower
+    left axis widens the view, which changes the range, which changes the tick labels back to
+    wider ones: the window relaid and repainted such a plot ~30 times a second while idle (the
+    vertex editor squeezed by the mesh workspace at 1280x800)."""
+    for name in ("left", "bottom"):
+        pi.getAxis(name).setStyle(autoReduceTextSpace=False)
 
 
 def plain_plot(x_label: str | None = None, y_label: str | None = None, *,

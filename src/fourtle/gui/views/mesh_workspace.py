@@ -30,7 +30,7 @@ from ...core.triangle import Triangle
 from ...io.indicator import read_indicator
 from ...io.mesh_read import from_local, grouped, read_mesh
 from .. import style
-from ..items import Caption, plain_plot
+from ..items import Caption, lock_axis_widths, plain_plot
 from ..worker import BackgroundJob
 
 #: most faces of a refined mesh the workspace draws (the level's statistics are exact at any level)
@@ -580,6 +580,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.mesh_split.setChildrenCollapsible(False)
         self.plot, self.pi, self.vb = plain_plot(cache=False)
         self.pi.setAspectLocked(True)
+        lock_axis_widths(self.pi)
         self.plot.setObjectName("workspacePlot")
         self.plot.setMinimumSize(160, 70)
         self.faces = FacesItem()
@@ -608,6 +609,7 @@ class MeshWorkspace(QtWidgets.QWidget):
 
         self.alt_plot, self.alt_pi, self.alt_vb = plain_plot(cache=False)
         self.alt_pi.setAspectLocked(True)
+        lock_axis_widths(self.alt_pi)
         self.alt_plot.setObjectName("workspaceAlternativePlot")
         self.alt_plot.setMinimumSize(160, 70)
         self.alt_faces = FacesItem()
