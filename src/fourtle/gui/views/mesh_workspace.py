@@ -475,10 +475,10 @@ class MeshWorkspace(QtWidgets.QWidget):
         for key, text, _ in MODES:
             self.colour_box.addItem(text, key)
         self.colour_box.setToolTip("What colours each element")
-        self.colour_box.setSizeAdjustPolicy(QtWidgets.QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
-        self.colour_box.setMinimumContentsLength(14)
+        # the whole mode name ("Smallest angle in the limit" was cut at 1280x800): the slider gives way
+        self.colour_box.setSizeAdjustPolicy(QtWidgets.QComboBox.SizeAdjustPolicy.AdjustToContents)
         self.colour_box.currentIndexChanged.connect(lambda _i: self._recolour())
-        row.addWidget(self.colour_box, 1)
+        row.addWidget(self.colour_box)
         row.addWidget(QtWidgets.QLabel("Level:"))
         self.level_slider = _LevelSlider(QtCore.Qt.Orientation.Horizontal)
         self.level_slider.setObjectName("workspaceLevelSlider")
