@@ -28,3 +28,19 @@ def test_readme_cli_examples_run(line, capsys):
     argv = shlex.split(line.split("#")[0])[1:]
     assert main(argv) == 0
     assert capsys.readouterr().out
+
+
+@pytest.mark.parametrize("line", [ln for b in re.findall(r"```sh\n(.*?)```", README, re.S)
+                                  for ln in b.splitlines()
+                                  if ln.startswith(("fourtle refine", "fourtle mesh --mesh")) and "resources/meshes" in ln])
+def test_readme_mesh_examples_run(line, tmp_path, capsys, monkeypatch):
+    """The README's mesh commands on the shipped samples, writing into a folder of the test's own."""
+    from fourtle.cli import main
+
+    root = Path(__file__).resolve().parents[1]
+    argv = shlex.split(line.split("#")[0])[1:]
+    argv = [str(root / a) if a.startswith("src/") else a for a in argv]
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 0
+    out = argv[argv.index("-o") + 1]
+    assert (tmp_path / out).stat().st_size > 0
