@@ -17,12 +17,12 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
+
+from _timing import timed  # benchmarks/ is on sys.path when a script runs
 
 ROOT = Path(__file__).resolve().parent
 
@@ -65,15 +65,6 @@ def distinct_shapes(points, tri) -> int:
     return len({t for t in triples if t is not None})
 
 
-def timed(fn, repeat):
-    ts, out = [], None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        ts.append(time.perf_counter() - t)
-    return out, statistics.median(ts)
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=float, default=0.2)
@@ -109,10 +100,10 @@ def main(argv=None) -> int:
     for k in range(args.steps):
         r = 0.3 * 0.7**k
         m_ours = marking.near_point(ours.points(), ours.triangles, 0.0, 0.0, r)
-        (ours_next, _), t_ours = timed(lambda: rivara.refine_step(ours, m_ours), args.repeat)
+        t_ours, _, (ours_next, _) = timed(lambda: rivara.refine_step(ours, m_ours), args.repeat)
         m_theirs = marking.near_point(theirs.p.T, theirs.t.T, 0.0, 0.0, r)
         idx = np.flatnonzero(m_theirs)
-        theirs_next, t_theirs = timed(lambda: theirs.refined(idx), args.repeat)
+        t_theirs, _, theirs_next = timed(lambda: theirs.refined(idx), args.repeat)
         ours, theirs = ours_next, theirs_next
         row(k + 1, r, "fourtle 4T-LE", ours.points(), ours.triangles, m_ours.sum(), t_ours, exact(ours))
         row(k + 1, r, "scikit-fem RGB", theirs.p.T, theirs.t.T, m_theirs.sum(), t_theirs)
