@@ -112,3 +112,27 @@ def test_option_misuse(capsys, msh, argv, message):
     code, out, err = run(capsys, "analyze", *[msh if a == "MESH" else a for a in argv])
     assert code == 2 and not out and len(err.strip().splitlines()) == 1
     assert message in err, err
+
+
+def test_claims_over_the_elements(capsys):
+    """--claims: every claim of SPEC §4 over the elements of a shipped sample; each element counted
+    once per claim, and a failing element named really fails it (the single-triangle core)."""
+    from fourtle import Triangle, analyze
+    from fourtle.io.mesh_read import read_mesh
+    from fourtle.io.samples import sample_path
+
+    path = str(sample_path("slivers"))
+    code, out, err = run(capsys, "analyze", "--mesh", path, "--claims", "--json")
+    assert code == 0 and not err
+    d = json.loads(out)
+    mesh = read_mesh(path)
+    for key, c in d["claims"].items():
+        assert c["holds"] + c["fails"] + c["hypothesis_not_met"] == d["elements"], key
+        for e in c["failing_elements"][:2]:
+            b = analyze(Triangle.from_vertices(mesh.points[mesh.triangles[e]]), 0).bounds[key]
+            assert b.hypothesis_met and not b.holds, (key, e)
+    assert any(c["fails"] for c in d["claims"].values())
+    code, out, err = run(capsys, "analyze", "--mesh", path, "--claims")
+    assert code == 0 and "Claims of the paper over the 360 elements" in out
+    code, out, err = run(capsys, "analyze", "--preset", "T1", "--claims")
+    assert code == 2 and "--claims is for a mesh" in err

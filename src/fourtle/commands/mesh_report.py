@@ -20,6 +20,9 @@ DEFAULT_THRESHOLD_DEG = 20.0
 def add_mesh_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--skip-degenerate", action="store_true",
                    help="with --mesh: leave degenerate elements out (and say which) instead of refusing the mesh")
+    p.add_argument("--claims", action="store_true",
+                   help="with --mesh: every claim of the paper (SPEC §4) over the elements: how many it holds for, "
+                        "fails for, and the first failing elements (evaluates each distinct shape: ~0.3 ms each)")
     p.add_argument("--threshold", type=number, default=None, metavar="DEG",
                    help="with --mesh: the fraction of triangles whose smallest angle is below DEG degrees "
                         f"(default {DEFAULT_THRESHOLD_DEG:g})")
@@ -33,7 +36,8 @@ def check_mesh_options(args: argparse.Namespace) -> bool:
     if mesh is None:
         if csv in MESH_TABLES:
             raise InvalidInputError(f"--csv {csv} is a table of a mesh: give the mesh with --mesh FILE.")
-        for opt, given in (("--skip-degenerate", args.skip_degenerate), ("--threshold", args.threshold is not None)):
+        for opt, given in (("--skip-degenerate", args.skip_degenerate), ("--threshold", args.threshold is not None),
+                           ("--claims", getattr(args, "claims", False))):
             if given:
                 raise InvalidInputError(f"{opt} is for a mesh: give the mesh with --mesh FILE.")
         return False
@@ -51,14 +55,44 @@ def run_mesh(args: argparse.Namespace) -> int:
     thr = DEFAULT_THRESHOLD_DEG if args.threshold is None else args.threshold
     mesh = read_mesh(args.mesh, skip_degenerate=args.skip_degenerate)
     report = analyze_mesh(mesh, level, threshold_deg=thr)
+    claims = report.claims_summary() if args.claims else None
     if args.json:
-        text = report.to_json()
+        if claims is None:
+            text = report.to_json()
+        else:
+            import json
+
+            d = report.as_dict()
+            d["claims"] = claims
+            text = json.dumps(d, indent=2, ensure_ascii=False) + "\n"
     elif args.csv:
+        if claims is not None:
+            raise InvalidInputError("--claims is part of the text or JSON report, not of a CSV table.")
         text = report.csv(args.csv)
     else:
         text = format_text(report, getattr(args, "max_rows", 60))
+        if claims is not None:
+            text += format_claims(claims, report)
     sys.stdout.write(text)
     return 0
+
+
+def format_claims(claims: dict, r) -> str:
+    """The claims of SPEC §4 over the elements, one line each."""
+    from ..core.bounds import evaluate
+
+    titles = {k: b.title for k, b in evaluate(r.orbits[0]).items()} if r.shapes else {}
+    out = [f"Claims of the paper over the {plural(r.n_elements, 'element')} (SPEC §4; n/a: the element does not meet "
+           "the claim's hypothesis)"]
+    w = max([len(titles.get(k, k)) for k in claims] + [5])
+    for key, d in claims.items():
+        line = f"  {titles.get(key, key):<{w}}  holds {_g(d['holds']):>7}  fails {_g(d['fails']):>7}  " \
+               f"n/a {_g(d['hypothesis_not_met']):>7}"
+        if d["failing_elements"]:
+            line += "  first failing: " + ", ".join(_g(e) for e in d["failing_elements"][:5])
+        out.append(line)
+    out.append("")
+    return "\n".join(out)
 
 
 def _g(n: int) -> str:
