@@ -249,3 +249,14 @@ def test_the_float_filter_decides_longest_edges_as_the_integers_do(hole_mesh):
     # apex right of the middle: CA (opposite B, index 1) is longest; left of it: CB (index 0)
     assert exact == [1, 0, 2]
     assert R._longest(X, Y, tri, P).tolist() == exact
+
+
+def test_triples_carried_over_for_kept_elements_equal_fresh_ones(hole_mesh):
+    m = R.from_trimesh(hole_mesh)
+    R.stats(m)
+    rng = np.random.default_rng(5)
+    for _ in range(4):
+        m, info = R.refine_step(m, rng.random(m.n_elements) < 0.1)
+        s = R.stats(m, info)
+        fresh = R._triples_of(m.X, m.Y, m.triangles)
+        assert R.reduced_triples(m) == fresh and s.distinct_shapes == len(set(fresh))

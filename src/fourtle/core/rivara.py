@@ -356,10 +356,8 @@ def refine_step(mesh: LocalMesh, marked) -> tuple[LocalMesh, dict]:
     longest[:n_keep] = mesh.longest[keep]
     longest[n_keep:] = _longest(X, Y, new_tri[n_keep:], Pf)
     out = LocalMesh(X, Y, exp, new_tri, longest, origin, parent, mesh.step + 1, P=Pf)
-    old = mesh.cache.get("triples")
-    if old is not None:  # kept elements keep their triples: only the new ones are computed
-        kept_rows = np.flatnonzero(keep).tolist()
-        out.cache["triples"] = [old[i] for i in kept_rows] + _triples_of(X, Y, new_tri[n_keep:])
+    if mesh.cache.get("triples") is not None:  # kept elements keep their triples, computed when asked
+        out.cache["triples_from"] = (mesh, np.flatnonzero(keep), n_keep)
     info = {"marked": int(mask.sum()), "bisected_edges": int(ce.size), "kept": n_keep,
             "cut_by_propagation": int(split.sum() - mask.sum()),
             "from_marked": int((origin == MARKED).sum()), "from_propagation": int((origin == PROPAGATED).sum())}
@@ -384,7 +382,14 @@ def reduced_triples(mesh: LocalMesh) -> list:
     elements a step kept have their triples from the mesh before it."""
     t = mesh.cache.get("triples")
     if t is None:
-        t = mesh.cache["triples"] = _triples_of(mesh.X, mesh.Y, mesh.triangles)
+        src = mesh.cache.pop("triples_from", None)
+        if src is not None:
+            before, kept, n_keep = src
+            old = reduced_triples(before)
+            t = [old[i] for i in kept.tolist()] + _triples_of(mesh.X, mesh.Y, mesh.triangles[n_keep:])
+        else:
+            t = _triples_of(mesh.X, mesh.Y, mesh.triangles)
+        mesh.cache["triples"] = t
     return t
 
 
