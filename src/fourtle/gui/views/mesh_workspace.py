@@ -164,11 +164,13 @@ def describe(spec: dict) -> str:
 
 
 def locate(points, triangles, xy) -> np.ndarray:
-    """The triangle holding each point of ``xy (N, 2)`` (−1 outside): matplotlib's trapezoid map."""
-    from matplotlib.tri import Triangulation
+    """The triangle holding each point of ``xy (N, 2)`` (points inside the mesh: the centroids of
+    scikit-fem's elements): scikit-fem's own element finder, the library this comparison needs
+    anyway (matplotlib is not a dependency of the window)."""
+    import skfem
 
-    tri = Triangulation(points[:, 0], points[:, 1], triangles)
-    return np.asarray(tri.get_trifinder()(xy[:, 0], xy[:, 1]), dtype=np.int64)
+    m = skfem.MeshTri(np.ascontiguousarray(points[:, :2].T), np.ascontiguousarray(triangles.T))
+    return np.asarray(m.element_finder()(xy[:, 0].copy(), xy[:, 1].copy()), dtype=np.int64)
 
 
 @dataclass
