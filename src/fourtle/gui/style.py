@@ -70,3 +70,58 @@ def angles_text(angles_deg, decimals: int = 3) -> str:
 def plural(n: int, one: str, many: str | None = None) -> str:
     """``1 class``, ``2 classes``: ``n`` and the word that goes with it."""
     return f"{n:,} {one if n == 1 else (many or one + 's')}"
+
+
+# ------------------------------------------------------------ per-element colours of a mesh
+#: colour bins of a continuous per-element quantity (the Mesh workspace and its figure)
+MESH_BINS = 64
+#: categories (ending cases, where a piece came from), in the order of their sorted codes
+CATEGORY_COLOURS = [*_PALETTE, "#999999"]
+#: the histogram's level 0, level m and limit
+MESH_LEVEL0, MESH_LEVELM, MESH_LIMIT = "#c4c4c4", "#0072B2", "#D55E00"
+
+
+@lru_cache(maxsize=4)
+def viridis_bins(n: int = MESH_BINS) -> tuple[QtGui.QColor, ...]:
+    """``n`` colours evenly along viridis, one per bin of :func:`value_bins`."""
+    import pyqtgraph as pg
+
+    lut = pg.colormap.get("viridis").getLookupTable(0.0, 1.0, nPts=n)
+    return tuple(QtGui.QColor(int(r), int(g), int(b)) for r, g, b in lut[:, :3])
+
+
+def value_bins(values, lo: float, hi: float, *, integer: bool = False, n: int = MESH_BINS):
+    """The colour bin of each value over ``[lo, hi]``; ``integer`` values (K) by rounding, so
+    each integer has a colour of its own."""
+    import numpy as np
+
+    v = np.asarray(values, dtype=np.float64)
+    if integer:
+        return np.rint((v - lo) / max(hi - lo, 1.0) * (n - 1)).astype(np.int64)
+    span = hi - lo if hi > lo else 1.0
+    return np.clip(((v - lo) / span * n).astype(np.int64), 0, n - 1)
+
+
+def category_bins(values) -> tuple[list, "object"]:
+    """``(codes, bins)``: the sorted distinct codes and each value's index among them."""
+    import numpy as np
+
+    vals = list(values.tolist() if hasattr(values, "tolist") else values)
+    codes = sorted(set(vals), key=str)
+    index = {c: i for i, c in enumerate(codes)}
+    return codes, np.array([index[v] for v in vals], dtype=np.int64)
+
+
+def category_colours(k: int) -> list[str]:
+    return [CATEGORY_COLOURS[i % len(CATEGORY_COLOURS)] for i in range(k)]
+
+
+def ending_case_name(code) -> str:
+    """The ending case's name (SPEC §4's ``t(N−1) ⇄ t(N)`` …) for a code 1, 2, 3."""
+    from ..core.mesh_analysis import ENDING_CASES
+
+    if isinstance(code, int) or type(code).__name__.startswith(("int", "uint")):
+        c = int(code)
+        if 1 <= c <= len(ENDING_CASES):
+            return f"({c}) {ENDING_CASES[c - 1]}"
+    return str(code)

@@ -24,13 +24,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from PySide6 import QtCore, QtGui
 
+from .. import style
 from .canvas import Axes, Figure, _font, _pen, nice_ticks, tick_text
 
-#: colour bins of a continuous quantity (as the workspace)
-N_BINS = 64
-#: the ending cases' colours (as the workspace), in the order of the sorted codes
-CATEGORY_COLOURS = ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#f0e442", "#999999"]
-LEVEL0, LEVELM, LIMIT = "#c4c4c4", "#0072B2", "#D55E00"
+#: colour bins of a continuous quantity and the histogram's colours: the workspace's (gui.style)
+N_BINS = style.MESH_BINS
+LEVEL0, LEVELM, LIMIT = style.MESH_LEVEL0, style.MESH_LEVELM, style.MESH_LIMIT
 #: the workspace's colour modes: key -> (what colours an element, the colour bar's label)
 MODE_TEXT = {
     "alpha_limit_deg": ("smallest angle of its descendants in the limit", "smallest angle in the limit (°)"),
@@ -68,19 +67,7 @@ class MeshPicture:
 
 
 def viridis(n: int = N_BINS) -> list[str]:
-    import pyqtgraph as pg
-
-    lut = pg.colormap.get("viridis").getLookupTable(0.0, 1.0, nPts=n)
-    return [QtGui.QColor(int(r), int(g), int(b)).name() for r, g, b in lut[:, :3]]
-
-
-def _ending_name(code) -> str:
-    from ...core import mesh_analysis
-
-    names = getattr(mesh_analysis, "ENDING_CASES", None)
-    if names is not None and isinstance(code, (int, np.integer)) and 1 <= int(code) <= len(names):
-        return f"({int(code)}) {names[int(code) - 1]}"
-    return str(code)
+    return [c.name() for c in style.viridis_bins(n)]
 
 
 def colour_bins(values: np.ndarray, mode: str):
@@ -88,20 +75,12 @@ def colour_bins(values: np.ndarray, mode: str):
     bins them: categories for the ending case, else :data:`N_BINS` viridis bins over the range
     (K by rounding, so each K has its own colour)."""
     if mode == "ending_case":
-        codes = sorted({v for v in values.tolist()}, key=str)
-        index = {c: i for i, c in enumerate(codes)}
-        bins = np.array([index[v] for v in values.tolist()], dtype=np.int64)
-        colours = [CATEGORY_COLOURS[i % len(CATEGORY_COLOURS)] for i in range(len(codes))]
-        return bins, colours, None, [_ending_name(c) for c in codes]
+        codes, bins = style.category_bins(values)
+        colours = [QtGui.QColor(c).name() for c in style.category_colours(len(codes))]
+        return bins, colours, None, [style.ending_case_name(c) for c in codes]
     v = np.asarray(values, dtype=np.float64)
     lo, hi = float(v.min()), float(v.max())
-    if mode == "K":
-        span = max(hi - lo, 1.0)
-        bins = np.rint((v - lo) / span * (N_BINS - 1)).astype(np.int64)
-    else:
-        span = hi - lo if hi > lo else 1.0
-        bins = np.clip(((v - lo) / span * N_BINS).astype(np.int64), 0, N_BINS - 1)
-    return bins, viridis(), (lo, hi), []
+    return style.value_bins(v, lo, hi, integer=mode == "K"), viridis(), (lo, hi), []
 
 
 def picture_of(workspace) -> MeshPicture:

@@ -15,7 +15,6 @@ once per mesh and colour mode, with no outlines above :data:`OUTLINE_MAX` elemen
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass, field
 from typing import Any
@@ -24,7 +23,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ...core import marking, mesh_analysis, rivara
+from ...core import marking, rivara
 from ...core.mesh_analysis import MAX_MESH_LEVEL, analyze_mesh
 from ...core.triangle import Triangle
 from ...io.indicator import read_indicator
@@ -36,7 +35,7 @@ from ..worker import BackgroundJob
 #: most faces of a refined mesh the workspace draws (the level's statistics are exact at any level)
 FACE_BUDGET = 1_000_000
 #: colour bins of a continuous quantity (one path each)
-N_BINS = 64
+N_BINS = style.MESH_BINS
 #: element outlines are drawn up to this many faces (beyond, they would be a grey blur)
 OUTLINE_MAX = 20_000
 #: outlines are drawn when a typical element (square root of twice its area) is this wide on screen
@@ -56,17 +55,11 @@ MODES = (
 _BAR_LABELS = {"alpha_limit_deg": "limit (°)", "alpha_now_deg": "now (°)", "alpha_min_deg": "ever (°)",
                "improvement": "limit / now", "K": "K"}
 _CMAP = pg.colormap.get("viridis")
-_LEVEL0, _LEVELM, _LIMIT = "#c4c4c4", "#0072B2", "#D55E00"
-_CATEGORY_COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#F0E442", "#999999"]
+_LEVEL0, _LEVELM, _LIMIT = style.MESH_LEVEL0, style.MESH_LEVELM, style.MESH_LIMIT
 
 
 # ================================================================================ data
-def ending_case_name(code) -> str:
-    """The ending case's name (SPEC §4's ``t(N−1) ⇄ t(N)`` …) for a code 1, 2, 3."""
-    names = mesh_analysis.ENDING_CASES
-    if isinstance(code, (int, np.integer)) and 1 <= int(code) <= len(names):
-        return f"({int(code)}) {names[int(code) - 1]}"
-    return str(code)
+ending_case_name = style.ending_case_name
 
 
 def _refine(mesh, m: int, report):
@@ -1035,17 +1028,13 @@ class MeshWorkspace(QtWidgets.QWidget):
         mode = self.mode
         if mode in ("ending_case", ORIGIN_MODE[0]):
             if mode == "ending_case":
-                values = self.report.per_element(mode)
-                codes = sorted({v for v in values.tolist()}, key=str)
+                codes, ebins = style.category_bins(self.report.per_element(mode))
                 self.categories = [ending_case_name(c) for c in codes]
-                colours = [_CATEGORY_COLOURS[i % len(_CATEGORY_COLOURS)] for i in range(len(codes))]
+                colours = style.category_colours(len(codes))
             else:
-                values = np.asarray(self.state.local.origin, dtype=np.int64)
-                codes = list(range(len(rivara.ORIGIN_NAMES)))
+                ebins = np.asarray(self.state.local.origin, dtype=np.int64)  # the codes are the bins
                 self.categories = list(rivara.ORIGIN_NAMES)
                 colours = list(_ORIGIN_COLOURS)
-            index = {c: i for i, c in enumerate(codes)}
-            ebins = np.array([index[v] for v in values.tolist()], dtype=np.int64)
             self.value_range = None
         else:
             v = np.asarray(self.report.per_element(mode), dtype=np.float64)
@@ -1055,13 +1044,8 @@ class MeshWorkspace(QtWidgets.QWidget):
                 lo, hi = common
             self.value_range = (lo, hi)
             self.categories = []
-            if mode == "K":
-                span = max(hi - lo, 1.0)
-                ebins = np.rint((v - lo) / span * (N_BINS - 1)).astype(np.int64)
-            else:
-                span = hi - lo if hi > lo else 1.0
-                ebins = np.clip(((v - lo) / span * N_BINS).astype(np.int64), 0, N_BINS - 1)
-            colours = _bin_colours()
+            ebins = style.value_bins(v, lo, hi, integer=mode == "K")
+            colours = list(style.viridis_bins())
         pts = self.mesh.points
         if self.refined is not None:
             faces = np.asarray(self.refined.triangles)
@@ -1286,9 +1270,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         m = alt.meshes[-1]
         p, t = np.asarray(m.p.T), np.asarray(m.t.T)
         lo, hi = self._common_angle_range()
-        span = hi - lo if hi > lo else 1.0
-        bins = np.clip(((alt.angles - lo) / span * N_BINS).astype(np.int64), 0, N_BINS - 1)
-        self.alt_faces.set_faces(p, t, bins, _bin_colours(), (p, t) if len(t) <= OUTLINE_MAX else None)
+        bins = style.value_bins(alt.angles, lo, hi)
+        self.alt_faces.set_faces(p, t, bins, list(style.viridis_bins()), (p, t) if len(t) <= OUTLINE_MAX else None)
         self.alt_colorbar.setLevels((lo, hi if hi > lo else lo + 1e-9))
         self._follow()
         self.alt_pi.setTitle(f"scikit-fem RGB<br>{grouped(len(t))} · min {alt.angles.min():.2f}°", size="8pt",
@@ -1566,11 +1549,6 @@ class MeshWorkspace(QtWidgets.QWidget):
         if self._job is not None:
             self._job.detach()
             self._job = None
-
-
-def _bin_colours() -> list:
-    lut = _CMAP.getLookupTable(0.0, 1.0, nPts=N_BINS)
-    return [QtGui.QColor(int(r), int(g), int(b)) for r, g, b in lut[:, :3]]
 
 
 def ask_indicator_path(parent) -> str | None:
