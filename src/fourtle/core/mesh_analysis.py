@@ -66,22 +66,28 @@ def _grouped(n: int) -> str:
     return f"{n:,}".replace(",", " ")
 
 
-def _grid_integers(values: np.ndarray) -> list[int]:
-    """Python integers ``n_i`` with ``values_i = n_i · 2^kmin`` exactly, one ``kmin`` for all."""
+def grid(values: np.ndarray) -> tuple[list[int], int]:
+    """``(n, kmin)``: Python integers ``n_i`` with ``values_i = n_i · 2^kmin`` exactly, one ``kmin``
+    for all (the coarsest such grid; ``kmin = 0`` when every value is 0)."""
     v = np.ascontiguousarray(values, dtype=np.float64).ravel()
     m, e = np.frexp(v)  # v = m·2^e, 0.5 <= |m| < 1 (also for subnormals)
     M = np.ldexp(m, 53).astype(np.int64)  # exact: a float has 53 significant bits
     k = e.astype(np.int64) - 53
     nz = M != 0
     if not nz.any():
-        return [0] * v.size
+        return [0] * v.size, 0
     a = np.abs(M[nz])
     tz = np.log2((a & -a).astype(np.float64)).astype(np.int64)  # trailing zero bits (exact)
     kmin = int((k[nz] + tz).min())
     out = []
     for n, s in zip(M.tolist(), (k - kmin).tolist()):
         out.append(n << s if s >= 0 else n >> -s)  # n >> -s drops only zero bits
-    return out
+    return out, kmin
+
+
+def _grid_integers(values: np.ndarray) -> list[int]:
+    """The integers of :func:`grid` (values ``n_i · 2^kmin``)."""
+    return grid(values)[0]
 
 
 def element_triples(points: np.ndarray, triangles: np.ndarray) -> tuple[list, list]:

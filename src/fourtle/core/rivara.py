@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import FourtleError
-from .mesh_analysis import _grid_integers
+from .mesh_analysis import grid
 
 #: where a triangle of a step came from
 KEPT, MARKED, PROPAGATED = 0, 1, 2
@@ -195,18 +195,7 @@ def _coords(v: np.ndarray) -> np.ndarray:
 def from_trimesh(mesh) -> LocalMesh:
     """The start of a local refinement: a checked :class:`~fourtle.io.mesh_read.TriMesh`."""
     pts = np.asarray(mesh.points, dtype=np.float64)[:, :2]
-    ints = _grid_integers(pts)
-    # the grid of _grid_integers is the finest 2^k holding every coordinate; find k again exactly
-    m, e = np.frexp(pts.ravel())
-    M = np.ldexp(m, 53).astype(np.int64)
-    k = e.astype(np.int64) - 53
-    nz = M != 0
-    if nz.any():
-        a = np.abs(M[nz])
-        tz = np.log2((a & -a).astype(np.float64)).astype(np.int64)
-        exp = int((k[nz] + tz).min())
-    else:
-        exp = 0
+    ints, exp = grid(pts)
     X = _coords(np.array(ints[0::2], dtype=object))
     Y = _coords(np.array(ints[1::2], dtype=object))
     tri = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
