@@ -146,16 +146,10 @@ def _write(lm, initial, path) -> None:
     import meshio
     from pathlib import Path
 
-    from ..io.atomic import atomic_path
+    from ..io.meshes import write_meshio
 
-    fmt = WRITE_FORMATS[Path(path).suffix.lower()]
     pts = np.zeros((lm.n_points, 3))
     pts[:, :2] = lm.points()
-    cells = [("triangle", lm.triangles.astype(np.int32))]
-    data = {"origin": [lm.origin.astype(np.int32)], "element": [initial.astype(np.int32)]}
-    m = meshio.Mesh(pts, cells, cell_data=data)
-    try:
-        with atomic_path(path) as tmp:
-            m.write(tmp, file_format=fmt, **({"binary": True} if fmt != "gmsh" else {}))
-    except OSError as e:
-        raise FourtleError(f"Could not write {path}: {e.strerror or e}.") from None
+    m = meshio.Mesh(pts, [("triangle", lm.triangles.astype(np.int32))],
+                    cell_data={"origin": [lm.origin.astype(np.int32)], "element": [initial.astype(np.int32)]})
+    write_meshio(m, path, WRITE_FORMATS[Path(path).suffix.lower()])

@@ -166,19 +166,29 @@ def write_mesh(mesh: "Mesh", path: str | os.PathLike) -> str:
     in the format its extension names; return that format."""
     fmt = mesh_format(path)
     m = to_meshio(mesh, fmt)
+    if fmt == "obj":
+        labels = mesh.cls if _is_refined(mesh) else mesh.labels
+        write_meshio(m, path, fmt, after=lambda tmp: _obj_groups(tmp, np.unique(labels), [len(c.data) for c in m.cells]))
+    else:
+        write_meshio(m, path, fmt)
+    return fmt
+
+
+def write_meshio(m: "meshio.Mesh", path: str | os.PathLike, fmt: str, after=None) -> None:
+    """Write a meshio mesh atomically in meshio format ``fmt`` (binary; VTU zlib-compressed);
+    ``after(tmp)`` runs on the written temporary file before it replaces ``path``."""
     try:
         with atomic_path(path) as tmp:
             if fmt == "obj":
                 m.write(tmp, file_format=fmt)
-                labels = mesh.cls if _is_refined(mesh) else mesh.labels
-                _obj_groups(tmp, np.unique(labels), [len(c.data) for c in m.cells])
             elif fmt in ("gmsh", "vtk"):
                 m.write(tmp, file_format=fmt, binary=True)
             else:
                 m.write(tmp, file_format=fmt, binary=True, compression="zlib")
+            if after is not None:
+                after(tmp)
     except OSError as e:
         raise MeshWriteError(f"Could not write {os.fspath(path)}: {e.strerror or e}.") from None
-    return fmt
 
 
 def _obj_groups(path: Path, classes: np.ndarray, sizes: list[int]) -> None:
