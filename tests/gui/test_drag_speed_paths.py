@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from fourtle.gui import style
 from fourtle.gui.document import Document
 from fourtle.gui.items import LIVE_ROOM
 from fourtle.gui.views.bounds_panel import BoundsPanel
@@ -200,3 +201,48 @@ def test_table2_in_front_is_stale_in_a_drag_and_follows_when_the_pointer_rests(q
     d.release()
     assert not sp.table_stale and sp.table.isEnabled()
     assert list(sp.curves["γ"].yData) == [c.angles_deg[0] for c in doc.analysis.classes]
+
+
+def legend_texts(mv) -> list[str]:
+    return [mv.legend.item(i).text() for i in range(mv.legend.count())]
+
+
+def test_mesh_legend_waits_for_the_pointer_to_rest_marked_stale(qtbot, window):
+    doc, mv = window.doc, window.mesh_view
+    before = legend_texts(mv)
+    assert not mv.legend_deferral.stale and not mv.legend_badge.isVisible()
+    d = Drag(window.editor, 2)
+    d.to(0.5, 0.6)  # an acute shape: other angles, K = 2
+    assert doc.dragging and doc.analysis.K == 2
+    assert mv.legend_deferral.stale and mv.legend_badge.isVisible()
+    assert legend_texts(mv) == before  # the earlier angles, said to be stale
+    qtbot.waitUntil(lambda: not mv.legend_deferral.stale, timeout=3000)
+    a = doc.analysis
+    want = [f"{style.class_name(j)}  " + " ".join(f"{x:.1f}°" for x in a.classes[j].angles_deg)
+            for j in range(min(a.level + 1, a.K))]
+    assert doc.dragging and legend_texts(mv) == want != before and not mv.legend_badge.isVisible()
+    d.to(0.45, 0.62)
+    assert mv.legend_deferral.stale
+    d.release()
+    a = doc.analysis
+    assert not mv.legend_deferral.stale and not mv.legend_badge.isVisible()
+    assert legend_texts(mv) == [f"{style.class_name(j)}  " + " ".join(f"{x:.1f}°" for x in a.classes[j].angles_deg)
+                                for j in range(min(a.level + 1, a.K))]
+
+
+def test_counts_stay_marked_stale_when_a_drag_comes_back_to_them_until_the_pointer_rests(qtbot, window):
+    # greying and un-greying the table as K flickers repainted the whole window on each change
+    doc, cp = window.doc, window.counts_panel
+    before = counts_cells(cp.model)
+    x0, y0 = doc.triangle.vertices[2]
+    d = Drag(window.editor, 2)
+    d.to(0.5, 0.6)  # K = 2: the counts shown are K = 4's
+    assert cp.pending and not cp.table.isEnabled()
+    d.to(x0, y0)  # the shape the counts were made for
+    assert doc.analysis.K == 4 and counts_cells(cp.model) == before
+    assert cp.pending and cp.stale_badge.isVisible() and not cp.table.isEnabled()  # still marked
+    qtbot.waitUntil(lambda: not cp.pending, timeout=3000)
+    assert doc.dragging and cp.table.isEnabled() and not cp.stale_badge.isVisible()
+    assert counts_cells(cp.model) == before
+    d.release()
+    assert not cp.pending and cp.table.isEnabled()

@@ -11,6 +11,7 @@ import math
 import weakref
 from typing import Callable
 
+import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
@@ -162,6 +163,66 @@ def restyle_points(item: pg.ScatterPlotItem, x, y, brushes: list, data) -> bool:
         d["sourceRect"][changed] = 0  # looked up again by updateSpots
         item.updateSpots(d)
     return move_points(item, x, y)
+
+
+class Curve(QtWidgets.QGraphicsPathItem):
+    """A polyline that Qt draws and bounds by itself: the part of ``pg.PlotCurveItem`` the views use.
+
+    ``PlotCurveItem``'s ``paint`` and ``boundingRect`` are Python: the scene asks an item for its
+    bounds a dozen times a frame (dirty regions, culling, the index), and a changed curve
+    recomputes them from its data and the view's pixel size each time (~40 µs a call, 3 ms of a
+    K = 15 drag frame over the five views).  This item keeps its path and lets Qt do the rest.
+    Its pen is cosmetic (``pg.mkPen``), so widths are in pixels as in pyqtgraph.
+
+    ``setData(x, y, connect=...)``, ``getData()``, ``xData``/``yData`` and ``setPen(...)``
+    (a ``QPen`` or ``pg.mkPen`` arguments) behave as ``PlotCurveItem``'s; ``connect`` is
+    ``"all"``, ``"pairs"``, ``"finite"`` or a per-point array (``pg.arrayToQPath``); points
+    that are not finite break the line.
+    """
+
+    def __init__(self, x=None, y=None, pen=None, connect="all"):
+        super().__init__()
+        self.setPen(pen if pen is not None else pg.mkPen("k"))
+        self.xData = self.yData = np.zeros(0)
+        if x is not None:
+            self.setData(x, y, connect=connect)
+
+    def setPen(self, *args, **kwargs) -> None:  # noqa: N802 - Qt's name
+        pen = args[0] if len(args) == 1 and not kwargs and isinstance(args[0], QtGui.QPen) else pg.mkPen(*args, **kwargs)
+        if pen != self.pen():  # an equal pen would still re-stroke the shape and repaint
+            super().setPen(pen)
+
+    def setData(self, x, y, connect="all") -> None:  # noqa: N802 - pyqtgraph's name
+        x = np.asarray(x, np.float64).ravel()
+        y = np.asarray(y, np.float64).ravel()
+        self.xData, self.yData = x, y
+        if not len(x):
+            self.setPath(QtGui.QPainterPath())
+            return
+        if isinstance(connect, str) and connect == "all" and not (np.isfinite(x).all() and np.isfinite(y).all()):
+            connect = "finite"
+        self.setPath(pg.arrayToQPath(x, y, connect=connect))
+
+    def getData(self):  # noqa: N802 - pyqtgraph's name
+        return self.xData, self.yData
+
+
+class Scatter(pg.ScatterPlotItem):
+    """``pg.ScatterPlotItem`` whose bounding rectangle is kept until its spots or the view change.
+
+    pyqtgraph recomputes it on every call (its data bounds and the view's pixel size: ~40 µs),
+    and the scene calls it about ten times a frame.  pyqtgraph replaces ``self.bounds`` by a
+    new list whenever the spots, their sizes or the view's transform change: that list is the key.
+    """
+
+    def boundingRect(self):  # noqa: N802 - Qt's name
+        c = self.__dict__.get("_fourtle_rect")
+        key = (self._maxSpotWidth, self._maxSpotPxWidth)
+        if c is not None and c[0] is self.bounds and c[1] == key:
+            return c[2]
+        rect = super().boundingRect()
+        self._fourtle_rect = (self.bounds, key, rect)
+        return rect
 
 
 class ItemPool:
@@ -424,6 +485,7 @@ class LabelsItem(pg.GraphicsObject):
         self._size = point_size
         self._fonts: dict = {}
         self._sizes: dict = {}  # (text, bold, size, underline) -> the label's box width, height
+        self._static: dict = {}  # (text, font key) -> its QStaticText, laid out once
         self._candidates = self.CENTRED if centred else self.AROUND
         self._background = background
         self._rect = QtCore.QRectF()
@@ -515,7 +577,19 @@ class LabelsItem(pg.GraphicsObject):
             p.fillRect(box, QtGui.QColor(255, 255, 255, 200))
         p.setFont(font)
         p.setPen(colour)
-        p.drawText(box, QtCore.Qt.AlignmentFlag.AlignCenter, text)
+        # a prepared static text per (text, font): drawText lays the string out anew on every
+        # call, and the same few labels (t0, t1, r, s, angles) are painted on every frame
+        key = (text, font.key())
+        st = self._static.get(key)
+        if st is None:
+            if len(self._static) > 4096:
+                self._static.clear()
+            st = self._static[key] = QtGui.QStaticText(text)
+            st.setTextFormat(QtCore.Qt.TextFormat.PlainText)
+            st.prepare(QtGui.QTransform(), font)
+        size = st.size()
+        p.drawStaticText(QtCore.QPointF(box.center().x() - size.width() / 2,
+                                        box.center().y() - size.height() / 2), st)
 
 
 #: A drag whose pointer has not moved for this long is resting: the panels that wait for the end

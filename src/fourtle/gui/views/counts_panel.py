@@ -198,6 +198,12 @@ class CountsPanel(QtWidgets.QWidget):
         key = (a.level, a.K, a.cycle_start, a.counts.prop10_note)
         self.model._a = a  # tooltips show this analysis' angles
         if key == self._key:
+            if self.doc.dragging and self.deferral.stale:
+                # a drag that left the counts shown and came back to them: un-greying and greying
+                # the table as K flickers (T1's 14, 15, 16) repainted the whole window each time;
+                # it stays marked until the pointer rests, which rebuilds it (the same counts)
+                self.deferral.due()
+                return
             self.deferral.cancel()  # what is shown are this analysis' counts
             self._set_stale(False)
             if self._needs_fit and not self.doc.dragging:

@@ -26,7 +26,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document, Preview
-from ..items import MAX_RANGE, Caption, DoubleClickFits, LabelsItem, equal_aspect_plot, safe_range, set_text
+from ..items import MAX_RANGE, Caption, Curve, DoubleClickFits, LabelsItem, equal_aspect_plot, safe_range, set_text
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
@@ -272,14 +272,14 @@ class TriangleEditor(QtWidgets.QWidget):
         self._fill.setBrush(QtGui.QBrush(QtGui.QColor(47, 126, 216, 40)))
         self._fill.setPen(pg.mkPen("#1a1a1a", width=2, cosmetic=True))
         self.vb.addItem(self._fill)
-        self._longest = pg.PlotCurveItem(pen=pg.mkPen(style.OBTUSE, width=5))
+        self._longest = Curve(pen=pg.mkPen(style.OBTUSE, width=5))
         self._longest.setZValue(5)
         self.vb.addItem(self._longest)
-        self._arc = pg.PlotCurveItem(pen=pg.mkPen("#d62728", width=2.5))
+        self._arc = Curve(pen=pg.mkPen("#d62728", width=2.5))
         self._arc.setZValue(6)
         self.vb.addItem(self._arc)
-        self._attempt = pg.PlotCurveItem(pen=pg.mkPen(style.DEGENERATE, width=2,
-                                                      style=QtCore.Qt.PenStyle.DashLine))
+        self._attempt = Curve(pen=pg.mkPen(style.DEGENERATE, width=2,
+                                         style=QtCore.Qt.PenStyle.DashLine))
         self._attempt.setZValue(7)
         self.vb.addItem(self._attempt)
         self.handles = [VertexHandle(k, self) for k in range(3)]

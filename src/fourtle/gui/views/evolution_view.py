@@ -9,7 +9,7 @@ from PySide6 import QtWidgets
 from ...core.shape_space import EQUILATERAL, boundary_curves
 from .. import style
 from ..document import Document
-from ..items import Caption, ClassBrushes, LabelsItem, cached, equal_aspect_plot, frame, move_points, restyle_points, set_text
+from ..items import Caption, ClassBrushes, Curve, LabelsItem, Scatter, cached, equal_aspect_plot, frame, move_points, restyle_points, set_text
 
 #: Apexes labelled with their index: all of them up to this many, else t₀, the cycle, the
 #: selected class and this many more spread along the orbit (those that find a free place).
@@ -35,11 +35,11 @@ class EvolutionView(QtWidgets.QWidget):
         pen = pg.mkPen("k", width=1.5)
         for key in ("outer_arc", "symmetry_line", "base"):
             c = curves[key]
-            self.vb.addItem(cached(pg.PlotCurveItem(c[:, 0], c[:, 1], pen=pen)))
+            self.vb.addItem(cached(Curve(c[:, 0], c[:, 1], pen=pen)))
         rc = curves["right_circle"]
-        self.vb.addItem(cached(pg.PlotCurveItem(rc[:, 0], rc[:, 1],
-                                                pen=pg.mkPen("#d62728", width=1.5))))  # solid: dashes cost a frame
-        eq = pg.ScatterPlotItem([EQUILATERAL[0]], [EQUILATERAL[1]], symbol="star", size=16,
+        self.vb.addItem(cached(Curve(rc[:, 0], rc[:, 1],
+                                    pen=pg.mkPen("#d62728", width=1.5))))  # solid: dashes cost a frame
+        eq = Scatter([EQUILATERAL[0]], [EQUILATERAL[1]], symbol="star", size=16,
                                 brush=pg.mkBrush("#ffd700"), pen=pg.mkPen("k"))
         eq.setToolTip("The equilateral apex 1/2 + i√3/2")
         self.vb.addItem(eq)
@@ -52,13 +52,13 @@ class EvolutionView(QtWidgets.QWidget):
             t = pg.TextItem(html=f"<span style='font-size:9pt; color:#555'>{txt}</span>", anchor=anchor)
             t.setPos(x, y)
             self.vb.addItem(cached(t))
-        self.path = pg.PlotCurveItem(pen=pg.mkPen("#666666", width=1))
+        self.path = Curve(pen=pg.mkPen("#666666", width=1))
         self.vb.addItem(self.path)
-        self.points = pg.ScatterPlotItem(size=9, pen=pg.mkPen("k", width=0.8), hoverable=True,
-                                         tip=self._tip)
+        self.points = Scatter(size=9, pen=pg.mkPen("k", width=0.8), hoverable=True,
+                               tip=self._tip)
         self.points.sigClicked.connect(self._clicked)
         self.vb.addItem(self.points)
-        self.selected_point = pg.ScatterPlotItem(size=20, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2.5))
+        self.selected_point = Scatter(size=20, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2.5))
         self.vb.addItem(self.selected_point)
         self._labels = LabelsItem(8.0, background=False)
         self._labels.drop = True  # crowded apexes: the labels that find no free place are left out

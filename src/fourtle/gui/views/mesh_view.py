@@ -28,7 +28,7 @@ from ...core.mesh import Mesh, grid_coordinates, refine, topology_key
 from ...core.raster import MAX_ID_LEVEL, locate, outline_level
 from .. import style
 from ..document import MAX_LEVEL, Document
-from ..items import Caption, equal_aspect_plot, frame, safe_range, set_text
+from ..items import Caption, Curve, DragDeferral, StaleBadge, equal_aspect_plot, frame, safe_range, set_text
 
 #: Finest level the play button steps to and a mesh file is written at (4^9 = 262,144 faces).
 MAX_DRAWN_LEVEL = 9
@@ -344,7 +344,7 @@ class MeshView(QtWidgets.QWidget):
         self.image = pg.ImageItem(axisOrder="row-major")
         self.image.setVisible(False)
         self.vb.addItem(self.image)
-        self.outline = pg.PlotCurveItem(pen=pg.mkPen("k", width=2))
+        self.outline = Curve(pen=pg.mkPen("k", width=2))
         self.vb.addItem(self.outline)
         self.notes = PictureNotes(self.vb)
         self.plot.scene().sigMouseMoved.connect(self._hover)
@@ -363,6 +363,11 @@ class MeshView(QtWidgets.QWidget):
         self.legend.setMinimumWidth(120)
         self.legend.setMaximumWidth(170)
         self.legend.itemClicked.connect(self._legend_clicked)
+        # the legend's angles change on every frame of a drag, and repainting the list is a tenth
+        # of the frame: like the tables it waits for the pointer to rest, marked stale meanwhile
+        self.legend_badge = StaleBadge(self.legend, "stale while dragging", top=True)
+        self.legend_deferral = DragDeferral(document, lambda: self._update_legend(self.doc.analysis),
+                                            [self.legend_badge], parent=self)
 
         self.slider = QtWidgets.QSlider(QtCore.Qt.Orientation.Horizontal)
         self.slider.setRange(0, MAX_DRAWN_LEVEL + 3)
@@ -512,7 +517,8 @@ class MeshView(QtWidgets.QWidget):
         if new_triangle or self._ratio_stale and not self.doc.dragging:
             self._frame(a, draw=False)
         self._draw(a)
-        self._update_legend(a)
+        if self.legend_deferral.due():
+            self._update_legend(a)
         self._refresh_hover()
 
     def _drag_state(self, dragging: bool) -> None:

@@ -25,7 +25,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, ClassBrushes, DoubleClickFits, cached, move_points, plain_plot, restyle_points, set_text
+from ..items import Caption, ClassBrushes, Curve, DoubleClickFits, Scatter, cached, move_points, plain_plot, restyle_points, set_text
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -112,7 +112,7 @@ class ShapeEditor(QtWidgets.QWidget):
         self.doc = document
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
         self.vb = ShapeViewBox(self)
-        self.plot, pi, _ = plain_plot("Re z", "Im z (log scale)", cache=False, widget=pg.PlotWidget(
+        self.plot, pi, _ = plain_plot("Re z", "Im z (log scale)", widget=pg.PlotWidget(
             background=style.BACKGROUND, viewBox=self.vb, axisItems={"left": LogAxis("left")}))
         self.plot.setObjectName("shapeEditorPlot")
         pi.showGrid(x=True, y=True, alpha=0.15)
@@ -120,18 +120,18 @@ class ShapeEditor(QtWidgets.QWidget):
         curves = region_curves()
         # the region's curves never change: painted from pixmaps until the view zooms (their
         # 1.5 px pens are stroked as polygons, on every frame of a drag otherwise)
-        self.vb.addItem(cached(pg.PlotCurveItem(*curves["outer_arc"].T, pen=pg.mkPen("k", width=1.5))))
-        self.vb.addItem(cached(pg.PlotCurveItem(*curves["symmetry_line"].T, pen=pg.mkPen("k", width=1.5))))
-        self.vb.addItem(cached(pg.PlotCurveItem(*curves["right_circle"].T, pen=pg.mkPen("#d62728", width=1.5))))
-        self.path = pg.PlotCurveItem(pen=pg.mkPen("#666666", width=1))
+        self.vb.addItem(cached(Curve(*curves["outer_arc"].T, pen=pg.mkPen("k", width=1.5))))
+        self.vb.addItem(cached(Curve(*curves["symmetry_line"].T, pen=pg.mkPen("k", width=1.5))))
+        self.vb.addItem(cached(Curve(*curves["right_circle"].T, pen=pg.mkPen("#d62728", width=1.5))))
+        self.path = Curve(pen=pg.mkPen("#666666", width=1))
         self.vb.addItem(self.path)
-        self.points = pg.ScatterPlotItem(size=7, pen=pg.mkPen("k", width=0.6))
+        self.points = Scatter(size=7, pen=pg.mkPen("k", width=0.6))
         self.points.sigClicked.connect(self._point_clicked)
         self.vb.addItem(self.points)
-        self.selected_point = pg.ScatterPlotItem(size=18, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2))
+        self.selected_point = Scatter(size=18, brush=None, pen=pg.mkPen(style.HIGHLIGHT, width=2))
         self.vb.addItem(self.selected_point)
-        self.handle = pg.ScatterPlotItem(size=2 * GRAB_PX - 4, brush=pg.mkBrush(255, 255, 255, 60),
-                                         pen=pg.mkPen("#000000", width=2.5))
+        self.handle = Scatter(size=2 * GRAB_PX - 4, brush=pg.mkBrush(255, 255, 255, 60),
+                              pen=pg.mkPen("#000000", width=2.5))
         self.handle.setZValue(10)
         self.vb.addItem(self.handle)
         self.fit_button = QtWidgets.QToolButton()

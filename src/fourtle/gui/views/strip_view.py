@@ -8,7 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document
-from ..items import Caption, ItemPool, LabelsItem, equal_aspect_plot, frame, set_text
+from ..items import Caption, Curve, ItemPool, LabelsItem, equal_aspect_plot, frame, set_text
 
 _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 #: Width of the triangles' outlines and the lines r, s; during a drag 1, which the raster engine
@@ -46,8 +46,8 @@ class StripView(QtWidgets.QWidget):
         self.plot, _, self.vb = equal_aspect_plot()
         self._obtuse_item = self._group_item(style.OBTUSE)
         self._nonobtuse_item = self._group_item(style.NONOBTUSE)
-        self._lines = ItemPool(self.vb, pg.PlotCurveItem)
-        self._ticks = ItemPool(self.vb, lambda: pg.PlotCurveItem(pen=pg.mkPen("#d62728", width=2)))
+        self._lines = ItemPool(self.vb, Curve)
+        self._ticks = ItemPool(self.vb, lambda: Curve(pen=pg.mkPen("#d62728", width=2)))
         # every label in one item, which keeps them apart (and drops what finds no free place)
         self._labels = LabelsItem(9.0, centred=True)
         self._labels.drop = True

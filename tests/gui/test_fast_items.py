@@ -1,0 +1,121 @@
+"""The items that replace pyqtgraph's where a drag repaints them every frame (items.Curve,
+items.Scatter, LabelsItem's prepared texts) draw and bound what pyqtgraph's own would."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pyqtgraph as pg
+import pytest
+from PySide6 import QtCore, QtGui
+
+from fourtle.gui.items import Curve, LabelsItem, Scatter, move_points
+
+
+@pytest.fixture
+def plot(qtbot):
+    w = pg.PlotWidget(background="w")
+    w.resize(300, 240)
+    qtbot.addWidget(w)
+    w.show()
+    qtbot.waitExposed(w)
+    w.getPlotItem().hideAxis("left")
+    w.getPlotItem().hideAxis("bottom")
+    return w
+
+
+def dark_pixels(plot) -> np.ndarray:
+    img = plot.grab().toImage().convertToFormat(QtGui.QImage.Format.Format_RGB32)
+    a = np.frombuffer(img.constBits(), np.uint8).reshape(img.height(), img.bytesPerLine() // 4, 4)[:, : img.width()]
+    return a[..., :3].max(axis=2) < 100
+
+
+def test_curve_draws_the_same_pixels_as_plot_curve_item(qtbot, plot):
+    vb = plot.getViewBox()
+    x, y = np.linspace(0, 1, 50), np.sin(np.linspace(0, 6, 50))
+    theirs = pg.PlotCurveItem(x, y, pen=pg.mkPen("k", width=1))
+    vb.addItem(theirs)
+    vb.setRange(xRange=(-0.1, 1.1), yRange=(-1.2, 1.2), padding=0)
+    ref = dark_pixels(plot)
+    vb.removeItem(theirs)
+    assert not dark_pixels(plot).any()
+    ours = Curve(x, y, pen=pg.mkPen("k", width=1))
+    vb.addItem(ours)
+    mine = dark_pixels(plot)
+    assert ref.sum() > 200 and (mine == ref).mean() > 0.995
+
+
+def test_curve_data_connect_and_non_finite_points():
+    c = Curve()
+    assert c.path().isEmpty() and len(c.getData()[0]) == 0
+    c.setData([0, 1, 2, 3], [0, 1, 0, 1], connect="pairs")
+    xs, ys = c.getData()
+    assert list(xs) == [0, 1, 2, 3] and list(ys) == [0, 1, 0, 1] and c.xData is xs
+    # two separate segments: two move-tos
+    el = [c.path().elementAt(i) for i in range(c.path().elementCount())]
+    assert [e.isMoveTo() for e in el] == [True, False, True, False]
+    c.setData([0, 1, math.nan, 3, 4], [0, 1, 2, 3, 4])  # a NaN breaks the line, draws nothing there
+    el = [c.path().elementAt(i) for i in range(c.path().elementCount())]
+    assert all(math.isfinite(e.x) and math.isfinite(e.y) for e in el)
+    assert sum(e.isMoveTo() for e in el) == 2
+    c.setData([], [])
+    assert c.path().isEmpty()
+
+
+def test_curve_pen_is_cosmetic_and_an_equal_pen_changes_nothing():
+    c = Curve(pen=pg.mkPen("#d62728", width=2))
+    assert c.pen().isCosmetic() and c.pen().widthF() == 2
+    before = c.pen()
+    c.setPen("#d62728", width=2)
+    assert c.pen() == before
+    c.setPen(pg.mkPen("k", width=3))
+    assert c.pen().widthF() == 3 and c.pen().color() == QtGui.QColor("#000000")
+
+
+def test_scatter_bounding_rect_follows_its_points_and_the_view(qtbot, plot):
+    vb = plot.getViewBox()
+    s = Scatter(size=9)
+    vb.addItem(s)
+    s.setData([0.0, 1.0], [0.0, 2.0])
+    vb.setRange(xRange=(-1, 2), yRange=(-1, 3), padding=0)
+    qtbot.wait(10)
+
+    def uncached():
+        s.bounds = [None, None]
+        r = pg.ScatterPlotItem.boundingRect(s)
+        s._fourtle_rect = None
+        return r
+
+    first = s.boundingRect()
+    assert s.boundingRect() is first  # kept while nothing changes
+    assert first == uncached()
+    assert move_points(s, np.array([0.5, 4.0]), np.array([-2.0, 1.0]))
+    moved = s.boundingRect()
+    assert moved.right() > 4.0 and moved.top() < -2.0 and moved == uncached()
+    vb.setRange(xRange=(-10, 10), yRange=(-10, 10), padding=0)  # a pixel is larger in data units
+    vb.updateMatrix()
+    zoomed = s.boundingRect()
+    assert zoomed.width() > moved.width() and zoomed == uncached()
+    s.setData([], [])
+    assert s.boundingRect() == uncached()
+
+
+def test_labels_item_prepares_each_text_once_and_draws_it(qtbot, plot):
+    vb = plot.getViewBox()
+    vb.setRange(xRange=(0, 10), yRange=(0, 10), padding=0)
+    lab = LabelsItem(10.0, background=False)
+    vb.addItem(lab)
+    lab.set_labels([(5, 5, "t12", "#000000", True)])
+    qtbot.wait(10)
+    plot.grab()
+    assert list(lab.placed_texts) == ["t12"] and len(lab._static) == 1
+    px = dark_pixels(plot)
+    box = lab.placed[0]
+    ys, xs = np.nonzero(px)
+    assert len(xs) > 20  # the text is drawn ...
+    assert box.left() - 1 <= xs.min() and xs.max() <= box.right() + 1  # ... inside its box
+    assert box.top() - 1 <= ys.min() and ys.max() <= box.bottom() + 1
+    lab.set_labels([(5, 5, "t12", "#000000", True), (2, 2, "r", "#000000", False)])
+    plot.grab()
+    assert len(lab._static) == 2
