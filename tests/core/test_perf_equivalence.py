@@ -262,3 +262,15 @@ def test_equal_topology_keys_mean_equal_faces_and_affine_points(name):
             if key == topology_key(t, compute_orbit(t.squared_edges), level):
                 assert np.array_equal(m.faces, base.faces) and np.array_equal(m.labels, base.labels)
     assert len(keys) >= 3  # the levels differ at least
+
+
+def test_lazy_bounds_are_the_evaluated_claims():
+    from fourtle import Triangle, analyze
+    from fourtle.core.bounds import evaluate
+
+    for z in ((0.3, 0.2), (0.5, 0.6), (1 / 2000, 1 / 2000)):
+        a = analyze(Triangle.from_vertices([(0, 0), (1, 0), z]), 6)
+        assert not a.bounds_evaluated
+        b = a.bounds
+        assert a.bounds_evaluated and a.bounds is b
+        assert {k: v.to_json() for k, v in b.items()} == {k: v.to_json() for k, v in evaluate(a.orbit).items()}

@@ -246,3 +246,23 @@ def test_counts_stay_marked_stale_when_a_drag_comes_back_to_them_until_the_point
     assert counts_cells(cp.model) == before
     d.release()
     assert not cp.pending and cp.table.isEnabled()
+
+
+def test_claims_are_not_evaluated_during_a_drag_and_the_header_says_when_they_are(qtbot, window):
+    doc, bp = window.doc, window.bounds_panel
+
+    def verdict(text):
+        return any(v in text for v in ("claim fails", "claims fail", "every claim whose hypothesis holds, holds"))
+
+    assert verdict(bp.header.text())
+    d = Drag(window.editor, 2)
+    d.to(0.5, 0.6)
+    d.to(0.2, 0.3)  # an obtuse shape
+    a = doc.analysis
+    assert doc.dragging and bp.table_stale and not a.bounds_evaluated  # nothing asked for them
+    assert "claims checked when the pointer rests" in bp.header.text()
+    assert f"K = {a.K}</b>" in bp.header.text()  # the rest of the header is live
+    qtbot.waitUntil(lambda: not bp.table_stale, timeout=3000)
+    assert a.bounds_evaluated and "claims checked" not in bp.header.text() and verdict(bp.header.text())
+    d.release()
+    assert cells(bp.table) == fresh_bounds(qtbot, doc)

@@ -31,8 +31,19 @@ class Analysis:
     triangle: Triangle
     level: int
     orbit: Orbit
-    bounds: dict[str, _bounds.Bound]
     counts: Counts
+
+    @cached_property
+    def bounds(self) -> dict[str, _bounds.Bound]:
+        """Every claim of SPEC §4 (:func:`.bounds.evaluate`), evaluated when first read: a drag
+        through needles re-analyses on every move while the window's claims wait for the pointer
+        to rest, and for K ≈ 20 000 the claims are half of the analysis."""
+        return _bounds.evaluate(self.orbit)
+
+    @property
+    def bounds_evaluated(self) -> bool:
+        """True once :attr:`bounds` has been read (it is evaluated on first read)."""
+        return "bounds" in self.__dict__
 
     @property
     def classes(self) -> tuple[TriangleClass, ...]:
@@ -236,7 +247,7 @@ def analyze(triangle: Triangle, level: int = 6, *, max_classes: int = DEFAULT_MA
     level = check_level(level)
     _check_triangle(triangle)
     orbit = compute_orbit(triangle.squared_edges, max_classes)
-    return Analysis(triangle, level, orbit, _bounds.evaluate(orbit), compute_counts(orbit, level))
+    return Analysis(triangle, level, orbit, compute_counts(orbit, level))
 
 
 def class_counts(triangle: Triangle, level: int, *, max_classes: int = DEFAULT_MAX_CLASSES) -> list[int]:

@@ -72,8 +72,7 @@ class BoundsPanel(QtWidgets.QWidget):
         # the header (K, N, the verdict) follows every move of a drag; the table of claims waits
         # for the pointer to rest or the drag to end, greyed and marked stale meanwhile
         self.stale_badge = StaleBadge(self.table)
-        self.deferral = DragDeferral(document, lambda: self._fill_table(self.doc.analysis),
-                                     [self.stale_badge], parent=self)
+        self.deferral = DragDeferral(document, self._catch_up, [self.stale_badge], parent=self)
         document.changed.connect(self._on_changed)
         document.selectionChanged.connect(lambda _j: self._update_header(self.doc.analysis))
         document.dragStateChanged.connect(self._fit_columns)
@@ -81,11 +80,17 @@ class BoundsPanel(QtWidgets.QWidget):
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
+        due = self.deferral.due()  # first: the header says whether the claims wait
         self._update_header(a)
-        if self.deferral.due():
+        if due:
             self._fill_table(a)
         else:
             self.table.setEnabled(False)
+
+    def _catch_up(self) -> None:
+        a = self.doc.analysis
+        self._fill_table(a)
+        self._update_header(a)  # its verdict too, if the drag left it waiting
 
     @property
     def table_stale(self) -> bool:
@@ -144,8 +149,8 @@ class BoundsPanel(QtWidgets.QWidget):
             for c in range(len(COLUMNS)):
                 h.resizeSection(c, max(h.sectionSizeHint(c), self.table.sizeHintForColumn(c)))
 
-    def _update_header(self, a) -> None:
-        cyc = " ⇄ ".join(style.class_name(j) for j in range(a.cycle_start, a.K))
+    @staticmethod
+    def _verdict(a) -> str:
         status = [claim_status(b) for b in a.bounds.values()]
         violated, outside = status.count("violated"), status.count("outside")
         verdict = (f"<span style='color:#a00000'><b>{violated} {'claim fails' if violated == 1 else 'claims fail'}"
@@ -154,6 +159,16 @@ class BoundsPanel(QtWidgets.QWidget):
         if outside:
             verdict += (f" <span style='color:#888888'>({outside} {'fails' if outside == 1 else 'fail'} outside "
                         f"{'its' if outside == 1 else 'their'} hypothesis)</span>")
+        return verdict
+
+    def _update_header(self, a) -> None:
+        cyc = " ⇄ ".join(style.class_name(j) for j in range(a.cycle_start, a.K))
+        if self.doc.dragging and not a.bounds_evaluated and self.deferral.stale:
+            # the claims are evaluated with the table, when the pointer rests (for a needle they
+            # are half of each move's analysis)
+            verdict = "<span style='color:#9a5b00'>claims checked when the pointer rests</span>"
+        else:
+            verdict = self._verdict(a)
         txt = (f"<b>K = {a.K}</b> dissimilar {'triangle' if a.K == 1 else 'triangles'} &nbsp;·&nbsp; first non-obtuse <b>N = "
                f"{a.first_nonobtuse}</b> &nbsp;·&nbsp; ending case ({a.ending_case}): {cyc}"
                f"{' (fixed)' if a.K - a.cycle_start == 1 else ''} &nbsp;·&nbsp; {verdict}")
