@@ -274,3 +274,12 @@ def test_lazy_bounds_are_the_evaluated_claims():
         b = a.bounds
         assert a.bounds_evaluated and a.bounds is b
         assert {k: v.to_json() for k, v in b.items()} == {k: v.to_json() for k, v in evaluate(a.orbit).items()}
+
+
+def test_sample_of_nearby_orbits_draws_the_same_middle_classes():
+    # a drag changes K by a few classes a frame: the evenly spaced middle of the sample stays put
+    a, b = sample_indices(1003, 1001, 150), sample_indices(1009, 1007, 150)
+    mid_a = set(a[(a >= 150 // 8) & (a < 1001 - 150 // 16)].tolist())
+    mid_b = set(b[(b >= 150 // 8) & (b < 1007 - 150 // 16)].tolist())
+    assert len(mid_a) > 40 and mid_a == mid_b
+    assert len(np.unique(np.diff(sorted(mid_a)))) == 1  # evenly spaced

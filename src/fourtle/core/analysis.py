@@ -214,15 +214,23 @@ def sample_indices(K: int, cycle_start: int, limit: int, keep=()) -> np.ndarray:
     A drag through a needle redraws its orbit on every move; a picture of ``limit`` classes
     outlines the same curve.  Always in: ``t_0`` and the first classes (what the shape editor
     edits), the final cycle, the last classes before it, and ``keep`` (e.g. the selected
-    class); the rest evenly spaced.
+    class); the rest evenly spaced on multiples of a power of two, so that nearby K (the frames of
+    a drag) sample the same classes.
     """
     K, limit = int(K), max(8, int(limit))
     keep = [int(j) for j in keep if 0 <= int(j) < K]
     if K <= limit:
         return np.arange(K, dtype=np.intp)
     head = min(K, limit // 8)
+    lo = max(head, cycle_start - limit // 16)
     tail = range(max(0, cycle_start - limit // 16), K)
-    mid = np.linspace(head, max(head, cycle_start - limit // 16), max(0, limit - head - len(tail)), dtype=np.intp)
+    n_mid = max(0, limit - head - len(tail))
+    mid = np.zeros(0, np.intp)
+    if n_mid and lo > head:
+        # the multiples of a power of two: a drag changes K by a few classes from one frame to the
+        # next, and the same lattice keeps the same classes drawn (their colours, their labels)
+        step = 1 << max(0, math.ceil(math.log2((lo - head) / n_mid)))
+        mid = np.arange(-(-head // step) * step, lo, step, dtype=np.intp)[:n_mid]
     parts = [np.arange(head, dtype=np.intp), mid, np.fromiter(tail, np.intp), np.asarray(keep, np.intp)]
     return np.unique(np.concatenate(parts))
 

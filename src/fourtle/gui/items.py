@@ -90,6 +90,32 @@ def lock_axis_widths(pi: pg.PlotItem) -> None:
         pi.getAxis(name).setStyle(autoReduceTextSpace=False)
 
 
+class FastAxis(pg.AxisItem):
+    """``pg.AxisItem`` whose bounding rectangle is kept while its geometry and its view's stay.
+
+    pyqtgraph maps both rectangles anew on every call, and the scene asks each axis (its grid
+    covers the view) about six times a frame: ~1 ms of a drag frame over the five views.
+    """
+
+    def boundingRect(self):  # noqa: N802 - Qt's name
+        lv = self.linkedView()
+        key = (self.geometry(), None if lv is None else lv.geometry(), self.grid,
+               self.style["tickLength"], self.style["hideOverlappingLabels"])
+        c = self.__dict__.get("_fourtle_rect")
+        if c is not None and c[0] == key:
+            return c[1]
+        rect = super().boundingRect()
+        self._fourtle_rect = (key, rect)
+        return rect
+
+
+def _fast_axes(pi: pg.PlotItem) -> None:
+    """Put a :class:`FastAxis` where the plot has a plain ``pg.AxisItem`` (left and bottom)."""
+    new = {name: FastAxis(name) for name in ("left", "bottom") if type(pi.getAxis(name)) is pg.AxisItem}
+    if new:
+        pi.setAxisItems(new)
+
+
 def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
                widget: pg.PlotWidget | None = None, axes: bool = True,
                cache: bool = True) -> tuple[pg.PlotWidget, pg.PlotItem, pg.ViewBox]:
@@ -107,7 +133,11 @@ def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
     The widget, its ``PlotItem`` and its ``ViewBox``.
     """
     plot = widget if widget is not None else pg.PlotWidget(background=style.BACKGROUND)
+    # items move on every frame of a drag: a BSP index re-sorts them each time, and a plot holds
+    # a few dozen items, which a linear walk finds as fast
+    plot.scene().setItemIndexMethod(QtWidgets.QGraphicsScene.ItemIndexMethod.NoIndex)
     pi = plot.getPlotItem()
+    _fast_axes(pi)
     pi.hideButtons()
     pi.setMenuEnabled(False)
     if not axes:

@@ -25,7 +25,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, ClassBrushes, Curve, DoubleClickFits, Scatter, cached, move_points, plain_plot, restyle_points, set_text
+from ..items import Caption, ClassBrushes, Curve, DoubleClickFits, FastAxis, Scatter, cached, move_points, plain_plot, restyle_points, set_text
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -59,7 +59,7 @@ def clamp_to_region(x: float, v: float) -> tuple[float, float]:
     return x, min(max(v, LOG_Y_MIN), top)
 
 
-class LogAxis(pg.AxisItem):
+class LogAxis(FastAxis):
     """An axis over ``log10 Im z`` that prints ``Im z`` itself."""
 
     def tickStrings(self, values, scale, spacing):  # noqa: N802 - pyqtgraph's name
