@@ -279,7 +279,8 @@ def test_lazy_bounds_are_the_evaluated_claims():
 def test_sample_of_nearby_orbits_draws_the_same_middle_classes():
     # a drag changes K by a few classes a frame: the evenly spaced middle of the sample stays put
     a, b = sample_indices(1003, 1001, 150), sample_indices(1009, 1007, 150)
-    mid_a = set(a[(a >= 150 // 8) & (a < 1001 - 150 // 16)].tolist())
-    mid_b = set(b[(b >= 150 // 8) & (b < 1007 - 150 // 16)].tolist())
+    lo, hi = 150 // 8, 1001 - 150 // 16  # the middle both samples span
+    mid_a = set(a[(a >= lo) & (a < hi)].tolist())
+    mid_b = set(b[(b >= lo) & (b < hi)].tolist())
     assert len(mid_a) > 40 and mid_a == mid_b
     assert len(np.unique(np.diff(sorted(mid_a)))) == 1  # evenly spaced
