@@ -284,3 +284,24 @@ def test_sample_of_nearby_orbits_draws_the_same_middle_classes():
     mid_b = set(b[(b >= lo) & (b < hi)].tolist())
     assert len(mid_a) > 40 and mid_a == mid_b
     assert len(np.unique(np.diff(sorted(mid_a)))) == 1  # evenly spaced
+
+
+def reference_roles(e01, e12, e02):
+    """exact.roles as first written: sort the edges, ties by their order e01, e12, e02."""
+    edges = [(e01, 0, (0, 1)), (e12, 1, (1, 2)), (e02, 2, (0, 2))]
+    edges.sort(key=lambda e: (-e[0], e[1]))
+    longest, second = edges[0][2], edges[1][2]
+    p = next(v for v in longest if v in second)
+    q = longest[0] if longest[1] == p else longest[1]
+    return (p, q, 3 - p - q)
+
+
+def test_roles_are_the_sorted_rule_with_its_ties():
+    import itertools
+    import random
+
+    rng = random.Random(5)
+    cases = list(itertools.product(range(4), repeat=3))  # every tie pattern
+    cases += [tuple(rng.choice([rng.randint(1, 5), rng.getrandbits(130)]) for _ in range(3)) for _ in range(5000)]
+    for t in cases:
+        assert exact.roles(*t) == reference_roles(*t), t

@@ -188,13 +188,22 @@ def roles(e01: int, e12: int, e02: int) -> tuple[int, int, int]:
     that also ends the second-longest edge.  Ties are broken by the fixed order
     ``e01, e12, e02`` (SPEC §1: any fixed rule; the classes do not depend on it).
     """
-    edges = [(e01, 0, (0, 1)), (e12, 1, (1, 2)), (e02, 2, (0, 2))]
-    edges.sort(key=lambda e: (-e[0], e[1]))
-    longest, second = edges[0][2], edges[1][2]
-    p = next(v for v in longest if v in second)
-    q = longest[0] if longest[1] == p else longest[1]
-    x = 3 - p - q
-    return (p, q, x)
+    # the longest edge, then the longer of the other two, ties to the first in that order (this
+    # is called once per strip triangle: comparisons rather than a sort)
+    if e01 >= e12 and e01 >= e02:
+        longest, second = 0, (1 if e12 >= e02 else 2)
+    elif e12 >= e02:
+        longest, second = 1, (0 if e01 >= e02 else 2)
+    else:
+        longest, second = 2, (0 if e01 >= e12 else 1)
+    p = _SHARED[longest][second]
+    q = _ENDS[longest][0] if _ENDS[longest][1] == p else _ENDS[longest][1]
+    return (p, q, 3 - p - q)
+
+
+#: the vertices of edges e01, e12, e02, and the vertex two of them share
+_ENDS = ((0, 1), (1, 2), (0, 2))
+_SHARED = ((None, 1, 0), (1, None, 2), (0, 2, None))
 
 
 def compare_smallest_angles(t: Triple, u: Triple) -> int:

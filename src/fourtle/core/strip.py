@@ -64,16 +64,19 @@ def strip_construction(orbit: Orbit, max_triangles: int = 2000) -> Strip:
     # t_0: P end of longest+second, Q other end of longest, X apex; shortest edge QX on y = 0
     la, lc = 1.0, exact.sqrt_ratio(c, a)  # from the integers: no underflow for needles
     beta = orbit.classes[0].angles[1]  # angle at Q, between QP (longest) and QX (shortest)
-    Q = np.array([0.0, 0.0])
-    X = np.array([lc, 0.0])
-    P = np.array([la * math.cos(beta), la * math.sin(beta)])
+    Q = (0.0, 0.0)
+    X = (lc, 0.0)
+    P = (la * math.cos(beta), la * math.sin(beta))
     verts = [(P, Q, X)]
+    roles = exact.roles
     for k in range(1, len(triples)):
         Pk, Qk, Xk = verts[-1]
         a, b, c = triples[k - 1]
-        cand = (Pk, Xk, Pk + Qk - Xk)
+        # plain float pairs: a needle's drag redraws 50 of these per frame, numpy's small-array
+        # arithmetic was most of it
+        cand = (Pk, Xk, (Pk[0] + Qk[0] - Xk[0], Pk[1] + Qk[1] - Xk[1]))
         # squared edges of (P, X, X'): |PX|² = b, |XX'|² = 2b + 2c - a, |PX'|² = c
-        p, q, x = exact.roles(b, 2 * b + 2 * c - a, c)
+        p, q, x = roles(b, 2 * b + 2 * c - a, c)
         verts.append((cand[p], cand[q], cand[x]))
     # runs: a new one starts after a triangle whose shortest edge differs from its parent's
     run_of = [0]
@@ -81,9 +84,8 @@ def strip_construction(orbit: Orbit, max_triangles: int = 2000) -> Strip:
         turned = k >= 2 and triples[k - 1][2] != triples[k - 2][2]
         run_of.append(run_of[-1] + (1 if turned else 0))
     tris = tuple(
-        StripTriangle(k, tuple((float(v[0]), float(v[1])) for v in verts[k]),  # type: ignore[arg-type]
-                      exact.is_obtuse(triples[k]), run_of[k])
-        for k in range(len(triples))
+        StripTriangle(k, verts[k], t[0] > t[1] + t[2], run_of[k])  # exact.is_obtuse, inlined
+        for k, t in enumerate(triples)
     )
     # run r holds the classes k with run_of[k] == r: a block of consecutive k (run_of never
     # decreases), found in one pass rather than one scan of every class per run
