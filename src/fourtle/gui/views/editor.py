@@ -221,6 +221,12 @@ class EditorLabels(LabelsItem):
         """The box of a label: clear of ``blocks`` and inside ``view``; None if there is none and
         ``strict``, else the first clear box (or the first box) tried."""
         base = math.atan2(dy, dx) if (dx or dy) else -math.pi / 2
+        ax, ay = at.x(), at.y()
+        # plain numbers, not a QRectF per candidate (QRectF.intersects and contains, written out):
+        # a flat triangle's labels try dozens of places on every frame of a drag
+        edges = [(o.left(), o.top(), o.right(), o.bottom()) for o in blocks]
+        if view is not None:
+            vl, vt, vr, vb = view.left(), view.top(), view.right(), view.bottom()
         first = clear = None
         for extra in further:
             for turn in turns:
@@ -228,18 +234,20 @@ class EditorLabels(LabelsItem):
                 ux, uy = math.cos(a), math.sin(a)
                 # the box's centre so far out that the whole box is beyond `gap` along (ux, uy)
                 d = gap + extra + abs(ux) * w / 2 + abs(uy) * h / 2
-                box = QtCore.QRectF(at.x() + ux * d - w / 2, at.y() + uy * d - h / 2, w, h)
+                left, top = ax + ux * d - w / 2, ay + uy * d - h / 2
+                right, bottom = left + w, top + h
                 if first is None:
-                    first = box
-                if any(box.intersects(o) for o in blocks):
+                    first = (left, top)
+                if any(left < orr and ol < right and top < ob and ot < bottom for ol, ot, orr, ob in edges):
                     continue
-                if view is None or view.contains(box):
-                    return box
+                if view is None or (vl <= left and right <= vr and vt <= top and bottom <= vb):
+                    return QtCore.QRectF(left, top, w, h)
                 if clear is None:
-                    clear = box  # clear of everything, though past the plot's edge
+                    clear = (left, top)  # clear of everything, though past the plot's edge
         if strict:
             return None
-        return clear if clear is not None else first
+        left, top = clear if clear is not None else first
+        return QtCore.QRectF(left, top, w, h)
 
 
 class TriangleEditor(QtWidgets.QWidget):
