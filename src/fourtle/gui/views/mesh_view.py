@@ -365,7 +365,7 @@ class MeshView(QtWidgets.QWidget):
         self.legend.itemClicked.connect(self._legend_clicked)
         # the legend's angles change on every frame of a drag, and repainting the list is a tenth
         # of the frame: like the tables it waits for the pointer to rest, marked stale meanwhile
-        self.legend_badge = StaleBadge(self.legend, "stale while dragging", top=True)
+        self.legend_badge = StaleBadge(self.legend, "stale while dragging")
         self.legend_deferral = DragDeferral(document, lambda: self._update_legend(self.doc.analysis),
                                             [self.legend_badge], parent=self)
 
