@@ -119,3 +119,37 @@ def test_labels_item_prepares_each_text_once_and_draws_it(qtbot, plot):
     lab.set_labels([(5, 5, "t12", "#000000", True), (2, 2, "r", "#000000", False)])
     plot.grab()
     assert len(lab._static) == 2
+
+
+def test_lazy_captions_take_their_texts_in_turn_during_a_drag_and_all_at_its_end(qtbot):
+    from PySide6 import QtWidgets
+
+    from fourtle.gui.items import Caption
+
+    caps = [Caption(2, lazy=True) for _ in range(3)]
+    live = Caption(2)
+    for c in caps + [live]:
+        qtbot.addWidget(c)
+        c.resize(300, 40)
+        c.setText("before")
+    assert all(c.shown_text() == "before" for c in caps)
+    Caption.hold(True)
+    try:
+        for i, c in enumerate(caps):
+            c.setText(f"move {i}")
+        live.setText("move")
+        assert live.shown_text() == "move"  # a caption that is not lazy follows at once
+        assert [c.text() for c in caps] == ["move 0", "move 1", "move 2"]  # the newest text ...
+        assert all(c.shown_text() == "before" for c in caps)  # ... waits for its turn
+        QtWidgets.QApplication.processEvents()  # one pass of the event loop: one caption laid out
+        assert [c.shown_text() for c in caps] == ["move 0", "before", "before"]
+        caps[2].setText("before")  # back to what it shows: nothing waits for it any more
+        qtbot.waitUntil(lambda: caps[1].shown_text() == "move 1", timeout=1000)
+        assert caps[2].shown_text() == caps[2].text() == "before"
+        caps[0].setText("again")
+        caps[1].setText("again")
+    finally:
+        Caption.hold(False)
+    assert [c.shown_text() for c in caps] == ["again", "again", "before"]  # the end shows them all
+    caps[0].setText("after")
+    assert caps[0].shown_text() == "after"  # outside a drag at once

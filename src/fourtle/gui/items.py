@@ -361,15 +361,28 @@ class Caption(QtWidgets.QWidget):
     ----------
     lines : the fewest lines shown (the height it starts with).
     max_lines : the most: a window made very small still fits its views (the text is then cut).
+    lazy : the caption of a view the pointer is not in: during a drag its new texts are shown in
+        turn with the other lazy captions', one caption a frame (:data:`LAZY_FRAME_MS`), and all
+        of them when the drag ends.  Laying out rich text is most of a caption's cost, and a
+        needle's drag changes five captions' numbers on every frame; each still follows within
+        a few frames, which no reader of a moving number can tell.  :meth:`text` is the newest
+        text given, :meth:`shown_text` the one on screen.
     """
 
     _held = False
     _all: "weakref.WeakSet[Caption]" = weakref.WeakSet()
+    #: the lazy captions with a text waiting, oldest first, and the timer that shows them in turn
+    _queue: dict = {}
+    _timer: QtCore.QTimer | None = None
+    #: at most one lazy caption is laid out anew per this many milliseconds during a drag
+    LAZY_FRAME_MS = 16
 
     def __init__(self, lines: int = 1, parent: QtWidgets.QWidget | None = None, max_lines: int = 6,
-                 drag_spare: int = 0):
+                 drag_spare: int = 0, lazy: bool = False):
         super().__init__(parent)
         self._text = ""
+        self._lazy = bool(lazy)
+        self._pending: str | None = None
         # lines taken beyond the text's when a drag starts: a caption whose text changes length
         # during the drag (numbers, "While dragging: …") then still shows all of it
         self._spare = max(0, int(drag_spare))
@@ -397,19 +410,65 @@ class Caption(QtWidgets.QWidget):
                     cls._all.discard(c)
         cls._held = bool(on)
         if not on:
+            cls._flush(len(cls._queue))  # the drag is over: every caption shows its last text
             for c in list(cls._all):
                 try:
                     c._refit()
                 except RuntimeError:  # deleted on the C++ side
                     cls._all.discard(c)
 
+    @classmethod
+    def _flush(cls, n: int = 1) -> None:
+        """Show the waiting texts of the ``n`` lazy captions that waited longest."""
+        for _ in range(min(n, len(cls._queue))):
+            c = next(iter(cls._queue))
+            del cls._queue[c]
+            text, c._pending = c._pending, None
+            try:
+                if text is not None:
+                    c._show(text)
+            except RuntimeError:  # deleted on the C++ side
+                pass
+        if cls._queue and cls._timer is not None:
+            cls._timer.start(cls.LAZY_FRAME_MS)
+
+    @classmethod
+    def _kick(cls) -> None:
+        if cls._timer is None:
+            # parented to the application: it goes with it, never after it
+            cls._timer = QtCore.QTimer(QtCore.QCoreApplication.instance())
+            cls._timer.setSingleShot(True)
+            cls._timer.timeout.connect(lambda: cls._flush(1))
+        if not cls._timer.isActive():
+            cls._timer.start(0)
+
     def _lines_height(self, lines: int) -> int:
         return lines * self.fontMetrics().lineSpacing() + 4
 
     def text(self) -> str:
+        """The newest text given (a lazy caption shows it within a few frames of a drag)."""
+        return self._text if self._pending is None else self._pending
+
+    def shown_text(self) -> str:
+        """The text on screen."""
         return self._text
 
     def setText(self, text: str) -> None:  # noqa: N802 - QLabel's name
+        if self._lazy and Caption._held:
+            if text == self._text:  # back to what is shown: nothing waits
+                self._pending = None
+                Caption._queue.pop(self, None)
+                return
+            self._pending = text
+            Caption._queue.setdefault(self, None)  # a caption already waiting keeps its turn
+            Caption._kick()
+            return
+        if self._pending is not None:
+            self._pending = None
+            Caption._queue.pop(self, None)
+        self._show(text)
+
+    def _show(self, text: str) -> None:
         if text == self._text:
             return
         self._text = text

@@ -42,7 +42,7 @@ class BoundsPanel(QtWidgets.QWidget):
     def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
         super().__init__(parent)
         self.doc = document
-        self.header = Caption(3)
+        self.header = Caption(3, lazy=True)
         self.header.setObjectName("boundsHeader")
         self.table = QtWidgets.QTableWidget(0, len(COLUMNS))
         self.table.setObjectName("boundsTable")

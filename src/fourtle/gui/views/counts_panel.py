@@ -129,7 +129,7 @@ class CountsPanel(QtWidgets.QWidget):
         self.table.verticalHeader().setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Fixed)
         self.table.verticalHeader().setDefaultSectionSize(20)
         self.table.horizontalHeader().sectionClicked.connect(self._header_clicked)
-        self.note = Caption(2)
+        self.note = Caption(2, lazy=True)
         self.note.setObjectName("countsNote")
         self.plot, pi, _ = plain_plot("level m", "fraction tⱼ⁽ᵐ⁾ / 4ᵐ")
         pi.showGrid(x=True, y=True, alpha=0.2)

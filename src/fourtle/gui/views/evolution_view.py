@@ -68,7 +68,7 @@ class EvolutionView(QtWidgets.QWidget):
         self._idx = np.zeros(0, np.intp)
         self._brushes = ClassBrushes()
         self._degraded = False
-        self.caption = Caption(2, drag_spare=1)
+        self.caption = Caption(2, drag_spare=1, lazy=True)
         self.caption.setObjectName("evolutionCaption")
         self.zoom = QtWidgets.QCheckBox("zoom to the orbit")
         self.zoom.setObjectName("evolutionZoom")

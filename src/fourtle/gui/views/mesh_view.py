@@ -388,7 +388,7 @@ class MeshView(QtWidgets.QWidget):
         self.play.toggled.connect(self.set_playing)
         self.slider.valueChanged.connect(self.doc.set_level)
         self.spin.valueChanged.connect(self.doc.set_level)
-        self.status = Caption(3)
+        self.status = Caption(3, lazy=True)
         self.status.setObjectName("meshStatus")
         self.hover_label = Caption(1)
         self.hover_label.setObjectName("meshHover")

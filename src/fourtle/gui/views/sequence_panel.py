@@ -137,7 +137,7 @@ class SequencePanel(QtWidgets.QWidget):
     def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None):
         super().__init__(parent)
         self.doc = document
-        self.header = Caption(2)
+        self.header = Caption(2, lazy=True)
         self.header.setObjectName("sequenceHeader")
         self.model = SequenceModel(self)
         self.table = QtWidgets.QTableView()

@@ -60,7 +60,7 @@ class StripView(QtWidgets.QWidget):
         self._sel_item.setPen(pg.mkPen(style.HIGHLIGHT, width=3, cosmetic=True))
         self._sel_item.setZValue(30)
         self.vb.addItem(self._sel_item)
-        self.caption = Caption(3)
+        self.caption = Caption(3, lazy=True)
         self.caption.setObjectName("stripCaption")
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
