@@ -434,6 +434,11 @@ class Caption(QtWidgets.QWidget):
 
     @classmethod
     def _kick(cls) -> None:
+        try:
+            if cls._timer is not None:
+                cls._timer.isActive()
+        except RuntimeError:  # its application was deleted (and a new one made)
+            cls._timer = None
         if cls._timer is None:
             # parented to the application: it goes with it, never after it
             cls._timer = QtCore.QTimer(QtCore.QCoreApplication.instance())
