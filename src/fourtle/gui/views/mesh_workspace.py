@@ -101,11 +101,14 @@ _STEP_COLOURS = {"elements": "#0072B2", "distinct_shapes": "#009E73", "from_mark
 
 
 def skfem_available() -> bool:
+    """Whether scikit-fem is installed, found without importing it: importing it (and scipy)
+    took 0.6 s of every launch, for a comparison made only when a user asks for it."""
+    import importlib.util
+
     try:
-        import skfem  # noqa: F401
-    except ImportError:
+        return importlib.util.find_spec("skfem") is not None
+    except (ImportError, ValueError):
         return False
-    return True
 
 
 def cell_fields(path) -> list[str]:
