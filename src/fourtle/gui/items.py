@@ -94,7 +94,7 @@ class FastAxis(pg.AxisItem):
     """``pg.AxisItem`` whose bounding rectangle is kept while its geometry and its view's stay.
 
     pyqtgraph maps both rectangles anew on every call, and the scene asks each axis (its grid
-    covers the view) about six times a frame: ~1 ms of a drag frame over the five views.
+    covers the view) about six times a frame of a drag.
     """
 
     def boundingRect(self):  # noqa: N802 - Qt's name
@@ -199,9 +199,10 @@ class Curve(QtWidgets.QGraphicsPathItem):
     """A polyline that Qt draws and bounds by itself: the part of ``pg.PlotCurveItem`` the views use.
 
     ``PlotCurveItem``'s ``paint`` and ``boundingRect`` are Python: the scene asks an item for its
-    bounds a dozen times a frame (dirty regions, culling, the index), and a changed curve
-    recomputes them from its data and the view's pixel size each time (~40 µs a call, 3 ms of a
-    K = 15 drag frame over the five views).  This item keeps its path and lets Qt do the rest.
+    bounds a dozen times a frame (dirty regions, culling), and a changed curve recomputes them
+    from its data and the view's pixel size (~40 µs a call; with :class:`Scatter`, 5 % of the
+    instructions of a T1 drag frame, benchmarks/bench_gui_callgrind.py).  This item keeps its
+    path and lets Qt do the rest.
     Its pen is cosmetic (``pg.mkPen``), so widths are in pixels as in pyqtgraph.
 
     ``setData(x, y, connect=...)``, ``getData()``, ``xData``/``yData`` and ``setPen(...)``
