@@ -29,7 +29,7 @@ from ...core.triangle import Triangle
 from ...io.indicator import read_indicator
 from ...io.mesh_read import from_local, grouped, read_mesh
 from .. import style
-from ..items import Caption, lock_axis_widths, plain_plot
+from ..items import Caption, equal_aspect_plot, plain_plot
 from ..worker import BackgroundJob
 
 #: most faces of a refined mesh the workspace draws (the level's statistics are exact at any level)
@@ -109,6 +109,20 @@ def skfem_available() -> bool:
         return importlib.util.find_spec("skfem") is not None
     except (ImportError, ValueError):
         return False
+
+
+def _mesh_plot(name: str):
+    """A plot of a mesh's faces, true to aspect, with a colour bar at its right: the workspace's
+    and scikit-fem's beside it.  Returns the widget, its PlotItem, ViewBox, FacesItem and bar."""
+    plot, pi, vb = equal_aspect_plot(cache=False)
+    plot.setObjectName(name)
+    plot.setMinimumSize(160, 70)
+    faces = FacesItem()
+    vb.addItem(faces)
+    bar = pg.ColorBarItem(values=(0, 1), colorMap=_CMAP, interactive=False, colorMapMenu=False, width=14)
+    pi.layout.addItem(bar, 2, 5)
+    pi.layout.setColumnFixedWidth(4, 5)
+    return plot, pi, vb, faces, bar
 
 
 def cell_fields(path) -> list[str]:
@@ -576,17 +590,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.split.setChildrenCollapsible(False)
         self.mesh_split = QtWidgets.QSplitter(QtCore.Qt.Orientation.Horizontal)
         self.mesh_split.setChildrenCollapsible(False)
-        self.plot, self.pi, self.vb = plain_plot(cache=False)
-        self.pi.setAspectLocked(True)
-        lock_axis_widths(self.pi)
-        self.plot.setObjectName("workspacePlot")
-        self.plot.setMinimumSize(160, 70)
-        self.faces = FacesItem()
+        self.plot, self.pi, self.vb, self.faces, self.colorbar = _mesh_plot("workspacePlot")
         self.faces.drag_handler = self._drag
-        self.vb.addItem(self.faces)
-        self.colorbar = pg.ColorBarItem(values=(0, 1), colorMap=_CMAP, interactive=False, colorMapMenu=False, width=14)
-        self.pi.layout.addItem(self.colorbar, 2, 5)
-        self.pi.layout.setColumnFixedWidth(4, 5)
         self.legend = pg.LegendItem(offset=(8, 8), brush=pg.mkBrush(255, 255, 255, 225), pen=pg.mkPen("#888"),
                                     labelTextColor="k", labelTextSize="8pt")
         self.legend.setParentItem(self.vb)
@@ -605,18 +610,9 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.vb.sigRangeChangedManually.connect(lambda *_: setattr(self, "_auto_fit", False))
         self.mesh_split.addWidget(self.plot)
 
-        self.alt_plot, self.alt_pi, self.alt_vb = plain_plot(cache=False)
-        self.alt_pi.setAspectLocked(True)
-        lock_axis_widths(self.alt_pi)
-        self.alt_plot.setObjectName("workspaceAlternativePlot")
-        self.alt_plot.setMinimumSize(160, 70)
-        self.alt_faces = FacesItem()
-        self.alt_vb.addItem(self.alt_faces)
-        self.alt_colorbar = pg.ColorBarItem(values=(0, 1), colorMap=_CMAP, interactive=False, colorMapMenu=False,
-                                            width=14)
+        self.alt_plot, self.alt_pi, self.alt_vb, self.alt_faces, self.alt_colorbar = \
+            _mesh_plot("workspaceAlternativePlot")
         self.alt_colorbar.axis.setLabel("now (°)")
-        self.alt_pi.layout.addItem(self.alt_colorbar, 2, 5)
-        self.alt_pi.layout.setColumnFixedWidth(4, 5)
         # scikit-fem's view follows this one (one way: two aspect-locked views of different sizes linked
         # both ways push each other's ranges out)
         self.vb.sigRangeChanged.connect(lambda *_: self._follow())
