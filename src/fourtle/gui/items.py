@@ -109,8 +109,14 @@ class FastAxis(pg.AxisItem):
         return rect
 
 
+def fast_axis_items() -> dict:
+    """``axisItems`` for a new ``pg.PlotWidget``: :class:`FastAxis` on the left and bottom."""
+    return {"left": FastAxis("left"), "bottom": FastAxis("bottom")}
+
+
 def _fast_axes(pi: pg.PlotItem) -> None:
-    """Put a :class:`FastAxis` where the plot has a plain ``pg.AxisItem`` (left and bottom)."""
+    """Put a :class:`FastAxis` where a plot made elsewhere has a plain ``pg.AxisItem`` (left and
+    bottom); the plots made here get theirs when created (:func:`fast_axis_items`)."""
     new = {name: FastAxis(name) for name in ("left", "bottom") if type(pi.getAxis(name)) is pg.AxisItem}
     if new:
         pi.setAxisItems(new)
@@ -132,7 +138,7 @@ def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
     -------
     The widget, its ``PlotItem`` and its ``ViewBox``.
     """
-    plot = widget if widget is not None else pg.PlotWidget(background=style.BACKGROUND)
+    plot = widget if widget is not None else pg.PlotWidget(background=style.BACKGROUND, axisItems=fast_axis_items())
     # items move on every frame of a drag: a BSP index re-sorts them each time, and a plot holds
     # a few dozen items, which a linear walk finds as fast
     plot.scene().setItemIndexMethod(QtWidgets.QGraphicsScene.ItemIndexMethod.NoIndex)

@@ -113,7 +113,7 @@ class ShapeEditor(QtWidgets.QWidget):
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
         self.vb = ShapeViewBox(self)
         self.plot, pi, _ = plain_plot("Re z", "Im z (log scale)", widget=pg.PlotWidget(
-            background=style.BACKGROUND, viewBox=self.vb, axisItems={"left": LogAxis("left")}))
+            background=style.BACKGROUND, viewBox=self.vb, axisItems={"left": LogAxis("left"), "bottom": FastAxis("bottom")}))
         self.plot.setObjectName("shapeEditorPlot")
         pi.showGrid(x=True, y=True, alpha=0.15)
         self.vb.setLimits(xMin=-0.05, xMax=0.55, yMin=LOG_Y_MIN - 5, yMax=LOG_Y_MAX + 0.5)
