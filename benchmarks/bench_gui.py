@@ -149,6 +149,19 @@ def _plain(widget) -> str:
     return " ".join(d.toPlainText().split())
 
 
+def drag_circle(doc, radius):
+    """The apex's path of a drag row: move ``i`` puts vertex C at this point of a small circle
+    round where it starts (``radius`` relative to its height; T1's 0.004 when None)."""
+    x0, y0 = doc.triangle.vertices[2]
+    r = 0.004 if radius is None else radius * y0
+
+    def point(i: int) -> tuple[float, float]:
+        th = 2 * math.pi * i / 50
+        return (x0 + r * math.cos(th), y0 + r * math.sin(th))
+
+    return point
+
+
 def bench_drag(app, doc, win, name, moves, profile=None):
     from PySide6 import QtWidgets
 
@@ -163,8 +176,7 @@ def bench_drag(app, doc, win, name, moves, profile=None):
     log = _PaintLog(widgets)
     plots = [getattr(win, n).plot.viewport() for n in
              ("editor", "mesh_view", "strip_view", "evolution_view", "counts_panel")]
-    x0, y0 = doc.triangle.vertices[2]
-    r = 0.004 if radius is None else radius * y0
+    point = drag_circle(doc, radius)
     times, app_times, app_views, Ks, cpu_times = [], [], [], [], []
     captions = {}
     prof = None
@@ -174,8 +186,7 @@ def bench_drag(app, doc, win, name, moves, profile=None):
         prof = cProfile.Profile()
     doc.begin_drag(2)
     for i in range(moves + 10):
-        th = 2 * math.pi * i / 50
-        p = (x0 + r * math.cos(th), y0 + r * math.sin(th))
+        p = point(i)
         log.clear()
         if prof is not None and i >= 10:
             prof.enable()

@@ -38,7 +38,7 @@ void cg_off(void) { CALLGRIND_STOP_INSTRUMENTATION; CALLGRIND_DUMP_STATS; }
 """
 
 _CHILD = r"""
-import ctypes, math, os, sys
+import ctypes, os, sys
 sys.path.insert(0, {here!r})
 import bench_gui as bg
 app, doc, win = bg._window()
@@ -49,13 +49,11 @@ for name in {hide!r}:
     doc.changed.disconnect(getattr(win, name)._on_changed)
 spec, level, radius, _target = bg.ROWS[{row!r}]
 doc.set_triangle(bg._triangle(spec)); doc.set_level(level); app.processEvents(); win.repaint(); app.processEvents()
-x0, y0 = doc.triangle.vertices[2]
-r = 0.004 if radius is None else radius * y0
+point = bg.drag_circle(doc, radius)
 doc.begin_drag(2)
 def moves(i0, n):
     for i in range(i0, i0 + n):
-        th = 2 * math.pi * i / 50
-        doc.drag_to(2, (x0 + r * math.cos(th), y0 + r * math.sin(th)))
+        doc.drag_to(2, point(i))
         app.processEvents()
 moves(0, 10)  # caches warm, as in bench_gui
 lib = ctypes.CDLL({lib!r})
