@@ -153,3 +153,17 @@ def test_lazy_captions_take_their_texts_in_turn_during_a_drag_and_all_at_its_end
     assert [c.shown_text() for c in caps] == ["again", "again", "before"]  # the end shows them all
     caps[0].setText("after")
     assert caps[0].shown_text() == "after"  # outside a drag at once
+
+
+def test_the_views_axes_keep_their_rects_and_follow_a_resize(qtbot, window):
+    from fourtle.gui.items import FastAxis
+
+    for name in ("editor", "shape_editor", "strip_view", "evolution_view", "counts_panel", "sequence_panel"):
+        pi = getattr(window, name).plot.getPlotItem()
+        assert all(isinstance(pi.getAxis(a), FastAxis) for a in ("left", "bottom")), name
+    ax = window.strip_view.plot.getPlotItem().getAxis("left")
+    first = ax.boundingRect()
+    assert ax.boundingRect() is first and first == pg.AxisItem.boundingRect(ax)
+    window.resize(window.width() - 120, window.height() - 80)
+    qtbot.wait(50)
+    assert ax.boundingRect() == pg.AxisItem.boundingRect(ax)

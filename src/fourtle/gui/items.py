@@ -114,14 +114,6 @@ def fast_axis_items() -> dict:
     return {"left": FastAxis("left"), "bottom": FastAxis("bottom")}
 
 
-def _fast_axes(pi: pg.PlotItem) -> None:
-    """Put a :class:`FastAxis` where a plot made elsewhere has a plain ``pg.AxisItem`` (left and
-    bottom); the plots made here get theirs when created (:func:`fast_axis_items`)."""
-    new = {name: FastAxis(name) for name in ("left", "bottom") if type(pi.getAxis(name)) is pg.AxisItem}
-    if new:
-        pi.setAxisItems(new)
-
-
 def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
                widget: pg.PlotWidget | None = None, axes: bool = True,
                cache: bool = True) -> tuple[pg.PlotWidget, pg.PlotItem, pg.ViewBox]:
@@ -130,7 +122,8 @@ def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
     Parameters
     ----------
     x_label, y_label : the bottom and left axis labels, if any.
-    widget : a ``PlotWidget`` (subclass) to set up instead of a new one on the views' background.
+    widget : a ``PlotWidget`` (subclass) to set up instead of a new one on the views' background
+        (made with ``axisItems=fast_axis_items()`` for axes that keep their bounding rectangles).
     axes : False hides the left and bottom axes (a picture without coordinates).
     cache : paint the axes from pixmaps (:func:`cache_axes`).
 
@@ -143,7 +136,6 @@ def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
     # a few dozen items, which a linear walk finds as fast
     plot.scene().setItemIndexMethod(QtWidgets.QGraphicsScene.ItemIndexMethod.NoIndex)
     pi = plot.getPlotItem()
-    _fast_axes(pi)
     pi.hideButtons()
     pi.setMenuEnabled(False)
     if not axes:
