@@ -185,12 +185,32 @@ def test_caption_reflows_and_holds_during_a_drag(qtbot):
     assert not c.clipped and c.height() > held
 
 
-def test_palette_is_colour_blind_safe_and_never_repeats():
+def test_palette_is_okabe_ito_then_glasbey_and_classes_stay_apart():
+    import numpy as np
+
     from fourtle.gui import style
 
-    first = [style.class_color(j).name() for j in range(7)]
-    assert first == ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#f0e442"]
-    for K in (20, 60, 100):
-        names = [style.class_color(j, K).name() for j in range(K)]
-        assert len(set(names)) == K, K
-    assert len({style.class_color(j).name() for j in range(60)}) == 60
+    pal = [c.name() for c in style.class_palette()]
+    # Okabe–Ito first, then colorcet's glasbey as derived now (the stored table is not stale)
+    assert pal[:7] == ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#f0e442"]
+    assert pal == style.derive_class_palette()
+    import colorcet
+
+    glasbey = {h.lower() for name in style.GLASBEY for h in colorcet.palette[name]}
+    assert set(pal[7:]) <= glasbey
+    assert len(pal) >= 300
+    lab = style.lab(pal)
+    d = np.linalg.norm(lab[:, None] - lab[None], axis=2)
+    np.fill_diagonal(d, np.inf)
+    assert d.min() >= 10  # no two classes up to ~300 share a colour, nor nearly
+    assert d[:60, :60].min() >= 20  # the first 60 (T1 … T4, most orbits) far apart: t8, t13 ≠ t2
+    step = np.linalg.norm(lab - np.roll(lab, -1, axis=0), axis=1)
+    assert step.min() >= 25  # t_j and t_j+1 (and where the palette starts again) are told apart
+    white, black = style.lab(["#ffffff", "#000000"])
+    assert np.linalg.norm(lab - white, axis=1).min() >= 30  # seen on the background
+    assert np.linalg.norm(lab - black, axis=1).min() >= 25  # not taken for the highlight
+    # the same class the same colour everywhere: whatever K a view knows, and past the palette
+    for K in (15, 60, 1001, 20000):
+        assert [style.class_color(j, K).name() for j in range(0, K, max(1, K // 50))] == \
+            [style.class_color(j).name() for j in range(0, K, max(1, K // 50))]
+    assert style.class_color(len(pal) + 3).name() == pal[3]

@@ -9,9 +9,20 @@ from PySide6 import QtGui
 # Okabe & Ito's colour-blind-safe qualitative palette (black left out: it is the highlight),
 # ordered so neighbouring classes differ in hue and lightness for every kind of colour vision.
 _PALETTE = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#F0E442"]
-#: Golden-ratio steps along the colour map for classes past the palette when K is not given:
-#: never a repeat, and neighbours far apart on the map.
-_GOLDEN = 0.6180339887498949
+#: colorcet's glasbey palettes (made for many categories, black and white left out), in turn: the
+#: source of the classes past Okabe–Ito
+GLASBEY = ("glasbey_bw_minc_20", "glasbey_bw_minc_20_maxl_70", "glasbey_bw_minc_20_minl_30")
+#: CIELAB ΔE (CIE76): glasbey is taken in passes, each skipping the colours nearer than its distance
+#: to a class colour taken before (so the first few dozen classes are far apart, later ones fill in) ...
+MIN_DELTA_E = (20.0, 15.0, 10.0)
+#: ... as is one nearer than these to the background (white) or the highlight (black)
+MIN_DELTA_E_BACKGROUND, MIN_DELTA_E_HIGHLIGHT = 30.0, 25.0
+#: neighbouring classes t_j, t_j+1 (and the last and the first, where the palette starts again)
+#: are at least this far apart: a later colour is moved forward when the next one is nearer
+MIN_DELTA_E_NEIGHBOUR = 25.0
+#: the palette as derived (derive_class_palette), one hex colour a line: colorcet takes half a
+#: second to import and brings matplotlib, which a launch should not wait for
+PALETTE_FILE = "class_palette.txt"
 
 OBTUSE = "#e8743b"  # warm: the shapes the refinement improves
 NONOBTUSE = "#2f7ed8"  # cool: the classes the orbit ends in
@@ -24,32 +35,71 @@ BACKGROUND = "w"
 FOREGROUND = "k"
 
 
-@lru_cache(maxsize=1)
-def _colour_map() -> list[tuple[int, int, int]]:
-    import pyqtgraph as pg
+def lab(colours) -> "object":
+    """CIELAB (D65) of ``colours`` (hex strings or ``QColor``s): an ``(n, 3)`` array in which
+    Euclidean distance is the perceptual ΔE (CIE76)."""
+    import numpy as np
 
-    lut = pg.colormap.get("viridis").getLookupTable(0.0, 0.92, nPts=4096)  # its last yellow is too pale
-    return [tuple(int(c) for c in row[:3]) for row in lut]
+    rgb = np.array([QtGui.QColor(c).getRgbF()[:3] for c in colours], dtype=np.float64).reshape(-1, 3)
+    linear = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    m = np.array([[0.4124564, 0.3575761, 0.1804375], [0.2126729, 0.7151522, 0.0721750],
+                  [0.0193339, 0.1191920, 0.9503041]])
+    xyz = linear @ m.T / np.array([0.95047, 1.0, 1.08883])
+    e = 6 / 29
+    f = np.where(xyz > e ** 3, np.cbrt(xyz), xyz / (3 * e * e) + 4 / 29)
+    return np.stack([116 * f[:, 1] - 16, 500 * (f[:, 0] - f[:, 1]), 200 * (f[:, 1] - f[:, 2])], axis=1)
+
+
+def derive_class_palette() -> list[str]:
+    """The class colours: Okabe–Ito, then every glasbey colour (:data:`GLASBEY`, in its order)
+    at least :data:`MIN_DELTA_E` from each one taken before it and clear of the background and
+    the highlight, reordered as little as it takes so neighbours are :data:`MIN_DELTA_E_NEIGHBOUR`
+    apart (the few left over that cannot be are left out).  Needs colorcet; the result is stored in :data:`PALETTE_FILE` (a test checks it)."""
+    import colorcet
+    import numpy as np
+
+    pool = [h for name in GLASBEY for h in colorcet.palette[name]]
+    white, black = lab(["#ffffff", "#000000"])
+    taken, taken_lab = [c.lower() for c in _PALETTE], list(lab(_PALETTE))
+    for least in MIN_DELTA_E:
+        for h, c in zip(pool, lab(pool)):
+            if (h.lower() in taken or np.linalg.norm(c - white) < MIN_DELTA_E_BACKGROUND
+                    or np.linalg.norm(c - black) < MIN_DELTA_E_HIGHLIGHT
+                    or np.linalg.norm(np.array(taken_lab) - c, axis=1).min() < least):
+                continue
+            taken.append(h.lower())
+            taken_lab.append(c)
+    order = list(range(len(_PALETTE)))
+    rest = list(range(len(_PALETTE), len(taken)))
+    while rest:
+        far = [i for i in rest if np.linalg.norm(taken_lab[i] - taken_lab[order[-1]]) >= MIN_DELTA_E_NEIGHBOUR
+               and (len(rest) > 1 or np.linalg.norm(taken_lab[i] - taken_lab[0]) >= MIN_DELTA_E_NEIGHBOUR)]
+        if not far:
+            break
+        rest.remove(far[0])
+        order.append(far[0])
+    return [taken[i] for i in order]
+
+
+@lru_cache(maxsize=1)
+def class_palette() -> tuple[QtGui.QColor, ...]:
+    """Every class colour, in order (:func:`derive_class_palette`, as stored)."""
+    from importlib import resources
+
+    text = resources.files("fourtle").joinpath("resources", PALETTE_FILE).read_text("utf-8")
+    return tuple(QtGui.QColor("#" + line.strip()) for line in text.splitlines()
+                 if line.strip() and not line.startswith(";"))
 
 
 def class_color(j: int, K: int | None = None) -> QtGui.QColor:
-    """The colour of class ``t_j`` in every view.
+    """The colour of class ``t_j`` in every view: :func:`class_palette`'s ``j``-th, so the same
+    class has the same colour whatever the orbit (``K`` is accepted and not needed).
 
-    The first classes take the qualitative palette; classes past it take the viridis colour
-    map, sampled evenly over ``t_7 … t_{K-1}`` when ``K`` is given, by golden-ratio steps
-    otherwise.  No two classes of an orbit share a colour unless K is in the hundreds.
+    No two classes of an orbit share a colour unless it has more classes than the palette
+    (~300); past that the palette starts again.
     """
-    j = int(j)
-    n = len(_PALETTE)
-    if j < n:
-        return QtGui.QColor(_PALETTE[j])
-    cmap = _colour_map()
-    if K is not None and K > n:
-        f = (j - n) / max(K - n - 1, 1)
-    else:
-        f = ((j - n) * _GOLDEN) % 1.0
-    r, g, b = cmap[min(len(cmap) - 1, max(0, int(round(f * (len(cmap) - 1)))))]
-    return QtGui.QColor(r, g, b)
+    pal = class_palette()
+    return QtGui.QColor(pal[int(j) % len(pal)])
 
 
 def class_name(j: int) -> str:
