@@ -20,30 +20,64 @@ FONT_FAMILY = "DejaVu Sans"
 FORMATS = ("png", "svg", "pdf")
 
 
+#: the most ticks an axis gets, whatever its range: every tick loop ends for any finite input
+MAX_TICKS = 200
+#: the largest magnitude a limit of an axes takes: its width (at most 1.6e308) stays finite
+MAX_LIMIT = 8e307
+
+
 def nice_ticks(lo: float, hi: float, target: int = 6, integer: bool = False) -> list[float]:
-    """Round tick values (1-2-5 steps) covering ``[lo, hi]``; whole numbers only if ``integer``."""
-    if not (math.isfinite(lo) and math.isfinite(hi)) or hi <= lo:
+    """Round tick values (1-2-5 steps) covering ``[lo, hi]``; whole numbers only if ``integer``.
+
+    Ticks are ``k · step`` for whole ``k`` (no running sum), and the step is never finer than a
+    few units in the last place of the ends: a finer step would not move a tick (``v + step ==
+    v``).  So the list is finite and short for any finite input, also at 1e-320 or 1e308."""
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return [lo] if math.isfinite(lo) else []
+    if hi <= lo:
         return [lo]
-    raw = (hi - lo) / max(target, 1)
-    mag = 10 ** math.floor(math.log10(raw))
-    step = next(m * mag for m in (1, 2, 5, 10) if m * mag >= raw)
+    target = max(int(target), 1)
+    least = 4 * math.ulp(max(abs(lo), abs(hi)))
+    raw = min(max((hi / 2 - lo / 2) * (2 / target), least), 1e308)  # halves: hi - lo may overflow
+    mag = 10.0 ** math.floor(math.log10(raw))
+    step = next((m * mag for m in (1, 2, 5, 10) if m * mag >= raw and math.isfinite(m * mag)), raw)
     if integer:
-        step = max(1.0, round(step))
-    first = math.ceil(lo / step - 1e-9) * step
-    ticks = []
-    v = first
-    while v <= hi + 1e-9 * step:
-        ticks.append(0.0 if abs(v) < 1e-12 * step else v)
-        v += step
-    return ticks
+        step = max(1.0, float(round(step)))
+    k0 = math.ceil(lo / step - 1e-9)
+    k1 = math.floor(hi / step + 1e-9)
+    if k1 - k0 >= MAX_TICKS:  # unreachable for a 1-2-5 step of the range; a bound all the same
+        k1 = k0 + MAX_TICKS - 1
+    return [k * step if k else 0.0 for k in range(k0, k1 + 1)] or [lo]
 
 
 def tick_text(v: float, step: float) -> str:
+    if not (math.isfinite(v) and math.isfinite(step) and step > 0):
+        return f"{v:g}"
+    if v == 0:
+        return "0"
+    if v and (abs(v) >= 1e15 or step < 1e-12 or (step < 1e-6 and abs(v) < 1e-3)):
+        # far from 1 fixed decimals would be hundreds of digits: the digits the step resolves
+        digits = max(0, math.floor(math.log10(abs(v))) - math.floor(math.log10(step) + 1e-9))
+        return f"{v:.{min(digits, 17)}e}"
     if step >= 1 and abs(v - round(v)) < 1e-9:
         return str(int(round(v)))
     # nice_ticks steps are 1, 2 or 5 times a power of ten: that power's decimals suffice
     decimals = max(0, -int(math.floor(math.log10(step) + 1e-9)))
     return f"{v:.{decimals}f}"
+
+
+def usable_limits(lo: float, hi: float) -> tuple[float, float]:
+    """``(lo, hi)`` as limits an axes can map to pixels: finite, within ±:data:`MAX_LIMIT` (so
+    the width is finite) and at least a few units in the last place wide (so it is not zero)."""
+    lo = min(max(lo, -MAX_LIMIT), MAX_LIMIT) if math.isfinite(lo) else (-MAX_LIMIT if lo < 0 else 0.0)
+    hi = min(max(hi, -MAX_LIMIT), MAX_LIMIT) if math.isfinite(hi) else (MAX_LIMIT if hi > 0 else 1.0)
+    if lo > hi:
+        lo, hi = hi, lo
+    least = 64 * math.ulp(max(abs(lo), abs(hi)))
+    if hi - lo < least:
+        mid = lo / 2 + hi / 2
+        lo, hi = mid - least / 2, mid + least / 2
+    return lo, hi
 
 
 @dataclass
@@ -175,7 +209,7 @@ class Axes:
         if self.ylim is None:
             pad = 0.04 * (yl[1] - yl[0])
             yl = (yl[0] - pad, yl[1] + pad)
-        return xl, yl
+        return usable_limits(*xl), usable_limits(*yl)
 
     def paint(self, p: QtGui.QPainter, rect: QtCore.QRectF) -> None:
         xl, yl = self.limits()
@@ -198,16 +232,17 @@ class Axes:
         pad = self.inner_pad
         plot = frame.adjusted(pad, pad, -pad, -pad)
         if self.equal:
-            # one data unit the same length in x and y: shrink one direction, centred
-            sx = plot.width() / (xl[1] - xl[0])
-            sy = plot.height() / (yl[1] - yl[0])
-            if sx > sy:
-                extra = (plot.width() / sy - (xl[1] - xl[0])) / 2
-                xl = (xl[0] - extra, xl[1] + extra)
+            # one data unit the same length in x and y: shrink one direction, centred (compared
+            # as ratios of widths: pixels per unit overflow for data 1e-320 wide)
+            dx, dy = xl[1] - xl[0], yl[1] - yl[0]
+            want = max(plot.width(), 1.0) / max(plot.height(), 1.0)
+            if dx < dy * want:
+                extra = (dy * want - dx) / 2
+                xl = usable_limits(xl[0] - extra, xl[1] + extra)
             else:
-                extra = plot.height() / sx - (yl[1] - yl[0])
-                yl = (yl[0], yl[1] + extra) if self.equal_anchor == "bottom" else \
-                    (yl[0] - extra / 2, yl[1] + extra / 2)
+                extra = dx / want - dy
+                yl = usable_limits(*((yl[0], yl[1] + extra) if self.equal_anchor == "bottom" else
+                                     (yl[0] - extra / 2, yl[1] + extra / 2)))
             xt = nice_ticks(*xl) if self.axes_visible else []
             yt = nice_ticks(*yl) if self.axes_visible else []
             xstep = (xt[1] - xt[0]) if len(xt) > 1 else 1.0
@@ -215,9 +250,9 @@ class Axes:
             ytexts = [tick_text(v, ystep) for v in yt]
         # the data fill `plot`; the frame, the clipping and the grid are `frame`, `inner_pad` wider
         if pad:
-            fx = (xl[1] - xl[0]) / plot.width() * pad
-            fy = (yl[1] - yl[0]) / plot.height() * pad
-            xl, yl = (xl[0] - fx, xl[1] + fx), (yl[0] - fy, yl[1] + fy)
+            fx = (xl[1] - xl[0]) / max(plot.width(), 1.0) * pad
+            fy = (yl[1] - yl[0]) / max(plot.height(), 1.0) * pad
+            xl, yl = usable_limits(xl[0] - fx, xl[1] + fx), usable_limits(yl[0] - fy, yl[1] + fy)
             plot = frame
             if self.axes_visible:
                 xt, yt = nice_ticks(*xl, integer=self.integer_x), nice_ticks(*yl)

@@ -130,10 +130,14 @@ class _MeshPrim:
         import pyqtgraph as pg
 
         ax, pic = self.ax, self.ax.pic
-        o = to_px(0.0, 0.0)
-        ex, ey = to_px(1.0, 0.0), to_px(0.0, 1.0)
-        sx, sy = ex.x() - o.x(), ey.y() - o.y()
-        px = np.column_stack([o.x() + pic.points[:, 0] * sx, o.y() + pic.points[:, 1] * sy])
+        # the map from the mesh's own corners, as fractions of its extent: pixels per data unit
+        # overflow for a mesh 1e-320 wide, and a unit step beyond it is off the float range
+        x0, x1, y0, y1 = self.bounds
+        o, e = to_px(x0, y0), to_px(x1, y1)
+        with np.errstate(all="ignore"):
+            fx = (pic.points[:, 0] - x0) / (x1 - x0) if x1 > x0 else np.zeros(len(pic.points))
+            fy = (pic.points[:, 1] - y0) / (y1 - y0) if y1 > y0 else np.zeros(len(pic.points))
+        px = np.column_stack([o.x() + fx * (e.x() - o.x()), o.y() + fy * (e.y() - o.y())])
         tri = pic.triangles
         lo, hi = px[tri].reshape(-1, 2).min(0), px[tri].reshape(-1, 2).max(0)
         ax.mesh_rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
@@ -218,7 +222,8 @@ class WorkspaceFigure(Figure):
         self.hist_h = 290 if histogram else 0
         if height is None:  # the mesh's height from its aspect, within bounds
             lo, hi = pic.points.min(0), pic.points.max(0)
-            aspect = float(hi[1] - lo[1]) / max(float(hi[0] - lo[0]), 1e-300)
+            w, h = float(hi[0] - lo[0]), float(hi[1] - lo[1])
+            aspect = h / w if w > 0 else 1.0
             room = width - 30 - (BAR_ROOM if pic.value_range is not None else 0)
             legend = 26 * max(1, math.ceil(len(pic.categories) / 2)) if pic.value_range is None else 0
             # a colour bar needs room for its label along it
@@ -253,9 +258,9 @@ class WorkspaceFigure(Figure):
         fm = QtGui.QFontMetricsF(_font(10, True))
         plot_h = room.height() - fm.height() * 1.4 - 6 - 2 * ax.inner_pad
         plot_w = room.width() - 16 - 2 * ax.inner_pad
-        s = min(plot_w / (x1 - x0), plot_h / (y1 - y0))
+        drawn = min(plot_w, plot_h * ((x1 - x0) / (y1 - y0)))  # a ratio: pixels per unit may overflow
         title_w = fm.horizontalAdvance(ax.title) + 12
-        return max((x1 - x0) * s + 16 + 2 * ax.inner_pad, min(title_w, room.width()), 160.0)
+        return max(drawn + 16 + 2 * ax.inner_pad, min(title_w, room.width()), 160.0)
 
     def _bar_label_width(self) -> float:
         label = MODE_TEXT.get(self.pic.mode, ("", self.pic.mode))[1]

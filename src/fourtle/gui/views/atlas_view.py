@@ -60,10 +60,13 @@ def _nice_log_ticks(lo: float, hi: float, shift: float) -> list[list[tuple[float
     """
     major: list[tuple[float, str]] = []
     minor: list[tuple[float, str]] = []
-    vmax = 10**hi - shift
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return [[], []]
+    # decades of floats only: the loop below is finite and short for any finite lo, hi
+    vmax = 10 ** min(hi, 308.0) - shift
     candidates = [0.0] if shift > 0 else []
-    k0 = math.floor(lo) - 1 if shift == 0 else 0  # a shifted scale is of whole numbers
-    for k in range(k0, math.ceil(math.log10(max(vmax, 1e-300))) + 2):
+    k0 = max(math.floor(lo) - 1, -324) if shift == 0 else 0  # a shifted scale is of whole numbers
+    for k in range(k0, min(math.ceil(math.log10(max(vmax, 1e-300))), 308) + 2):
         candidates += [m * 10.0**k for m in range(1, 10)]
     for v in candidates:
         if v + shift <= 0:

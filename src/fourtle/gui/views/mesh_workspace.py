@@ -29,7 +29,7 @@ from ...core.triangle import Triangle
 from ...io.indicator import read_indicator
 from ...io.mesh_read import from_local, grouped, read_mesh
 from .. import style
-from ..items import Caption, equal_aspect_plot, plain_plot
+from ..items import Caption, equal_aspect_plot, plain_plot, safe_range
 from ..worker import BackgroundJob
 
 #: most faces of a refined mesh the workspace draws (the level's statistics are exact at any level)
@@ -1094,7 +1094,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         pts = self.mesh.points
         lo, hi = pts.min(0), pts.max(0)
         pad = 0.02 * float(max(hi - lo))
-        self.vb.setRange(xRange=(lo[0] - pad, hi[0] + pad), yRange=(lo[1] - pad, hi[1] + pad), padding=0)
+        # safe_range: pyqtgraph's pixels per unit overflow for a mesh 1e-320 wide (or 1e308)
+        self.vb.setRange(xRange=safe_range(lo[0], hi[0], pad), yRange=safe_range(lo[1], hi[1], pad), padding=0)
 
     # ---------------------------------------------------------------- captions and plots
     def _caption(self) -> None:
