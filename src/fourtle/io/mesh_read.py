@@ -143,6 +143,9 @@ def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
     p = Path(os.fspath(path))
     if not p.is_file():
         raise MeshError(f"There is no mesh file {p}." if not p.exists() else f"{p} is not a file.")
+    if p.suffix.lower() == ".obj":  # meshio refuses relative indices and v/vt/vn faces
+        points, tri, other, other_cells = _read_obj(p)
+        return _checked(p, points, tri, other, other_cells, skip_degenerate)
     said = io.StringIO()
     try:
         # meshio prints why a format failed and then calls sys.exit(1): keep both to ourselves
@@ -153,6 +156,7 @@ def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
         text = str(e).strip() if not isinstance(e, SystemExit) else ""
         text = text or " ".join(said.getvalue().split()) or type(e).__name__
         raise MeshError(f"meshio cannot read {p} as a mesh: {text.splitlines()[0]}") from None
+    _check_file(p, m)
     blocks, other, other_cells = [], {}, []
     for cb in m.cells:
         if cb.type == "triangle":
@@ -161,15 +165,191 @@ def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
             other[cb.type] = other.get(cb.type, 0) + len(cb.data)
             if cb.type != "vertex":  # a Gmsh geometry point is no element: its node must be on one
                 other_cells.append(cb.data)
+    tri = (np.concatenate(blocks) if len(blocks) > 1 else blocks[0]) if blocks else np.zeros((0, 3), np.int64)
+    return _checked(p, np.asarray(m.points), tri, other, other_cells, skip_degenerate)
+
+
+def _checked(p: Path, points, tri, other: dict, other_cells, skip_degenerate: bool) -> TriMesh:
     kinds = ", ".join(f"{grouped(n)} {t} {'cell' if n == 1 else 'cells'}" for t, n in other.items())
-    if not blocks or sum(len(b) for b in blocks) == 0:
+    if len(tri) == 0:
         held = f" (it holds {kinds})" if other else ""
         raise MeshError(f"{p} holds no triangles{held}; fourtle analyses triangulations.")
     notes = [f"ignored {kinds}: fourtle analyses the triangles"] if other else []
-    tri = np.concatenate(blocks) if len(blocks) > 1 else blocks[0]
-    points = np.asarray(m.points)
     return from_arrays(points, tri, skip_degenerate=skip_degenerate, path=str(p), notes=notes,
                        other_cells=other_cells)
+
+
+# ------------------------------------------------------------------ what meshio does not check
+# meshio rewrites some malformed files into valid-looking meshes: a Gmsh node tag 0 becomes the
+# last node (its tag − 1 indexes from the end), an ASCII VTK index is cast to int32 (2⁶² → 0), a
+# truncated ASCII STL loses its last facets.  Where the file is text, its own numbers are read
+# again (as Python integers, before any cast) and compared with what meshio returned.
+
+def _bad(p: Path, text: str) -> MeshError:
+    return MeshError(f"{p}: {text}")
+
+
+def _check_file(p: Path, m) -> None:
+    with open(p, "rb") as f:
+        head = f.read(512)
+    ext = p.suffix.lower()
+    if ext == ".msh" and head.lstrip().startswith(b"$MeshFormat"):
+        _check_gmsh(p)
+    elif ext == ".vtk" and b"ASCII" in head.upper().split(b"\n", 3)[2:3] + head.upper().split(b"\r\n", 3)[2:3]:
+        _check_vtk(p)
+    elif ext == ".stl" and head.lstrip().lower().startswith(b"solid") and _is_text(head):
+        _check_stl(p, m)
+
+
+def _is_text(head: bytes) -> bool:
+    return b"\0" not in head and all(b < 128 for b in head)
+
+
+def _tokens(p: Path):
+    with open(p, "r", encoding="utf-8", errors="replace") as f:
+        return f.read()
+
+
+def _check_stl(p: Path, m) -> None:
+    text = _tokens(p)
+    words = text.split()
+    facets = sum(1 for w in words if w.lower() == "facet")
+    ends = sum(1 for w in words if w.lower() == "endfacet")
+    if not words or words[-1].lower() not in ("endsolid",) and "endsolid" not in [w.lower() for w in words[-3:]]:
+        raise _bad(p, f"the ASCII STL file is truncated (no endsolid after {grouped(ends)} complete facets).")
+    n = sum(len(c.data) for c in m.cells if c.type == "triangle")
+    if facets != ends or n != ends:
+        raise _bad(p, f"the ASCII STL file holds {grouped(facets)} facets but {grouped(ends)} of them end "
+                      f"(meshio read {grouped(n)}): it is truncated or malformed.")
+
+
+def _ints(words, i: int, n: int, p: Path, what: str) -> list:
+    out = words[i:i + n]
+    if len(out) < n:
+        raise _bad(p, f"the file ends inside its {what}.")
+    try:
+        return [int(w) for w in out]
+    except ValueError:
+        raise _bad(p, f"its {what} holds a value that is not a whole number.") from None
+
+
+def _check_vtk(p: Path) -> None:
+    words = _tokens(p).split()
+    up = [w.upper() for w in words]
+    if "POINTS" not in up or "CELLS" not in up:
+        return
+    n_points = _ints(words, up.index("POINTS") + 1, 1, p, "POINTS header")[0]
+    i = up.index("CELLS")
+    a, b = _ints(words, i + 1, 2, p, "CELLS header")
+    if i + 3 < len(up) and up[i + 3] == "OFFSETS":  # VTK 5.1: offsets, then the connectivity
+        j = i + 5 + a
+        if j >= len(up) or up[j] != "CONNECTIVITY":
+            raise _bad(p, "its CELLS section has no CONNECTIVITY after the offsets.")
+        conn = _ints(words, j + 2, b, p, "CELLS connectivity")
+    else:  # VTK 4.2: each cell is its size, then its point numbers
+        flat = _ints(words, i + 3, b, p, "CELLS section")
+        conn, k = [], 0
+        while k < len(flat):
+            c = flat[k]
+            if c < 0 or k + 1 + c > len(flat):
+                raise _bad(p, f"its CELLS section is malformed (a cell of {c} points at value {k}).")
+            conn += flat[k + 1:k + 1 + c]
+            k += 1 + c
+    bad = [v for v in conn if not 0 <= v < n_points]
+    if bad:
+        raise _bad(p, f"a cell refers to point {_short_int(bad[0])}, but the file has {grouped(n_points)} points.")
+
+
+def _short_int(v: int) -> str:
+    return grouped(v) if abs(v) < 10**30 else f"a number of {len(str(abs(v)))} digits"
+
+
+def _section(lines: list, name: str):
+    try:
+        i = lines.index(f"${name}")
+        j = lines.index(f"$End{name}", i)
+    except ValueError:
+        return None
+    return lines[i + 1:j]
+
+
+def _check_gmsh(p: Path) -> None:
+    """Every node an element names is a node of the file (ASCII Gmsh 2.2 and 4.1)."""
+    lines = [ln.strip() for ln in _tokens(p).splitlines()]
+    fmt = _section(lines, "MeshFormat")
+    if not fmt or len(fmt[0].split()) < 2 or fmt[0].split()[1] != "0":  # binary: meshio's reading
+        return
+    version = fmt[0].split()[0]
+    nodes, elems = _section(lines, "Nodes"), _section(lines, "Elements")
+    if nodes is None or elems is None:
+        return
+    try:
+        if version.startswith("2"):
+            tags = {int(ln.split()[0]) for ln in nodes[1:] if ln}
+            used = []
+            for ln in elems[1:]:
+                w = ln.split()
+                if w:
+                    used += [int(v) for v in w[3 + int(w[2]):]]
+        else:
+            tags, used = set(), []
+            k = 1
+            while k < len(nodes):
+                n = int(nodes[k].split()[3])
+                tags.update(int(t) for t in nodes[k + 1:k + 1 + n])
+                k += 1 + 2 * n
+            k = 1
+            while k < len(elems):
+                n = int(elems[k].split()[3])
+                for ln in elems[k + 1:k + 1 + n]:
+                    used += [int(v) for v in ln.split()[1:]]
+                k += 1 + n
+    except (ValueError, IndexError):
+        raise _bad(p, "its $Nodes or $Elements section is malformed.") from None
+    bad = [t for t in used if t not in tags]
+    if bad:
+        raise _bad(p, f"an element refers to node tag {_short_int(bad[0])}, which is not a node of the file.")
+
+
+def _read_obj(p: Path):
+    """Points and faces of a Wavefront OBJ: ``f`` entries ``i``, ``i/t``, ``i//n`` or ``i/t/n``,
+    positive (from 1) or negative (relative: −1 is the last point so far)."""
+    points, faces = [], []
+    with open(p, "r", encoding="utf-8", errors="replace") as f:
+        for number, line in enumerate(f, 1):
+            w = line.split("#", 1)[0].split()
+            if not w:
+                continue
+            try:
+                if w[0] == "v":
+                    xyz = [float(v) for v in w[1:4]]
+                    if len(xyz) < 2:
+                        raise ValueError
+                    points.append(xyz + [0.0] * (3 - len(xyz)))
+                elif w[0] == "f":
+                    face = []
+                    for item in w[1:]:
+                        i = int(item.split("/")[0])
+                        if i == 0:
+                            raise _bad(p, f"line {grouped(number)}: a face refers to point 0 (OBJ numbers "
+                                          "points from 1, or from −1 backwards).")
+                        face.append(i - 1 if i > 0 else len(points) + i)
+                    if len(face) < 3:
+                        raise _bad(p, f"line {grouped(number)}: a face has fewer than 3 points.")
+                    faces.append(face)
+            except MeshError:
+                raise
+            except ValueError:
+                raise _bad(p, f"line {grouped(number)} is not a valid {w[0]!r} entry: {line.strip()[:60]!r}.") from None
+    tri = np.array([fc for fc in faces if len(fc) == 3], dtype=np.int64).reshape(-1, 3)
+    other, other_cells = {}, []
+    for fc in faces:
+        if len(fc) != 3:
+            kind = "quad" if len(fc) == 4 else f"polygon{len(fc)}"
+            other[kind] = other.get(kind, 0) + 1
+            other_cells.append(np.asarray(fc, dtype=np.int64))
+    pts = np.array(points, dtype=np.float64).reshape(-1, 3)
+    return pts, tri, other, other_cells
 
 
 def from_local(local, *, path: str | None = None, notes=()) -> TriMesh:

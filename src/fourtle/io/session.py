@@ -40,6 +40,7 @@ import hashlib
 import json
 import math
 import os
+import stat
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -153,6 +154,26 @@ def save_session(path: str | os.PathLike, session: Session) -> None:
 
 
 # ---------------------------------------------------------------------------------- reading
+class _NotRegular(Exception):
+    pass
+
+
+def _read_regular(name: str, limit: int) -> bytes:
+    """At most ``limit`` bytes of a regular file; a pipe, a socket or a device is refused before
+    any read (opened without blocking: a named pipe nobody writes to would wait forever)."""
+    fd = os.open(name, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    try:
+        mode = os.fstat(fd).st_mode
+        if stat.S_ISDIR(mode):
+            raise IsADirectoryError(name)
+        if not stat.S_ISREG(mode):
+            raise _NotRegular("it is not a regular file (a named pipe, a socket or a device)")
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            return f.read(limit)
+    finally:
+        os.close(fd)
+
+
 def load_session(path: str | os.PathLike) -> Session:
     """Read and validate a session file; raise :class:`SessionError` if anything is wrong."""
     name = os.fspath(path)
@@ -162,8 +183,9 @@ def load_session(path: str | os.PathLike) -> Session:
 
     remove_stale_temp_files(os.path.dirname(os.path.abspath(name)))
     try:
-        with open(name, "rb") as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
+        raw = _read_regular(name, MAX_FILE_BYTES + 1)
+    except _NotRegular as e:
+        raise fail(str(e)) from None
     except FileNotFoundError:
         raise fail("no such file") from None
     except IsADirectoryError:
