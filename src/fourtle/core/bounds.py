@@ -295,7 +295,8 @@ def evaluate(orbit: Orbit) -> dict[str, Bound]:
     holds = all(s_beta[i] >= c2 for i in obtuse_idx)
     add(Bound("beta_upper", "β upper bound", "β_i ≤ arctan(sin β₀ sin γ₀ / sin α₀) for obtuse t_i",
               "eq. (10), Cor 15", _deg(bu), _deg(bmax), holds, "α₀ < β₀ < π/2 < γ₀", hyp14, "deg",
-              f"β_MAX over the obtuse t_0 … t_{N - 1}: β of t_{i_b}"))
+              f"β_MAX over the obtuse t_0 … t_{N - 1}: β of t_{i_b}" if obtuse_idx else
+              "t_0 is not obtuse: no β to bound, the claim holds vacuously (exact shows β_0)"))
     return out
 
 
