@@ -552,37 +552,68 @@ def cache_axes(plot_item) -> None:
 
 
 class LabelsItem(pg.GraphicsObject):
-    """Short texts at points of a view, drawn by one item and kept apart on screen.
+    """Short texts at points of a view, drawn by one item, kept apart on screen and off the
+    picture's marks.
 
     One item instead of one ``TextItem`` per label: a drag repaints every label on every frame,
-    and a text item each costs a rich-text layout and a transform.  Each label is placed at the
-    first of its candidate offsets (in pixels) whose box overlaps no label placed before it, so
-    labels of points that crowd on screen (a 2-cycle, the turn of a strip) do not overprint.
+    and a text item each costs a rich-text layout and a transform.  Each label, in priority
+    order, takes the nearest place around its point (rings of :data:`DIRECTIONS` at the
+    distances :data:`RINGS` beyond ``gap`` pixels; first on the point itself when ``centred``)
+    whose box lies inside the view and overlaps no label placed before it and none of the items
+    given to :meth:`avoid` (their strokes and markers, on a grid of :data:`CELL` pixels).  A label
+    that lands past the first rings gets a thin leader line to its point; one with no free place
+    is left out when :attr:`drop` (its text is in :attr:`dropped`; :attr:`placedChanged` says how
+    many were shown), else drawn at its first place.
 
     ``set_labels`` takes ``(x, y, text, colour, bold)`` tuples, or with a sixth element, a
     point size, and a seventh, underlined, in priority order.
     """
 
-    #: Candidate offsets of a label's box from its point, as fractions of the box (left, top):
-    #: up-right, up-left, down-right, down-left, and further out.
-    AROUND = ((0.15, -1.1), (-1.15, -1.1), (0.15, 0.1), (-1.15, 0.1),
-              (-0.5, -2.1), (-0.5, 1.1), (1.2, -0.5), (-2.2, -0.5))
-    #: ... or centred on the point first (labels inside shapes).
-    CENTRED = ((-0.5, -0.5), (-0.5, -1.6), (-0.5, 0.6), (0.6, -0.5), (-1.6, -0.5)) + AROUND
-    #: True: a label with no free candidate place is not drawn (the earlier ones have priority)
+    #: directions (screen degrees, y down) tried around a point, in order: the corners first
+    DIRECTIONS = (-45, -135, 45, 135, -90, 90, 0, 180, -20, -160, 20, 160, -68, -112, 68, 112)
+    #: distances (pixels) beyond the gap, nearest first; the last is as far as a label may go
+    RINGS = (0.0, 4.0, 10.0, 18.0, 30.0, 46.0, 66.0, 92.0, 124.0)
+    #: rings past this many get a leader line
+    NEAR_RINGS = 2
+    #: pixels per cell of the grid the avoided items are drawn on, and the room kept from them
+    CELL, MARGIN = 3, 1.0
+    #: True: a label with no free place is not drawn (the earlier ones have priority)
     drop = False
+    #: (shown, total) after a paint whose number of shown labels differs from the last one's
+    placedChanged = QtCore.Signal(int, int)
 
-    def __init__(self, point_size: float = 9.0, centred: bool = False, background: bool = True):
+    def __init__(self, point_size: float = 9.0, centred: bool = False, background: bool = True,
+                 gap: float = 3.0):
         super().__init__()
         self._labels: list = []
         self._size = point_size
         self._fonts: dict = {}
         self._sizes: dict = {}  # (text, bold, size, underline) -> the label's box width, height
         self._static: dict = {}  # (text, font key) -> its QStaticText, laid out once
-        self._candidates = self.CENTRED if centred else self.AROUND
+        self._centred = centred
         self._background = background
+        self._gap = float(gap)
+        self._avoid: list = []
         self._rect = QtCore.QRectF()
+        self._grid = None  # the avoided items' cells of the last paint: (summed table, x0, y0)
+        self._shown = (0, 0)
         self.placed: list[QtCore.QRectF] = []  # the boxes of the last paint, in pixels (tests)
+        self.placed_texts: list[str] = []  # their texts, box for box
+        self.dropped: list[str] = []  # the texts left out at the last paint
+        self.leaders: list[QtCore.QLineF] = []  # the leader lines of the last paint, in pixels
+        d = np.radians(np.asarray(self.DIRECTIONS, float))
+        r = np.repeat(np.asarray(self.RINGS, float), len(d))
+        self._ux, self._uy = np.tile(np.cos(d), len(self.RINGS)), np.tile(np.sin(d), len(self.RINGS))
+        self._ring, self._far = r, r > self.RINGS[self.NEAR_RINGS - 1]
+        if centred:  # the point itself first, as near as can be
+            self._ux, self._uy = np.r_[0.0, self._ux], np.r_[0.0, self._uy]
+            self._ring, self._far = np.r_[-1.0, r], np.r_[False, self._far]
+
+    def avoid(self, items) -> None:
+        """The items (curves, path and polygon items, scatters) no label may cover: a list, or
+        an iterable gone through at each paint (items a view makes as it needs them)."""
+        self._avoid = items
+        self.update()
 
     def _font(self, bold: bool, size: float, underline: bool = False):
         f = self._fonts.get((bold, size, underline))
@@ -623,14 +654,146 @@ class LabelsItem(pg.GraphicsObject):
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802
         return self._rect
 
+    # ------------------------------------------------------------------ what labels avoid
+    def _make_grid(self, tr: QtGui.QTransform, view: QtCore.QRectF) -> None:
+        """Draw the avoided items' strokes and markers on a grid of cells over ``view`` (pixels)
+        and keep its summed-area table, so a box is tested in four look-ups."""
+        self._grid = None
+        items = [it for it in self._avoid if it.isVisible()]
+        if not items or not view.isValid() or not all(map(math.isfinite, view.getRect())):
+            return
+        c = self.CELL
+        gw, gh = int(view.width() // c) + 2, int(view.height() // c) + 2
+        if gw * gh > 4_000_000:
+            return
+        img = QtGui.QImage(gw, gh, QtGui.QImage.Format.Format_Grayscale8)
+        img.fill(0)
+        to_grid = QtGui.QTransform(1 / c, 0, 0, 1 / c, -view.left() / c, -view.top() / c)
+        points = []
+        qp = QtGui.QPainter(img)
+        for it in items:
+            t = it.itemTransform(self)[0] * tr
+            if isinstance(it, pg.ScatterPlotItem):
+                points.append((it, t))
+                continue
+            if isinstance(it, QtWidgets.QGraphicsPathItem):
+                path = it.path()
+            elif isinstance(it, QtWidgets.QGraphicsPolygonItem):
+                path = QtGui.QPainterPath()
+                path.addPolygon(it.polygon())
+                path.closeSubpath()
+            else:
+                continue
+            if path.isEmpty():
+                continue
+            r = t.mapRect(path.controlPointRect())
+            if not all(map(math.isfinite, r.getRect())) or max(abs(r.left()), abs(r.right()), abs(r.top()),
+                                                                abs(r.bottom())) > 1e6:
+                path, t = self._clipped(path, t, view)
+            pen = QtGui.QPen(QtGui.QColor(255, 255, 255))
+            pen.setCosmetic(True)
+            pen.setCapStyle(QtCore.Qt.PenCapStyle.SquareCap)
+            pen.setWidthF(max(1.0, (it.pen().widthF() + 2 * self.MARGIN) / c))
+            qp.setTransform(t * to_grid)
+            qp.strokePath(path, pen)
+        qp.end()
+        occ = np.frombuffer(img.constBits(), np.uint8).reshape(gh, img.bytesPerLine())[:, :gw] > 0
+        for it, t in points:
+            occ |= self._marker_cells(it, t, view, gw, gh)
+        table = np.zeros((gh + 1, gw + 1), np.int32)
+        np.cumsum(np.cumsum(occ, axis=0, dtype=np.int32), axis=1, out=table[1:, 1:])
+        self._grid = (table, view.left(), view.top())
+
+    @staticmethod
+    def _clipped(path: QtGui.QPainterPath, t: QtGui.QTransform, view: QtCore.QRectF):
+        """``path`` mapped by ``t`` and cut to the segments near ``view`` (pixels): a triangle at
+        a deep zoom is millions of pixels across, which the rasterizer should not walk."""
+        out = QtGui.QPainterPath()
+        room = view.adjusted(-50, -50, 50, 50)
+        for poly in path.toSubpathPolygons(t):
+            pts = [(q.x(), q.y()) for q in poly]
+            for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
+                seg = _clip_segment(x0, y0, x1, y1, room)
+                if seg is not None:
+                    out.moveTo(seg[0], seg[1])
+                    out.lineTo(seg[2], seg[3])
+        return out, QtGui.QTransform()
+
+    def _marker_cells(self, it: pg.ScatterPlotItem, t: QtGui.QTransform, view, gw: int, gh: int) -> np.ndarray:
+        """The cells the visible spots of a scatter cover (the squares around their discs)."""
+        occ = np.zeros((gh, gw), bool)
+        d = it.data
+        if not len(d):
+            return occ
+        keep = d["visible"] if "visible" in d.dtype.names else np.ones(len(d), bool)
+        x, y = d["x"][keep], d["y"][keep]
+        sx = t.m11() * x + t.m21() * y + t.m31()
+        sy = t.m12() * x + t.m22() * y + t.m32()
+        ok = np.isfinite(sx) & np.isfinite(sy)
+        sizes = d["size"][keep]
+        size = float(np.max(np.where(sizes < 0, it.opts["size"], sizes))) if len(sizes) else 0.0
+        c = self.CELL
+        ix = np.floor((sx[ok] - view.left()) / c).astype(np.int64)
+        iy = np.floor((sy[ok] - view.top()) / c).astype(np.int64)
+        inside = (ix >= -8) & (ix < gw + 8) & (iy >= -8) & (iy < gh + 8)
+        ix, iy = ix[inside], iy[inside]
+        k = int(math.ceil((size / 2 + 1 + self.MARGIN) / c))
+        # each spot's cell, then grown by k cells each way (a box filter on the summed table)
+        pad = np.zeros((gh + 2 * k + 16, gw + 2 * k + 16), np.int32)
+        pad[iy + k + 8, ix + k + 8] = 1
+        s = np.zeros((pad.shape[0] + 1, pad.shape[1] + 1), np.int32)
+        np.cumsum(np.cumsum(pad, axis=0), axis=1, out=s[1:, 1:])
+        y0, x0 = np.arange(gh) + 8, np.arange(gw) + 8  # pad rows/cols of cell (0, 0)'s box start
+        y1, x1 = y0 + 2 * k + 1, x0 + 2 * k + 1
+        box = s[y1][:, x1] - s[y0][:, x1] - s[y1][:, x0] + s[y0][:, x0]
+        return box > 0
+
+    def _free(self, left, top, w: float, h: float) -> np.ndarray:
+        """True where the boxes (``left``, ``top``: arrays, pixels) cover none of the avoided cells."""
+        if self._grid is None:
+            return np.ones(len(left), bool)
+        table, gx, gy = self._grid
+        c, m = self.CELL, self.MARGIN
+        gh, gw = table.shape[0] - 1, table.shape[1] - 1
+        x0 = np.clip(np.floor((left - m - gx) / c).astype(np.int64), 0, gw)
+        y0 = np.clip(np.floor((top - m - gy) / c).astype(np.int64), 0, gh)
+        x1 = np.clip(np.floor((left + w + m - gx) / c).astype(np.int64) + 1, 0, gw)
+        y1 = np.clip(np.floor((top + h + m - gy) / c).astype(np.int64) + 1, 0, gh)
+        return (table[y1, x1] - table[y0, x1] - table[y1, x0] + table[y0, x0]) == 0
+
+    def _free_box(self, left: float, top: float, w: float, h: float) -> bool:
+        """:meth:`_free` for one box (plain numbers: a placer that tries boxes one by one)."""
+        if self._grid is None:
+            return True
+        table, gx, gy = self._grid
+        c, m = self.CELL, self.MARGIN
+        gh, gw = table.shape[0] - 1, table.shape[1] - 1
+        x0 = min(max(int(math.floor((left - m - gx) / c)), 0), gw)
+        y0 = min(max(int(math.floor((top - m - gy) / c)), 0), gh)
+        x1 = min(max(int(math.floor((left + w + m - gx) / c)) + 1, 0), gw)
+        y1 = min(max(int(math.floor((top + h + m - gy) / c)) + 1, 0), gh)
+        return int(table[y1, x1] - table[y0, x1] - table[y1, x0] + table[y0, x0]) == 0
+
+    # ------------------------------------------------------------------ placing and painting
+    def _candidates(self, ax: float, ay: float, w: float, h: float):
+        """The lefts and tops of a label's places around its point, nearest first."""
+        ux, uy = self._ux, self._uy
+        d = np.where(self._ring < 0, 0.0, self._gap + self._ring + np.abs(ux) * (w / 2) + np.abs(uy) * (h / 2))
+        return ax + ux * d - w / 2, ay + uy * d - h / 2
+
     def paint(self, p: QtGui.QPainter, *_):
         tr = p.transform()
+        vb = self.getViewBox()
+        view = tr.mapRect(vb.viewRect()) if vb is not None else QtCore.QRectF()
+        self._make_grid(tr, view)
         p.save()
         p.resetTransform()
-        placed: list[QtCore.QRectF] = []
-        edges: list[tuple[float, float, float, float]] = []  # the placed boxes' left, top, right, bottom
-        texts: list[str] = []
+        n = len(self._labels)
+        boxes = np.zeros((max(n, 1), 4))  # the placed boxes' left, top, right, bottom
+        k = 0
+        placed, texts, dropped, leaders = [], [], [], []
         sizes = self._sizes
+        vl, vt, vr, vbm = view.left(), view.top(), view.right(), view.bottom()
         for x, y, text, colour, bold, size, underline in self._labels:
             font, fm = self._font(bold, size, underline)
             key = (text, bold, size, underline)
@@ -640,29 +803,43 @@ class LabelsItem(pg.GraphicsObject):
             w, h = wh
             at = tr.map(QtCore.QPointF(x, y))
             ax, ay = at.x(), at.y()
-            box = None
-            # plain numbers, not a QRectF per candidate: this loop is most of a drag's label paint
-            for fx, fy in self._candidates:
-                left, top = ax + fx * w, ay + fy * h
-                right, bottom = left + w, top + h
-                for ol, ot, orr, ob in edges:
-                    if left < orr and ol < right and top < ob and ot < bottom:  # QRectF.intersects
-                        break
-                else:
-                    box = (left, top)
-                    break
-            if box is None and self.drop:  # no free place: leave it out rather than overprint
+            if not (math.isfinite(ax) and math.isfinite(ay)):
+                dropped.append(text)
                 continue
-            if box is None:
-                fx, fy = self._candidates[0]
-                box = (ax + fx * w, ay + fy * h)
-            edges.append((box[0], box[1], box[0] + w, box[1] + h))
-            box = QtCore.QRectF(box[0], box[1], w, h)
-            placed.append(box)
-            texts.append(text)
+            left, top = self._candidates(ax, ay, w, h)
+            ok = (left >= vl) & (left + w <= vr) & (top >= vt) & (top + h <= vbm) & self._free(left, top, w, h)
+            if k:
+                b = boxes[:k]
+                # a pixel apart at least: boxes that touch read as one text
+                hit = ((left[:, None] < b[:, 2] + 1) & (b[:, 0] - 1 < left[:, None] + w)
+                       & (top[:, None] < b[:, 3] + 1) & (b[:, 1] - 1 < top[:, None] + h)).any(axis=1)
+                ok &= ~hit
+            i = int(np.argmax(ok)) if ok.any() else -1
+            if i < 0 and self.drop:  # no free place: leave it out rather than overprint
+                dropped.append(text)
+                continue
+            i = max(i, 0)
+            box = QtCore.QRectF(float(left[i]), float(top[i]), w, h)
+            boxes[k] = (box.left(), box.top(), box.right(), box.bottom())
+            k += 1
+            if self._far[i]:
+                leaders.append((QtCore.QLineF(at, _nearest_on(box, at)), colour))
+            placed.append((box, text, font, colour))
+        for line, colour in leaders:
+            pen = QtGui.QPen(colour, 1.0)
+            pen.setCosmetic(True)
+            p.setPen(pen)
+            p.drawLine(line)
+        for box, text, font, colour in placed:
             self._draw_box(p, box, text, font, colour)
         p.restore()
-        self.placed, self.placed_texts = placed, texts
+        self.placed = [b[0] for b in placed]
+        self.placed_texts = [b[1] for b in placed]
+        self.dropped, self.leaders = dropped, [line for line, _c in leaders]
+        shown = (len(placed), n)
+        if shown != self._shown:
+            self._shown = shown
+            self.placedChanged.emit(*shown)
 
     def _draw_box(self, p: QtGui.QPainter, box: QtCore.QRectF, text: str, font, colour) -> None:
         """One label in its box (on the light background, if the item has one)."""
@@ -683,6 +860,32 @@ class LabelsItem(pg.GraphicsObject):
         size = st.size()
         p.drawStaticText(QtCore.QPointF(box.center().x() - size.width() / 2,
                                         box.center().y() - size.height() / 2), st)
+
+
+def _nearest_on(box: QtCore.QRectF, at: QtCore.QPointF) -> QtCore.QPointF:
+    """The point of ``box`` nearest ``at`` (where a leader line meets its label)."""
+    return QtCore.QPointF(min(max(at.x(), box.left()), box.right()), min(max(at.y(), box.top()), box.bottom()))
+
+
+def _clip_segment(x0: float, y0: float, x1: float, y1: float, r: QtCore.QRectF):
+    """The part of the segment inside ``r`` (Liang–Barsky) as ``(x0, y0, x1, y1)``, or None."""
+    if not all(map(math.isfinite, (x0, y0, x1, y1))):
+        return None
+    dx, dy = x1 - x0, y1 - y0
+    lo, hi = 0.0, 1.0
+    for p, q in ((-dx, x0 - r.left()), (dx, r.right() - x0), (-dy, y0 - r.top()), (dy, r.bottom() - y0)):
+        if p == 0:
+            if q < 0:
+                return None
+            continue
+        t = q / p
+        if p < 0:
+            lo = max(lo, t)
+        else:
+            hi = min(hi, t)
+        if lo > hi:
+            return None
+    return x0 + lo * dx, y0 + lo * dy, x0 + hi * dx, y0 + hi * dy
 
 
 #: A drag whose pointer has not moved for this long is resting: the panels that wait for the end

@@ -177,6 +177,8 @@ class EditorLabels(LabelsItem):
         tr = p.transform()
         vb = self.getViewBox()
         view = tr.mapRect(vb.viewRect()) if vb is not None else None
+        if view is not None:
+            self._make_grid(tr, view)  # the triangle's edges, its arc: labels stand beside them
         p.save()
         p.resetTransform()
         r = self._obstacle_px
@@ -202,8 +204,12 @@ class EditorLabels(LabelsItem):
                 boxes[i] = box
         for i, (at, w, h, dx, dy, gap) in enumerate(sized):
             if boxes[i] is None:
-                boxes[i] = self._place(at, w, h, dx, dy, gap, [b for b in boxes if isinstance(b, QtCore.QRectF)] + blocks, view,
-                                       strict=False)
+                taken = [b for b in boxes if isinstance(b, QtCore.QRectF)] + blocks
+                # turned, then (a plot too small to keep clear of the edges) over an edge rather
+                # than over another label or a handle, then pushed inside the plot whatever it covers
+                boxes[i] = (self._place(at, w, h, dx, dy, gap, taken, view)
+                            or self._place(at, w, h, dx, dy, gap, taken, view, grid=False)
+                            or self._place(at, w, h, dx, dy, gap, taken, view, grid=False, strict=False))
         placed: list[QtCore.QRectF] = []
         texts: list[str] = []
         for box, (_x, _y, text, colour, bold, size, underline, *_rest) in zip(boxes, self._labels):
@@ -217,14 +223,16 @@ class EditorLabels(LabelsItem):
         self.placed, self.placed_texts = placed, texts
 
     def _place(self, at, w, h, dx, dy, gap, blocks, view, turns=TURNS, further=FURTHER,
-               strict=True) -> QtCore.QRectF | None:
-        """The box of a label: clear of ``blocks`` and inside ``view``; None if there is none and
-        ``strict``, else the first clear box (or the first box) tried."""
+               strict=True, grid=True) -> QtCore.QRectF | None:
+        """The box of a label: clear of ``blocks``, of the avoided items (if ``grid``) and inside
+        ``view``; None if there is none and ``strict``, else the first clear box (or the first box)
+        tried, moved inside ``view``."""
         base = math.atan2(dy, dx) if (dx or dy) else -math.pi / 2
         ax, ay = at.x(), at.y()
         # plain numbers, not a QRectF per candidate (QRectF.intersects and contains, written out):
         # a flat triangle's labels try dozens of places on every frame of a drag
-        edges = [(o.left(), o.top(), o.right(), o.bottom()) for o in blocks]
+        # a pixel apart at least: boxes that touch read as one text
+        edges = [(o.left() - 1, o.top() - 1, o.right() + 1, o.bottom() + 1) for o in blocks]
         if view is not None:
             vl, vt, vr, vb = view.left(), view.top(), view.right(), view.bottom()
         first = clear = None
@@ -238,7 +246,8 @@ class EditorLabels(LabelsItem):
                 right, bottom = left + w, top + h
                 if first is None:
                     first = (left, top)
-                if any(left < orr and ol < right and top < ob and ot < bottom for ol, ot, orr, ob in edges):
+                if any(left < orr and ol < right and top < ob and ot < bottom for ol, ot, orr, ob in edges) \
+                        or (grid and not self._free_box(left, top, w, h)):
                     continue
                 if view is None or (vl <= left and right <= vr and vt <= top and bottom <= vb):
                     return QtCore.QRectF(left, top, w, h)
@@ -247,6 +256,9 @@ class EditorLabels(LabelsItem):
         if strict:
             return None
         left, top = clear if clear is not None else first
+        if view is not None:  # never cut: pushed inside the plot, even onto what it would avoid
+            left = min(max(left, vl), vr - w) if w <= vr - vl else vl
+            top = min(max(top, vt), vb - h) if h <= vb - vt else vt
         return QtCore.QRectF(left, top, w, h)
 
 
@@ -296,6 +308,7 @@ class TriangleEditor(QtWidgets.QWidget):
         # the three angles and three lengths, one item (placed apart from each other and the handles)
         self.labels = EditorLabels()
         self.labels.setZValue(15)
+        self.labels.avoid([self._fill, self._longest, self._arc, self._attempt])
         self.vb.addItem(self.labels)
         self.info = Caption(3)
         self.info.setObjectName("editorInfo")
@@ -498,7 +511,7 @@ class TriangleEditor(QtWidgets.QWidget):
                     if math.isfinite(ex_) and math.isfinite(ey_):
                         edge_labels.append((ex_, ey_, f"{lengths[k]:.4g}{' (longest)' if longest else ''}",
                                             style.OBTUSE if longest else "#333333", False, 10.0, False,
-                                            nrm[0], -nrm[1], 3.0))
+                                            nrm[0], -nrm[1], 7.0))
         # labels of points out of sight would be cut at the plot's edge: left out
         (vx0, vx1), (vy0, vy1) = self.vb.viewRange()
         angle_labels, edge_labels = ([lab for lab in labs if vx0 <= lab[0] <= vx1 and vy0 <= lab[1] <= vy1]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6 import QtWidgets
+from PySide6 import QtCore, QtWidgets
 
 from ...core.shape_space import EQUILATERAL, boundary_curves
 from .. import style
@@ -12,8 +12,13 @@ from ..document import Document
 from ..items import Caption, ClassBrushes, Curve, LabelsItem, Scatter, cached, equal_aspect_plot, frame, move_points, restyle_points, set_text
 
 #: Apexes labelled with their index: all of them up to this many, else t₀, the cycle, the
-#: selected class and this many more spread along the orbit (those that find a free place).
+#: selected class and every k-th class (k a round number: at most about this many; those that
+#: find a free place)
 MAX_LABELS = 30
+#: what the lines and the star are: a key over the plot, not texts on it
+KEY = ("<span style='color:#000'>━</span> |z − 1| = 1, Re z = ½ and [0, 1]: the region of shapes"
+       " &nbsp;<span style='color:#d62728'>━</span> |z − ½| = ½: right angle (obtuse inside, acute"
+       " outside) &nbsp;<span style='color:#c9a400'>★</span> equilateral")
 #: Apexes drawn while a vertex is dragged (a sample that outlines the orbit; all when the drag
 #: ends): a needle has 20 000 classes and each apex is exact work.
 DRAG_POINTS = 150
@@ -43,15 +48,7 @@ class EvolutionView(QtWidgets.QWidget):
                                 brush=pg.mkBrush("#ffd700"), pen=pg.mkPen("k"))
         eq.setToolTip("The equilateral apex 1/2 + i√3/2")
         self.vb.addItem(eq)
-        for txt, x, y, anchor in (("|z − 1| = 1", 0.2, 0.66, (1, 0.5)),
-                                  ("Re z = 1/2", 0.5, 0.72, (-0.05, 0.5)),
-                                  ("|z − ½| = ½ (right angle)", 0.36, 0.49, (0.5, 1.0)),
-                                  ("obtuse", 0.27, 0.18, (0.5, 0.5)),
-                                  ("acute", 0.4, 0.6, (0.5, 0.5)),
-                                  ("equilateral", 0.5, 0.866, (-0.15, 0.5))):
-            t = pg.TextItem(html=f"<span style='font-size:9pt; color:#555'>{txt}</span>", anchor=anchor)
-            t.setPos(x, y)
-            self.vb.addItem(cached(t))
+        region = [it for it in self.vb.addedItems if isinstance(it, (Curve, Scatter))]
         self.path = Curve(pen=pg.mkPen("#666666", width=1))
         self.vb.addItem(self.path)
         self.points = Scatter(size=9, pen=pg.mkPen("k", width=0.8), hoverable=True,
@@ -63,12 +60,17 @@ class EvolutionView(QtWidgets.QWidget):
         self._labels = LabelsItem(8.0, background=False)
         self._labels.drop = True  # crowded apexes: the labels that find no free place are left out
         self._labels.setZValue(5)
+        # beside the apexes, off the orbit's path and the region's lines
+        self._labels.avoid(region + [self.path, self.points, self.selected_point])
+        self._labels.placedChanged.connect(lambda *_: self._show_caption(), QtCore.Qt.ConnectionType.QueuedConnection)
         self.vb.addItem(self._labels)
+        self._caption_text = ""
+        self._label_note = ""
         self._z = np.zeros((0, 2))
         self._idx = np.zeros(0, np.intp)
         self._brushes = ClassBrushes()
         self._degraded = False
-        self.caption = Caption(2, drag_spare=1, lazy=True)
+        self.caption = Caption(3, drag_spare=1, lazy=True)
         self.caption.setObjectName("evolutionCaption")
         self.zoom = QtWidgets.QCheckBox("zoom to the orbit")
         self.zoom.setObjectName("evolutionZoom")
@@ -129,8 +131,15 @@ class EvolutionView(QtWidgets.QWidget):
         if live:
             txt += (f"<br><b>While dragging: {len(idx)} of the K = {a.K} apexes drawn</b> "
                     "(the first, the cycle and a sample; all after the drag)")
-        set_text(self.caption, txt)
+        self._caption_text = txt
         self._on_selection(self.doc.selected)
+
+    def _show_caption(self) -> None:
+        shown, total = self._labels._shown
+        note = self._label_note
+        if total > shown:
+            note += f"; {total - shown} left out for want of room"
+        set_text(self.caption, f"{self._caption_text}<br>{KEY}<br><span style='color:#555'>{note}</span>")
 
     def _label_list(self, a) -> list:
         """Index labels in priority order: the selected class, t₀, the cycle, then the others
@@ -141,8 +150,14 @@ class EvolutionView(QtWidgets.QWidget):
         first = ([sel] if sel in pos else []) + [0] + list(range(a.cycle_start, a.K))
         if len(idx) <= MAX_LABELS:
             rest = idx.tolist()
-        else:
+            self._label_note = "Labels: every class"
+        elif self._degraded:
             rest = [int(idx[i]) for i in np.linspace(0, len(idx) - 1, MAX_LABELS).astype(int)]
+            self._label_note = "Labels: t₀, the cycle and a sample"
+        else:
+            k = _round_step(a.K / MAX_LABELS)
+            rest = list(range(k, a.K, k))
+            self._label_note = f"Labels: t₀, the cycle and every {_ordinal(k)} class"
         order = [j for j in dict.fromkeys(first + rest) if j in pos]
         return [(z[pos[j], 0], z[pos[j], 1], str(j), "#000000", j >= a.cycle_start or j == sel) for j in order]
 
@@ -167,8 +182,25 @@ class EvolutionView(QtWidgets.QWidget):
             self.selected_point.setData([], [])
         if len(self._idx):
             self._labels.set_labels(self._label_list(a))
+        self._show_caption()
 
     def _clicked(self, _item, points, _ev) -> None:
         if len(points):
             j = int(points[0].data())
             self.doc.select(-1 if j == self.doc.selected else j)
+
+
+def _round_step(x: float) -> int:
+    """The least of 1, 2, 5, 10, 20, 50, … at least ``x``."""
+    k = 1
+    while True:
+        for m in (1, 2, 5):
+            if k * m >= x:
+                return k * m
+        k *= 10
+
+
+def _ordinal(k: int) -> str:
+    """``2nd``, ``10th``, ``20th``, ``100th``."""
+    suffix = "th" if 10 <= k % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"{k}{suffix}"

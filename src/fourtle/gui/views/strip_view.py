@@ -19,6 +19,8 @@ LINE_WIDTH, DRAG_LINE_WIDTH = 1.2, 1.0
 DRAG_TRIANGLES = 50
 #: Most ticks on the segment cos β of one run while a vertex is dragged (every k-th of them)
 DRAG_TICKS = 400
+#: Ticks closer than this (pixels) merge into a bar: every k-th is drawn instead (k = 2, 5, 10, …)
+MIN_TICK_PX = 5.0
 
 
 def _triangles_path(verts: np.ndarray) -> QtGui.QPainterPath:
@@ -56,10 +58,17 @@ class StripView(QtWidgets.QWidget):
         self._base_labels: list = []
         self._pools = (self._lines, self._ticks)
         self._strip = None
+        self._runs: list = []  # per run: what its ticks are made of (drawn by _draw_ticks)
+        self._tick_step, self._outlines_only = 1, False
         self._sel_item = QtWidgets.QGraphicsPathItem()
         self._sel_item.setPen(pg.mkPen(style.HIGHLIGHT, width=3, cosmetic=True))
         self._sel_item.setZValue(30)
         self.vb.addItem(self._sel_item)
+        self._labels.avoid(_PoolItems(self))
+        self._labels.placedChanged.connect(lambda *_: self._show_caption(), QtCore.Qt.ConnectionType.QueuedConnection)
+        self._caption_text = ""
+        # the ticks' spacing is in pixels: a zoom or a resize thins them anew
+        self.vb.sigRangeChanged.connect(lambda *_: self._draw_ticks())
         self.caption = Caption(3, lazy=True)
         self.caption.setObjectName("stripCaption")
         lay = QtWidgets.QVBoxLayout(self)
@@ -96,12 +105,12 @@ class StripView(QtWidgets.QWidget):
         obtuse = np.array([t.obtuse for t in tris], bool)
         self._obtuse_item.setPath(_triangles_path(self._verts[obtuse]))
         self._nonobtuse_item.setPath(_triangles_path(self._verts[~obtuse]))
-        for pool in self._pools:
-            pool.begin()
+        self._lines.begin()
         labels: list = []
-        self._tick_step = 1
+        self._runs = []
         for r, run in enumerate(strip.runs):
             self._draw_run(r, run, self._verts[run.first:run.last + 1], labels)
+        self._lines.end()
         # chained triangles share vertices and their centroids crowd: label only the first,
         # the cycle at the end and where a run starts (the selected one is labelled on select);
         # index labels first (t0 and the cycle before the rest), then r, s, then "new run"
@@ -110,29 +119,39 @@ class StripView(QtWidgets.QWidget):
         first = [k for k in (0, a.cycle_start, a.cycle_start + 1, len(tris) - 1) if k < len(tris)]
         order = list(dict.fromkeys(first + sorted(j for j in marked if j < len(tris))))
         index_labels = [(centroids[k, 0], centroids[k, 1], f"t{k}", "#000000", False) for k in order]
-        rank = {"r": 0, "s": 0}
-        labels.sort(key=lambda lab: 1 if lab[2].startswith("new run") else rank.get(lab[2][:1], 0))
         self._base_labels = index_labels + labels
-        for pool in self._pools:
-            pool.end()
         lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
         pad = 0.05 * max(hi - lo)
         frame(self.vb, lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad, self.doc.dragging)
+        self._draw_ticks()
         r0 = strip.runs[0]
-        more = f"; the pattern turns {len(strip.runs) - 1}× (new lines r, s)" if len(strip.runs) > 1 else ""
+        more = ""
+        if len(strip.runs) > 1:  # said here, not written on the turn (it would cover its triangles)
+            turns = ", ".join(f"<span style='color:{_RUN_COLOURS[r % len(_RUN_COLOURS)]}'>at t{run.first}: "
+                              f"r{r + 1}, s{r + 1}</span>" for r, run in enumerate(strip.runs) if r > 0)
+            more = f"; the pattern turns (new lines) {turns}"
         shown = "" if len(tris) == a.K else f" (first {len(tris)} of K = {a.K})"
         if live:
-            ticks = "" if self._tick_step == 1 else f", 1 tick in {self._tick_step}"
-            after = "when the drag ends" if self._tick_step == 1 else "after it"
-            shown = (f" (first {len(tris)} of K = {a.K}, outlined, while dragging{ticks}; up to "
-                     f"{min(a.K, 2000)} filled {after})")
-        set_text(self.caption,
-                 f"<span style='color:{style.OBTUSE}'>■</span> obtuse &nbsp;"
-                 f"<span style='color:{style.NONOBTUSE}'>■</span> non-obtuse &nbsp;·&nbsp; "
-                 f"{len(tris)} triangles{shown} between r and s; <span style='color:#d62728'>cos β₀ = "
-                 f"{r0.projection:.4f}</span> holds φ₀ = {r0.phi:.3f} pieces |AC| = {r0.base:.4f}; "
-                 f"height sin β₀ = {r0.height:.4f}{more}")
+            shown = (f" (first {len(tris)} of K = {a.K}, outlined, while dragging; up to "
+                     f"{min(a.K, 2000)} filled when the drag ends)")
+        self._caption_text = (
+            f"<span style='color:{style.OBTUSE}'>■</span> obtuse &nbsp;"
+            f"<span style='color:{style.NONOBTUSE}'>■</span> non-obtuse &nbsp;·&nbsp; "
+            f"{len(tris)} triangles{shown} between r and s; <span style='color:#d62728'>cos β₀ = "
+            f"{r0.projection:.4f}</span> holds φ₀ = {r0.phi:.3f} pieces |AC| = {r0.base:.4f}; "
+            f"height sin β₀ = {r0.height:.4f}{more}")
+        self._show_caption()
         self._on_selection(self.doc.selected)
+
+    def _show_caption(self) -> None:
+        notes = []
+        if self._tick_step > 1:
+            notes.append(f"1 tick in {self._tick_step} drawn (they would merge)")
+        shown, total = self._labels._shown
+        if total > shown:
+            notes.append(f"{total - shown} of {total} labels left out for want of room")
+        txt = self._caption_text + ("; " + "; ".join(notes) if notes else "")
+        set_text(self.caption, txt)
 
     def _draw_run(self, r: int, run, verts: np.ndarray, labels: list) -> None:
         o, d, n = (np.asarray(x) for x in (run.origin, run.direction, run.normal))
@@ -150,34 +169,38 @@ class StripView(QtWidgets.QWidget):
             at = o + n * off + d * (t1 + 0.5 * ext)
             labels.append((at[0], at[1], f"{name}{'' if r == 0 else str(r + 1)}", colour, True, 10.0))
         # the segment cos β on r, cut into pieces of the shortest edge (Lemma 6)
-        n_ticks = int(np.floor(run.phi + 1e-12)) + 1
-        step = 1
-        if self._outlines_only and n_ticks > DRAG_TICKS:
-            # a needle's φ₀ is about K: 20 000 ticks, tens to a pixel, were most of this view's
-            # paint; during the drag every step-th (the caption says so)
-            step = -(-n_ticks // DRAG_TICKS)
-            self._tick_step = max(self._tick_step, step)
-        k = np.arange(0, n_ticks, step)
-        ticks = o + np.outer(k * run.base, d)
         end = o + d * run.projection
         seg = self._lines.take()
         seg.setData([o[0], end[0]], [o[1], end[1]])
         seg.setPen(pg.mkPen("#d62728", width=3))
-        # ticks as short segments across r: one curve item, far cheaper than a scatter per frame
-        marks = np.vstack([ticks, end])
-        h = 0.04 * max(run.height, run.projection) * n
-        seg_pts = np.empty((2 * len(marks), 2))
-        seg_pts[0::2] = marks - h
-        seg_pts[1::2] = marks + h
-        tick = self._ticks.take()
-        tick.setData(seg_pts[:, 0], seg_pts[:, 1], connect="pairs")
-        tick.setToolTip(f"cos β of t{run.first} on r, cut into pieces of length |AC| = {run.base:.4g}: "
-                        f"φ = {run.phi:.4f}")
-        if r > 0:
-            # off the run's first triangle along the run's normal (beyond line s), so it does not
-            # sit on that triangle's own index label
-            c = verts[0].mean(0) + n * run.height * 0.9
-            labels.append((c[0], c[1], f"new run at t{run.first}", colour, True))
+        self._runs.append((o, d, n, run, end, 0.04 * max(run.height, run.projection)))
+
+    def _draw_ticks(self) -> None:
+        """The pieces of cos β on r, a tick each; every k-th when they would be closer than
+        :data:`MIN_TICK_PX` (a needle's φ₀ is about K: thousands of ticks, tens to a pixel)."""
+        self._ticks.begin()
+        px = self.vb.viewPixelSize()[0] if self.vb.width() > 0 else 0.0
+        self._tick_step = 1
+        for o, d, n, run, end, h in self._runs:
+            n_ticks = int(np.floor(run.phi + 1e-12)) + 1
+            step = _round_step(MIN_TICK_PX * px / run.base) if px > 0 and run.base > 0 else 1
+            if self._outlines_only and n_ticks > DRAG_TICKS:
+                step = max(step, _round_step(n_ticks / DRAG_TICKS))
+            self._tick_step = max(self._tick_step, step)
+            k = np.arange(0, n_ticks, step)
+            marks = np.vstack([o + np.outer(k * run.base, d), end])
+            # ticks as short segments across r: one curve item, far cheaper than a scatter per frame
+            seg_pts = np.empty((2 * len(marks), 2))
+            seg_pts[0::2] = marks - h * n
+            seg_pts[1::2] = marks + h * n
+            tick = self._ticks.take()
+            tick.setData(seg_pts[:, 0], seg_pts[:, 1], connect="pairs")
+            every = "" if step == 1 else f" (1 tick in {step} drawn)"
+            tick.setToolTip(f"cos β of t{run.first} on r, cut into pieces of length |AC| = {run.base:.4g}: "
+                            f"φ = {run.phi:.4f}{every}")
+        self._ticks.end()
+        if self._caption_text:
+            self._show_caption()
 
     def _on_selection(self, j: int) -> None:
         labels = list(self._base_labels)
@@ -218,6 +241,30 @@ class StripView(QtWidgets.QWidget):
         j = self.triangle_at(p.x(), p.y())
         if j >= 0:
             self.doc.select(-1 if j == self.doc.selected else j)
+
+
+class _PoolItems:
+    """The strip's marks the labels avoid: outlines, lines, ticks, the selection (the pools'
+    items as they are at each paint)."""
+
+    def __init__(self, view: StripView):
+        self._view = view
+
+    def __iter__(self):
+        v = self._view
+        yield from (v._obtuse_item, v._nonobtuse_item, v._sel_item)
+        for pool in v._pools:
+            yield from pool._items
+
+
+def _round_step(x: float) -> int:
+    """The least of 1, 2, 5, 10, 20, 50, … at least ``x``."""
+    k = 1
+    while True:
+        for m in (1, 2, 5):
+            if k * m >= x:
+                return k * m
+        k *= 10
 
 
 def _poly_path(v: np.ndarray) -> QtGui.QPainterPath:
