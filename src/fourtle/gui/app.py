@@ -194,9 +194,18 @@ class QuitOnSignal:
                 pass
 
     def _handle(self, signum, _frame):
+        from PySide6 import QtCore
+
+        # Python runs this between any two bytecodes, also inside a paint event of a view: closing
+        # the window there destroyed its native window mid-paint, and Qt then flushed a backing
+        # store that had no handle ("QBackingStore::flush() called for QWidgetWindow … which does
+        # not have a handle", seen under load).  Quit from the event loop instead.
+        self.received = signum
+        QtCore.QTimer.singleShot(0, self._quit)
+
+    def _quit(self) -> None:
         from PySide6 import QtWidgets
 
-        self.received = signum
         for w in self.app.topLevelWidgets():  # a modal dialog's own event loop would keep running
             if isinstance(w, QtWidgets.QDialog) and w.isVisible():
                 w.reject()
