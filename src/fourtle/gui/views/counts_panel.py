@@ -104,6 +104,10 @@ class CountsModel(QtGui.QStandardItemModel):
         return super().headerData(section, orientation, role)
 
 
+#: Columns of the plot's key under the axes (two rows for the first classes and "… t_K-1").
+LEGEND_COLUMNS = 4
+
+
 class CountsPanel(QtWidgets.QWidget):
     """The exact counts table above the plot of the fractions tⱼ⁽ᵐ⁾ / 4ᵐ with Corollary 11's limits.
 
@@ -134,8 +138,11 @@ class CountsPanel(QtWidgets.QWidget):
         self.plot, pi, _ = plain_plot("level m", "fraction tⱼ⁽ᵐ⁾ / 4ᵐ")
         pi.showGrid(x=True, y=True, alpha=0.2)
         pi.setYRange(0, 1.02, padding=0)
-        self.legend = pi.addLegend(offset=(-4, 4), brush=pg.mkBrush(255, 255, 255, 215),
-                                   pen=pg.mkPen("#bbb"), labelTextSize="8pt", verSpacing=-8, colCount=4)
+        # the key sits under the axes, in the plot's own layout (as the sequence chart's): inside
+        # the plot it hid the curves it names (T1's t13, t14 converging to 1/2 at the right)
+        self.legend = pg.LegendItem(labelTextSize="8pt", verSpacing=-8, horSpacing=10,
+                                    colCount=LEGEND_COLUMNS)
+        pi.layout.addItem(self.legend, 4, 1)
         self.vb = pi.getViewBox()
         self.vb.setMouseEnabled(x=False, y=False)
         self._curves: list[pg.PlotDataItem] = []
@@ -170,10 +177,7 @@ class CountsPanel(QtWidgets.QWidget):
         self._on_changed(document.analysis)
 
     def _badge_area(self) -> QtCore.QRect:
-        r = self.plot.mapFromScene(self.vb.sceneBoundingRect()).boundingRect()
-        if self.legend.isVisible():
-            r.setRight(self.plot.mapFromScene(self.legend.sceneBoundingRect()).boundingRect().left() - 2)
-        return r
+        return self.plot.mapFromScene(self.vb.sceneBoundingRect()).boundingRect()
 
     @property
     def pending(self) -> bool:
@@ -286,7 +290,7 @@ class CountsPanel(QtWidgets.QWidget):
         self._limits = []
         for v, js in by_value.items():
             names = ", ".join(style.class_name(j) for j in js)
-            # labelled at the left, under the line: the legend holds the top right corner
+            # labelled at the left, under the line, clear of the curves' start at level 0
             line = pg.InfiniteLine(pos=v, angle=0, pen=pg.mkPen("#444", width=1.2, style=QtCore.Qt.PenStyle.DashLine),
                                    label=f"Cor. 11 limit {v:g} ({names})",
                                    labelOpts={"position": 0.2, "color": "#333", "anchors": [(0, 0), (0, 0)],
