@@ -1,5 +1,8 @@
 """Legible at every size and every K: the window at 1280×800, 1600×1000 and 1920×1080 for T1, T2,
-the needle and a K ≥ 1000 triangle, with no two texts of a view overlapping and none cut.
+the needle and a K ≥ 1000 triangle, with no two texts of a view overlapping and none cut, and
+inside the plots no label over a mark: every label box of a LabelsItem is tested against every
+curve's, path's and polygon's stroke, every scatter spot's disc and every vertex handle, all
+mapped to pixels from the items themselves.
 
 Texts collected, in window coordinates: captions (items.Caption: cut when they need more height
 than shown), word-wrapped QLabels (cut when their text needs more height), pyqtgraph TextItems and
@@ -12,12 +15,13 @@ from __future__ import annotations
 
 import itertools
 
+import numpy as np
 import pyqtgraph as pg
 import pytest
-from PySide6 import QtCore, QtWidgets
+from PySide6 import QtCore, QtGui, QtWidgets
 
 from fourtle import Triangle, preset
-from fourtle.gui.items import Caption, LabelsItem
+from fourtle.gui.items import Caption, Curve, LabelsItem
 
 SIZES = ((1280, 800), (1600, 1000), (1920, 1080))
 TRIANGLES = {
@@ -27,7 +31,9 @@ TRIANGLES = {
     "K1024": lambda: Triangle.from_vertices([(0, 0), (1, 0), (1 / 2048, 1 / 2048)]),
 }
 #: Views other engineers are fixing at the same time; their findings are reported, not failed.
-OTHERS = {"editor", "shape_editor", "mesh", "strip", "evolution", "sequence", "atlas"}
+OTHERS = {"shape_editor", "mesh", "sequence", "atlas", "counts"}
+#: a mark may come this close (pixels) to a label's box (antialiasing, rounding)
+SLACK = 1.0
 
 
 def _views(win) -> dict[str, QtWidgets.QWidget]:
@@ -62,16 +68,113 @@ def _scene_texts(plot: pg.GraphicsView, win) -> list[tuple[str, QtCore.QRectF]]:
                 out.append((f"label {ti.toPlainText()[:30]!r}", to_win(ti.mapRectToScene(ti.boundingRect()))))
         elif isinstance(item, LabelsItem):
             base = QtCore.QPointF(vp.mapTo(win, QtCore.QPoint(0, 0)))
-            for lab, box in zip(item._labels, item.placed):
-                out.append((f"labels {lab[2]!r}", QtCore.QRectF(box).translated(base)))
+            for text, box in zip(item.placed_texts, item.placed):
+                out.append((f"labels {text!r}", QtCore.QRectF(box).translated(base)))
     return out
+
+
+def _strokes(plot: pg.GraphicsView) -> list[tuple[str, np.ndarray, float]]:
+    """Every visible stroked mark of a scene as (name, segments (n, 4) in viewport pixels, half width)."""
+    out = []
+    for item in plot.scene().items():
+        if not item.isVisible() or not item.isVisibleTo(None) or isinstance(item, LabelsItem):
+            continue
+        if isinstance(item, QtWidgets.QGraphicsPathItem):
+            path = item.path()
+        elif isinstance(item, QtWidgets.QGraphicsPolygonItem):
+            path = QtGui.QPainterPath()
+            path.addPolygon(item.polygon())
+            path.closeSubpath()
+        elif isinstance(item, pg.PlotCurveItem):
+            x, y = item.getData()
+            if x is None or not len(x):
+                continue
+            path = pg.arrayToQPath(np.asarray(x, float), np.asarray(y, float))
+        else:
+            continue
+        pen = pg.mkPen(item.opts["pen"]) if isinstance(item, pg.PlotCurveItem) else item.pen()
+        if path.isEmpty() or pen.style() == QtCore.Qt.PenStyle.NoPen:
+            continue
+        segs = []
+        for poly in plot.mapFromScene(item.mapToScene(path)).toSubpathPolygons():
+            pts = np.array([(q.x(), q.y()) for q in poly], float)
+            if len(pts) > 1:
+                segs.append(np.hstack([pts[:-1], pts[1:]]))
+        if segs:
+            name = f"{type(item).__name__} {item.toolTip()[:30]!r}" if isinstance(item, Curve) else type(item).__name__
+            out.append((name, np.vstack(segs), max(pen.widthF(), 1.0) / 2))
+    return out
+
+
+def _discs(plot: pg.GraphicsView) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """Every visible scatter spot and vertex handle as (name, centres (n, 2) in viewport pixels, radii)."""
+    out = []
+    for item in plot.scene().items():
+        if not item.isVisible() or not item.isVisibleTo(None):
+            continue
+        if isinstance(item, pg.ScatterPlotItem):
+            d = item.data
+            if not len(d):
+                continue
+            d = d[d["visible"]]
+            sizes = np.where(d["size"] < 0, item.opts["size"], d["size"])
+            c = [plot.mapFromScene(item.mapToScene(QtCore.QPointF(x, y))) for x, y in zip(d["x"], d["y"])]
+            out.append((f"spots of {type(item).__name__}", np.array([(q.x(), q.y()) for q in c], float), sizes / 2))
+        elif isinstance(item, pg.TargetItem):
+            r = plot.mapFromScene(item.sceneBoundingRect()).boundingRect()
+            out.append(("vertex handle", np.array([[r.center().x(), r.center().y()]], float),
+                        np.array([min(r.width(), r.height()) / 2])))
+    return out
+
+
+def _segments_enter(box: QtCore.QRectF, segs: np.ndarray, half: float) -> np.ndarray:
+    """Which segments pass through ``box`` grown by their half width (less the slack): Liang–Barsky."""
+    grow = half - SLACK
+    lo_x, hi_x = box.left() - grow, box.right() + grow
+    lo_y, hi_y = box.top() - grow, box.bottom() + grow
+    x0, y0, x1, y1 = segs.T
+    dx, dy = x1 - x0, y1 - y0
+    t0, t1 = np.zeros(len(segs)), np.ones(len(segs))
+    ok = np.isfinite(segs).all(axis=1)
+    for p, q in ((-dx, x0 - lo_x), (dx, hi_x - x0), (-dy, y0 - lo_y), (dy, hi_y - y0)):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = q / p
+        par = p == 0
+        ok &= ~(par & (q < 0))
+        t0 = np.where(~par & (p < 0), np.maximum(t0, t), t0)
+        t1 = np.where(~par & (p > 0), np.minimum(t1, t), t1)
+    return ok & (t0 <= t1)
+
+
+def label_marks(plot: pg.GraphicsView) -> list[str]:
+    """The labels of one plot that lie over a mark (a stroke, a spot, a handle) or over each other."""
+    labels = [(t, QtCore.QRectF(b)) for item in plot.scene().items()
+              if isinstance(item, LabelsItem) and item.isVisible() for t, b in zip(item.placed_texts, item.placed)]
+    if not labels:
+        return []
+    strokes, discs = _strokes(plot), _discs(plot)
+    msgs = []
+    for text, box in labels:
+        for name, segs, half in strokes:
+            hit = _segments_enter(box, segs, half)
+            if hit.any():
+                msgs.append(f"label {text!r} at {box.getRect()} over {name} ({int(hit.sum())} segments)")
+        for name, centres, radii in discs:
+            nx = np.clip(centres[:, 0], box.left(), box.right())
+            ny = np.clip(centres[:, 1], box.top(), box.bottom())
+            hit = np.hypot(centres[:, 0] - nx, centres[:, 1] - ny) < radii - SLACK
+            if hit.any():
+                msgs.append(f"label {text!r} at {box.getRect()} over {int(hit.sum())} {name}")
+    return msgs
 
 
 def _widget_texts(view: QtWidgets.QWidget, win) -> tuple[list, list]:
     """Texts of the widgets of one view and the cut ones."""
     texts, cut = [], []
     for w in [view, *view.findChildren(QtWidgets.QWidget)]:
-        if not w.isVisible() or w.visibleRegion().isEmpty():
+        # a plot's own region is empty: its viewport covers it
+        seen = w.viewport() if isinstance(w, QtWidgets.QAbstractScrollArea) else w
+        if not w.isVisible() or seen.visibleRegion().isEmpty():
             continue
         rect = QtCore.QRectF(QtCore.QRect(w.mapTo(win, QtCore.QPoint(0, 0)), w.size()))
         if isinstance(w, Caption) and w.text():
@@ -84,6 +187,7 @@ def _widget_texts(view: QtWidgets.QWidget, win) -> tuple[list, list]:
                 cut.append(f"label {w.text()[:60]!r} needs {w.heightForWidth(w.width())} px, has {w.height()}")
         elif isinstance(w, pg.GraphicsView):
             texts.extend(_scene_texts(w, win))
+            cut.extend(label_marks(w))
     return texts, cut
 
 
@@ -135,6 +239,9 @@ def _show(win, qapp, triangle) -> None:
     win.doc.set_triangle(triangle, "test")
     for _ in range(4):
         qapp.processEvents()
+    for plot in win.findChildren(pg.GraphicsView):
+        if plot.isVisible():
+            plot.viewport().repaint()  # the labels are placed as they are painted: now, here
 
 
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")

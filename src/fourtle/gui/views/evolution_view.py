@@ -16,12 +16,9 @@ from ..items import Caption, ClassBrushes, Curve, LabelsItem, Scatter, cached, e
 #: find a free place)
 MAX_LABELS = 30
 #: what the lines and the star are: a key over the plot, not texts on it
-KEY = ("<span style='color:#000'>━</span> |z − 1| = 1, Re z = ½ and [0, 1]: the region of shapes"
-       " &nbsp;<span style='color:#d62728'>━</span> |z − ½| = ½: right angle (obtuse inside, acute"
-       " outside) &nbsp;<span style='color:#c9a400'>★</span> equilateral")
-#: Apexes drawn while a vertex is dragged (a sample that outlines the orbit; all when the drag
-#: ends): a needle has 20 000 classes and each apex is exact work.
-DRAG_POINTS = 150
+KEY = ("<span style='color:#000'>━</span> the region of shapes (|z − 1| = 1, Re z = ½) &nbsp;"
+       "<span style='color:#d62728'>━</span> |z − ½| = ½: right angle, obtuse inside &nbsp;"
+       "<span style='color:#c9a400'>★</span> equilateral")
 
 
 class EvolutionView(QtWidgets.QWidget):
@@ -127,7 +124,7 @@ class EvolutionView(QtWidgets.QWidget):
             self._labels.set_labels([])  # (the labels are set with the selection, below)
         self._frame()
         cyc = " ⇄ ".join(f"t{j}" for j in range(a.cycle_start, a.K))
-        txt = f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], joined in orbit order; ends in {cyc}"
+        txt = f"Apexes of t₀ … t{a.K - 1} on the longest edge [0, 1], in orbit order; ends in {cyc}"
         if live:
             txt += (f"<br><b>While dragging: {len(idx)} of the K = {a.K} apexes drawn</b> "
                     "(the first, the cycle and a sample; all after the drag)")
@@ -138,8 +135,9 @@ class EvolutionView(QtWidgets.QWidget):
         shown, total = self._labels._shown
         note = self._label_note
         if total > shown:
-            note += f"; {total - shown} left out for want of room"
-        set_text(self.caption, f"{self._caption_text}<br>{KEY}<br><span style='color:#555'>{note}</span>")
+            note = (note + "; " if note else "Labels: ") + f"{total - shown} left out for want of room"
+        note = f" &nbsp;·&nbsp; <span style='color:#555'>{note}</span>" if note else ""
+        set_text(self.caption, f"{self._caption_text}<br>{KEY}{note}")
 
     def _label_list(self, a) -> list:
         """Index labels in priority order: the selected class, t₀, the cycle, then the others
@@ -150,7 +148,7 @@ class EvolutionView(QtWidgets.QWidget):
         first = ([sel] if sel in pos else []) + [0] + list(range(a.cycle_start, a.K))
         if len(idx) <= MAX_LABELS:
             rest = idx.tolist()
-            self._label_note = "Labels: every class"
+            self._label_note = ""
         elif self._degraded:
             rest = [int(idx[i]) for i in np.linspace(0, len(idx) - 1, MAX_LABELS).astype(int)]
             self._label_note = "Labels: t₀, the cycle and a sample"
