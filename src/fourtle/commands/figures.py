@@ -2,15 +2,26 @@
 
 Writes ``fig4-strip``, ``fig5-runs``, ``fig7-fractions``, ``fig10-normalization`` and
 ``fig11-evolution`` (PNG, SVG or PDF) and ``table2`` … ``table5`` as CSV and LaTeX, all computed by
-fourtle for the triangle given; every file is written atomically (an interrupted run leaves the
-previous files whole).
+fourtle for the triangle given.
+
+The folder is one set: the files are written into a temporary folder beside it, which then takes
+its place in one rename (Linux swaps the two folders atomically), so at any moment, even after a
+``kill -9`` or a failure, the folder holds the old set whole or the new one whole, never a mix, and
+a run that fails leaves nothing behind.  So the folder must hold nothing but such a set: a folder
+with other files in it is refused, untouched.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import ctypes
+import errno
 import os
+import re
+import shutil
 import sys
+import time
 
 from ..core.errors import InvalidInputError
 from ._common import add_level_argument, add_triangle_arguments, level_from_args, triangle_from_args
@@ -18,13 +29,16 @@ from ._common import add_level_argument, add_triangle_arguments, level_from_args
 HELP = "write the paper's figures (Figs. 4, 5, 7, 10, 11) and Tables 2-5 for one triangle into a folder"
 
 FORMATS = ("png", "svg", "pdf")
+FIGURE_NAMES = ("fig4-strip", "fig5-runs", "fig7-fractions", "fig10-normalization", "fig11-evolution")
+#: the names a figure set may hold (any format: a new set replaces an old one of another format)
+_SET_NAME = re.compile(r"^(?:(?:%s)\.(?:png|svg|pdf)|table[2-5]\.(?:csv|tex))$" % "|".join(FIGURE_NAMES))
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_triangle_arguments(p, session=True)
     add_level_argument(p, default=6)
     p.add_argument("-o", "--output", required=True, metavar="DIR",
-                   help="folder to write into (created if missing)")
+                   help="folder of the figure set (created if missing; an old set in it is replaced whole)")
     p.add_argument("--format", default="png", type=str.lower, choices=FORMATS,
                    help="picture format of the figures (default png)")
     p.add_argument("--scale", type=float, default=2.0, metavar="F",
@@ -32,33 +46,58 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io.atomic import writable_problem
-
     if not (0.5 <= args.scale <= 6):
         raise InvalidInputError(f"--scale must be between 0.5 and 6, got {args.scale:g}.")
     out = args.output
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise InvalidInputError(f"-o {out!r} is a file; give a folder.")
-    try:
-        os.makedirs(out, exist_ok=True)
-    except OSError as e:
-        raise InvalidInputError(f"Could not create the folder {out!r}: {e.strerror or e}.") from None
-    problem = writable_problem(os.path.join(out, "table2.csv"))
-    if problem:
-        raise InvalidInputError(f"Could not write into {out!r}: {problem}.")
+    _check_folder(out)
+    # everything that can be refused is refused before anything is written
     triangle = triangle_from_args(args)
     level = level_from_args(args)
 
     from ..core.analysis import analyze
-    from ..io.paper_tables import paper_tables
 
     a = analyze(triangle, level)
+    names = _write_set(out, lambda tmp: _write_files(a, tmp, args.format, args.scale))
+    print(f"wrote {len(names)} files to {out}: " + ", ".join(names), file=sys.stderr)
+    return 0
+
+
+def _check_folder(out: str) -> None:
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise InvalidInputError(f"-o {out!r} is a file; give a folder.")
+    if not os.path.isdir(out):
+        return
+    here = os.path.realpath(os.getcwd())
+    target = os.path.realpath(out)
+    if here == target or here.startswith(target.rstrip(os.sep) + os.sep):
+        raise InvalidInputError(f"-o {out!r} is the current folder or holds it; give a folder of its own.")
+    try:
+        foreign = sorted(n for n in os.listdir(out) if not _SET_NAME.match(n) and not _temp_file(n))
+    except OSError as e:
+        raise InvalidInputError(f"Could not read the folder {out!r}: {e.strerror or e}.") from None
+    if foreign:
+        shown = ", ".join(foreign[:3]) + (", …" if len(foreign) > 3 else "")
+        raise InvalidInputError(f"-o {out!r} holds files that are not a figure set ({shown}); the set replaces "
+                                "the folder whole, so give a new or empty folder.")
+
+
+def _temp_file(name: str) -> bool:
+    """One of io.atomic's temporary files, left by a killed run that wrote file by file."""
+    from ..io.atomic import TEMP_MARK
+
+    return name.startswith(".") and TEMP_MARK in name
+
+
+def _write_files(a, folder: str, fmt: str, scale: float) -> list[str]:
+    from ..io.paper_tables import paper_tables
+
     written = []
     for t in paper_tables(a):
         for ext, text in (("csv", t.csv()), ("tex", t.latex())):
-            path = os.path.join(out, f"{t.name}.{ext}")
-            _write_text(path, text)
-            written.append(path)
+            name = f"{t.name}.{ext}"
+            with open(os.path.join(folder, name), "w", encoding="utf-8", newline="") as f:
+                f.write(text)
+            written.append(name)
 
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     from ..gui.app import application, quiet_platform_notes
@@ -67,28 +106,143 @@ def run(args: argparse.Namespace) -> int:
     application()
     with quiet_platform_notes():
         for name, make in FIGURES.items():
-            path = os.path.join(out, f"{name}.{args.format}")
-            _write_figure(make(a), path, args.format, args.scale)
-            written.append(path)
-    print(f"wrote {len(written)} files to {out}: " + ", ".join(os.path.basename(w) for w in written),
-          file=sys.stderr)
-    return 0
+            fname = f"{name}.{fmt}"
+            make(a).save(os.path.join(folder, fname), fmt, scale=scale)
+            written.append(fname)
+    return written
 
 
-def _write_text(path: str, text: str) -> None:
-    from ..io.atomic import atomic_write_text
+def _write_set(out: str, write) -> list[str]:
+    """Run ``write(tmp)`` into a temporary folder beside ``out``, then put that folder in its place.
 
+    On any failure the temporary folder, and the parents this made, are removed: ``out`` is as it
+    was.
+    """
+    from ..io.atomic import temp_name
+
+    target = os.path.abspath(out)
+    parent, base = os.path.split(target.rstrip(os.sep))
+    made = _make_parents(parent, out)
+    _remove_stale_sets(parent, base)
+    tmp = None
     try:
-        atomic_write_text(path, text)
+        for _ in range(100):
+            cand = os.path.join(parent, temp_name(base))
+            try:
+                os.mkdir(cand)
+            except FileExistsError:  # pragma: no cover - 48 random bits
+                continue
+            tmp = cand
+            break
+        names = write(tmp)
+        for n in names:
+            with open(os.path.join(tmp, n), "rb+") as f:
+                os.fsync(f.fileno())
+        _fsync(tmp)
+        _put_in_place(tmp, target)
+        tmp = None
+        _fsync(parent)
+        return names
     except OSError as e:
-        raise InvalidInputError(f"Could not write {path}: {e.strerror or e}.") from None
+        where = getattr(e, "filename", None) or out
+        raise InvalidInputError(f"Could not write the figure set {out!r} ({where}): {e.strerror or e}.") from None
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        if not os.path.isdir(target):
+            for d in reversed(made):
+                with contextlib.suppress(OSError):
+                    os.rmdir(d)
 
 
-def _write_figure(fig, path: str, fmt: str, scale: float) -> None:
-    from ..io.atomic import atomic_path
-
+def _put_in_place(tmp: str, target: str) -> None:
+    """``tmp`` becomes ``target``; an old ``target`` (a figure set, checked) goes away whole."""
     try:
-        with atomic_path(path) as tmp:
-            fig.save(str(tmp), fmt, scale=scale)
+        os.rename(tmp, target)  # no target, or an empty one: atomic
+        return
     except OSError as e:
-        raise InvalidInputError(f"Could not write {path}: {e.strerror or e}.") from None
+        if e.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+            raise
+    if _exchange(tmp, target):  # tmp now holds the old set
+        shutil.rmtree(tmp, ignore_errors=True)
+        return
+    # no atomic exchange here (not Linux, or a file system without it): a short window in which
+    # the folder is missing, never one in which it holds a mix
+    from ..io.atomic import temp_name
+
+    old = os.path.join(os.path.dirname(target), temp_name(os.path.basename(target), ".old"))
+    os.rename(target, old)
+    os.rename(tmp, target)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _exchange(a: str, b: str) -> bool:
+    """Swap two folders atomically with Linux's renameat2(RENAME_EXCHANGE); False where unsupported."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    AT_FDCWD, RENAME_EXCHANGE = -100, 2
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    if fn(AT_FDCWD, os.fsencode(a), AT_FDCWD, os.fsencode(b), RENAME_EXCHANGE) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP, errno.EOPNOTSUPP):
+        return False
+    raise OSError(err, os.strerror(err), b)
+
+
+def _make_parents(parent: str, out: str) -> list[str]:
+    """Create the missing folders above the set (outermost first) and return them."""
+    missing = []
+    d = parent
+    while d and not os.path.isdir(d):
+        if os.path.exists(d):
+            raise InvalidInputError(f"Could not create the folder {out!r}: {d} is not a folder.")
+        missing.append(d)
+        d = os.path.dirname(d)
+    made = []
+    for d in reversed(missing):
+        try:
+            os.mkdir(d)
+        except OSError as e:
+            for m in reversed(made):
+                with contextlib.suppress(OSError):
+                    os.rmdir(m)
+            raise InvalidInputError(f"Could not create the folder {out!r}: {e.strerror or e}.") from None
+        made.append(d)
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"Could not write into {os.path.dirname(os.path.abspath(out)) or '.'!r}: "
+                                "the folder is not writable.")
+    return made
+
+
+def _remove_stale_sets(parent: str, base: str) -> None:
+    """Remove the temporary folders of ``base`` left by runs that were killed."""
+    from ..io.atomic import STALE_SECONDS, TEMP_MARK, _pid_alive
+
+    pattern = re.compile(r"^\." + re.escape(base) + re.escape(TEMP_MARK) + r"(\d+)-[0-9a-f]{8,}(?:\.old)?$")
+    try:
+        entries = list(os.scandir(parent))
+    except OSError:
+        return
+    for e in entries:
+        m = pattern.match(e.name)
+        if not m or not e.is_dir(follow_symlinks=False):
+            continue
+        with contextlib.suppress(OSError, ValueError, OverflowError):
+            age = time.time() - e.stat(follow_symlinks=False).st_mtime
+            if int(m.group(1)) != os.getpid() and (not _pid_alive(int(m.group(1))) or age > STALE_SECONDS):
+                shutil.rmtree(e.path, ignore_errors=True)
+
+
+def _fsync(path: str) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)

@@ -100,6 +100,8 @@ class Axes:
     ylim: tuple[float, float] | None = None
     prims: list = field(default_factory=list)
     legend: list = field(default_factory=list)  # (label, pen, brush)
+    #: "upper right", "upper left", "lower …" (inside the plot), "outside right" or "below" (beside
+    #: it, never on the data)
     legend_loc: str = "upper right"
     #: with ``equal``, where the data stays when the other direction grows: "center" or "bottom"
     equal_anchor: str = "center"
@@ -224,7 +226,7 @@ class Axes:
         left = 6 + ((max((fm_t.horizontalAdvance(s) for s in ytexts), default=0) + 6
                      + (fm_l.height() + 4 if self.ylabel else 0)) if self.axes_visible else 0)
         bottom = 6 + ((fm_t.height() + 4 + (fm_l.height() + 2 if self.xlabel else 0)) if self.axes_visible else 0)
-        right = 10
+        right = 10 + (self._legend_size()[0] + 8 if self.legend and self.legend_loc == "outside right" else 0)
         legend_rows = self._legend_rows(rect.width() - left - right) if self.legend_loc == "below" else []
         bottom += (QtGui.QFontMetricsF(_font(8.5)).height() + 4) * len(legend_rows) + (4 if legend_rows else 0)
         frame = QtCore.QRectF(rect.left() + left, rect.top() + top, rect.width() - left - right,
@@ -262,10 +264,12 @@ class Axes:
         self._lims = (xl, yl)
         self._plot_rect = plot
         self._placed: list[QtCore.QRectF] = []
+        self.legend_rect: QtCore.QRectF | None = None  # where the key was painted, for checks
 
         def to_px(x, y):
             return QtCore.QPointF(plot.left() + (x - xl[0]) / (xl[1] - xl[0]) * plot.width(),
                                   plot.bottom() - (y - yl[0]) / (yl[1] - yl[0]) * plot.height())
+        self.to_px = to_px  # the last paint's data-to-pixel map, for checks of the layout
 
         p.save()
         if self.title:
@@ -351,16 +355,24 @@ class Axes:
                 _legend_entry(p, self.legend[i], x, cy, w, lh)
                 x += w
             y += lh
+        self.legend_rect = QtCore.QRectF(plot.left(), bottom - lh * len(rows) - 2, plot.width(), lh * len(rows))
+
+    def _legend_size(self) -> tuple[float, float]:
+        fm = QtGui.QFontMetricsF(_font(8.5))
+        lh = fm.height() + 2
+        return max(fm.horizontalAdvance(lab) for lab, *_ in self.legend) + 34, lh * len(self.legend) + 6
 
     def _paint_legend(self, p: QtGui.QPainter, plot: QtCore.QRectF) -> None:
         f = _font(8.5)
         fm = QtGui.QFontMetricsF(f)
         lh = fm.height() + 2
-        w = max(fm.horizontalAdvance(lab) for lab, *_ in self.legend) + 34
-        h = lh * len(self.legend) + 6
-        x = plot.right() - w - 6 if "right" in self.legend_loc else plot.left() + 6
-        y = plot.top() + 6 if "upper" in self.legend_loc else plot.bottom() - h - 6
-        box = QtCore.QRectF(x, y, w, h)
+        w, h = self._legend_size()
+        if self.legend_loc == "outside right":
+            x, y = plot.right() + 8, plot.top()
+        else:
+            x = plot.right() - w - 6 if "right" in self.legend_loc else plot.left() + 6
+            y = plot.top() + 6 if "upper" in self.legend_loc else plot.bottom() - h - 6
+        box = self.legend_rect = QtCore.QRectF(x, y, w, h)
         p.setPen(_pen("#999999", 0.8))
         p.setBrush(QtGui.QColor(255, 255, 255, 225))
         p.drawRect(box)

@@ -3,7 +3,8 @@
 * Fig. 4 (``fig4-strip``): the first run of the strip construction, between the lines r and s,
   with the segment ``cos β₀`` cut into ``φ₀`` pieces ``|AC| = sin α₀ / sin γ₀`` and the height
   ``sin β₀`` marked (Lemma 6).
-* Fig. 5 (``fig5-runs``): the whole strip, where the pattern turns (Remark 7), one colour per run.
+* Fig. 5 (``fig5-runs``): where the pattern turns (Remark 7): each run in a band of its own, between
+  its own lines; for a triangle whose strip is one run, the runs of :data:`FIG5_EXAMPLE`, said so.
 * Fig. 7 (``fig7-fractions``): ``t_j^(m) / 4^m`` against the level ``m`` up to 40 whatever the
   window's level, with Corollary 11's limits.
 * Fig. 10 (``fig10-normalization``): every class mapped onto the shared longest edge ``[0, 1]``,
@@ -97,12 +98,116 @@ def fig4_strip(a) -> Figure:
     return Figure([ax], 900, 520, crop=True)
 
 
-def fig5_runs(a) -> Figure:
-    """Fig. 5: the whole strip, where the pattern turns."""
-    n = len(a.strip.runs)
-    ax = _strip_axes(a, range(n), f"Fig. 5 — {_name(a)}: {len(a.strip.triangles)} triangles in {n} "
-                     f"run{'s' if n != 1 else ''} (the pattern turns where a new run starts)", annotate=False)
-    return Figure([ax], 900, 560, crop=True)
+#: a triangle whose strip turns as the paper's Fig. 5 draws it (Remark 7 (2)): its first run
+#: t0 … t3 ends in t3, obtuse (129.3°) at a vertex that is not its last, and t3 starts a second run
+#: between new lines.  None of T1–T4 turns that way, so Fig. 5 of a one-run triangle shows this one.
+FIG5_EXAMPLE = (173.5, 5.0, 1.5)
+#: runs drawn in Fig. 5, one band each: the first ones and the last
+MAX_RUN_BANDS = 4
+
+
+def fig5_runs(a, example=None) -> Figure:
+    """Fig. 5: where the pattern turns (Remark 7), every run in its own band between its own lines.
+
+    Each run is turned so its lines r and s are horizontal and drawn at one common scale; the
+    triangle a run ends on starts the next run, and is outlined in both bands.  A triangle whose
+    strip is one run (T1: its last triangle t14 is not obtuse, Remark 7 (1)) has no turn to show:
+    its Fig. 5 draws the runs of ``example`` (default :data:`FIG5_EXAMPLE`) and says so.
+    """
+    runs = a.strip.runs
+    if len(runs) > 1:
+        title = f"Fig. 5 — {_name(a)}: {len(a.strip.triangles)} triangles in {len(runs)} runs, one band each"
+        return _runs_figure(a, title)
+    if example is None:
+        from ...core.analysis import analyze
+        from ...core.triangle import Triangle
+
+        example = analyze(Triangle.from_angles(*FIG5_EXAMPLE), 0)
+    last = runs[0].last
+    kind = "obtuse" if a.classes[last].obtuse else "not obtuse"
+    g, b, al = example.triangle.angles_deg
+    title = (f"Fig. 5 — where the pattern turns (Remark 7), for the triangle ({g:.1f}°, {b:.1f}°, {al:.1f}°): "
+             f"{len(example.strip.runs)} runs")
+    note = f"{_name(a)}'s own strip is one run, t{runs[0].first} … t{last} (Fig. 4); t{last} is {kind}: it never turns"
+    return _runs_figure(example, title, note)
+
+
+def run_bands(n: int, most: int = MAX_RUN_BANDS) -> list[int]:
+    """The runs drawn of ``n``: all of them, or the first ``most - 1`` and the last."""
+    return list(range(n)) if n <= most else list(range(most - 1)) + [n - 1]
+
+
+def _in_run_frame(run, pts) -> np.ndarray:
+    """Points in the run's frame: x along its lines from its origin, y from r towards s."""
+    o, d, n = (np.asarray(v) for v in (run.origin, run.direction, run.normal))
+    rel = np.asarray(pts, np.float64) - o
+    return np.column_stack([rel @ d, rel @ n])
+
+
+def _runs_figure(a, title: str, note: str | None = None) -> Figure:
+    strip = a.strip
+    runs = strip.runs
+    shown = run_bands(len(runs))
+    frames = []
+    for k in shown:
+        run = runs[k]
+        tris = [_in_run_frame(run, strip.triangles[j].vertices) for j in range(run.first, run.last + 1)]
+        xs = np.concatenate([t[:, 0] for t in tris] + [np.array([0.0, run.projection])])
+        frames.append((k, run, tris, float(xs.min()), float(xs.max())))
+    width = max(x1 for *_, x1 in frames) - min(x0 for *_, x0, _ in frames)
+    unit = width / 780  # data units per pixel, roughly: the bands' gaps are pixels
+    ax = Axes(title=title, equal=True, axes_visible=False, inner_pad=22, legend_loc="below")
+    left = min(x0 for *_, x0, _ in frames) - 40 * unit
+    y = 0.0
+    for band, (k, run, tris, x0, x1) in enumerate(frames):
+        y -= run.height
+        _run_band(ax, a, k, run, tris, x0, x1, y, unit, left, band)
+        y -= 46 * unit
+    ax.add_legend("obtuse", fill=OBTUSE, stroke=OBTUSE)
+    ax.add_legend("non-obtuse", fill=NONOBTUSE, stroke=NONOBTUSE)
+    ax.add_legend("the turn: ends one run, starts the next", stroke="#000000", width=2.2)
+    ax.add_legend("cos β of the run in pieces of its shortest edge", stroke="#d62728", width=2.0)
+    ax.add_legend("each run turned so that its lines are horizontal, all at one scale", stroke=None)
+    if len(shown) < len(runs):
+        ax.add_legend(f"(runs {MAX_RUN_BANDS} … {len(runs) - 1} not drawn)", stroke=None)
+    if note:
+        ax.add_legend(note, stroke=None)
+    return Figure([ax], 900, 480, crop=True)
+
+
+def _run_band(ax, a, k, run, tris, x0, x1, y, unit, left, band) -> None:
+    """Run ``k`` between y (its line r) and y + height (its line s)."""
+    def at(pts):
+        return [(px, py + y) for px, py in pts]
+
+    colour = RUN_COLOURS[k % len(RUN_COLOURS)]
+    ends = run.last < len(a.strip.triangles) - 1 or k < len(a.strip.runs) - 1
+    for j, t in zip(range(run.first, run.last + 1), tris):
+        fill = OBTUSE if a.classes[j].obtuse else NONOBTUSE
+        ax.polygon(at(t), fill=fill, stroke=fill, width=1.0, alpha=90)
+    turns = ([0] if k > 0 else []) + ([len(tris) - 1] if ends else [])
+    for i in turns:
+        ax.polygon(at(tris[i]), fill=None, stroke="#000000", width=2.2)
+    ext = 14 * unit
+    names = ("r", "s") if k == 0 else (f"r{k + 1}", f"s{k + 1}")
+    for off, nm in zip((0.0, run.height), names):
+        ax.line([(x0 - ext, y + off), (x1 + ext, y + off)], stroke=colour, width=1.2)
+        ax.text(x0 - ext, y + off, nm, color=colour, size=10, bold=True, anchor=(1.2, 0.5))
+    ax.line([(0.0, y), (run.projection, y)], stroke="#d62728", width=2.0)
+    h = 4 * unit
+    n_pieces = int(math.floor(run.phi + 1e-12)) if math.isfinite(run.phi) else 0
+    for m in [i * run.base for i in range(min(n_pieces, 400) + 1)] + [run.projection]:
+        ax.line([(m, y - h), (m, y + h)], stroke="#d62728", width=1.2)
+    for i in sorted(set([0, len(tris) - 1] + turns)):
+        c = np.mean(tris[i], axis=0)
+        ax.text(c[0], c[1] + y, f"t{run.first + i}", size=8.5, background=True, optional=i not in turns)
+    last = run.last
+    if k < len(a.strip.runs) - 1:
+        how = f"t{last} {'obtuse' if a.classes[last].obtuse else 'not obtuse'}: the pattern turns, a new run starts from it"
+    else:
+        how = f"then t{a.K} = t{a.cycle_start}: the orbit repeats"
+    ax.text(left, y + run.height + 6 * unit, f"({chr(97 + band)}) run {k + 1}: t{run.first} … t{last} between "
+            f"{names[0]} and {names[1]}, φ = {run.phi:.3f}; {how}", size=9, anchor=(0.0, 1.0))
 
 
 def fig7_fractions(a, levels: int = FIG7_LEVELS) -> Figure:
@@ -123,7 +228,8 @@ def fig7_fractions(a, levels: int = FIG7_LEVELS) -> Figure:
     ax.add_legend("Cor. 11 limit", stroke="#555555", dash=True, width=1)
     if K > 20:
         ax.add_legend(f"({K - len(shown)} classes not drawn)", stroke=None)
-    return Figure([ax], 760, 480)
+    ax.legend_loc = "outside right"  # the curves converge to ½ at the right: the key must not hide them
+    return Figure([ax], 820, 480)
 
 
 def fig10_normalization(a) -> Figure:
@@ -162,7 +268,7 @@ def fig11_evolution(a) -> Figure:
     ax.add_legend("|z − 1/2| = 1/2 (right angle)", stroke="#d62728")
     ax.add_legend("orbit t0 → t1 → …", stroke="#777777")
     ax.add_legend("equilateral 1/2 + i√3/2", fill="#ffd700", stroke="#000000")
-    ax.legend_loc = "upper left"
+    ax.legend_loc = "below"
     return Figure([ax], 640, 720, crop=True)
 
 
