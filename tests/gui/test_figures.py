@@ -363,3 +363,23 @@ def test_kill_9_leaves_the_old_set_or_the_new_one(tmp_path):
     # the killed runs' temporary folders are removed by the next run
     assert subprocess.run(_figures(out, "--preset", "T2"), env=ENV, timeout=180, capture_output=True).returncode == 0
     assert sorted(os.listdir(tmp_path)) == ["figs"] and _which_set(out) == "T2"
+
+
+@pytest.mark.parametrize("name", ["T1", "T2", "needle"])
+def test_figs_10_and_11_label_each_point_beside_it_and_on_no_marker(qapp, name):
+    from fourtle.gui.figures.paper import fig10_normalization, fig11_evolution
+
+    a = analyze(preset(name), 0)
+    for make in (fig10_normalization, fig11_evolution):
+        fig = make(a)
+        _paint(fig)
+        ax = fig.axes[0]
+        marks = ax._marks
+        labels = [(t, r) for t, r in ax.labels if re.fullmatch(r"t\d+", t)]
+        assert {"t0", f"t{a.K - 1}"} <= {t for t, _ in labels}, make.__name__
+        for t, r in labels:
+            assert not any(r.intersects(m) for m in marks), (make.__name__, t)
+            own = ax.to_px(*a.apexes[int(t[1:])])
+            # the point a reader gives the label to, the nearest marker, is its own
+            nearest = min(marks, key=lambda m: (m.center().x() - r.center().x()) ** 2 + (m.center().y() - r.center().y()) ** 2)
+            assert abs(nearest.center().x() - own.x()) < 0.5 and abs(nearest.center().y() - own.y()) < 0.5, (make.__name__, t)

@@ -80,6 +80,12 @@ def usable_limits(lo: float, hi: float) -> tuple[float, float]:
     return lo, hi
 
 
+#: where a label placed ``around`` its point may go: right, left, above, below, then the four
+#: corners, each :data:`_GAP` pixels clear of the point
+_AROUND = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1))
+_GAP = 5.0
+
+
 @dataclass
 class _Prim:
     draw: Callable  # (painter, to_px) -> None
@@ -157,14 +163,17 @@ class Axes:
                 c = to_px(x, y)
                 if self._plot_rect.contains(c):
                     p.drawEllipse(c, size / 2, size / 2)
+                    self._marks.append(QtCore.QRectF(c.x() - size / 2 - 1, c.y() - size / 2 - 1, size + 2, size + 2))
         self.prims.append(_Prim(draw, _bounds(pts)))
 
     def text(self, x: float, y: float, s: str, color="#000000", size=9.0, anchor=(0.5, 0.5),
-             bold=False, background=False, optional=False) -> None:
+             bold=False, background=False, optional=False, around=False) -> None:
         """Text at a data point; ``anchor`` (0..1, 0..1) is the point of the text box placed there.
 
         An ``optional`` label is left out where it would overlap a label already drawn (labels
-        are drawn in the order given, so give the important ones first).
+        are drawn in the order given, so give the important ones first).  With ``around`` a label
+        that would overlap a label or a marker drawn before it moves to the first free place
+        around its point (right, left, above, below, the corners), and only then gives way.
         """
         def draw(p, to_px):
             f = _font(size, bold)
@@ -172,13 +181,21 @@ class Axes:
             fm = QtGui.QFontMetricsF(f)
             w, h = fm.horizontalAdvance(s), fm.height()
             c = to_px(x, y)
-            r = QtCore.QRectF(c.x() - anchor[0] * w, c.y() - anchor[1] * h, w, h)
+            taken = self._placed + (self._marks if around else [])
+            rects = [QtCore.QRectF(c.x() - anchor[0] * w, c.y() - anchor[1] * h, w, h)]
+            if around:
+                rects += [QtCore.QRectF(c.x() + dx * (w / 2 + _GAP) - w / 2, c.y() - dy * (h / 2 + _GAP) - h / 2, w, h)
+                          for dx, dy in _AROUND]
+            free = [r for r in rects if self._plot_rect.contains(r) and not any(r.intersects(o) for o in taken)
+                    and (not around or self._nearest_is(c, r.center()))]
+            r = free[0] if free else rects[0]
             if not self._plot_rect.contains(r):
                 return  # a label is drawn whole or not at all
-            if any(r.intersects(o) for o in self._placed):
+            if not free:
                 if optional:
                     return
             self._placed.append(r)
+            self.labels.append((s, r))
             if background:
                 p.setPen(QtCore.Qt.PenStyle.NoPen)
                 p.setBrush(QtGui.QColor(255, 255, 255, 200))
@@ -186,6 +203,12 @@ class Axes:
             p.setPen(QtGui.QColor(color))
             p.drawText(r, QtCore.Qt.AlignmentFlag.AlignCenter, s)
         self.prims.append(_Prim(draw, (x, x, y, y)))
+
+    def _nearest_is(self, own: QtCore.QPointF, at: QtCore.QPointF) -> bool:
+        """Whether no marker is nearer to ``at`` than the point ``own`` (a label a reader could
+        give to another point is no label)."""
+        d = (at.x() - own.x()) ** 2 + (at.y() - own.y()) ** 2
+        return all((at.x() - m.center().x()) ** 2 + (at.y() - m.center().y()) ** 2 >= d - 1e-6 for m in self._marks)
 
     def add_legend(self, label: str, stroke=None, fill=None, width=1.5, dash=False) -> None:
         self.legend.append((label, _pen(stroke, width, dash) if stroke else None, _brush(fill, 255) if fill else None))
@@ -264,6 +287,8 @@ class Axes:
         self._lims = (xl, yl)
         self._plot_rect = plot
         self._placed: list[QtCore.QRectF] = []
+        self._marks: list[QtCore.QRectF] = []  # the markers drawn (points), for labels that avoid them
+        self.labels: list[tuple[str, QtCore.QRectF]] = []  # the texts drawn and where, for checks
         self.legend_rect: QtCore.QRectF | None = None  # where the key was painted, for checks
 
         def to_px(x, y):

@@ -243,7 +243,8 @@ def fig10_normalization(a) -> Figure:
     ax.points(pts, fill="#000000", size=4)
     for j in _labelled(a):
         x, y = pts[j]
-        ax.text(x, y, f"t{j}", size=8.5, anchor=(-0.1, 1.0), background=True, optional=j not in (0, a.K - 1))
+        ax.text(x, y, f"t{j}", size=8.5, anchor=(-0.1, 1.0), background=True, optional=j not in (0, a.K - 1),
+                around=True)
     ax.line([(0, 0), (1, 0)], stroke="#000000", width=2)
     return Figure([ax], 960, 420, crop=True)
 
@@ -262,7 +263,7 @@ def fig11_evolution(a) -> Figure:
         ax.points([(x, y)], fill=style.class_color(j).name(), size=6)
     for j in _labelled(a):
         x, y = pts[j]
-        ax.text(x, y, f"t{j}", size=8, anchor=(-0.15, 1.0), optional=j not in (0, a.K - 1))
+        ax.text(x, y, f"t{j}", size=8, anchor=(-0.15, 1.0), optional=j not in (0, a.K - 1), around=True)
     ax.points([EQUILATERAL], fill="#ffd700", size=9)
     ax.add_legend("|z − 1| = 1, Re z = 1/2", stroke="#000000")
     ax.add_legend("|z − 1/2| = 1/2 (right angle)", stroke="#d62728")
