@@ -80,3 +80,27 @@ def test_indicator_files(tmp_path):
     (tmp_path / "bad.csv").write_text("1\n2\nthree\n")
     with pytest.raises(FourtleError, match="line 3: 'three' is not a number"):
         read_indicator(str(tmp_path / "bad.csv"), mesh)
+
+
+# ---------------------------- issue 17 items 5, 6: regions and meshes at the ends of the float range
+@pytest.mark.parametrize("k", [0, 1000, 1020, -1000, -1060])
+def test_circle_and_box_mark_the_same_elements_at_any_power_of_two(k):
+    s = math.ldexp(1.0, k)
+    want_c = marking.near_point(PTS, TRI, 1.0, 0.5, 0.25)
+    want_b = marking.in_box(PTS, TRI, 4.0, 4.0, 5.5, 5.01)
+    assert want_c.tolist() == [True, False, False] and want_b.tolist() == [False, False, True]
+    # the points as given, and as U · 2^e with U below 1 (what rivara.unit_points gives)
+    assert marking.near_point(PTS * s, TRI, 1.0 * s, 0.5 * s, 0.25 * s).tolist() == want_c.tolist()
+    assert marking.in_box(PTS * s, TRI, 4.0 * s, 4.0 * s, 5.5 * s, 5.01 * s).tolist() == want_b.tolist()
+    U, e = PTS / 8, 3 + k
+    assert marking.near_point(U, TRI, 1.0 * s, 0.5 * s, 0.25 * s, exp=e).tolist() == want_c.tolist()
+
+
+def test_a_region_far_beyond_the_mesh_marks_nothing_without_overflow():
+    # squares of 1e308 overflow: the region and the mesh are compared in units of the largest
+    assert not marking.near_point(PTS, TRI, 1e308, 1e308, 1.0).any()
+    assert marking.near_point(PTS, TRI, 1e308, 1e308, 1.5e308).all()
+    assert not marking.in_box(PTS, TRI, 1e308, 1e308, 1.7e308, 1.7e308).any()
+    assert marking.in_box(PTS, TRI, -1.7e308, -1.7e308, 1.7e308, 1.7e308).all()
+    tiny = PTS * 1e-320
+    assert marking.near_point(tiny, TRI, 1e-320, 0.5e-320, 0.25e-320).tolist() == [True, False, False]

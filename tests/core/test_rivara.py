@@ -260,3 +260,72 @@ def test_triples_carried_over_for_kept_elements_equal_fresh_ones(hole_mesh):
         s = R.stats(m, info)
         fresh = R._triples_of(m.X, m.Y, m.triangles)
         assert R.reduced_triples(m) == fresh and s.distinct_shapes == len(set(fresh))
+
+
+# ------------------------------------------- issue 17 item 5: the ends of the float range
+def _integer_mesh():
+    """A small irregular mesh on integer points (so every 2^k multiple is exact, denormals too)."""
+    pts = np.array([[0, 0], [8, 0], [16, 0], [0, 8], [9, 7], [16, 8], [0, 16], [7, 16], [16, 16], [3, 1]], float)
+    tri = np.array([[0, 9, 3], [9, 1, 4], [9, 4, 3], [1, 2, 5], [1, 5, 4], [3, 4, 7], [3, 7, 6], [4, 5, 8],
+                    [4, 8, 7]])
+    return pts, tri
+
+
+def _run(k: int, how: str, steps: int = 6):
+    from fourtle.core import marking
+
+    pts, tri = _integer_mesh()
+    s = math.ldexp(1.0, k)
+    lm = R.from_trimesh(from_arrays(pts * s, tri))
+    rows = []
+    for _ in range(steps):
+        U, e = R.unit_points(lm)
+        if how == "circle":
+            mask = marking.near_point(U, lm.triangles, 2 * s, 1 * s, 0.5 * s, exp=e)
+        elif how == "box":
+            mask = marking.in_box(U, lm.triangles, 9 * s, 7 * s, 12 * s, 9 * s, exp=e)
+        else:
+            mask = marking.angle_below(R.smallest_angles_deg(lm), 40)
+        lm, info = R.refine_step(lm, mask)
+        st = R.stats(lm, info)
+        rows.append((np.flatnonzero(mask).tolist(), st.elements, st.marked, st.from_propagation,
+                     st.smallest_angle_deg, st.distinct_shapes, R.smallest_angles_deg(lm).tolist()))
+    return rows
+
+
+@pytest.mark.parametrize("how", ["circle", "box", "angle"])
+@pytest.mark.parametrize("k", [1000, 1019, -1000, -1020, -1070])
+def test_a_mesh_scaled_by_a_power_of_two_refines_the_same_way(how, k):
+    """The same markings, steps and angles (exactly) at 2^±1000 and on subnormals (2^-1070: the
+    mesh's integers up to 16 times 2^-1070 are subnormals, exact)."""
+    want = _run(0, how)
+    assert all(math.isfinite(r[4]) for r in want) and want[-1][1] > want[0][1]
+    assert _run(k, how) == want
+
+
+def test_the_unit_square_at_1e300_keeps_45_degrees_and_marks_as_the_unit_square():
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    tri = np.array([[0, 1, 2], [0, 2, 3]])
+    from fourtle.core import marking
+
+    def marked(scale):
+        lm = R.from_trimesh(from_arrays(sq * scale, tri))
+        out = []
+        for _ in range(8):
+            U, e = R.unit_points(lm)
+            mask = marking.near_point(U, lm.triangles, 0.0, 0.0, 1e-300 * scale, exp=e)
+            lm, info = R.refine_step(lm, mask)
+            out.append((info["marked"], R.stats(lm, info).smallest_angle_deg))
+        return out
+
+    assert marked(1e300) == marked(1.0)
+    assert all(m == 2 and a == pytest.approx(45.0) for m, a in marked(1e300)[1:])
+
+
+def test_unit_points_are_the_grid_halved_to_below_one():
+    pts, tri = _integer_mesh()
+    for k in (0, 700, -1070):
+        lm = R.from_trimesh(from_arrays(pts * math.ldexp(1.0, k), tri))
+        U, e = R.unit_points(lm)
+        assert 0.5 <= np.abs(U).max() < 1
+        assert np.array_equal(np.ldexp(U, e - k), pts)

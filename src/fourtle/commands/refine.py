@@ -93,13 +93,13 @@ def run(args: argparse.Namespace) -> int:
     radius = args.mark_circle[2] if args.mark_circle else None
     stopped = None
     for k in range(args.steps):
-        pts = lm.points()
+        pts, e = rivara.unit_points(lm)  # from the exact grid: no overflow at 1e300, no collapse at 1e-320
         if args.mark_angle_below is not None:
             mask = marking.angle_below(rivara.smallest_angles_deg(lm), args.mark_angle_below)
         elif args.mark_circle is not None:
-            mask = marking.near_point(pts, lm.triangles, args.mark_circle[0], args.mark_circle[1], radius)
+            mask = marking.near_point(pts, lm.triangles, args.mark_circle[0], args.mark_circle[1], radius, exp=e)
         elif args.mark_box is not None:
-            mask = marking.in_box(pts, lm.triangles, *args.mark_box)
+            mask = marking.in_box(pts, lm.triangles, *args.mark_box, exp=e)
         else:
             mask = marking.by_indicator(indicator[initial], threshold=args.threshold, fraction=args.fraction)
         if not mask.any():

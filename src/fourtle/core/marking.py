@@ -31,6 +31,21 @@ def _corners(points, triangles):
     return p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
 
 
+def _exponent(v: float) -> int:
+    return math.frexp(v)[1] if v else -1100
+
+
+def _rescaled(points, exp: int, *values: float):
+    """The points ``points · 2^exp`` and the region's numbers, all divided by one power of two
+    so the largest is about 1: distances and cross products then neither overflow (a mesh or a
+    region at 1e300) nor vanish (a mesh at 1e-320), and a mesh and region scaled together by
+    ``2^k`` give the same marking.  Only the smaller of the two can lose digits to subnormals."""
+    p = np.asarray(points, dtype=np.float64)[:, :2]
+    top = float(np.abs(p).max()) if p.size else 0.0
+    e = max(_exponent(top) + exp, max((_exponent(abs(v)) for v in values), default=-1100))
+    return np.ldexp(p, exp - e), [math.ldexp(v, -e) for v in values]
+
+
 def _finite(name: str, *values: float) -> list[float]:
     out = []
     for v in values:
@@ -52,11 +67,13 @@ def angle_below(smallest_deg: np.ndarray, deg: float) -> np.ndarray:
     return np.round(np.asarray(smallest_deg, dtype=np.float64), 9) < d
 
 
-def near_point(points, triangles, x: float, y: float, r: float) -> np.ndarray:
-    """Elements at distance at most ``r`` from ``(x, y)`` (0 when the point is inside one)."""
+def near_point(points, triangles, x: float, y: float, r: float, *, exp: int = 0) -> np.ndarray:
+    """Elements at distance at most ``r`` from ``(x, y)`` (0 when the point is inside one); the
+    points are ``points · 2^exp`` (see :func:`fourtle.core.rivara.unit_points`)."""
     x, y, r = _finite("The circle", x, y, r)
     if r < 0:
         raise FourtleError(f"The radius {r!r} is negative.")
+    points, (x, y, r) = _rescaled(points, exp, x, y, r)
     a, b, c = _corners(points, triangles)
     q = np.array([x, y])
     d2 = np.minimum(np.minimum(_seg_dist2(q, a, b), _seg_dist2(q, b, c)), _seg_dist2(q, c, a))
@@ -86,11 +103,13 @@ def _contains(a, b, c, q):
     return ~(neg & pos)
 
 
-def in_box(points, triangles, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
-    """Elements that meet the closed box ``[x0, x1] × [y0, y1]`` (corners in any order)."""
+def in_box(points, triangles, x0: float, y0: float, x1: float, y1: float, *, exp: int = 0) -> np.ndarray:
+    """Elements that meet the closed box ``[x0, x1] × [y0, y1]`` (corners in any order); the
+    points are ``points · 2^exp``."""
     x0, y0, x1, y1 = _finite("The box", x0, y0, x1, y1)
     x0, x1 = min(x0, x1), max(x0, x1)
     y0, y1 = min(y0, y1), max(y0, y1)
+    points, (x0, y0, x1, y1) = _rescaled(points, exp, x0, y0, x1, y1)
     a, b, c = _corners(points, triangles)
     xs = np.stack([a[:, 0], b[:, 0], c[:, 0]], 1)
     ys = np.stack([a[:, 1], b[:, 1], c[:, 1]], 1)

@@ -382,20 +382,52 @@ def reduced_triples(mesh: LocalMesh) -> list:
     return t
 
 
+def unit_points(mesh: LocalMesh) -> tuple[np.ndarray, int]:
+    """``(U, e)``: the points as ``U · 2^e`` with ``max |U|`` in ``[0.5, 1)``, from the integer grid.
+
+    Float work on these neither overflows (a mesh at 1e300) nor loses digits to subnormals (a
+    mesh at 1e-320: its points rounded to floats coincide), and a mesh scaled by ``2^k`` has the
+    same ``U`` (its grid holds the same integers) and ``e + k``."""
+    X, Y = mesh.X, mesh.Y
+    if X.size == 0:
+        return np.zeros((0, 2)), 0
+    top = max(abs(int(X.max())), abs(int(X.min())), abs(int(Y.max())), abs(int(Y.min())), 1)
+    bits = top.bit_length()
+    k = max(0, bits - 62)  # keep 62 bits: int64 then float, rounded once
+    if k or X.dtype == object:
+        X = np.array([v >> k for v in X.tolist()], dtype=np.int64)
+        Y = np.array([v >> k for v in Y.tolist()], dtype=np.int64)
+    U = np.column_stack([np.ldexp(X.astype(np.float64), k - bits), np.ldexp(Y.astype(np.float64), k - bits)])
+    return U, mesh.exp + bits
+
+
+def _edge_vectors(X, Y, tri) -> np.ndarray:
+    """``(T, 3, 2)`` float edge vectors (opposite vertex 0, 1, 2) from the exact integer
+    differences, each element's scaled by its own power of two (angles do not change): finite and
+    the same for a mesh scaled by any power of two."""
+    i = (tri[:, [2, 0, 1]], tri[:, [1, 2, 0]])
+    dx, dy = X[i[0]] - X[i[1]], Y[i[0]] - Y[i[1]]
+    if dx.dtype != object:  # |d| < 2^31: exact in floats, squares exact below 2^53
+        return np.stack([dx, dy], axis=2).astype(np.float64)
+    d = np.stack([dx, dy], axis=2)
+    bits = np.frompyfunc(lambda v: abs(v).bit_length(), 1, 1)(d).max(axis=(1, 2)).astype(np.int64)
+    shift = np.maximum(bits - 60, 0)
+    return (d >> shift.astype(object)[:, None, None]).astype(np.float64)
+
+
 def smallest_angles_deg(mesh: LocalMesh) -> np.ndarray:
     """Each element's smallest angle in degrees, for showing: ``atan2(|u × v|, u · v)`` of the two
-    edges at the vertex opposite the shortest edge, from the float coordinates (each the exact one
-    rounded; relative error about 2⁻⁵² times the coordinates' size over the element's)."""
+    edges at the vertex opposite the shortest edge, from the exact integer edge vectors rounded
+    once per element (:func:`_edge_vectors`): scale-invariant, never overflowing."""
     a = mesh.cache.get("smallest_deg")
     if a is not None:
         return a
-    p = mesh.points()[mesh.triangles]
-    d = np.stack([p[:, 2] - p[:, 1], p[:, 0] - p[:, 2], p[:, 1] - p[:, 0]], axis=1)  # opposite 0, 1, 2
+    d = _edge_vectors(mesh.X, mesh.Y, mesh.triangles)  # d[:, j] is the edge opposite vertex j
     k = np.argmin((d * d).sum(axis=2), axis=1)
-    rows = np.arange(p.shape[0])
-    apex = p[rows, k]
-    u = p[rows, (k + 1) % 3] - apex
-    v = p[rows, (k + 2) % 3] - apex
+    rows = np.arange(d.shape[0])
+    # the apex is vertex k: its edges are those opposite k + 2 and k + 1 (reversed)
+    u = d[rows, (k + 2) % 3]    # from vertex k to vertex k + 1
+    v = -d[rows, (k + 1) % 3]   # from vertex k to vertex k + 2
     cross = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
     dot = (u * v).sum(axis=1)
     a = mesh.cache["smallest_deg"] = np.degrees(np.arctan2(cross, dot))

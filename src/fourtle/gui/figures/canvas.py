@@ -22,8 +22,8 @@ FORMATS = ("png", "svg", "pdf")
 
 #: the most ticks an axis gets, whatever its range: every tick loop ends for any finite input
 MAX_TICKS = 200
-#: the largest magnitude a limit of an axes takes: its width (at most 1.6e308) stays finite
-MAX_LIMIT = 8e307
+#: the largest magnitude a limit of an axes takes (widths are computed as sums of halves)
+MAX_LIMIT = 1.7976931348623157e308
 
 
 def nice_ticks(lo: float, hi: float, target: int = 6, integer: bool = False) -> list[float]:
@@ -66,15 +66,20 @@ def tick_text(v: float, step: float) -> str:
     return f"{v:.{decimals}f}"
 
 
+def _half(lim) -> float:
+    """Half the width of limits (always a float, also for limits at ±1.8e308)."""
+    return lim[1] / 2 - lim[0] / 2
+
+
 def usable_limits(lo: float, hi: float) -> tuple[float, float]:
-    """``(lo, hi)`` as limits an axes can map to pixels: finite, within ±:data:`MAX_LIMIT` (so
-    the width is finite) and at least a few units in the last place wide (so it is not zero)."""
+    """``(lo, hi)`` as limits an axes can map to pixels: finite and at least a few units in the
+    last place wide (so pixels per unit are finite; half the width is always a float)."""
     lo = min(max(lo, -MAX_LIMIT), MAX_LIMIT) if math.isfinite(lo) else (-MAX_LIMIT if lo < 0 else 0.0)
     hi = min(max(hi, -MAX_LIMIT), MAX_LIMIT) if math.isfinite(hi) else (MAX_LIMIT if hi > 0 else 1.0)
     if lo > hi:
         lo, hi = hi, lo
     least = 64 * math.ulp(max(abs(lo), abs(hi)))
-    if hi - lo < least:
+    if hi / 2 - lo / 2 < least / 2:
         mid = lo / 2 + hi / 2
         lo, hi = mid - least / 2, mid + least / 2
     return lo, hi
@@ -229,10 +234,10 @@ class Axes:
         if yl[1] <= yl[0]:
             yl = (yl[0] - 0.5, yl[0] + 0.5)
         if self.xlim is None:
-            pad = 0.04 * (xl[1] - xl[0])
+            pad = 0.08 * _half(xl)
             xl = (xl[0] - pad, xl[1] + pad)
         if self.ylim is None:
-            pad = 0.04 * (yl[1] - yl[0])
+            pad = 0.08 * _half(yl)
             yl = (yl[0] - pad, yl[1] + pad)
         return usable_limits(*xl), usable_limits(*yl)
 
@@ -259,15 +264,15 @@ class Axes:
         if self.equal:
             # one data unit the same length in x and y: shrink one direction, centred (compared
             # as ratios of widths: pixels per unit overflow for data 1e-320 wide)
-            dx, dy = xl[1] - xl[0], yl[1] - yl[0]
+            hx, hy = _half(xl), _half(yl)
             want = max(plot.width(), 1.0) / max(plot.height(), 1.0)
-            if dx < dy * want:
-                extra = (dy * want - dx) / 2
+            if hx < hy * want:
+                extra = hy * want - hx  # on each side
                 xl = usable_limits(xl[0] - extra, xl[1] + extra)
             else:
-                extra = dx / want - dy
-                yl = usable_limits(*((yl[0], yl[1] + extra) if self.equal_anchor == "bottom" else
-                                     (yl[0] - extra / 2, yl[1] + extra / 2)))
+                extra = hx / want - hy
+                yl = usable_limits(*((yl[0], yl[1] + extra + extra) if self.equal_anchor == "bottom" else
+                                     (yl[0] - extra, yl[1] + extra)))
             xt = nice_ticks(*xl) if self.axes_visible else []
             yt = nice_ticks(*yl) if self.axes_visible else []
             xstep = (xt[1] - xt[0]) if len(xt) > 1 else 1.0
@@ -275,8 +280,8 @@ class Axes:
             ytexts = [tick_text(v, ystep) for v in yt]
         # the data fill `plot`; the frame, the clipping and the grid are `frame`, `inner_pad` wider
         if pad:
-            fx = (xl[1] - xl[0]) / max(plot.width(), 1.0) * pad
-            fy = (yl[1] - yl[0]) / max(plot.height(), 1.0) * pad
+            fx = 2 * (_half(xl) / max(plot.width(), 1.0)) * pad
+            fy = 2 * (_half(yl) / max(plot.height(), 1.0)) * pad
             xl, yl = usable_limits(xl[0] - fx, xl[1] + fx), usable_limits(yl[0] - fy, yl[1] + fy)
             plot = frame
             if self.axes_visible:
@@ -291,9 +296,11 @@ class Axes:
         self.labels: list[tuple[str, QtCore.QRectF]] = []  # the texts drawn and where, for checks
         self.legend_rect: QtCore.QRectF | None = None  # where the key was painted, for checks
 
-        def to_px(x, y):
-            return QtCore.QPointF(plot.left() + (x - xl[0]) / (xl[1] - xl[0]) * plot.width(),
-                                  plot.bottom() - (y - yl[0]) / (yl[1] - yl[0]) * plot.height())
+        hx, hy = _half(xl), _half(yl)
+
+        def to_px(x, y):  # in halves: exact as x - x0 for ordinary floats, finite up to ±1.8e308
+            return QtCore.QPointF(plot.left() + (x / 2 - xl[0] / 2) / hx * plot.width(),
+                                  plot.bottom() - (y / 2 - yl[0] / 2) / hy * plot.height())
         self.to_px = to_px  # the last paint's data-to-pixel map, for checks of the layout
 
         p.save()
@@ -442,7 +449,7 @@ class Figure:
         mx = 16 + (70 if ax.axes_visible else 0) + 2 * ax.inner_pad
         my = (30 if ax.title else 10) + (45 if ax.axes_visible else 0) + 2 * ax.inner_pad \
             + (24 if ax.legend and ax.legend_loc == "below" else 0)
-        aspect = (y1 - y0) / (x1 - x0)
+        aspect = _half((y0, y1)) / _half((x0, x1))
         h = my + (self.width - mx) * aspect
         if h <= 1.6 * self.width:
             self.height = int(max(h, 160))

@@ -134,9 +134,9 @@ class _MeshPrim:
         # overflow for a mesh 1e-320 wide, and a unit step beyond it is off the float range
         x0, x1, y0, y1 = self.bounds
         o, e = to_px(x0, y0), to_px(x1, y1)
-        with np.errstate(all="ignore"):
-            fx = (pic.points[:, 0] - x0) / (x1 - x0) if x1 > x0 else np.zeros(len(pic.points))
-            fy = (pic.points[:, 1] - y0) / (y1 - y0) if y1 > y0 else np.zeros(len(pic.points))
+        pts = pic.points / 2  # halves: finite differences also for a mesh at ±1.8e308
+        fx = (pts[:, 0] - x0 / 2) / (x1 / 2 - x0 / 2) if x1 > x0 else np.zeros(len(pts))
+        fy = (pts[:, 1] - y0 / 2) / (y1 / 2 - y0 / 2) if y1 > y0 else np.zeros(len(pts))
         px = np.column_stack([o.x() + fx * (e.x() - o.x()), o.y() + fy * (e.y() - o.y())])
         tri = pic.triangles
         lo, hi = px[tri].reshape(-1, 2).min(0), px[tri].reshape(-1, 2).max(0)
@@ -222,7 +222,7 @@ class WorkspaceFigure(Figure):
         self.hist_h = 290 if histogram else 0
         if height is None:  # the mesh's height from its aspect, within bounds
             lo, hi = pic.points.min(0), pic.points.max(0)
-            w, h = float(hi[0] - lo[0]), float(hi[1] - lo[1])
+            w, h = float(hi[0] / 2 - lo[0] / 2), float(hi[1] / 2 - lo[1] / 2)  # halves: finite at ±1.7e308
             aspect = h / w if w > 0 else 1.0
             room = width - 30 - (BAR_ROOM if pic.value_range is not None else 0)
             legend = 26 * max(1, math.ceil(len(pic.categories) / 2)) if pic.value_range is None else 0
@@ -258,7 +258,7 @@ class WorkspaceFigure(Figure):
         fm = QtGui.QFontMetricsF(_font(10, True))
         plot_h = room.height() - fm.height() * 1.4 - 6 - 2 * ax.inner_pad
         plot_w = room.width() - 16 - 2 * ax.inner_pad
-        drawn = min(plot_w, plot_h * ((x1 - x0) / (y1 - y0)))  # a ratio: pixels per unit may overflow
+        drawn = min(plot_w, plot_h * ((x1 / 2 - x0 / 2) / (y1 / 2 - y0 / 2)))  # a ratio: pixels per unit may overflow
         title_w = fm.horizontalAdvance(ax.title) + 12
         return max(drawn + 16 + 2 * ax.inner_pad, min(title_w, room.width()), 160.0)
 

@@ -332,11 +332,15 @@ class FacesItem(pg.GraphicsObject):
         self._outlines = _faces_path(*outlines) if outlines is not None else QtGui.QPainterPath()
         if outlines is not None:  # the typical element's size: outlines only where elements are wide enough
             op, ot = outlines
-            d = op[ot[:, 1]] - op[ot[:, 0]]
-            e = op[ot[:, 2]] - op[ot[:, 0]]
-            self._outline_size = float(np.median(np.abs(d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]))) ** 0.5
+            # in units of the largest coordinate: a cross product of a mesh at 1e308 overflows
+            s = float(np.abs(op).max()) or 1.0
+            d = (op[ot[:, 1]] - op[ot[:, 0]] * 1.0) / s if s < 1e300 else op[ot[:, 1]] / s - op[ot[:, 0]] / s
+            e = (op[ot[:, 2]] - op[ot[:, 0]] * 1.0) / s if s < 1e300 else op[ot[:, 2]] / s - op[ot[:, 0]] / s
+            self._outline_size = float(np.median(np.abs(d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]))) ** 0.5 * s
         lo, hi = points.min(0), points.max(0)
-        self._rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
+        big = np.finfo(np.float64).max  # halves: the width of a mesh at ±1.7e308 is not a float
+        w, h = (min(float(hi[k] / 2 - lo[k] / 2) * 2, big) for k in (0, 1))
+        self._rect = QtCore.QRectF(lo[0], lo[1], w, h)
         self.update()
 
     def set_highlight(self, vertices: np.ndarray | None) -> None:
@@ -1093,7 +1097,7 @@ class MeshWorkspace(QtWidgets.QWidget):
     def _fit(self) -> None:
         pts = self.mesh.points
         lo, hi = pts.min(0), pts.max(0)
-        pad = 0.02 * float(max(hi - lo))
+        pad = 0.04 * float(max(hi / 2 - lo / 2))
         # safe_range: pyqtgraph's pixels per unit overflow for a mesh 1e-320 wide (or 1e308)
         self.vb.setRange(xRange=safe_range(lo[0], hi[0], pad), yRange=safe_range(lo[1], hi[1], pad), padding=0)
 
