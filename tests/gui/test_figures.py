@@ -373,13 +373,35 @@ def test_figs_10_and_11_label_each_point_beside_it_and_on_no_marker(qapp, name):
     for make in (fig10_normalization, fig11_evolution):
         fig = make(a)
         _paint(fig)
-        ax = fig.axes[0]
-        marks = ax._marks
-        labels = [(t, r) for t, r in ax.labels if re.fullmatch(r"t\d+", t)]
-        assert {"t0", f"t{a.K - 1}"} <= {t for t, _ in labels}, make.__name__
-        for t, r in labels:
-            assert not any(r.intersects(m) for m in marks), (make.__name__, t)
-            own = ax.to_px(*a.apexes[int(t[1:])])
-            # the point a reader gives the label to, the nearest marker, is its own
-            nearest = min(marks, key=lambda m: (m.center().x() - r.center().x()) ** 2 + (m.center().y() - r.center().y()) ** 2)
-            assert abs(nearest.center().x() - own.x()) < 0.5 and abs(nearest.center().y() - own.y()) < 0.5, (make.__name__, t)
+        for ax in fig.axes:  # Fig. 11: the region and, for T1 and the needle, the zoom on the orbit
+            marks = ax._marks
+            labels = [(t, r) for t, r in ax.labels if re.fullmatch(r"t\d+", t)]
+            assert {"t0", f"t{a.K - 1}"} <= {t for t, _ in labels}, make.__name__
+            for t, r in labels:
+                assert not any(r.intersects(m) for m in marks), (make.__name__, t)
+                own = ax.to_px(*a.apexes[int(t[1:])])
+                # the point a reader gives the label to, the nearest marker, is its own
+                nearest = min(marks, key=lambda m: (m.center().x() - r.center().x()) ** 2
+                              + (m.center().y() - r.center().y()) ** 2)
+                assert abs(nearest.center().x() - own.x()) < 0.5 and abs(nearest.center().y() - own.y()) < 0.5, t
+
+
+@pytest.mark.parametrize("name,zoomed", [("T1", True), ("needle", True), ("T2", False)])
+def test_fig11_zooms_on_an_orbit_that_fills_little_of_the_region(qapp, name, zoomed):
+    from fourtle.gui.figures.paper import fig11_evolution
+
+    a = analyze(preset(name), 0)
+    fig = fig11_evolution(a)
+    assert len(fig.axes) == (2 if zoomed else 1)
+    if zoomed:
+        _paint(fig)
+        near = fig.axes[1]
+        plot = near._plot_rect
+        px = [near.to_px(x, y) for x, y in a.apexes]
+        assert all(plot.contains(p) for p in px)
+        xs, ys = [p.x() for p in px], [p.y() for p in px]
+        # the orbit spans most of the zoom's plot in its long direction
+        assert max(max(xs) - min(xs), max(ys) - min(ys)) > 0.7 * max(plot.width(), plot.height()) * 0.8
+        # every class of T1 is labelled in the zoom (in the region 4 of 15 were)
+        if name == "T1":
+            assert {t for t, _ in near.labels} >= {f"t{j}" for j in range(a.K)}

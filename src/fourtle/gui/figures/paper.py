@@ -9,7 +9,8 @@
   window's level, with Corollary 11's limits.
 * Fig. 10 (``fig10-normalization``): every class mapped onto the shared longest edge ``[0, 1]``,
   drawn as triangles.
-* Fig. 11 (``fig11-evolution``): the apexes of the normalized classes in their region, in order.
+* Fig. 11 (``fig11-evolution``): the apexes of the normalized classes in their region, in order, and
+  a zoom on them where they fill little of it.
 
 Only drawing happens here; every number comes from the analysis (and, for Fig. 7, the exact
 counts of :mod:`fourtle.core.counts`).
@@ -250,9 +251,37 @@ def fig10_normalization(a) -> Figure:
 
 
 def fig11_evolution(a) -> Figure:
-    """Fig. 11: the apexes in the normalized region, joined in orbit order."""
-    ax = Axes(title=f"Fig. 11 — normalized evolution of {_name(a)}", xlabel="Re z", ylabel="Im z", equal=True,
-              xlim=(-0.02, 0.55), ylim=(-0.02, 0.9))
+    """Fig. 11: the apexes in the normalized region, joined in orbit order; when the orbit fills
+    little of the region (T1's lies within 0.06 × 0.08 of it), a zoom on it beside, framed in both."""
+    region = _evolution_axes(a, f"Fig. 11 — normalized evolution of {_name(a)}", (-0.02, 0.55), (-0.02, 0.9))
+    region.add_legend("|z − 1| = 1, Re z = 1/2", stroke="#000000")
+    region.add_legend("|z − 1/2| = 1/2 (right angle)", stroke="#d62728")
+    region.add_legend("orbit t0 → t1 → …", stroke="#777777")
+    region.add_legend("equilateral 1/2 + i√3/2", fill="#ffd700", stroke="#000000")
+    region.legend_loc = "below"
+    zoom = _zoom_box(a.apexes)
+    if zoom is None:
+        return Figure([region], 640, 720, crop=True)
+    (x0, x1), (y0, y1) = zoom
+    region.line([(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)], stroke="#555555", width=1.0, dash=True)
+    region.add_legend("the zoom on the right", stroke="#555555", dash=True, width=1)
+    near = _evolution_axes(a, f"zoom on the orbit, ×{0.57 / (x1 - x0):.0f}", zoom[0], zoom[1])
+    return Figure([region, near], 1120, 760)
+
+
+def _zoom_box(pts) -> tuple[tuple[float, float], tuple[float, float]] | None:
+    """Limits around the apexes when they span under a quarter of the region both ways, else None."""
+    pts = np.asarray(pts, np.float64)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    size = np.maximum(hi - lo, 1e-12)
+    if size[0] > 0.25 * 0.57 or size[1] > 0.25 * 0.92:
+        return None
+    pad = 0.08 * size.max()
+    return (float(lo[0] - pad), float(hi[0] + pad)), (float(lo[1] - pad), float(hi[1] + pad))
+
+
+def _evolution_axes(a, title: str, xlim, ylim) -> Axes:
+    ax = Axes(title=title, xlabel="Re z", ylabel="Im z", equal=True, xlim=xlim, ylim=ylim)
     curves = boundary_curves()
     for key in ("outer_arc", "symmetry_line", "base"):
         ax.line(curves[key], stroke="#000000", width=1.3)
@@ -265,12 +294,7 @@ def fig11_evolution(a) -> Figure:
         x, y = pts[j]
         ax.text(x, y, f"t{j}", size=8, anchor=(-0.15, 1.0), optional=j not in (0, a.K - 1), around=True)
     ax.points([EQUILATERAL], fill="#ffd700", size=9)
-    ax.add_legend("|z − 1| = 1, Re z = 1/2", stroke="#000000")
-    ax.add_legend("|z − 1/2| = 1/2 (right angle)", stroke="#d62728")
-    ax.add_legend("orbit t0 → t1 → …", stroke="#777777")
-    ax.add_legend("equilateral 1/2 + i√3/2", fill="#ffd700", stroke="#000000")
-    ax.legend_loc = "below"
-    return Figure([ax], 640, 720, crop=True)
+    return ax
 
 
 def _labelled(a) -> list[int]:
