@@ -341,7 +341,7 @@ def test_session_round_trip_through_the_actions(window, tmp_path, monkeypatch):
     window.docks["strip"].hide()
     acts = window.session_actions
     acts.act_save_as.trigger()
-    assert path.is_file() and window.doc.undo_stack.isClean()
+    assert path.is_file() and not window.session_actions.modified()
     assert json.loads(path.read_text())["vertices"] == [list(v) for v in ODD.vertices]
 
     window.doc.load_preset("T2")
@@ -358,12 +358,13 @@ def test_session_round_trip_through_the_actions(window, tmp_path, monkeypatch):
     assert (window.doc.level, window.doc.selected) == (5, 2)
     assert window.mesh_view.true_shape.isChecked() and not window.evolution_view.zoom.isChecked()
     assert window.docks["strip"].isHidden()  # the arrangement came back
-    assert window.doc.undo_stack.count() == n + 1  # one undo step
+    assert window.doc.undo_stack.count() == n + 1  # one undo step: the triangle (levels are none)
     assert "Opened the session" in window.statusBar().currentMessage()
     window.doc.undo_stack.undo()
-    assert window.doc.triangle.name == "T2" and window.doc.level == 3
+    assert window.doc.triangle.name == "T2" and window.doc.level == 5
     # Save (Ctrl+S) writes to the same file without asking again
     monkeypatch.setattr(sa, "ask_save_path", lambda win: pytest.fail("asked for a file again"))
+    window.doc.set_level(3)
     acts.act_save.trigger()
     assert sa.load_session(path).level == 3
 
@@ -397,6 +398,7 @@ def test_bad_session_is_refused_and_nothing_changes(window, tmp_path, monkeypatc
     bad = tmp_path / "bad.json"
     bad.write_text(text)
     monkeypatch.setattr(sa, "ask_open_path", lambda win: str(bad))
+    window.doc.load_preset("T2")
     window.doc.set_level(3)
     window.doc.select(1)
     window.doc.undo_stack.undo()  # a redo step too: opening must not drop it

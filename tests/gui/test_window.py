@@ -117,9 +117,8 @@ def test_level_stepping_sets_face_count(qtbot, window):
     assert doc.level == 3 and mv.mesh.n_faces == 4**3 and mv.slider.value() == 3
     mv.slider.setValue(5)
     assert doc.level == 5 and mv.spin.value() == 5
-    # level changes merge into one undo step
-    window.act_undo.trigger()
-    assert doc.level == 4
+    # levels choose what is looked at: no undo step (undoing an edit keeps the level)
+    assert doc.undo_stack.count() == 0 and not window.act_undo.isEnabled()
 
 
 def test_above_drawable_level_counts_stay_exact(qtbot, window):

@@ -168,6 +168,9 @@ def quiet_platform_notes() -> Iterator[None]:
 class QuitOnSignal:
     """SIGINT and SIGTERM close the window as File > Quit does (layout saved), then quit.
 
+    They never ask about unsaved work (nobody may be there to answer): the window's
+    ``quit_without_asking(reason)``, if it has one, keeps that work for the next start first.
+
     Python runs a signal handler only between bytecodes, and none run while Qt waits for
     events; the C-level handler writes the signal number to a socket (``signal.set_wakeup_fd``)
     that a ``QSocketNotifier`` watches, so the event loop wakes up and Python gets to run.
@@ -206,6 +209,9 @@ class QuitOnSignal:
     def _quit(self) -> None:
         from PySide6 import QtWidgets
 
+        keep = getattr(self.win, "quit_without_asking", None)
+        if callable(keep) and self.received is not None:
+            keep(signal.Signals(self.received).name)
         for w in self.app.topLevelWidgets():  # a modal dialog's own event loop would keep running
             if isinstance(w, QtWidgets.QDialog) and w.isVisible():
                 w.reject()

@@ -2,7 +2,10 @@
 
 Every view takes the :class:`Document` in its constructor, draws the :class:`~fourtle.Analysis`
 it emits with :attr:`Document.changed`, and writes back only through the methods here, which
-push :class:`QUndoCommand` objects (selection excepted: it is a highlight, not an edit).
+push :class:`QUndoCommand` objects for edits of the triangle.  The selection and the level are
+not undo steps: they choose what is looked at, not what is edited (a user stepping through
+levels would otherwise undo a dozen levels to get back to the last vertex moved), and undoing an
+edit keeps the level shown.  Both still count as unsaved work (:mod:`.actions.sessions`).
 
 A vertex drag is *live*: :meth:`Document.drag_to` re-analyses at most once per frame and emits
 ``changed`` without touching the undo stack; :meth:`Document.end_drag` records the whole drag as
@@ -76,30 +79,17 @@ class Preview:
 
 
 class _StateCommand(QtGui.QUndoCommand):
-    """Replace (triangle, level) by another; consecutive level steps merge into one command."""
+    """Replace the triangle by another; the level stays whatever it is when undone or redone."""
 
-    LEVEL_ID = 1
-
-    def __init__(self, doc: "Document", before, after, text: str, merge_level: bool = False):
+    def __init__(self, doc: "Document", before: Triangle, after: Triangle, text: str):
         super().__init__(text)
         self._doc, self.before, self.after = doc, before, after
-        self._merge_level = merge_level
-
-    def id(self) -> int:  # noqa: A003 - Qt's name
-        return self.LEVEL_ID if self._merge_level else -1
-
-    def mergeWith(self, other: QtGui.QUndoCommand) -> bool:  # noqa: N802 - Qt's name
-        if not isinstance(other, _StateCommand) or not other._merge_level:
-            return False
-        self.after = other.after
-        self.setText(other.text())
-        return True
 
     def redo(self) -> None:
-        self._doc._apply(*self.after)
+        self._doc._apply(self.after)
 
     def undo(self) -> None:
-        self._doc._apply(*self.before)
+        self._doc._apply(self.before)
 
 
 class Document(QtCore.QObject):
@@ -172,7 +162,7 @@ class Document(QtCore.QObject):
     # ------------------------------------------------------------------ edits (undoable)
     def set_triangle(self, triangle: Triangle, text: str = "Set triangle") -> None:
         """Replace the triangle (one undo step)."""
-        self._push((triangle, self._level), text)
+        self._push(triangle, text)
 
     def load_preset(self, name: str) -> None:
         """Load a core preset by name (one undo step)."""
@@ -185,14 +175,21 @@ class Document(QtCore.QObject):
         except FourtleError as e:
             self.message.emit(str(e))
             return False
-        self._push((t, self._level), text or f"Move vertex {'ABC'[k]}")
+        self._push(t, text or f"Move vertex {'ABC'[k]}")
         return True
 
     def set_level(self, level: int) -> None:
-        """Change the refinement level; consecutive level changes undo as one step."""
+        """Change the refinement level (not an undo step); refused, with a message, if the window
+        cannot analyse the triangle at that level."""
         level = max(0, min(MAX_LEVEL, int(level)))
-        if level != self._level:
-            self._push((self._triangle, level), f"Level {level}", merge_level=True)
+        if level == self._level:
+            return
+        try:
+            a = self._analyze(self._triangle, level)
+        except FourtleError as e:
+            self.message.emit(str(e))
+            return
+        self._set_state(self._triangle, level, a)
 
     def set_shape(self, z: Point, text: str = "Set shape") -> bool:
         """Make the triangle ``(0, 0), (1, 0), z``: the shape with normalized apex ``z`` (one undo step)."""
@@ -201,7 +198,7 @@ class Document(QtCore.QObject):
         except FourtleError as e:
             self.message.emit(str(e))
             return False
-        self._push((t, self._level), text)
+        self._push(t, text)
         return True
 
     # ------------------------------------------------------------------ live drag
@@ -210,7 +207,7 @@ class Document(QtCore.QObject):
         follow, no undo step until :meth:`end_drag`."""
         if self._drag is not None:
             self.end_drag()
-        self._drag = {"k": k, "before": (self._triangle, self._level)}
+        self._drag = {"k": k, "before": self._triangle}
         self.dragStateChanged.emit(True)
 
     def drag_to(self, k: int, point: Point) -> None:
@@ -235,12 +232,12 @@ class Document(QtCore.QObject):
         before = self._drag["before"]
         k = self._drag["k"]
         self._drag = None
-        after = (self._triangle, self._level)
+        after = self._triangle
         if self._preview is not None and self._preview.error:
             self.message.emit("The drag ended on a degenerate triangle; the last valid one is kept.")
         self._preview = None
         self.previewChanged.emit(None)
-        if after[0] != before[0]:
+        if after != before:
             # the document already shows `after`; the command's first redo is a no-op
             what = "Drag shape" if k == SHAPE else f"Drag vertex {'ABC'[k]}"
             self.undo_stack.push(_StateCommand(self, before, after, what))
@@ -280,21 +277,23 @@ class Document(QtCore.QObject):
         self.selectionChanged.emit(j)
 
     # ------------------------------------------------------------------ internals
-    def _push(self, after, text: str, merge_level: bool = False) -> None:
-        before = (self._triangle, self._level)
+    def _push(self, after: Triangle, text: str) -> None:
+        before = self._triangle
         if after == before:
             return
         try:
-            self._analyze(*after)  # refuse, with a message, before the stack records it
+            self._analyze(after, self._level)  # refuse, with a message, before the stack records it
         except FourtleError as e:
             self.message.emit(str(e))
             return
-        self.undo_stack.push(_StateCommand(self, before, after, text, merge_level))
+        self.undo_stack.push(_StateCommand(self, before, after, text))
 
-    def _apply(self, triangle: Triangle, level: int) -> None:
-        if triangle == self._triangle and level == self._level:
+    def _apply(self, triangle: Triangle) -> None:
+        if triangle == self._triangle:
             return
-        self._set_state(triangle, level, self._analyze(triangle, level))
+        # whether the window can analyse a triangle does not depend on the level: every
+        # triangle of the history was analysed when it was pushed
+        self._set_state(triangle, self._level, self._analyze(triangle, self._level))
 
     def _set_state(self, triangle: Triangle, level: int, a: Analysis) -> None:
         self._triangle, self._level, self._analysis = triangle, level, a

@@ -76,9 +76,12 @@ def run_app(argv: list[str]) -> int:
     win = build_window()
     quit_on_signal = QuitOnSignal(app, win)
     try:
+        win.session_actions.ask_before_close = True  # only here: nothing else may wait for an answer
         win.show()
+        win.help_actions.first_start()
         status = int(app.exec())
     finally:
+        win.session_actions.ask_before_close = False  # the user has answered; tearing down asks nothing
         quit_on_signal.restore()
         dispose_window(win)
         shutdown_application()

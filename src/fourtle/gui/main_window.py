@@ -15,6 +15,7 @@ from .document import Document
 from .views.editor import GRID_STEPS, TriangleEditor
 from .views.evolution_view import EvolutionView
 from .actions.export import install_export
+from .actions.help import install_help
 from .items import Caption, set_text
 from .views.mesh_view import MAX_DRAWN_LEVEL, MeshView
 from .views.sequence_panel import SequencePanel
@@ -80,14 +81,14 @@ class MainWindow(QtWidgets.QMainWindow):
         self.doc.previewChanged.connect(self._on_preview)
         # captions keep their heights during a drag (no window layout per frame), reflow after
         self.doc.dragStateChanged.connect(Caption.hold)
-        self._clean = True
-        self.doc.undo_stack.cleanChanged.connect(self._on_clean_changed)
+        self._clean = True  # whether the work is saved: set by install_sessions (its modifiedChanged)
         self._on_changed(self.doc.analysis)
         self.resize(1600, 1000)
         self._default_state = self.saveState(STATE_VERSION)
         self.restore_settings()
         install_export(self)
         install_sessions(self)
+        install_help(self)
 
     # ------------------------------------------------------------------ construction
     def _build_docks(self) -> None:
@@ -278,7 +279,6 @@ class MainWindow(QtWidgets.QMainWindow):
         self.setWindowTitle(f"fourtle — 4T-LE Explorer — {name}{dirty}")
 
     def _on_clean_changed(self, clean: bool) -> None:
-        # the flag, not undo_stack.isClean(): the stack may be mid-destruction when it signals
         self._clean = clean
         self._on_changed(self.doc.analysis)
 
@@ -392,6 +392,10 @@ class MainWindow(QtWidgets.QMainWindow):
         return hidden
 
     def closeEvent(self, ev: QtGui.QCloseEvent) -> None:  # noqa: N802
+        sessions = getattr(self, "session_actions", None)
+        if sessions is not None and not sessions.confirm_close():  # Save / Discard / Cancel
+            ev.ignore()
+            return
         self.mesh_view.set_playing(False)
         self.save_settings()
         super().closeEvent(ev)

@@ -1,22 +1,39 @@
-"""File > Open session…, Save session, Save session as…, Open Recent, and the last session at start.
+"""File > Open session…, Save session, Save session as…, Open Recent, the last session at start,
+and the question on quit.
 
 A session (:mod:`fourtle.io.session`) holds the exact vertices, the level, the selected class,
-the views' options and the window arrangement.  Opening one checks everything first -- the file
-(``load_session``), the view options, the arrangement, and that the document can analyse the
-triangle at that level -- and only then changes the window, as one undo step; a bad file is
-reported and changes nothing.  Saving is atomic and marks the undo stack clean.
+the mesh file of the Mesh workspace, the views' options and the window arrangement.  Opening one
+checks everything first -- the file (``load_session``), the view options, the arrangement, and
+that the document can analyse the triangle at that level -- and only then changes the window,
+its triangle as one undo step; a bad file is reported and changes nothing.  Saving is atomic.
+
+**Unsaved** means: the *work* a session would save now -- the triangle, the level, the selected
+class and the mesh file -- differs from what was last saved or opened (or, with neither, from
+what the window started with).  Going back by hand or by undo to the saved state is saved again;
+a level change (not an undo step) is unsaved.  The view options and the arrangement are not work:
+they are kept in the window's settings at every close anyway, and asking about a moved dock would
+teach users to answer without reading.  The window title's "*" follows :meth:`SessionActions.modified`.
+
+Closing the window (File > Quit, Ctrl+Q, its close button) with unsaved work asks Save / Discard
+/ Cancel (:func:`ask_unsaved`, replaced in tests) when :attr:`SessionActions.ask_before_close` is
+on -- only the interactive ``fourtle`` turns it on, so pictures, exports, tests and scripts never
+wait on a question.  Save is File > Save session (a cancelled file dialog cancels the quit).
+SIGINT/SIGTERM never ask: unsaved work goes to a recovery session beside the settings file
+(:meth:`SessionActions.quit_without_asking`), which the next start shows again, unsaved, and says so.
 
 QSettings group ``Sessions``: ``recent`` (a JSON list of paths, newest first, at most
-:data:`MAX_RECENT`; missing files are pruned when the menu opens) and ``last`` (the session last
-opened or saved, whose triangle, level and options come back at the next start; the arrangement
-comes from the window's own settings, which are newer).
+:data:`MAX_RECENT`; missing files are pruned when the menu opens), ``last`` (the session last
+opened or saved, whose triangle, level, mesh and options come back at the next start; the
+arrangement comes from the window's own settings, which are newer) and ``recovery`` /
+``recoveryReason`` (the session a signal saved, until the next start has shown it).
 
-The dialogs are module functions (:func:`ask_open_path`, :func:`ask_save_path`) that tests
-replace; :func:`open_session_file` and :func:`save_session_file` take a path.
+The dialogs are module functions (:func:`ask_open_path`, :func:`ask_save_path`,
+:func:`ask_unsaved`) that tests replace; :func:`open_session_file` and :func:`save_session_file` take a path.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import struct
@@ -92,10 +109,36 @@ def current_session(window) -> Session:
     """The window as a session: the document, the views' options, the arrangement."""
     doc = window.doc
     state = encode_window_state(bytes(window.saveState(_state_version())))
+    return Session(doc.triangle, doc.level, view_options(window), state,
+                   doc.selected if doc.selected >= 0 else None, _mesh_of(window))
+
+
+def _mesh_of(window) -> str | None:
+    """The mesh file a session of ``window`` names: the workspace's, or the one a session is
+    opening in the worker."""
+    sessions = getattr(window, "session_actions", None)
+    pending = getattr(sessions, "pending_mesh", None)
+    if pending:
+        return pending
     workspace = getattr(window, "mesh_workspace", None)
     mesh = workspace.path if workspace is not None else None
-    return Session(doc.triangle, doc.level, view_options(window), state,
-                   doc.selected if doc.selected >= 0 else None, os.path.abspath(mesh) if mesh else None)
+    return os.path.abspath(mesh) if mesh else None
+
+
+def work_of(window) -> tuple:
+    """What of ``window`` counts as work, to compare with what was saved: the triangle (exact
+    vertices, edges and name), the level, the selected class and the mesh file."""
+    doc = window.doc
+    return (doc.triangle, doc.level, doc.selected, _mesh_of(window))
+
+
+def work_changes(before: tuple | None, now: tuple) -> list[str]:
+    """The names of what differs between two :func:`work_of` tuples (everything when ``before``
+    is unknown)."""
+    names = ("the triangle", "the level", "the selected class", "the mesh")
+    if before is None:
+        return ["the work recovered after fourtle was stopped"]
+    return [n for n, a, b in zip(names, before, now) if a != b]
 
 
 def _arrangement(session: Session, fail) -> bytes | None:
@@ -139,14 +182,11 @@ def apply_session(window, session: Session, *, name: str = "session", arrangemen
                    f"{a.K} classes (t0 … t{a.K - 1})")
 
     # everything is checked: from here on nothing fails
-    stack = doc.undo_stack
-    if (session.triangle, session.level) != (doc.triangle, doc.level):
-        stack.beginMacro(f"Open session {os.path.basename(name)}")
-        doc.set_triangle(session.triangle, "Open session")
-        doc.set_level(session.level)
-        stack.endMacro()
+    if session.triangle != doc.triangle:
+        doc.set_triangle(session.triangle, f"Open session {os.path.basename(name)}")
         if not undoable:
-            stack.clear()
+            doc.undo_stack.clear()
+    doc.set_level(session.level)  # not an undo step (the document's rule)
     doc.select(-1 if session.selected_class is None else session.selected_class)
     _apply_view_options(window, session.view_options)
     notes = []
@@ -170,6 +210,9 @@ def _reopen_mesh(window, session: Session, name: str) -> list[str]:
     if workspace.path is not None and os.path.abspath(workspace.path) == os.path.abspath(path):
         return []
     actions.open_mesh(path)
+    sessions = getattr(window, "session_actions", None)
+    if sessions is not None:  # the mesh is the session's while it is read in the worker
+        sessions.pending_mesh = os.path.abspath(path)
     return [f"opening its mesh {os.path.basename(path)}"]
 
 
@@ -178,10 +221,10 @@ def save_session_file(window, path: str | os.PathLike) -> str:
     """Save the window as a session at ``path`` (atomically); the sentence for the status bar."""
     path = os.fspath(path)
     save_session(path, current_session(window))
-    window.doc.undo_stack.setClean()
     sessions = window.session_actions
     sessions.path = path
     sessions.remember(path)
+    sessions.mark_saved()
     return f"Saved the session to {path}."
 
 
@@ -190,10 +233,10 @@ def open_session_file(window, path: str | os.PathLike) -> str:
     path = os.fspath(path)
     session = load_session(path)
     notes = apply_session(window, session, name=path)
-    window.doc.undo_stack.setClean()
     sessions = window.session_actions
     sessions.path = path
     sessions.remember(path)
+    sessions.mark_saved()
     t = session.triangle
     return (f"Opened the session {path}: {t.name or 'custom triangle'}, level {session.level}"
             + "".join(f"; {n}" for n in notes) + ".")
@@ -212,6 +255,41 @@ def ask_save_path(window) -> str | None:
     return path or None
 
 
+#: the answers of :func:`ask_unsaved`
+SAVE, DISCARD, CANCEL = "save", "discard", "cancel"
+
+
+def unsaved_text(window) -> str:
+    """The question on quit: what is unsaved, and where Save would write it."""
+    sessions = window.session_actions
+    changed = work_changes(sessions.saved_work, work_of(window))
+    what = ", ".join(changed[:-1]) + (" and " if len(changed) > 1 else "") + changed[-1] if changed else "the work"
+    where = (f"Save writes it to {os.path.basename(sessions.path)}." if sessions.path
+             else "Save asks for a session file.")
+    return (f"The session has unsaved changes ({what}).\n\nSave them before quitting? {where} "
+            "Discard quits without saving; the next start shows the last saved session.")
+
+
+def ask_unsaved(window) -> str:
+    """Save / Discard / Cancel before the window closes: :data:`SAVE`, :data:`DISCARD` or
+    :data:`CANCEL` (also when the box is closed).  Replaced in tests."""
+    B = QtWidgets.QMessageBox.StandardButton
+    box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.Icon.Warning, "Quit fourtle", unsaved_text(window),
+                                B.Save | B.Discard | B.Cancel, window)
+    box.setObjectName("unsavedBox")
+    box.setDefaultButton(B.Save)
+    box.setEscapeButton(B.Cancel)
+    answer = box.exec()
+    box.deleteLater()
+    return {B.Save: SAVE, B.Discard: DISCARD}.get(B(answer), CANCEL)
+
+
+def recovery_path(window) -> str:
+    """Where a signal saves unsaved work: beside the window's settings file."""
+    folder = os.path.dirname(os.path.abspath(window.settings.fileName()))
+    return os.path.join(folder, "recovery.fourtle.json")
+
+
 def _start_dir(window) -> str:
     current = window.session_actions.path
     if current and os.path.isdir(os.path.dirname(current)):
@@ -221,13 +299,81 @@ def _start_dir(window) -> str:
 
 # ================================================================================ the actions
 class SessionActions(QtCore.QObject):
-    """The session actions and recent files of one window (``window.session_actions``)."""
+    """The session actions and recent files of one window (``window.session_actions``), and
+    whether its work is saved (``modifiedChanged``)."""
+
+    #: True when the work becomes unsaved, False when it is saved again
+    modifiedChanged = QtCore.Signal(bool)
 
     def __init__(self, window):
         super().__init__(window)
         self.window = window
         self.path: str | None = None  # the session file the window was last saved to or opened from
+        #: ask Save / Discard / Cancel when the window closes with unsaved work (the interactive
+        #: ``fourtle`` turns it on; off, closing never waits for an answer)
+        self.ask_before_close = False
+        self.pending_mesh: str | None = None  # a session's mesh, while the worker reads it
+        self.saved_work: tuple | None = work_of(window)  # None: unsaved whatever it is (recovered)
+        self._modified = False
+        self._closing_without_asking = False
         self._build()
+        doc = window.doc
+        doc.changed.connect(self._update)
+        doc.selectionChanged.connect(self._update)
+        ws = getattr(window, "mesh_workspace", None)
+        if ws is not None:
+            ws.meshOpened.connect(self._mesh_done)
+            ws.failed.connect(self._mesh_done)
+
+    # ---------------------------------------------------------------- unsaved work
+    def modified(self) -> bool:
+        """Whether a session saved now would differ, in its work, from the one last saved or opened."""
+        return self.saved_work is None or work_of(self.window) != self.saved_work
+
+    def mark_saved(self) -> None:
+        """What the window shows now is what the session file holds."""
+        self.saved_work = work_of(self.window)
+        self.window.doc.undo_stack.setClean()  # for whoever reads the stack's own flag
+        self._update()
+
+    def _mesh_done(self, *_):
+        self.pending_mesh = None
+        self._update()
+
+    def _update(self, *_):
+        m = self.modified()
+        if m != self._modified:
+            self._modified = m
+            self.modifiedChanged.emit(m)
+
+    def confirm_close(self) -> bool:
+        """Whether the window may close now: True unless the user cancels (or cancels saving)."""
+        if self._closing_without_asking or not self.ask_before_close or not self.modified():
+            return True
+        answer = ask_unsaved(self.window)
+        if self._closing_without_asking:  # a signal arrived while the question was open
+            return True
+        if answer == SAVE:
+            return self.save()
+        return answer == DISCARD
+
+    def quit_without_asking(self, reason: str) -> str | None:
+        """Close without the question (SIGINT/SIGTERM): unsaved work is saved to the recovery
+        session, shown again at the next start; its path, or None when nothing was unsaved."""
+        self._closing_without_asking = True
+        if not self.modified():
+            return None
+        path = recovery_path(self.window)
+        try:
+            save_session(path, current_session(self.window))
+        except FourtleError as e:
+            print(f"fourtle: {reason}: the unsaved work could not be kept: {e}", file=sys.stderr)
+            return None
+        s = self.window.settings
+        s.setValue(f"{SETTINGS_GROUP}/recovery", path)
+        s.setValue(f"{SETTINGS_GROUP}/recoveryReason", reason)
+        s.sync()
+        return path
 
     # ---------------------------------------------------------------- settings
     def recent_files(self) -> list[str]:
@@ -284,8 +430,40 @@ class SessionActions(QtCore.QObject):
 
         return run_reported(self.window, title, fn)
 
+    def restore_recovery(self) -> str | None:
+        """Show the work a signal saved at the last quit, unsaved, and say so; the message, if any."""
+        s = self.window.settings
+        path = s.value(f"{SETTINGS_GROUP}/recovery", "", type=str)
+        if not path:
+            return None
+        reason = s.value(f"{SETTINGS_GROUP}/recoveryReason", "a signal", type=str)
+        s.remove(f"{SETTINGS_GROUP}/recovery")
+        s.remove(f"{SETTINGS_GROUP}/recoveryReason")
+        s.sync()
+        try:
+            session = load_session(path)
+            notes = apply_session(self.window, session, name=path, arrangement=False, undoable=False)
+        except Exception as e:  # noqa: BLE001 - a bad recovery file must never stop the window from starting
+            print(f"fourtle: the work recovered from {path} could not be shown: {e}", file=sys.stderr)
+            return None
+        last = s.value(f"{SETTINGS_GROUP}/last", "", type=str)
+        self.path = last or None  # Save writes the user's own session file, not the recovery
+        self.saved_work = None
+        self._update()
+        with contextlib.suppress(OSError):
+            os.remove(path)  # the window holds it now; quitting asks about it again
+        msg = (f"fourtle was stopped by {reason} with unsaved changes; they are shown again, still unsaved"
+               " (File > Save session keeps them)" + "".join(f"; {n}" for n in notes) + ".")
+        self.window.statusBar().showMessage(msg, 20000)
+        print(f"fourtle: {msg}", file=sys.stderr)
+        return msg
+
     def restore_last(self) -> str | None:
-        """Reopen the last session (not as an undo step); the status message, if any."""
+        """Reopen the last session (not as an undo step), or the work a signal saved; the status
+        message, if any."""
+        recovered = self.restore_recovery()
+        if recovered:
+            return recovered
         last = self.window.settings.value(f"{SETTINGS_GROUP}/last", "", type=str)
         if not last:
             return None
@@ -302,8 +480,8 @@ class SessionActions(QtCore.QObject):
             self.window.statusBar().showMessage(msg, 15000)
             print(f"fourtle: {msg}", file=sys.stderr)
             return msg
-        self.window.doc.undo_stack.setClean()
         self.path = last
+        self.mark_saved()
         msg = f"Restored the last session {last}" + "".join(f"; {n}" for n in notes) + "."
         self.window.statusBar().showMessage(msg, 8000)
         return msg
@@ -326,6 +504,10 @@ class SessionActions(QtCore.QObject):
         if picture is not None and picture.shortcut() == QtGui.QKeySequence("Ctrl+S"):
             picture.setShortcut(QtGui.QKeySequence())
             picture.setToolTip("Save a PNG of the whole window")
+        quit_ = getattr(w, "act_quit", None)
+        if quit_ is not None and quit_.shortcut().isEmpty():
+            # QKeySequence.Quit is empty on some platforms (offscreen, Windows): Ctrl+Q everywhere
+            quit_.setShortcut(QtGui.QKeySequence("Ctrl+Q"))
         self.act_open = self._action("&Open session…", self.open_session, "Ctrl+O",
                                      "Open a saved session: triangle, level, views and arrangement")
         self.act_save = self._action("&Save session", self.save, "Ctrl+S",
@@ -369,5 +551,7 @@ def install_sessions(window) -> SessionActions:
     """Add the session actions and recent files to ``window`` and reopen the last session."""
     actions = SessionActions(window)
     window.session_actions = actions
+    window.quit_without_asking = actions.quit_without_asking  # for QuitOnSignal (app.py)
+    actions.modifiedChanged.connect(lambda m: window._on_clean_changed(not m))
     actions.restore_last()
     return actions

@@ -302,7 +302,7 @@ class CountsPanel(QtWidgets.QWidget):
         self._needs_fit = False
         self.table.resizeColumnsToContents()
         self.table.scrollToBottom()  # the newest level in sight (again once laid out)
-        QtCore.QTimer.singleShot(0, self.table.scrollToBottom)
+        QtCore.QTimer.singleShot(0, self.table, self.table.scrollToBottom)  # not after the table is gone
 
     def _on_selection(self, j: int) -> None:
         self.model.set_selected(j)
