@@ -348,7 +348,8 @@ def test_kill_9_leaves_the_old_set_or_the_new_one(tmp_path):
                                 stderr=subprocess.DEVNULL)
         deadline = time.monotonic() + 120
         while proc.poll() is None and time.monotonic() < deadline:
-            temps = [e for e in os.scandir(tmp_path) if "fourtle-tmp" in e.name and e.is_dir()]
+            # this run's own temporary folder (a killed run's stays until the next run's start)
+            temps = [e for e in os.scandir(tmp_path) if f"fourtle-tmp-{proc.pid}-" in e.name and e.is_dir()]
             if temps and len(os.listdir(temps[0].path)) >= k:
                 break
             time.sleep(0.002)
