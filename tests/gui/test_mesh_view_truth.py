@@ -77,22 +77,27 @@ def outline_fraction(mv) -> float:
     return float(mv.outline_mask.sum() / max(inside.sum(), 1))
 
 
-def test_true_shape_by_default_and_the_stretch_is_labelled_on_the_picture(view, qtbot):
+def test_a_flat_triangle_is_stretched_by_default_labelled_and_true_shape_is_one_click(view, qtbot):
     t1 = preset("T1")
     mv = view(t1, 4)
-    assert mv.true_shape.isChecked() and mv.stretch == 1.0 and mv.notes.note == ""
-    assert drawn_ratio(mv) == pytest.approx(true_ratio(t1), rel=0.01)  # 7.7 : 1, as the triangle is
-    # the opt-in: a real click on the checkbox
-    qtbot.mouseClick(mv.true_shape, L, pos=QtCore.QPoint(8, mv.true_shape.height() // 2))
     assert not mv.true_shape.isChecked() and mv.stretch > 1.0
-    assert mv.notes.note.startswith(f"stretched ×{mv.stretch:.3g} across")
-    assert drawn_ratio(mv) == pytest.approx(true_ratio(t1) / mv.stretch, rel=0.01)
-    # the note is painted on the plot (dark red text at its top left), so exports carry it
+    assert mv.notes.note == f"vertical ×{mv.stretch:.3g}"
+    v = np.array([(q.x(), q.y()) for q in (pixel(mv, *p) for p in t1.vertices)])
+    tv = np.array(t1.vertices)
+    # heights drawn ×stretch: the bounding box's pixel aspect is the triangle's times the factor
+    assert np.ptp(v[:, 1]) / np.ptp(v[:, 0]) == pytest.approx(np.ptp(tv[:, 1]) / np.ptp(tv[:, 0]) * mv.stretch,
+                                                              rel=0.01)
+    # the note is painted on the plot (dark red text), so exports carry it
     img = mv.plot.grab().toImage().convertToFormat(QtGui.QImage.Format.Format_RGB32)
-    red = [(x, y) for x in range(0, 200) for y in range(0, 24)
+    r = mv.notes.note_rect()
+    red = [(x, y) for x in range(int(r.left()), int(r.right())) for y in range(int(r.top()), int(r.bottom()))
            if (c := img.pixelColor(x, y)).red() > 100 and c.green() < 80 and c.blue() < 80]
     assert len(red) > 30
-    assert "Stretched ×" in mv.status.text()
+    assert "Affine view: vertical ×" in mv.status.text()
+    # the true shape: a real click on the checkbox
+    qtbot.mouseClick(mv.true_shape, L, pos=QtCore.QPoint(8, mv.true_shape.height() // 2))
+    assert mv.true_shape.isChecked() and mv.stretch == 1.0 and mv.notes.note == ""
+    assert drawn_ratio(mv) == pytest.approx(true_ratio(t1), rel=0.01)  # 7.7 : 1, as the triangle is
 
 
 def test_outlines_follow_the_size_of_a_face_on_screen(view, qtbot):
@@ -108,6 +113,7 @@ def test_outlines_follow_the_size_of_a_face_on_screen(view, qtbot):
     qtbot.waitUntil(lambda: mv.outline_level == 7, timeout=2000)
     qtbot.waitUntil(lambda: outline_fraction(mv) > 0.02, timeout=2000)
     # a tiny view: not even t0 is 6 px tall, no outlines at all
+    mv.true_shape.setChecked(True)
     mv.fit()
     mv.resize(40, 40)
     mv.plot.setFixedSize(10, 10)
@@ -182,12 +188,17 @@ def test_wheel_zoom_rerenders_the_visible_region_at_full_resolution(view, qtbot)
     mv = view(preset("T4"), 10)
     before = mv.image.image.shape
     vp = mv.plot.viewport()
-    c = mv.plot.mapFromScene(pixel(mv, 0.4, 0.15))
+    c = mv.plot.mapFromScene(pixel(mv, 0.4, 0.06))  # a point inside T4
     for _ in range(8):
         wheel(vp, c, 1)
+
+    def rerendered():
+        (x0, x1), _ = mv.vb.viewRange()
+        r = mv.image.mapRectToParent(mv.image.boundingRect())
+        return r.width() < 0.9 * (x1 - x0) + 1e-9 or abs(r.left() - x0) < 1e-9
+
+    qtbot.waitUntil(rerendered, timeout=2000)
     (x0, x1), (y0, y1) = mv.vb.viewRange()
-    qtbot.waitUntil(lambda: mv.image.mapRectToParent(mv.image.boundingRect()).width() < 0.9 * (x1 - x0) + 1e-9
-                    or abs(mv.image.mapRectToParent(mv.image.boundingRect()).left() - x0) < 1e-9, timeout=2000)
     rect = mv.image.mapRectToParent(mv.image.boundingRect())
     sx, sy = mv.vb.viewPixelSize()
     H, W = mv.image.image.shape[:2]

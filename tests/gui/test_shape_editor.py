@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from fourtle import Triangle, preset
-from fourtle.core.shape_space import log_apex
+from fourtle.core.shape_space import log_apex, log_apex_points
 from fourtle.gui.document import Document
-from fourtle.gui.views.shape_editor import ShapeEditor, clamp_to_region, region_curves
+from fourtle.gui.views.shape_editor import (TICK_GAP_PX, ShapeEditor, clamp_to_region, log_ticks, region_curves,
+                                            tick_text)
 
 L = QtCore.Qt.MouseButton.LeftButton
 NO = QtCore.Qt.KeyboardModifier.NoModifier
@@ -171,3 +173,101 @@ def test_region_in_editor_coordinates():
     # clamping keeps points in the region
     x, v = clamp_to_region(0.7, 0.0)
     assert x == 0.5 and v == pytest.approx(math.log10(math.sqrt(0.75)))
+
+
+# ------------------------------------------------------------------ default view, ticks, drags
+def plot_rgb(ed):
+    img = ed.plot.grab().toImage().convertToFormat(QtGui.QImage.Format.Format_RGB32)
+    b = np.frombuffer(img.constBits(), np.uint8).reshape(img.height(), img.bytesPerLine() // 4, 4)
+    return b[:, : img.width(), 2::-1].astype(int)
+
+
+def unfitted(qtbot, triangle, size=(640, 520)):
+    """An editor as the window makes it: no fit called after it was built."""
+    ed = ShapeEditor(Document(triangle, level=0, throttle_ms=0))
+    qtbot.addWidget(ed)
+    ed.resize(*size)
+    ed.show()
+    qtbot.waitExposed(ed)
+    return ed
+
+
+@pytest.mark.parametrize("name", ["T1", "T2", "needle"])
+def test_the_default_view_shows_the_whole_orbit(qtbot, name):
+    ed = unfitted(qtbot, preset(name))
+    a = ed.doc.analysis
+    pts = log_apex_points(a.orbit)
+    (x0, x1), (y0, y1) = ed.vb.viewRange()
+    inside = (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
+    assert inside.all() and ed.in_view() == a.K
+    if name == "T1":
+        assert a.K == 15
+    assert "classes in view" not in ed.caption.text()
+    # F zooms onto the shape and its next classes; the caption says how many are left out
+    ed.fit()
+    assert ed.in_view() < a.K
+    assert f"{ed.in_view()} of the K = {a.K} classes in view (Shift+F or Orbit: all)" in ed.caption.text()
+    ed.orbit_button.click()
+    assert ed.in_view() == a.K and "classes in view" not in ed.caption.text()
+
+
+def nice(y: float, step: float) -> bool:
+    """``y`` is a whole multiple of ``step``, and ``step`` is 1, 2 or 5 × 10^k."""
+    m = step / 10 ** math.floor(math.log10(step) + 1e-12)
+    return round(m, 9) in (1, 2, 5) and abs(y / step - round(y / step)) < 1e-6
+
+
+@pytest.mark.parametrize("rng", [(-1.504, -1.3865), (-3.0, -0.06), (-10.0, -0.06), (-305.0, 0.4),
+                                 (-1.6, -0.1), (-3.5, -3.2), (-1.49, -1.48), (-250.0, -240.0)])
+def test_log_ticks_are_nice_numbers_apart_with_short_labels(rng):
+    v0, v1 = rng
+    for pixels in (180, 400, 900):
+        ticks = log_ticks(v0, v1, pixels)
+        assert len(ticks) >= 2 or pixels < 200, (rng, pixels, ticks)
+        gaps = np.diff(ticks) / (v1 - v0) * pixels
+        assert (gaps >= TICK_GAP_PX - 1e-6).all(), (rng, pixels)
+        labels = [tick_text(v) for v in ticks]
+        assert all(len(t) <= 7 for t in labels), labels
+        decades = all(abs(v - round(v)) < 1e-9 for v in ticks)
+        if not decades:  # Im z values: 1, 2, 5 × 10^k, or multiples of one such step
+            ys = [10.0 ** v for v in ticks]
+            steps = [10 ** math.floor(math.log10(y) + 1e-12) for y in ys]
+            step = min(np.diff(ys)) if len(ys) > 1 else ys[0]
+            assert all(nice(y, s) for y, s in zip(ys, steps)) or all(nice(y, float(f"{step:.1g}")) for y in ys), labels
+        for t, v in zip(labels, ticks):  # the label is the value
+            assert float(t) == pytest.approx(10.0 ** v, rel=1e-6) if v > -300 else t.endswith(f"e{round(v)}")
+
+
+def test_the_drawn_axis_uses_the_nice_ticks(qtbot):
+    ed = unfitted(qtbot, preset("T1"))
+    ax = ed.plot.getPlotItem().getAxis("left")
+    (_, _), (y0, y1) = ed.vb.viewRange()
+    levels = ax.tickValues(y0, y1, ed.vb.height())
+    ticks = levels[0][1]
+    assert ticks == log_ticks(y0, y1, ed.vb.height()) and len(ticks) >= 3
+    assert ax.tickStrings(ticks, 1, 1) == [tick_text(v) for v in ticks]
+    assert "0.03311" not in ax.tickStrings(ticks, 1, 1)
+
+
+def test_the_editor_draws_the_shape_during_a_vertex_drag(qtbot):
+    ed = unfitted(qtbot, preset("T1"))
+    ed.fit()  # zoomed onto the shape: a vertex drag soon takes it out of this view
+    doc = ed.doc
+    before = plot_rgb(ed)
+    x, y = doc.triangle.vertices[2]
+    doc.begin_drag(2)
+    frames = []
+    for i in range(1, 6):
+        doc.drag_to(2, (x + 0.01 * i, y + 0.01 * i))
+        assert doc.dragging and ed._visible(ed._pts[0]), i  # the ring stays in sight
+        frames.append(plot_rgb(ed))
+    # the picture follows: the frames differ from the start and from each other, and the ring
+    # (dark pixels) is drawn where the shape is
+    assert (np.abs(frames[-1] - before).sum(-1) > 0).mean() > 0.01
+    assert (np.abs(frames[-1] - frames[0]).sum(-1) > 0).mean() > 0.001
+    x_, v_ = ed.handle_pos()
+    hp = ed.plot.mapFromScene(ed.vb.mapViewToScene(QtCore.QPointF(x_, v_)))
+    patch = frames[-1][hp.y() - 12:hp.y() + 13, hp.x() - 12:hp.x() + 13]
+    assert (patch.max(-1) < 60).sum() > 20
+    doc.end_drag()
+    assert ed._visible(ed._pts[0])

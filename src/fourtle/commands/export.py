@@ -59,9 +59,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_select_argument(p)
     shape = p.add_mutually_exclusive_group()
     shape.add_argument("--true-shape", dest="stretch", action="store_false", default=None,
-                       help="mesh: draw the triangle at equal aspect (the default)")
+                       help="mesh: draw the triangle at equal aspect")
     shape.add_argument("--stretch", dest="stretch", action="store_true", default=None,
-                       help="mesh: stretch a very flat triangle across its longest side (labelled on the picture)")
+                       help="mesh: stretch a flat triangle across its longest side to fill the view, labelled "
+                            "on the picture (the default)")
     p.add_argument("--zoom", nargs=4, type=number, metavar=("X0", "Y0", "X1", "Y1"),
                    help="the data rectangle of the view to picture (mesh, editor, evolution, …); "
                         "the mesh is re-rendered at full resolution inside it")

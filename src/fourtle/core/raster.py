@@ -12,6 +12,7 @@ level, and costs one vectorized pass per level over the points, whatever the lev
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -134,3 +135,31 @@ def outline_level(level: int, face_pixels: float, min_pixels: float = 6.0) -> in
     while m < level and face_pixels / 2 ** (m + 1) >= min_pixels:
         m += 1
     return min(m, MAX_ID_LEVEL)
+
+
+def outline_ink(points: np.ndarray, faces: np.ndarray) -> float:
+    """How much of a picture one-pixel outlines of a mesh cover: the length of its edges over its
+    area, with ``points`` in pixels (each inner edge counted once, as the two faces share it).
+
+    A flat mesh stretched to fill its view has faces far thinner than ``t₀`` on screen: its
+    outlines are judged by the ink they put down, not by the size of ``t₀``.
+    """
+    p = np.asarray(points, np.float64)[np.asarray(faces)]
+    e = np.roll(p, -1, axis=1) - p
+    with np.errstate(all="ignore"):
+        length = np.hypot(e[..., 0], e[..., 1]).sum() / 2
+        area = np.abs(e[:, 0, 0] * e[:, 1, 1] - e[:, 0, 1] * e[:, 1, 0]).sum() / 2
+        ink = length / area
+    return float(ink) if np.isfinite(ink) else math.inf
+
+
+def outline_level_by_ink(level: int, ink: float, at_level: int, max_ink: float) -> int | None:
+    """The finest level ``≤ level`` whose outlines cover at most ``max_ink`` of the picture, given
+    the ink of level ``at_level``'s (:func:`outline_ink`): each level halves the faces' sizes and
+    doubles the ink.  None when not even level 1's outlines fit (level 0's are the triangle's)."""
+    if not (ink > 0 and math.isfinite(ink)):
+        return None
+    m = 0
+    while m < min(level, MAX_ID_LEVEL) and ink * 2.0 ** (m + 1 - at_level) <= max_ink:
+        m += 1
+    return m or None

@@ -1,7 +1,9 @@
 """The uniformly refined mesh at the current level, drawn truthfully.
 
-* True shape by default: a flat triangle is drawn flat.  Stretching it across its longest side
-  is an opt-in (uncheck "true shape"), and a stretched picture says so on the picture itself.
+* A flat triangle fills its view: by default it is drawn in an affine view, stretched across
+  its longest side until its bounding box fills the plot, and the picture says so (the factor,
+  and an inset with the true shape).  "true shape" (one click) draws it at equal aspect; fat
+  triangles are always drawn at equal aspect.
 * The chosen level is the level drawn, during a drag too.  Up to :data:`VECTOR_LEVEL` the faces
   are polygons (one path per class); finer, every pixel is coloured by the class of the face that
   holds it (:func:`fourtle.core.raster.locate`, exact at any level).  During a drag the image may
@@ -25,7 +27,8 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from ...core.errors import FourtleError
 from ...core.mesh import Mesh, grid_coordinates, refine, topology_key
-from ...core.raster import MAX_ID_LEVEL, locate, outline_level
+from ...core.raster import MAX_ID_LEVEL, locate, outline_ink, outline_level, outline_level_by_ink
+from ...core.sequence import angle_decimals
 from .. import style
 from ..document import MAX_LEVEL, Document
 from ..items import Caption, Curve, DragDeferral, StaleBadge, equal_aspect_plot, frame, safe_range, set_text
@@ -34,6 +37,8 @@ from ..items import Caption, Curve, DragDeferral, StaleBadge, equal_aspect_plot,
 MAX_DRAWN_LEVEL = 9
 #: Up to this level faces are vector polygons (4^6 = 4,096 faces paint in a few ms); finer, an image.
 VECTOR_LEVEL = 6
+#: ... and only while their faces are at least this many pixels across on screen
+MIN_VECTOR_FACE_PX = 1.5
 #: During a drag an image frame should cost at most this long; its resolution is lowered to fit.
 DRAG_BUDGET_S = 0.018
 #: ... but never below this fraction of the screen resolution (per side).
@@ -41,17 +46,36 @@ MIN_DRAG_SCALE = 0.25
 #: During a drag the vertical stretch of a flat triangle is kept while the exact one stays
 #: within this fraction of it.
 RATIO_SLACK = 0.25
-#: Triangles flatter than this (height / width) are stretched when stretching is asked for ...
-FLAT = 1 / 8
-#: ... to this height / width.
+#: Triangles flatter than this (height / width of the bounding box) are stretched unless
+#: "true shape" is ticked ...
+FLAT = 1 / 4
+#: ... when that makes them at least this much taller on screen ...
+MIN_STRETCH = 1.5
+#: ... to fill the view (before the view is laid out: to this height / width)
 STRETCHED = 1 / 4
-#: Faces at least this many pixels across get outlines.
+#: Room around a stretched triangle, in pixels (it fills the rest of the view)
+STRETCH_MARGIN_PX = 3.0
+#: Faces at least this many pixels across get outlines (vector faces) ...
 OUTLINE_PIXELS = 6.0
+#: ... and in a pixel picture, where an outline is one whole pixel of its own colour
+IMAGE_OUTLINE_PIXELS = 10.0
+#: ... and only while the outlines (1 px pens) cover at most this share of the picture (vector
+#: faces: a half-transparent pen; pixels: an opaque grey) ...
+MAX_INK = 0.2
+IMAGE_MAX_INK = 0.2
+#: ... measured on this level's faces (finer levels double it)
+INK_LEVEL = 5
 #: Colour modes
 COLOUR_BY = ("class", "smallest-angle")
 #: Classes listed in the key drawn on the picture
 KEY_ROWS = 12
 _OUTLINE_RGBA = (25, 25, 25, 200)
+#: the one colour of outline pixels in a pixel picture: a grey, so that no pixel shows a colour
+#: that is neither a class nor an outline (a blend of blue and yellow reads as a class of olive)
+IMAGE_OUTLINE_RGB = (70, 70, 70)
+#: the triangle's own outline: black, or a thin grey where the triangle is a few pixels tall
+#: (a 2 px black pen over a sliver paints the whole mesh black)
+THIN_OUTLINE_PX = 6.0
 _FADED_ALPHA = 55
 
 
@@ -198,8 +222,9 @@ def _faces_path(points: np.ndarray, faces: np.ndarray) -> QtGui.QPainterPath:
 
 
 class PictureNotes(pg.GraphicsObject):
-    """What the picture itself must say, drawn in the view box's pixels: a note at the top left
-    (the stretch) and a key at the top right (the classes, or a colour bar in degrees)."""
+    """What the picture itself must say, drawn in the view box's pixels: a note on a stretched
+    picture (its factor, and an inset with the true shape) in a corner the triangle leaves free,
+    and a key at the top right (the classes, or a colour bar in degrees)."""
 
     PAD = 6
 
@@ -214,6 +239,9 @@ class PictureNotes(pg.GraphicsObject):
         self.show_key = False
         self.below = False
         self.anchor: tuple[float, float] | None = None
+        #: the triangle's vertices (view coordinates): drawn in true shape in the note's inset,
+        #: and the note is placed where it covers none of it
+        self.vertices: np.ndarray | None = None
         self._font = QtGui.QFont()
         self._font.setPointSizeF(9)
         vb.sigResized.connect(self._resized)
@@ -222,10 +250,62 @@ class PictureNotes(pg.GraphicsObject):
         self.prepareGeometryChange()
         self.update()
 
-    def set_content(self, note: str, rows, bar, show_key: bool) -> None:
-        if (note, rows, bar, show_key) != (self.note, self.rows, self.bar, self.show_key):
-            self.note, self.rows, self.bar, self.show_key = note, rows, bar, show_key
+    def set_content(self, note: str, rows, bar, show_key: bool, vertices=None) -> None:
+        v = None if vertices is None else np.asarray(vertices, np.float64)
+        same_v = (v is None) == (self.vertices is None) and (v is None or np.array_equal(v, self.vertices))
+        if (note, rows, bar, show_key) != (self.note, self.rows, self.bar, self.show_key) or not same_v:
+            self.note, self.rows, self.bar, self.show_key, self.vertices = note, rows, bar, show_key, v
             self.update()
+
+    #: the inset's width as shares of the view's, tried in turn until the note fits a free corner
+    INSET_SHARES = (0.3, 0.22, 0.15)
+    INSET_LABEL = "true shape:"
+
+    def note_size(self, share: float | None = None) -> tuple[float, float, float, float]:
+        """Width and height of the note's box and the width and height of its inset (pixels)."""
+        fm = QtGui.QFontMetricsF(self._font)
+        lh = fm.lineSpacing()
+        W, H = self._vb.width(), self._vb.height()
+        w = fm.horizontalAdvance(self.note) + 2 * self.PAD
+        if self.vertices is None:
+            return w, lh + self.PAD, 0.0, 0.0
+        iw = min(max((self.INSET_SHARES[0] if share is None else share) * W, 60.0), 260.0)
+        ext = np.ptp(self.vertices, axis=0)
+        ih = 0.0
+        if ext[0] > 0 and ext[1] > 0:
+            ih = iw * ext[1] / ext[0]
+            if ih > 0.3 * H:  # a tall triangle: its inset is fitted by height
+                iw, ih = 0.3 * H * ext[0] / ext[1], 0.3 * H
+        w = max(w, iw + 2 * self.PAD, fm.horizontalAdvance(self.INSET_LABEL) + 2 * self.PAD)
+        return w, 2 * lh + max(ih, 1.0) + self.PAD + 4, iw, ih
+
+    def _note_place(self) -> tuple[QtCore.QRectF, float]:
+        """The note's box (view box pixels) and its inset's share: the first corner (top right,
+        top left, bottom right, bottom left) where it covers neither the triangle nor the key,
+        with the widest inset that fits there."""
+        tri = QtGui.QPainterPath()
+        if self.vertices is not None:
+            tri.addPolygon(QtGui.QPolygonF([self._vb.mapFromView(QtCore.QPointF(*map(float, p)))
+                                            for p in self.vertices]))
+            tri.closeSubpath()
+        key = self.key_rect()
+        r = self._vb.boundingRect()
+        first = None
+        for share in self.INSET_SHARES:
+            w, h, _, _ = self.note_size(share)
+            corners = [QtCore.QRectF(r.right() - w - 2, r.top() + 2, w, h),
+                       QtCore.QRectF(r.left() + 2, r.top() + 2, w, h),
+                       QtCore.QRectF(r.right() - w - 2, r.bottom() - h - 2, w, h),
+                       QtCore.QRectF(r.left() + 2, r.bottom() - h - 2, w, h)]
+            first = first or (corners[1], share)
+            for c in corners:
+                if not tri.intersects(c) and not c.intersects(key):
+                    return c, share
+        return first
+
+    def note_rect(self) -> QtCore.QRectF:
+        """Where the note is drawn (view box pixels); empty when there is none."""
+        return self._note_place()[0] if self.note else QtCore.QRectF()
 
     def key_width(self) -> float:
         fm = QtGui.QFontMetricsF(self._font)
@@ -266,12 +346,7 @@ class PictureNotes(pg.GraphicsObject):
         lh = fm.lineSpacing()
         box = QtGui.QColor(255, 255, 255, 225)
         if self.note:
-            w = fm.horizontalAdvance(self.note) + 2 * self.PAD
-            p.setPen(QtCore.Qt.PenStyle.NoPen)
-            p.setBrush(box)
-            p.drawRect(QtCore.QRectF(2, 2, w, lh + self.PAD))
-            p.setPen(QtGui.QColor(150, 0, 0))
-            p.drawText(QtCore.QPointF(2 + self.PAD, 2 + self.PAD / 2 + fm.ascent()), self.note)
+            self._paint_note(p, fm, box)
         r = self.key_rect()
         if r.isEmpty():
             return
@@ -302,6 +377,32 @@ class PictureNotes(pg.GraphicsObject):
                 p.fillRect(QtCore.QRectF(x, y + (lh - 10) / 2, 10, 10), c)
             p.drawText(QtCore.QPointF(x + 16, y + fm.ascent()), text)
             y += lh
+
+    def _paint_note(self, p: QtGui.QPainter, fm: QtGui.QFontMetricsF, box: QtGui.QColor) -> None:
+        r, share = self._note_place()
+        _, _, iw, ih = self.note_size(share)
+        lh = fm.lineSpacing()
+        p.setPen(pg.mkPen(120, 120, 120) if self.vertices is not None else QtCore.Qt.PenStyle.NoPen)
+        p.setBrush(box)
+        p.drawRect(r)
+        x, y = r.left() + self.PAD, r.top() + self.PAD / 2
+        p.setPen(QtGui.QColor(150, 0, 0))
+        p.drawText(QtCore.QPointF(x, y + fm.ascent()), self.note)
+        if self.vertices is None:
+            return
+        p.setPen(QtGui.QColor(0, 0, 0))
+        p.drawText(QtCore.QPointF(x, y + lh + fm.ascent()), self.INSET_LABEL)
+        v = self.vertices
+        lo, ext = v.min(0), np.ptp(v, axis=0)
+        s_ = min(iw / ext[0] if ext[0] > 0 else math.inf, ih / ext[1] if ext[1] > 0 else math.inf)
+        if not math.isfinite(s_):
+            return
+        top = y + 2 * lh + 2
+        # y up, as in the view; one scale for both directions, whatever the triangle's size
+        pts = [QtCore.QPointF(x + (a - lo[0]) * s_, top + max(ih, 1.0) - (b - lo[1]) * s_) for a, b in v]
+        p.setPen(pg.mkPen(60, 60, 60, width=1, cosmetic=True))
+        p.setBrush(style.class_color(0))
+        p.drawPolygon(QtGui.QPolygonF(pts))
 
 
 class MeshView(QtWidgets.QWidget):
@@ -352,6 +453,7 @@ class MeshView(QtWidgets.QWidget):
         self.vb.sigRangeChangedManually.connect(self._zoomed_by_user)
         self.vb.sigRangeChanged.connect(self._range_changed)
         self.vb.sigResized.connect(self._range_changed)
+        self.vb.sigResized.connect(self._resized)
         self._rerender = QtCore.QTimer(self)
         self._rerender.setSingleShot(True)
         self._rerender.setInterval(15)
@@ -394,10 +496,11 @@ class MeshView(QtWidgets.QWidget):
         self.hover_label.setObjectName("meshHover")
         self.true_shape = QtWidgets.QCheckBox("true shape")
         self.true_shape.setObjectName("meshTrueShape")
-        self.true_shape.setChecked(True)
-        self.true_shape.setToolTip("Checked (the default): equal aspect, the triangle as it is. Unchecked, "
-                                   "very flat triangles are stretched across their longest side so their "
-                                   "faces can be seen, and the picture says so")
+        self.true_shape.setChecked(False)
+        self.true_shape.setToolTip("Checked: equal aspect, the triangle as it is (a flat one is a sliver). "
+                                   "Unchecked (the default): a flat triangle is stretched across its longest "
+                                   "side to fill the view, and the picture says by how much and shows the "
+                                   "true shape in an inset; fat triangles are drawn at equal aspect")
         self.true_shape.toggled.connect(self._true_shape_toggled)
         self.colour_box = QtWidgets.QComboBox()
         self.colour_box.setObjectName("meshColourBy")
@@ -531,6 +634,11 @@ class MeshView(QtWidgets.QWidget):
     def _true_shape_toggled(self, _on: bool) -> None:
         self._frame(self.doc.analysis)
 
+    def _resized(self, *_):
+        # the stretch that fills the view depends on the view's shape
+        if not self.true_shape.isChecked() and not self._user_zoom and not self._framing:
+            self._frame(self.doc.analysis, draw=self._picture)  # a picture is drawn now, the view soon
+
     def _zoomed_by_user(self, *_):
         self._user_zoom = True
 
@@ -553,9 +661,7 @@ class MeshView(QtWidgets.QWidget):
                 self.stretch = 1.0
                 frame(self.vb, x0, x1, y0, y1, self.doc.dragging)
                 return
-            stretch = 1.0
-            if not self.true_shape.isChecked() and min(w, h) < FLAT * max(w, h):
-                stretch = STRETCHED * max(w, h) / min(w, h)
+            stretch = self._fill_stretch(w, h)
             # pyqtgraph's ratio is the view's y-pixels per x-pixel of one data unit
             ratio = 1.0 / stretch if h < w else stretch
             live = self.doc.dragging
@@ -573,6 +679,10 @@ class MeshView(QtWidgets.QWidget):
             if self._user_zoom and not self._picture:
                 return
             pw, ph = 0.04 * (w or 1), 0.04 * (h or 1)
+            W, H = self.vb.width(), self.vb.height()
+            if stretch > 1.0 and W > 20 and H > 20:  # the triangle fills the view but for a few pixels
+                pw, ph = (STRETCH_MARGIN_PX / (W - 2 * STRETCH_MARGIN_PX) * (w or 1),
+                          STRETCH_MARGIN_PX / (H - 2 * STRETCH_MARGIN_PX) * (h or 1))
             x0, x1 = v[:, 0].min() - pw, v[:, 0].max() + pw
             y0, y1 = v[:, 1].min() - ph, v[:, 1].max() + ph
             x0, x1, y0, y1, moved = self._room_for_key(x0, x1, y0, y1)
@@ -581,6 +691,17 @@ class MeshView(QtWidgets.QWidget):
             self._framing = False
             if draw:
                 self._draw(a)
+
+    def _fill_stretch(self, w: float, h: float) -> float:
+        """The factor across the longest side that makes a flat triangle's bounding box fill the
+        view (1 in true shape, for fat triangles, and where it would not gain much)."""
+        if self.true_shape.isChecked() or not min(w, h) < FLAT * max(w, h) or min(w, h) <= 0:
+            return 1.0
+        W, H = self.vb.width(), self.vb.height()
+        if not (W > 20 and H > 20):  # not laid out yet
+            return STRETCHED * max(w, h) / min(w, h)
+        k = (H * w) / (W * h) if h < w else (W * h) / (H * w)
+        return k if k >= MIN_STRETCH else 1.0
 
     def _room_for_key(self, x0, x1, y0, y1):
         """Widen the framed rectangle so the key drawn on the picture leaves the triangle free:
@@ -651,10 +772,12 @@ class MeshView(QtWidgets.QWidget):
         self.drawn_level = level
         n = self._present(a)
         face_px = self._face_pixels(a)
-        ol = outline_level(level, face_px, OUTLINE_PIXELS)
-        self.outline_level = ol if ol else None  # level 0's outline is the triangle's own
+        self.outline_level = self._choose_outline_level(a, level, face_px)
+        self._outline_pen(face_px)
         rgba = self._class_colours(a, n)
-        if level <= VECTOR_LEVEL:
+        # faces thinner than a pixel are drawn pixel by pixel too: antialiased polygons blend the
+        # classes that share a pixel into colours of no class
+        if level <= VECTOR_LEVEL and face_px / 2**level >= MIN_VECTOR_FACE_PX:
             self.mode = "vector"
             self.render_scale = 1.0
             self.image.setVisible(False)
@@ -692,6 +815,33 @@ class MeshView(QtWidgets.QWidget):
             self._draw_image(a, level, rgba)
         self._update_notes(a, n)
         self._update_status(a)
+
+    def _choose_outline_level(self, a, level: int, face_px: float) -> int | None:
+        """The finest level whose outlines are big enough on screen (by ``t₀``'s size) and cover
+        little of the picture (by the ink of the actual faces: a stretched flat mesh has faces
+        much thinner than ``t₀``).  None: the triangle's own outline only."""
+        vector = level <= VECTOR_LEVEL and face_px / 2**level >= MIN_VECTOR_FACE_PX
+        ol = outline_level(level, face_px, OUTLINE_PIXELS if vector else IMAGE_OUTLINE_PIXELS)
+        if not ol:
+            return None
+        at = min(ol, INK_LEVEL)
+        key = topology_key(a.triangle, a.orbit, at)
+        if getattr(self, "_ink_cache", (None,))[0] != key:
+            self._ink_cache = (key, grid_coordinates(at), refine(a.triangle, at, orbit=a.orbit).faces)
+        _, unit, faces = self._ink_cache
+        sx, sy = self.vb.viewPixelSize()
+        v = np.asarray(a.triangle.vertices, np.float64)
+        with np.errstate(all="ignore"):
+            pts = v[0] + unit[:, :1] * (v[1] - v[0]) + unit[:, 1:] * (v[2] - v[0])
+            pts = pts / np.array([sx, sy])
+        ink = outline_ink(pts, faces)
+        return outline_level_by_ink(ol, ink, at, MAX_INK if vector else IMAGE_MAX_INK)
+
+    def _outline_pen(self, face_px: float) -> None:
+        thin = face_px < THIN_OUTLINE_PX
+        if getattr(self, "_thin_outline", None) != thin:
+            self._thin_outline = thin
+            self.outline.setPen(pg.mkPen(110, 110, 110, width=1) if thin else pg.mkPen("k", width=2))
 
     def _draw_image(self, a, level: int, rgba: np.ndarray) -> None:
         v = np.asarray(a.triangle.vertices, np.float64)
@@ -735,10 +885,9 @@ class MeshView(QtWidgets.QWidget):
             edge = np.zeros((H, W), bool)
             edge[:, :-1] |= (ids[:, :-1] != ids[:, 1:]) & inside[:, :-1] & inside[:, 1:]
             edge[:-1, :] |= (ids[:-1, :] != ids[1:, :]) & inside[:-1, :] & inside[1:, :]
-            # darkened, not painted over: where faces are ~6 px the outlines are a third of the
-            # pixels, and the classes must still read through them
-            dark = np.array(_OUTLINE_RGBA[:3], np.float32)
-            img[edge, :3] = (0.45 * img[edge, :3] + 0.55 * dark).astype(np.uint8)
+            # one grey, not the class darkened: a darkened yellow beside a darkened blue is a colour
+            # of no class; the outlines are a few pixels in ten (faces ≥ IMAGE_OUTLINE_PIXELS)
+            img[edge, :3] = IMAGE_OUTLINE_RGB
             img[edge, 3] = 255
         self.outline_mask = edge if ol else None
         self.image.setImage(img, autoLevels=False, levels=(0, 255))
@@ -749,36 +898,61 @@ class MeshView(QtWidgets.QWidget):
         self.last_render_s = dt
         self._cost_per_px[level] = dt / (W * H)
 
+    def _stretch_words(self) -> str:
+        v = np.asarray(self.doc.analysis.triangle.vertices, np.float64)
+        w, h = np.ptp(v[:, 0]), np.ptp(v[:, 1])
+        k = f"{self.stretch:,.0f}" if self.stretch >= 100 else f"{self.stretch:.3g}"
+        return f"{'vertical' if h < w else 'horizontal'} ×{k}"
+
     def _update_notes(self, a, n: int) -> None:
-        note = ""
+        note, vertices = "", None
         if self.stretch > 1.0:
-            note = f"stretched ×{self.stretch:.3g} across its longest side (not true shape)"
+            note = self._stretch_words()
+            vertices = a.triangle.vertices
         bar = self._angle_range(a, n) if self.colour_by == "smallest-angle" else None
         rows = []
         if bar is None and self._picture:
             shown = min(n, KEY_ROWS)
+            d = self._decimals(a, shown)
             rows = [(style.class_color(j), f"{style.class_name(j)}  "
-                     f"{' '.join(f'{x:.1f}°' for x in a.classes[j].angles_deg)}") for j in range(shown)]
+                     f"{' '.join(f'{x:.{d}f}°' for x in a.classes[j].angles_deg)}") for j in range(shown)]
             if n > shown:
                 rows.append((None, f"… {n - shown} more classes"))
-        self.notes.set_content(note, rows, bar, self._picture)
+        self.notes.set_content(note, rows, bar, self._picture, vertices)
+
+    def _decimals(self, a, n: int) -> int:
+        """Decimals for the angles of classes ``0 … n-1``: enough that distinct classes never
+        print alike (:func:`.sequence.angle_decimals`, from one) and that the smallest angle
+        shows a digit that is not 0 (0.04°, never 0.0°)."""
+        key = (a.triangle, n)
+        if getattr(self, "_decimals_cache", (None,))[0] != key:
+            classes = [a.classes[j] for j in range(n)]
+            d = angle_decimals(classes, minimum=1, maximum=12)
+            smallest = min((x for c in classes for x in c.angles_deg if x > 0), default=1.0)
+            d = max(d, min(12, -math.floor(math.log10(smallest)))) if smallest < 1 else d
+            self._decimals_cache = (key, d)
+        return self._decimals_cache[1]
 
     def _update_status(self, a) -> None:
         m = a.level
         n = 4**m
-        how = "" if m <= VECTOR_LEVEL else " (drawn pixel by pixel)"
+        how = "" if self.mode == "vector" else " (drawn pixel by pixel)"
         txt = f"Level {m}: {n:,} triangles{how}, {min(m + 1, a.K)} of the K = {a.K} classes present."
         if self.mode == "image" and self.render_scale < 1.0:
             txt += f" Drawn at {self.render_scale:.0%} resolution while dragging."
         tall = self._face_pixels(a)
+        if self.stretch > 1.0:
+            txt += f" Affine view: {self._stretch_words()}, to fill the view (“true shape”: equal aspect)."
         if tall < 12 and self.stretch == 1.0 and not self._user_zoom:
-            txt += f" Flat: {tall:.0f} px tall in true shape; wheel to zoom in, or uncheck “true shape”."
+            hint = "uncheck “true shape”" if self.true_shape.isChecked() else "zoom in"
+            txt += f" Flat: {tall:.0f} px tall in true shape; wheel to zoom in, or {hint}."
         elif self.outline_level:
             txt += f" Outlines: level-{self.outline_level} faces."
         else:
-            txt += " No outlines: faces under 6 px (zoom in)."
-        if self.stretch > 1.0:
-            txt += f" Stretched ×{self.stretch:.3g} across its longest side (see “true shape”)."
+            px = OUTLINE_PIXELS if m <= VECTOR_LEVEL else IMAGE_OUTLINE_PIXELS
+            txt += f" No outlines: faces under {px:.0f} px (zoom in)."
+        if tall / 2**m < 1 and m > 0:
+            txt += " Faces are smaller than a pixel: each pixel shows the class at its centre."
         set_text(self.status, txt)
 
     def _update_legend(self, a) -> None:
@@ -798,8 +972,8 @@ class MeshView(QtWidgets.QWidget):
             if it.data(QtCore.Qt.ItemDataRole.UserRole) != j:
                 it.setData(QtCore.Qt.ItemDataRole.UserRole, j)
                 it.setIcon(self._icon(j))
-            g, b, al = c.angles_deg
-            set_text(it, f"{style.class_name(j)}  {g:.1f}° {b:.1f}° {al:.1f}°")
+            d = self._decimals(a, shown)
+            set_text(it, f"{style.class_name(j)}  " + " ".join(f"{x:.{d}f}°" for x in c.angles_deg))
             cnt = counts[j] if j < len(counts) else 0
             it.setToolTip(f"{style.class_name(j)}: γ, β, α = {style.angles_text(c.angles_deg)} "
                           f"({'obtuse' if c.obtuse else 'right' if c.right else 'acute'}); "

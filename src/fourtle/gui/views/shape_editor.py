@@ -8,9 +8,11 @@ right-angle circle and the current orbit are drawn in the same coordinates.
 
 Drag the ring (Shift: a precision drag, ×0.1), nudge with the arrow keys (a step is 1% of what is
 visible; Shift: 10%), fit onto the shape with F, a double-click or the Fit button (the whole orbit:
-Shift+F or Orbit); the zoom is the user's until
-they fit again, kept across nudges, undo and level changes (a preset or typed triangle that lands
-outside the view is fitted).
+Shift+F or Orbit, the default view; the caption says how many classes a closer zoom shows); the
+zoom is the user's until they fit again, kept across nudges, undo and level changes (a preset or
+typed triangle that lands outside the view shows its orbit; a vertex drag that takes the shape out
+of sight follows it, with room to move).  The ``Im z`` ticks are nice numbers (1, 2, 5 × 10^k or
+decades), labelled short.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import Caption, ClassBrushes, Curve, DoubleClickFits, FastAxis, Scatter, cached, move_points, plain_plot, restyle_points, set_text
+from ..items import (LIVE_ROOM, Caption, ClassBrushes, Curve, DoubleClickFits, FastAxis, Scatter, cached, move_points,
+                     plain_plot, restyle_points, set_text)
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -59,18 +62,90 @@ def clamp_to_region(x: float, v: float) -> tuple[float, float]:
     return x, min(max(v, LOG_Y_MIN), top)
 
 
+#: tick labels of the Im z axis stay at least this many pixels apart
+TICK_GAP_PX = 28.0
+_STEPS = (1.0, 2.0, 5.0)
+
+
+def _nice_steps(lo: float, hi: float):
+    """1, 2, 5 × 10^k from below ``lo`` up to ``hi``, ascending."""
+    k = math.floor(math.log10(lo))
+    while True:
+        for m in _STEPS:
+            v = m * 10.0**k
+            if v > hi:
+                return
+            if v >= lo / 10:
+                yield v
+        k += 1
+
+
+def log_ticks(v0: float, v1: float, pixels: float) -> list[float]:
+    """Tick positions (``log10 Im z``) between ``v0`` and ``v1`` on an axis ``pixels`` long, at nice
+    values of ``Im z`` no closer than :data:`TICK_GAP_PX`: decades (every 1, 2, 5, 10 … of them)
+    over wide ranges, else 1, 2, 5 × 10^k inside a decade, else multiples of a 1, 2, 5 step."""
+    span = v1 - v0
+    if not (span > 0 and pixels > 0 and math.isfinite(span)):
+        return []
+    per = pixels / span  # pixels per decade
+    if per * math.log10(2) >= TICK_GAP_PX:  # 1, 2, 5 × 10^k: the closest pair (2 → 1) is log10(2) apart
+        out = []
+        for k in range(math.floor(v0) - 1, math.ceil(v1) + 1):
+            for m in _STEPS:
+                v = k + math.log10(m)
+                if v0 <= v <= v1:
+                    out.append(v)
+        if span <= 1.2 and len(out) < 3:  # within about a decade: a linear step of Im z reads better
+            return _linear_ticks(v0, v1, pixels) or out
+        return out
+    if per >= TICK_GAP_PX or span > 1.2:
+        step = next(d for d in _nice_steps(1, 1e300) if d * per >= TICK_GAP_PX)
+        step = max(1.0, step)
+        return [float(k) for k in range(math.ceil(v0 / step) * int(step), math.floor(v1) + 1, int(step))
+                if k % step == 0] if step < 1e15 else []
+    return _linear_ticks(v0, v1, pixels)
+
+
+def _linear_ticks(v0: float, v1: float, pixels: float) -> list[float]:
+    """Multiples of the smallest 1, 2, 5 × 10^k step of ``Im z`` whose ticks stay apart (where
+    they crowd most: at the top of a log axis)."""
+    if v1 > 300 or v0 < -300:
+        return []
+    y0, y1 = 10.0**v0, 10.0**v1
+    per = pixels / (v1 - v0)
+    for step in _nice_steps((y1 - y0) / 50, y1 - y0):
+        if y1 - step <= 0 or math.log10(y1 / (y1 - step)) * per >= TICK_GAP_PX:
+            k0, k1 = math.ceil(y0 / step - 1e-9), math.floor(y1 / step + 1e-9)
+            return [math.log10(k * step) for k in range(max(k0, 1), k1 + 1)]
+    return []
+
+
+def tick_text(v: float) -> str:
+    """``Im z = 10**v`` as a short label: ``0.01``, ``0.035``, ``2e-7``, ``1e-250``."""
+    e = math.floor(v + 1e-9)
+    m = round(10.0 ** (v - e), 6)
+    if m >= 10:
+        m, e = m / 10, e + 1
+    digits = f"{m:.6g}"
+    if -4 <= e <= 0:
+        return f"{m * 10.0**e:.{max(0, -e + len(digits.replace('.', '')) - 1)}f}".rstrip("0").rstrip(".") or "0"
+    if 0 < e <= 3:
+        return f"{m * 10.0**e:g}"
+    return f"{digits}e{e}"
+
+
 class LogAxis(FastAxis):
-    """An axis over ``log10 Im z`` that prints ``Im z`` itself."""
+    """An axis over ``log10 Im z`` that prints ``Im z`` itself, at nice values of ``Im z``."""
+
+    def tickValues(self, minVal, maxVal, size):  # noqa: N802 - pyqtgraph's name
+        lo, hi = sorted((minVal, maxVal))
+        ticks = log_ticks(lo, hi, size)
+        if not ticks:
+            return super().tickValues(minVal, maxVal, size)
+        return [(1.0, ticks)]
 
     def tickStrings(self, values, scale, spacing):  # noqa: N802 - pyqtgraph's name
-        out = []
-        for v in values:
-            y = 10.0 ** v if v > -320 else 0.0
-            if spacing >= 1 and abs(v - round(v)) < 1e-9:
-                out.append(f"1e{int(round(v))}" if round(v) not in (0, -1) else f"{y:g}")
-            else:
-                out.append(f"{y:.4g}")
-        return out
+        return [tick_text(v) for v in values]
 
 
 class ShapeViewBox(DoubleClickFits, pg.ViewBox):
@@ -172,8 +247,13 @@ class ShapeEditor(QtWidgets.QWidget):
         document.selectionChanged.connect(lambda _j: self._draw_selection())
         document.dragStateChanged.connect(self._drag_state)
         document.previewChanged.connect(self._on_preview)
+        self.vb.sigRangeChanged.connect(self._range_changed)
         self._on_changed(document.analysis)
-        self.fit()
+        self.fit_orbit()
+
+    def _range_changed(self, *_):
+        if not self.doc.dragging:  # how many classes are in view
+            self._caption(self.doc.analysis, self._degraded)
 
     def _drag_state(self, dragging: bool) -> None:
         if dragging:
@@ -185,7 +265,7 @@ class ShapeEditor(QtWidgets.QWidget):
         if self._degraded:  # a sample was drawn: the whole orbit now (and a fit if it is out of sight)
             self._on_changed(self.doc.analysis)
         elif not self._visible(self._pts[0]):  # a vertex drag took the shape out of sight
-            self.fit()
+            self.fit_orbit()
 
     # ------------------------------------------------------------------ coordinates
     def handle_pos(self) -> tuple[float, float]:
@@ -233,8 +313,10 @@ class ShapeEditor(QtWidgets.QWidget):
         self.handle.setData([pts[0, 0]], [pts[0, 1]])
         self._draw_selection()
         self._caption(a, live)
-        if not self._own_change and not self.doc.dragging and not self._visible(pts[0]):
-            self.fit()
+        if not self._own_change and not self._visible(pts[0]):
+            # a preset, a typed triangle or a vertex drag took the shape out of sight: the orbit
+            # (during a drag with room to move, so the view does not re-zoom on every frame)
+            self._frame(pts, live=self.doc.dragging)
 
     def _caption(self, a, live: bool = False) -> None:
         x, v = self.handle_pos()
@@ -242,7 +324,17 @@ class ShapeEditor(QtWidgets.QWidget):
         text = f"<b>z</b> = {x:.6g} + i·{_sci(v)}<br>γ, β, α = {g:.4g}°, {b:.4g}°, {al:.4g}° · K = {a.K}"
         if live:
             text += f"<br><b>While dragging: {len(self._idx)} of {a.K} points drawn</b>"
+        else:
+            seen = self.in_view()
+            if seen < a.K:
+                text += f"<br>{seen} of the K = {a.K} classes in view (Shift+F or Orbit: all)"
         set_text(self.caption, text)
+
+    def in_view(self) -> int:
+        """How many of the drawn orbit's points lie in the view."""
+        (x0, x1), (y0, y1) = self.vb.viewRange()
+        p = self._pts
+        return int(((p[:, 0] >= x0) & (p[:, 0] <= x1) & (p[:, 1] >= y0) & (p[:, 1] <= y1)).sum())
 
     def _on_preview(self, preview) -> None:
         """A drag to where no triangle can be analysed (degenerate, or too many classes): say
@@ -275,12 +367,14 @@ class ShapeEditor(QtWidgets.QWidget):
         """Zoom to the whole orbit."""
         self._frame(self._pts)
 
-    def _frame(self, pts) -> None:
+    def _frame(self, pts, live: bool = False) -> None:
         x0, x1 = float(pts[:, 0].min()), float(pts[:, 0].max())
         y0, y1 = float(pts[:, 1].min()), float(pts[:, 1].max())
         # at least a little room around a single point, scaled to where it is
         wx = max(x1 - x0, 0.02 * max(abs(x0), 1e-300), 1e-300)
         wy = max(y1 - y0, 0.05)
+        if live:
+            wx, wy = wx * LIVE_ROOM, wy * LIVE_ROOM
         self.vb.setRange(xRange=(max(x0 - 0.15 * wx, -0.05), min(x1 + 0.15 * wx, 0.55)),
                          yRange=(y0 - 0.15 * wy, min(y1 + 0.15 * wy, LOG_Y_MAX + 0.5)), padding=0)
 
