@@ -39,8 +39,8 @@ def test_view_exports_are_cropped_to_their_content(window, tmp_path, name):
     m = ex.CROP_MARGIN + 1
     assert x0 <= m and y0 <= m and x1 >= w - 1 - m and y1 >= h - 1 - m, ((x0, y0, x1, y1), (w, h))
     assert f"{w}x{h} pixels" in done
-    if name == "mesh":  # it used to be ~90% white: the picture is now mostly the drawing
-        assert (np.any(px[..., :3] < 250, axis=2) & (px[..., 3] > 0)).mean() > 0.4
+    if name == "mesh":  # it used to be ~90% white: now the drawing fills its view
+        assert (np.any(px[..., :3] < 250, axis=2) & (px[..., 3] > 0)).mean() > 0.3
 
 
 def test_mesh_export_carries_its_key_and_no_selection_fade(window, tmp_path):

@@ -51,8 +51,10 @@ RATIO_SLACK = 0.25
 FLAT = 1 / 4
 #: ... when that makes them at least this much taller on screen ...
 MIN_STRETCH = 1.5
-#: ... to fill the view (before the view is laid out: to this height / width)
+#: ... to fill the view (before the view is laid out: to this height / width), but not past this
+#: height / width (a narrow view)
 STRETCHED = 1 / 4
+MAX_STRETCHED = 2.0
 #: Room around a stretched triangle, in pixels (it fills the rest of the view)
 STRETCH_MARGIN_PX = 3.0
 #: Faces at least this many pixels across get outlines (vector faces) ...
@@ -701,6 +703,8 @@ class MeshView(QtWidgets.QWidget):
         if not (W > 20 and H > 20):  # not laid out yet
             return STRETCHED * max(w, h) / min(w, h)
         k = (H * w) / (W * h) if h < w else (W * h) / (H * w)
+        # a flat triangle drawn much taller than it is long reads as another shape
+        k = min(k, MAX_STRETCHED * max(w, h) / min(w, h))
         return k if k >= MIN_STRETCH else 1.0
 
     def _room_for_key(self, x0, x1, y0, y1):
