@@ -137,12 +137,16 @@ def test_fourtle_figures_writes_the_named_files(tmp_path):
 
 
 @pytest.mark.parametrize("args,msg", [(["-o", "/proc/nope/x"], "Could not"), (["--format", "gif", "-o", "x"], "invalid choice"),
-                                      (["--scale", "100", "-o", "x"], "--scale")])
+                                      (["--scale", "100", "-o", "x"], "--scale"),
+                                      # the set replaces its folder: never the one the user stands in
+                                      (["-o", "."], "current folder"), (["-o", ""], "needs a folder"),
+                                      (["-o", ".."], "current folder")])
 def test_fourtle_figures_refuses_in_one_line(tmp_path, args, msg):
     r = subprocess.run([sys.executable, "-m", "fourtle", "figures", "--preset", "T1", *args],
                        capture_output=True, text=True, timeout=60, cwd=tmp_path,
                        env={**os.environ, "QT_QPA_PLATFORM": "offscreen"})
     assert r.returncode == 2 and msg in r.stderr and r.stderr.count("\n") == 1
+    assert os.listdir(tmp_path) == []
 
 
 # ------------------------------------------------------------------ Fig. 5: the runs

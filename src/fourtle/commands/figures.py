@@ -63,16 +63,20 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check_folder(out: str) -> None:
-    if os.path.exists(out) and not os.path.isdir(out):
+    if not out.strip():
+        raise InvalidInputError("-o needs a folder name.")
+    # every check on the path the set will replace, as _write_set resolves it
+    target = os.path.abspath(out)
+    if os.path.exists(target) and not os.path.isdir(target):
         raise InvalidInputError(f"-o {out!r} is a file; give a folder.")
-    if not os.path.isdir(out):
-        return
     here = os.path.realpath(os.getcwd())
-    target = os.path.realpath(out)
-    if here == target or here.startswith(target.rstrip(os.sep) + os.sep):
+    real = os.path.realpath(target)
+    if here == real or here.startswith(real.rstrip(os.sep) + os.sep) or os.path.dirname(real) == real:
         raise InvalidInputError(f"-o {out!r} is the current folder or holds it; give a folder of its own.")
+    if not os.path.isdir(target):
+        return
     try:
-        foreign = sorted(n for n in os.listdir(out) if not _SET_NAME.match(n) and not _temp_file(n))
+        foreign = sorted(n for n in os.listdir(target) if not _SET_NAME.match(n) and not _temp_file(n))
     except OSError as e:
         raise InvalidInputError(f"Could not read the folder {out!r}: {e.strerror or e}.") from None
     if foreign:
