@@ -161,7 +161,7 @@ def test_level_slider_statistics_equal_analyze_mesh(qtbot, window, name):
             assert ws.refined is not None and len(ws.refined.triangles) == mesh.n_elements * 4**m
             assert f"level {m} drawn" in ws.caption.text()
         else:
-            assert "statistics only" in ws.caption.text()
+            assert "not drawn face by face" in ws.caption.text()
     # far beyond what can be drawn: the level-0 mesh, exact statistics, a caption that says so
     ws.level_box.setFocus()
     qtbot.keyClick(ws.level_box, QtCore.Qt.Key.Key_A, QtCore.Qt.KeyboardModifier.ControlModifier)
@@ -171,8 +171,8 @@ def test_level_slider_statistics_equal_analyze_mesh(qtbot, window, name):
     want = analyze_mesh(mesh, 1000)
     assert ws.stats.histogram["level_m"] == want.histogram["level_m"]
     assert ws.stats.smallest_angle_deg == want.smallest_angle_deg
-    assert ws.refined is None and "level 1000 is shown as statistics only" in ws.caption.text()
-    assert ws.level_slider.value() == 1000
+    assert ws.refined is None and "level 1000 is not drawn face by face" in ws.caption.text()
+    assert ws.level_slider.value() == W.SLIDER_LEVELS  # the slider's last level, the limit beyond it
 
 
 def _bad_meshes(tmp_path):

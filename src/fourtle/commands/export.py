@@ -67,8 +67,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the data rectangle of the view to picture (mesh, editor, evolution, …); "
                         "the mesh is re-rendered at full resolution inside it")
     p.add_argument("--colour-by", type=str.lower, default=None, metavar="MODE",
-                   help="--view mesh: colour faces by class (default) or smallest-angle; --view workspace: limit "
-                        "(the default), now, ever, improvement, K or ending (or the workspace's mode keys)")
+                   help="--view mesh: colour faces by class (default) or smallest-angle; --view workspace: now "
+                        "(the smallest angle at --level, the default), limit, ever, improvement, K or ending (or "
+                        "the workspace's mode keys)")
     p.add_argument("-o", "--output", required=True, metavar="FILE.(png|svg|pdf)",
                    help="the picture to write; PNG or SVG (a mesh's figures also PDF) by extension")
 

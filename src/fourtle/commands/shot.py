@@ -57,15 +57,16 @@ def add_mesh_argument(group, text: str) -> None:
 
 def add_mesh_colour_argument(p: argparse.ArgumentParser, extra: str = "") -> None:
     p.add_argument("--colour-by", default=None, metavar="MODE",
-                   help="with --mesh: what colours each element: limit (the smallest angle in the limit, the "
-                        "default), now, ever, improvement, K or ending (or the workspace's keys alpha_limit_deg, "
-                        "alpha_now_deg, alpha_min_deg, ending_case)" + extra)
+                   help="with --mesh: what colours each element: now (the smallest angle at --level: each face's "
+                        "own where the refined mesh is drawn, else the worst of each element's descendants; the "
+                        "default), limit, ever, improvement, K or ending (or the workspace's keys alpha_now_deg, "
+                        "alpha_limit_deg, alpha_min_deg, ending_case)" + extra)
 
 
 def mesh_mode(text: str | None) -> str:
-    """The workspace's colour-mode key for ``--colour-by`` (default: the smallest angle in the limit)."""
+    """The workspace's colour-mode key for ``--colour-by`` (default: the smallest angle at the level)."""
     if text is None:
-        return "alpha_limit_deg"
+        return "alpha_now_deg"
     key = MESH_COLOUR_BY.get(text.strip().lower())
     if key is None:
         shown = text if len(text) <= 40 else text[:37] + "..."

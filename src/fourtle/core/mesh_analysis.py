@@ -703,6 +703,31 @@ class MeshReport:
             raise FourtleError(f"There is no per-element value {name!r}: {', '.join(PER_ELEMENT)}.")
         return per[self.element_shape]
 
+    def smallest_at_level(self, m: int | None) -> np.ndarray:
+        """Per element (the order of :attr:`element_shape`), the smallest angle (degrees) of its
+        descendants at level ``m``: the worst of the classes ``t_0 … t_min(m, K-1)`` of its orbit,
+        the ones present at that level (SPEC §7), chosen exactly; ``m = None`` is the limit (every
+        class of the orbit: ``alpha_min_deg``).  From the orbits, without refining: vectorized
+        over the distinct shapes."""
+        t = self._t
+        if m is None:
+            per = t.alpha[t.off[:-1] + t.jmin]
+        else:
+            per = t.alpha[self._active_records(check_level(m, "The level", MAX_MESH_LEVEL))]
+        return per[self.element_shape]
+
+    def class_smallest_deg(self, element: np.ndarray, cls: np.ndarray) -> np.ndarray:
+        """The smallest angle (degrees) of class ``cls[i]`` of the orbit of element ``element[i]``
+        (positions in :attr:`element_shape`): a refined face's own smallest angle, from the exact
+        class triple (:attr:`RefinedTriMesh.element` and ``cls`` of a uniform refinement)."""
+        t = self._t
+        e = np.asarray(element, dtype=np.int64)
+        j = np.asarray(cls, dtype=np.int64)
+        s = self.element_shape[e]
+        if len(j) and (j.min() < 0 or (j >= t.K[s]).any()):
+            raise FourtleError("A class index is outside its element's orbit.")
+        return t.alpha[t.off[s] + j]
+
     # ---------------------------------------------------------------- SPEC §4 claims
     def claims_of(self, element: int) -> dict:
         """The published claims of SPEC §4 (:func:`bounds.evaluate`, key -> ``Bound``) for the element

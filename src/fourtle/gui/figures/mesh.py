@@ -5,11 +5,12 @@ combo box, slider or button, margins just wide enough for the labels, every prim
 axes, the same drawing for PNG, SVG and PDF.
 
 :func:`picture_of` takes what the workspace shows (duck-typed: its ``mesh``, ``report``,
-``stats`` and ``mode``), so this module imports no view.  The colours are those of the
-workspace (viridis in :data:`N_BINS` bins, the same category palette); a GUI test compares them
-with the workspace's own paths.  The faces are the level-0 elements: the workspace colours the
-faces of a refined mesh by their level-0 element and outlines the level-0 mesh, so the level-0
-drawing is the same picture in a much smaller vector file.
+``stats``, ``mode``, ``shown_level`` and ``drawn``, the faces and values it draws), so this module
+imports no view.  The colours are those of the workspace (viridis in :data:`N_BINS` bins over the
+level's own range, the same category palette); a GUI test compares them with the workspace's own
+paths.  Where the workspace draws a refined mesh's faces each by its own value, so does the
+figure; where the faces take their level-0 element's colour the figure draws the level-0
+elements (the same picture in a much smaller vector file).
 
 :func:`figure_bytes` writes any :class:`~.canvas.Figure` as PNG, SVG or PDF bytes, cropped to
 its content (the SVG and PDF by their page box, no geometry moved by a transform).
@@ -64,6 +65,13 @@ class MeshPicture:
     share_limit: np.ndarray | None = None
     triangles_at_level: int = 0
     smallest_angle_deg: dict = field(default_factory=dict)
+    limit: bool = False  # the workspace shows the limit (``level`` is then 0's report)
+    per_face: bool = False  # the faces are a refined mesh's, each with its own value
+    outlines: tuple | None = None  # (points, triangles) outlined where wide enough (default: the faces)
+
+    @property
+    def level_text(self) -> str:
+        return "the limit" if self.limit else f"level {self.level}"
 
 
 def viridis(n: int = N_BINS) -> list[str]:
@@ -84,20 +92,36 @@ def colour_bins(values: np.ndarray, mode: str):
 
 
 def picture_of(workspace) -> MeshPicture:
-    """What the workspace shows now (its mesh, colour mode and level statistics) as a picture."""
+    """What the workspace shows now (its mesh, colour mode, level and level statistics) as a picture."""
     mesh, report, st, mode = workspace.mesh, workspace.report, workspace.stats, workspace.mode
-    if mesh is None or report is None or st is None:
+    drawn = getattr(workspace, "drawn", None)
+    if mesh is None or report is None or st is None or drawn is None:
         from ...core.errors import FourtleError
 
         raise FourtleError("The Mesh workspace has no mesh open: nothing to draw.")
-    bins, colours, vrange, cats = colour_bins(np.asarray(report.per_element(mode)), mode)
+    limit = workspace.shown_level is None
+    if drawn.per_face:  # a refined mesh, each face its own value: those faces
+        points, triangles = drawn.points, drawn.triangles
+        bins, colours = workspace.face_bins, workspace.face_colours
+        outlines = drawn.outlines
+    else:  # faces coloured by their element: the level-0 elements, each its element's value
+        points = np.asarray(mesh.points, dtype=np.float64)[:, :2]
+        triangles = np.asarray(mesh.triangles)
+        per_face = workspace.face_bins
+        if len(drawn.triangles) != len(triangles):
+            per_face = np.asarray(per_face)[::len(drawn.triangles) // len(triangles)]  # 4^m faces per element
+        bins, colours = np.asarray(per_face), workspace.face_colours
+        outlines = None
+    vrange = workspace.value_range
+    cats = list(workspace.categories)
     h = st.histogram
     n = report.n_elements
     total = st.triangles
     return MeshPicture(
-        name=os.path.basename(mesh.path or "mesh"), points=np.asarray(mesh.points, dtype=np.float64)[:, :2],
-        triangles=np.asarray(mesh.triangles), bins=bins, colours=colours, mode=mode, value_range=vrange,
-        categories=cats, level=st.level, edges=np.asarray(h["edges_deg"], dtype=np.float64),
+        name=os.path.basename(mesh.path or "mesh"), points=np.asarray(points, dtype=np.float64)[:, :2],
+        triangles=np.asarray(triangles), bins=bins, colours=colours, mode=mode, value_range=vrange,
+        categories=cats, level=st.level, limit=limit, per_face=drawn.per_face, outlines=outlines,
+        edges=np.asarray(h["edges_deg"], dtype=np.float64),
         share_0=np.array([c / n for c in h["level_0"]], dtype=np.float64),
         share_m=np.array([c / total for c in h["level_m"]], dtype=np.float64),
         share_limit=np.asarray(h["limit_fraction"], dtype=np.float64),
@@ -163,6 +187,10 @@ class _MeshPrim:
             p.drawPath(path(tri[order[s:e]]))
         # outlines where elements are wide enough to show them: the typical element (median)
         # at least OUTLINE_MIN_PX wide, and only those whose inradius is at least a pixel and a half
+        # (of the faces, or of the level-0 elements under a refined mesh's faces)
+        if pic.outlines is not None:
+            opts, tri = pic.outlines
+            px = np.column_stack([o.x() + opts[:, 0] * sx, o.y() + opts[:, 1] * sy])
         a, b, c = px[tri[:, 0]], px[tri[:, 1]], px[tri[:, 2]]
         d, f = b - a, c - a
         area2 = np.abs(d[:, 0] * f[:, 1] - d[:, 1] * f[:, 0])
@@ -175,20 +203,27 @@ class _MeshPrim:
                 p.drawPath(path(tri[wide]))
 
 
+def _own_level(pic: MeshPicture) -> bool:
+    """Whether the histogram has bars of level m besides level 0's (not at level 0 nor the limit)."""
+    return not pic.limit and pic.level > 0
+
+
 def histogram_axes(pic: MeshPicture, title: str | None = None) -> Axes:
     """The share of triangles per smallest-angle bin: level 0, level m and the limit."""
     e = pic.edges
+    own = _own_level(pic)
     top = max(float(pic.share_0.max()), float(pic.share_m.max()), float(pic.share_limit.max()), 1e-9)
-    ax = Axes(title=title if title is not None else f"Smallest angles of {pic.name}: level 0, level {pic.level}, limit",
+    levels = f"level 0, level {pic.level} and the limit" if own else "level 0 and the limit"
+    ax = Axes(title=title if title is not None else f"Smallest angles of {pic.name}: {levels}",
               xlabel="smallest angle (°)", ylabel="share of triangles", xlim=(float(e[0]), float(e[-1])),
               ylim=(0.0, top * 1.12), legend_loc="below")
     for i in range(len(e) - 1):
         w = e[i + 1] - e[i]
-        a, b = e[i] + 0.08 * w, e[i] + 0.5 * w
+        a, b = e[i] + 0.08 * w, e[i] + (0.5 if own else 0.92) * w
         if pic.share_0[i] > 0:
             ax.polygon([(a, 0), (b, 0), (b, pic.share_0[i]), (a, pic.share_0[i])], fill=LEVEL0, stroke="#888888",
                        width=0.8)
-        if pic.share_m[i] > 0:
+        if own and pic.share_m[i] > 0:
             ax.polygon([(b, 0), (b + 0.42 * w, 0), (b + 0.42 * w, pic.share_m[i]), (b, pic.share_m[i])],
                        fill=LEVELM, stroke=LEVELM, width=0.8)
     centres = (e[:-1] + e[1:]) / 2
@@ -199,26 +234,47 @@ def histogram_axes(pic: MeshPicture, title: str | None = None) -> Axes:
     def worst(key):
         return f" (worst {sa[key]:.2f}°)" if key in sa else ""
     ax.add_legend("level 0" + worst("level_0"), fill=LEVEL0, stroke="#888888")
-    ax.add_legend(f"level {pic.level}" + worst("level_m"), fill=LEVELM, stroke=LEVELM)
+    if own:
+        ax.add_legend(f"level {pic.level}" + worst("level_m"), fill=LEVELM, stroke=LEVELM)
     ax.add_legend("limit" + worst("limit"), stroke=LIMIT, width=1.8)
     return ax
 
 
 # ================================================================================ figures
+def mesh_title(pic: MeshPicture) -> str:
+    """The mesh's title: what is drawn at which level, and what colours it."""
+    if pic.mode == "alpha_now_deg" and pic.per_face:
+        return (f"{pic.name} at level {pic.level}: {_grouped(len(pic.triangles))} faces, each coloured by its own "
+                f"smallest angle")
+    n = _grouped(len(pic.triangles))
+    if pic.mode == "alpha_now_deg" and pic.limit:
+        return f"{pic.name}: {n} elements, each coloured by the smallest angle its descendants ever reach"
+    if pic.mode == "alpha_now_deg" and pic.level > 0:
+        return f"{pic.name}: {n} elements, each coloured by the worst smallest angle of its level-{pic.level} descendants"
+    what = MODE_TEXT.get(pic.mode, (pic.mode, pic.mode))[0]
+    return f"{pic.name}: {n} elements, each coloured by {what}"
+
+
+def bar_text(pic: MeshPicture) -> str:
+    """The colour bar's label (the smallest angle names its level)."""
+    if pic.mode == "alpha_now_deg" and (pic.limit or pic.level > 0):
+        return "smallest angle, the limit (°)" if pic.limit else f"smallest angle at level {pic.level} (°)"
+    return MODE_TEXT.get(pic.mode, ("", pic.mode))[1]
+
+
 class WorkspaceFigure(Figure):
     """The mesh (with its colour bar or legend) above its histogram."""
 
     def __init__(self, pic: MeshPicture, width: int = 900, height: int | None = None, histogram: bool = True):
         self.pic = pic
-        what = MODE_TEXT.get(pic.mode, (pic.mode, pic.mode))[0]
-        self.mesh_ax = MeshAxes(pic, title=f"{pic.name}: {_grouped(len(pic.triangles))} elements, "
-                                f"each coloured by {what}", inner_pad=4)
+        self.mesh_ax = MeshAxes(pic, title=mesh_title(pic), inner_pad=4)
         if pic.value_range is None:
             self.mesh_ax.legend_loc = "below"
             for name, c in zip(pic.categories, pic.colours):
                 self.mesh_ax.add_legend(f"ending {name}", fill=c, stroke=c)
-        self.hist_ax = histogram_axes(pic, f"Smallest angles at level {pic.level} "
-                                      f"({_grouped(pic.triangles_at_level)} triangles)") if histogram else None
+        hist_title = ("Smallest angles: level 0 and the limit (Corollary 11)" if pic.limit else
+                      f"Smallest angles at level {pic.level} ({_grouped(pic.triangles_at_level)} triangles)")
+        self.hist_ax = histogram_axes(pic, hist_title) if histogram else None
         self.hist_h = 290 if histogram else 0
         if height is None:  # the mesh's height from its aspect, within bounds
             lo, hi = pic.points.min(0), pic.points.max(0)
@@ -263,7 +319,7 @@ class WorkspaceFigure(Figure):
         return max(drawn + 16 + 2 * ax.inner_pad, min(title_w, room.width()), 160.0)
 
     def _bar_label_width(self) -> float:
-        label = MODE_TEXT.get(self.pic.mode, ("", self.pic.mode))[1]
+        label = bar_text(self.pic)
         return QtGui.QFontMetricsF(_font(9.5)).horizontalAdvance(label)
 
     def _paint_bar(self, p: QtGui.QPainter, mesh: QtCore.QRectF, plot: QtCore.QRectF) -> None:
@@ -299,7 +355,7 @@ class WorkspaceFigure(Figure):
             widest = max(widest, w)
             p.drawText(QtCore.QRectF(x + BAR_W + 5, y - fm.height() / 2, w + 2, fm.height()),
                        QtCore.Qt.AlignmentFlag.AlignLeft | QtCore.Qt.AlignmentFlag.AlignVCenter, s)
-        label = MODE_TEXT.get(self.pic.mode, ("", self.pic.mode))[1]
+        label = bar_text(self.pic)
         fl = _font(9.5)
         fml = QtGui.QFontMetricsF(fl)
         p.setFont(fl)

@@ -42,11 +42,16 @@ OUTLINE_MAX = 20_000
 OUTLINE_MIN_PX = 7
 #: the levels of the worst/mean smallest angle plot
 SERIES_LEVELS = tuple(range(0, 41)) + (60, 100, 200, 500, 1000)
+#: the slider's levels 0 … SLIDER_LEVELS; its last position is the limit (higher levels are typed)
+SLIDER_LEVELS = 12
+#: the level box's value that stands for the limit (one above the highest level)
+LIMIT_LEVEL = MAX_MESH_LEVEL + 1
 
-#: (key, combo text, caption text) of the colour modes
+#: (key, combo text, caption text) of the colour modes; the first, the smallest angle at the level
+#: shown, is the default: the others say what an element's orbit does and do not change with it
 MODES = (
+    ("alpha_now_deg", "Smallest angle at this level", "the smallest angle at the level shown (°)"),
     ("alpha_limit_deg", "Smallest angle in the limit", "the smallest angle of its descendants in the limit (°)"),
-    ("alpha_now_deg", "Smallest angle now", "its smallest angle (°)"),
     ("alpha_min_deg", "Smallest angle ever", "the smallest angle any descendant will have (°)"),
     ("improvement", "Improvement (limit / now)", "smallest angle in the limit / smallest angle now"),
     ("K", "K (dissimilar classes)", "K, the number of dissimilar classes of its orbit"),
@@ -54,6 +59,71 @@ MODES = (
 )
 _BAR_LABELS = {"alpha_limit_deg": "limit (°)", "alpha_now_deg": "now (°)", "alpha_min_deg": "ever (°)",
                "improvement": "limit / now", "K": "K"}
+
+
+def level_name(level: int | None) -> str:
+    """``"level 3"``, or ``"the limit"`` for ``None``."""
+    return "the limit" if level is None else f"level {level}"
+
+
+def bar_label(mode: str, level: int | None) -> str:
+    """The colour bar's label: the smallest angle names its level."""
+    if mode != "alpha_now_deg" or level == 0:
+        return _BAR_LABELS[mode]
+    return "smallest angle, limit (°)" if level is None else f"smallest angle, level {level} (°)"
+
+
+def mode_text(mode: str, level: int | None, per_face: bool) -> str:
+    """What colours an element (the caption's words), for the level shown."""
+    if mode != "alpha_now_deg" or level == 0:
+        return dict((k, t) for k, _, t in MODES + (ORIGIN_MODE,))[mode]
+    if per_face:
+        return f"each level-{level} face's own smallest angle (°)"
+    if level is None:
+        return "the smallest angle its descendants ever reach (°)"
+    return f"the worst smallest angle of its level-{level} descendants, from the counts (°)"
+
+
+def element_values(report, mode: str, level: int | None) -> np.ndarray:
+    """One value per element of ``report`` for colour ``mode`` at ``level`` (``None``: the limit):
+    the smallest angle of its descendants at that level (:meth:`MeshReport.smallest_at_level`),
+    else what its orbit does (the same at every level)."""
+    if mode == "alpha_now_deg":
+        return report.smallest_at_level(level)
+    return report.per_element(mode)
+
+
+def face_values(report, mode: str, refined) -> np.ndarray:
+    """One value per face of ``refined`` (a uniform refinement of ``report``'s mesh): a face's own
+    smallest angle (its class of its element's orbit), else its element's value."""
+    if mode == "alpha_now_deg":
+        return report.class_smallest_deg(refined.element, refined.cls)
+    return report.per_element(mode)[np.asarray(refined.element)]
+
+
+@dataclass
+class Colouring:
+    """What one mesh plot draws: faces, a value per face (``None`` for categories) and the
+    element outlines; ``per_face`` when the values are the refined faces' own."""
+
+    points: np.ndarray
+    triangles: np.ndarray
+    values: np.ndarray | None
+    per_face: bool
+    outlines: tuple | None
+
+
+def colouring(mesh, report, mode: str, level: int | None, refined=None) -> Colouring:
+    """The faces drawn for ``mesh`` at ``level``: the refined faces (``refined``, within the face
+    budget) with their own values, else the level-0 elements with their level values."""
+    pts, tri = np.asarray(mesh.points)[:, :2], np.asarray(mesh.triangles)
+    if refined is not None:
+        faces, fpts = np.asarray(refined.triangles), np.asarray(refined.points)[:, :2]
+        values = face_values(report, mode, refined) if mode not in ("ending_case", ORIGIN_MODE[0]) else None
+        outlines = (fpts, faces) if len(faces) <= OUTLINE_MAX else (pts, tri) if len(tri) <= OUTLINE_MAX else None
+        return Colouring(fpts, faces, values, mode == "alpha_now_deg", outlines)
+    values = element_values(report, mode, level) if mode not in ("ending_case", ORIGIN_MODE[0]) else None
+    return Colouring(pts, tri, values, False, (pts, tri) if len(tri) <= OUTLINE_MAX else None)
 _CMAP = pg.colormap.get("viridis")
 _LEVEL0, _LEVELM, _LIMIT = style.MESH_LEVEL0, style.MESH_LEVELM, style.MESH_LIMIT
 
@@ -191,16 +261,29 @@ class Alternative:
     meshes: list
     rows: list
     angles: np.ndarray  # the smallest angle of each element of the last mesh
+    mesh: Any = None  # the last mesh as a TriMesh (exact triples) and its report: the colour modes of
+    report: Any = None  # fourtle's own mesh, the same quantity on both sides
+    refined: Any = None  # its uniform refinement at the level shown, within the face budget
+
+
+def _alt_local(m):
+    from types import SimpleNamespace
+
+    return rivara.from_trimesh(SimpleNamespace(points=np.asarray(m.p.T), triangles=np.asarray(m.t.T)))
 
 
 def _alt_row(m, step: int, marked: int) -> tuple[dict, np.ndarray]:
-    from types import SimpleNamespace
-
-    lm = rivara.from_trimesh(SimpleNamespace(points=np.asarray(m.p.T), triangles=np.asarray(m.t.T)))
+    lm = _alt_local(m)
     st = rivara.stats(lm)
     row = {"step": step, "elements": st.elements, "marked": marked, "from_marked": None, "from_propagation": None,
            "smallest_angle_deg": st.smallest_angle_deg, "distinct_shapes": st.distinct_shapes}
     return row, rivara.smallest_angles_deg(lm)
+
+
+def _alt_analysis(m) -> tuple[Any, Any]:
+    """scikit-fem's mesh as a TriMesh and its exact report (level 0)."""
+    mesh = from_local(_alt_local(m), path="scikit-fem")
+    return mesh, analyze_mesh(mesh, 0)
 
 
 def alternative_marks(recipe, m, ours, base) -> np.ndarray:
@@ -249,7 +332,9 @@ def run_alternative(state, prev: Alternative | None = None, cancel=lambda: False
         row, angles = _alt_row(m2, k + 1, int(mask.sum()))
         meshes.append(m2)
         rows.append(row)
-    return Alternative(meshes, rows, angles)
+    if cancel():
+        return None
+    return Alternative(meshes, rows, angles, *_alt_analysis(meshes[-1]))
 
 
 @dataclass(eq=False)
@@ -406,6 +491,24 @@ class FacesItem(pg.GraphicsObject):
             p.drawPath(self._highlight)
 
 
+class _LevelBox(QtWidgets.QSpinBox):
+    """Levels 0 … 1 000 typed, and "limit" (the value :data:`LIMIT_LEVEL`)."""
+
+    def textFromValue(self, v: int) -> str:  # noqa: N802 - Qt's name
+        return "limit" if v == LIMIT_LEVEL else str(v)
+
+    def valueFromText(self, text: str) -> int:  # noqa: N802
+        t = text.strip().lower()
+        return LIMIT_LEVEL if t.startswith("l") or t == "∞" else int(t)
+
+    def validate(self, text: str, pos: int):
+        t = text.strip().lower()
+        if t and "limit".startswith(t):
+            return (QtGui.QValidator.State.Acceptable if t == "limit" else QtGui.QValidator.State.Intermediate,
+                    text, pos)
+        return super().validate(text, pos)
+
+
 class _LevelSlider(QtWidgets.QSlider):
     """The workspace's level slider: with the focus it keeps its keys (PgUp/PgDown step the
     document's level everywhere else in the window)."""
@@ -459,7 +562,10 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.series: dict | None = None
         self.stats = None
         self.refined = None  # the drawn refined mesh (level > 0 within the budget)
+        self.alt_refined = None  # scikit-fem's mesh refined to that level, when it is beside
         self.drawn_level = 0
+        self._shown_level: int | None = 0  # the level of the statistics and colours (None: the limit)
+        self.drawn: Colouring | None = None  # what the plot draws now (the figure draws it too)
         self.selected: int | None = None  # element index (0 … n-1) in the mesh's arrays
         self.value_range: tuple[float, float] | None = None
         self.categories: list[str] = []
@@ -468,7 +574,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self._session = 0
         self._job: BackgroundJob | None = None
         self._job_kind = ""
-        self._pending_level: int | None = None
+        self._pending_level: tuple | None = None  # (level,) asked while a level job runs
         self._drag_kind: str | None = None
         self._brushed: set[int] = set()
         self._build()
@@ -496,21 +602,28 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.colour_box.currentIndexChanged.connect(lambda _i: self._recolour())
         row.addWidget(self.colour_box)
         row.addWidget(QtWidgets.QLabel("Level:"))
+        # the levels that differ are the first few: the slider has 0 … 12 and the limit, the box
+        # takes any level to 1 000 typed (and "limit")
         self.level_slider = _LevelSlider(QtCore.Qt.Orientation.Horizontal)
         self.level_slider.setObjectName("workspaceLevelSlider")
-        self.level_slider.setRange(0, MAX_MESH_LEVEL)
+        self.level_slider.setRange(0, SLIDER_LEVELS + 1)
         self.level_slider.setPageStep(1)
-        self.level_slider.setToolTip(f"Refinement level 0 … {MAX_MESH_LEVEL}: drawn while the refined mesh has at "
-                                     f"most {grouped(FACE_BUDGET)} faces, statistics at every level")
+        self.level_slider.setTickPosition(QtWidgets.QSlider.TickPosition.TicksBelow)
+        self.level_slider.setTickInterval(1)
+        self.level_slider.setMinimumWidth(120)
+        self.level_slider.setToolTip(f"Refinement level 0 … {SLIDER_LEVELS}, and the limit at the right end (type "
+                                     f"any level to {MAX_MESH_LEVEL} in the box): the refined faces are drawn while "
+                                     f"there are at most {grouped(FACE_BUDGET)}, beyond that each element shows its "
+                                     f"descendants' exact value; statistics at every level")
         row.addWidget(self.level_slider, 2)
-        self.level_box = QtWidgets.QSpinBox()
+        self.level_box = _LevelBox()
         self.level_box.setObjectName("workspaceLevel")
-        self.level_box.setRange(0, MAX_MESH_LEVEL)
+        self.level_box.setRange(0, LIMIT_LEVEL)
         self.level_box.setKeyboardTracking(False)
+        self.level_box.setToolTip(f"The level: 0 … {MAX_MESH_LEVEL}, or limit")
         row.addWidget(self.level_box)
-        self.level_slider.valueChanged.connect(self.level_box.setValue)
-        self.level_box.valueChanged.connect(self.level_slider.setValue)
-        self.level_box.valueChanged.connect(self._level_requested)
+        self.level_slider.valueChanged.connect(self._slider_moved)
+        self.level_box.valueChanged.connect(self._box_changed)
         lay.addLayout(row)
 
         # marking tools, the marked set, the step
@@ -873,7 +986,7 @@ class MeshWorkspace(QtWidgets.QWidget):
             self._job = None
             self.progress_row.setVisible(False)
             if self._pending_level is not None:
-                m, self._pending_level = self._pending_level, None
+                (m,), self._pending_level = self._pending_level, None
                 self._start_level(m)
 
     def _failed(self, job, text: str) -> None:
@@ -884,7 +997,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         if kind == "open":
             self.failed.emit(text)
         elif kind == "level":
-            self.stats_caption.setText(f"Level {self.level_box.value()}: {text}")
+            self.stats_caption.setText(f"{level_name(self.level).capitalize()}: {text}")
         else:
             self.message.emit(text)
 
@@ -908,10 +1021,14 @@ class MeshWorkspace(QtWidgets.QWidget):
             if state is self.state:
                 self._draw_alternative()
                 self._draw_steps()
+                if self._shown_level != 0:  # its faces at the level shown, as fourtle's
+                    self._pending_level = (self._shown_level,)
+                else:
+                    self._recolour()
         else:
             self._level_done(*result)
         if self._pending_level is not None and self._job is None:
-            m, self._pending_level = self._pending_level, None
+            (m,), self._pending_level = self._pending_level, None
             self._start_level(m)
 
     def _opened(self, state: MeshState) -> None:
@@ -925,7 +1042,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         """Show ``state``: its mesh at level 0, no marks; the undo commands call this."""
         self.state = state
         self.mesh, self.report, self.series = state.mesh, state.report, state.series
-        self.refined, self.drawn_level, self.selected = None, 0, None
+        self.refined, self.alt_refined, self.drawn_level, self.selected = None, None, 0, None
+        self._shown_level = 0
         self._pending_level = None
         self.marked = np.zeros(state.mesh.n_elements, bool)
         self.recipe = []
@@ -941,12 +1059,12 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.level_line.setValue(0)
         self.faces.set_highlight(None)
         self._sync_modes()
+        self._draw_alternative()
         self._recolour(fit=fit)
         self._draw_marks()
         self._draw_stats()
         self._draw_series()
         self._draw_steps()
-        self._draw_alternative()
         if state.step and not fit and self.tabs.currentIndex() == 0:
             self.tabs.setCurrentIndex(1)
         self.stepChanged.emit(state.step)
@@ -965,46 +1083,82 @@ class MeshWorkspace(QtWidgets.QWidget):
             self.colour_box.blockSignals(False)
 
     # ---------------------------------------------------------------- levels
-    def set_level(self, m: int) -> None:
-        self.level_box.setValue(int(m))
+    def set_level(self, m: int | None) -> None:
+        """Show level ``m`` (``None``: the limit)."""
+        self.level_box.setValue(LIMIT_LEVEL if m is None else int(m))
 
-    def _level_requested(self, m: int) -> None:
+    @property
+    def level(self) -> int | None:
+        """The level asked for (``None``: the limit)."""
+        v = self.level_box.value()
+        return None if v == LIMIT_LEVEL else v
+
+    @property
+    def shown_level(self) -> int | None:
+        """The level whose statistics and colours are shown (``None``: the limit)."""
+        return self._shown_level
+
+    def _slider_position(self, v: int) -> int:
+        return SLIDER_LEVELS + 1 if v == LIMIT_LEVEL else min(v, SLIDER_LEVELS)
+
+    def _slider_moved(self, pos: int) -> None:
+        v = LIMIT_LEVEL if pos > SLIDER_LEVELS else pos
+        if self._slider_position(self.level_box.value()) != pos:
+            self.level_box.setValue(v)
+
+    def _box_changed(self, v: int) -> None:
+        self.level_slider.blockSignals(True)
+        self.level_slider.setValue(self._slider_position(v))
+        self.level_slider.blockSignals(False)
+        self._level_requested(None if v == LIMIT_LEVEL else v)
+
+    def _level_requested(self, m: int | None) -> None:
         if self.mesh is None:
             return
         if self._job is not None:
             if self._job_kind != "level":
                 return
-            self._pending_level = m  # the latest wins; a job in flight is not interrupted mid-refine
+            self._pending_level = (m,)  # the latest wins; a job in flight is not interrupted mid-refine
             return
         self._start_level(m)
 
-    def drawable(self, m: int) -> bool:
-        return self.mesh is not None and self.mesh.n_elements * 4**m <= FACE_BUDGET and can_refine()
+    def drawable(self, m: int | None, mesh=None) -> bool:
+        """Whether level ``m`` of ``mesh`` (the workspace's) is drawn as its refined faces."""
+        mesh = self.mesh if mesh is None else mesh
+        return m is not None and mesh is not None and mesh.n_elements * 4**m <= FACE_BUDGET and can_refine()
 
-    def _start_level(self, m: int) -> None:
+    def _start_level(self, m: int | None) -> None:
         mesh, report = self.mesh, self.report
-        draw = m > 0 and self.drawable(m)
+        alt = self._alt_shown()
+        draw = bool(m) and self.drawable(m)
+        draw_alt = draw and alt is not None and alt.mesh is not None and self.drawable(m, alt.mesh)
 
         def work(progress, cancel):
             progress(0.1)
-            stats = report.stats_at(m)
+            stats = report.stats_at(0 if m is None else m)  # the limit: its histogram is level 0's report
             if cancel():
                 return None
             progress(0.4)
             refined = _refine(mesh, m, report) if draw else None
+            if cancel():
+                return None
+            progress(0.8)
+            alt_refined = _refine(alt.mesh, m, alt.report) if draw_alt else None
             progress(1.0)
-            return m, stats, refined
+            return m, stats, refined, alt_refined
 
-        self._start("level", f"Level {m}…", work)
+        self._start("level", f"{level_name(m).capitalize()}…", work)
 
-    def _level_done(self, m: int, stats, refined) -> None:
+    def _level_done(self, m: int | None, stats, refined, alt_refined=None) -> None:
         self.stats = stats
-        self.refined = refined
+        self.refined, self.alt_refined = refined, alt_refined
+        self._shown_level = m
         self.drawn_level = m if refined is not None else 0
         self._recolour()
         self._draw_marks()
         self._draw_stats()
-        self.level_line.setValue(m)
+        self.level_line.setValue(SERIES_LEVELS[-1] if m is None else m)
+        self.level_line.setVisible(m is None or m <= 40)
 
     # ---------------------------------------------------------------- colours
     @property
@@ -1017,67 +1171,84 @@ class MeshWorkspace(QtWidgets.QWidget):
             raise ValueError(f"no colour mode {key!r} now")
         self.colour_box.setCurrentIndex(i)
 
-    def _common_angle_range(self) -> tuple[float, float] | None:
-        """The range of the smallest angle over both meshes, when scikit-fem's is shown."""
+    def _alt_shown(self) -> Alternative | None:
+        """scikit-fem's mesh when it is shown beside this one."""
         alt = self.state.alt if self.state is not None and self.alt_box.isChecked() else None
-        if alt is None:
-            return None
-        now = self.report.per_element("alpha_now_deg")
-        return (float(min(now.min(), alt.angles.min())), float(max(now.max(), alt.angles.max())))
+        return alt if alt is not None and alt.report is not None else None
+
+    def _category_codes(self, report, mode: str, col: Colouring, refined, origin=None) -> np.ndarray:
+        """Per drawn face, the code of its category (an ending case, or where the last step made it)."""
+        if mode == "ending_case":
+            per = np.asarray(report.per_element(mode), dtype=np.int64)
+        elif origin is not None:
+            per = np.asarray(origin, dtype=np.int64)
+        else:  # scikit-fem's mesh says nothing of where a triangle came from
+            per = np.full(report.n_elements, -1, dtype=np.int64)
+        return per[np.asarray(refined.element)] if refined is not None else per
 
     def _recolour(self, fit: bool = False) -> None:
+        """Colour the faces (and scikit-fem's beside, on the same scale) by the mode at the level shown."""
         if self.mesh is None:
             return
-        mode = self.mode
-        if mode in ("ending_case", ORIGIN_MODE[0]):
+        mode, level = self.mode, self._shown_level
+        ours = colouring(self.mesh, self.report, mode, level, self.refined)
+        alt = self._alt_shown()
+        theirs = colouring(alt.mesh, alt.report, mode, level, self.alt_refined) if alt is not None else None
+        if ours.values is None:
             if mode == "ending_case":
-                codes, ebins = style.category_bins(self.report.per_element(mode))
+                a = self._category_codes(self.report, mode, ours, self.refined)
+                b = (self._category_codes(alt.report, mode, theirs, self.alt_refined) if theirs is not None
+                     else np.zeros(0, np.int64))
+                codes, allbins = style.category_bins(np.concatenate([a, b]))
                 self.categories = [ending_case_name(c) for c in codes]
                 colours = style.category_colours(len(codes))
+                bins, alt_bins = allbins[:len(a)], allbins[len(a):]
             else:
-                ebins = np.asarray(self.state.local.origin, dtype=np.int64)  # the codes are the bins
+                bins = self._category_codes(self.report, mode, ours, self.refined, self.state.local.origin)
                 self.categories = list(rivara.ORIGIN_NAMES)
-                colours = list(_ORIGIN_COLOURS)
+                colours = list(_ORIGIN_COLOURS) + ["#eeeeee"]
+                alt_bins = np.full(len(theirs.triangles) if theirs is not None else 0, len(_ORIGIN_COLOURS))
             self.value_range = None
         else:
-            v = np.asarray(self.report.per_element(mode), dtype=np.float64)
-            lo, hi = float(v.min()), float(v.max())
-            common = self._common_angle_range() if mode == "alpha_now_deg" else None
-            if common is not None:
-                lo, hi = common
+            both = [ours.values] + ([theirs.values] if theirs is not None else [])
+            lo = float(min(v.min() for v in both))
+            hi = float(max(v.max() for v in both))
             self.value_range = (lo, hi)
             self.categories = []
-            ebins = style.value_bins(v, lo, hi, integer=mode == "K")
+            bins = style.value_bins(ours.values, lo, hi, integer=mode == "K")
+            alt_bins = style.value_bins(theirs.values, lo, hi, integer=mode == "K") if theirs is not None else None
             colours = list(style.viridis_bins())
-        pts = self.mesh.points
-        if self.refined is not None:
-            faces = np.asarray(self.refined.triangles)
-            fpts = np.asarray(self.refined.points)
-            fbins = ebins[np.asarray(self.refined.element)]
-        else:
-            faces, fpts, fbins = self.mesh.triangles, pts, ebins
-        outlines = (pts, self.mesh.triangles) if self.mesh.n_elements <= OUTLINE_MAX else None
-        self.faces.set_faces(fpts, faces, fbins, colours, outlines)
+        self.drawn = ours
+        self.face_bins, self.face_colours = np.asarray(bins), [QtGui.QColor(c).name() for c in colours]
+        self.faces.set_faces(ours.points, ours.triangles, np.asarray(bins), colours, ours.outlines)
+        if theirs is not None:
+            self.alt_faces.set_faces(theirs.points, theirs.triangles, np.asarray(alt_bins), colours, theirs.outlines)
         self._draw_key(mode, colours)
         if fit:
             self.fit()
         self._caption()
 
     def _draw_key(self, mode: str, colours) -> None:
+        """The colour bar (one for both meshes when scikit-fem's is beside: it is at its right) or the
+        legend of the categories."""
         self.legend.clear()
+        alt = self._alt_shown() is not None
         if self.value_range is None:
             self.colorbar.setVisible(False)
+            self.alt_colorbar.setVisible(False)
             for c, name in zip(colours, self.categories):
                 self.legend.addItem(pg.BarGraphItem(x=[0], height=[0], width=1, brush=pg.mkBrush(c)), name)
             self.legend.setVisible(True)
-        else:
-            lo, hi = self.value_range
-            if hi <= lo:
-                hi = lo + (1.0 if mode == "K" else 1e-9)
-            self.colorbar.setLevels((lo, hi))
-            self.colorbar.axis.setLabel(_BAR_LABELS[mode])
-            self.colorbar.setVisible(True)
-            self.legend.setVisible(False)
+            return
+        lo, hi = self.value_range
+        if hi <= lo:
+            hi = lo + (1.0 if mode == "K" else 1e-9)
+        bar = self.alt_colorbar if alt else self.colorbar
+        bar.setLevels((lo, hi))
+        bar.axis.setLabel(bar_label(mode, self._shown_level))
+        bar.setVisible(True)
+        (self.colorbar if alt else self.alt_colorbar).setVisible(False)
+        self.legend.setVisible(False)
 
     def fit(self) -> None:
         """Show the whole mesh (and follow the plot's size until the view is panned or zoomed)."""
@@ -1107,15 +1278,18 @@ class MeshWorkspace(QtWidgets.QWidget):
             return
         n = self.mesh.n_elements
         name = os.path.basename(self.mesh.path or "mesh")
-        m = self.level_box.value()
-        what = dict((k, t) for k, _, t in MODES + (ORIGIN_MODE,))[self.mode]
+        m = self._shown_level
+        per_face = self.drawn is not None and self.drawn.per_face
+        what = mode_text(self.mode, m, per_face)
         if self.refined is not None:
-            drawn = (f"level {m} drawn: {grouped(len(self.refined.triangles))} faces, each coloured by its "
-                     f"level-0 element")
+            drawn = f"level {m} drawn: {grouped(len(self.refined.triangles))} faces" + (
+                "" if per_face else ", each coloured by its level-0 element")
+        elif m is None:
+            drawn = "the limit: the level-0 elements are drawn"
         elif m > 0:
             why = (f"more than {grouped(FACE_BUDGET)} faces" if n * 4**m > FACE_BUDGET or not can_refine()
                    else "being refined")
-            drawn = f"level {m} is shown as statistics only ({why}): the level-0 mesh is drawn"
+            drawn = f"level {m} is not drawn face by face ({why}): the level-0 elements are drawn"
         else:
             drawn = "level 0"
         sel = ""
@@ -1149,21 +1323,31 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.bars0.setOpts(x=centres - w * 0.2, height=f0, width=w * 0.38)
         self.barsm.setOpts(x=centres + w * 0.2, height=fm, width=w * 0.38)
         self.limit_curve.setData(centres, fl)
-        self.hist_pi.setTitle(f"<span style='color:#888'>■</span> level 0 &nbsp;<span style='color:{_LEVELM}'>■"
-                              f"</span> level {st.level} &nbsp;<span style='color:{_LIMIT}'>●</span> limit",
-                              size="8pt", color="k")
+        level = self._shown_level
+        same = level in (0, None)  # level 0 and the limit have no bars of their own
+        self.barsm.setVisible(not same)
+        self.bars0.setOpts(x=centres - (w * 0.2 if not same else 0), width=w * (0.38 if not same else 0.7))
+        key = f"<span style='color:#888'>■</span> level 0"
+        if not same:
+            key += f" &nbsp;<span style='color:{_LEVELM}'>■</span> level {level}"
+        self.hist_pi.setTitle(key + f" &nbsp;<span style='color:{_LIMIT}'>●</span> limit", size="8pt", color="k")
         self.hist_pi.setXRange(float(edges[0]), float(edges[-1]), padding=0.02)
         self.hist_pi.setYRange(0, max(float(f0.max()), float(fm.max()), float(fl.max()), 1e-9) * 1.08, padding=0)
         a = st.smallest_angle_deg
+        fb = st.fraction_below
+        if level is None:
+            self.stats_caption.setText(
+                f"<b>The limit</b> (exact, Corollary 11): worst smallest angle {a['limit']:.3f}° "
+                f"(level 0: {a['level_0']:.3f}°)<br>below {st.threshold_deg:g}°: level 0 "
+                f"{float(fb['level_0']):.2%}, limit {float(fb['limit']):.2%}")
+            return
         tri = (f"{grouped(total)}" if total < 10**15 else f"{grouped(n)} × 4^{st.level}")
-        below = ""
-        if st.fraction_below:
-            fb = st.fraction_below
-            below = (f"<br>below {st.threshold_deg:g}°: level 0 {float(fb['level_0']):.2%}, level {st.level} "
-                     f"{float(fb['level_m']):.2%}, limit {float(fb['limit']):.2%}")
+        lv = f", level {st.level} {float(fb['level_m']):.2%}" if st.level else ""
+        below = f"<br>below {st.threshold_deg:g}°: level 0 {float(fb['level_0']):.2%}{lv}, limit {float(fb['limit']):.2%}"
+        other = f"level 0: {a['level_0']:.3f}°, " if st.level else ""
         self.stats_caption.setText(
             f"<b>Level {st.level}</b> (exact): {tri} triangles<br>worst smallest angle {a['level_m']:.3f}° "
-            f"(level 0: {a['level_0']:.3f}°, limit: {a['limit']:.3f}°){below}")
+            f"({other}limit: {a['limit']:.3f}°){below}")
 
     def _draw_series(self) -> None:
         s = self.series
@@ -1256,32 +1440,30 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.angle_pi.setYRange(lo, hi, padding=0.1)
 
     def _draw_alternative(self) -> None:
-        alt = self.state.alt if self.state is not None else None
-        show = alt is not None and self.alt_box.isChecked()
+        """scikit-fem's plot beside fourtle's (or not), the two of one size, with their titles; the
+        faces are coloured by :meth:`_recolour`."""
+        alt = self._alt_shown()
+        show = alt is not None
         if show and not self.alt_plot.isVisible():
-            total = sum(self.mesh_split.sizes())
             self.alt_plot.setVisible(True)
-            self.mesh_split.setSizes([total // 2, total - total // 2])
         self.alt_plot.setVisible(show)
         if show:
+            self.equal_sizes()
             sa = self.state.rows[-1]["smallest_angle_deg"]
-            self.pi.setTitle(f"fourtle 4T-LE<br>{grouped(self.mesh.n_elements)} · min {sa:.2f}°", size="8pt",
+            self.pi.setTitle(f"fourtle 4T-LE: {grouped(self.mesh.n_elements)} elements, min {sa:.2f}°", size="8pt",
                              color="k")
+            self.alt_pi.setTitle(f"scikit-fem RGB: {grouped(alt.mesh.n_elements)} elements, min "
+                                 f"{alt.angles.min():.2f}°", size="8pt", color="k")
+            self._follow()
         else:
             self.pi.setTitle(None)
-        if not show:
-            return
-        m = alt.meshes[-1]
-        p, t = np.asarray(m.p.T), np.asarray(m.t.T)
-        lo, hi = self._common_angle_range()
-        bins = style.value_bins(alt.angles, lo, hi)
-        self.alt_faces.set_faces(p, t, bins, list(style.viridis_bins()), (p, t) if len(t) <= OUTLINE_MAX else None)
-        self.alt_colorbar.setLevels((lo, hi if hi > lo else lo + 1e-9))
-        self._follow()
-        self.alt_pi.setTitle(f"scikit-fem RGB<br>{grouped(len(t))} · min {alt.angles.min():.2f}°", size="8pt",
-                             color="k")
-        if self.mode == "alpha_now_deg":
-            self._recolour()
+
+    def equal_sizes(self) -> None:
+        """fourtle's and scikit-fem's plots of one size (each keeps the room of a colour bar: one
+        shows the scale both share)."""
+        total = sum(self.mesh_split.sizes())
+        if total > 0:
+            self.mesh_split.setSizes([total // 2, total - total // 2])
 
     def _follow(self) -> None:
         if self.alt_plot.isVisible():
@@ -1308,7 +1490,9 @@ class MeshWorkspace(QtWidgets.QWidget):
             return
         self._draw_alternative()
         self._draw_steps()
-        if self.mode == "alpha_now_deg":
+        if on and self._shown_level != 0:  # scikit-fem's faces at the level shown
+            self._level_requested(self._shown_level)
+        else:
             self._recolour()
 
     def refine_marked(self) -> bool:
