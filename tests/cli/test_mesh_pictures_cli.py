@@ -197,3 +197,32 @@ def test_shot_mesh_in_its_own_process(tmp_path):
     assert px.shape[:2] == (560, 800)
     assert len(np.unique(px.reshape(-1, 4), axis=0)) > 50
     assert colour_hits(px, fm.viridis()) > 1000
+
+
+def test_window_export_of_a_session_with_a_mesh_waits_for_it_two_processes_at_a_time(qapp, tmp_path):
+    """Issue 17 item 3: `export --session S --view window` when S names a mesh printed a
+    libshiboken traceback (the mesh job ended after the offscreen window was gone) and pictured
+    "Opening the mesh …".  Real processes, two at a time: exit 0, only the one "wrote" line, and
+    the window's picture holds the mesh's colours."""
+    from fourtle.commands.shot import open_in_workspace
+    from fourtle.core.presets import preset
+    from fourtle.gui.actions.sessions import save_session_file
+    from fourtle.gui.launch import offscreen_window
+
+    session = tmp_path / "with-mesh.fourtle"
+    with offscreen_window(preset("T1"), 0, (1200, 800)) as (app, win):
+        open_in_workspace(app, win, str(sample_path("hole")), 0, "alpha_now_deg")
+        save_session_file(win, session)
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["QT_QPA_PLATFORM"] = "offscreen"
+    for rnd in range(3):
+        outs = [tmp_path / f"w{rnd}-{k}.png" for k in range(2)]
+        procs = [subprocess.Popen([sys.executable, "-m", "fourtle", "export", "--session", str(session), "--view",
+                                   "window", "-o", str(o)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                  text=True, env=env) for o in outs]
+        for p, o in zip(procs, outs):
+            out, err = p.communicate(timeout=300)
+            assert p.returncode == 0, err
+            assert out == "" and err.splitlines() == [f"wrote the window to {o} (1600x1000 pixels)."], err
+            px = pixels(o)
+            assert colour_hits(px, fm.viridis()) > 20_000  # the workspace's faces, not "Opening the mesh …"

@@ -22,7 +22,7 @@ from ..core import limits
 from ..core.errors import InvalidInputError
 from ._common import add_level_argument, add_triangle_arguments, number, triangle_from_args
 from .shot import (add_mesh_argument, add_select_argument, check_mesh_file, check_output, check_pixels, check_select,
-                   mesh_level, mesh_mode, open_in_workspace, parse_size, window_level)
+                   mesh_errors, mesh_level, mesh_mode, open_in_workspace, parse_size, wait_for_jobs, window_level)
 
 HELP = "write a picture (PNG or SVG; a mesh's figures also PDF) of one view or of the whole window, rendered offscreen"
 
@@ -106,8 +106,9 @@ def run(args: argparse.Namespace) -> int:
     from ..gui.actions.export import export_view
 
     window_size = size if args.view == "window" and size else parse_size(WINDOW_SIZE)
-    with offscreen_window(triangle, level, window_size, session=session, session_name=args.session,
-                          select=args.select) as (app, win):
+    with mesh_errors() as refused, offscreen_window(triangle, level, window_size, session=session,
+                                                    session_name=args.session, select=args.select) as (app, win):
+        wait_for_jobs(app, win, refused)  # a session's mesh is read in the workspace's worker
         apply_view_options(win, args)
         if args.view == "atlas":
             done = _export_atlas(win, app, out, ext, size, args.scale, args.transparent)

@@ -11,6 +11,7 @@ disk leaves the old picture whole.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import re
 import sys
 import time
@@ -107,18 +108,43 @@ def _wait_workspace(app, ws, what: str, timeout: float) -> None:
         time.sleep(0.002)
 
 
+@contextlib.contextmanager
+def mesh_errors():
+    """The sentences of the meshes the window refuses meanwhile, collected: the window's message
+    box would wait for a click that a command never gives."""
+    from ..gui.actions import mesh as mesh_actions
+
+    errors: list[str] = []
+    shown = mesh_actions.show_error
+    mesh_actions.show_error = lambda _window, _title, text: errors.append(text)
+    try:
+        yield errors
+    finally:
+        mesh_actions.show_error = shown
+
+
+def wait_for_jobs(app, win, errors: list, timeout: float = MESH_WAIT_S) -> None:
+    """A picture shows what the window opened: wait for the Mesh workspace to read and analyse the
+    mesh a session names (a mesh it refuses is the command's error)."""
+    from ..core.errors import MeshError
+
+    ws = getattr(win, "mesh_workspace", None)
+    if ws is None:
+        return
+    _wait_workspace(app, ws, "opening the session's mesh", timeout)
+    if errors:
+        raise MeshError(errors[0])
+    for _ in range(4):  # the dock's first layout (it makes room for the mesh once shown)
+        app.processEvents()
+
+
 def open_in_workspace(app, win, path: str, level: int, mode: str, timeout: float = MESH_WAIT_S):
     """Open ``path`` in the window's Mesh workspace as File > Open mesh does, colour it by
     ``mode``, go to ``level``, and wait for the worker each time; the workspace."""
     from ..core.errors import FourtleError, MeshError
-    from ..gui.actions import mesh as mesh_actions
 
     ws = win.mesh_workspace
-    errors: list[str] = []
-    shown = mesh_actions.show_error
-    # the window's message box would wait for a click: a refused mesh is this command's error
-    mesh_actions.show_error = lambda _window, _title, text: errors.append(text)
-    try:
+    with mesh_errors() as errors:
         win.mesh_actions.open_mesh(str(path))
         _wait_workspace(app, ws, f"reading {path}", timeout)
         if ws.mesh is None or errors:
@@ -130,8 +156,6 @@ def open_in_workspace(app, win, path: str, level: int, mode: str, timeout: float
         if ws.stats is None or ws.stats.level != level:
             why = ws.stats_caption.text() if hasattr(ws, "stats_caption") else ""
             raise FourtleError(f"The Mesh workspace could not reach level {level}: {why or 'no statistics'}.")
-    finally:
-        mesh_actions.show_error = shown
     for _ in range(4):  # the dock's first layout (it makes room for the mesh once shown)
         app.processEvents()
     return ws

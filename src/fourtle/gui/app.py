@@ -66,7 +66,7 @@ def stop_window(win) -> None:
     mesh_view = getattr(win, "mesh_view", None)
     if mesh_view is not None and shiboken6.isValid(mesh_view):
         mesh_view.set_playing(False)
-    for name in ("atlas_view", "audit_panel"):
+    for name in ("atlas_view", "audit_panel", "mesh_workspace"):
         view = getattr(win, name, None)
         if view is not None and shiboken6.isValid(view):
             view.shutdown()

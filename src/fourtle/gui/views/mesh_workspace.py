@@ -539,6 +539,20 @@ _STEP_COLUMNS = (("step", "step"), ("elements", "elements"), ("marked", "marked"
                  ("smallest_angle_deg", "smallest\nangle (°)"), ("distinct_shapes", "distinct\nshapes"))
 
 
+def _alive(owner):
+    """Slots that do nothing once ``owner`` is deleted: Qt does not disconnect a lambda when its
+    object goes, and a job that ends after its window (a picture taken while a mesh still opened)
+    must reach nothing (the window's disposal detaches the job first: :meth:`MeshWorkspace.shutdown`)."""
+    import shiboken6
+
+    def wrap(fn):
+        def slot(*args):
+            if shiboken6.isValid(owner):
+                fn(*args)
+        return slot
+    return wrap
+
+
 class MeshWorkspace(QtWidgets.QWidget):
     """The workspace of one mesh file (``doc`` is the window's document).
 
@@ -971,8 +985,9 @@ class MeshWorkspace(QtWidgets.QWidget):
             self._job.detach()
         job = BackgroundJob(work)
         self._job, self._job_kind = job, kind
-        job.attach(self, progressed=self._progressed, succeeded=lambda r, j=job: self._done(j, r),
-                   cancelled=lambda j=job: self._ended(j), failed=lambda t, j=job: self._failed(j, t))
+        alive = _alive(self)
+        job.attach(self, progressed=alive(self._progressed), succeeded=alive(lambda r, j=job: self._done(j, r)),
+                   cancelled=alive(lambda j=job: self._ended(j)), failed=alive(lambda t, j=job: self._failed(j, t)))
         self.progress.setFormat(text + " %p%")
         self.progress.setValue(0)
         self.progress_row.setVisible(True)
