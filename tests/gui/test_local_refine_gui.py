@@ -384,3 +384,76 @@ def test_scikit_fem_toggle_disabled_with_a_tooltip_without_it(qtbot, monkeypatch
     ws = W.MeshWorkspace(Document(throttle_ms=0))
     qtbot.addWidget(ws)
     assert not ws.alt_box.isEnabled() and "scikit-fem is not installed" in ws.alt_box.toolTip()
+
+
+def test_scikit_fem_beside_same_quantity_one_scale_same_size_edges_and_level(qtbot, window):
+    """Issue 16 item 4: fourtle's and scikit-fem's meshes are coloured by the same mode on one
+    colour scale, in plots of one size, with the edges of the elements wide enough on screen;
+    at a level both show that level's faces."""
+    pytest.importorskip("skfem")
+    window.resize(1280, 800)
+    ws = open_lshape(window)
+    qtbot.mouseClick(ws.alt_box, L)
+    assert wait_for(lambda: not ws.busy and ws.state.alt is not None, 30000)
+    _circle_steps(qtbot, window, ws, [0.3, 0.15])
+    QtWidgets.QApplication.processEvents()
+    alt = ws.state.alt
+    assert alt.report.n_elements == alt.meshes[-1].t.shape[1]
+    for mode in ("alpha_limit_deg", "K", "alpha_now_deg"):
+        ws.set_mode(mode)
+        ours = ws.report.per_element(mode)
+        theirs = alt.report.per_element(mode)  # the same quantity, from scikit-fem's own mesh
+        both = np.concatenate([ours, theirs])
+        assert ws.value_range == (both.min(), both.max()), mode
+        assert ws.colorbar.levels() == ws.alt_colorbar.levels() and ws.alt_colorbar.isVisible()
+        assert ws.colorbar.axis.labelText == ws.alt_colorbar.axis.labelText
+    # one size: the two view boxes, and both show the same data rectangle
+    assert ws.plot.width() >= W.MESH_PLOT_MIN[0] and abs(ws.vb.width() - ws.alt_vb.width()) <= 1
+    assert abs(ws.vb.height() - ws.alt_vb.height()) <= 1
+    assert np.allclose(ws.vb.viewRange(), ws.alt_vb.viewRange())
+    # edges: the coarse elements are outlined (a locally refined mesh's median element is tiny)
+    px = 1.0 / ws.vb.viewPixelSize()[0]
+    assert ws.faces.outlined(px) > 50 and ws.alt_faces.outlined(px) > 50
+    # level 1: both drawn as their refined faces, each with its own smallest angle
+    ws.set_level(1)
+    assert wait_for(lambda: not ws.busy and ws.shown_level == 1, 60000)
+    assert ws.alt_refined is not None and len(ws.alt_refined.triangles) == 4 * alt.report.n_elements
+    lo = min(ws.report.stats_at(1).smallest_angle_deg["level_m"], alt.report.stats_at(1).smallest_angle_deg["level_m"])
+    assert ws.value_range[0] == lo
+
+
+def test_step_counts_log_axis_labels_whole_decades_that_do_not_overlap(qtbot, window):
+    ws = open_lshape(window)
+    _circle_steps(qtbot, window, ws, [0.3, 0.2, 0.1])
+    ws.tabs.setCurrentIndex(2)
+    QtWidgets.QApplication.processEvents()
+    major, minor = ws.count_pi.getAxis("left")._tickLevels
+    values = [v for v, _ in major]
+    assert all(float(v).is_integer() for v in values)  # log10 of 1, 10, 100 …
+    assert [t for _, t in major] == [f"{10**int(v):,}".replace(",", " ") for v in values]
+    h = ws.count_plot.height()
+    (y0, y1) = ws.count_pi.getViewBox().viewRange()[1]
+    gap = (values[1] - values[0]) / (y1 - y0) * ws.count_pi.getViewBox().height() if len(values) > 1 else h
+    assert gap >= 18  # one text line apart at least
+    counts = [r["elements"] for r in ws.state.rows]
+    assert values[0] <= np.log10(min(counts)) and values[-1] + (values[1] - values[0] if len(values) > 1 else 1) \
+        >= np.log10(max(counts))
+
+
+def test_refine_refused_by_the_core_is_said_and_changes_nothing(qtbot, window, monkeypatch):
+    """A FourtleError from the local refinement (its memory budget) is a message; the mesh stays."""
+    from fourtle.core.errors import FourtleError
+
+    ws = open_lshape(window)
+    before = ws.state
+    seen = []
+    ws.message.connect(seen.append)
+
+    def refused(local, mask, *a, **k):
+        raise FourtleError("Refining would need about 9 GB; at most 4 GB may be used: nothing was refined.")
+    monkeypatch.setattr(rivara, "refine_step", refused)
+    ws.mark_elements([0, 1])
+    assert ws.refine_marked()
+    assert wait_for(lambda: not ws.busy, 30000)
+    assert ws.state is before and ws.step == 0 and seen and "nothing was refined" in seen[-1]
+    assert window.doc.undo_stack.count() == 0

@@ -277,3 +277,105 @@ def test_cancel_keeps_what_is_shown(qtbot, window):
     assert not ws.busy and not ws.progress_row.isVisibleTo(ws)
     qtbot.wait(300)
     assert (ws.mesh, ws.stats, ws.caption.text()) == shown
+
+
+def _cli_json(argv) -> dict:
+    """``fourtle analyze … --json`` as a user runs it: a separate process."""
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "fourtle", *argv, "--json"], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout)
+
+
+def _element_level_worst(report, m):
+    """The worst smallest angle of each element's level-m descendants, shape by shape in plain Python
+    from the orbit triples (a second computation of MeshReport.smallest_at_level)."""
+    import math
+
+    from fourtle.core import exact
+
+    out = []
+    for s in report.element_shape.tolist():
+        seq = report.orbits[s].triples
+        top = len(seq) - 1 if m is None else min(m, len(seq) - 1)
+        out.append(min(math.degrees(exact.angles(t)[2]) for t in seq[:top + 1]))
+    return np.array(out)
+
+
+def test_workspace_at_level_3_shows_level_3_and_its_range_is_analyzes(qtbot, window):
+    """Issue 16 item 4: at level 3 the hole sample's faces are the refined ones, each coloured by its
+    own smallest angle, and the colour bar runs over level 3's smallest angles: its low end is
+    `fourtle analyze --mesh hole.msh --level 3 --json`'s worst angle at level 3, its high end in
+    the highest non-empty bin of that level's histogram; beyond the face budget each element takes
+    the exact worst angle of its level-m descendants."""
+    path = sample_path("hole")
+    ws = window.mesh_workspace
+    window.mesh_actions.open_sample("hole")
+    wait_opened(ws)
+    assert ws.mode == "alpha_now_deg"  # the default: the smallest angle at the level shown
+    lo0, hi0 = ws.value_range
+    cli0 = _cli_json(["analyze", "--mesh", str(path), "--level", "0"])
+    assert lo0 == cli0["smallest_angle_deg"]["level_m"]
+    ws.set_level(3)
+    assert wait_for(lambda: not ws.busy and ws.shown_level == 3, 60000)
+    cli = _cli_json(["analyze", "--mesh", str(path), "--level", "3"])
+    lo, hi = ws.value_range
+    assert lo == cli["smallest_angle_deg"]["level_m"] != lo0
+    h = cli["histogram"]
+    top = max(i for i, c in enumerate(h["level_m"]) if c)
+    assert h["edges_deg"][top] <= hi <= h["edges_deg"][top + 1]
+    assert ws.colorbar.levels() == pytest.approx((lo, hi), rel=1e-12)
+    assert ws.colorbar.axis.labelText == "smallest angle, level 3 (°)"
+    # the faces drawn are level 3's, each its own class's smallest angle
+    n = ws.mesh.n_elements
+    assert ws.drawn.per_face and len(ws.drawn.triangles) == n * 64
+    assert int(np.count_nonzero(np.diff(np.sort(ws.drawn.values)))) + 1 > len(np.unique(
+        ws.report.per_element("alpha_now_deg")))  # more values than the level-0 elements have
+    assert "each level-3 face's own smallest angle" in ws.caption.text()
+    # the histogram's key names level 0, level 3 and the limit once each
+    title = ws.hist_pi.titleLabel.text
+    assert title.count("level 0") == 1 and title.count("level 3") == 1 and ws.barsm.isVisible()
+    # beyond the budget: each element coloured by its descendants' exact worst angle, from the counts
+    report = ws.report
+    for m in (1, None):
+        assert np.array_equal(report.smallest_at_level(m), _element_level_worst(report, m))
+    ws.set_level(None)
+    assert wait_for(lambda: not ws.busy and ws.shown_level is None, 60000)
+    assert not ws.drawn.per_face and np.array_equal(ws.drawn.values, _element_level_worst(report, None))
+    assert ws.value_range[0] == cli["smallest_angle_deg"]["limit"]
+    assert ws.level_slider.value() == W.SLIDER_LEVELS + 1 and ws.level_box.text() == "limit"
+    assert "The limit" in ws.stats_caption.text() and not ws.barsm.isVisible()
+    # at level 0 the key does not name level 0 twice
+    ws.set_level(0)
+    assert wait_for(lambda: not ws.busy and ws.shown_level == 0, 60000)
+    assert ws.hist_pi.titleLabel.text.count("level 0") == 1 and not ws.barsm.isVisible()
+
+
+def test_level_slider_has_levels_0_to_12_and_the_limit_and_typed_levels_beyond(qtbot, window):
+    ws = window.mesh_workspace
+    window.mesh_actions.open_sample("slivers")
+    wait_opened(ws)
+    assert (ws.level_slider.minimum(), ws.level_slider.maximum()) == (0, W.SLIDER_LEVELS + 1) == (0, 13)
+    ws.level_slider.setFocus()
+    qtbot.keyClick(ws.level_slider, QtCore.Qt.Key.Key_End)  # the right end: the limit
+    assert wait_for(lambda: not ws.busy and ws.shown_level is None, 30000)
+    assert ws.level is None and ws.level_box.text() == "limit"
+    qtbot.keyClick(ws.level_slider, QtCore.Qt.Key.Key_PageDown)
+    assert wait_for(lambda: not ws.busy and ws.shown_level == 12, 30000)
+    # typed beyond the slider: the slider rests at its last level, the level is the one typed
+    ws.level_box.setFocus()
+    qtbot.keyClick(ws.level_box, QtCore.Qt.Key.Key_A, QtCore.Qt.KeyboardModifier.ControlModifier)
+    qtbot.keyClicks(ws.level_box, "40")
+    qtbot.keyClick(ws.level_box, QtCore.Qt.Key.Key_Return)
+    assert wait_for(lambda: not ws.busy and ws.shown_level == 40, 30000)
+    assert ws.level_slider.value() == W.SLIDER_LEVELS and ws.stats.level == 40
+    want = analyze_mesh(read_mesh(sample_path("slivers")), 40)
+    assert ws.value_range[0] == want.smallest_angle_deg["level_m"]
+    qtbot.keyClick(ws.level_box, QtCore.Qt.Key.Key_A, QtCore.Qt.KeyboardModifier.ControlModifier)
+    qtbot.keyClicks(ws.level_box, "limit")
+    qtbot.keyClick(ws.level_box, QtCore.Qt.Key.Key_Return)
+    assert wait_for(lambda: not ws.busy and ws.shown_level is None, 30000)
+    assert ws.level_slider.value() == W.SLIDER_LEVELS + 1

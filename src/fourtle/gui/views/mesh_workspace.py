@@ -36,10 +36,18 @@ from ..worker import BackgroundJob
 FACE_BUDGET = 1_000_000
 #: colour bins of a continuous quantity (one path each)
 N_BINS = style.MESH_BINS
-#: element outlines are drawn up to this many faces (beyond, they would be a grey blur)
-OUTLINE_MAX = 20_000
+#: element outlines are kept up to this many faces (drawn only where elements are wide enough)
+OUTLINE_MAX = 200_000
+#: the colour bar's axis: room for its ticks and its label, in pixels
+BAR_AXIS_W = 46
 #: outlines are drawn when a typical element (square root of twice its area) is this wide on screen
 OUTLINE_MIN_PX = 7
+#: the least size of a mesh plot (fourtle's and scikit-fem's beside it) and of a statistics plot,
+#: so that at 1280x800 the comparison is two meshes, not two stamps
+MESH_PLOT_MIN = (262, 200)  # its title, axis and colour bar need ~260 px
+STATS_PLOT_MIN = (200, 140)
+#: the step table shows at least this many rows
+STEP_ROWS_MIN = 6
 #: the levels of the worst/mean smallest angle plot
 SERIES_LEVELS = tuple(range(0, 41)) + (60, 100, 200, 500, 1000)
 #: the slider's levels 0 … SLIDER_LEVELS; its last position is the limit (higher levels are typed)
@@ -120,7 +128,8 @@ def colouring(mesh, report, mode: str, level: int | None, refined=None) -> Colou
     if refined is not None:
         faces, fpts = np.asarray(refined.triangles), np.asarray(refined.points)[:, :2]
         values = face_values(report, mode, refined) if mode not in ("ending_case", ORIGIN_MODE[0]) else None
-        outlines = (fpts, faces) if len(faces) <= OUTLINE_MAX else (pts, tri) if len(tri) <= OUTLINE_MAX else None
+        # the level-0 elements outlined over their faces: the faces show by their colours
+        outlines = (pts, tri) if len(tri) <= OUTLINE_MAX else None
         return Colouring(fpts, faces, values, mode == "alpha_now_deg", outlines)
     values = element_values(report, mode, level) if mode not in ("ending_case", ORIGIN_MODE[0]) else None
     return Colouring(pts, tri, values, False, (pts, tri) if len(tri) <= OUTLINE_MAX else None)
@@ -186,10 +195,11 @@ def _mesh_plot(name: str):
     and scikit-fem's beside it.  Returns the widget, its PlotItem, ViewBox, FacesItem and bar."""
     plot, pi, vb = equal_aspect_plot(cache=False)
     plot.setObjectName(name)
-    plot.setMinimumSize(160, 70)
+    plot.setMinimumSize(*MESH_PLOT_MIN)
     faces = FacesItem()
     vb.addItem(faces)
     bar = pg.ColorBarItem(values=(0, 1), colorMap=_CMAP, interactive=False, colorMapMenu=False, width=14)
+    bar.axis.setWidth(BAR_AXIS_W)  # its ticks ("55") and its label: cut to "5" in a narrow plot otherwise
     pi.layout.addItem(bar, 2, 5)
     pi.layout.setColumnFixedWidth(4, 5)
     return plot, pi, vb, faces, bar
@@ -396,11 +406,11 @@ class FacesItem(pg.GraphicsObject):
     def __init__(self):
         super().__init__()
         self._paths: list[tuple[QtGui.QColor, QtGui.QPainterPath]] = []
-        self._outlines = QtGui.QPainterPath()
+        self._outline_data = None  # (points, triangles by decreasing size, their sizes)
+        self._outline_paths: dict[int, QtGui.QPainterPath] = {}
         self._highlight = QtGui.QPainterPath()
         self._marked = QtGui.QPainterPath()
         self._rect = QtCore.QRectF()
-        self._outline_size = 0.0
         #: ``handler(ev) -> bool``: a drag on the faces the handler takes (else the view pans)
         self.drag_handler = None
 
@@ -414,14 +424,19 @@ class FacesItem(pg.GraphicsObject):
         ends = np.concatenate([cuts, [sb.size]]).astype(int)
         self._paths = [(QtGui.QColor(colours[int(sb[s])]), _faces_path(points, faces[order[s:e]]))
                        for s, e in zip(starts, ends)]
-        self._outlines = _faces_path(*outlines) if outlines is not None else QtGui.QPainterPath()
-        if outlines is not None:  # the typical element's size: outlines only where elements are wide enough
+        self._outline_paths = {}
+        if outlines is not None:  # each element's size: outlines only of those wide enough on screen
             op, ot = outlines
             # in units of the largest coordinate: a cross product of a mesh at 1e308 overflows
-            s = float(np.abs(op).max()) or 1.0
-            d = (op[ot[:, 1]] - op[ot[:, 0]] * 1.0) / s if s < 1e300 else op[ot[:, 1]] / s - op[ot[:, 0]] / s
-            e = (op[ot[:, 2]] - op[ot[:, 0]] * 1.0) / s if s < 1e300 else op[ot[:, 2]] / s - op[ot[:, 0]] / s
-            self._outline_size = float(np.median(np.abs(d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]))) ** 0.5 * s
+            sc = float(np.abs(op).max()) or 1.0
+            d = (op[ot[:, 1]] - op[ot[:, 0]] * 1.0) / sc if sc < 1e300 else op[ot[:, 1]] / sc - op[ot[:, 0]] / sc
+            e = (op[ot[:, 2]] - op[ot[:, 0]] * 1.0) / sc if sc < 1e300 else op[ot[:, 2]] / sc - op[ot[:, 0]] / sc
+            with np.errstate(over="ignore"):
+                size = np.abs(d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]) ** 0.5 * sc
+            order = np.argsort(-size, kind="stable")
+            self._outline_data = (op, ot[order], size[order])
+        else:
+            self._outline_data = None
         lo, hi = points.min(0), points.max(0)
         big = np.finfo(np.float64).max  # halves: the width of a mesh at ±1.7e308 is not a float
         w, h = (min(float(hi[k] / 2 - lo[k] / 2) * 2, big) for k in (0, 1))
@@ -456,6 +471,27 @@ class FacesItem(pg.GraphicsObject):
         else:
             ev.ignore()
 
+    def _outlines_at(self, px_per_unit: float) -> QtGui.QPainterPath:
+        """The outlines of the elements at least :data:`OUTLINE_MIN_PX` wide at this zoom (a locally
+        refined mesh keeps the edges of its coarse part), cached per quarter octave of zoom."""
+        if self._outline_data is None or not 0 < px_per_unit < np.inf:
+            return QtGui.QPainterPath()
+        with np.errstate(all="ignore"):
+            q = 4 * np.log2(OUTLINE_MIN_PX / px_per_unit)
+        if not np.isfinite(q):
+            return QtGui.QPainterPath()
+        k = int(np.floor(q))
+        path = self._outline_paths.get(k)
+        if path is None:
+            op, ot, size = self._outline_data
+            n = int(np.searchsorted(-size, -(2.0 ** (k / 4)), side="right"))
+            path = self._outline_paths[k] = _faces_path(op, ot[:n]) if n else QtGui.QPainterPath()
+        return path
+
+    def outlined(self, px_per_unit: float) -> int:
+        """How many element outlines are drawn at ``px_per_unit`` pixels per data unit."""
+        return self._outlines_at(px_per_unit).elementCount() // 4  # move, 3 lines
+
     def path_count(self) -> int:
         return len(self._paths)
 
@@ -473,9 +509,10 @@ class FacesItem(pg.GraphicsObject):
             p.setBrush(QtGui.QBrush(c))
             p.drawPath(path)
         p.setBrush(QtCore.Qt.BrushStyle.NoBrush)
-        if not self._outlines.isEmpty() and self._outline_size * _scale(p) >= OUTLINE_MIN_PX:
+        outlines = self._outlines_at(_scale(p))
+        if not outlines.isEmpty():
             p.setPen(pg.mkPen(255, 255, 255, 110, width=1, cosmetic=True))
-            p.drawPath(self._outlines)
+            p.drawPath(outlines)
         if not self._marked.isEmpty():
             p.setBrush(QtGui.QBrush(QtGui.QColor(255, 255, 255, 110)))  # lighter under the hatching
             p.setPen(QtCore.Qt.PenStyle.NoPen)
@@ -743,7 +780,6 @@ class MeshWorkspace(QtWidgets.QWidget):
 
         self.alt_plot, self.alt_pi, self.alt_vb, self.alt_faces, self.alt_colorbar = \
             _mesh_plot("workspaceAlternativePlot")
-        self.alt_colorbar.axis.setLabel("now (°)")
         # scikit-fem's view follows this one (one way: two aspect-locked views of different sizes linked
         # both ways push each other's ranges out)
         self.vb.sigRangeChanged.connect(lambda *_: self._follow())
@@ -775,7 +811,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         plots.setSpacing(2)
         self.hist_plot, self.hist_pi, _ = plain_plot("smallest angle (°)", "share", cache=False)
         self.hist_plot.setObjectName("workspaceHistogram")
-        self.hist_plot.setMinimumSize(120, 80)
+        self.hist_plot.setMinimumSize(*STATS_PLOT_MIN)
         self.bars0 = pg.BarGraphItem(x=[], height=[], width=1, brush=pg.mkBrush(_LEVEL0), pen=pg.mkPen("#888"))
         self.barsm = pg.BarGraphItem(x=[], height=[], width=1, brush=pg.mkBrush(_LEVELM), pen=None)
         self.limit_curve = pg.PlotDataItem([], [], pen=pg.mkPen(_LIMIT, width=2), symbol="o", symbolSize=5,
@@ -785,7 +821,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         plots.addWidget(self.hist_plot, 1)
         self.series_plot, self.series_pi, _ = plain_plot("level", "angle (°)", cache=False)
         self.series_plot.setObjectName("workspaceSeries")
-        self.series_plot.setMinimumSize(120, 80)
+        self.series_plot.setMinimumSize(*STATS_PLOT_MIN)
         self.series_pi.setLabel("left", "smallest angle (°)")
         self.worst_curve = self.series_pi.plot([], [], pen=pg.mkPen(_LIMIT, width=2))
         self.mean_curve = self.series_pi.plot([], [], pen=pg.mkPen(_LEVELM, width=2))
@@ -892,6 +928,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.step_table.setFont(f)
         self.step_table.horizontalHeader().setFont(f)
         self.step_table.setMinimumWidth(200)
+        self.step_table.setMinimumHeight(self.step_table.horizontalHeader().sizeHint().height() + 2
+                                         + STEP_ROWS_MIN * self.step_table.verticalHeader().defaultSectionSize())
         v.addWidget(self.step_table, 1)
         pw = QtWidgets.QWidget()
         body = QtWidgets.QHBoxLayout(pw)
@@ -900,10 +938,10 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.count_plot, self.count_pi, _ = plain_plot("step", "count", cache=False)
         self.count_pi.setLogMode(False, True)
         self.count_plot.setObjectName("workspaceStepCounts")
-        self.count_plot.setMinimumSize(120, 100)
+        self.count_plot.setMinimumSize(*STATS_PLOT_MIN)
         self.angle_plot, self.angle_pi, _ = plain_plot("step", "smallest angle (°)", cache=False)
         self.angle_plot.setObjectName("workspaceStepAngles")
-        self.angle_plot.setMinimumSize(120, 100)
+        self.angle_plot.setMinimumSize(*STATS_PLOT_MIN)
         body.addWidget(self.count_plot, 1)
         body.addWidget(self.angle_plot, 1)
         return w, pw
@@ -1244,8 +1282,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         self._caption()
 
     def _draw_key(self, mode: str, colours) -> None:
-        """The colour bar (one for both meshes when scikit-fem's is beside: it is at its right) or the
-        legend of the categories."""
+        """The colour bar (scikit-fem's beside shows the same one: one scale for both meshes, and the
+        two plots keep one size) or the legend of the categories."""
         self.legend.clear()
         alt = self._alt_shown() is not None
         if self.value_range is None:
@@ -1258,11 +1296,11 @@ class MeshWorkspace(QtWidgets.QWidget):
         lo, hi = self.value_range
         if hi <= lo:
             hi = lo + (1.0 if mode == "K" else 1e-9)
-        bar = self.alt_colorbar if alt else self.colorbar
-        bar.setLevels((lo, hi))
-        bar.axis.setLabel(bar_label(mode, self._shown_level))
-        bar.setVisible(True)
-        (self.colorbar if alt else self.alt_colorbar).setVisible(False)
+        for bar in (self.colorbar, self.alt_colorbar):
+            bar.setLevels((lo, hi))
+            bar.axis.setLabel(bar_label(mode, self._shown_level))
+        self.colorbar.setVisible(True)
+        self.alt_colorbar.setVisible(alt)
         self.legend.setVisible(False)
 
     def fit(self) -> None:
@@ -1419,18 +1457,22 @@ class MeshWorkspace(QtWidgets.QWidget):
         alt = self.state.alt.rows if self.state.alt is not None and self.alt_box.isChecked() else None
         steps = np.arange(len(ours), dtype=np.float64)
         legend = []
+        counts: list[float] = []
         for key, name in (("elements", "elements"), ("distinct_shapes", "shapes"), ("from_marked", "marked"),
                           ("from_propagation", "propag.")):
             c = _STEP_COLOURS[key]
             y = np.array([r[key] for r in ours], dtype=np.float64)
+            counts.extend(y[y > 0].tolist())
             pos = y > 0  # a log axis: steps that made none are left out
             self.count_pi.plot(steps[pos], y[pos], pen=pg.mkPen(c, width=2), symbol="o", symbolSize=5,
                                symbolBrush=c, symbolPen=None)
             legend.append(f"<span style='color:{c}'>━</span> {name}")
             if alt is not None and key in ("elements", "distinct_shapes"):
                 ya = np.array([r[key] for r in alt], dtype=np.float64)
+                counts.extend(ya[ya > 0].tolist())
                 self.count_pi.plot(np.arange(len(alt), dtype=np.float64), ya,
                                    pen=pg.mkPen(c, width=2, style=QtCore.Qt.PenStyle.DashLine))
+        self._count_ticks(counts)
         self.count_pi.setTitle(" ".join(legend[:2]) + (" (RGB ╌)" if alt is not None else "") + "<br>new: "
                                + " ".join(legend[2:]), size="8pt", color="k")
         y = np.array([r["smallest_angle_deg"] for r in ours], dtype=np.float64)
@@ -1454,6 +1496,22 @@ class MeshWorkspace(QtWidgets.QWidget):
         hi = max(list(y) + ([r["smallest_angle_deg"] for r in alt] if alt else []))
         self.angle_pi.setYRange(lo, hi, padding=0.1)
 
+    def _count_ticks(self, counts: list[float]) -> None:
+        """The log axis of the counts labelled at whole decades only (1, 10, 100, 1 000 …), every
+        second or third when they would crowd: pyqtgraph's own log ticks printed 2 … 9 over them."""
+        axis = self.count_pi.getAxis("left")
+        if not counts:
+            axis.setTicks(None)
+            return
+        lo, hi = int(np.floor(np.log10(min(counts)))), int(np.ceil(np.log10(max(counts))))
+        hi = max(hi, lo + 1)
+        room = max(1, int(self.count_plot.height() * 0.7) // 22)  # a label needs ~22 px of height
+        every = max(1, -(-(hi - lo + 1) // room))
+        major = [(float(k), grouped(10**k)) for k in range(lo, hi + 1) if (k - lo) % every == 0]
+        minor = [(float(k), "") for k in range(lo, hi + 1) if (k - lo) % every]
+        axis.setTicks([major, minor])
+        self.count_pi.setYRange(lo, hi, padding=0.04)
+
     def _draw_alternative(self) -> None:
         """scikit-fem's plot beside fourtle's (or not), the two of one size, with their titles; the
         faces are coloured by :meth:`_recolour`."""
@@ -1465,9 +1523,9 @@ class MeshWorkspace(QtWidgets.QWidget):
         if show:
             self.equal_sizes()
             sa = self.state.rows[-1]["smallest_angle_deg"]
-            self.pi.setTitle(f"fourtle 4T-LE: {grouped(self.mesh.n_elements)} elements, min {sa:.2f}°", size="8pt",
+            self.pi.setTitle(f"fourtle 4T-LE<br>{grouped(self.mesh.n_elements)} elements · min {sa:.2f}°", size="8pt",
                              color="k")
-            self.alt_pi.setTitle(f"scikit-fem RGB: {grouped(alt.mesh.n_elements)} elements, min "
+            self.alt_pi.setTitle(f"scikit-fem RGB<br>{grouped(alt.mesh.n_elements)} elements · min "
                                  f"{alt.angles.min():.2f}°", size="8pt", color="k")
             self._follow()
         else:
