@@ -158,10 +158,13 @@ class _MeshPrim:
         # overflow for a mesh 1e-320 wide, and a unit step beyond it is off the float range
         x0, x1, y0, y1 = self.bounds
         o, e = to_px(x0, y0), to_px(x1, y1)
-        pts = pic.points / 2  # halves: finite differences also for a mesh at ±1.8e308
-        fx = (pts[:, 0] - x0 / 2) / (x1 / 2 - x0 / 2) if x1 > x0 else np.zeros(len(pts))
-        fy = (pts[:, 1] - y0 / 2) / (y1 / 2 - y0 / 2) if y1 > y0 else np.zeros(len(pts))
-        px = np.column_stack([o.x() + fx * (e.x() - o.x()), o.y() + fy * (e.y() - o.y())])
+
+        def device(points):
+            pts = np.asarray(points, dtype=np.float64) / 2  # halves: finite differences also at ±1.8e308
+            fx = (pts[:, 0] - x0 / 2) / (x1 / 2 - x0 / 2) if x1 > x0 else np.zeros(len(pts))
+            fy = (pts[:, 1] - y0 / 2) / (y1 / 2 - y0 / 2) if y1 > y0 else np.zeros(len(pts))
+            return np.column_stack([o.x() + fx * (e.x() - o.x()), o.y() + fy * (e.y() - o.y())])
+        px = device(pic.points)
         tri = pic.triangles
         lo, hi = px[tri].reshape(-1, 2).min(0), px[tri].reshape(-1, 2).max(0)
         ax.mesh_rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
@@ -176,7 +179,7 @@ class _MeshPrim:
         sb = pic.bins[order]
         cuts = np.flatnonzero(np.diff(sb)) + 1
         p.setPen(QtCore.Qt.PenStyle.NoPen)
-        for s, e in zip(np.concatenate([[0], cuts]).astype(int), np.concatenate([cuts, [sb.size]]).astype(int)):
+        for s, t in zip(np.concatenate([[0], cuts]).astype(int), np.concatenate([cuts, [sb.size]]).astype(int)):
             c = QtGui.QColor(pic.colours[int(sb[s])])
             # a hairline of the fill's own colour closes the antialiasing seams between faces
             pen = QtGui.QPen(c)
@@ -184,13 +187,13 @@ class _MeshPrim:
             pen.setCosmetic(True)
             p.setPen(pen)
             p.setBrush(c)
-            p.drawPath(path(tri[order[s:e]]))
+            p.drawPath(path(tri[order[s:t]]))
         # outlines where elements are wide enough to show them: the typical element (median)
         # at least OUTLINE_MIN_PX wide, and only those whose inradius is at least a pixel and a half
         # (of the faces, or of the level-0 elements under a refined mesh's faces)
         if pic.outlines is not None:
             opts, tri = pic.outlines
-            px = np.column_stack([o.x() + opts[:, 0] * sx, o.y() + opts[:, 1] * sy])
+            px = device(np.asarray(opts, dtype=np.float64))
         a, b, c = px[tri[:, 0]], px[tri[:, 1]], px[tri[:, 2]]
         d, f = b - a, c - a
         area2 = np.abs(d[:, 0] * f[:, 1] - d[:, 1] * f[:, 0])
