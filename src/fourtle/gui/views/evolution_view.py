@@ -19,6 +19,9 @@ MAX_LABELS = 30
 KEY = ("<span style='color:#000'>━</span> the region of shapes (|z − 1| = 1, Re z = ½) &nbsp;"
        "<span style='color:#d62728'>━</span> |z − ½| = ½: right angle, obtuse inside &nbsp;"
        "<span style='color:#c9a400'>★</span> equilateral")
+#: Apexes drawn while a vertex is dragged (a sample that outlines the orbit; all when the drag
+#: ends): a needle has 20 000 classes and each apex is exact work.
+DRAG_POINTS = 150
 
 
 class EvolutionView(QtWidgets.QWidget):
@@ -135,7 +138,7 @@ class EvolutionView(QtWidgets.QWidget):
         shown, total = self._labels._shown
         note = self._label_note
         if total > shown:
-            note = (note + "; " if note else "Labels: ") + f"{total - shown} left out for want of room"
+            note = (note + "; " if note else "labels: ") + f"{total - shown} without room left out"
         note = f" &nbsp;·&nbsp; <span style='color:#555'>{note}</span>" if note else ""
         set_text(self.caption, f"{self._caption_text}<br>{KEY}{note}")
 
@@ -151,11 +154,11 @@ class EvolutionView(QtWidgets.QWidget):
             self._label_note = ""
         elif self._degraded:
             rest = [int(idx[i]) for i in np.linspace(0, len(idx) - 1, MAX_LABELS).astype(int)]
-            self._label_note = "Labels: t₀, the cycle and a sample"
+            self._label_note = "labels: t₀, the cycle, a sample"
         else:
             k = _round_step(a.K / MAX_LABELS)
             rest = list(range(k, a.K, k))
-            self._label_note = f"Labels: t₀, the cycle and every {_ordinal(k)} class"
+            self._label_note = f"labels: t₀, the cycle, every {_ordinal(k)}"
         order = [j for j in dict.fromkeys(first + rest) if j in pos]
         return [(z[pos[j], 0], z[pos[j], 1], str(j), "#000000", j >= a.cycle_start or j == sel) for j in order]
 
