@@ -142,6 +142,8 @@ def _write_set(out: str, write) -> list[str]:
         for n in names:
             with open(os.path.join(tmp, n), "rb+") as f:
                 os.fsync(f.fileno())
+        with contextlib.suppress(FileNotFoundError):  # the new set keeps the old folder's permissions
+            os.chmod(tmp, os.stat(target).st_mode & 0o7777)
         _fsync(tmp)
         _put_in_place(tmp, target)
         tmp = None
