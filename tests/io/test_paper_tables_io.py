@@ -138,11 +138,15 @@ def assert_tables_are_the_analysis(csvs: dict[str, str], doc: dict) -> None:
     assert d5["holds"] == ("true" if up["holds"] else "false")
 
 
-def assert_holds_follow_from_the_printed_numbers(csvs: dict[str, str]) -> None:
-    """A reader with only the printed strings reaches every verdict the table prints."""
+def assert_holds_follow_from_the_printed_numbers(csvs: dict[str, str], doc: dict) -> None:
+    """A reader with only the printed strings reaches every verdict the table prints (Tables 4, 5),
+    and from Table 3's printed counts every verdict ``analyze`` gives on them."""
     d3 = {k: int(v) for k, v in zip(*parse(csvs["table3"])) if NUMBER.match(v) and "." not in v}
-    K = d3["K"]
-    assert K <= d3["ri_bound"] or K > d3["ri_bound"]  # (no holds printed: Table 3 shows the numbers)
+    K, b = d3["K"], doc["bounds"]
+    for key, reads in (("ri_bound", K <= d3.get("ri_bound", K)), ("improved_bound", K <= d3["improved_bound"]),
+                       ("quasi_exact_bound", K <= d3.get("quasi_exact_bound", -1)),
+                       ("lower_bound", d3["lower_bound"] <= K), ("exact_procedure", d3.get("exact_procedure") == K)):
+        assert reads == b[key]["holds"], (key, d3)
     d4 = dict(zip(*parse(csvs["table4"])))
     L, amax, U = (Decimal(d4[k]) for k in ("L_bound_deg", "alpha_MAX_deg", "U_bound_deg"))
     assert d4["lower_holds"] == ("true" if L <= amax else "false"), d4
@@ -213,7 +217,7 @@ def test_200_random_triangles_tables_are_the_analysis_and_their_verdicts_read_ri
         doc = json.loads(analysis_json(a))  # what analyze --json prints
         csvs = _csvs(a)
         assert_tables_are_the_analysis(csvs, doc)
-        assert_holds_follow_from_the_printed_numbers(csvs)
+        assert_holds_follow_from_the_printed_numbers(csvs, doc)
         assert_rounded_as_the_paper_prints(a)
     assert kinds == {"obtuse", "acute", "right"}
 
@@ -235,7 +239,7 @@ def test_fourtle_figures_tables_equal_fourtle_analyze_json_for_t1_to_t4(tmp_path
         doc = json.loads(out)
         csvs = {t: (tmp_path / n / f"{t}.csv").read_text(encoding="utf-8") for t in TABLE_NAMES}
         assert_tables_are_the_analysis(csvs, doc)
-        assert_holds_follow_from_the_printed_numbers(csvs)
+        assert_holds_follow_from_the_printed_numbers(csvs, doc)
         for t in TABLE_NAMES:  # the LaTeX prints the CSV's very digits
             tex = (tmp_path / n / f"{t}.tex").read_text(encoding="utf-8")
             for line in csvs[t].splitlines()[1:]:
