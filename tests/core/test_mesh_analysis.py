@@ -349,3 +349,26 @@ def test_extremely_flat_elements_match_the_reference(h):
     mesh = from_arrays(np.array([[0, 0], [1, 0], [0.5, h], [0.5, -0.3]]), np.array([[0, 1, 2], [0, 3, 1]]))
     r = assert_same_as_reference(mesh, 5)
     assert 0 < r.smallest_angle_deg["level_0"] < 1e-150
+
+
+@pytest.mark.parametrize("m", [0, 1, 2, 3])
+def test_each_elements_level_m_worst_angle_equals_its_refined_descendants(gmsh_mesh, m):
+    """MeshReport.smallest_at_level(m) (what the workspace colours an element by beyond its face
+    budget) is the smallest angle of the element's level-m faces, refined for real; and
+    class_smallest_deg of a uniform refinement's faces is each face's own smallest angle."""
+    from fourtle.core.mesh_refine import refine_trimesh
+
+    for mesh in meshes(gmsh_mesh):
+        r = analyze_mesh(mesh, 0)
+        per = r.smallest_at_level(m)
+        for e, tri in enumerate(mesh.triangles):
+            refined = fourtle.refine(Triangle.from_vertices(mesh.points[tri]), m)
+            assert per[e] == pytest.approx(_smallest_angle_deg(refined.points[refined.faces]).min(), abs=1e-6)
+        assert per.min() == analyze_mesh(mesh, m).smallest_angle_deg["level_m"]
+        if m:
+            rf = refine_trimesh(mesh, m, report=r)
+            own = r.class_smallest_deg(rf.element, rf.cls)
+            assert own == pytest.approx(_smallest_angle_deg(rf.points[rf.triangles]), abs=1e-6)
+            assert np.array_equal(np.minimum.reduceat(own, np.arange(0, len(own), 4**m)), per)
+    limit = r.smallest_at_level(None)
+    assert np.array_equal(limit, r.per_element("alpha_min_deg"))
