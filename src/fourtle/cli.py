@@ -45,8 +45,12 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    p = _Parser(prog="fourtle", description="4T-LE Explorer: the four-triangles longest-edge partition, "
-                "computed exactly. With no command, opens the window.")
+    from .commands.start import USAGE
+
+    p = _Parser(prog="fourtle", usage=f"{USAGE}\n       fourtle COMMAND ...",
+                description="4T-LE Explorer: the four-triangles longest-edge partition, computed exactly. "
+                "With no command, opens the window: on FILE (a mesh or a saved session) or the triangle "
+                "named, if given (`fourtle --preset T2`, `fourtle domain.msh --level 2`).")
     p.add_argument("--version", action="version", version=f"fourtle {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, module in COMMANDS.items():
@@ -69,28 +73,17 @@ def main(argv: list[str] | None = None) -> int:
     # int <-> str; the CLI prints them in full (the commands bound the levels themselves)
     if hasattr(sys, "set_int_max_str_digits"):
         sys.set_int_max_str_digits(0)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version"):
+        return _window(argv)
     parser = build_parser()
     try:
-        args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+        args = parser.parse_args(argv)
     except SystemExit as e:  # a usage error (one line, already printed), --help or --version
         return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
     try:
         if args.command is None:
-            import os
-
-            from .gui.display import choose_platform
-
-            # probed before Qt loads: Qt aborts (134) on a display it cannot use
-            choice = choose_platform()
-            if choice.platform is None:
-                print(f"fourtle: {choice.reason}, so here is the headless analysis of the paper's T1 "
-                      "instead; see `fourtle analyze --help`.", file=sys.stderr)
-                return main(["analyze", "--preset", "T1"])
-            if choice.platform:
-                os.environ["QT_QPA_PLATFORM"] = choice.platform
-            from .gui.launch import run_app
-
-            return run_app([])
+            return _window([])
         code = int(args._run(args) or 0)
         sys.stdout.flush()  # a full disk behind `> out.json` is an error here, not at exit
         return code
@@ -105,6 +98,45 @@ def main(argv: list[str] | None = None) -> int:
         _discard_stdout()
         where = f" ({e.filename})" if getattr(e, "filename", None) else ""
         return _fail(f"fourtle: error: could not write the output{where}: {e.strerror or e}.", 2)
+    except Exception as e:  # a bug: still one line, unless asked for the traceback
+        import os
+
+        if os.environ.get("FOURTLE_DEBUG"):
+            raise
+        return _fail(f"fourtle: internal error (a bug; FOURTLE_DEBUG=1 shows the traceback): "
+                     f"{type(e).__name__}: {e}", 1)
+
+
+def _window(argv: list[str]) -> int:
+    """``fourtle [FILE] [triangle options] [--level M]``: check what is named, then open the window
+    on it (or, with no screen, analyse it headless)."""
+    import os
+
+    from .commands import start as start_args
+
+    try:
+        args = start_args.build_parser(_Parser).parse_args(argv)
+    except SystemExit as e:  # a usage error (one line, already printed) or --help
+        return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
+    try:
+        start = start_args.resolve(args, COMMANDS)
+        from .gui.display import choose_platform
+
+        # probed before Qt loads: Qt aborts (134) on a display it cannot use
+        choice = choose_platform()
+        if choice.platform is None:
+            print(f"fourtle: {choice.reason}, so here is the headless analysis of {start.what} "
+                  "instead; see `fourtle analyze --help`.", file=sys.stderr)
+            return main(start_args.headless_argv(start, args))
+        if choice.platform:
+            os.environ["QT_QPA_PLATFORM"] = choice.platform
+        from .gui.launch import run_app
+
+        return run_app([], start)
+    except FourtleError as e:
+        return _fail(f"fourtle: error: {e}", 2)
+    except KeyboardInterrupt:  # pragma: no cover
+        return 130
     except Exception as e:  # a bug: still one line, unless asked for the traceback
         import os
 

@@ -342,7 +342,11 @@ def test_context_menu_offers_every_export(view):
 def test_window_has_atlas_and_audit_docks_connected(qtbot, window):
     atlas_dock, audit_dock = window.docks["atlas"], window.docks["audit"]
     assert atlas_dock.objectName() == "dock_atlas" and audit_dock.objectName() == "dock_audit"
-    assert atlas_dock in window.tabifiedDockWidgets(window.docks["evolution"])
+    # a tab of the evolution's group side by side, of the column beside the editors when tabbed
+    # (the window fixture's 1400x900 is the compact arrangement, issue 16)
+    atlas_group = "evolution" if window.arrangement == "wide" else "mesh"
+    assert window.arrangement == "compact"
+    assert atlas_dock in window.tabifiedDockWidgets(window.docks[atlas_group])
     assert audit_dock in window.tabifiedDockWidgets(window.docks["bounds"])
     view_menu = next(a.menu() for a in window.menuBar().actions() if a.text() == "&View")
     assert atlas_dock.toggleViewAction() in view_menu.actions()

@@ -6,6 +6,11 @@ check the vertex moved, grab the screen (the X server's own pixels) to OUT.png, 
 and tear Qt down as ``run_app`` does.  Prints one JSON line; exit 0 when all went well.  Any Qt
 message fails the run.
 
+``python x11_driver.py report OUT.json FOURTLE [ARGS…]``: start ``FOURTLE ARGS…`` with
+``FOURTLE_WINDOW_REPORT=OUT.json`` (the window writes what it shows and what each view got once
+laid out, see fourtle.gui.fit), wait for the report or the process's end, note whether a window
+was mapped on the X server, send SIGTERM, and print its exit status, stderr and the report.
+
 ``python x11_driver.py watch SIGNAL FOURTLE``: start the console entry ``FOURTLE`` (a real
 ``fourtle`` process), wait until its window is mapped on the X server (asked over libxcb), send
 it SIGNAL, and print its exit status, its window's title and its stderr as one JSON line.
@@ -178,7 +183,33 @@ def watch(signame: str, fourtle: str) -> int:
     return 0
 
 
+def report(out: str, command: list[str], timeout: float = 90) -> int:
+    xcb = _Xcb()
+    env = dict(os.environ, FOURTLE_WINDOW_REPORT=out)
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None and not os.path.exists(out):
+        time.sleep(0.2)
+    mapped = [t for _w, t, s in xcb.windows() if s == 2 and "4T-LE Explorer" in t]
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+    try:
+        stdout, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        stdout, err = proc.communicate()
+    data = None
+    if os.path.exists(out):
+        with open(out, encoding="utf-8") as f:
+            data = json.load(f)
+    print(json.dumps({"returncode": proc.returncode, "mapped": mapped, "stderr": err, "stdout": stdout[:2000],
+                      "report": data}))
+    return 0
+
+
 if __name__ == "__main__":
+    if sys.argv[1] == "report":
+        sys.exit(report(sys.argv[2], sys.argv[3:]))
     if sys.argv[1] == "window":
         sys.exit(drive_window(sys.argv[2]))
     sys.exit(watch(sys.argv[2], sys.argv[3]))

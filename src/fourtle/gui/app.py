@@ -21,7 +21,7 @@ from typing import Iterator
 
 
 #: version of the dock arrangement the window saves (QMainWindow.saveState); bump it when the docks change
-STATE_VERSION = 3
+STATE_VERSION = 4
 
 
 def application(argv: list[str] | None = None):

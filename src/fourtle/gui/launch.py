@@ -15,13 +15,14 @@ import tempfile
 from .app import QuitOnSignal, application, dispose_window, quiet_platform_notes, shutdown_application
 
 
-def build_window(triangle=None, level: int = 6, settings=None):
-    """A :class:`~fourtle.gui.main_window.MainWindow` on a new document (not shown)."""
+def build_window(triangle=None, level: int = 6, settings=None, restore_session: bool = True):
+    """A :class:`~fourtle.gui.main_window.MainWindow` on a new document (not shown); with
+    ``restore_session`` false the last session is not reopened over it."""
     from .document import Document
     from .main_window import MainWindow
 
     doc = Document(triangle, level)
-    win = MainWindow(doc, settings)
+    win = MainWindow(doc, settings, restore_session=restore_session)
     doc.setParent(win)
     return win
 
@@ -66,17 +67,43 @@ def offscreen_window(triangle, level: int, size: tuple[int, int], *, session=Non
             dispose_window(win)
 
 
-def run_app(argv: list[str]) -> int:
-    """Open the window and run the event loop; the exit status of the application.
+def run_app(argv: list[str], start=None) -> int:
+    """Open the window (on ``start``, a :class:`fourtle.commands.start.Start`, if given) and run
+    the event loop; the exit status of the application.
 
     Quitting by the menu, by closing the window, or by SIGINT/SIGTERM all save the layout and
-    exit 0; Qt is torn down before returning.
+    exit 0; Qt is torn down before returning.  A session that the window refuses (checked
+    before it is shown) raises its :class:`~fourtle.core.errors.FourtleError`, and no window
+    was shown.
     """
+    from . import fit
+
     app = application(argv)
-    win = build_window()
+    named = start is not None and start.named
+    level = start.level if start is not None and start.level is not None and start.session is None else 6
+    win = build_window(start.triangle if start is not None else None, level, restore_session=not named)
+    try:
+        if start is not None and start.session is not None:
+            from .actions.sessions import apply_session
+
+            apply_session(win, start.session, name=start.session_path, undoable=False)
+            if start.level is not None and start.level != win.doc.level:
+                win.doc.set_level(start.level)  # a level is a view of the session, not an edit
+            win.session_actions.path = start.session_path
+            win.session_actions.remember(start.session_path)
+            win.session_actions.mark_saved()
+    except BaseException:
+        dispose_window(win)
+        shutdown_application()
+        raise
     quit_on_signal = QuitOnSignal(app, win)
     try:
         win.session_actions.ask_before_close = True  # only here: nothing else may wait for an answer
+        if start is not None and start.mesh is not None:
+            _open_mesh(win, start.mesh, start.mesh_level)
+        report = fit.report_requested()
+        if report:
+            fit.report_when_ready(win, report, start.mesh_level if start is not None and start.mesh else None)
         win.show()
         win.help_actions.first_start()
         status = int(app.exec())
@@ -86,6 +113,18 @@ def run_app(argv: list[str]) -> int:
         dispose_window(win)
         shutdown_application()
     return status
+
+
+def _open_mesh(win, path: str, level: int) -> None:
+    """Open ``path`` in the Mesh workspace as File > Open mesh does, then go to ``level``."""
+    ws = win.mesh_workspace
+    if level:
+        def at_level(_path: str) -> None:
+            ws.meshOpened.disconnect(at_level)
+            ws.set_level(level)
+
+        ws.meshOpened.connect(at_level)
+    win.mesh_actions.open_mesh(path)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -7,6 +7,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from ..core.presets import presets
 from .actions.atlas import install_atlas
 from .actions.mesh import install_mesh
+from . import fit
 from .app import STATE_VERSION
 from .views.bounds_panel import BoundsPanel
 from .views.counts_panel import CountsPanel
@@ -40,7 +41,7 @@ class MainWindow(QtWidgets.QMainWindow):
     """
 
     def __init__(self, document: Document | None = None, settings: QtCore.QSettings | None = None,
-                 parent: QtWidgets.QWidget | None = None):
+                 parent: QtWidgets.QWidget | None = None, *, restore_session: bool = True):
         super().__init__(parent)
         self.doc = document if document is not None else Document(parent=self)
         self.settings = settings if settings is not None else QtCore.QSettings("fourtle", "fourtle")
@@ -83,18 +84,23 @@ class MainWindow(QtWidgets.QMainWindow):
         self.doc.dragStateChanged.connect(Caption.hold)
         self._clean = True  # whether the work is saved: set by install_sessions (its modifiedChanged)
         self._on_changed(self.doc.analysis)
-        self.resize(1600, 1000)
+        # the first window takes its screen's available area, at most the default size
+        first = fit.first_geometry(fit.available(self))
+        self.place_docks(fit.arrangement_for(first.size()))
+        # after the docks are placed: before, stacked one above the other, they held the window
+        # above a 1280×800 screen's height
+        self.resize(first.size())
+        self.move(first.topLeft())
+        self._chosen_geometry: QtCore.QRect | None = self.geometry()  # fitted again once the frame is known
         self._default_state = self.saveState(STATE_VERSION)
         self.restore_settings()
         install_export(self)
-        install_sessions(self)
+        install_sessions(self, restore=restore_session)
         install_help(self)
 
     # ------------------------------------------------------------------ construction
     def _build_docks(self) -> None:
         C = QtCore.Qt
-        self.setCorner(C.Corner.BottomLeftCorner, C.DockWidgetArea.BottomDockWidgetArea)
-        self.setCorner(C.Corner.BottomRightCorner, C.DockWidgetArea.BottomDockWidgetArea)
         specs = (
             ("mesh", "Mesh", self.mesh_view, C.DockWidgetArea.RightDockWidgetArea),
             ("bounds", "Bounds", self.bounds_panel, C.DockWidgetArea.RightDockWidgetArea),
@@ -109,34 +115,111 @@ class MainWindow(QtWidgets.QMainWindow):
             d.setWidget(widget)
             self.addDockWidget(area, d)
             self.docks[name] = d
-        self.splitDockWidget(self.docks["mesh"], self.docks["bounds"], C.Orientation.Horizontal)
-        self.tabifyDockWidget(self.docks["bounds"], self.docks["sequence"])
-        self.docks["bounds"].raise_()
-        self.splitDockWidget(self.docks["strip"], self.docks["evolution"], C.Orientation.Horizontal)
-        self.splitDockWidget(self.docks["evolution"], self.docks["counts"], C.Orientation.Horizontal)
+        self._placed = False
+
+    @property
+    def arrangement(self) -> str | None:
+        """``"wide"`` or ``"compact"`` (see :meth:`place_docks`); read from the layout itself, so a
+        state restored from the settings or a session says which it is."""
+        if not self._placed:
+            return None
+        right = QtCore.Qt.DockWidgetArea.RightDockWidgetArea
+        return "compact" if self.corner(QtCore.Qt.Corner.BottomRightCorner) == right else "wide"
+
+    def place_docks(self, kind: str) -> None:
+        """Put every dock where the arrangement ``kind`` (:func:`fit.arrangement_for`) wants it.
+
+        ``wide``: the mesh and the bounds (tabbed with the sequence and the audit) beside the
+        editors, the strip, the evolution (tabbed with the atlas) and the counts below.
+        ``compact``: one full-height column of tabs beside the editors (mesh, bounds, sequence,
+        atlas, audit) and one row of tabs under them (strip, evolution, counts), so each view in
+        front has the room of a 1280×800 screen's half.  A hidden Mesh workspace stays out of
+        the groups (a hidden dock in a tab group still holds the group's minimum size).
+        """
+        if kind == self.arrangement:
+            return
+        C = QtCore.Qt
+        R, B = C.DockWidgetArea.RightDockWidgetArea, C.DockWidgetArea.BottomDockWidgetArea
+        H = C.Orientation.Horizontal
+        d = self.docks
+        wide = kind == "wide"
+        # out of every group first: tabifying a dock that is in another group does not always move it
+        shown = {name: not dock.isHidden() for name, dock in d.items()}
+        for dock in d.values():
+            self.removeDockWidget(dock)
+        self.setCorner(C.Corner.BottomLeftCorner, B)
+        self.setCorner(C.Corner.BottomRightCorner, B if wide else R)
+
+        def tabs(first: str, *others: str) -> None:
+            for name in others:
+                if name in d:
+                    self.tabifyDockWidget(d[first], d[name])
+
+        self.addDockWidget(R, d["mesh"])
+        self.addDockWidget(B, d["strip"])
+        if wide:
+            self.addDockWidget(R, d["bounds"])
+            self.splitDockWidget(d["mesh"], d["bounds"], H)
+            tabs("bounds", "sequence", "audit")
+            self.addDockWidget(B, d["evolution"])
+            self.splitDockWidget(d["strip"], d["evolution"], H)
+            self.addDockWidget(B, d["counts"])
+            self.splitDockWidget(d["evolution"], d["counts"], H)
+            tabs("evolution", "atlas")
+        else:
+            tabs("mesh", "bounds", "sequence", "atlas", "audit")
+            tabs("strip", "evolution", "counts")
+        ws = d.get("workspace")
+        if ws is not None:
+            if shown["workspace"]:
+                tabs("mesh", "workspace")
+            else:
+                self.addDockWidget(R, ws)
+        for name, dock in d.items():
+            dock.setVisible(shown[name])
+        for name in ("mesh", "bounds", "evolution") if wide else ("mesh", "strip"):
+            d[name].raise_()  # the tabs in front; the others are a click away
+        self._placed = True
 
     def _arrange(self) -> None:
-        """Default sizes for this window size: the editors top left, the mesh and the bounds
-        beside them, the strip, the evolution and the counts below.
+        """Default sizes for this window size and arrangement.
 
-        The editors get at least :data:`EDITORS_MIN_WIDTH` (both stay usable side by side), the
-        mesh at least :data:`MESH_MIN_WIDTH` (its level slider and controls under the picture,
-        its legend beside it); the bounds take the rest up to the width their table needs.
+        ``wide``: the editors top left, the mesh and the bounds beside them, the strip, the
+        evolution and the counts below; the editors get at least :data:`EDITORS_MIN_WIDTH`, the
+        mesh at least :data:`MESH_MIN_WIDTH` (its level slider and controls under the picture),
+        the bounds the rest.  ``compact``: the editors half the width (at least two usable
+        editors), the column of tabs the other half, the row of tabs under the editors a little
+        less than half the height.
         """
         w, h = self.width(), self.height()
-        mesh = max(MESH_MIN_WIDTH, int(w * 0.27))
-        editors = max(EDITORS_MIN_WIDTH, int(w * 0.38))
-        bounds = max(w - editors - mesh, 320)
-        self.resizeDocks([self.docks["mesh"], self.docks["bounds"]], [mesh, bounds],
-                         QtCore.Qt.Orientation.Horizontal)
-        self.resizeDocks([self.docks["strip"], self.docks["evolution"], self.docks["counts"]],
-                         [int(w * 0.30), int(w * 0.32), int(w * 0.38)], QtCore.Qt.Orientation.Horizontal)
-        # the top row (editors, mesh, bounds) takes a little more than half the height
-        self.resizeDocks([self.docks["strip"]], [int(h * 0.42)], QtCore.Qt.Orientation.Vertical)
-        sizes = self.editors.sizes()
-        if sum(sizes) > 0:
-            total = sum(sizes)
-            self.editors.setSizes([int(total * 0.56), total - int(total * 0.56)])
+        if self.arrangement == "compact":
+            editors = max(2 * fit.MIN_EDITOR_WIDTH + 40, int(w * 0.5))
+            self.resizeDocks([self.docks["mesh"]], [max(w - editors, 200)], QtCore.Qt.Orientation.Horizontal)
+            self.resizeDocks([self.docks["strip"]], [int(h * 0.46)], QtCore.Qt.Orientation.Vertical)
+            share = 0.52
+        else:
+            mesh = max(MESH_MIN_WIDTH, int(w * 0.27))
+            editors = max(EDITORS_MIN_WIDTH, int(w * 0.38))
+            bounds = max(w - editors - mesh, 320)
+            self.resizeDocks([self.docks["mesh"], self.docks["bounds"]], [mesh, bounds],
+                             QtCore.Qt.Orientation.Horizontal)
+            self.resizeDocks([self.docks["strip"], self.docks["evolution"], self.docks["counts"]],
+                             [int(w * 0.30), int(w * 0.32), int(w * 0.38)], QtCore.Qt.Orientation.Horizontal)
+            # the top row (editors, mesh, bounds) takes a little more than half the height
+            self.resizeDocks([self.docks["strip"]], [int(h * 0.42)], QtCore.Qt.Orientation.Vertical)
+            share = 0.56
+        self.share_editors(share)
+
+    def share_editors(self, share: float = 0.54) -> None:
+        """Split the editors' width: ``share`` to the vertex editor, but each keeps
+        :data:`fit.MIN_EDITOR_WIDTH` when the two have room for it."""
+        total = sum(self.editors.sizes())
+        if total <= 0:
+            return
+        first = int(total * share)
+        if total >= 2 * fit.MIN_EDITOR_WIDTH:
+            first = min(max(first, fit.MIN_EDITOR_WIDTH), total - fit.MIN_EDITOR_WIDTH)
+        self.editors.setSizes([first, total - first])
 
     def _action(self, text: str, slot, shortcut=None, tip: str = "", checkable: bool = False) -> QtGui.QAction:
         a = QtGui.QAction(text, self)
@@ -311,9 +394,13 @@ class MainWindow(QtWidgets.QMainWindow):
             self.grab().save(path, "PNG")
 
     def reset_layout(self) -> None:
+        """Every view back in place, in the arrangement for the window's present size."""
         self.restoreState(self._default_state, STATE_VERSION)
-        for d in self.docks.values():
-            d.show()
+        ws = getattr(self, "mesh_workspace", None)
+        for name, d in self.docks.items():
+            # the Mesh workspace only with a mesh in it (it is shown when one opens)
+            d.setVisible(name != "workspace" or (ws is not None and ws.mesh is not None))
+        self.place_docks(fit.arrangement_for(self.size()))
         self._arrange()
 
     # ------------------------------------------------------------------ settings
@@ -336,8 +423,15 @@ class MainWindow(QtWidgets.QMainWindow):
         restored = False
         if isinstance(geom, QtCore.QByteArray) and not geom.isEmpty():
             self.restoreGeometry(geom)
+            fit.fit_window(self)  # saved on a larger screen: this one's area
+            self._chosen_geometry = self.geometry()
         if isinstance(state, QtCore.QByteArray) and not state.isEmpty():
             restored = self.restoreState(state, STATE_VERSION)
+        kind = fit.arrangement_for(self.size())
+        if self.arrangement != kind:
+            # docks saved side by side on a larger screen would not fit this one
+            restored = False
+            self.place_docks(kind)
         # docks only take sizes once laid out: arrange at the first show
         self._needs_arrange = not restored
 
@@ -360,7 +454,16 @@ class MainWindow(QtWidgets.QMainWindow):
         super().showEvent(ev)
         if self._needs_arrange:
             self._needs_arrange = False
+            # resized after it was built (a test, a picture): the arrangement of the size shown
+            self.place_docks(fit.arrangement_for(self.size()))
             self._arrange()
+        if self._chosen_geometry is not None:
+            if self._chosen_geometry.size() == self.size():
+                # the window manager's frame is known once the window is mapped (some send it a
+                # little later): the frame fits too
+                for ms in (0, 400):
+                    QtCore.QTimer.singleShot(ms, self, lambda: fit.fit_window(self))
+            self._chosen_geometry = None  # sized by the caller (a test, a picture): left alone
         self.hide_stray_tab_bars()
 
     def event(self, ev: QtCore.QEvent) -> bool:
@@ -385,8 +488,10 @@ class MainWindow(QtWidgets.QMainWindow):
         for bar in self.findChildren(QtWidgets.QTabBar, options=QtCore.Qt.FindChildOption.FindDirectChildrenOnly):
             # a bar Qt keeps off the window (with the tabs behind others) floats over nothing;
             # hiding it made Qt show it again at once, a relayout on every pass of the event loop
-            if bar.isVisible() and self.rect().intersects(bar.geometry()) \
-                    and any(bar.geometry().intersects(r) for r in docks):
+            # a bar without tabs is one Qt keeps for later after the docks were re-placed
+            # (place_docks): it belongs to no group wherever it is
+            if bar.isVisible() and (bar.count() == 0 or self.rect().intersects(bar.geometry())
+                                    and any(bar.geometry().intersects(r) for r in docks)):
                 bar.hide()
                 hidden.append(bar)
         return hidden

@@ -119,15 +119,33 @@ class MeshActions(QtCore.QObject):
             .replace(",", " "), 8000)
 
     def _make_room(self) -> None:
-        """A mesh and its statistics need more room than the single triangle's mesh view."""
+        """A mesh and its statistics need more room than the single triangle's mesh view.
+
+        In the compact arrangement the workspace is a tab of the full-height column, which takes
+        all the width the two editors can spare; side by side, the row below gives up height,
+        but no less than its plots and the counts' six rows need."""
+        from .. import fit
+
         w = self.window
-        w.resizeDocks([self.dock], [max(560, int(w.width() * 0.45))], QtCore.Qt.Orientation.Horizontal)
-        below = [d for d in (w.docks.get("strip"), w.docks.get("evolution"), w.docks.get("counts"))
-                 if d is not None and d.isVisible() and not d.isFloating()]
-        if below:  # the row below gives up height: the workspace's mesh and plots need it more
-            w.resizeDocks(below, [int(w.height() * 0.30)] * len(below), QtCore.Qt.Orientation.Vertical)
+        H, V = QtCore.Qt.Orientation.Horizontal, QtCore.Qt.Orientation.Vertical
+        compact = getattr(w, "arrangement", None) == "compact"
+        editors = max(2 * fit.MIN_EDITOR_WIDTH + 40, int(w.width() * (0.45 if compact else 0.36)))
+        rest = max(w.width() - editors, 300)
+        if compact:
+            w.resizeDocks([self.dock], [rest], H)
         else:
-            w.resizeDocks([self.dock], [int(w.height() * 0.68)], QtCore.Qt.Orientation.Vertical)
+            bounds = w.docks.get("bounds")
+            if bounds is not None and bounds.isVisible() and not bounds.isFloating():
+                w.resizeDocks([self.dock, bounds], [int(rest * 0.6), rest - int(rest * 0.6)], H)
+            else:
+                w.resizeDocks([self.dock], [rest], H)
+            below = [d for d in (w.docks.get("strip"), w.docks.get("evolution"), w.docks.get("counts"))
+                     if d is not None and d.isVisible() and not d.isFloating()]
+            if below:  # the row below gives up height: the workspace's mesh and plots need it more
+                w.resizeDocks(below, [max(int(w.height() * 0.30), fit.MIN_PLOT + 110)] * len(below), V)
+            else:
+                w.resizeDocks([self.dock], [int(w.height() * 0.68)], V)
+        QtCore.QTimer.singleShot(0, lambda: w.share_editors() if hasattr(w, "share_editors") else None)
         split = self.workspace.split
         total = sum(split.sizes())
         top = int(total * 0.52)  # the mesh a little more than its statistics (tabs below it)

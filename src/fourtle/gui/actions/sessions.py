@@ -547,11 +547,13 @@ class SessionActions(QtCore.QObject):
         clear.triggered.connect(lambda: (self._set_recent([]), self.rebuild_recent_menu()))
 
 
-def install_sessions(window) -> SessionActions:
-    """Add the session actions and recent files to ``window`` and reopen the last session."""
+def install_sessions(window, restore: bool = True) -> SessionActions:
+    """Add the session actions and recent files to ``window`` and (with ``restore``) reopen the
+    last session."""
     actions = SessionActions(window)
     window.session_actions = actions
     window.quit_without_asking = actions.quit_without_asking  # for QuitOnSignal (app.py)
     actions.modifiedChanged.connect(lambda m: window._on_clean_changed(not m))
-    actions.restore_last()
+    if restore:
+        actions.restore_last()
     return actions

@@ -285,9 +285,10 @@ class AtlasView(QtWidgets.QWidget):
         for r in RESOLUTIONS:
             self.resolution_box.addItem(f"{r} × {r}", r)
         for box in (self.colour_box, self.failure_box):
-            # long claim names must not make the dock (and the window) wide
+            # long claim names must not make the dock (and the window) wide: the row of controls
+            # fits a 560 px dock (a third of a 1800 px window) without a scroll bar
             box.setSizeAdjustPolicy(QtWidgets.QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
-            box.setMinimumContentsLength(10)
+            box.setMinimumContentsLength(6)
         self.export_button = QtWidgets.QToolButton()
         self.export_button.setText("Export")
         self.export_button.setPopupMode(QtWidgets.QToolButton.ToolButtonPopupMode.InstantPopup)

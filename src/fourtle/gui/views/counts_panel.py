@@ -176,6 +176,24 @@ class CountsPanel(QtWidgets.QWidget):
         document.dragStateChanged.connect(lambda d: None if d else self._on_changed(self.doc.analysis))
         self._on_changed(document.analysis)
 
+    def resizeEvent(self, ev) -> None:  # noqa: N802 - Qt's name
+        super().resizeEvent(ev)
+        self._orient()
+
+    def _orient(self) -> None:
+        """The table beside the plot in a low, wide panel (a row of tabs under the editors, the
+        row under an opened mesh), above it otherwise: stacked in 300 px the table kept 4 rows
+        and the plot 150 px."""
+        C = QtCore.Qt.Orientation
+        w, h = self.width(), self.height()
+        want = C.Horizontal if w > 1.6 * h else C.Vertical if w < 1.3 * h else self.splitter.orientation()
+        if want == self.splitter.orientation():
+            return
+        self.splitter.setOrientation(want)
+        total = w if want == C.Horizontal else h
+        first = int(total * (0.42 if want == C.Horizontal else 0.5))
+        self.splitter.setSizes([first, total - first])
+
     def _badge_area(self) -> QtCore.QRect:
         return self.plot.mapFromScene(self.vb.sceneBoundingRect()).boundingRect()
 

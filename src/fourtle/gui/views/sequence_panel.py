@@ -189,7 +189,11 @@ class SequencePanel(QtWidgets.QWidget):
         self.plot.scene().sigMouseClicked.connect(self._chart_clicked)
         self.plot.setToolTip("γ, β, α of every class against n, with the paper's bounds; click to select a class")
 
+        # six rows at least, and the chart keeps the rest: an even split left 5 rows in a 500 px dock
+        bar = self.table.style().pixelMetric(QtWidgets.QStyle.PixelMetric.PM_ScrollBarExtent)
+        self.table.setMinimumHeight(self.table.horizontalHeader().sizeHint().height() + 6 * 20 + bar + 6)
         split = QtWidgets.QSplitter(QtCore.Qt.Orientation.Vertical)
+        split.setChildrenCollapsible(False)
         split.addWidget(self.table)
         split.addWidget(self.plot)
         split.setStretchFactor(0, 1)

@@ -1,0 +1,221 @@
+"""The window fits the screen it opens on, and every view keeps a usable size (issue 16, item 1).
+
+The real console entry (the venv's ``fourtle``) is started as a user starts it, on an offscreen
+screen of a given size (Qt's ``offscreen:configfile=`` platform) or on Xvfb (test_x11.py); with
+``FOURTLE_WINDOW_REPORT`` it writes, once laid out, where the window is and what each view got
+(fourtle.gui.fit.layout_report: every dock brought in front of its tab group in turn).  In-process
+tests check the arrangement at sizes a screen cannot give a subprocess cheaply.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from PySide6 import QtCore
+
+from fourtle.gui import fit
+
+FOURTLE = Path(sys.executable).with_name("fourtle")  # the console entry of this venv
+HOLE = Path(__file__).resolve().parents[2] / "src" / "fourtle" / "resources" / "meshes" / "hole.msh"
+
+
+def clean_env(home: Path, **extra: str) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM", "XAUTHORITY", "XDG_SESSION_TYPE",
+                        "QT_SCALE_FACTOR", fit.REPORT_ENV)}
+    (home / ".config").mkdir(parents=True, exist_ok=True)
+    env.update(HOME=str(home), XDG_CONFIG_HOME=str(home / ".config"), **extra)
+    return env
+
+
+def screen(tmp_path: Path, w: int, h: int) -> str:
+    """A ``QT_QPA_PLATFORM`` value: the offscreen platform with one screen of w×h pixels."""
+    conf = tmp_path / f"screen-{w}x{h}.json"
+    conf.write_text(json.dumps({"screens": [{"name": "fit", "x": 0, "y": 0, "width": w, "height": h,
+                                             "logicalDpi": 96, "logicalBaseDpi": 96, "dpr": 1}]}))
+    return f"offscreen:configfile={conf}"
+
+
+def run_window(args: list[str], env: dict[str, str], tmp_path: Path, timeout: float = 120):
+    """Start ``fourtle ARGS``; once its window reported itself, SIGTERM it (File > Quit's path).
+
+    Returns ``(returncode, stderr, report or None)``; no report means no window was laid out."""
+    out = tmp_path / "report.json"
+    if out.exists():
+        out.unlink()
+    proc = subprocess.Popen([str(FOURTLE), *args], env=dict(env, **{fit.REPORT_ENV: str(out)}),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None and not out.exists():
+        time.sleep(0.1)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+    try:
+        _stdout, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        _stdout, err = proc.communicate()
+    report = json.loads(out.read_text()) if out.exists() else None
+    return proc.returncode, err, report
+
+
+def inside(rect: list[int], area: list[int]) -> bool:
+    x, y, w, h = rect
+    ax, ay, aw, ah = area
+    return ax <= x and ay <= y and x + w <= ax + aw and y + h <= ay + ah
+
+
+def usable(report: dict) -> list[str]:
+    """What is too small, as sentences; the Mesh workspace's own statistics plots are the
+    workspace's (mesh_workspace.py) and not counted here, its mesh picture is."""
+    return [u for u in report["undersized"]
+            if not (u.startswith("workspace: plot") and "'workspacePlot'" not in u)]
+
+
+@pytest.mark.parametrize("w, h", [(1280, 800), (1920, 1080), (2560, 1440)])
+def test_the_real_fourtle_fits_the_screen_and_every_view_is_usable(tmp_path, w, h):
+    rc, err, r = run_window(["--preset", "T1"], clean_env(tmp_path, QT_QPA_PLATFORM=screen(tmp_path, w, h)),
+                            tmp_path)
+    assert rc == 0 and r is not None, err
+    assert r["available"] == [0, 0, w, h]
+    assert inside(r["frame"], r["available"]), r["frame"]
+    # the screen's area (the frame fills it), at most the old default of 1600×1000
+    if w <= 1600:
+        assert r["frame"] == [0, 0, w, h]
+    else:
+        assert r["geometry"][2:] == [1600, 1000]
+    assert usable(r) == [], r["undersized"]
+    v = r["views"]
+    assert min(v["editor"]["width"], v["shape_editor"]["width"]) >= fit.MIN_EDITOR_WIDTH
+    for name in ("mesh", "strip", "evolution", "counts", "sequence", "atlas"):
+        assert v[name]["plots"], name  # each was measured in front of its tabs
+    for name in ("bounds", "sequence", "counts", "audit"):
+        assert v[name]["tables"] and all(t["rows"] >= fit.MIN_TABLE_ROWS for t in v[name]["tables"]), name
+
+
+def test_with_qt_scale_factor_2_nothing_is_cut(tmp_path):
+    """A 2560×1600 screen at scale 2 is 1280×800 logical pixels: the window fits and no view is
+    below its usable size, in logical pixels."""
+    env = clean_env(tmp_path, QT_QPA_PLATFORM=screen(tmp_path, 2560, 1600), QT_SCALE_FACTOR="2")
+    rc, err, r = run_window(["--preset", "needle"], env, tmp_path)
+    assert rc == 0 and r is not None, err
+    assert r["device_pixel_ratio"] == 2.0 and r["available"] == [0, 0, 1280, 800]
+    assert inside(r["frame"], r["available"])
+    assert usable(r) == [], r["undersized"]
+    assert all(not v["scrolled"] for v in r["views"].values())
+
+
+def test_a_mesh_opened_at_1280x800_leaves_every_view_usable(tmp_path):
+    env = clean_env(tmp_path, QT_QPA_PLATFORM=screen(tmp_path, 1280, 800))
+    rc, err, r = run_window([str(HOLE)], env, tmp_path)
+    assert rc == 0 and r is not None, err
+    assert r["mesh"]["path"] == str(HOLE) and r["mesh"]["dock_in_front"]
+    assert inside(r["frame"], r["available"])
+    # before, the workspace squeezed the counts to 2 rows and the editors to ~150 px
+    assert usable(r) == [], r["undersized"]
+    assert r["views"]["workspace"]["width"] >= 600
+
+
+def test_a_geometry_saved_on_a_larger_screen_is_fitted(qapp, tmp_path):
+    """The layout saved by a 2500×1400 window, restored by the real fourtle on a 1280×800 screen."""
+    from fourtle.gui.launch import build_window
+
+    conf = tmp_path / "home" / ".config" / "fourtle" / "fourtle.conf"
+    conf.parent.mkdir(parents=True)
+    settings = QtCore.QSettings(str(conf), QtCore.QSettings.Format.IniFormat)
+    win = build_window(settings=settings)
+    win.resize(2500, 1400)
+    win.move(30, 20)
+    win.show()
+    qapp.processEvents()
+    assert win.arrangement == "wide"
+    win.save_settings()
+    win.close()
+    win.deleteLater()
+    qapp.processEvents()
+    env = clean_env(tmp_path / "home", QT_QPA_PLATFORM=screen(tmp_path, 1280, 800))
+    rc, err, r = run_window([], env, tmp_path)
+    assert rc == 0 and r is not None, err
+    assert inside(r["frame"], [0, 0, 1280, 800]), r["frame"]
+    assert r["arrangement"] == "compact"  # the side-by-side docks of the large window would not fit
+    assert usable(r) == [], r["undersized"]
+
+
+@pytest.fixture
+def bare_window(qapp, settings):
+    from fourtle import preset
+    from fourtle.gui.document import Document
+    from fourtle.gui.main_window import MainWindow
+
+    made = []
+
+    def make(w: int, h: int):
+        doc = Document(preset("T2"), level=6, throttle_ms=0)
+        win = MainWindow(doc, settings)
+        doc.setParent(win)
+        win.resize(w, h)
+        win.show()
+        for _ in range(4):
+            qapp.processEvents()
+        made.append(win)
+        return win
+
+    yield make
+    for win in made:
+        win.close()
+        win.deleteLater()
+    qapp.processEvents()
+
+
+def test_large_windows_use_the_room(bare_window):
+    """At 1920×1080 and 2560×1440 the docks stand side by side (no tabs but the two small groups),
+    every view usable, and each view of the larger window at least as large."""
+    sizes = {}
+    for w, h in ((1280, 800), (1920, 1080), (2560, 1440)):
+        win = bare_window(w, h)
+        assert win.arrangement == fit.arrangement_for(QtCore.QSize(w, h))
+        views = fit.measure_views(win)
+        assert fit.undersized(views) == [], (w, h)
+        sizes[w] = views
+    assert fit.arrangement_for(QtCore.QSize(1920, 1080)) == "wide"
+    for name in ("editor", "shape_editor", "counts", "strip"):
+        area = [sizes[w][name]["width"] * sizes[w][name]["height"] for w in (1280, 1920, 2560)]
+        assert area[0] < area[2] and area[1] <= area[2], (name, area)
+
+
+def test_reset_layout_takes_the_arrangement_of_the_present_size(bare_window, qapp):
+    win = bare_window(1280, 800)
+    assert win.arrangement == "compact"
+    assert win.docks["atlas"] in win.tabifiedDockWidgets(win.docks["mesh"])
+    win.resize(2400, 1300)
+    qapp.processEvents()
+    win.docks["counts"].hide()
+    win.reset_layout()
+    for _ in range(4):
+        qapp.processEvents()
+    assert win.arrangement == "wide" and win.docks["counts"].isVisible()
+    assert win.docks["atlas"] in win.tabifiedDockWidgets(win.docks["evolution"])
+    assert win.docks["workspace"].isHidden()  # no mesh open: reset shows no empty workspace
+    assert fit.undersized(fit.measure_views(win)) == []
+    assert not win.hide_stray_tab_bars()  # the bars left by the move were hidden as they appeared
+    win.resize(1280, 800)
+    win.reset_layout()
+    for _ in range(4):
+        qapp.processEvents()
+    assert win.arrangement == "compact"
+    assert fit.undersized(fit.measure_views(win)) == []
+
+
+def test_fit_rect_shrinks_and_moves_into_the_area():
+    area = QtCore.QRect(0, 0, 1280, 800)
+    assert fit.fit_rect(QtCore.QRect(100, 50, 2560, 1440), area) == area
+    assert fit.fit_rect(QtCore.QRect(900, 600, 800, 600), area) == QtCore.QRect(480, 200, 800, 600)
+    assert fit.first_geometry(QtCore.QRect(0, 0, 2560, 1440)) == QtCore.QRect(480, 220, 1600, 1000)
+    assert fit.first_geometry(QtCore.QRect(0, 30, 1280, 770)) == QtCore.QRect(0, 30, 1280, 770)
