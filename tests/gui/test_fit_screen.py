@@ -68,19 +68,22 @@ def test_a_mesh_opened_at_1280x800_leaves_every_view_usable(tmp_path):
     assert r["views"]["workspace"]["width"] >= 600
 
 
-def test_a_geometry_saved_on_a_larger_screen_is_fitted(qapp, tmp_path):
-    """The layout saved by a 2500×1400 window, restored by the real fourtle on a 1280×800 screen."""
+@pytest.mark.parametrize("saved", [(2500, 1400), (1700, 1000)])
+def test_a_geometry_saved_on_a_larger_screen_is_fitted(qapp, tmp_path, saved):
+    """The layout saved by a larger window (side by side; tabbed, as at 1280×800, but larger),
+    restored by the real fourtle on a 1280×800 screen: fitted, and the docks sized anew (the
+    editors absorbed all the shrinking, 188 px wide)."""
     from fourtle.gui.launch import build_window
 
     conf = tmp_path / "home" / ".config" / "fourtle" / "fourtle.conf"
     conf.parent.mkdir(parents=True)
     settings = QtCore.QSettings(str(conf), QtCore.QSettings.Format.IniFormat)
     win = build_window(settings=settings)
-    win.resize(2500, 1400)
+    win.resize(*saved)
     win.move(30, 20)
     win.show()
     qapp.processEvents()
-    assert win.arrangement == "wide"
+    assert win.arrangement == ("wide" if saved[0] > 2000 else "compact")
     win.save_settings()
     win.close()
     win.deleteLater()
@@ -89,7 +92,7 @@ def test_a_geometry_saved_on_a_larger_screen_is_fitted(qapp, tmp_path):
     rc, err, r = run_window([], env, tmp_path)
     assert rc == 0 and r is not None, err
     assert inside(r["frame"], [0, 0, 1280, 800]), r["frame"]
-    assert r["arrangement"] == "compact"  # the side-by-side docks of the large window would not fit
+    assert r["arrangement"] == "compact"  # side-by-side docks would not fit
     assert usable(r) == [], r["undersized"]
 
 

@@ -410,6 +410,7 @@ class MainWindow(QtWidgets.QMainWindow):
         s.beginGroup("MainWindow")
         geom = s.value("geometry", None)
         state = s.value("state", None)
+        saved_size = s.value("stateSize", None)  # the window's size when its docks were saved
         s.endGroup()
         s.beginGroup("Editor")
         snap = s.value("snap", False, type=bool)
@@ -432,14 +433,16 @@ class MainWindow(QtWidgets.QMainWindow):
             # docks saved side by side on a larger screen would not fit this one
             restored = False
             self.place_docks(kind)
-        # docks only take sizes once laid out: arrange at the first show
-        self._needs_arrange = not restored
+        # docks only take sizes once laid out: arrange at the first show; the sizes of docks
+        # saved in a larger window are arranged anew (the editors would absorb all the shrinking)
+        self._needs_arrange = not restored or saved_size != self.size()
 
     def save_settings(self) -> None:
         s = self.settings
         s.beginGroup("MainWindow")
         s.setValue("geometry", self.saveGeometry())
         s.setValue("state", self.saveState(STATE_VERSION))
+        s.setValue("stateSize", self.size())
         s.endGroup()
         s.beginGroup("Editor")
         s.setValue("snap", self.editor.snap)
