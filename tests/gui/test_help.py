@@ -126,7 +126,7 @@ def test_first_start_hint_shows_once_and_is_not_modal(qtbot, settings):
     assert not hint.isVisible()  # a window not started by `fourtle` shows nothing by itself
     assert win.help_actions.first_start() is True
     assert hint.isVisible() and hint.parent() is win and QtWidgets.QApplication.activeModalWidget() is None
-    assert hint.geometry().top() >= win.centralWidget().geometry().top()
+    assert win.centralWidget().geometry().contains(hint.geometry())  # over the editors, not the docks
     assert win.rect().contains(hint.geometry())
     win.resize(900, 600)
     qtbot.wait(1)

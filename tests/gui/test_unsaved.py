@@ -236,9 +236,11 @@ class _App:
 
 
 @pytest.mark.parametrize("signame", ["SIGTERM", "SIGINT"])
-def test_a_signal_never_asks_and_the_work_comes_back(qtbot, settings, monkeypatch, signame):
+def test_a_signal_never_asks_and_the_work_comes_back(qtbot, settings, monkeypatch, tmp_path, signame):
+    saved = tmp_path / "saved.fourtle.json"
     win = new_window(qtbot, settings)
     win.session_actions.ask_before_close = True
+    sa.save_session_file(win, saved)  # T4 at level 4: the user's own session
     monkeypatch.setattr(sa, "ask_unsaved", lambda w: pytest.fail("a signal asked"))
     edit(win)
     app = _App()
@@ -257,11 +259,15 @@ def test_a_signal_never_asks_and_the_work_comes_back(qtbot, settings, monkeypatc
     d = again.doc
     assert (d.triangle, d.level, d.selected) == (preset("T2"), 3, 2)
     assert again.session_actions.modified() and again.windowTitle().endswith(" *")  # still unsaved
+    # unsaved against the user's last session, which Save writes (not the recovery file)
+    assert sa.work_changes(again.session_actions.saved_work, sa.work_of(again)) == [
+        "the triangle", "the level", "the selected class"]
+    assert again.session_actions.path == str(saved)
     msg = again.statusBar().currentMessage()
     assert f"stopped by {signame}" in msg and "still unsaved" in msg
     assert not os.path.exists(recovery) and settings.value("Sessions/recovery") is None
-    third = new_window(qtbot, settings)  # shown once: the start after that has nothing to recover
-    assert third.doc.triangle == preset("T4")
+    third = new_window(qtbot, settings)  # recovered once: the next start shows the last session
+    assert (third.doc.triangle, third.doc.level) == (preset("T4"), 4) and not third.session_actions.modified()
 
 
 def test_a_signal_during_the_question_closes_without_waiting(asking, monkeypatch):

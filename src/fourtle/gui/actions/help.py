@@ -156,7 +156,8 @@ def help_html(key: str) -> str:
 
 # ================================================================================ shortcuts
 def _menu_paths(window) -> dict[QtGui.QAction, str]:
-    """Every action of the menu bar → the path of the menu it is in ("File › Export")."""
+    """Every action of the menu bar → the path of the menu it is in ("File › Export"), in the
+    menus' order."""
     paths: dict[QtGui.QAction, str] = {}
 
     def walk(menu: QtWidgets.QMenu, path: str) -> None:
@@ -164,8 +165,8 @@ def _menu_paths(window) -> dict[QtGui.QAction, str]:
             sub = a.menu()
             if sub is not None:
                 walk(sub, f"{path} › {a.text().replace('&', '')}")
-            elif not a.isSeparator():
-                paths.setdefault(a, path)
+            elif not a.isSeparator() and a not in paths:
+                paths[a] = path
 
     for a in window.menuBar().actions():
         if a.menu() is not None:
@@ -198,6 +199,7 @@ def shortcut_rows(window) -> list[tuple[str, str, str, str, QtGui.QAction]]:
     shortcut, grouped by menu in the menu bar's order, then the actions in no menu."""
     paths = _menu_paths(window)
     order = {p: i for i, p in enumerate(dict.fromkeys(paths.values()))}
+    position = {a: i for i, a in enumerate(paths)}
     fixed = {getattr(window, n): t for n, t in (("act_undo", "Undo"), ("act_redo", "Redo")) if hasattr(window, n)}
     rows = []
     for a in window.findChildren(QtGui.QAction):
@@ -207,7 +209,8 @@ def shortcut_rows(window) -> list[tuple[str, str, str, str, QtGui.QAction]]:
         # the undo stack's actions name the command they would undo ("Undo Preset T2")
         text = fixed.get(a) or a.text().replace("&", "").rstrip("…").strip() or a.toolTip()
         rows.append((group, text, key_text(a), a.statusTip() or a.toolTip(), a))
-    rows.sort(key=lambda r: (order.get(r[0], len(order)), r[0] if r[0] not in order else ""))
+    rows.sort(key=lambda r: (order.get(r[0], len(order)), r[0] if r[0] not in order else "",
+                             position.get(r[4], len(position))))
     return rows
 
 
@@ -225,8 +228,8 @@ class ShortcutsDialog(QtWidgets.QDialog):
         self.filter.textChanged.connect(self._filter)
         self.tree = QtWidgets.QTreeWidget()
         self.tree.setObjectName("shortcutsTree")
-        self.tree.setColumnCount(3)
-        self.tree.setHeaderLabels(["Action", "Shortcut", "What it does"])
+        self.tree.setColumnCount(2)
+        self.tree.setHeaderLabels(["Action", "Shortcut"])
         self.tree.setRootIsDecorated(False)
         self.tree.setAlternatingRowColors(True)
         note = QtWidgets.QLabel("Inside a view more keys work: the arrows, F, A/B/C in the editors (F1 says "
@@ -239,7 +242,7 @@ class ShortcutsDialog(QtWidgets.QDialog):
         lay.addWidget(self.tree)
         lay.addWidget(note)
         lay.addWidget(buttons)
-        self.resize(640, 560)
+        self.resize(600, 640)
 
     def rebuild(self) -> None:
         self.tree.clear()
@@ -253,10 +256,11 @@ class ShortcutsDialog(QtWidgets.QDialog):
                 g.setFont(0, bold)
                 g.setFirstColumnSpanned(True)
                 g.setFlags(QtCore.Qt.ItemFlag.ItemIsEnabled)
-            QtWidgets.QTreeWidgetItem(g, [text, keys, tip])
+            item = QtWidgets.QTreeWidgetItem(g, [text, keys])
+            for c in (0, 1):
+                item.setToolTip(c, tip)  # what it does, when the name does not say it all
         self.tree.expandAll()
-        for c in (0, 1):
-            self.tree.resizeColumnToContents(c)
+        self.tree.resizeColumnToContents(0)
         self._filter(self.filter.text())
 
     def entries(self) -> list[tuple[str, str, str]]:
@@ -274,7 +278,7 @@ class ShortcutsDialog(QtWidgets.QDialog):
             shown = 0
             for j in range(g.childCount()):
                 c = g.child(j)
-                hide = bool(t) and not any(t in c.text(k).lower() for k in range(3)) and t not in g.text(0).lower()
+                hide = bool(t) and not any(t in c.text(k).lower() for k in range(2)) and t not in g.text(0).lower()
                 c.setHidden(hide)
                 shown += not hide
             g.setHidden(shown == 0)
@@ -333,7 +337,7 @@ class FirstStartHint(QtWidgets.QFrame):
         self.setFrameShape(QtWidgets.QFrame.Shape.StyledPanel)
         self.setAutoFillBackground(True)
         self.setStyleSheet("#firstStartHint { background: #fff8dc; border: 1px solid #b8a55a; border-radius: 4px; }")
-        text = QtWidgets.QLabel(
+        self.text = text = QtWidgets.QLabel(
             "<b>Welcome to fourtle.</b> Drag a vertex of the triangle (left) or the ring of the shape "
             "beside it: every view follows. Load the paper's triangles from Presets (Ctrl+1 … Ctrl+4), "
             "step through levels with PageUp/PageDown, open your own mesh with Ctrl+Shift+O. "
@@ -347,23 +351,33 @@ class FirstStartHint(QtWidgets.QFrame):
         ok = QtWidgets.QPushButton("Got it")
         ok.setObjectName("firstStartHintClose")
         ok.clicked.connect(self.hide)
-        lay = QtWidgets.QHBoxLayout(self)
-        lay.setContentsMargins(10, 6, 6, 6)
-        lay.addWidget(text, 1)
+        row = QtWidgets.QHBoxLayout()
+        row.addStretch(1)
         for b in (views, keys, ok):
-            lay.addWidget(b, 0, QtCore.Qt.AlignmentFlag.AlignVCenter)
+            row.addWidget(b)
+        lay = QtWidgets.QVBoxLayout(self)
+        lay.setContentsMargins(10, 8, 8, 8)
+        lay.addWidget(text)
+        lay.addLayout(row)
         window.installEventFilter(self)
         self.hide()
 
     def place(self) -> None:
-        """Across the top of the editors (below the toolbar), at most 900 px wide."""
+        """At the bottom of the editors, where their plots have the most room to spare (the
+        captions at their top say what the triangle is)."""
         w = self.window_
         area = w.centralWidget().geometry() if w.centralWidget() is not None else w.rect()
-        width = max(280, min(900, w.width() - 24))
+        width = max(300, min(720, area.width() - 16))
         self.setFixedWidth(width)
-        h = self.heightForWidth(width) if self.hasHeightForWidth() else self.sizeHint().height()
-        self.resize(width, max(h, self.sizeHint().height()))
-        self.move(max(12, (w.width() - width) // 2), area.top() + 8)
+        lay = self.layout()
+        m = lay.contentsMargins()
+        # the wrapped label's own height for this width: the layout's heightForWidth under-counts it
+        text_h = self.text.heightForWidth(width - m.left() - m.right())
+        buttons_h = lay.itemAt(1).sizeHint().height()
+        self.setFixedHeight(m.top() + text_h + lay.spacing() + buttons_h + m.bottom() + 2)
+        x = area.left() + 8
+        y = max(area.top() + 8, area.bottom() - self.height() - 8)
+        self.move(x, y)
         self.raise_()
 
     def eventFilter(self, obj, ev) -> bool:  # noqa: N802 - Qt's name

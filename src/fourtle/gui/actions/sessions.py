@@ -132,12 +132,16 @@ def work_of(window) -> tuple:
     return (doc.triangle, doc.level, doc.selected, _mesh_of(window))
 
 
-def work_changes(before: tuple | None, now: tuple) -> list[str]:
-    """The names of what differs between two :func:`work_of` tuples (everything when ``before``
-    is unknown)."""
+def work_of_session(session: Session, path: str | None = None) -> tuple:
+    """:func:`work_of` a window that shows ``session`` (read from ``path``)."""
+    mesh = mesh_path(session, path)
+    return (session.triangle, session.level, -1 if session.selected_class is None else session.selected_class,
+            os.path.abspath(mesh) if mesh else None)
+
+
+def work_changes(before: tuple, now: tuple) -> list[str]:
+    """The names of what differs between two :func:`work_of` tuples."""
     names = ("the triangle", "the level", "the selected class", "the mesh")
-    if before is None:
-        return ["the work recovered after fourtle was stopped"]
     return [n for n, a, b in zip(names, before, now) if a != b]
 
 
@@ -266,8 +270,11 @@ def unsaved_text(window) -> str:
     what = ", ".join(changed[:-1]) + (" and " if len(changed) > 1 else "") + changed[-1] if changed else "the work"
     where = (f"Save writes it to {os.path.basename(sessions.path)}." if sessions.path
              else "Save asks for a session file.")
+    last = window.settings.value(f"{SETTINGS_GROUP}/last", "", type=str)
+    after = ("the next start shows the last saved session" if last
+             else "the next start shows the paper's T1")
     return (f"The session has unsaved changes ({what}).\n\nSave them before quitting? {where} "
-            "Discard quits without saving; the next start shows the last saved session.")
+            f"Discard quits without saving; {after}.")
 
 
 def ask_unsaved(window) -> str:
@@ -313,7 +320,7 @@ class SessionActions(QtCore.QObject):
         #: ``fourtle`` turns it on; off, closing never waits for an answer)
         self.ask_before_close = False
         self.pending_mesh: str | None = None  # a session's mesh, while the worker reads it
-        self.saved_work: tuple | None = work_of(window)  # None: unsaved whatever it is (recovered)
+        self.saved_work: tuple = work_of(window)  # what the session file holds (or the start)
         self._modified = False
         self._closing_without_asking = False
         self._build()
@@ -328,7 +335,7 @@ class SessionActions(QtCore.QObject):
     # ---------------------------------------------------------------- unsaved work
     def modified(self) -> bool:
         """Whether a session saved now would differ, in its work, from the one last saved or opened."""
-        return self.saved_work is None or work_of(self.window) != self.saved_work
+        return work_of(self.window) != self.saved_work
 
     def mark_saved(self) -> None:
         """What the window shows now is what the session file holds."""
@@ -448,12 +455,13 @@ class SessionActions(QtCore.QObject):
             return None
         last = s.value(f"{SETTINGS_GROUP}/last", "", type=str)
         self.path = last or None  # Save writes the user's own session file, not the recovery
-        self.saved_work = None
+        with contextlib.suppress(FourtleError):  # unsaved against the last saved session, else the start
+            self.saved_work = work_of_session(load_session(last), last) if last else self.saved_work
         self._update()
         with contextlib.suppress(OSError):
             os.remove(path)  # the window holds it now; quitting asks about it again
-        msg = (f"fourtle was stopped by {reason} with unsaved changes; they are shown again, still unsaved"
-               " (File > Save session keeps them)" + "".join(f"; {n}" for n in notes) + ".")
+        msg = (f"Recovered the unsaved changes (fourtle was stopped by {reason}), still unsaved: Ctrl+S "
+               "saves them" + "".join(f"; {n}" for n in notes) + ".")
         self.window.statusBar().showMessage(msg, 20000)
         print(f"fourtle: {msg}", file=sys.stderr)
         return msg
