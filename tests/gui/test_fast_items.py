@@ -167,3 +167,41 @@ def test_the_views_axes_keep_their_rects_and_follow_a_resize(qtbot, window):
     window.resize(window.width() - 120, window.height() - 80)
     qtbot.wait(50)
     assert ax.boundingRect() == pg.AxisItem.boundingRect(ax)
+
+
+def test_labels_item_keeps_off_curves_markers_and_says_what_it_left_out(qtbot, plot):
+    vb = plot.getViewBox()
+    vb.setRange(xRange=(0, 10), yRange=(0, 10), padding=0)
+    # a crowd: a line through the point, a cross of lines, spots all round it
+    lines = [Curve([0, 10], [5, 5], pen=pg.mkPen("k", width=2)), Curve([5, 5], [0, 10], pen=pg.mkPen("k", width=2))]
+    spots = Scatter(x=[5, 5.3, 4.7, 5.3, 4.7], y=[5, 5.3, 5.3, 4.7, 4.7], size=9, brush=pg.mkBrush("k"))
+    for it in lines + [spots]:
+        vb.addItem(it)
+    lab = LabelsItem(9.0, background=False)
+    lab.drop = True
+    lab.avoid(lines + [spots])
+    vb.addItem(lab)
+    shown = []
+    lab.placedChanged.connect(lambda s, t: shown.append((s, t)))
+    lab.set_labels([(5, 5, "t0", "#000000", True), (5.3, 5.3, "t1", "#000000", False)])
+    qtbot.wait(10)
+    plot.grab()
+    assert lab.placed_texts == ["t0", "t1"]
+    img = dark_pixels(plot)  # the marks' pixels, the labels drawn too: compare against the marks alone
+    vb.removeItem(lab)
+    marks = dark_pixels(plot)
+    vb.addItem(lab)
+    for box in lab.placed:
+        r = box.toAlignedRect().adjusted(1, 1, -1, -1)
+        assert not marks[r.top():r.bottom() + 1, r.left():r.right() + 1].any(), box  # nothing under it
+    a, b = lab.placed
+    assert not a.intersects(b)
+    assert img.sum() > marks.sum()  # and the labels are drawn
+    # a label pushed away from its point gets a leader line that ends on its box
+    for line in lab.leaders:
+        assert any(box.adjusted(-0.5, -0.5, 0.5, 0.5).contains(line.p2()) for box in lab.placed)
+    # a view too full for a label: it is left out and the count says so
+    lab.set_labels([(5, 5, f"label {i}", "#000000", False) for i in range(60)])
+    plot.grab()
+    assert lab.dropped and len(lab.placed) + len(lab.dropped) == 60
+    assert shown[-1] == (len(lab.placed), 60)

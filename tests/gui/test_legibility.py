@@ -241,7 +241,7 @@ def _show(win, qapp, triangle) -> None:
         qapp.processEvents()
     for plot in win.findChildren(pg.GraphicsView):
         if plot.isVisible():
-            plot.viewport().repaint()  # the labels are placed as they are painted: now, here
+            plot.grab()  # the labels are placed as they are painted: now, here
 
 
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
@@ -321,3 +321,45 @@ def test_palette_is_okabe_ito_then_glasbey_and_classes_stay_apart():
         assert [style.class_color(j, K).name() for j in range(0, K, max(1, K // 50))] == \
             [style.class_color(j).name() for j in range(0, K, max(1, K // 50))]
     assert style.class_color(len(pal) + 3).name() == pal[3]
+
+
+@pytest.mark.parametrize("width", [150, 170, 240, 320])
+@pytest.mark.parametrize("name", list(TRIANGLES) + ["145.455"])
+def test_vertex_labels_whole_inside_the_editor_beside_their_own_vertex(qtbot, name, width):
+    """At the narrow widths a squeezed layout gives the vertex editor, each angle label is drawn
+    whole inside the plot (not "5°" for "C 145.455°"), over no edge, handle or other label, and
+    nearer its own vertex than any other (not B's label left of A)."""
+    from fourtle.gui.document import Document
+    from fourtle.gui.views.editor import TriangleEditor
+
+    tri = Triangle.from_angles(145.455, 30.0, 4.545) if name == "145.455" else TRIANGLES[name]()
+    doc = Document(tri, level=0, throttle_ms=0)
+    ed = TriangleEditor(doc)
+    qtbot.addWidget(ed)
+    ed.resize(width, 330)
+    ed.show()
+    qtbot.waitExposed(ed)
+    ed.fit()
+    ed.plot.grab()  # paints: the labels are placed
+    texts = ed.labels.placed_texts
+    angles = {t[0]: b for t, b in zip(texts, ed.labels.placed) if "°" in t}
+    assert set(angles) == set("ABC"), texts
+    view = ed.vb.mapRectToScene(ed.vb.boundingRect())
+    view = ed.plot.mapFromScene(view).boundingRect()
+    assert not label_marks(ed.plot), label_marks(ed.plot)
+    for (ta, a), (tb, b) in itertools.combinations(zip(texts, ed.labels.placed), 2):
+        assert not a.intersects(b), (ta, tb)
+    px = {}
+    for k, xy in enumerate(doc.triangle.vertices):
+        q = ed.plot.mapFromScene(ed.vb.mapViewToScene(QtCore.QPointF(*xy)))
+        px["ABC"[k]] = (q.x(), q.y())
+    for v, box in angles.items():
+        assert QtCore.QRectF(view).adjusted(-1, -1, 1, 1).contains(box), (v, box, view)
+
+        def dist(p, box=box):
+            return np.hypot(p[0] - min(max(p[0], box.left()), box.right()), p[1] - min(max(p[1], box.top()), box.bottom()))
+        own = dist(px[v])
+        # beside its own vertex: no other vertex clearly nearer (two vertices a few pixels apart
+        # on a flat triangle are equally near)
+        assert all(own <= dist(px[o]) + 8 for o in "ABC" if o != v), (name, width, v, own, {o: dist(px[o]) for o in "ABC"})
+        assert own <= 60, (name, width, v, own)  # a label height or four, in a plot ~130 px wide

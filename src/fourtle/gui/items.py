@@ -572,13 +572,16 @@ class LabelsItem(pg.GraphicsObject):
     #: directions (screen degrees, y down) tried around a point, in order: the corners first
     DIRECTIONS = (-45, -135, 45, 135, -90, 90, 0, 180, -20, -160, 20, 160, -68, -112, 68, 112)
     #: distances (pixels) beyond the gap, nearest first; the last is as far as a label may go
-    RINGS = (0.0, 4.0, 10.0, 18.0, 30.0, 46.0, 66.0, 92.0, 124.0)
+    RINGS = (0.0, 4.0, 10.0, 18.0, 30.0, 46.0, 66.0)
     #: rings past this many get a leader line
     NEAR_RINGS = 2
     #: pixels per cell of the grid the avoided items are drawn on, and the room kept from them
     CELL, MARGIN = 3, 1.0
     #: True: a label with no free place is not drawn (the earlier ones have priority)
     drop = False
+    #: True (a view sets it during a drag, when labels move every frame): the nearest free place,
+    #: crossed leaders or not
+    quick = False
     #: (shown, total) after a paint whose number of shown labels differs from the last one's
     placedChanged = QtCore.Signal(int, int)
 
@@ -755,10 +758,11 @@ class LabelsItem(pg.GraphicsObject):
         table, gx, gy = self._grid
         c, m = self.CELL, self.MARGIN
         gh, gw = table.shape[0] - 1, table.shape[1] - 1
-        x0 = np.clip(np.floor((left - m - gx) / c).astype(np.int64), 0, gw)
-        y0 = np.clip(np.floor((top - m - gy) / c).astype(np.int64), 0, gh)
-        x1 = np.clip(np.floor((left + w + m - gx) / c).astype(np.int64) + 1, 0, gw)
-        y1 = np.clip(np.floor((top + h + m - gy) / c).astype(np.int64) + 1, 0, gh)
+        # np.clip is slow on arrays this short; minimum/maximum of the floored cells are not
+        x0 = np.minimum(np.maximum(((left - m - gx) // c).astype(np.intp), 0), gw)
+        y0 = np.minimum(np.maximum(((top - m - gy) // c).astype(np.intp), 0), gh)
+        x1 = np.minimum(np.maximum(((left + w + m - gx) // c).astype(np.intp) + 1, 0), gw)
+        y1 = np.minimum(np.maximum(((top + h + m - gy) // c).astype(np.intp) + 1, 0), gh)
         return (table[y1, x1] - table[y0, x1] - table[y1, x0] + table[y0, x0]) == 0
 
     def _free_box(self, left: float, top: float, w: float, h: float) -> bool:
@@ -781,6 +785,23 @@ class LabelsItem(pg.GraphicsObject):
         d = np.where(self._ring < 0, 0.0, self._gap + self._ring + np.abs(ux) * (w / 2) + np.abs(uy) * (h / 2))
         return ax + ux * d - w / 2, ay + uy * d - h / 2
 
+    @staticmethod
+    def _tidy(ax: float, ay: float, left, top, w: float, h: float, far, boxes: np.ndarray, leaders: list) -> np.ndarray:
+        """For each place: True if its leader (``far`` places have one) crosses no leader and no
+        placed box, and its box covers no leader."""
+        cx = np.minimum(np.maximum(ax, left), left + w)  # where each place's leader meets its box
+        cy = np.minimum(np.maximum(ay, top), top + h)
+        good = np.ones(len(left), bool)
+        if leaders:
+            segs = np.asarray(leaders, float)
+            good &= ~(far & _crosses(ax, ay, cx, cy, segs).any(axis=1))
+            good &= ~_boxes_cut(left, top, w, h, segs).any(axis=1)
+        if len(boxes):
+            bw, bh = boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1]
+            cut = _boxes_cut(boxes[:, 0], boxes[:, 1], bw, bh, np.stack([np.full(len(cx), ax), np.full(len(cx), ay), cx, cy], 1))
+            good &= ~(far & cut.any(axis=0))
+        return good
+
     def paint(self, p: QtGui.QPainter, *_):
         tr = p.transform()
         vb = self.getViewBox()
@@ -791,7 +812,8 @@ class LabelsItem(pg.GraphicsObject):
         n = len(self._labels)
         boxes = np.zeros((max(n, 1), 4))  # the placed boxes' left, top, right, bottom
         k = 0
-        placed, texts, dropped, leaders = [], [], [], []
+        placed, dropped, leaders = [], [], []
+        leader_segs: list[tuple[float, float, float, float]] = []
         sizes = self._sizes
         vl, vt, vr, vbm = view.left(), view.top(), view.right(), view.bottom()
         for x, y, text, colour, bold, size, underline in self._labels:
@@ -814,16 +836,27 @@ class LabelsItem(pg.GraphicsObject):
                 hit = ((left[:, None] < b[:, 2] + 1) & (b[:, 0] - 1 < left[:, None] + w)
                        & (top[:, None] < b[:, 3] + 1) & (b[:, 1] - 1 < top[:, None] + h)).any(axis=1)
                 ok &= ~hit
-            i = int(np.argmax(ok)) if ok.any() else -1
-            if i < 0 and self.drop:  # no free place: leave it out rather than overprint
+            free = np.flatnonzero(ok)
+            if not len(free) and self.drop:  # no free place: leave it out rather than overprint
                 dropped.append(text)
                 continue
-            i = max(i, 0)
+            i = int(free[0]) if len(free) else 0
+            near_ok = not self._far[i] and not (leader_segs and _boxes_cut(
+                left[i:i + 1], top[i:i + 1], w, h, np.asarray(leader_segs, float)).any())
+            if len(free) and not near_ok and not self.quick:
+                # of the first free places, the first whose leader crosses no other leader or label
+                # and whose box covers no other leader (crossed leaders send the eye to the wrong point)
+                sub = free[:TIDY_TRIES]
+                tidy = self._tidy(ax, ay, left[sub], top[sub], w, h, self._far[sub], boxes[:k], leader_segs)
+                if tidy.any():
+                    i = int(sub[int(np.argmax(tidy))])
             box = QtCore.QRectF(float(left[i]), float(top[i]), w, h)
             boxes[k] = (box.left(), box.top(), box.right(), box.bottom())
             k += 1
             if self._far[i]:
-                leaders.append((QtCore.QLineF(at, _nearest_on(box, at)), colour))
+                end = _nearest_on(box, at)
+                leaders.append((QtCore.QLineF(at, end), colour))
+                leader_segs.append((ax, ay, end.x(), end.y()))
             placed.append((box, text, font, colour))
         for line, colour in leaders:
             pen = QtGui.QPen(colour, 1.0)
@@ -867,6 +900,38 @@ def _nearest_on(box: QtCore.QRectF, at: QtCore.QPointF) -> QtCore.QPointF:
     return QtCore.QPointF(min(max(at.x(), box.left()), box.right()), min(max(at.y(), box.top()), box.bottom()))
 
 
+def _crosses(ax: float, ay: float, bx, by, segs: np.ndarray) -> np.ndarray:
+    """``(n, m)``: whether the segments from ``(ax, ay)`` to each ``(bx, by)`` properly cross each
+    of the segments ``segs`` (m, 4) (sharing an end point is no crossing)."""
+    bx, by = np.asarray(bx, float)[:, None], np.asarray(by, float)[:, None]
+    x0, y0, x1, y1 = (segs[:, i][None, :] for i in range(4))
+
+    def side(px, py, qx, qy, rx, ry):
+        return (qx - px) * (ry - py) - (qy - py) * (rx - px)
+
+    d1, d2 = side(x0, y0, x1, y1, ax, ay), side(x0, y0, x1, y1, bx, by)
+    d3, d4 = side(ax, ay, bx, by, x0, y0), side(ax, ay, bx, by, x1, y1)
+    return (d1 * d2 < 0) & (d3 * d4 < 0)
+
+
+def _boxes_cut(left, top, w, h, segs: np.ndarray) -> np.ndarray:
+    """``(n, m)``: whether each of the ``n`` boxes (arrays ``left``, ``top``; ``w``, ``h`` numbers
+    or arrays) is entered by each of the segments ``segs`` (m, 4) (Liang–Barsky, a pixel in)."""
+    left = np.asarray(left, float)[:, None] + 1
+    top = np.asarray(top, float)[:, None] + 1
+    right = left + np.asarray(w, float).reshape(-1, 1) - 2
+    bottom = top + np.asarray(h, float).reshape(-1, 1) - 2
+    x0, y0, dx, dy = segs[:, 0], segs[:, 1], segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1]
+    # a zero direction is nudged: the segment is then a point, inside or not (no 0/0)
+    dx = np.where(dx == 0, 1e-12, dx)
+    dy = np.where(dy == 0, 1e-12, dy)
+    ta, tb = (left - x0) / dx, (right - x0) / dx
+    tc, td = (top - y0) / dy, (bottom - y0) / dy
+    lo = np.maximum(np.maximum(np.minimum(ta, tb), np.minimum(tc, td)), 0.0)
+    hi = np.minimum(np.minimum(np.maximum(ta, tb), np.maximum(tc, td)), 1.0)
+    return lo <= hi
+
+
 def _clip_segment(x0: float, y0: float, x1: float, y1: float, r: QtCore.QRectF):
     """The part of the segment inside ``r`` (Liang–Barsky) as ``(x0, y0, x1, y1)``, or None."""
     if not all(map(math.isfinite, (x0, y0, x1, y1))):
@@ -886,6 +951,10 @@ def _clip_segment(x0: float, y0: float, x1: float, y1: float, r: QtCore.QRectF):
         if lo > hi:
             return None
     return x0 + lo * dx, y0 + lo * dy, x0 + hi * dx, y0 + hi * dy
+
+
+#: the free places of a label checked for crossed leaders (the first few: the nearest)
+TIDY_TRIES = 10
 
 
 #: A drag whose pointer has not moved for this long is resting: the panels that wait for the end

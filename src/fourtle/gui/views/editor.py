@@ -45,6 +45,8 @@ LABEL_GAP_PX = 4.0
 FIT_ROOM_PX = (112.0, 40.0)
 #: ... but never more than this fraction of the plot on each side
 FIT_ROOM_MAX = 0.3
+#: a plot narrower than this (pixels) has smaller vertex labels
+NARROW_PX = 300
 
 
 def _span(lo: np.ndarray, hi: np.ndarray) -> float:
@@ -236,23 +238,27 @@ class EditorLabels(LabelsItem):
         if view is not None:
             vl, vt, vr, vb = view.left(), view.top(), view.right(), view.bottom()
         first = clear = None
-        for extra in further:
-            for turn in turns:
-                a = base + math.radians(turn)
-                ux, uy = math.cos(a), math.sin(a)
-                # the box's centre so far out that the whole box is beyond `gap` along (ux, uy)
-                d = gap + extra + abs(ux) * w / 2 + abs(uy) * h / 2
-                left, top = ax + ux * d - w / 2, ay + uy * d - h / 2
-                right, bottom = left + w, top + h
-                if first is None:
-                    first = (left, top)
-                if any(left < orr and ol < right and top < ob and ot < bottom for ol, ot, orr, ob in edges) \
-                        or (grid and not self._free_box(left, top, w, h)):
-                    continue
-                if view is None or (vl <= left and right <= vr and vt <= top and bottom <= vb):
-                    return QtCore.QRectF(left, top, w, h)
-                if clear is None:
-                    clear = (left, top)  # clear of everything, though past the plot's edge
+        # a box above or below its point may also slide sideways until its end is over the point
+        # (a vertex near the plot's edge, where a centred box would not fit)
+        slide = (0.0,) if strict and len(turns) == 1 else (0.0, -(w / 2 - 6), w / 2 - 6)
+        for extra, turn, shift in ((e, t, s) for e in further for t in turns for s in slide):
+            a = base + math.radians(turn)
+            ux, uy = math.cos(a), math.sin(a)
+            if shift and abs(uy) < 0.7:
+                continue
+            # the box's centre so far out that the whole box is beyond `gap` along (ux, uy)
+            d = gap + extra + abs(ux) * w / 2 + abs(uy) * h / 2
+            left, top = ax + ux * d - w / 2 + shift, ay + uy * d - h / 2
+            right, bottom = left + w, top + h
+            if first is None:
+                first = (left, top)
+            if any(left < orr and ol < right and top < ob and ot < bottom for ol, ot, orr, ob in edges) \
+                    or (grid and not self._free_box(left, top, w, h)):
+                continue
+            if view is None or (vl <= left and right <= vr and vt <= top and bottom <= vb):
+                return QtCore.QRectF(left, top, w, h)
+            if clear is None:
+                clear = (left, top)  # clear of everything, though past the plot's edge
         if strict:
             return None
         left, top = clear if clear is not None else first
@@ -310,7 +316,7 @@ class TriangleEditor(QtWidgets.QWidget):
         self.labels.setZValue(15)
         self.labels.avoid([self._fill, self._longest, self._arc, self._attempt])
         self.vb.addItem(self.labels)
-        self.info = Caption(3)
+        self.info = Caption(3, max_lines=9)  # its lengths and angles whole in a narrow editor
         self.info.setObjectName("editorInfo")
         self.info.setToolTip("The triangle t₀ being edited: sorted angles γ ≥ β ≥ α")
         self.fit_button = QtWidgets.QToolButton()
@@ -477,6 +483,8 @@ class TriangleEditor(QtWidgets.QWidget):
         p, q, x = t.roles() if valid else (-1, -1, -1)
         angle_labels, edge_labels = [], []
         gap = HANDLE_RADIUS_PX + LABEL_GAP_PX
+        # a plot squeezed narrower than its labels' room: smaller labels, still whole and beside
+        size = 11.0 if self.vb.width() >= NARROW_PX else 9.0
         # coordinates near the float limits overflow on the way to pixels: every direction is
         # checked and replaced when it is not finite, so nothing warns and nothing NaN is drawn
         with np.errstate(all="ignore"):
@@ -494,7 +502,7 @@ class TriangleEditor(QtWidgets.QWidget):
                     d = np.array([0.0, 1.0])
                 txt = f"{VERTEX_NAMES[k]}  {angles[k]:.3f}°" if valid else VERTEX_NAMES[k]
                 if math.isfinite(v[k, 0]) and math.isfinite(v[k, 1]):
-                    angle_labels.append((v[k, 0], v[k, 1], txt, "#000000", True, 11.0,
+                    angle_labels.append((v[k, 0], v[k, 1], txt, "#000000", True, size,
                                          self._highlight and k == self.selected_vertex, d[0], -d[1], gap))
                 i, j = (k + 1) % 3, (k + 2) % 3
                 e = scr[j] - scr[i]

@@ -106,6 +106,7 @@ class EvolutionView(QtWidgets.QWidget):
         return f"{style.class_name(c.index)}: γ, β, α = {style.angles_text(c.angles_deg)}"
 
     def _on_changed(self, a) -> None:
+        self._labels.quick = self.doc.dragging
         live = self.doc.dragging and a.K > DRAG_POINTS
         self._degraded = live
         if live:

@@ -85,6 +85,7 @@ class StripView(QtWidgets.QWidget):
         self._on_changed(document.analysis)
 
     def _on_changed(self, a) -> None:
+        self._labels.quick = self.doc.dragging
         live = self.doc.dragging and a.K > DRAG_TRIANGLES
         strip = a.strip_prefix(DRAG_TRIANGLES) if live else a.strip
         self._strip = strip
