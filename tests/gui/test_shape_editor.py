@@ -271,3 +271,19 @@ def test_the_editor_draws_the_shape_during_a_vertex_drag(qtbot):
     assert (patch.max(-1) < 60).sum() > 20
     doc.end_drag()
     assert ed._visible(ed._pts[0])
+
+
+@pytest.mark.parametrize("name", ["needle", "k1000"])
+def test_re_z_labels_do_not_run_into_each_other_in_a_narrow_editor(qtbot, name):
+    t = preset("needle") if name == "needle" else Triangle.from_vertices([(0, 0), (1, 0), (0.0005, 0.0005)])
+    ed = unfitted(qtbot, t, size=(170, 420))
+    ax = ed.plot.getPlotItem().getAxis("bottom")
+    (x0, x1), _ = ed.vb.viewRange()
+    ticks = ax.tickValues(x0, x1, ed.vb.width())[0][1]
+    texts = ax.tickStrings(ticks, 1, 1)
+    assert len(ticks) >= 2
+    fm = QtGui.QFontMetricsF(QtGui.QFont())
+    px = [(v - x0) / (x1 - x0) * ed.vb.width() for v in ticks]
+    for (a, ta), (b, tb) in zip(zip(px, texts), zip(px[1:], texts[1:])):
+        assert b - a >= (fm.horizontalAdvance(ta) + fm.horizontalAdvance(tb)) / 2 + 4, texts
+    assert all(float(t_) == pytest.approx(v, abs=1e-12) for t_, v in zip(texts, ticks))

@@ -148,6 +148,36 @@ class LogAxis(FastAxis):
         return [tick_text(v) for v in values]
 
 
+def linear_ticks(v0: float, v1: float, pixels: float, width) -> tuple[list[float], int]:
+    """Ticks at multiples of the smallest 1, 2, 5 × 10^k step whose labels (``width(text)``
+    pixels wide, and a gap) do not touch, and the decimals that print them."""
+    span = v1 - v0
+    if not (span > 0 and pixels > 0 and math.isfinite(span)):
+        return [], 0
+    for step in _nice_steps(span / 200, span * 10):
+        d = max(0, -math.floor(math.log10(step) + 1e-9))
+        ks = range(math.ceil(v0 / step - 1e-9), math.floor(v1 / step + 1e-9) + 1)
+        ticks = [k * step for k in ks]
+        texts = [f"{v:.{d}f}" for v in ticks]
+        if step / span * pixels >= max((width(t) for t in texts), default=0) + 12:
+            return ticks, d
+    return [], 0
+
+
+class LinearAxis(FastAxis):
+    """The ``Re z`` axis: ticks whose labels never run into each other in a narrow editor."""
+
+    def tickValues(self, minVal, maxVal, size):  # noqa: N802 - pyqtgraph's name
+        lo, hi = sorted((minVal, maxVal))
+        fm = QtGui.QFontMetricsF(self.style.get("tickFont") or QtGui.QFont())
+        ticks, self._decimals = linear_ticks(lo, hi, size, fm.horizontalAdvance)
+        return [(1.0, ticks)] if ticks else super().tickValues(minVal, maxVal, size)
+
+    def tickStrings(self, values, scale, spacing):  # noqa: N802 - pyqtgraph's name
+        d = getattr(self, "_decimals", 3)
+        return [f"{v:.{d}f}".replace("-0.", "0.") if abs(v) < 0.5 * 10.0**-d else f"{v:.{d}f}" for v in values]
+
+
 class ShapeViewBox(DoubleClickFits, pg.ViewBox):
     """Pans and zooms as usual, except that a drag starting on the ring moves the shape."""
 
@@ -188,7 +218,7 @@ class ShapeEditor(QtWidgets.QWidget):
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
         self.vb = ShapeViewBox(self)
         self.plot, pi, _ = plain_plot("Re z", "Im z (log scale)", widget=pg.PlotWidget(
-            background=style.BACKGROUND, viewBox=self.vb, axisItems={"left": LogAxis("left"), "bottom": FastAxis("bottom")}))
+            background=style.BACKGROUND, viewBox=self.vb, axisItems={"left": LogAxis("left"), "bottom": LinearAxis("bottom")}))
         self.plot.setObjectName("shapeEditorPlot")
         pi.showGrid(x=True, y=True, alpha=0.15)
         self.vb.setLimits(xMin=-0.05, xMax=0.55, yMin=LOG_Y_MIN - 5, yMax=LOG_Y_MAX + 0.5)
