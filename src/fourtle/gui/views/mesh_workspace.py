@@ -44,8 +44,8 @@ BAR_AXIS_W = 46
 OUTLINE_MIN_PX = 7
 #: the least size of a mesh plot (fourtle's and scikit-fem's beside it) and of a statistics plot,
 #: so that at 1280x800 the comparison is two meshes, not two stamps
-MESH_PLOT_MIN = (262, 200)  # its title, axis and colour bar need ~260 px
-STATS_PLOT_MIN = (200, 140)
+MESH_PLOT_MIN = (262, 180)  # its title, axis and colour bar need ~260 px
+STATS_PLOT_MIN = (140, 120)
 #: the step table shows at least this many rows
 STEP_ROWS_MIN = 6
 #: the levels of the worst/mean smallest angle plot
@@ -661,7 +661,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.level_slider.setPageStep(1)
         self.level_slider.setTickPosition(QtWidgets.QSlider.TickPosition.TicksBelow)
         self.level_slider.setTickInterval(1)
-        self.level_slider.setMinimumWidth(120)
+        self.level_slider.setMinimumWidth(100)
         self.level_slider.setToolTip(f"Refinement level 0 … {SLIDER_LEVELS}, and the limit at the right end (type "
                                      f"any level to {MAX_MESH_LEVEL} in the box): the refined faces are drawn while "
                                      f"there are at most {grouped(FACE_BUDGET)}, beyond that each element shows its "
@@ -909,13 +909,14 @@ class MeshWorkspace(QtWidgets.QWidget):
             self.criterion_fields[key] = edits
             self.criterion_pages.addWidget(page)
         self.criterion_box.currentIndexChanged.connect(self.criterion_pages.setCurrentIndex)
-        form.addWidget(self.criterion_pages, 3)
         self.mark_button = QtWidgets.QPushButton("Mark")
         self.mark_button.setObjectName("workspaceMark")
         self.mark_button.setToolTip("Add the elements the criterion names to the marked set")
         self.mark_button.clicked.connect(self.mark_by_criterion)
         form.addWidget(self.mark_button)
         v.addLayout(form)
+        # the criterion's numbers on a row of their own: one row held the workspace 520 px wide
+        v.addWidget(self.criterion_pages)
         self.step_table = QtWidgets.QTableWidget(0, len(_STEP_COLUMNS))
         self.step_table.setObjectName("workspaceSteps")
         self.step_table.setHorizontalHeaderLabels([h for _, h in _STEP_COLUMNS])
