@@ -828,6 +828,9 @@ class MeshView(QtWidgets.QWidget):
         ol = outline_level(level, face_px, OUTLINE_PIXELS if vector else IMAGE_OUTLINE_PIXELS)
         if not ol:
             return None
+        held = getattr(self, "_ol_held", None)
+        if self.doc.dragging and held is not None and held[0] == (level, ol, vector):
+            return held[1]  # a drag moves a vertex a little: the ink is measured again when it ends
         at = min(ol, INK_LEVEL)
         key = topology_key(a.triangle, a.orbit, at)
         if getattr(self, "_ink_cache", (None,))[0] != key:
@@ -839,7 +842,9 @@ class MeshView(QtWidgets.QWidget):
             pts = v[0] + unit[:, :1] * (v[1] - v[0]) + unit[:, 1:] * (v[2] - v[0])
             pts = pts / np.array([sx, sy])
         ink = outline_ink(pts, faces)
-        return outline_level_by_ink(ol, ink, at, MAX_INK if vector else IMAGE_MAX_INK)
+        chosen = outline_level_by_ink(ol, ink, at, MAX_INK if vector else IMAGE_MAX_INK)
+        self._ol_held = ((level, ol, vector), chosen)
+        return chosen
 
     def _outline_pen(self, face_px: float) -> None:
         thin = face_px < THIN_OUTLINE_PX
