@@ -226,3 +226,35 @@ def test_window_export_of_a_session_with_a_mesh_waits_for_it_two_processes_at_a_
             assert out == "" and err.splitlines() == [f"wrote the window to {o} (1600x1000 pixels)."], err
             px = pixels(o)
             assert colour_hits(px, fm.viridis()) > 20_000  # the workspace's faces, not "Opening the mesh …"
+
+
+def test_workspace_figure_at_level_3_draws_level_3(qapp, tmp_path):
+    """Issue 16: `export --mesh hole.msh --level 3 --colour-by now` drew level 0's 1 320 elements in
+    level 0's colours (bar 35°–58°).  Now its faces are level 3's, its bar starts at level 3's
+    worst angle (analyze's), and the picture differs from level 0's."""
+    from fourtle.commands.shot import _wait_workspace, open_in_workspace
+    from fourtle.core.mesh_analysis import analyze_mesh
+    from fourtle.core.presets import preset
+    from fourtle.gui.launch import offscreen_window
+    from fourtle.io.mesh_read import read_mesh
+
+    path = str(sample_path("hole"))
+    want = analyze_mesh(read_mesh(path), 3).smallest_angle_deg
+    with offscreen_window(preset("T1"), 0, (1280, 800)) as (app, win):
+        ws = open_in_workspace(app, win, path, 3, "alpha_now_deg")
+        pic = fm.picture_of(ws)
+        assert pic.per_face and len(pic.triangles) == 64 * ws.mesh.n_elements
+        assert pic.value_range[0] == want["level_m"] < want["level_0"]
+        assert "at level 3" in fm.mesh_title(pic) and fm.bar_text(pic) == "smallest angle at level 3 (°)"
+        assert [e[0].split(" (")[0] for e in fm.histogram_axes(pic).legend] == ["level 0", "level 3", "limit"]
+        ws.set_level(0)
+        app.processEvents()
+        _wait_workspace(app, ws, "level 0", 60)
+        assert [e[0].split(" (")[0] for e in fm.histogram_axes(fm.picture_of(ws)).legend] == ["level 0", "limit"]
+    outs = []
+    for level in ("0", "3"):
+        out = tmp_path / f"l{level}.png"
+        assert main(["export", "--mesh", path, "--view", "workspace", "--level", level, "--colour-by", "now",
+                     "-o", str(out)]) == 0
+        outs.append(pixels(out))
+    assert outs[0].shape != outs[1].shape or np.count_nonzero(np.any(outs[0] != outs[1], axis=2)) > 50_000

@@ -1374,14 +1374,16 @@ class MeshWorkspace(QtWidgets.QWidget):
         total = st.triangles
         fm = np.array([c / total for c in h["level_m"]], dtype=np.float64)
         fl = np.asarray(h["limit_fraction"], dtype=np.float64)
-        self.bars0.setOpts(x=centres - w * 0.2, height=f0, width=w * 0.38)
-        self.barsm.setOpts(x=centres + w * 0.2, height=fm, width=w * 0.38)
-        self.limit_curve.setData(centres, fl)
         level = self._shown_level
         same = level in (0, None)  # level 0 and the limit have no bars of their own
+        if same:
+            self.bars0.setOpts(x=centres, height=f0, width=w * 0.7)
+        else:
+            self.bars0.setOpts(x=centres - w * 0.2, height=f0, width=w * 0.38)
+            self.barsm.setOpts(x=centres + w * 0.2, height=fm, width=w * 0.38)
         self.barsm.setVisible(not same)
-        self.bars0.setOpts(x=centres - (w * 0.2 if not same else 0), width=w * (0.38 if not same else 0.7))
-        key = f"<span style='color:#888'>■</span> level 0"
+        self.limit_curve.setData(centres, fl)
+        key = "<span style='color:#888'>■</span> level 0"
         if not same:
             key += f" &nbsp;<span style='color:{_LEVELM}'>■</span> level {level}"
         self.hist_pi.setTitle(key + f" &nbsp;<span style='color:{_LIMIT}'>●</span> limit", size="8pt", color="k")
