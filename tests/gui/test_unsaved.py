@@ -220,6 +220,43 @@ def test_the_open_mesh_is_there_again_at_the_next_start(qtbot, settings, tmp_pat
     assert not again.session_actions.modified() and not again.windowTitle().endswith("*")
 
 
+def test_local_refinement_steps_are_saved_and_replayed_exactly(qtbot, settings, tmp_path):
+    path = tmp_path / "steps.fourtle.json"
+    win = new_window(qtbot, settings)
+    ws, acts = win.mesh_workspace, win.session_actions
+    mesh = str(sample_path("hole"))
+    win.mesh_actions.open_mesh(mesh)
+    assert wait_for(lambda: not ws.busy and ws.path == mesh, 30000)
+    sa.save_session_file(win, path)
+    assert not acts.modified() and "mesh_steps" not in path.read_text()  # no steps: no key
+    for ids in ([0, 5, 9], [1, 2, 40, 41]):
+        assert ws.mark_elements(ids)
+        assert ws.refine_marked()
+        assert wait_for(lambda: not ws.busy and ws.step == len(ws.state.marks) and ws.marked.sum() == 0, 60000)
+    assert ws.step == 2 and acts.modified()
+    assert sa.work_changes(acts.saved_work, sa.work_of(win)) == ["the mesh"]
+    win.doc.undo_stack.undo()
+    win.doc.undo_stack.undo()  # both steps undone: the saved mesh again
+    assert ws.step == 0 and not acts.modified()
+    win.doc.undo_stack.redo()
+    win.doc.undo_stack.redo()
+    assert ws.step == 2 and acts.modified()
+    want_points, want_tris = ws.mesh.points.copy(), ws.mesh.triangles.copy()
+    sa.save_session_file(win, path)
+    saved = load_session(path)
+    assert [list(ids) for ids in saved.mesh_steps] == [list(m) for m in ws.state.marks]
+    assert len(saved.mesh_steps) == 2 and not acts.modified()
+
+    again = new_window(qtbot, settings)
+    ws2 = again.mesh_workspace
+    assert not again.session_actions.modified()
+    assert wait_for(lambda: not ws2.busy and ws2.step == 2, 60000)
+    assert (ws2.mesh.points == want_points).all() and (ws2.mesh.triangles == want_tris).all()  # bit for bit
+    assert [r["elements"] for r in ws2.state.rows] == [r["elements"] for r in ws.state.rows]
+    assert not again.session_actions.modified() and not again.windowTitle().endswith("*")
+    assert again.doc.undo_stack.count() == 0  # the session is where the history starts
+
+
 # ---------------------------------------------------------------------------------- signals
 class _App:
     """The application as QuitOnSignal uses it, except ``quit``: a test has no event loop to end,

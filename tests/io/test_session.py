@@ -1,6 +1,7 @@
 import json
 import math
 import os
+import re
 
 import pytest
 
@@ -382,3 +383,23 @@ def test_bad_mesh_path_is_refused(tmp_path, value, message):
     assert message in str(info.value)
     with pytest.raises(SessionError, match="Invalid session"):
         Session(Triangle.from_vertices(VERTS), mesh=value)
+
+
+def test_mesh_steps_round_trip_and_are_checked(tmp_path):
+    path = tmp_path / "s.fourtle.json"
+    t = Triangle.from_vertices(VERTS)
+    save_session(path, Session(t, mesh="a.msh", mesh_steps=[[3, 1, 2], [7]]))
+    assert json.loads(path.read_text())["mesh_steps"] == [[3, 1, 2], [7]]
+    assert load_session(path).mesh_steps == ((3, 1, 2), (7,))
+    save_session(path, Session(t, mesh="a.msh"))
+    assert "mesh_steps" not in json.loads(path.read_text()) and load_session(path).mesh_steps == ()
+    for steps, message in (([[1, -2]], "holds the number -2, not an element index"),
+                           ([[]], "step 1 of \"mesh_steps\" marks no element"),
+                           ([[1, True]], "holds true/false"),
+                           ("3", "must be a list of lists")):
+        path.write_text(json.dumps(good_doc(mesh="a.msh", mesh_steps=steps)))
+        with pytest.raises(SessionError, match=re.escape(message)):
+            load_session(path)
+    path.write_text(json.dumps(good_doc(mesh_steps=[[1]])))
+    with pytest.raises(SessionError, match="needs the \"mesh\""):
+        load_session(path)

@@ -9,7 +9,13 @@
      "window_state": "base64…" | null,         # QMainWindow.saveState(), opaque here
      "selected_class": 3 | null,
      "name": "T1" | null,                      # the preset's name, if any
-     "mesh": "/path/to/domain.msh" | null}     # the mesh file of the Mesh workspace (optional)
+     "mesh": "/path/to/domain.msh" | null,     # the mesh file of the Mesh workspace (optional)
+     "mesh_steps": [[3, 17, 18], [40, 41]]}    # its local refinement steps (optional, see below)
+
+``mesh_steps`` are the workspace's local refinement steps of that mesh: for each step, the
+elements marked (indices into the mesh of that step, as the workspace numbers them), so opening
+the session replays them exactly (Rivara's refinement is deterministic).  Written only when there
+are steps; the file then holds at most :data:`MAX_STEP_IDS` indices in all.
 
 Reading validates everything before returning: a file that is not JSON, cut short, from another
 version, or edited by hand into nonsense raises :class:`SessionError` naming the file and the
@@ -77,16 +83,18 @@ class Session:
     window_state: str | None = None
     selected_class: int | None = None
     mesh: str | None = None  # the Mesh workspace's file; relative paths are from the session's folder
+    mesh_steps: tuple = ()  # the elements marked at each local refinement step of that mesh
 
     def __post_init__(self):
         # the same rules as for a loaded file, so a bad session is never written either
         problem = (_level_problem(self.level) or _options_problem(self.view_options)
                    or _window_state_problem(self.window_state) or _selected_problem(self.selected_class)
-                   or _mesh_problem(self.mesh))
+                   or _mesh_problem(self.mesh) or _steps_problem(self.mesh_steps, self.mesh))
         if problem:
             raise SessionError(f"Invalid session: {problem}.")
         if not isinstance(self.triangle, Triangle):
             raise SessionError("Invalid session: 'triangle' must be a fourtle Triangle.")
+        object.__setattr__(self, "mesh_steps", tuple(tuple(int(i) for i in ids) for ids in self.mesh_steps))
         # private copy: later changes to the caller's dict do not leak into a frozen session
         object.__setattr__(self, "view_options", copy.deepcopy(dict(self.view_options)))
         for e in self.triangle.edge_squares:
@@ -110,6 +118,7 @@ class Session:
             "selected_class": self.selected_class,
             "name": self.triangle.name,
             "mesh": self.mesh,
+            **({"mesh_steps": [list(ids) for ids in self.mesh_steps]} if self.mesh_steps else {}),
         }
 
 
@@ -318,11 +327,12 @@ def _from_document(doc: Any, fail) -> Session:
     state = doc.get("window_state")
     selected = doc.get("selected_class")
     mesh = doc.get("mesh")
-    problem = (_level_problem(level) or _options_problem(options)
-               or _window_state_problem(state) or _selected_problem(selected) or _mesh_problem(mesh))
+    steps = doc.get("mesh_steps", [])
+    problem = (_level_problem(level) or _options_problem(options) or _window_state_problem(state)
+               or _selected_problem(selected) or _mesh_problem(mesh) or _steps_problem(steps, mesh))
     if problem:
         raise fail(problem)
-    return Session(triangle, level, options, state, selected, mesh)
+    return Session(triangle, level, options, state, selected, mesh, tuple(tuple(ids) for ids in steps))
 
 
 def _with_exact_edges(triangle: Triangle, edges: Any, check: Any, fail) -> Triangle:
@@ -455,6 +465,26 @@ def _mesh_problem(mesh: Any) -> str | None:
         return f"\"mesh\" must be the path of a mesh file or null, found {_kind(mesh)}"
     if len(mesh) > MAX_PATH_CHARS or "\x00" in mesh:
         return "\"mesh\" is not a usable file path"
+    return None
+
+
+#: the most element indices all of a session's refinement steps hold (a few MiB of JSON)
+MAX_STEP_IDS = 2_000_000
+
+
+def _steps_problem(steps: Any, mesh: Any) -> str | None:
+    if not isinstance(steps, (list, tuple)) or not all(isinstance(ids, (list, tuple)) for ids in steps):
+        return f"\"mesh_steps\" must be a list of lists of element indices, found {_kind(steps)}"
+    if steps and mesh is None:
+        return "\"mesh_steps\" needs the \"mesh\" they refine"
+    if sum(len(ids) for ids in steps) > MAX_STEP_IDS:
+        return f"\"mesh_steps\" holds more than {MAX_STEP_IDS:,} element indices".replace(",", " ")
+    for k, ids in enumerate(steps):
+        if not ids:
+            return f"step {k + 1} of \"mesh_steps\" marks no element"
+        bad = next((i for i in ids if not _is_int(i) or not 0 <= i < 2**62), None)
+        if bad is not None:
+            return f"step {k + 1} of \"mesh_steps\" holds {_kind(bad)}, not an element index"
     return None
 
 

@@ -110,7 +110,17 @@ def current_session(window) -> Session:
     doc = window.doc
     state = encode_window_state(bytes(window.saveState(_state_version())))
     return Session(doc.triangle, doc.level, view_options(window), state,
-                   doc.selected if doc.selected >= 0 else None, _mesh_of(window))
+                   doc.selected if doc.selected >= 0 else None, _mesh_of(window), _steps_of(window))
+
+
+def _steps_of(window) -> tuple:
+    """The elements marked at each local refinement step of the workspace's mesh (a session's
+    own while it is being replayed)."""
+    sessions = getattr(window, "session_actions", None)
+    if getattr(sessions, "pending_mesh", None):
+        return sessions.pending_steps
+    state = getattr(getattr(window, "mesh_workspace", None), "state", None)
+    return tuple(tuple(int(i) for i in ids) for ids in state.marks) if state is not None else ()
 
 
 def _mesh_of(window) -> str | None:
@@ -127,16 +137,23 @@ def _mesh_of(window) -> str | None:
 
 def work_of(window) -> tuple:
     """What of ``window`` counts as work, to compare with what was saved: the triangle (exact
-    vertices, edges and name), the level, the selected class and the mesh file."""
+    vertices, edges and name), the level, the selected class and the mesh (its file and its
+    local refinement: the workspace's state itself once a step is made, cheap to compare)."""
     doc = window.doc
-    return (doc.triangle, doc.level, doc.selected, _mesh_of(window))
+    sessions = getattr(window, "session_actions", None)
+    state = getattr(getattr(window, "mesh_workspace", None), "state", None)
+    if getattr(sessions, "pending_mesh", None):
+        steps = ("replaying", sessions.pending_steps)
+    else:
+        steps = state if state is not None and state.step > 0 else None
+    return (doc.triangle, doc.level, doc.selected, (_mesh_of(window), steps))
 
 
 def work_of_session(session: Session, path: str | None = None) -> tuple:
     """:func:`work_of` a window that shows ``session`` (read from ``path``)."""
     mesh = mesh_path(session, path)
     return (session.triangle, session.level, -1 if session.selected_class is None else session.selected_class,
-            os.path.abspath(mesh) if mesh else None)
+            (os.path.abspath(mesh) if mesh else None, ("replaying", session.mesh_steps) if session.mesh_steps else None))
 
 
 def work_changes(before: tuple, now: tuple) -> list[str]:
@@ -211,13 +228,21 @@ def _reopen_mesh(window, session: Session, name: str) -> list[str]:
     if not os.path.isfile(path):
         return [f"its mesh file {path} is missing, so the Mesh workspace was left as it was"]
     workspace = window.mesh_workspace
-    if workspace.path is not None and os.path.abspath(workspace.path) == os.path.abspath(path):
+    if workspace.path is not None and os.path.abspath(workspace.path) == os.path.abspath(path) \
+            and _steps_of(window) == session.mesh_steps:
         return []
-    actions.open_mesh(path)
+    if session.mesh_steps:
+        window.statusBar().showMessage(f"Opening the mesh {path} and its {len(session.mesh_steps)} local "
+                                       "refinement steps…", 4000)
+        workspace.open_path(path, steps=session.mesh_steps)
+    else:
+        actions.open_mesh(path)
     sessions = getattr(window, "session_actions", None)
     if sessions is not None:  # the mesh is the session's while it is read in the worker
         sessions.pending_mesh = os.path.abspath(path)
-    return [f"opening its mesh {os.path.basename(path)}"]
+        sessions.pending_steps = session.mesh_steps
+    steps = f" and its {len(session.mesh_steps)} refinement steps" if session.mesh_steps else ""
+    return [f"opening its mesh {os.path.basename(path)}{steps}"]
 
 
 # ================================================================================ files
@@ -320,6 +345,7 @@ class SessionActions(QtCore.QObject):
         #: ``fourtle`` turns it on; off, closing never waits for an answer)
         self.ask_before_close = False
         self.pending_mesh: str | None = None  # a session's mesh, while the worker reads it
+        self.pending_steps: tuple = ()  # and its refinement steps, replayed there
         self.saved_work: tuple = work_of(window)  # what the session file holds (or the start)
         self._modified = False
         self._closing_without_asking = False
@@ -331,6 +357,7 @@ class SessionActions(QtCore.QObject):
         if ws is not None:
             ws.meshOpened.connect(self._mesh_done)
             ws.failed.connect(self._mesh_done)
+            ws.stepChanged.connect(self._update)  # a step made, undone or redone
 
     # ---------------------------------------------------------------- unsaved work
     def modified(self) -> bool:
@@ -344,7 +371,11 @@ class SessionActions(QtCore.QObject):
         self._update()
 
     def _mesh_done(self, *_):
-        self.pending_mesh = None
+        # the session's mesh has arrived: saved before it arrived, saved with it
+        was_saved = self.pending_mesh is not None and not self.modified()
+        self.pending_mesh, self.pending_steps = None, ()
+        if was_saved:
+            self.saved_work = work_of(self.window)
         self._update()
 
     def _update(self, *_):

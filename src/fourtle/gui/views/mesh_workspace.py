@@ -364,10 +364,31 @@ class MeshState:
     locals_: list = field(default_factory=list)  # our mesh before each step
     fields: list = field(default_factory=list)  # the cell-data fields of the file
     alt: Alternative | None = None
+    marks: list = field(default_factory=list)  # the element ids marked at each step (a session keeps them)
 
     @property
     def step(self) -> int:
         return len(self.recipes)
+
+
+def _replay_step(before: MeshState, k: int, ids: np.ndarray, levels) -> MeshState:
+    """Step ``k`` of a session again: the elements ``ids`` of ``before`` refined as
+    :meth:`MeshWorkspace.refine_marked` refines them (scikit-fem's comparison gets them as hand marks)."""
+    from ...core.errors import FourtleError
+
+    n = before.mesh.n_elements
+    if ids.size == 0 or ids.min() < 0 or ids.max() >= n:
+        raise FourtleError(f"The session's local refinement step {k + 1} marks element {int(ids.max())}, but the "
+                           f"mesh has {n} elements at that step: was the mesh file changed since?")
+    mask = np.zeros(n, bool)
+    mask[ids] = True
+    local, info = rivara.refine_step(before.local, mask)
+    mesh = from_local(local, path=before.base.path)
+    report = analyze_mesh(mesh, 0)
+    return MeshState(before.session, before.base, local, mesh, report, report.level_series(list(levels)),
+                     np.asarray(before.initial)[local.parent], before.rows + [rivara.stats(local, info).as_dict()],
+                     before.recipes + [[("hand_add", ids)]], before.locals_ + [before.local], before.fields,
+                     marks=before.marks + [ids])
 
 
 class _StepCommand(QtGui.QUndoCommand):
@@ -975,9 +996,12 @@ class MeshWorkspace(QtWidgets.QWidget):
     def step(self) -> int:
         return 0 if self.state is None else self.state.step
 
-    def open_path(self, path, skip_degenerate: bool = False) -> None:
-        """Read, check and analyse ``path`` in the worker; ``meshOpened`` or ``failed`` follows."""
+    def open_path(self, path, skip_degenerate: bool = False, steps=()) -> None:
+        """Read, check and analyse ``path`` in the worker, then replay the local refinement
+        ``steps`` (the elements marked at each, as :attr:`MeshState.marks`: a session's);
+        ``meshOpened`` or ``failed`` follows."""
         path = os.fspath(path)
+        steps = [np.asarray(ids, dtype=np.int64) for ids in steps]
         levels = SERIES_LEVELS
         session = self._session + 1
         alt = self.alt_box.isChecked()
@@ -997,6 +1021,10 @@ class MeshWorkspace(QtWidgets.QWidget):
             rows = [rivara.stats(local).as_dict()]
             state = MeshState(session, mesh, local, mesh, report, series, np.arange(mesh.n_elements), rows,
                               fields=cell_fields(path))
+            for k, ids in enumerate(steps):
+                state = _replay_step(state, k, ids, levels)
+                if cancel():
+                    return None
             progress(0.9)
             if alt:
                 state.alt = run_alternative(state, cancel=cancel)
@@ -1599,7 +1627,8 @@ class MeshWorkspace(QtWidgets.QWidget):
             series = report.level_series(list(levels))
             after = MeshState(before.session, before.base, local, mesh, report, series,
                               np.asarray(before.initial)[local.parent], before.rows + [rivara.stats(local, info).as_dict()],
-                              before.recipes + [recipe], before.locals_ + [before.local], before.fields)
+                              before.recipes + [recipe], before.locals_ + [before.local], before.fields,
+                              marks=before.marks + [np.flatnonzero(mask)])
             progress(0.8)
             if alt:
                 after.alt = run_alternative(after, before.alt, cancel=cancel)
