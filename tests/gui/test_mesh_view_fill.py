@@ -202,3 +202,16 @@ def test_legend_angles_tell_classes_apart_and_never_print_zero(view_of):
     with mv.picture_mode():
         rows = [text for _, text in mv.notes.rows if text.startswith(style.class_name(0))]
     assert rows and "0.0°" not in rows[0] and "0.04" in rows[0]
+
+
+@pytest.mark.parametrize("colour_by", ["class", "smallest-angle"])
+def test_the_note_in_a_picture_covers_neither_the_triangle_nor_its_key(view_of, colour_by):
+    mv = view_of(preset("T2"), 8, (900, 600))
+    mv.set_colour_by(colour_by)
+    with mv.picture_mode():
+        note, key = mv.notes.note_rect(), mv.notes.key_rect()
+        assert not note.isEmpty() and not key.isEmpty()
+        path = QtGui.QPainterPath()
+        path.addPolygon(QtGui.QPolygonF([mv.vb.mapFromScene(QtCore.QPointF(*p)) for p in screen_vertices(mv)]))
+        assert not path.intersects(note) and not note.intersects(key)
+        assert not path.intersects(key)

@@ -283,8 +283,8 @@ class PictureNotes(pg.GraphicsObject):
 
     def _note_place(self) -> tuple[QtCore.QRectF, float]:
         """The note's box (view box pixels) and its inset's share: the first corner (top right,
-        top left, bottom right, bottom left) where it covers neither the triangle nor the key,
-        with the widest inset that fits there."""
+        top left, bottom right, bottom left; then beside or under the key) where it covers
+        neither the triangle nor the key, with the widest inset that fits there."""
         tri = QtGui.QPainterPath()
         if self.vertices is not None:
             tri.addPolygon(QtGui.QPolygonF([self._vb.mapFromView(QtCore.QPointF(*map(float, p)))
@@ -299,6 +299,9 @@ class PictureNotes(pg.GraphicsObject):
                        QtCore.QRectF(r.left() + 2, r.top() + 2, w, h),
                        QtCore.QRectF(r.right() - w - 2, r.bottom() - h - 2, w, h),
                        QtCore.QRectF(r.left() + 2, r.bottom() - h - 2, w, h)]
+            if not key.isEmpty():  # beside the key or under it, where a corner is the key's
+                corners += [QtCore.QRectF(key.left() - w - 4, r.top() + 2, w, h),
+                            QtCore.QRectF(r.right() - w - 2, key.bottom() + 4, w, h)]
             first = first or (corners[1], share)
             for c in corners:
                 if not tri.intersects(c) and not c.intersects(key):
