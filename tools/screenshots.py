@@ -61,6 +61,10 @@ def main(argv: list[str] | None = None) -> int:
     home = tempfile.mkdtemp(prefix="fourtle-shot-")
     env = dict(os.environ, DISPLAY=f":{n}", QT_QPA_PLATFORM="xcb", HOME=home,
                XDG_CONFIG_HOME=os.path.join(home, ".config"))
+    # a fresh HOME is a first start: its one-time hint is not what the picture is of
+    os.makedirs(os.path.join(home, ".config", "fourtle"))
+    with open(os.path.join(home, ".config", "fourtle", "fourtle.conf"), "w") as f:
+        f.write("[Help]\nfirstStartShown=true\n")
     app = None
     try:
         time.sleep(1.0)

@@ -116,7 +116,8 @@ def test_the_texts_explain_z_r_s_and_phi_without_the_paper():
         assert 250 < len(text) < 1400, title  # one paragraph
 
 
-def test_first_start_hint_shows_once_and_is_not_modal(qtbot, settings):
+def test_first_start_hint_shows_once_and_is_not_modal(qtbot, settings, monkeypatch):
+    monkeypatch.setattr(ha, "on_a_screen", lambda: True)  # as on X11 or Wayland
     win = MainWindow(Document(preset("T1"), level=3, throttle_ms=0), settings)
     qtbot.addWidget(win)
     win.resize(1280, 800)
@@ -140,3 +141,10 @@ def test_first_start_hint_shows_once_and_is_not_modal(qtbot, settings):
     again.show()
     assert again.help_actions.first_start() is False and not again.help_actions.hint.isVisible()
     assert again.help_actions.first_start(force=True) is True  # when asked
+
+
+def test_no_hint_offscreen_even_on_a_first_start(window, settings):
+    """The real ``fourtle`` on the offscreen platform (tests of the console entry, pictures)."""
+    assert not ha.on_a_screen()
+    assert window.help_actions.first_start() is False and not window.help_actions.hint.isVisible()
+    assert settings.value(ha.SETTINGS_KEY) is None  # the one showing is still to come

@@ -7,9 +7,10 @@
   without the paper: :data:`VIEW_HELP` holds every text.  Each view's widget carries its text as
   What's This (Shift+F1, then click a view), and each dock's context menu (a right click on its
   title) ends with "What this view shows".
-* **The first-start hint** is a banner over the top of the window, not a dialog: shown once, on
-  the very first interactive start (``run_app`` calls :meth:`HelpActions.first_start`; QSettings
-  ``Help/firstStartShown``), never in pictures, exports or tests unless asked.
+* **The first-start hint** is a banner over the bottom of the editors, not a dialog: shown once,
+  on the very first interactive start on a screen (``run_app`` calls
+  :meth:`HelpActions.first_start`; QSettings ``Help/firstStartShown``), never in pictures,
+  exports or tests unless asked (``tools/screenshots.py`` marks its fresh HOME as shown).
 
 Every window shows these dialogs without ``exec``: nothing here waits in a modal loop.
 """
@@ -497,15 +498,23 @@ class HelpActions(QtCore.QObject):
 
     # ---------------------------------------------------------------- first start
     def first_start(self, force: bool = False) -> bool:
-        """Show the hint if this is the very first start (or ``force``); whether it was shown."""
+        """Show the hint if this is the very first start on a screen (or ``force``); whether it
+        was shown.  The offscreen platform (tests of the real ``fourtle``, pictures) never
+        shows it, nor spends the one time it is shown."""
         s = self.window.settings
-        if s.value(SETTINGS_KEY, False, type=bool) and not force:
+        if not force and (s.value(SETTINGS_KEY, False, type=bool)
+                          or not on_a_screen()):
             return False
         s.setValue(SETTINGS_KEY, True)
         s.sync()
         self.hint.show()
         self.hint.place()
         return True
+
+
+def on_a_screen() -> bool:
+    """Whether the window is on a screen someone looks at (not the offscreen platform).  Replaced in tests."""
+    return QtGui.QGuiApplication.platformName() != "offscreen"
 
 
 def install_help(window) -> HelpActions:
