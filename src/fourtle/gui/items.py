@@ -579,6 +579,10 @@ class LabelsItem(pg.GraphicsObject):
     CELL, MARGIN = 3, 1.0
     #: True: a label with no free place is not drawn (the earlier ones have priority)
     drop = False
+    #: labels from this index on (the ones a view adds to fill in, after those that must be
+    #: shown) are left out when their point is nearer than ``min_apart`` pixels to the point of a
+    #: label drawn: a label would not tell which of the two it names
+    fill_from, min_apart = 1 << 30, 8.0
     #: True (a view sets it during a drag, when labels move every frame): the nearest free place,
     #: crossed leaders or not
     quick = False
@@ -816,7 +820,8 @@ class LabelsItem(pg.GraphicsObject):
         leader_segs: list[tuple[float, float, float, float]] = []
         sizes = self._sizes
         vl, vt, vr, vbm = view.left(), view.top(), view.right(), view.bottom()
-        for x, y, text, colour, bold, size, underline in self._labels:
+        points: list[tuple[float, float]] = []  # the drawn labels' points
+        for n_i, (x, y, text, colour, bold, size, underline) in enumerate(self._labels):
             font, fm = self._font(bold, size, underline)
             key = (text, bold, size, underline)
             wh = sizes.get(key)
@@ -825,7 +830,9 @@ class LabelsItem(pg.GraphicsObject):
             w, h = wh
             at = tr.map(QtCore.QPointF(x, y))
             ax, ay = at.x(), at.y()
-            if not (math.isfinite(ax) and math.isfinite(ay)):
+            if not (math.isfinite(ax) and math.isfinite(ay)) or (
+                    n_i >= self.fill_from and any(abs(ax - px) < self.min_apart and abs(ay - py) < self.min_apart
+                                                  for px, py in points)):
                 dropped.append(text)
                 continue
             left, top = self._candidates(ax, ay, w, h)
@@ -858,6 +865,7 @@ class LabelsItem(pg.GraphicsObject):
                 leaders.append((QtCore.QLineF(at, end), colour))
                 leader_segs.append((ax, ay, end.x(), end.y()))
             placed.append((box, text, font, colour))
+            points.append((ax, ay))
         for line, colour in leaders:
             pen = QtGui.QPen(colour, 1.0)
             pen.setCosmetic(True)

@@ -161,6 +161,8 @@ class EvolutionView(QtWidgets.QWidget):
             rest = list(range(k, a.K, k))
             self._label_note = f"labels: t₀, the cycle, every {_ordinal(k)}"
         order = [j for j in dict.fromkeys(first + rest) if j in pos]
+        # the others only where they tell apexes apart (a K ≈ 1000 orbit is a blob a few pixels wide)
+        self._labels.fill_from = len([j for j in dict.fromkeys(first) if j in pos])
         return [(z[pos[j], 0], z[pos[j], 1], str(j), "#000000", j >= a.cycle_start or j == sel) for j in order]
 
     def _frame(self) -> None:
