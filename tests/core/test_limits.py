@@ -144,3 +144,146 @@ def test_huge_squared_edges_are_refused_past_the_size_limit():
 def test_level_errors_are_fourtle_errors():
     with pytest.raises(FourtleError):
         refine(preset("T1"), 10**30)
+
+
+# ------------------------------ issue 17 items 4, 10: estimates bound the measured peak; one budget
+import os  # noqa: E402
+import textwrap  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+
+def _square_grid_obj(path, n: int = 4) -> str:
+    lines = [f"v {i} {j} 0" for j in range(n + 1) for i in range(n + 1)]
+    for j in range(n):
+        for i in range(n):
+            a = j * (n + 1) + i + 1
+            lines += [f"f {a} {a + 1} {a + n + 2}", f"f {a} {a + n + 2} {a + n + 1}"]
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+# the process's own high-water mark: ru_maxrss would start from the parent's (kept across exec)
+HWM = textwrap.dedent("""
+    def hwm():
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+""")
+
+
+def _peak_of(argv_warm, argv, cwd) -> int:
+    """Peak RSS growth (bytes) of the command ``argv`` in a fresh process, after ``argv_warm``
+    (the same command on a tiny case) has imported everything it uses."""
+    code = HWM + textwrap.dedent(f"""
+        from fourtle.cli import main
+        assert main({argv_warm!r}) == 0
+        base = hwm()
+        assert main({argv!r}) == 0
+        print(hwm() - base)
+    """)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=cwd)
+    assert p.returncode == 0, p.stderr[-1500:]
+    return int(p.stdout.split()[-1])
+
+
+@pytest.mark.parametrize("ext,fmt", [(".vtu", "vtu"), (".msh", "gmsh"), (".vtk", "vtk"), (".obj", "obj")])
+def test_the_mesh_commands_estimate_bounds_its_measured_peak(tmp_path, ext, fmt):
+    for level in (9, 10):
+        peak = _peak_of(["mesh", "--preset", "T1", "--level", "1", "-o", "w" + ext],
+                        ["mesh", "--preset", "T1", "--level", str(level), "-o", "m" + ext], tmp_path)
+        est = limits.MESH_COMMAND_BYTES_PER_FACE["triangle"][fmt] * 4**level
+        assert 0.3 * est < peak <= est, (level, fmt, peak, est)
+    g = _square_grid_obj(tmp_path / "g.obj")
+    for level in (7,):
+        peak = _peak_of(["mesh", "--mesh", g, "--level", "1", "-o", "w" + ext],
+                        ["mesh", "--mesh", g, "--level", str(level), "-o", "m" + ext], tmp_path)
+        est = limits.MESH_COMMAND_BYTES_PER_FACE["mesh"][fmt] * 32 * 4**level
+        assert 0.3 * est < peak <= est, (level, fmt, peak, est)
+
+
+def test_the_mesh_command_refuses_over_the_budget_before_any_work(tmp_path):
+    env = dict(os.environ, FOURTLE_MEMORY_BUDGET="100M")
+    p = subprocess.run([sys.executable, "-m", "fourtle", "mesh", "--preset", "T1", "--level", "10", "-o", "m.vtu"],
+                       capture_output=True, text=True, timeout=60, cwd=tmp_path, env=env)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "150 MiB" in p.stderr and "100 MiB" in p.stderr
+    assert not (tmp_path / "m.vtu").exists()
+    # level 13 of T1 written as VTU: 67 million faces at 150 B exceed the 8 GiB cap
+    with pytest.raises(LevelTooLargeError, match="Level 13"):
+        limits.check_memory(limits.MESH_COMMAND_BYTES_PER_FACE["triangle"]["vtu"] * 4**13, "Level 13",
+                            budget=limits.MESH_MEMORY_CAP)
+
+
+def test_a_local_refinement_step_estimate_bounds_its_traced_peak():
+    import tracemalloc
+
+    from fourtle.core import marking, rivara
+    from fourtle.io.mesh_read import from_arrays
+
+    n = 16
+    xs, ys = np.meshgrid(np.arange(n + 1), np.arange(n + 1))
+    pts = np.column_stack([xs.ravel(), ys.ravel()]).astype(float)
+    tri = np.array([[j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1] for j in range(n) for i in range(n)]
+                   + [[j * (n + 1) + i, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i] for j in range(n) for i in range(n)])
+    for big in (False, True):
+        p = pts.copy()
+        if big:  # a grid of about 1 000 bits: Python-integer coordinates
+            p[0, 0], p[1, 0] = 2.0**-600, 2.0**400
+        lm = rivara.from_trimesh(from_arrays(p, tri))
+        assert (lm.X.dtype == object) == big
+        for _ in range(3):
+            mask = np.ones(lm.n_elements, bool)
+            tracemalloc.start()
+            lm, info = rivara.refine_step(lm, mask)
+            rivara.stats(lm, info)
+            peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+            top = max(abs(int(v)) for v in list(lm.X) + list(lm.Y))
+            est = limits.local_step_bytes(lm.n_elements, top.bit_length() + 1)
+            assert peak <= est, (big, lm.n_elements, peak, est)
+
+
+def test_a_local_refinement_stops_before_the_budget_saying_how_far_it_got():
+    from fourtle.core import rivara
+    from fourtle.io.mesh_read import from_arrays
+
+    lm = rivara.from_trimesh(from_arrays([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2], [0, 2, 3]]))
+    for _ in range(4):
+        lm, _info = rivara.refine_step(lm, np.ones(lm.n_elements, bool))
+    assert lm.n_elements == 512
+    budget = limits.local_step_bytes(1000, 8)
+    assert limits.local_step_bytes(2048, 8) > budget
+    with pytest.raises(rivara.MemoryBudgetError, match=r"Step 5 .*after 4 steps: 512 elements\) would make 2,048"):
+        rivara.refine_step(lm, np.ones(lm.n_elements, bool), max_bytes=budget)
+    assert rivara.refine_step(lm, np.arange(10), max_bytes=budget)[0].n_elements < 1000
+
+
+def test_the_memory_budget_from_the_environment_only_lowers_it(monkeypatch):
+    default = limits.mesh_memory_budget()
+    monkeypatch.setenv("FOURTLE_MEMORY_BUDGET", "300M")
+    assert limits.mesh_memory_budget() == min(default, 300 << 20)
+    monkeypatch.setenv("FOURTLE_MEMORY_BUDGET", "1000G")
+    assert limits.mesh_memory_budget() == default
+    monkeypatch.setenv("FOURTLE_MEMORY_BUDGET", "a lot")
+    with pytest.raises(InvalidInputError, match="not a size like 500M"):
+        limits.mesh_memory_budget()
+
+
+def test_the_audit_is_chunked_and_its_estimate_bounds_its_peak(tmp_path):
+    from fourtle.core import audit
+
+    code = HWM + textwrap.dedent("""
+        from fourtle.core import audit
+        audit.run_audit(2000, 1)  # imports, caches
+        audit.AUDIT_CHUNK = 20_000  # three chunks of a small audit
+        n = 50_001
+        base = hwm()
+        audit.run_audit(n, 3)
+        print(hwm() - base, audit.estimate_bytes(n))
+    """)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-1500:]
+    peak, est = map(int, p.stdout.split()[-2:])
+    assert peak <= est, (peak, est)
+    # the 10 million samples allowed fit the 8 GiB cap (one pass needed 8.25 GB)
+    assert audit.estimate_bytes(audit.MAX_SAMPLES) < 2.5 * 2**30

@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
     seed = check_count(args.seed, "--seed", 0, MAX_SEED)
     mc = audit.DEFAULT_MAX_CLASSES if args.max_classes is None else args.max_classes
     mc = check_count(mc, "--max-classes", 1, MAX_CLASSES)
-    report = audit.run_audit(samples, seed, max_classes=mc)
+    report = audit.run_audit(samples, seed, max_classes=mc, progress=_progress(samples))
     # the whole answer first, then one write: an error never leaves half a report on stdout
     if args.json:
         text = json.dumps(report.to_json(), indent=1, ensure_ascii=False) + "\n"
@@ -42,6 +42,19 @@ def run(args: argparse.Namespace) -> int:
         text = format_text(report)
     sys.stdout.write(text)
     return 0
+
+
+def _progress(samples: int):
+    """On a terminal, how far a long audit got, on one line of stderr rewritten in place (and
+    erased at the end); in a pipe or a file nothing, so stderr stays clean for scripts."""
+    if samples < 200_000 or not sys.stderr.isatty():
+        return None
+
+    def show(fraction: float) -> None:
+        end = "\r\033[K" if fraction >= 1.0 else ""
+        sys.stderr.write(f"\raudit: {fraction:4.0%} of {samples:,} triangles{end}" if not end else end)
+        sys.stderr.flush()
+    return show
 
 
 def _table(header: list[str], rows: list[list[str]], left: set[int]) -> list[str]:

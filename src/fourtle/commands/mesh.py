@@ -34,14 +34,16 @@ def run(args: argparse.Namespace) -> int:
 
     if args.skip_degenerate and not args.mesh:
         raise InvalidInputError("--skip-degenerate is for a mesh: give the mesh with --mesh FILE.")
-    mesh_format(args.output)  # a bad extension or an unwritable path fails before any refinement work
+    fmt = mesh_format(args.output)  # a bad extension or an unwritable path fails before any refinement work
     problem = writable_problem(args.output)
     if problem:
         raise MeshWriteError(f"Could not write {args.output}: {problem}.")
     level = level_from_args(args)
     if args.mesh:
-        return _run_mesh(args, level)
-    mesh = refine(triangle_from_args(args), level)
+        return _run_mesh(args, level, fmt)
+    triangle = triangle_from_args(args)
+    _check_memory(1, level, fmt, "triangle")
+    mesh = refine(triangle, level)
     write_mesh(mesh, args.output)
     print(f"wrote {args.output}: level {level}, {plural(mesh.n_faces, 'triangle')}, "
           f"{plural(mesh.points.shape[0], 'point')}; class labels {labels_written(args.output)}",
@@ -49,12 +51,23 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_mesh(args: argparse.Namespace, level: int) -> int:
+def _check_memory(elements: int, level: int, fmt: str, kind: str) -> None:
+    """The whole command's peak (the refinement and the writer) within the memory budget, before
+    any work: the refinement's own estimate leaves the writer out."""
+    from ..core import limits
+
+    faces = elements * 4**level
+    need = limits.MESH_COMMAND_BYTES_PER_FACE[kind][fmt] * faces
+    limits.check_memory(need, f"Level {level} ({faces:,} triangles) written as {fmt.upper()}")
+
+
+def _run_mesh(args: argparse.Namespace, level: int, fmt: str) -> int:
     from ..core.mesh_refine import refine_trimesh
     from ..io.mesh_read import read_mesh
     from ..io.meshes import labels_written, write_mesh
 
     mesh = read_mesh(args.mesh, skip_degenerate=args.skip_degenerate)
+    _check_memory(mesh.n_elements, level, fmt, "mesh")
     r = refine_trimesh(mesh, level)  # checks the memory it needs before any work
     write_mesh(r, args.output)
     skipped = (f"; skipped {plural(len(mesh.skipped), 'degenerate element')}" if mesh.skipped else "")

@@ -26,6 +26,7 @@ from . import bounds as _bounds
 from . import exact
 from .atlas import CLAIM_KEYS, CancelFn, ProgressFn, evaluate_triples
 from .errors import InvalidInputError
+from . import limits
 from .limits import _short, check_int
 from .orbit import compute_orbit
 from .triangle import Triangle
@@ -292,6 +293,57 @@ def _check(n: int, name: str, lo: int, hi: int) -> int:
     return check_int(int(n), name, lo, hi)  # never formats a huge number in full
 
 
+#: samples evaluated at once: the engine's full output (about 800 B a sample) exists for one
+#: chunk only; of every sample the audit keeps what it reports (:data:`KEPT_BYTES_PER_SAMPLE`)
+AUDIT_CHUNK = 250_000
+#: bytes kept per sample: the sample (41 B), K, capped, holds and hypothesis of every claim, a
+#: severity and the robust-to-rounding flags; the counterexample search reads only these
+KEPT_BYTES_PER_SAMPLE = 41 + 8 + 1 + 10 * len(CLAIM_KEYS) + 2
+#: peak bytes of one chunk's evaluation per sample (measured ≈ 800 B with ``tracemalloc``)
+CHUNK_BYTES_PER_SAMPLE = 1200
+
+
+def estimate_bytes(n: int) -> int:
+    """Peak memory of :func:`run_audit` for ``n`` samples (an upper estimate)."""
+    return KEPT_BYTES_PER_SAMPLE * n + CHUNK_BYTES_PER_SAMPLE * min(n, AUDIT_CHUNK)
+
+
+def _evaluate_in_chunks(s: Samples, max_classes: int, cancel, progress) -> dict[str, np.ndarray]:
+    """What the audit reads of :func:`evaluate_triples`, chunk by chunk: bounded memory for the
+    10 million samples allowed (one pass over them all kept every claim's values: 8 GB)."""
+    n = len(s)
+    out: dict[str, np.ndarray] = {"capped": np.zeros(n, bool), "K": np.zeros(n, np.int64)}
+    for key in CLAIM_KEYS:
+        out[f"holds:{key}"] = np.zeros(n, bool)
+        out[f"hyp:{key}"] = np.zeros(n, bool)
+        out[f"severity:{key}"] = np.zeros(n, np.float64)
+    for key in ("ri_bound", "improved_bound"):
+        out[f"robust:{key}"] = np.zeros(n, bool)
+    for lo in range(0, n, AUDIT_CHUNK):
+        hi = min(n, lo + AUDIT_CHUNK)
+        a, b, c = s.a[lo:hi], s.b[lo:hi], s.c[lo:hi]
+        r = evaluate_triples(a, b, c, max_classes=max_classes, cancel=cancel)
+        out["capped"][lo:hi] = r["capped"]
+        out["K"][lo:hi] = r["K"]
+        for key in CLAIM_KEYS:
+            for name in ("holds", "hyp", "severity"):
+                out[f"{name}:{key}"][lo:hi] = r[f"{name}:{key}"]
+        # decided in floating point: a violation is robust when the formula's value is far from
+        # the integer where the claim would flip (eq. (1): w > K - 2; eq. (2): v >= K - 2)
+        K = r["K"]
+        v = r["formula:ri_bound"]
+        out["robust:ri_bound"][lo:hi] = v <= K - 2 - 1e-6
+        v = r["formula:improved_bound"]
+        out["robust:improved_bound"][lo:hi] = (a <= b + c) | (v < K - 2 - 1e-6)  # acute, right: exact
+        del r
+        if progress is not None:
+            progress(0.5 * hi / n)
+    for key in ("ri_bound", "improved_bound"):
+        fail_h = ~out["capped"] & ~out[f"holds:{key}"] & out[f"hyp:{key}"]
+        out[f"robust:{key}"] &= fail_h
+    return out
+
+
 def run_audit(samples: int = 10_000, seed: int = 0, *, max_classes: int = DEFAULT_MAX_CLASSES,
               confirm: int = 25, crosscheck: int = 1000, progress: ProgressFn | None = None,
               cancel: CancelFn | None = None) -> AuditReport:
@@ -307,8 +359,9 @@ def run_audit(samples: int = 10_000, seed: int = 0, *, max_classes: int = DEFAUL
     max_classes = _check(max_classes, "max_classes", 1, 10**7)
     confirm = _check(confirm, "confirm", 0, MAX_SAMPLES)
     crosscheck = _check(crosscheck, "crosscheck", 0, MAX_SAMPLES)
+    limits.check_memory(estimate_bytes(n), f"An audit of {n:,} triangles")
     s = sample_triangles(n, seed)
-    r = evaluate_triples(s.a, s.b, s.c, max_classes=max_classes, cancel=cancel)
+    r = _evaluate_in_chunks(s, max_classes, cancel, progress)
     if progress is not None:
         progress(0.5)
     tested_mask = ~r["capped"]
@@ -332,7 +385,7 @@ def run_audit(samples: int = 10_000, seed: int = 0, *, max_classes: int = DEFAUL
     kinds = [k for k, _ in KIND_FRACTIONS]
     for key in CLAIM_KEYS:
         holds, hyp = r[f"holds:{key}"], r[f"hyp:{key}"]
-        sev = r[f"severity:{key}"]
+        sev = r[f"severity:{key}"]  # kept where the claim fails (0 elsewhere, never looked at)
         fail = tested_mask & ~holds
         fail_h = fail & hyp
         title, ref, hyp_text, unit = info[key]
@@ -356,14 +409,7 @@ def run_audit(samples: int = 10_000, seed: int = 0, *, max_classes: int = DEFAUL
         by_kind = {kinds[j]: int(np.count_nonzero(fail_h & (s.kind == j))) for j in range(len(kinds))}
         extra: dict[str, Any] = {}
         if key in ("ri_bound", "improved_bound"):
-            # decided in floating point: a violation is robust when the formula's value is far
-            # from the integer where the claim would flip (eq. (1): w > K - 2; eq. (2): v >= K - 2)
-            v, K = r[f"formula:{key}"], r["K"]
-            if key == "ri_bound":
-                robust = fail_h & (v <= K - 2 - 1e-6)
-            else:  # the acute and right cases are decided exactly
-                robust = fail_h & ((s.a <= s.b + s.c) | (v < K - 2 - 1e-6))
-            extra["violations_robust_to_rounding"] = int(np.count_nonzero(robust))
+            extra["violations_robust_to_rounding"] = int(np.count_nonzero(r[f"robust:{key}"]))
         if key == "alpha_max_lower":
             # the paper excuses T2 by the hypothesis of the upper line of eq. (9)
             extra["violations_with_upper_line_hypothesis"] = int(np.count_nonzero(

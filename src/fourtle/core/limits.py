@@ -43,6 +43,24 @@ MESH_BYTES_PER_FACE = 72
 MESH_MEMORY_FRACTION = 0.5
 MESH_MEMORY_CAP = 8 << 30
 
+#: peak bytes of ``fourtle mesh`` per written face, the refinement and the writer together
+#: (``resource`` maxrss in a fresh process minus the imports, levels 9–11 of T1 and 7–8 of a
+#: 32-element mesh): T1 132 B (VTU), 114 (MSH), 99 (VTK), 75 (OBJ); a mesh file 159, 190, 130,
+#: 118 (its cell data class, shape and element are written too); about 12 % above each
+MESH_COMMAND_BYTES_PER_FACE = {
+    "triangle": {"vtu": 150, "gmsh": 130, "vtk": 115, "obj": 95},
+    "mesh": {"vtu": 180, "gmsh": 215, "vtk": 150, "obj": 135},
+}
+
+#: peak bytes per element of the mesh a local refinement step makes (``rivara.refine_step`` and
+#: its statistics: the old and new meshes, the edges, the exact triples as Python integers),
+#: measured at 415 B on int64 grids (32 × 4^5 … 4^7 elements); Python-integer coordinates add
+#: about 6 integers of the squared edges' size per element (2 000 B at 1 000-bit grids)
+LOCAL_BYTES_PER_ELEMENT = 480
+LOCAL_BYTES_PER_BIG_INT = 40
+#: and about 1 MiB whatever the size (``tracemalloc`` of a step making 2 048 elements: 1.9 MB)
+LOCAL_STEP_FIXED_BYTES = 2 << 20
+
 #: largest squared edge accepted, in bits (float vertices give at most about 4 300 bits)
 MAX_EDGE_BITS = 100_000
 
@@ -60,11 +78,47 @@ def physical_memory() -> int | None:
 
 
 def mesh_memory_budget() -> int:
-    """Bytes a refined mesh may use: half the physical memory, at most 8 GiB (2 GiB if unknown)."""
+    """Bytes a command may use: half the physical memory, at most 8 GiB (2 GiB if unknown), or
+    less when the environment variable ``FOURTLE_MEMORY_BUDGET`` says so (``500M``, ``2G``)."""
     phys = physical_memory()
-    if phys is None:  # pragma: no cover - not POSIX
-        return 2 << 30
-    return min(int(phys * MESH_MEMORY_FRACTION), MESH_MEMORY_CAP)
+    budget = 2 << 30 if phys is None else min(int(phys * MESH_MEMORY_FRACTION), MESH_MEMORY_CAP)
+    text = os.environ.get("FOURTLE_MEMORY_BUDGET", "").strip()
+    if text:
+        return min(budget, _size(text))
+    return budget
+
+
+def _size(text: str) -> int:
+    units = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30}
+    t = text.upper().removesuffix("B").removesuffix("I")
+    unit = t[-1:] if t[-1:] in units and t[-1:] else ""
+    digits = t[:-1] if unit else t
+    if not digits.isdigit() or len(digits) > 15:
+        raise InvalidInputError(f"FOURTLE_MEMORY_BUDGET={_short(text)} is not a size like 500M or 2G.")
+    return int(digits) * units[unit]
+
+
+def local_step_bytes(elements: int, coordinate_bits: int) -> int:
+    """Peak bytes of a local refinement step that makes ``elements`` elements on a grid of
+    ``coordinate_bits``-bit integers (int64 up to 30 bits, Python integers above)."""
+    per = LOCAL_BYTES_PER_ELEMENT
+    if coordinate_bits > 30:
+        per += 6 * (LOCAL_BYTES_PER_BIG_INT + coordinate_bits // 4)
+    return per * elements + LOCAL_STEP_FIXED_BYTES
+
+
+def check_memory(need: int, what: str, error=LevelTooLargeError, budget: int | None = None) -> None:
+    """Refuse work that needs more than the memory budget: ``error`` saying ``what`` needs how much."""
+    why = "the budget given" if budget is not None else (
+        "FOURTLE_MEMORY_BUDGET" if os.environ.get("FOURTLE_MEMORY_BUDGET", "").strip() else
+        "half the physical memory, at most 8 GiB")
+    budget = mesh_memory_budget() if budget is None else budget
+    if need > budget:
+        raise error(f"{what} needs about {_bytes(need)} of memory, more than the {_bytes(budget)} allowed ({why}).")
+
+
+def _bytes(n: int) -> str:
+    return f"{n / 2**30:,.1f} GiB" if n >= 2**30 else f"{n / 2**20:,.0f} MiB"
 
 
 def check_int(value, what: str, lo: int, hi: int, error=InvalidInputError) -> int:

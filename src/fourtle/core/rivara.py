@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import limits
 from .errors import FourtleError
 from .mesh_analysis import grid
 
@@ -277,9 +278,29 @@ def closure(mesh: LocalMesh, mask: np.ndarray, E: np.ndarray, edge_elems: np.nda
     return cut
 
 
-def refine_step(mesh: LocalMesh, marked) -> tuple[LocalMesh, dict]:
+def _check_budget(mesh: LocalMesh, E: np.ndarray, cut: np.ndarray, max_bytes: int | None) -> None:
+    """Refuse the step before any of its work when the mesh it makes would not fit the memory
+    budget (:func:`limits.check_memory`), saying how far the refinement got."""
+    pieces = 1 + cut[E].sum(axis=1)  # an element with k bisected edges becomes k + 1 triangles
+    elements = int(pieces.sum())
+    top = max(abs(int(mesh.X.max())), abs(int(mesh.Y.max())), abs(int(mesh.X.min())), abs(int(mesh.Y.min())), 1)
+    need = limits.local_step_bytes(elements, top.bit_length() + 1)
+    limits.check_memory(need, f"Step {mesh.step + 1} of the local refinement (after {mesh.step} "
+                        f"{'step' if mesh.step == 1 else 'steps'}: {mesh.n_elements:,} elements) would make "
+                        f"{elements:,} elements and", error=MemoryBudgetError, budget=max_bytes)
+
+
+class MemoryBudgetError(FourtleError):
+    """A local refinement step would need more memory than the budget (nothing was changed)."""
+
+
+def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tuple[LocalMesh, dict]:
     """One local refinement step of ``marked`` elements (numbers or a mask); returns the new mesh
-    and what happened (``marked``, ``bisected_edges``, ``from_marked``, ``from_propagation``)."""
+    and what happened (``marked``, ``bisected_edges``, ``from_marked``, ``from_propagation``).
+
+    Before any of its work, a step that would need more than ``max_bytes`` (default: the memory
+    budget of :mod:`fourtle.core.limits`) raises :class:`MemoryBudgetError` saying how far the
+    refinement got."""
     mask = marked_mask(mesh, marked)
     if not mask.any():
         raise FourtleError("The marking names no element: nothing to refine.")
@@ -288,6 +309,7 @@ def refine_step(mesh: LocalMesh, marked) -> tuple[LocalMesh, dict]:
     ends, E = _edges(tri)
     edge_elems = _edge_elements(E, ends.shape[0])
     cut = closure(mesh, mask, E, edge_elems)
+    _check_budget(mesh, E, cut, max_bytes)
 
     # midpoints, numbered by edge; the grid halves if a midpoint is not on it
     ce = np.flatnonzero(cut)
