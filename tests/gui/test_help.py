@@ -94,6 +94,20 @@ def test_a_right_click_on_a_dock_offers_its_help(window, qtbot):
     assert any(a.text() == window.docks["bounds"].windowTitle() for a in menus[0].actions())  # the window's list
     menus[0].close()
 
+    # the tab of a tabbed dock: the Bounds tab beside the Sequence and the Audit
+    bars = [b for b in window.findChildren(QtWidgets.QTabBar) if b.isVisible()
+            and any(b.tabText(i) == window.docks["bounds"].windowTitle() for i in range(b.count()))]
+    assert bars, "the Bounds dock is tabbed"
+    bar = bars[0]
+    i = next(i for i in range(bar.count()) if bar.tabText(i) == window.docks["bounds"].windowTitle())
+    at = bar.mapTo(window, bar.tabRect(i).center())
+    ev = QtGui.QContextMenuEvent(QtGui.QContextMenuEvent.Reason.Mouse, at, window.mapToGlobal(at))
+    QtWidgets.QApplication.sendEvent(window, ev)
+    menus = [m for m in QtWidgets.QApplication.topLevelWidgets()
+             if isinstance(m, QtWidgets.QMenu) and m.objectName() == "dockMenu_bounds" and m.isVisible()]
+    assert len(menus) == 1 and menus[0].actions()[-1].data() == "bounds"
+    menus[0].close()
+
 
 def test_f1_explains_the_view_with_the_focus(window, qtbot):
     window.activateWindow()

@@ -6,7 +6,7 @@
 * **What this view shows** (F1: the view with the focus) explains each view in one paragraph,
   without the paper: :data:`VIEW_HELP` holds every text.  Each view's widget carries its text as
   What's This (Shift+F1, then click a view), and each dock's context menu (a right click on its
-  title) ends with "What this view shows".
+  title or its tab) ends with "What this view shows".
 * **The first-start hint** is a banner over the bottom of the editors, not a dialog: shown once,
   on the very first interactive start on a screen (``run_app`` calls
   :meth:`HelpActions.first_start`; QSettings ``Help/firstStartShown``), never in pictures,
@@ -329,7 +329,7 @@ class ViewHelpDialog(QtWidgets.QDialog):
 
 # ================================================================================ first start
 class FirstStartHint(QtWidgets.QFrame):
-    """A banner over the top of the window (not a dialog: the window stays usable); "Got it" hides it."""
+    """A banner over the bottom of the editors (not a dialog: the window stays usable); "Got it" hides it."""
 
     def __init__(self, window, helper: "HelpActions"):
         super().__init__(window)
@@ -339,10 +339,9 @@ class FirstStartHint(QtWidgets.QFrame):
         self.setAutoFillBackground(True)
         self.setStyleSheet("#firstStartHint { background: #fff8dc; border: 1px solid #b8a55a; border-radius: 4px; }")
         self.text = text = QtWidgets.QLabel(
-            "<b>Welcome to fourtle.</b> Drag a vertex of the triangle (left) or the ring of the shape "
-            "beside it: every view follows. Load the paper's triangles from Presets (Ctrl+1 … Ctrl+4), "
-            "step through levels with PageUp/PageDown, open your own mesh with Ctrl+Shift+O. "
-            "<b>F1</b> explains the view you are in; Help lists every shortcut.")
+            "<b>Welcome to fourtle.</b> Drag a vertex (left) or the shape's ring (right): every view "
+            "follows. Presets: Ctrl+1 … Ctrl+8, levels: PageUp/PageDown. <b>F1</b> explains the view "
+            "you are in, <b>Ctrl+/</b> lists every shortcut.")
         text.setWordWrap(True)
         text.setTextFormat(QtCore.Qt.TextFormat.RichText)
         views = QtWidgets.QPushButton("What the views show")
@@ -357,7 +356,8 @@ class FirstStartHint(QtWidgets.QFrame):
         for b in (views, keys, ok):
             row.addWidget(b)
         lay = QtWidgets.QVBoxLayout(self)
-        lay.setContentsMargins(10, 8, 8, 8)
+        lay.setContentsMargins(10, 6, 8, 6)
+        lay.setSpacing(4)
         lay.addWidget(text)
         lay.addLayout(row)
         window.installEventFilter(self)
@@ -417,6 +417,7 @@ class HelpActions(QtCore.QObject):
             if isinstance(w, QtWidgets.QDockWidget):
                 w.setWhatsThis(help_html(key))
                 w.installEventFilter(self)
+        window.installEventFilter(self)
 
     def _build(self) -> None:
         w = self.window
@@ -488,12 +489,27 @@ class HelpActions(QtCore.QObject):
         menu.aboutToHide.connect(menu.deleteLater)
         return menu
 
+    def tab_view(self, bar: QtWidgets.QTabBar, pos: QtCore.QPoint) -> str | None:
+        """The view of the dock whose tab is at ``pos`` of a tab bar of tabbed docks."""
+        i = bar.tabAt(pos)
+        if i < 0:
+            return None
+        title = bar.tabText(i).replace("&&", "&")
+        return next((k for k, d in self.window.docks.items() if d.windowTitle() == title and k in VIEW_HELP), None)
+
     def eventFilter(self, obj, ev) -> bool:  # noqa: N802 - Qt's name
-        if ev.type() == QtCore.QEvent.Type.ContextMenu and isinstance(obj, QtWidgets.QDockWidget):
+        if ev.type() != QtCore.QEvent.Type.ContextMenu:
+            return False
+        if isinstance(obj, QtWidgets.QDockWidget):
             key = next((k for k, d in self.window.docks.items() if d is obj), None)
-            if key in VIEW_HELP:
-                self.dock_menu(key).popup(ev.globalPos())
-                return True
+        elif obj is self.window:  # the tab bars of tabbed docks belong to the window
+            bar = self.window.childAt(ev.pos())
+            key = self.tab_view(bar, bar.mapFrom(self.window, ev.pos())) if isinstance(bar, QtWidgets.QTabBar) else None
+        else:
+            key = None
+        if key in VIEW_HELP:
+            self.dock_menu(key).popup(ev.globalPos())
+            return True
         return False
 
     # ---------------------------------------------------------------- first start
