@@ -215,3 +215,14 @@ def test_the_note_in_a_picture_covers_neither_the_triangle_nor_its_key(view_of, 
         path.addPolygon(QtGui.QPolygonF([mv.vb.mapFromScene(QtCore.QPointF(*p)) for p in screen_vertices(mv)]))
         assert not path.intersects(note) and not note.intersects(key)
         assert not path.intersects(key)
+
+
+def test_the_legend_is_as_wide_as_its_angles(view_of):
+    mv = view_of(Triangle.from_vertices([(0, 0), (1, 0), (0.0005, 0.0005)]), 6, (900, 500))  # K = 1001
+    assert mv.doc.analysis.K == 1001
+    QtCore.QCoreApplication.processEvents()
+    texts = [mv.legend.item(j).text() for j in range(mv.legend.count())]
+    assert texts[0].endswith("0.03°") and len(set(t.split("  ", 1)[1] for t in texts)) == len(texts)
+    assert not mv.legend.horizontalScrollBar().isVisible()
+    fm = mv.legend.fontMetrics()
+    assert mv.legend.viewport().width() >= max(fm.horizontalAdvance(t) for t in texts) + 14

@@ -468,6 +468,7 @@ class MeshView(QtWidgets.QWidget):
         self.legend.setObjectName("meshLegend")
         self.legend.setToolTip("Classes present at this level: click one to highlight it everywhere")
         self.legend.setMinimumWidth(120)
+        # as wide as its rows need (angles get the decimals that tell classes apart), within bounds
         self.legend.setMaximumWidth(170)
         self.legend.itemClicked.connect(self._legend_clicked)
         # the legend's angles change on every frame of a drag, and repainting the list is a tenth
@@ -998,6 +999,11 @@ class MeshView(QtWidgets.QWidget):
             it.setIcon(QtGui.QIcon())
             set_text(it, f"… {present - shown} more classes")
         self.legend.blockSignals(False)
+        fm = self.legend.fontMetrics()
+        need = max((fm.horizontalAdvance(self.legend.item(i).text()) for i in range(self.legend.count())), default=0)
+        width = int(min(max(170, need + 14 + 24 + self.legend.frameWidth() * 2), 240))
+        if width != self.legend.maximumWidth():
+            self.legend.setMaximumWidth(width)
 
     def _icon(self, j: int) -> QtGui.QIcon:
         pm = QtGui.QPixmap(14, 14)
