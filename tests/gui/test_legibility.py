@@ -363,3 +363,31 @@ def test_vertex_labels_whole_inside_the_editor_beside_their_own_vertex(qtbot, na
         # on a flat triangle are equally near)
         assert all(own <= dist(px[o]) + 8 for o in "ABC" if o != v), (name, width, v, own, {o: dist(px[o]) for o in "ABC"})
         assert own <= 60, (name, width, v, own)  # a label height or four, in a plot ~130 px wide
+
+
+def test_angles_shown_with_the_decimals_that_tell_them_apart(qtbot):
+    from fourtle.gui import style
+    from fourtle.gui.document import Document
+    from fourtle.gui.views.editor import TriangleEditor
+    from fourtle.gui.views.evolution_view import EvolutionView
+
+    # a small angle keeps three significant digits: never "0.000°" or "0.0°" for 0.04°
+    assert style.degrees(0.04) == "0.0400°" and style.degrees(145.455) == "145.455°"
+    tri = Triangle.from_angles(179.9, 0.06, 0.04)
+    doc = Document(tri, level=0, throttle_ms=0)
+    ed = TriangleEditor(doc)
+    qtbot.addWidget(ed)
+    ed.resize(500, 400)
+    ed.show()
+    qtbot.waitExposed(ed)
+    ed.plot.grab()
+    assert any(t.endswith("0.0400°") for t in ed.labels.placed_texts), ed.labels.placed_texts
+    assert "α = 0.0400°" in ed.info.text()
+    # the evolution's tooltips: the two classes of this K = 10 001 orbit whose angles agree to 3
+    # decimals print apart
+    doc = Document(Triangle.from_vertices([(0, 0), (1, 0), (1 / 20000, 1 / 20000)]), level=0, throttle_ms=0)
+    assert len({style.angles_text(c.angles_deg) for c in doc.analysis.classes}) < doc.analysis.K
+    ev = EvolutionView(doc)
+    qtbot.addWidget(ev)
+    tips = {ev._tip(0, 0, j).split(" = ")[1] for j in range(doc.analysis.K)}
+    assert len(tips) == doc.analysis.K

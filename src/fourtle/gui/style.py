@@ -117,6 +117,17 @@ def angles_text(angles_deg, decimals: int = 3) -> str:
     return f"{g:.{d}f}°, {b:.{d}f}°, {a:.{d}f}°"
 
 
+def degrees(x: float, decimals: int = 3) -> str:
+    """``x``° to ``decimals`` decimals, more for a small angle so it keeps three significant
+    digits (a needle's 0.0004° is not printed "0.000°")."""
+    import math
+
+    d = int(decimals)
+    if 0 < abs(x) < 1 and math.isfinite(x):
+        d = max(d, min(15, 2 - int(math.floor(math.log10(abs(x))))))
+    return f"{x:.{d}f}°"
+
+
 def plural(n: int, one: str, many: str | None = None) -> str:
     """``1 class``, ``2 classes``: ``n`` and the word that goes with it."""
     return f"{n:,} {one if n == 1 else (many or one + 's')}"

@@ -500,7 +500,7 @@ class TriangleEditor(QtWidgets.QWidget):
                     d = _unit(scr[k])
                 if not d.any():
                     d = np.array([0.0, 1.0])
-                txt = f"{VERTEX_NAMES[k]}  {angles[k]:.3f}°" if valid else VERTEX_NAMES[k]
+                txt = f"{VERTEX_NAMES[k]}  {style.degrees(angles[k])}" if valid else VERTEX_NAMES[k]
                 if math.isfinite(v[k, 0]) and math.isfinite(v[k, 1]):
                     angle_labels.append((v[k, 0], v[k, 1], txt, "#000000", True, size,
                                          self._highlight and k == self.selected_vertex, d[0], -d[1], gap))
@@ -545,7 +545,7 @@ class TriangleEditor(QtWidgets.QWidget):
                 e = f"<span style='color:{style.OBTUSE}'><b>{e}</b> (longest)</span>"
             edges.append(e)
         mark = ", arc at the obtuse angle" if t.obtuse else ", arc at the right angle" if t.right else ""
-        txt = (f"<b>t₀</b>: γ = {g:.3f}°, β = {b:.3f}°, α = {a:.3f}° ({kind}{mark})<br>"
+        txt = (f"<b>t₀</b>: γ = {style.degrees(g)}, β = {style.degrees(b)}, α = {style.degrees(a)} ({kind}{mark})<br>"
                + ", &nbsp;".join(edges))
         if self.snap:
             txt += f" &nbsp;·&nbsp; snapping to 1/{round(1 / self.grid_step)}"

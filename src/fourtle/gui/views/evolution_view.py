@@ -102,8 +102,14 @@ class EvolutionView(QtWidgets.QWidget):
             self._frame()
 
     def _tip(self, x, y, data):
-        c = self.doc.analysis.classes[int(data)]
-        return f"{style.class_name(c.index)}: γ, β, α = {style.angles_text(c.angles_deg)}"
+        from ...core.sequence import angle_decimals
+
+        a = self.doc.analysis
+        c = a.classes[int(data)]
+        if getattr(self, "_decimals", (None,))[0] is not a:  # on hover only: it reads the whole orbit
+            self._decimals = (a, angle_decimals(a.sequence))
+        # as many decimals as tell this orbit's classes apart (a needle's 0.04° is not "0.0°")
+        return f"{style.class_name(c.index)}: γ, β, α = {style.angles_text(c.angles_deg, self._decimals[1])}"
 
     def _on_changed(self, a) -> None:
         self._labels.quick = self.doc.dragging
