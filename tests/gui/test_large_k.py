@@ -57,6 +57,10 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
     assert K0 >= 1000
     vp = ed.plot.viewport()
     start = handle_pixel(ed)
+    rest = rest_timers(window)
+    assert window.sequence_panel.deferral._timer in rest
+    for t in rest:  # the pointer rests when the test says so, not when the machine is slow
+        t.setInterval(24 * 3600 * 1000)
     mouse(vp, QtCore.QEvent.Type.MouseButtonPress, start, L)
     for d in (2, 4, 8):  # pyqtgraph starts a drag after a few pixels
         mouse(vp, QtCore.QEvent.Type.MouseMove, start + QtCore.QPoint(d, 0), L)
@@ -104,7 +108,12 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
             assert len({id(b) for b in brushes}) == len({b.color().rgba() for b in brushes})
     assert len(seen_K | {K0}) > 1  # the drag went through shapes of different K
     # the pointer rests: Table 2 catches up while the drag goes on, its chart a sample (it says so)
-    qtbot.waitUntil(lambda: not sp.table_stale, timeout=3000)
+    assert sp.deferral._timer.isActive() and sp.table_stale  # armed by the last move, not fired
+    for t in rest:
+        t.setInterval(0)
+        if t.isActive():
+            t.start()
+    qtbot.waitUntil(lambda: not sp.table_stale)
     a = doc.analysis
     assert doc.dragging and not any(b.isVisible() for b in sp.stale_badges)
     assert sp.model.rowCount() == a.K  # the table has every row, lazily
@@ -120,7 +129,13 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
     assert window.strip_view._obtuse_item.brush().style() == QtCore.Qt.BrushStyle.SolidPattern  # filled again
     assert len(window.strip_view._verts) == min(a.K, 2000)
     n_ticks = sum(len(it.xData) // 2 for it in window.strip_view._ticks._items if it.isVisible())
-    assert n_ticks == sum(int(r.phi + 1e-12) + 2 for r in window.strip_view._strip.runs)  # all, and the end
+    # every tick again, but 1 in k where they would be closer than MIN_TICK_PX (not the drag's sample)
+    px = window.strip_view.vb.viewPixelSize()[0]
+    want = 0
+    for run in (t[3] for t in window.strip_view._runs):
+        step = strip_view._round_step(strip_view.MIN_TICK_PX * px / run.base) if run.base > 0 else 1
+        want += len(range(0, int(np.floor(run.phi + 1e-12)) + 1, step)) + 1  # and the end
+    assert n_ticks == want
     assert len(window.evolution_view.points.data) == a.K and len(ed.points.data) == a.K
     assert len(window.sequence_panel.curves["γ"].xData) == a.K
     # the counts plot (its curves set only where they changed during the drag) draws this analysis
@@ -131,6 +146,13 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
         assert list(curve.getData()[1]) == want
         assert curve.opts["pen"].color().rgba() == style.class_color(j, a.K).rgba()
         assert curve.opts["symbolBrush"].color().rgba() == style.class_color(j, a.K).rgba()
+
+
+def rest_timers(win) -> list:
+    """The timers of the window's drag deferrals: each fires once the pointer has rested."""
+    from fourtle.gui.items import DragDeferral
+
+    return [d._timer for d in win.findChildren(DragDeferral)]
 
 
 def win_counts_K(win) -> int:
