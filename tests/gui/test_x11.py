@@ -116,3 +116,48 @@ def test_no_usable_screen_falls_back_to_headless(tmp_path, screen, reason):
     err = p.stderr.strip().splitlines()
     assert len(err) == 1 and reason in err[0] and HEADLESS_LINE in err[0], err
     assert "T1" in p.stdout and "K" in p.stdout  # the headless analysis followed
+
+
+def _report_on_x(tmp_path, size: str, args: list[str]) -> dict:
+    """The real ``fourtle ARGS`` on an Xvfb screen of ``size``, its window's report (x11_driver.py)."""
+    out = tmp_path / "report.json"
+    p = subprocess.run(["xvfb-run", "-a", "-s", f"-screen 0 {size}x24", sys.executable, str(DRIVER), "report",
+                        str(out), str(FOURTLE), *args], env=clean_env(tmp_path, QT_QPA_PLATFORM="xcb"),
+                       capture_output=True, text=True, timeout=240)
+    assert p.returncode == 0, (p.stdout, p.stderr)
+    r = json.loads(p.stdout.strip().splitlines()[-1])
+    assert r["returncode"] == 0 and r["stderr"] == "", r  # quit on SIGTERM, no Qt warning
+    assert r["mapped"] and r["report"] is not None, r  # its window was mapped on the X server
+    return r["report"]
+
+
+def _undersized(report: dict) -> list[str]:
+    # the Mesh workspace's own statistics plots are its widget's (mesh_workspace.py); its mesh counts
+    return [u for u in report["undersized"] if not (u.startswith("workspace: plot") and "workspacePlot" not in u)]
+
+
+@needs_xvfb
+@pytest.mark.parametrize("args", [["--preset", "T1"], ["--preset", "needle"]], ids=["T1", "needle"])
+def test_fourtle_on_a_1280x800_x_screen_fits_and_every_view_is_usable(tmp_path, args):
+    """The window the real entry opens on a 1280×800 X screen is no larger than the screen, and every
+    view, brought in front of its tabs, has editors >= 300 px wide, tables >= 6 rows, plots >= 250 px
+    (at 1600×1000 it stood 320 px beyond the screen's right and bottom edges)."""
+    r = _report_on_x(tmp_path, "1280x800", args)
+    x, y, w, h = r["frame"]
+    assert r["screen"] == [0, 0, 1280, 800] and x >= 0 and y >= 0 and x + w <= 1280 and y + h <= 800, r["frame"]
+    assert (w, h) == (1280, 800)  # all of the screen
+    assert r["arrangement"] == "compact"
+    assert _undersized(r) == [], r["undersized"]
+    assert set(r["views"]) >= {"editor", "shape_editor", "mesh", "bounds", "sequence", "strip", "evolution",
+                               "counts", "atlas", "audit"}
+    assert r["triangle"]["name"] == args[1]
+
+
+@needs_xvfb
+def test_fourtle_on_a_mesh_at_1280x800_on_x(tmp_path):
+    hole = Path(__file__).resolve().parents[2] / "src" / "fourtle" / "resources" / "meshes" / "hole.msh"
+    r = _report_on_x(tmp_path, "1280x800", [str(hole), "--level", "1"])
+    x, y, w, h = r["frame"]
+    assert x + w <= 1280 and y + h <= 800
+    assert r["mesh"]["path"] == str(hole) and r["mesh"]["level"] == 1 and r["mesh"]["dock_in_front"]
+    assert _undersized(r) == [], r["undersized"]

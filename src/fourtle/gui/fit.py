@@ -132,6 +132,9 @@ def measure_views(win, app=None) -> dict[str, dict]:
         out[name] = view_report(d.widget())
     for d in front:
         d.raise_()
+    hint = getattr(getattr(win, "help_actions", None), "hint", None)
+    if hint is not None and hint.isVisible():
+        hint.raise_()  # raising the docks put them over the first-start hint
     _settle(app)
     return out
 
