@@ -167,3 +167,23 @@ def test_fit_rect_shrinks_and_moves_into_the_area():
     assert fit.fit_rect(QtCore.QRect(900, 600, 800, 600), area) == QtCore.QRect(480, 200, 800, 600)
     assert fit.first_geometry(QtCore.QRect(0, 0, 2560, 1440)) == QtCore.QRect(480, 220, 1600, 1000)
     assert fit.first_geometry(QtCore.QRect(0, 30, 1280, 770)) == QtCore.QRect(0, 30, 1280, 770)
+
+
+def test_go_to_brings_each_view_in_front_of_its_tabs(bare_window, qapp, qtbot):
+    win = bare_window(1280, 800)
+    names = [n for n in win.GO_TO if n != "workspace"]  # the workspace is shown by a mesh opening
+    for name in names:
+        others = [o for o in win.tabifiedDockWidgets(win.docks[name])]
+        assert others, name  # a tab among others at 1280x800
+        win.go_to_actions[name].trigger()
+        qapp.processEvents()
+        assert not win.docks[name].visibleRegion().isEmpty(), name
+        assert all(o.visibleRegion().isEmpty() for o in others), name
+    keys = [win.go_to_actions[n].shortcut().toString() for n in win.GO_TO]
+    assert keys == [f"Alt+{i}" for i in range(1, 10)]
+    # the shortcut itself, as typed
+    win.activateWindow()
+    qtbot.waitUntil(lambda: win.isActiveWindow(), timeout=3000)
+    qtbot.keyClick(win.editor.plot, QtCore.Qt.Key.Key_3, QtCore.Qt.KeyboardModifier.AltModifier)
+    qapp.processEvents()
+    assert not win.docks["sequence"].visibleRegion().isEmpty()

@@ -77,6 +77,7 @@ class MainWindow(QtWidgets.QMainWindow):
         # the atlas and audit docks before the default arrangement is saved (see install_atlas)
         install_atlas(self)
         install_mesh(self)  # the Mesh workspace dock, hidden until a mesh is opened
+        self._build_go_to()
         self.doc.changed.connect(self._on_changed)
         self.doc.message.connect(lambda m: self.statusBar().showMessage(m, 6000))
         self.doc.previewChanged.connect(self._on_preview)
@@ -280,6 +281,38 @@ class MainWindow(QtWidgets.QMainWindow):
             a.setData(name)
             self.preset_actions.append(a)
         self.editor.snapChanged.connect(self._sync_snap)
+
+    #: the docks View > Go to brings in front, in the order of their shortcuts Alt+1 … Alt+9
+    GO_TO = ("mesh", "bounds", "sequence", "atlas", "audit", "workspace", "strip", "evolution", "counts")
+
+    def _build_go_to(self) -> None:
+        """View > Go to: one entry per view (Alt+1 … Alt+9, Alt+0 the editors) that shows it and
+        brings it in front of its tabs -- the keyboard's way between the tabs of a small screen."""
+        menu = QtWidgets.QMenu("&Go to", self)
+        menu.setObjectName("goToMenu")
+        self.go_to_actions: dict[str, QtGui.QAction] = {}
+        a = self._action("Triangle &editors", lambda: self.editor.plot.setFocus(), "Alt+0",
+                         "Put the keyboard focus in the triangle editor")
+        menu.addAction(a)
+        self.go_to_actions["editors"] = a
+        for i, name in enumerate(n for n in self.GO_TO if n in self.docks):
+            title = self.docks[name].windowTitle()
+            a = self._action(title, lambda _c=False, n=name: self.go_to(n), f"Alt+{i + 1}",
+                             f"Show {title} in front of its tabs")
+            menu.addAction(a)
+            self.go_to_actions[name] = a
+        view = next((a.menu() for a in self.menuBar().actions() if a.text().replace("&", "") == "View"), None)
+        if view is not None:
+            acts = view.actions()
+            anchor = acts[3] if len(acts) > 3 else None  # after the levels' entries
+            view.insertMenu(anchor, menu) if anchor is not None else view.addMenu(menu)
+
+    def go_to(self, name: str) -> None:
+        """Show the dock ``name``, bring it in front of its tab group and give it the focus."""
+        d = self.docks[name]
+        d.show()
+        d.raise_()
+        d.widget().setFocus(QtCore.Qt.FocusReason.ShortcutFocusReason)
 
     def _build_menus(self) -> None:
         mb = self.menuBar()
