@@ -38,13 +38,11 @@ FACE_BUDGET = 1_000_000
 N_BINS = style.MESH_BINS
 #: element outlines are kept up to this many faces (drawn only where elements are wide enough)
 OUTLINE_MAX = 200_000
-#: the colour bar's axis: room for its ticks and its label, in pixels
-BAR_AXIS_W = 46
 #: outlines are drawn when a typical element (square root of twice its area) is this wide on screen
 OUTLINE_MIN_PX = 7
 #: the least size of a mesh plot (fourtle's and scikit-fem's beside it) and of a statistics plot,
 #: so that at 1280x800 the comparison is two meshes, not two stamps
-MESH_PLOT_MIN = (262, 180)  # its title, axis and colour bar need ~260 px
+MESH_PLOT_MIN = (270, 180)  # its title, axis and colour bar need ~270 px
 STATS_PLOT_MIN = (140, 120)
 #: the step table shows at least this many rows
 STEP_ROWS_MIN = 6
@@ -76,7 +74,7 @@ def level_name(level: int | None) -> str:
 
 def bar_label(mode: str, level: int | None) -> str:
     """The colour bar's label: the smallest angle names its level."""
-    if mode != "alpha_now_deg" or level == 0:
+    if mode != "alpha_now_deg":
         return _BAR_LABELS[mode]
     return "smallest angle, limit (°)" if level is None else f"smallest angle, level {level} (°)"
 
@@ -199,7 +197,6 @@ def _mesh_plot(name: str):
     faces = FacesItem()
     vb.addItem(faces)
     bar = pg.ColorBarItem(values=(0, 1), colorMap=_CMAP, interactive=False, colorMapMenu=False, width=14)
-    bar.axis.setWidth(BAR_AXIS_W)  # its ticks ("55") and its label: cut to "5" in a narrow plot otherwise
     pi.layout.addItem(bar, 2, 5)
     pi.layout.setColumnFixedWidth(4, 5)
     return plot, pi, vb, faces, bar
