@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from PySide6 import QtGui
 
-from fourtle import preset
+from fourtle import analyze, preset
 from fourtle.cli import main
 from fourtle.io.session import Session, save_session
 
@@ -134,3 +134,43 @@ def test_bad_session_file_exits_2(qapp, tmp_path, capsys):
     bad.write_text('{"format": "fourtle-session", "version": 99}')
     assert main(["export", "--session", str(bad), "--view", "mesh", "-o", str(tmp_path / "x.png")]) == 2
     assert "schema version 99" in capsys.readouterr().err
+
+
+AXIS_LABELS = {
+    "editor": ["x (longest side = 1)", "y (longest side = 1)"], "shape": ["Re z", "Im z (log scale)"],
+    "strip": ["x (t₀'s longest edge = 1)", "y (t₀'s longest edge = 1)"], "evolution": ["Re z", "Im z"],
+    "counts-plot": ["level m", "fraction"], "sequence-chart": ["class n", "angle (degrees)"],
+    "atlas": ["Re z", "Im z"],
+}
+TITLED = ["editor", "shape", "mesh", "strip", "evolution", "counts-plot", "sequence-chart", "atlas"]
+
+
+@pytest.mark.parametrize("view", TITLED)
+def test_each_view_says_what_it_is(qapp, tmp_path, view):
+    """A view's picture names the triangle and the view, has a key or colour bar and labelled
+    axes, in the SVG's texts; the PNG has the same title band above the plot."""
+    from fourtle.gui.actions.export_keys import VIEW_TITLES
+
+    out = tmp_path / f"{view}.svg"
+    args = ["export", "--preset", "T2", "--level", "3", "--view", view, "-o", str(out)]
+    if view == "mesh":
+        args[-2:-2] = ["--colour-by", "smallest-angle"]
+    assert main(args) == 0
+    root = ET.parse(out).getroot()
+    texts = ["".join(t.itertext()) for t in root.iter(f"{SVG}text")]
+    title = next(t for t in texts if t.startswith("T2 (γ, β, α = 173.972°, 5.423°, 0.605°)"))
+    assert VIEW_TITLES[view] in title
+    swatches = [el for el in root.iter() if el.get("class") in ("swatch", "colour-bar")]
+    assert swatches
+    if view == "mesh":  # the colour bar's ends: the smallest angles of the classes present at level 3
+        a = analyze(preset("T2"), 3)
+        alphas = [a.classes[j].angles_deg[2] for j in range(min(4, a.K))]
+        d = 1 if max(alphas) - min(alphas) >= 1 else 3  # decimals that tell a narrow range's ends apart
+        assert f"{min(alphas):.{d}f}°" in texts and f"{max(alphas):.{d}f}°" in texts, texts
+    else:  # both axes labelled, lengths with their unit
+        for label in AXIS_LABELS[view]:
+            assert any(label in t for t in texts), (label, texts)
+    png = tmp_path / f"{view}.png"
+    assert main(args[:-1] + [str(png)]) == 0
+    px = pixels(png)
+    assert (px[:18, :, :3] < 100).all(2).sum() > 100  # the title's ink at the top

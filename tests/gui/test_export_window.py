@@ -102,7 +102,8 @@ def test_every_view_png_at_the_size_asked_and_not_blank(shown, tmp_path, name):
 def test_png_scale_and_transparency_of_a_view(shown, tmp_path):
     out = tmp_path / "strip.png"
     w, h = shown.strip_view.plot.width(), shown.strip_view.plot.height()
-    ea.export_view(shown, "strip", out, scale=2, transparent=True, crop=False)  # cropping: test_exports_publication
+    # cropping and the title and key around the plot: test_exports_publication
+    ea.export_view(shown, "strip", out, scale=2, transparent=True, crop=False, decorate=False)
     px = pixels(out)
     assert px.shape[:2] == (2 * h, 2 * w)
     assert (px[..., 3] == 0).mean() > 0.3  # the background is left out
@@ -139,7 +140,8 @@ def test_svgs_contain_the_triangles(shown, tmp_path):
     ea.export_view(shown, "strip", tmp_path / "strip.svg")
     assert subpaths(tmp_path / "strip.svg") >= len(a.strip.triangles)
     # the editor's triangle: its vertices, mapped to the picture, are points of an SVG path
-    ea.export_view(shown, "editor", tmp_path / "editor.svg")
+    # (the plot alone: labelled axes around it, as a decorated picture has, move the view box)
+    ea.export_view(shown, "editor", tmp_path / "editor.svg", decorate=False)
     vb = shown.editor.vb
     origin = shown.editor.plot.getPlotItem().sceneBoundingRect().topLeft()
     want = [vb.mapViewToScene(QtCore.QPointF(x, y)) - origin for x, y in shown.doc.triangle.vertices]
@@ -287,7 +289,7 @@ def test_context_menu_on_each_view(window, qtbot, name):
     menu.actions()[2].trigger()
     menu.close()
     img = QtGui.QGuiApplication.clipboard().image()
-    assert not img.isNull() and img.size() == view.plot.size()
+    assert not img.isNull() and img.size() == ea.view_image(window, name)[0].size()  # the exported picture
     assert QtGui.QGuiApplication.clipboard().mimeData().hasFormat("image/svg+xml")
 
 
@@ -313,7 +315,7 @@ def test_shortcuts_export_and_copy_the_view_with_focus(window, qtbot, tmp_path, 
     window.mesh_view.plot.setFocus()
     qtbot.keyClick(window.mesh_view.plot, QtCore.Qt.Key.Key_C,
                    QtCore.Qt.KeyboardModifier.ControlModifier | QtCore.Qt.KeyboardModifier.ShiftModifier)
-    assert QtGui.QGuiApplication.clipboard().image().size() == window.mesh_view.plot.size()
+    assert QtGui.QGuiApplication.clipboard().image().size() == ea.view_image(window, "mesh")[0].size()
 
 
 # ---------------------------------------------------------------------------------- sessions

@@ -32,7 +32,7 @@ def ink_box(px: np.ndarray) -> tuple[int, int, int, int]:
 @pytest.mark.parametrize("name", ["mesh", "strip", "evolution", "editor"])
 def test_view_exports_are_cropped_to_their_content(window, tmp_path, name):
     out = tmp_path / f"{name}.png"
-    done = ea.export_view(window, name, out)
+    done = ea.export_view(window, name, out, decorate=False)  # the plot's picture, cut to its drawing
     px = pixels(out)
     h, w = px.shape[:2]
     x0, y0, x1, y1 = ink_box(px)
@@ -43,19 +43,19 @@ def test_view_exports_are_cropped_to_their_content(window, tmp_path, name):
         assert (np.any(px[..., :3] < 250, axis=2) & (px[..., 3] > 0)).mean() > 0.3
 
 
-def test_mesh_export_carries_its_key_and_no_selection_fade(window, tmp_path):
+def test_mesh_export_carries_its_key_beside_it_and_no_selection_fade(window, tmp_path):
     window.doc.select(1)
     out = tmp_path / "mesh.png"
     ea.export_view(window, "mesh", out)
     px = pixels(out)
     a = window.doc.analysis
-    # each class's swatch in the key: a 10 x 10 block of exactly its colour, fully opaque
+    # each class's swatch in the key beside the picture: a block of exactly its colour, opaque
     for j in range(min(a.level + 1, a.K)):
         rgb = np.array(style.class_color(j).getRgb()[:3])
         hit = np.all(px[..., :3] == rgb, axis=2) & (px[..., 3] == 255)
-        rows = np.convolve(hit.any(1).astype(int), np.ones(10, int), "valid")
-        assert hit.sum() >= 100 and rows.max() == 10, j
-    # the view is back as it was: the key is off the screen's picture, the fade back on
+        rows = np.convolve(hit.any(1).astype(int), np.ones(8, int), "valid")
+        assert hit.sum() >= 80 and rows.max() == 8, j
+    # the view is back as it was: no key on the screen's picture, the fade back on
     assert not window.mesh_view._picture and window.mesh_view.item._selected == 1
 
 
@@ -166,3 +166,159 @@ def test_shape_and_sequence_chart_views_export(qapp, tmp_path, view):
     out = tmp_path / f"{view}.svg"
     assert main(["export", "--preset", "T2", "--view", view, "-o", str(out)]) == 0
     assert ET.parse(out).getroot().tag == f"{SVG}svg"
+
+
+# ------------------------------------------------------------------------------ titles and keys
+DECORATED = list(ea.VIEWS)
+#: views whose key lists the classes drawn (one entry per class)
+CLASS_KEYS = ("evolution", "mesh", "counts-plot", "shape")
+
+
+def _texts(svg: bytes) -> list[str]:
+    return ["".join(t.itertext()) for t in ET.fromstring(svg).iter(f"{SVG}text")]
+
+
+def _classes_drawn(window, name) -> list[int]:
+    """The classes view ``name`` draws, from the analysis (not from the key)."""
+    a = window.doc.analysis
+    if name in ("mesh", "counts-plot"):  # the classes present at levels 0 … m
+        return list(range(min(a.level + 1, a.K)))
+    if name == "shape":
+        se = window.shape_editor
+        r = se.vb.viewRect()
+        pts = se.points.data
+        return sorted({int(d) for x, y, d in zip(pts["x"], pts["y"], pts["data"]) if r.contains(float(x), float(y))})
+    return list(range(a.K))
+
+
+@pytest.mark.parametrize("name", DECORATED)
+def test_every_view_export_has_a_title_a_key_outside_the_data_and_axis_labels(window, name):
+    a = window.doc.analysis
+    img, lay = ea.view_image(window, name, size=(760, 480))
+    assert (img.width(), img.height()) == (760, 480)
+    px = ex._rgba_array(img)
+    # the title names the triangle and the view, in a band above the plot with ink in it
+    title = lay.texts[0].text
+    assert title.startswith("T4 (γ, β, α = ") and ea.view_title(name).split()[0].lower() in title.lower()
+    band = px[: int(lay.plot.top())]
+    assert (band[..., :3] < 100).all(2).sum() > 200  # dark text pixels
+    assert lay.plot.top() >= lay.title_rect.bottom() - 0.5
+    # a key with entries, beside or below the plot: never over its data area
+    assert lay.swatches or lay.bar is not None
+    assert not lay.data_rect.isEmpty()
+    assert not lay.key_rect.intersects(lay.data_rect), (lay.key_rect, lay.data_rect)
+    assert lay.key_rect.left() >= lay.plot.right() - 0.5 or lay.key_rect.top() >= lay.plot.bottom() - 0.5
+    if name in CLASS_KEYS:
+        keyed = [e.index for e, _r in lay.swatches if e.index is not None]
+        assert keyed == _classes_drawn(window, name)[:len(keyed)] and keyed, (keyed, _classes_drawn(window, name))
+        for e, r in lay.swatches:
+            if e.index is not None:  # the swatch is painted in the class's colour
+                c = px[int(r.center().y()), int(r.center().x())]
+                want = np.array(style.class_color(e.index, a.K if name == "counts-plot" else None).getRgb()[:3])
+                assert np.abs(c[:3].astype(int) - want).max() <= 2, (e.label, c, want)
+    # the axes are labelled (the mesh is a picture without axes: its scale is in the subtitle)
+    if name == "mesh":
+        assert "longest side = 1" in lay.texts[1].text or "length unit" in lay.texts[1].text
+    else:
+        assert len(lay.axis_labels) == 2 and all(lay.axis_labels), lay.axis_labels
+    # and the view is back as it was: no label left on the screen's editor, the legend back
+    if name == "editor":
+        assert not window.editor.plot.getPlotItem().getAxis("bottom").labelText
+
+
+@pytest.mark.parametrize("name", DECORATED)
+def test_svg_export_parses_and_says_what_the_png_says(window, name):
+    data, (w, h), _note, lay = ea.view_svg(window, name, size=(760, 480))
+    root = ET.fromstring(data)
+    assert root.tag == f"{SVG}svg" and (root.get("width"), root.get("height")) == ("760", "480")
+    texts = _texts(data)
+    _img, png_lay = ea.view_image(window, name, size=(760, 480))
+    for t in png_lay.texts:  # the same title and key as the PNG
+        assert t.text in texts, t.text
+    for label in png_lay.axis_labels:
+        assert any(label in t for t in texts), (label, texts[:20])
+    vx, vy, vw, vh = (float(v) for v in root.get("viewBox").split())
+    assert (vw, vh) == (760, 480)
+    # the key's swatches are inside the picture, beside the plot
+    for sw in root.iter(f"{SVG}rect"):
+        if sw.get("class") == "swatch":
+            x = float(sw.get("x"))
+            assert vx <= x <= vx + vw
+
+
+def test_mesh_colour_bar_range_is_the_views_data_range(window):
+    a = window.doc.analysis
+    window.mesh_view.set_colour_by("smallest-angle")
+    n = min(a.level + 1, a.K)
+    alphas = [a.classes[j].angles_deg[2] for j in range(n)]
+    img, lay = ea.view_image(window, "mesh")
+    bar = lay.bar
+    assert bar is not None and (bar.lo, bar.hi) == (min(alphas), max(alphas))
+    texts = [t.text for t in lay.texts]
+    assert f"{min(alphas):.1f}°" in texts and f"{max(alphas):.1f}°" in texts
+    assert "smallest angle α (°)" in texts and "coloured by smallest angle α" in " ".join(texts)
+    assert not lay.bar_rect.intersects(lay.data_rect)
+    # the bar's ends are the view's colour map's ends
+    px = ex._rgba_array(img)
+    r = lay.bar_rect
+    horizontal = r.width() > r.height()
+    lo_px = px[int(r.center().y()), int(r.left()) + 2] if horizontal else px[int(r.bottom()) - 2, int(r.center().x())]
+    from fourtle.gui.views.mesh_view import _COLORMAP
+
+    want = np.array(_COLORMAP.map(0.0, mode="byte")[:3])
+    assert np.abs(lo_px[:3].astype(int) - want).max() <= 12, (lo_px, want)
+    svg = ea.view_svg(window, "mesh")[0]
+    assert f"{max(alphas):.1f}°" in _texts(svg) and b"fourtle-colour-bar" in svg
+
+
+def test_flat_mesh_key_is_below_the_picture(qtbot, settings):
+    from fourtle import preset
+    from fourtle.gui.document import Document
+    from fourtle.gui.main_window import MainWindow
+
+    win = MainWindow(Document(preset("T1"), level=4, throttle_ms=0), settings)
+    qtbot.addWidget(win)
+    win.resize(1400, 900)
+    win.show()
+    qtbot.waitExposed(win)
+    img, lay = ea.view_image(win, "mesh")
+    assert lay.key_below and lay.key_rect.top() >= lay.data_rect.bottom()
+    assert [e.index for e, _r in lay.swatches] == list(range(5))
+    assert lay.texts[0].text.startswith("T1 (γ, β, α = 145.455°, 32.595°, 1.950°) — mesh, level 4")
+    # the view drew no key of its own on the picture (it is beside it, once)
+    assert window_notes_empty(win)
+
+
+def window_notes_empty(win) -> bool:
+    notes = win.mesh_view.notes
+    return not notes.rows and notes.bar is None
+
+
+def test_in_plot_legends_come_off_the_picture_and_back(window):
+    legend = window.counts_panel.legend
+    assert legend.isVisible()
+    _img, lay = ea.view_image(window, "counts-plot")
+    assert [e.label.split()[0] for e, _r in lay.swatches][:2] == ["t₀", "t₁"]
+    assert legend.isVisible()
+    seq = window.sequence_panel
+    rows = seq.plot.getPlotItem().layout.rowCount()
+    ea.view_svg(window, "sequence-chart")
+    assert seq.legend.isVisible() and seq.legend.parentItem() is not None
+    assert seq.plot.getPlotItem().layout.rowCount() == rows
+
+
+def test_copy_puts_the_decorated_picture_on_the_clipboard(window):
+    ea.copy_view(window, "strip")
+    mime = QtGui.QGuiApplication.clipboard().mimeData()
+    img = QtGui.QImage(mime.imageData())
+    want, lay = ea.view_image(window, "strip")
+    assert (img.width(), img.height()) == (want.width(), want.height())
+    svg = bytes(mime.data("image/svg+xml"))
+    assert lay.texts[0].text in _texts(svg)
+
+
+def test_undecorated_export_is_the_plot_alone(window):
+    img, lay = ea.view_image(window, "evolution", decorate=False)
+    assert lay is None
+    plot = window.evolution_view.plot
+    assert img.width() <= plot.width() and img.height() <= plot.height()

@@ -126,9 +126,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _export_atlas(win, app, out, ext, size, scale, transparent) -> str:
-    """The atlas computes on first show in a worker: bring its tab up, wait, then export it."""
+    """The atlas computes on first show in a worker: bring its tab up, wait, then export it as
+    every view is (title and key beside its plot; its own colour bar stays)."""
     from ..core.errors import FourtleError
-    from ..gui.actions.export import laid_out
+    from ..gui.actions.export import export_view
 
     dock = win.docks["atlas"]
     dock.show()
@@ -137,12 +138,8 @@ def _export_atlas(win, app, out, ext, size, scale, transparent) -> str:
     view = win.atlas_view
     if not view.wait_until_ready():
         raise FourtleError("The shape atlas did not finish computing; nothing was written.")
-    with laid_out(view.plot, size):
-        if ext == ".png":
-            view.export_png(out, scale=scale, transparent=transparent)
-        else:
-            view.export_svg(out, transparent=transparent)
-    return f"Wrote the atlas view to {out}."
+    return export_view(win, "atlas", out, size=size, scale=scale, transparent=transparent,
+                       crop=size is None)
 
 
 def check_view_options(args: argparse.Namespace) -> None:

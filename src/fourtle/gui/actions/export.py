@@ -33,6 +33,8 @@ VIEWS: dict[str, tuple[str, str]] = {
     "counts-plot": ("Counts plot", "counts_panel"),
     "sequence-chart": ("Sequence chart", "sequence_panel"),
 }
+#: views exported by name that have their own export buttons, not File > Export's
+OTHER_VIEWS: dict[str, tuple[str, str]] = {"atlas": ("Atlas", "atlas_view")}
 #: what ``export_view`` accepts: every view and the whole window
 PICTURES = (*VIEWS, "window")
 TABLES = {"bounds": "Bounds table", "counts": "Counts table"}
@@ -57,7 +59,7 @@ def view_widget(window, name: str) -> QtWidgets.QWidget:
     if name == "window":
         return window
     try:
-        return getattr(window, VIEWS[name][1])
+        return getattr(window, (VIEWS.get(name) or OTHER_VIEWS[name])[1])
     except KeyError:
         raise ex.ExportError(f"There is no view called {name!r}; choose one of {', '.join(PICTURES)}.") from None
 
@@ -65,7 +67,11 @@ def view_widget(window, name: str) -> QtWidgets.QWidget:
 def view_target(window, name: str) -> QtWidgets.QWidget:
     """What a picture of ``name`` shows: the view's plot, or the whole window."""
     w = view_widget(window, name)
-    return w if name == "window" else w.plot
+    if name == "window":
+        return w
+    if callable(getattr(w, "picture_target", None)):
+        w.picture_target()  # brings what it draws up to date (the atlas' overlay of the orbit)
+    return w.plot
 
 
 @contextlib.contextmanager
@@ -114,71 +120,159 @@ def _check_format(path: str) -> str:
 
 # ================================================================================ the functions
 def export_view(window, name: str, path: str | os.PathLike, *, size: tuple[int, int] | None = None,
-                scale: float = 1.0, transparent: bool = False, crop: bool | None = None) -> str:
+                scale: float = 1.0, transparent: bool = False, crop: bool | None = None,
+                decorate: bool = True) -> str:
     """Write a picture of view ``name`` (or ``"window"``) to ``path``; PNG or SVG by extension.
 
-    ``size`` lays a view out at that many pixels (the whole window is scaled to it instead);
-    ``scale`` multiplies a PNG's resolution.  The view is drawn as a picture: a view with a
-    ``picture_mode()`` context manager (the editors: no handles or selection highlight; the mesh:
-    its key drawn on the picture) is in it while the picture is made.  ``crop`` (default: when no
-    ``size`` is asked for, and not for the whole window) cuts the picture to its content.
+    A view's picture carries a title (the triangle, the view, what it shows), a key or colour bar
+    beside its plot and labelled axes (:mod:`fourtle.gui.actions.export_keys`; ``decorate=False``: the
+    plot alone).  ``size`` is the whole picture in pixels: the plot is laid out at what the title
+    and the key leave of it (the whole window is scaled to it instead); ``scale`` multiplies a
+    PNG's resolution.  The view is drawn as a picture: a view with a ``picture_mode()`` context
+    manager (the editors: no handles or selection highlight; the mesh: no selection fade) is in it
+    while the picture is made.  ``crop`` (default: when no ``size`` is asked for, and not for the
+    whole window) cuts the plot's picture to its content.
     Returns a sentence saying what was written.
     Raises :class:`fourtle.gui.export.ExportError` with a message for the user.
     """
     path = os.fspath(path)
     fmt = _check_format(path)
-    target = view_target(window, name)
-    what = "the window" if name == "window" else f"the {VIEWS[name][0].lower()} view"
-    if crop is None:
-        crop = size is None and name != "window"
     if name == "window":
-        ctx, opts_size, picture = contextlib.nullcontext(), size, contextlib.nullcontext()
-    else:
-        ctx, opts_size = laid_out(target, size), None
-        picture = picture_mode(view_widget(window, name))
-    note = ""
-    with ctx, picture:
+        return _export_window(window, path, fmt, size, scale, transparent)
+    view_widget(window, name)  # an unknown name: a sentence, before any work
+    what = f"the {view_title(name).lower()} view"
+    if fmt == "png":
+        img, _lay = view_image(window, name, size=size, scale=scale, transparent=transparent, crop=crop,
+                               decorate=decorate)
+        ex._write(path, ex.image_png_bytes(img))
+        return f"Wrote {what} to {path} ({img.width()}x{img.height()} pixels)."
+    data, (w, h), note, _lay = view_svg(window, name, size=size, transparent=transparent, crop=crop,
+                                        decorate=decorate)
+    ex._write(path, data)
+    return f"Wrote {what} to {path} ({w:g}x{h:g}){note}."
+
+
+def _export_window(window, path: str, fmt: str, size, scale: float, transparent: bool) -> str:
+    _prepare(window)
+    if fmt == "png":
+        img = ex.render_image(window, size=size, scale=scale, transparent=transparent)
+        ex._write(path, ex.image_png_bytes(img))
+        return f"Wrote the window to {path} ({img.width()}x{img.height()} pixels)."
+    ex._write(path, ex.svg_bytes(window, size=size, transparent=transparent))
+    w, h = size if size else (window.width(), window.height())
+    return f"Wrote the window to {path} ({w}x{h}) (several views: embedded as an image)."
+
+
+def view_title(name: str) -> str:
+    return (VIEWS.get(name) or OTHER_VIEWS[name])[0]
+
+
+@contextlib.contextmanager
+def _view_as_picture(window, name: str, size, decorate: bool, crop: bool):
+    """The view laid out (at what the decoration leaves of ``size``; at ``size`` when it is to be
+    cropped), in picture mode, its axes labelled and in-plot keys off; yields ``(target,
+    decoration or None)``."""
+    from .. import export_frame as ef
+    from . import export_keys as ek
+
+    target = view_target(window, name)
+    plot_size = size
+    if decorate and size is not None and not crop:
+        plot_size = ef.plot_size_for(ek.DESCRIBE[name](window), *size)
+    with laid_out(target, plot_size),             (ek.decorated(window, name) if decorate else contextlib.nullcontext()) as deco,             picture_mode(view_widget(window, name)):
         _prepare(target)
-        if fmt == "png":
-            img = ex.render_image(target, size=opts_size, scale=scale, transparent=transparent)
-            if crop:
-                img = ex.crop_to_content(img, max(1, round(ex.CROP_MARGIN * scale)))
-            ex._write(path, ex.image_png_bytes(img))
-            dims = f"{img.width()}x{img.height()} pixels"
-        else:
-            raster = name != "window" and ex.vector_complexity(target) > ex.MAX_SVG_ELEMENTS
-            if raster:
-                note = " (too fine for a vector file: the picture is embedded as an image)"
-            elif name == "window":
-                note = " (several views: embedded as an image)"
-            elif getattr(view_widget(window, name), "mode", None) == "image":
-                note = " (faces drawn pixel by pixel: embedded as an image; outline and key stay vector)"
-            data = ex.svg_bytes(target, size=opts_size, transparent=transparent)
-            w, h = opts_size if opts_size else (target.width(), target.height())
-            if crop and not raster:
-                box = ex.content_box(ex.render_image(target, transparent=transparent))
-                if box is not None:
-                    box = ex._padded(box, w, h, ex.CROP_MARGIN)
-                    data = ex.crop_svg(data, box)
-                    w, h = box[2] - box[0], box[3] - box[1]
-            ex._write(path, data)
-            dims = f"{w}x{h}"
-    return f"Wrote {what} to {path} ({dims}){note}."
+        yield target, deco
+
+
+def view_image(window, name: str, *, size=None, scale: float = 1.0, transparent: bool = False,
+               crop: bool | None = None, decorate: bool = True):
+    """``(image, layout)``: the PNG picture of view ``name`` (see :func:`export_view`); the layout
+    (:class:`fourtle.gui.export_frame.Layout`, None undecorated) says where its parts are."""
+    from .. import export_frame as ef
+
+    crop = size is None if crop is None else crop
+    with _view_as_picture(window, name, size, decorate, crop) as (target, deco):
+        img = ex.render_image(target, scale=scale, transparent=transparent)
+        x0 = y0 = 0
+        if crop:
+            box = ex.content_box(img)
+            if box is not None:
+                x0, y0, x1, y1 = ex._padded(box, img.width(), img.height(), max(1, round(ex.CROP_MARGIN * scale)))
+                img = img.copy(x0, y0, x1 - x0, y1 - y0)
+        if deco is None:
+            return img, None
+        lay = ef.plan(deco, img.width() / scale, img.height() / scale, None if crop else size)
+        _record(lay, target, x0 / scale, y0 / scale)
+        return ef.compose_image(img, lay, scale, transparent), lay
+
+
+def view_svg(window, name: str, *, size=None, transparent: bool = False, crop: bool | None = None,
+             decorate: bool = True):
+    """``(svg bytes, (width, height), note, layout)`` of view ``name`` (see :func:`export_view`)."""
+    from .. import export_frame as ef
+
+    crop = size is None if crop is None else crop
+    with _view_as_picture(window, name, size, decorate, crop) as (target, deco):
+        raster = ex.vector_complexity(target) > ex.MAX_SVG_ELEMENTS
+        note = ""
+        if raster:
+            note = " (too fine for a vector file: the picture is embedded as an image)"
+        elif getattr(view_widget(window, name), "mode", None) == "image":
+            note = " (faces drawn pixel by pixel: embedded as an image; outline and key stay vector)"
+        data = ex.svg_bytes(target, transparent=transparent)
+        w, h = target.width(), target.height()
+        x0 = y0 = 0
+        if crop and not raster:
+            box = ex.content_box(ex.render_image(target, transparent=transparent))
+            if box is not None:
+                box = ex._padded(box, w, h, ex.CROP_MARGIN)
+                data = ex.crop_svg(data, box)
+                x0, y0, w, h = box[0], box[1], box[2] - box[0], box[3] - box[1]
+        if deco is None:
+            return data, (w, h), note, None
+        lay = ef.plan(deco, w, h, None if crop else size)
+        _record(lay, target, x0, y0)
+        return ef.compose_svg(data, lay, transparent), (lay.width, lay.height), note, lay
+
+
+def _record(lay, target, x0: float, y0: float) -> None:
+    """Note in ``lay`` where the plot's data area is in the picture (the plot's picture starts at
+    ``(x0, y0)`` of the target) and the axis labels it shows: what tests and scripts check."""
+    pi = target.getPlotItem() if hasattr(target, "getPlotItem") else None
+    if pi is None:
+        return
+    origin = pi.sceneBoundingRect().topLeft()
+    r = pi.getViewBox().sceneBoundingRect().translated(-origin.x() - x0, -origin.y() - y0)
+    lay.data_rect = r.translated(lay.plot.topLeft()).intersected(lay.plot)
+    lay.axis_labels = [ax.labelText for ax in (pi.getAxis("bottom"), pi.getAxis("left"))
+                       if ax.isVisible() and ax.label.isVisible() and ax.labelText]
 
 
 def picture_mode(view) -> contextlib.AbstractContextManager:
-    """The view's ``picture_mode()`` (no handles, no selection highlight, legends on the picture)
-    if it has one, else nothing."""
+    """The view's ``picture_mode()`` (no handles, no selection highlight) if it has one, else
+    nothing.  A view that can leave its own key off the picture (the mesh) does: the exporter
+    draws the key beside the plot."""
     pm = getattr(view, "picture_mode", None)
-    return pm() if callable(pm) else contextlib.nullcontext()
+    if not callable(pm):
+        return contextlib.nullcontext()
+    import inspect
+
+    return pm(key=False) if "key" in inspect.signature(pm).parameters else pm()
 
 
 def copy_view(window, name: str) -> str:
-    """Put a picture of view ``name`` on the clipboard (an image, and an SVG for a plot)."""
-    target = view_target(window, name)
-    ex.copy_to_clipboard(target, with_svg=name != "window")
-    title = "the window" if name == "window" else f"the {VIEWS[name][0].lower()} view"
-    return f"Copied {title} to the clipboard."
+    """Put a picture of view ``name`` on the clipboard: the decorated image, and its SVG."""
+    if name == "window":
+        ex.copy_to_clipboard(window)
+        return "Copied the window to the clipboard."
+    img, _lay = view_image(window, name)
+    svg, *_rest = view_svg(window, name)
+    mime = QtCore.QMimeData()
+    mime.setImageData(img)
+    mime.setData("image/svg+xml", QtCore.QByteArray(svg))
+    QtGui.QGuiApplication.clipboard().setMimeData(mime)
+    ex._release_clipboard_at_exit()
+    return f"Copied the {view_title(name).lower()} view to the clipboard."
 
 
 def export_table(window, which: str, path: str | os.PathLike) -> str:

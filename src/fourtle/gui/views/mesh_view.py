@@ -438,6 +438,7 @@ class MeshView(QtWidgets.QWidget):
         self._framing = False
         self._picture = False
         self._picture_selection = True
+        self._picture_key = True
         self._cost_per_px: dict[int, float] = {}
         self._hover_scene: QtCore.QPointF | None = None
         self._angles_cache: tuple | None = None
@@ -593,11 +594,13 @@ class MeshView(QtWidgets.QWidget):
         self._draw(self.doc.analysis)
 
     @contextlib.contextmanager
-    def picture_mode(self, selection: bool = False):
+    def picture_mode(self, selection: bool = False, key: bool = True):
         """While the block runs the view is a picture: the key is drawn on it, the selection is
         not highlighted (unless ``selection``), the image is rendered at full resolution whenever
-        the view is laid out anew, and the triangle is framed with room for the key."""
-        self._picture, self._picture_selection = True, selection
+        the view is laid out anew, and the triangle is framed with room for the key.  ``key=False``
+        leaves the key and the note off the picture (an export draws them beside it:
+        :meth:`picture_key`)."""
+        self._picture, self._picture_selection, self._picture_key = True, selection, key
         self._rerender.stop()
         try:
             self._draw(self.doc.analysis)
@@ -605,7 +608,7 @@ class MeshView(QtWidgets.QWidget):
                 self._frame(self.doc.analysis)
             yield self
         finally:
-            self._picture, self._picture_selection = False, True
+            self._picture, self._picture_selection, self._picture_key = False, True, True
             self._draw(self.doc.analysis)
             if not self._user_zoom:
                 self._frame(self.doc.analysis)
@@ -917,21 +920,29 @@ class MeshView(QtWidgets.QWidget):
         k = f"{self.stretch:,.0f}" if self.stretch >= 100 else f"{self.stretch:.3g}"
         return f"{'vertical' if h < w else 'horizontal'} ×{k}"
 
-    def _update_notes(self, a, n: int) -> None:
-        note, vertices = "", None
-        if self.stretch > 1.0:
-            note = self._stretch_words()
-            vertices = a.triangle.vertices
+    def picture_key(self, a=None, rows: bool = True) -> tuple[str, list, tuple[float, float] | None]:
+        """``(note, rows, bar)`` the picture says: the stretch, the classes present as ``(colour,
+        text)`` rows (colour None: a row of text; none unless ``rows``), or the colour bar's range
+        in degrees."""
+        a = a if a is not None else self.doc.analysis
+        n = self._present(a)
+        note = self._stretch_words() if self.stretch > 1.0 else ""
         bar = self._angle_range(a, n) if self.colour_by == "smallest-angle" else None
-        rows = []
-        if bar is None and self._picture:
+        want_rows, rows = rows, []
+        if bar is None and want_rows:
             shown = min(n, KEY_ROWS)
             d = self._decimals(a, shown)
             rows = [(style.class_color(j), f"{style.class_name(j)}  "
                      f"{' '.join(f'{x:.{d}f}°' for x in a.classes[j].angles_deg)}") for j in range(shown)]
             if n > shown:
                 rows.append((None, f"… {n - shown} more classes"))
-        self.notes.set_content(note, rows, bar, self._picture, vertices)
+        return note, rows, bar
+
+    def _update_notes(self, a, n: int) -> None:
+        key = self._picture_key  # off: an export draws the key beside the picture
+        note, rows, bar = self.picture_key(a, rows=self._picture and key)
+        vertices = a.triangle.vertices if self.stretch > 1.0 else None
+        self.notes.set_content(note, rows, bar if key else None, self._picture and key, vertices)
 
     def _decimals(self, a, n: int) -> int:
         """Decimals for the angles of classes ``0 … n-1``: enough that distinct classes never
