@@ -235,7 +235,7 @@ def describe_mesh(window) -> Decoration:
     m = a.level
     n = min(m + 1, a.K)
     mode = "smallest angle α" if mv.colour_by == "smallest-angle" else "class"
-    shape = note or "true shape"
+    shape = f"stretched {note} to fill the picture (not true shape)" if note else "in true shape"
     sub = (f"Level {m}: {4 ** m:,} triangles coloured by {mode}; {n} of the K = {a.K} classes present; "
            f"drawn {shape}, {_unit(a)}.")
     deco = Decoration(title_for(a, "mesh") + f", level {m}", sub)
