@@ -218,7 +218,8 @@ def test_every_view_export_has_a_title_a_key_outside_the_data_and_axis_labels(wi
                 assert np.abs(c[:3].astype(int) - want).max() <= 2, (e.label, c, want)
     # the axes are labelled (the mesh is a picture without axes: its scale is in the subtitle)
     if name == "mesh":
-        assert "longest side = 1" in lay.texts[1].text or "length unit" in lay.texts[1].text
+        said = " ".join(t.text for t in lay.texts[:5])
+        assert "longest side = 1" in said or "length unit" in said
     else:
         assert len(lay.axis_labels) == 2 and all(lay.axis_labels), lay.axis_labels
     # and the view is back as it was: no label left on the screen's editor, the legend back
@@ -271,7 +272,7 @@ def test_mesh_colour_bar_range_is_the_views_data_range(window):
     assert f"{max(alphas):.1f}°" in _texts(svg) and b"fourtle-colour-bar" in svg
 
 
-def test_flat_mesh_key_is_below_the_picture(qtbot, settings):
+def test_flat_mesh_key_is_below_the_picture(qtbot, settings, monkeypatch):
     from fourtle import preset
     from fourtle.gui.document import Document
     from fourtle.gui.main_window import MainWindow
@@ -281,17 +282,23 @@ def test_flat_mesh_key_is_below_the_picture(qtbot, settings):
     win.resize(1400, 900)
     win.show()
     qtbot.waitExposed(win)
+    win.mesh_view.true_shape.setChecked(True)  # a wide, low picture (the default stretches it to fill)
+    notes = win.mesh_view.notes
+    shown_keys = []
+    real = notes.set_content
+    monkeypatch.setattr(notes, "set_content", lambda note, rows, bar, show_key, *rest:
+                        shown_keys.append((bool(rows), bar, show_key)) or real(note, rows, bar, show_key, *rest))
     img, lay = ea.view_image(win, "mesh")
     assert lay.key_below and lay.key_rect.top() >= lay.data_rect.bottom()
+    assert "in true shape" in " ".join(t.text for t in lay.texts[:4])
+    win.mesh_view.true_shape.setChecked(False)
+    _img, lay = ea.view_image(win, "mesh")  # stretched: the key beside it, and the subtitle says so
+    assert not lay.key_below and lay.key_rect.left() >= lay.data_rect.right()
+    assert "stretched vertical ×" in " ".join(t.text for t in lay.texts[:3])
     assert [e.index for e, _r in lay.swatches] == list(range(5))
     assert lay.texts[0].text.startswith("T1 (γ, β, α = 145.455°, 32.595°, 1.950°) — mesh, level 4")
-    # the view drew no key of its own on the picture (it is beside it, once)
-    assert window_notes_empty(win)
-
-
-def window_notes_empty(win) -> bool:
-    notes = win.mesh_view.notes
-    return not notes.rows and notes.bar is None
+    # while the pictures were made the view drew no key of its own (it is beside them, once)
+    assert shown_keys and all(k == (False, None, False) for k in shown_keys), shown_keys
 
 
 def test_in_plot_legends_come_off_the_picture_and_back(window):
