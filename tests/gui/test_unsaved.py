@@ -335,3 +335,25 @@ def test_a_signal_with_nothing_unsaved_writes_nothing(window):
     finally:
         quitter.restore()
     assert not window.isVisible() and not os.path.exists(sa.recovery_path(window))
+
+
+def test_the_recovery_is_kept_before_the_settings_folder_exists(qtbot, tmp_path):
+    """On a first run the settings' folder does not exist until the settings are first written."""
+    settings = QtCore.QSettings(str(tmp_path / "new" / "fourtle.ini"), QtCore.QSettings.Format.IniFormat)
+    win = new_window(qtbot, settings)
+    win.doc.set_level(2)
+    path = win.session_actions.quit_without_asking("SIGTERM")
+    assert path == str(tmp_path / "new" / "recovery.fourtle.json") and load_session(path).level == 2
+
+
+def test_a_mesh_the_window_was_started_on_is_no_unsaved_work(qtbot, settings, monkeypatch):
+    from fourtle.gui import launch
+
+    win = new_window(qtbot, settings)
+    mesh = str(sample_path("hole"))
+    launch._open_mesh(win, mesh, 0)  # as `fourtle hole.msh` does
+    assert not win.session_actions.modified()
+    assert wait_for(lambda: not win.mesh_workspace.busy and win.mesh_workspace.path == mesh, 30000)
+    assert not win.session_actions.modified() and not win.windowTitle().endswith("*")
+    win.doc.set_level(2)
+    assert sa.work_changes(win.session_actions.saved_work, sa.work_of(win)) == ["the level"]

@@ -125,6 +125,7 @@ def _open_mesh(win, path: str, level: int) -> None:
 
         ws.meshOpened.connect(at_level)
     win.mesh_actions.open_mesh(path)
+    win.session_actions.started_on(path)  # what the user named is no unsaved work
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -370,6 +370,12 @@ class SessionActions(QtCore.QObject):
         self.window.doc.undo_stack.setClean()  # for whoever reads the stack's own flag
         self._update()
 
+    def started_on(self, mesh: str) -> None:
+        """The window was started on ``mesh`` (``fourtle FILE``, ``--mesh``), which the workspace is
+        reading: what the user named to start with is no unsaved work."""
+        self.pending_mesh, self.pending_steps = os.path.abspath(mesh), ()
+        self.mark_saved()
+
     def _mesh_done(self, *_):
         # the session's mesh has arrived: saved before it arrived, saved with it
         was_saved = self.pending_mesh is not None and not self.modified()
@@ -403,8 +409,9 @@ class SessionActions(QtCore.QObject):
             return None
         path = recovery_path(self.window)
         try:
+            os.makedirs(os.path.dirname(path), exist_ok=True)  # the settings' folder, before their first sync
             save_session(path, current_session(self.window))
-        except FourtleError as e:
+        except (FourtleError, OSError) as e:
             print(f"fourtle: {reason}: the unsaved work could not be kept: {e}", file=sys.stderr)
             return None
         s = self.window.settings
