@@ -1,7 +1,8 @@
 """How fast the window follows a dragged vertex, at small and large K, and how fast it first appears.
 
 Drag rows: the apex of a triangle moves on a small circle (``Document.drag_to``, the editor's call
-during a mouse drag), 1600×1000 window, offscreen, the document's frame throttle off so every move
+during a mouse drag), 1920×1080 window (the docks side by side, so the editor, mesh, strip,
+evolution and counts are all on screen and all repaint; a smaller window tabs them), offscreen, the document's frame throttle off so every move
 is analysed and drawn.  Two measures per move, median and 95th percentile:
 
 * **app**: move → event queue drained, i.e. what the application itself repaints (the widgets
@@ -134,7 +135,7 @@ def _window():
     settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
     doc = Document(_triangle("T1"), level=6, throttle_ms=0)
     win = MainWindow(doc, settings)
-    win.resize(1600, 1000)
+    win.resize(1920, 1080)  # side by side: every view of the row on screen (issue 16's compact tabs below 1800x960)
     win.show()
     for _ in range(5):
         app.processEvents()
@@ -311,7 +312,7 @@ def main(argv=None) -> int:
     load = bench_load_undo(app, doc, win)
     win.close()
     launches = bench_launch(args.launches) if args.launches else []
-    print(f"vertex move -> repainted (offscreen, {args.moves} moves, 1600x1000 window, throttle off); "
+    print(f"vertex move -> repainted (offscreen, {args.moves} moves, 1920x1080 window, throttle off); "
           "app = as the application repaints (the target), cpu = its process CPU time, all = every visible widget repainted")
     print(f"{'row':>7} {'level':>5} {'K':>13} {'app med':>8} {'app p95':>8} {'cpu med':>8} {'cpu p95':>8} {'all p95':>8} {'max':>7} "
           f"{'target':>7} {'after drag':>10}  mesh drawn during the drag")
