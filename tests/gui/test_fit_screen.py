@@ -187,3 +187,18 @@ def test_go_to_brings_each_view_in_front_of_its_tabs(bare_window, qapp, qtbot):
     qtbot.keyClick(win.editor.plot, QtCore.Qt.Key.Key_3, QtCore.Qt.KeyboardModifier.AltModifier)
     qapp.processEvents()
     assert not win.docks["sequence"].visibleRegion().isEmpty()
+
+
+def test_a_session_saved_side_by_side_opens_tabbed_in_a_small_window(bare_window, qapp):
+    from fourtle.gui.actions.sessions import apply_session, current_session
+
+    big = bare_window(2400, 1300)
+    assert big.arrangement == "wide"
+    session = current_session(big)
+    small = bare_window(1280, 800)
+    notes = apply_session(small, session, name="big.fourtle.json")
+    for _ in range(4):
+        qapp.processEvents()
+    assert small.arrangement == "compact"
+    assert any("another size" in n for n in notes), notes
+    assert fit.undersized(fit.measure_views(small)) == []

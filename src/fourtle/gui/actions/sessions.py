@@ -214,6 +214,15 @@ def apply_session(window, session: Session, *, name: str = "session", arrangemen
     if arrangement and session.window_state is not None:
         if state is None or not window.restoreState(QtCore.QByteArray(state), _state_version()):
             notes.append("its window arrangement is from another version of fourtle and was not applied")
+        elif hasattr(window, "place_docks"):
+            from .. import fit
+
+            kind = fit.arrangement_for(window.size())
+            if window.arrangement != kind:  # docks side by side from a larger window would not fit
+                window.place_docks(kind)
+                window._arrange()
+                notes.append(f"its window arrangement was made for a window of another size, so the {kind} one "
+                             "of this window is used")
     notes.extend(_reopen_mesh(window, session, name))
     return notes
 
