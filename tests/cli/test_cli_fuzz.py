@@ -274,3 +274,125 @@ def test_a_sample_as_real_processes_no_signal(corpus_dir):
             except AssertionError as e:
                 failures.append(str(e).splitlines()[0])
     assert not failures, f"{len(failures)} failing command lines:\n" + "\n".join(failures)
+
+
+# ------------------------------------------------------------------ mesh files (issue 17)
+def _mesh_files(d) -> dict[str, str]:
+    """Malformed and extreme mesh files of every kind the fuzz campaign found, written here."""
+    files = {}
+
+    def put(name, text):
+        p = d / name
+        p.write_bytes(text.encode() if isinstance(text, str) else text)
+        files[name] = str(p)
+
+    def square(s):
+        return f"v 0 0 0\nv {s!r} 0 0\nv {s!r} {s!r} 0\nv 0 {s!r} 0\nf 1 2 3\nf 1 3 4\n"
+
+    for name, s in (("unit", 1.0), ("e300", 1e300), ("e308", 1.7e308), ("em300", 1e-300), ("em320", 1e-320),
+                    ("denorm", 5e-324 * 7)):
+        put(f"{name}.obj", square(s))
+    put("ulp.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv 3 0 0\nv 2 1.0000000000000002 0\nf 1 2 3\nf 4 5 6\n")
+    put("neg308.obj", "v -1.7e308 -1.7e308 0\nv 1.7e308 -1.7e308 0\nv 1.7e308 1.7e308 0\nv -1.7e308 1.7e308 0\n"
+                      "f 1 2 3\nf 1 3 4\n")
+    put("relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf -3/1/1 -2/1/1 -1/1/1\n")
+    put("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n")
+    put("beyond.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999\n")
+    put("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
+    put("tag0.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n"
+                    "$EndNodes\n$Elements\n2\n1 2 2 0 1 1 2 3\n2 2 2 0 1 1 3 0\n$EndElements\n")
+    put("int62.vtk", "# vtk DataFile Version 4.2\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 double\n"
+                     "0 0 0 1 0 0 1 1 0 0 1 0\nCELLS 3 12\n3 0 1 2\n3 0 2 3\n3 0 3 4611686018427387905\n"
+                     "CELL_TYPES 3\n5\n5\n5\n")
+    stl = "solid s\n" + "".join(
+        f"facet normal 0 0 1\n outer loop\n  vertex {i} 0 0\n  vertex {i + 1} 0 0\n  vertex {i} 1 0\n endloop\nendfacet\n"
+        for i in range(8)) + "endsolid s\n"
+    put("whole.stl", stl)
+    put("truncated.stl", stl[: len(stl) * 3 // 4])
+    put("binary.msh", b"\x00\xff" * 64)
+    put("empty.vtu", "")
+    fifo = d / "pipe.obj"
+    os.mkfifo(fifo)
+    files["pipe.obj"] = str(fifo)
+    return files
+
+
+#: files that must be refused (exit 2, one line); the others must be accepted
+MESH_REFUSED = {"zero.obj", "beyond.obj", "nan.obj", "tag0.msh", "int62.vtk", "truncated.stl", "binary.msh",
+                "empty.vtu", "pipe.obj"}
+
+
+def _mesh_commands(name: str, path: str) -> list[list[str]]:
+    """The commands a file is given: a refused file is refused by the reading every command
+    shares, so one reader command suffices (two for the pipe); an extreme one gets them all."""
+    if name in MESH_REFUSED:
+        return [["analyze", "--mesh", path]] + ([["refine", "--mesh", path, "--mark-angle-below", "30"]]
+                                                if name == "pipe.obj" else [])
+    out = [["analyze", "--mesh", path, "--level", "3"],
+           ["refine", "--mesh", path, "--mark-circle", "0", "0", "1e-300", "--steps", "3", "-o", name + ".vtu"],
+           ["mesh", "--mesh", path, "--level", "2", "-o", name + "-m.vtu"]]
+    if name in ("unit.obj", "e308.obj", "em320.obj", "neg308.obj", "ulp.obj"):
+        out += [["refine", "--mesh", path, "--mark-circle", "1e308", "1e308", "1"],
+                ["refine", "--mesh", path, "--mark-angle-below", "50", "--steps", "2"],
+                ["export", "--mesh", path, "--view", "workspace", "-o", name + ".png"]]
+    return out
+
+
+def test_mesh_files_as_real_processes_with_warnings_as_errors(corpus_dir):
+    """Every command on every hostile mesh file, as a user's script runs it (``-W error``, so a
+    numpy or pyqtgraph warning is a failure): a clean end, no hang on a pipe, no signal."""
+    files = _mesh_files(corpus_dir)
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
+    env.pop("FOURTLE_DEBUG", None)
+    cases = [(name, argv) for name, path in files.items() for argv in _mesh_commands(name, path)]
+
+    def run(case):
+        name, argv = case
+        try:
+            p = subprocess.run([sys.executable, "-W", "error", "-m", "fourtle", *argv], capture_output=True,
+                               text=True, timeout=120, env=env, cwd=corpus_dir)
+        except subprocess.TimeoutExpired:
+            return name, argv, "timeout", "", ""
+        return name, argv, p.returncode, p.stdout, p.stderr
+
+    failures = []
+    with ThreadPoolExecutor(2) as pool:
+        for name, argv, code, out, err in pool.map(run, cases):
+            try:
+                assert code != "timeout" and not (isinstance(code, int) and code < 0), \
+                    f"fourtle {' '.join(argv)[:200]}: {code if code == 'timeout' else 'signal ' + str(-code)}"
+                _check(argv, code, out, err)
+                if name in MESH_REFUSED:
+                    assert code == 2, f"fourtle {' '.join(argv)[:200]}: accepted a malformed file"
+                elif argv[:1] != ["refine"] or "1e308" not in argv:
+                    assert code == 0, f"fourtle {' '.join(argv)[:200]}: refused {name}: {err.strip()[:200]}"
+            except AssertionError as e:
+                failures.append(str(e).splitlines()[0])
+    assert not failures, f"{len(failures)} failing mesh commands:\n" + "\n".join(failures)
+
+
+def test_scaled_meshes_refine_alike_as_real_processes(corpus_dir):
+    """The unit square at 1 and 1e300 with the circle scaled alike: the same table (nan angles and a
+    doubling marked set before)."""
+    files = _mesh_files(corpus_dir)
+    tables = []
+    for name, r in (("unit", "1e-300"), ("e300", "1")):
+        p = subprocess.run([sys.executable, "-W", "error", "-m", "fourtle", "refine", "--mesh", files[name + ".obj"],
+                            "--mark-circle", "0", "0", r, "--steps", "8", "--json"],
+                           capture_output=True, text=True, timeout=120, cwd=corpus_dir)
+        assert p.returncode == 0 and p.stderr == "", p.stderr
+        rows = json.loads(p.stdout)["steps"]
+        tables.append([(s["elements"], s["marked"], s["smallest_angle_deg"], s["distinct_shapes"]) for s in rows])
+    assert tables[0] == tables[1]
+    assert all(r[1] == 2 and r[2] == 45.0 for r in tables[1][1:])
+
+
+def test_a_refinement_over_the_budget_stops_in_one_line_and_writes_nothing(corpus_dir):
+    files = _mesh_files(corpus_dir)
+    env = dict(os.environ, FOURTLE_MEMORY_BUDGET="8M")
+    p = subprocess.run([sys.executable, "-W", "error", "-m", "fourtle", "refine", "--mesh", files["unit.obj"],
+                        "--mark-angle-below", "60", "--steps", "100", "-o", "out.vtu"],
+                       capture_output=True, text=True, timeout=120, cwd=corpus_dir, env=env)
+    assert p.returncode == 2 and p.stdout == "" and len(p.stderr.splitlines()) == 1, p.stderr
+    assert "of the local refinement (after" in p.stderr and "8 MiB allowed" in p.stderr
+    assert not (corpus_dir / "out.vtu").exists()

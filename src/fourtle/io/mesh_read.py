@@ -341,6 +341,12 @@ def _read_obj(p: Path):
                 raise
             except ValueError:
                 raise _bad(p, f"line {grouped(number)} is not a valid {w[0]!r} entry: {line.strip()[:60]!r}.") from None
+    n = len(points)
+    for e, fc in enumerate(faces):  # before any cast: an index beyond int64 is an error, not a wrap
+        bad = [v for v in fc if not 0 <= v < n]
+        if bad:
+            raise _bad(p, f"face {grouped(e)} refers to point {_short_int(bad[0] + 1)} (from 1), "
+                          f"but the file has {grouped(n)} points.")
     tri = np.array([fc for fc in faces if len(fc) == 3], dtype=np.int64).reshape(-1, 3)
     other, other_cells = {}, []
     for fc in faces:
