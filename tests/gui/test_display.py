@@ -115,3 +115,30 @@ def test_a_listening_wayland_socket_is_usable(tmp_path):
         assert c.platform is None and "sudo apt-get install" in c.reason
     else:
         assert c.platform == "wayland"
+
+
+def test_a_slow_handshake_is_not_called_a_refusal(monkeypatch):
+    """An X server that takes the connection but has not answered yet (a loaded machine) is
+    reported as slow, never as "refused the connection (not authorized?)"."""
+    import socket
+
+    server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    for n in range(57, 90):
+        try:
+            server.bind(("127.0.0.1", 6000 + n))
+            break
+        except OSError:
+            continue
+    else:
+        pytest.skip("no free X TCP port")
+    server.listen(1)  # accepts (the kernel does) and never says a word
+    try:
+        monkeypatch.setattr(display, "HANDSHAKE_TIMEOUT_S", 0.5)
+        accepted, _ = display._xcb_accepts(f"127.0.0.1:{n}")
+        assert accepted is None
+        choice = display.check_x11(f"127.0.0.1:{n}")
+        assert choice.platform is None
+        assert "did not complete the connection within 0.5 s" in choice.reason
+        assert "refused" not in choice.reason
+    finally:
+        server.close()

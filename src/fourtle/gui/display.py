@@ -56,6 +56,9 @@ WAYLAND_LIBRARIES = {
 
 #: seconds to wait for a display server to answer before calling it unusable
 TIMEOUT_S = 5.0
+#: seconds the X connection handshake may take: on a loaded machine libxcb's handshake with a
+#: healthy local Xvfb took over 5 s, and the window fell back to the headless analysis
+HANDSHAKE_TIMEOUT_S = 30.0
 
 
 @dataclass(frozen=True)
@@ -118,9 +121,10 @@ def _reachable_x(host: str, number: int) -> bool:
         return False
 
 
-def _xcb_accepts(display: str) -> tuple[bool, str]:
+def _xcb_accepts(display: str, timeout: float | None = None) -> tuple[bool | None, str]:
     """Whether the X server completes the connection handshake (authorization included), and
-    what it said when it refused.
+    what it said when it refused; ``None`` when it did not answer within ``timeout`` seconds
+    (:data:`HANDSHAKE_TIMEOUT_S`).
 
     libxcb itself does it, as Qt's plugin will; in a thread, so a server that accepts the socket
     and never answers cannot hang the start.
@@ -152,13 +156,15 @@ def _xcb_accepts(display: str) -> tuple[bool, str]:
             os.dup2(said.fileno(), 2)
             t = threading.Thread(target=connect, name="fourtle-x-probe", daemon=True)
             t.start()
-            t.join(TIMEOUT_S)
+            t.join(HANDSHAKE_TIMEOUT_S if timeout is None else timeout)
         finally:
             os.dup2(saved, 2)
             os.close(saved)
         said.seek(0)
         words = said.read(500).decode("utf-8", "replace").split()
-    return (bool(result) and result[0] == 0), " ".join(words)
+    if not result:
+        return None, ""
+    return result[0] == 0, " ".join(words)
 
 
 def check_x11(display: str | None) -> Choice:
@@ -174,6 +180,9 @@ def check_x11(display: str | None) -> Choice:
     if not _reachable_x(*parsed):
         return Choice(None, f"no X server answers at DISPLAY={display}")
     accepted, said = _xcb_accepts(display)
+    if accepted is None:
+        return Choice(None, f"the X server at DISPLAY={display} did not complete the connection "
+                            f"within {HANDSHAKE_TIMEOUT_S:g} s")
     if not accepted:
         said = said.rstrip(".") or "not authorized? see `xauth list`"
         return Choice(None, f"the X server at DISPLAY={display} refused the connection ({said})")
