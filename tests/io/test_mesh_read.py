@@ -218,8 +218,9 @@ def test_obj_relative_indices_count_back_from_the_points_so_far(tmp_path):
     assert read_mesh(p).triangles.tolist() == [[0, 1, 2], [1, 3, 2]]
 
 
-@pytest.mark.parametrize("faces,match", [("f 0 1 2", "point 0"), ("f 1 2 4", "refers to point 3"),
-                                         ("f -4 -2 -1", "refers to point -1"), ("f 1 2", "fewer than 3"),
+@pytest.mark.parametrize("faces,match", [("f 0 1 2", "point 0"), ("f 1 2 4", "refers to point 4 \\(from 1\\), but the file has 3"),
+                                         ("f -4 -2 -1", "line 4: the relative index -4 goes back beyond the 3"),
+                                         ("f 1 2 99999999999999999999", "refers to point 99 999 999 999 999 999 999 \\(from 1\\)"), ("f 1 2", "fewer than 3"),
                                          ("f 1 x 3", "not a valid 'f' entry")])
 def test_bad_obj_faces_are_refused_with_the_line(tmp_path, faces, match):
     p = tmp_path / "b.obj"

@@ -333,6 +333,9 @@ def _read_obj(p: Path):
                         if i == 0:
                             raise _bad(p, f"line {grouped(number)}: a face refers to point 0 (OBJ numbers "
                                           "points from 1, or from −1 backwards).")
+                        if i < -len(points):
+                            raise _bad(p, f"line {grouped(number)}: the relative index {_short_int(i)} goes "
+                                          f"back beyond the {grouped(len(points))} points before it.")
                         face.append(i - 1 if i > 0 else len(points) + i)
                     if len(face) < 3:
                         raise _bad(p, f"line {grouped(number)}: a face has fewer than 3 points.")
