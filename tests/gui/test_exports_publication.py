@@ -329,3 +329,26 @@ def test_undecorated_export_is_the_plot_alone(window):
     assert lay is None
     plot = window.evolution_view.plot
     assert img.width() <= plot.width() and img.height() <= plot.height()
+
+
+def _text_boxes_inside(lay) -> bool:
+    from fourtle.gui import export_frame as ef
+
+    for t in lay.texts:
+        w = QtGui.QFontMetricsF(ef.font(t.px, t.bold)).horizontalAdvance(t.text)
+        x0 = t.x - (w if t.anchor == "end" else w / 2 if t.anchor == "middle" else 0)
+        if x0 < -0.5 or x0 + w > lay.width + 0.5:
+            return False
+    return True
+
+
+def test_a_squeezed_view_is_pictured_at_a_readable_size(window):
+    """A dock squeezed by a small screen (a plot 220 x 90 px) still gives a picture to read: the
+    plot laid out at least MIN_PICTURE for it, every text inside the picture."""
+    with ea.laid_out(window.counts_panel.plot, (220, 90)):
+        img, lay = ea.view_image(window, "counts-plot")
+        assert window.counts_panel.plot.size().toTuple() == (220, 90)  # the screen's view stays as it is
+    assert lay.plot.height() >= 300 and lay.plot.width() >= 600  # (cropped to its drawing)
+    assert _text_boxes_inside(lay)
+    for name in ("evolution", "mesh", "strip"):
+        assert _text_boxes_inside(ea.view_image(window, name)[1]), name

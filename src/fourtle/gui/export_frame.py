@@ -219,6 +219,8 @@ def plan(deco: Decoration, plot_w: float, plot_h: float, size: tuple[int, int] |
     below = key_below(deco, plot_w, plot_h)
     side = 0.0 if below else _side_width(deco, plot_h)
     width = float(size[0]) if size else max(plot_w + side, 240.0)
+    if below and not size and deco.key:  # a key's widest entry fits the picture
+        width = max(width, max(_entry_width(e) for e in deco.key) + 2 * MARGIN)
     lines = _title_lines(deco, width - 2 * MARGIN)
     top = _lines_height(lines) + 2 * MARGIN
     under = _below_height(deco, width) if below else 0.0

@@ -41,6 +41,8 @@ TABLES = {"bounds": "Bounds table", "counts": "Counts table"}
 MESH_FILTER = "VTK XML (*.vtu);;Gmsh (*.msh);;Wavefront OBJ (*.obj)"
 #: smallest and largest side of a picture laid out at a chosen size
 MIN_SIDE, MAX_SIDE = 16, 8000
+#: a decorated view smaller than this on screen is laid out at least this large for its picture
+MIN_PICTURE = (640, 420)
 
 
 @dataclass(frozen=True)
@@ -179,6 +181,9 @@ def _view_as_picture(window, name: str, size, decorate: bool, crop: bool):
     plot_size = size
     if decorate and size is not None and not crop:
         plot_size = ef.plot_size_for(ek.DESCRIBE[name](window), *size)
+    elif decorate and size is None and (target.width() < MIN_PICTURE[0] or target.height() < MIN_PICTURE[1]):
+        # a view squeezed into a small dock (a 1280x800 screen) is pictured at a readable size
+        plot_size = (max(target.width(), MIN_PICTURE[0]), max(target.height(), MIN_PICTURE[1]))
     with laid_out(target, plot_size),             (ek.decorated(window, name) if decorate else contextlib.nullcontext()) as deco,             picture_mode(view_widget(window, name)):
         _prepare(target)
         yield target, deco
