@@ -30,8 +30,8 @@ TRIANGLES = {
     "needle": lambda: preset("needle"),
     "K1024": lambda: Triangle.from_vertices([(0, 0), (1, 0), (1 / 2048, 1 / 2048)]),
 }
-#: Views other engineers are fixing at the same time; their findings are reported, not failed.
-OTHERS = {"shape_editor", "mesh", "sequence", "atlas", "counts"}
+#: Views whose findings are reported, not failed (none: every view is held to the rule)
+OTHERS: set[str] = set()
 #: a mark may come this close (pixels) to a label's box (antialiasing, rounding)
 SLACK = 1.0
 

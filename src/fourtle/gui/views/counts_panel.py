@@ -105,7 +105,7 @@ class CountsModel(QtGui.QStandardItemModel):
 
 
 #: Columns of the plot's key under the axes (two rows for the first classes and "… t_K-1").
-LEGEND_COLUMNS = 4
+LEGEND_COLUMNS = 5
 
 
 class CountsPanel(QtWidgets.QWidget):
@@ -140,9 +140,10 @@ class CountsPanel(QtWidgets.QWidget):
         pi.setYRange(0, 1.02, padding=0)
         # the key sits under the axes, in the plot's own layout (as the sequence chart's): inside
         # the plot it hid the curves it names (T1's t13, t14 converging to 1/2 at the right)
-        self.legend = pg.LegendItem(labelTextSize="8pt", verSpacing=-8, horSpacing=10,
+        self.legend = pg.LegendItem(labelTextSize="8pt", verSpacing=0, horSpacing=10,
                                     colCount=LEGEND_COLUMNS)
         pi.layout.addItem(self.legend, 4, 1)
+        self.plot.installEventFilter(self)
         self.vb = pi.getViewBox()
         self.vb.setMouseEnabled(x=False, y=False)
         self._curves: list[pg.PlotDataItem] = []
@@ -272,15 +273,6 @@ class CountsPanel(QtWidgets.QWidget):
             if getattr(curve, "_fourtle_data", None) != tuple(frac):
                 curve.setData(m, frac)
                 curve._fourtle_data = tuple(frac)
-        # the legend's samples draw their curve's own pen: rebuilt only when its entries change
-        legend_key = (min(n, self.LEGEND_CLASSES), n if n > self.LEGEND_CLASSES else None)
-        if legend_key != self._legend_key:
-            self._legend_key = legend_key
-            self.legend.clear()
-            for j, curve in enumerate(self._curves[: min(n, self.LEGEND_CLASSES)]):
-                self.legend.addItem(curve, style.class_name(j))
-            if n > self.LEGEND_CLASSES:
-                self.legend.addItem(pg.PlotDataItem(pen=None), f"… {style.class_name(n - 1)}")
         by_value: dict[float, list[int]] = {}
         for j, v in enumerate(a.counts.limits):
             if v:
@@ -289,10 +281,26 @@ class CountsPanel(QtWidgets.QWidget):
         if limits_key != self._limits_key:  # the lines are rebuilt only when they change
             self._limits_key = limits_key
             self._draw_limits(by_value)
+        # the legend's samples draw their curve's own pen: rebuilt only when its entries change
+        legend_key = (min(n, self.LEGEND_CLASSES), n if n > self.LEGEND_CLASSES else None, limits_key)
+        if legend_key != self._legend_key:
+            self._legend_key = legend_key
+            self.legend.clear()
+            for j, curve in enumerate(self._curves[: min(n, self.LEGEND_CLASSES)]):
+                self.legend.addItem(curve, style.class_name(j))
+            if n > self.LEGEND_CLASSES:
+                self.legend.addItem(pg.PlotDataItem(pen=None), f"… {style.class_name(n - 1)}")
+            # the limits are named in the key and the caption, not on their lines: a label on the
+            # line sat on the curves that cross it (t1, t2 at the first levels)
+            if self._limits:
+                self.legend.addItem(pg.PlotDataItem([], [], pen=self._limits[0].pen), "Cor. 11")
+            self._fit_legend_columns()
         self.plot.getPlotItem().setXRange(0, max(1, a.level), padding=0.03)
         step = max(1, math.ceil(a.level / 8))  # whole levels only
         self.plot.getPlotItem().getAxis("bottom").setTickSpacing(step, step)
-        note = f"Exact counts tⱼ⁽ᵐ⁾ per level m (rows) and class (columns). Proposition 10: {a.counts.prop10_note}"
+        limits = "; ".join(f"{v:g} for {', '.join(style.class_name(j) for j in js)}" for v, js in by_value.items())
+        note = (f"Exact counts tⱼ⁽ᵐ⁾ per level m (rows) and class (columns); dashed: Corollary 11's limit "
+                f"{limits}. Proposition 10: {a.counts.prop10_note}")
         if a.counts.prop10_agrees is not None:
             note += " — " + ("agrees at every level" if all(a.counts.prop10_agrees)
                              else "differs at some levels")
@@ -301,18 +309,35 @@ class CountsPanel(QtWidgets.QWidget):
         self.table.setEnabled(True)
         self.note.setText(self._note_text(False))
 
+    def eventFilter(self, obj, ev) -> bool:  # noqa: N802 - Qt's name
+        if obj is self.plot and ev.type() == QtCore.QEvent.Type.Resize:
+            self._fit_legend_columns()
+        return False
+
+    def _fit_legend_columns(self) -> None:
+        """As many columns of the key as the plot's width holds (at most :data:`LEGEND_COLUMNS`):
+        a key wider than the plot widened its layout column and cut the axes off."""
+        items = self.legend.items
+        if not items:
+            return
+        widths = [label.item.boundingRect().width() for _, label in items]
+        room = self.plot.width() - 80  # the left axis and the margins
+        cols = 1
+        for n in range(min(LEGEND_COLUMNS, len(widths)), 1, -1):
+            # entries fill the key row by row: column c holds entries c, c + n, …
+            if sum(max(widths[c::n]) + 20 + 10 for c in range(n)) <= room:
+                cols = n
+                break
+        if cols != self.legend.columnCount:
+            self.legend.setColumnCount(cols)
+
     def _draw_limits(self, by_value: dict) -> None:
-        """Corollary 11's limits as dashed lines, each labelled with its classes."""
+        """Corollary 11's limits as dashed lines (named in the key)."""
         for it in self._limits:
             self.plot.removeItem(it)
         self._limits = []
-        for v, js in by_value.items():
-            names = ", ".join(style.class_name(j) for j in js)
-            # labelled at the left, under the line, clear of the curves' start at level 0
-            line = pg.InfiniteLine(pos=v, angle=0, pen=pg.mkPen("#444", width=1.2, style=QtCore.Qt.PenStyle.DashLine),
-                                   label=f"Cor. 11 limit {v:g} ({names})",
-                                   labelOpts={"position": 0.2, "color": "#333", "anchors": [(0, 0), (0, 0)],
-                                              "fill": pg.mkBrush(255, 255, 255, 200)})
+        for v in by_value:
+            line = pg.InfiniteLine(pos=v, angle=0, pen=pg.mkPen("#444", width=1.2, style=QtCore.Qt.PenStyle.DashLine))
             self.plot.addItem(cached(line))
             self._limits.append(line)
 
