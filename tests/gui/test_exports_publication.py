@@ -352,3 +352,21 @@ def test_a_squeezed_view_is_pictured_at_a_readable_size(window):
     assert _text_boxes_inside(lay)
     for name in ("evolution", "mesh", "strip"):
         assert _text_boxes_inside(ea.view_image(window, name)[1]), name
+
+
+def test_the_atlas_buttons_write_the_decorated_picture(window, qtbot, tmp_path, monkeypatch):
+    """The atlas' own Export PNG/SVG and Copy are File > Export's picture (title, key), not the bare plot."""
+    import fourtle.gui.actions.export as ex
+
+    asked, exported, copied = [], [], []
+    monkeypatch.setattr(ex, "ask_picture", lambda win, name, fmt="png": asked.append((name, fmt))
+                        or ex.PictureOptions(str(tmp_path / f"a.{fmt}")))
+    monkeypatch.setattr(ex, "export_view", lambda win, name, path, **kw: exported.append((name, path)) or "ok")
+    monkeypatch.setattr(ex, "copy_view", lambda win, name: copied.append(name) or "ok")
+    view = window.atlas_view
+    view.act_png.trigger()
+    view.act_svg.trigger()
+    view.act_copy.trigger()
+    assert asked == [("atlas", "png"), ("atlas", "svg")]
+    assert exported == [("atlas", str(tmp_path / "a.png")), ("atlas", str(tmp_path / "a.svg"))]
+    assert copied == ["atlas"]

@@ -636,4 +636,13 @@ def install_export(window) -> ExportActions:
     """Add File > Export, the views' context menus and the export shortcuts to ``window``."""
     actions = ExportActions(window)
     window.export_actions = actions
+    atlas = getattr(window, "atlas_view", None)
+    if atlas is not None:
+        # the atlas' own Export button and context menu write the same decorated picture as
+        # File > Export (the view alone cannot: views do not import the actions)
+        for act, slot in ((atlas.act_png, lambda: actions.export_picture("atlas", "png")),
+                          (atlas.act_svg, lambda: actions.export_picture("atlas", "svg")),
+                          (atlas.act_copy, lambda: actions.copy_picture("atlas"))):
+            act.triggered.disconnect()
+            act.triggered.connect(slot)
     return actions
