@@ -271,6 +271,24 @@ def test_layout_has_no_stray_tab_bar_and_editors_have_room(qapp, windows):
         assert min(win.editors.sizes()) >= 180, (size, win.editors.sizes())
 
 
+def test_a_tab_bar_left_over_the_menu_bar_is_hidden(qapp, windows):
+    """Qt left a dock tab bar ("S…", "E…") over File and Edit after the scikit-fem comparison opened
+    beside a refined mesh; a bar over the menu bar or a toolbar belongs to no tab group."""
+    win = windows[(1280, 800)]
+    stray = QtWidgets.QTabBar(win)
+    try:
+        stray.addTab("Strip")
+        stray.addTab("Evolution")
+        stray.setGeometry(0, 0, 90, 24)
+        stray.show()
+        assert stray.geometry().intersects(win.menuWidget().geometry())
+        assert stray in win.hide_stray_tab_bars() and not stray.isVisible()
+    finally:
+        stray.setParent(None)
+        stray.deleteLater()
+        qapp.processEvents()
+
+
 def test_caption_reflows_and_holds_during_a_drag(qtbot):
     c = Caption(1)
     qtbot.addWidget(c)

@@ -521,6 +521,10 @@ class MainWindow(QtWidgets.QMainWindow):
         central = self.centralWidget()
         if central is not None:
             docks.append(central.geometry())
+        # nor does a bar over the menu bar or a toolbar: one was left at the window's top left
+        # corner, over File and Edit, after the scikit-fem comparison opened beside a refined mesh
+        docks.extend(w.geometry() for w in (self.menuWidget(), *self.findChildren(QtWidgets.QToolBar))
+                     if w is not None and w.isVisible())
         for bar in self.findChildren(QtWidgets.QTabBar, options=QtCore.Qt.FindChildOption.FindDirectChildrenOnly):
             # a bar Qt keeps off the window (with the tabs behind others) floats over nothing;
             # hiding it made Qt show it again at once, a relayout on every pass of the event loop
