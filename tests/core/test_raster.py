@@ -106,3 +106,23 @@ def test_outline_level_follows_the_on_screen_size():
     assert outline_level(9, 600) == 6  # 600 / 2^6 ≈ 9 px; 2^7 would be 4.7 px
     assert outline_level(3, 600) == 3
     assert outline_level(9, 4) is None
+
+
+@pytest.mark.parametrize("k", [-1070, -900, 0, 900, 1000])
+def test_locate_is_the_same_at_every_power_of_two_scale(k):
+    """A triangle scaled by 2^k (exact) is drawn as the unit one: no overflow at 1e300, nothing
+    vanishing at 1e-320 (the mesh view drew such triangles with RuntimeWarnings and no pixels)."""
+    import warnings
+
+    t = preset("T1")
+    a = analyze(t, 8)
+    rng = np.random.default_rng(k + 2000)
+    x, y = rng.uniform(-0.1, 1.1, 400), rng.uniform(-0.05, 0.1, 400)
+    base = locate(t, a.orbit, 8, x, y)
+    scaled = Triangle.from_vertices([(float(np.ldexp(px, k)), float(np.ldexp(py, k))) for px, py in t.vertices])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = locate(scaled, analyze(scaled, 8).orbit, 8, np.ldexp(x, k), np.ldexp(y, k))
+    if k >= -900:  # subnormal vertices keep fewer bits: the shape itself is rounded there
+        assert np.array_equal(got.labels, base.labels)
+    assert got.inside.sum() > 0

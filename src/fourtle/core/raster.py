@@ -46,11 +46,16 @@ def _float_barycentric(triangle: Triangle, x, y) -> tuple[np.ndarray, np.ndarray
     """``(λQ, λX)`` of the points in role order ``(P, Q, X)``, in floating point."""
     p, q, xr = triangle.roles()
     v = np.asarray(triangle.vertices, np.float64)
+    # on coordinates scaled by a power of two (exact) to below 1: the ratios do not change, and
+    # the products of a 1e300 triangle's coordinates no longer overflow (nor a 1e-320 one's vanish)
+    k = -math.frexp(float(np.abs(v).max()))[1]
+    v = np.ldexp(v, k)
     P, Q, X = v[p], v[q], v[xr]
     e1, e2 = Q - P, X - P
     det = e1[0] * e2[1] - e1[1] * e2[0]
-    dx, dy = np.asarray(x, np.float64) - P[0], np.asarray(y, np.float64) - P[1]
     with np.errstate(all="ignore"):
+        dx = np.ldexp(np.asarray(x, np.float64), k) - P[0]
+        dy = np.ldexp(np.asarray(y, np.float64), k) - P[1]
         return (dx * e2[1] - dy * e2[0]) / det, (e1[0] * dy - e1[1] * dx) / det
 
 

@@ -410,6 +410,12 @@ class PictureNotes(pg.GraphicsObject):
         p.drawPolygon(QtGui.QPolygonF(pts))
 
 
+
+def _fraction(a: float, b: float, lo: float, hi: float) -> float:
+    """``(b - a) / (hi - lo)`` for any finite numbers, computed on halves so that neither width overflows."""
+    den = hi * 0.5 - lo * 0.5
+    return (b * 0.5 - a * 0.5) / den if den > 0 else 0.0
+
 class MeshView(QtWidgets.QWidget):
     """The refined mesh with its legend, the level controls and a play button.
 
@@ -868,8 +874,10 @@ class MeshView(QtWidgets.QWidget):
         if not (x1 > x0 and y1 > y0 and sx > 0 and sy > 0):
             self.image.setVisible(False)
             return
-        full_w = max(1, min(4096, math.ceil((x1 - x0) / sx)))
-        full_h = max(1, min(4096, math.ceil((y1 - y0) / sy)))
+        # the drawn part's size in pixels as a fraction of the view's own (halves: a range near
+        # ±1.8e308 has no float width, and width / pixel size overflowed for a 1e300 triangle)
+        full_w = max(1, min(4096, math.ceil(_fraction(x0, x1, vx0, vx1) * self.vb.width())))
+        full_h = max(1, min(4096, math.ceil(_fraction(y0, y1, vy0, vy1) * self.vb.height())))
         scale = 1.0
         if self.doc.dragging and not self._picture:
             cost = self._cost_per_px.get(level)
@@ -883,8 +891,8 @@ class MeshView(QtWidgets.QWidget):
             self.image.setVisible(True)
             return
         t0 = time.perf_counter()
-        xs = x0 + (np.arange(W) + 0.5) * ((x1 - x0) / W)
-        ys = y0 + (np.arange(H) + 0.5) * ((y1 - y0) / H)
+        tx, ty = (np.arange(W) + 0.5) / W, (np.arange(H) + 0.5) / H
+        xs, ys = x0 * (1 - tx) + x1 * tx, y0 * (1 - ty) + y1 * ty  # finite for any finite ends
         X, Y = np.meshgrid(xs, ys)
         ol = self.outline_level
         loc = locate(a.triangle, a.orbit, level, X, Y, id_level=min(ol, MAX_ID_LEVEL) if ol else 0)
