@@ -138,7 +138,9 @@ def test_level_drawn_during_a_drag_is_the_chosen_level_and_pixels_are_exact(view
     H, W = img.shape[:2]
     rgba = M._class_rgba(a.K)
     checked = 0
-    for fx, fy in [(0.3, 0.2), (0.5, 0.1), (0.45, 0.3), (0.7, 0.15), (0.2, 0.05), (0.6, 0.25)]:
+    # a grid of places: during a drag the picture's resolution follows the measured cost of a
+    # pixel (the machine's load), and at a low one outlines cover more of a few fixed places
+    for fx, fy in [(fx / 20, fy / 20) for fx in range(2, 19) for fy in range(1, 8)]:
         i, j = int(fy * H), int(fx * W)
         px = rect.left() + (j + 0.5) * rect.width() / W
         py = rect.top() + (i + 0.5) * rect.height() / H
@@ -147,7 +149,7 @@ def test_level_drawn_during_a_drag_is_the_chosen_level_and_pixels_are_exact(view
             continue
         assert tuple(img[i, j]) == tuple(rgba[cls]), (fx, fy, cls)
         checked += 1
-    assert checked >= 3
+    assert checked >= 20
     doc.end_drag()
     assert mv.drawn_level == 8 and mv.render_scale == 1.0
 
