@@ -205,3 +205,11 @@ def test_labels_item_keeps_off_curves_markers_and_says_what_it_left_out(qtbot, p
     plot.grab()
     assert lab.dropped and len(lab.placed) + len(lab.dropped) == 60
     assert shown[-1] == (len(lab.placed), 60)
+
+
+def test_round_step_is_1_2_5_and_ends_for_any_number():
+    from fourtle.gui.items import round_step
+
+    assert [round_step(x) for x in (0, 1, 1.5, 2, 3, 7, 10, 11, 49, 51, 999)] == [1, 1, 2, 2, 5, 10, 10, 20, 50, 100, 1000]
+    assert round_step(float("nan")) == 1 and round_step(-5) == 1
+    assert round_step(float("inf")) == 10**18  # a thinning step never loops for ever

@@ -133,7 +133,7 @@ def test_a_mouse_drag_through_a_needle_updates_every_view_and_says_what_it_sampl
     px = window.strip_view.vb.viewPixelSize()[0]
     want = 0
     for run in (t[3] for t in window.strip_view._runs):
-        step = strip_view._round_step(strip_view.MIN_TICK_PX * px / run.base) if run.base > 0 else 1
+        step = strip_view.round_step(strip_view.MIN_TICK_PX * px / run.base) if run.base > 0 else 1
         want += len(range(0, int(np.floor(run.phi + 1e-12)) + 1, step)) + 1  # and the end
     assert n_ticks == want
     assert len(window.evolution_view.points.data) == a.K and len(ed.points.data) == a.K

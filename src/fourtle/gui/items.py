@@ -23,6 +23,20 @@ from . import style
 MAX_RANGE = 1e300
 
 
+def round_step(x: float) -> int:
+    """The least of 1, 2, 5, 10, 20, 50, … at least ``x`` (1 for ``x`` ≤ 1 or NaN; at most 10¹⁸, so
+    an infinite ``x`` ends too): a step of ticks or labels to thin to."""
+    if not x > 1:
+        return 1
+    x = min(x, 1e18)
+    k = 1
+    while True:
+        for m in (1, 2, 5):
+            if k * m >= x:
+                return k * m
+        k *= 10
+
+
 def safe_range(lo: float, hi: float, pad: float) -> tuple[float, float]:
     """``(lo - pad, hi + pad)`` as a range pyqtgraph can hold: finite, non-empty, at most
     :data:`MAX_RANGE` wide (a triangle wider than that is shown around its centre)."""

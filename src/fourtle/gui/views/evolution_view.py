@@ -9,7 +9,7 @@ from PySide6 import QtCore, QtWidgets
 from ...core.shape_space import EQUILATERAL, boundary_curves
 from .. import style
 from ..document import Document
-from ..items import Caption, ClassBrushes, Curve, LabelsItem, Scatter, cached, equal_aspect_plot, frame, move_points, restyle_points, set_text
+from ..items import Caption, ClassBrushes, Curve, LabelsItem, Scatter, cached, equal_aspect_plot, frame, move_points, restyle_points, round_step, set_text
 
 #: Apexes labelled with their index: all of them up to this many, else t₀, the cycle, the
 #: selected class and every k-th class (k a round number: at most about this many; those that
@@ -163,7 +163,7 @@ class EvolutionView(QtWidgets.QWidget):
             rest = [int(idx[i]) for i in np.linspace(0, len(idx) - 1, MAX_LABELS).astype(int)]
             self._label_note = "labels: t₀, the cycle, a sample"
         else:
-            k = _round_step(a.K / MAX_LABELS)
+            k = round_step(a.K / MAX_LABELS)
             rest = list(range(k, a.K, k))
             self._label_note = f"labels: t₀, the cycle, every {_ordinal(k)}"
         order = [j for j in dict.fromkeys(first + rest) if j in pos]
@@ -199,15 +199,6 @@ class EvolutionView(QtWidgets.QWidget):
             j = int(points[0].data())
             self.doc.select(-1 if j == self.doc.selected else j)
 
-
-def _round_step(x: float) -> int:
-    """The least of 1, 2, 5, 10, 20, 50, … at least ``x``."""
-    k = 1
-    while True:
-        for m in (1, 2, 5):
-            if k * m >= x:
-                return k * m
-        k *= 10
 
 
 def _ordinal(k: int) -> str:

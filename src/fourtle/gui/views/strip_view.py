@@ -8,7 +8,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document
-from ..items import Caption, Curve, ItemPool, LabelsItem, equal_aspect_plot, frame, set_text
+from ..items import Caption, Curve, ItemPool, LabelsItem, equal_aspect_plot, frame, round_step, set_text
 
 _RUN_COLOURS = ("#444444", "#9467bd", "#17becf", "#bcbd22")
 #: Width of the triangles' outlines and the lines r, s; during a drag 1, which the raster engine
@@ -184,9 +184,9 @@ class StripView(QtWidgets.QWidget):
         self._tick_step = 1
         for o, d, n, run, end, h in self._runs:
             n_ticks = int(np.floor(run.phi + 1e-12)) + 1
-            step = _round_step(MIN_TICK_PX * px / run.base) if px > 0 and run.base > 0 else 1
+            step = round_step(MIN_TICK_PX * px / run.base) if px > 0 and run.base > 0 else 1
             if self._outlines_only and n_ticks > DRAG_TICKS:
-                step = max(step, _round_step(n_ticks / DRAG_TICKS))
+                step = max(step, round_step(n_ticks / DRAG_TICKS))
             self._tick_step = max(self._tick_step, step)
             k = np.arange(0, n_ticks, step)
             marks = np.vstack([o + np.outer(k * run.base, d), end])
@@ -257,15 +257,6 @@ class _PoolItems:
         for pool in v._pools:
             yield from pool._items
 
-
-def _round_step(x: float) -> int:
-    """The least of 1, 2, 5, 10, 20, 50, … at least ``x``."""
-    k = 1
-    while True:
-        for m in (1, 2, 5):
-            if k * m >= x:
-                return k * m
-        k *= 10
 
 
 def _poly_path(v: np.ndarray) -> QtGui.QPainterPath:
