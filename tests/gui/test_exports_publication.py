@@ -216,12 +216,16 @@ def test_every_view_export_has_a_title_a_key_outside_the_data_and_axis_labels(wi
                 c = px[int(r.center().y()), int(r.center().x())]
                 want = np.array(style.class_color(e.index, a.K if name == "counts-plot" else None).getRgb()[:3])
                 assert np.abs(c[:3].astype(int) - want).max() <= 2, (e.label, c, want)
-    # the axes are labelled (the mesh is a picture without axes: its scale is in the subtitle)
+    # the axes are labelled (the mesh's too: its view has none, its picture has; a stretch said on y,
+    # the same as the subtitle's)
+    assert len(lay.axis_labels) == 2 and all(lay.axis_labels), lay.axis_labels
     if name == "mesh":
-        said = " ".join(t.text for t in lay.texts[:5])
-        assert "longest side = 1" in said or "length unit" in said
-    else:
-        assert len(lay.axis_labels) == 2 and all(lay.axis_labels), lay.axis_labels
+        mv = window.mesh_view
+        assert lay.axis_labels[0] == "x" and lay.axis_labels[1].startswith("y")
+        if mv.stretch > 1.0:  # the axis says the stretch the subtitle says
+            stretch = lay.axis_labels[1].split(" — drawn ")[1]
+            assert any(f"stretched {stretch} " in t.text for t in lay.texts[:3]), (stretch, lay.texts[:3])
+        assert not mv.plot.getPlotItem().getAxis("left").isVisible()  # the view is back without axes
     # and the view is back as it was: no label left on the screen's editor, the legend back
     if name == "editor":
         assert not window.editor.plot.getPlotItem().getAxis("bottom").labelText
@@ -291,6 +295,7 @@ def test_flat_mesh_key_is_below_the_picture(qtbot, settings, monkeypatch):
     img, lay = ea.view_image(win, "mesh")
     assert lay.key_below and lay.key_rect.top() >= lay.data_rect.bottom()
     assert "in true shape" in " ".join(t.text for t in lay.texts[:4])
+    assert lay.axis_labels == [] and "longest" in " ".join(t.text for t in lay.texts[:4])  # cut to it: the unit said
     win.mesh_view.true_shape.setChecked(False)
     _img, lay = ea.view_image(win, "mesh")  # stretched: the key beside it, and the subtitle says so
     assert not lay.key_below and lay.key_rect.left() >= lay.data_rect.right()

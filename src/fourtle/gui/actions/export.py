@@ -184,7 +184,14 @@ def _view_as_picture(window, name: str, size, decorate: bool, crop: bool):
     elif decorate and size is None and (target.width() < MIN_PICTURE[0] or target.height() < MIN_PICTURE[1]):
         # a view squeezed into a small dock (a 1280x800 screen) is pictured at a readable size
         plot_size = (max(target.width(), MIN_PICTURE[0]), max(target.height(), MIN_PICTURE[1]))
-    with laid_out(target, plot_size),             (ek.decorated(window, name) if decorate else contextlib.nullcontext()) as deco,             picture_mode(view_widget(window, name)):
+    view = view_widget(window, name)
+    # a view drawn without axes (the mesh) gets them in its decorated picture, before the key and
+    # the subtitle are read: they say the stretch of the view framed in what the axes leave
+    axes = getattr(view, "axes_shown", None)
+    with laid_out(target, plot_size), \
+            (axes() if decorate and callable(axes) else contextlib.nullcontext()), \
+            (ek.decorated(window, name) if decorate else contextlib.nullcontext()) as deco, \
+            picture_mode(view):
         _prepare(target)
         yield target, deco
 

@@ -922,6 +922,49 @@ class MeshView(QtWidgets.QWidget):
         self.last_render_s = dt
         self._cost_per_px[level] = dt / (W * H)
 
+    @contextlib.contextmanager
+    def axes_shown(self):
+        """While the block runs the plot has labelled left and bottom axes (an export's; the view
+        shows none).  Their tick values are the true coordinates; a stretch is said on the
+        stretched axis, after the view is framed again in the room the axes leave.  In true shape
+        the picture is cut to the triangle (a flat one is a thin band) and says its unit in its
+        subtitle instead: axes would leave it mostly white."""
+        if self.true_shape.isChecked():
+            yield self
+            return
+        pi = self.plot.getPlotItem()
+        for side in ("bottom", "left"):
+            pi.showAxis(side, True)
+            pi.getAxis(side).enableAutoSIPrefix(False)
+        pi.layout.activate()
+        self._frame(self.doc.analysis)
+        v = np.asarray(self.doc.analysis.triangle.vertices, np.float64)
+        with np.errstate(all="ignore"):
+            flat_y = bool(np.ptp(v[:, 1]) < np.ptp(v[:, 0]))
+
+        def label() -> None:
+            said = f" — drawn {self._stretch_words()}" if self.stretch > 1.0 else ""
+            pi.setLabel("bottom", "x" + ("" if flat_y else said))
+            pi.setLabel("left", "y" + (said if flat_y else ""))
+
+        label()
+        # pyqtgraph sizes an axis from the tick labels it last painted: paint once, then lay the
+        # plot out again, or the label is drawn over the ticks of a width measured without it;
+        # the stretch of the view framed anew is the one the label says
+        self.plot.grab()
+        pi.layout.activate()
+        self._frame(self.doc.analysis)
+        label()
+        try:
+            yield self
+        finally:
+            for side in ("bottom", "left"):
+                pi.getAxis(side).setLabel(None)
+                pi.getAxis(side).showLabel(False)
+                pi.showAxis(side, False)
+            pi.layout.activate()
+            self._frame(self.doc.analysis)
+
     def _stretch_words(self) -> str:
         v = np.asarray(self.doc.analysis.triangle.vertices, np.float64)
         w, h = np.ptp(v[:, 0]), np.ptp(v[:, 1])
