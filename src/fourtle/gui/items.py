@@ -16,6 +16,7 @@ import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
+from .export import clip_segment
 
 
 #: the widest range handed to pyqtgraph: it computes widths, paddings and pixel sizes of a range,
@@ -731,10 +732,13 @@ class LabelsItem(pg.GraphicsObject):
         a deep zoom is millions of pixels across, which the rasterizer should not walk."""
         out = QtGui.QPainterPath()
         room = view.adjusted(-50, -50, 50, 50)
+        box = (room.left(), room.top(), room.right(), room.bottom())
         for poly in path.toSubpathPolygons(t):
             pts = [(q.x(), q.y()) for q in poly]
             for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
-                seg = _clip_segment(x0, y0, x1, y1, room)
+                if not all(map(math.isfinite, (x0, y0, x1, y1))):
+                    continue
+                seg = clip_segment(x0, y0, x1, y1, box)
                 if seg is not None:
                     out.moveTo(seg[0], seg[1])
                     out.lineTo(seg[2], seg[3])
@@ -952,27 +956,6 @@ def _boxes_cut(left, top, w, h, segs: np.ndarray) -> np.ndarray:
     lo = np.maximum(np.maximum(np.minimum(ta, tb), np.minimum(tc, td)), 0.0)
     hi = np.minimum(np.minimum(np.maximum(ta, tb), np.maximum(tc, td)), 1.0)
     return lo <= hi
-
-
-def _clip_segment(x0: float, y0: float, x1: float, y1: float, r: QtCore.QRectF):
-    """The part of the segment inside ``r`` (Liang–Barsky) as ``(x0, y0, x1, y1)``, or None."""
-    if not all(map(math.isfinite, (x0, y0, x1, y1))):
-        return None
-    dx, dy = x1 - x0, y1 - y0
-    lo, hi = 0.0, 1.0
-    for p, q in ((-dx, x0 - r.left()), (dx, r.right() - x0), (-dy, y0 - r.top()), (dy, r.bottom() - y0)):
-        if p == 0:
-            if q < 0:
-                return None
-            continue
-        t = q / p
-        if p < 0:
-            lo = max(lo, t)
-        else:
-            hi = min(hi, t)
-        if lo > hi:
-            return None
-    return x0 + lo * dx, y0 + lo * dy, x0 + hi * dx, y0 + hi * dy
 
 
 #: the free places of a label checked for crossed leaders (the first few: the nearest)
