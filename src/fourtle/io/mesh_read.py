@@ -374,8 +374,24 @@ def _section(lines: list, name: str):
     return lines[i + 1:j]
 
 
+def _gmsh_is_binary(p: Path) -> bool:
+    """The ``$MeshFormat`` line of a Gmsh file says binary (its second number is not 0): read from
+    the file's first bytes only (a binary file is not decoded as text; meshio checks it)."""
+    with open(p, "rb") as f:
+        head = f.read(4096)
+    lines = [ln.strip() for ln in head.splitlines()]
+    try:
+        i = lines.index(b"$MeshFormat")
+        w = lines[i + 1].split()
+    except (ValueError, IndexError):
+        return False  # not in the head: the full check below decides
+    return len(w) >= 2 and w[1] != b"0"
+
+
 def _check_gmsh(p: Path) -> None:
     """Every node an element names is a node of the file (ASCII Gmsh 2.2 and 4.1)."""
+    if _gmsh_is_binary(p):
+        return
     lines = [ln.strip() for ln in _tokens(p).splitlines()]
     fmt = _section(lines, "MeshFormat")
     if not fmt or len(fmt[0].split()) < 2 or fmt[0].split()[1] != "0":  # binary: meshio's reading
