@@ -407,20 +407,29 @@ def rounds_of(kinds: list, a: dict, rounds: int, lock: str | None) -> dict:
 
 
 # ------------------------------------------------------------------ inputs
+def make_mesh(path: Path, area: float) -> int:
+    """Shewchuk's Triangle mesh of the unit square (``qa<area>``) written to ``path`` as Gmsh 4.1
+    binary by meshio; its number of elements (bench_refine makes its meshes with this too)."""
+    import meshio
+    import numpy as np
+    import triangle
+
+    r = triangle.triangulate({"vertices": np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])}, f"qa{area:.12f}")
+    tri = r["triangles"].astype(np.int64)
+    tmp = path.with_suffix(".tmp.msh")
+    meshio.write(str(tmp), meshio.Mesh(r["vertices"], [("triangle", tri)]), file_format="gmsh")
+    tmp.replace(path)
+    return len(tri)
+
+
 def triangle_mesh(cache: Path, size: str) -> tuple[Path, int]:
-    """The Triangle mesh of the unit square for ``size`` (made once, Gmsh 4.1 binary) and its elements."""
+    """The Triangle mesh of the unit square for ``size`` (made once, :func:`make_mesh`) and its elements."""
     import meshio
     import numpy as np
 
     path = cache / f"triangle_{size}.msh"
     if not path.exists():
-        import triangle
-
-        r = triangle.triangulate({"vertices": np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])}, f"qa{AREAS[size]:.12f}")
-        tmp = path.with_suffix(".tmp.msh")
-        meshio.write(str(tmp), meshio.Mesh(r["vertices"], [("triangle", r["triangles"].astype(np.int64))]),
-                     file_format="gmsh")
-        tmp.replace(path)
+        make_mesh(path, AREAS[size])
     npz = path.with_suffix(".npz")
     if not npz.exists():
         with _meshio_quiet():
@@ -487,8 +496,25 @@ def own_uniform(cache: Path, sizes: list, levels: list, rounds: int, lock, max_f
     return rows, skipped
 
 
-def helper_uniform(sizes, levels, repeat) -> list | None:
-    """Rows from the ``uniform`` helper's ``bench_refine.run_uniform`` (None when it is not there)."""
+def _paired(dicts: list, key) -> list:
+    """The helpers' rows grouped by ``key``: ``(cold row or None, warm row)`` (rows without ``run``
+    are warm)."""
+    groups: dict = {}
+    for d in dicts:
+        groups.setdefault(key(d), {})[d.get("run", "warm")] = d
+    return [(g.get("cold"), g.get("warm") or g.get("cold")) for g in groups.values()]
+
+
+def _get(d, k):
+    return None if d is None else d.get(k)
+
+
+def helper_uniform(cache: Path, sizes, levels, repeat, max_faces, lock, works=("arrays",)) -> list | None:
+    """Rows from the ``uniform`` helper's ``bench_refine.run_uniform`` (None when it is not there):
+    fourtle against matplotlib and a copy; scikit-fem's ``refined(L)`` of the same arrays from
+    children of this script beside them (same meshes: ``make_mesh``)."""
+    import inspect
+
     try:
         import bench_refine
     except ImportError:
@@ -497,19 +523,56 @@ def helper_uniform(sizes, levels, repeat) -> list | None:
     if fn is None:
         return None
     rows = []
-    for d in fn(sizes, levels, repeat):
-        peer = str(d["peer"])
-        key = "uniform matplotlib" if "matplotlib" in peer else "uniform scikit-fem" if "fem" in peer else None
-        common = dict(work="uniform", size=str(d["size"]), elements=int(d["elements"]),
-                      case=f"level {d['level']}, {int(d['faces']):,} faces", units=int(d["faces"]), unit="face",
-                      f_cold=d.get("fourtle_cold_s"), f_warm=d["fourtle_s"], peak=d.get("peak_bytes"),
-                      load_avg=d.get("load"), level=int(d["level"]), faces=int(d["faces"]))
-        if key:
-            rows.append(make_row(key, vs=peer, v_cold=d.get("peer_cold_s"), v_warm=d["peer_s"], **common))
-        if d.get("copy_s") and not any(r["target_key"] == "uniform copy" and r["case"] == common["case"]
-                                       and r["size"] == common["size"] for r in rows):
-            rows.append(make_row("uniform copy", vs="copy of the output", v_cold=d["copy_s"], v_warm=d["copy_s"],
+    has_works = "works" in inspect.signature(fn).parameters
+    for s in sizes:
+        path, n = triangle_mesh(cache, s)
+        lv = [L for L in levels if n * 4**L <= max_faces]
+        if not lv:
+            continue
+        with held(lock):
+            got = fn([s], lv, repeat, works=tuple(works), max_faces=max_faces) if has_works else fn([s], lv, repeat)
+        for cold, warm in _paired(got, lambda d: (d["work"], d["size"], d["level"])):
+            faces, L = int(warm["faces"]), int(warm["level"])
+            sk = rounds_of(["uniform-skfem"], {"npz": str(path.with_suffix(".npz")), "level": L}, repeat,
+                           lock)["uniform-skfem"]
+            if sk["faces"] != faces:
+                raise SystemExit(f"scikit-fem made {sk['faces']:,} faces, not {faces:,}")
+            common = dict(work="uniform", size=str(warm["size"]), elements=int(warm["elements"]),
+                          case=f"level {L}, {faces:,} faces" + (f" ({warm['work']})" if len(works) > 1 else ""),
+                          units=faces, unit="face", f_cold=_get(cold, "fourtle_s"), f_warm=warm["fourtle_s"],
+                          peak=warm.get("peak_bytes"), load_avg=warm.get("load"), level=L, faces=faces,
+                          source="bench_refine.run_uniform", input=warm["work"])
+            rows.append(make_row("uniform matplotlib", vs=warm["peer"], v_cold=_get(cold, "peer_s"),
+                                 v_warm=warm["peer_s"], **common))
+            rows.append(make_row("uniform scikit-fem", vs="scikit-fem", v_cold=sk["cold_s"], v_warm=sk["warm_s"],
+                                 **dict(common, source="bench_scale (scikit-fem) and bench_refine (fourtle)")))
+            rows.append(make_row("uniform copy", vs="copy of the output",
+                                 v_cold=_get(cold, "copy_cold_s") or _get(cold, "copy_s"), v_warm=warm["copy_s"],
                                  **common))
+            print("\n".join(table(rows[-3:]).splitlines()[2:]), flush=True)
+    return rows
+
+
+def helper_triangle(level: int, repeat: int, lock) -> list | None:
+    """The row of the ``uniform`` helper's ``bench_refine.run_one_triangle`` (None when it is not there)."""
+    try:
+        import bench_refine
+    except ImportError:
+        return None
+    fn = getattr(bench_refine, "run_one_triangle", None)
+    if fn is None:
+        return None
+    with held(lock):
+        got = fn(level, repeat)
+    rows = []
+    for cold, warm in _paired(got, lambda d: d["level"]):
+        faces = int(warm["faces"])
+        rows.append(make_row("triangle", work="triangle", size="1", elements=1,
+                             case=f"one triangle to level {level}, {faces:,} faces", units=faces, unit="face",
+                             f_cold=_get(cold, "fourtle_s"), f_warm=warm["fourtle_s"], vs="copy of the output",
+                             v_cold=_get(cold, "copy_cold_s") or _get(cold, "copy_s"), v_warm=warm["copy_s"],
+                             peak=warm.get("peak_bytes"), load_avg=warm.get("load"), level=level,
+                             source="bench_refine.run_one_triangle"))
     return rows
 
 
@@ -591,7 +654,8 @@ def own_local(cache: Path, max_elements: int, repeat: int, lock) -> list:
     return rows
 
 
-def helper_local(max_elements: int, repeat: int) -> list | None:
+def helper_local(max_elements: int, repeat: int, lock) -> list | None:
+    """Rows from the ``local`` helper's ``bench_local.run_local`` (None when it is not there)."""
     try:
         import bench_local
     except ImportError:
@@ -600,7 +664,9 @@ def helper_local(max_elements: int, repeat: int) -> list | None:
     if fn is None:
         return None
     rows = []
-    for d in fn(max_elements, repeat):
+    with held(lock):
+        got = fn(max_elements, repeat)
+    for d in got:
         rows.append(make_row("local", work="local", size=f"≤{max_elements:,}", elements=int(d["elements_in"]),
                              case=f"step {d['step']}: → {int(d['elements_out']):,}", units=d.get("touched"), unit="touched",
                              peak_units=int(d["elements_out"]),
@@ -715,7 +781,7 @@ def main(argv=None) -> int:
         rows += rows_report(cache, sizes, args.repeat, args.lock)
     if "uniform" in works:
         usizes = [s for s in sizes if s != "10m"]
-        got = None if args.own else helper_uniform(usizes, levels, args.repeat)
+        got = None if args.own else helper_uniform(cache, usizes, levels, args.repeat, args.max_faces, args.lock)
         if got is None:
             got, skipped = own_uniform(cache, usizes, levels, args.repeat, args.lock, args.max_faces)
             notes += skipped
@@ -725,14 +791,19 @@ def main(argv=None) -> int:
     if "local" in works:
         biggest = max(SIZE_ELEMENTS[s] for s in sizes)
         mx = args.local_max or biggest
-        got = None if args.own else helper_local(mx, args.repeat)
+        got = None if args.own else helper_local(mx, args.repeat, args.lock)
         if got is None:
             got = own_local(cache, mx, args.repeat, args.lock)
         else:
             notes.append("local rows: bench_local.run_local")
         rows += got
     if "triangle" in works:
-        rows += rows_triangle(10, args.repeat, args.lock)
+        got = None if args.own else helper_triangle(10, args.repeat, args.lock)
+        if got is None:
+            got = rows_triangle(10, args.repeat, args.lock)
+        else:
+            notes.append("triangle row: bench_refine.run_one_triangle")
+        rows += got
     res = {"python": platform.python_version(), "cpus": os.cpu_count(), "rows": []}
     if args.append and out.exists():
         res = json.loads(out.read_text())
