@@ -33,7 +33,7 @@ shared points are one point whatever the rounding.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -48,8 +48,11 @@ from .partition import f_arrays
 BYTES_PER_FACE = 120
 
 #: float comparisons of squared lengths are trusted when they differ by more than this fraction
-#: of their sum (the computed squared length of an edge is within 5 ulps of the exact one)
-_FLOAT_MARGIN = 1e-14
+#: of their sum: the computed squared length ``fl(fl(dx²) + fl(dy²))``, ``dx = fl(x1 - x0)``, is
+#: within ``(1 + u)^4 - 1 < 4.001u`` of the exact one (``u = 2^-53``, four roundings, each relative;
+#: no underflow or overflow in ``_FLOAT_RANGE``), so a computed difference above ``8u`` times the
+#: computed sum (itself within ``u``) exceeds both errors together: its sign is the exact sign
+_FLOAT_MARGIN = 8 * 2.0**-53
 _FLOAT_RANGE = (1e-290, 1e290)
 
 
@@ -67,22 +70,42 @@ class RefinedTriMesh:
     mesh's edges (lower, higher point number, sorted), whose ``2^level - 1`` points are
     ``n_mesh_points + e·(2^level - 1) + k - 1`` counted from the lower end (``k = 1 …``), so a
     boundary segment on edge ``e`` is split along them (:func:`fourtle.core.tags.refine_uniform`).
+
+    ``shape`` and ``shapes`` are made on their first use (from the exact Python-integer triples of
+    the elements' orbits): drawing the faces by class (``cls``) never pays for them.
     """
 
     points: np.ndarray
     triangles: np.ndarray
     element: np.ndarray
     cls: np.ndarray
-    shape: np.ndarray
-    shapes: list
     level: int
     element_ids: np.ndarray
     edges: np.ndarray | None = None
     n_mesh_points: int = 0
+    #: ``() -> (shape, shapes)``, called once, on the first use of either
+    shape_tables: object = field(default=None, repr=False, compare=False)
 
     @property
     def n_faces(self) -> int:
         return int(self.triangles.shape[0])
+
+    def _tables(self):
+        t = self.__dict__.get("_shape_cache")
+        if t is None:
+            t = self.shape_tables()
+            object.__setattr__(self, "_shape_cache", t)
+        return t
+
+    @property
+    def shape(self) -> np.ndarray:
+        """``(F,) int64``: each face's index into :attr:`shapes` (made on first use, exactly)."""
+        return self._tables()[0]
+
+    @property
+    def shapes(self) -> list:
+        """The distinct reduced squared-edge triples of the refined mesh (Python integers)."""
+        return self._tables()[1]
 
 
 def estimate_bytes(n_elements: int, level: int) -> int:
@@ -219,20 +242,31 @@ def _classes(t0s: list, level: int) -> _Classes:
 
 
 # --------------------------------------------------------------------------- elements' own roles
-def element_roles(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """``(T, 3)`` vertex positions ``(P, Q, X)`` (0, 1, 2 in the element's vertex order) of every
-    element, as :meth:`Triangle.roles` gives them for ``Triangle.from_vertices(points[tri])``."""
+def _float_edges(points: np.ndarray, triangles: np.ndarray):
+    """``(L, sure)``: ``L (T, 3)`` the float squared edges ``e01, e12, e02`` of every element
+    (each within ``4.001u`` of the exact one, see ``_FLOAT_MARGIN``) and ``sure (T,)`` where they are
+    in ``_FLOAT_RANGE`` and their order is proved by them."""
     p = points[triangles]  # (T, 3, 2)
-    pairs = ((0, 1), (0, 2), (1, 2))
-    signs = np.empty((p.shape[0], 3), np.int8)
     with np.errstate(over="ignore", under="ignore", invalid="ignore"):  # such elements are not "sure"
         d01, d12, d02 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 2] - p[:, 0]
         L = np.stack([np.einsum("ij,ij->i", d, d) for d in (d01, d12, d02)], axis=1)  # e01, e12, e02
         sure = np.all((L >= _FLOAT_RANGE[0]) & (L <= _FLOAT_RANGE[1]), axis=1)
-        for k, (u, w) in enumerate(pairs):
+        for u, w in ((0, 1), (0, 2), (1, 2)):
             diff = L[:, u] - L[:, w]
-            signs[:, k] = np.sign(diff)
             sure &= np.abs(diff) > _FLOAT_MARGIN * (L[:, u] + L[:, w])
+    return L, sure
+
+
+def element_roles(points: np.ndarray, triangles: np.ndarray, edges=None) -> np.ndarray:
+    """``(T, 3)`` vertex positions ``(P, Q, X)`` (0, 1, 2 in the element's vertex order) of every
+    element, as :meth:`Triangle.roles` gives them for ``Triangle.from_vertices(points[tri])``.
+    ``edges``: :func:`_float_edges` of these arrays, when already computed."""
+    pairs = ((0, 1), (0, 2), (1, 2))
+    L, sure = _float_edges(points, triangles) if edges is None else edges
+    signs = np.empty((L.shape[0], 3), np.int8)
+    with np.errstate(invalid="ignore"):
+        for k, (u, w) in enumerate(pairs):
+            signs[:, k] = np.sign(L[:, u] - L[:, w])
     unsure = np.flatnonzero(~sure)
     if unsure.size:
         sub = triangles[unsure]
@@ -249,6 +283,244 @@ def element_roles(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
         for k, (u, w) in enumerate(pairs):
             signs[unsure, k] = _signs(E[u], E[w])
     return _ROLES[signs[:, 0] + 1, signs[:, 1] + 1, signs[:, 2] + 1].astype(np.int64)
+
+
+# --------------------------------------------------------------------------- classes per element, by floats
+# The classes an element meets to level L (the orbit of its triple cut at L, the roles of the middle
+# children, where the orbit closes) depend only on the signs of differences of the orbit's squared
+# edges (all of one element scaled alike), so they are found per element, exactly, without Python
+# integers.  Every value is an integer on the element's own dyadic grid (unit 2^e0, the smallest
+# unit of its six coordinates), known by
+# * a float ``v`` in natural units with an error bound ``e`` (tracked through ``d = 2(b + c) - a``);
+# * its residues modulo 2^64 (uint64, wrapping) and modulo the prime p (int64), exact, computed
+#   from the float coordinates' integer mantissas.
+# A sign is the float difference's where that exceeds the two error bounds; else, where the floats
+# bound the difference below 2^93 grid units (M/2, M = 2^64·p > 2^94), it is read exactly off the
+# difference's residue modulo M (Garner: r0 + 2^64·k, symmetric about 0).  Elements where neither
+# applies (huge grids, floats out of range) are "unsure" and take the exact path in Python integers.
+_P = 2147483647  # the prime 2^31 - 1: products of two residues fit in int64
+_INV64 = pow(2**64, -1, _P)
+_HALF = (_P - 1) // 2
+_MOD_LOG2 = 93
+_U = 2.0**-53
+_POW2: dict = {}
+
+
+def _pow2_mod(kmax: int) -> np.ndarray:
+    tab = _POW2.get("tab")
+    if tab is None or tab.size <= kmax:
+        n = max(kmax + 1, 2400)
+        tab = np.empty(n, np.int64)
+        v = 1
+        for k in range(n):
+            tab[k] = v
+            v = (v * 2) % _P
+        _POW2["tab"] = tab
+    return tab
+
+
+def _residue_edges(points: np.ndarray, triangles: np.ndarray):
+    """``(R0, R1, e0)``: per element its squared edges ``e01, e12, e02`` on its own dyadic grid
+    (unit ``2^e0``) modulo 2^64 (``R0 (T, 3)`` uint64) and modulo p (``R1 (T, 3)`` int64)."""
+    c = points[triangles]  # (T, 3, 2)
+    fr, ex = np.frexp(c)
+    m = (fr * 2.0**53).astype(np.int64)  # exact: c = m·2^(ex - 53)
+    q = ex.astype(np.int64)
+    q[m == 0] = 1 << 20
+    e0 = q.reshape(q.shape[0], 6).min(axis=1)
+    k = q - e0[:, None, None]
+    k[m == 0] = 0
+    tab = _pow2_mod(int(k.max()) if k.size else 0)
+    r64 = np.where(k < 64, m.view(np.uint64) << np.minimum(k, 63).astype(np.uint64), np.uint64(0))
+    rp = np.mod(m, _P) * tab[k] % _P
+    R0 = np.empty((c.shape[0], 3), np.uint64)
+    R1 = np.empty((c.shape[0], 3), np.int64)
+    for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
+        dx, dy = r64[:, w, 0] - r64[:, u, 0], r64[:, w, 1] - r64[:, u, 1]
+        R0[:, col] = dx * dx + dy * dy  # wrapping: exact modulo 2^64
+        dx, dy = rp[:, w, 0] - rp[:, u, 0], rp[:, w, 1] - rp[:, u, 1]  # in (-p, p): squares < 2^62
+        R1[:, col] = (dx * dx % _P + dy * dy % _P) % _P
+    return R0, R1, e0 - 53
+
+
+class _Vals:
+    """Exact integers known by a float ``v``, an error bound ``e`` (``|v - exact| <= e``, natural
+    units) and residues ``r0`` (mod 2^64), ``r1`` (mod p); arrays of one shape."""
+
+    __slots__ = ("v", "e", "r0", "r1")
+
+    def __init__(self, v, e, r0, r1):
+        self.v, self.e, self.r0, self.r1 = v, e, r0, r1
+
+    def take(self, sel):
+        return _Vals(self.v[sel], self.e[sel], self.r0[sel], self.r1[sel])
+
+
+@np.errstate(all="ignore")
+def _compare(x: _Vals, y: _Vals, scale):
+    """``(sign, unsure)``: the exact sign of ``x - y`` where it is proved (``unsure`` False)."""
+    diff = x.v - y.v
+    ad = np.abs(diff)
+    err = (x.e + y.e) * (1 + 4 * _U)
+    by_float = ad * (1 - 2 * _U) > err
+    sign = np.where(by_float, np.sign(diff), 0).astype(np.int8)
+    unsure = np.zeros(diff.shape, bool)
+    i = np.flatnonzero(~by_float)
+    if i.size:
+        # |x - y| <= ad(1 + 2u) + err natural units, times 2^scale grid units
+        bound = np.ldexp((ad[i] * (1 + 2 * _U) + err[i]) * (1 + 4 * _U), scale[i])
+        ok = bound < 2.0**_MOD_LOG2  # False for nan too
+        r0 = x.r0[i] - y.r0[i]
+        r1 = (x.r1[i] - y.r1[i]) % _P
+        k = (r1 - (r0 % np.uint64(_P)).astype(np.int64)) % _P * _INV64 % _P  # x - y ≡ r0 + 2^64·k (mod M)
+        neg = (k > _HALF) | ((k == _HALF) & (r0 >= np.uint64(1 << 63)))
+        s = np.where((r0 == 0) & (k == 0), 0, np.where(neg, -1, 1)).astype(np.int8)
+        sign[i[ok]] = s[ok]
+        unsure[i[~ok]] = True
+    return sign, unsure
+
+
+def _in_range(L_sq) -> np.ndarray:
+    with np.errstate(invalid="ignore"):
+        return np.all((L_sq >= _FLOAT_RANGE[0]) & (L_sq <= _FLOAT_RANGE[1]), axis=1)
+
+
+def _edge_vals(L_sq, R0, R1):
+    with np.errstate(over="ignore", invalid="ignore"):
+        return [_Vals(L_sq[:, k], L_sq[:, k] * (4.01 * _U), R0[:, k], R1[:, k]) for k in range(3)]
+
+
+def _roles_by_residues(points, triangles, L_sq, res):
+    """:func:`element_roles` from the float squared edges and the residues: every comparison proved
+    by floats or residues; the unproved elements (if any) by the exact integers."""
+    R0, R1, e0 = res
+    E = _edge_vals(L_sq, R0, R1)
+    scale = -2 * e0
+    signs = np.empty((L_sq.shape[0], 3), np.int8)
+    unsure = ~_in_range(L_sq)
+    for k, (u, w) in enumerate(((0, 1), (0, 2), (1, 2))):
+        sg, un = _compare(E[u], E[w], scale)
+        signs[:, k] = sg
+        unsure |= un
+    roles = _ROLES[signs[:, 0] + 1, signs[:, 1] + 1, signs[:, 2] + 1].astype(np.int64)
+    bad = np.flatnonzero(unsure)
+    if bad.size:
+        roles[bad] = element_roles(points, triangles[bad])
+    return roles, unsure
+
+
+@np.errstate(all="ignore")
+def _element_classes(L_sq, res, roles, level: int, unsure=None):
+    """Per element: ``count (T,)`` its classes to ``level`` (``min(K, level + 1)``), and for
+    ``j < level``: ``nx (T, level)`` the index of the class after class ``j`` (-1 where absent),
+    ``ra, rb (T, level, 3)`` the roles of the middle children; and ``unsure (T,)`` the elements
+    where the floats and residues did not decide (their rows are to be replaced).  ``res``:
+    :func:`_residue_edges`; ``roles``: the exact :func:`element_roles`."""
+    T = L_sq.shape[0]
+    nx = np.full((T, level), -1, np.int64)
+    ra = np.zeros((T, level, 3), np.intp)
+    rb = np.zeros((T, level, 3), np.intp)
+    count = np.ones(T, np.int64)
+    bad = ~_in_range(L_sq) if unsure is None else unsure.copy()
+    if level == 0 or T == 0:
+        return count, nx, ra, rb, bad
+    R0, R1, e0 = res
+    scale = -2 * e0
+    # the sorted triple (a, b, c) = (|PQ|², |PX|², |QX|²) from the exact roles
+    edge_of = np.array([[-1, 0, 2], [0, -1, 1], [2, 1, -1]])
+    sel = [edge_of[roles[:, 0], roles[:, 1]], edge_of[roles[:, 0], roles[:, 2]], edge_of[roles[:, 1], roles[:, 2]]]
+    rows = np.arange(T)
+    E = _edge_vals(L_sq, R0, R1)
+    tri = []
+    for k in range(3):
+        tri.append(_Vals(*(np.choose(sel[k], [getattr(E[0], f), getattr(E[1], f), getattr(E[2], f)])
+                           for f in _Vals.__slots__)))
+    idx = rows
+    hist = [tri]
+    for j in range(level):
+        a, b, c = hist[j]
+        s = b.v + c.v
+        dv = 2 * s - a.v
+        de = (2 * (b.e + c.e) + a.e + 2.02 * _U * s + 1.01 * _U * np.abs(dv)) * (1 + 8 * _U)
+        d = _Vals(dv, de, 2 * (b.r0 + c.r0) - a.r0, (2 * (b.r1 + c.r1) + (_P - a.r1)) % _P)
+        sc = scale[idx]
+        smb, u1 = _compare(d, b, sc)
+        smc, u2 = _compare(d, c, sc)
+        sbc, u3 = _compare(b, c, sc)
+        und = u1 | u2 | u3
+        le_b, le_c = smb <= 0, smc <= 0
+
+        def pick(cx, x, cy, y, z):  # where(cx, x, where(cy, y, z)) on _Vals
+            return _Vals(*(np.where(cx, getattr(x, f), np.where(cy, getattr(y, f), getattr(z, f)))
+                           for f in _Vals.__slots__))
+
+        na = pick(le_b, b, le_b, d, d)  # f: sorted (b, c, d), as f_arrays gives it
+        nb = pick(le_c, c, le_b, d, b)
+        nc = pick(le_c, d, le_c, c, c)
+        nxt = np.full(idx.size, j + 1, np.int64)
+        closed = np.zeros(idx.size, bool)
+        for i in range(j + 1):
+            eq = ~closed
+            for x, y in zip((na, nb, nc), hist[i]):
+                sg, un = _compare(x, y, sc)
+                und |= un & eq
+                eq &= sg == 0
+            nxt[eq] = i
+            closed |= eq
+        bad[idx[und]] = True
+        nx[idx, j] = nxt
+        ra[idx, j] = _ROLES[smb + 1, smc + 1, sbc + 1]
+        rb[idx, j] = _ROLES[smc + 1, smb + 1, 1 - sbc]
+        keep = ~closed
+        count[idx[keep]] += 1
+        if j + 1 < level:
+            idx = idx[keep]
+            hist = [[v.take(keep) for v in h] for h in hist] + [[na.take(keep), nb.take(keep), nc.take(keep)]]
+    return count, nx, ra, rb, bad
+
+
+def _classes_of_elements(count, nx, ra, rb, level: int) -> _Classes:
+    """A :class:`_Classes` whose "shapes" are the elements (``shape`` and ``shapes`` left empty)."""
+    T = count.size
+    first = np.zeros(T, np.int64)
+    np.cumsum(count[:-1], out=first[1:])
+    G = int(count.sum())
+    j_of = np.empty(G, np.int32)
+    nxt = np.full(G, -1, np.int32)
+    gra = np.zeros((G, 3), np.intp)
+    grb = np.zeros((G, 3), np.intp)
+    for j in range(level + 1):
+        e = np.flatnonzero(count > j)
+        g = first[e] + j
+        j_of[g] = j
+        if j < level:
+            nxt[g] = first[e] + nx[e, j]
+            gra[g] = ra[e, j]
+            grb[g] = rb[e, j]
+    return _Classes(first, j_of, nxt, gra, grb, np.empty(0, np.int64), [])
+
+
+def _per_element_tables(classes: _Classes, element_shape, level: int):
+    """``count, nx, ra, rb`` per element (as :func:`_element_classes` gives them) from the exact
+    classes of the elements' shapes."""
+    S = classes.first.size
+    cnt = np.diff(np.append(classes.first, classes.j.size))
+    T = element_shape.size
+    nx = np.full((T, level), -1, np.int64)
+    ra = np.zeros((T, level, 3), np.intp)
+    rb = np.zeros((T, level, 3), np.intp)
+    f = classes.first[element_shape]
+    c = cnt[element_shape]
+    for j in range(level):
+        e = np.flatnonzero(c > j)
+        g = f[e] + j
+        ok = classes.nxt[g] >= 0
+        e, g = e[ok], g[ok]
+        nx[e, j] = classes.nxt[g] - f[e]
+        ra[e, j] = classes.ra[g]
+        rb[e, j] = classes.rb[g]
+    del S
+    return c.astype(np.int64), nx, ra, rb
 
 
 # --------------------------------------------------------------------------- the grid of one element
@@ -352,10 +624,12 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     if report is not None:
         if report.n_elements != T:
             raise MeshError(f"The report is of a mesh of {report.n_elements:,} elements, not of this one ({T:,}).")
-        element_shape = np.asarray(report.element_shape, np.int64)
-        # the report's shapes and grouping; its orbits are made lazily, one compute_orbit each,
-        # while the truncated orbits below cost a few vectorized steps for all shapes at once
-        classes = _classes(list(report.shapes), L)
+
+        def exact_shapes():  # the report's shapes and grouping
+            return np.asarray(report.element_shape, np.int64), list(report.shapes)
+
+        def triple_of(e):
+            return report.shapes[int(report.element_shape[e])]
     else:
         triples = mesh.triples
         if triples is None:
@@ -365,9 +639,27 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             if degenerate:
                 e, why = degenerate[0]
                 raise MeshError(f"Element {int(mesh.element_ids[e]):,} is degenerate: {why}.")
-        index: dict = {}
-        element_shape = np.fromiter((index.setdefault(t, len(index)) for t in triples), np.int64, T)
-        classes = _classes(list(index), L)
+
+        def exact_shapes():
+            index: dict = {}
+            es = np.fromiter((index.setdefault(t, len(index)) for t in triples), np.int64, T)
+            return es, list(index)
+
+        def triple_of(e):
+            return triples[e]
+
+    # ---- the classes of every element to level L: by floats and residues, the few undecided
+    # elements from their exact triples (the same tables as the per-shape reference _classes)
+    L_sq = _float_edges(pts, tri)[0]
+    res = _residue_edges(pts, tri)
+    roles, unsure = _roles_by_residues(pts, tri, L_sq, res)
+    count, nx, ra, rb, unsure = _element_classes(L_sq, res, roles, L, unsure)
+    u = np.flatnonzero(unsure)
+    if u.size:
+        index = {}
+        es = np.fromiter((index.setdefault(triple_of(int(e)), len(index)) for e in u), np.int64, u.size)
+        count[u], nx[u], ra[u], rb[u] = _per_element_tables(_classes(list(index), L), es, L)
+    classes = _classes_of_elements(count, nx, ra, rb, L)
 
     g = _grid(L)
     n, w = g.n, g.w
@@ -423,18 +715,17 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             points[base:, c] = col.ravel()
 
     # ---- descent on the grid ids (faces element-major)
-    roles = element_roles(pts, tri)
     dt = np.int32 if T * W < 2**31 else np.int64
     corner = np.array([0, n * w, n], dt)
     flat = gmap.ravel()
-    first = classes.first[element_shape]
+    first = classes.first
     if L == 0:
         out = tri[np.arange(T)[:, None], roles]
         cls = np.zeros(T, np.int32)
     elif L <= _TEMPLATE_LEVEL:
         # elements whose roles and orbit tables agree have the same faces on their grids: descend
         # once per such topology (a few hundred at most), then map every element's copy
-        key = _topology_keys(classes, L)[element_shape] * 27 + (roles @ np.array([9, 3, 1]))
+        key = _topology_keys(classes, L) * 27 + (roles @ np.array([9, 3, 1]))
         _, rep, inv = np.unique(key, return_index=True, return_inverse=True)
         tfaces, tG = _descend(*(corner[roles[rep, k]][:, None] for k in range(3)),
                               first[rep].astype(np.int32)[:, None], classes, L, dt)
@@ -448,11 +739,16 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         out, G = _descend(*(corner[roles[:, k]][:, None] + offset for k in range(3)),
                           first.astype(np.int32)[:, None], classes, L, dt, flat)
         cls = classes.j[G].ravel()
-    shape = classes.shape[np.repeat(first, 4**L) + cls]
+
+    def shape_tables():
+        element_shape, t0s = exact_shapes()
+        exact = _classes(t0s, L)
+        return exact.shape[np.repeat(exact.first[element_shape], 4**L) + cls], exact.shapes
+
     return RefinedTriMesh(
         points=points, triangles=out.reshape(-1, 3), element=np.repeat(np.arange(T, dtype=np.int64), 4**L),
-        cls=cls, shape=shape, shapes=classes.shapes, level=L,
-        element_ids=np.asarray(mesh.element_ids), edges=np.column_stack([edge_u, edge_w]), n_mesh_points=V,
+        cls=cls, level=L, element_ids=np.asarray(mesh.element_ids), edges=np.column_stack([edge_u, edge_w]),
+        n_mesh_points=V, shape_tables=shape_tables,
     )
 
 

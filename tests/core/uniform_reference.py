@@ -1,0 +1,492 @@
+"""The reference for tests/core/test_uniform_fast.py: src/fourtle/core/mesh_refine.py as it was before issue 20
+(commit b1009ae, imports made absolute), kept so the faster code is compared with it.
+
+Uniform 4T-LE refinement of a whole triangulation to level ``L`` (issue 10, part 4).
+
+Every element is refined as :func:`fourtle.core.mesh.refine` refines one triangle: its level-``L``
+faces are triangles of the element's barycentric grid with denominator ``n = 2^L``, found by the
+same descent (faces in role order ``(P, Q, X)``, middle children ordered by the exact per-class
+roles of :func:`fourtle.core.mesh.child_roles`), here vectorized over all elements at once.
+
+Points are numbered **combinatorially**, never by comparing floats, so the mesh is conforming and
+holds no duplicate points:
+
+* ``0 … V-1``: the mesh's own points;
+* then ``n - 1`` points on every edge of the input mesh (edges numbered once from the sorted pairs
+  of point numbers, points counted from the edge's lower-numbered end), so the two elements that
+  share an edge share its points;
+* then the ``(n-1)(n-2)/2`` grid points inside every element.
+
+Which edge of an element is longest is decided exactly: from the float squared lengths where an
+error bound proves the comparison (a few ulps against a margin of ``1e-14``), else from the exact
+integer squared edges of the element's vertices on the mesh's dyadic grid (SPEC §2).  Roles of
+the children come from the exact orbit triples by the rule of :func:`fourtle.core.exact.roles`
+(tested equal to ``child_roles`` for every shape); no length is recomputed in floats.
+
+Coordinates: a refined point is the convex combination ``(1-s-t)·v0 + s·v1 + t·v2`` of its
+element's vertices (``s, t`` dyadic, denominator ``2^L``), evaluated in float64 exactly as
+:func:`fourtle.core.mesh.refine` evaluates it, so each element's points are bit for bit those of
+the single-triangle refinement.  The exact point is a dyadic rational on the mesh's grid refined
+``L`` times; its float is that number rounded to nearest (products and sums each rounded once),
+exact whenever it fits in 53 bits (e.g. midpoints of points with a few significant bits).  An
+edge point is computed once, from the edge (the same two products an element would form), so
+shared points are one point whatever the rounding.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from fourtle.core import exact, limits
+from fourtle.core.errors import LevelTooLargeError, MeshError
+from fourtle.core.mesh_analysis import _grid_integers
+from fourtle.core.partition import f_arrays
+
+#: peak bytes per output face of :func:`refine_trimesh`, an upper estimate (outputs are 44 B per
+#: face: triangles int64, element int64, shape int64, cls int32; points and the last level's
+#: temporaries the rest)
+BYTES_PER_FACE = 120
+
+#: float comparisons of squared lengths are trusted when they differ by more than this fraction
+#: of their sum (the computed squared length of an edge is within 5 ulps of the exact one)
+_FLOAT_MARGIN = 1e-14
+_FLOAT_RANGE = (1e-290, 1e290)
+
+
+@dataclass(frozen=True)
+class RefinedTriMesh:
+    """The uniformly refined mesh.
+
+    ``points (N, 2) float64``; ``triangles (F, 3) int64`` with each face's vertices in its role
+    order ``(P, Q, X)`` (``PQ`` the longest edge); ``element (F,) int64`` the row in the input's
+    ``mesh.triangles`` of each face's parent element (faces are grouped by element, ``4^level``
+    each, in element order); ``cls (F,) int32`` the face's class index in its element's orbit;
+    ``shape (F,) int64`` an index into ``shapes``, the distinct reduced squared-edge triples of the
+    refined mesh (the input's element shapes first, in the order of ``MeshReport.shapes``);
+    ``element_ids (T,)`` the input elements' numbers in their file; ``edges (E, 2)`` the input
+    mesh's edges (lower, higher point number, sorted), whose ``2^level - 1`` points are
+    ``n_mesh_points + e·(2^level - 1) + k - 1`` counted from the lower end (``k = 1 …``), so a
+    boundary segment on edge ``e`` is split along them (:func:`fourtle.core.tags.refine_uniform`).
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    element: np.ndarray
+    cls: np.ndarray
+    shape: np.ndarray
+    shapes: list
+    level: int
+    element_ids: np.ndarray
+    edges: np.ndarray | None = None
+    n_mesh_points: int = 0
+
+    @property
+    def n_faces(self) -> int:
+        return int(self.triangles.shape[0])
+
+
+def estimate_bytes(n_elements: int, level: int) -> int:
+    """Peak memory :func:`refine_trimesh` needs for ``n_elements`` elements at ``level``."""
+    return BYTES_PER_FACE * n_elements * 4**level
+
+
+def check_level(n_elements: int, level, max_bytes: int | None = None) -> int:
+    """``level`` if a mesh of ``n_elements`` elements may be refined to it, else a clear error."""
+    level = limits.check_level(level, "The mesh level", limits.MAX_MESH_LEVEL)
+    limit = limits.mesh_memory_budget() if max_bytes is None else limits.check_int(
+        max_bytes, "max_bytes", 0, 1 << 62)
+    need = estimate_bytes(n_elements, level)
+    if need > limit:
+        raise LevelTooLargeError(
+            f"Refining {limits.plural(n_elements, 'element')} to level {level} makes "
+            f"{n_elements * 4**level:,} triangles and needs about {need / 2**20:,.0f} MiB, more than "
+            f"the {limit / 2**20:,.0f} MiB allowed; choose a lower level (the mesh report's counts "
+            "stay exact at any level)."
+        )
+    return level
+
+
+# --------------------------------------------------------------------------- exact roles by table
+def _sign(x, y) -> int:
+    return (x > y) - (x < y)
+
+
+def _roles_table() -> np.ndarray:
+    """``table[s01_12 + 1, s01_02 + 1, s12_02 + 1]`` = :func:`exact.roles` ``(P, Q, X)`` of a triangle
+    whose squared edges ``e01, e12, e02`` compare with those signs (ties broken as exact.roles does)."""
+    tab = np.full((3, 3, 3, 3), -1, np.int8)
+    for e in itertools.product(range(1, 4), repeat=3):
+        s = (_sign(e[0], e[1]), _sign(e[0], e[2]), _sign(e[1], e[2]))
+        tab[s[0] + 1, s[1] + 1, s[2] + 1] = exact.roles(*e)
+    return tab
+
+
+_ROLES = _roles_table()
+
+
+def _signs(x, y) -> np.ndarray:
+    return (x > y).astype(np.int8) - (x < y).astype(np.int8)
+
+
+# --------------------------------------------------------------------------- the classes of level L
+@dataclass
+class _Classes:
+    """Every (element shape, class j) a level-``L`` refinement meets, numbered ``g``."""
+
+    first: np.ndarray  # (S,) g of class 0 of each element shape
+    j: np.ndarray  # (G,) class index in its orbit
+    nxt: np.ndarray  # (G,) g of the class of the middle children
+    ra: np.ndarray  # (G, 3) roles of the child (M, X, A)
+    rb: np.ndarray  # (G, 3) roles of the child (M, X, B)
+    shape: np.ndarray  # (G,) index into shapes
+    shapes: list
+
+
+def _heads(t0s: list, level: int):
+    """Per step ``j`` (``0 … level``): the shapes that have a class ``j``, its triple as three
+    object arrays, and for ``j < level`` the index of the class after it (``next_index``).
+
+    The orbits of all shapes at once, stepped by :func:`.partition.f_arrays` and cut at
+    ``level``: a vectorized fast path of :func:`.orbit.orbit_triples` (benchmarks/
+    bench_kernel_paths.py; tests/core/test_kernel_paths.py checks it against the kernel)."""
+    S = len(t0s)
+    A, B, C = _obj_columns(t0s)
+    idx = np.arange(S, dtype=np.int64)
+    hist = [(A, B, C)]  # hist[i]: class i of the shapes in idx (kept aligned with idx)
+    steps = []
+    for j in range(level + 1):
+        if j == level:
+            steps.append((idx, hist[j], None))
+            break
+        na, nb, nc = f_arrays(*hist[j])
+        nx = np.full(idx.size, j + 1, np.int64)
+        closed = np.zeros(idx.size, bool)
+        for i in range(j + 1):
+            pa, pb, pc = hist[i]
+            eq = (na == pa) & (nb == pb) & (nc == pc) & ~closed
+            nx[eq] = i
+            closed |= eq
+        steps.append((idx, hist[j], nx))
+        keep = ~closed
+        idx = idx[keep]
+        hist = [tuple(x[keep] for x in h) for h in hist] + [(na[keep], nb[keep], nc[keep])]
+    return steps
+
+
+def _obj_columns(triples: list):
+    if not triples:
+        e = np.empty(0, object)
+        return e, e.copy(), e.copy()
+    arr = np.empty((len(triples), 3), object)
+    arr[:] = triples
+    return arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy()
+
+
+def _classes(t0s: list, level: int) -> _Classes:
+    S = len(t0s)
+    steps = _heads(t0s, level)
+    count = np.zeros(S, np.int64)
+    for idx, *_ in steps:
+        count[idx] += 1
+    first = np.zeros(S, np.int64)
+    np.cumsum(count[:-1], out=first[1:])
+    G = int(count.sum())
+    j_of = np.empty(G, np.int32)
+    nxt = np.full(G, -1, np.int32)
+    ra = np.zeros((G, 3), np.intp)
+    rb = np.zeros((G, 3), np.intp)
+    shape = np.empty(G, np.int64)
+    index = dict.fromkeys(t0s)
+    for s, t in enumerate(index):
+        index[t] = s
+    for j, (idx, (a, b, c), nx) in enumerate(steps):
+        g = first[idx] + j
+        j_of[g] = j
+        if j == 0:
+            shape[g] = idx
+        else:  # dicts keep insertion order: the new triples are appended to the shapes
+            sd = index.setdefault
+            shape[g] = [sd(t, len(index)) for t in zip(a.tolist(), b.tolist(), c.tolist())]
+        if nx is None:
+            continue
+        nxt[g] = first[idx] + nx
+        # exact.roles(m, b, c) and exact.roles(m, c, b), m = |MX|² = 2b + 2c - a (child_roles)
+        m = 2 * (b + c) - a
+        smb, smc, sbc = _signs(m, b), _signs(m, c), _signs(b, c)
+        ra[g] = _ROLES[smb + 1, smc + 1, sbc + 1]
+        rb[g] = _ROLES[smc + 1, smb + 1, 1 - sbc]
+    return _Classes(first, j_of, nxt, ra, rb, shape, list(index))
+
+
+# --------------------------------------------------------------------------- elements' own roles
+def element_roles(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """``(T, 3)`` vertex positions ``(P, Q, X)`` (0, 1, 2 in the element's vertex order) of every
+    element, as :meth:`Triangle.roles` gives them for ``Triangle.from_vertices(points[tri])``."""
+    p = points[triangles]  # (T, 3, 2)
+    pairs = ((0, 1), (0, 2), (1, 2))
+    signs = np.empty((p.shape[0], 3), np.int8)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):  # such elements are not "sure"
+        d01, d12, d02 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 2] - p[:, 0]
+        L = np.stack([np.einsum("ij,ij->i", d, d) for d in (d01, d12, d02)], axis=1)  # e01, e12, e02
+        sure = np.all((L >= _FLOAT_RANGE[0]) & (L <= _FLOAT_RANGE[1]), axis=1)
+        for k, (u, w) in enumerate(pairs):
+            diff = L[:, u] - L[:, w]
+            signs[:, k] = np.sign(diff)
+            sure &= np.abs(diff) > _FLOAT_MARGIN * (L[:, u] + L[:, w])
+    unsure = np.flatnonzero(~sure)
+    if unsure.size:
+        sub = triangles[unsure]
+        used, inv = np.unique(sub, return_inverse=True)
+        ints = _grid_integers(points[used])
+        X = np.array(ints[0::2], dtype=object)[inv.reshape(sub.shape)]
+        Y = np.array(ints[1::2], dtype=object)[inv.reshape(sub.shape)]
+
+        def sq(i, k):
+            dx, dy = X[:, k] - X[:, i], Y[:, k] - Y[:, i]
+            return dx * dx + dy * dy
+
+        E = (sq(0, 1), sq(1, 2), sq(0, 2))
+        for k, (u, w) in enumerate(pairs):
+            signs[unsure, k] = _signs(E[u], E[w])
+    return _ROLES[signs[:, 0] + 1, signs[:, 1] + 1, signs[:, 2] + 1].astype(np.int64)
+
+
+# --------------------------------------------------------------------------- the grid of one element
+@dataclass(frozen=True)
+class _Grid:
+    n: int
+    w: int
+    ii: np.ndarray  # compact point -> i (weight of v1 times n)
+    jj: np.ndarray  # compact point -> j (weight of v2 times n)
+    lut: np.ndarray  # grid id i*w + j -> compact point
+
+
+def _grid(level: int) -> _Grid:
+    n = 1 << level
+    w = n + 1
+    i = np.arange(w, dtype=np.int64)
+    ii = np.repeat(i, w - i)
+    row_start = i * w - i * (i - 1) // 2
+    jj = np.arange(ii.size, dtype=np.int64) - row_start[ii]
+    lut = np.zeros(w * w, np.int64)
+    lut[ii * w + jj] = np.arange(ii.size)
+    return _Grid(n, w, ii, jj, lut)
+
+
+# --------------------------------------------------------------------------- refinement
+#: up to this level faces are made once per topology (see :func:`_topology_keys`), above it per element
+_TEMPLATE_LEVEL = 5
+
+
+def _topology_keys(classes: _Classes, level: int) -> np.ndarray:
+    """Per element shape, an integer that fixes, with the element's roles, the faces of its
+    level-``level`` refinement on the grid (as :func:`fourtle.core.mesh.topology_key` does):
+    per class ``j < level`` the roles of its middle children and the index of their class."""
+    S = classes.first.size
+    base = 9 * 9 * (level + 2)
+    key = np.zeros(S, np.int64)
+    count = np.diff(np.append(classes.first, classes.j.size))
+    for j in range(level):
+        has = count > j
+        g = classes.first[has] + j
+        split = classes.nxt[g] >= 0  # class j is split at some level < level
+        g = g[split]
+        code = np.zeros(S, np.int64)
+        ra, rb = classes.ra[g], classes.rb[g]
+        rel = classes.nxt[g] - classes.first[np.flatnonzero(has)[split]]
+        code[np.flatnonzero(has)[split]] = 1 + ((ra[:, 0] * 3 + ra[:, 1]) * 9 + rb[:, 0] * 3 + rb[:, 1]) \
+            * (level + 2) + rel
+        key = key * base + code
+    return key
+
+
+def _descend(P, Q, X, Gc, classes: _Classes, L: int, dt, flat=None):
+    """Faces ``(R, 4^L, 3)`` in role order and their classes ``g`` ``(R, 4^L)`` of the level-``L``
+    descent of ``R`` triangles given by their grid ids ``P, Q, X`` ``(R, 1)`` and classes ``Gc``.
+    Ids ``t·W + v`` stay in their triangle (the mean of two is ``t·W`` + their mean); with
+    ``flat`` the last level's ids are looked up in it."""
+    R = P.shape[0]
+    out = np.empty((R, 4**L, 3), np.int64 if flat is not None else dt)
+    for m in range(L):
+        last = m == L - 1
+        M, A, B = (P + Q) >> 1, (P + X) >> 1, (Q + X) >> 1
+        if last and flat is not None:
+            P, Q, X, M, A, B = (flat[v] for v in (P, Q, X, M, A, B))
+        k = P.shape[1]
+        # the middle children (M, X, A) and (M, X, B) in their classes' role order
+        c2 = np.take_along_axis(np.stack([M, X, A], axis=-1), classes.ra[Gc], axis=-1)
+        c3 = np.take_along_axis(np.stack([M, X, B], axis=-1), classes.rb[Gc], axis=-1)
+        if last:
+            o = out.reshape(R, k, 4, 3)
+            o[:, :, 0, 0], o[:, :, 0, 1], o[:, :, 0, 2] = P, M, A
+            o[:, :, 1, 0], o[:, :, 1, 1], o[:, :, 1, 2] = M, Q, B
+            o[:, :, 2, :] = c2
+            o[:, :, 3, :] = c3
+        else:
+            new = np.empty((3, R, k, 4), dt)
+            new[0, :, :, 0], new[1, :, :, 0], new[2, :, :, 0] = P, M, A
+            new[0, :, :, 1], new[1, :, :, 1], new[2, :, :, 1] = M, Q, B
+            new[:, :, :, 2] = np.moveaxis(c2, -1, 0)
+            new[:, :, :, 3] = np.moveaxis(c3, -1, 0)
+            P, Q, X = (c.reshape(R, 4 * k) for c in new)
+        Nx = classes.nxt[Gc]
+        G2 = np.empty((R, k, 4), np.int32)
+        G2[:, :, 0] = G2[:, :, 1] = Gc
+        G2[:, :, 2] = G2[:, :, 3] = Nx
+        Gc = G2.reshape(R, 4 * k)
+    return out, Gc
+
+
+def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
+    """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
+    :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
+
+    ``report``: a :class:`~fourtle.core.mesh_analysis.MeshReport` of this mesh, whose distinct
+    shapes and element grouping are then reused.  Raises :class:`LevelTooLargeError` before any
+    work when the result would not fit in the memory budget.
+    """
+    tri = np.asarray(mesh.triangles, dtype=np.int64)
+    pts = np.asarray(mesh.points, dtype=np.float64)
+    T, V = tri.shape[0], pts.shape[0]
+    L = check_level(T, level, max_bytes)
+    if report is not None:
+        if report.n_elements != T:
+            raise MeshError(f"The report is of a mesh of {report.n_elements:,} elements, not of this one ({T:,}).")
+        element_shape = np.asarray(report.element_shape, np.int64)
+        # the report's shapes and grouping; its orbits are made lazily, one compute_orbit each,
+        # while the truncated orbits below cost a few vectorized steps for all shapes at once
+        classes = _classes(list(report.shapes), L)
+    else:
+        triples = mesh.triples
+        if triples is None:
+            from fourtle.core.mesh_analysis import element_triples
+
+            triples, degenerate = element_triples(pts, tri)
+            if degenerate:
+                e, why = degenerate[0]
+                raise MeshError(f"Element {int(mesh.element_ids[e]):,} is degenerate: {why}.")
+        index: dict = {}
+        element_shape = np.fromiter((index.setdefault(t, len(index)) for t in triples), np.int64, T)
+        classes = _classes(list(index), L)
+
+    g = _grid(L)
+    n, w = g.n, g.w
+    nP = g.ii.size
+    # ---- global numbering of every grid point of every element
+    ek = np.concatenate([np.sort(tri[:, [0, 1]], 1), np.sort(tri[:, [0, 2]], 1), np.sort(tri[:, [1, 2]], 1)])
+    key = ek[:, 0] * V + ek[:, 1]
+    ukey, inv = np.unique(key, return_inverse=True)
+    E = ukey.size
+    edge_u, edge_w = ukey // V, ukey % V
+    eid = inv.reshape(3, T)  # local edges (v0,v1), (v0,v2), (v1,v2)
+    frm = (tri[:, 0], tri[:, 0], tri[:, 1])  # fractions are counted from this end
+    ii, jj = g.ii, g.jj
+    kk = n - ii - jj
+    gid = ii * w + jj  # grid id of each compact point
+    W = w * w
+    # gmap[t, grid id] = the global point; indexed by grid id (entries off the grid never read),
+    # so the descent's ids t·W + grid id index it directly
+    gmap = np.empty((T, W), np.int64)
+    gmap[:, gid[(ii == 0) & (jj == 0)]] = tri[:, [0]]
+    gmap[:, gid[ii == n]] = tri[:, [1]]
+    gmap[:, gid[jj == n]] = tri[:, [2]]
+    for e_loc, (sel, f) in enumerate((((jj == 0) & (ii > 0) & (ii < n), ii),
+                                      ((ii == 0) & (jj > 0) & (jj < n), jj),
+                                      ((kk == 0) & (ii > 0) & (jj > 0), jj))):
+        cols = np.flatnonzero(sel)
+        fr = f[cols][None, :]
+        flip = (frm[e_loc] != edge_u[eid[e_loc]])[:, None]
+        gmap[:, gid[cols]] = V + eid[e_loc][:, None] * (n - 1) + np.where(flip, n - fr, fr) - 1
+    inner = np.flatnonzero((ii > 0) & (jj > 0) & (kk > 0))
+    nI = inner.size
+    base = V + E * (n - 1)
+    gmap[:, gid[inner]] = base + np.arange(T, dtype=np.int64)[:, None] * nI + np.arange(nI)[None, :]
+
+    # ---- points
+    points = np.empty((base + T * nI, 2), np.float64)
+    points[:V] = pts
+    if n > 1:
+        k = np.arange(1, n, dtype=np.int64)
+        s = (k / n)[None, :]
+        r = 1.0 - s
+        for c in range(2):
+            pu, pw = pts[edge_u, c][:, None], pts[edge_w, c][:, None]
+            points[V:base, c] = (s * pw + r * pu).ravel()
+    if nI:
+        si, ti = (ii[inner] / n)[None, :], (jj[inner] / n)[None, :]
+        wi = (1.0 - si) - ti
+        for c in range(2):
+            v0, v1, v2 = (pts[tri[:, q], c][:, None] for q in range(3))
+            col = si * v1
+            col += ti * v2
+            col += wi * v0
+            points[base:, c] = col.ravel()
+
+    # ---- descent on the grid ids (faces element-major)
+    roles = element_roles(pts, tri)
+    dt = np.int32 if T * W < 2**31 else np.int64
+    corner = np.array([0, n * w, n], dt)
+    flat = gmap.ravel()
+    first = classes.first[element_shape]
+    if L == 0:
+        out = tri[np.arange(T)[:, None], roles]
+        cls = np.zeros(T, np.int32)
+    elif L <= _TEMPLATE_LEVEL:
+        # elements whose roles and orbit tables agree have the same faces on their grids: descend
+        # once per such topology (a few hundred at most), then map every element's copy
+        key = _topology_keys(classes, L)[element_shape] * 27 + (roles @ np.array([9, 3, 1]))
+        _, rep, inv = np.unique(key, return_index=True, return_inverse=True)
+        tfaces, tG = _descend(*(corner[roles[rep, k]][:, None] for k in range(3)),
+                              first[rep].astype(np.int32)[:, None], classes, L, dt)
+        tj = classes.j[tG]  # (R, 4^L) class index of each template face
+        local = tfaces[inv]
+        local += (np.arange(T, dtype=dt) * dt(W))[:, None, None]
+        out = flat[local]
+        cls = tj[inv].ravel()
+    else:
+        offset = (np.arange(T, dtype=dt) * dt(W))[:, None]
+        out, G = _descend(*(corner[roles[:, k]][:, None] + offset for k in range(3)),
+                          first.astype(np.int32)[:, None], classes, L, dt, flat)
+        cls = classes.j[G].ravel()
+    shape = classes.shape[np.repeat(first, 4**L) + cls]
+    return RefinedTriMesh(
+        points=points, triangles=out.reshape(-1, 3), element=np.repeat(np.arange(T, dtype=np.int64), 4**L),
+        cls=cls, shape=shape, shapes=classes.shapes, level=L,
+        element_ids=np.asarray(mesh.element_ids), edges=np.column_stack([edge_u, edge_w]), n_mesh_points=V,
+    )
+
+
+def exact_points(mesh, refined: RefinedTriMesh):
+    """``(X, Y, exp)``: the refined points exactly, point ``i`` at ``(X[i], Y[i])·2^exp`` with ``X, Y``
+    Python integers (object arrays), in ``refined``'s numbering (its float ``points`` are these
+    values rounded).  From the input's dyadic grid (SPEC §2) times ``2^level``: a vertex ``n·v``,
+    an edge point ``(n-k)·u + k·w``, an inner point ``(n-i-j)·v0 + i·v1 + j·v2``."""
+    from fourtle.core.mesh_analysis import grid
+
+    pts = np.asarray(mesh.points, dtype=np.float64)[:, :2]
+    tri = np.asarray(mesh.triangles, dtype=np.int64)
+    ints, e0 = grid(pts)
+    V, T, L = pts.shape[0], tri.shape[0], refined.level
+    n = 1 << L
+    g = _grid(L)
+    inner = np.flatnonzero((g.ii > 0) & (g.jj > 0) & (n - g.ii - g.jj > 0))
+    out = []
+    for c in range(2):
+        v = np.array(ints[c::2], dtype=object)
+        parts = [v * n]
+        if n > 1 and refined.edges is not None:
+            u, w = v[refined.edges[:, 0]], v[refined.edges[:, 1]]
+            k = np.arange(1, n, dtype=object)[None, :]
+            parts.append(((n - k) * u[:, None] + k * w[:, None]).ravel())
+        if inner.size:
+            i = g.ii[inner].astype(object)[None, :]
+            j = g.jj[inner].astype(object)[None, :]
+            v0, v1, v2 = (v[tri[:, q]][:, None] for q in range(3))
+            parts.append(((n - i - j) * v0 + i * v1 + j * v2).ravel())
+        out.append(np.concatenate(parts) if len(parts) > 1 else parts[0])
+    if out[0].shape[0] != refined.points.shape[0]:
+        raise ValueError("the refined mesh is not this mesh's refinement")
+    return out[0], out[1], e0 - L
