@@ -1,15 +1,49 @@
-"""Local refinement towards a corner: fourtle's 4T-LE + longest-edge propagation against
-scikit-fem's red-green-blue refinement, the same marking sequence, in the same run (issue 11).
+"""Refinement benchmarks (issue 20 items 2, 4 and 7; issue 11): what a user runs, against a peer in the
+same run, cold and warm, with the load average beside every number.
 
-A gmsh Delaunay mesh of the L-shape ``[-1, 1]² \\ (0, 1] × [-1, 0)`` (re-entrant corner at the
-origin); step ``k = 0 … 14`` marks the elements that meet the disc of radius ``0.3·0.7^k`` around
-the corner (:func:`fourtle.core.marking.near_point`, evaluated on each method's own mesh) and
+**Uniform refinement of a mesh** (default; ``run_uniform``): Shewchuk's Triangle meshes of the unit
+square (10 k / 100 k / 1 M elements, made and cached as ``bench_scale.make_mesh`` does), levels 1–4,
+each of three works against matplotlib's ``UniformTriRefiner.refine_triangulation(subdiv=L)``:
+
+* ``file``: ``read_mesh(F)`` → ``refine_trimesh(mesh, L)`` (what ``fourtle refine --mesh F --level L``
+  computes before writing) against ``meshio.read(F)`` → ``Triangulation`` → refine;
+* ``arrays``: ``from_arrays(points, triangles)`` → ``refine_trimesh`` against ``Triangulation(x, y, t)``
+  → refine;
+* ``mesh``: ``refine_trimesh(mesh, L)`` of the checked mesh (what the workspace runs on a level change)
+  against refine of a new ``Triangulation`` of the same arrays (matplotlib keeps its edge tables on
+  the Triangulation object, so a reused one would be cached work).
+
+Each (size, level, work, side) runs in a fresh subprocess: *cold* is its first call (after the
+imports and, for ``mesh``/``arrays``, after reading the file), *warm* the median of ``--repeat``
+calls after it.  ``copy_s`` is ``points.copy(); triangles.copy()`` of fourtle's result (median of 5,
+in the same process).  The faces and points of both sides are checked equal (both refine every
+element into ``4^L`` faces and share the points of shared edges).  Combinations over
+``--max-faces`` output faces (60 M) are skipped and said so.
+
+**One triangle** (``run_one_triangle``): ``refine(triangle, 10)`` (1 048 576 faces), cold (the first
+call in a fresh process) and warm, against a copy of its output arrays (points, faces, labels) and
+matplotlib's refinement of the same triangle (``subdiv=10``).
+
+Row keys (stable; ``bench_scale`` imports these functions): work, size, elements, level, faces,
+run (cold/warm), fourtle_s, peer, peer_s, ratio (= peer_s / fourtle_s: how many times faster fourtle
+is; target ≥ 2), copy_s, copy_ratio (= fourtle_s / copy_s; target ≤ 10, ≤ 3 for one triangle),
+load (1-min load average during the fourtle calls), peer_load, points, peer_points.
+
+    python benchmarks/bench_refine.py [--sizes 10k,100k,1m] [--levels 1,2,3,4] [--repeat 3]
+                                      [--works file,arrays,mesh] [--no-triangle] [--no-uniform]
+    python benchmarks/bench_refine.py --local [--size 0.2] [--steps 15] [--repeat 3]
+
+The second form is the local refinement towards a corner (issue 11): fourtle's 4T-LE +
+longest-edge propagation against scikit-fem's red-green-blue refinement, the same marking
+sequence.  A gmsh Delaunay mesh of the L-shape ``[-1, 1]² \\ (0, 1] × [-1, 0)`` (re-entrant corner
+at the origin); step ``k = 0 … 14`` marks the elements that meet the disc of radius ``0.3·0.7^k``
+around the corner (:func:`fourtle.core.marking.near_point`, evaluated on each method's own mesh) and
 refines them.  Per step and method: elements, smallest angle, distinct shapes (exact reduced
-squared-edge triples: of fourtle's exact coordinates, of scikit-fem's float ones) and the time of the refinement call (median of
-``--repeat`` runs of that step from the same mesh).  Prints a table, writes
-``benchmarks/results/bench_refine.json``.
+squared-edge triples: of fourtle's exact coordinates, of scikit-fem's float ones) and the time of
+the refinement call (median of ``--repeat`` runs of that step from the same mesh).  Writes
+``benchmarks/results/bench_refine_local.json``.
 
-    python benchmarks/bench_refine.py [--size 0.2] [--steps 15] [--repeat 3]
+Uniform and one-triangle results: a table, and ``benchmarks/results/bench_refine.json``.
 """
 
 from __future__ import annotations
@@ -65,8 +99,9 @@ def distinct_shapes(points, tri) -> int:
     return len({t for t in triples if t is not None})
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main_local(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="local refinement towards a corner (--local)")
+    ap.add_argument("--local", action="store_true")
     ap.add_argument("--size", type=float, default=0.2)
     ap.add_argument("--steps", type=int, default=15)
     ap.add_argument("--repeat", type=int, default=3)
@@ -128,11 +163,319 @@ def main(argv=None) -> int:
     print(f"initial smallest angle {a0:.3f}°; Rosenberg–Stenger bound for 4T-LE: {a0 / 2:.3f}°")
     print("shapes: fourtle's exact (its points are exact dyadic midpoints; written as floats its last mesh has "
           f"{rows[-2]['distinct_shapes_of_floats']} because the floats round); scikit-fem's of its float coordinates")
-    out = ROOT / "results" / "bench_refine.json"
+    out = ROOT / "results" / "bench_refine_local.json"
     out.parent.mkdir(exist_ok=True)
     out.write_text(json.dumps({"machine": platform.platform(), "python": sys.version.split()[0],
                                "size": args.size, "initial_elements": mesh.n_elements, "rows": rows}, indent=2))
     print(f"wrote {out}")
+    return 0
+
+
+
+
+# ====================================================================== uniform refinement (issue 20)
+SIZES = ("10k", "100k", "1m")
+LEVELS = (1, 2, 3, 4)
+WORKS = ("file", "arrays", "mesh")
+MAX_FACES = 60_000_000
+CACHE = Path("/tmp/fourtle_bench_scale")
+
+
+def load() -> float:
+    import os
+
+    return os.getloadavg()[0]
+
+
+def mesh_path(size: str) -> Path:
+    """The cached Triangle mesh of the unit square of ``size`` (bench_scale's, made once)."""
+    from bench_scale import AREAS, make_mesh
+
+    CACHE.mkdir(parents=True, exist_ok=True)
+    path = CACHE / f"triangle_{size}.msh"
+    if not path.exists():
+        make_mesh(path, AREAS[size])
+    return path
+
+
+def _child_uniform(path: str, level: int, side: str, work: str, repeat: int) -> dict:
+    import statistics
+    import time
+    import warnings
+
+    import numpy as np
+
+    if side == "fourtle":
+        from fourtle.core.mesh_refine import refine_trimesh
+        from fourtle.io.mesh_read import from_arrays, read_mesh
+
+        import meshio  # noqa: F401  (read_mesh imports it inside)
+        mesh = read_mesh(path)
+        p, t = mesh.points, mesh.triangles
+        fn = {"file": lambda: refine_trimesh(read_mesh(path), level),
+              "arrays": lambda: refine_trimesh(from_arrays(p, t), level),
+              "mesh": lambda: refine_trimesh(mesh, level)}[work]
+
+        def counts(r):
+            return r.triangles.shape[0], r.points.shape[0]
+    else:
+        import matplotlib.tri as mtri
+        import meshio
+
+        def read():
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                m = meshio.read(path)
+            return np.asarray(m.points)[:, :2], np.concatenate([c.data for c in m.cells if c.type == "triangle"])
+
+        p, t = read()
+
+        def mpl(p, t):
+            return mtri.UniformTriRefiner(mtri.Triangulation(p[:, 0], p[:, 1], t)).refine_triangulation(subdiv=level)
+
+        fn = {"file": lambda: mpl(*read()), "arrays": lambda: mpl(p, t), "mesh": lambda: mpl(p, t)}[work]
+
+        def counts(r):
+            return r.triangles.shape[0], r.x.shape[0]
+    loads = [load()]
+    c0, t0 = time.process_time(), time.perf_counter()
+    out = fn()
+    cold, cold_cpu = time.perf_counter() - t0, time.process_time() - c0
+    loads.append(load())
+    faces, points = counts(out)
+    copy = None
+    if side == "fourtle":
+        cs = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            out.points.copy()
+            out.triangles.copy()
+            cs.append(time.perf_counter() - t0)
+        copy = statistics.median(cs)
+    del out
+    warm, wcpu = [], []
+    for _ in range(repeat):
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = fn()
+        warm.append(time.perf_counter() - t0)
+        wcpu.append(time.process_time() - c0)
+        del r
+        loads.append(load())
+    return {"cold_s": cold, "warm_s": statistics.median(warm) if warm else cold, "warm_all_s": warm,
+            "cold_cpu_s": cold_cpu, "warm_cpu_s": statistics.median(wcpu) if wcpu else cold_cpu,
+            "faces": int(faces), "points": int(points), "copy_s": copy, "load": statistics.mean(loads)}
+
+
+def _child_triangle(level: int, side: str, repeat: int) -> dict:
+    import statistics
+    import time
+
+    import numpy as np
+
+    verts = [[0.0, 0.0], [1.0, 0.0], [0.3, 0.8]]
+    if side == "fourtle":
+        from fourtle import Triangle
+        from fourtle.core.mesh import refine
+
+        tri = Triangle.from_vertices(verts)
+
+        def fn():
+            return refine(tri, level)
+
+        def arrays(r):
+            return (r.points, r.faces, r.labels)
+
+        def counts(r):
+            return r.faces.shape[0], r.points.shape[0]
+    else:
+        import matplotlib.tri as mtri
+
+        v = np.array(verts)
+
+        def fn():
+            return mtri.UniformTriRefiner(mtri.Triangulation(v[:, 0], v[:, 1], [[0, 1, 2]])).refine_triangulation(
+                subdiv=level)
+
+        def arrays(r):
+            return (r.x, r.y, r.triangles)
+
+        def counts(r):
+            return r.triangles.shape[0], r.x.shape[0]
+    loads = [load()]
+    c0, t0 = time.process_time(), time.perf_counter()
+    out = fn()
+    cold, cold_cpu = time.perf_counter() - t0, time.process_time() - c0
+    t0 = time.perf_counter()
+    for a in arrays(out):
+        a.copy()
+    copy_cold = time.perf_counter() - t0
+    loads.append(load())
+    faces, points = counts(out)
+    cs = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for a in arrays(out):
+            a.copy()
+        cs.append(time.perf_counter() - t0)
+    del out
+    warm, wcpu = [], []
+    for _ in range(repeat):
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = fn()
+        warm.append(time.perf_counter() - t0)
+        wcpu.append(time.process_time() - c0)
+        del r
+        loads.append(load())
+    return {"cold_s": cold, "warm_s": statistics.median(warm) if warm else cold, "warm_all_s": warm,
+            "cold_cpu_s": cold_cpu, "warm_cpu_s": statistics.median(wcpu) if wcpu else cold_cpu,
+            "faces": int(faces), "points": int(points), "copy_s": statistics.median(cs), "copy_cold_s": copy_cold,
+            "load": statistics.mean(loads)}
+
+
+#: the fourtle sources the children run (``--src``: e.g. another checkout, for a before/after)
+SRC = [str(ROOT.parent / "src")]
+
+
+def _run_child(*args) -> dict:
+    import os
+    import subprocess
+
+    env = dict(os.environ)
+    src = SRC[0]
+    env["PYTHONPATH"] = src + os.pathsep + str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    r = subprocess.run([sys.executable, __file__, "--child", *map(str, args)], env=env, capture_output=True, text=True)
+    if r.returncode:
+        raise SystemExit(f"bench_refine child {args} failed:\n{r.stderr}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def _rows(work, size, elements, level, ours, theirs, peer, copy_s=None):
+    rows = []
+    for run in ("cold", "warm"):
+        f, p = ours[f"{run}_s"], theirs[f"{run}_s"]
+        c = copy_s if copy_s is not None else ours["copy_s"]
+        rows.append({"work": work, "size": size, "elements": elements, "level": level, "faces": ours["faces"],
+                     "run": run, "fourtle_s": f, "peer": peer, "peer_s": p, "ratio": p / f, "copy_s": c,
+                     "copy_ratio": f / c, "load": ours["load"], "peer_load": theirs["load"],
+                     "points": ours["points"], "peer_points": theirs["points"],
+                     "fourtle_cpu_s": ours[f"{run}_cpu_s"], "peer_cpu_s": theirs[f"{run}_cpu_s"],
+                     "cpu_ratio": theirs[f"{run}_cpu_s"] / max(ours[f"{run}_cpu_s"], 1e-9),
+                     **({"copy_cold_s": ours["copy_cold_s"]} if "copy_cold_s" in ours else {})})
+    return rows
+
+
+def _print_row(r) -> None:
+    print(f"{r['work']:>12} {r['size']:>5} {r['elements']:>9,} {r['level']:>2} {r['faces']:>11,} {r['run']:>4} "
+          f"{r['fourtle_s']:9.4f} {r['load']:5.1f} {r['peer_s']:9.4f} {r['peer_load']:5.1f} {r['ratio']:7.2f} "
+          f"{r['copy_s']:8.4f} {r['copy_ratio']:6.1f} {r['fourtle_cpu_s']:9.4f} {r['peer_cpu_s']:9.4f} "
+          f"{r['cpu_ratio']:7.2f}", flush=True)
+
+
+HEADER = (f"{'work':>12} {'size':>5} {'elements':>9} {'L':>2} {'faces':>11} {'run':>4} {'fourtle s':>9} {'load':>5} "
+          f"{'peer s':>9} {'load':>5} {'peer/us':>7} {'copy s':>8} {'/copy':>6} {'cpu s':>9} {'peer cpu':>9} "
+          f"{'cpu p/u':>7}")
+
+
+def run_uniform(sizes=SIZES, levels=LEVELS, repeat=3, works=WORKS, max_faces=MAX_FACES, echo=False) -> list[dict]:
+    """Rows of the uniform refinement of the Triangle meshes of ``sizes`` to ``levels`` (see the module
+    docstring), fourtle against matplotlib, each (size, level, work, side) in a fresh subprocess."""
+    rows = []
+    for size in sizes:
+        path = mesh_path(size)
+        for level in levels:
+            for work in works:
+                ours = _run_child("uniform", path, level, "fourtle", work, repeat)
+                elements = ours["faces"] // 4**level
+                if ours["faces"] > max_faces:  # pragma: no cover - guarded below before running
+                    continue
+                theirs = _run_child("uniform", path, level, "matplotlib", work, repeat)
+                if (theirs["faces"], theirs["points"]) != (ours["faces"], ours["points"]):
+                    raise SystemExit(f"{size} level {level}: matplotlib made {theirs['faces']:,} faces and "
+                                     f"{theirs['points']:,} points, fourtle {ours['faces']:,} and {ours['points']:,}")
+                new = _rows(work, size, elements, level, ours, theirs, "matplotlib UniformTriRefiner")
+                rows += new
+                if echo:
+                    for r in new:
+                        _print_row(r)
+    return rows
+
+
+def skipped(sizes, levels, max_faces=MAX_FACES) -> list[tuple]:
+    """(size, level, faces) of the combinations over ``max_faces`` (approximate element counts)."""
+    approx = {"10k": 10_000, "100k": 100_000, "1m": 1_000_000, "10m": 10_000_000}
+    return [(s, L, approx[s] * 4**L) for s in sizes for L in levels if approx[s] * 4**L > max_faces]
+
+
+def run_one_triangle(level=10, repeat=3, echo=False) -> list[dict]:
+    """Rows of ``refine(triangle, level)`` cold and warm against a copy of its output and matplotlib."""
+    ours = _child_triangle_run(level, "fourtle", repeat)
+    theirs = _child_triangle_run(level, "matplotlib", repeat)
+    if (theirs["faces"], theirs["points"]) != (ours["faces"], ours["points"]):
+        raise SystemExit(f"one triangle level {level}: matplotlib {theirs['faces']:,} faces, "
+                         f"{theirs['points']:,} points; fourtle {ours['faces']:,}, {ours['points']:,}")
+    rows = _rows("one triangle", "1", 1, level, ours, theirs, "matplotlib UniformTriRefiner")
+    if echo:
+        for r in rows:
+            _print_row(r)
+    return rows
+
+
+def _child_triangle_run(level, side, repeat):
+    return _run_child("triangle", level, side, repeat)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "--child":
+        kind, *a = argv[1:]
+        if kind == "uniform":
+            out = _child_uniform(a[0], int(a[1]), a[2], a[3], int(a[4]))
+        else:
+            out = _child_triangle(int(a[0]), a[1], int(a[2]))
+        print(json.dumps(out))
+        return 0
+    if "--local" in argv:
+        return main_local(argv)
+    import os
+    import time
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default=",".join(SIZES))
+    ap.add_argument("--levels", default=",".join(map(str, LEVELS)))
+    ap.add_argument("--works", default=",".join(WORKS))
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--max-faces", type=int, default=MAX_FACES)
+    ap.add_argument("--triangle-level", type=int, default=10)
+    ap.add_argument("--no-triangle", action="store_true")
+    ap.add_argument("--no-uniform", action="store_true")
+    ap.add_argument("--src", default=SRC[0], help="the fourtle sources to time (default: this checkout's)")
+    ap.add_argument("--out", default=str(ROOT / "results" / "bench_refine.json"))
+    args = ap.parse_args(argv)
+    SRC[0] = str(Path(args.src).resolve())
+    sizes = [s.strip().lower() for s in args.sizes.split(",") if s.strip()]
+    levels = [int(x) for x in args.levels.split(",") if x.strip()]
+    works = [w.strip() for w in args.works.split(",") if w.strip()]
+    res = {"machine": platform.platform(), "python": sys.version.split()[0], "cpus": os.cpu_count(),
+           "repeat": args.repeat, "started": time.strftime("%Y-%m-%d %H:%M:%S"), "load_start": load(),
+           "mesh": "Triangle qaA of the unit square, Gmsh 4.1 binary (meshio)", "src": SRC[0], "rows": [],
+           "skipped": []}
+    print(f"fourtle from {SRC[0]}; peer/us = peer s / fourtle s (target >= 2); /copy = fourtle s / copy s (target <= 10;"
+          " <= 3 one triangle); load = 1-min load average; cpu = process CPU seconds (less sensitive to the load)")
+    print(HEADER)
+    if not args.no_uniform:
+        skip = skipped(sizes, levels, args.max_faces)
+        res["skipped"] = [{"size": s, "level": L, "faces_about": f} for s, L, f in skip]
+        for s in sizes:
+            lv = [L for L in levels if (s, L) not in {(a, b) for a, b, _ in skip}]
+            res["rows"] += run_uniform([s], lv, args.repeat, works, args.max_faces, echo=True)
+        for s, L, f in skip:
+            print(f"skipped: {s} level {L} (about {f:,} faces, over {args.max_faces:,})")
+    if not args.no_triangle:
+        res["rows"] += run_one_triangle(args.triangle_level, args.repeat, echo=True)
+    res["load_end"] = load()
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(res, indent=2) + "\n")
+    print(f"wrote {args.out}")
     return 0
 
 

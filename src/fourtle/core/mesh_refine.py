@@ -353,6 +353,8 @@ class _Vals:
         self.v, self.e, self.r0, self.r1 = v, e, r0, r1
 
     def take(self, sel):
+        if self.r0 is None:
+            return _Vals(self.v[sel], self.e[sel], None, None)
         return _Vals(self.v[sel], self.e[sel], self.r0[sel], self.r1[sel])
 
 
@@ -364,6 +366,8 @@ def _compare(x: _Vals, y: _Vals, scale):
     err = (x.e + y.e) * (1 + 4 * _U)
     by_float = ad * (1 - 2 * _U) > err
     sign = np.where(by_float, np.sign(diff), 0).astype(np.int8)
+    if x.r0 is None:  # floats only
+        return sign, ~by_float
     unsure = np.zeros(diff.shape, bool)
     i = np.flatnonzero(~by_float)
     if i.size:
@@ -387,13 +391,14 @@ def _in_range(L_sq) -> np.ndarray:
 
 def _edge_vals(L_sq, R0, R1):
     with np.errstate(over="ignore", invalid="ignore"):
-        return [_Vals(L_sq[:, k], L_sq[:, k] * (4.01 * _U), R0[:, k], R1[:, k]) for k in range(3)]
+        return [_Vals(L_sq[:, k], L_sq[:, k] * (4.01 * _U), None if R0 is None else R0[:, k],
+                      None if R1 is None else R1[:, k]) for k in range(3)]
 
 
 def _roles_by_residues(points, triangles, L_sq, res):
     """:func:`element_roles` from the float squared edges and the residues: every comparison proved
     by floats or residues; the unproved elements (if any) by the exact integers."""
-    R0, R1, e0 = res
+    R0, R1, e0 = (None, None, np.zeros(L_sq.shape[0], np.int64)) if res is None else res
     E = _edge_vals(L_sq, R0, R1)
     scale = -2 * e0
     signs = np.empty((L_sq.shape[0], 3), np.int8)
@@ -424,25 +429,31 @@ def _element_classes(L_sq, res, roles, level: int, unsure=None):
     bad = ~_in_range(L_sq) if unsure is None else unsure.copy()
     if level == 0 or T == 0:
         return count, nx, ra, rb, bad
-    R0, R1, e0 = res
+    R0, R1, e0 = (None, None, np.zeros(T, np.int64)) if res is None else res
     scale = -2 * e0
     # the sorted triple (a, b, c) = (|PQ|², |PX|², |QX|²) from the exact roles
     edge_of = np.array([[-1, 0, 2], [0, -1, 1], [2, 1, -1]])
     sel = [edge_of[roles[:, 0], roles[:, 1]], edge_of[roles[:, 0], roles[:, 2]], edge_of[roles[:, 1], roles[:, 2]]]
-    rows = np.arange(T)
-    E = _edge_vals(L_sq, R0, R1)
-    tri = []
-    for k in range(3):
-        tri.append(_Vals(*(np.choose(sel[k], [getattr(E[0], f), getattr(E[1], f), getattr(E[2], f)])
-                           for f in _Vals.__slots__)))
-    idx = rows
+    cols = np.stack(sel, axis=1)
+    v = np.take_along_axis(L_sq, cols, 1)
+    e = v * (4.01 * _U)
+    if R0 is None:
+        tri = [_Vals(v[:, k], e[:, k], None, None) for k in range(3)]
+    else:
+        r0 = np.take_along_axis(R0, cols, 1)
+        r1 = np.take_along_axis(R1, cols, 1)
+        tri = [_Vals(v[:, k], e[:, k], r0[:, k], r1[:, k]) for k in range(3)]
+    idx = np.arange(T)
     hist = [tri]
     for j in range(level):
         a, b, c = hist[j]
         s = b.v + c.v
         dv = 2 * s - a.v
         de = (2 * (b.e + c.e) + a.e + 2.02 * _U * s + 1.01 * _U * np.abs(dv)) * (1 + 8 * _U)
-        d = _Vals(dv, de, 2 * (b.r0 + c.r0) - a.r0, (2 * (b.r1 + c.r1) + (_P - a.r1)) % _P)
+        if R0 is None:
+            d = _Vals(dv, de, None, None)
+        else:
+            d = _Vals(dv, de, 2 * (b.r0 + c.r0) - a.r0, (2 * (b.r1 + c.r1) + (_P - a.r1)) % _P)
         sc = scale[idx]
         smb, u1 = _compare(d, b, sc)
         smc, u2 = _compare(d, c, sc)
@@ -451,8 +462,9 @@ def _element_classes(L_sq, res, roles, level: int, unsure=None):
         le_b, le_c = smb <= 0, smc <= 0
 
         def pick(cx, x, cy, y, z):  # where(cx, x, where(cy, y, z)) on _Vals
-            return _Vals(*(np.where(cx, getattr(x, f), np.where(cy, getattr(y, f), getattr(z, f)))
-                           for f in _Vals.__slots__))
+            fs = _Vals.__slots__ if R0 is not None else ("v", "e")
+            out = [np.where(cx, getattr(x, f), np.where(cy, getattr(y, f), getattr(z, f))) for f in fs]
+            return _Vals(*out, *([None, None] if R0 is None else []))
 
         na = pick(le_b, b, le_b, d, d)  # f: sorted (b, c, d), as f_arrays gives it
         nb = pick(le_c, c, le_b, d, b)
@@ -572,6 +584,17 @@ def _topology_keys(classes: _Classes, level: int) -> np.ndarray:
     return key
 
 
+def _element_topology_keys(count, nx, ra, rb, level: int) -> np.ndarray:
+    """Per element, an integer that fixes, with its roles, the faces of its level-``level``
+    refinement on the grid (:func:`_topology_keys` from the per-element tables)."""
+    base = 9 * 9 * (level + 2)
+    key = np.zeros(count.size, np.int64)
+    for j in range(level):
+        code = 1 + ((ra[:, j, 0] * 3 + ra[:, j, 1]) * 9 + rb[:, j, 0] * 3 + rb[:, j, 1]) * (level + 2) + nx[:, j]
+        key = key * base + np.where(count > j, code, 0)
+    return key
+
+
 def _descend(P, Q, X, Gc, classes: _Classes, L: int, dt, flat=None):
     """Faces ``(R, 4^L, 3)`` in role order and their classes ``g`` ``(R, 4^L)`` of the level-``L``
     descent of ``R`` triangles given by their grid ids ``P, Q, X`` ``(R, 1)`` and classes ``Gc``.
@@ -651,15 +674,24 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     # ---- the classes of every element to level L: by floats and residues, the few undecided
     # elements from their exact triples (the same tables as the per-shape reference _classes)
     L_sq = _float_edges(pts, tri)[0]
-    res = _residue_edges(pts, tri)
-    roles, unsure = _roles_by_residues(pts, tri, L_sq, res)
-    count, nx, ra, rb, unsure = _element_classes(L_sq, res, roles, L, unsure)
+    if L <= 1:  # the floats decide nearly every element: residues for the others only
+        roles, unsure = _roles_by_residues(pts, tri, L_sq, None)
+        count, nx, ra, rb, unsure = _element_classes(L_sq, None, roles, L, unsure)
+        u = np.flatnonzero(unsure & _in_range(L_sq))
+        if u.size:
+            res = _residue_edges(pts, tri[u])
+            ru, uu = _roles_by_residues(pts, tri[u], L_sq[u], res)
+            roles[u] = ru
+            count[u], nx[u], ra[u], rb[u], unsure[u] = _element_classes(L_sq[u], res, ru, L, uu)
+    else:  # orbits close (equal classes) in most elements: equalities need the residues
+        res = _residue_edges(pts, tri)
+        roles, unsure = _roles_by_residues(pts, tri, L_sq, res)
+        count, nx, ra, rb, unsure = _element_classes(L_sq, res, roles, L, unsure)
     u = np.flatnonzero(unsure)
     if u.size:
         index = {}
         es = np.fromiter((index.setdefault(triple_of(int(e)), len(index)) for e in u), np.int64, u.size)
         count[u], nx[u], ra[u], rb[u] = _per_element_tables(_classes(list(index), L), es, L)
-    classes = _classes_of_elements(count, nx, ra, rb, L)
 
     g = _grid(L)
     n, w = g.n, g.w
@@ -718,26 +750,27 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     dt = np.int32 if T * W < 2**31 else np.int64
     corner = np.array([0, n * w, n], dt)
     flat = gmap.ravel()
-    first = classes.first
     if L == 0:
         out = tri[np.arange(T)[:, None], roles]
         cls = np.zeros(T, np.int32)
     elif L <= _TEMPLATE_LEVEL:
         # elements whose roles and orbit tables agree have the same faces on their grids: descend
         # once per such topology (a few hundred at most), then map every element's copy
-        key = _topology_keys(classes, L) * 27 + (roles @ np.array([9, 3, 1]))
+        key = _element_topology_keys(count, nx, ra, rb, L) * 27 + (roles @ np.array([9, 3, 1]))
         _, rep, inv = np.unique(key, return_index=True, return_inverse=True)
+        classes = _classes_of_elements(count[rep], nx[rep], ra[rep], rb[rep], L)
         tfaces, tG = _descend(*(corner[roles[rep, k]][:, None] for k in range(3)),
-                              first[rep].astype(np.int32)[:, None], classes, L, dt)
+                              classes.first.astype(np.int32)[:, None], classes, L, dt)
         tj = classes.j[tG]  # (R, 4^L) class index of each template face
         local = tfaces[inv]
         local += (np.arange(T, dtype=dt) * dt(W))[:, None, None]
         out = flat[local]
         cls = tj[inv].ravel()
     else:
+        classes = _classes_of_elements(count, nx, ra, rb, L)
         offset = (np.arange(T, dtype=dt) * dt(W))[:, None]
         out, G = _descend(*(corner[roles[:, k]][:, None] + offset for k in range(3)),
-                          first.astype(np.int32)[:, None], classes, L, dt, flat)
+                          classes.first.astype(np.int32)[:, None], classes, L, dt, flat)
         cls = classes.j[G].ravel()
 
     def shape_tables():
