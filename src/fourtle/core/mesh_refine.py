@@ -375,10 +375,14 @@ def _compare(x: _Vals, y: _Vals, scale):
         bound = np.ldexp((ad[i] * (1 + 2 * _U) + err[i]) * (1 + 4 * _U), scale[i])
         ok = bound < 2.0**_MOD_LOG2  # False for nan too
         r0 = x.r0[i] - y.r0[i]
-        r1 = (x.r1[i] - y.r1[i]) % _P
-        k = (r1 - (r0 % np.uint64(_P)).astype(np.int64)) % _P * _INV64 % _P  # x - y ≡ r0 + 2^64·k (mod M)
-        neg = (k > _HALF) | ((k == _HALF) & (r0 >= np.uint64(1 << 63)))
-        s = np.where((r0 == 0) & (k == 0), 0, np.where(neg, -1, 1)).astype(np.int8)
+        r1 = x.r1[i] - y.r1[i]
+        s = np.zeros(i.size, np.int8)
+        nz = np.flatnonzero((r0 != 0) | (r1 != 0))  # equal residues: the difference is 0
+        if nz.size:
+            r0, r1 = r0[nz], r1[nz] % _P
+            k = (r1 - (r0 % np.uint64(_P)).astype(np.int64)) % _P * _INV64 % _P  # x - y ≡ r0 + 2^64·k (mod M)
+            neg = (k > _HALF) | ((k == _HALF) & (r0 >= np.uint64(1 << 63)))
+            s[nz] = np.where(neg, -1, 1)
         sign[i[ok]] = s[ok]
         unsure[i[~ok]] = True
     return sign, unsure
@@ -472,13 +476,21 @@ def _element_classes(L_sq, res, roles, level: int, unsure=None):
         nxt = np.full(idx.size, j + 1, np.int64)
         closed = np.zeros(idx.size, bool)
         for i in range(j + 1):
-            eq = ~closed
+            # candidates: every entry within the floats' bounds of class i's; then proved equal (or not)
+            cand = ~closed
             for x, y in zip((na, nb, nc), hist[i]):
-                sg, un = _compare(x, y, sc)
-                und |= un & eq
+                cand &= np.abs(x.v - y.v) * (1 - 2 * _U) <= (x.e + y.e) * (1 + 4 * _U)
+            ci = np.flatnonzero(cand)
+            if not ci.size:
+                continue
+            eq = np.ones(ci.size, bool)
+            for x, y in zip((na, nb, nc), hist[i]):
+                sg, un = _compare(x.take(ci), y.take(ci), sc[ci])
+                und[ci] |= un & eq
                 eq &= sg == 0
-            nxt[eq] = i
-            closed |= eq
+            hit = ci[eq]
+            nxt[hit] = i
+            closed[hit] = True
         bad[idx[und]] = True
         nx[idx, j] = nxt
         ra[idx, j] = _ROLES[smb + 1, smc + 1, sbc + 1]
@@ -697,8 +709,10 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     n, w = g.n, g.w
     nP = g.ii.size
     # ---- global numbering of every grid point of every element
-    ek = np.concatenate([np.sort(tri[:, [0, 1]], 1), np.sort(tri[:, [0, 2]], 1), np.sort(tri[:, [1, 2]], 1)])
-    key = ek[:, 0] * V + ek[:, 1]
+    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    lo = np.concatenate([np.minimum(t0, t1), np.minimum(t0, t2), np.minimum(t1, t2)])
+    key = lo * V
+    key += np.concatenate([np.maximum(t0, t1), np.maximum(t0, t2), np.maximum(t1, t2)])
     ukey, inv = np.unique(key, return_inverse=True)
     E = ukey.size
     edge_u, edge_w = ukey // V, ukey % V
