@@ -5,8 +5,9 @@ same run, cold and warm, with the load average beside every number.
 square (10 k / 100 k / 1 M elements, made and cached as ``bench_scale.make_mesh`` does), levels 1–4,
 each of three works against matplotlib's ``UniformTriRefiner.refine_triangulation(subdiv=L)``:
 
-* ``file``: ``read_mesh(F)`` → ``refine_trimesh(mesh, L)`` (what ``fourtle refine --mesh F --level L``
-  computes before writing) against ``meshio.read(F)`` → ``Triangulation`` → refine;
+* ``file``: ``read_mesh(F)`` → ``refine_trimesh(mesh, L)`` and its ``shape`` numbers (made on first use;
+  what ``fourtle refine --mesh F --level L`` computes before writing) against ``meshio.read(F)`` →
+  ``Triangulation`` → refine;
 * ``arrays``: ``from_arrays(points, triangles)`` → ``refine_trimesh`` against ``Triangulation(x, y, t)``
   → refine;
 * ``mesh``: ``refine_trimesh(mesh, L)`` of the checked mesh (what the workspace runs on a level change)
@@ -212,7 +213,12 @@ def _child_uniform(path: str, level: int, side: str, work: str, repeat: int) -> 
         import meshio  # noqa: F401  (read_mesh imports it inside)
         mesh = read_mesh(path)
         p, t = mesh.points, mesh.triangles
-        fn = {"file": lambda: refine_trimesh(read_mesh(path), level),
+        def from_file():  # what `fourtle refine --mesh F` computes before writing: its shape numbers too
+            r = refine_trimesh(read_mesh(path), level)
+            r.shape
+            return r
+
+        fn = {"file": from_file,
               "arrays": lambda: refine_trimesh(from_arrays(p, t), level),
               "mesh": lambda: refine_trimesh(mesh, level)}[work]
 
