@@ -342,30 +342,26 @@ class _Tables:
 
     def __init__(self, shapes, w, first_element, element_ids, bins, bins_largest, thr):
         S = len(shapes)
-        A0 = _obj([t[0] for t in shapes])
-        B0 = _obj([t[1] for t in shapes])
-        C0 = _obj([t[2] for t in shapes])
-        k0 = A0 + B0 - C0
-        d = 4 * (A0 * B0) - k0 * k0  # 16·Area² = 2(ab+bc+ca) − (a²+b²+c²) (Heron), one per orbit
-        bad = ((d <= 0) | (C0 <= 0)).astype(bool)
-        for s in np.flatnonzero(bad).tolist():  # compute_orbit says why, as the reference did
-            _orbit_or_mesh_error(shapes[s], element_ids[first_element[s]])
-        K, cs, N, case, (A, B, C), sh, jj = _orbits(shapes, A0, B0, C0, lambda s: element_ids[first_element[s]])
-        self.S, self.K, self.cs, self.N, self.case = S, K, cs, N, case
+        b = _exact_base(shapes, lambda s: element_ids[first_element[s]], bins, bins_largest)
+        self.S, self.K, self.cs, self.N, self.case = S, b.K, b.cs, b.N, b.case
         self.w = np.asarray(w, dtype=np.int64)
         self.off = np.zeros(S + 1, dtype=np.int64)
-        np.cumsum(K, out=self.off[1:])
+        np.cumsum(b.K, out=self.off[1:])
+        self.shape, self.j = b.shape, b.j
+        self.trip = b.trip
+        self.alpha, self.bs, self.bg = b.alpha, b.bs, b.bg
+        self._derive(b.r, self.alpha < thr, bins, bins_largest)
+        self.A_sum = np.bincount(self.cid, self._wc * self.alpha, self.n_ids)  # for the mean (float)
+
+    def _derive(self, r, below, bins, bins_largest):
+        """Everything else from the orbits' structure (``K, cs, off, shape, j, w``), the exact rank
+        ``r`` of each class's key within its orbit, its bins ``bs, bg`` and ``below`` (its smallest
+        angle below the threshold)."""
+        S, K, cs = self.S, self.K, self.cs
         Ct = int(self.off[-1])
-        self.shape, self.j = sh, jj
-        self.trip = list(zip(A.tolist(), B.tolist(), C.tolist()))
-        dc = d[self.shape]
-        key = A + B - C  # the larger, the smaller the smallest angle (the same area within an orbit)
-        self.alpha = _atan2_deg(dc, key)
-        self.bs = _bins_of(self.alpha, bins)
-        self.bg = _largest_bins(dc, B + C - A, bins_largest)
         # exact extremes of each orbit from the exact rank of every class's key within its orbit
         o = self.off[:-1]
-        r = _dense_ranks(key, self.shape)
+        self.below = below
         big = r + self.shape * (int(K.max()) + 1)  # one increasing run per orbit: a segmented max
         run = np.maximum.accumulate(big)
         rec = np.ones(Ct, dtype=bool)
@@ -378,7 +374,8 @@ class _Tables:
         np.cumsum(rec_counts, out=self.rec_off[1:])
         self.jmin = self.rec_j[self.rec_off[1:] - 1]  # the last record: the first class of largest key
         zero = np.flatnonzero(r == 0)  # rank 0: the smallest key, the largest smallest angle
-        _, first = np.unique(self.shape[zero], return_index=True)  # every orbit has one; the first
+        sz = self.shape[zero]  # non-decreasing: every orbit has one; the first of each
+        first = np.flatnonzero(np.concatenate([[True], sz[1:] != sz[:-1]])) if len(sz) else sz
         self.jmax = zero[first] - o
         two_cycle = (K - cs) == 2
         c1 = np.minimum(o + cs + 1, Ct - 1)
@@ -390,21 +387,28 @@ class _Tables:
         P = int(cs.max()) + 1 if S else 1
         L = K - cs
         g_key = cs * 2 + (L - 1)
-        groups, g_of = np.unique(g_key, return_inverse=True)
+        present = np.bincount(g_key) > 0 if S else np.zeros(0, dtype=bool)  # np.unique, without a sort
+        groups = np.flatnonzero(present)
+        g_of = (np.cumsum(present) - 1)[g_key]
         self.P = P
         self.groups = [(int(gk) // 2, int(gk) % 2 + 1) for gk in groups]  # (cs, L)
         cs_c, L_c = cs[self.shape], L[self.shape]
         pos = self.j - cs_c
         self.cid = np.where(pos < 0, self.j, P + 2 * g_of.reshape(-1)[self.shape] + np.maximum(pos, 0))
         self.n_ids = P + 2 * len(groups)
-        wc = self.w[self.shape].astype(np.float64)  # exact: weights are element counts < 2^53
+        wc = self._wc = self.w[self.shape].astype(np.float64)  # exact: weights are element counts < 2^53
         nb, ng = len(bins) - 1, len(bins_largest) - 1
         self.W_s = np.bincount(self.cid * nb + self.bs, wc, self.n_ids * nb).reshape(self.n_ids, nb)
         self.W_g = np.bincount(self.cid * ng + self.bg, wc, self.n_ids * ng).reshape(self.n_ids, ng)
-        self.W_below = np.bincount(self.cid, wc * (self.alpha < thr), self.n_ids)
-        self.A_sum = np.bincount(self.cid, wc * self.alpha, self.n_ids)  # for the mean (float)
+        self.W_below = np.bincount(self.cid, wc * below, self.n_ids)
         self.cycle = pos >= 0
         self.L_c = L_c
+
+    def argmin_alpha(self, idx: np.ndarray) -> tuple[int, float]:
+        """``(k, alpha[idx[k]])`` with ``k`` the first position of the smallest exact angle."""
+        a = self.alpha[idx]
+        k = int(np.argmin(a))
+        return k, float(a[k])
 
     @cached_property
     def uid(self) -> np.ndarray:
@@ -439,6 +443,35 @@ class _Tables:
                 last = 2 * ((1 << (2 * (m - 1))) - (pref1[c0] << (m - 1))) if m else 0
                 out[P + 2 * g], out[P + 2 * g + 1] = rest - last, last
         return out
+
+
+class _Base:
+    """The exact orbits of some shapes (:func:`_exact_base`)."""
+
+
+def _exact_base(shapes, element_of, bins, bins_largest) -> _Base:
+    """The orbits of ``shapes`` (reduced triples) on exact integers: per shape ``K, cs, N, case``;
+    per class (ordered by shape, class) ``shape, j, trip, alpha, bs, bg`` and ``r`` (the exact rank
+    of its key within its orbit).  ``element_of(s)`` names an element for a message."""
+    A0 = _obj([t[0] for t in shapes])
+    B0 = _obj([t[1] for t in shapes])
+    C0 = _obj([t[2] for t in shapes])
+    k0 = A0 + B0 - C0
+    d = 4 * (A0 * B0) - k0 * k0  # 16·Area² = 2(ab+bc+ca) − (a²+b²+c²) (Heron), one per orbit
+    bad = ((d <= 0) | (C0 <= 0)).astype(bool)
+    for s in np.flatnonzero(bad).tolist():  # compute_orbit says why, as the reference did
+        _orbit_or_mesh_error(shapes[s], element_of(s))
+    out = _Base()
+    out.K, out.cs, out.N, out.case, (A, B, C), out.shape, out.j = _orbits(shapes, A0, B0, C0, element_of)
+    out.A, out.B, out.C = A, B, C
+    out.trip = list(zip(A.tolist(), B.tolist(), C.tolist()))
+    dc = d[out.shape]
+    key = A + B - C  # the larger, the smaller the smallest angle (the same area within an orbit)
+    out.alpha = _atan2_deg(dc, key)
+    out.bs = _bins_of(out.alpha, bins)
+    out.bg = _largest_bins(dc, B + C - A, bins_largest)
+    out.r = _dense_ranks(key, out.shape)
+    return out
 
 
 def _distinct(ids: np.ndarray) -> int:
@@ -607,6 +640,33 @@ class LevelStats:
         return out
 
 
+class _LazyMean:
+    """The mean smallest angle of a level (:attr:`LevelStats.mean_smallest_deg`), computed when
+    first read: it needs the exact angle of every class, which the report itself does not."""
+
+    def __init__(self, t, cv, full, nz, n):
+        self.args = (t, cv, full, nz, n)
+
+    def value(self) -> float:
+        t, cv, full, nz, n = self.args
+        return float(sum((cv[i] / full) * float(t.A_sum[i]) for i in nz.tolist())) / n
+
+
+def _get_mean(self) -> float:
+    v = self.__dict__["_mean"]
+    if isinstance(v, _LazyMean):
+        v = self.__dict__["_mean"] = v.value()
+    return v
+
+
+def _set_mean(self, v) -> None:
+    self.__dict__["_mean"] = v
+
+
+LevelStats.mean_smallest_deg = property(_get_mean, _set_mean, doc="The mean smallest angle (degrees) "
+                                        "over all triangles of the level (float).")
+
+
 class MeshReport:
     """Everything the report of a mesh says; ``to_json()`` is the CLI's ``--json``.
 
@@ -624,7 +684,7 @@ class MeshReport:
         self.skipped = list(getattr(mesh, "skipped", []))
         self.notes = list(getattr(mesh, "notes", []))
         self.threshold_deg = thr
-        self.shapes = shapes
+        self._shapes = shapes  # a list, or a function making it (the fast report: when first read)
         self.multiplicity = t.w.tolist()
         self.element_shape = element_shape
         self._first = first_element  # (S,) the first element holding each shape
@@ -636,6 +696,18 @@ class MeshReport:
         self.level = level
         self._stats = self.stats_at(level)
 
+    @property
+    def shapes(self) -> list:
+        """The distinct shapes' reduced triples, numbered as first seen (made when first read by
+        the fast report: its JSON does not need them)."""
+        if not isinstance(self._shapes, list):
+            self._shapes = self._shapes()
+        return self._shapes
+
+    @shapes.setter
+    def shapes(self, v) -> None:
+        self._shapes = v
+
     # ------------------------------------------------------------- level-independent parts
     def _fixed(self):
         t, n = self._t, self.n_elements
@@ -644,19 +716,17 @@ class MeshReport:
         wf = t.w.astype(np.float64)
         self._h0 = np.bincount(t.bs[o], wf, nb).astype(np.int64).tolist()
         self._g0 = np.bincount(t.bg[o], wf, ng).astype(np.int64).tolist()
-        self._below0 = Fraction(int(t.w[t.alpha[o] < self.threshold_deg].sum()), n)
+        self._below0 = Fraction(int(t.w[t.below[o]].sum()), n)
         # Corollary 11: the cycle holds everything in the limit, half each in a 2-cycle (over 2n)
         share = np.where(t.L_c == 1, 2, 1) * t.w[t.shape] * t.cycle
         self._share = share
         hl = np.bincount(t.bs, share.astype(np.float64), nb).astype(np.int64).tolist()
         self._hl = [Fraction(v, 2 * n) for v in hl]
-        self._belowl = Fraction(int(share[t.alpha < self.threshold_deg].sum()), 2 * n)
-        a0 = t.alpha[o]
-        s0 = int(np.argmin(a0))
-        amin = t.alpha[o + t.jmin]
-        sl = int(np.argmin(amin))
-        self._worst0 = (float(a0[s0]), s0, 0)
-        self._worstl = (float(amin[sl]), sl, int(t.jmin[sl]))
+        self._belowl = Fraction(int(share[t.below].sum()), 2 * n)
+        s0, a0 = t.argmin_alpha(o)
+        sl, al = t.argmin_alpha(o + t.jmin)
+        self._worst0 = (a0, s0, 0)
+        self._worstl = (al, sl, int(t.jmin[sl]))
 
     @cached_property
     def limit_shares(self) -> dict:
@@ -706,11 +776,10 @@ class MeshReport:
         belowm = sum(cv[i] * int(wb[i]) for i in np.flatnonzero(wb).tolist())
         total = n << (2 * m)
         full = 1 << (2 * m)
-        mean = float(sum((cv[i] / full) * float(t.A_sum[i]) for i in nz.tolist())) / n
+        mean = _LazyMean(t, cv, full, nz, n)  # the exact angles of every class: made when read
         act = self._active_records(m)
-        am = t.alpha[act]
-        sm = int(np.argmin(am))
-        worst = {"level_0": self._worst0, "level_m": (float(am[sm]), sm, int(t.j[act[sm]])),
+        sm, am = t.argmin_alpha(act)
+        worst = {"level_0": self._worst0, "level_m": (am, sm, int(t.j[act[sm]])),
                  "limit": self._worstl}
         hl = self._hl
         hist = {"edges_deg": list(self._bins), "level_0": list(self._h0), "level_m": hm,
@@ -736,9 +805,8 @@ class MeshReport:
         ids = np.flatnonzero(A).tolist()
         for m in levels:
             act = self._active_records(m)
-            am = t.alpha[act]
-            s = int(np.argmin(am))
-            worst.append(float(am[s]))
+            s, am = t.argmin_alpha(act)
+            worst.append(am)
             where.append(self._where(s, int(t.j[act[s]])))
             cv, full = t.count_values(m), 1 << (2 * m)
             mean.append(float(sum((cv[i] / full) * float(A[i]) for i in ids)) / n)
@@ -912,7 +980,7 @@ class MeshReport:
             "elements": self.n_elements,
             "skipped": [{"element": e, "reason": r} for e, r in self.skipped],
             "notes": list(self.notes),
-            "distinct_shapes": len(self.shapes),
+            "distinct_shapes": self._t.S,
             "distinct_shapes_ever": self.distinct_shapes_ever,
             "K_max": self.K_max,
             "K_distribution": {str(k): n for k, n in self.K_distribution.items()},
@@ -1004,6 +1072,24 @@ def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
                  bins=SMALLEST_BINS, bins_largest=LARGEST_BINS) -> MeshReport:
     """The exact report of a :class:`~fourtle.io.mesh_read.TriMesh` at refinement level ``level``
     (any other level: :meth:`MeshReport.stats_at`)."""
+    from . import mesh_fast
+
+    m = check_level(level, "The level", MAX_MESH_LEVEL)
+    thr = float(threshold_deg)
+    if not (0.0 <= thr <= 180.0):
+        raise FourtleError(f"The threshold angle {threshold_deg!r} is not between 0 and 180 degrees.")
+    if mesh_fast.applies(mesh):  # float points, triples not made: decided by floats where proven
+        tables = mesh_fast.FastTables(mesh, bins, bins_largest, thr)
+        return MeshReport(mesh, tables, tables.exact_shapes, tables.element_shape, tables.first_element, m, thr,
+                          bins, bins_largest)
+    return analyze_mesh_exact(mesh, m, threshold_deg=thr, bins=bins, bins_largest=bins_largest)
+
+
+def analyze_mesh_exact(mesh, level: int = 0, *, threshold_deg: float = 20.0,
+                       bins=SMALLEST_BINS, bins_largest=LARGEST_BINS) -> MeshReport:
+    """:func:`analyze_mesh` on the exact integers throughout (object arrays; the mesh's triples are
+    made if they are not): the path of meshes given with exact triples (refinements), and the
+    reference the float-decided path (:mod:`.mesh_fast`) is tested against."""
     m = check_level(level, "The level", MAX_MESH_LEVEL)
     thr = float(threshold_deg)
     if not (0.0 <= thr <= 180.0):

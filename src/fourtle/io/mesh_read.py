@@ -30,6 +30,7 @@ import numpy as np
 
 from ..core.errors import MeshError
 from ..core.mesh_analysis import element_triples
+from ..core.mesh_fast import _LAZY, degenerate_elements, element_floats
 
 
 def grouped(n: int) -> str:
@@ -74,6 +75,22 @@ class TriMesh:
         low = float(smallest_deg_of_triples(self.triples).min()) if self.triples else None
         return html_figure(self._repr_png_(), mesh_caption(self.n_elements, self.points.shape[0], low,
                                                            f"{self.path}: " if self.path else ""), "mesh")
+
+
+def _get_triples(self):
+    v = self.__dict__.get("_triples")
+    if v is _LAZY:  # from the float points, when first read (the report does not need them)
+        v = self.__dict__["_triples"] = element_triples(self.points, self.triangles)[0]
+    return v
+
+
+def _set_triples(self, v) -> None:
+    self.__dict__["_triples"] = v
+    self.__dict__["_triples_from_points"] = v is _LAZY
+
+
+TriMesh.triples = property(_get_triples, _set_triples, doc="The reduced sorted exact squared edges of each "
+                           "triangle (SPEC §2); for a mesh read from float points, made when first read.")
 
 
 def _say(path, text: str) -> str:
@@ -139,7 +156,8 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
         i, j = sorted((int(order[k]), int(order[k + 1])))
         raise MeshError(_say(path, f"points {grouped(i)} and {grouped(j)} are duplicates: both are at "
                                    f"({float(pts[i, 0])!r}, {float(pts[i, 1])!r})."))
-    triples, degenerate = element_triples(pts, tri)
+    floats = element_floats(pts, tri)
+    degenerate = degenerate_elements(pts, tri, floats)
     ids = np.arange(tri.shape[0], dtype=np.int64)
     skipped: list = []
     if degenerate:
@@ -155,8 +173,10 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
         if not keep.any():
             raise MeshError(_say(path, "every element of the mesh is degenerate."))
         tri, ids = tri[keep], ids[keep]
-        triples = [t for t, k in zip(triples, keep) if k]
-    return TriMesh(pts, tri, ids, skipped, notes, path, triples)
+    out = TriMesh(pts, tri, ids, skipped, notes, path, _LAZY)  # triples: made when first read
+    if not degenerate:  # the report's first floats (it takes them: not kept with the mesh)
+        out.__dict__["_floats"] = floats
+    return out
 
 
 def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:

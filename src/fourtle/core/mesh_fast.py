@@ -1,0 +1,509 @@
+"""The mesh report decided by floats where an error bound proves the answer (issue 20 item 1).
+
+:func:`mesh_analysis.analyze_mesh` on a mesh read from floats (``read_mesh``, ``from_arrays``)
+takes this path; its result is the exact report's, field by field and bit for bit (the tests
+compare it with :func:`mesh_analysis.analyze_mesh_exact`, the object-array path).
+
+Every element's squared edges, cross product and the orbit of its shape under 4T-LE are first
+computed in floats, each value with a proven bound on its error (Shewchuk's first-stage bound for
+the cross product, ``4u`` relative for a squared edge, and the bound carried through each step
+``t -> sort(b, c, 2(b+c) - a)`` of the orbit).  A shape is *certain* when every decision the
+report takes on it is apart from its bounds: the order of the three edges, obtuse or not at each
+step and the place of the new edge, the order of the keys ``a + b - c`` within the orbit (the exact
+ranks), each class's histogram bins and the threshold (more than 1e-6 degrees from every bin edge,
+where the float angle is within 1e-7 degrees of the exact one).  Certain shapes whose normalized
+triple ``b/a`` is apart from every other element's are distinct shapes with no integer computed;
+everything else (ties, right angles, near-collinear needles, similar elements, huge or tiny
+coordinates, long obtuse runs) goes to the exact integers of :mod:`mesh_analysis`.
+
+The exact triples, the exact angles of every class (``alpha``), their sums for the mean and the
+orbit triples (``trip``) are made from the exact integers only when something reads them (CSV
+tables, per-element values, the GUI): the JSON report needs none of them, only the exact angle of
+the few classes that may be the worst ones (:meth:`FastTables.argmin_alpha`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import mesh_analysis as MA
+from .errors import MeshError
+from .partition import f_arrays
+
+_U = 2.0**-53
+#: relative error bound (with room) of a float squared edge ``fl(fl(dx)² + fl(dy)²)``: 4u, taken 8u
+_REL_L = 2.0**-50
+#: an angle in degrees from floats is trusted when its error bound is below this …
+_ANGLE_ERR = 1e-7
+#: … and then decides a bin or the threshold when it is farther than this from them
+_ANGLE_MARGIN = 1e-6
+#: the longest obtuse run stepped in floats (longer ones: exact)
+_MAX_RUN = 24
+#: relative tolerance of a normalized triple's key ``b/a + φ·c/a`` (elements and classes)
+_TOL_R = 2.0**-40
+_PHI = 0.6180339887498949
+
+
+def _nkey(a, b, c):
+    """``b/a + φ·c/a``: equal for similar triples; each float within ``3u`` relative of the exact
+    ratios gives it within ``4u`` relative (both terms positive)."""
+    return b / a + _PHI * (c / a)
+
+
+def element_floats(points: np.ndarray, triangles: np.ndarray):
+    """Per element, in floats with proven error bounds: ``L`` (T, 3) the squared edges sorted
+    descending (three arrays), ``det`` the cross product
+    and its bound ``det_err``, and the masks ``same`` (a repeated vertex), ``sure`` (not collinear,
+    proven) and ``apart`` (the three squared edges strictly ordered, proven)."""
+    pts = np.asarray(points, dtype=np.float64)
+    tri = np.asarray(triangles, dtype=np.int64)
+    i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    with np.errstate(all="ignore"):
+        px, py = pts[:, 0], pts[:, 1]
+        p0x, p0y = px[i0], py[i0]
+        fx01, fy01 = px[i1] - p0x, py[i1] - p0y
+        fx02, fy02 = px[i2] - p0x, py[i2] - p0y
+        fx12, fy12 = px[i2] - px[i1], py[i2] - py[i1]
+        safe = np.ones(len(tri), dtype=bool)
+        for v in (fx01, fy01, fx02, fy02, fx12, fy12):
+            av = np.abs(v)
+            safe &= (av == 0) | ((av >= MA._SAFE_LO) & (av <= MA._SAFE_HI))
+        left, right = fx01 * fy02, fy01 * fx02
+        det = left - right
+        det_err = MA._CCW_BOUND * (np.abs(left) + np.abs(right))
+        sure = safe & (np.abs(det) > det_err)
+        x, y, z = fx12 * fx12 + fy12 * fy12, fx02 * fx02 + fy02 * fy02, fx01 * fx01 + fy01 * fy01
+        m1, n1 = np.maximum(x, y), np.minimum(x, y)  # a sorting network: values moved, none rounded
+        La, t = np.maximum(m1, z), np.minimum(m1, z)
+        Lb, Lc = np.maximum(n1, t), np.minimum(n1, t)
+        apart = safe & (La - Lb > MA._LEN_REL * La) & (Lb - Lc > MA._LEN_REL * Lb)
+    same = (i0 == i1) | (i1 == i2) | (i0 == i2)
+    return (La, Lb, Lc), det, det_err, same, sure, apart
+
+
+def degenerate_elements(points, triangles, floats=None) -> list:
+    """The ``(e, reason)`` pairs of :func:`mesh_analysis.element_triples` without its triples:
+    collinear by the float filter where it proves the answer, by exact integers elsewhere."""
+    tri = np.asarray(triangles, dtype=np.int64)
+    if floats is None:
+        floats = element_floats(points, tri)
+    _, _, _, same, sure, _ = floats
+    flat = same.copy()
+    q = np.flatnonzero(~sure & ~same)
+    if len(q):
+        sub_pts, sub_tri = _submesh(points, tri[q])
+        X, Y = _grid_xy(sub_pts)
+        j0, j1, j2 = sub_tri[:, 0], sub_tri[:, 1], sub_tri[:, 2]
+        x0, y0 = X[j0], Y[j0]
+        cross = (X[j1] - x0) * (Y[j2] - y0) - (Y[j1] - y0) * (X[j2] - x0)
+        flat[q[(cross == 0).astype(bool)]] = True
+    out = []
+    for e in np.flatnonzero(flat).tolist():
+        if same[e]:
+            v = tri[e]
+            p = int(v[0]) if v[0] in (v[1], v[2]) else int(v[1])
+            out.append((e, f"two of its vertices are the same point ({MA._grouped(p)})"))
+        else:
+            out.append((e, "its vertices are collinear"))
+    return out
+
+
+def _grid_xy(pts):
+    ints = MA._grid_objects(np.asarray(pts, dtype=np.float64)[:, :2])
+    return ints[0::2], ints[1::2]
+
+
+def _submesh(points, tri):
+    """The points ``tri`` uses and ``tri`` renumbered onto them."""
+    pts = np.asarray(points, dtype=np.float64)
+    used, inv = np.unique(tri.ravel(), return_inverse=True)
+    return pts[used], inv.reshape(-1, 3).astype(np.int64)
+
+
+def exact_triples(points, triangles, elements) -> list:
+    """The reduced triples of ``elements`` (:func:`mesh_analysis.element_triples` on them only:
+    the reduced triple does not depend on the grid)."""
+    elements = np.asarray(elements, dtype=np.int64)
+    if not len(elements):
+        return []
+    sub_pts, sub_tri = _submesh(points, np.asarray(triangles, dtype=np.int64)[elements])
+    return MA.element_triples(sub_pts, sub_tri)[0]
+
+
+def _f_exact(t):
+    a, b, c = t
+    return tuple(sorted((b, c, 2 * (b + c) - a), reverse=True))
+
+
+def _close_runs(r: np.ndarray) -> np.ndarray:
+    """Mask of the entries whose value ``r`` (finite, > 0) is within a relative ``4·_TOL_R`` of a
+    neighbour's in sorted order: all entries with equal exact values whose floats are within
+    ``_TOL_R`` relative of them are in it (a run of small gaps holds every value between two)."""
+    n = len(r)
+    out = np.zeros(n, dtype=bool)
+    if n < 2:
+        return out
+    o = np.argsort(r, kind="stable")
+    rs = r[o]
+    close = (rs[1:] - rs[:-1]) <= 4 * _TOL_R * rs[1:]
+    out[o[1:][close]] = True
+    out[o[:-1][close]] = True
+    return out
+
+
+def _float_orbits(a, b, c, E):
+    """The orbits of shapes given by float triples ``a > b > c`` with absolute error bound ``E``,
+    as long as every decision is proven.  Returns per shape ``ok, K, cs, N, case`` and the classes
+    ``(a, b, c, E, shape, j)`` (flat, unsorted; only those of ``ok`` shapes are meaningful)."""
+    F = len(a)
+    ok = np.ones(F, dtype=bool)
+    K = np.zeros(F, dtype=np.int64)
+    cs = np.zeros(F, dtype=np.int64)
+    N = np.zeros(F, dtype=np.int64)
+    case = np.zeros(F, dtype=np.int64)
+    rows = []
+    idx = np.arange(F, dtype=np.int64)
+    newlarge = np.zeros(F, dtype=bool)
+    j = 0
+    with np.errstate(all="ignore"):
+        while len(idx):
+            rows.append((a, b, c, E, idx, j))
+            s = a - (b + c)
+            err = 4 * E + 2.0**-49 * (a + b + c)
+            acute, obtuse = s < -err, s > err
+            ok[idx[~(acute | obtuse)]] = False  # a right angle or too close to one: exact
+            if acute.any():
+                fi = idx[acute]
+                back = newlarge[acute] if j else np.zeros(len(fi), dtype=bool)
+                N[fi] = j
+                case[fi] = np.where(back, 1, 3)
+                K[fi] = j + 1 + ~back
+                cs[fi] = np.where(back, j - 1, j)
+                three = ~back
+                if three.any():  # t_{N+1} = (2(b+c) - a, b, c): its new edge the longest (acute)
+                    fa, fb, fc, fE = a[acute][three], b[acute][three], c[acute][three], E[acute][three]
+                    d = 2 * (fb + fc) - fa
+                    rows.append((d, fb, fc, np.maximum(fE, 5 * fE + 2.0**-49 * (2 * (fb + fc) + fa)),
+                                 fi[three], j + 1))
+            idx, a, b, c, E = idx[obtuse], a[obtuse], b[obtuse], c[obtuse], E[obtuse]
+            if not len(idx):
+                break
+            if j + 1 > _MAX_RUN:
+                ok[idx] = False
+                break
+            d = 2 * (b + c) - a
+            Ed = 5 * E + 2.0**-49 * (2 * (b + c) + a)
+            tol = Ed + E
+            sure = (np.abs(d - b) > tol + 2.0**-50 * (d + b)) & (np.abs(d - c) > tol + 2.0**-50 * (d + c)) & (d > 0)
+            ok[idx[~sure]] = False
+            idx, a, b, c, d, E, Ed = idx[sure], a[sure], b[sure], c[sure], d[sure], E[sure], Ed[sure]
+            gb, gc = d > b, d > c
+            newlarge = gb
+            a, b, c = np.where(gb, d, b), np.where(gb, b, np.where(gc, d, c)), np.where(gc, c, d)
+            E = np.maximum(E, Ed)
+            j += 1
+    A = np.concatenate([r[0] for r in rows])
+    B = np.concatenate([r[1] for r in rows])
+    C = np.concatenate([r[2] for r in rows])
+    EE = np.concatenate([r[3] for r in rows])
+    sh = np.concatenate([r[4] for r in rows])
+    jj = np.concatenate([np.full(len(r[4]), r[5], dtype=np.int64) for r in rows])
+    keep = ok[sh]
+    return ok, K, cs, N, case, (A[keep], B[keep], C[keep], EE[keep], sh[keep], jj[keep])
+
+
+def _ranks(key, Ek, sh, jj, K):
+    """Per class, the rank of its key within its orbit and whether it is proven apart from every
+    other key of the orbit (then the float ranks are the exact ones).  Orbits of 2 classes (nearly
+    all) and longer ones apart, each on a dense (orbits × classes) table."""
+    rank = np.zeros(len(key), dtype=np.int64)
+    ok = np.ones(len(key), dtype=bool)
+    Kr = K[sh]
+    for rows in (np.flatnonzero(Kr <= 2), np.flatnonzero(Kr > 2)):
+        if not len(rows):
+            continue
+        s_, j_ = sh[rows], jj[rows]
+        u, loc = np.unique(s_, return_inverse=True) if len(rows) < len(key) else (None, s_)
+        n, width = (len(u) if u is not None else int(K.shape[0])), int(j_.max()) + 1
+        M = np.full((n, width), np.inf)
+        EM = np.zeros((n, width))
+        M[loc, j_] = key[rows]
+        EM[loc, j_] = Ek[rows]
+        k = key[rows][:, None]
+        Mi = M[loc]
+        rank[rows] = (Mi < k).sum(axis=1)
+        with np.errstate(invalid="ignore"):
+            sep = np.abs(Mi - k) > (EM[loc] + Ek[rows][:, None]) * (1 + 2.0**-40)
+        sep[np.arange(len(rows)), j_] = True
+        ok[rows] = sep.all(axis=1)
+    return rank, ok
+
+
+def _angles(y, Ey, x, Ex):
+    """``degrees(atan2(y, x))`` and a bound on its error (first order: ``(|Δx| + |Δy|)/|(x, y)|``
+    radians, plus the float evaluation)."""
+    with np.errstate(all="ignore"):
+        deg = np.degrees(np.arctan2(y, x))
+        err = MA._RAD2DEG * (Ex + Ey) / np.hypot(x, y) * (1 + 2.0**-20) + 1e-12
+    return deg, err
+
+
+def _bins_sure(deg, err, edges):
+    """The bin of each angle and whether it is proven (far from every edge, error small)."""
+    e = np.asarray(edges, dtype=np.float64)
+    j = np.searchsorted(e, deg, side="right") - 1
+    lo, hi = e[np.clip(j, 0, len(e) - 1)], e[np.clip(j + 1, 0, len(e) - 1)]
+    ok = (err < _ANGLE_ERR) & (np.abs(deg - lo) > _ANGLE_MARGIN) & (np.abs(deg - hi) > _ANGLE_MARGIN)
+    return np.clip(j, 0, len(e) - 2), ok
+
+
+class FastTables(MA._Tables):
+    """:class:`mesh_analysis._Tables` of a mesh of float points, certain shapes from floats (see the
+    module); the exact angles ``alpha``, their sums ``A_sum`` and the triples ``trip`` are made
+    from the exact integers when first read."""
+
+    def __init__(self, mesh, bins, bins_largest, thr):
+        pts = np.asarray(mesh.points, dtype=np.float64)
+        tri = np.asarray(mesh.triangles, dtype=np.int64)
+        ids = np.asarray(mesh.element_ids)
+        self._pts, self._tri, self._ids = pts, tri, ids
+        self._bins_args = (list(bins), list(bins_largest), thr)
+        T = len(tri)
+        fl = mesh.__dict__.pop("_floats", None) or element_floats(pts, tri)  # (from_arrays made them)
+        Ls, det, det_err, same, sure, apart = fl
+        if (same | ~sure).any():
+            deg = degenerate_elements(pts, tri, fl)
+            if deg:
+                e, why = deg[0]
+                raise MeshError(f"Element {MA._grouped(int(ids[e]))} is degenerate: {why}.")
+        with np.errstate(all="ignore"):
+            La, Lb, Lc = Ls
+            r1 = _nkey(La, Lb, Lc)
+        # the floats stand for the sorted exact edges (sorting moves no entry by more than the
+        # largest error), ties between edges or not
+        eligible = sure & np.isfinite(r1) & (r1 > 0)
+        rest = np.flatnonzero(~eligible)
+        t_rest = exact_triples(pts, tri, rest)
+        if len(rest):  # their normalized triple from the integers (correctly rounded ratios)
+            r1 = r1.copy()
+            r1[rest] = [q / p + _PHI * (v / p) for p, q, v in t_rest]
+        cand = _close_runs(r1) & eligible  # may be similar to another element: the integers say
+        more = np.flatnonzero(cand)
+        es = np.concatenate([rest, more])
+        trips = t_rest + exact_triples(pts, tri, more)
+        o = np.argsort(es, kind="stable")
+        es = es[o]
+        trips = [trips[i] for i in o.tolist()]
+        # shapes numbered as first seen: an element's shape is that of the first with its triple
+        rep = np.arange(T, dtype=np.int64)
+        if len(es):
+            first: dict = {}
+            rep[es] = [first.setdefault(t, e) for t, e in zip(trips, es.tolist())]
+        is_first = rep == np.arange(T)
+        first_element = np.flatnonzero(is_first)
+        sid = np.cumsum(is_first) - 1
+        element_shape = sid[rep]
+        S = len(first_element)
+        w = np.bincount(element_shape, minlength=S)
+        self.element_shape, self.first_element = element_shape, first_element
+        fm = is_first[es]
+        self._exact_shape = dict(zip(sid[es[fm]].tolist(), (t for t, k in zip(trips, fm.tolist()) if k)))
+        # the shapes decided by floats if every decision is proven: those of an eligible element
+        fast_s = np.flatnonzero(eligible[first_element])
+        fe = first_element[fast_s]
+        a, b, c = La[fe], Lb[fe], Lc[fe]
+        ok, K, cs, N, case, (A, B, C, E, sh, jj) = _float_orbits(a, b, c, _REL_L * a)
+        # per class: keys (exact ranks), angles, bins, threshold
+        with np.errstate(all="ignore"):
+            y = 2 * np.abs(det[fe])[sh]
+            Ey = 2 * det_err[fe][sh] * (1 + 2.0**-40)
+            key = A + B - C
+            Ek = 3 * E + 2.0**-49 * (A + B + C)
+            xg = B + C - A
+        alpha, ea = _angles(y, Ey, key, Ek)
+        gamma, eg = _angles(y, Ey, xg, Ek)
+        bs, oks = _bins_sure(alpha, ea, bins)
+        bg, okg = _bins_sure(gamma, eg, bins_largest)
+        okc = oks & okg & (np.abs(alpha - thr) > _ANGLE_MARGIN)
+        below = alpha < thr
+        rk, gap_ok = _ranks(key, Ek, sh, jj, K)  # the exact ranks where the keys are proven apart
+        okc &= gap_ok
+        ok[sh[~okc]] = False
+        # the slow shapes: everything not proven, on the exact integers
+        fast_mask = np.zeros(S, dtype=bool)
+        fast_mask[fast_s[ok]] = True
+        slow_s = np.flatnonzero(~fast_mask)
+        need = [int(s) for s in slow_s.tolist() if int(s) not in self._exact_shape]
+        if need:
+            self._exact_shape.update(zip(need, exact_triples(pts, tri, first_element[need])))
+        slow_shapes = [self._exact_shape[int(s)] for s in slow_s.tolist()]
+        base = MA._exact_base(slow_shapes, lambda k: ids[first_element[slow_s[k]]], bins, bins_largest)
+        # merge: per shape
+        self.S = S
+        self.w = np.asarray(w, dtype=np.int64)
+        Kall = np.zeros(S, dtype=np.int64)
+        csall, Nall, caseall = (np.zeros(S, dtype=np.int64) for _ in range(3))
+        fk = fast_s[ok]
+        for dst, fv, sv in ((Kall, K, base.K), (csall, cs, base.cs), (Nall, N, base.N), (caseall, case, base.case)):
+            dst[fk] = fv[ok]
+            dst[slow_s] = sv
+        self.K, self.cs, self.N, self.case = Kall, csall, Nall, caseall
+        self.off = np.zeros(S + 1, dtype=np.int64)
+        np.cumsum(Kall, out=self.off[1:])
+        Ct = int(self.off[-1])
+        # per class: the fast ones where their shape starts, the exact ones likewise
+        keep = ok[sh]
+        fsh = fast_s[sh[keep]]
+        fpos = self.off[fsh] + jj[keep]
+        ssh = slow_s[base.shape]
+        spos = self.off[ssh] + base.j
+        self.shape = np.empty(Ct, dtype=np.int64)
+        self.j = np.empty(Ct, dtype=np.int64)
+        self.shape[fpos], self.shape[spos] = fsh, ssh
+        self.j[fpos], self.j[spos] = jj[keep], base.j
+        r = np.empty(Ct, dtype=np.int64)
+        r[fpos], r[spos] = rk[keep], base.r
+        self.bs = np.empty(Ct, dtype=np.int64)
+        self.bg = np.empty(Ct, dtype=np.int64)
+        self.bs[fpos], self.bs[spos] = bs[keep], base.bs
+        self.bg[fpos], self.bg[spos] = bg[keep], base.bg
+        blw = np.empty(Ct, dtype=bool)
+        blw[fpos], blw[spos] = below[keep], base.alpha < thr
+        # what argmin_alpha needs: bounds of every class's angle, exact where known
+        self._alpha_lo = np.empty(Ct)
+        self._alpha_hi = np.empty(Ct)
+        self._alpha_known = np.full(Ct, np.nan)
+        self._alpha_lo[fpos], self._alpha_hi[fpos] = alpha[keep] - ea[keep], alpha[keep] + ea[keep]
+        self._alpha_lo[spos] = self._alpha_hi[spos] = self._alpha_known[spos] = base.alpha
+        self._derive(r, blw, bins, bins_largest)
+        # distinct classes: normalized triples, exact where two may be equal
+        with np.errstate(all="ignore"):
+            fr = np.empty(Ct)
+            fr[fpos] = _nkey(A, B, C)[keep]
+            tol_ok = np.ones(Ct, dtype=bool)
+            tol_ok[fpos] = ((E / C + E / A + 8 * _U) < _TOL_R / 2)[keep]
+        if len(spos):
+            fr[spos] = [q / p + _PHI * (w / p) for p, q, w in base.trip]
+        self._fr, self._fr_ok = fr, tol_ok & np.isfinite(fr) & (fr > 0)
+
+    # ------------------------------------------------------------ exact, when asked
+    def _shape_triple(self, s: int):
+        t = self._exact_shape.get(s)
+        if t is None:
+            t = self._exact_shape[s] = exact_triples(self._pts, self._tri, [self.first_element[s]])[0]
+        return t
+
+    def _prefetch(self, shapes) -> None:
+        need = sorted({int(s) for s in shapes} - set(self._exact_shape))
+        if need:
+            self._exact_shape.update(zip(need, exact_triples(self._pts, self._tri, self.first_element[need])))
+
+    def _class_triples(self, cls) -> list:
+        """The exact triples of classes ``cls`` (flat indices): ``f^j`` of their shape's triple, on
+        object arrays as :func:`mesh_analysis._orbits` steps them."""
+        cls = np.asarray(cls, dtype=np.int64)
+        out: list = [None] * len(cls)
+        sh = self.shape[cls]
+        self._prefetch(sh)
+        js = self.j[cls]
+        for jv in np.unique(js).tolist():
+            sel = np.flatnonzero(js == jv)
+            t0 = [self._exact_shape[s] for s in sh[sel].tolist()]
+            a, b, c = (MA._obj([t[i] for t in t0]) for i in range(3))
+            for _ in range(jv):
+                a, b, c = f_arrays(a, b, c)
+            for i, t in zip(sel.tolist(), zip(a.tolist(), b.tolist(), c.tolist())):
+                out[i] = t
+        return out
+
+    def _exact_alpha_of(self, cls: np.ndarray) -> np.ndarray:
+        cls = np.asarray(cls, dtype=np.int64)
+        out = self._alpha_known[cls].copy()
+        miss = np.flatnonzero(np.isnan(out))
+        if len(miss):
+            km = cls[miss]
+            trips = self._class_triples(km)
+            t0 = [self._exact_shape[s] for s in self.shape[km].tolist()]
+            dc = MA._obj([4 * a * b - (a + b - c) ** 2 for a, b, c in t0])
+            key = MA._obj([a + b - c for a, b, c in trips])
+            out[miss] = MA._atan2_deg(dc, key)
+            self._alpha_known[km] = out[miss]
+        return out
+
+    def argmin_alpha(self, idx: np.ndarray) -> tuple[int, float]:
+        if "alpha" in self.__dict__:
+            return super().argmin_alpha(idx)
+        idx = np.asarray(idx, dtype=np.int64)
+        lo, hi = self._alpha_lo[idx], self._alpha_hi[idx]
+        cand = np.flatnonzero(lo <= hi.min())  # every class that may hold the smallest angle
+        vals = self._exact_alpha_of(idx[cand])
+        k = int(np.argmin(vals))
+        return int(cand[k]), float(vals[k])
+
+    def exact_shapes(self) -> list:
+        """Every shape's reduced triple, numbered as first seen."""
+        self._prefetch(range(self.S))
+        return [self._exact_shape[s] for s in range(self.S)]
+
+    @property
+    def _exact(self) -> MA._Tables:
+        ex = self.__dict__.get("_exact_tables")
+        if ex is None:
+            bins, bins_largest, thr = self._bins_args
+            ex = MA._Tables(self.exact_shapes(), self.w, self.first_element, self._ids, bins, bins_largest, thr)
+            if not (np.array_equal(ex.K, self.K) and np.array_equal(ex.bs, self.bs) and np.array_equal(ex.bg, self.bg)
+                    and np.array_equal(ex.below, self.below) and np.array_equal(ex.jmin, self.jmin)):
+                raise AssertionError("the float-decided report differs from the exact one")  # pragma: no cover
+            self.__dict__["_exact_tables"] = ex
+        return ex
+
+    @property
+    def alpha(self) -> np.ndarray:
+        a = self.__dict__.get("alpha")
+        if a is None:
+            a = self.__dict__["alpha"] = self._exact.alpha
+        return a
+
+    @property
+    def A_sum(self) -> np.ndarray:
+        return self._exact.A_sum
+
+    @property
+    def trip(self) -> list:
+        return self._exact.trip
+
+    @property
+    def uid(self) -> np.ndarray:
+        u = self.__dict__.get("_uid")
+        if u is not None:
+            return u
+        Ct = len(self.shape)
+        cand = ~self._fr_ok
+        ok = np.flatnonzero(self._fr_ok)
+        cand[ok[_close_runs(self._fr[ok])]] = True
+        rep = np.arange(Ct, dtype=np.int64)
+        cl = np.flatnonzero(cand)
+        if len(cl):
+            first: dict = {}
+            rep[cl] = [first.setdefault(t, k) for t, k in zip(self._class_triples(cl), cl.tolist())]
+        is_first = rep == np.arange(Ct)
+        u = (np.cumsum(is_first) - 1)[rep]
+        self.__dict__["_uid"] = u
+        return u
+
+
+def applies(mesh) -> bool:
+    """Whether the mesh's triples are those of its float points (read from a file or arrays, not a
+    refinement's exact grid, nor set by hand): then :class:`FastTables` decides from the floats."""
+    return bool(getattr(mesh, "__dict__", {}).get("_triples_from_points", False))
+
+
+class _Lazy:
+    def __repr__(self):
+        return "<made when first read>"
+
+
+#: TriMesh.triples not made yet (:mod:`fourtle.io.mesh_read`)
+_LAZY = _Lazy()
