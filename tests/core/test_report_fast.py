@@ -176,3 +176,13 @@ def test_triples_made_when_first_read_and_exact_path_for_given_triples():
     m.triples = list(m.triples)  # set by hand: the exact path
     assert not mesh_fast.applies(m)
     assert not isinstance(analyze_mesh(m)._t, mesh_fast.FastTables)
+
+
+def test_equal_classes_of_two_orbits_found_where_one_float_key_is_loose():
+    """A flat dyadic grid: class 0 of one shape is class 1 of another, exactly, and only one of
+    the two has a tight float key (the other's comes from the integers)."""
+    pts, tri = grid_mesh(6, 2, jitter=0.1, seed=0)
+    pts = np.round(pts * 64) / 64
+    pts[:, 1] *= 0.02
+    r = same(pts, tri)
+    assert r.distinct_shapes_ever == 68

@@ -132,6 +132,11 @@ def exact_triples(points, triangles, elements) -> list:
     return MA.element_triples(sub_pts, sub_tri)[0]
 
 
+def _tuples(lst) -> np.ndarray:
+    """An object array of the tuples of ``lst`` (one entry each)."""
+    return np.fromiter(lst, dtype=object, count=len(lst))
+
+
 def _f_exact(t):
     a, b, c = t
     return tuple(sorted((b, c, 2 * (b + c) - a), reverse=True))
@@ -221,7 +226,19 @@ def _ranks(key, Ek, sh, jj, K):
     rank = np.zeros(len(key), dtype=np.int64)
     ok = np.ones(len(key), dtype=bool)
     Kr = K[sh]
-    for rows in (np.flatnonzero(Kr <= 2), np.flatnonzero(Kr > 2)):
+    two = Kr == 2
+    if two.any():  # the two classes of an orbit: their row numbers by shape, then one comparison
+        p = np.zeros((len(K), 2), dtype=np.int64)
+        r2 = np.flatnonzero(two)
+        p[sh[r2], jj[r2]] = r2
+        s2 = np.flatnonzero(K == 2)
+        p0, p1 = p[s2, 0], p[s2, 1]
+        gt = key[p1] > key[p0]
+        rank[p1], rank[p0] = gt, ~gt
+        with np.errstate(invalid="ignore"):
+            sep = np.abs(key[p1] - key[p0]) > (Ek[p0] + Ek[p1]) * (1 + 2.0**-40)
+        ok[p0], ok[p1] = sep, sep
+    for rows in (np.flatnonzero(Kr == 1), np.flatnonzero(Kr > 2)):
         if not len(rows):
             continue
         s_, j_ = sh[rows], jj[rows]
@@ -309,7 +326,11 @@ class FastTables(MA._Tables):
         w = np.bincount(element_shape, minlength=S)
         self.element_shape, self.first_element = element_shape, first_element
         fm = is_first[es]
-        self._exact_shape = dict(zip(sid[es[fm]].tolist(), (t for t, k in zip(trips, fm.tolist()) if k)))
+        self._xs = np.full(S, None, dtype=object)  # the shapes' exact triples, where made
+        self._xk = np.zeros(S, dtype=bool)
+        fs = sid[es[fm]]
+        self._xs[fs] = _tuples([t for t, k in zip(trips, fm.tolist()) if k])
+        self._xk[fs] = True
         # the shapes decided by floats if every decision is proven: those of an eligible element
         fast_s = np.flatnonzero(eligible[first_element])
         fe = first_element[fast_s]
@@ -335,10 +356,8 @@ class FastTables(MA._Tables):
         fast_mask = np.zeros(S, dtype=bool)
         fast_mask[fast_s[ok]] = True
         slow_s = np.flatnonzero(~fast_mask)
-        need = [int(s) for s in slow_s.tolist() if int(s) not in self._exact_shape]
-        if need:
-            self._exact_shape.update(zip(need, exact_triples(pts, tri, first_element[need])))
-        slow_shapes = [self._exact_shape[int(s)] for s in slow_s.tolist()]
+        self._prefetch(slow_s)
+        slow_shapes = self._xs[slow_s].tolist()
         base = MA._exact_base(slow_shapes, lambda k: ids[first_element[slow_s[k]]], bins, bins_largest)
         # merge: per shape
         self.S = S
@@ -389,16 +408,13 @@ class FastTables(MA._Tables):
         self._fr, self._fr_ok = fr, tol_ok & np.isfinite(fr) & (fr > 0)
 
     # ------------------------------------------------------------ exact, when asked
-    def _shape_triple(self, s: int):
-        t = self._exact_shape.get(s)
-        if t is None:
-            t = self._exact_shape[s] = exact_triples(self._pts, self._tri, [self.first_element[s]])[0]
-        return t
-
     def _prefetch(self, shapes) -> None:
-        need = sorted({int(s) for s in shapes} - set(self._exact_shape))
-        if need:
-            self._exact_shape.update(zip(need, exact_triples(self._pts, self._tri, self.first_element[need])))
+        """Make the exact triples of ``shapes`` (from their first elements) where not made."""
+        sh = np.asarray(shapes, dtype=np.int64)
+        need = np.unique(sh[~self._xk[sh]])
+        if len(need):
+            self._xs[need] = _tuples(exact_triples(self._pts, self._tri, self.first_element[need]))
+            self._xk[need] = True
 
     def _class_triples(self, cls) -> list:
         """The exact triples of classes ``cls`` (flat indices): ``f^j`` of their shape's triple, on
@@ -410,7 +426,7 @@ class FastTables(MA._Tables):
         js = self.j[cls]
         for jv in np.unique(js).tolist():
             sel = np.flatnonzero(js == jv)
-            t0 = [self._exact_shape[s] for s in sh[sel].tolist()]
+            t0 = self._xs[sh[sel]].tolist()
             a, b, c = (MA._obj([t[i] for t in t0]) for i in range(3))
             for _ in range(jv):
                 a, b, c = f_arrays(a, b, c)
@@ -425,7 +441,7 @@ class FastTables(MA._Tables):
         if len(miss):
             km = cls[miss]
             trips = self._class_triples(km)
-            t0 = [self._exact_shape[s] for s in self.shape[km].tolist()]
+            t0 = self._xs[self.shape[km]].tolist()
             dc = MA._obj([4 * a * b - (a + b - c) ** 2 for a, b, c in t0])
             key = MA._obj([a + b - c for a, b, c in trips])
             out[miss] = MA._atan2_deg(dc, key)
@@ -444,8 +460,8 @@ class FastTables(MA._Tables):
 
     def exact_shapes(self) -> list:
         """Every shape's reduced triple, numbered as first seen."""
-        self._prefetch(range(self.S))
-        return [self._exact_shape[s] for s in range(self.S)]
+        self._prefetch(np.arange(self.S))
+        return self._xs.tolist()
 
     @property
     def _exact(self) -> MA._Tables:
@@ -480,9 +496,14 @@ class FastTables(MA._Tables):
         if u is not None:
             return u
         Ct = len(self.shape)
-        cand = ~self._fr_ok
-        ok = np.flatnonzero(self._fr_ok)
-        cand[ok[_close_runs(self._fr[ok])]] = True
+        fr = self._fr.copy()
+        loose = np.flatnonzero(~self._fr_ok)  # floats too loose: the key from the integers
+        t_loose = self._class_triples(loose)
+        fr[loose] = [q / p + _PHI * (v / p) for p, q, v in t_loose]
+        fine = np.isfinite(fr) & (fr > 0)
+        cand = ~fine
+        ok = np.flatnonzero(fine)
+        cand[ok[_close_runs(fr[ok])]] = True
         rep = np.arange(Ct, dtype=np.int64)
         cl = np.flatnonzero(cand)
         if len(cl):
