@@ -399,9 +399,10 @@ def _edge_vals(L_sq, R0, R1):
                       None if R1 is None else R1[:, k]) for k in range(3)]
 
 
-def _roles_by_residues(points, triangles, L_sq, res):
-    """:func:`element_roles` from the float squared edges and the residues: every comparison proved
-    by floats or residues; the unproved elements (if any) by the exact integers."""
+def _roles_by_residues(points, triangles, L_sq, res, exact: bool = True):
+    """:func:`element_roles` from the float squared edges and the residues (``res`` None: floats
+    only): every comparison proved by floats or residues; the unproved elements (``unsure``, if
+    any) by the exact integers, or with ``exact`` False left to the caller (their roles unknown)."""
     R0, R1, e0 = (None, None, np.zeros(L_sq.shape[0], np.int64)) if res is None else res
     E = _edge_vals(L_sq, R0, R1)
     scale = -2 * e0
@@ -413,7 +414,7 @@ def _roles_by_residues(points, triangles, L_sq, res):
         unsure |= un
     roles = _ROLES[signs[:, 0] + 1, signs[:, 1] + 1, signs[:, 2] + 1].astype(np.int64)
     bad = np.flatnonzero(unsure)
-    if bad.size:
+    if bad.size and exact:
         roles[bad] = element_roles(points, triangles[bad])
     return roles, unsure
 
@@ -687,7 +688,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     # elements from their exact triples (the same tables as the per-shape reference _classes)
     L_sq = _float_edges(pts, tri)[0]
     if L <= 1:  # the floats decide nearly every element: residues for the others only
-        roles, unsure = _roles_by_residues(pts, tri, L_sq, None)
+        roles, unsure = _roles_by_residues(pts, tri, L_sq, None, exact=False)
         count, nx, ra, rb, unsure = _element_classes(L_sq, None, roles, L, unsure)
         u = np.flatnonzero(unsure & _in_range(L_sq))
         if u.size:
@@ -761,7 +762,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             points[base:, c] = col.ravel()
 
     # ---- descent on the grid ids (faces element-major)
-    dt = np.int32 if T * W < 2**31 else np.int64
+    dt = np.intp  # numpy gathers fastest with intp indices (int32 ones are converted on every gather)
     corner = np.array([0, n * w, n], dt)
     flat = gmap.ravel()
     if L == 0:
@@ -787,13 +788,17 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
                           classes.first.astype(np.int32)[:, None], classes, L, dt, flat)
         cls = classes.j[G].ravel()
 
+    element = np.empty((T, 4**L), np.int64)
+    element[:] = np.arange(T, dtype=np.int64)[:, None]
+    element = element.reshape(-1)
+
     def shape_tables():
         element_shape, t0s = exact_shapes()
         exact = _classes(t0s, L)
         return exact.shape[np.repeat(exact.first[element_shape], 4**L) + cls], exact.shapes
 
     return RefinedTriMesh(
-        points=points, triangles=out.reshape(-1, 3), element=np.repeat(np.arange(T, dtype=np.int64), 4**L),
+        points=points, triangles=out.reshape(-1, 3), element=element,
         cls=cls, level=L, element_ids=np.asarray(mesh.element_ids), edges=np.column_stack([edge_u, edge_w]),
         n_mesh_points=V, shape_tables=shape_tables,
     )
