@@ -690,7 +690,11 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     if L <= 1:  # the floats decide nearly every element: residues for the others only
         roles, unsure = _roles_by_residues(pts, tri, L_sq, None, exact=False)
         count, nx, ra, rb, unsure = _element_classes(L_sq, None, roles, L, unsure)
-        u = np.flatnonzero(unsure & _in_range(L_sq))
+        ok = _in_range(L_sq)
+        far = np.flatnonzero(~ok)  # floats out of range: the exact roles (the classes below)
+        if far.size:
+            roles[far] = element_roles(pts, tri[far])
+        u = np.flatnonzero(unsure & ok)
         if u.size:
             res = _residue_edges(pts, tri[u])
             ru, uu = _roles_by_residues(pts, tri[u], L_sq[u], res)
