@@ -42,7 +42,8 @@ _INT64_SAFE = 1 << 30
 class LocalMesh:
     """A conforming triangulation on an integer grid: point ``i`` is ``(X[i], Y[i])·2^exp``.
 
-    ``X, Y`` hold Python integers (object arrays) or int64 when small; ``triangles (T, 3)``
+    ``X, Y`` hold Python integers (object arrays) or int64 when small (made from ``xy``, the
+    chunks the steps appended, when first asked for); ``triangles (T, 3)``
     int64; ``longest (T,)`` the local index ``k`` of each element's longest edge, the edge
     opposite vertex ``k``; ``origin (T,)`` how the step that made the mesh produced each element
     (:data:`KEPT`, :data:`MARKED`, :data:`PROPAGATED`); ``parent (T,)`` the element of the previous
@@ -51,8 +52,7 @@ class LocalMesh:
     elements are split by it, :func:`fourtle.core.tags.split_lines`).
     """
 
-    X: np.ndarray
-    Y: np.ndarray
+    xy: "_Coords"
     exp: int
     triangles: np.ndarray
     longest: np.ndarray
@@ -61,9 +61,17 @@ class LocalMesh:
     step: int = 0
     #: float coordinates ``(P, 2)``, each the exact value rounded (for drawing and the float filter)
     P: np.ndarray | None = None
-    #: what was computed once for this mesh (its exact triples)
+    #: what was computed once for this mesh (its exact triples, its edges)
     cache: dict = field(default_factory=dict, compare=False, repr=False)
     bisected: np.ndarray | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def X(self) -> np.ndarray:
+        return self.xy.arrays(self.exp)[0]
+
+    @property
+    def Y(self) -> np.ndarray:
+        return self.xy.arrays(self.exp)[1]
 
     @property
     def n_elements(self) -> int:
@@ -71,13 +79,13 @@ class LocalMesh:
 
     @property
     def n_points(self) -> int:
-        return int(self.X.shape[0])
+        return self.xy.n
 
     def points(self) -> np.ndarray:
         """Float coordinates ``(P, 2)`` (each the exact value rounded)."""
         if self.P is not None:
             return self.P
-        return _floats(self.X, self.Y, self.exp)
+        return _floats(*self.xy.arrays(self.exp), self.exp)
 
     def _repr_png_(self) -> bytes:
         """The picture a notebook shows: the elements coloured by their smallest angle."""
@@ -149,20 +157,41 @@ def _longest_float(P: np.ndarray, tri: np.ndarray):
     them is off by at most ``2ε·M`` (``M`` the largest coordinate magnitude of the element), a
     squared length by ``≈ 4ε·M·(|dx| + |dy|) + 3ε·L``; doubled for safety.  A row is decided when
     its largest float length exceeds each other by more than both bounds; ties (isosceles) and
-    anything near a tie, an overflow or an underflow go to the exact integers."""
-    p = P[tri]  # (T, 3, 2)
+    anything near a tie, an overflow or an underflow go to the exact integers.  Column by column
+    (one pass of numpy per quantity, no ``(T, 3, 2)`` temporaries)."""
+    x, y = P[:, 0], P[:, 1]
+    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    x0, x1, x2, y0, y1, y2 = x[t0], x[t1], x[t2], y[t0], y[t1], y[t2]
     with np.errstate(over="ignore", under="ignore", invalid="ignore"):
-        d = np.stack([p[:, 2] - p[:, 1], p[:, 0] - p[:, 2], p[:, 1] - p[:, 0]], axis=1)  # opposite 0, 1, 2
-        L = (d * d).sum(axis=2)
-        M = np.abs(p).max(axis=(1, 2))
-        err = 8 * _EPS * M[:, None] * np.abs(d).sum(axis=2) + 6 * _EPS * L + 1e-300
-        k = np.argmax(L, axis=1)
-        rows = np.arange(tri.shape[0])
-        top, etop = L[rows, k], err[rows, k]
-        gap = top[:, None] - L - etop[:, None] - err
-        gap[rows, k] = np.inf
-        sure = (gap > 0).all(axis=1) & np.isfinite(L).all(axis=1) & (top > 1e-290) & (M < 1e150)
-    return k.astype(np.int8), ~sure
+        M = np.maximum(np.maximum(np.maximum(np.abs(x0), np.abs(x1)), np.maximum(np.abs(x2), np.abs(y0))),
+                       np.maximum(np.abs(y1), np.abs(y2)))
+        L, err = [], []
+        for (ax, ay), (bx, by) in (((x2, y2), (x1, y1)), ((x0, y0), (x2, y2)), ((x1, y1), (x0, y0))):
+            dx, dy = ax - bx, ay - by
+            Lj = dx * dx
+            Lj += dy * dy
+            np.abs(dx, out=dx)
+            np.abs(dy, out=dy)
+            dx += dy
+            dx *= M
+            dx *= 8 * _EPS
+            dx += 6 * _EPS * Lj
+            dx += 1e-300
+            L.append(Lj)
+            err.append(dx)
+        L0, L1, L2 = L
+        b01 = L1 > L0
+        k = b01.astype(np.int8)
+        top = np.where(b01, L1, L0)
+        etop = np.where(b01, err[1], err[0])
+        b2 = L2 > top
+        k[b2] = 2
+        top = np.where(b2, L2, top)
+        etop = np.where(b2, err[2], etop)
+        sure = np.isfinite(L0) & np.isfinite(L1) & np.isfinite(L2) & (top > 1e-290) & (M < 1e150)
+        for j in range(3):
+            sure &= (top - L[j] - etop - err[j] > 0) | (k == j)
+    return k, ~sure
 
 
 def _squared_edges(X, Y, tri):
@@ -209,6 +238,80 @@ def _coords(v: np.ndarray) -> np.ndarray:
     return v
 
 
+class _Coords:
+    """The exact coordinates of a chain of meshes, in chunks (one per step: its midpoints).
+
+    Chunk ``c`` holds the points ``off[c] … off[c + 1] - 1`` as ``(Xc, Yc) · 2^ec``; a mesh on the
+    finer grid ``2^exp`` reads them shifted by ``ec - exp``.  A step appends its midpoints as one
+    chunk and never rewrites the older ones (halving the grid costs nothing), so its work is in
+    proportion to the edges it bisects; the whole arrays are made when someone asks for them."""
+
+    __slots__ = ("chunks", "off", "top", "full")
+
+    def __init__(self, chunks: list, top: int):
+        self.chunks = chunks
+        self.off = np.cumsum([0] + [c[0].shape[0] for c in chunks])
+        self.top = top  # max |coordinate| on the finest grid (that of the last chunk's mesh)
+        self.full = None  # (exp, X, Y) once made
+
+    @property
+    def n(self) -> int:
+        return int(self.off[-1])
+
+    def appended(self, mx, my, exp: int, top: int) -> "_Coords":
+        return _Coords(self.chunks + [(mx, my, exp)], top)
+
+    def arrays(self, exp: int):
+        """``(X, Y)`` on the grid ``2^exp`` (int64 when small, else Python integers)."""
+        if self.full is not None and self.full[0] == exp:
+            return self.full[1], self.full[2]
+        xs, ys = [], []
+        for Xc, Yc, ec in self.chunks:
+            s = ec - exp
+            if s:
+                if Xc.dtype != object and self.top >= _INT64_SAFE:
+                    Xc, Yc = Xc.astype(object), Yc.astype(object)
+                Xc, Yc = Xc << s, Yc << s
+            xs.append(Xc)
+            ys.append(Yc)
+        X = _coords(np.concatenate(xs) if len(xs) > 1 else xs[0])
+        Y = _coords(np.concatenate(ys) if len(ys) > 1 else ys[0])
+        self.full = (exp, X, Y)
+        self.chunks = [(X, Y, exp)]  # the same values in one chunk: later gathers are one take
+        self.off = np.array([0, X.shape[0]])
+        return X, Y
+
+    def gather(self, idx: np.ndarray, exp: int):
+        """The exact coordinates of the points ``idx`` on the grid ``2^exp``: int64 when every
+        coordinate of the mesh is small enough (sums and squares of differences exact), else
+        Python integers."""
+        big = self.top >= _INT64_SAFE
+        dt = object if big else np.int64
+        if len(self.chunks) == 1:
+            Xc, Yc, ec = self.chunks[0]
+            x, y = Xc[idx].astype(dt, copy=False), Yc[idx].astype(dt, copy=False)
+            s = ec - exp
+            return (x << s, y << s) if s else (x, y)
+        c = np.searchsorted(self.off, idx, side="right") - 1
+        x = np.empty(idx.shape, dt)
+        y = np.empty(idx.shape, dt)
+        for j in np.unique(c).tolist():
+            Xc, Yc, ec = self.chunks[j]
+            sel = np.flatnonzero(c == j)
+            loc = idx[sel] - self.off[j]
+            s = ec - exp
+            xv, yv = Xc[loc].astype(dt, copy=False), Yc[loc].astype(dt, copy=False)
+            x[sel], y[sel] = (xv << s, yv << s) if s else (xv, yv)
+        return x, y
+
+
+def _top(X, Y) -> int:
+    """The largest coordinate magnitude (at least 1)."""
+    if X.size == 0:
+        return 1
+    return max(abs(int(X.max())), abs(int(Y.max())), abs(int(X.min())), abs(int(Y.min())), 1)
+
+
 def from_trimesh(mesh) -> LocalMesh:
     """The start of a local refinement: a checked :class:`~fourtle.io.mesh_read.TriMesh`."""
     pts = np.asarray(mesh.points, dtype=np.float64)[:, :2]
@@ -218,7 +321,9 @@ def from_trimesh(mesh) -> LocalMesh:
     tri = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
     T = tri.shape[0]
     P = _floats(X, Y, exp)
-    return LocalMesh(X, Y, exp, tri, _longest(X, Y, tri), np.zeros(T, np.int8), np.arange(T, dtype=np.int64),
+    xy = _Coords([(X, Y, exp)], _top(X, Y))
+    xy.full = (exp, X, Y)
+    return LocalMesh(xy, exp, tri, _longest(X, Y, tri), np.zeros(T, np.int8), np.arange(T, dtype=np.int64),
                      P=P)
 
 
@@ -276,31 +381,66 @@ def marked_mask(mesh: LocalMesh, marked) -> np.ndarray:
     return out
 
 
+def _index_dtype(n: int):
+    """int32 for the edge structures while every number fits, int64 beyond."""
+    return np.int32 if n < (1 << 31) - 1 else np.int64
+
+
+def adjacency(mesh: LocalMesh):
+    """``(E, ends, edge_elems)``: per element the edge opposite each local vertex, each edge's two
+    point numbers (the smaller first) and the elements on it (−1: none, a boundary edge).
+
+    Made once (sorting the edges of the whole mesh) and then handed from step to step: a step
+    updates them for the elements it cut and the edges it made, in proportion to that work."""
+    adj = mesh.cache.get("adjacency")
+    if adj is None:
+        ends, E = _edges(mesh.triangles)
+        ee = _edge_elements(E, ends.shape[0])
+        dt = _index_dtype(max(mesh.n_points, ends.shape[0], mesh.n_elements) * 4)
+        adj = mesh.cache["adjacency"] = (E.astype(dt), ends.astype(dt), ee.astype(dt))
+    return adj
+
+
+def _distinct(v: np.ndarray, stamp: np.ndarray) -> np.ndarray:
+    """The distinct values of ``v`` (each once, in no particular order) without sorting or
+    hashing: ``stamp`` is scratch space of the values' range, read only where written."""
+    if v.size < 2:
+        return v
+    i = np.arange(v.size, dtype=stamp.dtype)
+    stamp[v] = i
+    return v[stamp[v] == i]
+
+
 def closure(mesh: LocalMesh, mask: np.ndarray, E: np.ndarray, edge_elems: np.ndarray) -> np.ndarray:
-    """The edges to bisect: those of the marked elements, closed under longest-edge propagation."""
-    n_edges = edge_elems.shape[0]
-    cut = np.zeros(n_edges, bool)
-    rows = np.arange(E.shape[0])
-    longest_edge = E[rows, mesh.longest]
-    front = np.unique(E[mask].ravel())
-    cut[front] = True
-    while front.size:
-        elems = edge_elems[front].ravel()
-        elems = np.unique(elems[elems >= 0])
-        le = longest_edge[elems]
-        new = np.unique(le[~cut[le]])
-        cut[new] = True
-        front = new
+    """The edges to bisect, as a mask over the edges: those of the marked elements, closed under
+    longest-edge propagation (see :func:`_closure`)."""
+    cut, _ = _closure(mesh.longest, np.flatnonzero(mask), E, edge_elems)
     return cut
 
 
-def _check_budget(mesh: LocalMesh, E: np.ndarray, cut: np.ndarray, max_bytes: int | None) -> None:
-    """Refuse the step before any of its work when the mesh it makes would not fit the memory
-    budget (:func:`limits.check_memory`), saying how far the refinement got."""
-    pieces = 1 + cut[E].sum(axis=1)  # an element with k bisected edges becomes k + 1 triangles
-    elements = int(pieces.sum())
-    top = max(abs(int(mesh.X.max())), abs(int(mesh.Y.max())), abs(int(mesh.X.min())), abs(int(mesh.Y.min())), 1)
-    need = limits.local_step_bytes(elements, top.bit_length() + 1)
+def _closure(longest: np.ndarray, marked: np.ndarray, E: np.ndarray, edge_elems: np.ndarray):
+    """``(cut, ce)``: the edges to bisect as a mask and their numbers; only the propagation
+    front is walked (the elements on the newly cut edges, then their longest edges)."""
+    cut = np.zeros(edge_elems.shape[0], bool)
+    stamp = np.empty(edge_elems.shape[0], np.int64)
+    front = _distinct(E[marked].ravel(), stamp)
+    cut[front] = True
+    found = [front]
+    while front.size:
+        elems = edge_elems[front].ravel()
+        elems = elems[elems >= 0]
+        le = E[elems, longest[elems]]
+        new = _distinct(le[~cut[le]], stamp)
+        cut[new] = True
+        found.append(new)
+        front = new
+    return cut, np.concatenate(found)
+
+
+def _check_budget(mesh: LocalMesh, elements: int, max_bytes: int | None) -> None:
+    """Refuse the step before any of its work when the mesh it makes (``elements``) would not fit
+    the memory budget (:func:`limits.check_memory`), saying how far the refinement got."""
+    need = limits.local_step_bytes(elements, mesh.xy.top.bit_length() + 1)
     limits.check_memory(need, f"Step {mesh.step + 1} of the local refinement (after {mesh.step} "
                         f"{'step' if mesh.step == 1 else 'steps'}: {mesh.n_elements:,} elements) would make "
                         f"{elements:,} elements and", error=MemoryBudgetError, budget=max_bytes)
@@ -310,85 +450,205 @@ class MemoryBudgetError(FourtleError):
     """A local refinement step would need more memory than the budget (nothing was changed)."""
 
 
+def _longest_exact(xy: _Coords, exp: int, tri: np.ndarray) -> np.ndarray:
+    """Local index of the longest edge of each element from the exact coordinates (ties to the
+    lowest index)."""
+    x0, y0 = xy.gather(tri[:, 0], exp)
+    x1, y1 = xy.gather(tri[:, 1], exp)
+    x2, y2 = xy.gather(tri[:, 2], exp)
+
+    def sq(ax, ay, bx, by):
+        dx, dy = ax - bx, ay - by
+        return dx * dx + dy * dy
+
+    e = (sq(x2, y2, x1, y1), sq(x0, y0, x2, y2), sq(x1, y1, x0, y0))
+    k = np.zeros(tri.shape[0], np.int8)
+    best = e[0]
+    for j in (1, 2):
+        better = e[j] > best
+        k[better] = j
+        best = np.where(better, e[j], best)
+    return k
+
+
+def _longest_new(xy: _Coords, exp: int, P: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """The longest edges of new elements: floats where the error bound decides, else exact."""
+    if tri.shape[0] == 0:
+        return np.empty(0, np.int8)
+    k, unsure = _longest_float(P, tri)
+    if unsure.any():
+        rows = np.flatnonzero(unsure)
+        k[rows] = _longest_exact(xy, exp, tri[rows])
+    return k
+
+
 def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tuple[LocalMesh, dict]:
     """One local refinement step of ``marked`` elements (numbers or a mask); returns the new mesh
     and what happened (``marked``, ``bisected_edges``, ``from_marked``, ``from_propagation``).
 
     Before any of its work, a step that would need more than ``max_bytes`` (default: the memory
     budget of :mod:`fourtle.core.limits`) raises :class:`MemoryBudgetError` saying how far the
-    refinement got."""
+    refinement got.
+
+    The work is in proportion to the elements the step cuts and makes (the closure walks the
+    edges from the marked elements; the edges, their elements and the coordinates are updated,
+    not rebuilt), plus copies of the per-element arrays (the kept elements keep their order)."""
     mask = marked_mask(mesh, marked)
-    if not mask.any():
+    marked_rows = np.flatnonzero(mask)
+    if not marked_rows.size:
         raise FourtleError("The marking names no element: nothing to refine.")
     tri = mesh.triangles
     T = tri.shape[0]
-    ends, E = _edges(tri)
-    edge_elems = _edge_elements(E, ends.shape[0])
-    cut = closure(mesh, mask, E, edge_elems)
-    _check_budget(mesh, E, cut, max_bytes)
+    E, ends, ee = adjacency(mesh)
+    nE = ends.shape[0]
+    cut, ce = _closure(mesh.longest, marked_rows, E, ee)
+    near = ee[ce]
+    _check_budget(mesh, T + int(np.count_nonzero(near >= 0)), max_bytes)
+
+    # the bisected edges in the order of their point numbers (lo, hi): the midpoints' numbers
+    a, b = ends[ce, 0].astype(np.int64), ends[ce, 1].astype(np.int64)
+    order = np.argsort(a * max(mesh.n_points, 1) + b, kind="stable")
+    ce, a, b, near = ce[order], a[order], b[order], near[order]
+    K = ce.size
+    pos = np.empty(nE, np.int64)  # only read at bisected edges
+    pos[ce] = np.arange(K)
 
     # midpoints, numbered by edge; the grid halves if a midpoint is not on it
-    ce = np.flatnonzero(cut)
-    a, b = ends[ce, 0], ends[ce, 1]
-    X, Y, exp = mesh.X, mesh.Y, mesh.exp
-    sx, sy = X[a] + X[b], Y[a] + Y[b]
+    xy, exp = mesh.xy, mesh.exp
+    xa, ya = xy.gather(a, exp)
+    xb, yb = xy.gather(b, exp)
+    sx, sy = xa + xb, ya + yb
+    top = xy.top
     if sx.size and (np.any(sx % 2 != 0) or np.any(sy % 2 != 0)):
-        X, Y, exp = X * 2, Y * 2, exp - 1
+        exp, top = exp - 1, top * 2
         mx, my = sx, sy
     else:
         mx, my = sx // 2, sy // 2
-    n0 = X.shape[0]
-    X = _coords(np.concatenate([X, mx]))
-    Y = _coords(np.concatenate([Y, my]))
+    n0 = mesh.n_points
+    mx, my = _coords(mx), _coords(my)
+    xy_new = xy.appended(mx, my, exp, top)
     Pf = np.concatenate([mesh.points(), _floats(mx, my, exp)])  # old points keep their values
-    mid = np.full(ends.shape[0], -1, np.int64)
-    mid[ce] = n0 + np.arange(ce.size)
+    mid_of = n0 + np.arange(K)  # midpoint of the k-th bisected edge
 
-    # per element: rotate so that vertex 0 is opposite the longest edge
-    L = mesh.longest.astype(np.int64)
-    rows = np.arange(T)
-    A = tri[rows, L]
-    B = tri[rows, (L + 1) % 3]
-    C = tri[rows, (L + 2) % 3]
-    m_bc = mid[E[rows, L]]            # the longest edge BC
-    n_ca = mid[E[rows, (L + 1) % 3]]  # edge CA (opposite B)
-    n_ab = mid[E[rows, (L + 2) % 3]]  # edge AB (opposite C)
-    split = m_bc >= 0
-    has_ab, has_ca = n_ab >= 0, n_ca >= 0
-    if np.any(~split & (has_ab | has_ca)):  # the closure guarantees this never happens
+    # the elements cut: those on a bisected edge, in their order; rotated so that vertex 0 is
+    # opposite the longest edge
+    keep = np.ones(T + 1, bool)
+    keep[near.ravel()] = False  # −1 (no element) lands on the spare last entry
+    keep = keep[:T]
+    s = np.flatnonzero(~keep)
+    S = s.size
+    L = mesh.longest[s].astype(np.int64)
+    L1, L2 = (L + 1) % 3, (L + 2) % 3
+    A, B, C = tri[s, L], tri[s, L1], tri[s, L2]
+    eBC, eCA, eAB = E[s, L].astype(np.int64), E[s, L1].astype(np.int64), E[s, L2].astype(np.int64)
+    if not cut[eBC].all():  # the closure guarantees this never happens
         raise AssertionError("an element has a bisected edge but not its longest one")
-    keep = ~split
-    two = split & ~has_ab & ~has_ca
-    ab = split & has_ab & ~has_ca
-    ca = split & ~has_ab & has_ca
-    four = split & has_ab & has_ca
+    has_ab, has_ca = cut[eAB], cut[eCA]
+    m_bc = mid_of[pos[eBC]]
+    n_ab = np.where(has_ab, mid_of[pos[eAB] * has_ab], -1)
+    n_ca = np.where(has_ca, mid_of[pos[eCA] * has_ca], -1)
+    two = ~has_ab & ~has_ca
+    ab = has_ab & ~has_ca
+    ca = ~has_ab & has_ca
+    four = has_ab & has_ca
 
-    pieces, parents = [tri[keep]], [rows[keep]]
+    # edge numbers: a bisected edge (lo, hi) keeps its number for its half (lo, m) and its half
+    # (m, hi) is new; then per cut element the edge A m_bc, then n_ab m_bc, then m_bc n_ca
+    hi_id = nE + np.arange(K)
 
-    def add(sel, *faces):
-        for f in faces:
-            pieces.append(np.column_stack([v[sel] for v in f]))
-            parents.append(rows[sel])
+    def half(e, v):
+        p = pos[e * 1]
+        return np.where(ends[e, 0] == v, e, hi_id[np.where(cut[e], p, 0)])
 
-    add(two, (A, B, m_bc), (A, m_bc, C))
-    add(ab, (A, n_ab, m_bc), (n_ab, B, m_bc), (A, m_bc, C))
-    add(ca, (A, B, m_bc), (A, m_bc, n_ca), (n_ca, m_bc, C))
-    add(four, (A, n_ab, m_bc), (n_ab, B, m_bc), (A, m_bc, n_ca), (n_ca, m_bc, C))
-    new_tri = np.concatenate(pieces).astype(np.int64)
+    base = nE + K
+    i_am = base + np.arange(S)
+    w_ab = np.flatnonzero(has_ab)
+    w_ca = np.flatnonzero(has_ca)
+    i_nab = np.full(S, -1, np.int64)
+    i_nab[w_ab] = base + S + np.arange(w_ab.size)
+    i_nca = np.full(S, -1, np.int64)
+    i_nca[w_ca] = base + S + w_ab.size + np.arange(w_ca.size)
+    hBC_B, hBC_C = half(eBC, B), half(eBC, C)
+    hAB_A, hAB_B = half(eAB, A), half(eAB, B)
+    hCA_A, hCA_C = half(eCA, A), half(eCA, C)
+
+    kept_rows = np.flatnonzero(keep)
+    n_keep = kept_rows.size
+    faces, edges, parents = [tri[kept_rows]], [], [kept_rows]
+
+    def add(sel, *fs):
+        r = np.flatnonzero(sel)
+        for f, e in fs:
+            faces.append(np.column_stack([v[r] for v in f]))
+            edges.append(np.column_stack([v[r] for v in e]))
+            parents.append(s[r])
+
+    add(two, ((A, B, m_bc), (hBC_B, i_am, eAB)), ((A, m_bc, C), (hBC_C, eCA, i_am)))
+    add(ab, ((A, n_ab, m_bc), (i_nab, i_am, hAB_A)), ((n_ab, B, m_bc), (hBC_B, i_nab, hAB_B)),
+        ((A, m_bc, C), (hBC_C, eCA, i_am)))
+    add(ca, ((A, B, m_bc), (hBC_B, i_am, eAB)), ((A, m_bc, n_ca), (i_nca, hCA_A, i_am)),
+        ((n_ca, m_bc, C), (hBC_C, hCA_C, i_nca)))
+    add(four, ((A, n_ab, m_bc), (i_nab, i_am, hAB_A)), ((n_ab, B, m_bc), (hBC_B, i_nab, hAB_B)),
+        ((A, m_bc, n_ca), (i_nca, hCA_A, i_am)), ((n_ca, m_bc, C), (hBC_C, hCA_C, i_nca)))
+    new_tri = np.concatenate(faces).astype(np.int64)
     parent = np.concatenate(parents).astype(np.int64)
-    origin = np.where(mask[parent], MARKED, PROPAGATED).astype(np.int8)
-    n_keep = int(keep.sum())
+    T_new = new_tri.shape[0]
+    origin = np.empty(T_new, np.int8)
     origin[:n_keep] = KEPT
-    longest = np.empty(new_tri.shape[0], np.int8)
-    longest[:n_keep] = mesh.longest[keep]
-    longest[n_keep:] = _longest(X, Y, new_tri[n_keep:], Pf)
-    out = LocalMesh(X, Y, exp, new_tri, longest, origin, parent, mesh.step + 1, P=Pf,
-                    bisected=np.column_stack([a, b, mid[ce]]).astype(np.int64))
+    origin[n_keep:] = np.where(mask[parent[n_keep:]], MARKED, PROPAGATED)
+    longest = np.empty(T_new, np.int8)
+    longest[:n_keep] = mesh.longest[kept_rows]
+    longest[n_keep:] = _longest_new(xy_new, exp, Pf, new_tri[n_keep:])
+
+    # the edge structures of the new mesh
+    nE_new = base + S + w_ab.size + w_ca.size
+    dt = _index_dtype(max(T_new, nE_new, n0 + K) * 4)
+    child_E = np.concatenate(edges) if edges else np.empty((0, 3), np.int64)
+    E_new = np.concatenate([E[kept_rows].astype(dt), child_E.astype(dt)])
+    ends_new = np.empty((nE_new, 2), dt)
+    ends_new[:nE] = ends
+    ends_new[ce, 1] = mid_of           # (lo, m) keeps the number
+    ends_new[nE:base, 0] = b           # (hi, m): hi < m, every midpoint is a new point
+    ends_new[nE:base, 1] = mid_of
+    ends_new[base:base + S, 0] = A
+    ends_new[base:base + S, 1] = m_bc
+    j = base + S
+    ends_new[j:j + w_ab.size, 0] = np.minimum(n_ab[w_ab], m_bc[w_ab])
+    ends_new[j:j + w_ab.size, 1] = np.maximum(n_ab[w_ab], m_bc[w_ab])
+    j += w_ab.size
+    ends_new[j:, 0] = np.minimum(n_ca[w_ca], m_bc[w_ca])
+    ends_new[j:, 1] = np.maximum(n_ca[w_ca], m_bc[w_ca])
+    renum = np.full(T + 1, -1, dt)  # old element → new (−1: cut); renum[-1] = −1 keeps "none"
+    renum[kept_rows] = np.arange(n_keep, dtype=dt)
+    ee_new = np.full((nE_new, 2), -1, dt)
+    ee_new[:nE] = renum[ee]
+    # each new element on its three edges: an edge has at most two of them
+    pe = child_E.ravel()
+    pc = np.repeat(np.arange(n_keep, T_new, dtype=np.int64), 3)
+    last = np.empty(nE_new, np.int64)  # only read where written
+    idx = np.arange(pe.size)
+    last[pe] = idx
+    partner = last[pe]
+    first = partner != idx  # the first of two on the same edge; its partner is the last
+    e2 = pe[first]
+    ee_new[e2, 0] = pc[first]
+    ee_new[e2, 1] = pc[partner[first]]
+    single = ~first
+    single[partner[first]] = False
+    e1 = pe[single]
+    slot = (ee_new[e1, 0] != -1).astype(np.int64)
+    ee_new[e1, slot] = pc[single]
+
+    out = LocalMesh(xy_new, exp, new_tri, longest, origin, parent, mesh.step + 1, P=Pf,
+                    bisected=np.column_stack([a, b, mid_of]).astype(np.int64))
+    out.cache["adjacency"] = (E_new, ends_new, ee_new)
     if mesh.cache.get("triples") is not None:  # kept elements keep their triples, computed when asked
-        out.cache["triples_from"] = (mesh, np.flatnonzero(keep), n_keep)
-    info = {"marked": int(mask.sum()), "bisected_edges": int(ce.size), "kept": n_keep,
-            "cut_by_propagation": int(split.sum() - mask.sum()),
-            "from_marked": int((origin == MARKED).sum()), "from_propagation": int((origin == PROPAGATED).sum())}
+        out.cache["triples_from"] = (mesh, kept_rows, n_keep)
+    n_marked = int(marked_rows.size)
+    n_from_marked = int(np.count_nonzero(origin[n_keep:] == MARKED))
+    info = {"marked": n_marked, "bisected_edges": int(K), "kept": n_keep,
+            "cut_by_propagation": int(S - n_marked),
+            "from_marked": n_from_marked, "from_propagation": int(T_new - n_keep - n_from_marked)}
     return out, info
 
 

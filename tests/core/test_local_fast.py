@@ -1,0 +1,293 @@
+"""The incremental local refinement (issue 20 item 3) against today's: ``refine_step`` keeps the
+edges, their elements and the coordinates from step to step and updates them; the reference
+below is the implementation it replaced (every step rebuilt and sorted the whole mesh's edges,
+doubled every coordinate when the grid halved).  After random markings over many steps, on gmsh
+and Triangle meshes, both give the same mesh bit for bit: points (exact and float), elements in
+the same order, longest edges, origins, parents, bisected edges, statistics."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from fourtle.core import rivara as R
+from fourtle.core.errors import FourtleError
+from fourtle.io.mesh_read import from_arrays, read_mesh
+
+sys.path.insert(0, str(Path(__file__).parent))
+from mesh_samples import gmsh_square_with_hole, grid_mesh  # noqa: E402
+
+
+# ------------------------------------------------------------------ the reference (before issue 20)
+
+def _ref_longest_float(P, tri):
+    p = P[tri]
+    eps = 2.0**-52
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        d = np.stack([p[:, 2] - p[:, 1], p[:, 0] - p[:, 2], p[:, 1] - p[:, 0]], axis=1)
+        L = (d * d).sum(axis=2)
+        M = np.abs(p).max(axis=(1, 2))
+        err = 8 * eps * M[:, None] * np.abs(d).sum(axis=2) + 6 * eps * L + 1e-300
+        k = np.argmax(L, axis=1)
+        rows = np.arange(tri.shape[0])
+        top, etop = L[rows, k], err[rows, k]
+        gap = top[:, None] - L - etop[:, None] - err
+        gap[rows, k] = np.inf
+        sure = (gap > 0).all(axis=1) & np.isfinite(L).all(axis=1) & (top > 1e-290) & (M < 1e150)
+    return k.astype(np.int8), ~sure
+
+
+def _ref_longest(X, Y, tri, P=None):
+    if tri.shape[0] == 0:
+        return np.empty(0, np.int8)
+    if P is not None:
+        k, unsure = _ref_longest_float(P, tri)
+        if unsure.any():
+            k[unsure] = _ref_longest(X, Y, tri[unsure])
+        return k
+    e = R._squared_edges(X, Y, tri)
+    k = np.zeros(tri.shape[0], np.int8)
+    best = e[:, 0]
+    for j in (1, 2):
+        better = e[:, j] > best
+        k[better] = j
+        best = np.where(better, e[:, j], best)
+    return k
+
+
+def _ref_edges(tri):
+    T = tri.shape[0]
+    a = np.concatenate([tri[:, 1], tri[:, 2], tri[:, 0]])
+    b = np.concatenate([tri[:, 2], tri[:, 0], tri[:, 1]])
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    n = int(tri.max()) + 1 if T else 1
+    uniq, inv = np.unique(lo * n + hi, return_inverse=True)
+    return np.column_stack([uniq // n, uniq % n]), inv.reshape(3, T).T.copy()
+
+
+def _ref_edge_elements(E, n_edges):
+    T = E.shape[0]
+    flat = E.ravel()
+    owner = np.repeat(np.arange(T, dtype=np.int64), 3)
+    order = np.argsort(flat, kind="stable")
+    fe, fo = flat[order], owner[order]
+    out = np.full((n_edges, 2), -1, np.int64)
+    first = np.ones(fe.size, bool)
+    first[1:] = fe[1:] != fe[:-1]
+    out[fe[first], 0] = fo[first]
+    out[fe[~first], 1] = fo[~first]
+    return out
+
+
+def reference_step(m, mask):
+    """Today's ``refine_step`` before issue 20, on the arrays of a mesh ``m`` (a namespace of X, Y,
+    exp, triangles, longest, P, step); returns the same namespace for the new mesh and the info."""
+    tri = m.triangles
+    T = tri.shape[0]
+    ends, E = _ref_edges(tri)
+    edge_elems = _ref_edge_elements(E, ends.shape[0])
+    cut = np.zeros(ends.shape[0], bool)
+    longest_edge = E[np.arange(T), m.longest]
+    front = np.unique(E[mask].ravel())
+    cut[front] = True
+    while front.size:
+        elems = edge_elems[front].ravel()
+        elems = np.unique(elems[elems >= 0])
+        le = longest_edge[elems]
+        new = np.unique(le[~cut[le]])
+        cut[new] = True
+        front = new
+    ce = np.flatnonzero(cut)
+    a, b = ends[ce, 0], ends[ce, 1]
+    X, Y, exp = m.X, m.Y, m.exp
+    sx, sy = X[a] + X[b], Y[a] + Y[b]
+    if sx.size and (np.any(sx % 2 != 0) or np.any(sy % 2 != 0)):
+        X, Y, exp = X * 2, Y * 2, exp - 1
+        mx, my = sx, sy
+    else:
+        mx, my = sx // 2, sy // 2
+    n0 = X.shape[0]
+    X = R._coords(np.concatenate([X, mx]))
+    Y = R._coords(np.concatenate([Y, my]))
+    Pf = np.concatenate([m.P, R._floats(mx, my, exp)])
+    mid = np.full(ends.shape[0], -1, np.int64)
+    mid[ce] = n0 + np.arange(ce.size)
+    L = m.longest.astype(np.int64)
+    rows = np.arange(T)
+    A, B, C = tri[rows, L], tri[rows, (L + 1) % 3], tri[rows, (L + 2) % 3]
+    m_bc, n_ca, n_ab = mid[E[rows, L]], mid[E[rows, (L + 1) % 3]], mid[E[rows, (L + 2) % 3]]
+    split = m_bc >= 0
+    has_ab, has_ca = n_ab >= 0, n_ca >= 0
+    assert not np.any(~split & (has_ab | has_ca))
+    keep = ~split
+    two, ab = split & ~has_ab & ~has_ca, split & has_ab & ~has_ca
+    ca, four = split & ~has_ab & has_ca, split & has_ab & has_ca
+    pieces, parents = [tri[keep]], [rows[keep]]
+
+    def add(sel, *faces):
+        for f in faces:
+            pieces.append(np.column_stack([v[sel] for v in f]))
+            parents.append(rows[sel])
+
+    add(two, (A, B, m_bc), (A, m_bc, C))
+    add(ab, (A, n_ab, m_bc), (n_ab, B, m_bc), (A, m_bc, C))
+    add(ca, (A, B, m_bc), (A, m_bc, n_ca), (n_ca, m_bc, C))
+    add(four, (A, n_ab, m_bc), (n_ab, B, m_bc), (A, m_bc, n_ca), (n_ca, m_bc, C))
+    new_tri = np.concatenate(pieces).astype(np.int64)
+    parent = np.concatenate(parents).astype(np.int64)
+    origin = np.where(mask[parent], R.MARKED, R.PROPAGATED).astype(np.int8)
+    n_keep = int(keep.sum())
+    origin[:n_keep] = R.KEPT
+    longest = np.empty(new_tri.shape[0], np.int8)
+    longest[:n_keep] = m.longest[keep]
+    longest[n_keep:] = _ref_longest(X, Y, new_tri[n_keep:], Pf)
+    out = SimpleNamespace(X=X, Y=Y, exp=exp, triangles=new_tri, longest=longest, origin=origin, parent=parent,
+                          P=Pf, step=m.step + 1, bisected=np.column_stack([a, b, mid[ce]]).astype(np.int64))
+    info = {"marked": int(mask.sum()), "bisected_edges": int(ce.size), "kept": n_keep,
+            "cut_by_propagation": int(split.sum() - mask.sum()),
+            "from_marked": int((origin == R.MARKED).sum()), "from_propagation": int((origin == R.PROPAGATED).sum())}
+    return out, info
+
+
+def as_reference(lm: R.LocalMesh):
+    return SimpleNamespace(X=lm.X, Y=lm.Y, exp=lm.exp, triangles=lm.triangles, longest=lm.longest,
+                           origin=lm.origin, parent=lm.parent, P=lm.points(), step=lm.step, bisected=lm.bisected)
+
+
+def assert_same(new: R.LocalMesh, ref) -> None:
+    assert new.exp == ref.exp and new.step == ref.step and new.n_points == ref.X.shape[0]
+    assert new.X.dtype == ref.X.dtype and new.Y.dtype == ref.Y.dtype
+    assert new.X.tolist() == ref.X.tolist() and new.Y.tolist() == ref.Y.tolist()
+    assert np.array_equal(new.points().view(np.int64), ref.P.view(np.int64))  # bit for bit
+    for name in ("triangles", "longest", "origin", "parent", "bisected"):
+        a, b = getattr(new, name), getattr(ref, name)
+        assert a.dtype == b.dtype and np.array_equal(a, b), name
+
+
+def run_both(trimesh, steps: int, seed: int, pick):
+    """``steps`` steps of both implementations with markings ``pick(rng, mesh)``; compares each."""
+    rng = np.random.default_rng(seed)
+    new = R.from_trimesh(trimesh)
+    ref = as_reference(new)
+    for _ in range(steps):
+        mask = pick(rng, new)
+        new, info = R.refine_step(new, mask)
+        ref, ref_info = reference_step(ref, mask)
+        assert info == ref_info
+        assert_same(new, ref)
+    return new
+
+
+def random_few(rng, m):
+    mask = rng.random(m.n_elements) < max(3 / m.n_elements, 0.02)
+    mask[rng.integers(m.n_elements)] = True
+    return mask
+
+
+def near_corner(rng, m):
+    """The disc benchmark's marking: the elements near a point, the radius shrinking."""
+    from fourtle.core import marking
+
+    x, y = rng.random(2) * 0.2
+    return marking.near_point(m.points(), m.triangles, x, y, 0.05 + 0.1 * rng.random())
+
+
+def delaunay(n, seed, scale=1.0, shift=0.0):
+    tr = pytest.importorskip("triangle")
+    pts = np.random.default_rng(seed).random((n, 2)) * scale + shift
+    t = tr.triangulate({"vertices": pts})
+    return from_arrays(t["vertices"], t["triangles"])
+
+
+@pytest.fixture(scope="module")
+def hole_mesh(tmp_path_factory):
+    pytest.importorskip("gmsh")
+    return read_mesh(gmsh_square_with_hole(tmp_path_factory.mktemp("lf") / "hole.msh", size=0.15))
+
+
+# ------------------------------------------------------------------ the tests
+
+def test_gmsh_random_markings_equal_reference(hole_mesh):
+    m = run_both(hole_mesh, 8, 1, random_few)
+    assert m.n_elements > 3 * hole_mesh.n_elements
+
+
+def test_gmsh_disc_markings_equal_reference(hole_mesh):
+    run_both(hole_mesh, 7, 2, near_corner)
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_triangle_random_markings_equal_reference(seed):
+    run_both(delaunay(120, seed), 10, seed, random_few)
+
+
+def test_triangle_big_marking_and_far_coordinates():
+    """Most elements marked (many 4T, propagation across the mesh) on coordinates far from the
+    origin (the float filter's error bound grows; more rows go to the exact integers)."""
+    run_both(delaunay(60, 5, scale=1e-3, shift=1e6), 4, 5, lambda rng, m: rng.random(m.n_elements) < 0.6)
+
+
+def test_small_int64_grid_equal_reference():
+    """A grid mesh of small integers: int64 coordinates, many isosceles ties for the longest edge."""
+    pts, tri = grid_mesh(4, 4)
+    new = run_both(from_arrays(pts * 4, tri), 6, 6, random_few)
+    assert new.X.dtype == np.int64
+
+
+def test_every_element_marked_is_uniform():
+    pts, tri = grid_mesh(3, 3, jitter=0.2, seed=1)
+    run_both(from_arrays(pts, tri), 3, 7, lambda rng, m: np.ones(m.n_elements, bool))
+
+
+def test_branching_from_an_older_mesh(hole_mesh):
+    """Refining one mesh twice (undo, then another marking) gives each result as from scratch:
+    the edge structures a step hands on are new arrays, never the older mesh's changed."""
+    rng = np.random.default_rng(8)
+    m0 = R.from_trimesh(hole_mesh)
+    m1, _ = R.refine_step(m0, random_few(rng, m0))
+    first_mask, second_mask = random_few(rng, m1), random_few(rng, m1)
+    a, _ = R.refine_step(m1, first_mask)
+    a2, _ = R.refine_step(a, random_few(rng, a))
+    b, _ = R.refine_step(m1, second_mask)
+    ref_b, _ = reference_step(as_reference(m1), second_mask)
+    assert_same(b, ref_b)
+    ref_a, _ = reference_step(as_reference(m1), first_mask)
+    assert_same(a, ref_a)
+
+
+def test_adjacency_handed_on_matches_a_rebuild(hole_mesh):
+    """The updated edges and their elements are those a rebuild from the triangles finds."""
+    rng = np.random.default_rng(9)
+    m = R.from_trimesh(hole_mesh)
+    for _ in range(4):
+        m, _ = R.refine_step(m, random_few(rng, m))
+    E, ends, ee = m.cache["adjacency"]
+    got = {}
+    for e, (p, q) in enumerate(ends.tolist()):
+        got[e] = (p, q)
+    for t, row in enumerate(m.triangles.tolist()):
+        for k in range(3):
+            p, q = row[(k + 1) % 3], row[(k + 2) % 3]
+            e = int(E[t, k])
+            assert got[e] == (min(p, q), max(p, q))
+            assert t in ee[e].tolist()
+    used = np.unique(E)
+    assert used.size == ends.shape[0]  # no dead edge: a bisected edge's number is its first half's
+    counts = np.bincount(E.ravel(), minlength=ends.shape[0])
+    assert ((ee[:, 0] >= 0).astype(int) + (ee[:, 1] >= 0)).tolist() == counts.tolist()
+
+
+def test_errors_unchanged(hole_mesh):
+    m = R.from_trimesh(hole_mesh)
+    with pytest.raises(FourtleError, match="names no element"):
+        R.refine_step(m, np.zeros(m.n_elements, bool))
+    with pytest.raises(R.MemoryBudgetError, match="Step 1 of the local refinement"):
+        R.refine_step(m, [0], max_bytes=1000)
+    assert "adjacency" in m.cache  # the step refused kept the mesh as it was
+    m1, _ = R.refine_step(m, [0])
+    ref, _ = reference_step(as_reference(m), np.isin(np.arange(m.n_elements), [0]))
+    assert_same(m1, ref)
