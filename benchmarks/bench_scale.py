@@ -181,21 +181,32 @@ def cells(row: dict) -> list:
             _num(row["peak_bytes_per_element"], ".0f"), _num(row["load"], ".1f")]
 
 
-def table(rows: list) -> str:
+#: the README's columns (the same cells, fewer of them)
+README_COLUMNS = ["work", "size", "case", "fourtle s cold / warm", "µs per", "µs cold / warm", "vs", "ratio cold / warm",
+                  "target", "holds", "peak B/el", "load"]
+
+
+def table(rows: list, columns: list = COLUMNS) -> str:
     """The rows as a Markdown table (aligned, so it reads in a terminal too)."""
-    body = [COLUMNS] + [cells(r) for r in rows]
-    w = [max(len(str(b[i])) for b in body) for i in range(len(COLUMNS))]
+    pick = [COLUMNS.index(c) for c in columns]
+    body = [columns] + [[cells(r)[i] for i in pick] for r in rows]
+    w = [max(len(str(b[i])) for b in body) for i in range(len(columns))]
     line = lambda c: "| " + " | ".join(str(x).ljust(w[i]) for i, x in enumerate(c)) + " |"  # noqa: E731
-    return "\n".join([line(COLUMNS), "|" + "|".join("-" * (n + 2) for n in w) + "|"] + [line(c) for c in body[1:]])
+    return "\n".join([line(columns), "|" + "|".join("-" * (n + 2) for n in w) + "|"] + [line(c) for c in body[1:]])
 
 
 def parse_table(text: str) -> list:
     """The printed table back as dicts of strings (what a reader sees), one per row."""
     out = []
+    columns = COLUMNS
     for ln in text.splitlines():
-        if not ln.startswith("| ") or ln.startswith("| " + COLUMNS[0] + " "):
+        if not ln.startswith("| "):
             continue
-        out.append(dict(zip(COLUMNS, [c.strip() for c in ln.strip().strip("|").split(" | ")])))
+        got = [c.strip() for c in ln.strip().strip("|").split(" | ")]
+        if got[0] == COLUMNS[0]:
+            columns = got
+            continue
+        out.append(dict(zip(columns, got)))
     return out
 
 
@@ -754,14 +765,16 @@ def main(argv=None) -> int:
     ap.add_argument("--lock", default=None, help="flock this file for every round")
     ap.add_argument("--append", action="store_true", help="merge into the JSON already written")
     ap.add_argument("--table", action="store_true", help="print the table of the JSON, measure nothing")
+    ap.add_argument("--readme", action="store_true", help="with --table: the README's columns")
     ap.add_argument("--cache", default="/tmp/fourtle_bench_scale", help="where the meshes are kept")
     ap.add_argument("--out", default=str(HERE / "results" / "bench_scale.json"))
     args = ap.parse_args(argv)
     out = Path(args.out)
     if args.table:
         res = json.loads(out.read_text())
-        print(table(res["rows"]))
-        print(summary(res["rows"]))
+        print(table(res["rows"], README_COLUMNS if args.readme else COLUMNS))
+        if not args.readme:
+            print(summary(res["rows"]))
         return 0
     sizes = [s.strip().lower() for s in args.sizes.split(",") if s.strip()]
     if args.quick:

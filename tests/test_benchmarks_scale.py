@@ -99,6 +99,11 @@ def test_summary_and_table_from_json(tmp_path, capsys):
     out.write_text(json.dumps({"rows": rows}))
     assert bs.main(["--table", "--out", str(out)]) == 0
     assert bs.parse_table(capsys.readouterr().out)[3]["holds"] == "PASS"
+    assert bs.main(["--table", "--readme", "--out", str(out)]) == 0
+    short = bs.parse_table(capsys.readouterr().out)
+    assert list(short[0]) == bs.README_COLUMNS and len(short) == len(rows)
+    for p in short:
+        assert p["holds"] == _printed_verdict(p), p
 
 
 def test_children_measure_in_process(tmp_path):
