@@ -30,8 +30,8 @@ Each row has the issue's target and a *holds* column, PASS or MISS, decided from
 printed (two decimals; both cold and warm where the target applies to both), so the table agrees
 with its own numbers.
 
-``--lock FILE`` takes ``flock FILE`` for every round (so a long run lets others measure between its
-rounds; each hold is one round of one case).  ``--append`` merges the rows into the JSON already
+``--lock FILE`` takes ``flock FILE`` for the rounds and holds it at most 4.5 minutes at a time (a
+long run lets others measure in between; no round runs without it).  ``--append`` merges the rows into the JSON already
 written (a run split by ``--sizes`` or ``--works``); ``--table`` prints the table of the JSON without
 measuring (the README's Performance table).
 
@@ -382,19 +382,48 @@ def run_child(kind: str, a: dict) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-@contextlib.contextmanager
-def held(lock: str | None):
-    if not lock:
-        yield
-        return
-    import fcntl
+class Lock:
+    """``flock`` on a file, held across rounds for at most ``budget`` seconds at a time: before a
+    round that would take the hold past the budget (judged by the longest round so far), it is let go
+    and taken again, so others measure in between."""
 
-    with open(lock, "a") as f:
-        fcntl.flock(f, fcntl.LOCK_EX)
+    def __init__(self, path: str | None, budget: float = 270.0):
+        self.path, self.budget, self.f, self.since, self.longest = path, budget, None, 0.0, 0.0
+
+    def acquire(self) -> None:
+        import fcntl
+
+        if self.f is None:
+            self.f = open(self.path, "a")
+            fcntl.flock(self.f, fcntl.LOCK_EX)
+            self.since = time.monotonic()
+
+    def release(self) -> None:
+        import fcntl
+
+        if self.f is not None:
+            fcntl.flock(self.f, fcntl.LOCK_UN)
+            self.f.close()
+            self.f = None
+
+    @contextlib.contextmanager
+    def round(self):
+        if not self.path:
+            yield
+            return
+        if self.f is not None and time.monotonic() - self.since + self.longest > self.budget:
+            self.release()
+        self.acquire()
+        t0 = time.monotonic()
         try:
             yield
         finally:
-            fcntl.flock(f, fcntl.LOCK_UN)
+            self.longest = max(self.longest, time.monotonic() - t0)
+
+
+def held(lock):
+    """A round under ``lock`` (a :class:`Lock`, or None: no lock)."""
+    return lock.round() if lock is not None else contextlib.nullcontext()
 
 
 def rounds_of(kinds: list, a: dict, rounds: int, lock: str | None) -> dict:
@@ -762,7 +791,7 @@ def main(argv=None) -> int:
                     help="local refinement up to this many elements (default: the largest size)")
     ap.add_argument("--quick", action="store_true", help="10 k and 100 k only, repeat 1, small cases (a smoke test)")
     ap.add_argument("--own", action="store_true", help="the uniform and local rows of this script, not the helpers'")
-    ap.add_argument("--lock", default=None, help="flock this file for every round")
+    ap.add_argument("--lock", default=None, help="flock this file for the rounds (held ≤ 4.5 min at a time)")
     ap.add_argument("--append", action="store_true", help="merge into the JSON already written")
     ap.add_argument("--table", action="store_true", help="print the table of the JSON, measure nothing")
     ap.add_argument("--readme", action="store_true", help="with --table: the README's columns")
@@ -788,6 +817,7 @@ def main(argv=None) -> int:
     sys.path.insert(0, str(HERE))
     t_start = time.time()
     rows, notes = [], []
+    args.lock = Lock(args.lock) if args.lock else None
     print(f"load {load():.2f} at the start; {os.cpu_count()} cpus; rounds {args.repeat}", flush=True)
     print(table([]), flush=True)
     if "report" in works:
@@ -830,6 +860,8 @@ def main(argv=None) -> int:
         if extra:
             res["rows"].append(extra)
     res["rows"] = ordered(res["rows"])
+    if args.lock:
+        args.lock.release()
     print()
     print(table(res["rows"]))
     for n in notes:

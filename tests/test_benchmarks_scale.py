@@ -124,3 +124,32 @@ def test_children_measure_in_process(tmp_path):
     assert u["faces"] == 4 * n and len(u["copy_s"]) == 6
     t = bs.measure("triangle", {"level": 3}, warm_max=1)
     assert t["faces"] == 64 and t["copy_s"]
+
+
+def test_lock_is_held_in_rounds_and_let_go_past_its_budget(tmp_path):
+    import fcntl
+
+    path = str(tmp_path / "bench.lock")
+
+    def free() -> bool:
+        with open(path, "a") as f:
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return False
+            fcntl.flock(f, fcntl.LOCK_UN)
+            return True
+
+    lock = bs.Lock(path, budget=1000)
+    with bs.held(lock):
+        assert not free()
+        first = lock.f
+    with bs.held(lock):  # within the budget: the same hold
+        assert lock.f is first and not free()
+    lock.budget = 0      # past it: let go before the round, taken again
+    with bs.held(lock):
+        assert lock.f is not first and not free()
+    lock.release()
+    assert free()
+    with bs.held(None):
+        assert free()
