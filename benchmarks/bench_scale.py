@@ -13,7 +13,8 @@ Rows (``--works``, default all four):
   when that exists (``--own`` uses the one here).
 * **local**: local refinement, the disc ``0.3·0.7^k`` at the re-entrant corner of a gmsh L-shape,
   step after step up to the largest size's elements (10 M with ``--10m``), against scikit-fem's
-  red-green-blue refinement of the same marking; µs per touched element (the elements a step makes).
+  red-green-blue refinement of the same marking; µs per touched element (the elements a step cuts
+  and makes).
   From ``bench_local.run_local`` when that exists (``--own`` uses the one here).
 * **triangle**: ``refine(preset("T1"), 10)`` (1 048 576 faces), cold (the first call of a fresh
   process) and cached, against a copy of its output arrays.
@@ -552,7 +553,7 @@ def _get(d, k):
 def helper_uniform(cache: Path, sizes, levels, repeat, max_faces, lock, works=("arrays",)) -> list | None:
     """Rows from the ``uniform`` helper's ``bench_refine.run_uniform`` (None when it is not there):
     fourtle against matplotlib and a copy; scikit-fem's ``refined(L)`` of the same arrays from
-    children of this script beside them (same meshes: ``make_mesh``)."""
+    children of this script beside them (same meshes: ``make_mesh``; one process per case)."""
     import inspect
 
     try:
@@ -573,7 +574,8 @@ def helper_uniform(cache: Path, sizes, levels, repeat, max_faces, lock, works=("
             got = fn([s], lv, repeat, works=tuple(works), max_faces=max_faces) if has_works else fn([s], lv, repeat)
         for cold, warm in _paired(got, lambda d: (d["work"], d["size"], d["level"])):
             faces, L = int(warm["faces"]), int(warm["level"])
-            sk = rounds_of(["uniform-skfem"], {"npz": str(path.with_suffix(".npz")), "level": L}, repeat,
+            # scikit-fem has no target here (5–20× slower than fourtle): one fresh process, cold and warm
+            sk = rounds_of(["uniform-skfem"], {"npz": str(path.with_suffix(".npz")), "level": L}, 1,
                            lock)["uniform-skfem"]
             if sk["faces"] != faces:
                 raise SystemExit(f"scikit-fem made {sk['faces']:,} faces, not {faces:,}")
@@ -617,7 +619,7 @@ def helper_triangle(level: int, repeat: int, lock) -> list | None:
 
 
 # ---- local refinement (own version: one fresh process per method runs every step)
-def lshape(cache: Path, size: float = 0.2) -> Path:
+def lshape(cache: Path, size: float = 0.07) -> Path:
     path = cache / f"lshape_{size}.msh"
     if not path.exists():
         sys.path.insert(0, str(HERE))
@@ -664,7 +666,8 @@ def local_child(method: str, a: dict) -> dict:
                 del out
         if method == "fourtle":
             cur, info = out
-            n_out, touched = cur.n_elements, info["from_marked"] + info["from_propagation"]
+            n_out = cur.n_elements
+            touched = (n_in - info["kept"]) + (n_out - info["kept"])  # cut and made (as bench_local)
         else:
             cur = out
             n_out, touched = cur.t.shape[1], None
