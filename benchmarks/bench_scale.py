@@ -552,8 +552,9 @@ def _get(d, k):
 
 def helper_uniform(cache: Path, sizes, levels, repeat, max_faces, lock, works=("arrays",)) -> list | None:
     """Rows from the ``uniform`` helper's ``bench_refine.run_uniform`` (None when it is not there):
-    fourtle against matplotlib and a copy; scikit-fem's ``refined(L)`` of the same arrays from
-    children of this script beside them (same meshes: ``make_mesh``; one process per case)."""
+    fourtle against matplotlib and a copy; scikit-fem's ``refined(L)`` of the same arrays against
+    fourtle's in children of this script (same meshes: ``make_mesh``; one round per case), whose
+    fourtle child gives the peak memory."""
     import inspect
 
     try:
@@ -574,20 +575,23 @@ def helper_uniform(cache: Path, sizes, levels, repeat, max_faces, lock, works=("
             got = fn([s], lv, repeat, works=tuple(works), max_faces=max_faces) if has_works else fn([s], lv, repeat)
         for cold, warm in _paired(got, lambda d: (d["work"], d["size"], d["level"])):
             faces, L = int(warm["faces"]), int(warm["level"])
-            # scikit-fem has no target here (5–20× slower than fourtle): one fresh process, cold and warm
-            sk = rounds_of(["uniform-skfem"], {"npz": str(path.with_suffix(".npz")), "level": L}, 1,
-                           lock)["uniform-skfem"]
-            if sk["faces"] != faces:
-                raise SystemExit(f"scikit-fem made {sk['faces']:,} faces, not {faces:,}")
+            # scikit-fem (no target here, 5–20× slower than fourtle) against fourtle's arrays work in
+            # this script's children, one round: fourtle's peak memory comes from there too
+            m = rounds_of(["uniform-fourtle", "uniform-skfem"], {"npz": str(path.with_suffix(".npz")), "level": L},
+                          1, lock)
+            f, sk = m["uniform-fourtle"], m["uniform-skfem"]
+            if sk["faces"] != faces or f["faces"] != faces:
+                raise SystemExit(f"scikit-fem made {sk['faces']:,} faces, fourtle {f['faces']:,}, not {faces:,}")
             common = dict(work="uniform", size=str(warm["size"]), elements=int(warm["elements"]),
                           case=f"level {L}, {faces:,} faces" + (f" ({warm['work']})" if len(works) > 1 else ""),
                           units=faces, unit="face", f_cold=_get(cold, "fourtle_s"), f_warm=warm["fourtle_s"],
-                          peak=warm.get("peak_bytes"), load_avg=warm.get("load"), level=L, faces=faces,
-                          source="bench_refine.run_uniform", input=warm["work"])
+                          peak=warm.get("peak_bytes", f["peak_bytes"]), load_avg=warm.get("load"), level=L,
+                          faces=faces, source="bench_refine.run_uniform", input=warm["work"])
             rows.append(make_row("uniform matplotlib", vs=warm["peer"], v_cold=_get(cold, "peer_s"),
                                  v_warm=warm["peer_s"], **common))
             rows.append(make_row("uniform scikit-fem", vs="scikit-fem", v_cold=sk["cold_s"], v_warm=sk["warm_s"],
-                                 **dict(common, source="bench_scale (scikit-fem) and bench_refine (fourtle)")))
+                                 **dict(common, f_cold=f["cold_s"], f_warm=f["warm_s"],
+                                        load_avg=(f["load"] + sk["load"]) / 2, source="bench_scale")))
             rows.append(make_row("uniform copy", vs="copy of the output",
                                  v_cold=_get(cold, "copy_cold_s") or _get(cold, "copy_s"), v_warm=warm["copy_s"],
                                  **common))
@@ -606,6 +610,7 @@ def helper_triangle(level: int, repeat: int, lock) -> list | None:
         return None
     with held(lock):
         got = fn(level, repeat)
+    mine = rounds_of(["triangle"], {"level": level}, 1, lock)["triangle"]  # its peak memory
     rows = []
     for cold, warm in _paired(got, lambda d: d["level"]):
         faces = int(warm["faces"])
@@ -613,8 +618,8 @@ def helper_triangle(level: int, repeat: int, lock) -> list | None:
                              case=f"one triangle to level {level}, {faces:,} faces", units=faces, unit="face",
                              f_cold=_get(cold, "fourtle_s"), f_warm=warm["fourtle_s"], vs="copy of the output",
                              v_cold=_get(cold, "copy_cold_s") or _get(cold, "copy_s"), v_warm=warm["copy_s"],
-                             peak=warm.get("peak_bytes"), load_avg=warm.get("load"), level=level,
-                             source="bench_refine.run_one_triangle"))
+                             peak=warm.get("peak_bytes", mine["peak_bytes"]), load_avg=warm.get("load"),
+                             level=level, source="bench_refine.run_one_triangle"))
     return rows
 
 
