@@ -104,6 +104,12 @@ def test_summary_and_table_from_json(tmp_path, capsys):
     assert list(short[0]) == bs.README_COLUMNS and len(short) == len(rows)
     for p in short:
         assert p["holds"] == _printed_verdict(p), p
+    readme = tmp_path / "README.md"
+    readme.write_text(f"intro\n{bs.README_BEGIN} x -->\nold table\n{bs.README_END}\nafter\n")
+    assert bs.main(["--table", "--readme", "--out", str(out), "--readme-file", str(readme)]) == 0
+    text = readme.read_text()
+    assert "old table" not in text and text.startswith("intro\n") and text.endswith(f"{bs.README_END}\nafter\n")
+    assert bs.parse_table(text) == short
 
 
 def test_children_measure_in_process(tmp_path):
