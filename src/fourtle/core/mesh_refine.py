@@ -319,9 +319,13 @@ def _pow2_mod(kmax: int) -> np.ndarray:
     return tab
 
 
-def _residue_edges(points: np.ndarray, triangles: np.ndarray):
+def _residue_edges(points: np.ndarray, triangles: np.ndarray, L_sq=None, level: int = 0):
     """``(R0, R1, e0)``: per element its squared edges ``e01, e12, e02`` on its own dyadic grid
-    (unit ``2^e0``) modulo 2^64 (``R0 (T, 3)`` uint64) and modulo p (``R1 (T, 3)`` int64)."""
+    (unit ``2^e0``) modulo 2^64 (``R0 (T, 3)`` uint64) and modulo p (``R1 (T, 3)`` int64).
+
+    With the float squared edges ``L_sq``: the residues modulo p only of the elements whose
+    values in grid units are so large that the floats' bound on a difference at ``level`` may
+    reach 2^62 (``R1`` is -1 for the others: their differences are read modulo 2^64 alone)."""
     c = points[triangles]  # (T, 3, 2)
     fr, ex = np.frexp(c)
     m = (fr * 2.0**53).astype(np.int64)  # exact: c = m·2^(ex - 53)
@@ -330,16 +334,26 @@ def _residue_edges(points: np.ndarray, triangles: np.ndarray):
     e0 = q.reshape(q.shape[0], 6).min(axis=1)
     k = q - e0[:, None, None]
     k[m == 0] = 0
-    tab = _pow2_mod(int(k.max()) if k.size else 0)
     r64 = np.where(k < 64, m.view(np.uint64) << np.minimum(k, 63).astype(np.uint64), np.uint64(0))
-    rp = np.mod(m, _P) * tab[k] % _P
-    R0 = np.empty((c.shape[0], 3), np.uint64)
-    R1 = np.empty((c.shape[0], 3), np.int64)
+    T = c.shape[0]
+    R0 = np.empty((T, 3), np.uint64)
     for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
         dx, dy = r64[:, w, 0] - r64[:, u, 0], r64[:, w, 1] - r64[:, u, 1]
         R0[:, col] = dx * dx + dy * dy  # wrapping: exact modulo 2^64
-        dx, dy = rp[:, w, 0] - rp[:, u, 0], rp[:, w, 1] - rp[:, u, 1]  # in (-p, p): squares < 2^62
-        R1[:, col] = (dx * dx % _P + dy * dy % _P) % _P
+    if L_sq is None:
+        big = np.arange(T)
+    else:
+        with np.errstate(over="ignore", invalid="ignore"):
+            top = np.ldexp(L_sq.max(axis=1), -2 * (e0 - 53)) * (5.0**level * 2.0**-45)
+        big = np.flatnonzero(~(top < 2.0**61))
+    R1 = np.full((T, 3), -1, np.int64)
+    if big.size:
+        mb, kb = m[big], k[big]
+        tab = _pow2_mod(int(kb.max()))
+        rp = np.mod(mb, _P) * tab[kb] % _P
+        for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
+            dx, dy = rp[:, w, 0] - rp[:, u, 0], rp[:, w, 1] - rp[:, u, 1]  # in (-p, p): squares < 2^62
+            R1[big, col] = (dx * dx % _P + dy * dy % _P) % _P
     return R0, R1, e0 - 53
 
 
@@ -373,16 +387,19 @@ def _compare(x: _Vals, y: _Vals, scale):
     if i.size:
         # |x - y| <= ad(1 + 2u) + err natural units, times 2^scale grid units
         bound = np.ldexp((ad[i] * (1 + 2 * _U) + err[i]) * (1 + 4 * _U), scale[i])
-        ok = bound < 2.0**_MOD_LOG2  # False for nan too
         r0 = x.r0[i] - y.r0[i]
-        r1 = x.r1[i] - y.r1[i]
-        s = np.zeros(i.size, np.int8)
-        nz = np.flatnonzero((r0 != 0) | (r1 != 0))  # equal residues: the difference is 0
-        if nz.size:
-            r0, r1 = r0[nz], r1[nz] % _P
-            k = (r1 - (r0 % np.uint64(_P)).astype(np.int64)) % _P * _INV64 % _P  # x - y ≡ r0 + 2^64·k (mod M)
-            neg = (k > _HALF) | ((k == _HALF) & (r0 >= np.uint64(1 << 63)))
-            s[nz] = np.where(neg, -1, 1)
+        # below 2^62 grid units the difference is its residue mod 2^64 read as a signed integer
+        small = bound < 2.0**62  # False for nan too
+        s = np.sign(r0.view(np.int64)).astype(np.int8)
+        # else, with residues mod p (-1: not computed), up to M/2 > 2^93 by Garner
+        r1x, r1y = x.r1[i], y.r1[i]
+        ok = small | ((bound < 2.0**_MOD_LOG2) & (r1x >= 0) & (r1y >= 0))
+        g = np.flatnonzero(ok & ~small)
+        if g.size:
+            r0g, r1 = r0[g], (r1x[g] - r1y[g]) % _P
+            k = (r1 - (r0g % np.uint64(_P)).astype(np.int64)) % _P * _INV64 % _P  # x - y ≡ r0 + 2^64·k (mod M)
+            neg = (k > _HALF) | ((k == _HALF) & (r0g >= np.uint64(1 << 63)))
+            s[g] = np.where((r0g == 0) & (k == 0), 0, np.where(neg, -1, 1))
         sign[i[ok]] = s[ok]
         unsure[i[~ok]] = True
     return sign, unsure
@@ -458,7 +475,8 @@ def _element_classes(L_sq, res, roles, level: int, unsure=None):
         if R0 is None:
             d = _Vals(dv, de, None, None)
         else:
-            d = _Vals(dv, de, 2 * (b.r0 + c.r0) - a.r0, (2 * (b.r1 + c.r1) + (_P - a.r1)) % _P)
+            d = _Vals(dv, de, 2 * (b.r0 + c.r0) - a.r0,
+                      np.where(a.r1 >= 0, (2 * (b.r1 + c.r1) + (_P - a.r1)) % _P, -1))
         sc = scale[idx]
         smb, u1 = _compare(d, b, sc)
         smc, u2 = _compare(d, c, sc)
@@ -696,12 +714,12 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             roles[far] = element_roles(pts, tri[far])
         u = np.flatnonzero(unsure & ok)
         if u.size:
-            res = _residue_edges(pts, tri[u])
+            res = _residue_edges(pts, tri[u], L_sq[u], L)
             ru, uu = _roles_by_residues(pts, tri[u], L_sq[u], res)
             roles[u] = ru
             count[u], nx[u], ra[u], rb[u], unsure[u] = _element_classes(L_sq[u], res, ru, L, uu)
     else:  # orbits close (equal classes) in most elements: equalities need the residues
-        res = _residue_edges(pts, tri)
+        res = _residue_edges(pts, tri, L_sq, L)
         roles, unsure = _roles_by_residues(pts, tri, L_sq, res)
         count, nx, ra, rb, unsure = _element_classes(L_sq, res, roles, L, unsure)
     u = np.flatnonzero(unsure)
