@@ -32,6 +32,7 @@ load (1-min load average during the fourtle calls), peer_load, points, peer_poin
 
     python benchmarks/bench_refine.py [--sizes 10k,100k,1m] [--levels 1,2,3,4] [--repeat 3]
                                       [--works file,arrays,mesh] [--no-triangle] [--no-uniform]
+                                      [--src SRC] [--before OTHER_SRC]
     python benchmarks/bench_refine.py --local [--size 0.2] [--steps 15] [--repeat 3]
 
 The second form is the local refinement towards a corner (issue 11): fourtle's 4T-LE +
@@ -342,12 +343,16 @@ def _child_triangle(level: int, side: str, repeat: int) -> dict:
 SRC = [str(ROOT.parent / "src")]
 
 
-def _run_child(*args) -> dict:
+#: ``--before SRC``: fourtle sources timed as a third side in the same run (before/after a change)
+BEFORE: list = [None]
+
+
+def _run_child(*args, src=None) -> dict:
     import os
     import subprocess
 
     env = dict(os.environ)
-    src = SRC[0]
+    src = src or SRC[0]
     env["PYTHONPATH"] = src + os.pathsep + str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     r = subprocess.run([sys.executable, __file__, "--child", *map(str, args)], env=env, capture_output=True, text=True)
     if r.returncode:
@@ -355,7 +360,7 @@ def _run_child(*args) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-def _rows(work, size, elements, level, ours, theirs, peer, copy_s=None):
+def _rows(work, size, elements, level, ours, theirs, peer, copy_s=None, before=None):
     rows = []
     for run in ("cold", "warm"):
         f, p = ours[f"{run}_s"], theirs[f"{run}_s"]
@@ -367,6 +372,10 @@ def _rows(work, size, elements, level, ours, theirs, peer, copy_s=None):
                      "fourtle_cpu_s": ours[f"{run}_cpu_s"], "peer_cpu_s": theirs[f"{run}_cpu_s"],
                      "cpu_ratio": theirs[f"{run}_cpu_s"] / max(ours[f"{run}_cpu_s"], 1e-9),
                      **({"copy_cold_s": ours["copy_cold_s"]} if "copy_cold_s" in ours else {})})
+        if before is not None:
+            rows[-1].update({"before_s": before[f"{run}_s"], "before_cpu_s": before[f"{run}_cpu_s"],
+                             "before_load": before["load"], "speedup": before[f"{run}_s"] / f,
+                             "cpu_speedup": before[f"{run}_cpu_s"] / max(ours[f"{run}_cpu_s"], 1e-9)})
     return rows
 
 
@@ -374,12 +383,14 @@ def _print_row(r) -> None:
     print(f"{r['work']:>12} {r['size']:>5} {r['elements']:>9,} {r['level']:>2} {r['faces']:>11,} {r['run']:>4} "
           f"{r['fourtle_s']:9.4f} {r['load']:5.1f} {r['peer_s']:9.4f} {r['peer_load']:5.1f} {r['ratio']:7.2f} "
           f"{r['copy_s']:8.4f} {r['copy_ratio']:6.1f} {r['fourtle_cpu_s']:9.4f} {r['peer_cpu_s']:9.4f} "
-          f"{r['cpu_ratio']:7.2f}", flush=True)
+          f"{r['cpu_ratio']:7.2f}" + (f" {r['before_s']:9.4f} {r['before_cpu_s']:9.4f} {r['cpu_speedup']:6.2f}"
+                                      if "before_s" in r else ""), flush=True)
 
 
 HEADER = (f"{'work':>12} {'size':>5} {'elements':>9} {'L':>2} {'faces':>11} {'run':>4} {'fourtle s':>9} {'load':>5} "
           f"{'peer s':>9} {'load':>5} {'peer/us':>7} {'copy s':>8} {'/copy':>6} {'cpu s':>9} {'peer cpu':>9} "
           f"{'cpu p/u':>7}")
+HEADER_BEFORE = f" {'before s':>9} {'bef. cpu':>9} {'cpu b/a':>6}"
 
 
 def run_uniform(sizes=SIZES, levels=LEVELS, repeat=3, works=WORKS, max_faces=MAX_FACES, echo=False) -> list[dict]:
@@ -395,10 +406,12 @@ def run_uniform(sizes=SIZES, levels=LEVELS, repeat=3, works=WORKS, max_faces=MAX
                 if ours["faces"] > max_faces:  # pragma: no cover - guarded below before running
                     continue
                 theirs = _run_child("uniform", path, level, "matplotlib", work, repeat)
+                before = (_run_child("uniform", path, level, "fourtle", work, repeat, src=BEFORE[0])
+                          if BEFORE[0] else None)
                 if (theirs["faces"], theirs["points"]) != (ours["faces"], ours["points"]):
                     raise SystemExit(f"{size} level {level}: matplotlib made {theirs['faces']:,} faces and "
                                      f"{theirs['points']:,} points, fourtle {ours['faces']:,} and {ours['points']:,}")
-                new = _rows(work, size, elements, level, ours, theirs, "matplotlib UniformTriRefiner")
+                new = _rows(work, size, elements, level, ours, theirs, "matplotlib UniformTriRefiner", before=before)
                 rows += new
                 if echo:
                     for r in new:
@@ -416,10 +429,11 @@ def run_one_triangle(level=10, repeat=3, echo=False) -> list[dict]:
     """Rows of ``refine(triangle, level)`` cold and warm against a copy of its output and matplotlib."""
     ours = _child_triangle_run(level, "fourtle", repeat)
     theirs = _child_triangle_run(level, "matplotlib", repeat)
+    before = _run_child("triangle", level, "fourtle", repeat, src=BEFORE[0]) if BEFORE[0] else None
     if (theirs["faces"], theirs["points"]) != (ours["faces"], ours["points"]):
         raise SystemExit(f"one triangle level {level}: matplotlib {theirs['faces']:,} faces, "
                          f"{theirs['points']:,} points; fourtle {ours['faces']:,}, {ours['points']:,}")
-    rows = _rows("one triangle", "1", 1, level, ours, theirs, "matplotlib UniformTriRefiner")
+    rows = _rows("one triangle", "1", 1, level, ours, theirs, "matplotlib UniformTriRefiner", before=before)
     if echo:
         for r in rows:
             _print_row(r)
@@ -455,19 +469,23 @@ def main(argv=None) -> int:
     ap.add_argument("--no-triangle", action="store_true")
     ap.add_argument("--no-uniform", action="store_true")
     ap.add_argument("--src", default=SRC[0], help="the fourtle sources to time (default: this checkout's)")
+    ap.add_argument("--before", default=None, help="other fourtle sources timed in the same run (before/after)")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench_refine.json"))
     args = ap.parse_args(argv)
     SRC[0] = str(Path(args.src).resolve())
+    BEFORE[0] = str(Path(args.before).resolve()) if args.before else None
     sizes = [s.strip().lower() for s in args.sizes.split(",") if s.strip()]
     levels = [int(x) for x in args.levels.split(",") if x.strip()]
     works = [w.strip() for w in args.works.split(",") if w.strip()]
     res = {"machine": platform.platform(), "python": sys.version.split()[0], "cpus": os.cpu_count(),
            "repeat": args.repeat, "started": time.strftime("%Y-%m-%d %H:%M:%S"), "load_start": load(),
-           "mesh": "Triangle qaA of the unit square, Gmsh 4.1 binary (meshio)", "src": SRC[0], "rows": [],
+           "mesh": "Triangle qaA of the unit square, Gmsh 4.1 binary (meshio)", "src": SRC[0], "before_src": BEFORE[0], "rows": [],
            "skipped": []}
     print(f"fourtle from {SRC[0]}; peer/us = peer s / fourtle s (target >= 2); /copy = fourtle s / copy s (target <= 10;"
           " <= 3 one triangle); load = 1-min load average; cpu = process CPU seconds (less sensitive to the load)")
-    print(HEADER)
+    print(HEADER + (HEADER_BEFORE if BEFORE[0] else ""))
+    if BEFORE[0]:
+        print(f"before = fourtle from {BEFORE[0]} in the same run; cpu b/a = before CPU s / fourtle CPU s")
     if not args.no_uniform:
         skip = skipped(sizes, levels, args.max_faces)
         res["skipped"] = [{"size": s, "level": L, "faces_about": f} for s, L, f in skip]

@@ -129,3 +129,17 @@ def test_shapes_are_made_on_first_use_only(meshes, monkeypatch):
     shape = r.shape
     assert calls == [1] and r.shape is shape and len(r.shapes) >= len(set(mesh.triples))
     assert calls == [1]
+
+
+def test_a_mesh_from_points_is_refined_without_its_exact_triples(monkeypatch):
+    # from_arrays makes the triples when first read: the refinement reads them for the shapes only
+    from fourtle.io import mesh_read
+
+    mesh = triangle_mesh(0.01)
+    calls = []
+    real = mesh_read.element_triples
+    monkeypatch.setattr(mesh_read, "element_triples", lambda *a, **k: calls.append(1) or real(*a, **k))
+    r = refine_trimesh(mesh, 2)
+    assert calls == []
+    assert r.shapes and calls == [1]
+    assert_same(r, ref.refine_trimesh(mesh, 2), "lazy triples")

@@ -685,22 +685,30 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         def triple_of(e):
             return report.shapes[int(report.element_shape[e])]
     else:
-        triples = mesh.triples
-        if triples is None:
+        # a mesh read from float points makes its exact triples when they are first read
+        # (io.mesh_read): only the shape numbers and the undecided elements read them here
+        lazy = bool(getattr(mesh, "__dict__", {}).get("_triples_from_points"))
+        known = [None if lazy else mesh.triples]
+        if not lazy and known[0] is None:
             from .mesh_analysis import element_triples
 
-            triples, degenerate = element_triples(pts, tri)
+            known[0], degenerate = element_triples(pts, tri)
             if degenerate:
                 e, why = degenerate[0]
                 raise MeshError(f"Element {int(mesh.element_ids[e]):,} is degenerate: {why}.")
 
+        def triples():
+            if known[0] is None:
+                known[0] = mesh.triples
+            return known[0]
+
         def exact_shapes():
             index: dict = {}
-            es = np.fromiter((index.setdefault(t, len(index)) for t in triples), np.int64, T)
+            es = np.fromiter((index.setdefault(t, len(index)) for t in triples()), np.int64, T)
             return es, list(index)
 
         def triple_of(e):
-            return triples[e]
+            return triples()[e]
 
     # ---- the classes of every element to level L: by floats and residues, the few undecided
     # elements from their exact triples (the same tables as the per-shape reference _classes)
