@@ -798,6 +798,24 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     if L == 0:
         out = tri[np.arange(T)[:, None], roles]
         cls = np.zeros(T, np.int32)
+    elif L == 1:
+        # one step: P, Q, X the vertices in role order, M, A, B the points of the edges PQ, PX,
+        # QX (V + edge number); the faces (P, M, A), (M, Q, B) and the middle children
+        # (M, X, A), (M, X, B) in their roles, as the descent makes them
+        rows = np.arange(T)
+        P, Q, X = (tri[rows, roles[:, k]] for k in range(3))
+        loc = np.array([[-1, 0, 1], [0, -1, 2], [1, 2, -1]])  # local vertices -> row of eid
+        ends = np.stack([eid[loc[roles[:, u], roles[:, w]], rows] for u, w in ((0, 1), (0, 2), (1, 2))])
+        M, A, B = ends + V
+        out = np.empty((T, 4, 3), np.int64)
+        out[:, 0, 0], out[:, 0, 1], out[:, 0, 2] = P, M, A
+        out[:, 1, 0], out[:, 1, 1], out[:, 1, 2] = M, Q, B
+        out[:, 2] = np.take_along_axis(np.stack([M, X, A], axis=1), ra[:, 0], axis=1)
+        out[:, 3] = np.take_along_axis(np.stack([M, X, B], axis=1), rb[:, 0], axis=1)
+        cls = np.empty((T, 4), np.int32)
+        cls[:, :2] = 0
+        cls[:, 2:] = nx[:, :1]
+        cls = cls.reshape(-1)
     elif L <= _TEMPLATE_LEVEL:
         # elements whose roles and orbit tables agree have the same faces on their grids: descend
         # once per such topology (a few hundred at most), then map every element's copy
