@@ -186,3 +186,15 @@ def test_equal_classes_of_two_orbits_found_where_one_float_key_is_loose():
     pts[:, 1] *= 0.02
     r = same(pts, tri)
     assert r.distinct_shapes_ever == 68
+
+
+def test_a_mesh_sent_to_another_process_keeps_its_lazy_triples():
+    import copy
+    import pickle
+
+    pts, tri = triangle_mesh(1, n=40)
+    m = from_arrays(pts, tri)
+    for m2 in (pickle.loads(pickle.dumps(m)), copy.deepcopy(m)):
+        assert m2.__dict__["_triples"] is mesh_fast._LAZY and mesh_fast.applies(m2)
+        assert m2.triples == element_triples(pts, tri)[0]
+        assert analyze_mesh(m2).to_json() == analyze_mesh_exact(from_arrays(pts, tri)).to_json()

@@ -525,6 +525,9 @@ class _Lazy:
     def __repr__(self):
         return "<made when first read>"
 
+    def __reduce__(self):  # pickled and copied as the one marker (a mesh sent to a worker process)
+        return "_LAZY"
+
 
 #: TriMesh.triples not made yet (:mod:`fourtle.io.mesh_read`)
 _LAZY = _Lazy()
