@@ -142,19 +142,24 @@ def _f_exact(t):
     return tuple(sorted((b, c, 2 * (b + c) - a), reverse=True))
 
 
-def _close_runs(r: np.ndarray) -> np.ndarray:
+def _close_runs(r: np.ndarray, runs: bool = False):
     """Mask of the entries whose value ``r`` (finite, > 0) is within a relative ``4·_TOL_R`` of a
     neighbour's in sorted order: all entries with equal exact values whose floats are within
-    ``_TOL_R`` relative of them are in it (a run of small gaps holds every value between two)."""
+    ``_TOL_R`` relative of them are in it (a run of small gaps holds every value between two).
+    With ``runs``, also each entry's run number (equal exact values: the same run)."""
     n = len(r)
     out = np.zeros(n, dtype=bool)
+    run = np.zeros(n, dtype=np.int64)
     if n < 2:
-        return out
+        return (out, run) if runs else out
     o = np.argsort(r, kind="stable")
     rs = r[o]
     close = (rs[1:] - rs[:-1]) <= 4 * _TOL_R * rs[1:]
     out[o[1:][close]] = True
     out[o[:-1][close]] = True
+    if runs:
+        run[o] = np.concatenate([[0], np.cumsum(~close)])
+        return out, run
     return out
 
 
@@ -406,6 +411,10 @@ class FastTables(MA._Tables):
         if len(spos):
             fr[spos] = [q / p + _PHI * (w / p) for p, q, w in base.trip]
         self._fr, self._fr_ok = fr, tol_ok & np.isfinite(fr) & (fr > 0)
+        self._fa = np.full(Ct, np.nan)  # the float longest edge of a float-decided class, and of its shape
+        self._fa[fpos] = A[keep] + _PHI * C[keep]  # (both edges: a + φ·c, within the same bound)
+        self._La = np.full(S, np.nan)
+        self._La[fast_s] = a
 
     # ------------------------------------------------------------ exact, when asked
     def _prefetch(self, shapes) -> None:
@@ -458,6 +467,35 @@ class FastTables(MA._Tables):
         k = int(np.argmin(vals))
         return int(cand[k]), float(vals[k])
 
+    def _same_size(self, cl: np.ndarray, run: np.ndarray) -> np.ndarray:
+        """Mask of the classes ``cl`` (in runs ``run`` of similar ones, -1: none) whose exact
+        ``a + φ·c`` may equal another's of its run: from the float class's scaled by its shape's
+        exact longest edge (within ``_TOL_R/2 + 2^-48`` relative), exact for the others."""
+        sh = self.shape[cl]
+        self._prefetch(sh)
+        fa = self._fa[cl]
+        mag = np.full(len(cl), np.inf)
+        fl = np.flatnonzero(~np.isnan(fa))
+        if len(fl):
+            a0 = np.array([t[0] for t in self._xs[sh[fl]].tolist()], dtype=object)
+            try:
+                a0f = a0.astype(np.float64)
+            except OverflowError:
+                a0f = np.full(len(fl), np.inf)
+            with np.errstate(all="ignore"):
+                mag[fl] = fa[fl] * (a0f / self._La[sh[fl]])
+        ex = np.flatnonzero(np.isnan(fa))
+        if len(ex):
+            big = self._class_triples(cl[ex])
+            mag[ex] = [float(a) + _PHI * float(c) if a.bit_length() < 1000 else math.inf for a, _, c in big]
+        out = ~np.isfinite(mag) | (run < 0)
+        o = np.lexsort((mag, run))
+        ms, rs = mag[o], run[o]
+        near = (rs[1:] == rs[:-1]) & ((ms[1:] - ms[:-1]) <= 4 * _TOL_R * ms[1:])
+        out[o[1:][near]] = True
+        out[o[:-1][near]] = True
+        return out
+
     def exact_shapes(self) -> list:
         """Every shape's reduced triple, numbered as first seen."""
         self._prefetch(np.arange(self.S))
@@ -503,9 +541,14 @@ class FastTables(MA._Tables):
         fine = np.isfinite(fr) & (fr > 0)
         cand = ~fine
         ok = np.flatnonzero(fine)
-        cand[ok[_close_runs(fr[ok])]] = True
-        rep = np.arange(Ct, dtype=np.int64)
+        close, run = _close_runs(fr[ok], runs=True)
+        runs = np.full(Ct, -1, dtype=np.int64)
+        runs[ok] = run
+        cand[ok[close]] = True
         cl = np.flatnonzero(cand)
+        if len(cl):  # similar classes: equal ones also have equal longest edges (on the exact scale)
+            cl = cl[self._same_size(cl, runs[cl])]
+        rep = np.arange(Ct, dtype=np.int64)
         if len(cl):
             first: dict = {}
             rep[cl] = [first.setdefault(t, k) for t, k in zip(self._class_triples(cl), cl.tolist())]
