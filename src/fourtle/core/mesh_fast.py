@@ -467,6 +467,23 @@ class FastTables(MA._Tables):
         k = int(np.argmin(vals))
         return int(cand[k]), float(vals[k])
 
+    def _may_meet(self, cl: np.ndarray, run: np.ndarray) -> np.ndarray:
+        """Mask of the classes ``cl`` in runs ``run`` (-1: alone, always kept) where two classes
+        may be equal.  Two first classes are two distinct shapes' triples; two second classes of
+        shapes acute from the start are distinct too (``f(f(t)) = t`` for those: ``f`` is one to
+        one there).  So a run of only first classes, or of only such second classes, is of
+        distinct classes; any other run of two or more is compared."""
+        j = self.j[cl]
+        sh = self.shape[cl]
+        kind = np.where(j == 0, 0, np.where((j == 1) & (self.N[sh] == 0) & (self.case[sh] == 3), 1, 2))
+        alone = run < 0
+        r = np.where(alone, 0, run)
+        n = int(r.max()) + 1 if len(r) else 0
+        has = [np.bincount(r[(kind == k) & ~alone], minlength=n) > 0 for k in range(3)]
+        size = np.bincount(r[~alone], minlength=n)
+        check = (size >= 2) & (has[2] | (has[0] & has[1]))
+        return alone | check[r]
+
     def _same_size(self, cl: np.ndarray, run: np.ndarray) -> np.ndarray:
         """Mask of the classes ``cl`` (in runs ``run`` of similar ones, -1: none) whose exact
         ``a + φ·c`` may equal another's of its run: from the float class's scaled by its shape's
@@ -546,7 +563,9 @@ class FastTables(MA._Tables):
         runs[ok] = run
         cand[ok[close]] = True
         cl = np.flatnonzero(cand)
-        if len(cl):  # similar classes: equal ones also have equal longest edges (on the exact scale)
+        if len(cl):  # runs where two classes may be equal (see _may_meet), then of equal size
+            cl = cl[self._may_meet(cl, runs[cl])]
+        if len(cl):
             cl = cl[self._same_size(cl, runs[cl])]
         rep = np.arange(Ct, dtype=np.int64)
         if len(cl):
