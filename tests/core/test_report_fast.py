@@ -198,3 +198,19 @@ def test_a_mesh_sent_to_another_process_keeps_its_lazy_triples():
         assert m2.__dict__["_triples"] is mesh_fast._LAZY and mesh_fast.applies(m2)
         assert m2.triples == element_triples(pts, tri)[0]
         assert analyze_mesh(m2).to_json() == analyze_mesh_exact(from_arrays(pts, tri)).to_json()
+
+
+def test_shape_hash_equal_for_similar_elements_and_apart_for_others():
+    """The modular invariant of the exact squared edges: equal for similar elements (any order of
+    vertices, any place and power-of-two scale), different for the near copies of a Triangle mesh."""
+    base = np.array([[0.5, 0.5], [1.5, 0.5], [0.75, 1.125]])
+    pts = np.concatenate([base, base[[2, 0, 1]] * 2.0**-30 + 8, -base * 2.0**12])
+    tri = np.arange(9).reshape(3, 3)
+    h = mesh_fast.shape_hash(pts, tri)
+    assert h[0] == h[1] == h[2] and h[0] >= 0
+    triangle = pytest.importorskip("triangle")
+    r = triangle.triangulate({"vertices": np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])}, "qa0.002")
+    p, t = r["vertices"], r["triangles"].astype(np.int64)
+    hs = mesh_fast.shape_hash(p, t)
+    trips = element_triples(p, t)[0]
+    assert len(set(hs.tolist())) == len(set(trips))  # no two shapes share a value here

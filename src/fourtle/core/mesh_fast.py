@@ -132,6 +132,78 @@ def exact_triples(points, triangles, elements) -> list:
     return MA.element_triples(sub_pts, sub_tri)[0]
 
 
+#: the prime of :func:`shape_hash` (products of two residues fit an int64)
+_P = 2**31 - 1
+_POW2: list = []
+
+
+def _pow2(n: int) -> np.ndarray:
+    """``2^k mod _P`` for ``k < n``."""
+    if len(_POW2) < n:
+        v = pow(2, len(_POW2), _P)
+        for _ in range(len(_POW2), n):
+            _POW2.append(v)
+            v = v * 2 % _P
+    return np.array(_POW2[:n], dtype=np.int64)
+
+
+def _residues(v: np.ndarray) -> np.ndarray:
+    """``n_i mod _P`` for the integers ``n_i`` of :func:`mesh_analysis.grid` (``v_i = n_i·2^kmin``
+    with one ``kmin``; any common ``kmin`` does: the invariants below do not depend on the scale)."""
+    m, e = np.frexp(np.asarray(v, dtype=np.float64))
+    M = np.ldexp(m, 53).astype(np.int64)  # v = M·2^(e-53), exact
+    k = e.astype(np.int64) - 53
+    nz = M != 0
+    if not nz.any():
+        return np.zeros(len(M), dtype=np.int64)
+    s = np.where(nz, k - k[nz].min(), 0)
+    r = (np.abs(M) % _P) * _pow2(int(s.max()) + 1)[s] % _P
+    return np.where(M < 0, (_P - r) % _P, r)
+
+
+def _mulmod(x, y):
+    return x * y % _P
+
+
+def _invmod(x: np.ndarray) -> np.ndarray:
+    """``x^(P-2) mod P`` (the inverse where ``x != 0``), by squaring."""
+    out = np.ones_like(x)
+    base = x % _P
+    e = _P - 2
+    while e:
+        if e & 1:
+            out = _mulmod(out, base)
+        base = _mulmod(base, base)
+        e >>= 1
+    return out
+
+
+def shape_hash(points, triangles) -> np.ndarray:
+    """Per element, ``(e2/e1², e3/e1³) mod P`` packed in one int64, with ``e1, e2, e3`` the
+    elementary symmetric functions of its exact squared edges (on the grid of its float points):
+    similar elements (equal reduced triples) have equal values, whatever the order of their edges;
+    distinct shapes almost never do (then the integers decide).  ``-1`` where ``e1 ≡ 0`` (also
+    where ``P`` divides the element's scale: all three ≡ 0).  Any common grid does: the values
+    do not change when every squared edge is multiplied by the same power of 2 (``P`` is odd)."""
+    pts = np.asarray(points, dtype=np.float64)
+    tri = np.asarray(triangles, dtype=np.int64)
+    i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    kx = _residues(np.concatenate([pts[:, 0], pts[:, 1]]))  # x and y on one grid
+    X, Y = kx[: len(pts)], kx[len(pts):]
+    L = []
+    for p, q in ((i1, i2), (i0, i2), (i0, i1)):
+        dx, dy = (X[q] - X[p]) % _P, (Y[q] - Y[p]) % _P
+        L.append((dx * dx % _P + dy * dy % _P) % _P)
+    a, b, c = L
+    e1 = (a + b + c) % _P
+    e2 = (_mulmod(a, b) + _mulmod(b, c) + _mulmod(c, a)) % _P
+    e3 = _mulmod(_mulmod(a, b), c)
+    i1_ = _invmod(e1)
+    i2_ = _mulmod(i1_, i1_)
+    h = _mulmod(e2, i2_) * _P + _mulmod(e3, _mulmod(i2_, i1_))
+    return np.where(e1 == 0, -1, h)
+
+
 def _tuples(lst) -> np.ndarray:
     """An object array of the tuples of ``lst`` (one entry each)."""
     return np.fromiter(lst, dtype=object, count=len(lst))
@@ -306,13 +378,21 @@ class FastTables(MA._Tables):
         # the floats stand for the sorted exact edges (sorting moves no entry by more than the
         # largest error), ties between edges or not
         eligible = sure & np.isfinite(r1) & (r1 > 0)
+        # distinct shapes: an element whose normalized triple is apart from every other's is a
+        # shape of its own; the others by a similarity invariant of their exact squared edges
+        # modulo a prime (similar elements, equal invariants), and those sharing one by the integers
         rest = np.flatnonzero(~eligible)
         t_rest = exact_triples(pts, tri, rest)
         if len(rest):  # their normalized triple from the integers (correctly rounded ratios)
             r1 = r1.copy()
             r1[rest] = [q / p + _PHI * (v / p) for p, q, v in t_rest]
-        cand = _close_runs(r1) & eligible  # may be similar to another element: the integers say
-        more = np.flatnonzero(cand)
+        ci = np.flatnonzero(_close_runs(r1) | ~eligible)
+        h = shape_hash(pts, tri[ci])
+        _, inv, cnt = np.unique(h, return_inverse=True, return_counts=True)
+        share = cnt[inv] > 1
+        if (h < 0).any():  # P divides a sum of squared edges (or a scale): the integers for all
+            share[:] = True
+        more = np.setdiff1d(ci[share], rest, assume_unique=True)
         es = np.concatenate([rest, more])
         trips = t_rest + exact_triples(pts, tri, more)
         o = np.argsort(es, kind="stable")
