@@ -226,7 +226,8 @@ def _close_runs(r: np.ndarray, runs: bool = False):
         return (out, run) if runs else out
     o = np.argsort(r, kind="stable")
     rs = r[o]
-    close = (rs[1:] - rs[:-1]) <= 4 * _TOL_R * rs[1:]
+    with np.errstate(invalid="ignore"):
+        close = (rs[1:] - rs[:-1]) <= 4 * _TOL_R * rs[1:]
     out[o[1:][close]] = True
     out[o[:-1][close]] = True
     if runs:
@@ -349,7 +350,8 @@ def _bins_sure(deg, err, edges):
     e = np.asarray(edges, dtype=np.float64)
     j = np.searchsorted(e, deg, side="right") - 1
     lo, hi = e[np.clip(j, 0, len(e) - 1)], e[np.clip(j + 1, 0, len(e) - 1)]
-    ok = (err < _ANGLE_ERR) & (np.abs(deg - lo) > _ANGLE_MARGIN) & (np.abs(deg - hi) > _ANGLE_MARGIN)
+    with np.errstate(invalid="ignore"):
+        ok = (err < _ANGLE_ERR) & (np.abs(deg - lo) > _ANGLE_MARGIN) & (np.abs(deg - hi) > _ANGLE_MARGIN)
     return np.clip(j, 0, len(e) - 2), ok
 
 
@@ -588,7 +590,8 @@ class FastTables(MA._Tables):
         out = ~np.isfinite(mag) | (run < 0)
         o = np.lexsort((mag, run))
         ms, rs = mag[o], run[o]
-        near = (rs[1:] == rs[:-1]) & ((ms[1:] - ms[:-1]) <= 4 * _TOL_R * ms[1:])
+        with np.errstate(invalid="ignore"):  # (inf - inf: those are kept anyway)
+            near = (rs[1:] == rs[:-1]) & ((ms[1:] - ms[:-1]) <= 4 * _TOL_R * ms[1:])
         out[o[1:][near]] = True
         out[o[:-1][near]] = True
         return out
