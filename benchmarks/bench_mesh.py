@@ -11,6 +11,16 @@ statistics, and the uniform refinement of a whole mesh against two peers.
     refine_trimesh is timed from the checked TriMesh alone (orbits, roles, numbering, points
     and labels all inside the timing), and also given the mesh report.
 
+(c) What a user runs, file in: ``read_mesh(F)`` → ``analyze_mesh`` (the report) and ``read_mesh(F)`` →
+    ``refine_trimesh(mesh, 3)`` with its shape numbers (``fourtle refine --mesh F``), on the 64 000-
+    and the 10 000-element files, so the exact-triple step ``read_mesh`` does before (a) and (b) is in
+    these numbers (issue 20 item 7).
+
+The 1-minute load average is printed beside every number.  This script is the workspace's few
+cases; the uniform refinement at every size (10 k to 1 M elements) and level (1 to 4), file and
+arrays in, cold and warm, against matplotlib, is ``benchmarks/bench_refine.py``, and the mesh report
+at scale ``benchmarks/bench_scale.py``.
+
     python benchmarks/bench_mesh.py [--repeat 7]
 
 Prints a table and writes benchmarks/results/bench_mesh.json.  The machines are shared and
@@ -47,10 +57,16 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_mesh.json"))
     args = ap.parse_args()
+    import os
+
+    def load():
+        return os.getloadavg()[0]
+
     rows, res = [], {"python": platform.python_version(), "repeat": args.repeat}
-    with tempfile.TemporaryDirectory() as d:
-        big = read_mesh(gmsh_square_with_hole(Path(d) / "big.msh", SIZE_64K))
-        small = read_mesh(gmsh_square_with_hole(Path(d) / "small.msh", SIZE_10K))
+    d = tempfile.mkdtemp()
+    big_path = gmsh_square_with_hole(Path(d) / "big.msh", SIZE_64K)
+    small_path = gmsh_square_with_hole(Path(d) / "small.msh", SIZE_10K)
+    big, small = read_mesh(big_path), read_mesh(small_path)
 
     # (a) the report and level 1000
     rep_r = max(1, args.repeat // 2)
@@ -65,8 +81,21 @@ def main() -> None:
                      "target_seconds": 2.0, "met": t_rep < 2.0}
     res["level_1000"] = {"elements": big.n_elements, "how": how, "seconds_median": t_1000,
                          "seconds_min": t_1000_min, "target_seconds": 1.0, "met": t_1000 < 1.0}
-    rows.append((f"analyze_mesh, {big.n_elements:,} elements", t_rep, "< 2 s"))
-    rows.append((f"{how}, {big.n_elements:,} elements", t_1000, "< 1 s"))
+    rows.append((f"analyze_mesh, {big.n_elements:,} elements", t_rep, f"< 2 s; load {load():.1f}"))
+    rows.append((f"{how}, {big.n_elements:,} elements", t_1000, f"< 1 s; load {load():.1f}"))
+
+    # (c) file in: read_mesh included
+    def refine_file(path):
+        r = refine_trimesh(read_mesh(path), 3)
+        r.shape  # what `fourtle refine --mesh` writes
+        return r
+
+    res["file_in"] = {}
+    for name, fn, m in (("read_mesh + analyze_mesh", lambda: analyze_mesh(read_mesh(big_path), 0), big),
+                        ("read_mesh + refine_trimesh(3)", lambda: refine_file(small_path), small)):
+        med, mn, _ = timed(fn, rep_r)
+        res["file_in"][name] = {"elements": m.n_elements, "seconds_median": med, "seconds_min": mn, "load": load()}
+        rows.append((f"{name}, {m.n_elements:,} elements (file in)", med, f"load {load():.1f}"))
 
     # (b) uniform refinement to level 3 against matplotlib and scikit-fem
     import matplotlib.tri as mtri
@@ -98,14 +127,15 @@ def main() -> None:
         nf = faces[name](out)
         if nf != want:
             raise SystemExit(f"{name} made {nf:,} faces, not {want:,}")
-        times[name] = {"seconds_median": med, "seconds_min": mn, "faces": nf}
+        times[name] = {"seconds_median": med, "seconds_min": mn, "faces": nf, "load": load()}
     peer = min(times["matplotlib"]["seconds_median"], times["scikit-fem"]["seconds_median"])
     ratio = peer / times["fourtle"]["seconds_median"]
     res["refine_level_3"] = {"elements": small.n_elements, "faces": want, **times,
                              "speedup_vs_faster_peer": ratio, "target_speedup": 3.0, "met": ratio >= 3.0}
     for name, v in times.items():
         rows.append((f"level 3 ({want:,} faces): {name}", v["seconds_median"],
-                     "" if not name.startswith("fourtle") else f"{peer / v['seconds_median']:.1f}x faster peer"))
+                     (f"load {v['load']:.1f}" if not name.startswith("fourtle") else
+                      f"{peer / v['seconds_median']:.1f}x faster peer; load {v['load']:.1f}")))
 
     w = max(len(r[0]) for r in rows)
     print(f"{'what':<{w}}  {'median s':>9}  note")
