@@ -178,8 +178,11 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
                       (nj, tuple((mid, x, b)[r] for r in rb[j])))
             for cls, vs in blocks:
                 o = cursor[cls]
-                for col, vals in zip(cols, vs):
-                    col[o:o + cnt] = vals
+                if last:  # rows written whole (one pass) rather than three strided columns
+                    np.stack(vs, axis=1, out=faces[o:o + cnt])
+                else:
+                    for col, vals in zip(cols, vs):
+                        col[o:o + cnt] = vals
                 cursor[cls] = o + cnt
         if not last:
             P, Q, X = cols
@@ -209,7 +212,7 @@ def _grid(level: int) -> _Grid:
     lut = (row_start.astype(np.int32)[:, None] + np.arange(w, dtype=np.int32)[None, :]).ravel()
     for a in (lut, row_start):
         a.flags.writeable = False
-    return _Grid(w, np.intp, lut, row_start)
+    return _Grid(w, np.int32 if w * w < 2**31 else np.int64, lut, row_start)
 
 
 @functools.lru_cache(maxsize=2)
