@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from ..core.errors import InvalidInputError
-from ._common import level_from_args, number, partition_from_args, partition_given, plural
+from ._common import level_from_args, number, partition_from_args, partition_given, plural, whole
 
 MESH_TABLES = ("elements", "shapes", "histogram")
 #: the smallest angle (degrees) below which a triangle counts as poor in the report
@@ -28,6 +28,23 @@ def add_mesh_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threshold", type=number, default=None, metavar="DEG",
                    help="with --mesh: the fraction of triangles whose smallest angle is below DEG degrees "
                         f"(default {DEFAULT_THRESHOLD_DEG:g})")
+    from ..core import mesh_chunks as C  # numpy only when parsing; no Dask
+
+    g = p.add_argument_group(
+        "large meshes (--mesh, 4T-LE report)",
+        f"The report by chunks of elements gives the same text and JSON as the one-shot report. A mesh of more than "
+        f"{C.AUTO_CHUNK_ELEMENTS:,} elements is reported by chunks even with one worker. Memory: the mesh's arrays "
+        f"(~40 bytes per element) and the merged distinct classes (~50 bytes each; ~2 per element for a random "
+        f"mesh) in this process, plus ~{C.BYTES_PER_CHUNK_ELEMENT:,} bytes per element of a chunk in each worker "
+        f"(the default chunk of {C.DEFAULT_CHUNK_ELEMENTS:,} elements: ~"
+        f"{C.DEFAULT_CHUNK_ELEMENTS * C.BYTES_PER_CHUNK_ELEMENT / 1e6:.0f} MB per worker).")
+    g.add_argument("--workers", type=whole, default=None, metavar="N",
+                   help="split the report over N processes (concurrent.futures; default 1: this process)")
+    g.add_argument("--chunk-elements", type=whole, default=None, metavar="K",
+                   help=f"elements per chunk (default {C.DEFAULT_CHUNK_ELEMENTS:,}; smaller: less memory per worker)")
+    g.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the chunks on Dask: local-dask (a local cluster of --workers processes) or "
+                        "tcp://host:8786 (a running `dask scheduler`); needs pip install 'fourtle[dask]'")
 
 
 def check_mesh_options(args: argparse.Namespace) -> bool:
@@ -39,7 +56,7 @@ def check_mesh_options(args: argparse.Namespace) -> bool:
         if csv in MESH_TABLES:
             raise InvalidInputError(f"--csv {csv} is a table of a mesh: give the mesh with --mesh FILE.")
         for opt, given in (("--skip-degenerate", args.skip_degenerate), ("--threshold", args.threshold is not None),
-                           ("--claims", getattr(args, "claims", False))):
+                           ("--claims", getattr(args, "claims", False)), *_chunk_options(args)):
             if given:
                 raise InvalidInputError(f"{opt} is for a mesh: give the mesh with --mesh FILE.")
         return False
@@ -48,21 +65,59 @@ def check_mesh_options(args: argparse.Namespace) -> bool:
     return True
 
 
+def _chunk_options(args) -> list:
+    return [("--workers", getattr(args, "workers", None) is not None),
+            ("--chunk-elements", getattr(args, "chunk_elements", None) is not None),
+            ("--scheduler", getattr(args, "scheduler", None) is not None)]
+
+
+def _chunk_settings(args) -> tuple:
+    """``(explicit, workers, chunk_elements, scheduler)`` of the large-mesh options, checked."""
+    from ..core import mesh_chunks as C
+
+    explicit = [opt for opt, given in _chunk_options(args) if given]
+    workers = 1 if args.workers is None else args.workers
+    if not 1 <= workers <= C.MAX_WORKERS:
+        raise InvalidInputError(f"--workers must be a whole number from 1 to {C.MAX_WORKERS:,}, got {workers}.")
+    k = args.chunk_elements
+    if k is not None and k < 1:
+        raise InvalidInputError(f"--chunk-elements must be at least 1 element, got {k}.")
+    sched = args.scheduler
+    if sched is not None and not sched.strip():
+        raise InvalidInputError("--scheduler needs an address: local-dask or tcp://host:8786.")
+    return explicit, workers, k, sched
+
+
 def run_mesh(args: argparse.Namespace) -> int:
+    from ..core import mesh_chunks as C
     from ..core.limits import check_level
-    from ..core.mesh_analysis import MAX_MESH_LEVEL, analyze_mesh
-    from ..io.mesh_read import read_mesh
+    from ..core.mesh_analysis import MAX_MESH_LEVEL
 
     partition = partition_from_args(args)
+    explicit, workers, k, sched = _chunk_settings(args)
     if not partition.is_4tle:
+        if explicit:
+            raise InvalidInputError(f"{explicit[0]} is for the 4T-LE mesh report; under {partition.label} the "
+                                    "report runs in one process.")
         return run_mesh_partition(args, partition)
     if getattr(args, "max_classes", None) is not None:
         raise InvalidInputError("--max-classes with --mesh is for a partition other than 4t-le (each shape's "
                                 "class search); a mesh's 4T-LE orbits are not capped.")
     level = check_level(level_from_args(args), "--level", MAX_MESH_LEVEL)
     thr = DEFAULT_THRESHOLD_DEG if args.threshold is None else args.threshold
-    mesh = read_mesh(args.mesh, skip_degenerate=args.skip_degenerate)
-    report = analyze_mesh(mesh, level, threshold_deg=thr)
+    if explicit and args.csv:
+        raise InvalidInputError(f"--csv {args.csv} lists every element or shape of the whole mesh: it is made in "
+                                f"one process, without {explicit[0]}.")
+    if explicit and args.claims:
+        raise InvalidInputError(f"--claims evaluates every distinct shape of the whole mesh in one process: "
+                                f"leave out {explicit[0]}.")
+    if sched is not None:
+        C.import_distributed()  # said before the mesh is read
+    mesh = C.read_mesh_arrays(args.mesh, skip_degenerate=args.skip_degenerate)
+    if not explicit and (args.csv or args.claims or mesh.n_elements <= C.AUTO_CHUNK_ELEMENTS):
+        k = mesh.n_elements  # today's one-shot report
+    report = C.analyze_chunked(mesh, level, threshold_deg=thr, chunk_elements=k, workers=workers,
+                               scheduler=sched, skip_degenerate=args.skip_degenerate)
     claims = report.claims_summary() if args.claims else None
     if args.json:
         if claims is None and not partition_given(args):

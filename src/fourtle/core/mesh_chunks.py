@@ -1,0 +1,682 @@
+"""The mesh report by chunks of elements, in one process or split over processes (issue 20 item 5).
+
+:func:`analyze_chunked` cuts a mesh's element arrays into chunks of ``chunk_elements`` elements,
+gives each chunk (its own points and triangles, element numbers of the file) to
+:func:`~fourtle.core.mesh_analysis.analyze_mesh`, and merges the per-chunk reports into one
+:class:`ChunkedReport` whose ``to_json()`` is the text of the one-shot ``analyze_mesh(mesh).to_json()``,
+character for character (the tests check it on the sample meshes and on random Triangle and gmsh
+meshes cut unevenly, down to one element per chunk).
+
+What merges, and how (everything exact):
+
+* counts (elements, ``K`` distribution, histograms at level 0 and ``m``, the triangles below the
+  threshold, the limit's shares over ``2n``): sums of exact integers, the fractions made at the end;
+* the worst smallest angles: the smallest float (a class's angle is a function of its exact triple:
+  the same in every chunk), a tie to the earlier chunk — the one-shot report names the first element
+  (in the file's order) holding the worst shape, and so does this;
+* the degrading elements: the chunks' lists one after the other (chunks are in the file's order);
+* the distinct shapes, the distinct classes ever, at the level and in the limit: each chunk sends its
+  distinct classes as fixed-width rows of 64-bit limbs of the exact integers (and three flags), the
+  merge sorts the rows by a hash and compares them limb by limb (equal hashes of unequal rows are
+  told apart exactly, never counted as one).
+
+Where the chunks run: in this process (``workers=1``), in ``workers`` processes of
+:class:`concurrent.futures.ProcessPoolExecutor` (``forkserver`` start: clean workers that import
+fourtle once), or on Dask (``scheduler="local-dask"``: a local ``dask.distributed`` cluster of
+``workers`` processes; ``scheduler="tcp://host:8786"``: an existing cluster).  A chunk sends its
+points and triangles (floats and point numbers), never Python integers; it returns its counts and
+its distinct classes.  At most ``2 × workers`` chunks are in flight.
+
+Memory (measured on a Triangle mesh of the unit square, see ``benchmarks/bench_parallel.py``): the
+caller holds the mesh's arrays (~40 bytes per element: points, triangles, element numbers) and the
+merged classes (``24·⌈bits/64⌉ + 1`` bytes per distinct class, ~49 bytes for a mesh of doubles; a
+random Delaunay mesh has ~2 distinct classes per element); each chunk's working set is that of
+``analyze_mesh`` on ``chunk_elements`` elements, :data:`BYTES_PER_CHUNK_ELEMENT` each.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import logging
+import math
+import os
+import resource
+from collections import Counter
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from .errors import FourtleError, InvalidInputError, MeshError
+from .mesh_analysis import LARGEST_BINS, SMALLEST_BINS, MAX_MESH_LEVEL, analyze_mesh, element_triples
+
+#: the default number of elements per chunk (a worker's working set ~1 KB per element: ~250 MB)
+DEFAULT_CHUNK_ELEMENTS = 250_000
+#: meshes of more elements are reported by chunks even with one worker (the one-shot report of a
+#: mesh costs ~1 KB per element at its peak; by chunks the caller keeps ~0.1-0.15 KB per element)
+AUTO_CHUNK_ELEMENTS = 2_000_000
+#: the working set of one chunk per element (measured peak of ``analyze_mesh`` on a Triangle mesh)
+BYTES_PER_CHUNK_ELEMENT = 1_100
+#: the most worker processes one may ask for
+MAX_WORKERS = 1024
+#: seconds to wait for a Dask scheduler to answer
+DASK_TIMEOUT_S = 10.0
+#: the local Dask cluster of ``scheduler="local-dask"`` (``n_workers`` is ``workers``; its status page on
+#: a free port, never one another user of the machine holds)
+LOCAL_DASK = {"threads_per_worker": 1, "processes": True, "dashboard_address": ":0", "silence_logs": logging.ERROR}
+
+
+def _grouped(n: int) -> str:
+    return f"{n:,}".replace(",", " ")
+
+
+def _say(path, text: str) -> str:
+    """``path: text`` for a file, else the sentence capitalized (as :mod:`fourtle.io.mesh_read`)."""
+    return f"{path}: {text}" if path else text[0].upper() + text[1:]
+
+
+# ------------------------------------------------------------------------------ one chunk
+@dataclass
+class ChunkPartial:
+    """What one chunk sends back: its counts (exact integers), its worst elements, its degrading
+    elements and its distinct classes (rows of limbs, flags: 1 a shape, 2 at the level, 4 in the limit)."""
+
+    n: int
+    degenerate: list  # (element number in the file, reason)
+    K_distribution: dict = field(default_factory=dict)
+    K_max: int = 0
+    worst: dict = field(default_factory=dict)  # level_0/level_m/limit -> (deg, element, class)
+    h0: list = field(default_factory=list)
+    hm: list = field(default_factory=list)
+    hl: list = field(default_factory=list)  # numerators over 2n
+    g0: list = field(default_factory=list)
+    gm: list = field(default_factory=list)
+    below: tuple = (0, 0, 0)  # level 0 (over n), level m (over n 4^m), limit (over 2n)
+    degrading: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.uint64))  # (classes, 3·limbs)
+    flags: np.ndarray = field(default_factory=lambda: np.zeros(0, np.uint8))
+    pid: int = 0
+    peak_rss: int = 0  # this process's peak resident size (bytes) when the chunk was done
+
+
+def _peak_rss() -> int:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def _limbs(triples: list) -> np.ndarray:
+    """Rows ``(len, 3·L)`` of uint64: each integer of each triple as ``L`` 64-bit limbs, most
+    significant first (``L`` from the largest integer: the first of each sorted triple)."""
+    if not triples:
+        return np.zeros((0, 3), np.uint64)
+    bits = max(t[0].bit_length() for t in triples)
+    nb = 8 * max(1, -(-bits // 64))
+    blob = b"".join(x.to_bytes(nb, "big") for t in triples for x in t)
+    return np.frombuffer(blob, dtype=">u8").astype(np.uint64).reshape(len(triples), 3 * (nb // 8))
+
+
+def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct classes of a report's orbits as limb rows and flags (1: a shape of the mesh,
+    2: present at the report's level, 4: in a final cycle), from its public fields: every class of
+    an orbit is present at level ``K_max - 1`` (``t_j`` for ``j < cycle start`` from level ``j`` on,
+    the cycle from its start on)."""
+    top = max(rep.K_max - 1, 0)
+    at_level = rep.class_counts
+    ever = at_level if rep.level >= top else rep.stats_at(top).class_counts
+    keys = list(ever)
+    shapes = set(rep.shapes)
+    limit = rep.limit_shares
+    f = np.fromiter((t in shapes for t in keys), bool, len(keys)).astype(np.uint8)
+    f |= np.fromiter((t in at_level for t in keys), bool, len(keys)).astype(np.uint8) << 1
+    f |= np.fromiter((t in limit for t in keys), bool, len(keys)).astype(np.uint8) << 2
+    return _limbs(keys), f
+
+
+def _numerator(x: Fraction, den: int) -> int:
+    """``x · den`` (an integer: ``x`` was made as ``k / den``)."""
+    v = x * den
+    assert v.denominator == 1
+    return v.numerator
+
+
+def partial_of_report(rep) -> ChunkPartial:
+    """The :class:`ChunkPartial` of a :class:`~fourtle.core.mesh_analysis.MeshReport` (its public
+    fields only)."""
+    n = rep.n_elements
+    total = n << (2 * rep.level)
+    fb = rep.fraction_below
+    h, g = rep.histogram, rep.histogram_largest
+    rows, flags = _classes(rep)
+    sa, ww = rep.smallest_angle_deg, rep.worst_where
+    return ChunkPartial(
+        n=n, degenerate=list(rep.skipped), K_distribution=dict(rep.K_distribution), K_max=rep.K_max,
+        worst={k: (sa[k], ww[k]["element"], ww[k]["class"]) for k in ("level_0", "level_m", "limit")},
+        h0=list(h["level_0"]), hm=list(h["level_m"]),
+        hl=[_numerator(Fraction(s), 2 * n) for s in h["limit_fraction_exact"]],
+        g0=list(g["level_0"]), gm=list(g["level_m"]),
+        below=(_numerator(fb["level_0"], n), _numerator(fb["level_m"], total), _numerator(fb["limit"], 2 * n)),
+        degrading=np.asarray(rep.degrading_elements, dtype=np.int64), rows=rows, flags=flags,
+        pid=os.getpid(), peak_rss=_peak_rss())
+
+
+def _degenerate_reasons(degenerate, tri_global: np.ndarray) -> list:
+    """``element_triples``'s reasons, with the point named by its number in the whole mesh (a chunk's
+    points are renumbered)."""
+    out = []
+    for e, why in degenerate:
+        if why.startswith("two of its vertices"):
+            v = tri_global[e]
+            p = int(v[0]) if v[0] in (v[1], v[2]) else int(v[1])
+            why = f"two of its vertices are the same point ({_grouped(p)})"
+        out.append((e, why))
+    return out
+
+
+@dataclass
+class _Sub:
+    """The chunk as ``analyze_mesh`` reads a mesh."""
+
+    points: np.ndarray
+    triangles: np.ndarray
+    element_ids: np.ndarray
+    triples: list
+    skipped: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    path: str | None = None
+
+
+def analyze_chunk(points, triangles, ids, used, level, threshold_deg, bins, bins_largest,
+                  triples=None) -> ChunkPartial:
+    """One chunk: ``points`` its own (renumbered) points, ``triangles`` into them, ``ids`` the
+    elements' numbers in the file, ``used`` the points' numbers in the whole mesh.  Degenerate
+    elements are left out and listed (the caller refuses or skips them)."""
+    pts = np.asarray(points, dtype=np.float64)
+    tri = np.asarray(triangles, dtype=np.int64)
+    ids = np.asarray(ids, dtype=np.int64)
+    degenerate = []
+    if triples is None:
+        triples, deg = element_triples(pts, tri)
+        if deg:
+            degenerate = [(int(ids[e]), why) for e, why in
+                          _degenerate_reasons(deg, np.asarray(used, np.int64)[tri])]
+            keep = np.ones(len(tri), dtype=bool)
+            keep[[e for e, _ in deg]] = False
+            tri, ids = tri[keep], ids[keep]
+            triples = [t for t, k in zip(triples, keep.tolist()) if k]
+    if not len(tri):
+        return ChunkPartial(n=0, degenerate=degenerate, pid=os.getpid(), peak_rss=_peak_rss())
+    rep = analyze_mesh(_Sub(pts, tri, ids, triples), level, threshold_deg=threshold_deg, bins=bins,
+                       bins_largest=bins_largest)
+    part = partial_of_report(rep)
+    part.degenerate = degenerate
+    return part
+
+
+# ------------------------------------------------------------------------------ the merge
+def _widen(rows: np.ndarray, limbs: int) -> np.ndarray:
+    """Rows of ``L`` limbs per integer as rows of ``limbs`` limbs (zeros in front: the same numbers)."""
+    L = rows.shape[1] // 3
+    if L == limbs:
+        return rows
+    out = np.zeros((rows.shape[0], 3, limbs), np.uint64)
+    out[:, :, limbs - L:] = rows.reshape(-1, 3, L)
+    return out.reshape(-1, 3 * limbs)
+
+
+_MIX = np.uint64(0x9E3779B97F4A7C15)
+
+
+def _row_hash(rows: np.ndarray) -> np.ndarray:
+    h = np.zeros(rows.shape[0], np.uint64)
+    with np.errstate(over="ignore"):
+        for k in range(rows.shape[1]):
+            h = (h ^ rows[:, k]) * _MIX
+            h ^= h >> np.uint64(29)
+    return h
+
+
+def distinct_rows(rows: np.ndarray, flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct rows (exact: sorted by hash, then equal hashes compared limb by limb) and the
+    OR of the flags of each."""
+    if rows.shape[0] <= 1:
+        return rows, flags
+    h = _row_hash(rows)
+    order = np.argsort(h, kind="stable")
+    hs, rs, fs = h[order], rows[order], flags[order]
+    same_h = hs[1:] == hs[:-1]
+    same_r = (rs[1:] == rs[:-1]).all(axis=1)
+    odd = np.flatnonzero(same_h & ~same_r)
+    if len(odd):  # a hash shared by unequal rows (rare): those runs exactly, by Python tuples
+        start = np.flatnonzero(np.r_[True, ~same_h])
+        runs = np.unique(np.searchsorted(start, odd, side="right") - 1)
+        bounds = np.r_[start, len(hs)]
+        keep_r, keep_f = [], []
+        taken = np.zeros(len(hs), bool)
+        for r in runs.tolist():
+            a, b = bounds[r], bounds[r + 1]
+            seen: dict = {}
+            for i in range(a, b):
+                k = tuple(rs[i].tolist())
+                seen[k] = seen.get(k, 0) | int(fs[i])
+            keep_r += list(seen)
+            keep_f += list(seen.values())
+            taken[a:b] = True
+        rest = ~taken
+        r2, f2 = distinct_rows_sorted(hs[rest], rs[rest], fs[rest])
+        extra = np.array(keep_r, np.uint64).reshape(-1, rows.shape[1])
+        return np.concatenate([r2, extra]), np.concatenate([f2, np.array(keep_f, np.uint8)])
+    return distinct_rows_sorted(hs, rs, fs, same_h & same_r)
+
+
+def distinct_rows_sorted(hs, rs, fs, dup=None):
+    """Rows sorted by hash where equal hashes mean equal rows: one row per run, flags OR-ed."""
+    if dup is None:
+        dup = (hs[1:] == hs[:-1])
+    start = np.flatnonzero(np.r_[True, ~dup]) if len(hs) else np.zeros(0, np.int64)
+    if not len(start):
+        return rs, fs
+    return rs[start], np.bitwise_or.reduceat(fs, start)
+
+
+class _Classes:
+    """The distinct classes seen so far, kept compacted (sorted and merged now and then)."""
+
+    def __init__(self):
+        self.limbs = 1
+        self.done = (np.zeros((0, 3), np.uint64), np.zeros(0, np.uint8))
+        self.pending: list = []
+        self.n_pending = 0
+
+    def add(self, rows: np.ndarray, flags: np.ndarray) -> None:
+        if not len(rows):
+            return
+        self.limbs = max(self.limbs, rows.shape[1] // 3)
+        self.pending.append((rows, flags))
+        self.n_pending += len(rows)
+        if self.n_pending > max(len(self.done[0]), 1 << 20):
+            self._compact()
+
+    def _compact(self) -> None:
+        parts = [self.done] + self.pending
+        rows = np.concatenate([_widen(r, self.limbs) for r, _ in parts])
+        flags = np.concatenate([f for _, f in parts])
+        self.pending, self.n_pending = [], 0
+        self.done = distinct_rows(rows, flags)
+
+    def counts(self) -> dict:
+        self._compact()
+        f = self.done[1]
+        return {"ever": len(f), "shapes": int(np.count_nonzero(f & 1)), "level": int(np.count_nonzero(f & 2)),
+                "limit": int(np.count_nonzero(f & 4))}
+
+    @property
+    def nbytes(self) -> int:
+        return sum(r.nbytes + f.nbytes for r, f in [self.done] + self.pending)
+
+
+_SPLICE = "fourtle:degrading-elements"
+
+
+class ChunkedReport:
+    """The merged report of a mesh analysed by chunks: the fields of
+    :class:`~fourtle.core.mesh_analysis.MeshReport` that its text and JSON reports read, and
+    ``as_dict()`` / ``to_json()`` equal to the one-shot report's.  (The per-shape tables, CSV tables
+    and other levels need the whole mesh in one report: ``analyze_mesh``.)"""
+
+    def __init__(self, mesh, level, thr, bins, bins_largest, skipped):
+        self.path = getattr(mesh, "path", None)
+        self.notes = list(getattr(mesh, "notes", []))
+        self.skipped = skipped
+        self.level, self.threshold_deg = level, thr
+        self._bins, self._bins_largest = list(bins), list(bins_largest)
+        nb, ng = len(bins) - 1, len(bins_largest) - 1
+        self.n_elements = 0
+        self._K: Counter = Counter()
+        self.K_max = 0
+        self._worst: dict = {}
+        self._h0, self._hm, self._hl = [0] * nb, [0] * nb, [0] * nb
+        self._g0, self._gm = [0] * ng, [0] * ng
+        self._below = [0, 0, 0]
+        self._degrading: list = []
+        self._classes = _Classes()
+        self.chunks = 0
+        self.workers: dict = {}  # pid -> peak resident bytes reported by that process
+
+    def add(self, p: ChunkPartial) -> None:
+        """Merge the next chunk (chunks in the file's order of elements)."""
+        self.chunks += 1
+        self.workers[p.pid] = max(self.workers.get(p.pid, 0), p.peak_rss)
+        if not p.n:
+            return
+        self.n_elements += p.n
+        self._K.update(p.K_distribution)
+        self.K_max = max(self.K_max, p.K_max)
+        for k, v in p.worst.items():
+            if k not in self._worst or v[0] < self._worst[k][0]:  # a tie: the earlier chunk
+                self._worst[k] = v
+        for acc, add in ((self._h0, p.h0), (self._hm, p.hm), (self._hl, p.hl), (self._g0, p.g0), (self._gm, p.gm)):
+            for i, v in enumerate(add):
+                acc[i] += v
+        for i, v in enumerate(p.below):
+            self._below[i] += v
+        if len(p.degrading):
+            self._degrading.append(p.degrading)
+        self._classes.add(p.rows, p.flags)
+
+    def finish(self) -> "ChunkedReport":
+        c = self._classes.counts()
+        self.distinct_shapes, self.distinct_shapes_ever = c["shapes"], c["ever"]
+        self.classes_at_level, self.limit_classes = c["level"], c["limit"]
+        self.merge_bytes = self._classes.nbytes
+        n = self.n_elements
+        self.K_distribution = {k: self._K[k] for k in sorted(self._K)}
+        self.smallest_angle_deg = {k: v[0] for k, v in self._worst.items()}
+        self.worst_where = {k: {"element": int(v[1]), "class": int(v[2])} for k, v in self._worst.items()}
+        hl = [Fraction(v, 2 * n) for v in self._hl]
+        self.histogram = {"edges_deg": list(self._bins), "level_0": list(self._h0), "level_m": list(self._hm),
+                          "limit_fraction": [float(x) for x in hl],
+                          "limit_fraction_exact": [f"{x.numerator}/{x.denominator}" for x in hl]}
+        self.histogram_largest = {"edges_deg": list(self._bins_largest), "level_0": list(self._g0),
+                                  "level_m": list(self._gm)}
+        b0, bm, bl = self._below
+        self.fraction_below = {"level_0": Fraction(b0, n), "level_m": Fraction(bm, n << (2 * self.level)),
+                               "limit": Fraction(bl, 2 * n)}
+        self._deg = np.concatenate(self._degrading) if self._degrading else np.zeros(0, np.int64)
+        del self._degrading
+        return self
+
+    @property
+    def degrading_elements(self) -> list[int]:
+        return self._deg.tolist()
+
+    @property
+    def shapes(self):
+        """Only its length (the distinct shapes): the shapes themselves stay in the chunks."""
+        return range(self.distinct_shapes)
+
+    def as_dict(self) -> dict:
+        return {
+            "file": self.path,
+            "elements": self.n_elements,
+            "skipped": [{"element": e, "reason": r} for e, r in self.skipped],
+            "notes": list(self.notes),
+            "distinct_shapes": self.distinct_shapes,
+            "distinct_shapes_ever": self.distinct_shapes_ever,
+            "K_max": self.K_max,
+            "K_distribution": {str(k): n for k, n in self.K_distribution.items()},
+            "level": self.level,
+            "triangles_at_level": self.n_elements * 4**self.level,
+            "classes_at_level": self.classes_at_level,
+            "smallest_angle_deg": dict(self.smallest_angle_deg),
+            "worst_element": dict(self.worst_where),
+            "threshold_deg": self.threshold_deg,
+            "fraction_below_threshold": {k: float(v) for k, v in self.fraction_below.items()},
+            "fraction_below_threshold_exact": {k: f"{v.numerator}/{v.denominator}"
+                                               for k, v in self.fraction_below.items()},
+            "degrading_elements": self.degrading_elements,
+            "histogram": self.histogram,
+            "histogram_largest": self.histogram_largest,
+            "limit_classes": self.limit_classes,
+        }
+
+    def to_json(self) -> str:
+        """``json.dumps(self.as_dict(), indent=2, ensure_ascii=False) + "\\n"`` (the degrading
+        elements joined, not indented one by one by the encoder)."""
+        d = self.as_dict()
+        bad = d["degrading_elements"]
+        d["degrading_elements"] = _SPLICE
+        text = json.dumps(d, indent=2, ensure_ascii=False) + "\n"
+        inner = "[\n    " + ",\n    ".join(map(str, bad)) + "\n  ]" if bad else "[]"
+        return text.replace(f'"degrading_elements": "{_SPLICE}"', f'"degrading_elements": {inner}', 1)
+
+
+# ------------------------------------------------------------------------------ the engines
+def check_workers(workers) -> int:
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or not 1 <= workers <= MAX_WORKERS:
+        raise InvalidInputError(f"The number of workers must be a whole number from 1 to {MAX_WORKERS:,}, "
+                                f"got {workers!r}.")
+    return int(workers)
+
+
+def check_chunk_elements(k) -> int:
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise InvalidInputError(f"The chunk size must be a whole number of elements, at least 1, got {k!r}.")
+    return int(k)
+
+
+def _chunk_args(points, tri, ids, a, b, triples):
+    """The arguments of :func:`analyze_chunk` for elements ``a … b-1``: the chunk's own points."""
+    t = tri[a:b]
+    used, local = np.unique(t, return_inverse=True)
+    t = local.reshape(-1, 3).astype(np.int32 if len(used) < 2**31 else np.int64)
+    return np.ascontiguousarray(points[used]), t, ids[a:b], used, (triples[a:b] if triples is not None else None)
+
+
+class _InProcess:
+    def __init__(self):
+        self.workers = 1
+
+    def submit(self, fn, *args):
+        return fn(*args)
+
+    @staticmethod
+    def result(fut):
+        return fut
+
+    def close(self):
+        pass
+
+
+class _Pool:
+    """``workers`` processes of :class:`concurrent.futures.ProcessPoolExecutor`."""
+
+    def __init__(self, workers: int):
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        try:
+            ctx = mp.get_context("forkserver")
+            ctx.set_forkserver_preload(["fourtle.core.mesh_chunks"])
+        except ValueError:  # pragma: no cover - no forkserver on this platform
+            ctx = mp.get_context("spawn")
+        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+        self.workers = workers
+
+    def submit(self, fn, *args):
+        return self.pool.submit(fn, *args)
+
+    @staticmethod
+    def result(fut):
+        return fut.result()
+
+    def close(self):
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+def import_distributed():
+    """``dask.distributed``, or a sentence saying it is missing."""
+    try:
+        import dask.distributed as dd
+    except ImportError:
+        raise InvalidInputError("Dask is not installed: --scheduler needs it (pip install 'fourtle[dask]'); "
+                                "--workers N splits the report over N processes without it.") from None
+    return dd
+
+
+def _check_reachable(address: str) -> None:
+    """A quick TCP connection to ``tcp://host:port`` (so an address where nothing listens is said at once)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    u = urlsplit(address if "://" in address else f"tcp://{address}")
+    if u.scheme not in ("tcp", "tls"):
+        raise InvalidInputError(f"The Dask scheduler address {address!r} is not tcp://host:port (or local-dask).")
+    try:
+        host, port = u.hostname, u.port
+    except ValueError:
+        port = None
+    if not host or port is None:
+        raise InvalidInputError(f"The Dask scheduler address {address!r} is not tcp://host:port (or local-dask).")
+    try:
+        with socket.create_connection((host, port), timeout=DASK_TIMEOUT_S):
+            pass
+    except OSError as e:
+        raise InvalidInputError(f"No Dask scheduler answers at {address}: {e.strerror or e}. Start one there "
+                                "(`dask scheduler`, then `dask worker ADDRESS` on each machine) or use "
+                                "--scheduler local-dask.") from None
+
+
+class _Dask:
+    """A ``dask.distributed`` client: a local cluster of ``workers`` processes, or an existing one."""
+
+    def __init__(self, scheduler: str, workers: int):
+        dd = import_distributed()
+        self.cluster = None
+        if scheduler == "local-dask":
+            self.cluster = dd.LocalCluster(n_workers=workers, **LOCAL_DASK)
+            self.client = dd.Client(self.cluster)
+        else:
+            _check_reachable(scheduler)
+            try:
+                self.client = dd.Client(scheduler, timeout=DASK_TIMEOUT_S)
+            except (OSError, TimeoutError) as e:
+                raise InvalidInputError(f"The Dask scheduler at {scheduler} did not answer: {e}.") from None
+        n = len(self.client.scheduler_info().get("workers", {}))
+        self.workers = max(n, workers if self.cluster else 1)
+
+    def submit(self, fn, *args):
+        return self.client.submit(fn, *args, pure=False)
+
+    @staticmethod
+    def result(fut):
+        return fut.result()
+
+    def close(self):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def engine(workers: int = 1, scheduler: str | None = None):
+    """Where the chunks run (see :func:`analyze_chunked`)."""
+    workers = check_workers(workers)
+    if scheduler is not None:
+        return _Dask(scheduler, workers)
+    return _Pool(workers) if workers > 1 else _InProcess()
+
+
+def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_elements: int | None = None,
+                    workers: int = 1, scheduler: str | None = None, skip_degenerate: bool = False,
+                    bins=SMALLEST_BINS, bins_largest=LARGEST_BINS):
+    """The report of ``mesh`` (points, triangles, element_ids, path, notes, skipped; ``triples``
+    optional: without them each chunk computes its own) by chunks of ``chunk_elements`` elements
+    (default :data:`DEFAULT_CHUNK_ELEMENTS`), run in this process (``workers=1``), in ``workers``
+    processes, or on Dask (``scheduler``: ``"local-dask"`` or ``"tcp://host:port"``).
+
+    Degenerate elements (found in the chunks when the mesh has no triples yet) are refused with the
+    sentence :func:`fourtle.io.mesh_read.read_mesh` says, or left out with ``skip_degenerate``.
+    One chunk in this process gives the one-shot :class:`~fourtle.core.mesh_analysis.MeshReport`;
+    several give a :class:`ChunkedReport` with the same JSON."""
+    from .limits import check_level
+
+    m = check_level(level, "The level", MAX_MESH_LEVEL)
+    thr = float(threshold_deg)
+    if not (0.0 <= thr <= 180.0):
+        raise FourtleError(f"The threshold angle {threshold_deg!r} is not between 0 and 180 degrees.")
+    workers = check_workers(workers)
+    T = int(np.asarray(mesh.triangles).shape[0])
+    k = check_chunk_elements(DEFAULT_CHUNK_ELEMENTS if chunk_elements is None else chunk_elements)
+    points = np.asarray(mesh.points, dtype=np.float64)
+    tri = np.asarray(mesh.triangles, dtype=np.int64)
+    ids = np.asarray(mesh.element_ids, dtype=np.int64)
+    triples = getattr(mesh, "triples", None)
+    path = getattr(mesh, "path", None)
+    bins, bins_largest = tuple(bins), tuple(bins_largest)
+    if k >= T and workers == 1 and scheduler is None:
+        return _one_shot(mesh, points, tri, ids, triples, m, thr, bins, bins_largest, skip_degenerate)
+    eng = engine(workers, scheduler)
+    merged = ChunkedReport(mesh, m, thr, bins, bins_largest, list(getattr(mesh, "skipped", [])))
+    degenerate: list = []
+    try:
+        window = 2 * max(1, eng.workers)
+        starts = list(range(0, T, k))
+        futures: dict = {}
+        nxt = 0
+        for i in range(len(starts)):
+            while nxt < len(starts) and nxt < i + window:
+                a = starts[nxt]
+                pts, t, e, used, tr = _chunk_args(points, tri, ids, a, min(a + k, T),
+                                                  triples if isinstance(eng, _InProcess) else None)
+                futures[nxt] = eng.submit(analyze_chunk, pts, t, e, used, m, thr, bins, bins_largest, tr)
+                nxt += 1
+            p = eng.result(futures.pop(i))
+            degenerate += p.degenerate
+            if degenerate and not skip_degenerate:
+                continue  # the sentence below needs every chunk's degenerate elements
+            merged.add(p)
+    finally:
+        eng.close()
+    _refuse_degenerate(path, degenerate, skip_degenerate, merged.n_elements)
+    merged.skipped += degenerate
+    return merged.finish()
+
+
+def _refuse_degenerate(path, degenerate, skip, kept) -> None:
+    """The sentences of :func:`fourtle.io.mesh_read.from_arrays` about degenerate elements."""
+    if not degenerate:
+        return
+    if not skip:
+        e, why = degenerate[0]
+        more = (f" ({_grouped(len(degenerate) - 1)} more degenerate "
+                f"{'element' if len(degenerate) == 2 else 'elements'}; --skip-degenerate leaves them out)"
+                if len(degenerate) > 1 else " (--skip-degenerate leaves it out)")
+        raise MeshError(_say(path, f"element {_grouped(e)} is degenerate: {why}{more}."))
+    if not kept:
+        raise MeshError(_say(path, "every element of the mesh is degenerate."))
+
+
+def _one_shot(mesh, points, tri, ids, triples, m, thr, bins, bins_largest, skip):
+    """The whole mesh as one chunk in this process: ``analyze_mesh`` itself."""
+    skipped = list(getattr(mesh, "skipped", []))
+    if triples is None:
+        triples, deg = element_triples(points, tri)
+        if deg:
+            deg = [(int(ids[e]), why) for e, why in deg]
+            keep = np.ones(len(tri), dtype=bool)
+            keep[[e for e, _ in deg]] = False
+            _refuse_degenerate(getattr(mesh, "path", None), deg, skip, int(keep.sum()))
+            tri, ids = tri[keep], ids[keep]
+            triples = [t for t, k in zip(triples, keep.tolist()) if k]
+            skipped += deg
+    sub = _Sub(points, tri, ids, triples, skipped, list(getattr(mesh, "notes", [])), getattr(mesh, "path", None))
+    return analyze_mesh(sub, m, threshold_deg=thr, bins=bins, bins_largest=bins_largest)
+
+
+# ------------------------------------------------------------------------------ reading
+@contextlib.contextmanager
+def _lean_reading():
+    """While reading, :func:`fourtle.io.mesh_read.from_arrays` leaves the exact triples (and the
+    degenerate elements) to the chunks: ``read_mesh`` checks and reads everything else as always."""
+    from ..io import mesh_read
+
+    saved = mesh_read.element_triples
+
+    def none(points, triangles):
+        return None, []
+
+    mesh_read.element_triples = none
+    try:
+        yield
+    finally:
+        mesh_read.element_triples = saved
+
+
+def read_mesh_arrays(path, *, skip_degenerate: bool = False):
+    """:func:`fourtle.io.mesh_read.read_mesh` without the exact triples of the elements: the mesh's
+    arrays, checks, notes and tags, for :func:`analyze_chunked` (whose chunks compute the triples
+    and find the degenerate elements).  ``mesh.triples`` is None (were ``read_mesh`` one day to compute
+    them elsewhere, they are there and the chunks use them: the same report)."""
+    from ..io.mesh_read import read_mesh
+
+    with _lean_reading():
+        return read_mesh(path, skip_degenerate=skip_degenerate)

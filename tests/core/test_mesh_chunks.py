@@ -1,0 +1,225 @@
+"""The mesh report by chunks (issue 20 item 5): its JSON is the one-shot report's, character for character,
+however the elements are cut into chunks and wherever the chunks run."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from mesh_samples import gmsh_square_with_hole, grid_mesh, write
+
+import fourtle
+from fourtle.core import mesh_chunks as C
+from fourtle.core.errors import InvalidInputError, MeshError
+from fourtle.core.mesh_analysis import MeshReport, analyze_mesh
+from fourtle.io.mesh_read import from_arrays, read_mesh
+from fourtle.io.samples import SAMPLES, sample_path
+
+
+def one_shot(mesh, level=0, thr=20.0):
+    return analyze_mesh(mesh, level, threshold_deg=thr).to_json()
+
+
+def chunked(mesh, k, level=0, thr=20.0, **kw):
+    r = C.analyze_chunked(mesh, level, threshold_deg=thr, chunk_elements=k, **kw)
+    return r.to_json()
+
+
+@pytest.fixture(scope="module")
+def gmsh_file(tmp_path_factory):
+    pytest.importorskip("gmsh")
+    return gmsh_square_with_hole(tmp_path_factory.mktemp("m") / "sq.msh", 0.25)
+
+
+def triangle_mesh(seed, n_points=60, square=1.0):
+    tr = pytest.importorskip("triangle")
+    rng = np.random.default_rng(seed)
+    pts = np.vstack([[[0, 0], [1, 0], [1, 1], [0, 1]], rng.uniform(0, 1, (n_points, 2))])
+    pts[:, 1] *= square
+    r = tr.triangulate({"vertices": pts})
+    return from_arrays(r["vertices"], r["triangles"].astype(np.int64))
+
+
+@pytest.mark.parametrize("name", SAMPLES)
+@pytest.mark.parametrize("level", [0, 3, 1000])
+def test_sample_meshes_by_uneven_chunks_give_the_one_shot_json(name, level):
+    mesh = read_mesh(sample_path(name))
+    ref = one_shot(mesh, level)
+    lean = C.read_mesh_arrays(sample_path(name))
+    assert lean.triples is None  # the chunks compute the triples
+    n = mesh.n_elements
+    for k in (n // 5 + 3, n - 1):  # (~13 ms per chunk: chunks of 1 element on the small meshes below)
+        assert chunked(lean, k, level) == ref, k
+    assert chunked(mesh, n // 2 + 1, level) == ref  # with the reader's triples
+    one = C.analyze_chunked(lean, level, chunk_elements=n)
+    assert isinstance(one, MeshReport) and one.to_json() == ref  # one chunk: analyze_mesh itself
+
+
+def test_gmsh_mesh_by_uneven_chunks(gmsh_file):
+    mesh = read_mesh(gmsh_file)
+    lean = C.read_mesh_arrays(gmsh_file)
+    for level, thr in ((0, 20.0), (1, 30.0), (3, 45.0)):
+        ref = one_shot(mesh, level, thr)
+        for k in (mesh.n_elements // 6 + 1, mesh.n_elements // 2 + 1):
+            assert chunked(lean, k, level, thr) == ref, (level, k)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10**6), n=st.integers(3, 40), k=st.integers(3, 40), level=st.sampled_from([0, 1, 4]),
+       square=st.sampled_from([1.0, 0.05]))
+def test_random_triangle_meshes_by_random_chunks(seed, n, k, level, square):
+    mesh = triangle_mesh(seed, n, square)
+    assert chunked(mesh, k, level) == one_shot(mesh, level)
+
+
+def test_chunks_of_one_element():
+    mesh = triangle_mesh(11, 8, 0.3)
+    for level in (0, 2):
+        assert chunked(mesh, 1, level) == one_shot(mesh, level)
+
+
+def test_similar_elements_across_chunks_are_one_shape():
+    pts, tri = grid_mesh(4, 4)  # every element similar (right isosceles): one shape in every chunk
+    mesh = from_arrays(pts, tri)
+    r = C.analyze_chunked(mesh, 2, chunk_elements=5)
+    assert r.distinct_shapes == 1 and r.to_json() == one_shot(mesh, 2)
+    pts, tri = grid_mesh(5, 4, jitter=0.3, seed=4)
+    assert (pts[0] == 0).all()
+    tri2 = np.where(tri == 0, 0, tri + len(pts) - 1)  # a copy turned by 180° about the corner (0, 0)
+    mesh = from_arrays(np.vstack([pts, -pts[1:]]), np.vstack([tri, tri2]))
+    r = C.analyze_chunked(mesh, 1, chunk_elements=len(tri))  # the second chunk repeats the first's shapes
+    assert r.distinct_shapes == len(analyze_mesh(from_arrays(pts, tri)).shapes)  # the copy adds none
+    assert r.to_json() == one_shot(mesh, 1)
+
+
+def test_distinct_rows_are_exact_even_when_every_hash_collides(monkeypatch):
+    rows = np.array([[1, 2, 3], [4, 5, 6], [1, 2, 3], [7, 8, 9], [4, 5, 6]], np.uint64)
+    flags = np.array([1, 2, 4, 1, 1], np.uint8)
+    r, f = C.distinct_rows(rows, flags)
+    got = dict(zip(map(tuple, r.tolist()), f.tolist()))
+    assert got == {(1, 2, 3): 5, (4, 5, 6): 3, (7, 8, 9): 1}
+    monkeypatch.setattr(C, "_row_hash", lambda rows: np.zeros(len(rows), np.uint64))
+    r, f = C.distinct_rows(rows, flags)
+    assert dict(zip(map(tuple, r.tolist()), f.tolist())) == got
+    mesh = triangle_mesh(5, 30)
+    assert chunked(mesh, 17, 2) == one_shot(mesh, 2)  # the whole merge with one hash for all
+
+
+def test_integers_of_different_widths_merge():
+    # a chunk of big coordinates (integers of more than 64 bits) beside a chunk of small ones
+    pts, tri = grid_mesh(3, 2, jitter=0.2, seed=1)
+    big = pts * 2.0**40 + [3.0, 0.0]
+    mesh = from_arrays(np.vstack([pts * 8, big]), np.vstack([tri, tri + len(pts)]))
+    assert chunked(mesh, len(tri), 2) == one_shot(mesh, 2)
+    assert chunked(mesh, 5, 2) == one_shot(mesh, 2)
+
+
+def degenerate_mesh(tmp_path):
+    pts = np.array([[0, 0], [1, 0], [0, 1], [1, 1], [2, 0], [3, 0], [2, 1], [3, 1.0]])
+    tri = np.array([[0, 1, 2], [1, 3, 2], [1, 4, 5], [4, 6, 5], [5, 7, 6], [4, 4, 6], [1, 2, 3]])
+    return write(tmp_path / "deg.vtu", pts, [("triangle", tri)])
+
+
+def test_degenerate_elements_found_by_the_chunks_as_the_reader_says(tmp_path):
+    path = degenerate_mesh(tmp_path)
+    with pytest.raises(MeshError) as one:
+        read_mesh(path)
+    lean = C.read_mesh_arrays(path)
+    for k in (1, 3, 100):
+        with pytest.raises(MeshError) as by_chunks:
+            C.analyze_chunked(lean, 0, chunk_elements=k)
+        assert str(by_chunks.value) == str(one.value)
+    ref = one_shot(read_mesh(path, skip_degenerate=True), 1)
+    assert '"reason": "two of its vertices are the same point (4)"' in ref
+    for k in (1, 3, 100):
+        assert C.analyze_chunked(lean, 1, chunk_elements=k, skip_degenerate=True).to_json() == ref
+
+
+def test_every_element_degenerate(tmp_path):
+    path = write(tmp_path / "flat.vtu", [[0, 0], [1, 0], [2, 0], [3, 0.0]], [("triangle", [[0, 1, 2], [1, 2, 3]])])
+    with pytest.raises(MeshError) as one:
+        read_mesh(path, skip_degenerate=True)
+    with pytest.raises(MeshError) as by_chunks:
+        C.analyze_chunked(C.read_mesh_arrays(path), chunk_elements=1, skip_degenerate=True)
+    assert str(by_chunks.value) == str(one.value)
+
+
+def test_two_processes_give_the_same_json():
+    mesh = read_mesh(sample_path("lshape"))
+    r = C.analyze_chunked(C.read_mesh_arrays(sample_path("lshape")), 2, chunk_elements=400, workers=2)
+    assert r.to_json() == one_shot(mesh, 2)
+    assert len(r.workers) >= 2 and os_pid() not in r.workers  # ran in other processes
+    assert all(v > 0 for v in r.workers.values())
+
+
+def os_pid():
+    import os
+
+    return os.getpid()
+
+
+@pytest.mark.parametrize("bad", [0, -1, 2.5, "2", True, C.MAX_WORKERS + 1])
+def test_bad_worker_counts_and_chunk_sizes_are_sentences(bad):
+    mesh = read_mesh(sample_path("lshape"))
+    with pytest.raises(InvalidInputError, match="number of workers"):
+        C.analyze_chunked(mesh, workers=bad)
+    if bad != C.MAX_WORKERS + 1:
+        with pytest.raises(InvalidInputError, match="chunk size"):
+            C.analyze_chunked(mesh, chunk_elements=bad if bad != 2.5 else 0)
+
+
+@pytest.fixture(scope="module")
+def dask_cluster():
+    dd = pytest.importorskip("dask.distributed")
+    import logging
+
+    cluster = dd.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp://", dashboard_address=":0",
+                              silence_logs=logging.ERROR)
+    yield cluster
+    cluster.close()
+
+
+def test_a_dask_cluster_gives_the_same_json(dask_cluster):
+    mesh = read_mesh(sample_path("slivers"))
+    r = C.analyze_chunked(mesh, 1, chunk_elements=100, scheduler=dask_cluster.scheduler_address)
+    assert r.to_json() == one_shot(mesh, 1)
+
+
+def test_local_dask_starts_a_cluster(dask_cluster, monkeypatch):
+    monkeypatch.setitem(C.LOCAL_DASK, "processes", False)  # threads: quick to start in a test
+    mesh = read_mesh(sample_path("lshape"))
+    assert C.analyze_chunked(mesh, 0, chunk_elements=300, scheduler="local-dask").to_json() == one_shot(mesh, 0)
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:1", "127.0.0.1:1"])
+def test_unreachable_scheduler_is_a_sentence(address):
+    pytest.importorskip("dask.distributed")
+    mesh = read_mesh(sample_path("lshape"))
+    with pytest.raises(InvalidInputError, match="No Dask scheduler answers at"):
+        C.analyze_chunked(mesh, chunk_elements=5, scheduler=address)
+
+
+@pytest.mark.parametrize("address", ["http://x:1", "tcp://nohost", "tcp://:80"])
+def test_malformed_scheduler_address_is_a_sentence(address):
+    pytest.importorskip("dask.distributed")
+    with pytest.raises(InvalidInputError, match="is not tcp://host:port"):
+        C.analyze_chunked(read_mesh(sample_path("lshape")), chunk_elements=5, scheduler=address)
+
+
+def test_missing_dask_is_said(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "dask", None)
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)
+    with pytest.raises(InvalidInputError, match=r"Dask is not installed.*fourtle\[dask\]"):
+        C.analyze_chunked(read_mesh(sample_path("lshape")), chunk_elements=5, scheduler="local-dask")
+
+
+def test_the_chunks_run_without_qt_or_dask():
+    import subprocess
+    import sys
+
+    code = ("import sys, fourtle.core.mesh_chunks; "
+            "print([m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed', 'PySide6')])")
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True).stdout.strip() == "[]"
+    assert fourtle.FourtleError  # (the package imports)
