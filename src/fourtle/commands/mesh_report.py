@@ -41,7 +41,8 @@ def add_mesh_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--workers", type=whole, default=None, metavar="N",
                    help="split the report over N processes (concurrent.futures; default 1: this process)")
     g.add_argument("--chunk-elements", type=whole, default=None, metavar="K",
-                   help=f"elements per chunk (default {C.DEFAULT_CHUNK_ELEMENTS:,}; smaller: less memory per worker)")
+                   help=f"elements per chunk (default {C.DEFAULT_CHUNK_ELEMENTS:,}, or fewer so that each of several "
+                        "workers gets ~4 chunks, not under 10,000; smaller: less memory per worker)")
     g.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the chunks on Dask: local-dask (a local cluster of --workers processes) or "
                         "tcp://host:8786 (a running `dask scheduler`); needs pip install 'fourtle[dask]'")

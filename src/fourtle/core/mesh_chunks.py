@@ -565,12 +565,20 @@ def engine(workers: int = 1, scheduler: str | None = None):
     return _Pool(workers) if workers > 1 else _InProcess()
 
 
+def default_chunk(T: int, workers: int = 1, scheduler: str | None = None) -> int:
+    """Elements per chunk when not given: :data:`DEFAULT_CHUNK_ELEMENTS`, or fewer so that several
+    workers get ~4 chunks each (not under 10,000 elements: a chunk costs ~13 ms besides its elements)."""
+    if workers == 1 and scheduler is None:
+        return DEFAULT_CHUNK_ELEMENTS
+    return max(1, min(DEFAULT_CHUNK_ELEMENTS, max(-(-T // (4 * workers)), 10_000)))
+
+
 def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_elements: int | None = None,
                     workers: int = 1, scheduler: str | None = None, skip_degenerate: bool = False,
                     bins=SMALLEST_BINS, bins_largest=LARGEST_BINS):
     """The report of ``mesh`` (points, triangles, element_ids, path, notes, skipped; ``triples``
     optional: without them each chunk computes its own) by chunks of ``chunk_elements`` elements
-    (default :data:`DEFAULT_CHUNK_ELEMENTS`), run in this process (``workers=1``), in ``workers``
+    (default :func:`default_chunk`), run in this process (``workers=1``), in ``workers``
     processes, or on Dask (``scheduler``: ``"local-dask"`` or ``"tcp://host:port"``).
 
     Degenerate elements (found in the chunks when the mesh has no triples yet) are refused with the
@@ -585,7 +593,7 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
         raise FourtleError(f"The threshold angle {threshold_deg!r} is not between 0 and 180 degrees.")
     workers = check_workers(workers)
     T = int(np.asarray(mesh.triangles).shape[0])
-    k = check_chunk_elements(DEFAULT_CHUNK_ELEMENTS if chunk_elements is None else chunk_elements)
+    k = check_chunk_elements(default_chunk(T, workers, scheduler) if chunk_elements is None else chunk_elements)
     points = np.asarray(mesh.points, dtype=np.float64)
     tri = np.asarray(mesh.triangles, dtype=np.int64)
     ids = np.asarray(mesh.element_ids, dtype=np.int64)
