@@ -1,7 +1,7 @@
 """The mesh report by chunks and over both cores (issue 20 item 5): what ``fourtle analyze --mesh F --json``
 does, file in, JSON out, in one process (one shot: today's report), in one process by chunks, in 2 processes
 (``concurrent.futures``, ``--workers 2``) and on a local Dask cluster of 2 worker processes
-(``--scheduler local-dask --workers 2``), at 100 k and 1 M elements (10 M with ``--10m``: by chunks only,
+(``--scheduler local-dask --workers 2``), all by the chunks fourtle makes for 2 workers, at 100 k and 1 M elements (10 M with ``--10m``: by chunks only,
 2 processes; the one-shot report of 10 M elements is ~10 times the memory and ~2 times the lock's 5 minutes).
 
 Each (size, mode) runs in a fresh subprocess, once (cold: start-up of the pool or cluster included, imports
@@ -67,10 +67,12 @@ def child(path: str, mode: str, chunk: int) -> None:
         mesh = C.read_mesh_arrays(path)
         t_read = time.perf_counter() - t0
         kw = {"chunks": {}, "workers2": {"workers": 2}, "dask2": {"workers": 2, "scheduler": "local-dask"}}[mode]
-        r = C.analyze_chunked(mesh, 0, chunk_elements=chunk or None, **kw)
+        # the chunks of the 2-worker run in every mode (the comparison is then of the engines alone)
+        k = chunk or C.default_chunk(mesh.n_elements, 2)
+        r = C.analyze_chunked(mesh, 0, chunk_elements=k, **kw)
         out = r.to_json()
-        workers = {str(k): v for k, v in r.workers.items() if k != os.getpid()}
-        chunks = r.chunks
+        workers = {str(p): v for p, v in getattr(r, "workers", {}).items() if p != os.getpid()}
+        chunks = getattr(r, "chunks", 1)
     sec = time.perf_counter() - t0
     main_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     print(json.dumps({"seconds": sec, "read_s": t_read, "load_before": l0, "load_after": load(),

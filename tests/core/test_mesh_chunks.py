@@ -105,12 +105,16 @@ def test_distinct_rows_are_exact_even_when_every_hash_collides(monkeypatch):
 
 
 def test_integers_of_different_widths_merge():
-    # a chunk of big coordinates (integers of more than 64 bits) beside a chunk of small ones
+    # a chunk of small integer coordinates (squared edges of a few bits: one 64-bit limb) beside a chunk
+    # of jittered doubles far away (~100-bit squared edges: two limbs)
+    small, ts = grid_mesh(4, 4)
     pts, tri = grid_mesh(3, 2, jitter=0.2, seed=1)
-    big = pts * 2.0**40 + [3.0, 0.0]
-    mesh = from_arrays(np.vstack([pts * 8, big]), np.vstack([tri, tri + len(pts)]))
-    assert chunked(mesh, len(tri), 2) == one_shot(mesh, 2)
-    assert chunked(mesh, 5, 2) == one_shot(mesh, 2)
+    big = pts * 2.0**40 + 2.0**42
+    mesh = from_arrays(np.vstack([small * 4, big]), np.vstack([ts, tri + len(small)]))
+    widths = {C._limbs(list(t)).shape[1] // 3 for t in (mesh.triples[:len(ts)], mesh.triples[len(ts):])}
+    assert widths == {1, 2}
+    for k in (len(ts), 5):
+        assert chunked(mesh, k, 2) == one_shot(mesh, 2)
 
 
 def degenerate_mesh(tmp_path):
