@@ -37,9 +37,11 @@ random Delaunay mesh has ~2 distinct classes per element); each chunk's working 
 from __future__ import annotations
 
 import contextlib
+import itertools
 import json
 import logging
 import math
+import operator
 import os
 import resource
 from collections import Counter
@@ -109,9 +111,9 @@ def _limbs(triples: list) -> np.ndarray:
     significant first (``L`` from the largest integer: the first of each sorted triple)."""
     if not triples:
         return np.zeros((0, 3), np.uint64)
-    bits = max(t[0].bit_length() for t in triples)
+    bits = max(map(int.bit_length, map(operator.itemgetter(0), triples)))
     nb = 8 * max(1, -(-bits // 64))
-    blob = b"".join(x.to_bytes(nb, "big") for t in triples for x in t)
+    blob = b"".join(map(operator.methodcaller("to_bytes", nb, "big"), itertools.chain.from_iterable(triples)))
     return np.frombuffer(blob, dtype=">u8").astype(np.uint64).reshape(len(triples), 3 * (nb // 8))
 
 
@@ -119,16 +121,20 @@ def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
     """The distinct classes of a report's orbits as limb rows and flags (1: a shape of the mesh,
     2: present at the report's level, 4: in a final cycle), from its public fields: every class of
     an orbit is present at level ``K_max - 1`` (``t_j`` for ``j < cycle start`` from level ``j`` on,
-    the cycle from its start on)."""
+    the cycle from its start on); at level 0 the classes present are the shapes."""
     top = max(rep.K_max - 1, 0)
-    at_level = rep.class_counts
-    ever = at_level if rep.level >= top else rep.stats_at(top).class_counts
+    ever = rep.class_counts if rep.level >= top else rep.stats_at(top).class_counts
     keys = list(ever)
-    shapes = set(rep.shapes)
-    limit = rep.limit_shares
-    f = np.fromiter((t in shapes for t in keys), bool, len(keys)).astype(np.uint8)
-    f |= np.fromiter((t in at_level for t in keys), bool, len(keys)).astype(np.uint8) << 1
-    f |= np.fromiter((t in limit for t in keys), bool, len(keys)).astype(np.uint8) << 2
+    n = len(keys)
+    shape = np.fromiter(map(set(rep.shapes).__contains__, keys), bool, n)
+    if rep.level == 0:
+        level = shape
+    elif rep.level >= top:
+        level = np.ones(n, bool)
+    else:
+        level = np.fromiter(map(rep.class_counts.__contains__, keys), bool, n)
+    limit = np.fromiter(map(rep.limit_shares.__contains__, keys), bool, n)
+    f = shape.astype(np.uint8) | (level.astype(np.uint8) << 1) | (limit.astype(np.uint8) << 2)
     return _limbs(keys), f
 
 
