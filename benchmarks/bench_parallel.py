@@ -61,7 +61,8 @@ def child(path: str, mode: str, chunk: int) -> None:
         from fourtle.core.mesh_analysis import analyze_mesh
         from fourtle.io.mesh_read import read_mesh
 
-        out = analyze_mesh(read_mesh(path), 0).to_json()
+        rep = analyze_mesh(read_mesh(path), 0)
+        out, n = rep.to_json(), rep.n_elements
         t_read = None
     else:
         mesh = C.read_mesh_arrays(path)
@@ -70,12 +71,12 @@ def child(path: str, mode: str, chunk: int) -> None:
         # the chunks of the 2-worker run in every mode (the comparison is then of the engines alone)
         k = chunk or C.default_chunk(mesh.n_elements, 2)
         r = C.analyze_chunked(mesh, 0, chunk_elements=k, **kw)
-        out = r.to_json()
+        out, n = r.to_json(), r.n_elements
         workers = {str(p): v for p, v in getattr(r, "workers", {}).items() if p != os.getpid()}
         chunks = getattr(r, "chunks", 1)
     sec = time.perf_counter() - t0
     main_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    print(json.dumps({"seconds": sec, "read_s": t_read, "load_before": l0, "load_after": load(),
+    print(json.dumps({"elements": n, "seconds": sec, "read_s": t_read, "load_before": l0, "load_after": load(),
                       "main_peak_bytes": main_peak, "worker_peak_bytes": workers,
                       "chunks": None if mode == "one-shot" else chunks,
                       "sha256": hashlib.sha256(out.encode()).hexdigest()[:16]}))
@@ -94,6 +95,16 @@ def run_child(path: Path, mode: str, chunk: int) -> dict:
 
 def mb(b) -> str:
     return f"{b / 1e6:,.0f}"
+
+
+def save(out: Path, rows: list) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    old = json.loads(out.read_text())["rows"] if out.exists() else []
+    done = {(x["size"], x["mode"]) for x in rows}
+    keep = [r for r in old if (r["size"], r["mode"]) not in done]
+    out.write_text(json.dumps({"machine": {"node": platform.node(), "cores": os.cpu_count(),
+                                           "python": platform.python_version()},
+                               "rows": keep + rows}, indent=2) + "\n")
 
 
 def main() -> None:
@@ -122,35 +133,27 @@ def main() -> None:
         path = cache / f"triangle_{s}.msh"
         if not path.exists():
             make_mesh(path, AREAS[s])
-        import meshio
-
-        n = sum(len(c.data) for c in meshio.read(str(path)).cells if c.type == "triangle")
         modes = [m for m in args.modes.split(",") if m]
         if s == "10m":
             modes = [m for m in modes if m == "workers2"] or ["workers2"]
         base = None
         for mode in modes:
             r = run_child(path, mode, args.chunk)
+            n = r["elements"]
             if mode == "one-shot":
                 base = r["seconds"]
             wk = list(r["worker_peak_bytes"].values())
             total = r["main_peak_bytes"] + sum(wk)
             sp = base / r["seconds"] if base else None
-            row = {"size": s, "elements": n, "mode": mode, "mode_name": MODES[mode], **r,
+            row = {"size": s, "mode": mode, "mode_name": MODES[mode], **r,
                    "total_peak_bytes": total, "speedup_vs_one_shot": sp}
             rows.append(row)
             wtxt = "+".join(mb(w) for w in wk) or "-"
             print(f"{s:>6} {n:>10,}  {MODES[mode]:<34} {r['seconds']:8.2f} {(f'{sp:.2f}×' if sp else '-'):>8} "
                   f"{mb(r['main_peak_bytes']):>8} {wtxt:>14} {mb(total):>9} {total / n:7.0f}  "
                   f"{r['load_before']:.1f}→{r['load_after']:.1f}  {r['sha256']}", flush=True)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    old = json.loads(out.read_text())["rows"] if out.exists() else []
-    keep = [r for r in old if (r["size"], r["mode"]) not in {(x["size"], x["mode"]) for x in rows}]
-    out.write_text(json.dumps({"machine": {"node": platform.node(), "cores": os.cpu_count(),
-                                           "python": platform.python_version()},
-                               "rows": keep + rows}, indent=2) + "\n")
-    print(f"wrote {out}")
+        save(Path(args.out), rows)  # after each size (a run cut short keeps the sizes done)
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":
