@@ -37,7 +37,6 @@ random Delaunay mesh has ~2 distinct classes per element); each chunk's working 
 from __future__ import annotations
 
 import contextlib
-import itertools
 import json
 import logging
 import math
@@ -111,10 +110,17 @@ def _limbs(triples: list) -> np.ndarray:
     significant first (``L`` from the largest integer: the first of each sorted triple)."""
     if not triples:
         return np.zeros((0, 3), np.uint64)
+    n = len(triples)
     bits = max(map(int.bit_length, map(operator.itemgetter(0), triples)))
-    nb = 8 * max(1, -(-bits // 64))
-    blob = b"".join(map(operator.methodcaller("to_bytes", nb, "big"), itertools.chain.from_iterable(triples)))
-    return np.frombuffer(blob, dtype=">u8").astype(np.uint64).reshape(len(triples), 3 * (nb // 8))
+    L = max(1, -(-bits // 64))
+    out = np.empty((n, 3 * L), np.uint64)
+    mask = (1 << 64) - 1
+    for i in range(3):  # object arrays of Python ints: one numpy call per limb (no Python loop)
+        col = np.fromiter(map(operator.itemgetter(i), triples), object, n)
+        for k in range(L):
+            s = 64 * (L - 1 - k)
+            out[:, i * L + k] = ((col >> s) & mask if s else col & mask).astype(np.uint64)
+    return out
 
 
 def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
