@@ -9,6 +9,10 @@ not); seconds, the speed-up over the one-shot report of the same size, the peak 
 process and of each worker (``ru_maxrss``: imports included, ~80 MB per process) and their sum, and the
 load average (1 min) before and after.  The JSONs' sha256 are printed: every mode gives the same text.
 
+Each worker process starts its own session (``os.setsid``; ``BENCH_SETSID=0`` not): this kernel schedules by
+autogroup, the processes of one session sharing one session's CPU time when others load the machine, which would
+make two workers as fast as one whatever the code does (a report run from two shells would not be).
+
 The meshes are Shewchuk's Triangle meshes of the unit square (``qaA``), as in ``bench_scale.py``, kept in
 ``--cache``.
 
@@ -54,6 +58,10 @@ def child(path: str, mode: str, chunk: int) -> None:
 
     if mode == "dask2":
         import dask.distributed  # noqa: F401  (the import is not the report's)
+    if os.environ.get("BENCH_SETSID", "1") == "1":
+        # each worker its own session: with autogroup scheduling the processes of one session share one
+        # session's CPU time, so on a machine loaded by others two workers would get one worker's time
+        C.WORKER_INITIALIZER = os.setsid
     l0 = load()
     t0 = time.perf_counter()
     workers = {}

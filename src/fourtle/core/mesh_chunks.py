@@ -63,6 +63,10 @@ BYTES_PER_CHUNK_ELEMENT = 1_100
 MAX_WORKERS = 1024
 #: seconds to wait for a Dask scheduler to answer
 DASK_TIMEOUT_S = 10.0
+#: run once in each worker process when it starts (``None``: nothing); ``benchmarks/bench_parallel.py`` sets
+#: ``os.setsid``: with the kernel's autogroup scheduling (``/proc/sys/kernel/sched_autogroup_enabled``) the
+#: processes of one session share one session's CPU time on a loaded machine, as if on one core
+WORKER_INITIALIZER = None
 #: the local Dask cluster of ``scheduler="local-dask"`` (``n_workers`` is ``workers``; its status page on
 #: a free port, never one another user of the machine holds)
 LOCAL_DASK = {"threads_per_worker": 1, "processes": True, "dashboard_address": ":0", "silence_logs": logging.ERROR}
@@ -491,7 +495,7 @@ class _Pool:
             ctx.set_forkserver_preload(["fourtle.core.mesh_chunks"])
         except ValueError:  # pragma: no cover - no forkserver on this platform
             ctx = mp.get_context("spawn")
-        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=WORKER_INITIALIZER)
         self.workers = workers
 
     def submit(self, fn, *args):
@@ -553,6 +557,8 @@ class _Dask:
                 self.client = dd.Client(scheduler, timeout=DASK_TIMEOUT_S)
             except (OSError, TimeoutError) as e:
                 raise InvalidInputError(f"The Dask scheduler at {scheduler} did not answer: {e}.") from None
+        if WORKER_INITIALIZER is not None and self.cluster is not None:
+            self.client.run(WORKER_INITIALIZER)
         n = len(self.client.scheduler_info().get("workers", {}))
         self.workers = max(n, workers if self.cluster else 1)
 
