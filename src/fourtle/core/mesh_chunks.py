@@ -31,7 +31,8 @@ Memory (measured on a Triangle mesh of the unit square, see ``benchmarks/bench_p
 caller holds the mesh's arrays (~40 bytes per element: points, triangles, element numbers) and the
 merged classes (``24·⌈bits/64⌉ + 1`` bytes per distinct class, ~49 bytes for a mesh of doubles; a
 random Delaunay mesh has ~2 distinct classes per element); each chunk's working set is that of
-``analyze_mesh`` on ``chunk_elements`` elements, :data:`BYTES_PER_CHUNK_ELEMENT` each.
+``analyze_mesh`` on ``chunk_elements`` elements, :data:`BYTES_PER_CHUNK_ELEMENT` each (~250 MB for the
+default chunk of 100 000 elements).
 """
 
 from __future__ import annotations
@@ -52,13 +53,14 @@ import numpy as np
 from .errors import FourtleError, InvalidInputError, MeshError
 from .mesh_analysis import LARGEST_BINS, SMALLEST_BINS, MAX_MESH_LEVEL, analyze_mesh, element_triples
 
-#: the default number of elements per chunk (a worker's working set ~1 KB per element: ~250 MB)
-DEFAULT_CHUNK_ELEMENTS = 250_000
+#: the default number of elements per chunk (a worker's working set ~2.5 KB per element: ~250 MB)
+DEFAULT_CHUNK_ELEMENTS = 100_000
 #: meshes of more elements are reported by chunks even with one worker (the one-shot report of a
-#: mesh costs ~1 KB per element at its peak; by chunks the caller keeps ~0.1-0.15 KB per element)
+#: mesh costs ~1.5 KB per element at its peak; by chunks the caller keeps ~0.15 KB per element)
 AUTO_CHUNK_ELEMENTS = 2_000_000
-#: the working set of one chunk per element (measured peak of ``analyze_mesh`` on a Triangle mesh)
-BYTES_PER_CHUNK_ELEMENT = 1_100
+#: a worker's peak resident size per element of its chunks (measured on Triangle meshes of the unit square:
+#: 1.5-2 KB per element after its first chunk, ~2.5 KB after several, chunks of 25 k to 250 k elements)
+BYTES_PER_CHUNK_ELEMENT = 2_500
 #: the most worker processes one may ask for
 MAX_WORKERS = 1024
 #: seconds to wait for a Dask scheduler to answer
