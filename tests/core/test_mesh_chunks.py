@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 from mesh_samples import gmsh_square_with_hole, grid_mesh, write
 
 import fourtle
+from fourtle.core.errors import InvalidInputError
 from fourtle.core import mesh_chunks as C
-from fourtle.core.errors import InvalidInputError, MeshError
 from fourtle.core.mesh_analysis import MeshReport, analyze_mesh
 from fourtle.io.mesh_read import from_arrays, read_mesh
 from fourtle.io.samples import SAMPLES, sample_path
@@ -45,11 +45,10 @@ def test_sample_meshes_by_uneven_chunks_give_the_one_shot_json(name, level):
     mesh = read_mesh(sample_path(name))
     ref = one_shot(mesh, level)
     lean = C.read_mesh_arrays(sample_path(name))
-    assert lean.triples is None  # the chunks compute the triples
     n = mesh.n_elements
     for k in (n // 5 + 3, n - 1):  # (~13 ms per chunk: chunks of 1 element on the small meshes below)
         assert chunked(lean, k, level) == ref, k
-    assert chunked(mesh, n // 2 + 1, level) == ref  # with the reader's triples
+    assert chunked(mesh, n // 2 + 1, level) == ref
     one = C.analyze_chunked(lean, level, chunk_elements=n)
     assert isinstance(one, MeshReport) and one.to_json() == ref  # one chunk: analyze_mesh itself
 
@@ -123,28 +122,25 @@ def degenerate_mesh(tmp_path):
     return write(tmp_path / "deg.vtu", pts, [("triangle", tri)])
 
 
-def test_degenerate_elements_found_by_the_chunks_as_the_reader_says(tmp_path):
+def test_skipped_degenerate_elements_and_element_numbers(tmp_path):
     path = degenerate_mesh(tmp_path)
-    with pytest.raises(MeshError) as one:
-        read_mesh(path)
-    lean = C.read_mesh_arrays(path)
-    for k in (1, 3, 100):
-        with pytest.raises(MeshError) as by_chunks:
-            C.analyze_chunked(lean, 0, chunk_elements=k)
-        assert str(by_chunks.value) == str(one.value)
-    ref = one_shot(read_mesh(path, skip_degenerate=True), 1)
+    mesh = read_mesh(path, skip_degenerate=True)
+    ref = one_shot(mesh, 1)
     assert '"reason": "two of its vertices are the same point (4)"' in ref
-    for k in (1, 3, 100):
-        assert C.analyze_chunked(lean, 1, chunk_elements=k, skip_degenerate=True).to_json() == ref
+    for k in (1, 2, 3):
+        assert chunked(mesh, k, 1) == ref
 
 
-def test_every_element_degenerate(tmp_path):
-    path = write(tmp_path / "flat.vtu", [[0, 0], [1, 0], [2, 0], [3, 0.0]], [("triangle", [[0, 1, 2], [1, 2, 3]])])
-    with pytest.raises(MeshError) as one:
-        read_mesh(path, skip_degenerate=True)
-    with pytest.raises(MeshError) as by_chunks:
-        C.analyze_chunked(C.read_mesh_arrays(path), chunk_elements=1, skip_degenerate=True)
-    assert str(by_chunks.value) == str(one.value)
+def test_a_mesh_with_exact_triples_given_by_chunks():
+    from fourtle.core import mesh_fast
+    from fourtle.io.mesh_read import TriMesh
+
+    m = read_mesh(sample_path("slivers"))
+    mesh = TriMesh(m.points, m.triangles, m.element_ids, [], [], "x", list(m.triples))  # as a refinement gives
+    assert not mesh_fast.applies(mesh)
+    ref = one_shot(mesh, 1)
+    for k in (mesh.n_elements // 3 + 1, mesh.n_elements - 5):
+        assert chunked(mesh, k, 1) == ref
 
 
 def test_two_processes_give_the_same_json():

@@ -117,8 +117,7 @@ def run_mesh(args: argparse.Namespace) -> int:
     mesh = C.read_mesh_arrays(args.mesh, skip_degenerate=args.skip_degenerate)
     if not explicit and (args.csv or args.claims or mesh.n_elements <= C.AUTO_CHUNK_ELEMENTS):
         k = mesh.n_elements  # today's one-shot report
-    report = C.analyze_chunked(mesh, level, threshold_deg=thr, chunk_elements=k, workers=workers,
-                               scheduler=sched, skip_degenerate=args.skip_degenerate)
+    report = C.analyze_chunked(mesh, level, threshold_deg=thr, chunk_elements=k, workers=workers, scheduler=sched)
     claims = report.claims_summary() if args.claims else None
     if args.json:
         if claims is None and not partition_given(args):

@@ -37,7 +37,6 @@ default chunk of 100 000 elements).
 
 from __future__ import annotations
 
-import contextlib
 import json
 import logging
 import math
@@ -50,8 +49,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from .errors import FourtleError, InvalidInputError, MeshError
-from .mesh_analysis import LARGEST_BINS, SMALLEST_BINS, MAX_MESH_LEVEL, analyze_mesh, element_triples
+from .errors import FourtleError, InvalidInputError
+from .mesh_analysis import LARGEST_BINS, SMALLEST_BINS, MAX_MESH_LEVEL, analyze_mesh
 
 #: the default number of elements per chunk (a worker's working set ~2.5 KB per element: ~250 MB)
 DEFAULT_CHUNK_ELEMENTS = 100_000
@@ -78,11 +77,6 @@ def _grouped(n: int) -> str:
     return f"{n:,}".replace(",", " ")
 
 
-def _say(path, text: str) -> str:
-    """``path: text`` for a file, else the sentence capitalized (as :mod:`fourtle.io.mesh_read`)."""
-    return f"{path}: {text}" if path else text[0].upper() + text[1:]
-
-
 # ------------------------------------------------------------------------------ one chunk
 @dataclass
 class ChunkPartial:
@@ -90,7 +84,6 @@ class ChunkPartial:
     elements and its distinct classes (rows of limbs, flags: 1 a shape, 2 at the level, 4 in the limit)."""
 
     n: int
-    degenerate: list  # (element number in the file, reason)
     K_distribution: dict = field(default_factory=dict)
     K_max: int = 0
     worst: dict = field(default_factory=dict)  # level_0/level_m/limit -> (deg, element, class)
@@ -167,7 +160,7 @@ def partial_of_report(rep) -> ChunkPartial:
     rows, flags = _classes(rep)
     sa, ww = rep.smallest_angle_deg, rep.worst_where
     return ChunkPartial(
-        n=n, degenerate=list(rep.skipped), K_distribution=dict(rep.K_distribution), K_max=rep.K_max,
+        n=n, K_distribution=dict(rep.K_distribution), K_max=rep.K_max,
         worst={k: (sa[k], ww[k]["element"], ww[k]["class"]) for k in ("level_0", "level_m", "limit")},
         h0=list(h["level_0"]), hm=list(h["level_m"]),
         hl=[_numerator(Fraction(s), 2 * n) for s in h["limit_fraction_exact"]],
@@ -177,22 +170,9 @@ def partial_of_report(rep) -> ChunkPartial:
         pid=os.getpid(), peak_rss=_peak_rss())
 
 
-def _degenerate_reasons(degenerate, tri_global: np.ndarray) -> list:
-    """``element_triples``'s reasons, with the point named by its number in the whole mesh (a chunk's
-    points are renumbered)."""
-    out = []
-    for e, why in degenerate:
-        if why.startswith("two of its vertices"):
-            v = tri_global[e]
-            p = int(v[0]) if v[0] in (v[1], v[2]) else int(v[1])
-            why = f"two of its vertices are the same point ({_grouped(p)})"
-        out.append((e, why))
-    return out
-
-
 @dataclass
 class _Sub:
-    """The chunk as ``analyze_mesh`` reads a mesh."""
+    """A chunk with exact triples given (a refinement's), as ``analyze_mesh`` reads a mesh."""
 
     points: np.ndarray
     triangles: np.ndarray
@@ -203,31 +183,21 @@ class _Sub:
     path: str | None = None
 
 
-def analyze_chunk(points, triangles, ids, used, level, threshold_deg, bins, bins_largest,
-                  triples=None) -> ChunkPartial:
+def analyze_chunk(points, triangles, ids, level, threshold_deg, bins, bins_largest, triples=None) -> ChunkPartial:
     """One chunk: ``points`` its own (renumbered) points, ``triangles`` into them, ``ids`` the
-    elements' numbers in the file, ``used`` the points' numbers in the whole mesh.  Degenerate
-    elements are left out and listed (the caller refuses or skips them)."""
-    pts = np.asarray(points, dtype=np.float64)
-    tri = np.asarray(triangles, dtype=np.int64)
+    elements' numbers in the file; ``triples`` the exact triples when the mesh's are not those of its
+    float points (then ``analyze_mesh`` takes them), else the chunk is checked and read from its
+    floats as :func:`fourtle.io.mesh_read.from_arrays` does (the float-decided report)."""
     ids = np.asarray(ids, dtype=np.int64)
-    degenerate = []
     if triples is None:
-        triples, deg = element_triples(pts, tri)
-        if deg:
-            degenerate = [(int(ids[e]), why) for e, why in
-                          _degenerate_reasons(deg, np.asarray(used, np.int64)[tri])]
-            keep = np.ones(len(tri), dtype=bool)
-            keep[[e for e, _ in deg]] = False
-            tri, ids = tri[keep], ids[keep]
-            triples = [t for t, k in zip(triples, keep.tolist()) if k]
-    if not len(tri):
-        return ChunkPartial(n=0, degenerate=degenerate, pid=os.getpid(), peak_rss=_peak_rss())
-    rep = analyze_mesh(_Sub(pts, tri, ids, triples), level, threshold_deg=threshold_deg, bins=bins,
-                       bins_largest=bins_largest)
-    part = partial_of_report(rep)
-    part.degenerate = degenerate
-    return part
+        from ..io.mesh_read import from_arrays
+
+        sub = from_arrays(np.asarray(points, dtype=np.float64), np.asarray(triangles, dtype=np.int64))
+        sub.element_ids = ids
+    else:
+        sub = _Sub(np.asarray(points, dtype=np.float64), np.asarray(triangles, dtype=np.int64), ids, list(triples))
+    rep = analyze_mesh(sub, level, threshold_deg=threshold_deg, bins=bins, bins_largest=bins_largest)
+    return partial_of_report(rep)
 
 
 # ------------------------------------------------------------------------------ the merge
@@ -462,12 +432,12 @@ def check_chunk_elements(k) -> int:
     return int(k)
 
 
-def _chunk_args(points, tri, ids, a, b, triples):
-    """The arguments of :func:`analyze_chunk` for elements ``a … b-1``: the chunk's own points."""
+def _chunk_args(points, tri, ids, a, b):
+    """Points, triangles and element numbers of the chunk of elements ``a … b-1`` (its own points)."""
     t = tri[a:b]
     used, local = np.unique(t, return_inverse=True)
     t = local.reshape(-1, 3).astype(np.int32 if len(used) < 2**31 else np.int64)
-    return np.ascontiguousarray(points[used]), t, ids[a:b], used, (triples[a:b] if triples is not None else None)
+    return np.ascontiguousarray(points[used]), t, ids[a:b]
 
 
 class _InProcess:
@@ -594,17 +564,17 @@ def default_chunk(T: int, workers: int = 1, scheduler: str | None = None) -> int
 
 
 def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_elements: int | None = None,
-                    workers: int = 1, scheduler: str | None = None, skip_degenerate: bool = False,
-                    bins=SMALLEST_BINS, bins_largest=LARGEST_BINS):
-    """The report of ``mesh`` (points, triangles, element_ids, path, notes, skipped; ``triples``
-    optional: without them each chunk computes its own) by chunks of ``chunk_elements`` elements
-    (default :func:`default_chunk`), run in this process (``workers=1``), in ``workers``
-    processes, or on Dask (``scheduler``: ``"local-dask"`` or ``"tcp://host:port"``).
+                    workers: int = 1, scheduler: str | None = None, bins=SMALLEST_BINS, bins_largest=LARGEST_BINS):
+    """The report of ``mesh`` (a :class:`~fourtle.io.mesh_read.TriMesh`: read and checked) by chunks of
+    ``chunk_elements`` elements (default :func:`default_chunk`), run in this process (``workers=1``), in
+    ``workers`` processes, or on Dask (``scheduler``: ``"local-dask"`` or ``"tcp://host:port"``).
 
-    Degenerate elements (found in the chunks when the mesh has no triples yet) are refused with the
-    sentence :func:`fourtle.io.mesh_read.read_mesh` says, or left out with ``skip_degenerate``.
-    One chunk in this process gives the one-shot :class:`~fourtle.core.mesh_analysis.MeshReport`;
-    several give a :class:`ChunkedReport` with the same JSON."""
+    A mesh read from float points sends each chunk its points and triangles (each chunk reads its own
+    floats and integers); a mesh whose exact triples are not its points' (a refinement's) sends the
+    chunk's triples too.  One chunk in this process is ``analyze_mesh(mesh)`` itself (a
+    :class:`~fourtle.core.mesh_analysis.MeshReport`); several give a :class:`ChunkedReport` with the
+    same JSON."""
+    from . import mesh_fast
     from .limits import check_level
 
     m = check_level(level, "The level", MAX_MESH_LEVEL)
@@ -614,17 +584,15 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
     workers = check_workers(workers)
     T = int(np.asarray(mesh.triangles).shape[0])
     k = check_chunk_elements(default_chunk(T, workers, scheduler) if chunk_elements is None else chunk_elements)
+    bins, bins_largest = tuple(bins), tuple(bins_largest)
+    if k >= T and workers == 1 and scheduler is None:
+        return analyze_mesh(mesh, m, threshold_deg=thr, bins=bins, bins_largest=bins_largest)
     points = np.asarray(mesh.points, dtype=np.float64)
     tri = np.asarray(mesh.triangles, dtype=np.int64)
     ids = np.asarray(mesh.element_ids, dtype=np.int64)
-    triples = getattr(mesh, "triples", None)
-    path = getattr(mesh, "path", None)
-    bins, bins_largest = tuple(bins), tuple(bins_largest)
-    if k >= T and workers == 1 and scheduler is None:
-        return _one_shot(mesh, points, tri, ids, triples, m, thr, bins, bins_largest, skip_degenerate)
+    triples = None if mesh_fast.applies(mesh) else mesh.triples
     eng = engine(workers, scheduler)
     merged = ChunkedReport(mesh, m, thr, bins, bins_largest, list(getattr(mesh, "skipped", [])))
-    degenerate: list = []
     try:
         window = 2 * max(1, eng.workers)
         starts = list(range(0, T, k))
@@ -633,78 +601,20 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
         for i in range(len(starts)):
             while nxt < len(starts) and nxt < i + window:
                 a = starts[nxt]
-                pts, t, e, used, tr = _chunk_args(points, tri, ids, a, min(a + k, T),
-                                                  triples if isinstance(eng, _InProcess) else None)
-                futures[nxt] = eng.submit(analyze_chunk, pts, t, e, used, m, thr, bins, bins_largest, tr)
+                b = min(a + k, T)
+                futures[nxt] = eng.submit(analyze_chunk, *_chunk_args(points, tri, ids, a, b), m, thr, bins,
+                                          bins_largest, None if triples is None else triples[a:b])
                 nxt += 1
-            p = eng.result(futures.pop(i))
-            degenerate += p.degenerate
-            if degenerate and not skip_degenerate:
-                continue  # the sentence below needs every chunk's degenerate elements
-            merged.add(p)
+            merged.add(eng.result(futures.pop(i)))
     finally:
         eng.close()
-    _refuse_degenerate(path, degenerate, skip_degenerate, merged.n_elements)
-    merged.skipped += degenerate
     return merged.finish()
 
 
-def _refuse_degenerate(path, degenerate, skip, kept) -> None:
-    """The sentences of :func:`fourtle.io.mesh_read.from_arrays` about degenerate elements."""
-    if not degenerate:
-        return
-    if not skip:
-        e, why = degenerate[0]
-        more = (f" ({_grouped(len(degenerate) - 1)} more degenerate "
-                f"{'element' if len(degenerate) == 2 else 'elements'}; --skip-degenerate leaves them out)"
-                if len(degenerate) > 1 else " (--skip-degenerate leaves it out)")
-        raise MeshError(_say(path, f"element {_grouped(e)} is degenerate: {why}{more}."))
-    if not kept:
-        raise MeshError(_say(path, "every element of the mesh is degenerate."))
-
-
-def _one_shot(mesh, points, tri, ids, triples, m, thr, bins, bins_largest, skip):
-    """The whole mesh as one chunk in this process: ``analyze_mesh`` itself."""
-    skipped = list(getattr(mesh, "skipped", []))
-    if triples is None:
-        triples, deg = element_triples(points, tri)
-        if deg:
-            deg = [(int(ids[e]), why) for e, why in deg]
-            keep = np.ones(len(tri), dtype=bool)
-            keep[[e for e, _ in deg]] = False
-            _refuse_degenerate(getattr(mesh, "path", None), deg, skip, int(keep.sum()))
-            tri, ids = tri[keep], ids[keep]
-            triples = [t for t, k in zip(triples, keep.tolist()) if k]
-            skipped += deg
-    sub = _Sub(points, tri, ids, triples, skipped, list(getattr(mesh, "notes", [])), getattr(mesh, "path", None))
-    return analyze_mesh(sub, m, threshold_deg=thr, bins=bins, bins_largest=bins_largest)
-
-
 # ------------------------------------------------------------------------------ reading
-@contextlib.contextmanager
-def _lean_reading():
-    """While reading, :func:`fourtle.io.mesh_read.from_arrays` leaves the exact triples (and the
-    degenerate elements) to the chunks: ``read_mesh`` checks and reads everything else as always."""
-    from ..io import mesh_read
-
-    saved = mesh_read.element_triples
-
-    def none(points, triangles):
-        return None, []
-
-    mesh_read.element_triples = none
-    try:
-        yield
-    finally:
-        mesh_read.element_triples = saved
-
-
 def read_mesh_arrays(path, *, skip_degenerate: bool = False):
-    """:func:`fourtle.io.mesh_read.read_mesh` without the exact triples of the elements: the mesh's
-    arrays, checks, notes and tags, for :func:`analyze_chunked` (whose chunks compute the triples
-    and find the degenerate elements).  ``mesh.triples`` is None (were ``read_mesh`` one day to compute
-    them elsewhere, they are there and the chunks use them: the same report)."""
+    """:func:`fourtle.io.mesh_read.read_mesh` (which no longer makes the exact triples of the elements:
+    the chunks make their own)."""
     from ..io.mesh_read import read_mesh
 
-    with _lean_reading():
-        return read_mesh(path, skip_degenerate=skip_degenerate)
+    return read_mesh(path, skip_degenerate=skip_degenerate)
