@@ -491,7 +491,10 @@ def main(argv=None) -> int:
         res["skipped"] = [{"size": s, "level": L, "faces_about": f} for s, L, f in skip]
         for s in sizes:
             lv = [L for L in levels if (s, L) not in {(a, b) for a, b, _ in skip}]
-            res["rows"] += run_uniform([s], lv, args.repeat, works, args.max_faces, echo=True)
+            for L in lv:  # the JSON rewritten after every level: a run cut short keeps what it measured
+                res["rows"] += run_uniform([s], [L], args.repeat, works, args.max_faces, echo=True)
+                Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+                Path(args.out).write_text(json.dumps(res, indent=2) + "\n")
         for s, L, f in skip:
             print(f"skipped: {s} level {L} (about {f:,} faces, over {args.max_faces:,})")
     if not args.no_triangle:
