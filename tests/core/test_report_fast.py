@@ -214,3 +214,13 @@ def test_shape_hash_equal_for_similar_elements_and_apart_for_others():
     hs = mesh_fast.shape_hash(p, t)
     trips = element_triples(p, t)[0]
     assert len(set(hs.tolist())) == len(set(trips))  # no two shapes share a value here
+
+
+def test_join_ints_is_the_join_of_str():
+    from fourtle.core.mesh_analysis import _join_ints
+
+    rng = np.random.default_rng(4)
+    for v in ([0], [7, 0, 10, 99, 100, 999, 1000, 1001, 123456789], rng.integers(0, 10**17, 500),
+              np.sort(rng.choice(10**6, 5000, replace=False)), [10**18 + 3, 2], [-5, 3]):
+        v = np.asarray(v, dtype=np.int64)
+        assert _join_ints(v, ",\n    ") == ",\n    ".join(map(str, v.tolist()))

@@ -966,8 +966,11 @@ class MeshReport:
 
     @property
     def degrading_elements(self) -> list[int]:
+        return self._degrading().tolist()
+
+    def _degrading(self) -> np.ndarray:
         bad = self._t.degrades[self.element_shape]
-        return np.asarray(self.element_ids[np.flatnonzero(bad)], dtype=np.int64).tolist()
+        return np.asarray(self.element_ids[np.flatnonzero(bad)], dtype=np.int64)
 
     def element_rows(self):
         """One row per element: its number in the file, its shape and what its orbit says."""
@@ -975,6 +978,9 @@ class MeshReport:
             yield int(self.element_ids[e]), s, self.shape_info[s]
 
     def as_dict(self) -> dict:
+        return self._as_dict(self.degrading_elements)
+
+    def _as_dict(self, degrading) -> dict:
         return {
             "file": self.path,
             "elements": self.n_elements,
@@ -993,7 +999,7 @@ class MeshReport:
             "fraction_below_threshold": {k: float(v) for k, v in self.fraction_below.items()},
             "fraction_below_threshold_exact": {k: f"{v.numerator}/{v.denominator}"
                                                for k, v in self.fraction_below.items()},
-            "degrading_elements": self.degrading_elements,
+            "degrading_elements": degrading,
             "histogram": self.histogram,
             "histogram_largest": self.histogram_largest,
             "limit_classes": self._limit_classes(),
@@ -1003,11 +1009,10 @@ class MeshReport:
         """``json.dumps(self.as_dict(), indent=2, ensure_ascii=False) + "\\n"``, the same text; the
         list of degrading elements (one per element at worst) is written by a join, not by the
         indenting encoder (pure Python: ~4 µs per number)."""
-        d = self.as_dict()
-        bad = d["degrading_elements"]
-        d["degrading_elements"] = _SPLICE
+        d = self._as_dict(_SPLICE)
+        bad = self._degrading()
         text = json.dumps(d, indent=2, ensure_ascii=False) + "\n"
-        inner = "[\n    " + ",\n    ".join(map(str, bad)) + "\n  ]" if bad else "[]"
+        inner = "[\n    " + _join_ints(bad, ",\n    ") + "\n  ]" if len(bad) else "[]"
         return text.replace(f'"degrading_elements": "{_SPLICE}"', f'"degrading_elements": {inner}', 1)
 
     def _repr_png_(self) -> bytes:
@@ -1058,6 +1063,37 @@ class MeshReport:
             raise FourtleError(f"There is no mesh table {table!r}: elements, shapes or histogram.")
         return buf.getvalue()
 
+
+
+_DIGITS3 = np.array([list(f"{i:03d}".encode()) for i in range(1000)], dtype=np.uint8)
+
+
+def _join_ints(v: np.ndarray, sep: str) -> str:
+    """``sep.join(map(str, v))`` for non-negative int64 ``v`` (below 10^18), by numpy: every
+    number's digits (three at a time, from a table) right-aligned in a row of bytes after ``sep``,
+    the leading zeros masked out."""
+    v = np.asarray(v, dtype=np.int64)
+    if not len(v) or v.min() < 0 or v.max() >= 10**18:
+        return sep.join(map(str, v.tolist()))
+    chunks = -(-len(str(int(v.max()))) // 3)
+    width = 3 * chunks
+    sb = np.frombuffer(sep.encode("ascii"), dtype=np.uint8)
+    n0 = len(sb)
+    rows = np.empty((len(v), n0 + width), dtype=np.uint8)
+    rows[:, :n0] = sb
+    x = v.copy()
+    for k in range(chunks - 1, -1, -1):
+        x, r = np.divmod(x, 1000)
+        rows[:, n0 + 3 * k:n0 + 3 * k + 3] = _DIGITS3[r]
+    nd = np.ones(len(v), dtype=np.int64)  # digits of each number (0 has one)
+    p = 10
+    for _ in range(width - 1):
+        nd += v >= p
+        p *= 10
+    keep = np.ones(rows.shape, dtype=bool)
+    keep[:, n0:] = np.arange(width)[None, :] >= (width - nd)[:, None]
+    keep[0, :n0] = False  # no separator before the first
+    return rows[keep].tobytes().decode("ascii")
 
 
 #: a placeholder :meth:`MeshReport.to_json` writes a list in place of
