@@ -574,13 +574,13 @@ def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tup
 
     kept_rows = np.flatnonzero(keep)
     n_keep = kept_rows.size
-    faces, edges, parents = [tri[kept_rows]], [], [kept_rows]
+    faces, edges, parents = [], [], []
 
     def add(sel, *fs):
         r = np.flatnonzero(sel)
         for f, e in fs:
-            faces.append(np.column_stack([v[r] for v in f]))
-            edges.append(np.column_stack([v[r] for v in e]))
+            faces.append([v[r] for v in f])
+            edges.append([v[r] for v in e])
             parents.append(s[r])
 
     add(two, ((A, B, m_bc), (hBC_B, i_am, eAB)), ((A, m_bc, C), (hBC_C, eCA, i_am)))
@@ -590,21 +590,37 @@ def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tup
         ((n_ca, m_bc, C), (hBC_C, hCA_C, i_nca)))
     add(four, ((A, n_ab, m_bc), (i_nab, i_am, hAB_A)), ((n_ab, B, m_bc), (hBC_B, i_nab, hAB_B)),
         ((A, m_bc, n_ca), (i_nca, hCA_A, i_am)), ((n_ca, m_bc, C), (hBC_C, hCA_C, i_nca)))
-    new_tri = np.concatenate(faces).astype(np.int64)
-    parent = np.concatenate(parents).astype(np.int64)
-    T_new = new_tri.shape[0]
+    sizes = [p.size for p in parents]
+    T_new = n_keep + sum(sizes)
+    nE_new = base + S + w_ab.size + w_ca.size
+    dt = _index_dtype(max(T_new, nE_new, n0 + K) * 4)
+
+    def stacked(blocks, kept, dtype):
+        """``(T_new, 3)``: the kept elements' rows, then each block's columns (one write each)."""
+        out = np.empty((T_new, 3), dtype)
+        out[:n_keep] = kept
+        j = n_keep
+        for cols, size in zip(blocks, sizes):
+            for c in range(3):
+                out[j:j + size, c] = cols[c]
+            j += size
+        return out
+
+    new_tri = stacked(faces, tri[keep], np.int64)
+    parent = np.empty(T_new, np.int64)
+    parent[:n_keep] = kept_rows
+    if parents:
+        parent[n_keep:] = np.concatenate(parents)
     origin = np.empty(T_new, np.int8)
     origin[:n_keep] = KEPT
     origin[n_keep:] = np.where(mask[parent[n_keep:]], MARKED, PROPAGATED)
     longest = np.empty(T_new, np.int8)
-    longest[:n_keep] = mesh.longest[kept_rows]
+    longest[:n_keep] = mesh.longest[keep]
     longest[n_keep:] = _longest_new(xy_new, exp, Pf, new_tri[n_keep:])
 
     # the edge structures of the new mesh
-    nE_new = base + S + w_ab.size + w_ca.size
-    dt = _index_dtype(max(T_new, nE_new, n0 + K) * 4)
-    child_E = np.concatenate(edges) if edges else np.empty((0, 3), np.int64)
-    E_new = np.concatenate([E[kept_rows].astype(dt), child_E.astype(dt)])
+    E_new = stacked(edges, E[keep], dt)
+    child_E = E_new[n_keep:]
     ends_new = np.empty((nE_new, 2), dt)
     ends_new[:nE] = ends
     ends_new[ce, 1] = mid_of           # (lo, m) keeps the number
@@ -618,10 +634,14 @@ def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tup
     j += w_ab.size
     ends_new[j:, 0] = np.minimum(n_ca[w_ca], m_bc[w_ca])
     ends_new[j:, 1] = np.maximum(n_ca[w_ca], m_bc[w_ca])
-    renum = np.full(T + 1, -1, dt)  # old element → new (−1: cut); renum[-1] = −1 keeps "none"
-    renum[kept_rows] = np.arange(n_keep, dtype=dt)
-    ee_new = np.full((nE_new, 2), -1, dt)
-    ee_new[:nE] = renum[ee]
+    renum = np.empty(T + 1, dt)  # old element → new (−1: cut); renum[-1] = −1 keeps "none"
+    renum[:T] = np.cumsum(keep, dtype=dt)
+    renum[:T] -= 1
+    renum[s] = -1
+    renum[T] = -1
+    ee_new = np.empty((nE_new, 2), dt)
+    np.take(renum, ee, out=ee_new[:nE])
+    ee_new[nE:] = -1
     # each new element on its three edges: an edge has at most two of them
     pe = child_E.ravel()
     pc = np.repeat(np.arange(n_keep, T_new, dtype=np.int64), 3)
@@ -629,7 +649,7 @@ def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tup
     idx = np.arange(pe.size)
     last[pe] = idx
     partner = last[pe]
-    first = partner != idx  # the first of two on the same edge; its partner is the last
+    first = partner != idx  # the loser of two on the same edge; its partner is the winner
     e2 = pe[first]
     ee_new[e2, 0] = pc[first]
     ee_new[e2, 1] = pc[partner[first]]
