@@ -124,23 +124,44 @@ def _limbs(triples: list) -> np.ndarray:
 
 def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
     """The distinct classes of a report's orbits as limb rows and flags (1: a shape of the mesh,
-    2: present at the report's level, 4: in a final cycle), from its public fields: every class of
-    an orbit is present at level ``K_max - 1`` (``t_j`` for ``j < cycle start`` from level ``j`` on,
-    the cycle from its start on); at level 0 the classes present are the shapes."""
-    top = max(rep.K_max - 1, 0)
-    ever = rep.class_counts if rep.level >= top else rep.stats_at(top).class_counts
-    keys = list(ever)
-    n = len(keys)
-    shape = np.fromiter(map(set(rep.shapes).__contains__, keys), bool, n)
-    if rep.level == 0:
-        level = shape
-    elif rep.level >= top:
-        level = np.ones(n, bool)
-    else:
-        level = np.fromiter(map(rep.class_counts.__contains__, keys), bool, n)
-    limit = np.fromiter(map(rep.limit_shares.__contains__, keys), bool, n)
-    f = shape.astype(np.uint8) | (level.astype(np.uint8) << 1) | (limit.astype(np.uint8) << 2)
-    return _limbs(keys), f
+    2: present at the report's level, 4: in a final cycle), from its public fields: the exact shapes,
+    each shape's ``K`` and ending case (so its cycle start: ``K - 1`` for a fixed right class, else
+    ``K - 2``), and the classes ``t_j = f^j(shape)`` stepped on object arrays of Python integers
+    (:func:`fourtle.core.partition.f_arrays`, as the report's orbits are).  Class ``t_j`` is present
+    at level ``m`` exactly when ``j <= m`` (``2^m C(m, j)`` triangles before the cycle, the cycle's
+    classes from their index on), in the limit when ``j >=`` the cycle start.  The float-decided report
+    makes no exact class table for this: only the shapes' exact triples."""
+    from .partition import f_arrays
+
+    shapes = rep.shapes
+    S = len(shapes)
+    es = np.asarray(rep.element_shape, dtype=np.int64)
+    K = np.zeros(S, np.int64)
+    case = np.zeros(S, np.int64)
+    K[es] = rep.per_element("K")
+    case[es] = rep.per_element("ending_case")
+    cs = np.where(case == 2, K - 1, K - 2)
+    m = rep.level
+    cols = [np.fromiter(map(operator.itemgetter(i), shapes), object, S) for i in range(3)]
+    idx = np.arange(S)
+    parts, flags = [], []
+    j = 0
+    a, b, c = cols
+    while len(idx):
+        parts.append(list(zip(a.tolist(), b.tolist(), c.tolist())))
+        f = np.full(len(idx), 2 if j <= m else 0, np.uint8)
+        if j == 0:
+            f |= 1
+        f[cs[idx] <= j] |= 4
+        flags.append(f)
+        j += 1
+        more = K[idx] > j
+        idx, a, b, c = idx[more], a[more], b[more], c[more]
+        if len(idx):
+            a, b, c = f_arrays(a, b, c)
+    keys = [t for p in parts for t in p]
+    rows, f = distinct_rows(_limbs(keys), np.concatenate(flags))
+    return rows, f
 
 
 def _numerator(x: Fraction, den: int) -> int:
