@@ -117,6 +117,6 @@ def test_help_states_the_memory_bound(capsys):
     code, out, _ = run(capsys, "analyze", "--help")
     out = " ".join(out.split())
     assert code == 0
-    for text in ("--workers N", "--chunk-elements K", "--scheduler ADDRESS", "bytes per element of a chunk",
+    for text in ("--workers N", "--chunk-elements K", "--scheduler ADDRESS", "bytes per element of a chunk in each worker",
                  f"{C.AUTO_CHUNK_ELEMENTS:,} elements", "local-dask"):
         assert text in out, text

@@ -33,11 +33,12 @@ def add_mesh_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group(
         "large meshes (--mesh, 4T-LE report)",
         f"The report by chunks of elements gives the same text and JSON as the one-shot report. A mesh of more than "
-        f"{C.AUTO_CHUNK_ELEMENTS:,} elements is reported by chunks even with one worker. Memory: the mesh's arrays "
-        f"(~40 bytes per element) and the merged distinct classes (~50 bytes each; ~2 per element for a random "
-        f"mesh) in this process, plus ~{C.BYTES_PER_CHUNK_ELEMENT:,} bytes per element of a chunk in each worker "
-        f"(the default chunk of {C.DEFAULT_CHUNK_ELEMENTS:,} elements: ~"
-        f"{C.DEFAULT_CHUNK_ELEMENTS * C.BYTES_PER_CHUNK_ELEMENT / 1e6:.0f} MB per worker).")
+        f"{C.AUTO_CHUNK_ELEMENTS:,} elements is reported by chunks even with one worker. Memory by chunks: "
+        f"~{C.BYTES_PER_MESH_ELEMENT:,} bytes per element of the mesh in this process (the reader's peak) and "
+        f"~{C.BYTES_PER_CHUNK_ELEMENT:,} bytes per element of a chunk in each worker (the default chunk of "
+        f"{C.DEFAULT_CHUNK_ELEMENTS:,} elements: ~{C.DEFAULT_CHUNK_ELEMENTS * C.BYTES_PER_CHUNK_ELEMENT / 1e6:.0f} MB "
+        f"per worker); the one-shot report: ~1,200 bytes per element in one process, ~3 times faster than the "
+        f"chunks in one process (they make the shapes' exact triples).")
     g.add_argument("--workers", type=whole, default=None, metavar="N",
                    help="split the report over N processes (concurrent.futures; default 1: this process)")
     g.add_argument("--chunk-elements", type=whole, default=None, metavar="K",

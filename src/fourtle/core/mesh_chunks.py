@@ -27,12 +27,11 @@ fourtle once), or on Dask (``scheduler="local-dask"``: a local ``dask.distribute
 points and triangles (floats and point numbers), never Python integers; it returns its counts and
 its distinct classes.  At most ``2 × workers`` chunks are in flight.
 
-Memory (measured on a Triangle mesh of the unit square, see ``benchmarks/bench_parallel.py``): the
-caller holds the mesh's arrays (~40 bytes per element: points, triangles, element numbers) and the
-merged classes (``24·⌈bits/64⌉ + 1`` bytes per distinct class, ~49 bytes for a mesh of doubles; a
-random Delaunay mesh has ~2 distinct classes per element); each chunk's working set is that of
-``analyze_mesh`` on ``chunk_elements`` elements, :data:`BYTES_PER_CHUNK_ELEMENT` each (~250 MB for the
-default chunk of 100 000 elements).
+Memory (measured on Triangle meshes of the unit square, ``benchmarks/bench_parallel.py``): the reading
+process peaks at :data:`BYTES_PER_MESH_ELEMENT` per element (the reader's peak; then it holds the mesh's
+arrays, ~40 bytes per element, and the merged classes, ``24·⌈bits/64⌉ + 1`` bytes per distinct class, ~2
+distinct classes per element for a random mesh); each worker at :data:`BYTES_PER_CHUNK_ELEMENT` per element
+of its chunk.  The one-shot report peaks at ~1.2 KB per element, in one process.
 """
 
 from __future__ import annotations
@@ -52,14 +51,19 @@ import numpy as np
 from .errors import FourtleError, InvalidInputError
 from .mesh_analysis import LARGEST_BINS, SMALLEST_BINS, MAX_MESH_LEVEL, analyze_mesh
 
-#: the default number of elements per chunk (a worker's working set ~2.5 KB per element: ~250 MB)
+#: the default number of elements per chunk (a worker's working set ~4 KB per element: ~400 MB)
 DEFAULT_CHUNK_ELEMENTS = 100_000
-#: meshes of more elements are reported by chunks even with one worker (the one-shot report of a
-#: mesh costs ~1.5 KB per element at its peak; by chunks the caller keeps ~0.15 KB per element)
-AUTO_CHUNK_ELEMENTS = 2_000_000
-#: a worker's peak resident size per element of its chunks (measured on Triangle meshes of the unit square:
-#: 1.5-2 KB per element after its first chunk, ~2.5 KB after several, chunks of 25 k to 250 k elements)
-BYTES_PER_CHUNK_ELEMENT = 2_500
+#: meshes of more elements are reported by chunks even with one worker: the one-shot report's peak is
+#: ~1.2 KB per element (1 M elements: 1.16 GB, bench_parallel), ~14 GB here; by chunks the reading
+#: process peaks at ~0.7 KB per element (the reader's own peak: meshio and the checks) and each worker at
+#: ~4 KB per element of its chunk, but the chunks cost ~3 times the one-shot report's time (each chunk
+#: makes its shapes' exact triples, which the one-shot float-decided report does not need)
+AUTO_CHUNK_ELEMENTS = 12_000_000
+#: the reading process's peak per element when the report goes by chunks (measured, 1 M elements)
+BYTES_PER_MESH_ELEMENT = 720
+#: a worker's peak resident size per element of its chunks (measured on Triangle meshes of the unit square,
+#: 1 M elements in chunks of 125 k: 480-490 MB per worker after 4 chunks, its imports included)
+BYTES_PER_CHUNK_ELEMENT = 4_000
 #: the most worker processes one may ask for
 MAX_WORKERS = 1024
 #: seconds to wait for a Dask scheduler to answer
