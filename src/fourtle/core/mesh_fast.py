@@ -422,11 +422,13 @@ class FastTables(MA._Tables):
         fast_s = np.flatnonzero(eligible[first_element])
         fe = first_element[fast_s]
         a, b, c = La[fe], Lb[fe], Lc[fe]
+        det, det_err = det[fe], det_err[fe]
+        del fl, Ls, La, Lb, Lc, same, sure, apart, r1, rep, is_first, sid, h, inv, cnt, share  # (peak memory)
         ok, K, cs, N, case, (A, B, C, E, sh, jj) = _float_orbits(a, b, c, _REL_L * a)
         # per class: keys (exact ranks), angles, bins, threshold
         with np.errstate(all="ignore"):
-            y = 2 * np.abs(det[fe])[sh]
-            Ey = 2 * det_err[fe][sh] * (1 + 2.0**-40)
+            y = 2 * np.abs(det)[sh]
+            Ey = 2 * det_err[sh] * (1 + 2.0**-40)
             key = A + B - C
             Ek = 3 * E + 2.0**-49 * (A + B + C)
             xg = B + C - A
@@ -483,7 +485,9 @@ class FastTables(MA._Tables):
         self._alpha_known = np.full(Ct, np.nan)
         self._alpha_lo[fpos], self._alpha_hi[fpos] = alpha[keep] - ea[keep], alpha[keep] + ea[keep]
         self._alpha_lo[spos] = self._alpha_hi[spos] = self._alpha_known[spos] = base.alpha
+        del y, Ey, key, Ek, xg, alpha, ea, gamma, eg, bs, bg, oks, okg, okc, below  # (peak memory)
         self._derive(r, blw, bins, bins_largest)
+        del r, blw
         # distinct classes: normalized triples, exact where two may be equal
         with np.errstate(all="ignore"):
             fr = np.empty(Ct)
