@@ -29,6 +29,13 @@ How it is fast and still exact (a 63 000-element gmsh mesh: ~0.3 s, any level af
   histogram is ``Σ_id count(id, m) · W[id, bin]`` with ``W`` the element weights per id and bin,
   made once (:class:`_Tables`).
 
+A mesh read from float points (``read_mesh``, ``from_arrays``) takes :mod:`.mesh_fast` instead:
+every decision above taken by floats where an error bound proves it, the integers only where it
+cannot (similar elements, ties, right angles, needles, angles on bin edges), the exact angles and
+triples of every class made only when read (issue 20: ~4-5× faster, a third of the memory).
+:func:`analyze_mesh_exact` is the object-array path (meshes given with exact triples, and the
+reference of tests/core/test_report_fast.py).
+
 :func:`_reference_analyze_mesh` is the first, shape-by-shape implementation; the tests check that
 the two agree field by field, floats bit for bit.
 """
