@@ -519,15 +519,23 @@ def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tup
     xb, yb = xy.gather(b, exp)
     sx, sy = xa + xb, ya + yb
     top = xy.top
-    if sx.size and (np.any(sx % 2 != 0) or np.any(sy % 2 != 0)):
+    if sx.size and np.any((sx | sy) & 1):  # a sum is odd: its midpoint is not on the grid
         exp, top = exp - 1, top * 2
         mx, my = sx, sy
     else:
-        mx, my = sx // 2, sy // 2
+        mx, my = sx >> 1, sy >> 1  # exact: every sum is even
     n0 = mesh.n_points
-    mx, my = _coords(mx), _coords(my)
+    tm = _top(mx, my)  # one pass for both the chunk's integer type and the float conversion
+    if mx.dtype == object and tm < _INT64_SAFE:
+        mx, my = mx.astype(np.int64), my.astype(np.int64)
+    elif mx.dtype != object and tm >= _INT64_SAFE:
+        mx, my = mx.astype(object), my.astype(object)
     xy_new = xy.appended(mx, my, exp, top)
-    Pf = np.concatenate([mesh.points(), _floats(mx, my, exp)])  # old points keep their values
+    if tm.bit_length() < 1000:
+        new_P = np.column_stack([np.ldexp(mx.astype(np.float64), exp), np.ldexp(my.astype(np.float64), exp)])
+    else:
+        new_P = _floats(mx, my, exp)
+    Pf = np.concatenate([mesh.points(), new_P])  # old points keep their values
     mid_of = n0 + np.arange(K)  # midpoint of the k-th bisected edge
 
     # the elements cut: those on a bisected edge, in their order; rotated so that vertex 0 is
