@@ -22,6 +22,20 @@ or the drag to end, which a bench drag never does: they are marked stale (listed
 
     QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui.py [--moves 120] [--launches 3]
         [--profile NAME]   # cProfile the drag of one row (e.g. K20000) and print the top functions
+
+Rows ``mesh1m`` (``--mesh-rows``, alone: ``--rows`` none and ``--launches 0`` skip the rest): a
+1 M-element mesh in the Mesh workspace (Triangle, unit square, area 1.55e-6, made once in
+``--mesh-cache`` as benchmarks/bench_scale.py does; or ``--mesh-file``), 1600x1000 window:
+opening it (the worker's seconds, the GUI thread's longest stall meanwhile, the first picture),
+then per event, p50/p95/max over ``--mesh-moves``: a pan (1 % of the view), a zoom (×0.97 / ×1.03
+about the centre), each the event → queue drained (the view painted), a pick (the element under a
+point: ``element_at``) and a pick shown (pick, highlight, caption, plot repainted), and the level
+change 0 → 1 → 0 (the GUI thread's longest stall, and seconds until the new colours are drawn).
+A GUI thread stall is the longest gap between the ticks of a 1 ms timer: what a user feels; cpu is
+the GUI thread's own CPU time (``time.thread_time``) of the event, which waiting for a core (a
+loaded machine) and the worker thread do not count.
+
+    QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui.py --mesh-rows --rows --launches 0
 """
 
 from __future__ import annotations
@@ -299,14 +313,219 @@ def bench_launch(n):
     return out
 
 
+MESH_AREA_1M = 1.55e-6
+MESH_TARGET_MS = 100.0  # pan, zoom, level change: p95 (issue 20, item 6)
+PICK_TARGET_MS = 50.0
+
+
+class _Heartbeat:
+    """The GUI thread's stalls: the gaps between the ticks of a 1 ms timer."""
+
+    def __init__(self):
+        from PySide6 import QtCore
+
+        self.ticks: list[float] = []
+        self.timer = QtCore.QTimer()
+        self.timer.setInterval(1)
+        self.timer.timeout.connect(lambda: self.ticks.append(time.perf_counter()))
+
+    def __enter__(self):
+        self.ticks = [time.perf_counter()]
+        self.timer.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.timer.stop()
+        self.ticks.append(time.perf_counter())
+
+    @property
+    def longest_ms(self) -> float:
+        t = self.ticks
+        return max((b - a for a, b in zip(t, t[1:])), default=0.0) * 1000
+
+
+def _mesh_file(args) -> Path:
+    if args.mesh_file:
+        return Path(args.mesh_file)
+    path = Path(args.mesh_cache) / "triangle_1m.msh"
+    if not path.exists():
+        sys.path.insert(0, str(Path(__file__).parent))
+        from bench_scale import make_mesh
+
+        path.parent.mkdir(parents=True, exist_ok=True)
+        make_mesh(path, MESH_AREA_1M)
+    return path
+
+
+def _stats(xs) -> dict:
+    return {"p50_ms": statistics.median(xs), "p95_ms": percentile(xs, 0.95), "max_ms": max(xs), "n": len(xs)}
+
+
+def bench_mesh(path: Path, moves: int) -> dict:
+    """The rows ``mesh1m``: open, pan, zoom, pick, level change of a large mesh in the workspace."""
+    from PySide6 import QtCore
+
+    from fourtle.gui.app import application
+    from fourtle.gui.document import Document
+    from fourtle.gui.main_window import MainWindow
+    from fourtle.gui.worker import wait_for
+
+    app = application()
+    settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
+    doc = Document(_triangle("T1"), level=4, throttle_ms=0)
+    win = MainWindow(doc, settings)
+    win.resize(1600, 1000)
+    win.show()
+    for _ in range(5):
+        app.processEvents()
+    ws = win.mesh_workspace
+    faces = ws.faces
+    out: dict = {"file": str(path), "load_before": os.getloadavg()[0]}
+
+    def picture_pending():
+        return bool(getattr(faces, "render_pending", False))
+
+    def drawn():
+        return not ws.busy and not picture_pending()
+
+    hb = _Heartbeat()
+    with hb:
+        t0 = time.perf_counter()
+        ws.open_path(path)
+        if not wait_for(lambda: not ws.busy and ws.mesh is not None, 900_000):
+            raise RuntimeError("the mesh did not open")
+        t_open = time.perf_counter()
+        wait_for(drawn, 120_000)
+        app.processEvents()
+        ws.plot.viewport().repaint()
+        t_drawn = time.perf_counter()
+    out["elements"] = ws.mesh.n_elements
+    out["open"] = {"worker_s": t_open - t0, "to_first_picture_s": t_drawn - t0, "gui_longest_stall_ms": hb.longest_ms,
+                   "load": os.getloadavg()[0]}
+    out["caption"] = _plain(ws.caption)
+    # pan and zoom: the event, then the queue drained (the view painted)
+    vp = ws.plot.viewport()
+
+    def timed_moves(step):
+        xs, cs = [], []
+        with _Heartbeat() as h:
+            for i in range(moves):
+                t, c = time.perf_counter(), time.thread_time()
+                step(i)
+                app.processEvents()
+                xs.append((time.perf_counter() - t) * 1000)
+                cs.append((time.thread_time() - c) * 1000)
+        return {**_stats(xs), "cpu_p95_ms": percentile(cs, 0.95), "gui_longest_stall_ms": h.longest_ms,
+                "load": os.getloadavg()[0]}
+
+    ws.fit()
+    app.processEvents()
+    (x0, x1), _ = ws.vb.viewRange()
+    out["pan"] = timed_moves(lambda i: ws.vb.translateBy(x=(x1 - x0) * 0.01 * (1 if (i // 10) % 2 == 0 else -1)))
+    out["zoom"] = timed_moves(lambda i: ws.vb.scaleBy((0.97, 0.97) if (i // 10) % 2 == 0 else (1 / 0.97, 1 / 0.97)))
+    ws.show_region(0.40, 0.44, 0.40, 0.44)  # zoomed in: a picture of the region in view, then pans there
+    app.processEvents()
+    wait_for(drawn, 60_000)
+    out["pan_zoomed_in"] = timed_moves(lambda i: ws.vb.translateBy(x=0.0004 * (1 if (i // 10) % 2 == 0 else -1)))
+    wait_for(drawn, 60_000)
+    out["caption_zoomed_in"] = _plain(ws.caption)
+    ws.fit()
+    app.processEvents()
+    wait_for(drawn, 60_000)
+    # picks: points spread over the mesh
+    rng = __import__("random").Random(1)
+    pts = [(rng.uniform(0.01, 0.99), rng.uniform(0.01, 0.99)) for _ in range(moves)]
+    xs, ys, cx, cy = [], [], [], []
+    for x, y in pts:
+        t, c = time.perf_counter(), time.thread_time()
+        e = ws.element_at(x, y)
+        xs.append((time.perf_counter() - t) * 1000)
+        cx.append((time.thread_time() - c) * 1000)
+        t, c = time.perf_counter(), time.thread_time()
+        e = ws.element_at(x, y)
+        faces.set_highlight(ws.mesh.points[ws.mesh.triangles[e]][:, :2])
+        ws.selected = e
+        ws._caption()
+        app.processEvents()
+        vp.repaint()
+        ys.append((time.perf_counter() - t) * 1000)
+        cy.append((time.thread_time() - c) * 1000)
+    out["pick"] = {**_stats(xs), "cpu_p95_ms": percentile(cx, 0.95), "load": os.getloadavg()[0]}
+    out["pick_shown"] = {**_stats(ys), "cpu_p95_ms": percentile(cy, 0.95), "load": os.getloadavg()[0]}
+    t = time.perf_counter()
+    ws.select_element(e)
+    app.processEvents()
+    out["select_as_document_ms"] = (time.perf_counter() - t) * 1000
+    # level changes 0 -> 1 -> 0
+    lv = {}
+    for m in (1, 0, 1, 0):
+        with _Heartbeat() as h:
+            t = time.perf_counter()
+            ws.set_level(m)
+            app.processEvents()
+            t_req = time.perf_counter()
+            wait_for(lambda m=m: not ws.busy and ws.shown_level == m and not picture_pending(), 600_000)
+            vp.repaint()
+            t_done = time.perf_counter()
+        lv.setdefault(m, []).append({"request_ms": (t_req - t) * 1000, "drawn_s": t_done - t,
+                                     "gui_longest_stall_ms": h.longest_ms})
+    out["level"] = {f"to {m}": {k: max(r[k] for r in rs) for k in rs[0]} for m, rs in lv.items()}
+    out["level"]["load"] = os.getloadavg()[0]
+    out["caption_level_1"] = ""
+    ws.set_level(1)
+    wait_for(lambda: not ws.busy and ws.shown_level == 1, 600_000)
+    out["caption_level_1"] = _plain(ws.caption)
+    win.close()
+    return out
+
+
+def print_mesh(r: dict) -> None:
+    print(f"Mesh workspace, {r['elements']:,} elements ({r['file']}), 1600x1000 window, offscreen")
+    o = r["open"]
+    print(f"  open: worker {o['worker_s']:.1f} s, first picture {o['to_first_picture_s']:.1f} s, GUI thread's "
+          f"longest stall {o['gui_longest_stall_ms']:.0f} ms (load {o['load']:.2f})")
+    print(f"  {'event':<22} {'p50 ms':>8} {'p95 ms':>8} {'max ms':>8} {'cpu p95':>8} {'stall ms':>9} {'target':>7}  load")
+    for key, target in (("pan", MESH_TARGET_MS), ("zoom", MESH_TARGET_MS), ("pan_zoomed_in", MESH_TARGET_MS),
+                        ("pick", PICK_TARGET_MS), ("pick_shown", PICK_TARGET_MS)):
+        x = r[key]
+        ok = "ok" if x["p95_ms"] < target else "MISSED"
+        print(f"  {key:<22} {x['p50_ms']:>8.1f} {x['p95_ms']:>8.1f} {x['max_ms']:>8.1f} {x['cpu_p95_ms']:>8.1f} "
+              f"{x.get('gui_longest_stall_ms', float('nan')):>9.0f} {'<' + format(target, 'g'):>5} {ok:<6} {x['load']:.2f}")
+    for m, x in r["level"].items():
+        if m == "load":
+            continue
+        ok = "ok" if x["gui_longest_stall_ms"] < MESH_TARGET_MS else "MISSED"
+        print(f"  level {m:<16} request {x['request_ms']:.0f} ms, GUI thread's longest stall {x['gui_longest_stall_ms']:.0f} ms "
+              f"(<{MESH_TARGET_MS:g} {ok}), drawn after {x['drawn_s']:.2f} s (worker: statistics; load {r['level']['load']:.2f})")
+    print(f"  select an element as the document's triangle (every view follows): {r['select_as_document_ms']:.0f} ms")
+    print(f"  caption: {r['caption'][:400]}")
+    print(f"  caption zoomed in: {r['caption_zoomed_in'][:400]}")
+    print(f"  caption level 1: {r['caption_level_1'][:400]}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--moves", type=int, default=120)
     ap.add_argument("--launches", type=int, default=3)
-    ap.add_argument("--rows", nargs="+", default=list(ROWS), choices=list(ROWS))
+    ap.add_argument("--rows", nargs="*", default=list(ROWS), choices=list(ROWS))
+    ap.add_argument("--mesh-rows", action="store_true", help="the 1 M-element mesh in the workspace")
+    ap.add_argument("--mesh-file", help="that mesh (default: made once in --mesh-cache)")
+    ap.add_argument("--mesh-cache", default="/tmp/fourtle_bench_scale")
+    ap.add_argument("--mesh-moves", type=int, default=60)
     ap.add_argument("--profile", choices=list(ROWS), help="cProfile the drag of this row")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_gui.json"))
     args = ap.parse_args(argv)
+    mesh = bench_mesh(_mesh_file(args), args.mesh_moves) if args.mesh_rows else None
+    if mesh is not None:
+        print_mesh(mesh)
+    if not args.rows:
+        out = Path(args.out).with_name("bench_gui_mesh.json") if args.out.endswith("bench_gui.json") else Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps({"mesh1m": mesh, "machine": {"python": sys.version.split()[0],
+                                   "platform": platform.platform(), "qpa": os.environ.get("QT_QPA_PLATFORM")}},
+                                  indent=1, default=str) + "\n")
+        print(f"wrote {out}")
+        return 0
     app, doc, win = _window()
     rows = [bench_drag(app, doc, win, n, args.moves, args.profile == n) for n in args.rows]
     load = bench_load_undo(app, doc, win)
@@ -338,7 +557,7 @@ def main(argv=None) -> int:
               f"({', '.join(f'{x:.2f}' for x in launches)}), target < {FIRST_PAINT_TARGET_S} s"
               f"{' ok' if med < FIRST_PAINT_TARGET_S else ' MISSED'} (bytecode cached, as after a first launch)")
     result = {
-        "drag": rows, "load_undo": load,
+        "drag": rows, "load_undo": load, "mesh1m": mesh,
         "first_paint_s": {"runs": launches, "median": med, "target": FIRST_PAINT_TARGET_S},
         "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
                     "qpa": os.environ.get("QT_QPA_PLATFORM")},

@@ -41,6 +41,16 @@ N_BINS = style.MESH_BINS
 OUTLINE_MAX = 200_000
 #: outlines are drawn when a typical element (square root of twice its area) is this wide on screen
 OUTLINE_MIN_PX = 7
+#: a mesh of more faces than this is drawn as a picture (level of detail): each pixel the colour of
+#: the face at its centre, rendered in a worker thread for the region in view; up to it, as paths
+#: (~1.5 µs a face a paint: 50 000 paint in ~75 ms, a million took a second)
+IMAGE_FACES = 50_000
+#: the picture of the whole mesh has at most this many pixels on its longer side ...
+BASE_PX = 1600
+#: ... and the region in view is rendered again at the screen's resolution when the view shows a
+#: picture magnified more than this (zoomed in), with this margin round it (a share of the view per side)
+MAGNIFY = 1.25
+VIEW_MARGIN = 0.15
 #: the least size of a mesh plot (fourtle's and scikit-fem's beside it) and of a statistics plot,
 #: so that at 1280x800 the comparison is two meshes, not two stamps
 MESH_PLOT_MIN = (270, 180)  # its title, axis and colour bar need ~270 px
@@ -374,6 +384,7 @@ class MeshState:
     fields: list = field(default_factory=list)  # the cell-data fields of the file
     alt: Alternative | None = None
     marks: list = field(default_factory=list)  # the element ids marked at each step (a session keeps them)
+    grid: Any = None  # an ElementGrid of ``mesh`` (picking; the picture of a large mesh), made in the worker
 
     @property
     def step(self) -> int:
@@ -416,6 +427,228 @@ class _StepCommand(QtGui.QUndoCommand):
             self.ws._apply_state(self.before)
 
 
+# ================================================================================ large meshes
+# Qt-free (they run in the worker thread): a uniform grid of the elements' bounding boxes for
+# picking and for the faces in a region, and a raster of the faces (one face id per pixel).
+def _min3(a: np.ndarray) -> np.ndarray:
+    return np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2])
+
+
+def _max3(a: np.ndarray) -> np.ndarray:
+    return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
+
+
+class ElementGrid:
+    """A uniform grid over the bounding boxes of a mesh's triangles, built once with numpy: per
+    cell, the triangles whose box meets it (a CSR list).  A point's candidates are its cell's
+    triangles (and those whose box spans more than :attr:`BIG` cells, always tried): every closed
+    triangle holding the point is among them, since the cell of a coordinate is a monotone function
+    of it (:meth:`_cells`), so a box holding the point has cells on both sides of the point's."""
+
+    BIG = 64
+    #: triangles per cell, on average
+    PER_CELL = 6.0
+
+    def __init__(self, points, triangles):
+        p = np.asarray(points, np.float64)
+        t = np.asarray(triangles, np.int64)
+        n = self.n = len(t)
+        xs, ys = p[:, 0][t], p[:, 1][t]
+        self.lo = np.stack([_min3(xs), _min3(ys)], 1) if n else np.zeros((0, 2))
+        self.hi = np.stack([_max3(xs), _max3(ys)], 1) if n else np.zeros((0, 2))
+        g0 = self.lo.min(0) if n else np.zeros(2)
+        g1 = self.hi.max(0) if n else np.ones(2)
+        with np.errstate(all="ignore"):
+            span = g1 - g0
+        span = np.where(np.isfinite(span) & (span > 0), span, 1.0)
+        cells = max(1.0, n / self.PER_CELL)
+        nx = int(min(max(1, round((cells * span[0] / span[1]) ** 0.5)), 4096))
+        ny = int(min(max(1, round(cells / nx)), 4096))
+        self.origin, self.nx, self.ny = g0, nx, ny
+        with np.errstate(all="ignore"):
+            self.inv = np.array([nx / span[0], ny / span[1]])
+        c0, c1 = self._cells(self.lo), self._cells(self.hi)
+        w = c1[:, 0] - c0[:, 0] + 1
+        cnt = w * (c1[:, 1] - c0[:, 1] + 1)
+        big = cnt > self.BIG
+        self.big = np.flatnonzero(big)
+        idx = np.flatnonzero(~big) if self.big.size else None
+        if idx is not None:
+            c0, w, cnt = c0[idx], w[idx], cnt[idx]
+        cid = c0[:, 1] * nx + c0[:, 0]
+        one = cnt == 1
+        if one.all():
+            el, cell = np.arange(len(cid)), cid
+        else:  # a box over several cells: one entry per cell
+            many = np.flatnonzero(~one)
+            cm = cnt[many]
+            start = np.cumsum(cm) - cm
+            off = np.arange(int(cm.sum()), dtype=np.int64) - np.repeat(start, cm)
+            wm = np.repeat(w[many], cm)
+            extra = np.repeat(cid[many], cm) + (off // wm) * nx + off % wm
+            el = np.concatenate([np.flatnonzero(one), np.repeat(many, cm)])
+            cell = np.concatenate([cid[one], extra])
+        if idx is not None:
+            el = idx[el]
+        order = np.argsort(cell.astype(np.int32))  # nx, ny <= 4096: a cell id fits
+        self.items = el[order]
+        self.starts = np.searchsorted(cell[order], np.arange(nx * ny + 1))
+
+    def _cells(self, xy) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            c = np.floor((np.asarray(xy, np.float64) - self.origin) * self.inv)
+        c = np.nan_to_num(c, nan=0.0, posinf=2.0**62, neginf=-(2.0**62))
+        np.clip(c[:, 0], 0, self.nx - 1, out=c[:, 0])
+        np.clip(c[:, 1], 0, self.ny - 1, out=c[:, 1])
+        return c.astype(np.int64)
+
+    def at(self, x: float, y: float) -> np.ndarray:
+        """The triangles (ascending) that may hold ``(x, y)``: a superset of those that do."""
+        (cx, cy), = self._cells(np.array([[x, y]], np.float64))
+        k = cy * self.nx + cx
+        cand = self.items[self.starts[k]:self.starts[k + 1]]
+        return np.unique(np.concatenate([cand, self.big])) if self.big.size else np.sort(cand)
+
+    def in_rect(self, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+        """The triangles (ascending) whose bounding box meets the rectangle."""
+        if not self.n:
+            return np.zeros(0, np.int64)
+        (cx0, cy0), (cx1, cy1) = self._cells(np.array([[x0, y0], [x1, y1]], np.float64))
+        if cx0 == 0 and cy0 == 0 and cx1 == self.nx - 1 and cy1 == self.ny - 1:
+            cand = np.arange(self.n)
+        else:
+            s, nx = self.starts, self.nx
+            rows = [self.items[s[cy * nx + cx0]:s[cy * nx + cx1 + 1]] for cy in range(cy0, cy1 + 1)]
+            cand = np.unique(np.concatenate(rows + [self.big]))
+        lo, hi = self.lo[cand], self.hi[cand]
+        keep = (hi[:, 0] >= x0) & (lo[:, 0] <= x1) & (hi[:, 1] >= y0) & (lo[:, 1] <= y1)
+        return cand[keep]
+
+    def in_view(self, rect) -> int:
+        """How many triangles' boxes meet ``rect = (x0, y0, x1, y1)``."""
+        return int(self.in_rect(*rect).size)
+
+
+def first_containing(points, triangles, x: float, y: float, candidates=None) -> int | None:
+    """The first triangle (lowest index) among ``candidates`` (all when None) whose closed triangle
+    holds ``(x, y)``, by the signs of the three edge functions."""
+    p = points
+    t = triangles if candidates is None else triangles[candidates]
+    a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
+
+    def side(u, v):
+        return (v[:, 0] - u[:, 0]) * (y - u[:, 1]) - (v[:, 1] - u[:, 1]) * (x - u[:, 0])
+
+    s1, s2, s3 = side(a, b), side(b, c), side(c, a)
+    inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
+    hits = np.flatnonzero(inside)
+    if not hits.size:
+        return None
+    return int(hits[0]) if candidates is None else int(candidates[hits[0]])
+
+
+def rasterize(points, triangles, faces, rect, W: int, H: int, outline_px: float = OUTLINE_MIN_PX):
+    """The faces ``faces`` (indices into ``triangles``) on a ``W x H`` pixel grid over ``rect =
+    (x0, y0, x1, y1)``, row 0 at ``y0``: ``(fid, edge)``, the face at each pixel's centre (-1:
+    none) and the pixels on the edges of the faces at least ``outline_px`` wide (square root of
+    twice the area).  A face smaller than a pixel holds its centroid's pixel (so each face shows,
+    a few of them over each pixel).  Numpy only, linear in the faces and the pixels: spans of
+    pixel centres per face and row, filled along each row."""
+    x0, y0, x1, y1 = rect
+    sx, sy = W / (x1 - x0), H / (y1 - y0)
+    fid = np.full(H * W, -1, np.int32)
+    edge = np.zeros(H * W, bool)
+    faces = np.asarray(faces, np.int64)
+    if not len(faces):
+        return fid.reshape(H, W), edge.reshape(H, W)
+    tri = np.asarray(triangles)[faces]
+    p = np.asarray(points, np.float64)
+    X = (p[:, 0][tri] - x0) * sx
+    Y = (p[:, 1][tri] - y0) * sy
+    # 1. each face at its centroid's pixel
+    cx = np.floor((X[:, 0] + X[:, 1] + X[:, 2]) * (1 / 3))
+    cy = np.floor((Y[:, 0] + Y[:, 1] + Y[:, 2]) * (1 / 3))
+    ok = (cx >= 0) & (cx < W) & (cy >= 0) & (cy < H)
+    fid[(cy[ok] * W + cx[ok]).astype(np.int64)] = faces[ok]
+    # 2. per face and pixel row through it, the span of pixel centres inside it
+    r0 = np.maximum(np.ceil(_min3(Y) - 0.5), 0)
+    r1 = np.minimum(np.floor(_max3(Y) - 0.5), H - 1)
+    nr = np.where(r1 >= r0, r1 - r0 + 1, 0).astype(np.int64)
+    sel = np.flatnonzero(nr)
+    if sel.size:
+        c = nr[sel]
+        f = np.repeat(sel, c)
+        start = np.cumsum(c) - c
+        yc = np.repeat(r0[sel], c) + (np.arange(int(c.sum())) - np.repeat(start, c)) + 0.5
+        del start
+        Xf, Yf = X[f], Y[f]
+        xl = np.full(len(f), np.inf)
+        xr = np.full(len(f), -np.inf)
+        for k in range(3):
+            ya, yb = Yf[:, k], Yf[:, (k + 1) % 3]
+            xa, xb = Xf[:, k], Xf[:, (k + 1) % 3]
+            lo, hi = np.minimum(ya, yb), np.maximum(ya, yb)
+            cross = (yc >= lo) & (yc <= hi) & (hi > lo)
+            with np.errstate(all="ignore"):
+                xk = xa + (yc - ya) * ((xb - xa) / (yb - ya))
+            np.minimum(xl, np.where(cross, xk, np.inf), out=xl)
+            np.maximum(xr, np.where(cross, xk, -np.inf), out=xr)
+        del Xf, Yf
+        # half-open [xl, xr): two faces side by side share no pixel (a span that started on the
+        # other's start would cut it short)
+        cl = np.maximum(np.ceil(xl - 0.5), 0)
+        cr = np.minimum(np.ceil(xr - 0.5) - 1, W - 1)
+        keep = cr >= cl
+        f, row = f[keep], (yc[keep] - 0.5).astype(np.int64)
+        cl, cr = cl[keep].astype(np.int64), cr[keep].astype(np.int32)
+        # each span's start marked, carried along its row; a pixel up to that span's end is its face's
+        at = np.full(H * W, -1, np.int32)
+        at[row * W + cl] = np.arange(len(f), dtype=np.int32)
+        at = at.reshape(H, W)
+        pos = np.where(at >= 0, np.arange(W, dtype=np.int32)[None, :], np.int32(-1))
+        np.maximum.accumulate(pos, axis=1, out=pos)
+        span = np.where(pos >= 0, np.take_along_axis(at, np.maximum(pos, 0), axis=1), -1).ravel()
+        good = np.flatnonzero(span >= 0)
+        good = good[(good % W).astype(np.int32) <= cr[span[good]]]
+        fid[good] = faces[f[span[good]]]
+    # 3. the outlines of the wide faces: points along their edges, at most half a pixel apart
+    with np.errstate(all="ignore"):
+        area2 = np.abs((X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0]))
+    wide = np.flatnonzero(area2 >= outline_px ** 2)
+    if wide.size:
+        Xw, Yw = X[wide], Y[wide]
+        ax, bx = Xw.ravel(), Xw[:, [1, 2, 0]].ravel()
+        ay, by = Yw.ravel(), Yw[:, [1, 2, 0]].ravel()
+        # clipped to the picture, so that an edge far longer than it costs no more than crossing it
+        ta, tb = _clip_segments(ax, ay, bx, by, W, H)
+        ax, ay, bx, by = ax + ta * (bx - ax), ay + ta * (by - ay), ax + tb * (bx - ax), ay + tb * (by - ay)
+        n = np.where(tb >= ta, np.ceil(np.maximum(np.abs(bx - ax), np.abs(by - ay)) * 2).astype(np.int64) + 1, 0)
+        st = np.cumsum(n) - n
+        e = np.repeat(np.arange(len(n)), n)
+        t = (np.arange(int(n.sum())) - np.repeat(st, n)) / np.maximum(np.repeat(n, n) - 1, 1)
+        qx = np.floor(ax[e] + t * (bx[e] - ax[e]))
+        qy = np.floor(ay[e] + t * (by[e] - ay[e]))
+        ok = (qx >= 0) & (qx < W) & (qy >= 0) & (qy < H)
+        edge[(qy[ok] * W + qx[ok]).astype(np.int64)] = True
+    return fid.reshape(H, W), edge.reshape(H, W)
+
+
+def _clip_segments(ax, ay, bx, by, W, H):
+    """Parameters ``(ta, tb)`` of the part of each segment inside ``[0, W] x [0, H]`` (Liang-Barsky;
+    ``ta > tb``: none)."""
+    ta, tb = np.zeros(len(ax)), np.ones(len(ax))
+    for p0, d, hi in ((ax, bx - ax, W), (ay, by - ay, H)):
+        with np.errstate(all="ignore"):
+            t0, t1 = (0 - p0) / d, (hi - p0) / d
+        lo_t, hi_t = np.minimum(t0, t1), np.maximum(t0, t1)
+        flat = d == 0
+        outside = flat & ((p0 < 0) | (p0 > hi))
+        ta = np.where(flat, ta, np.maximum(ta, lo_t))
+        tb = np.where(flat, tb, np.minimum(tb, hi_t))
+        tb = np.where(outside, -1.0, tb)
+    return ta, tb
+
+
 # ================================================================================ drawing
 def _faces_path(points: np.ndarray, faces: np.ndarray) -> QtGui.QPainterPath:
     idx = np.concatenate([faces, faces[:, :1]], axis=1).ravel()
@@ -424,14 +657,55 @@ def _faces_path(points: np.ndarray, faces: np.ndarray) -> QtGui.QPainterPath:
     return pg.arrayToQPath(points[idx, 0], points[idx, 1], connect=conn.ravel(), finiteCheck=False)
 
 
+def _bounds(points: np.ndarray) -> QtCore.QRectF:
+    lo, hi = points.min(0), points.max(0)
+    big = np.finfo(np.float64).max  # halves: the width of a mesh at ±1.7e308 is not a float
+    w, h = (min(float(hi[k] / 2 - lo[k] / 2) * 2, big) for k in (0, 1))
+    return QtCore.QRectF(lo[0], lo[1], w, h)
+
+
 def _scale(p: QtGui.QPainter) -> float:
     """Pixels per data unit of the painter (the geometric mean of its two axes)."""
     t = p.deviceTransform()
     return abs(t.m11() * t.m22() - t.m12() * t.m21()) ** 0.5
 
 
+@dataclass
+class Raster:
+    """One rendered picture of the faces: the face id at each pixel's centre (-1: none), the
+    outline pixels, the region ``(x0, y0, x1, y1)`` it covers (row 0 at ``y0``) and its image in
+    the current colours (made when painted)."""
+
+    rect: tuple
+    fid: np.ndarray
+    edge: np.ndarray
+    image: Any = None
+    colours: int = -1  # the colouring the image is of
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.fid.shape[1], self.fid.shape[0]
+
+    @property
+    def density(self) -> float:
+        """Pixels per data unit (the geometric mean of the two axes)."""
+        x0, y0, x1, y1 = self.rect
+        w, h = self.size
+        return (w / (x1 - x0) * h / (y1 - y0)) ** 0.5
+
+
 class FacesItem(pg.GraphicsObject):
-    """Faces as one filled path per colour, optional outlines and one highlighted element."""
+    """Faces as one filled path per colour, optional outlines and one highlighted element.
+
+    A mesh of more than :data:`IMAGE_FACES` faces is drawn as a picture instead (level of
+    detail: a million paths cost a second a paint): :func:`rasterize` in a worker thread, once for
+    the whole mesh (at most :data:`BASE_PX` pixels a side) and again for the region in view when
+    it is zoomed in past that picture's pixels; a pan or zoom paints the pictures it has (a few
+    ms) and asks for a new one, a change of colours re-colours the face ids (no new raster).
+    ``rendered`` is emitted when a picture arrives.
+    """
+
+    rendered = QtCore.Signal()
 
     def __init__(self):
         super().__init__()
@@ -443,9 +717,35 @@ class FacesItem(pg.GraphicsObject):
         self._rect = QtCore.QRectF()
         #: ``handler(ev) -> bool``: a drag on the faces the handler takes (else the view pans)
         self.drag_handler = None
+        # the picture mode (None: paths)
+        self._geom: tuple | None = None  # (points, triangles) drawn as a picture
+        self._grid: ElementGrid | None = None
+        self._lut: np.ndarray | None = None  # (faces + 1, 4) uint8: each face's colour, then "none"
+        self._colouring = 0
+        self._gen = 0  # the geometry's generation: a raster of an older one is dropped
+        self.base: Raster | None = None
+        self.view: Raster | None = None
+        self._job: BackgroundJob | None = None
+        self._job_request: tuple | None = None
+        self._want: tuple | None = None  # (kind, rect, W, H) to render next
+        self._density = 0.0  # screen pixels per data unit at the last paint
+        self._view_rect: tuple | None = None  # the region in view at the last paint
+        self._request_posted = False
+
+    @property
+    def image_mode(self) -> bool:
+        """Whether the faces are drawn as a picture (more than :data:`IMAGE_FACES` of them)."""
+        return self._geom is not None
 
     def set_faces(self, points: np.ndarray, faces: np.ndarray, bins: np.ndarray, colours: list,
-                  outlines: tuple[np.ndarray, np.ndarray] | None) -> None:
+                  outlines: tuple[np.ndarray, np.ndarray] | None, grid: "ElementGrid | None" = None) -> None:
+        """Draw ``faces`` of ``points`` in ``colours[bins[i]]``; ``grid`` (an :class:`ElementGrid`
+        of these faces, when the caller has one) spares the picture mode building its own."""
+        if len(faces) > IMAGE_FACES:
+            self._set_picture(np.asarray(points), np.asarray(faces), np.asarray(bins), colours, grid)
+            return
+        if self._geom is not None:
+            self._drop_picture()
         self.prepareGeometryChange()
         order = np.argsort(bins, kind="stable")
         sb = bins[order]
@@ -467,11 +767,202 @@ class FacesItem(pg.GraphicsObject):
             self._outline_data = (op, ot[order], size[order])
         else:
             self._outline_data = None
-        lo, hi = points.min(0), points.max(0)
-        big = np.finfo(np.float64).max  # halves: the width of a mesh at ±1.7e308 is not a float
-        w, h = (min(float(hi[k] / 2 - lo[k] / 2) * 2, big) for k in (0, 1))
-        self._rect = QtCore.QRectF(lo[0], lo[1], w, h)
+        self._rect = _bounds(points)
         self.update()
+
+    # ---------------------------------------------------------------- the picture mode
+    def _set_picture(self, points, faces, bins, colours, grid) -> None:
+        same = (self._geom is not None and self._geom[0].shape == points.shape and self._geom[1].shape == faces.shape
+                and (self._geom[1] is faces or np.array_equal(self._geom[1], faces))
+                and (self._geom[0] is points or np.array_equal(self._geom[0], points)))
+        self._paths, self._outline_data, self._outline_paths = [], None, {}
+        if not same:
+            self.prepareGeometryChange()
+            self._drop_picture()
+            self._geom = (points, faces)
+            self._grid = grid
+            self._rect = _bounds(points)
+        elif grid is not None and self._grid is None:
+            self._grid = grid
+        rgba = np.array([QtGui.QColor(c).getRgb() for c in colours], np.uint8).reshape(-1, 4)
+        lut = np.zeros((len(bins) + 1, 4), np.uint8)  # the last: no face (transparent)
+        lut[:-1] = rgba[np.asarray(bins, np.int64)]
+        self._lut = lut
+        self._colouring += 1
+        self.update()
+        if self.base is None:
+            self._post_request()
+
+    def _post_request(self) -> None:
+        """Ask for the picture the view needs once the event loop is back (never inside a paint)."""
+        if not self._request_posted:
+            self._request_posted = True
+            QtCore.QTimer.singleShot(0, self.request_render)
+
+    def _drop_picture(self) -> None:
+        if self._job is not None:
+            self._job.detach()
+        self._job = self._job_request = self._want = None
+        self._geom = self._grid = self._lut = None
+        self.base = self.view = None
+        self._gen += 1
+
+    @property
+    def render_pending(self) -> bool:
+        """Whether a picture is being rendered or asked for."""
+        return self._job is not None or self._want is not None or self._request_posted
+
+    @property
+    def grid(self) -> "ElementGrid | None":
+        return self._grid
+
+    def _image(self, r: Raster) -> QtGui.QImage:
+        """``r`` in the current colours: each pixel its face's colour, outlines lighter (as the
+        paths' white pen)."""
+        if r.image is None or r.colours != self._colouring:
+            rgba = self._lut[r.fid]  # fid -1 is the last row: transparent
+            if r.edge.any():
+                e = rgba[r.edge]
+                e[:, :3] = e[:, :3] + ((255 - e[:, :3].astype(np.int32)) * 110 // 255).astype(np.uint8)
+                rgba[r.edge] = e
+            h, w = r.fid.shape
+            r.image = QtGui.QImage(rgba.data, w, h, 4 * w, QtGui.QImage.Format.Format_RGBA8888).copy()
+            r.colours = self._colouring
+        return r.image
+
+    def wanted(self) -> tuple | None:
+        """The picture the view needs now and does not have: ``(kind, rect, W, H)`` or None."""
+        if self._geom is None or not self._rect.isValid():
+            return None
+        r = self._rect
+        mesh = (r.left(), r.top(), r.right(), r.bottom())
+        if not all(np.isfinite(mesh)) or r.width() <= 0 or r.height() <= 0:
+            return None
+        if self.base is None:  # the whole mesh at the resolution of the view fitted to it
+            d = BASE_PX / max(r.width(), r.height())
+            vb = self.getViewBox()
+            if vb is not None and vb.width() > 0 and vb.height() > 0:
+                ratio = vb.scene().views()[0].devicePixelRatioF() if vb.scene() and vb.scene().views() else 1.0
+                d = min(d, min(vb.width() / r.width(), vb.height() / r.height()) * ratio)
+            W, H = max(1, int(round(r.width() * d))), max(1, int(round(r.height() * d)))
+            return ("base", mesh, W, H)
+        d, v = self._density, self._view_rect
+        if d <= self.base.density * MAGNIFY or v is None:
+            return None
+        vx0, vy0, vx1, vy1 = v
+        x0, y0 = max(vx0, mesh[0]), max(vy0, mesh[1])
+        x1, y1 = min(vx1, mesh[2]), min(vy1, mesh[3])
+        if x1 <= x0 or y1 <= y0:
+            return None
+        have = self.view
+        if have is not None and have.density * MAGNIFY >= d and have.density <= d * MAGNIFY:
+            hx0, hy0, hx1, hy1 = have.rect
+            if hx0 <= x0 and hy0 <= y0 and hx1 >= x1 and hy1 >= y1:
+                return None
+        mx, my = (vx1 - vx0) * VIEW_MARGIN, (vy1 - vy0) * VIEW_MARGIN
+        x0, y0 = max(vx0 - mx, mesh[0]), max(vy0 - my, mesh[1])
+        x1, y1 = min(vx1 + mx, mesh[2]), min(vy1 + my, mesh[3])
+        W, H = max(1, int(round((x1 - x0) * d))), max(1, int(round((y1 - y0) * d)))
+        return ("view", (x0, y0, x1, y1), W, H)
+
+    def request_render(self) -> None:
+        """Start rendering the picture the view needs (when it needs one); one job at a time, the
+        latest request next."""
+        self._request_posted = False
+        want = self.wanted()
+        if want is None or want == self._job_request:
+            self._want = None
+            return
+        if self._job is not None:
+            self._want = want
+            return
+        self._want = None
+        self._start_render(want)
+
+    def _start_render(self, want) -> None:
+        kind, rect, W, H = want
+        points, faces = self._geom
+        grid, gen = self._grid, self._gen
+
+        def work(progress, cancel):
+            g = grid if grid is not None else ElementGrid(points, faces)
+            if cancel():
+                return None
+            ids = g.in_rect(*rect)
+            progress(0.3)
+            fid, edge = rasterize(points, faces, ids, rect, W, H)
+            return gen, kind, g, Raster(rect, fid, edge)
+
+        job = BackgroundJob(work)
+        self._job, self._job_request = job, want
+        job.attach(self, progressed=lambda _f: None, succeeded=lambda r, j=job: self._rendered(j, r),
+                   cancelled=lambda j=job: self._render_ended(j), failed=lambda _t, j=job: self._render_ended(j))
+        job.start()
+
+    def _render_ended(self, job) -> None:
+        if job is self._job:
+            self._job = self._job_request = None
+            if self._want is not None:
+                self.request_render()
+
+    def _rendered(self, job, result) -> None:
+        if job is not self._job:
+            return
+        self._job = self._job_request = None
+        if result is not None and result[0] == self._gen:
+            _gen, kind, grid, raster = result
+            self._grid = self._grid or grid
+            setattr(self, kind, raster)
+            self.update()
+            self.rendered.emit()
+        if self._want is not None or self.wanted() is not None:
+            self.request_render()
+
+    def render_now(self) -> None:
+        """Render what the view needs in this thread (tests, pictures taken at once)."""
+        for _ in range(3):
+            want = self.wanted()
+            if want is None:
+                return
+            if self._job is not None:
+                self._job.detach()
+                self._job = self._job_request = None
+            kind, rect, W, H = want
+            points, faces = self._geom
+            if self._grid is None:
+                self._grid = ElementGrid(points, faces)
+            fid, edge = rasterize(points, faces, self._grid.in_rect(*rect), rect, W, H)
+            setattr(self, kind, Raster(rect, fid, edge))
+            self.update()
+            self.rendered.emit()
+
+    def set_view(self, rect: tuple, density: float) -> None:
+        """The region in view ``(x0, y0, x1, y1)`` and its screen pixels per data unit (what a
+        paint sees; for a picture rendered before the first paint)."""
+        self._view_rect, self._density = rect, density
+
+    def drawn_picture(self) -> Raster | None:
+        """The finest picture painted now (the view's when it is finer than the whole mesh's and
+        the view is zoomed in past the whole mesh's)."""
+        if (self.view is not None and self.base is not None and self.view.density > self.base.density
+                and self._density > self.base.density):
+            return self.view
+        return self.base
+
+    def _paint_picture(self, p: QtGui.QPainter) -> None:
+        vb = self.getViewBox()
+        d = _scale(p)
+        if vb is not None and 0 < d < np.inf:
+            vr = vb.viewRect()
+            self.set_view((vr.left(), vr.top(), vr.right(), vr.bottom()), d)
+        for r in (self.base, self.view if self.view is not None and self.base is not None
+                  and self.view.density > self.base.density and d > self.base.density else None):
+            if r is None:
+                continue
+            x0, y0, x1, y1 = r.rect
+            p.drawImage(QtCore.QRectF(x0, y0, x1 - x0, y1 - y0), self._image(r))
+        if not self._request_posted and self.wanted() is not None:
+            self._post_request()
 
     def set_highlight(self, vertices: np.ndarray | None) -> None:
         p = QtGui.QPainterPath()
@@ -535,6 +1026,8 @@ class FacesItem(pg.GraphicsObject):
 
     def paint(self, p: QtGui.QPainter, *_):
         p.setPen(QtGui.QPen(QtCore.Qt.PenStyle.NoPen))
+        if self._geom is not None:
+            self._paint_picture(p)
         for c, path in self._paths:
             p.setBrush(QtGui.QBrush(c))
             p.drawPath(path)
@@ -790,6 +1283,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.mesh_split.setChildrenCollapsible(False)
         self.plot, self.pi, self.vb, self.faces, self.colorbar = _mesh_plot("workspacePlot")
         self.faces.drag_handler = self._drag
+        self.faces.rendered.connect(self._caption)
         self.legend = pg.LegendItem(offset=(8, 8), brush=pg.mkBrush(255, 255, 255, 225), pen=pg.mkPen("#888"),
                                     labelTextColor="k", labelTextSize="8pt")
         self.legend.setParentItem(self.vb)
@@ -1043,6 +1537,7 @@ class MeshWorkspace(QtWidgets.QWidget):
                 state = _replay_step(state, k, ids, levels)
                 if cancel():
                     return None
+            state.grid = ElementGrid(state.mesh.points, state.mesh.triangles)
             progress(0.9)
             if alt:
                 state.alt = run_alternative(state, cancel=cancel)
@@ -1335,7 +1830,8 @@ class MeshWorkspace(QtWidgets.QWidget):
             colours = list(style.viridis_bins())
         self.drawn = ours
         self.face_bins, self.face_colours = np.asarray(bins), [QtGui.QColor(c).name() for c in colours]
-        self.faces.set_faces(ours.points, ours.triangles, np.asarray(bins), colours, ours.outlines)
+        grid = self.state.grid if self.refined is None else None  # the level-0 elements' grid
+        self.faces.set_faces(ours.points, ours.triangles, np.asarray(bins), colours, ours.outlines, grid=grid)
         if theirs is not None:
             self.alt_faces.set_faces(theirs.points, theirs.triangles, np.asarray(alt_bins), colours, theirs.outlines)
         elif alt is not None:  # a certificate mode: scikit-fem's mesh has no certificate, drawn grey
@@ -1427,7 +1923,21 @@ class MeshWorkspace(QtWidgets.QWidget):
                                                            else "")
         skipped = f", {grouped(len(self.mesh.skipped))} degenerate skipped" if self.mesh.skipped else ""
         step = f" after {self.step} local step{'s' if self.step != 1 else ''}" if self.step else ""
-        self.caption.setText(f"<b>{name}</b>{step}: {grouped(n)} elements{skipped} · {drawn} · colour: {what}{sel}")
+        self.caption.setText(f"<b>{name}</b>{step}: {grouped(n)} elements{skipped} · {drawn}{self.picture_text()} · "
+                             f"colour: {what}{sel}")
+
+    def picture_text(self) -> str:
+        """What the plot draws of a large mesh (a picture, not the faces one by one), "" else."""
+        if not self.faces.image_mode:
+            return ""
+        r = self.faces.drawn_picture()
+        if r is None:
+            return " (as a picture: being drawn…)"
+        w, h = r.size
+        where = "the region in view" if r is self.faces.view else "the whole mesh"
+        return (f" (as a picture, {grouped(w)}×{grouped(h)} px of {where}: each pixel the colour of the face at its "
+                f"centre, a face smaller than a pixel at its centre's; outlines where faces are ≥ {OUTLINE_MIN_PX} px "
+                "wide: zoom in)")
 
     def selection_is_document(self) -> bool:
         if self.selected is None:
@@ -1675,6 +2185,7 @@ class MeshWorkspace(QtWidgets.QWidget):
                               np.asarray(before.initial)[local.parent], before.rows + [rivara.stats(local, info).as_dict()],
                               before.recipes + [recipe], before.locals_ + [before.local], before.fields,
                               marks=before.marks + [np.flatnonzero(mask)])
+            after.grid = ElementGrid(mesh.points, mesh.triangles)
             progress(0.8)
             if alt:
                 after.alt = run_alternative(after, before.alt, cancel=cancel)
@@ -1790,17 +2301,12 @@ class MeshWorkspace(QtWidgets.QWidget):
         """The element (index into the mesh's arrays) whose closed triangle holds ``(x, y)``."""
         if self.mesh is None:
             return None
-        p = self.mesh.points
-        t = self.mesh.triangles
-        a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
-
-        def side(u, v):
-            return (v[:, 0] - u[:, 0]) * (y - u[:, 1]) - (v[:, 1] - u[:, 1]) * (x - u[:, 0])
-
-        s1, s2, s3 = side(a, b), side(b, c), side(c, a)
-        inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
-        hits = np.flatnonzero(inside)
-        return int(hits[0]) if hits.size else None
+        # the candidates of the point's cell of the mesh's grid (made in the worker with the mesh;
+        # here once for a state that has none), tested as every element was: the same answer
+        st = self.state
+        if st.grid is None or st.grid.n != self.mesh.n_elements:
+            st.grid = ElementGrid(self.mesh.points, self.mesh.triangles)
+        return first_containing(self.mesh.points, self.mesh.triangles, x, y, st.grid.at(x, y))
 
     @property
     def tool(self) -> str:
