@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 import pyqtgraph as pg
+import shiboken6
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ...core import marking, rivara
@@ -153,6 +154,8 @@ def cert_colouring(mesh, per, refined=None) -> Colouring:
         values = None if per is None else np.asarray(per, dtype=np.float64)[np.asarray(refined.element)]
         return Colouring(np.asarray(refined.points)[:, :2], np.asarray(refined.triangles), values, False, outlines)
     return Colouring(pts, tri, None if per is None else np.asarray(per, dtype=np.float64), False, outlines)
+#: the colour modes whose faces :func:`colouring` computes (the others: the certificate's)
+COLOURINGS = tuple(k for k, _, _ in MODES) + ("origin",)
 _CMAP = pg.colormap.get("viridis")
 _LEVEL0, _LEVELM, _LIMIT = style.MESH_LEVEL0, style.MESH_LEVELM, style.MESH_LIMIT
 
@@ -657,8 +660,26 @@ def _faces_path(points: np.ndarray, faces: np.ndarray) -> QtGui.QPainterPath:
     return pg.arrayToQPath(points[idx, 0], points[idx, 1], connect=conn.ravel(), finiteCheck=False)
 
 
+def _same_array(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether ``a`` and ``b`` are the same array or the same view of one buffer (``np.asarray(mesh.points)[:, :2]``
+    made twice): the same geometry, found without comparing a million rows."""
+    if a is b:
+        return True
+    return (a.shape == b.shape and a.strides == b.strides and a.dtype == b.dtype
+            and a.__array_interface__["data"][0] == b.__array_interface__["data"][0]
+            and (a.base is not None and a.base is b.base))
+
+
+def _lo_hi(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per column (x, y) the least and greatest coordinate: ``points.min(0)``, ``points.max(0)``
+    of the first two columns, column by column (a strided reduction over a million rows took
+    ~0.1 s, a contiguous one a few ms)."""
+    cols = [np.ascontiguousarray(points[:, k]) for k in (0, 1)]
+    return np.array([c.min() for c in cols]), np.array([c.max() for c in cols])
+
+
 def _bounds(points: np.ndarray) -> QtCore.QRectF:
-    lo, hi = points.min(0), points.max(0)
+    lo, hi = _lo_hi(points)
     big = np.finfo(np.float64).max  # halves: the width of a mesh at ±1.7e308 is not a float
     w, h = (min(float(hi[k] / 2 - lo[k] / 2) * 2, big) for k in (0, 1))
     return QtCore.QRectF(lo[0], lo[1], w, h)
@@ -772,9 +793,7 @@ class FacesItem(pg.GraphicsObject):
 
     # ---------------------------------------------------------------- the picture mode
     def _set_picture(self, points, faces, bins, colours, grid) -> None:
-        same = (self._geom is not None and self._geom[0].shape == points.shape and self._geom[1].shape == faces.shape
-                and (self._geom[1] is faces or np.array_equal(self._geom[1], faces))
-                and (self._geom[0] is points or np.array_equal(self._geom[0], points)))
+        same = self._geom is not None and _same_array(self._geom[0], points) and _same_array(self._geom[1], faces)
         self._paths, self._outline_data, self._outline_paths = [], None, {}
         if not same:
             self.prepareGeometryChange()
@@ -797,7 +816,7 @@ class FacesItem(pg.GraphicsObject):
         """Ask for the picture the view needs once the event loop is back (never inside a paint)."""
         if not self._request_posted:
             self._request_posted = True
-            QtCore.QTimer.singleShot(0, self.request_render)
+            QtCore.QTimer.singleShot(0, self, self.request_render)  # dropped with the item
 
     def _drop_picture(self) -> None:
         if self._job is not None:
@@ -840,7 +859,12 @@ class FacesItem(pg.GraphicsObject):
             return None
         if self.base is None:  # the whole mesh at the resolution of the view fitted to it
             d = BASE_PX / max(r.width(), r.height())
-            vb = self.getViewBox()
+            try:
+                vb = self.getViewBox()
+                if vb is not None and not shiboken6.isValid(vb):
+                    return None
+            except RuntimeError:  # the view is gone (a window closed)
+                return None
             if vb is not None and vb.width() > 0 and vb.height() > 0:
                 ratio = vb.scene().views()[0].devicePixelRatioF() if vb.scene() and vb.scene().views() else 1.0
                 d = min(d, min(vb.width() / r.width(), vb.height() / r.height()) * ratio)
@@ -1729,6 +1753,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         alt = self._alt_shown()
         draw = bool(m) and self.drawable(m)
         draw_alt = draw and alt is not None and alt.mesh is not None and self.drawable(m, alt.mesh)
+        mode = self.mode
 
         def work(progress, cancel):
             progress(0.1)
@@ -1741,17 +1766,19 @@ class MeshWorkspace(QtWidgets.QWidget):
                 return None
             progress(0.8)
             alt_refined = _refine(alt.mesh, m, alt.report) if draw_alt else None
+            # the colours of the mode shown at this level (a million elements' values: ~0.2 s)
+            col = colouring(mesh, report, mode, m, refined) if mode in COLOURINGS else None
             progress(1.0)
-            return m, stats, refined, alt_refined
+            return m, stats, refined, alt_refined, (mode, col)
 
         self._start("level", f"{level_name(m).capitalize()}…", work)
 
-    def _level_done(self, m: int | None, stats, refined, alt_refined=None) -> None:
+    def _level_done(self, m: int | None, stats, refined, alt_refined=None, colours=(None, None)) -> None:
         self.stats = stats
         self.refined, self.alt_refined = refined, alt_refined
         self._shown_level = m
         self.drawn_level = m if refined is not None else 0
-        self._recolour()
+        self._recolour(precomputed=colours)
         self._draw_marks()
         self._draw_stats()
         self.level_line.setValue(SERIES_LEVELS[-1] if m is None else m)
@@ -1783,7 +1810,7 @@ class MeshWorkspace(QtWidgets.QWidget):
             per = np.full(report.n_elements, -1, dtype=np.int64)
         return per[np.asarray(refined.element)] if refined is not None else per
 
-    def _recolour(self, fit: bool = False) -> None:
+    def _recolour(self, fit: bool = False, precomputed=(None, None)) -> None:
         """Colour the faces (and scikit-fem's beside, on the same scale) by the mode at the level shown."""
         if self.mesh is None:
             return
@@ -1795,7 +1822,9 @@ class MeshWorkspace(QtWidgets.QWidget):
             ours = cert_colouring(self.mesh, self.cert_panel.element_values(mode), self.refined)
             theirs = None
         else:
-            ours = colouring(self.mesh, self.report, mode, level, self.refined)
+            pmode, pcol = precomputed  # the level job's, of this mode
+            ours = pcol if pmode == mode and pcol is not None else colouring(self.mesh, self.report, mode, level,
+                                                                               self.refined)
             theirs = colouring(alt.mesh, alt.report, mode, level, self.alt_refined) if alt is not None else None
         if ours.values is None:
             if cert:  # until the certificate is computed
@@ -1890,8 +1919,7 @@ class MeshWorkspace(QtWidgets.QWidget):
             self._fit()
 
     def _fit(self) -> None:
-        pts = self.mesh.points
-        lo, hi = pts.min(0), pts.max(0)
+        lo, hi = _lo_hi(self.mesh.points)
         pad = 0.04 * float(max(hi / 2 - lo / 2))
         # safe_range: pyqtgraph's pixels per unit overflow for a mesh 1e-320 wide (or 1e308)
         self.vb.setRange(xRange=safe_range(lo[0], hi[0], pad), yRange=safe_range(lo[1], hi[1], pad), padding=0)
