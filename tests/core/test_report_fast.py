@@ -64,9 +64,8 @@ def same(points, tri, level=0, **kw):
 
 
 def n_fast(report) -> int:
-    """How many shapes the floats decided (no exact angle known for their classes)."""
-    t = report._t
-    return int(np.isnan(t._alpha_known[t.off[:-1]]).sum())
+    """How many shapes the floats decided."""
+    return report._t.n_float_shapes
 
 
 def triangle_mesh(seed, n=400, opts="q", scale=None):
@@ -224,3 +223,11 @@ def test_join_ints_is_the_join_of_str():
               np.sort(rng.choice(10**6, 5000, replace=False)), [10**18 + 3, 2], [-5, 3]):
         v = np.asarray(v, dtype=np.int64)
         assert _join_ints(v, ",\n    ") == ",\n    ".join(map(str, v.tolist()))
+
+
+def test_meshes_of_no_float_shape_and_of_no_exact_shape():
+    """Every shape by the integers (coordinates below the float filters' range), and every shape
+    by the floats (one plain acute element)."""
+    same(np.array([[0, 0], [1e-300, 0], [0, 1e-300], [1e-300, 1e-300]]), [[0, 1, 2], [1, 3, 2]], level=1)
+    r = same(np.array([[0, 0], [1, 0], [0.3, 0.8]]), [[0, 1, 2]], level=2)
+    assert n_fast(r) == 1

@@ -287,6 +287,9 @@ def _float_orbits(a, b, c, E):
             a, b, c = np.where(gb, d, b), np.where(gb, b, np.where(gc, d, c)), np.where(gc, c, d)
             E = np.maximum(E, Ed)
             j += 1
+    if not rows:  # no shape to step
+        e, i = np.zeros(0), np.zeros(0, dtype=np.int64)
+        rows.append((e, e, e, e, i, 0))
     A = np.concatenate([r[0] for r in rows])
     B = np.concatenate([r[1] for r in rows])
     C = np.concatenate([r[2] for r in rows])
@@ -454,6 +457,7 @@ class FastTables(MA._Tables):
         Kall = np.zeros(S, dtype=np.int64)
         csall, Nall, caseall = (np.zeros(S, dtype=np.int64) for _ in range(3))
         fk = fast_s[ok]
+        self.n_float_shapes = len(fk)  # the shapes decided by the floats alone
         for dst, fv, sv in ((Kall, K, base.K), (csall, cs, base.cs), (Nall, N, base.N), (caseall, case, base.case)):
             dst[fk] = fv[ok]
             dst[slow_s] = sv
