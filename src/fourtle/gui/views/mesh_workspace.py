@@ -9,8 +9,14 @@ only.  Reading, analysing and refining run in the frame's worker (:mod:`..worker
 shows a progress bar with a Cancel button, and a job that ends late or was cancelled changes
 nothing.
 
-Drawing 64 000 elements: one ``QPainterPath`` per colour bin (:data:`N_BINS` of them), built
-once per mesh and colour mode, with no outlines above :data:`OUTLINE_MAX` elements.
+Drawing up to :data:`IMAGE_FACES` faces: one ``QPainterPath`` per colour bin (:data:`N_BINS` of
+them), built once per mesh and colour mode, with no outlines above :data:`OUTLINE_MAX` elements.
+More faces (a 1 M-element mesh) are drawn as a picture, level of detail (:class:`FacesItem`): each
+pixel the colour of the face at its centre, rendered by :func:`rasterize` in a worker thread for the
+whole mesh at the view's resolution and again for the region in view once zoomed in past it, with
+the outlines of the faces at least :data:`OUTLINE_MIN_PX` wide; the caption says so.  A click finds
+its element through an :class:`ElementGrid` of the elements' boxes (made in the worker with the
+mesh): the same element a test of every element finds.
 """
 
 from __future__ import annotations
