@@ -66,22 +66,9 @@ def test_equals_the_reference(meshes, L):
         assert_same(refine_trimesh(mesh, L), ref.refine_trimesh(mesh, L), (name, L))
 
 
-#: analyze_mesh raises on these since c8d4a0f (mesh_fast: "need at least one array to concatenate")
-REPORT_FAILS = ("scaled 1e-300", "scaled 1e+300")
-
-
-@pytest.mark.xfail(strict=True, reason="analyze_mesh (core/mesh_fast.py) raises ValueError on meshes scaled "
-                                       "by 1e-300 / 1e300; remove this mark when it is fixed")
-def test_the_report_of_extremely_scaled_meshes(meshes):
-    for name in REPORT_FAILS:
-        mesh_analysis.analyze_mesh(meshes[name], 0)
-
-
 @pytest.mark.parametrize("L", [0, 2, 3])
 def test_with_a_report_equals_the_reference(meshes, L):
     for name, mesh in meshes.items():
-        if name in REPORT_FAILS:
-            continue
         rep = mesh_analysis.analyze_mesh(mesh, 0)
         assert_same(refine_trimesh(mesh, L, report=rep), ref.refine_trimesh(mesh, L, report=rep), (name, L))
 
