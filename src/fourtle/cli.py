@@ -12,7 +12,7 @@ import importlib
 import re
 import sys
 
-from .core.errors import FourtleError
+from .core.errors import FourtleError  # pure Python, no numpy (tests/cli/test_startup_imports.py)
 
 # command name -> module in fourtle.commands
 COMMANDS = {
@@ -43,7 +43,12 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"fourtle: error: {' '.join(message.split())}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``fourtle`` parser: every command's options, or with ``command`` only that command's.
+
+    ``fourtle --help`` needs only each command's ``HELP``, ``fourtle analyze …`` only analyze's
+    options: the others' ``add_arguments`` (and what they import) are left out (start-up, issue 20).
+    """
     from . import __version__
 
     from .commands.start import USAGE
@@ -58,7 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name, module in COMMANDS.items():
         mod = importlib.import_module(f"fourtle.commands.{module}")
         sp = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
-        mod.add_arguments(sp)
+        if command is None or command == name:
+            mod.add_arguments(sp)
         sp.set_defaults(_run=mod.run)
     return p
 
@@ -76,9 +82,16 @@ def main(argv: list[str] | None = None) -> int:
     if hasattr(sys, "set_int_max_str_digits"):
         sys.set_int_max_str_digits(0)
     argv = sys.argv[1:] if argv is None else list(argv)
+    if argv == ["--version"]:  # what argparse's version action prints, without building any parser
+        from . import __version__
+
+        print(f"fourtle {__version__}")
+        return 0
     if argv and argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version"):
         return _window(argv)
-    parser = build_parser()
+    # only the command named is built in full: `fourtle --version`, `--help` and `analyze --help`
+    # import no command's heavy modules (the commands import numpy, meshio, Qt in run)
+    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else "")
     try:
         args = parser.parse_args(argv)
     except SystemExit as e:  # a usage error (one line, already printed), --help or --version

@@ -12,11 +12,14 @@ import argparse
 import math
 import re
 from fractions import Fraction
+from typing import TYPE_CHECKING
 
 from ..core import limits
 from ..core.errors import DegenerateTriangleError, InvalidInputError
-from ..core.presets import preset, presets
-from ..core.triangle import Triangle
+
+if TYPE_CHECKING:
+    from ..core.triangle import Triangle
+# the presets and Triangle are imported where used: `fourtle --help` needs neither (issue 20 item 8)
 
 _FRACTION = re.compile(r"[+-]?\d+/\d+")
 _INTEGER = re.compile(r"[+-]?\d+")
@@ -104,6 +107,7 @@ def squared_edges_triangle(values) -> Triangle:
     g = math.gcd(*ints)
     ints = [x // g for x in ints]
     from ..core import exact
+    from ..core.triangle import Triangle
 
     a, b, c = exact.sort_desc(*ints)
     if exact.area16(a, b, c) <= 0:
@@ -182,6 +186,8 @@ def triangle_argv(args: argparse.Namespace) -> list[str]:
 def add_triangle_arguments(p: argparse.ArgumentParser, *, session: bool = False, required: bool = True,
                            mesh: bool = False) -> argparse._MutuallyExclusiveGroup:
     """The one-of group of the ways to give a triangle (returned, so a command can add its own way)."""
+    from ..core.presets import presets
+
     g = p.add_mutually_exclusive_group(required=required)
     g.add_argument("--angles", nargs=3, type=number, metavar=("G", "B", "A"),
                    help="three angles in degrees, any order (rescaled to sum 180); fractions like 1/3 allowed")
@@ -217,6 +223,9 @@ def _session(args: argparse.Namespace):
 
 
 def triangle_from_args(args: argparse.Namespace) -> Triangle:
+    from ..core.presets import preset
+    from ..core.triangle import Triangle
+
     if getattr(args, "angles", None):
         return Triangle.from_angles(*args.angles)
     if getattr(args, "vertices", None):

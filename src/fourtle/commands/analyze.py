@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
-from ..core.analysis import Analysis, analyze
 from ..core.limits import MAX_COUNT_LEVEL
 from ._common import (add_level_argument, add_partition_argument, add_triangle_arguments, check_count,
                       level_from_args, partition_from_args, partition_given, plural, triangle_from_args, whole)
+
+if TYPE_CHECKING:  # core.analysis imports numpy: `fourtle analyze --help` does not (issue 20 item 8)
+    from ..core.analysis import Analysis
 
 #: ``--max-classes`` default of a partition that makes infinitely many classes for almost every
 #: triangle (trisection, n-section): the capped search, its claims and JSON stay within seconds
@@ -68,6 +71,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(_family_output(fa, args, max_rows))
         return 0
     kw = {} if max_classes is None else {"max_classes": max_classes}
+    from ..core.analysis import analyze
+
     a = analyze(triangle_from_args(args), level, **kw)
     if args.json and partition_given(args):
         from ..io.tables import exact_int_text

@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from ..core.errors import InvalidInputError
-from ..core.mesh import MAX_LEVEL
+from ..core.limits import MAX_MESH_LEVEL as MAX_LEVEL  # core.mesh's MAX_LEVEL; core.mesh imports numpy
 from ._common import (add_level_argument, add_partition_argument, add_triangle_arguments, level_from_args,
                       partition_from_args, partition_given, plural, triangle_from_args)
 

@@ -17,8 +17,6 @@ import json
 import sys
 import time
 
-import numpy as np
-
 from ..core.errors import FourtleError, InvalidInputError
 from ._common import number
 
@@ -78,6 +76,8 @@ def _check(args) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np  # here, not at the top: `fourtle refine --help` imports no numpy (issue 20 item 8)
+
     from ..core import marking, rivara
     from ..core.tags import LocalTags
     from ..io.mesh_read import read_mesh
@@ -159,8 +159,10 @@ def _table(rows) -> str:
 
 
 def _write(lm, initial, path, track=None) -> None:
-    import meshio
     from pathlib import Path
+
+    import meshio
+    import numpy as np
 
     from ..io.meshes import write_meshio
 

@@ -67,8 +67,11 @@ def stop_window(win) -> None:
     mesh_view = getattr(win, "mesh_view", None)
     if mesh_view is not None and shiboken6.isValid(mesh_view):
         mesh_view.set_playing(False)
-    for name in ("atlas_view", "audit_panel", "mesh_workspace", "comparison_view", "class_graph_view"):
-        view = getattr(win, name, None)
+    built = getattr(win, "built_view", None)  # a view not built yet (MainWindow.LazyView) has nothing to stop
+    docks = {"atlas_view": "atlas", "audit_panel": "audit", "mesh_workspace": "workspace",
+             "comparison_view": "comparison", "class_graph_view": "graph"}
+    for name, dock in docks.items():
+        view = built(dock) if callable(built) else getattr(win, name, None)
         if view is not None and shiboken6.isValid(view) and callable(getattr(view, "shutdown", None)):
             view.shutdown()
 
@@ -163,6 +166,60 @@ def quiet_platform_notes() -> Iterator[None]:
         yield
     finally:
         QtCore.qInstallMessageHandler(previous)
+
+
+# ================================================================================ start-up probe
+#: ``FOURTLE_STARTUP_PROBE=1``: the window prints ``fourtle-first-paint <time.monotonic()>`` on stderr
+#: once its first frame is painted (``=quit``: and then quits, as File > Quit); benchmarks/bench_startup.py
+PROBE_ENV = "FOURTLE_STARTUP_PROBE"
+
+
+class FirstPaintProbe:
+    """Notes the end of the window's first painted frame.
+
+    An application-wide event filter sees the first ``Paint`` event of a widget of ``win``; the
+    rest of that frame (every other widget, then the flush to the screen) is painted in the same
+    pass of the event loop, so a zero timer started there runs once the frame is on the screen.
+    ``time.monotonic()`` is the system's monotonic clock, the one the benchmark started from.
+    """
+
+    def __init__(self, app, win, quit_after: bool = False):
+        from PySide6 import QtCore, QtWidgets
+
+        class _Filter(QtCore.QObject):
+            def eventFilter(inner, obj, ev):  # noqa: N802, N805
+                if ev.type() == QtCore.QEvent.Type.Paint and not self.painted:
+                    widget = obj if isinstance(obj, QtWidgets.QWidget) else None
+                    if widget is not None and widget.window() is win:
+                        self.painted = True
+                        QtCore.QTimer.singleShot(0, self._report)
+                return False
+
+        self.app, self.win, self.quit_after = app, win, quit_after
+        self.painted = False
+        self.at: float | None = None
+        self._filter = _Filter()
+        app.installEventFilter(self._filter)
+
+    def _report(self) -> None:
+        import time
+
+        self.at = time.monotonic()
+        self.app.removeEventFilter(self._filter)
+        print(f"fourtle-first-paint {self.at:.6f}", file=sys.stderr, flush=True)
+        if self.quit_after:
+            self.win.close()
+            self.app.quit()
+
+
+def startup_probe(app, win):
+    """The :class:`FirstPaintProbe` ``FOURTLE_STARTUP_PROBE`` asks for, else None."""
+    import os
+
+    value = os.environ.get(PROBE_ENV, "")
+    if not value or value == "0":
+        return None
+    return FirstPaintProbe(app, win, quit_after=value == "quit")
 
 
 # ================================================================================ the window

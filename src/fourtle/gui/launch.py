@@ -12,7 +12,7 @@ import os
 import sys
 import tempfile
 
-from .app import QuitOnSignal, application, dispose_window, quiet_platform_notes, shutdown_application
+from .app import QuitOnSignal, application, dispose_window, quiet_platform_notes, shutdown_application, startup_probe
 
 
 def build_window(triangle=None, level: int = 6, settings=None, restore_session: bool = True, partition=None):
@@ -117,6 +117,7 @@ def run_app(argv: list[str], start=None) -> int:
         report = fit.report_requested()
         if report:
             fit.report_when_ready(win, report, start.mesh_level if start is not None and start.mesh else None)
+        probe = startup_probe(app, win)  # noqa: F841  kept alive while the loop runs
         win.show()
         win.help_actions.first_start()
         status = int(app.exec())

@@ -10,20 +10,19 @@ from .actions.atlas import install_atlas
 from .actions.mesh import install_mesh
 from . import fit
 from .app import STATE_VERSION
-from .views.bounds_panel import BoundsPanel
-from .views.counts_panel import CountsPanel
 from .dialogs import AboutDialog, ExactEntryDialog
 from .document import Document
 from .views.editor import GRID_STEPS, TriangleEditor
-from .views.evolution_view import EvolutionView
 from .actions.export import install_export
 from .actions.help import install_help
 from .items import Caption, set_text
 from .views.mesh_view import MAX_DRAWN_LEVEL, MeshView
-from .views.sequence_panel import SequencePanel
 from .views.shape_editor import ShapeEditor
 from .actions.sessions import install_sessions
 from .views.strip_view import StripView
+# the views of the docks behind tabs at start (bounds, sequence, evolution, counts, class graph,
+# comparison) are imported and built when their dock is first shown or the view first asked for
+# (LazyView): the window paints first (issue 20 item 8)
 
 #: Default widths (px) below which the layout does not squeeze the two editors, and the mesh
 #: dock (picture, controls and legend; its level slider needs about 80 px of it).
@@ -47,6 +46,42 @@ def _view_title(view, default: str) -> str:
     import sys
 
     return getattr(sys.modules.get(type(view).__module__), "TITLE", default) if view is not None else default
+
+
+#: dock name -> (the window's attribute, module in gui.views, class, dock title or None: the module's
+#: ``TITLE``, optional: the module may be missing); the views built on demand, in the dock order
+LAZY_VIEWS = {
+    "bounds": ("bounds_panel", "bounds_panel", "BoundsPanel", "Bounds", False),
+    "sequence": ("sequence_panel", "sequence_panel", "SequencePanel", "Sequence (Table 2)", False),
+    "evolution": ("evolution_view", "evolution_view", "EvolutionView", "Evolution (Figs. 10–11)", False),
+    "counts": ("counts_panel", "counts_panel", "CountsPanel", "Counts (Prop. 10, Fig. 7)", False),
+    "graph": ("class_graph_view", "class_graph_view", "ClassGraphView", None, True),
+    "comparison": ("comparison_view", "comparison_view", "ComparisonView", None, True),
+}
+#: the titles of the optional views' docks: their modules' ``TITLE`` (not imported to read it)
+_DEFAULT_TITLES = {"graph": "Class graph", "comparison": "Compare partitions"}
+
+
+class LazyView:
+    """A window attribute (``win.counts_panel``) whose view is built on first use.
+
+    The dock holds an empty placeholder until the view is built; the view is built when its dock
+    is first shown (a tab brought in front, View > Go to, a restored layout), or when anything
+    asks for the attribute (an export, a session, a test), and from then on it is an ordinary
+    attribute of the window.  A view built later starts from the document's present state, as
+    every view does when it is made.
+    """
+
+    def __init__(self, dock: str):
+        self.dock = dock
+
+    def __set_name__(self, owner, name):
+        self.attr = name
+
+    def __get__(self, win, owner=None):
+        if win is None:
+            return self
+        return win.build_view(self.dock)
 
 
 def partition_choices() -> list[tuple[str, str, str]]:
@@ -83,6 +118,16 @@ class MainWindow(QtWidgets.QMainWindow):
         settings when omitted.  Pass ``QSettings`` on a temporary file in tests and screenshots.
     """
 
+    bounds_panel = LazyView("bounds")
+    sequence_panel = LazyView("sequence")
+    evolution_view = LazyView("evolution")
+    counts_panel = LazyView("counts")
+    class_graph_view = LazyView("graph")
+    comparison_view = LazyView("comparison")
+    mesh_workspace = LazyView("workspace")  # install_mesh
+    atlas_view = LazyView("atlas")  # install_atlas
+    audit_panel = LazyView("audit")  # install_atlas
+
     def __init__(self, document: Document | None = None, settings: QtCore.QSettings | None = None,
                  parent: QtWidgets.QWidget | None = None, *, restore_session: bool = True):
         super().__init__(parent)
@@ -105,16 +150,11 @@ class MainWindow(QtWidgets.QMainWindow):
         self.editors.setStretchFactor(0, 3)
         self.editors.setStretchFactor(1, 2)
         self.setCentralWidget(self.editors)
-        self.sequence_panel = SequencePanel(self.doc)
         self.mesh_view = MeshView(self.doc)
         self.strip_view = StripView(self.doc)
-        self.evolution_view = EvolutionView(self.doc)
-        self.bounds_panel = BoundsPanel(self.doc)
-        self.counts_panel = CountsPanel(self.doc)
-        graph_view, comparison_view = (_optional_view("class_graph_view", "ClassGraphView"),
-                                       _optional_view("comparison_view", "ComparisonView"))
-        self.class_graph_view = graph_view(self.doc) if graph_view is not None else None
-        self.comparison_view = comparison_view(self.doc) if comparison_view is not None else None
+        self._built_views: dict[str, QtWidgets.QWidget | None] = {}  # dock name -> view (LazyView)
+        self._when_built: dict[str, list] = {}  # dock name -> callbacks waiting for its view
+        self._factories: dict[str, tuple] = {}  # dock name -> (attribute, factory) of lazy_view
         self.docks: dict[str, QtWidgets.QDockWidget] = {}
         self._build_docks()
         self._build_actions()
@@ -147,28 +187,118 @@ class MainWindow(QtWidgets.QMainWindow):
         install_help(self)
 
     # ------------------------------------------------------------------ construction
+    def _view_class(self, name: str):
+        """The class of the lazy view of dock ``name`` (its module imported now), or None."""
+        _attr, module, cls, _title, optional = LAZY_VIEWS[name]
+        if optional:
+            return _optional_view(module, cls)
+        import importlib
+
+        return getattr(importlib.import_module(f"{__package__}.views.{module}"), cls)
+
+    def lazy_view(self, name: str, attr: str, factory, wrap=None) -> None:
+        """Make ``factory()`` the view of dock ``name`` (the window's attribute ``attr``, a
+        :class:`LazyView` of the class), built when the dock is first shown or ``attr`` asked for.
+        The dock (created by the caller, in ``self.docks``) holds a placeholder until then, then
+        the view (or ``wrap(view)``, e.g. a scroll area around it)."""
+        self._factories[name] = (attr, factory, wrap)
+        dock = self.docks.get(name)
+        if dock is not None:
+            self._hold_place(name, dock)
+
+    def _hold_place(self, name: str, dock: QtWidgets.QDockWidget) -> None:
+        placeholder = QtWidgets.QWidget()
+        placeholder.setObjectName(f"placeholder_{name}")
+        dock.setWidget(placeholder)
+        dock.visibilityChanged.connect(lambda visible, n=name: self._on_dock_shown(n, visible))
+
+    def build_view(self, name: str):
+        """The view of dock ``name`` (a lazy one), built now if it is not yet."""
+        built = self._built_views
+        if name in built:
+            return built[name]
+        wrap = None
+        if name in self._factories:
+            attr, factory, wrap = self._factories[name]
+            view = factory()
+        else:
+            attr = LAZY_VIEWS[name][0]
+            cls = self._view_class(name)
+            view = cls(self.doc) if cls is not None else None
+        built[name] = view
+        setattr(self, attr, view)  # an instance attribute now: LazyView is asked no more
+        dock = self.docks.get(name)
+        if view is not None and dock is not None:
+            placeholder = dock.widget()
+            dock.setWidget(wrap(view) if wrap is not None else view)
+            if placeholder is not None:
+                placeholder.deleteLater()
+        for callback in self._when_built.pop(name, ()):
+            if view is not None:
+                callback(view)
+        return view
+
+    def when_built(self, attr: str, callback) -> None:
+        """Call ``callback(view)`` with the window's view ``attr`` (``"counts_panel"``) once it is
+        built: now if it is (or is no lazy view), else when its dock is first shown or it is asked
+        for.  What decorates a view (a context menu) waits with it, and builds nothing."""
+        name = next((n for n, spec in LAZY_VIEWS.items() if spec[0] == attr), None) or next(
+            (n for n, (a, *_f) in self._factories.items() if a == attr), None)
+        if name is None or name in self._built_views:
+            view = getattr(self, attr, None)
+            if view is not None:
+                callback(view)
+            return
+        self._when_built.setdefault(name, []).append(callback)
+
+    def built_view(self, name: str):
+        """The view of dock ``name`` if it is built (None if not): for what must not build it."""
+        if name in LAZY_VIEWS or name in self._factories:
+            return self._built_views.get(name)
+        return getattr(self, {"mesh": "mesh_view", "strip": "strip_view"}.get(name, name), None)
+
+    def _on_dock_shown(self, name: str, visible: bool) -> None:
+        if visible and name not in self._built_views:
+            self.build_view(name)
+
     def _build_docks(self) -> None:
         C = QtCore.Qt
+        R, B = C.DockWidgetArea.RightDockWidgetArea, C.DockWidgetArea.BottomDockWidgetArea
+
+        def lazy(name: str):
+            """(title, None) of a lazy view's dock; None when its optional module is missing."""
+            _attr, module, cls, title, optional = LAZY_VIEWS[name]
+            if optional:  # found, not imported (tests/gui: the titles are the modules' TITLE)
+                import importlib.util
+
+                if importlib.util.find_spec(f"{__package__}.views.{module}") is None:
+                    return None
+                title = _DEFAULT_TITLES[name]
+            return title, None
+
         specs = (
-            ("mesh", "Mesh", self.mesh_view, C.DockWidgetArea.RightDockWidgetArea),
-            ("bounds", "Bounds", self.bounds_panel, C.DockWidgetArea.RightDockWidgetArea),
-            ("sequence", "Sequence (Table 2)", self.sequence_panel, C.DockWidgetArea.RightDockWidgetArea),
-            ("strip", "Strip (Figs. 4–5)", self.strip_view, C.DockWidgetArea.BottomDockWidgetArea),
-            ("evolution", "Evolution (Figs. 10–11)", self.evolution_view, C.DockWidgetArea.BottomDockWidgetArea),
-            ("counts", "Counts (Prop. 10, Fig. 7)", self.counts_panel, C.DockWidgetArea.BottomDockWidgetArea),
+            ("mesh", ("Mesh", self.mesh_view), R),
+            ("bounds", lazy("bounds"), R),
+            ("sequence", lazy("sequence"), R),
+            ("strip", ("Strip (Figs. 4–5)", self.strip_view), B),
+            ("evolution", lazy("evolution"), B),
+            ("counts", lazy("counts"), B),
             # the comparison starts in the right area too: in the bottom one its minimum width
             # squeezed the docks tabbed there (their size behind the tabs is from this first layout)
-            ("graph", _view_title(self.class_graph_view, "Class graph"), self.class_graph_view,
-             C.DockWidgetArea.RightDockWidgetArea),
-            ("comparison", _view_title(self.comparison_view, "Compare partitions"), self.comparison_view,
-             C.DockWidgetArea.RightDockWidgetArea),
+            ("graph", lazy("graph"), R),
+            ("comparison", lazy("comparison"), R),
         )
-        for name, title, widget, area in specs:
-            if widget is None:
+        for name, spec, area in specs:
+            if spec is None:
+                self._built_views[name] = None  # an optional view that is not there
                 continue
+            title, widget = spec
             d = QtWidgets.QDockWidget(title, self)
             d.setObjectName(f"dock_{name}")  # saveState() keys docks by object name
-            d.setWidget(widget)
+            if widget is None:  # a LazyView: a placeholder until the dock is first shown
+                self._hold_place(name, d)
+            else:
+                d.setWidget(widget)
             self.addDockWidget(area, d)
             self.docks[name] = d
         self._placed = False

@@ -4,9 +4,6 @@ from __future__ import annotations
 
 from PySide6 import QtCore, QtWidgets
 
-from ..views.atlas_view import AtlasView
-from ..views.audit_panel import AuditPanel
-
 
 def _view_menu(window: QtWidgets.QMainWindow) -> QtWidgets.QMenu | None:
     for a in window.menuBar().actions():
@@ -37,20 +34,43 @@ def install_atlas(window) -> None:
     claim in the audit paints its failures in the atlas; the two views only meet here.
     """
     C = QtCore.Qt
-    view = AtlasView(window.doc)
-    panel = AuditPanel(window.doc)
-    window.atlas_view = view
-    window.audit_panel = panel
-    panel.claimSelected.connect(lambda key: view.set_failure_claim(key or None))
+    app = QtWidgets.QApplication.instance()
+
+    def atlas():
+        from ..views.atlas_view import AtlasView
+
+        view = AtlasView(window.doc)
+        if app is not None:
+            app.aboutToQuit.connect(view.shutdown)
+        return view
+
+    def audit():
+        from ..views.audit_panel import AuditPanel
+
+        panel = AuditPanel(window.doc)
+        # the atlas is asked for (and built) when a claim is first selected
+        panel.claimSelected.connect(lambda key: window.atlas_view.set_failure_claim(key or None))
+        if app is not None:
+            app.aboutToQuit.connect(panel.shutdown)
+        return panel
+
+    # the main window builds each view when its dock is first shown or it is asked for
+    lazy = getattr(window, "lazy_view", None)
+    if not callable(lazy):
+        window.atlas_view, window.audit_panel = atlas(), audit()
 
     # the docks join the window while it is being built, before its default arrangement is saved
     # and the user's restored: a restoreState after tabifying leaves stray tab bars behind
-    specs = (("atlas", "Shape atlas", view, "evolution", C.DockWidgetArea.BottomDockWidgetArea),
-             ("audit", "Audit of the claims", panel, "bounds", C.DockWidgetArea.RightDockWidgetArea))
-    for name, title, widget, neighbour, area in specs:
+    specs = (("atlas", "Shape atlas", "atlas_view", atlas, "evolution", C.DockWidgetArea.BottomDockWidgetArea),
+             ("audit", "Audit of the claims", "audit_panel", audit, "bounds", C.DockWidgetArea.RightDockWidgetArea))
+    for name, title, attr, factory, neighbour, area in specs:
         d = QtWidgets.QDockWidget(title, window)
         d.setObjectName(f"dock_{name}")  # saveState() keys docks by object name
-        d.setWidget(_scrolled(widget))
+        if callable(lazy):
+            window.docks[name] = d
+            lazy(name, attr, factory, _scrolled)
+        else:
+            d.setWidget(_scrolled(getattr(window, attr)))
         other = window.docks.get(neighbour)
         if other is not None:
             window.tabifyDockWidget(other, d)
@@ -74,7 +94,3 @@ def install_atlas(window) -> None:
             else:
                 menu.addAction(a)
 
-    app = QtWidgets.QApplication.instance()
-    if app is not None:
-        app.aboutToQuit.connect(view.shutdown)
-        app.aboutToQuit.connect(panel.shutdown)

@@ -582,16 +582,20 @@ class ExportActions(QtCore.QObject):
         before = picture if picture in acts else next((a for a in acts if a.isSeparator()), None)
         file_menu.insertMenu(before, menu) if before is not None else file_menu.addMenu(menu)
 
+        # a view behind a tab is built when first shown (MainWindow.when_built): its menu then
+        when_built = getattr(w, "when_built", None) or (lambda attr, f: f(getattr(w, attr, None)))
         for name in VIEWS:
-            self._install_context_menu(name)
-        bounds = getattr(w, "bounds_panel", None)
+            when_built(VIEWS[name][1], lambda view, n=name: self._install_context_menu(n, view))
+        when_built("bounds_panel", self._install_bounds_menu)
+
+    def _install_bounds_menu(self, bounds) -> None:
         if bounds is not None:
             bounds.setContextMenuPolicy(QtCore.Qt.ContextMenuPolicy.CustomContextMenu)
             bounds.customContextMenuRequested.connect(
                 lambda pos: self._popup(self.bounds_menu(), bounds.mapToGlobal(pos)))
 
-    def _install_context_menu(self, name: str) -> None:
-        view = view_widget(self.window, name)
+    def _install_context_menu(self, name: str, view=None) -> None:
+        view = view if view is not None else view_widget(self.window, name)
         for widget in (view, view.plot):
             widget.setContextMenuPolicy(QtCore.Qt.ContextMenuPolicy.CustomContextMenu)
             widget.customContextMenuRequested.connect(
@@ -643,8 +647,10 @@ def install_export(window) -> ExportActions:
     """Add File > Export, the views' context menus and the export shortcuts to ``window``."""
     actions = ExportActions(window)
     window.export_actions = actions
-    atlas = getattr(window, "atlas_view", None)
-    if atlas is not None:
+
+    def decorate(atlas) -> None:
+        if atlas is None:
+            return
         # the atlas' own Export button and context menu write the same decorated picture as
         # File > Export (the view alone cannot: views do not import the actions)
         for act, slot in ((atlas.act_png, lambda: actions.export_picture("atlas", "png")),
@@ -652,4 +658,10 @@ def install_export(window) -> ExportActions:
                           (atlas.act_copy, lambda: actions.copy_picture("atlas"))):
             act.triggered.disconnect()
             act.triggered.connect(slot)
+
+    when_built = getattr(window, "when_built", None)  # the atlas is built when its dock is first shown
+    if callable(when_built):
+        when_built("atlas_view", decorate)
+    else:
+        decorate(getattr(window, "atlas_view", None))
     return actions

@@ -9,11 +9,14 @@ the message box are module functions (:func:`ask_mesh_path`, :func:`show_error`)
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ..views.mesh_workspace import MeshWorkspace
 from .export import find_menu
+
+if TYPE_CHECKING:  # imported when the workspace is built, not with the window (issue 20 item 8)
+    from ..views.mesh_workspace import MeshWorkspace
 
 #: file name endings of the formats meshio reads that can hold triangles
 MESH_SUFFIXES = (".msh", ".vtu", ".vtk", ".obj", ".off", ".ply", ".stl", ".mesh", ".xdmf", ".xmf", ".med",
@@ -52,12 +55,11 @@ def _samples():
 class MeshActions(QtCore.QObject):
     """The mesh actions of one window (``window.mesh_actions``); filters drops on the window."""
 
-    def __init__(self, window, workspace: MeshWorkspace, dock: QtWidgets.QDockWidget):
+    def __init__(self, window, dock: QtWidgets.QDockWidget):
         super().__init__(window)
-        self.window, self.workspace, self.dock = window, workspace, dock
-        workspace.meshOpened.connect(self._opened)
-        workspace.failed.connect(self._failed)
-        workspace.message.connect(lambda text: window.statusBar().showMessage(text, 10000))
+        self.window, self.dock = window, dock
+        when_built = getattr(window, "when_built", None) or (lambda attr, f: f(getattr(window, attr)))
+        when_built("mesh_workspace", self._connect)  # built when first shown or asked for
         a = QtGui.QAction("Open &mesh…", window)
         a.setShortcut(QtGui.QKeySequence("Ctrl+Shift+O"))
         a.setStatusTip("Open a triangulation (Gmsh .msh, .vtu, .obj, .off, .ply, .stl …) in the Mesh workspace")
@@ -87,6 +89,15 @@ class MeshActions(QtCore.QObject):
         help_menu.insertSeparator(help_first)
         window.setAcceptDrops(True)
         window.installEventFilter(self)
+
+    @property
+    def workspace(self) -> MeshWorkspace:
+        return self.window.mesh_workspace
+
+    def _connect(self, workspace: MeshWorkspace) -> None:
+        workspace.meshOpened.connect(self._opened)
+        workspace.failed.connect(self._failed)
+        workspace.message.connect(lambda text: self.window.statusBar().showMessage(text, 10000))
 
     # ---------------------------------------------------------------- opening
     def open_mesh(self, path: str | None = None) -> bool:
@@ -185,14 +196,27 @@ def install_mesh(window) -> MeshActions:
     """Add the Mesh workspace dock (hidden; tabbed with the mesh view when a mesh opens), File > Open mesh…, Help >
     Open sample mesh and drops of mesh files.  Call it while the window is built, with
     ``install_atlas``: before the default arrangement is saved and the user's restored."""
-    ws = MeshWorkspace(window.doc)
-    window.mesh_workspace = ws
     d = QtWidgets.QDockWidget("Mesh workspace", window)
     d.setObjectName("dock_workspace")
-    d.setWidget(ws)
     window.addDockWidget(QtCore.Qt.DockWidgetArea.RightDockWidgetArea, d)
     window.docks["workspace"] = d
     d.hide()
+
+    def workspace() -> MeshWorkspace:
+        from ..views.mesh_workspace import MeshWorkspace
+
+        ws = MeshWorkspace(window.doc)
+        app = QtWidgets.QApplication.instance()
+        if app is not None:
+            app.aboutToQuit.connect(ws.shutdown)
+        return ws
+
+    lazy = getattr(window, "lazy_view", None)
+    if callable(lazy):  # the main window builds it when the dock is first shown or it is asked for
+        lazy("workspace", "mesh_workspace", workspace)
+    else:
+        window.mesh_workspace = workspace()
+        d.setWidget(window.mesh_workspace)
     view = find_menu(window, "View")
     if view is not None:
         reset = getattr(window, "act_reset", None)
@@ -202,9 +226,6 @@ def install_mesh(window) -> MeshActions:
             i = acts.index(reset)
             anchor = acts[i - 1] if i > 0 and acts[i - 1].isSeparator() else reset
         view.insertAction(anchor, d.toggleViewAction()) if anchor is not None else view.addAction(d.toggleViewAction())
-    actions = MeshActions(window, ws, d)
+    actions = MeshActions(window, d)
     window.mesh_actions = actions
-    app = QtWidgets.QApplication.instance()
-    if app is not None:
-        app.aboutToQuit.connect(ws.shutdown)
     return actions

@@ -119,13 +119,20 @@ def _partition_of(window) -> str:
     return p.key if p is not None else "4t-le"
 
 
+def _built_workspace(window):
+    """The window's Mesh workspace if it is built, else None: the main window builds it when its
+    dock is first shown or it is asked for (MainWindow.lazy_view); not built is no mesh open."""
+    built = getattr(window, "built_view", None)
+    return built("workspace") if callable(built) else getattr(window, "mesh_workspace", None)
+
+
 def _steps_of(window) -> tuple:
     """The elements marked at each local refinement step of the workspace's mesh (a session's
     own while it is being replayed)."""
     sessions = getattr(window, "session_actions", None)
     if getattr(sessions, "pending_mesh", None):
         return sessions.pending_steps
-    state = getattr(getattr(window, "mesh_workspace", None), "state", None)
+    state = getattr(_built_workspace(window), "state", None)
     return tuple(tuple(int(i) for i in ids) for ids in state.marks) if state is not None else ()
 
 
@@ -136,7 +143,7 @@ def _mesh_of(window) -> str | None:
     pending = getattr(sessions, "pending_mesh", None)
     if pending:
         return pending
-    workspace = getattr(window, "mesh_workspace", None)
+    workspace = _built_workspace(window)
     mesh = workspace.path if workspace is not None else None
     return os.path.abspath(mesh) if mesh else None
 
@@ -148,7 +155,7 @@ def work_of(window) -> tuple:
     the partition's name."""
     doc = window.doc
     sessions = getattr(window, "session_actions", None)
-    state = getattr(getattr(window, "mesh_workspace", None), "state", None)
+    state = getattr(_built_workspace(window), "state", None)
     if getattr(sessions, "pending_mesh", None):
         steps = ("replaying", sessions.pending_steps)
     else:
@@ -380,7 +387,10 @@ class SessionActions(QtCore.QObject):
         doc = window.doc
         doc.changed.connect(self._update)
         doc.selectionChanged.connect(self._update)
-        ws = getattr(window, "mesh_workspace", None)
+        when_built = getattr(window, "when_built", None) or (lambda attr, f: f(getattr(window, attr, None)))
+        when_built("mesh_workspace", self._connect_workspace)  # once built (MainWindow.lazy_view)
+
+    def _connect_workspace(self, ws) -> None:
         if ws is not None:
             ws.meshOpened.connect(self._mesh_done)
             ws.failed.connect(self._mesh_done)

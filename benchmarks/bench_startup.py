@@ -1,0 +1,269 @@
+"""Start-up: how long a user waits for ``fourtle --version``, ``--help``, a headless analysis, and the
+window's first paint, beside a bare PySide6 + pyqtgraph window on the same host in the same run.
+
+Every row is a fresh process of the real console entry ``fourtle`` (the script next to this Python,
+with this checkout's ``src`` first on ``PYTHONPATH``), timed from just before it is spawned:
+
+* ``python -c pass``: the interpreter alone, the floor under every row;
+* ``fourtle --version``, ``fourtle --help``, ``fourtle analyze --help``: until the process exits;
+* ``fourtle analyze --preset T1``: the headless report, until the process exits;
+* ``window``: ``fourtle`` (no arguments: the paper's T1, the default layout) until its first frame is
+  on the screen, and ``bare``: a ``QMainWindow`` holding one pyqtgraph ``PlotWidget``, of the same
+  size, until its first frame is on the screen.
+
+**First paint** is measured the same way in both: ``FOURTLE_STARTUP_PROBE=quit`` makes the window
+install an application-wide event filter (:class:`fourtle.gui.app.FirstPaintProbe`); on the first
+``Paint`` event of a widget of the window it starts a zero timer, which runs once that whole frame
+(every widget, then the flush to the screen) is done, prints ``fourtle-first-paint <time.monotonic()>``
+on stderr and quits.  The bare window runs the same filter (copied below, so it imports no fourtle).
+``time.monotonic()`` is the system's monotonic clock, shared by this process and its children.
+
+The window rows run on a real X server through the xcb platform: ``DISPLAY`` if set, else a private
+``Xvfb`` started here (``--display :N`` to choose).  Each window run has a fresh ``HOME`` (no saved
+layout, no last session, the first-start hint already shown), as ``tools/screenshots.py`` does.
+
+Bytecode: this host sets ``PYTHONDONTWRITEBYTECODE=1``, which would make every run compile fourtle
+from source (2 s of a window start); a user's install has its ``.pyc`` files.  So the children run
+with bytecode written to a private ``PYTHONPYCACHEPREFIX``, and one unmeasured run of each row
+first fills it (and the file cache).
+
+The rows are alternated (one run of each row per round), medians of ``--repeat`` rounds (default 7);
+the load average (1 min) is printed beside every number.  Prints a table and writes
+``benchmarks/results/bench_startup.json``.
+
+    python benchmarks/bench_startup.py [--repeat 7] [--display :66] [--only window]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+TARGET_RATIO = 1.3  # the window's first paint within 1.3× the bare window's (issue 20, item 8)
+
+#: the bare window: PySide6 + pyqtgraph, one PlotWidget in a QMainWindow, the probe of FirstPaintProbe
+BARE = r"""
+import sys, time
+from PySide6 import QtCore, QtWidgets
+import pyqtgraph as pg
+
+app = QtWidgets.QApplication(["bare"])
+pg.setConfigOptions(antialias=False, foreground="k", background="w")
+win = QtWidgets.QMainWindow()
+win.setWindowTitle("bare")
+plot = pg.PlotWidget()
+plot.plot([0, 1, 0.05, 0], [0, 0, 0.03, 0])
+win.setCentralWidget(plot)
+win.resize(int(sys.argv[1]), int(sys.argv[2]))
+painted = []
+
+
+def report():
+    print(f"fourtle-first-paint {time.monotonic():.6f}", file=sys.stderr, flush=True)
+    win.close()
+    app.quit()
+
+
+class Probe(QtCore.QObject):
+    def eventFilter(self, obj, ev):
+        if ev.type() == QtCore.QEvent.Type.Paint and not painted:
+            if isinstance(obj, QtWidgets.QWidget) and obj.window() is win:
+                painted.append(True)
+                QtCore.QTimer.singleShot(0, report)
+        return False
+
+
+probe = Probe()
+app.installEventFilter(probe)
+win.show()
+sys.exit(app.exec())
+"""
+
+#: the window's size at start on the benchmark's screen: printed by the window itself (see _window_size)
+SIZE_CHILD = r"""
+import os, sys, tempfile
+from PySide6 import QtCore
+from fourtle.gui import fit
+from fourtle.gui.app import application
+app = application()
+from PySide6 import QtWidgets
+w = QtWidgets.QWidget()
+g = fit.first_geometry(fit.available(w))
+print(g.width(), g.height())
+"""
+
+
+def load() -> float:
+    return os.getloadavg()[0]
+
+
+def child_env(extra: dict | None = None) -> dict:
+    env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env["PYTHONPYCACHEPREFIX"] = PYCACHE
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), *filter(None, [os.environ.get("PYTHONPATH")])])
+    env.pop("FOURTLE_STARTUP_PROBE", None)
+    env.update(extra or {})
+    return env
+
+
+def fresh_home() -> tuple[str, dict]:
+    home = tempfile.mkdtemp(prefix="fourtle-startup-")
+    cfg = os.path.join(home, ".config")
+    os.makedirs(os.path.join(cfg, "fourtle"))
+    with open(os.path.join(cfg, "fourtle", "fourtle.conf"), "w") as f:
+        f.write("[Help]\nfirstStartShown=true\n")
+    return home, {"HOME": home, "XDG_CONFIG_HOME": cfg}
+
+
+def run_exit(cmd: list[str]) -> float:
+    """Seconds from spawn to exit of ``cmd`` (its output discarded; a failure is an error)."""
+    home, env = fresh_home()
+    try:
+        t0 = time.monotonic()
+        r = subprocess.run(cmd, env=child_env(env), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                           text=True, timeout=300)
+        t = time.monotonic() - t0
+    finally:
+        shutil.rmtree(home, ignore_errors=True)
+    if r.returncode != 0:
+        raise SystemExit(f"bench_startup: {' '.join(cmd)} exited {r.returncode}:\n{r.stderr}")
+    return t
+
+
+def run_window(cmd: list[str], display: str, tries: int = 3) -> tuple[float, float]:
+    """``(first paint s, exit s)`` from spawn of ``cmd``, a window that prints the probe's line."""
+    for attempt in range(tries):
+        home, env = fresh_home()
+        env.update(DISPLAY=display, QT_QPA_PLATFORM="xcb", FOURTLE_STARTUP_PROBE="quit")
+        try:
+            t0 = time.monotonic()
+            r = subprocess.run(cmd, env=child_env(env), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               text=True, timeout=300)
+            t_exit = time.monotonic() - t0
+        finally:
+            shutil.rmtree(home, ignore_errors=True)
+        stamps = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
+        if r.returncode == 0 and stamps:
+            return stamps[0] - t0, t_exit
+        # a loaded X server sometimes refuses one connection: fourtle then falls back to the
+        # headless report (exit 0, no stamp); try again, then give up with what it said
+        print(f"  (run {attempt + 1} of {' '.join(cmd[-2:])} gave no first paint, exit {r.returncode}; again)",
+              file=sys.stderr)
+    raise SystemExit(f"bench_startup: {' '.join(cmd)} never painted (exit {r.returncode}):\n{r.stderr}")
+
+
+def _window_size(display: str) -> tuple[int, int]:
+    r = subprocess.run([sys.executable, "-c", SIZE_CHILD], env=child_env({"DISPLAY": display, "QT_QPA_PLATFORM": "xcb"}),
+                       capture_output=True, text=True, timeout=120)
+    if r.returncode != 0:
+        raise SystemExit(f"bench_startup: could not read the window size:\n{r.stderr}")
+    w, h = r.stdout.split()[-2:]
+    return int(w), int(h)
+
+
+def main(argv: list[str] | None = None) -> int:
+    global PYCACHE
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=7, help="rounds (default 7); medians over them")
+    ap.add_argument("--display", default=None, help="X display for the window rows (default: $DISPLAY, "
+                    "else a private Xvfb)")
+    ap.add_argument("--only", choices=("cli", "window"), default=None, help="only the command rows or the window rows")
+    ap.add_argument("--json", default=str(ROOT / "benchmarks" / "results" / "bench_startup.json"))
+    args = ap.parse_args(argv)
+
+    fourtle = str(Path(sys.executable).with_name("fourtle"))
+    py = sys.executable
+    PYCACHE = tempfile.mkdtemp(prefix="fourtle-pycache-")
+    xvfb = None
+    display = args.display or os.environ.get("DISPLAY")
+    rows: dict[str, tuple] = {}
+    if args.only in (None, "cli"):
+        rows.update({
+            "python -c pass": ("exit", [py, "-c", "pass"]),
+            "fourtle --version": ("exit", [fourtle, "--version"]),
+            "fourtle --help": ("exit", [fourtle, "--help"]),
+            "fourtle analyze --help": ("exit", [fourtle, "analyze", "--help"]),
+            "fourtle analyze --preset T1": ("exit", [fourtle, "analyze", "--preset", "T1"]),
+        })
+    try:
+        if args.only in (None, "window"):
+            if not display:
+                if shutil.which("Xvfb") is None:
+                    raise SystemExit("bench_startup: no DISPLAY and no Xvfb for the window rows")
+                n = next(n for n in range(70, 99) if not Path(f"/tmp/.X11-unix/X{n}").exists())
+                display = f":{n}"
+                xvfb = subprocess.Popen(["Xvfb", display, "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                time.sleep(1.5)
+            w, h = _window_size(display)
+            rows["window: fourtle"] = ("window", [fourtle])
+            rows["window: bare PySide6 + pyqtgraph"] = ("window", [py, "-c", BARE, str(w), str(h)])
+        print(f"# bench_startup: {platform.node()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+              f"{args.repeat} rounds alternated" + (f", windows on {display} (xcb)" if display else ""))
+        samples: dict[str, list] = {k: [] for k in rows}
+        loads: dict[str, list] = {k: [] for k in rows}
+        exits: dict[str, list] = {k: [] for k in rows}
+        for name, (kind, cmd) in rows.items():  # unmeasured: fills the bytecode and the file cache
+            run_window(cmd, display) if kind == "window" else run_exit(cmd)
+        for _ in range(args.repeat):
+            for name, (kind, cmd) in rows.items():
+                l0 = load()
+                if kind == "window":
+                    t, t_exit = run_window(cmd, display)
+                    exits[name].append(t_exit)
+                else:
+                    t = run_exit(cmd)
+                samples[name].append(t)
+                loads[name].append((l0 + load()) / 2)
+    finally:
+        if xvfb is not None:
+            xvfb.terminate()
+            xvfb.wait()
+        shutil.rmtree(PYCACHE, ignore_errors=True)
+
+    med = {k: statistics.median(v) for k, v in samples.items()}
+    out_rows = []
+    print(f"{'row':<36} {'median s':>9} {'min s':>7} {'max s':>7} {'load':>5}  note")
+    for name in rows:
+        note = ""
+        if name.startswith("fourtle") and "python -c pass" in med:
+            note = f"{med[name] - med['python -c pass']:+.3f} s over the interpreter"
+        if name == "window: fourtle" and "window: bare PySide6 + pyqtgraph" in med:
+            ratio = med[name] / med["window: bare PySide6 + pyqtgraph"]
+            note = f"{ratio:.2f}× the bare window (target ≤ {TARGET_RATIO}×)"
+        if exits.get(name):
+            note += f"; exit after {statistics.median(exits[name]):.2f} s"
+        print(f"{name:<36} {med[name]:9.3f} {min(samples[name]):7.3f} {max(samples[name]):7.3f} "
+              f"{statistics.mean(loads[name]):5.1f}  {note}")
+        out_rows.append({"row": name, "command": rows[name][1] if name != "window: bare PySide6 + pyqtgraph"
+                         else ["python", "-c", "<BARE>", *rows[name][1][3:]],
+                         "kind": "first paint" if rows[name][0] == "window" else "exit",
+                         "median_s": med[name], "min_s": min(samples[name]), "max_s": max(samples[name]),
+                         "samples_s": samples[name], "load": statistics.mean(loads[name]),
+                         "exit_median_s": statistics.median(exits[name]) if exits.get(name) else None})
+    result = {"host": platform.node(), "cores": os.cpu_count(), "python": platform.python_version(),
+              "rounds": args.repeat, "display": display, "rows": out_rows}
+    if "window: fourtle" in med and "window: bare PySide6 + pyqtgraph" in med:
+        result["window_ratio"] = med["window: fourtle"] / med["window: bare PySide6 + pyqtgraph"]
+        result["target_ratio"] = TARGET_RATIO
+    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+    print(f"# wrote {args.json}")
+    return 0
+
+
+PYCACHE = ""
+
+if __name__ == "__main__":
+    sys.exit(main())
