@@ -87,8 +87,8 @@ def main(argv: list[str] | None = None) -> int:
 
         print(f"fourtle {__version__}")
         return 0
-    if argv and argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version"):
-        return _window(argv)
+    if not argv or argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version"):
+        return _window(argv)  # no command: the window (its own parser; no command's is built)
     # only the command named is built in full: `fourtle --version`, `--help` and `analyze --help`
     # import no command's heavy modules (the commands import numpy, meshio, Qt in run)
     parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else "")

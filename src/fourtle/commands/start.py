@@ -93,8 +93,6 @@ def resolve(args: argparse.Namespace, commands=()) -> Start:
 
 
 def _resolve(args: argparse.Namespace, commands=()) -> Start:
-    from ..core.mesh_analysis import MAX_MESH_LEVEL
-
     has_triangle = triangle_given(args)
     kind = _file_kind(args.file, commands) if args.file else None
     if args.mesh is not None:
@@ -114,6 +112,7 @@ def _resolve(args: argparse.Namespace, commands=()) -> Start:
                      what=f"the session {os.path.basename(args.file)}")
     triangle = triangle_from_args(args) if has_triangle else None
     if kind == "mesh":
+        from ..core.mesh_analysis import MAX_MESH_LEVEL  # with numpy: only when a mesh is named
         from ..io.mesh_read import read_mesh
 
         mesh_level = _level(args.level, MAX_MESH_LEVEL) if args.level is not None else 0

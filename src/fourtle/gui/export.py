@@ -35,7 +35,6 @@ import contextlib
 import inspect
 import os
 import re
-from xml.sax.saxutils import escape as _xml_escape
 from typing import Any, Iterable, Iterator
 
 from PySide6 import QtCore, QtGui, QtWidgets
@@ -427,6 +426,10 @@ def _raster_svg(target, width: float, height: float, transparent: bool, reason: 
     w, h = max(1, round(width * RASTER_IN_SVG_SCALE)), max(1, round(height * RASTER_IN_SVG_SCALE))
     png = png_bytes(target, size=(w, h), transparent=transparent, antialias=False)
     b64 = base64.b64encode(png).decode("ascii")
+    # here, not at the top: xml.sax.saxutils imports urllib.request, http.client, email and ssl,
+    # a quarter of a second of every window start (issue 20 item 8)
+    from xml.sax.saxutils import escape as _xml_escape
+
     desc = _xml_escape(reason)
     return (
         '<?xml version="1.0" encoding="UTF-8" standalone="no"?>\n'

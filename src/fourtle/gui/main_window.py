@@ -230,9 +230,25 @@ class MainWindow(QtWidgets.QMainWindow):
         dock = self.docks.get(name)
         if view is not None and dock is not None:
             placeholder = dock.widget()
-            dock.setWidget(wrap(view) if wrap is not None else view)
+            widget = wrap(view) if wrap is not None else view
+            dock.setWidget(widget)
             if placeholder is not None:
                 placeholder.deleteLater()
+            if dock.isVisible():
+                # laid out now, as if it had been there from the start (a dock behind a tab is
+                # visible, off the window): Qt would show it from the event loop, and a view asked
+                # for now (an export, a click) would have no size yet
+                widget.show()
+                if dock.visibleRegion().isEmpty():
+                    # behind a tab Qt keeps a dock off the window at the size of its placeholder:
+                    # lay the view out at the size of the tab in front, where it will be shown
+                    front = next((o for o in self.tabifiedDockWidgets(dock) if not o.visibleRegion().isEmpty()),
+                                 None)
+                    dock.resize(front.size() if front is not None else dock.sizeHint())
+                dock.layout().activate()
+                for w in (widget, view):
+                    if w.layout() is not None:
+                        w.layout().activate()
         for callback in self._when_built.pop(name, ()):
             if view is not None:
                 callback(view)
