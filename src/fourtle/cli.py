@@ -135,10 +135,9 @@ def _window(argv: list[str]) -> int:
         return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
     try:
         start = start_args.resolve(args, COMMANDS)
-        from .gui.display import choose_platform
-
-        # probed before Qt loads: Qt aborts (134) on a display it cannot use
-        choice = choose_platform()
+        # probed before Qt connects: Qt aborts (134) on a display it cannot use; the probe waits
+        # for the display server's handshake, the window's modules load meanwhile
+        choice = _probe_screen_while_importing()
         if choice.platform is None:
             print(f"fourtle: {choice.reason}, so here is the headless analysis of {start.what} "
                   "instead; see `fourtle analyze --help`.", file=sys.stderr)
@@ -159,6 +158,42 @@ def _window(argv: list[str]) -> int:
             raise
         return _fail(f"fourtle: internal error (a bug; FOURTLE_DEBUG=1 shows the traceback): "
                      f"{type(e).__name__}: {e}", 1)
+
+
+#: what the window imports before it makes any Qt object (nothing of it needs a display); numpy and
+#: the core first: once shiboken6 is loaded, its import hook reads the source of every module imported
+WINDOW_MODULES = ("numpy", "fourtle.core.analysis", "fourtle.core.family", "fourtle.io.session",
+                  "PySide6.QtWidgets", "pyqtgraph", "fourtle.gui.launch", "fourtle.gui.main_window")
+
+
+def _probe_screen_while_importing():
+    """:func:`fourtle.gui.display.choose_platform`, in a thread, while this one imports
+    :data:`WINDOW_MODULES`: the server's handshake (a quarter of a second on a loaded host) and the
+    imports overlap (issue 20 item 8).  Importing Qt's modules opens no display; an import that
+    fails here fails again, with its own message, where the window imports it."""
+    import threading
+
+    from .gui.display import choose_platform
+
+    box: list = []
+
+    def probe() -> None:
+        try:
+            box.append(choose_platform())
+        except BaseException as e:  # noqa: BLE001 - raised again in the caller's thread
+            box.append(e)
+
+    t = threading.Thread(target=probe, name="fourtle-screen-probe", daemon=True)
+    t.start()
+    for name in WINDOW_MODULES:
+        try:
+            importlib.import_module(name)
+        except Exception:  # noqa: BLE001 - see above
+            break
+    t.join()
+    if isinstance(box[0], BaseException):
+        raise box[0]
+    return box[0]
 
 
 def _fail(message: str, code: int) -> int:

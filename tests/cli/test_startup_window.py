@@ -1,0 +1,100 @@
+"""Start-up of the window (issue 20 item 8): the views behind tabs are built when first shown.
+
+The window builds the editors, the mesh view and the strip (in front at start) and leaves the
+bounds, sequence, evolution, counts, class graph, comparison, atlas, audit and Mesh workspace for
+later (MainWindow.LazyView): their modules are not even imported.  A view is built when its dock is
+shown or when anything asks for it, decorated then (the export context menu), and sessions see no
+unsaved work in a workspace that was never built.  Each check runs in a fresh offscreen interpreter.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import fourtle
+
+SRC = str(Path(fourtle.__file__).resolve().parents[1])
+
+LAZY_MODULES = ("bounds_panel", "sequence_panel", "evolution_view", "counts_panel", "class_graph_view",
+                "comparison_view", "atlas_view", "audit_panel", "mesh_workspace")
+
+CHILD = r"""
+import json, os, sys, tempfile
+from PySide6 import QtCore, QtWidgets
+from fourtle.gui.app import application
+from fourtle.gui.launch import build_window
+app = application()
+settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
+win = build_window(settings=settings)
+win.resize(1280, 760)
+win.show()
+for _ in range(3):
+    app.processEvents()
+out = {"built": sorted(win._built_views),
+       "modules": sorted(m.rsplit(".", 1)[1] for m in sys.modules if m.startswith("fourtle.gui.views.")),
+       "arrangement": win.arrangement,
+       "placeholders": sorted(n for n, d in win.docks.items() if d.widget().objectName().startswith("placeholder_")),
+       "modified": win.session_actions.modified()}
+counts = win.counts_panel                       # asked for: built now, in its dock, with its menu
+out["counts_in_dock"] = win.docks["counts"].widget() is counts
+out["counts_menu"] = counts.contextMenuPolicy() == QtCore.Qt.ContextMenuPolicy.CustomContextMenu
+out["counts_width"] = counts.table.horizontalHeader().width()
+out["counts_again"] = win.counts_panel is counts
+win.go_to("comparison")                         # shown: built
+app.processEvents()
+out["after_go_to"] = sorted(win._built_views)
+out["comparison_in_dock"] = win.docks["comparison"].widget() is win.comparison_view
+ws = win.mesh_workspace                         # the Mesh workspace: asked for, built, connected
+out["workspace_in_dock"] = win.docks["workspace"].widget() is ws and win.mesh_actions.workspace is ws
+out["modified_after"] = win.session_actions.modified()
+win.close()
+print(json.dumps(out))
+"""
+
+
+def _child(code: str, **env) -> dict:
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", PYTHONPATH=os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")]),
+               **env)
+    env.pop("FOURTLE_STARTUP_PROBE", None)
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_the_views_behind_tabs_are_built_when_first_shown_or_asked_for():
+    out = _child(CHILD)
+    assert out["arrangement"] == "compact"  # 1280×760: mesh and strip in front, every other view a tab
+    assert out["built"] == []  # the views behind tabs (and the optional ones) are not built
+    assert not set(out["modules"]) & set(LAZY_MODULES), out["modules"]  # nor imported
+    assert {"editor", "mesh_view", "strip_view", "shape_editor"} <= set(out["modules"])
+    assert set(out["placeholders"]) == {"bounds", "sequence", "evolution", "counts", "graph", "comparison",
+                                        "atlas", "audit", "workspace"}
+    assert out["modified"] is False
+    assert out["counts_in_dock"] and out["counts_menu"] and out["counts_again"]
+    assert out["counts_width"] > 100  # laid out at its tab group's size, though behind a tab
+    assert out["after_go_to"] == ["comparison", "counts"]
+    assert out["comparison_in_dock"] and out["workspace_in_dock"]
+    assert out["modified_after"] is False  # an empty workspace is no unsaved work
+
+
+def test_the_first_paint_probe_reports_and_quits():
+    """``FOURTLE_STARTUP_PROBE=quit`` (benchmarks/bench_startup.py): the window prints the time of its
+    first painted frame and quits as File > Quit does (exit 0)."""
+    import tempfile
+
+    home = tempfile.mkdtemp()
+    os.makedirs(os.path.join(home, ".config", "fourtle"))
+    with open(os.path.join(home, ".config", "fourtle", "fourtle.conf"), "w") as f:
+        f.write("[Help]\nfirstStartShown=true\n")
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", FOURTLE_STARTUP_PROBE="quit", HOME=home,
+               XDG_CONFIG_HOME=os.path.join(home, ".config"),
+               PYTHONPATH=os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")]))
+    r = subprocess.run([sys.executable, "-m", "fourtle", "--preset", "T2"], env=env, capture_output=True, text=True,
+                       timeout=180)
+    assert r.returncode == 0, r.stderr
+    stamps = [line for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
+    assert len(stamps) == 1 and float(stamps[0].split()[1]) > 0
