@@ -233,6 +233,8 @@ class MainWindow(QtWidgets.QMainWindow):
             widget = wrap(view) if wrap is not None else view
             dock.setWidget(widget)
             if placeholder is not None:
+                if placeholder.whatsThis() and not widget.whatsThis():
+                    widget.setWhatsThis(placeholder.whatsThis())  # the view's help (install_help)
                 placeholder.deleteLater()
             if dock.isVisible():
                 # laid out now, as if it had been there from the start (a dock behind a tab is
@@ -253,6 +255,11 @@ class MainWindow(QtWidgets.QMainWindow):
             if view is not None:
                 callback(view)
         return view
+
+    def build_views(self) -> None:
+        """Build every view not built yet (what lists every action of the window needs them all)."""
+        for name in (*LAZY_VIEWS, *self._factories):
+            self.build_view(name)
 
     def when_built(self, attr: str, callback) -> None:
         """Call ``callback(view)`` with the window's view ``attr`` (``"counts_panel"``) once it is

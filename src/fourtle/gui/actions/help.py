@@ -229,6 +229,9 @@ def shortcut_rows(window) -> list[tuple[str, str, str, str, QtGui.QAction]]:
     order = {p: i for i, p in enumerate(dict.fromkeys(paths.values()))}
     position = {a: i for i, a in enumerate(paths)}
     fixed = {getattr(window, n): t for n, t in (("act_undo", "Undo"), ("act_redo", "Redo")) if hasattr(window, n)}
+    build = getattr(window, "build_views", None)
+    if callable(build):  # the views behind tabs are built when first shown: their actions too
+        build()
     rows = []
     for a in window.findChildren(QtGui.QAction):
         if not any(not k.isEmpty() for k in a.shortcuts()):
