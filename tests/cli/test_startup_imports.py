@@ -54,20 +54,25 @@ def test_version_imports_no_numpy():
     assert r["heavy"] == []  # numpy was imported by fourtle/__init__ -> core: 0.26 s of every --version
 
 
-#: every command's --help; audit's options name the family audit's limits (core.family_audit imports numpy)
-COMMAND_HELPS = ["analyze", "shot", "mesh", "export", "figures", "refine", "certify"]
+#: every command's --help but two whose options quote limits from modules that import numpy: audit's
+#: (core.family_audit) and analyze's large-mesh group (core.mesh_chunks); those import no meshio nor Qt
+COMMAND_HELPS = ["shot", "mesh", "export", "figures", "refine", "certify"]
+NUMPY_HELPS = ["analyze", "audit"]
 
 
 def test_help_and_every_command_help_import_nothing_heavy():
     from fourtle.cli import COMMANDS
 
-    assert set(COMMAND_HELPS) | {"audit"} == set(COMMANDS)  # a new command is checked here too
+    assert set(COMMAND_HELPS) | set(NUMPY_HELPS) == set(COMMANDS)  # a new command is checked here too
     # one interpreter for all of them: a module one of them imports stays in sys.modules, so the
     # last report is what all of them imported together
     res = _run([["--help"], ["-h"], *([c, "--help"] for c in COMMAND_HELPS)], separately=False)
     for argv, r in res.items():
         assert r["code"] == 0 and r["chars"] > 200, argv
     assert res[f"{COMMAND_HELPS[-1]} --help"]["heavy"] == []
+    res = _run([[c, "--help"] for c in NUMPY_HELPS], separately=False)
+    assert all(r["code"] == 0 and r["chars"] > 200 for r in res.values())
+    assert not set(res[f"{NUMPY_HELPS[-1]} --help"]["heavy"]) - {"numpy"}  # no meshio, no Qt
 
 
 def test_a_command_help_still_lists_its_options():
