@@ -2,8 +2,9 @@
 
 PySide used to destroy the QApplication at exit and deliver events to pyqtgraph items whose
 Python code then ran during finalization: status 139 in about a third of the runs, after the
-file was written.  Each command runs 20 times at each of the levels 0, 1 and 6, as separate
-processes (the crash only shows at process exit), the export cycling through every ``--view``.
+file was written.  Each command runs 9 times (once per view) at each of the levels 0, 1 and 6, as separate
+processes (the crash only shows at process exit), the export cycling through every ``--view``:
+54 runs, where a crash in a third of the runs goes unseen with probability (2/3)^54 < 1e-9.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import pytest
 
 from fourtle.commands.export import VIEW_CHOICES
 
-RUNS = 20
+RUNS = len(VIEW_CHOICES)  # 9: every view at every level
 LEVELS = (0, 1, 6)
 WORKERS = 2
 
@@ -44,6 +45,7 @@ def _run(job):
     return command, level, view, argv, p
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("FOURTLE_SKIP_SLOW") == "1", reason="FOURTLE_SKIP_SLOW=1")
 def test_shot_and_export_exit_0_every_time(tmp_path):
     jobs = list(_jobs(tmp_path))
