@@ -257,11 +257,17 @@ def test_exact_entry_dialog(qtbot, window):
 
 def test_play_button_animates_levels(qtbot, window):
     mv = window.mesh_view
-    mv.play_timer.setInterval(5)
     window.doc.set_level(MAX_DRAWN_LEVEL - 3)
     mv.play.click()
-    qtbot.waitUntil(lambda: not mv.play.isChecked(), timeout=10_000)
-    assert window.doc.level == MAX_DRAWN_LEVEL and mv.mesh.n_faces == 4**MAX_DRAWN_LEVEL
+    assert mv.play.isChecked() and mv.play_timer.isActive()
+    mv.play_timer.stop()  # the ticks are driven here, not by the clock (a loaded machine is slow to fire)
+    for k in range(1, 4):
+        mv.play_timer.timeout.emit()
+        assert window.doc.level == MAX_DRAWN_LEVEL - 3 + k and mv.play.isChecked()
+    mv.play_timer.timeout.emit()  # the tick after the last level stops the animation
+    assert not mv.play.isChecked() and not mv.play_timer.isActive()
+    qtbot.waitUntil(lambda: mv.mesh.n_faces == 4**MAX_DRAWN_LEVEL, timeout=60_000)
+    assert window.doc.level == MAX_DRAWN_LEVEL
 
 
 def test_dock_layout_saved_and_restored(qtbot, window, settings):
