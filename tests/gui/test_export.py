@@ -158,13 +158,15 @@ def test_fine_mesh_is_embedded_as_image_or_refused(qtbot):
     w = pg.PlotWidget()
     qtbot.addWidget(w)
     w.resize(300, 200)
-    item, m = mesh_path_item(8)  # 65,536 triangles: 262,144 path elements
+    item, m = mesh_path_item(7)  # 16,384 triangles: 65,536 path elements
     w.addItem(item)
     w.show()
     qtbot.waitExposed(w)
-    assert ex.vector_complexity(w) > ex.MAX_SVG_ELEMENTS
-    data = ex.svg_bytes(w)
-    assert len(data) < 2_000_000  # a vector file would be about 9 MB
+    # the threshold is a parameter (ex.MAX_SVG_ELEMENTS by default): a smaller one keeps this test quick
+    limit = 50_000
+    assert limit < ex.vector_complexity(w) < ex.MAX_SVG_ELEMENTS
+    data = ex.svg_bytes(w, max_elements=limit)
+    assert len(data) < 1_000_000  # the vector file is about 2.3 MB
     root = ET.fromstring(data)
     imgs = list(root.iter(f"{SVG}image"))
     assert len(imgs) == 1 and not _paths(root)
@@ -176,10 +178,10 @@ def test_fine_mesh_is_embedded_as_image_or_refused(qtbot):
     assert (embedded.width(), embedded.height()) == (600, 400)
     assert "path elements" in root.find(f"{SVG}desc").text
     with pytest.raises(ex.VectorTooComplexError, match="export it as PNG"):
-        ex.svg_bytes(w, too_complex="refuse")
-    # the threshold is a parameter: the same mesh is vector when allowed
-    vec = ET.fromstring(ex.svg_bytes(w, max_elements=10**6))
-    assert any(p.get("d").count("Z") == 4**8 for p in _paths(vec))
+        ex.svg_bytes(w, too_complex="refuse", max_elements=limit)
+    # under the default threshold the same mesh is vector
+    vec = ET.fromstring(ex.svg_bytes(w))
+    assert any(p.get("d").count("Z") == 4**7 for p in _paths(vec))
 
 
 def test_big_mesh_png_is_drawn_without_antialiasing(qtbot, monkeypatch):
