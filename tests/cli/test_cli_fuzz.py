@@ -249,6 +249,7 @@ def test_every_command_line_ends_cleanly_in_process(corpus_dir, monkeypatch):
     assert not failures, f"{len(failures)} failing command lines:\n" + "\n".join(failures[:40])
 
 
+@pytest.mark.slow
 def test_a_sample_as_real_processes_no_signal(corpus_dir):
     rng = random.Random(SEED + 1)
     cases = corpus(corpus_dir)
@@ -338,6 +339,7 @@ def _mesh_commands(name: str, path: str) -> list[list[str]]:
     return out
 
 
+@pytest.mark.slow
 def test_mesh_files_as_real_processes_with_warnings_as_errors(corpus_dir):
     """Every command on every hostile mesh file, as a user's script runs it (``-W error``, so a
     numpy or pyqtgraph warning is a failure): a clean end, no hang on a pipe, no signal."""

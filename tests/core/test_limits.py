@@ -189,7 +189,8 @@ def _peak_of(argv_warm, argv, cwd) -> int:
 
 @pytest.mark.parametrize("ext,fmt", [(".vtu", "vtu"), (".msh", "gmsh"), (".vtk", "vtk"), (".obj", "obj")])
 def test_the_mesh_commands_estimate_bounds_its_measured_peak(tmp_path, ext, fmt):
-    for level in (9, 10):
+    # OBJ is written by meshio's Python loop (a million faces take minutes): level 9 only
+    for level in ((9,) if fmt == "obj" else (9, 10)):
         peak = _peak_of(["mesh", "--preset", "T1", "--level", "1", "-o", "w" + ext],
                         ["mesh", "--preset", "T1", "--level", str(level), "-o", "m" + ext], tmp_path)
         est = limits.MESH_COMMAND_BYTES_PER_FACE["triangle"][fmt] * 4**level
