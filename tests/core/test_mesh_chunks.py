@@ -223,3 +223,104 @@ def test_the_chunks_run_without_qt_or_dask():
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True).stdout.strip() == "[]"
     assert fourtle.FourtleError  # (the package imports)
+
+
+# ------------------------------------------------------------------ the float-key merge of float-decided chunks
+def test_fast_tables_attributes_the_merge_reads():
+    # mesh_chunks reads these of mesh_fast (owned by another module): a rename there must fail here, loudly
+    from fourtle.core import mesh_fast
+
+    for name in C.FAST_MODULE_NAMES:
+        assert hasattr(mesh_fast, name), name
+    rep = analyze_mesh(triangle_mesh(3, 20), 1)
+    assert isinstance(rep._t, mesh_fast.FastTables)
+    for name in C.FAST_TABLE_ATTRIBUTES:
+        assert hasattr(rep._t, name), name
+    fr, fine, flags, rows, js = C.float_classes(rep)
+    assert len(fr) == rep.distinct_shapes_ever and fine.all()
+    assert np.count_nonzero(flags & 1) == len(rep.shapes) and np.count_nonzero(flags & 4) == rep._limit_classes()
+
+
+def repeated_mesh():
+    """A jittered grid and a copy of it turned by 180° (similar elements: equal keys in the two chunks)."""
+    pts, tri = grid_mesh(5, 4, jitter=0.3, seed=4)
+    tri2 = np.where(tri == 0, 0, tri + len(pts) - 1)
+    return from_arrays(np.vstack([pts, -pts[1:]]), np.vstack([tri, tri2])), len(tri)
+
+
+def merged(mesh, k, level, monkeypatch=None):
+    r = C.analyze_chunked(mesh, level, chunk_elements=k)
+    return r, r.to_json()
+
+
+def test_equal_keys_across_chunks_are_compared_exactly():
+    mesh, half = repeated_mesh()
+    for level in (0, 2):
+        r, js = merged(mesh, half, level)
+        assert js == one_shot(mesh, level)
+        assert r.hashed > 0 and r.exact_compared > 0  # every class of the copy is in the first chunk too
+
+
+def test_keys_the_floats_cannot_use_are_compared_exactly(monkeypatch):
+    real = C.float_classes
+
+    def unfit(rep):
+        fr, fine, flags, rows, js = real(rep)
+        return fr, np.zeros_like(fine), flags, rows, js  # no key fine: all on the exact triples
+
+    monkeypatch.setattr(C, "float_classes", unfit)
+    for mesh, k in (repeated_mesh(), (triangle_mesh(7, 30), 13)):
+        r, js = merged(mesh, k, 1)
+        assert js == one_shot(mesh, 1) and r.exact_compared == sum(len(p[0]) for p in r._float_classes.parts)
+
+
+def test_forced_key_collisions_are_told_apart_by_hashes_then_exactly(monkeypatch):
+    real = C.float_classes
+
+    def one_key(rep):
+        fr, fine, flags, rows, js = real(rep)
+        return np.where(js == 0, 1.0, fr), fine, flags, rows, js  # every shape one key: one run across chunks
+
+    monkeypatch.setattr(C, "float_classes", one_key)
+    mesh = triangle_mesh(9, 40)
+    for level in (0, 3):
+        r, js = merged(mesh, 11, level)
+        assert js == one_shot(mesh, level)
+    fr, fine, flags, rows, jj, chunk = r._float_classes.parts[0]
+    n0 = int(np.count_nonzero(jj == 0))
+    assert r.hashed == n0 and r.exact_compared == 0  # distinct shapes: their hashes prove them distinct
+    monkeypatch.setattr(C, "class_hashes", lambda pts, tri, rows, js: np.zeros(len(rows), np.int64))
+    r, js = merged(mesh, 11, 3)  # every hash equal too: the shapes on their exact triples
+    assert js == one_shot(mesh, 3) and r.exact_compared == n0
+    monkeypatch.setattr(C, "class_hashes", lambda pts, tri, rows, js: np.full(len(rows), -1, np.int64))
+    r, js = merged(mesh, 11, 3)  # no hash at all
+    assert js == one_shot(mesh, 3) and r.exact_compared == n0
+    mesh, half = repeated_mesh()  # shapes repeated across chunks under one key: the equal hashes compared
+    monkeypatch.setattr(C, "class_hashes", real_hashes)
+    r, js = merged(mesh, half, 1)
+    assert js == one_shot(mesh, 1) and 0 < r.exact_compared == r.hashed  # (every shape in both chunks)
+
+
+real_hashes = C.class_hashes
+
+
+def test_class_hashes_are_equal_for_equal_exact_classes():
+    mesh, half = repeated_mesh()
+    mesh2 = triangle_mesh(5, 40)
+    fc = C._FloatClasses(mesh2.points, mesh2.triangles)
+    T = mesh2.n_elements
+    rows = np.r_[np.arange(T), np.arange(T)]
+    js = np.r_[np.zeros(T, np.int64), np.ones(T, np.int64)]
+    h = C.class_hashes(mesh2.points, mesh2.triangles, rows, js)
+    trip = fc.exact_class_triples(rows, js)
+    assert (h[:T] >= 0).all() and (h[T:] >= 0).sum() > T // 2
+    by: dict = {}
+    for t, v in zip(trip, h.tolist()):
+        if v >= 0:
+            by.setdefault(t, set()).add(v)
+    assert all(len(v) == 1 for v in by.values())  # equal classes: one hash
+    assert len({v for s in by.values() for v in s}) == len(by)  # (and distinct ones apart, on this mesh)
+    # similar elements (the turned copy) have equal hashes, from points on another grid
+    T2 = mesh.n_elements
+    h2 = C.class_hashes(mesh.points, mesh.triangles, np.arange(T2), np.zeros(T2, np.int64))
+    assert sorted(h2[:half].tolist()) == sorted(h2[half:].tolist())

@@ -100,6 +100,14 @@ class ChunkPartial:
     degrading: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.uint64))  # (classes, 3·limbs)
     flags: np.ndarray = field(default_factory=lambda: np.zeros(0, np.uint8))
+    # the float-decided report's distinct classes instead of ``rows`` (``fr is not None``): per class its
+    # float key, whether the key is finite and positive, its flags, and where to make it exactly (the
+    # chunk's element holding its shape first, and ``j``: the class is ``f^j`` of that element's shape)
+    fr: np.ndarray | None = None
+    fine: np.ndarray | None = None
+    rep_element: np.ndarray | None = None  # element rows within the chunk
+    rep_j: np.ndarray | None = None
+    offset: int = 0  # the chunk's first element row in the mesh (set by the merge)
     pid: int = 0
     peak_rss: int = 0  # this process's peak resident size (bytes) when the chunk was done
 
@@ -168,6 +176,112 @@ def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
     return rows, f
 
 
+#: what :func:`float_classes` reads of :class:`fourtle.core.mesh_fast.FastTables` (owned by mesh_fast: a
+#: rename there must break ``tests/core/test_mesh_chunks.py::test_fast_tables_attributes_the_merge_reads``)
+FAST_TABLE_ATTRIBUTES = ("_fr", "_fr_ok", "_class_triples", "uid", "shape", "j", "cs", "first_element")
+#: and of :mod:`fourtle.core.mesh_fast` itself (the same test)
+FAST_MODULE_NAMES = ("FastTables", "_PHI", "_TOL_R", "_close_runs", "exact_triples", "_residues", "_invmod", "_P")
+
+
+def _invariant(a, b, c):
+    """``(e2/e1², e3/e1³) mod P`` of residues ``a, b, c`` (int64 arrays), packed as
+    :func:`fourtle.core.mesh_fast.shape_hash` packs it; ``-1`` where ``e1 ≡ 0``.  A function of the
+    multiset ``{a, b, c}`` up to a common factor not divisible by ``P``."""
+    from .mesh_fast import _P, _invmod
+
+    e1 = (a + b + c) % _P
+    e2 = (a * b % _P + b * c % _P + c * a % _P) % _P
+    e3 = a * b % _P * c % _P
+    i1 = _invmod(e1)
+    i2 = i1 * i1 % _P
+    return np.where(e1 == 0, -1, (e2 * i2 % _P) * _P + e3 * (i2 * i1 % _P) % _P)
+
+
+def class_hashes(points, triangles, rows, js) -> np.ndarray:
+    """Per class ``f^j(shape of element row)``, the similarity invariant of its EXACT triple modulo a prime
+    (equal classes: equal values; ``-1``: not made).  Made for ``j = 0`` (the shape: the invariant is
+    symmetric, no order needed) and ``j = 1`` where the floats prove which squared edge is the longest
+    (``f(a, b, c)`` is the multiset ``{b, c, 2(b + c) - a}``), from the residues of the grid integers of
+    the points (:func:`fourtle.core.mesh_fast._residues`: a scale common to the points; the invariant
+    does not depend on it)."""
+    from . import mesh_analysis as MA
+    from .mesh_fast import _P, _residues
+
+    rows = np.asarray(rows, dtype=np.int64)
+    js = np.asarray(js, dtype=np.int64)
+    h = np.full(len(rows), -1, dtype=np.int64)
+    sel = np.flatnonzero(js <= 1)
+    if not len(sel):
+        return h
+    pts = np.asarray(points, dtype=np.float64)
+    t = np.asarray(triangles, dtype=np.int64)[rows[sel]]
+    used, inv = np.unique(t.ravel(), return_inverse=True)
+    t = inv.reshape(-1, 3)
+    p = pts[used]
+    kx = _residues(np.concatenate([p[:, 0], p[:, 1]]))
+    X, Y = kx[: len(p)], kx[len(p):]
+    R, F = [], []
+    safe = np.ones(len(t), dtype=bool)
+    with np.errstate(all="ignore"):
+        for u, v in ((1, 2), (0, 2), (0, 1)):  # the edge opposite vertex 0, 1, 2
+            iu, iv = t[:, u], t[:, v]
+            dx, dy = (X[iv] - X[iu]) % _P, (Y[iv] - Y[iu]) % _P
+            R.append((dx * dx % _P + dy * dy % _P) % _P)
+            fx, fy = p[iv, 0] - p[iu, 0], p[iv, 1] - p[iu, 1]
+            for d in (fx, fy):
+                ad = np.abs(d)
+                safe &= (ad == 0) | ((ad >= MA._SAFE_LO) & (ad <= MA._SAFE_HI))
+            F.append(fx * fx + fy * fy)  # within 4u relative (safe range)
+    R, F = np.stack(R, axis=1), np.stack(F, axis=1)
+    h0 = _invariant(R[:, 0], R[:, 1], R[:, 2])
+    top = np.argmax(F, axis=1)
+    k = np.arange(len(t))
+    Fs = np.sort(F, axis=1)
+    longest = safe & (Fs[:, 2] - Fs[:, 1] > 2.0**-45 * Fs[:, 2])  # the longest edge proven
+    a = R[k, top]
+    rest = R[k[:, None], (top[:, None] + np.array([1, 2])) % 3]
+    b, c = rest[:, 0], rest[:, 1]
+    h1 = _invariant(b, c, (2 * (b + c) - a) % _P)
+    one = js[sel] == 1
+    h[sel] = np.where(one, np.where(longest, h1, -1), h0)
+    return h
+
+
+
+
+def float_classes(rep) -> tuple | None:
+    """The distinct classes of a float-decided report (its tables a
+    :class:`~fourtle.core.mesh_fast.FastTables`), without a Python integer for the classes floats tell
+    apart: ``(fr, fine, flags, rep_element, rep_j)`` per distinct class of the chunk (its ``uid``),
+    ``fr`` the normalized key ``b/a + φ·c/a`` of the FastTables (within ``_TOL_R/2`` relative of the exact
+    value; from the integers where the floats are too loose, as ``FastTables.uid`` does), ``fine`` whether
+    it is finite and positive (else the merge compares the class exactly), the flags of :func:`_classes`
+    and the chunk's element (row) whose shape's ``f^j`` the class is.  ``None``: not a float-decided report."""
+    from . import mesh_fast
+
+    t = rep._t
+    if not isinstance(t, mesh_fast.FastTables):
+        return None
+    u = np.asarray(t.uid, dtype=np.int64)
+    fr = np.array(t._fr, dtype=np.float64)
+    loose = np.flatnonzero(~np.asarray(t._fr_ok, dtype=bool))
+    if len(loose):
+        fr[loose] = [q / p + mesh_fast._PHI * (v / p) for p, q, v in t._class_triples(loose)]
+    U = int(u.max()) + 1 if len(u) else 0
+    first = np.full(U, len(u), dtype=np.int64)
+    np.minimum.at(first, u, np.arange(len(u), dtype=np.int64))
+    j = np.asarray(t.j, dtype=np.int64)
+    cs = np.asarray(t.cs, dtype=np.int64)[t.shape]
+    flags = np.zeros(U, np.uint8)
+    m = rep.level
+    for bit, mask in ((1, j == 0), (2, j <= m), (4, j >= cs)):
+        flags[np.bincount(u[mask], minlength=U) > 0] |= bit
+    fr = fr[first]
+    with np.errstate(invalid="ignore"):
+        fine = np.isfinite(fr) & (fr > 0)
+    return fr, fine, flags, np.asarray(t.first_element, dtype=np.int64)[t.shape[first]], j[first]
+
+
 def _numerator(x: Fraction, den: int) -> int:
     """``x · den`` (an integer: ``x`` was made as ``k / den``)."""
     v = x * den
@@ -182,7 +296,14 @@ def partial_of_report(rep) -> ChunkPartial:
     total = n << (2 * rep.level)
     fb = rep.fraction_below
     h, g = rep.histogram, rep.histogram_largest
-    rows, flags = _classes(rep)
+    fc = float_classes(rep)
+    if fc is None:  # exact tables (a refinement's triples): the classes as limb rows
+        rows, flags = _classes(rep)
+        extra = {}
+    else:
+        fr, fine, flags, re_, rj = fc
+        rows = np.zeros((0, 3), np.uint64)
+        extra = dict(fr=fr, fine=fine, rep_element=re_, rep_j=rj)
     sa, ww = rep.smallest_angle_deg, rep.worst_where
     return ChunkPartial(
         n=n, K_distribution=dict(rep.K_distribution), K_max=rep.K_max,
@@ -191,7 +312,7 @@ def partial_of_report(rep) -> ChunkPartial:
         hl=[_numerator(Fraction(s), 2 * n) for s in h["limit_fraction_exact"]],
         g0=list(g["level_0"]), gm=list(g["level_m"]),
         below=(_numerator(fb["level_0"], n), _numerator(fb["level_m"], total), _numerator(fb["limit"], 2 * n)),
-        degrading=np.asarray(rep.degrading_elements, dtype=np.int64), rows=rows, flags=flags,
+        degrading=np.asarray(rep.degrading_elements, dtype=np.int64), rows=rows, flags=flags, **extra,
         pid=os.getpid(), peak_rss=_peak_rss())
 
 
@@ -327,6 +448,98 @@ class _Classes:
         return sum(r.nbytes + f.nbytes for r, f in [self.done] + self.pending)
 
 
+class _FloatClasses:
+    """The distinct classes of float-decided chunks: every chunk's distinct classes by their float keys
+    (sorted once at the end); keys of classes of different chunks that the error bounds cannot tell apart
+    (a run of keys within ``4·_TOL_R`` relative, as :func:`fourtle.core.mesh_fast._close_runs` makes them,
+    holding classes of two chunks or more), and keys not finite, are compared on their exact triples, made
+    here from the mesh's points (the reduced triple of the element the chunk named, then ``f^j``).  Classes
+    of one chunk are distinct already (the chunk's ``uid``)."""
+
+    def __init__(self, points, triangles):
+        self.points, self.triangles = points, triangles
+        self.parts: list = []
+        self.exact_compared = 0  # classes compared on their exact triples (for the benchmarks and tests)
+        self.hashed = 0  # classes given a hash of their exact triple (class_hashes)
+
+    def add(self, p: ChunkPartial, chunk: int) -> None:
+        if len(p.fr):
+            self.parts.append((p.fr, p.fine, p.flags, p.rep_element + p.offset, p.rep_j,
+                               np.full(len(p.fr), chunk, np.int32)))
+
+    @property
+    def nbytes(self) -> int:
+        return sum(a.nbytes for part in self.parts for a in part)
+
+    def exact_class_triples(self, rows: np.ndarray, js: np.ndarray) -> list:
+        """The exact triples ``f^j(shape of element row)``."""
+        from . import mesh_analysis as MA
+        from .mesh_fast import exact_triples
+        from .partition import f_arrays
+
+        shapes = exact_triples(self.points, self.triangles, rows)
+        out: list = [None] * len(rows)
+        for jv in np.unique(js).tolist():
+            sel = np.flatnonzero(js == jv)
+            a, b, c = (MA._obj([shapes[i][k] for i in sel.tolist()]) for k in range(3))
+            for _ in range(jv):
+                a, b, c = f_arrays(a, b, c)
+            for i, t in zip(sel.tolist(), zip(a.tolist(), b.tolist(), c.tolist())):
+                out[i] = t
+        return out
+
+    def counts(self) -> dict:
+        from .mesh_fast import _close_runs
+
+        if not self.parts:
+            return {"ever": 0, "shapes": 0, "level": 0, "limit": 0}
+        fr, fine, flags, rows, js, chunk = (np.concatenate(x) for x in zip(*self.parts))
+        self.parts = [(fr, fine, flags, rows, js, chunk)]
+        ok = np.flatnonzero(fine)
+        close, run = _close_runs(fr[ok], runs=True)
+        cand = ~fine
+        c = ok[close]
+        if len(c):
+            # runs of close keys holding classes of two chunks or more: where every class of the run has a
+            # hash, classes of different hashes are distinct (equal classes, equal hashes) and only the
+            # groups of one hash spanning two chunks are compared; a run with a class without one, all of it
+            r = run[close]
+            o = np.argsort(r, kind="stable")
+            c, rs = c[o], r[o]
+            ch = chunk[c]
+            start = np.flatnonzero(np.r_[True, rs[1:] != rs[:-1]])
+            lens = np.diff(np.r_[start, len(rs)])
+            mixed = np.minimum.reduceat(ch, start) != np.maximum.reduceat(ch, start)
+            mm = np.flatnonzero(np.repeat(mixed, lens))
+            hc = np.full(len(c), -1, dtype=np.int64)
+            hc[mm] = class_hashes(self.points, self.triangles, rows[c[mm]], js[c[mm]])  # (these only)
+            self.hashed = len(mm)
+            unhashed = np.minimum.reduceat(hc, start) < 0
+            cand[c[np.repeat(mixed & unhashed, lens)]] = True
+            g = np.flatnonzero(np.repeat(mixed & ~unhashed, lens))
+            if len(g):
+                o2 = np.lexsort((hc[g], rs[g]))
+                g = g[o2]
+                gr, gh, gc = rs[g], hc[g], ch[g]
+                st = np.flatnonzero(np.r_[True, (gr[1:] != gr[:-1]) | (gh[1:] != gh[:-1])])
+                gm = np.minimum.reduceat(gc, st) != np.maximum.reduceat(gc, st)
+                cand[c[g[np.repeat(gm, np.diff(np.r_[st, len(g)]))]]] = True
+        ci = np.flatnonzero(cand)
+        self.exact_compared = len(ci)
+        keep = ~cand
+        out = {"ever": int(keep.sum())}
+        f_keep = flags[keep]
+        ex: dict = {}
+        if len(ci):
+            for t, f in zip(self.exact_class_triples(rows[ci], js[ci]), flags[ci].tolist()):
+                ex[t] = ex.get(t, 0) | f
+        f_ex = np.fromiter(ex.values(), np.uint8, len(ex))
+        out["ever"] += len(ex)
+        for name, bit in (("shapes", 1), ("level", 2), ("limit", 4)):
+            out[name] = int(np.count_nonzero(f_keep & bit)) + int(np.count_nonzero(f_ex & bit))
+        return out
+
+
 _SPLICE = "fourtle:degrading-elements"
 
 
@@ -352,6 +565,9 @@ class ChunkedReport:
         self._below = [0, 0, 0]
         self._degrading: list = []
         self._classes = _Classes()
+        self._float_classes = _FloatClasses(np.asarray(mesh.points, dtype=np.float64),
+                                            np.asarray(mesh.triangles, dtype=np.int64))
+        self._float = None  # whether the chunks are float-decided (all are, or none)
         self.chunks = 0
         self.workers: dict = {}  # pid -> peak resident bytes reported by that process
 
@@ -374,13 +590,24 @@ class ChunkedReport:
             self._below[i] += v
         if len(p.degrading):
             self._degrading.append(p.degrading)
-        self._classes.add(p.rows, p.flags)
+        isf = p.fr is not None
+        if self._float is None:
+            self._float = isf
+        elif self._float != isf:  # pragma: no cover - one mesh, one path
+            raise AssertionError("float-decided and exact chunks in one report")
+        if isf:
+            self._float_classes.add(p, self.chunks - 1)
+        else:
+            self._classes.add(p.rows, p.flags)
 
     def finish(self) -> "ChunkedReport":
-        c = self._classes.counts()
+        cl = self._float_classes if self._float else self._classes
+        self.merge_bytes = cl.nbytes
+        c = cl.counts()
+        self.exact_compared = getattr(cl, "exact_compared", None)  # (the float merge's work, for tests)
+        self.hashed = getattr(cl, "hashed", None)
         self.distinct_shapes, self.distinct_shapes_ever = c["shapes"], c["ever"]
         self.classes_at_level, self.limit_classes = c["level"], c["limit"]
-        self.merge_bytes = self._classes.nbytes
         n = self.n_elements
         self.K_distribution = {k: self._K[k] for k in sorted(self._K)}
         self.smallest_angle_deg = {k: v[0] for k, v in self._worst.items()}
@@ -630,7 +857,9 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
                 futures[nxt] = eng.submit(analyze_chunk, *_chunk_args(points, tri, ids, a, b), m, thr, bins,
                                           bins_largest, None if triples is None else triples[a:b])
                 nxt += 1
-            merged.add(eng.result(futures.pop(i)))
+            part = eng.result(futures.pop(i))
+            part.offset = starts[i]
+            merged.add(part)
     finally:
         eng.close()
     return merged.finish()
