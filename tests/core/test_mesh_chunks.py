@@ -324,3 +324,21 @@ def test_class_hashes_are_equal_for_equal_exact_classes():
     T2 = mesh.n_elements
     h2 = C.class_hashes(mesh.points, mesh.triangles, np.arange(T2), np.zeros(T2, np.int64))
     assert sorted(h2[:half].tolist()) == sorted(h2[half:].tolist())
+
+
+def test_forked_workers_read_the_inherited_mesh_and_forkserver_ones_are_sent_it(monkeypatch):
+    import multiprocessing as mp
+
+    if "fork" not in mp.get_all_start_methods():
+        pytest.skip("no fork here")
+    mesh = read_mesh(sample_path("lshape"))
+    ref = one_shot(mesh, 1)
+    sent = []
+    real = C._chunk_args
+    monkeypatch.setattr(C, "_chunk_args", lambda *a: sent.append(1) or real(*a))  # (a forked child's own list)
+    r = C.analyze_chunked(C.read_mesh_arrays(sample_path("lshape")), 1, chunk_elements=500, workers=2)
+    assert r.to_json() == ref and not sent and not C._FORKED  # two numbers per chunk; the arrays let go
+    assert os_pid() not in r.workers
+    monkeypatch.setattr(C, "_fork_ok", lambda: False)  # (a threaded process: forkserver, chunks sent)
+    r = C.analyze_chunked(C.read_mesh_arrays(sample_path("lshape")), 1, chunk_elements=500, workers=2)
+    assert r.to_json() == ref and len(sent) == r.chunks > 1

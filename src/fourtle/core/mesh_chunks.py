@@ -707,18 +707,50 @@ class _InProcess:
         pass
 
 
-class _Pool:
-    """``workers`` processes of :class:`concurrent.futures.ProcessPoolExecutor`."""
+#: the mesh's arrays a forked worker reads its chunks from (set in the parent before the workers fork:
+#: each worker has them copy-on-write, nothing sent but the chunk's first and last element)
+_FORKED: dict = {}
 
-    def __init__(self, workers: int):
+
+def _fork_ok() -> bool:
+    """Whether the workers may be forked from this process (``fork`` exists, and this process runs no
+    other Python thread: forking a threaded process may deadlock the child)."""
+    import multiprocessing as mp
+    import threading
+
+    return "fork" in mp.get_all_start_methods() and threading.active_count() == 1
+
+
+def analyze_forked_range(a: int, b: int, level, threshold_deg, bins, bins_largest) -> ChunkPartial:
+    """:func:`analyze_chunk` of the elements ``a … b-1`` of the mesh this forked worker inherited."""
+    points, tri, ids, triples = (_FORKED[k] for k in ("points", "triangles", "ids", "triples"))
+    return analyze_chunk(*_chunk_args(points, tri, ids, a, b), level, threshold_deg, bins, bins_largest,
+                         None if triples is None else triples[a:b])
+
+
+class _Pool:
+    """``workers`` processes of :class:`concurrent.futures.ProcessPoolExecutor`: forked from this process
+    when it can (:func:`_fork_ok`: no start-up, the mesh inherited, each chunk sent as two numbers), else
+    ``forkserver`` (clean workers that import fourtle once; each chunk sends its points and triangles)."""
+
+    def __init__(self, workers: int, mesh_arrays: dict | None = None):
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
 
-        try:
-            ctx = mp.get_context("forkserver")
-            ctx.set_forkserver_preload(["fourtle.core.mesh_chunks"])
-        except ValueError:  # pragma: no cover - no forkserver on this platform
-            ctx = mp.get_context("spawn")
+        self.forked = mesh_arrays is not None and _fork_ok()
+        if self.forked:
+            from ..io import mesh_read  # noqa: F401  (imported once here, not in each worker)
+            from . import mesh_fast, partition  # noqa: F401
+
+            _FORKED.clear()
+            _FORKED.update(mesh_arrays)
+            ctx = mp.get_context("fork")
+        else:
+            try:
+                ctx = mp.get_context("forkserver")
+                ctx.set_forkserver_preload(["fourtle.core.mesh_chunks"])
+            except ValueError:  # pragma: no cover - no forkserver on this platform
+                ctx = mp.get_context("spawn")
         self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=WORKER_INITIALIZER)
         self.workers = workers
 
@@ -731,6 +763,8 @@ class _Pool:
 
     def close(self):
         self.pool.shutdown(wait=True, cancel_futures=True)
+        if self.forked:
+            _FORKED.clear()
 
 
 def import_distributed():
@@ -799,12 +833,13 @@ class _Dask:
             self.cluster.close()
 
 
-def engine(workers: int = 1, scheduler: str | None = None):
-    """Where the chunks run (see :func:`analyze_chunked`)."""
+def engine(workers: int = 1, scheduler: str | None = None, mesh_arrays: dict | None = None):
+    """Where the chunks run (see :func:`analyze_chunked`); ``mesh_arrays`` (points, triangles, ids,
+    triples) for processes forked from this one."""
     workers = check_workers(workers)
     if scheduler is not None:
         return _Dask(scheduler, workers)
-    return _Pool(workers) if workers > 1 else _InProcess()
+    return _Pool(workers, mesh_arrays) if workers > 1 else _InProcess()
 
 
 def default_chunk(T: int, workers: int = 1, scheduler: str | None = None) -> int:
@@ -843,7 +878,8 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
     tri = np.asarray(mesh.triangles, dtype=np.int64)
     ids = np.asarray(mesh.element_ids, dtype=np.int64)
     triples = None if mesh_fast.applies(mesh) else mesh.triples
-    eng = engine(workers, scheduler)
+    eng = engine(workers, scheduler, {"points": points, "triangles": tri, "ids": ids, "triples": triples})
+    forked = getattr(eng, "forked", False)
     merged = ChunkedReport(mesh, m, thr, bins, bins_largest, list(getattr(mesh, "skipped", [])))
     try:
         window = 2 * max(1, eng.workers)
@@ -854,8 +890,11 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
             while nxt < len(starts) and nxt < i + window:
                 a = starts[nxt]
                 b = min(a + k, T)
-                futures[nxt] = eng.submit(analyze_chunk, *_chunk_args(points, tri, ids, a, b), m, thr, bins,
-                                          bins_largest, None if triples is None else triples[a:b])
+                if forked:  # the worker has the mesh: two numbers sent
+                    futures[nxt] = eng.submit(analyze_forked_range, a, b, m, thr, bins, bins_largest)
+                else:
+                    futures[nxt] = eng.submit(analyze_chunk, *_chunk_args(points, tri, ids, a, b), m, thr, bins,
+                                              bins_largest, None if triples is None else triples[a:b])
                 nxt += 1
             part = eng.result(futures.pop(i))
             part.offset = starts[i]
