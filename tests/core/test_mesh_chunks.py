@@ -326,19 +326,35 @@ def test_class_hashes_are_equal_for_equal_exact_classes():
     assert sorted(h2[:half].tolist()) == sorted(h2[half:].tolist())
 
 
+FORKED_CHECK = """
+import sys
+from fourtle.core import mesh_chunks as C
+from fourtle.io.samples import sample_path
+sent = []
+real = C._chunk_args
+C._chunk_args = lambda *a: sent.append(1) or real(*a)  # (a forked child appends to its own list)
+r = C.analyze_chunked(C.read_mesh_arrays(sample_path("lshape")), 1, chunk_elements=500, workers=2)
+assert C._fork_ok() and not sent and not C._FORKED and r.chunks > 1, (sent, C._FORKED)
+sys.stdout.write(r.to_json())
+"""
+
+
 def test_forked_workers_read_the_inherited_mesh_and_forkserver_ones_are_sent_it(monkeypatch):
     import multiprocessing as mp
+    import subprocess
+    import sys
 
     if "fork" not in mp.get_all_start_methods():
         pytest.skip("no fork here")
     mesh = read_mesh(sample_path("lshape"))
     ref = one_shot(mesh, 1)
+    # in a fresh process (this one may run other tests' threads): two numbers per chunk, the arrays let go
+    out = subprocess.run([sys.executable, "-c", FORKED_CHECK], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout == ref
     sent = []
     real = C._chunk_args
-    monkeypatch.setattr(C, "_chunk_args", lambda *a: sent.append(1) or real(*a))  # (a forked child's own list)
-    r = C.analyze_chunked(C.read_mesh_arrays(sample_path("lshape")), 1, chunk_elements=500, workers=2)
-    assert r.to_json() == ref and not sent and not C._FORKED  # two numbers per chunk; the arrays let go
-    assert os_pid() not in r.workers
+    monkeypatch.setattr(C, "_chunk_args", lambda *a: sent.append(1) or real(*a))
     monkeypatch.setattr(C, "_fork_ok", lambda: False)  # (a threaded process: forkserver, chunks sent)
     r = C.analyze_chunked(C.read_mesh_arrays(sample_path("lshape")), 1, chunk_elements=500, workers=2)
     assert r.to_json() == ref and len(sent) == r.chunks > 1
