@@ -276,6 +276,8 @@ def float_classes(rep) -> tuple | None:
     m = rep.level
     for bit, mask in ((1, j == 0), (2, j <= m), (4, j >= cs)):
         flags[np.bincount(u[mask], minlength=U) > 0] |= bit
+    o = np.argsort(fr[first], kind="stable")  # sorted by key here: the merge's sort then merges sorted runs
+    first, flags = first[o], flags[o]
     fr = fr[first]
     with np.errstate(invalid="ignore"):
         fine = np.isfinite(fr) & (fr > 0)
