@@ -178,11 +178,8 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
                       (nj, tuple((mid, x, b)[r] for r in rb[j])))
             for cls, vs in blocks:
                 o = cursor[cls]
-                if last:  # rows written whole (one pass) rather than three strided columns
-                    np.stack(vs, axis=1, out=faces[o:o + cnt])
-                else:
-                    for col, vals in zip(cols, vs):
-                        col[o:o + cnt] = vals
+                for col, vals in zip(cols, vs):
+                    col[o:o + cnt] = vals
                 cursor[cls] = o + cnt
         if not last:
             P, Q, X = cols
@@ -193,13 +190,13 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
 
 @dataclass(frozen=True)
 class _Grid:
-    """The barycentric grid of one level: grid id ``i·w + j`` to compact index (``lut``; entries
-    off the grid, ``j > n - i``, are never read) and each row's first compact index."""
+    """The barycentric grid of one level: grid id ``i·w + j`` to compact index, and ``i/n, j/n``."""
 
     w: int
     dtype: type
     lut: np.ndarray
-    row_start: np.ndarray
+    s: np.ndarray
+    t: np.ndarray
 
 
 @functools.lru_cache(maxsize=2)
@@ -208,48 +205,33 @@ def _grid(level: int) -> _Grid:
     w = n + 1
     i = np.arange(w, dtype=np.int64)
     row_start = i * w - i * (i - 1) // 2  # compact index of (i, 0)
-    # compact index of (i, j) = row_start[i] + j: one broadcast sum, no scatter
-    lut = (row_start.astype(np.int32)[:, None] + np.arange(w, dtype=np.int32)[None, :]).ravel()
-    for a in (lut, row_start):
+    ii = np.repeat(i, w - i)
+    jj = np.arange(ii.size, dtype=np.int64) - row_start[ii]
+    lut = np.zeros(w * w, np.int32)
+    lut[ii * w + jj] = np.arange(ii.size, dtype=np.int32)
+    for a in (lut, ii, jj):
         a.flags.writeable = False
-    return _Grid(w, np.int32 if w * w < 2**31 else np.int64, lut, row_start)
-
-
-@functools.lru_cache(maxsize=2)
-def _grid_indices(level: int):
-    """``(i, j, k)`` (``intp``: numpy gathers fastest with these) per compact point, ``k = n - i - j``: its weights of ``v1, v2, v0``
-    times ``n``."""
-    g = _grid(level)
-    w = g.w
-    ii = np.repeat(np.arange(w, dtype=np.intp), np.arange(w, 0, -1))
-    jj = np.arange(ii.size, dtype=np.intp)
-    jj -= g.row_start[ii]
-    kk = (w - 1) - ii
-    kk -= jj
-    for a in (ii, jj, kk):
-        a.flags.writeable = False
-    return ii, jj, kk
+    s, t = ii / n, jj / n
+    s.flags.writeable = t.flags.writeable = False
+    return _Grid(w, np.int32 if w * w < 2**31 else np.int64, lut, s, t)
 
 
 def _points(triangle: Triangle, grid: _Grid) -> np.ndarray:
-    """Grid points as the convex combinations ``(1-s-t)·v0 + s·v1 + t·v2``, rounded as
-    ``fl(fl(fl(s·v1) + fl(t·v2)) + fl((1-s-t)·v0))``: every partial sum is bounded by the largest
-    coordinate, so extreme vertices (±1e308) never overflow, and the corners are the vertices
-    exactly.  ``s = i/n``, ``t = j/n`` and ``1 - s - t = k/n`` are dyadic (exact), so each product
-    is one of ``n + 1`` values per vertex: tabled once, then each row ``i`` of the grid (``j = 0 …
-    n - i``, ``k = n - i - j``) is two additions of table slices, both coordinates at once."""
+    """Grid points as the convex combinations ``(1-s-t)·v0 + s·v1 + t·v2``: every partial sum
+    is bounded by the largest coordinate, so extreme vertices (±1e308) never overflow, and the
+    corners are the vertices exactly."""
     v = np.asarray(triangle.vertices, np.float64)
-    w = grid.w
-    n = w - 1
-    frac = (np.arange(w, dtype=np.float64) / n)[:, None]
-    A, B, C = frac * v[1], frac * v[2], frac * v[0]  # (w, 2): fl(s·v1), fl(t·v2), fl(k/n·v0)
-    Cr = C[::-1]  # Cr[r] = C[n - r]: row i, point j needs C[n - i - j] = Cr[i + j]
-    pts = np.empty((w * (w + 1) // 2, 2), np.float64)
-    add = np.add
-    for i, rs in enumerate(grid.row_start.tolist()):
-        seg = pts[rs:rs + w - i]
-        add(B[:w - i], A[i], out=seg)
-        seg += Cr[i:]
+    pts = np.empty((grid.s.size, 2), np.float64)
+    w0 = np.subtract(1.0, grid.s)  # 1 - s - t is exact: s, t are dyadic, denominator 2**level
+    w0 -= grid.t
+    tmp = np.empty(grid.s.size, np.float64)
+    for k in range(2):  # one coordinate at a time, written straight into the output's column
+        col = pts[:, k]
+        np.multiply(grid.s, v[1, k], out=col)
+        np.multiply(grid.t, v[2, k], out=tmp)
+        col += tmp
+        np.multiply(w0, v[0, k], out=tmp)
+        col += tmp
     return pts
 
 
@@ -257,10 +239,8 @@ def grid_coordinates(level: int) -> np.ndarray:
     """``(P, 2)`` coordinates ``(s, t)`` of the level's grid points, in the order of
     :func:`refine`'s points: point ``i`` of a triangle ``v0, v1, v2`` is
     ``(1 - s - t)·v0 + s·v1 + t·v2``, so one affine map takes these to any triangle's points."""
-    level = limits.check_level(level, "The mesh level", limits.MAX_MESH_LEVEL)
-    ii, jj, _ = _grid_indices(level)
-    n = 1 << level
-    return np.column_stack([ii / n, jj / n])
+    g = _grid(limits.check_level(level, "The mesh level", limits.MAX_MESH_LEVEL))
+    return np.column_stack([g.s, g.t])
 
 
 def topology_key(triangle: Triangle, orbit: Orbit, level: int) -> tuple:
