@@ -15,22 +15,28 @@ What merges, and how (everything exact):
   the same in every chunk), a tie to the earlier chunk — the one-shot report names the first element
   (in the file's order) holding the worst shape, and so does this;
 * the degrading elements: the chunks' lists one after the other (chunks are in the file's order);
-* the distinct shapes, the distinct classes ever, at the level and in the limit: each chunk sends its
-  distinct classes as fixed-width rows of 64-bit limbs of the exact integers (and three flags), the
-  merge sorts the rows by a hash and compares them limb by limb (equal hashes of unequal rows are
-  told apart exactly, never counted as one).
+* the distinct shapes, the distinct classes ever, at the level and in the limit: a float-decided chunk
+  (a mesh read from float points: :mod:`.mesh_fast`) sends its distinct classes as float keys (``b/a + φ·c/a``,
+  each within a proven bound of the exact value), sorted, with flags and the element whose shape's ``f^j``
+  each is; the merge sorts all keys and compares exactly only classes of different chunks whose keys the
+  bounds cannot part AND whose similarity hashes modulo a prime (of the exact triples, :func:`class_hashes`)
+  are equal or not made: their exact triples are made in the reading process from the mesh's points.  On a
+  random Triangle mesh of 100 k elements, 9 474 of 200 k keys are close across chunks, 800 compared exactly.
+  A chunk with exact triples given (a refinement's) sends its classes as rows of 64-bit limbs of the exact
+  integers, sorted by a hash and compared limb by limb.
 
 Where the chunks run: in this process (``workers=1``), in ``workers`` processes of
-:class:`concurrent.futures.ProcessPoolExecutor` (``forkserver`` start: clean workers that import
-fourtle once), or on Dask (``scheduler="local-dask"``: a local ``dask.distributed`` cluster of
-``workers`` processes; ``scheduler="tcp://host:8786"``: an existing cluster).  A chunk sends its
-points and triangles (floats and point numbers), never Python integers; it returns its counts and
-its distinct classes.  At most ``2 × workers`` chunks are in flight.
+:class:`concurrent.futures.ProcessPoolExecutor` (forked from the reading process where it runs no other
+thread: each worker inherits the mesh's arrays and is sent two numbers per chunk; else ``forkserver``: clean
+workers that import fourtle once, sent each chunk's points and triangles), or on Dask
+(``scheduler="local-dask"``: a local ``dask.distributed`` cluster of ``workers`` processes;
+``scheduler="tcp://host:8786"``: an existing cluster; each chunk sent its points and triangles).  No Python
+integer travels; a chunk returns its counts and its distinct classes.  At most ``2 × workers`` chunks are in flight.
 
 Memory (measured on Triangle meshes of the unit square, ``benchmarks/bench_parallel.py``): the reading
 process peaks at :data:`BYTES_PER_MESH_ELEMENT` per element (the reader's peak; then it holds the mesh's
-arrays, ~40 bytes per element, and the merged classes, ``24·⌈bits/64⌉ + 1`` bytes per distinct class, ~2
-distinct classes per element for a random mesh); each worker at :data:`BYTES_PER_CHUNK_ELEMENT` per element
+arrays, ~40 bytes per element, and the chunks' distinct classes, 30 bytes each for float-decided chunks
+(``24·⌈bits/64⌉ + 1`` as limbs), ~2 distinct classes per element for a random mesh); each worker at :data:`BYTES_PER_CHUNK_ELEMENT` per element
 of its chunk.  The one-shot report peaks at ~1.2 KB per element, in one process.
 """
 
