@@ -313,7 +313,7 @@ def test_class_hashes_are_equal_for_equal_exact_classes():
     js = np.r_[np.zeros(T, np.int64), np.ones(T, np.int64)]
     h = C.class_hashes(mesh2.points, mesh2.triangles, rows, js)
     trip = fc.exact_class_triples(rows, js)
-    assert (h[:T] >= 0).all() and (h[T:] >= 0).sum() > T // 2
+    assert (h >= 0).all()
     by: dict = {}
     for t, v in zip(trip, h.tolist()):
         if v >= 0:
@@ -324,6 +324,15 @@ def test_class_hashes_are_equal_for_equal_exact_classes():
     T2 = mesh.n_elements
     h2 = C.class_hashes(mesh.points, mesh.triangles, np.arange(T2), np.zeros(T2, np.int64))
     assert sorted(h2[:half].tolist()) == sorted(h2[half:].tolist())
+    # isosceles and nearly isosceles (the two longest edges too close for the floats: ordered exactly)
+    e = 2.0**-50
+    pts = np.array([[0, 0], [1, 0], [0.5, 3.0], [0.5 + e, 3.0], [10, 10], [11, 10], [10.5, 13.0]])
+    tri = np.array([[0, 1, 2], [0, 1, 3], [4, 5, 6]])
+    m3 = from_arrays(pts, tri)
+    h3 = C.class_hashes(m3.points, m3.triangles, np.arange(3), np.ones(3, np.int64))
+    t3 = C._FloatClasses(m3.points, m3.triangles).exact_class_triples(np.arange(3), np.ones(3, np.int64))
+    assert (h3 >= 0).all() and t3[0] != t3[1] and t3[0] == t3[2]
+    assert h3[0] == h3[2] and h3[0] != h3[1]
 
 
 FORKED_CHECK = """

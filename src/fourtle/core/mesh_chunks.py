@@ -244,10 +244,28 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
     k = np.arange(len(t))
     Fs = np.sort(F, axis=1)
     longest = safe & (Fs[:, 2] - Fs[:, 1] > 2.0**-45 * Fs[:, 2])  # the longest edge proven
-    a = R[k, top]
-    rest = R[k[:, None], (top[:, None] + np.array([1, 2])) % 3]
-    b, c = rest[:, 0], rest[:, 1]
-    h1 = _invariant(b, c, (2 * (b + c) - a) % _P)
+
+    def h_f(top):
+        a = R[k, top]
+        rest = R[k[:, None], (top[:, None] + np.array([1, 2])) % 3]
+        b, c = rest[:, 0], rest[:, 1]
+        return _invariant(b, c, (2 * (b + c) - a) % _P)
+
+    h1 = h_f(top)
+    tie = np.flatnonzero(~longest & (js[sel] == 1))  # the longest edges too close for the floats: exactly (few)
+    if len(tie):
+        from fractions import Fraction
+
+        top = top.copy()
+        for i in tie.tolist():
+            q = []
+            for u, v in ((1, 2), (0, 2), (0, 1)):
+                pu, pv = p[t[i, u]], p[t[i, v]]
+                dx, dy = Fraction(float(pv[0])) - Fraction(float(pu[0])), Fraction(float(pv[1])) - Fraction(float(pu[1]))
+                q.append(dx * dx + dy * dy)
+            top[i] = max(range(3), key=q.__getitem__)  # (equal longest: either gives the class)
+        h1[tie] = h_f(top)[tie]
+        longest[tie] = True
     one = js[sel] == 1
     h[sel] = np.where(one, np.where(longest, h1, -1), h0)
     return h
