@@ -253,17 +253,20 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
 
     h1 = h_f(top)
     tie = np.flatnonzero(~longest & (js[sel] == 1))  # the longest edges too close for the floats: exactly (few)
-    if len(tie):
-        from fractions import Fraction
-
+    if len(tie):  # on the grid integers of their points (object arrays: few elements)
+        tt = t[tie]
+        u2, inv2 = np.unique(tt.ravel(), return_inverse=True)
+        tt = inv2.reshape(-1, 3)
+        g = MA._grid_objects(p[u2][:, :2])
+        GX, GY = g[0::2], g[1::2]
+        q = []
+        for u, v in ((1, 2), (0, 2), (0, 1)):
+            dx, dy = GX[tt[:, v]] - GX[tt[:, u]], GY[tt[:, v]] - GY[tt[:, u]]
+            q.append(dx * dx + dy * dy)
+        q0, q1, q2 = q
+        ex_top = np.where((q0 >= q1) & (q0 >= q2), 0, np.where(q1 >= q2, 1, 2)).astype(np.int64)
         top = top.copy()
-        for i in tie.tolist():
-            q = []
-            for u, v in ((1, 2), (0, 2), (0, 1)):
-                pu, pv = p[t[i, u]], p[t[i, v]]
-                dx, dy = Fraction(float(pv[0])) - Fraction(float(pu[0])), Fraction(float(pv[1])) - Fraction(float(pu[1]))
-                q.append(dx * dx + dy * dy)
-            top[i] = max(range(3), key=q.__getitem__)  # (equal longest: either gives the class)
+        top[tie] = ex_top  # (equal longest edges: either gives the class)
         h1[tie] = h_f(top)[tie]
         longest[tie] = True
     one = js[sel] == 1
