@@ -206,7 +206,8 @@ def _invariant(a, b, c):
 def class_hashes(points, triangles, rows, js) -> np.ndarray:
     """Per class ``f^j(shape of element row)``, the similarity invariant of its EXACT triple modulo a prime
     (equal classes: equal values; ``-1``: not made).  Made for ``j = 0`` (the shape: the invariant is
-    symmetric, no order needed) and ``j = 1`` where the floats prove which squared edge is the longest
+    symmetric, no order needed) and ``j = 1`` (the longest squared edge by the floats where they prove it, else
+    on the grid integers)
     (``f(a, b, c)`` is the multiset ``{b, c, 2(b + c) - a}``), from the residues of the grid integers of
     the points (:func:`fourtle.core.mesh_fast._residues`: a scale common to the points; the invariant
     does not depend on it)."""
@@ -239,7 +240,13 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
                 safe &= (ad == 0) | ((ad >= MA._SAFE_LO) & (ad <= MA._SAFE_HI))
             F.append(fx * fx + fy * fy)  # within 4u relative (safe range)
     R, F = np.stack(R, axis=1), np.stack(F, axis=1)
-    h0 = _invariant(R[:, 0], R[:, 1], R[:, 2])
+    one = js[sel] == 1
+    z = np.flatnonzero(~one)
+    h[sel[z]] = _invariant(R[z, 0], R[z, 1], R[z, 2])  # j = 0: the shape's own (no order needed)
+    o1 = np.flatnonzero(one)
+    if not len(o1):
+        return h
+    R, F, t, safe = R[o1], F[o1], t[o1], safe[o1]
     top = np.argmax(F, axis=1)
     k = np.arange(len(t))
     Fs = np.sort(F, axis=1)
@@ -252,7 +259,7 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
         return _invariant(b, c, (2 * (b + c) - a) % _P)
 
     h1 = h_f(top)
-    tie = np.flatnonzero(~longest & (js[sel] == 1))  # the longest edges too close for the floats: exactly (few)
+    tie = np.flatnonzero(~longest)  # the longest edges too close for the floats: exactly (few)
     if len(tie):  # on the grid integers of their points (object arrays: few elements)
         tt = t[tie]
         u2, inv2 = np.unique(tt.ravel(), return_inverse=True)
@@ -269,8 +276,7 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
         top[tie] = ex_top  # (equal longest edges: either gives the class)
         h1[tie] = h_f(top)[tie]
         longest[tie] = True
-    one = js[sel] == 1
-    h[sel] = np.where(one, np.where(longest, h1, -1), h0)
+    h[sel[o1]] = np.where(longest, h1, -1)
     return h
 
 
