@@ -62,8 +62,8 @@ DEFAULT_CHUNK_ELEMENTS = 100_000
 #: meshes of more elements are reported by chunks even with one worker: the one-shot report's peak is
 #: ~1.2 KB per element (1 M elements: 1.16 GB, bench_parallel), ~14 GB here; by chunks the reading
 #: process peaks at ~0.7 KB per element (the reader's own peak: meshio and the checks) and each worker at
-#: ~4 KB per element of its chunk, but the chunks cost ~3 times the one-shot report's time (each chunk
-#: makes its shapes' exact triples, which the one-shot float-decided report does not need)
+#: ~4 KB per element of its chunk; in one process the chunks cost about the one-shot report's time
+#: (bench_parallel, 1 M elements: 5.23 s against 5.18 s)
 AUTO_CHUNK_ELEMENTS = 12_000_000
 #: the reading process's peak per element when the report goes by chunks (measured, 1 M elements)
 BYTES_PER_MESH_ELEMENT = 720
