@@ -486,7 +486,8 @@ def triangle_mesh(cache: Path, size: str) -> tuple[Path, int]:
 def rows_report(cache: Path, sizes: list, rounds: int, lock) -> list:
     rows = []
     for s in sizes:
-        path, n = triangle_mesh(cache, s)
+        with held(lock):  # a mesh made here (10 M: a few GB) is made under the lock too
+            path, n = triangle_mesh(cache, s)
         m = rounds_of(["report-floor", "report-fourtle"], {"path": str(path)}, rounds if s != "10m" else 1, lock)
         f, v = m["report-fourtle"], m["report-floor"]
         rows.append(make_row("report", work="report", size=s, elements=n, case="file → JSON", units=n, unit="element",
