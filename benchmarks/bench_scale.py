@@ -762,8 +762,8 @@ def ordered(rows: list) -> list:
     def k(r):
         size = r["size"].split("…")[0].lstrip("≤").replace(",", "")
         n = SIZE_ELEMENTS.get(size, int(size) if size.isdigit() else 0)
-        return (ORDER.get(r["work"], 9), n if r["work"] != "local" else 0, r.get("level") or 0, r.get("step") or 0,
-                r["elements"] is None, list(TARGETS).index(r["target_key"]))
+        return (ORDER.get(r["work"], 9), r["elements"] is None, n if r["work"] != "local" else 0, r.get("level") or 0,
+                r.get("step") or 0, list(TARGETS).index(r["target_key"]))  # a work's spread row after its rows
     return sorted(rows, key=k)
 
 
@@ -824,6 +824,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     if args.table:
         res = json.loads(out.read_text())
+        res["rows"] = ordered(res["rows"])
         text = table(res["rows"], README_COLUMNS if args.readme else COLUMNS)
         print(text)
         if not args.readme:

@@ -90,8 +90,9 @@ def test_holds_column_matches_the_printed_numbers():
 
 
 def test_summary_and_table_from_json(tmp_path, capsys):
-    rows = bs.ordered(synthetic_rows())
+    rows = bs.ordered(synthetic_rows()[::-1])
     assert [r["work"] for r in rows][:4] == ["report"] * 4
+    assert [r["size"] for r in rows][:4] == ["10k", "100k", "1m", "10k…1m"]  # the spread row after the sizes
     s = bs.summary(rows)
     assert "report               ≤ 5          PASS 2/3; MISS: 100k file → JSON" in s
     assert "triangle             ≤ 3 (cold)   PASS 1/1" in s
