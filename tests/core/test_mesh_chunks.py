@@ -367,3 +367,10 @@ def test_forked_workers_read_the_inherited_mesh_and_forkserver_ones_are_sent_it(
     monkeypatch.setattr(C, "_fork_ok", lambda: False)  # (a threaded process: forkserver, chunks sent)
     r = C.analyze_chunked(C.read_mesh_arrays(sample_path("lshape")), 1, chunk_elements=500, workers=2)
     assert r.to_json() == ref and len(sent) == r.chunks > 1
+
+
+def test_default_chunks_for_several_workers_are_a_multiple_of_them():
+    for T, w in ((1_001_467, 2), (100_224, 2), (10_000_000, 2), (777_777, 3)):
+        k = C.default_chunk(T, w)
+        assert -(-T // k) % w == 0 and 10_000 <= k <= C.DEFAULT_CHUNK_ELEMENTS, (T, w, k)
+    assert C.default_chunk(15_000, 2) == 10_000 and C.default_chunk(5, 1) == C.DEFAULT_CHUNK_ELEMENTS

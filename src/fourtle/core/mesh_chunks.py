@@ -879,10 +879,15 @@ def engine(workers: int = 1, scheduler: str | None = None, mesh_arrays: dict | N
 
 def default_chunk(T: int, workers: int = 1, scheduler: str | None = None) -> int:
     """Elements per chunk when not given: :data:`DEFAULT_CHUNK_ELEMENTS`, or fewer so that several
-    workers get ~4 chunks each (not under 10,000 elements: a chunk costs ~13 ms besides its elements)."""
+    workers get ~4 chunks each (not under 10,000 elements: a chunk costs ~13 ms besides its elements), the
+    number of chunks a multiple of the workers where that keeps them at 10,000 elements or more."""
     if workers == 1 and scheduler is None:
         return DEFAULT_CHUNK_ELEMENTS
-    return max(1, min(DEFAULT_CHUNK_ELEMENTS, max(-(-T // (4 * workers)), 10_000)))
+    k = max(1, min(DEFAULT_CHUNK_ELEMENTS, max(-(-T // (4 * workers)), 10_000)))
+    n = -(-T // k)
+    n = -(-n // workers) * workers  # a multiple of the workers: no worker idle in the last round
+    k2 = -(-T // n)
+    return k2 if k2 >= 10_000 else k
 
 
 def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_elements: int | None = None,
