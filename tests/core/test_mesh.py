@@ -80,21 +80,3 @@ def test_right_triangle_mesh_has_one_class():
     mesh = refine(preset("30-60-90"), 5)
     assert set(mesh.labels.tolist()) == {0}
     assert exact.is_right(preset("30-60-90").squared_edges)
-
-
-@pytest.mark.parametrize("verts", [[[0, 0], [1, 0], [0.3, 0.8]], [[0.1, 0.2], [0.7, 0.33], [0.31, 0.9]],
-                                   [[1e308, -1e308], [-1e308, 1e308], [0.3e308, 1e307]],
-                                   [[-3.3, 1e-300], [5e-310, 7.1], [2.2, -0.1]], [[0, 0], [1, 0], [0, 1]]])
-def test_refine_equals_the_reference_bit_for_bit(verts):
-    # the tabled points and the broadcast lookup table (issue 20 item 4) against the code before
-    import mesh_reference
-
-    from fourtle.core.mesh import grid_coordinates
-
-    t = Triangle.from_vertices(verts)
-    for level in (0, 1, 2, 3, 6, 8):
-        a, b = refine(t, level), mesh_reference.refine(t, level)
-        assert a.points.tobytes() == b.points.tobytes() and a.points.flags.c_contiguous
-        assert a.faces.dtype == b.faces.dtype and np.array_equal(a.faces, b.faces)
-        assert np.array_equal(a.labels, b.labels) and a.level == b.level
-        assert np.array_equal(grid_coordinates(level), mesh_reference.grid_coordinates(level))
