@@ -988,39 +988,12 @@ class MeshReport:
         return self._as_dict(self.degrading_elements)
 
     def _as_dict(self, degrading) -> dict:
-        return {
-            "file": self.path,
-            "elements": self.n_elements,
-            "skipped": [{"element": e, "reason": r} for e, r in self.skipped],
-            "notes": list(self.notes),
-            "distinct_shapes": self._t.S,
-            "distinct_shapes_ever": self.distinct_shapes_ever,
-            "K_max": self.K_max,
-            "K_distribution": {str(k): n for k, n in self.K_distribution.items()},
-            "level": self.level,
-            "triangles_at_level": self.n_elements * 4**self.level,
-            "classes_at_level": self._stats.classes_at_level,
-            "smallest_angle_deg": dict(self.smallest_angle_deg),
-            "worst_element": dict(self.worst_where),
-            "threshold_deg": self.threshold_deg,
-            "fraction_below_threshold": {k: float(v) for k, v in self.fraction_below.items()},
-            "fraction_below_threshold_exact": {k: f"{v.numerator}/{v.denominator}"
-                                               for k, v in self.fraction_below.items()},
-            "degrading_elements": degrading,
-            "histogram": self.histogram,
-            "histogram_largest": self.histogram_largest,
-            "limit_classes": self._limit_classes(),
-        }
+        return report_dict(self, self._t.S, self._stats.classes_at_level, self._limit_classes(), degrading)
 
     def to_json(self) -> str:
-        """``json.dumps(self.as_dict(), indent=2, ensure_ascii=False) + "\\n"``, the same text; the
-        list of degrading elements (one per element at worst) is written by a join, not by the
-        indenting encoder (pure Python: ~4 µs per number)."""
-        d = self._as_dict(_SPLICE)
-        bad = self._degrading()
-        text = json.dumps(d, indent=2, ensure_ascii=False) + "\n"
-        inner = "[\n    " + _join_ints(bad, ",\n    ") + "\n  ]" if len(bad) else "[]"
-        return text.replace(f'"degrading_elements": "{_SPLICE}"', f'"degrading_elements": {inner}', 1)
+        """``json.dumps(self.as_dict(), indent=2, ensure_ascii=False) + "\\n"``, the same text
+        (:func:`report_json`)."""
+        return report_json(self._as_dict(_SPLICE), self._degrading())
 
     def _repr_png_(self) -> bytes:
         """The picture a notebook shows: the smallest-angle histogram at level 0, the report's
@@ -1105,6 +1078,44 @@ def _join_ints(v: np.ndarray, sep: str) -> str:
 
 #: a placeholder :meth:`MeshReport.to_json` writes a list in place of
 _SPLICE = "fourtle:degrading-elements"
+
+
+def report_dict(r, distinct_shapes: int, classes_at_level, limit_classes, degrading) -> dict:
+    """The JSON object of a mesh report ``r`` (a :class:`MeshReport`, or the chunks' merged
+    ``ChunkedReport``: the same fields), with the counts each holds its own way."""
+    return {
+        "file": r.path,
+        "elements": r.n_elements,
+        "skipped": [{"element": e, "reason": why} for e, why in r.skipped],
+        "notes": list(r.notes),
+        "distinct_shapes": distinct_shapes,
+        "distinct_shapes_ever": r.distinct_shapes_ever,
+        "K_max": r.K_max,
+        "K_distribution": {str(k): n for k, n in r.K_distribution.items()},
+        "level": r.level,
+        "triangles_at_level": r.n_elements * 4**r.level,
+        "classes_at_level": classes_at_level,
+        "smallest_angle_deg": dict(r.smallest_angle_deg),
+        "worst_element": dict(r.worst_where),
+        "threshold_deg": r.threshold_deg,
+        "fraction_below_threshold": {k: float(v) for k, v in r.fraction_below.items()},
+        "fraction_below_threshold_exact": {k: f"{v.numerator}/{v.denominator}"
+                                           for k, v in r.fraction_below.items()},
+        "degrading_elements": degrading,
+        "histogram": r.histogram,
+        "histogram_largest": r.histogram_largest,
+        "limit_classes": limit_classes,
+    }
+
+
+def report_json(d: dict, degrading) -> str:
+    """``json.dumps`` of a :func:`report_dict` made with ``degrading=_SPLICE``, indented, with the
+    degrading elements (one per element at worst) written by a join, not by the indenting encoder
+    (pure Python: ~4 µs per number): the text ``json.dumps(as_dict(), indent=2,
+    ensure_ascii=False) + "\\n"`` gives."""
+    text = json.dumps(d, indent=2, ensure_ascii=False) + "\n"
+    inner = "[\n    " + _join_ints(degrading, ",\n    ") + "\n  ]" if len(degrading) else "[]"
+    return text.replace(f'"degrading_elements": "{_SPLICE}"', f'"degrading_elements": {inner}', 1)
 
 
 def _f(x: float) -> str:

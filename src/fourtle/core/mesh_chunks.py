@@ -42,7 +42,6 @@ of its chunk.  The one-shot report peaks at ~1.2 KB per element, in one process.
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import operator
@@ -55,6 +54,7 @@ from fractions import Fraction
 import numpy as np
 
 from .errors import FourtleError, InvalidInputError
+from . import mesh_analysis as MA
 from .mesh_analysis import LARGEST_BINS, SMALLEST_BINS, MAX_MESH_LEVEL, analyze_mesh
 
 #: the default number of elements per chunk (a worker's working set ~4 KB per element: ~400 MB)
@@ -211,7 +211,6 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
     (``f(a, b, c)`` is the multiset ``{b, c, 2(b + c) - a}``), from the residues of the grid integers of
     the points (:func:`fourtle.core.mesh_fast._residues`: a scale common to the points; the invariant
     does not depend on it)."""
-    from . import mesh_analysis as MA
     from .mesh_fast import _P, _residues
 
     rows = np.asarray(rows, dtype=np.int64)
@@ -508,7 +507,6 @@ class _FloatClasses:
 
     def exact_class_triples(self, rows: np.ndarray, js: np.ndarray) -> list:
         """The exact triples ``f^j(shape of element row)``."""
-        from . import mesh_analysis as MA
         from .mesh_fast import exact_triples
         from .partition import f_arrays
 
@@ -575,7 +573,6 @@ class _FloatClasses:
         return out
 
 
-_SPLICE = "fourtle:degrading-elements"
 
 
 class ChunkedReport:
@@ -670,39 +667,13 @@ class ChunkedReport:
         return range(self.distinct_shapes)
 
     def as_dict(self) -> dict:
-        return {
-            "file": self.path,
-            "elements": self.n_elements,
-            "skipped": [{"element": e, "reason": r} for e, r in self.skipped],
-            "notes": list(self.notes),
-            "distinct_shapes": self.distinct_shapes,
-            "distinct_shapes_ever": self.distinct_shapes_ever,
-            "K_max": self.K_max,
-            "K_distribution": {str(k): n for k, n in self.K_distribution.items()},
-            "level": self.level,
-            "triangles_at_level": self.n_elements * 4**self.level,
-            "classes_at_level": self.classes_at_level,
-            "smallest_angle_deg": dict(self.smallest_angle_deg),
-            "worst_element": dict(self.worst_where),
-            "threshold_deg": self.threshold_deg,
-            "fraction_below_threshold": {k: float(v) for k, v in self.fraction_below.items()},
-            "fraction_below_threshold_exact": {k: f"{v.numerator}/{v.denominator}"
-                                               for k, v in self.fraction_below.items()},
-            "degrading_elements": self.degrading_elements,
-            "histogram": self.histogram,
-            "histogram_largest": self.histogram_largest,
-            "limit_classes": self.limit_classes,
-        }
+        return MA.report_dict(self, self.distinct_shapes, self.classes_at_level, self.limit_classes,
+                              self.degrading_elements)
 
     def to_json(self) -> str:
-        """``json.dumps(self.as_dict(), indent=2, ensure_ascii=False) + "\\n"`` (the degrading
-        elements joined, not indented one by one by the encoder)."""
-        d = self.as_dict()
-        bad = d["degrading_elements"]
-        d["degrading_elements"] = _SPLICE
-        text = json.dumps(d, indent=2, ensure_ascii=False) + "\n"
-        inner = "[\n    " + ",\n    ".join(map(str, bad)) + "\n  ]" if bad else "[]"
-        return text.replace(f'"degrading_elements": "{_SPLICE}"', f'"degrading_elements": {inner}', 1)
+        """The one-shot report's text (:func:`fourtle.core.mesh_analysis.report_json`)."""
+        d = MA.report_dict(self, self.distinct_shapes, self.classes_at_level, self.limit_classes, MA._SPLICE)
+        return MA.report_json(d, self._deg)
 
 
 # ------------------------------------------------------------------------------ the engines
