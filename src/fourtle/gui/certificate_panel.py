@@ -26,7 +26,7 @@ from ..core.certificate import DEFAULT_CAP, certify_mesh  # noqa: F401 - certify
 from ..core.mesh_analysis import analyze_mesh
 from ..io.mesh_read import grouped
 from .items import plain_plot
-from .worker import BackgroundJob
+from .worker import BackgroundJob, while_alive
 
 #: (key, combo text, caption text) of the two certificate colour modes of the workspace
 CERT_MODES = (
@@ -97,17 +97,6 @@ def _no_cyclic_gc():
             _gc_holders[0] -= 1
             if _gc_holders[0] == 0 and _gc_holders[1]:
                 gc.enable()
-
-
-def _alive(owner):
-    import shiboken6
-
-    def wrap(fn):
-        def slot(*args):
-            if shiboken6.isValid(owner):
-                fn(*args)
-        return slot
-    return wrap
 
 
 class CertificatePanel(QtWidgets.QWidget):
@@ -259,7 +248,7 @@ class CertificatePanel(QtWidgets.QWidget):
 
         job = BackgroundJob(work)
         self._job = job
-        alive = _alive(self)
+        alive = while_alive(self)
         job.attach(self, progressed=alive(self._progressed), succeeded=alive(lambda r, j=job: self._done(j, r)),
                    cancelled=alive(lambda j=job: self._ended(j, "cancelled")),
                    failed=alive(lambda t, j=job: self._ended(j, "failed", t)))

@@ -154,6 +154,21 @@ class BackgroundJob(QtCore.QObject):
 atexit.register(BackgroundJob.stop_all)
 
 
+def while_alive(owner):
+    """A decorator of slots that do nothing once ``owner`` is deleted: Qt does not disconnect a
+    lambda when its object goes, and a job that ends after its window (a picture taken while a
+    mesh still opened) must reach nothing (the window's disposal detaches the job first:
+    ``MeshWorkspace.shutdown``)."""
+    import shiboken6
+
+    def wrap(fn):
+        def slot(*args):
+            if shiboken6.isValid(owner):
+                fn(*args)
+        return slot
+    return wrap
+
+
 def wait_for(predicate: Callable[[], bool], timeout_ms: int) -> bool:
     """Run the event loop until ``predicate()`` is true or ``timeout_ms`` passed."""
     timer = QtCore.QElapsedTimer()

@@ -37,7 +37,7 @@ from ...io.indicator import read_indicator
 from ...io.mesh_read import from_local, grouped, read_mesh
 from .. import style
 from ..items import Caption, equal_aspect_plot, plain_plot, safe_range
-from ..worker import BackgroundJob
+from ..worker import BackgroundJob, while_alive
 from ..certificate_panel import CERT_BAR_LABELS, CERT_KEYS, CERT_MODES, CertificatePanel
 
 #: most faces of a refined mesh the workspace draws (the level's statistics are exact at any level)
@@ -1129,20 +1129,6 @@ _STEP_COLUMNS = (("step", "step"), ("elements", "elements"), ("marked", "marked"
                  ("smallest_angle_deg", "smallest\nangle (°)"), ("distinct_shapes", "distinct\nshapes"))
 
 
-def _alive(owner):
-    """Slots that do nothing once ``owner`` is deleted: Qt does not disconnect a lambda when its
-    object goes, and a job that ends after its window (a picture taken while a mesh still opened)
-    must reach nothing (the window's disposal detaches the job first: :meth:`MeshWorkspace.shutdown`)."""
-    import shiboken6
-
-    def wrap(fn):
-        def slot(*args):
-            if shiboken6.isValid(owner):
-                fn(*args)
-        return slot
-    return wrap
-
-
 class MeshWorkspace(QtWidgets.QWidget):
     """The workspace of one mesh file (``doc`` is the window's document).
 
@@ -1595,7 +1581,7 @@ class MeshWorkspace(QtWidgets.QWidget):
             self._job.detach()
         job = BackgroundJob(work)
         self._job, self._job_kind = job, kind
-        alive = _alive(self)
+        alive = while_alive(self)
         job.attach(self, progressed=alive(self._progressed), succeeded=alive(lambda r, j=job: self._done(j, r)),
                    cancelled=alive(lambda j=job: self._ended(j)), failed=alive(lambda t, j=job: self._failed(j, t)))
         self.progress.setFormat(text + " %p%")
