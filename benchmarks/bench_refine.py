@@ -200,6 +200,22 @@ def mesh_path(size: str) -> Path:
     return path
 
 
+def _warm_calls(fn, repeat: int, loads: list) -> tuple[list, list]:
+    """``repeat`` calls of ``fn`` after the cold one: their wall and CPU seconds (the load after
+    each appended to ``loads``)."""
+    import time
+
+    warm, wcpu = [], []
+    for _ in range(repeat):
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = fn()
+        warm.append(time.perf_counter() - t0)
+        wcpu.append(time.process_time() - c0)
+        del r
+        loads.append(load())
+    return warm, wcpu
+
+
 def _child_uniform(path: str, level: int, side: str, work: str, repeat: int) -> dict:
     import statistics
     import time
@@ -260,14 +276,7 @@ def _child_uniform(path: str, level: int, side: str, work: str, repeat: int) -> 
             cs.append(time.perf_counter() - t0)
         copy = statistics.median(cs)
     del out
-    warm, wcpu = [], []
-    for _ in range(repeat):
-        c0, t0 = time.process_time(), time.perf_counter()
-        r = fn()
-        warm.append(time.perf_counter() - t0)
-        wcpu.append(time.process_time() - c0)
-        del r
-        loads.append(load())
+    warm, wcpu = _warm_calls(fn, repeat, loads)
     return {"cold_s": cold, "warm_s": statistics.median(warm) if warm else cold, "warm_all_s": warm,
             "cold_cpu_s": cold_cpu, "warm_cpu_s": statistics.median(wcpu) if wcpu else cold_cpu,
             "faces": int(faces), "points": int(points), "copy_s": copy, "load": statistics.mean(loads)}
@@ -325,14 +334,7 @@ def _child_triangle(level: int, side: str, repeat: int) -> dict:
             a.copy()
         cs.append(time.perf_counter() - t0)
     del out
-    warm, wcpu = [], []
-    for _ in range(repeat):
-        c0, t0 = time.process_time(), time.perf_counter()
-        r = fn()
-        warm.append(time.perf_counter() - t0)
-        wcpu.append(time.process_time() - c0)
-        del r
-        loads.append(load())
+    warm, wcpu = _warm_calls(fn, repeat, loads)
     return {"cold_s": cold, "warm_s": statistics.median(warm) if warm else cold, "warm_all_s": warm,
             "cold_cpu_s": cold_cpu, "warm_cpu_s": statistics.median(wcpu) if wcpu else cold_cpu,
             "faces": int(faces), "points": int(points), "copy_s": statistics.median(cs), "copy_cold_s": copy_cold,
