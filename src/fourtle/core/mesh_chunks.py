@@ -186,21 +186,7 @@ def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
 #: rename there must break ``tests/core/test_mesh_chunks.py::test_fast_tables_attributes_the_merge_reads``)
 FAST_TABLE_ATTRIBUTES = ("_fr", "_fr_ok", "_class_triples", "uid", "shape", "j", "cs", "first_element")
 #: and of :mod:`fourtle.core.mesh_fast` itself (the same test)
-FAST_MODULE_NAMES = ("FastTables", "_PHI", "_TOL_R", "_close_runs", "exact_triples", "_residues", "_invmod", "_P")
-
-
-def _invariant(a, b, c):
-    """``(e2/e1², e3/e1³) mod P`` of residues ``a, b, c`` (int64 arrays), packed as
-    :func:`fourtle.core.mesh_fast.shape_hash` packs it; ``-1`` where ``e1 ≡ 0``.  A function of the
-    multiset ``{a, b, c}`` up to a common factor not divisible by ``P``."""
-    from .mesh_fast import _P, _invmod
-
-    e1 = (a + b + c) % _P
-    e2 = (a * b % _P + b * c % _P + c * a % _P) % _P
-    e3 = a * b % _P * c % _P
-    i1 = _invmod(e1)
-    i2 = i1 * i1 % _P
-    return np.where(e1 == 0, -1, (e2 * i2 % _P) * _P + e3 * (i2 * i1 % _P) % _P)
+FAST_MODULE_NAMES = ("FastTables", "_PHI", "_TOL_R", "_close_runs", "exact_triples", "_residues", "similarity_invariant", "_P")
 
 
 def class_hashes(points, triangles, rows, js) -> np.ndarray:
@@ -211,7 +197,7 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
     (``f(a, b, c)`` is the multiset ``{b, c, 2(b + c) - a}``), from the residues of the grid integers of
     the points (:func:`fourtle.core.mesh_fast._residues`: a scale common to the points; the invariant
     does not depend on it)."""
-    from .mesh_fast import _P, _residues
+    from .mesh_fast import _P, _residues, similarity_invariant
 
     rows = np.asarray(rows, dtype=np.int64)
     js = np.asarray(js, dtype=np.int64)
@@ -241,7 +227,7 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
     R, F = np.stack(R, axis=1), np.stack(F, axis=1)
     one = js[sel] == 1
     z = np.flatnonzero(~one)
-    h[sel[z]] = _invariant(R[z, 0], R[z, 1], R[z, 2])  # j = 0: the shape's own (no order needed)
+    h[sel[z]] = similarity_invariant(R[z, 0], R[z, 1], R[z, 2])  # j = 0: the shape's own (no order needed)
     o1 = np.flatnonzero(one)
     if not len(o1):
         return h
@@ -255,7 +241,7 @@ def class_hashes(points, triangles, rows, js) -> np.ndarray:
         a = R[k, top]
         rest = R[k[:, None], (top[:, None] + np.array([1, 2])) % 3]
         b, c = rest[:, 0], rest[:, 1]
-        return _invariant(b, c, (2 * (b + c) - a) % _P)
+        return similarity_invariant(b, c, (2 * (b + c) - a) % _P)
 
     h1 = h_f(top)
     tie = np.flatnonzero(~longest)  # the longest edges too close for the floats: exactly (few)

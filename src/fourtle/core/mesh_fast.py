@@ -194,14 +194,19 @@ def shape_hash(points, triangles) -> np.ndarray:
     for p, q in ((i1, i2), (i0, i2), (i0, i1)):
         dx, dy = (X[q] - X[p]) % _P, (Y[q] - Y[p]) % _P
         L.append((dx * dx % _P + dy * dy % _P) % _P)
-    a, b, c = L
+    return similarity_invariant(*L)
+
+
+def similarity_invariant(a, b, c) -> np.ndarray:
+    """``(e2/e1², e3/e1³) mod P`` of residues ``a, b, c`` (int64 arrays of squared edges mod
+    ``_P``) packed in one int64, ``-1`` where ``e1 ≡ 0``: a function of the multiset ``{a, b, c}``
+    up to a common factor not divisible by ``P`` (:func:`shape_hash`, and the chunks' merge)."""
     e1 = (a + b + c) % _P
     e2 = (_mulmod(a, b) + _mulmod(b, c) + _mulmod(c, a)) % _P
     e3 = _mulmod(_mulmod(a, b), c)
-    i1_ = _invmod(e1)
-    i2_ = _mulmod(i1_, i1_)
-    h = _mulmod(e2, i2_) * _P + _mulmod(e3, _mulmod(i2_, i1_))
-    return np.where(e1 == 0, -1, h)
+    i1 = _invmod(e1)
+    i2 = _mulmod(i1, i1)
+    return np.where(e1 == 0, -1, _mulmod(e2, i2) * _P + _mulmod(e3, _mulmod(i2, i1)))
 
 
 def _tuples(lst) -> np.ndarray:
