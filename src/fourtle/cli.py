@@ -171,10 +171,14 @@ def _probe_screen_while_importing():
     :data:`WINDOW_MODULES`: the server's handshake (a quarter of a second on a loaded host) and the
     imports overlap (issue 20 item 8).  Importing Qt's modules opens no display; an import that
     fails here fails again, with its own message, where the window imports it."""
+    import os
     import threading
 
     from .gui.display import choose_platform
 
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        # no display server to wait for: nothing to overlap, and the headless answer needs no Qt
+        return choose_platform()
     box: list = []
 
     def probe() -> None:

@@ -106,6 +106,20 @@ def test_headless_analyze_imports_no_qt():
     assert "numpy" in res["analyze --preset T1"]["heavy"]  # the analysis itself does use numpy
 
 
+def test_no_screen_headless_answer_imports_no_qt():
+    """``fourtle`` with no display server prints T1's headless analysis: the window's modules,
+    imported while a server's handshake is awaited, are not imported when there is none."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM")}
+    env["PYTHONPATH"] = os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")])
+    env.pop("FOURTLE_STARTUP_PROBE", None)
+    r = subprocess.run([sys.executable, "-c", CHILD, json.dumps([[]]), json.dumps(HEAVY)], env=env,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout.strip().splitlines()[-1])[""]
+    assert out["code"] == 0 and out["chars"] > 500 and "no screen found" in r.stderr
+    assert not set(out["heavy"]) & set(QT)
+
+
 LIGHT = r"""
 import json, sys
 import fourtle
