@@ -1,6 +1,7 @@
 """Start-up (issue 20 item 8): a command imports only what it uses.
 
-``fourtle --version``, ``--help`` and each command's ``--help`` import neither numpy, meshio nor Qt;
+``fourtle --version``, ``--help`` and each command's ``--help`` (analyze's and audit's too) import
+neither numpy, meshio nor Qt;
 ``import fourtle`` is light and still gives every public name (PEP 562); a headless ``fourtle analyze``
 imports no Qt.  Each check runs in a fresh interpreter (``sys.modules`` of this one has everything).
 """
@@ -54,25 +55,35 @@ def test_version_imports_no_numpy():
     assert r["heavy"] == []  # numpy was imported by fourtle/__init__ -> core: 0.26 s of every --version
 
 
-#: every command's --help but two whose options quote limits from modules that import numpy: audit's
-#: (core.family_audit) and analyze's large-mesh group (core.mesh_chunks); those import no meshio nor Qt
-COMMAND_HELPS = ["shot", "mesh", "export", "figures", "refine", "certify"]
-NUMPY_HELPS = ["analyze", "audit"]
+#: every command's --help, analyze's and audit's too: the limits they quote (the audits' sizes, the
+#: large-mesh chunks) live in core.limits, not in the numpy modules that use them
+COMMAND_HELPS = ["shot", "mesh", "export", "figures", "refine", "certify", "analyze", "audit"]
 
 
 def test_help_and_every_command_help_import_nothing_heavy():
     from fourtle.cli import COMMANDS
 
-    assert set(COMMAND_HELPS) | set(NUMPY_HELPS) == set(COMMANDS)  # a new command is checked here too
+    assert set(COMMAND_HELPS) == set(COMMANDS)  # a new command is checked here too
     # one interpreter for all of them: a module one of them imports stays in sys.modules, so the
     # last report is what all of them imported together
     res = _run([["--help"], ["-h"], *([c, "--help"] for c in COMMAND_HELPS)], separately=False)
     for argv, r in res.items():
         assert r["code"] == 0 and r["chars"] > 200, argv
     assert res[f"{COMMAND_HELPS[-1]} --help"]["heavy"] == []
-    res = _run([[c, "--help"] for c in NUMPY_HELPS], separately=False)
-    assert all(r["code"] == 0 and r["chars"] > 200 for r in res.values())
-    assert not set(res[f"{NUMPY_HELPS[-1]} --help"]["heavy"]) - {"numpy"}  # no meshio, no Qt
+
+
+def test_the_limits_the_helps_quote_are_the_modules_own():
+    """``audit --help`` and ``analyze --help`` quote core.limits; the audits and the chunked report
+    use the same objects under their own names (one number, in one place)."""
+    from fourtle.core import audit, family_audit as fa, family_claims as fc, limits as L, mesh_chunks as C
+
+    assert (audit.DEFAULT_MAX_CLASSES, audit.MAX_SAMPLES) == (L.AUDIT_DEFAULT_MAX_CLASSES, L.AUDIT_MAX_SAMPLES)
+    assert fc.DEFAULT_MAX_CLASSES is L.CLAIMS_DEFAULT_MAX_CLASSES
+    assert (fc.DEFAULT_TRISECTION_LEVELS, fc.DEFAULT_NSECTION_LEVELS) == (8, 6)
+    assert fa.DEFAULT_LEVELS is L.FAMILY_AUDIT_DEFAULT_LEVELS and fa.DEFAULT_LEVELS["trisection"] == 8
+    assert (fa.DEFAULT_GRID, fa.DEFAULT_SAMPLES, fa.MAX_GRID, fa.MAX_SAMPLES, fa.MAX_LEVELS) == (12, 200, 256, 100_000, 12)
+    assert (C.DEFAULT_CHUNK_ELEMENTS, C.AUTO_CHUNK_ELEMENTS, C.BYTES_PER_MESH_ELEMENT, C.BYTES_PER_CHUNK_ELEMENT) == (
+        L.DEFAULT_CHUNK_ELEMENTS, L.AUTO_CHUNK_ELEMENTS, L.BYTES_PER_MESH_ELEMENT, L.BYTES_PER_CHUNK_ELEMENT)
 
 
 def test_a_command_help_still_lists_its_options():

@@ -30,27 +30,25 @@ HELP = ("test every published claim (SPEC §4) on random triangles and report co
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from ..core import family_audit as fa
-    from ..core import family_claims as fc
-    from ..core.audit import DEFAULT_MAX_CLASSES, MAX_SAMPLES
+    from ..core import limits as L  # the numbers only: the audits' modules import numpy, this help does not
 
     p.add_argument("--samples", type=whole, default=_DEFAULT_SAMPLES, metavar="N",
-                   help=f"number of random triangles, 1 to {MAX_SAMPLES:,} (default 10000; "
-                        f"with --partition 0 to {fa.MAX_SAMPLES:,}, default {fa.DEFAULT_SAMPLES})")
+                   help=f"number of random triangles, 1 to {L.AUDIT_MAX_SAMPLES:,} (default 10000; "
+                        f"with --partition 0 to {L.FAMILY_AUDIT_MAX_SAMPLES:,}, default {L.FAMILY_AUDIT_DEFAULT_SAMPLES})")
     p.add_argument("--seed", type=whole, default=0, metavar="S", help="random seed, 0 to 2**63-1 (default 0)")
     p.add_argument("--max-classes", type=whole, default=None, metavar="K",
                    help=f"orbits longer than this are not tested, 1 to {MAX_CLASSES:,} "
-                        f"(default {DEFAULT_MAX_CLASSES}; with --partition: the class cap of each shape's "
-                        f"search, default {fc.DEFAULT_MAX_CLASSES})")
+                        f"(default {L.AUDIT_DEFAULT_MAX_CLASSES}; with --partition: the class cap of each shape's "
+                        f"search, default {L.CLAIMS_DEFAULT_MAX_CLASSES})")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     add_partition_argument(p, "; audit: the claims published on that partition over the atlas grid, random and "
                               "named shapes (without --partition: the paper's claims)")
     p.add_argument("--grid", type=whole, default=None, metavar="R",
-                   help=f"with --partition: the atlas grid's resolution, 2 to {fa.MAX_GRID} (default {fa.DEFAULT_GRID})")
+                   help=f"with --partition: the atlas grid's resolution, 2 to {L.FAMILY_AUDIT_MAX_GRID} (default {L.FAMILY_AUDIT_DEFAULT_GRID})")
     p.add_argument("--levels", type=whole, default=None, metavar="L",
                    help=f"with --partition trisection or nsection:N: levels searched per shape, 1 to "
-                        f"{fa.MAX_LEVELS} (default {fa.DEFAULT_LEVELS['trisection']} for trisection, "
-                        f"{fa.DEFAULT_LEVELS['nsection']} for n-section)")
+                        f"{L.FAMILY_AUDIT_MAX_LEVELS} (default {L.FAMILY_AUDIT_DEFAULT_LEVELS['trisection']} for trisection, "
+                        f"{L.FAMILY_AUDIT_DEFAULT_LEVELS['nsection']} for n-section)")
 
 
 def run(args: argparse.Namespace) -> int:

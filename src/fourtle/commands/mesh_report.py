@@ -28,7 +28,7 @@ def add_mesh_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threshold", type=number, default=None, metavar="DEG",
                    help="with --mesh: the fraction of triangles whose smallest angle is below DEG degrees "
                         f"(default {DEFAULT_THRESHOLD_DEG:g})")
-    from ..core import mesh_chunks as C  # numpy only when parsing; no Dask
+    from ..core import limits as C  # the chunk sizes only: mesh_chunks imports numpy, this help does not
 
     g = p.add_argument_group(
         "large meshes (--mesh, 4T-LE report)",

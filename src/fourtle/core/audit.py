@@ -32,8 +32,9 @@ from .orbit import compute_orbit
 from .triangle import Triangle
 
 SCALE_BITS = 29  # apex coordinates X / 2**29: squared edges stay below 2**59 (int64 iteration)
-DEFAULT_MAX_CLASSES = 100_000
-MAX_SAMPLES = 10_000_000
+# quoted by `fourtle audit --help` (core.limits: no numpy there)
+from .limits import AUDIT_DEFAULT_MAX_CLASSES as DEFAULT_MAX_CLASSES  # noqa: E402
+from .limits import AUDIT_MAX_SAMPLES as MAX_SAMPLES  # noqa: E402
 KIND_FRACTIONS = (("uniform", 0.70), ("near_degenerate", 0.15), ("near_right", 0.10), ("boundary", 0.05))
 KIND_TEXT = {
     "uniform": "uniform over the normalized region",

@@ -30,15 +30,13 @@ from .errors import ComputationCancelled, InvalidInputError
 from .limits import _short, check_int
 from .partition import Partition, Triple, get, reduce_sorted
 
-#: grid resolution (columns = rows) of the shape region, samples and seed by default
-DEFAULT_GRID = 12
-DEFAULT_SAMPLES = 200
-MAX_GRID = 256
-MAX_SAMPLES = 100_000
-MAX_LEVELS = 12
-#: level caps of the audit (per shape) by default: an n-section's graph grows like n^level
-#: (a trisection's much slower: most children are classes already found)
-DEFAULT_LEVELS = {"trisection": fc.DEFAULT_TRISECTION_LEVELS, "nsection": 5}
+# the defaults and bounds `fourtle audit --help` quotes (core.limits: no numpy there)
+from .limits import FAMILY_AUDIT_DEFAULT_GRID as DEFAULT_GRID  # noqa: E402
+from .limits import FAMILY_AUDIT_DEFAULT_LEVELS as DEFAULT_LEVELS  # noqa: E402
+from .limits import FAMILY_AUDIT_DEFAULT_SAMPLES as DEFAULT_SAMPLES  # noqa: E402
+from .limits import FAMILY_AUDIT_MAX_GRID as MAX_GRID  # noqa: E402
+from .limits import FAMILY_AUDIT_MAX_LEVELS as MAX_LEVELS  # noqa: E402
+from .limits import FAMILY_AUDIT_MAX_SAMPLES as MAX_SAMPLES  # noqa: E402
 #: worst cases reported per claim
 WORST = 3
 

@@ -59,10 +59,11 @@ MARGIN = 1e-12
 #: the 1 : √2 : √3 right triangle (squared edges 3 : 2 : 1), the trisection's finite exception
 EXCEPTION_1_SQRT2_SQRT3: Triple = (3, 2, 1)
 
-#: default caps: classes for the finite partitions, levels for the others
-DEFAULT_MAX_CLASSES = 10_000
-DEFAULT_TRISECTION_LEVELS = 8
-DEFAULT_NSECTION_LEVELS = 6
+#: default caps: classes for the finite partitions, levels for the others (core.limits: quoted by
+#: `fourtle audit --help`, which imports no numpy)
+from .limits import CLAIMS_DEFAULT_MAX_CLASSES as DEFAULT_MAX_CLASSES  # noqa: E402
+from .limits import CLAIMS_DEFAULT_NSECTION_LEVELS as DEFAULT_NSECTION_LEVELS  # noqa: E402
+from .limits import CLAIMS_DEFAULT_TRISECTION_LEVELS as DEFAULT_TRISECTION_LEVELS  # noqa: E402
 
 HOLDS, FAILS, SO_FAR, UNDECIDED, CLOSE = "holds", "fails", "holds so far", "not decided", "too close to call"
 STATUSES = (HOLDS, SO_FAR, FAILS, UNDECIDED, CLOSE)

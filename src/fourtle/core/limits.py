@@ -61,6 +61,47 @@ LOCAL_BYTES_PER_BIG_INT = 40
 #: and about 1 MiB whatever the size (``tracemalloc`` of a step making 2 048 elements: 1.9 MB)
 LOCAL_STEP_FIXED_BYTES = 2 << 20
 
+#: --- the sizes the audits and the large-mesh report quote in ``fourtle audit --help`` and
+#: ``fourtle analyze --help``: here, not in their numpy modules, so that the help imports no numpy
+#: (issue 20 item 8); the modules take them from here under their own names
+
+#: the paper audit (:mod:`fourtle.core.audit`): orbits longer than this are not tested, and at most
+#: this many random triangles
+AUDIT_DEFAULT_MAX_CLASSES = 100_000
+AUDIT_MAX_SAMPLES = 10_000_000
+
+#: the claims of a longest-edge partition (:mod:`fourtle.core.family_claims`): default caps, classes
+#: for the finite partitions, levels for the others
+CLAIMS_DEFAULT_MAX_CLASSES = 10_000
+CLAIMS_DEFAULT_TRISECTION_LEVELS = 8
+CLAIMS_DEFAULT_NSECTION_LEVELS = 6
+
+#: the audit of a partition (:mod:`fourtle.core.family_audit`): grid resolution (columns = rows) of
+#: the shape region, samples by default, and their bounds
+FAMILY_AUDIT_DEFAULT_GRID = 12
+FAMILY_AUDIT_DEFAULT_SAMPLES = 200
+FAMILY_AUDIT_MAX_GRID = 256
+FAMILY_AUDIT_MAX_SAMPLES = 100_000
+FAMILY_AUDIT_MAX_LEVELS = 12
+#: level caps of the audit (per shape) by default: an n-section's graph grows like n^level
+#: (a trisection's much slower: most children are classes already found)
+FAMILY_AUDIT_DEFAULT_LEVELS = {"trisection": CLAIMS_DEFAULT_TRISECTION_LEVELS, "nsection": 5}
+
+#: the mesh report by chunks (:mod:`fourtle.core.mesh_chunks`):
+#: the default number of elements per chunk (a worker's working set ~4 KB per element: ~400 MB)
+DEFAULT_CHUNK_ELEMENTS = 100_000
+#: meshes of more elements are reported by chunks even with one worker: the one-shot report's peak is
+#: ~1.2 KB per element (1 M elements: 1.16 GB, bench_parallel), ~14 GB here; by chunks the reading
+#: process peaks at ~0.7 KB per element (the reader's own peak: meshio and the checks) and each worker at
+#: ~4 KB per element of its chunk; in one process the chunks cost about the one-shot report's time
+#: (bench_parallel, 1 M elements: 5.23 s against 5.18 s)
+AUTO_CHUNK_ELEMENTS = 12_000_000
+#: the reading process's peak per element when the report goes by chunks (measured, 1 M elements)
+BYTES_PER_MESH_ELEMENT = 720
+#: a worker's peak resident size per element of its chunks (measured on Triangle meshes of the unit square,
+#: 1 M elements in chunks of 125 k: 480-490 MB per worker after 4 chunks, its imports included)
+BYTES_PER_CHUNK_ELEMENT = 4_000
+
 #: largest squared edge accepted, in bits (float vertices give at most about 4 300 bits)
 MAX_EDGE_BITS = 100_000
 

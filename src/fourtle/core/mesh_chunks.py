@@ -57,19 +57,9 @@ from .errors import FourtleError, InvalidInputError
 from . import mesh_analysis as MA
 from .mesh_analysis import LARGEST_BINS, SMALLEST_BINS, MAX_MESH_LEVEL, analyze_mesh
 
-#: the default number of elements per chunk (a worker's working set ~4 KB per element: ~400 MB)
-DEFAULT_CHUNK_ELEMENTS = 100_000
-#: meshes of more elements are reported by chunks even with one worker: the one-shot report's peak is
-#: ~1.2 KB per element (1 M elements: 1.16 GB, bench_parallel), ~14 GB here; by chunks the reading
-#: process peaks at ~0.7 KB per element (the reader's own peak: meshio and the checks) and each worker at
-#: ~4 KB per element of its chunk; in one process the chunks cost about the one-shot report's time
-#: (bench_parallel, 1 M elements: 5.23 s against 5.18 s)
-AUTO_CHUNK_ELEMENTS = 12_000_000
-#: the reading process's peak per element when the report goes by chunks (measured, 1 M elements)
-BYTES_PER_MESH_ELEMENT = 720
-#: a worker's peak resident size per element of its chunks (measured on Triangle meshes of the unit square,
-#: 1 M elements in chunks of 125 k: 480-490 MB per worker after 4 chunks, its imports included)
-BYTES_PER_CHUNK_ELEMENT = 4_000
+# the chunk sizes and the memory per element, quoted by `fourtle analyze --help` (no numpy there)
+from .limits import AUTO_CHUNK_ELEMENTS, BYTES_PER_CHUNK_ELEMENT, BYTES_PER_MESH_ELEMENT, DEFAULT_CHUNK_ELEMENTS  # noqa: E402,F401
+
 #: the most worker processes one may ask for
 MAX_WORKERS = 1024
 #: seconds to wait for a Dask scheduler to answer
