@@ -522,6 +522,194 @@ def _element_classes(L_sq, res, roles, level: int, unsure=None):
     return count, nx, ra, rb, bad
 
 
+# --------------------------------------------------------------------------- classes per element, by linear forms
+# Every class of an element's orbit is an integer linear combination of the element's sorted exact
+# squared edges x = (a, b, c): class 0 is x, and f(t) = sort(b, c, 2(b + c) - a) only adds, doubles
+# and reorders, so class j is M_j·x for an integer matrix M_j fixed by the signs met on the way.
+# Each sign the orbit needs is the sign of a linear form k·x: zero when k is (identically), else
+# proved from the float squared edges (:func:`_form_sign`), else from their residues.  An orbit
+# closes (class j+1 equals class i) identically when M_{j+1} = M_i (as f(f(t)) = t whenever
+# 2(b + c) - a is the largest edge: most elements at level 2), else where the three forms
+# (M_{j+1} - M_i)·x are all zero.  Elements are carried in groups that share the matrices.
+_ID = ((1, 0, 0), (0, 1, 0), (0, 0, 1))
+#: a linear form's sign is proved by floats when ``|v| > _FORM_REL·S``, ``S = Σ|k_i|·x_i``: the
+#: inputs' errors (``4.0011u·S``, each squared edge within ``4.001u`` relative) and the evaluation's
+#: (``γ_3·S``, three products and sums) are below ``7.01u·S``; ``S`` is computed within ``γ_3``
+_FORM_REL = 2.0**-49
+_FORM_MAX = 2**40  # larger coefficients: left to the exact path
+
+
+def _comb(*terms):
+    """``Σ k·v`` of coefficient triples ``(k, v)``."""
+    return tuple(sum(k * v[i] for k, v in terms) for i in range(3))
+
+
+@np.errstate(all="ignore")
+def _form_sign(k, x, res, sel=None):
+    """``(sign int8, unproved bool)``: the exact sign of the form ``k·(a, b, c)`` at the rows of
+    ``x = (a, b, c)`` float arrays (``res``: their residues ``(r0, r1, scale)`` or None)."""
+    n = x[0].size
+    if not any(k):
+        return np.zeros(n, np.int8), np.zeros(n, bool)
+    if max(abs(c) for c in k) > _FORM_MAX:
+        return np.zeros(n, np.int8), np.ones(n, bool)
+    v = S = None
+    for c, xi in zip(k, x):
+        if c == 0:
+            continue
+        t = xi * float(c) if c != 1 else xi
+        m = xi * float(abs(c)) if abs(c) != 1 else xi
+        v = t.copy() if v is None else v.__iadd__(t)
+        S = m.copy() if S is None else S.__iadd__(m)
+    S *= _FORM_REL
+    proved = np.abs(v) > S
+    sign = np.where(proved, np.sign(v), 0).astype(np.int8)
+    unproved = ~proved
+    if res is not None:
+        i = np.flatnonzero(unproved)
+        if i.size:
+            r0, r1, scale = res
+            f0 = np.zeros(i.size, np.uint64)
+            f1 = np.zeros(i.size, np.int64)
+            have = np.ones(i.size, bool)
+            for col, c in enumerate(k):
+                if c == 0:
+                    continue
+                f0 += np.uint64(c % 2**64) * r0[i, col]
+                q = r1[i, col]
+                have &= q >= 0
+                f1 += (c % _P) * q % _P
+            f1 %= _P
+            f1[~have] = -1
+            zero = _Vals(np.zeros(i.size), np.zeros(i.size), np.zeros(i.size, np.uint64), np.zeros(i.size, np.int64))
+            sg, un = _compare(_Vals(v[i], S[i], f0, f1), zero, scale[i])
+            sign[i] = sg
+            unproved[i] = un
+    return sign, unproved
+
+
+def _take_rows(x, res, sel):
+    return tuple(v[sel] for v in x), (None if res is None else (res[0][sel], res[1][sel], res[2][sel]))
+
+
+@dataclass
+class _Leaves:
+    """Elements sorted into groups ("leaves") of equal :func:`_element_classes` tables: ``leaf (n,)``
+    each element's group (-1: unproved, to be replaced), and per group ``count (G,)``,
+    ``nx (G, level)``, ``ra``, ``rb`` ``(G, level, 3)``."""
+
+    leaf: np.ndarray
+    count: np.ndarray
+    nx: np.ndarray
+    ra: np.ndarray
+    rb: np.ndarray
+
+    def tables(self, rows=None):
+        """Per element (or the elements ``rows``): ``count, nx, ra, rb`` (unproved rows: class 0 only)."""
+        leaf = self.leaf if rows is None else self.leaf[rows]
+        ok = leaf >= 0
+        g = np.where(ok, leaf, self.count.size - 1)
+        count, nx, ra, rb = self.count[g], self.nx[g], self.ra[g], self.rb[g]
+        return count, nx, ra, rb
+
+
+def _classes_by_forms(x, res, level: int) -> _Leaves:
+    """The :func:`_element_classes` tables of elements whose sorted exact squared edges are the rows
+    of ``x = (a, b, c)`` (float arrays; ``res``: their residues ``(r0 (n, 3) uint64, r1 (n, 3) int64,
+    scale (n,))`` or None: floats only), by the linear forms above, as groups of elements
+    (:class:`_Leaves`); rows where a sign or an equality is not proved have leaf -1."""
+    n = x[0].size
+    leaf = np.full(n, -1, np.int64)
+    tabs = []  # per leaf: (count, nx list, ra list, rb list)
+
+    def finish(idx, count, nxl, ral, rbl):
+        leaf[idx] = len(tabs)
+        tabs.append((count, nxl, ral, rbl))
+
+    groups = [(np.arange(n), x, res, [_ID], [], [], [])]
+    for j in range(level):
+        nxt_groups = []
+        for idx, gx, gres, hist, nxl, ral, rbl in groups:
+            A, B, C = hist[j]
+            D = _comb((2, B), (2, C), (-1, A))
+            smb, u1 = _form_sign(_comb((1, D), (-1, B)), gx, gres)
+            smc, u2 = _form_sign(_comb((1, D), (-1, C)), gx, gres)
+            sbc, u3 = _form_sign(_comb((1, B), (-1, C)), gx, gres)
+            label = (smb + 1) * 9 + (smc + 1) * 3 + (sbc + 1)
+            label[u1 | u2 | u3] = 27
+            present = np.flatnonzero(np.bincount(label, minlength=28))
+            for code in present.tolist():
+                if code == 27:
+                    continue  # unproved: leaf -1
+                if len(present) == 1:
+                    sx, sres, sidx = gx, gres, idx
+                else:
+                    sel = np.flatnonzero(label == code)
+                    sx, sres = _take_rows(gx, gres, sel)
+                    sidx = idx[sel]
+                b_, c_, d_ = code // 9 - 1, code // 3 % 3 - 1, code % 3 - 1
+                le_b, le_c = b_ <= 0, c_ <= 0
+                NA = B if le_b else D
+                NB = C if le_c else (D if le_b else B)
+                NC = D if le_c else C
+                ra_j = tuple(int(v) for v in _ROLES[b_ + 1, c_ + 1, d_ + 1])
+                rb_j = tuple(int(v) for v in _ROLES[c_ + 1, b_ + 1, 1 - d_])
+                # the class after class j: an earlier one i (closed) or a new one (j + 1)
+                nxt = np.full(sidx.size, j + 1, np.int64)
+                closed = np.zeros(sidx.size, bool)
+                for i in range(j + 1):
+                    F = [_comb((1, N), (-1, H)) for N, H in zip((NA, NB, NC), hist[i])]
+                    if not any(any(f) for f in F):
+                        nxt[~closed] = i
+                        closed[:] = True
+                        break
+                    eq = ~closed  # proved equal: every form proved zero
+                    diff = np.zeros(sidx.size, bool)  # proved different: some form proved nonzero
+                    for f in F:
+                        if any(f):
+                            sg, un = _form_sign(f, sx, sres)
+                            eq &= (sg == 0) & ~un
+                            diff |= (sg != 0) & ~un
+                    nxt[~closed & ~eq & ~diff] = -2  # unproved
+                    nxt[eq] = i
+                    closed |= eq
+                values = np.flatnonzero(np.bincount(nxt + 2, minlength=j + 4)) - 2
+                for v in values.tolist():
+                    if len(values) == 1:
+                        vx, vres, vidx = sx, sres, sidx
+                    else:
+                        sel = np.flatnonzero(nxt == v)
+                        vidx = sidx[sel]
+                        vx, vres = (None, None) if v != j + 1 else _take_rows(sx, sres, sel)
+                    if v == -2:
+                        continue
+                    tab = (nxl + [v], ral + [ra_j], rbl + [rb_j])
+                    if v <= j:  # closed
+                        finish(vidx, j + 1, *tab)
+                    elif j + 1 == level:
+                        finish(vidx, j + 2, *tab)
+                    else:
+                        nxt_groups.append((vidx, vx, vres, hist + [(NA, NB, NC)], *tab))
+        groups = nxt_groups
+        if not groups:
+            break
+    if level == 0:
+        finish(np.arange(n), 1, [], [], [])
+    G = len(tabs) + 1  # and a last row for the unproved
+    count = np.ones(G, np.int64)
+    nx = np.full((G, level), -1, np.int64)
+    ra = np.zeros((G, level, 3), np.intp)
+    rb = np.zeros((G, level, 3), np.intp)
+    for g, (c, nxl, ral, rbl) in enumerate(tabs):
+        count[g] = c
+        k = len(nxl)
+        if k:
+            nx[g, :k] = nxl
+            ra[g, :k] = ral
+            rb[g, :k] = rbl
+    return _Leaves(leaf, count, nx, ra, rb)
+
+
 def _classes_of_elements(count, nx, ra, rb, level: int) -> _Classes:
     """A :class:`_Classes` whose "shapes" are the elements (``shape`` and ``shapes`` left empty)."""
     T = count.size
@@ -586,6 +774,131 @@ def _grid(level: int) -> _Grid:
     lut = np.zeros(w * w, np.int64)
     lut[ii * w + jj] = np.arange(ii.size)
     return _Grid(n, w, ii, jj, lut)
+
+
+# --------------------------------------------------------------------------- edges, one sort
+def _edge_numbers(tri: np.ndarray, V: int):
+    """``(edge_u, edge_w, eid)``: the mesh's edges, sorted by (lower, higher) point number, and per
+    element the numbers of its edges ``(v0, v1), (v0, v2), (v1, v2)`` (``eid (T, 3)``), as
+    ``np.unique`` of the keys ``lower·V + higher`` numbers them.  When a key and its position fit in
+    63 bits together they are sorted as one int64 (one value sort, no argsort), else by np.unique."""
+    T = tri.shape[0]
+    n = 3 * T
+    a, b = tri[:, [0, 0, 1]], tri[:, [1, 2, 2]]
+    key = np.minimum(a, b)
+    key *= V
+    key += np.maximum(a, b, out=b)
+    key = key.reshape(n)
+    ib = max(n - 1, 1).bit_length()
+    if max(V * V - 1, 1).bit_length() + ib <= 63:
+        key <<= ib
+        key |= np.arange(n, dtype=np.int64)
+        key.sort()
+        pos = key & ((1 << ib) - 1)
+        key >>= ib
+        new = np.empty(n, bool)
+        new[0] = True
+        np.not_equal(key[1:], key[:-1], out=new[1:])
+        rank = np.cumsum(new)
+        rank -= 1
+        eid = np.empty(n, np.int64)
+        eid[pos] = rank
+        ukey = key[new]
+    else:
+        ukey, eid = np.unique(key, return_inverse=True)
+    edge_u = ukey // V
+    return edge_u, ukey - edge_u * V, eid.reshape(T, 3)
+
+
+# --------------------------------------------------------------------------- level 1 by floats
+def _perm_code(r) -> int:
+    return int(r[0]) * 3 + int(r[1])
+
+
+def _level1_face_table() -> np.ndarray:
+    """``tab[pr·81 + pa·9 + pb]``: the 12 entries of an element's four level-1 faces as positions in
+    ``(v0, v1, v2, m01, m02, m12)`` (its vertices, then the points of its edges), for roles
+    ``(P, Q, X)`` of code ``pr`` and middle-children roles of codes ``pa``, ``pb`` (code
+    ``r0·3 + r1``): ``(P, M, A), (M, Q, B), (M, X, A)[ra], (M, X, B)[rb]``, as the descent makes them."""
+    mid = {frozenset((0, 1)): 3, frozenset((0, 2)): 4, frozenset((1, 2)): 5}
+    perms = list(itertools.permutations(range(3)))
+    tab = np.zeros((729, 12), np.int64)
+    for p, q, x in perms:
+        M, A, B = mid[frozenset((p, q))], mid[frozenset((p, x))], mid[frozenset((q, x))]
+        for ra in perms:
+            for rb in perms:
+                c2, c3 = (M, x, A), (M, x, B)
+                tab[_perm_code((p, q)) * 81 + _perm_code(ra) * 9 + _perm_code(rb)] = [
+                    p, M, A, M, q, B, *(c2[k] for k in ra), *(c3[k] for k in rb)]
+    return tab
+
+
+def _level1_sure_codes() -> np.ndarray:
+    """``tab[sig]``: the face-table code of an element whose squared edges are strictly ordered,
+    ``sig = 16·[e01 > e12] + 8·[e01 > e02] + 4·[e12 > e02] + 2·[d > b] + [d > c]`` (``d = 2(b + c) - a``,
+    ``a > b > c`` the sorted squared edges, so ``sign(b - c) = 1``); -1 for the cyclic orders, which
+    no three numbers have."""
+    tab = np.full(32, -1, np.int64)
+    for sig in range(32):
+        s = [1 if sig >> k & 1 else -1 for k in (4, 3, 2, 1, 0)]
+        roles = _ROLES[s[0] + 1, s[1] + 1, s[2] + 1]
+        if roles[0] < 0:
+            continue
+        smb, smc = s[3], s[4]
+        ra, rb = _ROLES[smb + 1, smc + 1, 2], _ROLES[smc + 1, smb + 1, 0]
+        tab[sig] = _perm_code(roles[:2]) * 81 + _perm_code(ra) * 9 + _perm_code(rb)
+    return tab
+
+
+_L1_FACES = _level1_face_table()
+_L1_SURE = _level1_sure_codes()
+
+
+@np.errstate(all="ignore")
+def _level1_by_floats(pts: np.ndarray, tri: np.ndarray):
+    """``(code, sure)`` per element: its level-1 face-table code (:func:`_level1_face_table`) where
+    it is proved by floats alone, and then its middle children are of a new class (``nx[:, 0] = 1``,
+    ``d != a``): the squared edges strictly ordered (``_FLOAT_MARGIN``) and in ``_FLOAT_RANGE``, and
+    the signs of ``d - b = b + 2c - a``, ``d - c = 2b + c - a`` and ``d - a = 2(b + c - a)`` proved:
+    each linear form ``v`` of the float squared edges (each within ``4.001u`` of the exact one,
+    relative) is within ``6.01u·S`` of the exact form (``S`` the sum of its terms' absolute values:
+    the inputs' errors and two roundings), so ``|v| > 2^-50·S`` (``8u``, computed sum) proves its
+    sign.  Elsewhere (``sure`` False) ``code`` is to be replaced."""
+    x, y = pts[:, 0], pts[:, 1]
+    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    x0, x1, x2, y0, y1, y2 = x[t0], x[t1], x[t2], y[t0], y[t1], y[t2]
+
+    def sq(xa, xb, ya, yb):
+        dx = xb - xa
+        dx *= dx
+        dy = yb - ya
+        dy *= dy
+        dx += dy
+        return dx
+
+    e01, e12, e02 = sq(x0, x1, y0, y1), sq(x1, x2, y1, y2), sq(x0, x2, y0, y2)
+    del x0, x1, x2, y0, y1, y2
+    a = np.maximum(e01, e12)
+    c = np.minimum(e01, e12)
+    b = np.minimum(a, e02)
+    np.maximum(a, e02, out=a)
+    np.maximum(c, b, out=b)
+    np.minimum(c, e02, out=c)
+    lo, hi = _FLOAT_RANGE
+    sure = (c >= lo) & (a <= hi)
+    sig = np.zeros(e01.shape, np.int64)
+    for bit, (u, w) in ((16, (e01, e12)), (8, (e01, e02)), (4, (e12, e02))):
+        diff = u - w
+        sure &= np.abs(diff) > _FLOAT_MARGIN * (u + w)
+        sig += (diff > 0) * bit
+    tot = a + b + c
+    for bit, v, S in ((2, (b + 2 * c) - a, tot + c), (1, (2 * b + c) - a, tot + b), (0, (b + c) - a, tot)):
+        sure &= np.abs(v) > 2.0**-50 * S
+        if bit:
+            sig += (v > 0) * bit
+    code = _L1_SURE[sig]
+    sure &= code >= 0
+    return code, sure
 
 
 # --------------------------------------------------------------------------- refinement
@@ -663,6 +976,85 @@ def _descend(P, Q, X, Gc, classes: _Classes, L: int, dt, flat=None):
     return out, Gc
 
 
+@np.errstate(all="ignore")
+def _squared_edges(pts: np.ndarray, tri: np.ndarray):
+    """The float squared edges ``e01, e12, e02`` of every element, each ``fl(fl(dx²) + fl(dy²))`` of
+    ``dx = fl(x1 - x0)`` (within ``4.001u`` of the exact one, see ``_FLOAT_MARGIN``)."""
+    x, y = pts[:, 0], pts[:, 1]
+    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    x0, x1, x2, y0, y1, y2 = x[t0], x[t1], x[t2], y[t0], y[t1], y[t2]
+
+    def sq(xa, xb, ya, yb):
+        dx = xb - xa
+        dx *= dx
+        dy = yb - ya
+        dy *= dy
+        dx += dy
+        return dx
+
+    return sq(x0, x1, y0, y1), sq(x1, x2, y1, y2), sq(x0, x2, y0, y2)
+
+
+_EDGE_OF = np.array([[-1, 0, 2], [0, -1, 1], [2, 1, -1]])  # vertices -> column of (e01, e12, e02)
+
+
+@np.errstate(all="ignore")
+def _element_tables(pts, tri, L: int, triple_of):
+    """``(roles, leaves)``: the exact roles ``(T, 3)`` of the elements ``tri`` and their
+    :func:`_element_classes` tables to level ``L`` as :class:`_Leaves` (no leaf -1), by
+    :func:`_classes_by_forms`: first by floats alone, the elements they leave from residues too,
+    the few left then from their exact triples (``triple_of(i)`` the triple of row ``i``; one leaf
+    per distinct triple, the tables of the per-shape reference _classes)."""
+    T = tri.shape[0]
+    e01, e12, e02 = _squared_edges(pts, tri)
+    lo, hi = _FLOAT_RANGE
+    sure = np.ones(T, bool)
+    sig = np.zeros(T, np.int64)
+    for w, (u, v) in ((9, (e01, e12)), (3, (e01, e02)), (1, (e12, e02))):
+        diff = u - v
+        sure &= (np.abs(diff) > _FLOAT_MARGIN * (u + v)) & (u >= lo) & (u <= hi)
+        sig += ((diff > 0).astype(np.int64) * 2) * w
+    roles = _ROLES.reshape(27, 3)[sig].astype(np.int64)
+    sure &= roles[:, 0] >= 0
+    s = None if sure.all() else np.flatnonzero(sure)
+    u, v, w = (e01, e12, e02) if s is None else (e01[s], e12[s], e02[s])
+    m = np.maximum(u, v)
+    n = np.minimum(u, v)
+    x = (np.maximum(m, w), np.maximum(np.minimum(m, w), n), np.minimum(n, w))
+    first = _classes_by_forms(x, None, L)
+    leaf = first.leaf if s is None else np.full(T, -1, np.int64)
+    if s is not None:
+        leaf[s] = first.leaf
+    parts = [first]
+    d = np.flatnonzero(leaf < 0)
+    if d.size:  # residues: ties, right angles, near-equal edges
+        sub = tri[d]
+        L_sq = np.stack([e01[d], e12[d], e02[d]], axis=1)
+        res = _residue_edges(pts, sub, L_sq, L)
+        rd, _ = _roles_by_residues(pts, sub, L_sq, res)  # exact (the exact integers where unproved)
+        roles[d] = rd
+        cols = np.stack([_EDGE_OF[rd[:, 0], rd[:, 1]], _EDGE_OF[rd[:, 0], rd[:, 2]], _EDGE_OF[rd[:, 1], rd[:, 2]]], 1)
+        xd = np.take_along_axis(L_sq, cols, 1)
+        r0 = np.take_along_axis(res[0], cols, 1)
+        r1 = np.take_along_axis(res[1], cols, 1)
+        second = _classes_by_forms((xd[:, 0], xd[:, 1], xd[:, 2]), (r0, r1, -2 * res[2]), L)
+        ld = second.leaf
+        ld[~_in_range(L_sq)] = -1  # floats under- or overflowed: their bounds prove nothing
+        off = first.count.size
+        leaf[d] = np.where(ld >= 0, ld + off, -1)
+        parts.append(second)
+        e = d[ld < 0]
+        if e.size:
+            index = {}
+            es = np.fromiter((index.setdefault(triple_of(int(k)), len(index)) for k in e), np.int64, e.size)
+            c, nx, ra, rb = _per_element_tables(_classes(list(index), L), np.arange(len(index)), L)
+            leaf[e] = es + off + second.count.size
+            parts.append(_Leaves(es, c, nx, ra, rb))
+    if len(parts) == 1:
+        return roles, _Leaves(leaf, first.count, first.nx, first.ra, first.rb)
+    return roles, _Leaves(leaf, *(np.concatenate([getattr(q, f) for q in parts]) for f in ("count", "nx", "ra", "rb")))
+
+
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
     """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
@@ -710,68 +1102,30 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         def triple_of(e):
             return triples()[e]
 
-    # ---- the classes of every element to level L: by floats and residues, the few undecided
-    # elements from their exact triples (the same tables as the per-shape reference _classes)
-    L_sq = _float_edges(pts, tri)[0]
-    if L <= 1:  # the floats decide nearly every element: residues for the others only
-        roles, unsure = _roles_by_residues(pts, tri, L_sq, None, exact=False)
-        count, nx, ra, rb, unsure = _element_classes(L_sq, None, roles, L, unsure)
-        ok = _in_range(L_sq)
-        far = np.flatnonzero(~ok)  # floats out of range: the exact roles (the classes below)
-        if far.size:
-            roles[far] = element_roles(pts, tri[far])
-        u = np.flatnonzero(unsure & ok)
+    edge_u, edge_w, eid = _edge_numbers(tri, V)
+    if L == 1:  # the faces from one table, by floats; the undecided elements as below
+        code, sure = _level1_by_floats(pts, tri)
+        nx0 = np.ones(T, np.int32)
+        u = np.flatnonzero(~sure)
         if u.size:
-            res = _residue_edges(pts, tri[u], L_sq[u], L)
-            ru, uu = _roles_by_residues(pts, tri[u], L_sq[u], res)
-            roles[u] = ru
-            count[u], nx[u], ra[u], rb[u], unsure[u] = _element_classes(L_sq[u], res, ru, L, uu)
-    else:  # orbits close (equal classes) in most elements: equalities need the residues
-        res = _residue_edges(pts, tri, L_sq, L)
-        roles, unsure = _roles_by_residues(pts, tri, L_sq, res)
-        count, nx, ra, rb, unsure = _element_classes(L_sq, res, roles, L, unsure)
-    u = np.flatnonzero(unsure)
-    if u.size:
-        index = {}
-        es = np.fromiter((index.setdefault(triple_of(int(e)), len(index)) for e in u), np.int64, u.size)
-        count[u], nx[u], ra[u], rb[u] = _per_element_tables(_classes(list(index), L), es, L)
+            roles, leaves = _element_tables(pts, tri[u], L, lambda i: triple_of(int(u[i])))
+            count, nx, ra, rb = leaves.tables()
+            code[u] = ((roles[:, 0] * 3 + roles[:, 1]) * 81 + (ra[:, 0, 0] * 3 + ra[:, 0, 1]) * 9
+                       + rb[:, 0, 0] * 3 + rb[:, 0, 1])
+            nx0[u] = nx[:, 0]
+    else:
+        roles, leaves = _element_tables(pts, tri, L, triple_of)
 
     g = _grid(L)
     n, w = g.n, g.w
-    nP = g.ii.size
-    # ---- global numbering of every grid point of every element
-    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
-    lo = np.concatenate([np.minimum(t0, t1), np.minimum(t0, t2), np.minimum(t1, t2)])
-    key = lo * V
-    key += np.concatenate([np.maximum(t0, t1), np.maximum(t0, t2), np.maximum(t1, t2)])
-    ukey, inv = np.unique(key, return_inverse=True)
-    E = ukey.size
-    edge_u, edge_w = ukey // V, ukey % V
-    eid = inv.reshape(3, T)  # local edges (v0,v1), (v0,v2), (v1,v2)
-    frm = (tri[:, 0], tri[:, 0], tri[:, 1])  # fractions are counted from this end
+    E = edge_u.size
     ii, jj = g.ii, g.jj
     kk = n - ii - jj
-    gid = ii * w + jj  # grid id of each compact point
-    W = w * w
-    # gmap[t, grid id] = the global point; indexed by grid id (entries off the grid never read),
-    # so the descent's ids t·W + grid id index it directly
-    gmap = np.empty((T, W), np.int64)
-    gmap[:, gid[(ii == 0) & (jj == 0)]] = tri[:, [0]]
-    gmap[:, gid[ii == n]] = tri[:, [1]]
-    gmap[:, gid[jj == n]] = tri[:, [2]]
-    for e_loc, (sel, f) in enumerate((((jj == 0) & (ii > 0) & (ii < n), ii),
-                                      ((ii == 0) & (jj > 0) & (jj < n), jj),
-                                      ((kk == 0) & (ii > 0) & (jj > 0), jj))):
-        cols = np.flatnonzero(sel)
-        fr = f[cols][None, :]
-        flip = (frm[e_loc] != edge_u[eid[e_loc]])[:, None]
-        gmap[:, gid[cols]] = V + eid[e_loc][:, None] * (n - 1) + np.where(flip, n - fr, fr) - 1
     inner = np.flatnonzero((ii > 0) & (jj > 0) & (kk > 0))
     nI = inner.size
     base = V + E * (n - 1)
-    gmap[:, gid[inner]] = base + np.arange(T, dtype=np.int64)[:, None] * nI + np.arange(nI)[None, :]
 
-    # ---- points
+    # ---- points: the mesh's, then n - 1 on every edge, then the inner ones of every element
     points = np.empty((base + T * nI, 2), np.float64)
     points[:V] = pts
     if n > 1:
@@ -779,66 +1133,90 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         s = (k / n)[None, :]
         r = 1.0 - s
         for c in range(2):
-            pu, pw = pts[edge_u, c][:, None], pts[edge_w, c][:, None]
-            points[V:base, c] = (s * pw + r * pu).ravel()
+            pw = pts[edge_w, c][:, None] * s
+            pw += pts[edge_u, c][:, None] * r
+            points[V:base, c] = pw.reshape(-1)
     if nI:
         si, ti = (ii[inner] / n)[None, :], (jj[inner] / n)[None, :]
         wi = (1.0 - si) - ti
         for c in range(2):
             v0, v1, v2 = (pts[tri[:, q], c][:, None] for q in range(3))
-            col = si * v1
+            col = points[base:].reshape(T, nI, 2)[:, :, c]  # a view: written in place
+            np.multiply(si, v1, out=col)
             col += ti * v2
             col += wi * v0
-            points[base:, c] = col.ravel()
 
-    # ---- descent on the grid ids (faces element-major)
-    dt = np.intp  # numpy gathers fastest with intp indices (int32 ones are converted on every gather)
-    corner = np.array([0, n * w, n], dt)
-    flat = gmap.ravel()
     if L == 0:
         out = tri[np.arange(T)[:, None], roles]
         cls = np.zeros(T, np.int32)
     elif L == 1:
-        # one step: P, Q, X the vertices in role order, M, A, B the points of the edges PQ, PX,
-        # QX (V + edge number); the faces (P, M, A), (M, Q, B) and the middle children
-        # (M, X, A), (M, X, B) in their roles, as the descent makes them
-        rows = np.arange(T)
-        P, Q, X = (tri[rows, roles[:, k]] for k in range(3))
-        loc = np.array([[-1, 0, 1], [0, -1, 2], [1, 2, -1]])  # local vertices -> row of eid
-        ends = np.stack([eid[loc[roles[:, u], roles[:, w]], rows] for u, w in ((0, 1), (0, 2), (1, 2))])
-        M, A, B = ends + V
-        out = np.empty((T, 4, 3), np.int64)
-        out[:, 0, 0], out[:, 0, 1], out[:, 0, 2] = P, M, A
-        out[:, 1, 0], out[:, 1, 1], out[:, 1, 2] = M, Q, B
-        out[:, 2] = np.take_along_axis(np.stack([M, X, A], axis=1), ra[:, 0], axis=1)
-        out[:, 3] = np.take_along_axis(np.stack([M, X, B], axis=1), rb[:, 0], axis=1)
-        cls = np.empty((T, 4), np.int32)
-        cls[:, :2] = 0
-        cls[:, 2:] = nx[:, :1]
+        # the faces (P, M, A), (M, Q, B) and the middle children (M, X, A), (M, X, B) in their
+        # roles, as the descent makes them: one gather of (v0, v1, v2, m01, m02, m12) by the table
+        local = np.empty((T, 6), np.int64)
+        local[:, :3] = tri
+        np.add(eid, V, out=local[:, 3:])
+        idx = _L1_FACES[code]
+        idx += np.arange(0, 6 * T, 6, dtype=np.int64)[:, None]
+        out = local.reshape(-1).take(idx)
+        cls = np.zeros((T, 4), np.int32)
+        cls[:, 2:] = nx0[:, None]
         cls = cls.reshape(-1)
-    elif L <= _TEMPLATE_LEVEL:
-        # elements whose roles and orbit tables agree have the same faces on their grids: descend
-        # once per such topology (a few hundred at most), then map every element's copy
-        key = _element_topology_keys(count, nx, ra, rb, L) * 27 + (roles @ np.array([9, 3, 1]))
-        _, rep, inv = np.unique(key, return_index=True, return_inverse=True)
-        classes = _classes_of_elements(count[rep], nx[rep], ra[rep], rb[rep], L)
-        tfaces, tG = _descend(*(corner[roles[rep, k]][:, None] for k in range(3)),
-                              classes.first.astype(np.int32)[:, None], classes, L, dt)
-        tj = classes.j[tG]  # (R, 4^L) class index of each template face
-        local = tfaces[inv]
-        local += (np.arange(T, dtype=dt) * dt(W))[:, None, None]
-        out = flat[local]
-        cls = tj[inv].ravel()
     else:
-        classes = _classes_of_elements(count, nx, ra, rb, L)
-        offset = (np.arange(T, dtype=dt) * dt(W))[:, None]
-        out, G = _descend(*(corner[roles[:, k]][:, None] + offset for k in range(3)),
-                          classes.first.astype(np.int32)[:, None], classes, L, dt, flat)
-        cls = classes.j[G].ravel()
+        # ---- global numbering of every grid point of every element
+        frm = (tri[:, 0], tri[:, 0], tri[:, 1])  # fractions are counted from this end
+        gid = ii * w + jj  # grid id of each compact point
+        W = w * w
+        # gmap[t, grid id] = the global point; indexed by grid id (entries off the grid never read),
+        # so the descent's ids t·W + grid id index it directly
+        gmap = np.empty((T, W), np.int64)
+        gmap[:, gid[(ii == 0) & (jj == 0)]] = tri[:, [0]]
+        gmap[:, gid[ii == n]] = tri[:, [1]]
+        gmap[:, gid[jj == n]] = tri[:, [2]]
+        for e_loc, (sel, f) in enumerate((((jj == 0) & (ii > 0) & (ii < n), ii),
+                                          ((ii == 0) & (jj > 0) & (jj < n), jj),
+                                          ((kk == 0) & (ii > 0) & (jj > 0), jj))):
+            cols = np.flatnonzero(sel)
+            fr = f[cols][None, :]
+            e = eid[:, e_loc]
+            flip = (frm[e_loc] != edge_u[e])[:, None]
+            gmap[:, gid[cols]] = V + e[:, None] * (n - 1) + np.where(flip, n - fr, fr) - 1
+        gmap[:, gid[inner]] = base + np.arange(T, dtype=np.int64)[:, None] * nI + np.arange(nI)[None, :]
 
-    element = np.empty((T, 4**L), np.int64)
-    element[:] = np.arange(T, dtype=np.int64)[:, None]
-    element = element.reshape(-1)
+        # ---- descent on the grid ids (faces element-major)
+        dt = np.intp  # numpy gathers fastest with intp indices (int32 ones are converted on every gather)
+        corner = np.array([0, n * w, n], dt)
+        flat = gmap.ravel()
+        if L <= _TEMPLATE_LEVEL:
+            # elements whose roles and orbit tables agree have the same faces on their grids: descend
+            # once per such topology (a few hundred at most), then map every element's copy
+            # (leaf, roles) fixes the faces: number the pairs present (a table, no sort)
+            key = leaves.leaf * 27
+            key += roles @ np.array([9, 3, 1])
+            K = leaves.count.size * 27
+            seen = np.zeros(K, np.int64)
+            seen[key] = 1
+            slot = np.cumsum(seen)
+            slot -= 1
+            inv = slot[key]
+            rep = np.empty(int(slot[-1]) + 1, np.int64)
+            rep[inv] = np.arange(T)
+            lr = leaves.leaf[rep]
+            classes = _classes_of_elements(leaves.count[lr], leaves.nx[lr], leaves.ra[lr], leaves.rb[lr], L)
+            tfaces, tG = _descend(*(corner[roles[rep, k]][:, None] for k in range(3)),
+                                  classes.first.astype(np.int32)[:, None], classes, L, dt)
+            tj = classes.j[tG]  # (R, 4^L) class index of each template face
+            local = tfaces[inv]
+            local += (np.arange(T, dtype=dt) * dt(W))[:, None, None]
+            out = flat.take(local)
+            cls = tj[inv].ravel()
+        else:
+            classes = _classes_of_elements(*leaves.tables(), L)
+            offset = (np.arange(T, dtype=dt) * dt(W))[:, None]
+            out, G = _descend(*(corner[roles[:, k]][:, None] + offset for k in range(3)),
+                              classes.first.astype(np.int32)[:, None], classes, L, dt, flat)
+            cls = classes.j[G].ravel()
+
+    element = np.repeat(np.arange(T, dtype=np.int64), 4**L)
 
     def shape_tables():
         element_shape, t0s = exact_shapes()
