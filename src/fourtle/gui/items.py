@@ -601,6 +601,9 @@ class LabelsItem(pg.GraphicsObject):
     #: True (a view sets it during a drag, when labels move every frame): the nearest free place,
     #: crossed leaders or not
     quick = False
+    #: False: place each label by testing all its places at once, label by label (the reference
+    #: the faster batched placement is tested against: the same places, leaders and drops)
+    batched = True
     #: (shown, total) after a paint whose number of shown labels differs from the last one's
     placedChanged = QtCore.Signal(int, int)
 
@@ -763,6 +766,11 @@ class LabelsItem(pg.GraphicsObject):
         inside = (ix >= -8) & (ix < gw + 8) & (iy >= -8) & (iy < gh + 8)
         ix, iy = ix[inside], iy[inside]
         k = int(math.ceil((size / 2 + 1 + self.MARGIN) / c))
+        if len(ix) <= SPOTS_ONE_BY_ONE:
+            # a few spots (a drag draws ~100): each one's square of cells, set directly
+            for x_, y_ in zip((ix - k).tolist(), (iy - k).tolist()):
+                occ[max(y_, 0):max(y_ + 2 * k + 1, 0), max(x_, 0):max(x_ + 2 * k + 1, 0)] = True
+            return occ
         # each spot's cell, then grown by k cells each way (a box filter on the summed table)
         pad = np.zeros((gh + 2 * k + 16, gw + 2 * k + 16), np.int32)
         pad[iy + k + 8, ix + k + 8] = 1
@@ -839,29 +847,53 @@ class LabelsItem(pg.GraphicsObject):
         sizes = self._sizes
         vl, vt, vr, vbm = view.left(), view.top(), view.right(), view.bottom()
         points: list[tuple[float, float]] = []  # the drawn labels' points
-        for n_i, (x, y, text, colour, bold, size, underline) in enumerate(self._labels):
+        box_list: list[tuple[float, float, float, float]] = []  # boxes[:k], as tuples of floats
+        metrics = []
+        for x, y, text, colour, bold, size, underline in self._labels:
             font, fm = self._font(bold, size, underline)
             key = (text, bold, size, underline)
             wh = sizes.get(key)
             if wh is None:
                 wh = sizes[key] = (fm.horizontalAdvance(text) + 4, fm.height())
-            w, h = wh
             at = tr.map(QtCore.QPointF(x, y))
+            metrics.append((font, wh, at))
+        if self.batched and n:
+            # every label's places at once, and the tests that do not depend on the labels placed
+            # before it (inside the view, off the avoided marks): one numpy pass per paint, not
+            # one per label; then per label the places, in order, clear of the boxes placed
+            ax_all = np.array([m[2].x() for m in metrics])
+            ay_all = np.array([m[2].y() for m in metrics])
+            w_all = np.array([m[1][0] for m in metrics], float)[:, None]
+            h_all = np.array([m[1][1] for m in metrics], float)[:, None]
+            with np.errstate(all="ignore"):  # a point off to infinity: no place (and it is dropped)
+                left_all, top_all = self._candidates(ax_all[:, None], ay_all[:, None], w_all, h_all)
+                fixed_ok = ((left_all >= vl) & (left_all + w_all <= vr) & (top_all >= vt)
+                            & (top_all + h_all <= vbm))
+                if self._grid is not None:
+                    fixed_ok &= self._free(np.where(fixed_ok, left_all, vl), np.where(fixed_ok, top_all, vt),
+                                           w_all, h_all)
+        for n_i, (x, y, text, colour, bold, size, underline) in enumerate(self._labels):
+            font, (w, h), at = metrics[n_i]
             ax, ay = at.x(), at.y()
             if not (math.isfinite(ax) and math.isfinite(ay)) or (
                     n_i >= self.fill_from and any(abs(ax - px) < self.min_apart and abs(ay - py) < self.min_apart
                                                   for px, py in points)):
                 dropped.append(text)
                 continue
-            left, top = self._candidates(ax, ay, w, h)
-            ok = (left >= vl) & (left + w <= vr) & (top >= vt) & (top + h <= vbm) & self._free(left, top, w, h)
-            if k:
-                b = boxes[:k]
-                # a pixel apart at least: boxes that touch read as one text
-                hit = ((left[:, None] < b[:, 2] + 1) & (b[:, 0] - 1 < left[:, None] + w)
-                       & (top[:, None] < b[:, 3] + 1) & (b[:, 1] - 1 < top[:, None] + h)).any(axis=1)
-                ok &= ~hit
-            free = np.flatnonzero(ok)
+            if self.batched:
+                left, top = left_all[n_i], top_all[n_i]
+                free = _clear_of(left, top, w, h, np.flatnonzero(fixed_ok[n_i]), box_list,
+                                 1 if self.quick else TIDY_TRIES)
+            else:  # the reference: every test for every place, label by label
+                left, top = self._candidates(ax, ay, w, h)
+                ok = (left >= vl) & (left + w <= vr) & (top >= vt) & (top + h <= vbm) & self._free(left, top, w, h)
+                if k:
+                    b = boxes[:k]
+                    # a pixel apart at least: boxes that touch read as one text
+                    hit = ((left[:, None] < b[:, 2] + 1) & (b[:, 0] - 1 < left[:, None] + w)
+                           & (top[:, None] < b[:, 3] + 1) & (b[:, 1] - 1 < top[:, None] + h)).any(axis=1)
+                    ok &= ~hit
+                free = np.flatnonzero(ok)
             if not len(free) and self.drop:  # no free place: leave it out rather than overprint
                 dropped.append(text)
                 continue
@@ -877,6 +909,7 @@ class LabelsItem(pg.GraphicsObject):
                     i = int(sub[int(np.argmax(tidy))])
             box = QtCore.QRectF(float(left[i]), float(top[i]), w, h)
             boxes[k] = (box.left(), box.top(), box.right(), box.bottom())
+            box_list.append((box.left(), box.top(), box.right(), box.bottom()))
             k += 1
             if self._far[i]:
                 end = _nearest_on(box, at)
@@ -921,6 +954,31 @@ class LabelsItem(pg.GraphicsObject):
                                         box.center().y() - size.height() / 2), st)
 
 
+def _clear_of(left: np.ndarray, top: np.ndarray, w: float, h: float, cand: np.ndarray, placed: list,
+              enough: int) -> np.ndarray:
+    """Of the places ``cand`` (indices into ``left``, ``top``, in order), those whose box keeps a
+    pixel from every box ``placed`` (left, top, right, bottom): the first ``enough`` of them, or
+    all of them once the first few tried one by one are not ``enough``."""
+    if not placed or not len(cand):
+        return cand
+    lf, tp = left[cand[:8]].tolist(), top[cand[:8]].tolist()
+    out = []
+    for j, l_, t_ in zip(cand[:8].tolist(), lf, tp):
+        for b0, b1, b2, b3 in placed:  # boxes that touch read as one text
+            if l_ < b2 + 1 and b0 - 1 < l_ + w and t_ < b3 + 1 and b1 - 1 < t_ + h:
+                break
+        else:
+            out.append(j)
+            if len(out) >= enough:
+                return np.asarray(out, np.intp)
+    if len(cand) <= 8:
+        return np.asarray(out, np.intp)
+    b = np.asarray(placed, float)
+    lc, tc = left[cand][:, None], top[cand][:, None]
+    hit = ((lc < b[:, 2] + 1) & (b[:, 0] - 1 < lc + w) & (tc < b[:, 3] + 1) & (b[:, 1] - 1 < tc + h)).any(axis=1)
+    return cand[~hit]
+
+
 def _nearest_on(box: QtCore.QRectF, at: QtCore.QPointF) -> QtCore.QPointF:
     """The point of ``box`` nearest ``at`` (where a leader line meets its label)."""
     return QtCore.QPointF(min(max(at.x(), box.left()), box.right()), min(max(at.y(), box.top()), box.bottom()))
@@ -960,6 +1018,8 @@ def _boxes_cut(left, top, w, h, segs: np.ndarray) -> np.ndarray:
 
 #: the free places of a label checked for crossed leaders (the first few: the nearest)
 TIDY_TRIES = 10
+#: up to this many spots of a scatter mark their cells one by one (more: a box filter, at once)
+SPOTS_ONE_BY_ONE = 512
 
 
 #: A drag whose pointer has not moved for this long is resting: the panels that wait for the end
