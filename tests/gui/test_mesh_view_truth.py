@@ -134,7 +134,7 @@ def test_level_drawn_during_a_drag_is_the_chosen_level_and_pixels_are_exact(view
         doc.drag_to(2, (x + 0.01 * i, y - 0.005 * i))
     assert seen and set(seen) == {(8, "image")}  # no swap to a coarser level
     a = doc.analysis
-    img, rect = mv.image.image, mv.image.mapRectToParent(mv.image.boundingRect())
+    img = mv.image.image
     H, W = img.shape[:2]
     rgba = M._class_rgba(a.K)
     checked = 0
@@ -142,8 +142,10 @@ def test_level_drawn_during_a_drag_is_the_chosen_level_and_pixels_are_exact(view
     # pixel (the machine's load), and at a low one outlines cover more of a few fixed places
     for fx, fy in [(fx / 20, fy / 20) for fx in range(2, 19) for fy in range(1, 8)]:
         i, j = int(fy * H), int(fx * W)
-        px = rect.left() + (j + 0.5) * rect.width() / W
-        py = rect.top() + (i + 0.5) * rect.height() / H
+        # the pixel's centre where the image is drawn (a drag draws a picture of the unit square
+        # through the triangle's affine map: the image's transform, not a rectangle of the view)
+        at = mv.image.mapToParent(QtCore.QPointF(j + 0.5, i + 0.5))
+        px, py = at.x(), at.y()
         cls = int(locate(a.triangle, a.orbit, 8, [px], [py]).labels[0])
         if cls < 0 or mv.outline_mask is not None and mv.outline_mask[i, j]:
             continue

@@ -42,7 +42,7 @@ from ...core.raster import MAX_ID_LEVEL, locate, outline_ink, outline_level, out
 from ...core.sequence import angle_decimals
 from .. import style
 from ..document import MAX_LEVEL, Document
-from ..items import Caption, Curve, DragDeferral, StaleBadge, equal_aspect_plot, frame, safe_range, set_text
+from ..items import REST_MS, Caption, Curve, DragDeferral, StaleBadge, equal_aspect_plot, frame, safe_range, set_text
 
 #: Finest level the play button steps to and a mesh file is written at (4^9 = 262,144 faces).
 MAX_DRAWN_LEVEL = 9
@@ -54,6 +54,16 @@ MIN_VECTOR_FACE_PX = 1.5
 DRAG_BUDGET_S = 0.018
 #: ... but never below this fraction of the screen resolution (per side).
 MIN_DRAG_SCALE = 0.25
+#: During a drag the mesh is painted from a picture of it in grid coordinates, drawn through the
+#: triangle's affine map (:class:`MeshItem`'s raster); that picture is made again when the
+#: resolution it needs on screen leaves this range of the one it has (per side) ...
+RASTER_SLACK = (0.8, 1.25)
+#: ... and is at most this many pixels per side.  Only a costly paint is replaced by it: one
+#: whose faces' edges are longer on screen than this many pixels in all (√faces × the triangle's
+#: perimeter; filling antialiased faces costs by the pixels their edges cross: T1's 4,096 faces
+#: stretched across a 336×392 view are ~80,000 px, 24 ms, where a level-4 mesh is a few ms)
+MAX_RASTER_PX = 2048
+RASTER_EDGE_PX = 30_000
 #: During a drag the vertical stretch of a flat triangle is kept while the exact one stays
 #: within this fraction of it.
 RATIO_SLACK = 0.25
@@ -128,6 +138,15 @@ class MeshItem(pg.GraphicsObject):
     """All faces of a mesh as one path per colour, plus the outlines of a (coarser) level.
 
     Its shape is its bounding box, so hover and click hit-tests never walk the paths.
+
+    With :attr:`raster` on (the view sets it during a drag) paths built on grid coordinates (see
+    :meth:`set_mesh`) are painted once into an image of the unit square, at the resolution they
+    have on screen, and each paint draws that image through the triangle's affine map: a drag
+    moves the triangle without changing its faces, and filling thousands of antialiased faces
+    stretched across the view was most of a move.  The image is made again when the paths, the
+    colours, the selection or the resolution needed (beyond :data:`RASTER_SLACK`) change.  A
+    cheap paint (faces' edges under :data:`RASTER_EDGE_PX` on screen) stays exact.  With it off
+    (the drag settled, or ended) the paths are painted exactly.
     """
 
     def __init__(self):
@@ -138,6 +157,10 @@ class MeshItem(pg.GraphicsObject):
         self._rect = QtCore.QRectF()
         self._selected = -1
         self._transform: QtGui.QTransform | None = None
+        self.raster = False
+        self._raster: QtGui.QImage | None = None  # the unit square's picture while raster is on
+        self.raster_renders = 0  # pictures made (tests: a drag makes one, not one per move)
+        self.faces = 0
 
     def set_mesh(self, mesh: Mesh | None, colours: dict[int, QtGui.QColor] | None = None,
                  outlines: Mesh | None = None, unit: tuple | None = None,
@@ -154,6 +177,8 @@ class MeshItem(pg.GraphicsObject):
         self._colours = colours or {}
         self._outlines = QtGui.QPainterPath()
         self._transform = transform if unit is not None else None
+        self._raster = None
+        self.faces = 0
         if mesh is None:
             self._rect = QtCore.QRectF()
             self.update()
@@ -166,6 +191,7 @@ class MeshItem(pg.GraphicsObject):
         ends = np.concatenate([cuts, [labels.size]])
         for s, e in zip(starts, ends):
             self._paths.append((int(labels[s]), _faces_path(pts, mesh.faces[s:e])))
+        self.faces = len(mesh.faces)
         if outlines is not None:
             self._outlines = _faces_path(opts, outlines.faces)
         self._rect = _points_rect(mesh.points)
@@ -180,12 +206,27 @@ class MeshItem(pg.GraphicsObject):
         self.update()
 
     def set_colours(self, colours: dict[int, QtGui.QColor]) -> None:
+        if _rgba_of(colours) != _rgba_of(self._colours):
+            self._raster = None
         self._colours = colours
         self.update()
 
     def set_selected(self, j: int) -> None:
-        self._selected = j
-        self.update()
+        if j != self._selected:
+            self._raster = None
+            self._selected = j
+            self.update()
+
+    def set_raster(self, on: bool) -> None:
+        """Paint from the cached picture (on) or the paths themselves (off); see the class."""
+        if on != self.raster:
+            self.raster = on
+            self.update()
+
+    def raster_size(self) -> tuple[int, int] | None:
+        """Width and height of the cached picture, None when there is none."""
+        r = self._raster
+        return None if r is None else (r.width(), r.height())
 
     def has_outlines(self) -> bool:
         return not self._outlines.isEmpty()
@@ -206,11 +247,47 @@ class MeshItem(pg.GraphicsObject):
             p.save()
             p.setTransform(self._transform, True)
             try:
-                self._paint(p)
+                if not (self.raster and self._paint_raster(p)):
+                    self._paint(p)
             finally:
                 p.restore()
         else:
             self._paint(p)
+
+    def _paint_raster(self, p: QtGui.QPainter) -> bool:
+        """Draw the picture of the unit square (made anew when needed) through the painter's
+        transform (grid coordinates to the device); False when it cannot (a degenerate map)."""
+        t = p.transform()
+        o, a, b = t.map(QtCore.QPointF(0, 0)), t.map(QtCore.QPointF(1, 0)), t.map(QtCore.QPointF(0, 1))
+        sides = [math.hypot(q.x() - r.x(), q.y() - r.y()) for q, r in ((a, o), (b, o), (a, b))]
+        if not all(math.isfinite(n) and n >= 1.0 for n in sides[:2]):
+            return False
+        if math.sqrt(self.faces) * sum(sides) <= RASTER_EDGE_PX:
+            return False  # cheap enough: the paths themselves
+        need = [min(MAX_RASTER_PX, math.ceil(n)) for n in sides[:2]]
+        r = self._raster
+        lo, hi = RASTER_SLACK
+        if r is None or not all(lo * have <= want <= hi * have for want, have in zip(need, (r.width(), r.height()))):
+            r = self._raster = self._render_raster(*need, p.renderHints())
+        p.save()
+        p.setRenderHint(QtGui.QPainter.RenderHint.SmoothPixmapTransform, False)
+        p.setTransform(QtGui.QTransform.fromScale(1.0 / r.width(), 1.0 / r.height()), True)
+        p.drawImage(QtCore.QPointF(0, 0), r)
+        p.restore()
+        return True
+
+    def _render_raster(self, w: int, h: int, hints) -> QtGui.QImage:
+        img = QtGui.QImage(w, h, QtGui.QImage.Format.Format_ARGB32_Premultiplied)
+        img.fill(QtCore.Qt.GlobalColor.transparent)
+        qp = QtGui.QPainter(img)
+        try:
+            qp.setRenderHints(hints)
+            qp.setTransform(QtGui.QTransform.fromScale(w, h))
+            self._paint(qp)
+        finally:
+            qp.end()
+        self.raster_renders += 1
+        return img
 
     def _paint(self, p: QtGui.QPainter) -> None:
         fade = any(j == self._selected for j, _ in self._paths)
@@ -225,6 +302,10 @@ class MeshItem(pg.GraphicsObject):
             p.setBrush(QtCore.Qt.BrushStyle.NoBrush)
             p.setPen(pg.mkPen(*_OUTLINE_RGBA[:3], 150, width=1, cosmetic=True))
             p.drawPath(self._outlines)
+
+
+def _rgba_of(colours: dict[int, QtGui.QColor]) -> dict[int, int]:
+    return {j: c.rgba() for j, c in colours.items()}
 
 
 def _colour_groups(labels: np.ndarray, present: np.ndarray, rgba: np.ndarray, selected: int):
@@ -527,6 +608,13 @@ class MeshView(QtWidgets.QWidget):
         self._rerender.setSingleShot(True)
         self._rerender.setInterval(15)
         self._rerender.timeout.connect(lambda: self._draw(self.doc.analysis))
+        # a drag paints the mesh from a cached picture (MeshItem.raster, the unit image); once
+        # the pointer rests the exact picture is drawn (settle)
+        self.settled = False
+        self._settle_timer = QtCore.QTimer(self)
+        self._settle_timer.setSingleShot(True)
+        self._settle_timer.setInterval(REST_MS)
+        self._settle_timer.timeout.connect(self.settle)
 
         self.legend = QtWidgets.QListWidget()
         self.legend.setObjectName("meshLegend")
@@ -682,8 +770,23 @@ class MeshView(QtWidgets.QWidget):
             if not self._user_zoom:
                 self._frame(self.doc.analysis)
 
+    def settle(self) -> None:
+        """The pointer rests during a drag: draw the exact picture of the triangle as it is (the
+        faces' paths, or the image of the visible region at full resolution) instead of the
+        cached one a move draws.  The next move draws the cached picture again; the end of the
+        drag draws the exact one too.  Called by a timer restarted by every move (the pointer
+        rested :data:`~fourtle.gui.items.REST_MS`), or directly."""
+        self._settle_timer.stop()
+        if self.doc.dragging and not self.settled:
+            self.settled = True
+            self._image_key = None
+            self._draw(self.doc.analysis)
+
     # ------------------------------------------------------------------ drawing
     def _on_changed(self, a) -> None:
+        if self.doc.dragging:  # a move: the cached picture until the pointer rests
+            self.settled = False
+            self._settle_timer.start()
         for w, v in ((self.slider, min(a.level, self.slider.maximum())), (self.spin, a.level)):
             if w.value() != v:
                 w.blockSignals(True)
@@ -704,6 +807,8 @@ class MeshView(QtWidgets.QWidget):
 
     def _drag_state(self, dragging: bool) -> None:
         a = self.doc.analysis
+        self._settle_timer.stop()
+        self.settled = False
         if not dragging:  # the drag framed with room to move (items.frame): fit exactly again
             self._frame(a, draw=False)
         self._image_key = None  # the end of a drag brings the full resolution
@@ -885,9 +990,11 @@ class MeshView(QtWidgets.QWidget):
                 else:
                     self.item.set_transform(transform, np.asarray(a.triangle.vertices, np.float64))
                     self.item.set_colours(colours)
+                self.item.set_raster(not self.settled)
                 self._vector_key = None  # the exact paths once the drag ends
             else:
                 self._live_key = None
+                self.item.set_raster(False)
                 key = (a.triangle, level, ol, self.colour_by)
                 if getattr(self, "_vector_key", None) != key:
                     lines = refine(a.triangle, ol, orbit=a.orbit) if ol else None
@@ -937,6 +1044,9 @@ class MeshView(QtWidgets.QWidget):
 
     def _draw_image(self, a, level: int, rgba: np.ndarray) -> None:
         v = np.asarray(a.triangle.vertices, np.float64)
+        if (self.doc.dragging and not self.settled and not self._picture and not self._user_zoom
+                and self._draw_unit_image(a, level, rgba, v)):
+            return
         (vx0, vx1), (vy0, vy1) = self.vb.viewRange()
         x0, x1 = max(vx0, v[:, 0].min()), min(vx1, v[:, 0].max())
         y0, y1 = max(vy0, v[:, 1].min()), min(vy1, v[:, 1].max())
@@ -949,7 +1059,7 @@ class MeshView(QtWidgets.QWidget):
         full_w = max(1, min(4096, math.ceil(_fraction(x0, x1, vx0, vx1) * self.vb.width())))
         full_h = max(1, min(4096, math.ceil(_fraction(y0, y1, vy0, vy1) * self.vb.height())))
         scale = 1.0
-        if self.doc.dragging and not self._picture:
+        if self.doc.dragging and not self._picture and not self.settled:
             cost = self._cost_per_px.get(level)
             if cost:
                 scale = min(1.0, max(MIN_DRAG_SCALE, math.sqrt(DRAG_BUDGET_S / (cost * full_w * full_h))))
@@ -964,6 +1074,19 @@ class MeshView(QtWidgets.QWidget):
         tx, ty = (np.arange(W) + 0.5) / W, (np.arange(H) + 0.5) / H
         xs, ys = x0 * (1 - tx) + x1 * tx, y0 * (1 - ty) + y1 * ty  # finite for any finite ends
         X, Y = np.meshgrid(xs, ys)
+        img = self._class_image(a, level, rgba, X, Y, sel)
+        self.image.setImage(img, autoLevels=False, levels=(0, 255))
+        self.image.setRect(QtCore.QRectF(x0, y0, x1 - x0, y1 - y0))
+        self.image.setVisible(True)
+        self._image_key = key
+        dt = time.perf_counter() - t0
+        self.last_render_s = dt
+        self._cost_per_px[level] = dt / (W * H)
+
+    def _class_image(self, a, level: int, rgba: np.ndarray, X: np.ndarray, Y: np.ndarray, sel: int) -> np.ndarray:
+        """``(H, W, 4)`` uint8: the colour of the class of the face holding each point ``(X, Y)``
+        (transparent outside the triangle), the outline pixels grey."""
+        H, W = X.shape
         ol = self.outline_level
         loc = locate(a.triangle, a.orbit, level, X, Y, id_level=min(ol, MAX_ID_LEVEL) if ol else 0)
         labels = loc.labels.reshape(H, W)
@@ -984,13 +1107,54 @@ class MeshView(QtWidgets.QWidget):
             img[edge, :3] = IMAGE_OUTLINE_RGB
             img[edge, 3] = 255
         self.outline_mask = edge if ol else None
-        self.image.setImage(img, autoLevels=False, levels=(0, 255))
-        self.image.setRect(QtCore.QRectF(x0, y0, x1 - x0, y1 - y0))
+        return img
+
+    def _draw_unit_image(self, a, level: int, rgba: np.ndarray, v: np.ndarray) -> bool:
+        """During a drag: the picture of the unit square in grid coordinates (the class of the
+        face holding each pixel's point), drawn through the triangle's affine map.  Its classes
+        depend on the faces and labels only (:func:`.mesh.topology_key`), which a drag mostly
+        keeps: it is computed again only when they change (or the resolution needed leaves
+        :data:`RASTER_SLACK`), not on every move.  False where the map is degenerate."""
+        transform = _unit_transform(v)
+        sx, sy = self.vb.viewPixelSize()
+        if transform is None or not (sx > 0 and sy > 0):
+            return False
+        with np.errstate(all="ignore"):
+            px = [math.hypot(e[0] / sx, e[1] / sy) for e in (v[1] - v[0], v[2] - v[0])]
+        if not all(math.isfinite(n) and n >= 1.0 for n in px):
+            return False
+        full_w, full_h = (min(4096, math.ceil(n)) for n in px)
+        sel = self.doc.selected if self._picture_selection else -1
+        base = ("unit", topology_key(a.triangle, a.orbit, level), level, self.outline_level, self.colour_by, sel)
+        have = self._image_key
+        lo, hi = RASTER_SLACK
+        if have is not None and have[0] == base and all(
+                lo * n * have[3] <= m <= hi * n * have[3] for n, m in zip((full_w, full_h), have[1:3])):
+            W, H, scale = have[1], have[2], have[3]
+        else:
+            scale = 1.0
+            cost = self._cost_per_px.get(level)
+            if cost:  # half the unit square is outside the triangle: its pixels cost little
+                scale = min(1.0, max(MIN_DRAG_SCALE, math.sqrt(2 * DRAG_BUDGET_S / (cost * full_w * full_h))))
+            W, H = max(1, round(full_w * scale)), max(1, round(full_h * scale))
+        self.render_scale = scale
+        self.image.setTransform(QtGui.QTransform.fromScale(1.0 / W, 1.0 / H) * transform)
         self.image.setVisible(True)
+        key = (base, W, H, scale)
+        if key == have:
+            return True
+        t0 = time.perf_counter()
+        s_, t_ = np.meshgrid((np.arange(W) + 0.5) / W, (np.arange(H) + 0.5) / H)
+        with np.errstate(all="ignore"):
+            X = v[0, 0] + s_ * (v[1, 0] - v[0, 0]) + t_ * (v[2, 0] - v[0, 0])
+            Y = v[0, 1] + s_ * (v[1, 1] - v[0, 1]) + t_ * (v[2, 1] - v[0, 1])
+        img = self._class_image(a, level, rgba, X, Y, sel)
+        self.image.setImage(img, autoLevels=False, levels=(0, 255))
         self._image_key = key
         dt = time.perf_counter() - t0
         self.last_render_s = dt
         self._cost_per_px[level] = dt / (W * H)
+        return True
 
     @contextlib.contextmanager
     def axes_shown(self):
@@ -1210,6 +1374,7 @@ class MeshView(QtWidgets.QWidget):
         self._outline_pen(self._face_pixels(a))
         ol = self._partition_outline_level(a, p, mesh)
         self.outline_level = ol
+        self.item.set_raster(transform is not None and not self.settled)
         if moved and self._plive[1] == (ol, gkey):
             # the paths built on the grid coordinates are moved by the triangle's affine map
             self.item.set_transform(transform, np.asarray(a.triangle.vertices, np.float64))
