@@ -251,6 +251,7 @@ def bench_drag(app, doc, win, name, moves, profile=None):
         "max_ms": max(app_times), "after_drag_ms": settle, "target_p95_ms": target,
         "meets_target": p95 < target, "app_views_repainted_min": min(app_views),
         "captions_during_drag": captions, "stale_during_drag": stale,
+        "load_1min": os.getloadavg()[0],  # the machine's load as the row ended (a shared machine)
     }
 
 
@@ -534,14 +535,14 @@ def main(argv=None) -> int:
     print(f"vertex move -> repainted (offscreen, {args.moves} moves, 1920x1080 window, throttle off); "
           "app = as the application repaints (the target), cpu = its process CPU time, all = every visible widget repainted")
     print(f"{'row':>7} {'level':>5} {'K':>13} {'app med':>8} {'app p95':>8} {'cpu med':>8} {'cpu p95':>8} {'all p95':>8} {'max':>7} "
-          f"{'target':>7} {'after drag':>10}  mesh drawn during the drag")
+          f"{'target':>7} {'after drag':>10} {'load':>5}  mesh drawn during the drag")
     for r in rows:
         ok = "ok" if r["meets_target"] else "MISSED"
         K = f"{r['K_min']}" if r["K_min"] == r["K_max"] else f"{r['K_min']}–{r['K_max']}"
         mesh = r["captions_during_drag"].get("mesh_view", "")
         print(f"{r['name']:>7} {r['level']:>5} {K:>13} {r['app_median_ms']:>8.1f} {r['app_p95_ms']:>8.1f} "
               f"{r['cpu_median_ms']:>8.1f} {r['cpu_p95_ms']:>8.1f} {r['all_p95_ms']:>8.1f} {r['max_ms']:>7.1f} {'<' + format(r['target_p95_ms'], 'g'):>5} {ok:<6} "
-              f"{r['after_drag_ms']:>7.0f} ms  level {r['mesh_drawn_level_during_drag']}: {mesh[:90]}")
+              f"{r['after_drag_ms']:>7.0f} ms {r['load_1min']:>5.2f}  level {r['mesh_drawn_level_during_drag']}: {mesh[:90]}")
     print("marked stale at the end of the drag (they catch up when the pointer rests): " + "; ".join(
         f"{r['name']}: {', '.join(k for k, v in r['stale_during_drag'].items() if v) or 'none'}" for r in rows))
     print("captions during the drag (the views that degrade say so):")
