@@ -80,3 +80,68 @@ def test_right_triangle_mesh_has_one_class():
     mesh = refine(preset("30-60-90"), 5)
     assert set(mesh.labels.tolist()) == {0}
     assert exact.is_right(preset("30-60-90").squared_edges)
+
+
+# ---- the fast descent (issue 20 item 4) against the code it replaced (tests/core/mesh_reference.py)
+import warnings  # noqa: E402
+
+import mesh_reference as ref  # noqa: E402
+
+from fourtle.core import mesh as mesh_mod  # noqa: E402
+
+SHAPES = {
+    "T1": lambda: preset("T1"),
+    "T2": lambda: preset("T2"),
+    "needle": lambda: Triangle.from_vertices([(0, 0), (1, 0), (0.0005, 0.0005)]),
+    "right": lambda: preset("30-60-90"),
+    "equilateral": lambda: preset("equilateral"),
+    "two classes": lambda: Triangle.from_vertices([(0.0, 0.0), (1.0, 0.0), (0.3, 0.8)]),
+    # no vertex at the origin (the presets start at (0, 0): their v0 term is zero)
+    "off origin": lambda: Triangle.from_vertices([(0.1, -2.3), (3.7, 0.4), (-1.1, 1.9)]),
+    "tiny, reversed": lambda: Triangle.from_vertices([(3e-300, 1e-300), (-2e-300, 5e-301), (1e-301, -4e-300)]),
+}
+
+
+def assert_same_mesh(a, b):
+    for name in ("points", "faces", "labels"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and x.shape == y.shape, name
+        assert x.tobytes() == y.tobytes(), name  # bit for bit (points: also the signs of zeros)
+        assert y.flags.c_contiguous and y.flags.owndata, name
+    assert a.level == b.level
+
+
+@pytest.mark.parametrize("name", sorted(SHAPES))
+def test_refine_equals_the_reference_at_levels_0_to_10(name):
+    t = SHAPES[name]()
+    o = compute_orbit(t.squared_edges)
+    for level in range(11):
+        assert_same_mesh(ref.refine(t, level, orbit=o), refine(t, level, orbit=o))
+
+
+def test_small_chunks_and_point_blocks_change_nothing(monkeypatch):
+    # chunks of the subgrid pass that cut class segments, and point rectangles of a few rows
+    t = preset("T1")
+    want = {level: ref.refine(t, level) for level in (0, 1, 2, 3, 6)}
+    for chunk, rows in ((1, 1), (7, 3), (100, 5)):
+        monkeypatch.setattr(mesh_mod, "_CHUNK", chunk)
+        monkeypatch.setattr(mesh_mod, "_ROWS", rows)
+        for level, m in want.items():
+            assert_same_mesh(m, refine(t, level))
+
+
+@pytest.mark.parametrize("level", [0, 3, 7])
+def test_extreme_coordinates_equal_the_reference_without_overflow_warnings(level):
+    # the rows' thrown-away tails may overflow; the points themselves never do
+    big = 1.7976931348623157e308
+    t = Triangle.from_vertices([(-big, -big), (big, -big / 2), (0.0, big)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = refine(t, level)
+    assert np.isfinite(m.points).all()
+    assert_same_mesh(ref.refine(t, level), m)
+
+
+def test_grid_coordinates_equal_the_reference():
+    for level in (0, 1, 5):
+        assert mesh_mod.grid_coordinates(level).tobytes() == ref.grid_coordinates(level).tobytes()

@@ -2,12 +2,26 @@
 
 Every vertex of the level-``L`` mesh is a midpoint of an edge one level up, so all vertices lie
 on the regular grid of barycentric coordinates with denominator ``n = 2^L``; the mesh is
-conforming and uses every grid point.  Faces are tracked as grid ids ``i·(n+1) + j`` (linear in
-the grid coordinates, so a midpoint's id is the mean of two ids) with their vertices in role
-order ``(P, Q, X)``: ``PQ`` the longest edge, ``P`` also ending the second-longest edge, ``X``
-the apex.  A class-``j`` face with midpoints ``M`` of ``PQ``, ``A`` of ``PX``, ``B`` of ``QX``
-has children ``(P, M, A)`` and ``(M, Q, B)`` (similar to it, roles kept) and ``(M, X, A)``,
-``(M, X, B)`` (class ``next(j)``, roles from that class's exact squared edges).
+conforming and uses every grid point.  Point ``(i, j)`` is ``(1 - i/n - j/n)·v0 + (i/n)·v1 +
+(j/n)·v2`` and has index ``r(i) + j`` (rows ``i`` in order, ``r(i) = i·(n+1) - i(i-1)/2``).
+
+Faces are in role order ``(P, Q, X)``: ``PQ`` the longest edge, ``P`` also ending the
+second-longest edge, ``X`` the apex.  A class-``j`` face with midpoints ``M`` of ``PQ``, ``A`` of
+``PX``, ``B`` of ``QX`` has children ``(P, M, A)`` and ``(M, Q, B)`` (similar to it, roles kept)
+and ``(M, X, A)``, ``(M, X, B)`` (class ``next(j)``, roles from that class's exact squared edges).
+Faces are grouped by class; one level's class-``c`` segment is, for each parent class ``j`` in
+order, the children ``(P, M, A)`` then ``(M, Q, B)`` of the whole class-``j`` segment (when
+``c = j``), then the other two (when ``c = next(j)``).
+
+The descent runs on arrays of linear grid ids ``i·2^(L+1) + j`` (a midpoint's id is the mean of
+two ids) down to level ``L - 2``.  The last two levels are a fixed pattern per parent class: the
+16 grandchildren of a face are triangles of its 15-point subgrid ``P + a·U + b·V``
+(``U = (Q - P)/4``, ``V = (X - P)/4``, ``a, b >= 0``, ``a + b <= 4``), and where each
+grandchild block goes follows from the class counts alone.  So the descent ends with the exact
+point index of every subgrid point (``r`` is quadratic: second differences along ``a`` and ``b``
+are constants per face, so each point is two additions from its neighbour) and sixteen block
+copies per parent class, straight into the output; no lookup table, no index array of the size
+of the mesh.
 """
 
 from __future__ import annotations
@@ -119,6 +133,13 @@ def child_roles(orbit: Orbit, count: int | None = None) -> tuple[np.ndarray, np.
     return ra[:count].copy(), rb[:count].copy()
 
 
+#: levels done by the subgrid pattern at the end of the descent (2: 16 grandchildren per face)
+_TAIL = 2
+#: parents per subgrid pass: its 16 output blocks (12 B per face) stay in the cache while their
+#: three columns are written
+_CHUNK = 1 << 15
+
+
 def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
            max_bytes: int | None = None, max_classes: int = DEFAULT_MAX_CLASSES) -> Mesh:
     """The uniformly 4T-LE-refined mesh of ``triangle`` at ``level`` (``4^level`` faces).
@@ -128,73 +149,177 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
     level = check_level(level, max_bytes)
     if orbit is None:
         orbit = compute_orbit(triangle.squared_edges, max_classes)
+    K = orbit.K
+    d = min(level, _TAIL)
+    shift = level + 1  # grid id i·2^shift + j (j <= n < 2^shift)
     n = 1 << level
-    grid = _grid(level)
-    # level 0: vertices 0, 1, 2 at grid (0,0), (n,0), (0,n); roles from the exact edges
-    grid_id = [0, n * grid.w, n]
-    p0, q0, x0 = triangle.roles()
-    P = np.array([grid_id[p0]], grid.dtype)
-    Q = np.array([grid_id[q0]], grid.dtype)
-    X = np.array([grid_id[x0]], grid.dtype)
-    # a level-m face is of a class < min(m + 1, K) (next_index(j) <= j + 1): count only those,
-    # not all K (a needle has 20 000 classes, a level-6 mesh 7 of them)
-    nk = min(level + 1, orbit.K)
-    counts = [1] + [0] * (nk - 1)
-    if level == 0:
-        faces = grid.lut[np.stack([P, Q, X], axis=1)]
-        return Mesh(_points(triangle, grid), faces, np.zeros(1, np.int32), 0)
-    ra, rb = child_roles(orbit, min(level, orbit.K))
-    # faces are kept grouped by class: segment j holds counts[j] faces of class j.  The last
-    # level writes compact vertex indices straight into the output (the lookup then touches
-    # each parent's six vertices once instead of each child's three).
-    for m in range(level):
-        last = m == level - 1
-        present = range(min(m + 1, orbit.K))
-        new = [0] * nk
-        for j in present:
+    # a level-m face is of a class < min(m + 1, K) (next_index(j) <= j + 1): only those are
+    # visited, not all K (a needle has 20 000 classes, a level-6 mesh 7 of them)
+    nxt = [orbit.next_index(j) for j in range(min(level, K))]
+    ra, rb = (r.tolist() for r in child_roles(orbit, min(level, K)))
+    corner = (0, n << shift, n)  # vertices 0, 1, 2 at grid (0, 0), (n, 0), (0, n)
+    P, Q, X = (np.array([corner[v]], np.int32) for v in triangle.roles())
+    counts = [1]  # faces per class; segment j of P, Q, X holds the counts[j] faces of class j
+    for m in range(level - d):
+        present = len(counts)
+        new = [0] * min(present + 1, K)
+        for j in range(present):
             new[j] += 2 * counts[j]
-            new[orbit.next_index(j)] += 2 * counts[j]
-        cursor = np.concatenate([[0], np.cumsum(new)]).tolist()[:-1]
+            new[nxt[j]] += 2 * counts[j]
+        cursor = [0] * len(new)
+        for c in range(1, len(new)):
+            cursor[c] = cursor[c - 1] + new[c - 1]
         F = 4 * P.size
-        if last:
-            faces = np.empty((F, 3), np.int32)
-            cols = (faces[:, 0], faces[:, 1], faces[:, 2])
-        else:
-            cols = (np.empty(F, grid.dtype), np.empty(F, grid.dtype), np.empty(F, grid.dtype))
+        cols = (np.empty(F, np.int32), np.empty(F, np.int32), np.empty(F, np.int32))
         s0 = 0
-        for j in present:
+        for j in range(present):
             cnt = counts[j]
             if not cnt:
                 continue
             p, q, x = P[s0:s0 + cnt], Q[s0:s0 + cnt], X[s0:s0 + cnt]
             s0 += cnt
-            mid, a, b = (p + q) >> 1, (p + x) >> 1, (q + x) >> 1
-            if last:
-                lut = grid.lut
-                p, q, x, mid, a, b = lut[p], lut[q], lut[x], lut[mid], lut[a], lut[b]
-            nj = orbit.next_index(j)
-            blocks = ((j, (p, mid, a)), (j, (mid, q, b)),
-                      (nj, tuple((mid, x, a)[r] for r in ra[j])),
-                      (nj, tuple((mid, x, b)[r] for r in rb[j])))
-            for cls, vs in blocks:
+            mid = p + q
+            mid >>= 1
+            a = p + x
+            a >>= 1
+            b = q + x
+            b >>= 1
+            nj = nxt[j]
+            u, v = (mid, x, a), (mid, x, b)
+            for cls, vs in ((j, (p, mid, a)), (j, (mid, q, b)), (nj, [u[r] for r in ra[j]]),
+                            (nj, [v[r] for r in rb[j]])):
                 o = cursor[cls]
                 for col, vals in zip(cols, vs):
                     col[o:o + cnt] = vals
                 cursor[cls] = o + cnt
-        if not last:
-            P, Q, X = cols
+        P, Q, X = cols
         counts = new
-    labels = np.repeat(np.arange(nk, dtype=np.int32), counts)
-    return Mesh(_points(triangle, grid), faces, labels, level)
+    blocks, final = _tail_blocks(counts, d, nxt, ra, rb, K)
+    faces = np.empty((sum(final), 3), np.int32)
+    starts = [0] * len(counts)
+    for j in range(1, len(counts)):
+        starts[j] = starts[j - 1] + counts[j - 1]
+    for c0 in range(0, P.size, _CHUNK):  # the subgrid is the same for every class: all at once
+        c1 = min(P.size, c0 + _CHUNK)
+        sub = _subgrid(P[c0:c1], Q[c0:c1], X[c0:c1], shift, d, n + 1)
+        for j, cnt in enumerate(counts):
+            a, b = max(c0, starts[j]), min(c1, starts[j] + cnt)
+            if a >= b:
+                continue
+            part = sub if (a, b) == (c0, c1) else {k: v[a - c0:b - c0] for k, v in sub.items()}
+            for o, (t0, t1, t2) in blocks[j]:
+                out = faces[o + a - starts[j]:o + b - starts[j]]
+                out[:, 0] = part[t0]
+                out[:, 1] = part[t1]
+                out[:, 2] = part[t2]
+    labels = np.empty(faces.shape[0], np.int32)
+    o = 0
+    for c, cnt in enumerate(final):
+        labels[o:o + cnt] = c
+        o += cnt
+    return Mesh(_points(triangle, level), faces, labels, level)
+
+
+def _tail_blocks(counts: list, d: int, nxt: list, ra: list, rb: list, K: int) -> tuple[list, list]:
+    """The last ``d`` levels of the descent as blocks: per class ``j`` of the faces reached
+    (``counts[j]`` of them), the output offset and subgrid points ``(a, b)`` of each of the
+    ``4^d`` descendants of the whole class-``j`` segment; and the final count per class.
+
+    The same recursion as the arrays', on one symbolic face per segment: ``P = (0, 0)``,
+    ``Q = (2^d, 0)``, ``X = (0, 2^d)``."""
+    D = 1 << d
+    segs = [[(c, ((0, 0), (D, 0), (0, D)))] if cnt else [] for c, cnt in enumerate(counts)]
+    for _ in range(d):
+        new = [[] for _ in range(min(len(segs) + 1, K))]
+        for j, seg in enumerate(segs):
+            if not seg:
+                continue
+            k0, k1, k2, k3 = [], [], [], []
+            A, B = ra[j], rb[j]
+            for src, (p, q, x) in seg:
+                m = ((p[0] + q[0]) >> 1, (p[1] + q[1]) >> 1)
+                a = ((p[0] + x[0]) >> 1, (p[1] + x[1]) >> 1)
+                b = ((q[0] + x[0]) >> 1, (q[1] + x[1]) >> 1)
+                k0.append((src, (p, m, a)))
+                k1.append((src, (m, q, b)))
+                u, v = (m, x, a), (m, x, b)
+                k2.append((src, (u[A[0]], u[A[1]], u[A[2]])))
+                k3.append((src, (v[B[0]], v[B[1]], v[B[2]])))
+            new[j] += k0 + k1
+            new[nxt[j]] += k2 + k3
+        segs = new
+    blocks = [[] for _ in counts]
+    final = [0] * len(segs)
+    o = 0
+    for c, seg in enumerate(segs):
+        for src, tri in seg:
+            blocks[src].append((o, tri))
+            o += counts[src]
+            final[c] += counts[src]
+    return blocks, final
+
+
+def _subgrid(p: np.ndarray, q: np.ndarray, x: np.ndarray, shift: int, d: int, w: int) -> dict:
+    """Point index ``r(i) + j`` of each point ``P + a·U + b·V`` (``U = (Q-P)/2^d``,
+    ``V = (X-P)/2^d``) of faces with grid ids ``p, q, x``: ``{(a, b): array}``.
+
+    Along ``a`` the index steps by ``Ui·(w - i) - (Ui² - Ui)/2 + Uj`` (``i`` the row of the
+    point), which itself steps by ``-Ui²`` (along ``b``: ``-Ui·Vi``); likewise along ``b``."""
+    mask = (1 << shift) - 1
+    iP = p >> shift
+    jP = p & mask
+    Ui = q >> shift
+    Ui -= iP
+    Ui >>= d
+    Uj = q & mask
+    Uj -= jP
+    Uj >>= d
+    Vi = x >> shift
+    Vi -= iP
+    Vi >>= d
+    Vj = x & mask
+    Vj -= jP
+    Vj >>= d
+    wi = w - iP
+    f = 2 * w + 1 - iP  # r(i) = i·(2w + 1 - i)/2
+    f *= iP
+    f >>= 1
+    f += jP
+    U2 = Ui * Ui
+    V2 = Vi * Vi
+    UV = Ui * Vi
+    da = Ui * wi
+    t = U2 - Ui
+    t >>= 1
+    da -= t
+    da += Uj
+    db = Vi * wi
+    t = V2 - Vi
+    t >>= 1
+    db -= t
+    db += Vj
+    D = 1 << d
+    sub = {}
+    for b in range(D + 1):
+        sub[0, b] = f
+        cur, step = f, da
+        for a in range(1, D - b + 1):
+            cur = cur + step
+            sub[a, b] = cur
+            if a < D - b:
+                step = step - U2
+        if b < D:
+            f = f + db
+            if b < D - 1:
+                db = db - V2
+                da = da - UV
+    return sub
 
 
 @dataclass(frozen=True)
 class _Grid:
-    """The barycentric grid of one level: grid id ``i·w + j`` to compact index, and ``i/n, j/n``."""
+    """The barycentric coordinates ``i/n, j/n`` of one level's grid points, in point order."""
 
-    w: int
-    dtype: type
-    lut: np.ndarray
     s: np.ndarray
     t: np.ndarray
 
@@ -204,34 +329,54 @@ def _grid(level: int) -> _Grid:
     n = 1 << level
     w = n + 1
     i = np.arange(w, dtype=np.int64)
-    row_start = i * w - i * (i - 1) // 2  # compact index of (i, 0)
+    row_start = i * w - i * (i - 1) // 2  # index of point (i, 0)
     ii = np.repeat(i, w - i)
     jj = np.arange(ii.size, dtype=np.int64) - row_start[ii]
-    lut = np.zeros(w * w, np.int32)
-    lut[ii * w + jj] = np.arange(ii.size, dtype=np.int32)
-    for a in (lut, ii, jj):
-        a.flags.writeable = False
     s, t = ii / n, jj / n
     s.flags.writeable = t.flags.writeable = False
-    return _Grid(w, np.int32 if w * w < 2**31 else np.int64, lut, s, t)
+    return _Grid(s, t)
 
 
-def _points(triangle: Triangle, grid: _Grid) -> np.ndarray:
-    """Grid points as the convex combinations ``(1-s-t)·v0 + s·v1 + t·v2``: every partial sum
-    is bounded by the largest coordinate, so extreme vertices (±1e308) never overflow, and the
-    corners are the vertices exactly."""
+#: rows of points per pass of :func:`_points` (its buffer: this many rows of complex128)
+_ROWS = 64
+
+
+def _points(triangle: Triangle, level: int) -> np.ndarray:
+    """Grid points as the convex combinations ``(1-s-t)·v0 + s·v1 + t·v2``, ``s = i/n``,
+    ``t = j/n``, evaluated as ``(s·v1 + t·v2) + (1-s-t)·v0``: every partial sum is bounded by the
+    largest coordinate, so extreme vertices (±1e308) never overflow, and the corners are the
+    vertices exactly.
+
+    Point ``(i, j)`` is ``(A[i] + B[j]) + C[i + j]`` with ``A = s·v1``, ``B = t·v2``,
+    ``C[i + j] = (1-s-t)·v0`` (``1-s-t = (n-i-j)/n`` exactly: all dyadic), each product rounded
+    once; a point ``x + iy`` is one complex128, so both coordinates go in one call.  Rows are
+    made ``_ROWS`` at a time as a rectangle (the part past a row's end is thrown away: it may
+    overflow, harmlessly) and packed into the output by one concatenation."""
+    n = 1 << level
+    w = n + 1
     v = np.asarray(triangle.vertices, np.float64)
-    pts = np.empty((grid.s.size, 2), np.float64)
-    w0 = np.subtract(1.0, grid.s)  # 1 - s - t is exact: s, t are dyadic, denominator 2**level
-    w0 -= grid.t
-    tmp = np.empty(grid.s.size, np.float64)
-    for k in range(2):  # one coordinate at a time, written straight into the output's column
-        col = pts[:, k]
-        np.multiply(grid.s, v[1, k], out=col)
-        np.multiply(grid.t, v[2, k], out=tmp)
-        col += tmp
-        np.multiply(w0, v[0, k], out=tmp)
-        col += tmp
+    k = np.arange(w, dtype=np.float64)
+    k /= n
+    A = (k[:, None] * v[1]).view(np.complex128)  # (w, 1)
+    B = (k[:, None] * v[2]).view(np.complex128).ravel()
+    C = np.zeros(2 * w, np.complex128)
+    C[:w] = (k[::-1, None] * v[0]).view(np.complex128).ravel()
+    H = np.lib.stride_tricks.sliding_window_view(C, w)  # H[i, j] = C[i + j]
+    pts = np.empty((w * (w + 1) // 2, 2), np.float64)
+    z = pts.view(np.complex128).ravel()
+    g = min(_ROWS, w)
+    buf = np.empty(g * w, np.complex128)
+    o = 0
+    with np.errstate(over="ignore", invalid="ignore"):
+        for i0 in range(0, w, g):
+            r = min(g, w - i0)
+            m = w - i0
+            rect = buf[:r * m].reshape(r, m)
+            np.add(A[i0:i0 + r], B[:m], rect)
+            np.add(rect, H[i0:i0 + r, :m], rect)
+            size = r * m - r * (r - 1) // 2
+            np.concatenate([rect[t, :m - t] for t in range(r)], out=z[o:o + size])
+            o += size
     return pts
 
 
