@@ -5,10 +5,13 @@ matplotlib's ``UniformTriRefiner.refine_triangulation(subdiv=10)`` (the regular 
 would otherwise reach for) and a plain numpy copy of our output arrays (the floor: touching the
 output once).  Ratios, not absolute times, are the result: the machines are shared and noisy.
 
-The refinement is timed twice, cold first: **cold** is the first call in a fresh process (its
-grid of level 10 not yet cached; the median over ``--cold-runs`` processes, imports and the orbit
-not timed), **warm** the median of ``--repeat`` calls after it in this process (the grid cached).
-The load average (1 min) is printed beside every number.
+The refinement is timed twice, cold first: **cold** is the first call in a fresh process (the
+median over ``--cold-runs`` processes, imports and the orbit not timed; nothing of level 10 is
+cached anywhere, every call builds its points, faces and labels), next to a copy of its output
+arrays made right after it in that process (**cold copy**: fresh memory too, the issue's measure
+for one triangle: at most 3×); **warm** is the median of ``--repeat`` calls after it in this
+process (their memory recycled by the allocator, as the warm copy's is).  The load average
+(1 min) is printed beside every number.
 
     python benchmarks/bench_core.py [--level 10] [--repeat 7] [--cold-runs 3]
 
@@ -32,7 +35,6 @@ import numpy as np
 
 from _timing import timed  # benchmarks/ is on sys.path when a script runs
 from fourtle import Triangle, class_counts, preset, refine
-from fourtle.core import mesh as mesh_mod
 from fourtle.core.orbit import compute_orbit
 
 
@@ -44,7 +46,11 @@ from fourtle.core.orbit import compute_orbit
 t = preset("T1"); orbit = compute_orbit(t.squared_edges)
 l0 = os.getloadavg()[0]; t0 = time.perf_counter()
 m = refine(t, int(sys.argv[1]), orbit=orbit)
-print(json.dumps({"s": time.perf_counter() - t0, "load": (l0 + os.getloadavg()[0]) / 2, "faces": m.n_faces}))
+s = time.perf_counter() - t0
+t0 = time.perf_counter()
+c = (m.points.copy(), m.faces.copy(), m.labels.copy())
+copy = time.perf_counter() - t0
+print(json.dumps({"s": s, "copy_s": copy, "load": (l0 + os.getloadavg()[0]) / 2, "faces": m.n_faces}))
 """
 
 
@@ -82,8 +88,10 @@ def main() -> None:
     assert all(c["faces"] == 4**L for c in colds)
     cold, cold_min = statistics.median(c["s"] for c in colds), min(c["s"] for c in colds)
     cold_load = statistics.mean(c["load"] for c in colds)
+    copy_cold, copy_cold_min = statistics.median(c["copy_s"] for c in colds), min(c["copy_s"] for c in colds)
+    cold_ratio = statistics.median(c["s"] / c["copy_s"] for c in colds)  # each process against its own copy
     loads = {}
-    m = refine(t, L, orbit=orbit)  # this process's first call: the grid is cached from here on
+    m = refine(t, L, orbit=orbit)  # this process's first call (the warm calls recycle its memory)
     (ref_med, ref_min, m), loads["warm"] = with_load(lambda: timed(lambda: refine(t, L, orbit=orbit), args.repeat))
     (copy_med, copy_min, _), loads["copy"] = with_load(
         lambda: timed(lambda: (m.points.copy(), m.faces.copy(), m.labels.copy()), args.repeat))
@@ -97,7 +105,6 @@ def main() -> None:
     assert len(mt.triangles) == m.n_faces == 4**L
 
     # peak memory of one refinement (numpy reports its buffers to tracemalloc)
-    mesh_mod._grid.cache_clear()
     tracemalloc.start()
     m2 = refine(t, L, orbit=orbit)
     _, peak = tracemalloc.get_traced_memory()
@@ -113,7 +120,8 @@ def main() -> None:
 
     rows = [
         ("refine T1 to level %d (fourtle, cold: fresh process)" % L, cold, cold_min, cold_load),
-        ("refine T1 to level %d (fourtle, warm: grid cached)" % L, ref_med, ref_min, loads["warm"]),
+        ("numpy copy of the output arrays, cold (same processes)", copy_cold, copy_cold_min, cold_load),
+        ("refine T1 to level %d (fourtle, warm: later calls)" % L, ref_med, ref_min, loads["warm"]),
         ("matplotlib UniformTriRefiner subdiv=%d" % L, mpl_med, mpl_min, loads["mpl"]),
         ("numpy copy of the output arrays", copy_med, copy_min, loads["copy"]),
         ("exact counts of T1 at level 2000", cnt_med, cnt_min, loads["counts"]),
@@ -122,6 +130,7 @@ def main() -> None:
     ratios = {
         "matplotlib_over_fourtle_cold": mpl_med / cold,
         "matplotlib_over_fourtle": mpl_med / ref_med,
+        "fourtle_cold_over_copy_cold": cold_ratio,
         "fourtle_cold_over_copy": cold / copy_med,
         "fourtle_over_copy": ref_med / copy_med,
         "fourtle_over_copy_best_of_each": ref_min / copy_min,
@@ -130,6 +139,7 @@ def main() -> None:
     targets = {
         "matplotlib_over_fourtle_cold": (">=", 3.0),
         "matplotlib_over_fourtle": (">=", 3.0),
+        "fourtle_cold_over_copy_cold": ("<=", 3.0),
         "fourtle_cold_over_copy": ("<=", 5.0),
         "fourtle_over_copy": ("<=", 5.0),
         "counts_level_2000_ms": ("<", 50.0),

@@ -428,7 +428,13 @@ def skipped(sizes, levels, max_faces=MAX_FACES) -> list[tuple]:
 
 
 def run_one_triangle(level=10, repeat=3, echo=False) -> list[dict]:
-    """Rows of ``refine(triangle, level)`` cold and warm against a copy of its output and matplotlib."""
+    """Rows of ``refine(triangle, level)`` cold and warm against a copy of its output and matplotlib.
+
+    Each run against the copy made in the same state of memory: the cold row's ``copy_s`` is the
+    first copy in the fresh process, right after the cold call (``copy_cold_s``: fresh pages, as
+    the cold call's output is), the warm row's the median of the 5 copies after it (recycled
+    memory, as the warm calls' is); ``copy_ratio`` = fourtle_s / that copy_s (issue 20 item 4:
+    at most 3 cold)."""
     ours = _child_triangle_run(level, "fourtle", repeat)
     theirs = _child_triangle_run(level, "matplotlib", repeat)
     before = _run_child("triangle", level, "fourtle", repeat, src=BEFORE[0]) if BEFORE[0] else None
@@ -436,6 +442,10 @@ def run_one_triangle(level=10, repeat=3, echo=False) -> list[dict]:
         raise SystemExit(f"one triangle level {level}: matplotlib {theirs['faces']:,} faces, "
                          f"{theirs['points']:,} points; fourtle {ours['faces']:,}, {ours['points']:,}")
     rows = _rows("one triangle", "1", 1, level, ours, theirs, "matplotlib UniformTriRefiner", before=before)
+    for r in rows:
+        if r["run"] == "cold" and r.get("copy_cold_s"):
+            r["copy_s"] = r["copy_cold_s"]
+            r["copy_ratio"] = r["fourtle_s"] / r["copy_s"]
     if echo:
         for r in rows:
             _print_row(r)

@@ -264,7 +264,8 @@ def _subgrid(p: np.ndarray, q: np.ndarray, x: np.ndarray, shift: int, d: int, w:
     ``V = (X-P)/2^d``) of faces with grid ids ``p, q, x``: ``{(a, b): array}``.
 
     Along ``a`` the index steps by ``Ui·(w - i) - (Ui² - Ui)/2 + Uj`` (``i`` the row of the
-    point), which itself steps by ``-Ui²`` (along ``b``: ``-Ui·Vi``); likewise along ``b``."""
+    point), which itself steps by ``-Ui²`` (along ``b``: ``-Ui·Vi``); likewise along ``b``.
+    Temporaries are reused in place: at level 10 this is most of the arithmetic of a call."""
     mask = (1 << shift) - 1
     iP = p >> shift
     jP = p & mask
@@ -280,39 +281,47 @@ def _subgrid(p: np.ndarray, q: np.ndarray, x: np.ndarray, shift: int, d: int, w:
     Vj = x & mask
     Vj -= jP
     Vj >>= d
-    wi = w - iP
     f = 2 * w + 1 - iP  # r(i) = i·(2w + 1 - i)/2
     f *= iP
     f >>= 1
     f += jP
+    wi = np.subtract(w, iP, out=jP)
+    del iP
     U2 = Ui * Ui
     V2 = Vi * Vi
     UV = Ui * Vi
-    da = Ui * wi
     t = U2 - Ui
     t >>= 1
+    da = Ui  # its step along a at (0, 0), in Ui's buffer
+    da *= wi
     da -= t
     da += Uj
-    db = Vi * wi
-    t = V2 - Vi
+    np.subtract(V2, Vi, out=t)
     t >>= 1
+    db = Vi  # the step along b at (0, 0)
+    db *= wi
     db -= t
     db += Vj
+    del t, wi, Uj, Vj
     D = 1 << d
     sub = {}
     for b in range(D + 1):
         sub[0, b] = f
-        cur, step = f, da
-        for a in range(1, D - b + 1):
-            cur = cur + step
+        last = D - b
+        if not last:
+            break
+        if last > 1:
+            da_next = da - UV
+        cur = f
+        for a in range(1, last + 1):
+            cur = cur + da
             sub[a, b] = cur
-            if a < D - b:
-                step = step - U2
-        if b < D:
-            f = f + db
-            if b < D - 1:
-                db = db - V2
-                da = da - UV
+            if a < last:
+                da -= U2
+        f = f + db
+        if last > 1:
+            da = da_next
+            db -= V2
     return sub
 
 
