@@ -969,7 +969,7 @@ class MeshReport:
     @property
     def K_distribution(self) -> dict:
         tot = np.bincount(self._t.K, self._t.w.astype(np.float64))
-        return {int(k): int(tot[k]) for k in np.unique(self._t.K)}
+        return {int(k): int(tot[k]) for k in np.flatnonzero(np.bincount(self._t.K))}
 
     @property
     def degrading_elements(self) -> list[int]:
@@ -1055,6 +1055,8 @@ def _join_ints(v: np.ndarray, sep: str) -> str:
     v = np.asarray(v, dtype=np.int64)
     if not len(v) or v.min() < 0 or v.max() >= 10**18:
         return sep.join(map(str, v.tolist()))
+    if len(v) > 1 and bool((v[1:] >= v[:-1]).all()):
+        return _join_sorted_ints(v, sep)
     chunks = -(-len(str(int(v.max()))) // 3)
     width = 3 * chunks
     sb = np.frombuffer(sep.encode("ascii"), dtype=np.uint8)
@@ -1074,6 +1076,32 @@ def _join_ints(v: np.ndarray, sep: str) -> str:
     keep[:, n0:] = np.arange(width)[None, :] >= (width - nd)[:, None]
     keep[0, :n0] = False  # no separator before the first
     return rows[keep].tobytes().decode("ascii")
+
+
+def _join_sorted_ints(v: np.ndarray, sep: str) -> str:
+    """:func:`_join_ints` of ascending ``v``: the numbers of ``d`` digits are one run, written as
+    rows of ``sep`` and ``d`` digits (no mask of leading zeros to apply)."""
+    sb = np.frombuffer(sep.encode("ascii"), dtype=np.uint8)
+    n0 = len(sb)
+    parts = []
+    lo = 0
+    d = 1
+    while lo < len(v):
+        hi = int(np.searchsorted(v, 10**d, side="left")) if d < 19 else len(v)
+        if hi > lo:
+            x = v[lo:hi]
+            chunks = -(-d // 3)
+            rows = np.empty((hi - lo, n0 + 3 * chunks), dtype=np.uint8)
+            rows[:, :n0] = sb
+            for k in range(chunks - 1, -1, -1):
+                x, r = np.divmod(x, 1000)
+                rows[:, n0 + 3 * k:n0 + 3 * k + 3] = _DIGITS3[r]
+            if 3 * chunks > d:  # the leading zeros of the first three-digit group out
+                rows = np.concatenate([rows[:, :n0], rows[:, n0 + 3 * chunks - d:]], axis=1)
+            parts.append(rows.reshape(-1))
+        lo = hi
+        d += 1
+    return np.concatenate(parts)[n0:].tobytes().decode("ascii")
 
 
 #: a placeholder :meth:`MeshReport.to_json` writes a list in place of

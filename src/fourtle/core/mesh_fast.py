@@ -178,6 +178,31 @@ def _invmod(x: np.ndarray) -> np.ndarray:
     return out
 
 
+def _invmod_batch(x: np.ndarray) -> np.ndarray:
+    """:func:`_invmod` of every entry (``x`` in ``0 … P-1``; 0 stays 0) by a product tree: the
+    products of pairs, of pairs of pairs … up to one number, one inversion of it, and the inverses
+    back down (``1/u = v·(1/uv)``): three multiplications per entry instead of sixty."""
+    x = np.asarray(x, dtype=np.int64)
+    z = x == 0
+    v = np.where(z, 1, x)
+    levels = []
+    while len(v) > 1:
+        if len(v) % 2:
+            v = np.concatenate([v, [1]])
+        levels.append(v)
+        v = v[0::2] * v[1::2] % _P
+    inv = _invmod(v)
+    for lv in reversed(levels):
+        inv = inv[:len(lv) // 2]  # (the padding's 1 left out)
+        up = np.empty(len(lv), dtype=np.int64)
+        up[0::2] = inv * lv[1::2] % _P
+        up[1::2] = inv * lv[0::2] % _P
+        inv = up
+    inv = inv[:len(x)]
+    inv[z] = 0
+    return inv
+
+
 def shape_hash(points, triangles) -> np.ndarray:
     """Per element, ``(e2/e1², e3/e1³) mod P`` packed in one int64, with ``e1, e2, e3`` the
     elementary symmetric functions of its exact squared edges (on the grid of its float points):
@@ -204,9 +229,21 @@ def similarity_invariant(a, b, c) -> np.ndarray:
     e1 = (a + b + c) % _P
     e2 = (_mulmod(a, b) + _mulmod(b, c) + _mulmod(c, a)) % _P
     e3 = _mulmod(_mulmod(a, b), c)
-    i1 = _invmod(e1)
+    i1 = _invmod_batch(e1)
     i2 = _mulmod(i1, i1)
     return np.where(e1 == 0, -1, _mulmod(e2, i2) * _P + _mulmod(e3, _mulmod(i2, i1)))
+
+
+def _uniq(v: np.ndarray) -> np.ndarray:
+    """``np.unique(v)`` of an int array by one sort (``np.unique`` without ``return_*`` imports
+    ``numpy.ma``: ~50 ms in a fresh process)."""
+    s = np.sort(np.asarray(v).ravel())
+    if len(s) < 2:
+        return s
+    keep = np.empty(len(s), dtype=bool)
+    keep[0] = True
+    np.not_equal(s[1:], s[:-1], out=keep[1:])
+    return s[keep]
 
 
 def _tuples(lst) -> np.ndarray:
@@ -229,7 +266,7 @@ def _close_runs(r: np.ndarray, runs: bool = False):
     run = np.zeros(n, dtype=np.int64)
     if n < 2:
         return (out, run) if runs else out
-    o = np.argsort(r, kind="stable")
+    o = np.argsort(r)  # (not stable: the mask and the run numbers depend on the values only)
     rs = r[o]
     with np.errstate(invalid="ignore"):
         close = (rs[1:] - rs[:-1]) <= 4 * _TOL_R * rs[1:]
@@ -244,7 +281,8 @@ def _close_runs(r: np.ndarray, runs: bool = False):
 def _float_orbits(a, b, c, E):
     """The orbits of shapes given by float triples ``a > b > c`` with absolute error bound ``E``,
     as long as every decision is proven.  Returns per shape ``ok, K, cs, N, case`` and the classes
-    ``(a, b, c, E, shape, j)`` (flat, unsorted; only those of ``ok`` shapes are meaningful)."""
+    ``(a, b, c, E, shape, j)`` (flat, unsorted; only those of ``ok`` shapes are meaningful, the
+    others have ``K`` 0)."""
     F = len(a)
     ok = np.ones(F, dtype=bool)
     K = np.zeros(F, dtype=np.int64)
@@ -301,8 +339,8 @@ def _float_orbits(a, b, c, E):
     EE = np.concatenate([r[3] for r in rows])
     sh = np.concatenate([r[4] for r in rows])
     jj = np.concatenate([np.full(len(r[4]), r[5], dtype=np.int64) for r in rows])
-    keep = ok[sh]
-    return ok, K, cs, N, case, (A[keep], B[keep], C[keep], EE[keep], sh[keep], jj[keep])
+    # (the rows of shapes not ``ok`` are kept: their ``K`` is 0, and the caller masks them out)
+    return ok, K, cs, N, case, (A, B, C, EE, sh, jj)
 
 
 def _ranks(key, Ek, sh, jj, K):
@@ -314,11 +352,11 @@ def _ranks(key, Ek, sh, jj, K):
     Kr = K[sh]
     two = Kr == 2
     if two.any():  # the two classes of an orbit: their row numbers by shape, then one comparison
-        p = np.zeros((len(K), 2), dtype=np.int64)
+        p = np.zeros(2 * len(K), dtype=np.int64)
         r2 = np.flatnonzero(two)
-        p[sh[r2], jj[r2]] = r2
+        p[2 * sh[r2] + jj[r2]] = r2
         s2 = np.flatnonzero(K == 2)
-        p0, p1 = p[s2, 0], p[s2, 1]
+        p0, p1 = p[2 * s2], p[2 * s2 + 1]
         gt = key[p1] > key[p0]
         rank[p1], rank[p0] = gt, ~gt
         with np.errstate(invalid="ignore"):
@@ -349,18 +387,24 @@ def _angles(y, Ey, x, Ex):
     radians, plus the float evaluation)."""
     with np.errstate(all="ignore"):
         deg = np.degrees(np.arctan2(y, x))
-        err = MA._RAD2DEG * (Ex + Ey) / np.hypot(x, y) * (1 + 2.0**-20) + 1e-12
+        # max(|x|, |y|) <= hypot(x, y): a bound as valid, at a third of the cost (no overflow either)
+        err = MA._RAD2DEG * (Ex + Ey) / np.maximum(np.abs(x), np.abs(y)) * (1 + 2.0**-20) + 1e-12
     return deg, err
 
 
 def _bins_sure(deg, err, edges):
     """The bin of each angle and whether it is proven (far from every edge, error small)."""
     e = np.asarray(edges, dtype=np.float64)
-    j = np.searchsorted(e, deg, side="right") - 1
-    lo, hi = e[np.clip(j, 0, len(e) - 1)], e[np.clip(j + 1, 0, len(e) - 1)]
+    j = np.searchsorted(e, deg, side="right")  # the bin + 1, in 0 … len(e)
+    ext = np.concatenate([e[:1], e, e[-1:]])  # ext[j] = e[clip(j - 1)], ext[j + 1] = e[clip(j)]
     with np.errstate(invalid="ignore"):
-        ok = (err < _ANGLE_ERR) & (np.abs(deg - lo) > _ANGLE_MARGIN) & (np.abs(deg - hi) > _ANGLE_MARGIN)
-    return np.clip(j, 0, len(e) - 2), ok
+        ok = err < _ANGLE_ERR
+        ok &= np.abs(deg - ext[j]) > _ANGLE_MARGIN
+        ok &= np.abs(deg - ext[j + 1]) > _ANGLE_MARGIN
+    j -= 1
+    np.maximum(j, 0, out=j)
+    np.minimum(j, len(e) - 2, out=j)
+    return j, ok
 
 
 class FastTables(MA._Tables):
@@ -515,7 +559,7 @@ class FastTables(MA._Tables):
     def _prefetch(self, shapes) -> None:
         """Make the exact triples of ``shapes`` (from their first elements) where not made."""
         sh = np.asarray(shapes, dtype=np.int64)
-        need = np.unique(sh[~self._xk[sh]])
+        need = _uniq(sh[~self._xk[sh]])
         if len(need):
             self._xs[need] = _tuples(exact_triples(self._pts, self._tri, self.first_element[need]))
             self._xk[need] = True
@@ -528,7 +572,7 @@ class FastTables(MA._Tables):
         sh = self.shape[cls]
         self._prefetch(sh)
         js = self.j[cls]
-        for jv in np.unique(js).tolist():
+        for jv in _uniq(js).tolist():
             sel = np.flatnonzero(js == jv)
             t0 = self._xs[sh[sel]].tolist()
             a, b, c = (MA._obj([t[i] for t in t0]) for i in range(3))

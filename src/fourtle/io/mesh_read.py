@@ -148,12 +148,9 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
         more = f" (and {grouped(len(unused) - 1)} more)" if len(unused) > 1 else ""
         raise MeshError(_say(path, f"point {grouped(int(unused[0]))} is used by no element{more}: "
                                    "a triangulation's points are all vertices of its elements."))
-    order = np.lexsort((pts[:, 1], pts[:, 0]))
-    sp = pts[order]
-    same = (sp[1:] == sp[:-1]).all(axis=1)
-    if same.any():
-        k = int(np.argmax(same))
-        i, j = sorted((int(order[k]), int(order[k + 1])))
+    dup = _duplicate_points(pts)
+    if dup is not None:
+        i, j = dup
         raise MeshError(_say(path, f"points {grouped(i)} and {grouped(j)} are duplicates: both are at "
                                    f"({float(pts[i, 0])!r}, {float(pts[i, 1])!r})."))
     floats = element_floats(pts, tri)
@@ -177,6 +174,33 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
     if not degenerate:  # the report's first floats (it takes them: not kept with the mesh)
         out.__dict__["_floats"] = floats
     return out
+
+
+_H1, _H2 = np.uint64(0x9E3779B97F4A7C15), np.uint64(0xC2B2AE3D27D4EB4F)
+
+
+def _duplicate_points(pts: np.ndarray):
+    """The two smallest point numbers of the smallest point (by x, then y) that is there twice or
+    more, or None.  Equal points have equal 64-bit hashes of their coordinates (``-0.0`` as
+    ``0.0``): one sort of the hashes (no lexsort of every point) finds the candidates, and only
+    they are sorted by coordinates."""
+    with np.errstate(over="ignore"):
+        hx = (pts[:, 0] + 0.0).view(np.uint64)  # (+ 0.0: -0.0 becomes 0.0, equal as floats)
+        hy = (pts[:, 1] + 0.0).view(np.uint64)
+        h = hx * _H1 + (hy ^ (hy >> np.uint64(29))) * _H2
+    hs = np.sort(h)
+    rep = hs[1:][hs[1:] == hs[:-1]]
+    if not len(rep):
+        return None
+    cand = np.flatnonzero(np.isin(h, rep))  # (ascending: the lexsort below keeps their order on ties)
+    sub = pts[cand]
+    order = cand[np.lexsort((sub[:, 1], sub[:, 0]))]
+    sp = pts[order]
+    same = (sp[1:] == sp[:-1]).all(axis=1)
+    if not same.any():
+        return None
+    k = int(np.argmax(same))
+    return tuple(sorted((int(order[k]), int(order[k + 1]))))
 
 
 def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
