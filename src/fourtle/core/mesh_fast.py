@@ -256,6 +256,37 @@ def _f_exact(t):
     return tuple(sorted((b, c, 2 * (b + c) - a), reverse=True))
 
 
+def _value_order(r: np.ndarray) -> np.ndarray:
+    """An order sorting ``r`` (ties in any order), as ``np.argsort(r)``, by a sort of values: the
+    bits of a positive float, in order as integers, shifted left of the entry's number in one
+    uint64 (a value sort, ~4x faster than an argsort); entries sharing the high bits (values
+    within ``2^-(52-s)`` relative, ``s`` the bits of the number) are sorted again by value."""
+    n = len(r)
+    if n < 4096:
+        return np.argsort(r)
+    s = int(n - 1).bit_length()
+    with np.errstate(invalid="ignore"):
+        positive = bool((r > 0).all()) and bool(np.isfinite(r).all())
+    if not positive or s > 40:
+        return np.argsort(r)
+    sh = np.uint64(s)
+    pk = np.ascontiguousarray(r, dtype=np.float64).view(np.uint64) >> sh
+    pk <<= sh
+    pk |= np.arange(n, dtype=np.uint64)
+    pk.sort()
+    o = (pk & np.uint64((1 << s) - 1)).astype(np.int64)
+    pk >>= sh
+    tie = pk[1:] == pk[:-1]
+    if tie.any():  # the groups of equal high bits: sorted by the values themselves
+        m = np.zeros(n, dtype=bool)
+        m[1:] |= tie
+        m[:-1] |= tie
+        pos = np.flatnonzero(m)
+        sub = o[pos]
+        o[pos] = sub[np.lexsort((r[sub], pk[pos]))]
+    return o
+
+
 def _close_runs(r: np.ndarray, runs: bool = False):
     """Mask of the entries whose value ``r`` (finite, > 0) is within a relative ``4·_TOL_R`` of a
     neighbour's in sorted order: all entries with equal exact values whose floats are within
@@ -266,7 +297,7 @@ def _close_runs(r: np.ndarray, runs: bool = False):
     run = np.zeros(n, dtype=np.int64)
     if n < 2:
         return (out, run) if runs else out
-    o = np.argsort(r)  # (not stable: the mask and the run numbers depend on the values only)
+    o = _value_order(r)  # (any order sorting the values: the mask and the run numbers depend on them only)
     rs = r[o]
     with np.errstate(invalid="ignore"):
         close = (rs[1:] - rs[:-1]) <= 4 * _TOL_R * rs[1:]
