@@ -417,9 +417,16 @@ def _angles(y, Ey, x, Ex):
     """``degrees(atan2(y, x))`` and a bound on its error (first order: ``(|Δx| + |Δy|)/|(x, y)|``
     radians, plus the float evaluation)."""
     with np.errstate(all="ignore"):
-        deg = np.degrees(np.arctan2(y, x))
-        # max(|x|, |y|) <= hypot(x, y): a bound as valid, at a third of the cost (no overflow either)
-        err = MA._RAD2DEG * (Ex + Ey) / np.maximum(np.abs(x), np.abs(y)) * (1 + 2.0**-20) + 1e-12
+        deg = np.arctan2(y, x)
+        np.degrees(deg, out=deg)
+        # max(|x|, |y|) <= hypot(x, y): a bound as valid, at a third of the cost (no overflow either);
+        # in place, (1 + 2^-20) covering the roundings in any order
+        m = np.abs(x)
+        np.maximum(m, np.abs(y), out=m)
+        err = np.add(Ex, Ey)
+        err /= m
+        err *= MA._RAD2DEG * (1 + 2.0**-20)
+        err += 1e-12
     return deg, err
 
 
@@ -564,11 +571,13 @@ class FastTables(MA._Tables):
         blw = np.empty(Ct, dtype=bool)
         blw[fpos], blw[spos] = below[keep], base.alpha < thr
         # what argmin_alpha needs: bounds of every class's angle, exact where known
-        self._alpha_lo = np.empty(Ct)
-        self._alpha_hi = np.empty(Ct)
+        # (the float angle and its bound, 0 for an exact one: lo, hi = angle ∓ bound when asked)
+        self._alpha_c = np.empty(Ct)
+        self._alpha_e = np.empty(Ct)
         self._alpha_known = np.full(Ct, np.nan)
-        self._alpha_lo[fpos], self._alpha_hi[fpos] = alpha[keep] - ea[keep], alpha[keep] + ea[keep]
-        self._alpha_lo[spos] = self._alpha_hi[spos] = self._alpha_known[spos] = base.alpha
+        self._alpha_c[fpos], self._alpha_e[fpos] = alpha[keep], ea[keep]
+        self._alpha_c[spos] = self._alpha_known[spos] = base.alpha
+        self._alpha_e[spos] = 0.0
         del y, Ey, key, Ek, xg, alpha, ea, gamma, eg, bs, bg, oks, okg, okc, below  # (peak memory)
         self._derive(r, blw, bins, bins_largest)
         del r, blw
@@ -631,7 +640,8 @@ class FastTables(MA._Tables):
         if "alpha" in self.__dict__:
             return super().argmin_alpha(idx)
         idx = np.asarray(idx, dtype=np.int64)
-        lo, hi = self._alpha_lo[idx], self._alpha_hi[idx]
+        c, e = self._alpha_c[idx], self._alpha_e[idx]
+        lo, hi = c - e, c + e
         cand = np.flatnonzero(lo <= hi.min())  # every class that may hold the smallest angle
         vals = self._exact_alpha_of(idx[cand])
         k = int(np.argmin(vals))
