@@ -16,8 +16,8 @@ each of three works against matplotlib's ``UniformTriRefiner.refine_triangulatio
 
 Each (size, level, work, side) runs in a fresh subprocess: *cold* is its first call (after the
 imports and, for ``mesh``/``arrays``, after reading the file), *warm* the median of ``--repeat``
-calls after it.  ``copy_s`` is ``points.copy(); triangles.copy()`` of fourtle's result (median of 5,
-in the same process).  The faces and points of both sides are checked equal (both refine every
+calls after it.  ``copy_s`` is a copy of every array fourtle's result holds: points, triangles and the
+labels ``element`` and ``cls``, and ``edges`` (median of 5, in the same process; ``shape`` is made on first use).  The faces and points of both sides are checked equal (both refine every
 element into ``4^L`` faces and share the points of shared edges).  Combinations over
 ``--max-faces`` output faces (60 M) are skipped and said so.
 
@@ -268,11 +268,13 @@ def _child_uniform(path: str, level: int, side: str, work: str, repeat: int) -> 
     faces, points = counts(out)
     copy = None
     if side == "fourtle":
+        # the arrays refine_trimesh returns (``shape`` is made on first use: not in the arrays work)
+        arrays = [out.points, out.triangles, out.element, out.cls] + ([out.edges] if out.edges is not None else [])
         cs = []
         for _ in range(5):
             t0 = time.perf_counter()
-            out.points.copy()
-            out.triangles.copy()
+            for a in arrays:
+                a.copy()
             cs.append(time.perf_counter() - t0)
         copy = statistics.median(cs)
     del out

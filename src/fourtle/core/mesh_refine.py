@@ -1162,30 +1162,34 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         cls[:, 2:] = nx0[:, None]
         cls = cls.reshape(-1)
     else:
-        # ---- global numbering of every grid point of every element
+        # ---- global numbering of every grid point of every element: gmap[t, column], the columns
+        # in blocks (corners v0, v1, v2; the points of edges (v0, v1), (v0, v2), (v1, v2); the inner
+        # points), each block written as one slice; col[grid id] = the column of a grid point
         frm = (tri[:, 0], tri[:, 0], tri[:, 1])  # fractions are counted from this end
         gid = ii * w + jj  # grid id of each compact point
         W = w * w
-        # gmap[t, grid id] = the global point; indexed by grid id (entries off the grid never read),
-        # so the descent's ids t·W + grid id index it directly
-        gmap = np.empty((T, W), np.int64)
-        gmap[:, gid[(ii == 0) & (jj == 0)]] = tri[:, [0]]
-        gmap[:, gid[ii == n]] = tri[:, [1]]
-        gmap[:, gid[jj == n]] = tri[:, [2]]
-        for e_loc, (sel, f) in enumerate((((jj == 0) & (ii > 0) & (ii < n), ii),
-                                          ((ii == 0) & (jj > 0) & (jj < n), jj),
-                                          ((kk == 0) & (ii > 0) & (jj > 0), jj))):
-            cols = np.flatnonzero(sel)
-            fr = f[cols][None, :]
+        edge_sel = (((jj == 0) & (ii > 0) & (ii < n), ii), ((ii == 0) & (jj > 0) & (jj < n), jj),
+                    ((kk == 0) & (ii > 0) & (jj > 0), jj))
+        order = [np.flatnonzero((ii == 0) & (jj == 0)), np.flatnonzero(ii == n), np.flatnonzero(jj == n)]
+        order += [np.flatnonzero(sel) for sel, _ in edge_sel] + [inner]
+        order = np.concatenate(order)
+        nP = order.size
+        col = np.zeros(W, np.intp)
+        col[gid[order]] = np.arange(nP)
+        gmap = np.empty((T, nP), np.int64)
+        gmap[:, :3] = tri
+        for e_loc, (sel, f) in enumerate(edge_sel):
+            fr = f[np.flatnonzero(sel)][None, :]
             e = eid[:, e_loc]
             flip = (frm[e_loc] != edge_u[e])[:, None]
-            gmap[:, gid[cols]] = V + e[:, None] * (n - 1) + np.where(flip, n - fr, fr) - 1
-        gmap[:, gid[inner]] = base + np.arange(T, dtype=np.int64)[:, None] * nI + np.arange(nI)[None, :]
+            blk = gmap[:, 3 + e_loc * (n - 1):3 + (e_loc + 1) * (n - 1)]
+            np.add((V - 1 + e * (n - 1))[:, None], np.where(flip, n - fr, fr), out=blk)
+        blk = gmap[:, 3 + 3 * (n - 1):]
+        np.add((base + np.arange(T, dtype=np.int64) * nI)[:, None], np.arange(nI)[None, :], out=blk)
 
         # ---- descent on the grid ids (faces element-major)
         dt = np.intp  # numpy gathers fastest with intp indices (int32 ones are converted on every gather)
         corner = np.array([0, n * w, n], dt)
-        flat = gmap.ravel()
         if L <= _TEMPLATE_LEVEL:
             # elements whose roles and orbit tables agree have the same faces on their grids: descend
             # once per such topology (a few hundred at most), then map every element's copy
@@ -1205,11 +1209,15 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             tfaces, tG = _descend(*(corner[roles[rep, k]][:, None] for k in range(3)),
                                   classes.first.astype(np.int32)[:, None], classes, L, dt)
             tj = classes.j[tG]  # (R, 4^L) class index of each template face
-            local = tfaces[inv]
-            local += (np.arange(T, dtype=dt) * dt(W))[:, None, None]
-            out = flat.take(local)
+            local = col[tfaces][inv]
+            local += (np.arange(T, dtype=dt) * dt(nP))[:, None, None]
+            out = gmap.reshape(-1).take(local)
             cls = tj[inv].ravel()
-        else:
+        else:  # the descent's ids t·W + grid id look the points up in a map by grid id
+            flat = np.empty((T, W), np.int64)
+            flat[:, gid[order]] = gmap
+            flat = flat.reshape(-1)
+            del gmap
             classes = _classes_of_elements(*leaves.tables(), L)
             offset = (np.arange(T, dtype=dt) * dt(W))[:, None]
             out, G = _descend(*(corner[roles[:, k]][:, None] + offset for k in range(3)),
