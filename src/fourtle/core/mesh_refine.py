@@ -851,6 +851,8 @@ def _level1_sure_codes() -> np.ndarray:
 
 
 _L1_FACES = _level1_face_table()
+#: elements per block of the level-1 float pass (its dozen temporaries stay in the cache)
+_CHUNK = 16384
 _L1_SURE = _level1_sure_codes()
 
 
@@ -999,14 +1001,21 @@ _EDGE_OF = np.array([[-1, 0, 2], [0, -1, 1], [2, 1, -1]])  # vertices -> column 
 
 
 @np.errstate(all="ignore")
-def _element_tables(pts, tri, L: int, triple_of):
+def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
     """``(roles, leaves)``: the exact roles ``(T, 3)`` of the elements ``tri`` and their
     :func:`_element_classes` tables to level ``L`` as :class:`_Leaves` (no leaf -1), by
     :func:`_classes_by_forms`: first by floats alone, the elements they leave from residues too,
     the few left then from their exact triples (``triple_of(i)`` the triple of row ``i``; one leaf
-    per distinct triple, the tables of the per-shape reference _classes)."""
+    per distinct triple, the tables of the per-shape reference _classes).  ``floats_first`` False:
+    the elements are known to need residues (straight to them)."""
     T = tri.shape[0]
     e01, e12, e02 = _squared_edges(pts, tri)
+    if not floats_first:
+        leaf = np.full(T, -1, np.int64)
+        roles = np.zeros((T, 3), np.int64)
+        first = _Leaves(leaf[:0], np.ones(0, np.int64), np.full((0, L), -1, np.int64),
+                        np.zeros((0, L, 3), np.intp), np.zeros((0, L, 3), np.intp))
+        return _tables_by_residues(pts, tri, L, triple_of, e01, e12, e02, roles, leaf, first)
     lo, hi = _FLOAT_RANGE
     sure = np.ones(T, bool)
     sig = np.zeros(T, np.int64)
@@ -1025,6 +1034,12 @@ def _element_tables(pts, tri, L: int, triple_of):
     leaf = first.leaf if s is None else np.full(T, -1, np.int64)
     if s is not None:
         leaf[s] = first.leaf
+    return _tables_by_residues(pts, tri, L, triple_of, e01, e12, e02, roles, leaf, first)
+
+
+@np.errstate(all="ignore")
+def _tables_by_residues(pts, tri, L, triple_of, e01, e12, e02, roles, leaf, first):
+    """:func:`_element_tables` of the elements ``leaf < 0`` (the others: ``first``'s leaves)."""
     parts = [first]
     d = np.flatnonzero(leaf < 0)
     if d.size:  # residues: ties, right angles, near-equal edges
@@ -1104,11 +1119,14 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
 
     edge_u, edge_w, eid = _edge_numbers(tri, V)
     if L == 1:  # the faces from one table, by floats; the undecided elements as below
-        code, sure = _level1_by_floats(pts, tri)
+        code = np.empty(T, np.int64)
+        sure = np.empty(T, bool)
+        for c in range(0, T, _CHUNK):  # blocks that stay in the cache
+            code[c:c + _CHUNK], sure[c:c + _CHUNK] = _level1_by_floats(pts, tri[c:c + _CHUNK])
         nx0 = np.ones(T, np.int32)
         u = np.flatnonzero(~sure)
         if u.size:
-            roles, leaves = _element_tables(pts, tri[u], L, lambda i: triple_of(int(u[i])))
+            roles, leaves = _element_tables(pts, tri[u], L, lambda i: triple_of(int(u[i])), floats_first=False)
             count, nx, ra, rb = leaves.tables()
             code[u] = ((roles[:, 0] * 3 + roles[:, 1]) * 81 + (ra[:, 0, 0] * 3 + ra[:, 0, 1]) * 9
                        + rb[:, 0, 0] * 3 + rb[:, 0, 1])
