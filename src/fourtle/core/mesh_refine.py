@@ -527,7 +527,7 @@ def _element_classes(L_sq, res, roles, level: int, unsure=None):
 # squared edges x = (a, b, c): class 0 is x, and f(t) = sort(b, c, 2(b + c) - a) only adds, doubles
 # and reorders, so class j is M_j·x for an integer matrix M_j fixed by the signs met on the way.
 # Each sign the orbit needs is the sign of a linear form k·x: zero when k is (identically), else
-# proved from the float squared edges (:func:`_form_sign`), else from their residues.  An orbit
+# proved from the float squared edges (:func:`_form_signs`), else from their residues.  An orbit
 # closes (class j+1 equals class i) identically when M_{j+1} = M_i (as f(f(t)) = t whenever
 # 2(b + c) - a is the largest edge: most elements at level 2), else where the three forms
 # (M_{j+1} - M_i)·x are all zero.  Elements are carried in groups that share the matrices.
@@ -545,46 +545,39 @@ def _comb(*terms):
 
 
 @np.errstate(all="ignore")
-def _form_sign(k, x, res, sel=None):
-    """``(sign int8, unproved bool)``: the exact sign of the form ``k·(a, b, c)`` at the rows of
-    ``x = (a, b, c)`` float arrays (``res``: their residues ``(r0, r1, scale)`` or None)."""
+def _form_signs(ks, x, res):
+    """``(sign (m, n) int8, unproved (m, n) bool)``: the exact signs of the ``m`` forms ``ks`` (each
+    ``k·(a, b, c)``) at the rows of ``x = (a, b, c)`` float arrays, where proved (``res``: their
+    residues ``(r0, r1, scale)``, or None: floats only).  One product by the coefficient matrix: an
+    inner product of three terms is within ``γ_3·S`` of the exact one in any order, with or without
+    fused multiply-adds; identically zero forms are 0."""
     n = x[0].size
-    if not any(k):
-        return np.zeros(n, np.int8), np.zeros(n, bool)
-    if max(abs(c) for c in k) > _FORM_MAX:
-        return np.zeros(n, np.int8), np.ones(n, bool)
-    v = S = None
-    for c, xi in zip(k, x):
-        if c == 0:
-            continue
-        t = xi * float(c) if c != 1 else xi
-        m = xi * float(abs(c)) if abs(c) != 1 else xi
-        v = t.copy() if v is None else v.__iadd__(t)
-        S = m.copy() if S is None else S.__iadd__(m)
+    m = len(ks)
+    if max(max(abs(c) for c in k) for k in ks) > _FORM_MAX:
+        return np.zeros((m, n), np.int8), np.ones((m, n), bool)
+    K = np.array(ks, np.float64)
+    X = np.stack(x)
+    v = K @ X
+    S = np.abs(K) @ X
     S *= _FORM_REL
     proved = np.abs(v) > S
+    proved[~K.any(axis=1)] = True  # identically zero: v = 0 exactly
     sign = np.where(proved, np.sign(v), 0).astype(np.int8)
     unproved = ~proved
     if res is not None:
-        i = np.flatnonzero(unproved)
-        if i.size:
+        fi, ei = np.nonzero(unproved)
+        if fi.size:
             r0, r1, scale = res
-            f0 = np.zeros(i.size, np.uint64)
-            f1 = np.zeros(i.size, np.int64)
-            have = np.ones(i.size, bool)
-            for col, c in enumerate(k):
-                if c == 0:
-                    continue
-                f0 += np.uint64(c % 2**64) * r0[i, col]
-                q = r1[i, col]
-                have &= q >= 0
-                f1 += (c % _P) * q % _P
-            f1 %= _P
-            f1[~have] = -1
-            zero = _Vals(np.zeros(i.size), np.zeros(i.size), np.zeros(i.size, np.uint64), np.zeros(i.size, np.int64))
-            sg, un = _compare(_Vals(v[i], S[i], f0, f1), zero, scale[i])
-            sign[i] = sg
-            unproved[i] = un
+            Ki = np.array(ks, np.int64)[fi]  # (q, 3)
+            f0 = (Ki.astype(np.uint64) * r0[ei]).sum(axis=1, dtype=np.uint64)  # wrapping: exact mod 2^64
+            q1 = r1[ei]
+            f1 = ((Ki % _P) * q1 % _P).sum(axis=1) % _P
+            f1[q1[:, 0] < 0] = -1
+            z = np.zeros(fi.size)
+            zero = _Vals(z, z, np.zeros(fi.size, np.uint64), np.zeros(fi.size, np.int64))
+            sg, un = _compare(_Vals(v[fi, ei], S[fi, ei], f0, f1), zero, scale[ei])
+            sign[fi, ei] = sg
+            unproved[fi, ei] = un
     return sign, unproved
 
 
@@ -632,11 +625,10 @@ def _classes_by_forms(x, res, level: int) -> _Leaves:
         for idx, gx, gres, hist, nxl, ral, rbl in groups:
             A, B, C = hist[j]
             D = _comb((2, B), (2, C), (-1, A))
-            smb, u1 = _form_sign(_comb((1, D), (-1, B)), gx, gres)
-            smc, u2 = _form_sign(_comb((1, D), (-1, C)), gx, gres)
-            sbc, u3 = _form_sign(_comb((1, B), (-1, C)), gx, gres)
-            label = (smb + 1) * 9 + (smc + 1) * 3 + (sbc + 1)
-            label[u1 | u2 | u3] = 27
+            sg, un = _form_signs([_comb((1, D), (-1, B)), _comb((1, D), (-1, C)), _comb((1, B), (-1, C))], gx, gres)
+            label = (sg[0] + 1) * 9 + (sg[1] + 1) * 3 + (sg[2] + 1)
+            label = label.astype(np.int64)
+            label[un.any(axis=0)] = 27
             present = np.flatnonzero(np.bincount(label, minlength=28))
             for code in present.tolist():
                 if code == 27:
@@ -663,13 +655,9 @@ def _classes_by_forms(x, res, level: int) -> _Leaves:
                         nxt[~closed] = i
                         closed[:] = True
                         break
-                    eq = ~closed  # proved equal: every form proved zero
-                    diff = np.zeros(sidx.size, bool)  # proved different: some form proved nonzero
-                    for f in F:
-                        if any(f):
-                            sg, un = _form_sign(f, sx, sres)
-                            eq &= (sg == 0) & ~un
-                            diff |= (sg != 0) & ~un
+                    fs, fu = _form_signs([f for f in F if any(f)], sx, sres)
+                    eq = ~closed & ((fs == 0) & ~fu).all(axis=0)  # proved equal: every form proved zero
+                    diff = ((fs != 0) & ~fu).any(axis=0)  # proved different: some form proved nonzero
                     nxt[~closed & ~eq & ~diff] = -2  # unproved
                     nxt[eq] = i
                     closed |= eq
@@ -904,41 +892,8 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray):
 
 
 # --------------------------------------------------------------------------- refinement
-#: up to this level faces are made once per topology (see :func:`_topology_keys`), above it per element
+#: up to this level faces are made once per topology (a leaf of :func:`_classes_by_forms` and the roles), above it per element
 _TEMPLATE_LEVEL = 5
-
-
-def _topology_keys(classes: _Classes, level: int) -> np.ndarray:
-    """Per element shape, an integer that fixes, with the element's roles, the faces of its
-    level-``level`` refinement on the grid (as :func:`fourtle.core.mesh.topology_key` does):
-    per class ``j < level`` the roles of its middle children and the index of their class."""
-    S = classes.first.size
-    base = 9 * 9 * (level + 2)
-    key = np.zeros(S, np.int64)
-    count = np.diff(np.append(classes.first, classes.j.size))
-    for j in range(level):
-        has = count > j
-        g = classes.first[has] + j
-        split = classes.nxt[g] >= 0  # class j is split at some level < level
-        g = g[split]
-        code = np.zeros(S, np.int64)
-        ra, rb = classes.ra[g], classes.rb[g]
-        rel = classes.nxt[g] - classes.first[np.flatnonzero(has)[split]]
-        code[np.flatnonzero(has)[split]] = 1 + ((ra[:, 0] * 3 + ra[:, 1]) * 9 + rb[:, 0] * 3 + rb[:, 1]) \
-            * (level + 2) + rel
-        key = key * base + code
-    return key
-
-
-def _element_topology_keys(count, nx, ra, rb, level: int) -> np.ndarray:
-    """Per element, an integer that fixes, with its roles, the faces of its level-``level``
-    refinement on the grid (:func:`_topology_keys` from the per-element tables)."""
-    base = 9 * 9 * (level + 2)
-    key = np.zeros(count.size, np.int64)
-    for j in range(level):
-        code = 1 + ((ra[:, j, 0] * 3 + ra[:, j, 1]) * 9 + rb[:, j, 0] * 3 + rb[:, j, 1]) * (level + 2) + nx[:, j]
-        key = key * base + np.where(count > j, code, 0)
-    return key
 
 
 def _descend(P, Q, X, Gc, classes: _Classes, L: int, dt, flat=None):
