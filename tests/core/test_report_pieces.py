@@ -1,0 +1,120 @@
+"""The pieces the fast mesh report (issue 20 item 1) is made of, each against the plain numpy
+way it replaced: the value order of the close runs, the batch modular inverse, the duplicate-point
+check, the join of sorted numbers, and no ``numpy.ma`` on the report's path."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from fourtle.core import mesh_analysis as MA
+from fourtle.core import mesh_fast as F
+from fourtle.core.errors import MeshError
+from fourtle.io.mesh_read import _duplicate_points, from_arrays
+
+
+def test_value_order_sorts_the_values_ties_and_near_ties():
+    rng = np.random.default_rng(3)
+    n = 20_000
+    r = rng.random(n) + 1
+    k = rng.integers(0, n, 6000)
+    r[k[:3000]] = r[k[3000:]]  # ties
+    r[k[:1000]] = r[k[1000:2000]] * (1 + 2.0**-50)  # near ties (share the high bits)
+    o = F._value_order(r)
+    assert np.array_equal(np.sort(o), np.arange(n))
+    assert np.array_equal(r[o], np.sort(r))
+    for bad in (np.r_[r, 0.0], np.r_[r, np.inf], np.r_[r, np.nan]):  # not positive finite: argsort
+        assert np.array_equal(bad[F._value_order(bad)], bad[np.argsort(bad)], equal_nan=True)
+
+
+def test_close_runs_as_with_a_stable_argsort():
+    rng = np.random.default_rng(4)
+    r = rng.random(10_000) + 1
+    r[::7] = r[1::7][: len(r[::7])] * (1 + 2.0**-42)
+    o = np.argsort(r, kind="stable")
+    rs = r[o]
+    close = (rs[1:] - rs[:-1]) <= 4 * F._TOL_R * rs[1:]
+    want = np.zeros(len(r), dtype=bool)
+    want[o[1:][close]] = want[o[:-1][close]] = True
+    run = np.empty(len(r), dtype=np.int64)
+    run[o] = np.concatenate([[0], np.cumsum(~close)])
+    got, got_run = F._close_runs(r, runs=True)
+    assert got.sum() > 1000
+    assert np.array_equal(got, want) and np.array_equal(got_run, run)
+
+
+def test_batch_inverse_equals_the_power():
+    rng = np.random.default_rng(5)
+    for n in (0, 1, 2, 3, 7, 1001):
+        x = rng.integers(0, F._P, n)
+        if n > 2:
+            x[1] = 0
+        assert np.array_equal(F._invmod_batch(x), F._invmod(x))
+
+
+def _lexsort_pair(pts):
+    order = np.lexsort((pts[:, 1], pts[:, 0]))
+    sp = pts[order]
+    same = (sp[1:] == sp[:-1]).all(axis=1)
+    if not same.any():
+        return None
+    k = int(np.argmax(same))
+    return tuple(sorted((int(order[k]), int(order[k + 1]))))
+
+
+def test_duplicate_points_the_pair_the_lexsort_found():
+    rng = np.random.default_rng(6)
+    p = rng.random((5000, 2))
+    assert _duplicate_points(p) is None
+    g = np.stack(np.meshgrid(np.arange(30.0), np.arange(30.0)), -1).reshape(-1, 2)  # many equal x, y
+    assert _duplicate_points(g) is None
+    p[100] = p[4000]
+    p[9] = p[3]
+    p[3, 0], p[9, 0] = -0.0, 0.0  # equal as floats
+    p[50] = p[9]
+    assert _duplicate_points(p) == _lexsort_pair(p) == (3, 9)
+    g[20] = g[2]
+    assert _duplicate_points(g) == _lexsort_pair(g) == (2, 20)
+
+
+def test_duplicate_points_said_by_from_arrays():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
+    with pytest.raises(MeshError, match="Points 1 and 3 are duplicates"):
+        from_arrays(pts, [[0, 1, 2], [1, 3, 2]])
+
+
+def test_join_of_sorted_numbers_by_digit_count():
+    sep = ",\n    "
+    rng = np.random.default_rng(7)
+    for v in (np.sort(rng.choice(10**6, 3000, replace=False)), np.array([0, 1, 9, 10, 99, 100, 999, 1000, 10**17]),
+              np.array([0, 0, 5]), np.array([42]), np.arange(1200)):
+        assert MA._join_sorted_ints(v, sep) == MA._join_ints(v, sep) == sep.join(map(str, v.tolist()))
+
+
+def test_the_report_path_imports_no_numpy_ma(tmp_path):
+    code = (
+        "import sys, numpy as np\n"
+        "from fourtle.io.mesh_read import from_arrays\n"
+        "from fourtle.core.mesh_analysis import analyze_mesh\n"
+        "g = np.stack(np.meshgrid(np.linspace(0, 1, 12), np.linspace(0, 1, 9)), -1).reshape(-1, 2)\n"
+        "g = g + np.random.default_rng(1).random(g.shape) * 0.01\n"
+        "t = [[i * 12 + j, i * 12 + j + 1, i * 12 + j + 13] for i in range(8) for j in range(11)]\n"
+        "t += [[i * 12 + j, i * 12 + j + 13, i * 12 + j + 12] for i in range(8) for j in range(11)]\n"
+        "s = analyze_mesh(from_arrays(g, t), 0).to_json()\n"
+        "print(len(s), 'numpy.ma' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert int(out[0]) > 100 and out[1] == "False"
+
+
+def test_k_distribution_by_bincount():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.3, 0.9], [1.2, 1.1], [0.1, 2.0]])
+    r = MA.analyze_mesh(from_arrays(pts, [[0, 1, 2], [1, 3, 2], [2, 3, 4]]), 0)
+    d = json.loads(r.to_json())
+    assert d["K_distribution"] == json.loads(MA.analyze_mesh_exact(from_arrays(pts, [[0, 1, 2], [1, 3, 2],
+                                                                                      [2, 3, 4]]), 0).to_json())["K_distribution"]
+    assert sum(d["K_distribution"].values()) == 3
