@@ -160,6 +160,8 @@ def cert_colouring(mesh, per, refined=None) -> Colouring:
         values = None if per is None else np.asarray(per, dtype=np.float64)[np.asarray(refined.element)]
         return Colouring(np.asarray(refined.points)[:, :2], np.asarray(refined.triangles), values, False, outlines)
     return Colouring(pts, tri, None if per is None else np.asarray(per, dtype=np.float64), False, outlines)
+#: the colour modes of integer values (each integer a colour of its own)
+INTEGER_MODES = ("K", "cert_classes")
 #: the colour modes whose faces :func:`colouring` computes (the others: the certificate's)
 COLOURINGS = tuple(k for k, _, _ in MODES) + ("origin",)
 _CMAP = pg.colormap.get("viridis")
@@ -642,6 +644,29 @@ def rasterize(points, triangles, faces, rect, W: int, H: int, outline_px: float 
     return fid.reshape(H, W), edge.reshape(H, W)
 
 
+def face_lut(bins, rgba: np.ndarray) -> np.ndarray:
+    """The picture's colour table: row ``i`` face ``i``'s colour ``rgba[bins[i]]`` (uint8 RGBA),
+    then a transparent row for the pixels of no face (``fid`` -1)."""
+    bins = np.asarray(bins, np.int64)
+    lut = np.zeros((len(bins) + 1, 4), np.uint8)
+    lut[:-1] = np.asarray(rgba, np.uint8)[bins]
+    return lut
+
+
+def value_colours(values: np.ndarray, mode: str, rgba: np.ndarray) -> tuple:
+    """``((lo, hi), bins, lut)`` of the values of one mesh drawn alone: their range, colour bins
+    (:func:`style.value_bins`) and, for a picture, each face's colour (:func:`face_lut`; None for
+    the paths of a smaller mesh).  Qt-free: the level job makes it in the worker."""
+    lo, hi = float(values.min()), float(values.max())
+    bins = style.value_bins(values, lo, hi, integer=mode in INTEGER_MODES)
+    return (lo, hi), bins, (face_lut(bins, rgba) if len(bins) > IMAGE_FACES else None)
+
+
+def viridis_rgba() -> np.ndarray:
+    """The colour bins of a continuous quantity (:func:`style.viridis_bins`) as uint8 RGBA rows."""
+    return np.array([c.getRgb() for c in style.viridis_bins()], np.uint8).reshape(-1, 4)
+
+
 def _clip_segments(ax, ay, bx, by, W, H):
     """Parameters ``(ta, tb)`` of the part of each segment inside ``[0, W] x [0, H]`` (Liang-Barsky;
     ``ta > tb``: none)."""
@@ -765,11 +790,13 @@ class FacesItem(pg.GraphicsObject):
         return self._geom is not None
 
     def set_faces(self, points: np.ndarray, faces: np.ndarray, bins: np.ndarray, colours: list,
-                  outlines: tuple[np.ndarray, np.ndarray] | None, grid: "ElementGrid | None" = None) -> None:
+                  outlines: tuple[np.ndarray, np.ndarray] | None, grid: "ElementGrid | None" = None,
+                  lut: np.ndarray | None = None) -> None:
         """Draw ``faces`` of ``points`` in ``colours[bins[i]]``; ``grid`` (an :class:`ElementGrid`
-        of these faces, when the caller has one) spares the picture mode building its own."""
+        of these faces, when the caller has one) spares the picture mode building its own, and
+        ``lut`` (:func:`face_lut` of ``bins`` and ``colours``, made in a worker) its colour table."""
         if len(faces) > IMAGE_FACES:
-            self._set_picture(np.asarray(points), np.asarray(faces), np.asarray(bins), colours, grid)
+            self._set_picture(np.asarray(points), np.asarray(faces), np.asarray(bins), colours, grid, lut)
             return
         if self._geom is not None:
             self._drop_picture()
@@ -798,7 +825,7 @@ class FacesItem(pg.GraphicsObject):
         self.update()
 
     # ---------------------------------------------------------------- the picture mode
-    def _set_picture(self, points, faces, bins, colours, grid) -> None:
+    def _set_picture(self, points, faces, bins, colours, grid, lut=None) -> None:
         same = self._geom is not None and _same_array(self._geom[0], points) and _same_array(self._geom[1], faces)
         self._paths, self._outline_data, self._outline_paths = [], None, {}
         if not same:
@@ -809,9 +836,8 @@ class FacesItem(pg.GraphicsObject):
             self._rect = _bounds(points)
         elif grid is not None and self._grid is None:
             self._grid = grid
-        rgba = np.array([QtGui.QColor(c).getRgb() for c in colours], np.uint8).reshape(-1, 4)
-        lut = np.zeros((len(bins) + 1, 4), np.uint8)  # the last: no face (transparent)
-        lut[:-1] = rgba[np.asarray(bins, np.int64)]
+        if lut is None or len(lut) != len(bins) + 1:
+            lut = face_lut(bins, np.array([QtGui.QColor(c).getRgb() for c in colours], np.uint8).reshape(-1, 4))
         self._lut = lut
         self._colouring += 1
         self.update()
@@ -1081,6 +1107,32 @@ class FacesItem(pg.GraphicsObject):
             p.drawPath(self._highlight)
 
 
+class _KeptCaption(Caption):
+    """The workspace's caption: it takes the lines its texts need and keeps them while its width
+    and the mesh stay (:meth:`let_shrink`).  Its texts of levels 0 and 1, or before and after a
+    picture is drawn, differ by a line: each change of height laid the workspace out again and
+    resized, re-fitted and repainted every plot below it (~100 ms a level change of a 1 M-element
+    mesh)."""
+
+    _floor = 0
+
+    def let_shrink(self) -> None:
+        """The next text takes only the lines it needs (a new mesh)."""
+        self._floor = 0
+
+    def _refit(self, spare: int = 0) -> None:
+        super()._refit(spare)
+        if self._height < self._floor and not Caption._held:
+            self._height = self._floor
+            self.setFixedHeight(self._floor)
+        self._floor = max(self._floor, self._height)
+
+    def resizeEvent(self, ev) -> None:  # noqa: N802
+        if ev.oldSize().width() != ev.size().width():
+            self._floor = 0
+        super().resizeEvent(ev)
+
+
 class _LevelBox(QtWidgets.QSpinBox):
     """Levels 0 … 1 000 typed, and "limit" (the value :data:`LIMIT_LEVEL`)."""
 
@@ -1176,7 +1228,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(4, 4, 4, 4)
         lay.setSpacing(3)
-        self.caption = Caption(2, max_lines=4)
+        self.caption = _KeptCaption(2, max_lines=4)
         self.caption.setObjectName("workspaceCaption")
         lay.addWidget(self.caption)
 
@@ -1285,11 +1337,15 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.cancel_button.clicked.connect(self.cancel)
         prow.addWidget(self.progress, 1)
         prow.addWidget(self.cancel_button)
-        self.progress_row = QtWidgets.QWidget()
+        # over the top of the mesh plot (placed by :meth:`_place_progress`), not a row of the layout:
+        # a row shown and hidden around every job resized the plots below it, so a level change
+        # re-fitted and repainted every plot of the workspace twice (~150 ms of a 1 M-element mesh)
+        self.progress_row = QtWidgets.QFrame()
+        self.progress_row.setObjectName("workspaceProgressRow")
         self.progress_row.setLayout(prow)
-        prow.setContentsMargins(0, 0, 0, 0)
+        self.progress_row.setAutoFillBackground(True)
+        prow.setContentsMargins(2, 1, 2, 1)
         self.progress_row.setVisible(False)
-        lay.addWidget(self.progress_row)
 
         # the mesh on top (true aspect, its colour bar or legend; scikit-fem's beside), the statistics
         # and the steps below, as tabs
@@ -1298,6 +1354,9 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.mesh_split = QtWidgets.QSplitter(QtCore.Qt.Orientation.Horizontal)
         self.mesh_split.setChildrenCollapsible(False)
         self.plot, self.pi, self.vb, self.faces, self.colorbar = _mesh_plot("workspacePlot")
+        self.progress_row.setParent(self.plot)
+        self.progress_row.setVisible(False)
+        self.plot.installEventFilter(self)
         self.faces.drag_handler = self._drag
         self.faces.rendered.connect(self._caption)
         self.legend = pg.LegendItem(offset=(8, 8), brush=pg.mkBrush(255, 255, 255, 225), pen=pg.mkPen("#888"),
@@ -1586,8 +1645,20 @@ class MeshWorkspace(QtWidgets.QWidget):
                    cancelled=alive(lambda j=job: self._ended(j)), failed=alive(lambda t, j=job: self._failed(j, t)))
         self.progress.setFormat(text + " %p%")
         self.progress.setValue(0)
+        self._place_progress()
         self.progress_row.setVisible(True)
         job.start()
+
+    def eventFilter(self, obj, ev) -> bool:  # noqa: N802 - Qt's name
+        if ev.type() == QtCore.QEvent.Type.Resize and obj is getattr(self, "plot", None):
+            self._place_progress()
+        return False
+
+    def _place_progress(self) -> None:
+        """The progress bar and Cancel across the top of the mesh plot."""
+        h = self.progress_row.sizeHint().height()
+        self.progress_row.setGeometry(2, 2, max(1, self.plot.width() - 4), h)
+        self.progress_row.raise_()
 
     def _progressed(self, f: float) -> None:
         self.progress.setValue(int(round(100 * f)))
@@ -1652,6 +1723,7 @@ class MeshWorkspace(QtWidgets.QWidget):
     def _apply_state(self, state: MeshState, fit: bool = False) -> None:
         """Show ``state``: its mesh at level 0, no marks; the undo commands call this."""
         self.state = state
+        self.caption.let_shrink()
         self.mesh, self.report, self.series = state.mesh, state.report, state.series
         self.refined, self.alt_refined, self.drawn_level, self.selected = None, None, 0, None
         self._shown_level = 0
@@ -1746,6 +1818,9 @@ class MeshWorkspace(QtWidgets.QWidget):
         draw = bool(m) and self.drawable(m)
         draw_alt = draw and alt is not None and alt.mesh is not None and self.drawable(m, alt.mesh)
         mode = self.mode
+        # the viridis bins as plain RGBA (the worker touches no Qt); scikit-fem's mesh beside shares
+        # the scale, so its colours are made with both meshes' values (in :meth:`_recolour`)
+        rgba = viridis_rgba() if alt is None else None
 
         def work(progress, cancel):
             progress(0.1)
@@ -1760,12 +1835,16 @@ class MeshWorkspace(QtWidgets.QWidget):
             alt_refined = _refine(alt.mesh, m, alt.report) if draw_alt else None
             # the colours of the mode shown at this level (a million elements' values: ~0.2 s)
             col = colouring(mesh, report, mode, m, refined) if mode in COLOURINGS else None
+            # and their colour bins and each face's colour (a million faces: ~40 ms the GUI thread
+            # spent after the job, while the worker's Python held the interpreter half the time)
+            binned = value_colours(col.values, mode, rgba) if col is not None and col.values is not None \
+                and rgba is not None else None
             progress(1.0)
-            return m, stats, refined, alt_refined, (mode, col)
+            return m, stats, refined, alt_refined, (mode, col, binned)
 
         self._start("level", f"{level_name(m).capitalize()}…", work)
 
-    def _level_done(self, m: int | None, stats, refined, alt_refined=None, colours=(None, None)) -> None:
+    def _level_done(self, m: int | None, stats, refined, alt_refined=None, colours=(None, None, None)) -> None:
         self.stats = stats
         self.refined, self.alt_refined = refined, alt_refined
         self._shown_level = m
@@ -1802,22 +1881,25 @@ class MeshWorkspace(QtWidgets.QWidget):
             per = np.full(report.n_elements, -1, dtype=np.int64)
         return per[np.asarray(refined.element)] if refined is not None else per
 
-    def _recolour(self, fit: bool = False, precomputed=(None, None)) -> None:
+    def _recolour(self, fit: bool = False, precomputed=(None, None, None)) -> None:
         """Colour the faces (and scikit-fem's beside, on the same scale) by the mode at the level shown."""
         if self.mesh is None:
             return
         mode, level = self.mode, self._shown_level
         alt = self._alt_shown()
         cert = mode in CERT_KEYS
+        lut = pbinned = None
         if cert:  # the certificate's values (scikit-fem's mesh beside has none: drawn grey)
             self._cert_wanted()
             ours = cert_colouring(self.mesh, self.cert_panel.element_values(mode), self.refined)
             theirs = None
         else:
-            pmode, pcol = precomputed  # the level job's, of this mode
-            ours = pcol if pmode == mode and pcol is not None else colouring(self.mesh, self.report, mode, level,
-                                                                               self.refined)
+            pmode, pcol, pbinned = precomputed  # the level job's, of this mode
+            mine = pmode == mode and pcol is not None
+            ours = pcol if mine else colouring(self.mesh, self.report, mode, level, self.refined)
             theirs = colouring(alt.mesh, alt.report, mode, level, self.alt_refined) if alt is not None else None
+            if not (mine and theirs is None):
+                pbinned = None
         if ours.values is None:
             if cert:  # until the certificate is computed
                 bins = np.zeros(len(ours.triangles), np.int64)
@@ -1839,20 +1921,26 @@ class MeshWorkspace(QtWidgets.QWidget):
                 colours = list(_ORIGIN_COLOURS) + ["#eeeeee"]
                 alt_bins = np.full(len(theirs.triangles) if theirs is not None else 0, len(_ORIGIN_COLOURS))
             self.value_range = None
+        elif pbinned is not None:  # binned by the level job: the same numbers as below
+            (lo, hi), bins, lut = pbinned
+            self.value_range = (lo, hi)
+            self.categories = []
+            alt_bins = None
+            colours = list(style.viridis_bins())
         else:
             both = [ours.values] + ([theirs.values] if theirs is not None else [])
             lo = float(min(v.min() for v in both))
             hi = float(max(v.max() for v in both))
             self.value_range = (lo, hi)
             self.categories = []
-            integer = mode in ("K", "cert_classes")
+            integer = mode in INTEGER_MODES
             bins = style.value_bins(ours.values, lo, hi, integer=integer)
             alt_bins = style.value_bins(theirs.values, lo, hi, integer=integer) if theirs is not None else None
             colours = list(style.viridis_bins())
         self.drawn = ours
         self.face_bins, self.face_colours = np.asarray(bins), [QtGui.QColor(c).name() for c in colours]
         grid = self.state.grid if self.refined is None else None  # the level-0 elements' grid
-        self.faces.set_faces(ours.points, ours.triangles, np.asarray(bins), colours, ours.outlines, grid=grid)
+        self.faces.set_faces(ours.points, ours.triangles, np.asarray(bins), colours, ours.outlines, grid=grid, lut=lut)
         if theirs is not None:
             self.alt_faces.set_faces(theirs.points, theirs.triangles, np.asarray(alt_bins), colours, theirs.outlines)
         elif alt is not None:  # a certificate mode: scikit-fem's mesh has no certificate, drawn grey
