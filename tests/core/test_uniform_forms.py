@@ -1,0 +1,90 @@
+"""The pieces of the uniform refinement's faster paths (issue 20 item 2) against the exact ones: the
+edges by one packed sort equal np.unique's numbering; the class tables by linear forms equal the
+exact per-shape tables; orbits that close identically take no residues; the level-1 float codes
+equal the codes of the exact roles."""
+
+import numpy as np
+import pytest
+from mesh_samples import grid_mesh
+
+from fourtle.core import mesh_refine as MR
+from fourtle.io.mesh_read import from_arrays, read_mesh
+from fourtle.io.samples import sample_path
+
+
+def triangle_mesh(area, seed=0):
+    tr = pytest.importorskip("triangle")
+    rng = np.random.default_rng(seed)
+    box = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])
+    r = tr.triangulate({"vertices": np.vstack([box, rng.random((12, 2)) * 0.9 + 0.05])}, f"qa{area}")
+    return from_arrays(r["vertices"], r["triangles"])
+
+
+def meshes():
+    pts, tri = grid_mesh(6, 3, jitter=0.35, seed=3)
+    pts[:, 1] *= 0.08  # obtuse slivers: long orbits
+    out = {"triangle": triangle_mesh(0.004), "poor": from_arrays(pts, tri),
+           "right grid": from_arrays(*grid_mesh(4, 3)), "slivers": read_mesh(sample_path("slivers"))}
+    pts, tri = grid_mesh(3, 3, jitter=0.2, seed=1)
+    out["tiny"] = from_arrays(pts * 1e-300, tri)  # floats underflow: the exact path
+    return out
+
+
+def _unique_numbering(tri, V):
+    a, b = tri[:, [0, 0, 1]], tri[:, [1, 2, 2]]
+    key = (np.minimum(a, b) * V + np.maximum(a, b)).ravel()
+    ukey, inv = np.unique(key, return_inverse=True)
+    return ukey // V, ukey % V, inv.reshape(-1, 3)
+
+
+@pytest.mark.parametrize("V_extra", [0, 2**30])  # 2^30 points: key and position need > 63 bits (np.unique)
+def test_edges_by_one_sort_equal_np_unique(V_extra):
+    mesh = triangle_mesh(0.004)
+    tri = np.asarray(mesh.triangles, np.int64)
+    V = mesh.points.shape[0] + V_extra
+    got = MR._edge_numbers(tri, V)
+    for g, w in zip(got, _unique_numbering(tri, V)):
+        assert g.dtype == np.int64 and np.array_equal(g, w)
+
+
+def _exact_tables(mesh, L):
+    index: dict = {}
+    es = np.fromiter((index.setdefault(t, len(index)) for t in mesh.triples), np.int64, mesh.n_elements)
+    return MR._per_element_tables(MR._classes(list(index), L), es, L)
+
+
+def test_tables_by_forms_equal_the_exact_tables():
+    for name, mesh in meshes().items():
+        tri = np.asarray(mesh.triangles, np.int64)
+        for L in (0, 2, 5):
+            roles, leaves = MR._element_tables(mesh.points, tri, L, lambda i: mesh.triples[i])
+            np.testing.assert_array_equal(roles, MR.element_roles(mesh.points, tri), err_msg=name)
+            assert (leaves.leaf >= 0).all()
+            for g, w in zip(leaves.tables(), _exact_tables(mesh, L)):
+                assert np.array_equal(g, w), (name, L)
+
+
+def test_identical_closures_need_no_residues(monkeypatch):
+    # f(f(t)) = t whenever 2(b + c) - a is the longest edge: at level 4 the floats decide the
+    # elements with clearly ordered edges and no right angle (before: residues of every element)
+    mesh = triangle_mesh(0.004)
+    tri = np.asarray(mesh.triangles, np.int64)
+    rows = []
+    real = MR._residue_edges
+    monkeypatch.setattr(MR, "_residue_edges", lambda p, t, *a: rows.append(len(t)) or real(p, t, *a))
+    MR._element_tables(mesh.points, tri, 4, lambda i: mesh.triples[i])
+    code, sure = MR._level1_by_floats(mesh.points, tri)  # ties and right angles
+    assert int((~sure).sum()) <= sum(rows) < mesh.n_elements // 2
+
+
+def test_level1_codes_by_floats_equal_the_exact_roles():
+    for name, mesh in meshes().items():
+        tri = np.asarray(mesh.triangles, np.int64)
+        code, sure = MR._level1_by_floats(mesh.points, tri)
+        roles, leaves = MR._element_tables(mesh.points, tri, 1, lambda i: mesh.triples[i])
+        _, nx, ra, rb = leaves.tables()
+        want = ((roles[:, 0] * 3 + roles[:, 1]) * 81 + (ra[:, 0, 0] * 3 + ra[:, 0, 1]) * 9
+                + rb[:, 0, 0] * 3 + rb[:, 0, 1])
+        assert np.array_equal(code[sure], want[sure]), name
+        assert (nx[sure, 0] == 1).all(), name  # proved: the middle children are of a new class
+    assert sure.sum() == 0  # "tiny": underflowing floats prove nothing
