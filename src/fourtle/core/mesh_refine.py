@@ -834,6 +834,8 @@ def _level1_sure_codes() -> np.ndarray:
             continue
         smb, smc = s[3], s[4]
         ra, rb = _ROLES[smb + 1, smc + 1, 2], _ROLES[smc + 1, smb + 1, 0]
+        if ra[0] < 0 or rb[0] < 0:  # d > b but d < c < b: no numbers do that
+            continue
         tab[sig] = _perm_code(roles[:2]) * 81 + _perm_code(ra) * 9 + _perm_code(rb)
     return tab
 
