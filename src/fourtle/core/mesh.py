@@ -376,16 +376,22 @@ def _points(triangle: Triangle, level: int) -> np.ndarray:
     g = min(_ROWS, w)
     buf = np.empty(g * w, np.complex128)
     o = 0
-    with np.errstate(over="ignore", invalid="ignore"):
-        for i0 in range(0, w, g):
-            r = min(g, w - i0)
-            m = w - i0
-            rect = buf[:r * m].reshape(r, m)
-            np.add(A[i0:i0 + r], B[:m], rect)
-            np.add(rect, H[i0:i0 + r, :m], rect)
-            size = r * m - r * (r - 1) // 2
-            np.concatenate([rect[t, :m - t] for t in range(r)], out=z[o:o + size])
-            o += size
+    # numpy buffers a 2-d ufunc whose rows are shorter than its buffer (8192 elements), copying
+    # every operand once more: buffers of 16 leave the rows of the rectangle unbuffered
+    bufsize = np.setbufsize(16)
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            for i0 in range(0, w, g):
+                r = min(g, w - i0)
+                m = w - i0
+                rect = buf[:r * m].reshape(r, m)
+                np.add(A[i0:i0 + r], B[:m], rect)
+                np.add(rect, H[i0:i0 + r, :m], rect)
+                size = r * m - r * (r - 1) // 2
+                np.concatenate([rect[t, :m - t] for t in range(r)], out=z[o:o + size])
+                o += size
+    finally:
+        np.setbufsize(bufsize)
     return pts
 
 
