@@ -8,6 +8,12 @@
   are polygons (one path per class); finer, every pixel is coloured by the class of the face that
   holds it (:func:`fourtle.core.raster.locate`, exact at any level).  During a drag the image may
   be computed at a lower resolution to keep up with the mouse (the caption says so).
+* During a drag the mesh is drawn from a picture of it in grid coordinates, moved by the
+  triangle's affine map (a drag keeps the faces and their classes: :func:`.mesh.topology_key`):
+  a vector mesh costly to fill is painted once into an image, the pixel levels compute one image
+  of the whole triangle, each anew only when the faces change.  The same mesh, the same colours,
+  the same level; once the pointer rests (:meth:`MeshView.settle`) or the drag ends, the exact
+  picture.
 * Outlines are chosen by the size of a face on screen (:func:`fourtle.core.raster.outline_level`),
   not by level: faces at least ~6 px across get them, so zooming in brings them back.
 * Colour by class or by the class's smallest angle (a colour bar in degrees on the picture).
