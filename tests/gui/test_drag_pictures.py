@@ -247,3 +247,17 @@ def test_a_cheap_mesh_is_painted_exactly_during_a_drag(view):
     assert mv.item.raster and mv.item.raster_renders == 0 and mv.item.raster_size() is None
     mv.settle()
     assert np.array_equal(shot(mv), live)  # the paths themselves all along
+
+
+def test_zoomed_in_past_the_pictures_size_a_drag_paints_the_paths(view):
+    mv = view(preset("T1"), 6)
+    doc = mv.doc
+    v = np.asarray(doc.triangle.vertices)
+    c = v.mean(axis=0)
+    w, h = np.ptp(v, axis=0) / 40
+    mv.zoom_to(c[0] - w, c[1] - h, c[0] + w, c[1] + h)  # the unit square is ~10,000 px on screen
+    doc.begin_drag(2)
+    for p in circle(doc, 0.0005)[:3]:
+        doc.drag_to(2, p)
+        shot(mv)
+    assert mv.item.raster and mv.item.raster_renders == 0

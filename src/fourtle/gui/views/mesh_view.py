@@ -64,10 +64,11 @@ MIN_DRAG_SCALE = 0.25
 #: triangle's affine map (:class:`MeshItem`'s raster); that picture is made again when the
 #: resolution it needs on screen leaves this range of the one it has (per side) ...
 RASTER_SLACK = (0.8, 1.25)
-#: ... and is at most this many pixels per side.  Only a costly paint is replaced by it: one
-#: whose faces' edges are longer on screen than this many pixels in all (√faces × the triangle's
-#: perimeter; filling antialiased faces costs by the pixels their edges cross: T1's 4,096 faces
-#: stretched across a 336×392 view are ~80,000 px, 24 ms, where a level-4 mesh is a few ms)
+#: ... and is at most this many pixels per side (zoomed in further: the paths).  Only a costly
+#: paint is replaced by it: one whose faces' edges are longer on screen than this many pixels in
+#: all (√faces × the triangle's perimeter; filling antialiased faces costs by the pixels their
+#: edges cross: T1's 4,096 faces stretched across a 336×392 view are ~80,000 px, 24 ms, where a
+#: level-4 mesh is a few ms)
 MAX_RASTER_PX = 2048
 RASTER_EDGE_PX = 30_000
 #: During a drag the vertical stretch of a flat triangle is kept while the exact one stays
@@ -268,9 +269,9 @@ class MeshItem(pg.GraphicsObject):
         sides = [math.hypot(q.x() - r.x(), q.y() - r.y()) for q, r in ((a, o), (b, o), (a, b))]
         if not all(math.isfinite(n) and n >= 1.0 for n in sides[:2]):
             return False
-        if math.sqrt(self.faces) * sum(sides) <= RASTER_EDGE_PX:
-            return False  # cheap enough: the paths themselves
-        need = [min(MAX_RASTER_PX, math.ceil(n)) for n in sides[:2]]
+        if math.sqrt(self.faces) * sum(sides) <= RASTER_EDGE_PX or max(sides[:2]) > MAX_RASTER_PX:
+            return False  # cheap enough, or zoomed in past the picture's size: the paths themselves
+        need = [math.ceil(n) for n in sides[:2]]
         r = self._raster
         lo, hi = RASTER_SLACK
         if r is None or not all(lo * have <= want <= hi * have for want, have in zip(need, (r.width(), r.height()))):
