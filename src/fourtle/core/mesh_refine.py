@@ -772,7 +772,8 @@ def _edge_numbers(tri: np.ndarray, V: int):
     63 bits together they are sorted as one int64 (one value sort, no argsort), else by np.unique."""
     T = tri.shape[0]
     n = 3 * T
-    a, b = tri[:, [0, 0, 1]], tri[:, [1, 2, 2]]
+    a = np.take(tri, [0, 0, 1], axis=1, out=np.empty((T, 3), np.int64))  # C order: reshaped as views
+    b = np.take(tri, [1, 2, 2], axis=1, out=np.empty((T, 3), np.int64))
     key = np.minimum(a, b)
     key *= V
     key += np.maximum(a, b, out=b)
@@ -782,12 +783,12 @@ def _edge_numbers(tri: np.ndarray, V: int):
         key <<= ib
         key |= np.arange(n, dtype=np.int64)
         key.sort()
-        pos = key & ((1 << ib) - 1)
+        pos = np.bitwise_and(key, (1 << ib) - 1, out=a.reshape(n))  # a, b reused: fewer fresh pages
         key >>= ib
         new = np.empty(n, bool)
         new[0] = True
         np.not_equal(key[1:], key[:-1], out=new[1:])
-        rank = np.cumsum(new)
+        rank = np.cumsum(new, out=b.reshape(n))
         rank -= 1
         eid = np.empty(n, np.int64)
         eid[pos] = rank
