@@ -83,6 +83,16 @@ def test_a_vector_drag_paints_one_cached_picture_of_the_same_mesh_and_the_exact_
     assert np.array_equal(end, shot(fresh))  # what the drag leaves is the view's own picture
 
 
+def class_near(a, level: int, x: float, y: float) -> int:
+    """The class of the face holding ``(x, y)``, -1 outside or on an edge (a point a hair's
+    breadth away in another face: either is right; the picture of the unit square puts pixel
+    centres on the grid's lines)."""
+    v = np.asarray(a.triangle.vertices, np.float64)
+    eps = 1e-9 * float(np.ptp(v, axis=0).max())
+    labels = locate(a.triangle, a.orbit, level, [x, x + eps, x - eps, x, x], [y, y, y, y + eps, y - eps]).labels
+    return int(labels[0]) if len(set(labels.tolist())) == 1 else -1
+
+
 def test_an_image_drag_computes_the_picture_of_the_unit_square_once_and_pixels_are_exact(view, monkeypatch):
     mv = view(preset("T4"), 8)
     doc = mv.doc
@@ -100,11 +110,13 @@ def test_an_image_drag_computes_the_picture_of_the_unit_square_once_and_pixels_a
     H, W = img.shape[:2]
     rgba = M._class_rgba(a.K)
     checked = 0
-    for fx in np.linspace(0.05, 0.9, 12):
-        for fy in np.linspace(0.05, 0.9, 12):
+    # a grid of places: the picture's resolution follows the measured cost of a pixel (the
+    # machine's load), and at a low one outlines cover more of a few fixed places
+    for fx in np.linspace(0.02, 0.98, 40):
+        for fy in np.linspace(0.02, 0.98, 40):
             i, j = int(fy * H), int(fx * W)
             at = mv.image.mapToParent(QtCore.QPointF(j + 0.5, i + 0.5))  # through the triangle's map
-            cls = int(real(a.triangle, a.orbit, 8, [at.x()], [at.y()]).labels[0])
+            cls = class_near(a, 8, at.x(), at.y())
             if cls < 0 or mv.outline_mask is not None and mv.outline_mask[i, j]:
                 continue
             assert tuple(img[i, j]) == tuple(rgba[cls]), (fx, fy)

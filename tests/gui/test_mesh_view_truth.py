@@ -122,6 +122,18 @@ def test_outlines_follow_the_size_of_a_face_on_screen(view, qtbot):
     assert mv.outline_level is None and mv.outline_mask is None and "px tall" in mv.status.text()
 
 
+def class_near(a, level: int, x: float, y: float) -> int:
+    """The class of the face holding ``(x, y)``, -1 outside or where a point a hair's breadth
+    away is in another face (a pixel's centre on an edge: either face is right; a drag's picture
+    of the unit square puts centres on the grid's lines)."""
+    v = np.asarray(a.triangle.vertices, np.float64)
+    eps = 1e-9 * float(np.ptp(v, axis=0).max())
+    xs = [x, x + eps, x - eps, x, x]
+    ys = [y, y, y, y + eps, y - eps]
+    labels = set(locate(a.triangle, a.orbit, level, xs, ys).labels.tolist())
+    return labels.pop() if len(labels) == 1 else -1
+
+
 def test_level_drawn_during_a_drag_is_the_chosen_level_and_pixels_are_exact(view, qtbot):
     mv = view(preset("T4"), 8)
     doc = mv.doc
@@ -140,13 +152,12 @@ def test_level_drawn_during_a_drag_is_the_chosen_level_and_pixels_are_exact(view
     checked = 0
     # a grid of places: during a drag the picture's resolution follows the measured cost of a
     # pixel (the machine's load), and at a low one outlines cover more of a few fixed places
-    for fx, fy in [(fx / 20, fy / 20) for fx in range(2, 19) for fy in range(1, 8)]:
+    for fx, fy in [(fx / 40, fy / 40) for fx in range(1, 40) for fy in range(1, 40)]:
         i, j = int(fy * H), int(fx * W)
         # the pixel's centre where the image is drawn (a drag draws a picture of the unit square
         # through the triangle's affine map: the image's transform, not a rectangle of the view)
         at = mv.image.mapToParent(QtCore.QPointF(j + 0.5, i + 0.5))
-        px, py = at.x(), at.y()
-        cls = int(locate(a.triangle, a.orbit, 8, [px], [py]).labels[0])
+        cls = class_near(a, 8, at.x(), at.y())
         if cls < 0 or mv.outline_mask is not None and mv.outline_mask[i, j]:
             continue
         assert tuple(img[i, j]) == tuple(rgba[cls]), (fx, fy, cls)
