@@ -1,10 +1,13 @@
+import warnings
 from fractions import Fraction
 
+import mesh_reference as ref
 import numpy as np
 import pytest
 
 from fourtle import LevelTooLargeError, Triangle, preset, refine
 from fourtle.core import exact
+from fourtle.core import mesh as mesh_mod
 from fourtle.core.orbit import compute_orbit
 
 
@@ -83,11 +86,6 @@ def test_right_triangle_mesh_has_one_class():
 
 
 # ---- the fast descent (issue 20 item 4) against the code it replaced (tests/core/mesh_reference.py)
-import warnings  # noqa: E402
-
-import mesh_reference as ref  # noqa: E402
-
-from fourtle.core import mesh as mesh_mod  # noqa: E402
 
 SHAPES = {
     "T1": lambda: preset("T1"),

@@ -160,7 +160,7 @@ def refine(triangle: Triangle, level: int, *, orbit: Orbit | None = None,
     corner = (0, n << shift, n)  # vertices 0, 1, 2 at grid (0, 0), (n, 0), (0, n)
     P, Q, X = (np.array([corner[v]], np.int32) for v in triangle.roles())
     counts = [1]  # faces per class; segment j of P, Q, X holds the counts[j] faces of class j
-    for m in range(level - d):
+    for _ in range(level - d):
         present = len(counts)
         new = [0] * min(present + 1, K)
         for j in range(present):
