@@ -370,7 +370,7 @@ def _points(triangle: Triangle, level: int) -> np.ndarray:
     B = (k[:, None] * v[2]).view(np.complex128).ravel()
     C = np.zeros(2 * w, np.complex128)
     C[:w] = (k[::-1, None] * v[0]).view(np.complex128).ravel()
-    H = np.lib.stride_tricks.sliding_window_view(C, w)  # H[i, j] = C[i + j]
+    H = np.ndarray((w, w), np.complex128, C, strides=(C.itemsize, C.itemsize))  # H[i, j] = C[i + j]
     pts = np.empty((w * (w + 1) // 2, 2), np.float64)
     z = pts.view(np.complex128).ravel()
     g = min(_ROWS, w)
