@@ -118,3 +118,26 @@ def test_k_distribution_by_bincount():
     assert d["K_distribution"] == json.loads(MA.analyze_mesh_exact(from_arrays(pts, [[0, 1, 2], [1, 3, 2],
                                                                                       [2, 3, 4]]), 0).to_json())["K_distribution"]
     assert sum(d["K_distribution"].values()) == 3
+
+
+def _bins_searchsorted(deg, err, edges):
+    e = np.asarray(edges, dtype=np.float64)
+    j = np.searchsorted(e, deg, side="right") - 1
+    lo, hi = e[np.clip(j, 0, len(e) - 1)], e[np.clip(j + 1, 0, len(e) - 1)]
+    with np.errstate(invalid="ignore"):
+        ok = (err < F._ANGLE_ERR) & (np.abs(deg - lo) > F._ANGLE_MARGIN) & (np.abs(deg - hi) > F._ANGLE_MARGIN)
+    return np.clip(j, 0, len(e) - 2), ok
+
+
+@pytest.mark.parametrize("edges", [MA.SMALLEST_BINS, MA.LARGEST_BINS, (0, 7, 20, 60), (0.5, 1.5, 2.5, 3.5)])
+def test_bins_of_equal_steps_by_a_floor_as_by_searchsorted(edges):
+    rng = np.random.default_rng(8)
+    e = np.asarray(edges, dtype=np.float64)
+    near = np.concatenate([e + d for d in (0.0, 1e-15, -1e-15, 1e-13, -1e-13, 2e-6, -2e-6, 5e-7, -5e-7)])
+    deg = np.concatenate([rng.random(5000) * 200 - 10, near, np.nextafter(e, np.inf), np.nextafter(e, -np.inf),
+                          [np.nan, -1.0, 190.0, 1e300]])
+    err = np.where(rng.random(len(deg)) < 0.05, 1e-3, 1e-12)
+    j, ok = F._bins_sure(deg, err, edges)
+    j0, ok0 = _bins_searchsorted(deg, err, edges)
+    assert np.array_equal(ok, ok0) and ok.sum() > 4000
+    assert np.array_equal(j[ok], j0[ok0])

@@ -433,7 +433,24 @@ def _angles(y, Ey, x, Ex):
 def _bins_sure(deg, err, edges):
     """The bin of each angle and whether it is proven (far from every edge, error small)."""
     e = np.asarray(edges, dtype=np.float64)
-    j = np.searchsorted(e, deg, side="right")  # the bin + 1, in 0 … len(e)
+    n = len(e)
+    step = float(e[1] - e[0]) if n >= 2 else 0.0
+    if n >= 3 and step > 0 and np.array_equal(e, e[0] + step * np.arange(n)) and np.all(e == np.round(e)):
+        # equal integer steps (the default bins): the count of edges <= deg by a floor, which is
+        # searchsorted's wherever deg is farther than 1e-13 from an edge; nearer, the edge it
+        # may miscount is one of the two compared below, and the angle is not proven
+        with np.errstate(invalid="ignore"):
+            q = np.subtract(deg, e[0])
+            q /= step
+            np.floor(q, out=q)
+            q += 1
+            np.maximum(q, 0, out=q)
+            np.minimum(q, n, out=q)  # (NaN stays NaN: its cast below is clamped, its angle not proven)
+            j = q.astype(np.int64)
+        np.maximum(j, 0, out=j)
+        np.minimum(j, n, out=j)
+    else:
+        j = np.searchsorted(e, deg, side="right")  # the bin + 1, in 0 … len(e)
     ext = np.concatenate([e[:1], e, e[-1:]])  # ext[j] = e[clip(j - 1)], ext[j + 1] = e[clip(j)]
     with np.errstate(invalid="ignore"):
         ok = err < _ANGLE_ERR
