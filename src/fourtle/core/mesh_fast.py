@@ -534,11 +534,17 @@ class FastTables(MA._Tables):
         ok, K, cs, N, case, (A, B, C, E, sh, jj) = _float_orbits(a, b, c, _REL_L * a)
         # per class: keys (exact ranks), angles, bins, threshold
         with np.errstate(all="ignore"):
-            y = 2 * np.abs(det)[sh]
-            Ey = 2 * det_err[sh] * (1 + 2.0**-40)
-            key = A + B - C
-            Ek = 3 * E + 2.0**-49 * (A + B + C)
-            xg = B + C - A
+            # (per shape, then gathered: the same values with fewer passes over the classes)
+            y = (2 * np.abs(det))[sh]
+            Ey = (2 * det_err * (1 + 2.0**-40))[sh]
+            key = np.add(A, B)
+            key -= C
+            Ek = np.add(A, B)
+            Ek += C
+            Ek *= 2.0**-49
+            Ek += 3 * E
+            xg = np.add(B, C)
+            xg -= A
         alpha, ea = _angles(y, Ey, key, Ek)
         gamma, eg = _angles(y, Ey, xg, Ek)
         bs, oks = _bins_sure(alpha, ea, bins)
