@@ -88,3 +88,15 @@ def test_level1_codes_by_floats_equal_the_exact_roles():
         assert np.array_equal(code[sure], want[sure]), name
         assert (nx[sure, 0] == 1).all(), name  # proved: the middle children are of a new class
     assert sure.sum() == 0  # "tiny": underflowing floats prove nothing
+
+
+def test_level1_in_small_blocks_equals_the_reference(monkeypatch):
+    import uniform_reference as ref
+
+    mesh = triangle_mesh(0.004)
+    want = ref.refine_trimesh(mesh, 1)
+    for block in (7, 64):  # blocks of the float pass and of the faces, the last one short
+        monkeypatch.setattr(MR, "_CHUNK", block)
+        got = MR.refine_trimesh(mesh, 1)
+        for f in ("points", "triangles", "element", "cls", "edges"):
+            assert np.array_equal(getattr(got, f), getattr(want, f)), (block, f)

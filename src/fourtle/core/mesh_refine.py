@@ -1128,12 +1128,19 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     elif L == 1:
         # the faces (P, M, A), (M, Q, B) and the middle children (M, X, A), (M, X, B) in their
         # roles, as the descent makes them: one gather of (v0, v1, v2, m01, m02, m12) by the table
-        local = np.empty((T, 6), np.int64)
-        local[:, :3] = tri
-        np.add(eid, V, out=local[:, 3:])
-        idx = _L1_FACES[code]
-        idx += np.arange(0, 6 * T, 6, dtype=np.int64)[:, None]
-        out = local.reshape(-1).take(idx)
+        # in blocks: the temporaries stay in the cache, only the output is fresh memory
+        out = np.empty((T, 12), np.int64)
+        B = min(T, _CHUNK)
+        local = np.empty((B, 6), np.int64)
+        offsets = np.arange(0, 6 * B, 6, dtype=np.int64)[:, None]
+        for c in range(0, T, B):
+            k = min(B, T - c)
+            loc = local[:k]
+            loc[:, :3] = tri[c:c + k]
+            np.add(eid[c:c + k], V, out=loc[:, 3:])
+            idx = _L1_FACES[code[c:c + k]]
+            idx += offsets[:k]
+            np.take(local.reshape(-1), idx, out=out[c:c + k])
         cls = np.zeros((T, 4), np.int32)
         cls[:, 2:] = nx0[:, None]
         cls = cls.reshape(-1)
