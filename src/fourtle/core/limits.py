@@ -32,11 +32,11 @@ MAX_WINDOW_LEVEL = 40
 #: ids of level 15 would overflow int32)
 MAX_MESH_LEVEL = 13
 
-#: peak bytes per final face of ``refine``, measured (``resource`` maxrss in a fresh process,
-#: levels 9–13): 47–48 B for T1, T2 and the needle, 55–56 B for the equilateral and right
-#: isosceles triangles (one class, so one segment of full-size temporaries), 60 B with the
-#: points formed as convex combinations; 72 keeps a 20 % margin
-MESH_BYTES_PER_FACE = 72
+#: peak bytes per final face of ``refine``, measured (``/proc`` VmHWM in a fresh process minus
+#: its resident size before the call, tests/core/test_limits.py): 29–30 B for T1, T2 and the right
+#: isosceles triangle at level 10, 26 B for the equilateral and the needle at level 11, 25.5 B for T1
+#: at level 12 (the output itself is 24 B: points, int32 faces, labels); 36 keeps a 20 % margin
+MESH_BYTES_PER_FACE = 36
 
 #: the mesh memory budget is this fraction of the machine's physical memory, capped below:
 #: fixed for a machine, so the same command passes or fails the same way every time
