@@ -9,7 +9,11 @@ with this checkout's ``src`` first on ``PYTHONPATH``), timed from just before it
 * ``fourtle analyze --preset T1``: the headless report, until the process exits;
 * ``window``: ``fourtle`` (no arguments: the paper's T1, the default layout) until its first frame is
   on the screen, and ``bare``: a ``QMainWindow`` holding one pyqtgraph ``PlotWidget``, of the same
-  size, until its first frame is on the screen.
+  size, until its first frame is on the screen;
+* ``window: fourtle, every view drawn``: the same runs of ``fourtle`` until the frame that shows the
+  views it builds after its first frame (the mesh and the strip, ``MainWindow.AFTER_FIRST_FRAME``;
+  the first frame has the menus, the toolbar and the two editors with the triangle), the probe's
+  ``fourtle-views-drawn`` line.
 
 **First paint** is measured the same way in both: ``FOURTLE_STARTUP_PROBE=quit`` makes the window
 install an application-wide event filter (:class:`fourtle.gui.app.FirstPaintProbe`); on the first
@@ -141,8 +145,9 @@ def run_exit(cmd: list[str]) -> float:
     return t
 
 
-def run_window(cmd: list[str], display: str, tries: int = 3) -> tuple[float, float]:
-    """``(first paint s, exit s)`` from spawn of ``cmd``, a window that prints the probe's line."""
+def run_window(cmd: list[str], display: str, tries: int = 3) -> tuple[float, float, float | None]:
+    """``(first paint s, exit s, every view drawn s or None)`` from spawn of ``cmd``, a window that
+    prints the probe's lines."""
     for attempt in range(tries):
         home, env = fresh_home()
         env.update(DISPLAY=display, QT_QPA_PLATFORM="xcb", FOURTLE_STARTUP_PROBE="quit")
@@ -154,8 +159,9 @@ def run_window(cmd: list[str], display: str, tries: int = 3) -> tuple[float, flo
         finally:
             shutil.rmtree(home, ignore_errors=True)
         stamps = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
+        views = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-views-drawn ")]
         if r.returncode == 0 and stamps:
-            return stamps[0] - t0, t_exit
+            return stamps[0] - t0, t_exit, (views[0] - t0 if views else None)
         # a loaded X server sometimes refuses one connection: fourtle then falls back to the
         # headless report (exit 0, no stamp); try again, then give up with what it said
         print(f"  (run {attempt + 1} of {' '.join(cmd[-2:])} gave no first paint, exit {r.returncode}; again)",
@@ -214,14 +220,17 @@ def main(argv: list[str] | None = None) -> int:
         samples: dict[str, list] = {k: [] for k in rows}
         loads: dict[str, list] = {k: [] for k in rows}
         exits: dict[str, list] = {k: [] for k in rows}
+        views: list[float] = []  # fourtle's every-view-drawn stamps, from the runs of its window row
         for name, (kind, cmd) in rows.items():  # unmeasured: fills the bytecode and the file cache
             run_window(cmd, display) if kind == "window" else run_exit(cmd)
         for _ in range(args.repeat):
             for name, (kind, cmd) in rows.items():
                 l0 = load()
                 if kind == "window":
-                    t, t_exit = run_window(cmd, display)
+                    t, t_exit, t_views = run_window(cmd, display)
                     exits[name].append(t_exit)
+                    if name == "window: fourtle" and t_views is not None:
+                        views.append(t_views)
                 else:
                     t = run_exit(cmd)
                 samples[name].append(t)
@@ -246,6 +255,12 @@ def main(argv: list[str] | None = None) -> int:
             note += f"; exit after {statistics.median(exits[name]):.2f} s"
         print(f"{name:<36} {med[name]:9.3f} {min(samples[name]):7.3f} {max(samples[name]):7.3f} "
               f"{statistics.mean(loads[name]):5.1f}  {note}")
+        if name == "window: fourtle" and views:
+            v = statistics.median(views)
+            bare = med.get("window: bare PySide6 + pyqtgraph")
+            vnote = f"{v / bare:.2f}× the bare window's first paint" if bare else ""
+            print(f"{'window: fourtle, every view drawn':<36} {v:9.3f} {min(views):7.3f} {max(views):7.3f} "
+                  f"{statistics.mean(loads[name]):5.1f}  {vnote}")
         out_rows.append({"row": name, "command": rows[name][1] if name != "window: bare PySide6 + pyqtgraph"
                          else ["python", "-c", "<BARE>", *rows[name][1][3:]],
                          "kind": "first paint" if rows[name][0] == "window" else "exit",
@@ -257,6 +272,10 @@ def main(argv: list[str] | None = None) -> int:
     if "window: fourtle" in med and "window: bare PySide6 + pyqtgraph" in med:
         result["window_ratio"] = med["window: fourtle"] / med["window: bare PySide6 + pyqtgraph"]
         result["target_ratio"] = TARGET_RATIO
+        if views:
+            result["every_view_drawn"] = {"median_s": statistics.median(views), "min_s": min(views),
+                                          "max_s": max(views), "samples_s": views,
+                                          "ratio_to_bare": statistics.median(views) / med["window: bare PySide6 + pyqtgraph"]}
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
     print(f"# wrote {args.json}")

@@ -1,8 +1,9 @@
 """Start-up of the window (issue 20 item 8): the views behind tabs are built when first shown.
 
-The window builds the editors, the mesh view and the strip (in front at start) and leaves the
-bounds, sequence, evolution, counts, class graph, comparison, atlas, audit and Mesh workspace for
-later (MainWindow.LazyView): their modules are not even imported.  A view is built when its dock is
+The window builds the editors and paints its first frame; the mesh view and the strip (in front at
+start) are built right after that frame (MainWindow.AFTER_FIRST_FRAME), and the bounds, sequence,
+evolution, counts, class graph, comparison, atlas, audit and Mesh workspace later (MainWindow.LazyView):
+their modules are not even imported.  A view is built when its dock is
 shown or when anything asks for it, decorated then (the export context menu), and sessions see no
 unsaved work in a workspace that was never built.  Each check runs in a fresh offscreen interpreter.
 """
@@ -30,11 +31,16 @@ from fourtle.gui.launch import build_window
 app = application()
 settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
 win = build_window(settings=settings)
+before_show = {"built": sorted(win._built_views), "pending": win.first_frame_pending(),
+               "modules": sorted(m.rsplit(".", 1)[1] for m in sys.modules if m.startswith("fourtle.gui.views."))}
 win.resize(1280, 760)
 win.show()
 for _ in range(3):
     app.processEvents()
-out = {"built": sorted(win._built_views),
+out = {"before_show": before_show, "pending": win.first_frame_pending(),
+       "mesh_in_dock": win.docks["mesh"].widget() is win.mesh_view,
+       "strip_in_dock": win.docks["strip"].widget() is win.strip_view,
+       "built": sorted(win._built_views),
        "modules": sorted(m.rsplit(".", 1)[1] for m in sys.modules if m.startswith("fourtle.gui.views.")),
        "arrangement": win.arrangement,
        "placeholders": sorted(n for n, d in win.docks.items() if d.widget().objectName().startswith("placeholder_")),
@@ -67,8 +73,13 @@ def _child(code: str, **env) -> dict:
 
 def test_the_views_behind_tabs_are_built_when_first_shown_or_asked_for():
     out = _child(CHILD)
+    # before its first frame the window has the editors only: the mesh and the strip come after it
+    assert out["before_show"]["built"] == [] and out["before_show"]["pending"] is True
+    assert not {"mesh_view", "strip_view"} & set(out["before_show"]["modules"])
+    assert {"editor", "shape_editor"} <= set(out["before_show"]["modules"])
+    assert out["pending"] is False and out["mesh_in_dock"] and out["strip_in_dock"]
     assert out["arrangement"] == "compact"  # 1280×760: mesh and strip in front, every other view a tab
-    assert out["built"] == []  # the views behind tabs (and the optional ones) are not built
+    assert out["built"] == ["mesh", "strip"]  # the views behind tabs (and the optional ones) are not built
     assert not set(out["modules"]) & set(LAZY_MODULES), out["modules"]  # nor imported
     assert {"editor", "mesh_view", "strip_view", "shape_editor"} <= set(out["modules"])
     assert set(out["placeholders"]) == {"bounds", "sequence", "evolution", "counts", "graph", "comparison",
@@ -76,7 +87,7 @@ def test_the_views_behind_tabs_are_built_when_first_shown_or_asked_for():
     assert out["modified"] is False
     assert out["counts_in_dock"] and out["counts_menu"] and out["counts_again"]
     assert out["counts_width"] > 100  # laid out at its tab group's size, though behind a tab
-    assert out["after_go_to"] == ["comparison", "counts"]
+    assert out["after_go_to"] == ["comparison", "counts", "mesh", "strip"]
     assert out["comparison_in_dock"] and out["workspace_in_dock"]
     assert out["modified_after"] is False  # an empty workspace is no unsaved work
 
@@ -98,3 +109,37 @@ def test_the_first_paint_probe_reports_and_quits():
     assert r.returncode == 0, r.stderr
     stamps = [line for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
     assert len(stamps) == 1 and float(stamps[0].split()[1]) > 0
+    # and the frame with the mesh and the strip, built after the first one
+    drawn = [line for line in r.stderr.splitlines() if line.startswith("fourtle-views-drawn ")]
+    assert len(drawn) == 1 and float(drawn[0].split()[1]) >= float(stamps[0].split()[1])
+
+
+def test_a_view_after_the_first_frame_is_built_when_asked_for_and_play_reaches_it():
+    """Anything asking for the mesh view before the first frame (a session, an export, a test) gets it
+    built then; the Play action, the play interval saved and the tooltip's level are the view's."""
+    code = r"""
+import json, os, tempfile
+from PySide6 import QtCore
+from fourtle.gui.app import application
+from fourtle.gui.launch import build_window
+from fourtle.gui import main_window
+from fourtle.gui.views import mesh_view
+app = application()
+settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
+settings.setValue("MeshView/playIntervalMs", 250)
+win = build_window(settings=settings)
+view = win.mesh_view
+out = {"built": sorted(win._built_views), "in_dock": win.docks["mesh"].widget() is view,
+       "interval": view.play_timer.interval(), "same_level": main_window.MAX_DRAWN_LEVEL == mesh_view.MAX_DRAWN_LEVEL,
+       "tip": win.act_play.toolTip()}
+win.act_play.setChecked(True)
+out["playing"] = view.play.isChecked()
+view.set_playing(False)
+out["unchecked"] = not win.act_play.isChecked()
+win.close()
+print(json.dumps(out))
+"""
+    out = _child(code)
+    assert out["built"] == ["mesh"] and out["in_dock"] and out["interval"] == 250
+    assert out["same_level"] and "0 … 9" in out["tip"]
+    assert out["playing"] and out["unchecked"]

@@ -64,10 +64,10 @@ def stop_window(win) -> None:
 
     if not shiboken6.isValid(win):
         return
-    mesh_view = getattr(win, "mesh_view", None)
+    built = getattr(win, "built_view", None)  # a view not built yet (MainWindow.LazyView) has nothing to stop
+    mesh_view = built("mesh") if callable(built) else getattr(win, "mesh_view", None)
     if mesh_view is not None and shiboken6.isValid(mesh_view):
         mesh_view.set_playing(False)
-    built = getattr(win, "built_view", None)  # a view not built yet (MainWindow.LazyView) has nothing to stop
     docks = {"atlas_view": "atlas", "audit_panel": "audit", "mesh_workspace": "workspace",
              "comparison_view": "comparison", "class_graph_view": "graph"}
     for name, dock in docks.items():
@@ -170,17 +170,22 @@ def quiet_platform_notes() -> Iterator[None]:
 
 # ================================================================================ start-up probe
 #: ``FOURTLE_STARTUP_PROBE=1``: the window prints ``fourtle-first-paint <time.monotonic()>`` on stderr
-#: once its first frame is painted (``=quit``: and then quits, as File > Quit); benchmarks/bench_startup.py
+#: once its first frame is painted, and ``fourtle-views-drawn <time.monotonic()>`` once the frame that
+#: shows the views built after it (``MainWindow.AFTER_FIRST_FRAME``: the mesh, the strip) is painted
+#: (``=quit``: and then quits, as File > Quit); benchmarks/bench_startup.py
 PROBE_ENV = "FOURTLE_STARTUP_PROBE"
 
 
 class FirstPaintProbe:
-    """Notes the end of the window's first painted frame.
+    """Notes the end of the window's first painted frame, and of the frame with every view in front.
 
     An application-wide event filter sees the first ``Paint`` event of a widget of ``win``; the
     rest of that frame (every other widget, then the flush to the screen) is painted in the same
     pass of the event loop, so a zero timer started there runs once the frame is on the screen.
-    ``time.monotonic()`` is the system's monotonic clock, the one the benchmark started from.
+    A window that builds views after its first frame (``first_frame_pending()``, the signal
+    ``firstFrameFilled``) is watched the same way once they are built: the next ``Paint`` is the
+    frame that shows them.  ``time.monotonic()`` is the system's monotonic clock, the one the
+    benchmark started from.
     """
 
     def __init__(self, app, win, quit_after: bool = False):
@@ -198,18 +203,34 @@ class FirstPaintProbe:
         self.app, self.win, self.quit_after = app, win, quit_after
         self.painted = False
         self.at: float | None = None
+        self.views_at: float | None = None
+        self._line = "fourtle-first-paint"
         self._filter = _Filter()
         app.installEventFilter(self._filter)
 
     def _report(self) -> None:
         import time
 
-        self.at = time.monotonic()
+        at = time.monotonic()
         self.app.removeEventFilter(self._filter)
-        print(f"fourtle-first-paint {self.at:.6f}", file=sys.stderr, flush=True)
+        print(f"{self._line} {at:.6f}", file=sys.stderr, flush=True)
+        if self.at is None:
+            self.at = at
+            pending = getattr(self.win, "first_frame_pending", None)
+            if callable(pending) and pending():
+                self.win.firstFrameFilled.connect(self._views_built)
+                return
+        else:
+            self.views_at = at
         if self.quit_after:
             self.win.close()
             self.app.quit()
+
+    def _views_built(self) -> None:
+        """The views after the first frame are built: the next frame shows them."""
+        self.win.firstFrameFilled.disconnect(self._views_built)
+        self._line, self.painted = "fourtle-views-drawn", False
+        self.app.installEventFilter(self._filter)
 
 
 def startup_probe(app, win):

@@ -16,13 +16,12 @@ from .views.editor import GRID_STEPS, TriangleEditor
 from .actions.export import install_export
 from .actions.help import install_help
 from .items import Caption, set_text
-from .views.mesh_view import MAX_DRAWN_LEVEL, MeshView
 from .views.shape_editor import ShapeEditor
 from .actions.sessions import install_sessions
-from .views.strip_view import StripView
 # the views of the docks behind tabs at start (bounds, sequence, evolution, counts, class graph,
 # comparison) are imported and built when their dock is first shown or the view first asked for
-# (LazyView): the window paints first (issue 20 item 8)
+# (LazyView); the mesh and the strip, in front at start, right after the window's first frame
+# (AFTER_FIRST_FRAME): the window paints first (issue 20 item 8)
 
 #: Default widths (px) below which the layout does not squeeze the two editors, and the mesh
 #: dock (picture, controls and legend; its level slider needs about 80 px of it).
@@ -51,6 +50,8 @@ def _view_title(view, default: str) -> str:
 #: dock name -> (the window's attribute, module in gui.views, class, dock title or None: the module's
 #: ``TITLE``, optional: the module may be missing); the views built on demand, in the dock order
 LAZY_VIEWS = {
+    "mesh": ("mesh_view", "mesh_view", "MeshView", "Mesh", False),
+    "strip": ("strip_view", "strip_view", "StripView", "Strip (Figs. 4–5)", False),
     "bounds": ("bounds_panel", "bounds_panel", "BoundsPanel", "Bounds", False),
     "sequence": ("sequence_panel", "sequence_panel", "SequencePanel", "Sequence (Table 2)", False),
     "evolution": ("evolution_view", "evolution_view", "EvolutionView", "Evolution (Figs. 10–11)", False),
@@ -58,6 +59,13 @@ LAZY_VIEWS = {
     "graph": ("class_graph_view", "class_graph_view", "ClassGraphView", None, True),
     "comparison": ("comparison_view", "comparison_view", "ComparisonView", None, True),
 }
+#: the lazy views in front at start: built just after the window's first frame is on the screen (the
+#: menus, the toolbar and the two editors with the triangle), not when their docks are first shown,
+#: which is before it; anything asking for one earlier builds it then
+AFTER_FIRST_FRAME = ("mesh", "strip")
+#: the highest level the mesh view draws (``views.mesh_view.MAX_DRAWN_LEVEL``, checked by
+#: tests/cli/test_startup_window.py): the Play action says it before that module is imported
+MAX_DRAWN_LEVEL = 9
 #: the titles of the optional views' docks: their modules' ``TITLE`` (not imported to read it)
 _DEFAULT_TITLES = {"graph": "Class graph", "comparison": "Compare partitions"}
 
@@ -118,6 +126,9 @@ class MainWindow(QtWidgets.QMainWindow):
         settings when omitted.  Pass ``QSettings`` on a temporary file in tests and screenshots.
     """
 
+    _first_frame = False  # whether the window has painted its first frame (AFTER_FIRST_FRAME)
+    mesh_view = LazyView("mesh")
+    strip_view = LazyView("strip")
     bounds_panel = LazyView("bounds")
     sequence_panel = LazyView("sequence")
     evolution_view = LazyView("evolution")
@@ -150,8 +161,6 @@ class MainWindow(QtWidgets.QMainWindow):
         self.editors.setStretchFactor(0, 3)
         self.editors.setStretchFactor(1, 2)
         self.setCentralWidget(self.editors)
-        self.mesh_view = MeshView(self.doc)
-        self.strip_view = StripView(self.doc)
         self._built_views: dict[str, QtWidgets.QWidget | None] = {}  # dock name -> view (LazyView)
         self._when_built: dict[str, list] = {}  # dock name -> callbacks waiting for its view
         self._factories: dict[str, tuple] = {}  # dock name -> (attribute, factory) of lazy_view
@@ -282,7 +291,36 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def _on_dock_shown(self, name: str, visible: bool) -> None:
         if visible and name not in self._built_views:
+            if name in AFTER_FIRST_FRAME and not self._first_frame:
+                return  # shown with the window: built once its first frame is painted
             self.build_view(name)
+
+    #: emitted once the views of AFTER_FIRST_FRAME are built (after the first frame; the probe of
+    #: benchmarks/bench_startup.py times the frame that shows them)
+    firstFrameFilled = QtCore.Signal()
+
+    _arrange_again = False  # set by showEvent: arranged with placeholders for AFTER_FIRST_FRAME
+
+    def _after_first_frame(self) -> None:
+        for name in AFTER_FIRST_FRAME:
+            self.build_view(name)
+        ws = self.docks.get("workspace")
+        if self._arrange_again and (ws is None or ws.isHidden()):
+            # (a Mesh workspace shown since, with a mesh named at start, has arranged the docks anew)
+            # the arrangement of the first show, as it is with the views in: before its first layout
+            # the window gives the mesh dock its size hint (the mesh view's) and the editors the
+            # rest, and _arrange shares the editors from there (issue 20 item 8: the same pixels)
+            self._arrange_again = False
+            mesh = self.docks["mesh"]
+            self.resizeDocks([mesh], [mesh.sizeHint().width()], QtCore.Qt.Orientation.Horizontal)
+            self.layout().activate()
+            self._arrange()
+            self.hide_stray_tab_bars()
+        self.firstFrameFilled.emit()
+
+    def first_frame_pending(self) -> bool:
+        """Whether views of :data:`AFTER_FIRST_FRAME` are still to be built after the first frame."""
+        return any(n not in self._built_views for n in AFTER_FIRST_FRAME)
 
     def _build_docks(self) -> None:
         C = QtCore.Qt
@@ -300,10 +338,10 @@ class MainWindow(QtWidgets.QMainWindow):
             return title, None
 
         specs = (
-            ("mesh", ("Mesh", self.mesh_view), R),
+            ("mesh", lazy("mesh"), R),
             ("bounds", lazy("bounds"), R),
             ("sequence", lazy("sequence"), R),
-            ("strip", ("Strip (Figs. 4–5)", self.strip_view), B),
+            ("strip", lazy("strip"), B),
             ("evolution", lazy("evolution"), B),
             ("counts", lazy("counts"), B),
             # the comparison starts in the right area too: in the bottom one its minimum width
@@ -475,9 +513,9 @@ class MainWindow(QtWidgets.QMainWindow):
                                      "PgDown", "One refinement level coarser")
         self.act_next = self._action("&Next level", lambda: self.doc.set_level(self.doc.level + 1),
                                      "PgUp", "One refinement level finer")
-        self.act_play = self._action("&Play levels", self.mesh_view.set_playing, "Ctrl+P",
+        self.act_play = self._action("&Play levels", lambda on: self.mesh_view.set_playing(on), "Ctrl+P",
                                      f"Animate the levels 0 … {MAX_DRAWN_LEVEL}", checkable=True)
-        self.mesh_view.play.toggled.connect(self.act_play.setChecked)
+        self.when_built("mesh_view", lambda v: v.play.toggled.connect(self.act_play.setChecked))
         self.act_clear = self._action("&Clear selection", lambda: self.doc.select(-1), "Esc",
                                       "Highlight no class")
         self.act_reset = self._action("&Reset layout", self.reset_layout, None, "Put every view back in place")
@@ -779,8 +817,9 @@ class MainWindow(QtWidgets.QMainWindow):
         step = s.value("gridStep", GRID_STEPS[1], type=float)
         s.endGroup()
         s.beginGroup("MeshView")
-        self.mesh_view.play_timer.setInterval(s.value("playIntervalMs", 700, type=int))
+        self._play_interval = s.value("playIntervalMs", 700, type=int)
         s.endGroup()
+        self.when_built("mesh_view", lambda v: v.play_timer.setInterval(self._play_interval))
         self.editor.set_snap(snap, step if step in GRID_STEPS else GRID_STEPS[1])
         self._sync_snap(snap)
         restored = False
@@ -811,7 +850,8 @@ class MainWindow(QtWidgets.QMainWindow):
         s.setValue("gridStep", self.editor.grid_step)
         s.endGroup()
         s.beginGroup("MeshView")
-        s.setValue("playIntervalMs", self.mesh_view.play_timer.interval())
+        mesh_view = self.built_view("mesh")
+        s.setValue("playIntervalMs", mesh_view.play_timer.interval() if mesh_view is not None else self._play_interval)
         s.endGroup()
         s.sync()
 
@@ -822,6 +862,9 @@ class MainWindow(QtWidgets.QMainWindow):
             # resized after it was built (a test, a picture): the arrangement of the size shown
             self.place_docks(fit.arrangement_for(self.size()))
             self._arrange()
+            # the docks took sizes from their contents' size hints, placeholders for the views built
+            # after the first frame: arranged again once those are in (_after_first_frame)
+            self._arrange_again = self.first_frame_pending()
         if self._chosen_geometry is not None:
             if self._chosen_geometry.size() == self.size():
                 # the window manager's frame is known once the window is mapped (some send it a
@@ -832,6 +875,11 @@ class MainWindow(QtWidgets.QMainWindow):
         self.hide_stray_tab_bars()
 
     def event(self, ev: QtCore.QEvent) -> bool:
+        if not self._first_frame and ev.type() == QtCore.QEvent.Type.Paint:
+            # the window's first frame: it is painted in this pass of the event loop and then put
+            # on the screen; a zero timer runs once that is done
+            self._first_frame = True
+            QtCore.QTimer.singleShot(0, self, self._after_first_frame)
         done = super().event(ev)
         if ev.type() == QtCore.QEvent.Type.LayoutRequest:
             self.hide_stray_tab_bars()
@@ -875,6 +923,8 @@ class MainWindow(QtWidgets.QMainWindow):
         if sessions is not None and not sessions.confirm_close():  # Save / Discard / Cancel
             ev.ignore()
             return
-        self.mesh_view.set_playing(False)
+        mesh_view = self.built_view("mesh")
+        if mesh_view is not None:
+            mesh_view.set_playing(False)
         self.save_settings()
         super().closeEvent(ev)
