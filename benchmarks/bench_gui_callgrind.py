@@ -9,8 +9,8 @@ document's throttle off), with instrumentation switched on only around the measu
 
 Needs valgrind and a C compiler with valgrind's headers (Debian: ``valgrind``, ``gcc``;
 callgrind.h is in the valgrind package).  A row takes about a minute (the window runs ~50×
-slower under valgrind; the tables' rest timers are lengthened so that they do not fire between
-moves that take a second each, which a real drag's moves never allow).
+slower under valgrind; the tables' rest timers and the mesh view's settle timer are lengthened so
+that they do not fire between moves that take a second each, which a real drag's moves never allow).
 
     QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui_callgrind.py [--rows K15 K1000] [--moves 20]
         [--hide mesh_view]   # disconnect a view from the document: what it costs per move
@@ -45,6 +45,9 @@ app, doc, win = bg._window()
 from fourtle.gui.items import DragDeferral
 for d in win.findChildren(DragDeferral):
     d._timer.setInterval(10**8)  # under valgrind a move takes a second: the pointer would 'rest'
+settle = getattr(win.mesh_view, "_settle_timer", None)
+if settle is not None:  # ... and the mesh view would draw its exact picture (MeshView.settle) each move
+    settle.setInterval(10**8)
 for name in {hide!r}:
     doc.changed.disconnect(getattr(win, name)._on_changed)
 spec, level, radius, _target = bg.ROWS[{row!r}]
