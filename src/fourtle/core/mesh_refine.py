@@ -1028,6 +1028,42 @@ def _tables_by_residues(pts, tri, L, triple_of, e01, e12, e02, roles, leaf, firs
     return roles, _Leaves(leaf, *(np.concatenate([getattr(q, f) for q in parts]) for f in ("count", "nx", "ra", "rb")))
 
 
+#: the level-1 forms of the sorted squared edges (a, b, c), d = 2(b + c) - a: d - b, d - c, b - c, d - a
+_L1_FORMS = ((-1, 1, 2), (-1, 2, 1), (0, 1, -1), (-2, 2, 2))
+
+
+@np.errstate(all="ignore")
+def _level1_undecided(pts, tri, triple_of):
+    """``(code, nx0)`` of the elements ``tri`` that :func:`_level1_by_floats` left: their level-1
+    face-table code and the class after class 0 (1 new, 0 back to class 0), in one pass of the four
+    forms :data:`_L1_FORMS` (class 1 = sort(b, c, d) is class 0 exactly when ``d = a``), each sign
+    proved by floats or residues (:func:`_form_signs`); the roles by :func:`_roles_by_residues`
+    (exact); the rows neither proves from their exact triples (``triple_of(i)``, the per-shape
+    reference :func:`_classes`)."""
+    e01, e12, e02 = _squared_edges(pts, tri)
+    L_sq = np.stack([e01, e12, e02], axis=1)
+    res = _residue_edges(pts, tri, L_sq, 1)
+    roles, _ = _roles_by_residues(pts, tri, L_sq, res)
+    cols = np.stack([_EDGE_OF[roles[:, 0], roles[:, 1]], _EDGE_OF[roles[:, 0], roles[:, 2]],
+                     _EDGE_OF[roles[:, 1], roles[:, 2]]], 1)
+    xd = np.take_along_axis(L_sq, cols, 1)
+    r0 = np.take_along_axis(res[0], cols, 1)
+    r1 = np.take_along_axis(res[1], cols, 1)
+    sg, un = _form_signs(_L1_FORMS, (xd[:, 0], xd[:, 1], xd[:, 2]), (r0, r1, -2 * res[2]))
+    smb, smc, sbc = sg[0].astype(np.intp), sg[1].astype(np.intp), sg[2].astype(np.intp)
+    ra = _ROLES[smb + 1, smc + 1, sbc + 1].astype(np.int64)
+    rb = _ROLES[smc + 1, smb + 1, 1 - sbc].astype(np.int64)
+    nx0 = (sg[3] != 0).astype(np.int32)
+    bad = np.flatnonzero(un.any(axis=0) | ~_in_range(L_sq))
+    if bad.size:  # from the exact triples, one table per distinct triple
+        index: dict = {}
+        es = np.fromiter((index.setdefault(triple_of(int(k)), len(index)) for k in bad), np.int64, bad.size)
+        _, nx, tra, trb = _per_element_tables(_classes(list(index), 1), es, 1)
+        ra[bad], rb[bad], nx0[bad] = tra[:, 0], trb[:, 0], nx[:, 0]
+    code = (roles[:, 0] * 3 + roles[:, 1]) * 81 + (ra[:, 0] * 3 + ra[:, 1]) * 9 + rb[:, 0] * 3 + rb[:, 1]
+    return code, nx0
+
+
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
     """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
@@ -1084,11 +1120,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         nx0 = np.ones(T, np.int32)
         u = np.flatnonzero(~sure)
         if u.size:
-            roles, leaves = _element_tables(pts, tri[u], L, lambda i: triple_of(int(u[i])), floats_first=False)
-            count, nx, ra, rb = leaves.tables()
-            code[u] = ((roles[:, 0] * 3 + roles[:, 1]) * 81 + (ra[:, 0, 0] * 3 + ra[:, 0, 1]) * 9
-                       + rb[:, 0, 0] * 3 + rb[:, 0, 1])
-            nx0[u] = nx[:, 0]
+            code[u], nx0[u] = _level1_undecided(pts, tri[u], lambda i: triple_of(int(u[i])))
     else:
         roles, leaves = _element_tables(pts, tri, L, triple_of)
 
