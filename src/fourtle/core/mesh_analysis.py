@@ -197,15 +197,19 @@ def element_triples(points: np.ndarray, triangles: np.ndarray) -> tuple[list, li
             v[i], v[j] = np.where(lt, v[j], v[i]), np.where(lt, v[i], v[j])
             a, b, c = v
         E[rest, 0], E[rest, 1], E[rest, 2] = a, b, c
-    a, b, c = E[:, 0], E[:, 1], E[:, 2]
-    g = _gcd3(a, b, c)
-    triples = list(zip((a // g).tolist(), (b // g).tolist(), (c // g).tolist()))
+    triples = []
+    for s in range(0, T, _OBJ_CHUNK):  # in blocks: other threads run between them
+        a, b, c = E[s:s + _OBJ_CHUNK, 0], E[s:s + _OBJ_CHUNK, 1], E[s:s + _OBJ_CHUNK, 2]
+        g = _gcd3(a, b, c)
+        triples += zip((a // g).tolist(), (b // g).tolist(), (c // g).tolist())
     for e, _ in degenerate:
         triples[e] = None
     return triples, degenerate
 
 
 _gcd3 = np.frompyfunc(math.gcd, 3, 1)
+#: elements per numpy call on object arrays of Python ints (one call holds the interpreter lock)
+_OBJ_CHUNK = 16384
 
 
 def _bin_index(deg: float, edges: list) -> int:
@@ -231,6 +235,8 @@ def _atan2_deg(d: np.ndarray, x: np.ndarray) -> np.ndarray:
     ``tan²`` is not a normal float go through :func:`exact._atan2_exact` itself.
     """
     n = len(d)
+    if n > _OBJ_CHUNK:  # per entry: in blocks, other threads run between them
+        return np.concatenate([_atan2_deg(d[s:s + _OBJ_CHUNK], x[s:s + _OBJ_CHUNK]) for s in range(0, n, _OBJ_CHUNK)])
     out = np.empty(n, dtype=np.float64)
     if n == 0:
         return out

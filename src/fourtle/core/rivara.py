@@ -680,8 +680,25 @@ def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tup
     return out, info
 
 
+#: elements per numpy call on object arrays of Python integers: such a call holds the interpreter
+#: lock all along, so a worker thread doing it in one call freezes the window for seconds at 1 M
+#: elements; in blocks of this size the other threads run between them (each block ~10-30 ms)
+OBJ_CHUNK = 16384
+
+
 def _triples_of(X, Y, tri) -> list:
-    """Reduced sorted exact squared edges of the elements ``tri`` (vectorized on the integers)."""
+    """Reduced sorted exact squared edges of the elements ``tri`` (vectorized on the integers,
+    in blocks of :data:`OBJ_CHUNK` elements when the integers are Python objects)."""
+    n = tri.shape[0]
+    if n > OBJ_CHUNK and X.dtype == object:
+        out = []
+        for s in range(0, n, OBJ_CHUNK):
+            out += _triples_block(X, Y, tri[s:s + OBJ_CHUNK])
+        return out
+    return _triples_block(X, Y, tri)
+
+
+def _triples_block(X, Y, tri) -> list:
     if tri.shape[0] == 0:
         return []
     e = _squared_edges(X, Y, tri)
@@ -732,6 +749,9 @@ def _edge_vectors(X, Y, tri) -> np.ndarray:
     """``(T, 3, 2)`` float edge vectors (opposite vertex 0, 1, 2) from the exact integer
     differences, each element's scaled by its own power of two (angles do not change): finite and
     the same for a mesh scaled by any power of two."""
+    n = tri.shape[0]
+    if X.dtype == object and n > OBJ_CHUNK:  # per element: in blocks, other threads run between
+        return np.concatenate([_edge_vectors(X, Y, tri[s:s + OBJ_CHUNK]) for s in range(0, n, OBJ_CHUNK)])
     i = (tri[:, [2, 0, 1]], tri[:, [1, 2, 0]])
     dx, dy = X[i[0]] - X[i[1]], Y[i[0]] - Y[i[1]]
     if dx.dtype != object:  # |d| < 2^31: exact in floats, squares exact below 2^53

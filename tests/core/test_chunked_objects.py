@@ -1,0 +1,61 @@
+"""The object-integer steps done in blocks (so a worker thread lets the window run between them)
+give exactly what one call gives: small blocks crossing the input against one block."""
+import math
+
+import numpy as np
+import pytest
+
+from fourtle.core import mesh_analysis as MA
+from fourtle.core import rivara
+
+
+def _objects(rng, n, bits):
+    return np.array([int(v) << bits for v in rng.integers(-1000, 1000, n)], dtype=object) + \
+        np.array([int(v) for v in rng.integers(0, 1 << 40, n)], dtype=object)
+
+
+@pytest.fixture
+def data():
+    rng = np.random.default_rng(7)
+    P, T = 60, 203
+    X, Y = _objects(rng, P, 80), _objects(rng, P, 80)
+    tri = np.array([rng.choice(P, 3, replace=False) for _ in range(T)], dtype=np.int64)
+    return X, Y, tri
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 64, 202, 203])
+def test_rivara_blocks_equal_one_call(data, monkeypatch, chunk):
+    X, Y, tri = data
+    want_t, want_v = rivara._triples_of(X, Y, tri), rivara._edge_vectors(X, Y, tri)
+    assert want_v.dtype == np.float64 and len(want_t) == len(tri)
+    monkeypatch.setattr(rivara, "OBJ_CHUNK", chunk)
+    assert rivara._triples_of(X, Y, tri) == want_t
+    got = rivara._edge_vectors(X, Y, tri)
+    assert got.shape == want_v.shape and got.tobytes() == want_v.tobytes()
+
+
+@pytest.mark.parametrize("chunk", [1, 5, 50, 99])
+def test_atan2_deg_blocks_equal_one_call(monkeypatch, chunk):
+    rng = np.random.default_rng(3)
+    d = [int(v) for v in rng.integers(1, 1 << 60, 90)] + [1, 10**400, 1, 5, 7, 1 << 2000, 3, 0, 2, 4]
+    x = [int(v) for v in rng.integers(-(1 << 30), 1 << 30, 90)] + [0, 1, -(10**300), 10**200, -3, 1, 1 << 1100, 5, -7, 9]
+    d, x = np.array(d, dtype=object), np.array(x, dtype=object)
+    want = MA._atan2_deg(d, x)
+    monkeypatch.setattr(MA, "_OBJ_CHUNK", chunk)
+    got = MA._atan2_deg(d, x)
+    assert got.tobytes() == want.tobytes()
+    from fourtle.core import exact
+    ref = [math.degrees(exact._atan2_exact(int(p), int(q))) for p, q in zip(d, x)]
+    assert got.tolist() == ref
+
+
+@pytest.mark.parametrize("chunk", [1, 4, 33])
+def test_element_triples_blocks_equal_one_call(monkeypatch, chunk):
+    rng = np.random.default_rng(5)
+    pts = rng.random((40, 2)) * 1e6
+    pts[5] = pts[6]  # a repeated point: a degenerate element
+    tri = np.array([rng.choice(40, 3, replace=False) for _ in range(99)] + [[5, 6, 7]], dtype=np.int64)
+    want = MA.element_triples(pts, tri)
+    assert want[0][-1] is None and want[1]
+    monkeypatch.setattr(MA, "_OBJ_CHUNK", chunk)
+    assert MA.element_triples(pts, tri) == want
