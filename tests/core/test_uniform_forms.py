@@ -100,3 +100,17 @@ def test_level1_in_small_blocks_equals_the_reference(monkeypatch):
         got = MR.refine_trimesh(mesh, 1)
         for f in ("points", "triangles", "element", "cls", "edges"):
             assert np.array_equal(getattr(got, f), getattr(want, f)), (block, f)
+
+
+def test_template_faces_in_small_blocks_equal_the_reference(monkeypatch):
+    # levels 2-5 gather each element's copy of its template in blocks of 4·_CHUNK / 4^level elements
+    import uniform_reference as ref
+
+    mesh = triangle_mesh(0.004)
+    for level in (2, 3):
+        want = ref.refine_trimesh(mesh, level)
+        for block in (7, 64):  # one element per block; several, the last one short
+            monkeypatch.setattr(MR, "_CHUNK", block)
+            got = MR.refine_trimesh(mesh, level)
+            for f in ("points", "triangles", "element", "cls", "edges"):
+                assert np.array_equal(getattr(got, f), getattr(want, f)), (level, block, f)

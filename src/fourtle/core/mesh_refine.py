@@ -560,9 +560,12 @@ def _form_signs(ks, x, res):
     v = K @ X
     S = np.abs(K) @ X
     S *= _FORM_REL
-    proved = np.abs(v) > S
-    proved[~K.any(axis=1)] = True  # identically zero: v = 0 exactly
-    sign = np.where(proved, np.sign(v), 0).astype(np.int8)
+    proved = np.abs(v) > S  # False for nan
+    sign = (v > 0).view(np.int8) - (v < 0).view(np.int8)
+    sign *= proved
+    zero = ~K.any(axis=1)
+    proved[zero] = True  # identically zero: v = 0 exactly
+    sign[zero] = 0
     unproved = ~proved
     if res is not None:
         fi, ei = np.nonzero(unproved)
@@ -1224,9 +1227,17 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             tfaces, tG = _descend(*(corner[roles[rep, k]][:, None] for k in range(3)),
                                   classes.first.astype(np.int32)[:, None], classes, L, dt)
             tj = classes.j[tG]  # (R, 4^L) class index of each template face
-            local = col[tfaces][inv]
-            local += (np.arange(T, dtype=dt) * dt(nP))[:, None, None]
-            out = gmap.reshape(-1).take(local)
+            tl = col[tfaces]  # (R, 4^L, 3) columns of gmap
+            # each element's copy gathered in blocks: the index temporaries stay in the cache,
+            # only the output is fresh memory
+            out = np.empty((T, 4**L, 3), np.int64)
+            B = min(T, max(1, 4 * _CHUNK >> 2 * L))
+            offsets = (np.arange(B, dtype=dt) * dt(nP))[:, None, None]
+            for c in range(0, T, B):
+                k = min(B, T - c)
+                loc = tl[inv[c:c + k]]
+                loc += offsets[:k]
+                np.take(gmap[c:c + k].reshape(-1), loc, out=out[c:c + k])
             cls = tj[inv].ravel()
         else:  # the descent's ids t·W + grid id look the points up in a map by grid id
             flat = np.empty((T, W), np.int64)
