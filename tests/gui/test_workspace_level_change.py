@@ -112,3 +112,27 @@ def test_progress_bar_over_the_plot_resizes_nothing(qtbot, window, large):
     qtbot.wait(1)
     assert ws.progress_row.geometry().width() == ws.plot.width() - 4
     assert wait_for(lambda: not ws.busy and ws.shown_level == 0, 20000)
+
+
+def test_first_level_change_resizes_nothing(qtbot, window, large, monkeypatch):
+    """The caption takes level 1's lines at open: its first change (a line longer at a million
+    elements) laid out and repainted every plot of the workspace."""
+    monkeypatch.setattr(W, "FACE_BUDGET", 1000)  # level 1 not drawn face by face, as at 1 M elements
+    ws = _open(window, large)
+    qtbot.wait(5)
+    level0 = ws.caption.text()
+    h0 = ws.caption.height()
+    sizes = (ws.plot.size(), ws.hist_plot.size(), ws.series_plot.size())
+    resized = []
+    ws.vb.sigResized.connect(lambda *_: resized.append(1))
+    ws.set_level(1)
+    assert wait_for(lambda: not ws.busy and ws.shown_level == 1, 20000)
+    qtbot.wait(1)
+    assert "level 1 is not drawn face by face" in ws.caption.text()
+    assert ws.caption.height() == h0 >= ws.caption.needed_height()
+    assert (ws.plot.size(), ws.hist_plot.size(), ws.series_plot.size()) == sizes and not resized
+    # the level-0 text alone needs fewer lines: the height was taken for level 1's
+    ws.set_level(0)
+    assert wait_for(lambda: not ws.busy and ws.shown_level == 0, 20000)
+    assert ws.caption.text() == level0 and ws.caption.needed_height() < h0
+    assert ws.caption.height() == h0 and not resized

@@ -21,6 +21,7 @@ mesh): the same element a test of every element finds.
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from typing import Any
@@ -1115,17 +1116,45 @@ class _KeptCaption(Caption):
     mesh)."""
 
     _floor = 0
+    #: a text soon shown (level 1's, at level 0): its lines are taken now, so the first level
+    #: change lays nothing out (at 1 M elements that was most of its 150 ms freeze)
+    _also = ""
+    _also_doc = None
+    _also_key = None
 
     def let_shrink(self) -> None:
         """The next text takes only the lines it needs (a new mesh)."""
         self._floor = 0
+        self._also = ""
+
+    def reserve(self, text: str) -> None:
+        """Take the lines ``text`` needs too (it is not shown)."""
+        self._also = text
+        self._refit()
+
+    def _also_height(self) -> int:
+        key = (self._also, self.width())
+        if key != self._also_key:
+            if self._also_doc is None:
+                self._also_doc = QtGui.QTextDocument(self)
+                self._also_doc.setDocumentMargin(self._doc.documentMargin())
+            self._also_doc.setDefaultFont(self.font())
+            self._also_doc.setHtml(self._also)
+            self._also_doc.setTextWidth(self.width())
+            self._also_key, self._also_h = key, int(math.ceil(self._also_doc.size().height()))
+        return min(self._also_h, self._lines_height(self._max_lines))
 
     def _refit(self, spare: int = 0) -> None:
-        super()._refit(spare)
-        if self._height < self._floor and not Caption._held:
-            self._height = self._floor
-            self.setFixedHeight(self._floor)
-        self._floor = max(self._floor, self._height)
+        if Caption._held or self.width() <= 0:
+            return
+        need = min(max(self._lines_height(self._min_lines),
+                       self.needed_height() + spare * self.fontMetrics().lineSpacing()),
+                   self._lines_height(self._max_lines))
+        need = max(need, self._floor, self._also_height() if self._also else 0)
+        if need != self._height:  # set once: a shrink and a regrowth would lay the workspace out twice
+            self._height = need
+            self.setFixedHeight(need)
+        self._floor = self._height
 
     def resizeEvent(self, ev) -> None:  # noqa: N802
         if ev.oldSize().width() != ev.size().width():
@@ -2008,13 +2037,21 @@ class MeshWorkspace(QtWidgets.QWidget):
     def _caption(self) -> None:
         if self.mesh is None:
             return
-        n = self.mesh.n_elements
-        name = os.path.basename(self.mesh.path or "mesh")
         m = self._shown_level
         per_face = self.drawn is not None and self.drawn.per_face
+        if m == 0:  # level 1's text takes its lines now: the first level change lays nothing out
+            n4 = self.mesh.n_elements * 4
+            self.caption.reserve(self._caption_text(1, n4 if self.drawable(1) else None, per_face))
+        self.caption.setText(self._caption_text(m, None if self.refined is None else len(self.refined.triangles),
+                                                per_face))
+
+    def _caption_text(self, m: int | None, faces: int | None, per_face: bool) -> str:
+        """The caption at level ``m`` with ``faces`` refined faces drawn (``None``: the level-0 elements)."""
+        n = self.mesh.n_elements
+        name = os.path.basename(self.mesh.path or "mesh")
         what = mode_text(self.mode, m, per_face)
-        if self.refined is not None:
-            drawn = f"level {m} drawn: {grouped(len(self.refined.triangles))} faces" + (
+        if faces is not None:
+            drawn = f"level {m} drawn: {grouped(faces)} faces" + (
                 "" if per_face else ", each coloured by its level-0 element")
         elif m is None:
             drawn = "the limit: the level-0 elements are drawn"
@@ -2031,8 +2068,8 @@ class MeshWorkspace(QtWidgets.QWidget):
                                                            else "")
         skipped = f", {grouped(len(self.mesh.skipped))} degenerate skipped" if self.mesh.skipped else ""
         step = f" after {self.step} local step{'s' if self.step != 1 else ''}" if self.step else ""
-        self.caption.setText(f"<b>{name}</b>{step}: {grouped(n)} elements{skipped} · {drawn}{self.picture_text()} · "
-                             f"colour: {what}{sel}")
+        return (f"<b>{name}</b>{step}: {grouped(n)} elements{skipped} · {drawn}{self.picture_text()} · "
+                f"colour: {what}{sel}")
 
     def picture_text(self) -> str:
         """What the plot draws of a large mesh (a picture, not the faces one by one), "" else."""
