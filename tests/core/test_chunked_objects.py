@@ -59,3 +59,12 @@ def test_element_triples_blocks_equal_one_call(monkeypatch, chunk):
     assert want[0][-1] is None and want[1]
     monkeypatch.setattr(MA, "_OBJ_CHUNK", chunk)
     assert MA.element_triples(pts, tri) == want
+
+
+@pytest.mark.parametrize("chunk", [1, 3, 10, 11])
+def test_distinct_in_blocks_equals_the_set(monkeypatch, chunk):
+    t = [(5, 4, 1), (3, 2, 2), (5, 4, 1), (10**30, 7, 1), (3, 2, 2), (1, 1, 1), (5, 4, 1),
+         (10**30, 7, 1), (9, 8, 2), (1, 1, 1), (2, 1, 1)]
+    monkeypatch.setattr(rivara, "OBJ_CHUNK", chunk)
+    assert rivara._distinct_count(t) == len(set(t)) == 6
+    assert rivara._distinct_count([]) == 0

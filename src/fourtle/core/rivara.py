@@ -791,5 +791,14 @@ def stats(mesh: LocalMesh, info: dict | None = None) -> StepStats:
                      bisected_edges=info.get("bisected_edges", 0),
                      from_marked=info.get("from_marked", 0), from_propagation=info.get("from_propagation", 0),
                      smallest_angle_deg=float(ang.min()) if ang.size else math.nan,
-                     distinct_shapes=len(set(reduced_triples(mesh))))
+                     distinct_shapes=_distinct_count(reduced_triples(mesh)))
+
+
+def _distinct_count(triples: list) -> int:
+    """``len(set(triples))``, the set filled in blocks of :data:`OBJ_CHUNK` (one ``set()`` of a
+    million tuples of Python ints holds the interpreter lock ~0.35 s: a worker froze the window)."""
+    seen: set = set()
+    for s in range(0, len(triples), OBJ_CHUNK):
+        seen.update(triples[s:s + OBJ_CHUNK])
+    return len(seen)
 
