@@ -68,3 +68,40 @@ def test_distinct_in_blocks_equals_the_set(monkeypatch, chunk):
     monkeypatch.setattr(rivara, "OBJ_CHUNK", chunk)
     assert rivara._distinct_count(t) == len(set(t)) == 6
     assert rivara._distinct_count([]) == 0
+
+
+def _shapes():
+    rng = np.random.default_rng(11)
+    pts = rng.random((30, 2)) * 1e5
+    tri = np.array([rng.choice(30, 3, replace=False) for _ in range(60)], dtype=np.int64)
+    shapes = list(dict.fromkeys(t for t in MA.element_triples(pts, tri)[0] if t is not None))
+    shapes += [(2, 1, 1), (3, 2, 2), (1, 1, 1), (10**40 + 1, 10**40, 3)]  # right, acute, equilateral, huge
+    return shapes
+
+
+def _base_fields(b):
+    return (b.K.tobytes(), b.cs.tobytes(), b.N.tobytes(), b.case.tobytes(), b.shape.tobytes(), b.j.tobytes(),
+            b.A.tolist(), b.B.tolist(), b.C.tolist(), b.trip, b.alpha.tobytes(), b.bs.tobytes(),
+            b.bg.tobytes(), b.r.tobytes())
+
+
+def test_exact_base_blocks_equal_one_call(monkeypatch):
+    shapes = _shapes()
+    bins = [i * 7.5 for i in range(9)]
+    big = [60 + i * 15.0 for i in range(9)]
+    n = len(shapes)
+    want = _base_fields(MA._exact_base(shapes, lambda s: s, bins, big))
+    assert len(want[9]) > n  # the classes of every orbit
+    for chunk in range(1, n + 2):
+        monkeypatch.setattr(MA, "_OBJ_CHUNK", chunk)
+        assert _base_fields(MA._exact_base(shapes, lambda s: s, bins, big)) == want, chunk
+
+
+@pytest.mark.parametrize("chunk", [1, 2, 5])
+def test_floats_in_blocks(monkeypatch, chunk):
+    x = np.array([3, -(1 << 60) - 1, 7, 10**20 + 1, 5], dtype=object)
+    monkeypatch.setattr(MA, "_OBJ_CHUNK", chunk)
+    assert MA._floats(x).tobytes() == x.astype(np.float64).tobytes()
+    with pytest.raises(OverflowError):
+        MA._floats(np.array([1, 2, 3, 10**400, 4], dtype=object))
+    assert MA._floats(np.array([], dtype=object)).dtype == np.float64

@@ -284,7 +284,7 @@ def _largest_bins(d: np.ndarray, x: np.ndarray, edges) -> np.ndarray:
     if n == 0:
         return np.zeros(0, dtype=np.int64)
     try:
-        df, xf = d.astype(np.float64), x.astype(np.float64)
+        df, xf = _floats(d), _floats(x)
     except OverflowError:
         return _bins_of(_atan2_deg(d, x), edges)
     with np.errstate(all="ignore"):
@@ -309,7 +309,7 @@ def _dense_ranks(key: np.ndarray, seg: np.ndarray) -> np.ndarray:
     strict float order is the exact order); runs of equal floats are ordered by the integers."""
     n = len(key)
     try:
-        kf = key.astype(np.float64)
+        kf = _floats(key)
     except OverflowError:
         kf = np.array([float(k) if k.bit_length() < 1020 else math.inf for k in key.tolist()])
     order = np.lexsort((kf, seg))
@@ -338,8 +338,39 @@ def _dense_ranks(key: np.ndarray, seg: np.ndarray) -> np.ndarray:
 
 def _obj(values) -> np.ndarray:
     a = np.empty(len(values), dtype=object)
-    a[:] = values
+    for s in range(0, len(values), _OBJ_CHUNK):  # in blocks: other threads run between them
+        a[s:s + _OBJ_CHUNK] = values[s:s + _OBJ_CHUNK]
     return a
+
+
+def _in_blocks(fn, *arrays) -> np.ndarray:
+    """``fn(*arrays)`` for an entry-wise ``fn`` on object arrays, in blocks of :data:`_OBJ_CHUNK`
+    entries (one numpy call on Python ints holds the interpreter lock: other threads, the window's
+    among them, run between blocks); the same array as one call."""
+    n = len(arrays[0])
+    if n <= _OBJ_CHUNK:
+        return fn(*arrays)
+    return np.concatenate([fn(*(a[s:s + _OBJ_CHUNK] for a in arrays)) for s in range(0, n, _OBJ_CHUNK)])
+
+
+def _floats(x: np.ndarray) -> np.ndarray:
+    """``x.astype(np.float64)`` (object array of Python ints) in blocks; raises OverflowError as
+    that call does."""
+    return _in_blocks(lambda v: v.astype(np.float64), x) if len(x) else x.astype(np.float64)
+
+
+def _heron(a, b, c):
+    k = a + b - c
+    return 4 * (a * b) - k * k
+
+
+def _triples_list(A, B, C) -> list:
+    """``list(zip(A.tolist(), B.tolist(), C.tolist()))``, in blocks."""
+    out: list = []
+    for s in range(0, len(A), _OBJ_CHUNK):
+        e = s + _OBJ_CHUNK
+        out += zip(A[s:e].tolist(), B[s:e].tolist(), C[s:e].tolist())
+    return out
 
 
 class _Tables:
@@ -469,20 +500,20 @@ def _exact_base(shapes, element_of, bins, bins_largest) -> _Base:
     A0 = _obj([t[0] for t in shapes])
     B0 = _obj([t[1] for t in shapes])
     C0 = _obj([t[2] for t in shapes])
-    k0 = A0 + B0 - C0
-    d = 4 * (A0 * B0) - k0 * k0  # 16·Area² = 2(ab+bc+ca) − (a²+b²+c²) (Heron), one per orbit
-    bad = ((d <= 0) | (C0 <= 0)).astype(bool)
+    # every object-integer step in blocks (_in_blocks): a worker thread lets the window run
+    d = _in_blocks(_heron, A0, B0, C0)  # 16·Area² = 2(ab+bc+ca) − (a²+b²+c²) (Heron), one per orbit
+    bad = _in_blocks(lambda dd, c: ((dd <= 0) | (c <= 0)).astype(bool), d, C0)
     for s in np.flatnonzero(bad).tolist():  # compute_orbit says why, as the reference did
         _orbit_or_mesh_error(shapes[s], element_of(s))
     out = _Base()
     out.K, out.cs, out.N, out.case, (A, B, C), out.shape, out.j = _orbits(shapes, A0, B0, C0, element_of)
     out.A, out.B, out.C = A, B, C
-    out.trip = list(zip(A.tolist(), B.tolist(), C.tolist()))
-    dc = d[out.shape]
-    key = A + B - C  # the larger, the smaller the smallest angle (the same area within an orbit)
+    out.trip = _triples_list(A, B, C)
+    dc = _in_blocks(d.__getitem__, out.shape)
+    key = _in_blocks(lambda a, b, c: a + b - c, A, B, C)  # the larger, the smaller the smallest angle (same area in an orbit)
     out.alpha = _atan2_deg(dc, key)
     out.bs = _bins_of(out.alpha, bins)
-    out.bg = _largest_bins(dc, B + C - A, bins_largest)
+    out.bg = _largest_bins(dc, _in_blocks(lambda a, b, c: b + c - a, A, B, C), bins_largest)
     out.r = _dense_ranks(key, out.shape)
     return out
 
