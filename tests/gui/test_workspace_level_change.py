@@ -136,3 +136,26 @@ def test_first_level_change_resizes_nothing(qtbot, window, large, monkeypatch):
     assert wait_for(lambda: not ws.busy and ws.shown_level == 0, 20000)
     assert ws.caption.text() == level0 and ws.caption.needed_height() < h0
     assert ws.caption.height() == h0 and not resized
+
+
+def test_open_job_makes_level_0_stats_and_colours_in_the_worker(qtbot, window, large, monkeypatch):
+    from fourtle.core import mesh_analysis as MA
+
+    seen = []
+    for name in ("stats_at", "smallest_at_level"):
+        real = getattr(MA.MeshReport, name)
+
+        def spy(self, *a, _real=real, _name=name, **k):
+            seen.append((_name, threading.current_thread() is threading.main_thread()))
+            return _real(self, *a, **k)
+
+        monkeypatch.setattr(MA.MeshReport, name, spy)
+    ws = _open(window, large)
+    assert ws.faces.image_mode  # handed over once
+    assert {n for n, _ in seen} == {"stats_at", "smallest_at_level"}
+    assert not any(gui for _, gui in seen), seen
+    stats = ws.stats.as_dict() if hasattr(ws.stats, "as_dict") else ws.stats
+    (lut, bins, rng), (lut2, bins2, rng2) = _gui_reference(ws)
+    assert rng == rng2 and np.array_equal(bins, bins2) and np.array_equal(lut, lut2)
+    ref = ws.report.stats_at(0)
+    assert (ref.as_dict() if hasattr(ref, "as_dict") else ref) == stats

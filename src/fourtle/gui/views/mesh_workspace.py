@@ -397,6 +397,9 @@ class MeshState:
     alt: Alternative | None = None
     marks: list = field(default_factory=list)  # the element ids marked at each step (a session keeps them)
     grid: Any = None  # an ElementGrid of ``mesh`` (picking; the picture of a large mesh), made in the worker
+    # the open job's level-0 statistics and colours of the mode shown, ``(stats, (mode, colouring,
+    # binned))``: handed to :meth:`MeshWorkspace._apply_state` once (then None)
+    opened: Any = None
 
     @property
     def step(self) -> int:
@@ -1621,6 +1624,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         levels = SERIES_LEVELS
         session = self._session + 1
         alt = self.alt_box.isChecked()
+        mode = self.mode
+        rgba = viridis_rgba() if not alt else None  # plain RGBA: the worker touches no Qt
 
         def work(progress, cancel):
             progress(0.05)
@@ -1645,6 +1650,12 @@ class MeshWorkspace(QtWidgets.QWidget):
             progress(0.9)
             if alt:
                 state.alt = run_alternative(state, cancel=cancel)
+            # level 0's statistics and colours here, not on the window's thread after the job
+            # (a million elements: ~0.3 s of the freeze at open)
+            col = colouring(state.mesh, state.report, mode, 0) if mode in COLOURINGS else None
+            binned = value_colours(col.values, mode, rgba) if col is not None and col.values is not None \
+                and rgba is not None else None
+            state.opened = (state.report.stats_at(0), (mode, col, binned))
             progress(1.0)
             return state
 
@@ -1760,7 +1771,8 @@ class MeshWorkspace(QtWidgets.QWidget):
         self.marked = np.zeros(state.mesh.n_elements, bool)
         self.recipe = []
         self.placeholder.setText("")
-        self.stats = self.report.stats_at(0)
+        opened, state.opened = state.opened, None
+        self.stats = opened[0] if opened is not None else self.report.stats_at(0)
         self._set_enabled(True)
         self.level_box.blockSignals(True)
         self.level_slider.blockSignals(True)
@@ -1774,7 +1786,7 @@ class MeshWorkspace(QtWidgets.QWidget):
         self._cert_wanted()
         self._sync_modes()
         self._draw_alternative()
-        self._recolour(fit=fit)
+        self._recolour(fit=fit, precomputed=opened[1] if opened is not None else (None, None, None))
         self._draw_marks()
         self._draw_stats()
         self._draw_series()
