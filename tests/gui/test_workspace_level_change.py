@@ -159,3 +159,16 @@ def test_open_job_makes_level_0_stats_and_colours_in_the_worker(qtbot, window, l
     assert rng == rng2 and np.array_equal(bins, bins2) and np.array_equal(lut, lut2)
     ref = ws.report.stats_at(0)
     assert (ref.as_dict() if hasattr(ref, "as_dict") else ref) == stats
+
+
+def test_fit_finds_the_bounds_once_a_mesh(qtbot, window, large, monkeypatch):
+    ws = _open(window, large)
+    calls = []
+    real = W._lo_hi
+    monkeypatch.setattr(W, "_lo_hi", lambda p: calls.append(p) or real(p))
+    ws._fit()
+    ws._fit()
+    assert len(calls) <= 1
+    (x0, x1), (y0, y1) = ws.vb.viewRange()
+    lo, hi = real(ws.mesh.points)
+    assert x0 <= lo[0] and x1 >= hi[0] and y0 <= lo[1] and y1 >= hi[1]

@@ -2040,7 +2040,11 @@ class MeshWorkspace(QtWidgets.QWidget):
             self._fit()
 
     def _fit(self) -> None:
-        lo, hi = _lo_hi(self.mesh.points)
+        pts = self.mesh.points
+        c = getattr(self, "_fit_bounds", None)  # each resize fits: the bounds once a mesh
+        if c is None or c[0] is not pts:
+            c = self._fit_bounds = (pts, *_lo_hi(pts))
+        _, lo, hi = c
         pad = 0.04 * float(max(hi / 2 - lo / 2))
         # safe_range: pyqtgraph's pixels per unit overflow for a mesh 1e-320 wide (or 1e308)
         self.vb.setRange(xRange=safe_range(lo[0], hi[0], pad), yRange=safe_range(lo[1], hi[1], pad), padding=0)
