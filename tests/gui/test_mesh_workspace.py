@@ -379,3 +379,41 @@ def test_level_slider_has_levels_0_to_12_and_the_limit_and_typed_levels_beyond(q
     qtbot.keyClick(ws.level_box, QtCore.Qt.Key.Key_Return)
     assert wait_for(lambda: not ws.busy and ws.shown_level is None, 30000)
     assert ws.level_slider.value() == W.SLIDER_LEVELS + 1
+
+
+def test_the_workspace_shows_its_progress_while_a_mesh_opens_and_hides_again_if_it_fails(qtbot, window, tmp_path,
+                                                                                        errors, monkeypatch):
+    """A large mesh takes half a minute to open: the workspace is shown at once, with its progress bar
+    and Cancel, and the status bar says what is opening until it is done (it showed nothing before)."""
+    ws = window.mesh_workspace
+    dock = window.docks["workspace"]
+    gate = {"open": False}
+    real = W.read_mesh
+
+    def slow_read(*a, **k):  # the worker waits here until the test has looked at the window
+        assert wait_for(lambda: gate["open"], 20000)
+        return real(*a, **k)
+
+    monkeypatch.setattr(W, "read_mesh", slow_read)
+    qtbot.waitUntil(lambda: not window.first_frame_pending())  # a user's open: the window is up
+    assert not dock.isVisible()
+    window.mesh_actions.open_sample("slivers")
+    qtbot.wait(50)
+    assert dock.isVisible() and ws.busy and ws.mesh is None
+    assert ws.progress_row.isVisible()
+    assert "Opening the mesh" in window.statusBar().currentMessage()
+    gate["open"] = True
+    wait_opened(ws)
+    assert dock.isVisible() and "Opened the mesh" in window.statusBar().currentMessage()
+
+    # an open that fails, from a window whose workspace was hidden and empty: hidden again
+    dock.hide()
+    ws2_path = _bad_meshes(tmp_path)["unreadable"][0]
+    ws.mesh = None
+    gate["open"] = False
+    window.mesh_actions.open_mesh(ws2_path)
+    qtbot.wait(50)
+    assert dock.isVisible()
+    gate["open"] = True
+    assert wait_for(lambda: len(errors) > 0 and not ws.busy, 20000)
+    assert not dock.isVisible() and "Opening" not in window.statusBar().currentMessage()

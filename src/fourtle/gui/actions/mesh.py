@@ -104,7 +104,14 @@ class MeshActions(QtCore.QObject):
         path = path or ask_mesh_path(self.window)
         if not path:
             return False
-        self.window.statusBar().showMessage(f"Opening the mesh {path}…", 4000)
+        # until the open ends (a million elements take half a minute): the workspace is shown at
+        # once, with its progress bar and Cancel, not only when the mesh is read and analysed
+        self.window.statusBar().showMessage(f"Opening the mesh {path}…")
+        pending = getattr(self.window, "first_frame_pending", lambda: False)
+        if self.window.isVisible() and not pending():
+            # (a mesh named at start is shown when it is read: the window's first arrangement
+            # is made with the workspace hidden, tests/gui/test_fit_screen.py)
+            self._shown_for_open = self._show_dock()
         self.workspace.open_path(path)
         return True
 
@@ -112,7 +119,19 @@ class MeshActions(QtCore.QObject):
         samples = _samples()
         return self.open_mesh(str(samples.sample_path(name)))
 
+    _shown_for_open = False  # the dock was shown by the open under way (hidden again if it fails)
+
     def _opened(self, path: str) -> None:
+        self._shown_for_open = False
+        self._show_dock()
+        ws = self.workspace
+        self.window.statusBar().showMessage(
+            f"Opened the mesh {path}: {ws.mesh.n_elements:,} elements, {len(ws.report.shapes):,} distinct shapes."
+            .replace(",", " "), 8000)
+
+    def _show_dock(self) -> bool:
+        """Show and raise the workspace's dock (tabbed with the mesh view, given room the first
+        time); whether it was hidden."""
         was_shown = self.dock.isVisible()
         neighbour = self.window.docks.get("mesh")
         if not was_shown and not self.dock.isFloating() and neighbour is not None and neighbour.isVisible() \
@@ -124,10 +143,7 @@ class MeshActions(QtCore.QObject):
         self.dock.raise_()
         if not was_shown and not self.dock.isFloating():
             QtCore.QTimer.singleShot(0, self._make_room)  # once the shown dock is laid out
-        ws = self.workspace
-        self.window.statusBar().showMessage(
-            f"Opened the mesh {path}: {ws.mesh.n_elements:,} elements, {len(ws.report.shapes):,} distinct shapes."
-            .replace(",", " "), 8000)
+        return not was_shown
 
     def _make_room(self) -> None:
         """A mesh and its statistics need more room than the single triangle's mesh view.
@@ -164,6 +180,10 @@ class MeshActions(QtCore.QObject):
         self.workspace.fit()
 
     def _failed(self, text: str) -> None:
+        self.window.statusBar().clearMessage()
+        if self._shown_for_open and getattr(self.workspace, "mesh", None) is None:
+            self.dock.hide()  # shown for an open that failed, with no mesh to show: as it was
+        self._shown_for_open = False
         show_error(self.window, "Open mesh", text)
 
     # ---------------------------------------------------------------- drag and drop
