@@ -38,8 +38,12 @@ def click_view_point(qtbot, ws, x, y):
         ev = QtGui.QMouseEvent(kind, p, p, QtCore.QPointF(vp.mapToGlobal(pix)), L, buttons,
                                QtCore.Qt.KeyboardModifier.NoModifier)
         QtWidgets.QApplication.sendEvent(vp, ev)
+    # where the press went, mapped back before the event loop runs again: a deferred resize of the
+    # dock (the room given to it once shown) may move the view after the click, which took the
+    # mapping it had (CI, under load: the centroid's pixel mapped back into a neighbour)
+    at = ws.vb.mapSceneToView(ws.plot.mapToScene(pix))
     qtbot.wait(1)
-    return ws.vb.mapSceneToView(ws.plot.mapToScene(pix))
+    return at
 
 
 def containing(mesh, x, y):
