@@ -860,20 +860,7 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray):
     relative) is within ``6.01u·S`` of the exact form (``S`` the sum of its terms' absolute values:
     the inputs' errors and two roundings), so ``|v| > 2^-50·S`` (``8u``, computed sum) proves its
     sign.  Elsewhere (``sure`` False) ``code`` is to be replaced."""
-    x, y = pts[:, 0], pts[:, 1]
-    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
-    x0, x1, x2, y0, y1, y2 = x[t0], x[t1], x[t2], y[t0], y[t1], y[t2]
-
-    def sq(xa, xb, ya, yb):
-        dx = xb - xa
-        dx *= dx
-        dy = yb - ya
-        dy *= dy
-        dx += dy
-        return dx
-
-    e01, e12, e02 = sq(x0, x1, y0, y1), sq(x1, x2, y1, y2), sq(x0, x2, y0, y2)
-    del x0, x1, x2, y0, y1, y2
+    e01, e12, e02 = _squared_edges(pts, tri)
     a = np.maximum(e01, e12)
     c = np.minimum(e01, e12)
     b = np.minimum(a, e02)
