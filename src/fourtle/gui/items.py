@@ -510,12 +510,16 @@ class Caption(QtWidgets.QWidget):
         """True while the text needs more height than shown (during a drag, for a moment)."""
         return self.needed_height() > self.height()
 
+    def _fit_height(self, spare: int = 0) -> int:
+        """The height the text needs (and ``spare`` lines more), within the least and most lines."""
+        return min(max(self._lines_height(self._min_lines),
+                       self.needed_height() + spare * self.fontMetrics().lineSpacing()),
+                   self._lines_height(self._max_lines))
+
     def _refit(self, spare: int = 0) -> None:
         if Caption._held or self.width() <= 0:
             return
-        need = min(max(self._lines_height(self._min_lines),
-                       self.needed_height() + spare * self.fontMetrics().lineSpacing()),
-                   self._lines_height(self._max_lines))
+        need = self._fit_height(spare)
         if need != self._height:
             self._height = need
             self.setFixedHeight(need)

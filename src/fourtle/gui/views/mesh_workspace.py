@@ -1147,17 +1147,14 @@ class _KeptCaption(Caption):
             self._also_key, self._also_h = key, int(math.ceil(self._also_doc.size().height()))
         return min(self._also_h, self._lines_height(self._max_lines))
 
+    def _fit_height(self, spare: int = 0) -> int:
+        # never below the lines taken (a shrink and a regrowth would lay the workspace out twice)
+        return max(super()._fit_height(spare), self._floor, self._also_height() if self._also else 0)
+
     def _refit(self, spare: int = 0) -> None:
-        if Caption._held or self.width() <= 0:
-            return
-        need = min(max(self._lines_height(self._min_lines),
-                       self.needed_height() + spare * self.fontMetrics().lineSpacing()),
-                   self._lines_height(self._max_lines))
-        need = max(need, self._floor, self._also_height() if self._also else 0)
-        if need != self._height:  # set once: a shrink and a regrowth would lay the workspace out twice
-            self._height = need
-            self.setFixedHeight(need)
-        self._floor = self._height
+        super()._refit(spare)
+        if not Caption._held and self.width() > 0:
+            self._floor = self._height
 
     def resizeEvent(self, ev) -> None:  # noqa: N802
         if ev.oldSize().width() != ev.size().width():
