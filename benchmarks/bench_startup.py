@@ -130,16 +130,23 @@ def fresh_home() -> tuple[str, dict]:
     return home, {"HOME": home, "XDG_CONFIG_HOME": cfg}
 
 
-def run_exit(cmd: list[str]) -> float:
-    """Seconds from spawn to exit of ``cmd`` (its output discarded; a failure is an error)."""
+def timed_run(cmd: list[str], **env_extra) -> tuple[float, float, subprocess.CompletedProcess]:
+    """``(time.monotonic() at spawn, seconds from spawn to exit, the process)`` of ``cmd`` in a fresh
+    home (its output discarded, its standard error kept), with ``env_extra`` in its environment."""
     home, env = fresh_home()
+    env.update(env_extra)
     try:
         t0 = time.monotonic()
         r = subprocess.run(cmd, env=child_env(env), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                            text=True, timeout=300)
-        t = time.monotonic() - t0
+        return t0, time.monotonic() - t0, r
     finally:
         shutil.rmtree(home, ignore_errors=True)
+
+
+def run_exit(cmd: list[str]) -> float:
+    """Seconds from spawn to exit of ``cmd`` (its output discarded; a failure is an error)."""
+    _, t, r = timed_run(cmd)
     if r.returncode != 0:
         raise SystemExit(f"bench_startup: {' '.join(cmd)} exited {r.returncode}:\n{r.stderr}")
     return t
@@ -149,15 +156,7 @@ def run_window(cmd: list[str], display: str, tries: int = 3) -> tuple[float, flo
     """``(first paint s, exit s, every view drawn s or None)`` from spawn of ``cmd``, a window that
     prints the probe's lines."""
     for attempt in range(tries):
-        home, env = fresh_home()
-        env.update(DISPLAY=display, QT_QPA_PLATFORM="xcb", FOURTLE_STARTUP_PROBE="quit")
-        try:
-            t0 = time.monotonic()
-            r = subprocess.run(cmd, env=child_env(env), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                               text=True, timeout=300)
-            t_exit = time.monotonic() - t0
-        finally:
-            shutil.rmtree(home, ignore_errors=True)
+        t0, t_exit, r = timed_run(cmd, DISPLAY=display, QT_QPA_PLATFORM="xcb", FOURTLE_STARTUP_PROBE="quit")
         stamps = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
         views = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-views-drawn ")]
         if r.returncode == 0 and stamps:
