@@ -269,18 +269,18 @@ def _subgrid(p: np.ndarray, q: np.ndarray, x: np.ndarray, shift: int, d: int, w:
     mask = (1 << shift) - 1
     iP = p >> shift
     jP = p & mask
-    Ui = q >> shift
-    Ui -= iP
-    Ui >>= d
-    Uj = q & mask
-    Uj -= jP
-    Uj >>= d
-    Vi = x >> shift
-    Vi -= iP
-    Vi >>= d
-    Vj = x & mask
-    Vj -= jP
-    Vj >>= d
+
+    def steps(v):  # (i, j) of grid ids ``v`` from the corner's, in the subgrid's units
+        i = v >> shift
+        i -= iP
+        i >>= d
+        j = v & mask
+        j -= jP
+        j >>= d
+        return i, j
+
+    Ui, Uj = steps(q)
+    Vi, Vj = steps(x)
     f = 2 * w + 1 - iP  # r(i) = i·(2w + 1 - i)/2
     f *= iP
     f >>= 1
