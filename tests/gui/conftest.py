@@ -37,6 +37,24 @@ def settings(tmp_path):
 
 
 @pytest.fixture
+def mesh_view_of(qtbot):
+    """``make(triangle, level, size=(640, 420))``: a MeshView of its own Document, shown and fitted."""
+    from fourtle.gui.document import Document
+    from fourtle.gui.views.mesh_view import MeshView
+
+    def make(triangle, level, size=(640, 420)):
+        mv = MeshView(Document(triangle, level=level, throttle_ms=0))
+        qtbot.addWidget(mv)
+        mv.resize(*size)
+        mv.show()
+        qtbot.waitExposed(mv)
+        mv.fit()
+        return mv
+
+    return make
+
+
+@pytest.fixture
 def window(qtbot, settings):
     """The whole window on the paper's T4 at level 4, shown offscreen."""
     from fourtle import preset

@@ -14,23 +14,12 @@ from PySide6 import QtCore, QtGui
 from fourtle import Triangle, preset
 from fourtle.core.raster import locate
 from fourtle.gui import items
-from fourtle.gui.document import Document
 from fourtle.gui.views import mesh_view as M
 
 
 @pytest.fixture
-def view(qtbot):
-    def make(triangle, level, size=(520, 360)):
-        doc = Document(triangle, level=level, throttle_ms=0)
-        mv = M.MeshView(doc)
-        qtbot.addWidget(mv)
-        mv.resize(*size)
-        mv.show()
-        qtbot.waitExposed(mv)
-        mv.fit()
-        return mv
-
-    return make
+def view(mesh_view_of):
+    return lambda triangle, level, size=(520, 360): mesh_view_of(triangle, level, size)
 
 
 def shot(mv) -> np.ndarray:
@@ -163,6 +152,16 @@ def placements(lab) -> tuple:
             [(ln.x1(), ln.y1(), ln.x2(), ln.y2()) for ln in lab.leaders])
 
 
+def both_placements(monkeypatch, lab, plot) -> list:
+    """``lab``'s placements as the batched and the reference placement paint them, in that order."""
+    got = []
+    for batched in (True, False):
+        monkeypatch.setattr(items.LabelsItem, "batched", batched)
+        plot.grab()
+        got.append(placements(lab))
+    return got
+
+
 @pytest.mark.parametrize("vertices", [None, [(0.0, 0.0), (1.0, 0.0), (1 / 2000, 1 / 2000)]])
 def test_batched_label_placement_places_what_the_reference_places(window, monkeypatch, vertices):
     doc = window.doc
@@ -175,11 +174,7 @@ def test_batched_label_placement_places_what_the_reference_places(window, monkey
     def check():
         nonlocal compared
         for lab, plot in zip(labels, plots):
-            got = []
-            for batched in (True, False):
-                monkeypatch.setattr(items.LabelsItem, "batched", batched)
-                plot.grab()
-                got.append(placements(lab))
+            got = both_placements(monkeypatch, lab, plot)
             assert got[0] == got[1]
             assert got[0][0] or got[0][2]  # something was placed or dropped
             compared += 1
@@ -239,11 +234,7 @@ def test_batched_placement_of_crowded_labels_is_the_reference_placement(qtbot, m
     # crowded: most places of a label are taken by the labels placed before it
     lab.set_labels([(float(x), float(y), f"t{i}", "#000000", i % 3 == 0)
                     for i, (x, y) in enumerate(rng.normal(5, 1.2, (40, 2)))] + [(np.inf, 1.0, "far", "#000000", False)])
-    got = []
-    for batched in (True, False):
-        monkeypatch.setattr(items.LabelsItem, "batched", batched)
-        plot.grab()
-        got.append(placements(lab))
+    got = both_placements(monkeypatch, lab, plot)
     assert got[0] == got[1]
     assert len(got[0][0]) >= 15 and "far" in got[0][2] and (got[0][3] or quick)
     assert (len(got[0][2]) > 1) == drop  # crowded enough that some find no free place

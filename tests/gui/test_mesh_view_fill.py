@@ -129,16 +129,8 @@ def test_the_stretch_follows_the_view_size(view_of):
 
 
 @pytest.fixture
-def view_of(qtbot):
-    def make(triangle, level, size=(640, 420)):
-        mv = M.MeshView(Document(triangle, level=level, throttle_ms=0))
-        qtbot.addWidget(mv)
-        mv.resize(*size)
-        mv.show()
-        qtbot.waitExposed(mv)
-        mv.fit()
-        return mv
-    return make
+def view_of(mesh_view_of):
+    return mesh_view_of
 
 
 @pytest.mark.parametrize("true_shape", [False, True], ids=["stretched", "true shape"])

@@ -10,7 +10,6 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from fourtle import Triangle, preset
 from fourtle.core.raster import locate
 from fourtle.gui import style
-from fourtle.gui.document import Document
 from fourtle.gui.views import mesh_view as M
 
 L = QtCore.Qt.MouseButton.LeftButton
@@ -18,18 +17,8 @@ RIGHT = Triangle.from_vertices([(0, 0), (1, 0), (0, 1)])
 
 
 @pytest.fixture
-def view(qtbot):
-    def make(triangle, level, size=(640, 420)):
-        doc = Document(triangle, level=level, throttle_ms=0)
-        mv = M.MeshView(doc)
-        qtbot.addWidget(mv)
-        mv.resize(*size)
-        mv.show()
-        qtbot.waitExposed(mv)
-        mv.fit()
-        return mv
-
-    return make
+def view(mesh_view_of):
+    return mesh_view_of
 
 
 def pixel(mv, x, y) -> QtCore.QPointF:
