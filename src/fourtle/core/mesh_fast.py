@@ -687,6 +687,77 @@ class FastTables(MA._Tables):
         check = (size >= 2) & (has[2] | (has[0] & has[1]))
         return alone | check[r]
 
+    def _class_hashes(self, cl: np.ndarray) -> np.ndarray:
+        """Per class ``cl`` (flat indices), :func:`similarity_invariant` of its exact triple, or
+        ``-1`` where not known (classes ``j >= 2``; a ``t_1`` whose shape's longest edge is not
+        proven strictly longest by the floats; ``e1 ≡ 0``).  ``t_0`` is the shape's first element
+        (its squared edges in any order), ``t_1 = f(t_0)`` the multiset ``{b, c, 2(b+c) - a}`` with
+        ``a`` the longest (which of the two when the longest are tied does not matter)."""
+        cl = np.asarray(cl, dtype=np.int64)
+        out = np.full(len(cl), -1, dtype=np.int64)
+        j = self.j[cl]
+        sel = np.flatnonzero(j <= 1)
+        if not len(sel):
+            return out
+        e = self.first_element[self.shape[cl[sel]]]
+        ue, inv = np.unique(e, return_inverse=True)
+        sub_pts, sub_tri = _submesh(self._pts, self._tri[ue])
+        kx = _residues(np.concatenate([sub_pts[:, 0], sub_pts[:, 1]]))  # (one grid per element does)
+        X, Y = kx[: len(sub_pts)], kx[len(sub_pts):]
+        px, py = sub_pts[:, 0], sub_pts[:, 1]
+        R, F = [], []
+        safe = np.ones(len(ue), dtype=bool)
+        for p, q in ((sub_tri[:, 1], sub_tri[:, 2]), (sub_tri[:, 0], sub_tri[:, 2]), (sub_tri[:, 0], sub_tri[:, 1])):
+            dx, dy = (X[q] - X[p]) % _P, (Y[q] - Y[p]) % _P
+            R.append((dx * dx % _P + dy * dy % _P) % _P)
+            with np.errstate(all="ignore"):
+                fx, fy = px[q] - px[p], py[q] - py[p]
+                for v in (fx, fy):
+                    av = np.abs(v)
+                    safe &= (av == 0) | ((av >= MA._SAFE_LO) & (av <= MA._SAFE_HI))
+                F.append(fx * fx + fy * fy)
+        R, F = np.stack(R, axis=1), np.stack(F, axis=1)
+        h0 = similarity_invariant(R[:, 0], R[:, 1], R[:, 2])
+        m = np.argmax(F, axis=1)  # the longest edge, where proven strictly longest
+        rows = np.arange(len(ue))
+        top = F[rows, m]
+        F2 = F.copy()
+        F2[rows, m] = -np.inf
+        with np.errstate(all="ignore"):
+            strict = safe & (top - F2.max(axis=1) > MA._LEN_REL * top)
+        a = R[rows, m]
+        bc = (R.sum(axis=1) - a) % _P  # b + c
+        R1 = R.copy()
+        R1[rows, m] = (2 * bc - a) % _P
+        h1 = np.where(strict, similarity_invariant(R1[:, 0], R1[:, 1], R1[:, 2]), -1)
+        out[sel] = np.where(j[sel] == 0, h0[inv], h1[inv])
+        return out
+
+    def _may_be_similar(self, cl: np.ndarray, run: np.ndarray) -> np.ndarray:
+        """Mask of the classes ``cl`` (in runs ``run``, -1: alone) that may be similar to another
+        of them: all but those whose :meth:`_class_hashes` value is known and no other's, in a
+        run of only known values (and none at all if an alone class's value is not known)."""
+        h = self._class_hashes(cl)
+        unknown = h < 0
+        keep = np.ones(len(cl), dtype=bool)
+        if (unknown & (run < 0)).any():
+            return keep
+        r = np.where(run < 0, 0, run)
+        n = int(r.max()) + 1
+        bad_run = np.bincount(r[unknown & (run >= 0)], minlength=n) > 0
+        known = np.flatnonzero(~unknown)
+        hs = h[known]
+        o = np.argsort(hs, kind="stable")
+        s = hs[o]
+        dup = np.zeros(len(s), dtype=bool)
+        eq = s[1:] == s[:-1]
+        dup[1:] |= eq
+        dup[:-1] |= eq
+        single = np.zeros(len(cl), dtype=bool)
+        single[known[o[~dup]]] = True
+        keep[single & np.where(run < 0, not unknown.any(), ~bad_run[r])] = False
+        return keep
+
     def _same_size(self, cl: np.ndarray, run: np.ndarray) -> np.ndarray:
         """Mask of the classes ``cl`` (in runs ``run`` of similar ones, -1: none) whose exact
         ``a + φ·c`` may equal another's of its run: from the float class's scaled by its shape's
@@ -769,6 +840,8 @@ class FastTables(MA._Tables):
         cl = np.flatnonzero(cand)
         if len(cl):  # runs where two classes may be equal (see _may_meet), then of equal size
             cl = cl[self._may_meet(cl, runs[cl])]
+        if len(cl):  # (a class not similar to any other of the candidates: distinct)
+            cl = cl[self._may_be_similar(cl, runs[cl])]
         if len(cl):
             cl = cl[self._same_size(cl, runs[cl])]
         rep = np.arange(Ct, dtype=np.int64)
