@@ -22,6 +22,20 @@ DRAG_TRIANGLES = 50
 DRAG_TICKS = 400
 #: Ticks closer than this (pixels) merge into a bar: every k-th is drawn instead (k = 2, 5, 10, …)
 MIN_TICK_PX = 5.0
+#: A strip flatter than this (the height / width of its triangles' bounding box, or the width /
+#: height of a tall one) is drawn stretched across its short side: a needle's strip is a line in a
+#: view at equal aspect (K = 5, (0.4, 0.0004): 0.001 high and 1 wide).  T2's (0.095) is not.
+FLAT = 1 / 12
+#: ... when that makes it at least this much taller (wider) on screen ...
+MIN_STRETCH = 1.5
+#: ... to fill the view, but its short side drawn at most this share of its long side (a flat
+#: strip stays flat, a tall one tall); before the view is laid out, to this share
+MAX_DRAWN, STRETCHED = 1 / 2, 1 / 4
+#: During a drag the stretch is kept while the one that fills the view stays within this fraction
+#: of it (a new aspect re-zooms the whole view on every frame)
+RATIO_SLACK = 0.25
+#: The colour that says the picture is stretched (the mesh view's note)
+STRETCH_COLOUR = "#960000"
 
 
 def _triangles_path(verts: np.ndarray) -> QtGui.QPainterPath:
@@ -60,7 +74,14 @@ class StripView(QtWidgets.QWidget):
         self._pools = (self._lines, self._ticks)
         self._strip = None
         self._runs: list = []  # per run: what its ticks are made of (drawn by _draw_ticks)
+        self._anchors: list = []  # the places of the lines' names (view coordinates)
         self._tick_step, self._outlines_only = 1, False
+        #: the factor the picture is drawn stretched by across its short side (1: true shape) and
+        #: that side, "y" (a flat strip, drawn taller) or "x" (a tall one, drawn wider)
+        self.stretch, self.stretch_axis = 1.0, "y"
+        self._flat = False  # the strip is flat (or tall) enough to be stretched when that gains
+        self._axis_said: str | None = None  # the stretch the axis label says (None: no label)
+        self._ratio = 1.0  # the view box's locked aspect (equal_aspect_plot's)
         self._sel_item = QtWidgets.QGraphicsPathItem()
         self._sel_item.setPen(pg.mkPen(style.HIGHLIGHT, width=3, cosmetic=True))
         self._sel_item.setZValue(30)
@@ -70,6 +91,8 @@ class StripView(QtWidgets.QWidget):
         self._caption_text = ""
         # the ticks' spacing is in pixels: a zoom or a resize thins them anew
         self.vb.sigRangeChanged.connect(lambda *_: self._draw_ticks())
+        # the stretch that fills the view depends on the view's shape (a flat strip only)
+        self.vb.sigResized.connect(lambda *_: self._resized())
         self.caption = Caption(3, lazy=True)
         self.caption.setObjectName("stripCaption")
         lay = QtWidgets.QVBoxLayout(self)
@@ -101,6 +124,7 @@ class StripView(QtWidgets.QWidget):
         self._strip = None
         self._verts = np.zeros((0, 3, 2))
         self._runs, self._base_labels, self._caption_text = [], [], ""
+        self._anchors = []
         self.plot.hide()
         self.caption.hide()  # the note says it all, in the middle of the view
         self.note.show()
@@ -141,7 +165,7 @@ class StripView(QtWidgets.QWidget):
         self._nonobtuse_item.setPath(_triangles_path(self._verts[~obtuse]))
         self._lines.begin()
         labels: list = []
-        self._runs = []
+        self._runs, self._anchors = [], []
         for r, run in enumerate(strip.runs):
             self._draw_run(r, run, self._verts[run.first:run.last + 1], labels)
         self._lines.end()
@@ -154,9 +178,7 @@ class StripView(QtWidgets.QWidget):
         order = list(dict.fromkeys(first + sorted(j for j in marked if j < len(tris))))
         index_labels = [(centroids[k, 0], centroids[k, 1], f"t{k}", "#000000", False) for k in order]
         self._base_labels = index_labels + labels
-        lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
-        pad = 0.05 * max(hi - lo)
-        frame(self.vb, lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad, self.doc.dragging)
+        self._fit()
         self._draw_ticks()
         r0 = strip.runs[0]
         more = ""
@@ -177,6 +199,108 @@ class StripView(QtWidgets.QWidget):
         self._show_caption()
         self._on_selection(self.doc.selected)
 
+    def _fit(self) -> None:
+        """Frame the triangles, at equal aspect or, a flat (tall) strip, stretched across its
+        short side to fill the view (:meth:`_fill_stretch`; the caption and the axis say so)."""
+        lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
+        w, h = float(hi[0] - lo[0]), float(hi[1] - lo[1])
+        self._flat = bool(0 < min(w, h) < FLAT * max(w, h)) and np.isfinite(w) and np.isfinite(h)
+        axis = "y" if h < w else "x"
+        stretch = 1.0
+        if self._flat:
+            slo, shi = self._stretched_bounds()
+            stretch = self._fill_stretch(float(shi[0] - slo[0]), float(shi[1] - slo[1]))
+            if stretch > 1.0:
+                lo, hi = slo, shi
+        live = self.doc.dragging
+        if (live and stretch > 1.0 and self.stretch > 1.0 and axis == self.stretch_axis
+                and abs(stretch / self.stretch - 1) < RATIO_SLACK):
+            stretch = self.stretch  # kept while dragging: a new aspect re-zooms the view each frame
+        if (stretch, axis) != (self.stretch, self.stretch_axis):
+            live = False  # a new aspect: framed anew
+        self._set_stretch(stretch, axis)
+        scale = self._scale()
+        # the room around the picture, the same on screen on both sides
+        pad = 0.05 * max((hi - lo) * scale)
+        px, py = pad / scale[0], pad / scale[1]
+        frame(self.vb, lo[0] - px, hi[0] + px, lo[1] - py, hi[1] + py, live)
+        self._say_stretch()
+
+    def _stretched_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The corners of what a stretched picture frames: the triangles and the places of the
+        lines' names (stretched, a run's lines that turn a little leave the triangles' box
+        steeply, and a name outside the view is left out)."""
+        pts = self._verts.reshape(-1, 2)
+        if self._anchors:
+            pts = np.vstack([pts, self._anchors])
+        return pts.min(0), pts.max(0)
+
+    def _fill_stretch(self, w: float, h: float) -> float:
+        """The factor across the short side of the triangles' bounding box ``w`` × ``h`` that
+        makes a flat (tall) strip fill the view, its short side drawn at most :data:`MAX_DRAWN`
+        of its long side; 1 for a strip not flatter than :data:`FLAT` or where it gains little."""
+        if not self._flat:
+            return 1.0
+        W, H = self.vb.width(), self.vb.height()
+        if W > 20 and H > 20:
+            k = (H * w) / (W * h) if h < w else (W * h) / (H * w)
+        else:  # not laid out yet
+            k = STRETCHED * max(w, h) / min(w, h)
+        k = min(k, MAX_DRAWN * max(w, h) / min(w, h))
+        return k if k >= MIN_STRETCH else 1.0
+
+    def _set_stretch(self, stretch: float, axis: str) -> None:
+        self.stretch, self.stretch_axis = stretch, axis
+        # pyqtgraph's ratio: the pixels of one unit along x per those of one unit along y
+        ratio = 1.0 if stretch == 1.0 else (1.0 / stretch if axis == "y" else stretch)
+        if ratio != self._ratio:
+            self.vb.setAspectLocked(True, ratio=ratio)
+            self._ratio = ratio
+
+    def _scale(self) -> np.ndarray:
+        """Drawn length per true length along x and y (in the units of the unstretched axis)."""
+        if self.stretch == 1.0:
+            return np.ones(2)
+        return np.array([1.0, self.stretch] if self.stretch_axis == "y" else [self.stretch, 1.0])
+
+    def stretch_words(self) -> str:
+        """The stretch as the axis says it, e.g. "stretched ×140" ("" at equal aspect)."""
+        if self.stretch == 1.0:
+            return ""
+        k = f"{self.stretch:,.0f}" if self.stretch >= 100 else f"{self.stretch:.3g}"
+        return f"stretched ×{k}"
+
+    def _stretch_note(self) -> str:
+        """What the caption says first of a stretched picture."""
+        k = self.stretch_words().split("×")[1]
+        way, shape = ("vertically", "flatter") if self.stretch_axis == "y" else ("horizontally", "narrower")
+        return (f"<b>Not to scale: drawn {way} ×{k}</b>, to be legible (the triangles are {k} times "
+                f"{shape}; the axes give true lengths).")
+
+    def _say_stretch(self) -> None:
+        """The stretched axis's label says the stretch; no label at equal aspect."""
+        said = self.stretch_words() or None
+        if said == self._axis_said:
+            return
+        pi = self.plot.getPlotItem()
+        for side in ("left", "bottom"):
+            ax = pi.getAxis(side)
+            if said is not None and side == ("left" if self.stretch_axis == "y" else "bottom"):
+                ax.setLabel(f"{'y' if side == 'left' else 'x'}, {said}", color=STRETCH_COLOUR)
+            elif ax.label.isVisible():
+                ax.showLabel(False)
+        self._axis_said = said
+
+    def _resized(self) -> None:
+        """A flat strip is stretched anew to fill the view's new shape."""
+        if not self._flat or self._strip is None or self.doc.dragging:
+            return
+        lo, hi = self._stretched_bounds()
+        if self._fill_stretch(float(hi[0] - lo[0]), float(hi[1] - lo[1])) != self.stretch:
+            self._fit()
+            self._draw_ticks()
+            self._show_caption()
+
     def _show_caption(self) -> None:
         notes = []
         if self._tick_step > 1:
@@ -185,6 +309,8 @@ class StripView(QtWidgets.QWidget):
         if total > shown:
             notes.append(f"{total - shown} of {total} labels left out for want of room")
         txt = self._caption_text + ("; " + "; ".join(notes) if notes else "")
+        if self.stretch > 1.0:  # first: a newcomer must not take the drawn shapes for the true ones
+            txt = f"<span style='color:{STRETCH_COLOUR}'>{self._stretch_note()}</span> " + txt
         set_text(self.caption, txt)
 
     def _draw_run(self, r: int, run, verts: np.ndarray, labels: list) -> None:
@@ -201,6 +327,7 @@ class StripView(QtWidgets.QWidget):
             line.setPen(pg.mkPen(colour, width=self._width))  # solid: dashed pens are slow to rasterize
             # at the run's own far end (past its last triangle), where no other run's lines are
             at = o + n * off + d * (t1 + 0.5 * ext)
+            self._anchors.append(at)
             labels.append((at[0], at[1], f"{name}{'' if r == 0 else str(r + 1)}", colour, True, 10.0))
         # the segment cos β on r, cut into pieces of the shortest edge (Lemma 6)
         end = o + d * run.projection
@@ -213,11 +340,18 @@ class StripView(QtWidgets.QWidget):
         """The pieces of cos β on r, a tick each; every k-th when they would be closer than
         :data:`MIN_TICK_PX` (a needle's φ₀ is about K: thousands of ticks, tens to a pixel)."""
         self._ticks.begin()
-        px = self.vb.viewPixelSize()[0] if self.vb.width() > 0 else 0.0
+        px, py = self.vb.viewPixelSize() if self.vb.width() > 0 else (0.0, 0.0)
         self._tick_step = 1
+        scale = self._scale()
         for o, d, n, run, end, h in self._runs:
             n_ticks = int(np.floor(run.phi + 1e-12)) + 1
-            step = round_step(MIN_TICK_PX * px / run.base) if px > 0 and run.base > 0 else 1
+            if self.stretch == 1.0:
+                step = round_step(MIN_TICK_PX * px / run.base) if px > 0 and run.base > 0 else 1
+            else:  # the pieces' length on screen along r, and ticks as long on screen as unstretched
+                on_screen = run.base * np.hypot(d[0] / px, d[1] / py) if px > 0 and py > 0 else 0.0
+                step = round_step(MIN_TICK_PX / on_screen) if on_screen > 0 else 1
+                across = np.hypot(*(n * scale))
+                h = 0.04 * max(run.height * across, run.projection * np.hypot(*(d * scale))) / across
             if self._outlines_only and n_ticks > DRAG_TICKS:
                 step = max(step, round_step(n_ticks / DRAG_TICKS))
             self._tick_step = max(self._tick_step, step)
