@@ -52,6 +52,19 @@ def _nkey(a, b, c):
     return b / a + _PHI * (c / a)
 
 
+def _all_safe(pts: np.ndarray) -> bool:
+    """Whether every difference of two coordinates of ``pts`` is 0 or in the float filters' range
+    (``_SAFE_LO … _SAFE_HI``), by the points alone: every ``|x| <= 2^479`` (so ``|x - y| <= 2^480``)
+    and every nonzero ``|x| >= 2^-428`` (so two different coordinates are multiples of a common
+    ``2^-480`` and differ by at least that, and a difference with 0 is the other)."""
+    with np.errstate(invalid="ignore"):
+        a = np.abs(pts)
+        if not a.size or not (a.max() <= 2.0**479):  # (NaN: not safe)
+            return False
+        a[a == 0] = np.inf
+        return bool(a.min() >= 2.0**-428)
+
+
 def element_floats(points: np.ndarray, triangles: np.ndarray):
     """Per element, in floats with proven error bounds: ``L`` (T, 3) the squared edges sorted
     descending (three arrays), ``det`` the cross product
@@ -61,24 +74,53 @@ def element_floats(points: np.ndarray, triangles: np.ndarray):
     tri = np.asarray(triangles, dtype=np.int64)
     i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
     with np.errstate(all="ignore"):
-        px, py = pts[:, 0], pts[:, 1]
-        p0x, p0y = px[i0], py[i0]
-        fx01, fy01 = px[i1] - p0x, py[i1] - p0y
-        fx02, fy02 = px[i2] - p0x, py[i2] - p0y
-        fx12, fy12 = px[i2] - px[i1], py[i2] - py[i1]
-        safe = np.ones(len(tri), dtype=bool)
-        for v in (fx01, fy01, fx02, fy02, fx12, fy12):
-            av = np.abs(v)
-            safe &= (av == 0) | ((av >= MA._SAFE_LO) & (av <= MA._SAFE_HI))
+        # (each coordinate gathered once; the differences in the gathered arrays where they are free)
+        px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
+        x0, x1, x2 = px[i0], px[i1], px[i2]
+        fx01 = x1 - x0
+        fx12 = np.subtract(x2, x1, out=x1)
+        fx02 = np.subtract(x2, x0, out=x2)
+        y0, y1, y2 = py[i0], py[i1], py[i2]
+        fy01 = y1 - y0
+        fy12 = np.subtract(y2, y1, out=y1)
+        fy02 = np.subtract(y2, y0, out=y2)
+        del x0, y0
+        if _all_safe(pts[:, :2]):  # (nearly always: no per-element check)
+            safe = None
+        else:
+            safe = np.ones(len(tri), dtype=bool)
+            for v in (fx01, fy01, fx02, fy02, fx12, fy12):
+                av = np.abs(v)
+                safe &= (av == 0) | ((av >= MA._SAFE_LO) & (av <= MA._SAFE_HI))
         left, right = fx01 * fy02, fy01 * fx02
         det = left - right
-        det_err = MA._CCW_BOUND * (np.abs(left) + np.abs(right))
-        sure = safe & (np.abs(det) > det_err)
-        x, y, z = fx12 * fx12 + fy12 * fy12, fx02 * fx02 + fy02 * fy02, fx01 * fx01 + fy01 * fy01
-        m1, n1 = np.maximum(x, y), np.minimum(x, y)  # a sorting network: values moved, none rounded
-        La, t = np.maximum(m1, z), np.minimum(m1, z)
-        Lb, Lc = np.maximum(n1, t), np.minimum(n1, t)
-        apart = safe & (La - Lb > MA._LEN_REL * La) & (Lb - Lc > MA._LEN_REL * Lb)
+        np.abs(left, out=left)
+        np.abs(right, out=right)
+        det_err = np.add(left, right, out=left)
+        det_err *= MA._CCW_BOUND
+        del right
+        sure = np.abs(det) > det_err
+        if safe is not None:
+            sure &= safe
+        x = np.multiply(fx12, fx12, out=fx12)
+        x += np.multiply(fy12, fy12, out=fy12)
+        y = np.multiply(fx02, fx02, out=fx02)
+        y += np.multiply(fy02, fy02, out=fy02)
+        z = np.multiply(fx01, fx01, out=fx01)
+        z += np.multiply(fy01, fy01, out=fy01)
+        del fy12, fy02, fy01
+        # a sorting network: values moved, none rounded
+        m1 = np.maximum(x, y)
+        n1 = np.minimum(x, y, out=x)
+        La = np.maximum(m1, z)
+        t = np.minimum(m1, z, out=m1)
+        Lb = np.maximum(n1, t, out=y)
+        Lc = np.minimum(n1, t, out=z)
+        del t, n1
+        apart = (La - Lb) > MA._LEN_REL * La
+        apart &= (Lb - Lc) > MA._LEN_REL * Lb
+        if safe is not None:
+            apart &= safe
     same = (i0 == i1) | (i1 == i2) | (i0 == i2)
     return (La, Lb, Lc), det, det_err, same, sure, apart
 
@@ -333,17 +375,26 @@ def _float_orbits(a, b, c, E):
             ok[idx[~(acute | obtuse)]] = False  # a right angle or too close to one: exact
             if acute.any():
                 fi = idx[acute]
-                back = newlarge[acute] if j else np.zeros(len(fi), dtype=bool)
                 N[fi] = j
-                case[fi] = np.where(back, 1, 3)
-                K[fi] = j + 1 + ~back
-                cs[fi] = np.where(back, j - 1, j)
-                three = ~back
-                if three.any():  # t_{N+1} = (2(b+c) - a, b, c): its new edge the longest (acute)
-                    fa, fb, fc, fE = a[acute][three], b[acute][three], c[acute][three], E[acute][three]
+                if j:
+                    back = newlarge[acute]
+                    case[fi] = np.where(back, 1, 3)
+                    K[fi] = j + 1 + ~back
+                    cs[fi] = np.where(back, j - 1, j)
+                    three = ~back
+                else:  # (at the start no shape comes back: every acute one has three classes)
+                    case[fi], K[fi], cs[fi] = 3, j + 2, j
+                    three = None
+                if three is None or three.any():  # t_{N+1} = (2(b+c) - a, b, c): its new edge the longest (acute)
+                    if three is None:
+                        fa, fb, fc, fE = a[acute], b[acute], c[acute], E[acute]
+                        fi3 = fi
+                    else:
+                        fa, fb, fc, fE = a[acute][three], b[acute][three], c[acute][three], E[acute][three]
+                        fi3 = fi[three]
                     d = 2 * (fb + fc) - fa
                     rows.append((d, fb, fc, np.maximum(fE, 5 * fE + 2.0**-49 * (2 * (fb + fc) + fa)),
-                                 fi[three], j + 1))
+                                 fi3, j + 1))
             idx, a, b, c, E = idx[obtuse], a[obtuse], b[obtuse], c[obtuse], E[obtuse]
             if not len(idx):
                 break
@@ -369,25 +420,33 @@ def _float_orbits(a, b, c, E):
     C = np.concatenate([r[2] for r in rows])
     EE = np.concatenate([r[3] for r in rows])
     sh = np.concatenate([r[4] for r in rows])
-    jj = np.concatenate([np.full(len(r[4]), r[5], dtype=np.int64) for r in rows])
+    jj = np.repeat(np.array([r[5] for r in rows], dtype=np.int64), [len(r[4]) for r in rows])
     # (the rows of shapes not ``ok`` are kept: their ``K`` is 0, and the caller masks them out)
     return ok, K, cs, N, case, (A, B, C, EE, sh, jj)
 
 
-def _ranks(key, Ek, sh, jj, K):
+def _ranks(key, Ek, sh, jj, K, lead: bool = False):
     """Per class, the rank of its key within its orbit and whether it is proven apart from every
     other key of the orbit (then the float ranks are the exact ones).  Orbits of 2 classes (nearly
-    all) and longer ones apart, each on a dense (orbits × classes) table."""
+    all) and longer ones apart, each on a dense (orbits × classes) table.  ``lead``: the first
+    ``len(K)`` rows are class 0 of shapes ``0, 1, …`` in order (as :func:`_float_orbits` makes them)."""
     rank = np.zeros(len(key), dtype=np.int64)
     ok = np.ones(len(key), dtype=bool)
     Kr = K[sh]
     two = Kr == 2
     if two.any():  # the two classes of an orbit: their row numbers by shape, then one comparison
-        p = np.zeros(2 * len(K), dtype=np.int64)
-        r2 = np.flatnonzero(two)
-        p[2 * sh[r2] + jj[r2]] = r2
         s2 = np.flatnonzero(K == 2)
-        p0, p1 = p[2 * s2], p[2 * s2 + 1]
+        if lead:  # class 0 of shape s in row s: only the rows after those are placed
+            F = len(K)
+            p = np.zeros(F, dtype=np.int64)
+            r2 = F + np.flatnonzero(two[F:])
+            p[sh[r2]] = r2
+            p0, p1 = s2, p[s2]
+        else:
+            p = np.zeros(2 * len(K), dtype=np.int64)
+            r2 = np.flatnonzero(two)
+            p[2 * sh[r2] + jj[r2]] = r2
+            p0, p1 = p[2 * s2], p[2 * s2 + 1]
         gt = key[p1] > key[p0]
         rank[p1], rank[p0] = gt, ~gt
         with np.errstate(invalid="ignore"):
@@ -413,18 +472,20 @@ def _ranks(key, Ek, sh, jj, K):
     return rank, ok
 
 
-def _angles(y, Ey, x, Ex):
+def _angles(y, Ey, x, Ex, *, y_abs=None, e_sum=None):
     """``degrees(atan2(y, x))`` and a bound on its error (first order: ``(|Δx| + |Δy|)/|(x, y)|``
-    radians, plus the float evaluation)."""
+    radians, plus the float evaluation).  ``y_abs`` (``|y|``) and ``e_sum`` (``Ex + Ey``) may be
+    given, made once for two calls."""
     with np.errstate(all="ignore"):
         deg = np.arctan2(y, x)
         np.degrees(deg, out=deg)
         # max(|x|, |y|) <= hypot(x, y): a bound as valid, at a third of the cost (no overflow either);
         # in place, (1 + 2^-20) covering the roundings in any order
         m = np.abs(x)
-        np.maximum(m, np.abs(y), out=m)
-        err = np.add(Ex, Ey)
+        np.maximum(m, np.abs(y) if y_abs is None else y_abs, out=m)
+        err = np.add(Ex, Ey) if e_sum is None else e_sum.copy()
         err /= m
+        del m
         err *= MA._RAD2DEG * (1 + 2.0**-20)
         err += 1e-12
     return deg, err
@@ -435,6 +496,7 @@ def _bins_sure(deg, err, edges):
     e = np.asarray(edges, dtype=np.float64)
     n = len(e)
     step = float(e[1] - e[0]) if n >= 2 else 0.0
+    q = None
     if n >= 3 and step > 0 and np.array_equal(e, e[0] + step * np.arange(n)) and np.all(e == np.round(e)):
         # equal integer steps (the default bins): the count of edges <= deg by a floor, which is
         # searchsorted's wherever deg is farther than 1e-13 from an edge; nearer, the edge it
@@ -452,10 +514,16 @@ def _bins_sure(deg, err, edges):
     else:
         j = np.searchsorted(e, deg, side="right")  # the bin + 1, in 0 … len(e)
     ext = np.concatenate([e[:1], e, e[-1:]])  # ext[j] = e[clip(j - 1)], ext[j + 1] = e[clip(j)]
+    t = np.empty(len(deg)) if q is None else q  # (one buffer for both distances)
+    far = np.empty(len(deg), dtype=bool)
     with np.errstate(invalid="ignore"):
         ok = err < _ANGLE_ERR
-        ok &= np.abs(deg - ext[j]) > _ANGLE_MARGIN
-        ok &= np.abs(deg - ext[j + 1]) > _ANGLE_MARGIN
+        for edge in (ext, ext[1:]):
+            np.take(edge, j, out=t)
+            np.subtract(deg, t, out=t)
+            np.abs(t, out=t)
+            np.greater(t, _ANGLE_MARGIN, out=far)
+            ok &= far
     j -= 1
     np.maximum(j, 0, out=j)
     np.minimum(j, len(e) - 2, out=j)
@@ -535,23 +603,37 @@ class FastTables(MA._Tables):
         # per class: keys (exact ranks), angles, bins, threshold
         with np.errstate(all="ignore"):
             # (per shape, then gathered: the same values with fewer passes over the classes)
-            y = (2 * np.abs(det))[sh]
-            Ey = (2 * det_err * (1 + 2.0**-40))[sh]
-            key = np.add(A, B)
-            key -= C
+            np.abs(det, out=det)
+            det *= 2
+            y = det[sh]  # (>= 0: its own absolute value)
+            det_err *= 2
+            det_err *= 1 + 2.0**-40
+            Ey = det_err[sh]
+            del det, det_err
             Ek = np.add(A, B)
+            key = np.subtract(Ek, C)
             Ek += C
             Ek *= 2.0**-49
             Ek += 3 * E
             xg = np.add(B, C)
             xg -= A
-        alpha, ea = _angles(y, Ey, key, Ek)
-        gamma, eg = _angles(y, Ey, xg, Ek)
+            e_sum = np.add(Ek, Ey)
+            del Ey
+        alpha, ea = _angles(y, None, key, Ek, y_abs=y, e_sum=e_sum)
+        gamma, eg = _angles(y, None, xg, Ek, y_abs=y, e_sum=e_sum)
+        del y, e_sum, xg
         bs, oks = _bins_sure(alpha, ea, bins)
         bg, okg = _bins_sure(gamma, eg, bins_largest)
-        okc = oks & okg & (np.abs(alpha - thr) > _ANGLE_MARGIN)
-        below = alpha < thr
-        rk, gap_ok = _ranks(key, Ek, sh, jj, K)  # the exact ranks where the keys are proven apart
+        del gamma, eg
+        okc = oks
+        okc &= okg
+        with np.errstate(invalid="ignore"):
+            near = np.subtract(alpha, thr)
+            np.abs(near, out=near)
+            okc &= near > _ANGLE_MARGIN
+            del near
+            below = alpha < thr
+        rk, gap_ok = _ranks(key, Ek, sh, jj, K, lead=True)  # the exact ranks where the keys are proven apart
         okc &= gap_ok
         ok[sh[~okc]] = False
         # the slow shapes: everything not proven, on the exact integers
@@ -576,45 +658,44 @@ class FastTables(MA._Tables):
         np.cumsum(Kall, out=self.off[1:])
         Ct = int(self.off[-1])
         # per class: the fast ones where their shape starts, the exact ones likewise
-        keep = ok[sh]
-        fsh = fast_s[sh[keep]]
-        fpos = self.off[fsh] + jj[keep]
+        # (every float row is written: those of shapes not proven to a slot past the classes, ``Ct``,
+        # which the arrays drop; no row is gathered by a mask first)
+        fsh = fast_s[sh]
+        fpos = self.off[fsh]
+        fpos += jj
+        fpos[~ok[sh]] = Ct
         ssh = slow_s[base.shape]
         spos = self.off[ssh] + base.j
-        self.shape = np.empty(Ct, dtype=np.int64)
-        self.j = np.empty(Ct, dtype=np.int64)
-        self.shape[fpos], self.shape[spos] = fsh, ssh
-        self.j[fpos], self.j[spos] = jj[keep], base.j
-        r = np.empty(Ct, dtype=np.int64)
-        r[fpos], r[spos] = rk[keep], base.r
-        self.bs = np.empty(Ct, dtype=np.int64)
-        self.bg = np.empty(Ct, dtype=np.int64)
-        self.bs[fpos], self.bs[spos] = bs[keep], base.bs
-        self.bg[fpos], self.bg[spos] = bg[keep], base.bg
-        blw = np.empty(Ct, dtype=bool)
-        blw[fpos], blw[spos] = below[keep], base.alpha < thr
+
+        def classes(fv, sv, dtype=np.int64):
+            out = np.empty(Ct + 1, dtype=dtype)
+            out[fpos] = fv
+            out[spos] = sv
+            return out[:Ct]
+
+        self.shape = classes(fsh, ssh)
+        self.j = classes(jj, base.j)
+        r = classes(rk, base.r)
+        self.bs = classes(bs, base.bs)
+        self.bg = classes(bg, base.bg)
+        blw = classes(below, base.alpha < thr, bool)
         # what argmin_alpha needs: bounds of every class's angle, exact where known
         # (the float angle and its bound, 0 for an exact one: lo, hi = angle ∓ bound when asked)
-        self._alpha_c = np.empty(Ct)
-        self._alpha_e = np.empty(Ct)
+        self._alpha_c = classes(alpha, base.alpha, np.float64)
+        self._alpha_e = classes(ea, 0.0, np.float64)
         self._alpha_known = np.full(Ct, np.nan)
-        self._alpha_c[fpos], self._alpha_e[fpos] = alpha[keep], ea[keep]
-        self._alpha_c[spos] = self._alpha_known[spos] = base.alpha
-        self._alpha_e[spos] = 0.0
-        del y, Ey, key, Ek, xg, alpha, ea, gamma, eg, bs, bg, oks, okg, okc, below  # (peak memory)
+        self._alpha_known[spos] = base.alpha
+        del fsh
+        del key, Ek, alpha, ea, bs, bg, oks, okg, okc, below  # (peak memory)
         self._derive(r, blw, bins, bins_largest)
         del r, blw
         # distinct classes: normalized triples, exact where two may be equal
         with np.errstate(all="ignore"):
-            fr = np.empty(Ct)
-            fr[fpos] = _nkey(A, B, C)[keep]
-            tol_ok = np.ones(Ct, dtype=bool)
-            tol_ok[fpos] = ((E / C + E / A + 8 * _U) < _TOL_R / 2)[keep]
-        if len(spos):
-            fr[spos] = [q / p + _PHI * (w / p) for p, q, w in base.trip]
-        self._fr, self._fr_ok = fr, tol_ok & np.isfinite(fr) & (fr > 0)
-        self._fa = np.full(Ct, np.nan)  # the float longest edge of a float-decided class, and of its shape
-        self._fa[fpos] = A[keep] + _PHI * C[keep]  # (both edges: a + φ·c, within the same bound)
+            fr = classes(_nkey(A, B, C), [q / p + _PHI * (w / p) for p, q, w in base.trip], np.float64)
+            tol_ok = classes((E / C + E / A + 8 * _U) < _TOL_R / 2, True, bool)
+            self._fr, self._fr_ok = fr, tol_ok & np.isfinite(fr) & (fr > 0)
+            # the float longest edge of a float-decided class, and of its shape
+            self._fa = classes(A + _PHI * C, np.nan, np.float64)  # (both edges: a + φ·c, within the same bound)
         self._La = np.full(S, np.nan)
         self._La[fast_s] = a
 
