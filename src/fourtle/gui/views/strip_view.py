@@ -34,6 +34,9 @@ MAX_DRAWN, STRETCHED = 1 / 2, 1 / 4
 #: During a drag the stretch is kept while the one that fills the view stays within this fraction
 #: of it (a new aspect re-zooms the whole view on every frame)
 RATIO_SLACK = 0.25
+#: ... and when the view is resized, within this one: a resize that a caption's new line or an
+#: export's axis label makes frames the picture anew but keeps the stretch (and what says it)
+RESIZE_SLACK = 0.1
 #: The colour that says the picture is stretched (the mesh view's note)
 STRETCH_COLOUR = "#960000"
 
@@ -125,6 +128,8 @@ class StripView(QtWidgets.QWidget):
         self._verts = np.zeros((0, 3, 2))
         self._runs, self._base_labels, self._caption_text = [], [], ""
         self._anchors = []
+        self._set_stretch(1.0, "y")  # no strip: nothing stretched (an axis would say so)
+        self._say_stretch()
         self.plot.hide()
         self.caption.hide()  # the note says it all, in the middle of the view
         self.note.show()
@@ -199,9 +204,11 @@ class StripView(QtWidgets.QWidget):
         self._show_caption()
         self._on_selection(self.doc.selected)
 
-    def _fit(self) -> None:
+    def _fit(self, slack: float | None = None) -> None:
         """Frame the triangles, at equal aspect or, a flat (tall) strip, stretched across its
-        short side to fill the view (:meth:`_fill_stretch`; the caption and the axis say so)."""
+        short side to fill the view (:meth:`_fill_stretch`; the caption and the axis say so).
+        The stretch is kept while the one that fills the view is within ``slack`` of it
+        (default: :data:`RATIO_SLACK` during a drag, else 0)."""
         lo, hi = self._verts.reshape(-1, 2).min(0), self._verts.reshape(-1, 2).max(0)
         w, h = float(hi[0] - lo[0]), float(hi[1] - lo[1])
         self._flat = bool(0 < min(w, h) < FLAT * max(w, h)) and np.isfinite(w) and np.isfinite(h)
@@ -213,9 +220,11 @@ class StripView(QtWidgets.QWidget):
             if stretch > 1.0:
                 lo, hi = slo, shi
         live = self.doc.dragging
-        if (live and stretch > 1.0 and self.stretch > 1.0 and axis == self.stretch_axis
-                and abs(stretch / self.stretch - 1) < RATIO_SLACK):
-            stretch = self.stretch  # kept while dragging: a new aspect re-zooms the view each frame
+        if slack is None:
+            slack = RATIO_SLACK if live else 0.0
+        if (stretch > 1.0 and self.stretch > 1.0 and axis == self.stretch_axis
+                and abs(stretch / self.stretch - 1) < slack):
+            stretch = self.stretch  # kept: a new aspect re-zooms the whole view
         if (stretch, axis) != (self.stretch, self.stretch_axis):
             live = False  # a new aspect: framed anew
         self._set_stretch(stretch, axis)
@@ -270,12 +279,23 @@ class StripView(QtWidgets.QWidget):
         k = f"{self.stretch:,.0f}" if self.stretch >= 100 else f"{self.stretch:.3g}"
         return f"stretched ×{k}"
 
-    def _stretch_note(self) -> str:
-        """What the caption says first of a stretched picture."""
+    def stretch_note(self, html: bool = False) -> str:
+        """What the caption (and an exported picture's subtitle) says first of a stretched
+        picture ("" at equal aspect)."""
+        if self.stretch == 1.0:
+            return ""
         k = self.stretch_words().split("×")[1]
         way, shape = ("vertically", "flatter") if self.stretch_axis == "y" else ("horizontally", "narrower")
-        return (f"<b>Not to scale: drawn {way} ×{k}</b>, to be legible (the triangles are {k} times "
+        head = f"Not to scale: drawn {way} ×{k}"
+        return (f"{f'<b>{head}</b>' if html else head}, to be legible (the triangles are {k} times "
                 f"{shape}; the axes give true lengths).")
+
+    def axis_names(self, x: str, y: str) -> tuple[str, str]:
+        """The axes' names ``x`` and ``y``, the stretched one's saying its stretch."""
+        said = self.stretch_words()
+        if not said:
+            return x, y
+        return (x, f"{y}, {said}") if self.stretch_axis == "y" else (f"{x}, {said}", y)
 
     def _say_stretch(self) -> None:
         """The stretched axis's label says the stretch; no label at equal aspect."""
@@ -286,7 +306,7 @@ class StripView(QtWidgets.QWidget):
         for side in ("left", "bottom"):
             ax = pi.getAxis(side)
             if said is not None and side == ("left" if self.stretch_axis == "y" else "bottom"):
-                ax.setLabel(f"{'y' if side == 'left' else 'x'}, {said}", color=STRETCH_COLOUR)
+                ax.setLabel(self.axis_names("x", "y")[side == "left"], color=STRETCH_COLOUR)
             elif ax.label.isVisible():
                 ax.showLabel(False)
         self._axis_said = said
@@ -295,9 +315,9 @@ class StripView(QtWidgets.QWidget):
         """A flat strip is stretched anew to fill the view's new shape."""
         if not self._flat or self._strip is None or self.doc.dragging:
             return
-        lo, hi = self._stretched_bounds()
-        if self._fill_stretch(float(hi[0] - lo[0]), float(hi[1] - lo[1])) != self.stretch:
-            self._fit()
+        said = self.stretch
+        self._fit(RESIZE_SLACK)
+        if self.stretch != said:
             self._draw_ticks()
             self._show_caption()
 
@@ -310,7 +330,7 @@ class StripView(QtWidgets.QWidget):
             notes.append(f"{total - shown} of {total} labels left out for want of room")
         txt = self._caption_text + ("; " + "; ".join(notes) if notes else "")
         if self.stretch > 1.0:  # first: a newcomer must not take the drawn shapes for the true ones
-            txt = f"<span style='color:{STRETCH_COLOUR}'>{self._stretch_note()}</span> " + txt
+            txt = f"<span style='color:{STRETCH_COLOUR}'>{self.stretch_note(html=True)}</span> " + txt
         set_text(self.caption, txt)
 
     def _draw_run(self, r: int, run, verts: np.ndarray, labels: list) -> None:
