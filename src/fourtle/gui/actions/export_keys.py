@@ -308,8 +308,10 @@ def describe_strip(window) -> Decoration:
             break
     key.append(KeyEntry("pieces of the shortest edge on cos β₀", QtGui.QColor("#d62728"), "line"))
     run = strip.runs[0]
+    stretched = sv.stretch_note()  # a flat strip's picture is drawn stretched: said first
     return Decoration(title_for(a, "strip"),
-                      f"The orbit's {len(strip.triangles):,} triangles chained between the lines r and s "
+                      (stretched + " " if stretched else "")
+                      + f"The orbit's {len(strip.triangles):,} triangles chained between the lines r and s "
                       f"(Lemma 6); cos β₀ holds φ₀ = {run.phi:.3f} pieces; t₀'s longest edge = 1.", key)
 
 
@@ -414,7 +416,8 @@ def decorated(window, name: str) -> Iterator[Decoration]:
             stack.enter_context(axis_labels(pi, f"x ({unit})", f"y ({unit})"))
         elif name == "strip":
             pi = window.strip_view.plot.getPlotItem()
-            stack.enter_context(axis_labels(pi, "x (t₀'s longest edge = 1)", "y (t₀'s longest edge = 1)"))
+            names = window.strip_view.axis_names("x (t₀'s longest edge = 1)", "y (t₀'s longest edge = 1)")
+            stack.enter_context(axis_labels(pi, *names))  # the stretched axis says its stretch
         elif name == "counts-plot":
             deco = describe_counts(window)  # read before the legend goes
             stack.enter_context(hidden([window.counts_panel.legend]))
