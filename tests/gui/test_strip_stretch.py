@@ -170,3 +170,24 @@ def test_a_drag_keeps_the_stretch_and_clicks_still_find_the_triangles(qtbot):
     p = view.vb.mapViewToScene(QtCore.QPointF(*c))
     q = view.vb.mapSceneToView(p)
     assert view.triangle_at(q.x(), q.y()) == j
+
+
+def test_an_exported_picture_of_a_stretched_strip_says_its_stretch(qtbot):
+    from types import SimpleNamespace
+
+    from fourtle.gui.actions import export_keys as ek
+
+    doc, view = _view(qtbot, Triangle.from_vertices(FLAT_NEEDLE))
+    window = SimpleNamespace(doc=doc, strip_view=view)  # what the strip's decoration reads
+    k = f"{view.stretch:,.0f}"
+    with ek.decorated(window, "strip") as deco:
+        assert deco.subtitle.startswith(f"Not to scale: drawn vertically ×{k}, to be legible")
+        left = view.plot.getPlotItem().getAxis("left")
+        assert left.labelText == f"y (t₀'s longest edge = 1), stretched ×{k}"
+    assert left.labelText == f"y, stretched ×{k}"  # the view's own again
+    # T1's picture says nothing of the kind
+    doc.load_preset("T1")
+    _settle(view)
+    with ek.decorated(window, "strip") as deco:
+        assert "Not to scale" not in deco.subtitle
+        assert view.plot.getPlotItem().getAxis("left").labelText == "y (t₀'s longest edge = 1)"
