@@ -527,10 +527,12 @@ def _element_classes(L_sq, res, roles, level: int, unsure=None):
 # squared edges x = (a, b, c): class 0 is x, and f(t) = sort(b, c, 2(b + c) - a) only adds, doubles
 # and reorders, so class j is M_j·x for an integer matrix M_j fixed by the signs met on the way.
 # Each sign the orbit needs is the sign of a linear form k·x: zero when k is (identically), else
-# proved from the float squared edges (:func:`_form_signs`), else from their residues.  An orbit
+# proved from the float squared edges (:func:`_prove`), else from their residues.  An orbit
 # closes (class j+1 equals class i) identically when M_{j+1} = M_i (as f(f(t)) = t whenever
 # 2(b + c) - a is the largest edge: most elements at level 2), else where the three forms
-# (M_{j+1} - M_i)·x are all zero.  Elements are carried in groups that share the matrices.
+# (M_{j+1} - M_i)·x are all zero.  The paths of matrices met are the nodes of one tree
+# (:class:`_Orbits`), and every element walks it at once: per step one product by the
+# coefficients of its node's forms.
 _ID = ((1, 0, 0), (0, 1, 0), (0, 0, 1))
 #: a linear form's sign is proved by floats when ``|v| > _FORM_REL·S``, ``S = Σ|k_i|·x_i``: the
 #: inputs' errors (``4.0011u·S``, each squared edge within ``4.001u`` relative) and the evaluation's
@@ -545,47 +547,346 @@ def _comb(*terms):
 
 
 @np.errstate(all="ignore")
-def _form_signs(ks, x, res):
-    """``(sign (m, n) int8, unproved (m, n) bool)``: the exact signs of the ``m`` forms ``ks`` (each
-    ``k·(a, b, c)``) at the rows of ``x = (a, b, c)`` float arrays, where proved (``res``: their
-    residues ``(r0, r1, scale)``, or None: floats only).  One product by the coefficient matrix: an
-    inner product of three terms is within ``γ_3·S`` of the exact one in any order, with or without
-    fused multiply-adds; identically zero forms are 0."""
-    n = x[0].size
-    m = len(ks)
-    if max(max(abs(c) for c in k) for k in ks) > _FORM_MAX:
-        return np.zeros((m, n), np.int8), np.ones((m, n), bool)
-    K = np.array(ks, np.float64)
-    X = np.stack(x)
-    v = K @ X
-    S = np.abs(K) @ X
-    S *= _FORM_REL
-    proved = np.abs(v) > S  # False for nan
+def _residue_signs(v, err, f0, f1, scale):
+    """``(sign, ok)``: the exact signs of integers known by a float ``v`` within ``err`` (natural
+    units, ``|v| <= err(1 + 4u)``: the floats did not decide) and their residues ``f0`` (mod 2^64)
+    and ``f1`` (mod p, -1: not computed), ``scale`` the log2 of the grid unit: below 2^62 grid
+    units an integer is its residue mod 2^64 read as signed; up to M/2 > 2^93 by Garner."""
+    bound = np.ldexp((np.abs(v) * (1 + 2 * _U) + err * (1 + 4 * _U)) * (1 + 4 * _U), scale)
+    small = bound < 2.0**62  # False for nan too
+    s = np.sign(f0.view(np.int64)).astype(np.int8)
+    ok = small | ((bound < 2.0**_MOD_LOG2) & (f1 >= 0))
+    g = np.flatnonzero(ok & ~small)
+    if g.size:
+        r0g, r1 = f0[g], f1[g] % _P
+        k = (r1 - (r0g % np.uint64(_P)).astype(np.int64)) % _P * _INV64 % _P  # f ≡ r0 + 2^64·k (mod M)
+        neg = (k > _HALF) | ((k == _HALF) & (r0g >= np.uint64(1 << 63)))
+        s[g] = np.where((r0g == 0) & (k == 0), 0, np.where(neg, -1, 1))
+    return s, ok
+
+
+def _form_into(out, k, X, tmp):
+    """``out = k·X`` (``k`` three Python integers, ``X (3, n)``), term by term."""
+    first = True
+    for c, x in zip(k, X):
+        if c == 0:
+            continue
+        if first:
+            if c == 1:
+                np.copyto(out, x)
+            elif c == -1:
+                np.negative(x, out=out)
+            else:
+                np.multiply(x, float(c), out=out)
+            first = False
+        elif c == 1:
+            out += x
+        elif c == -1:
+            out -= x
+        else:
+            np.multiply(x, float(c), out=tmp)
+            out += tmp
+
+
+@np.errstate(all="ignore")
+def _prove(forms, X, res, top=None):
+    """``(sign (m, n) int8, unproved (m, n) bool)``: the exact signs of the ``m`` linear forms
+    ``forms`` (triples of Python integers, ``|k| <= _FORM_MAX``) at the columns of ``X (3, n)``
+    (float squared edges, each within ``4.001u`` of the exact one relative, in ``_FLOAT_RANGE``;
+    ``top (n,)`` the largest of each column, None: ``X[0]``, sorted columns).  Proved by floats:
+    an inner product of three terms is within ``γ_3·S`` of the exact one in any order, with or
+    without fused multiply-adds (``S = Σ|k_i|·x_i``), so within ``7.01u·S`` of the exact form with
+    the inputs' errors; ``|v| > _FORM_REL·|k|_1·top >= _FORM_REL·S`` (computed, within ``2u``)
+    proves the sign.  Else by the columns' residues ``res = (R0 (3, n) uint64, R1 (3, n) int64,
+    scale (n,))`` (None: floats only).  Identically zero forms are 0."""
+    m, n = len(forms), X.shape[1]
+    top = X[0] if top is None else top
+    v = np.zeros((m, n))
+    S = np.empty((m, n))
+    tmp = np.empty(n)
+    for f, k in enumerate(forms):
+        if k == (0, 0, 0):
+            S[f] = -1.0  # v = 0 exactly: proved
+            continue
+        _form_into(v[f], k, X, tmp)
+        np.multiply(top, _FORM_REL * float(abs(k[0]) + abs(k[1]) + abs(k[2])), out=S[f])
+    unproved = ~(np.abs(v) > S)  # True for nan
     sign = (v > 0).view(np.int8) - (v < 0).view(np.int8)
-    sign *= proved
-    zero = ~K.any(axis=1)
-    proved[zero] = True  # identically zero: v = 0 exactly
-    sign[zero] = 0
-    unproved = ~proved
     if res is not None:
-        fi, ei = np.nonzero(unproved)
-        if fi.size:
-            r0, r1, scale = res
-            Ki = np.array(ks, np.int64)[fi]  # (q, 3)
-            f0 = (Ki.astype(np.uint64) * r0[ei]).sum(axis=1, dtype=np.uint64)  # wrapping: exact mod 2^64
-            q1 = r1[ei]
-            f1 = ((Ki % _P) * q1 % _P).sum(axis=1) % _P
-            f1[q1[:, 0] < 0] = -1
-            z = np.zeros(fi.size)
-            zero = _Vals(z, z, np.zeros(fi.size, np.uint64), np.zeros(fi.size, np.int64))
-            sg, un = _compare(_Vals(v[fi, ei], S[fi, ei], f0, f1), zero, scale[ei])
-            sign[fi, ei] = sg
-            unproved[fi, ei] = un
+        q = np.flatnonzero(unproved)
+        if q.size:
+            R0, R1, scale = res
+            f, col = np.divmod(q, n)
+            Kt = np.array(forms, np.int64).T[:, f]  # (3, q)
+            f0 = (Kt.view(np.uint64) * R0[:, col]).sum(axis=0, dtype=np.uint64)  # wrapping: exact mod 2^64
+            r1 = R1[:, col]
+            Kt %= _P
+            Kt *= r1
+            Kt %= _P
+            f1 = Kt.sum(axis=0) % _P
+            f1[r1[0] < 0] = -1
+            sg, ok = _residue_signs(v.reshape(-1)[q], S.reshape(-1)[q], f0, f1, scale[col])
+            sign.reshape(-1)[q] = sg
+            unproved.reshape(-1)[q] = ~ok
     return sign, unproved
 
 
-def _take_rows(x, res, sel):
-    return tuple(v[sel] for v in x), (None if res is None else (res[0][sel], res[1][sel], res[2][sel]))
+@np.errstate(all="ignore")
+def _prove_rows(forms: list, gi, X, res, top=None):
+    """:func:`_prove` of column ``r`` by the forms ``forms[gi[r]]`` (each ``m`` forms), with every
+    column's coefficients gathered (one pass whatever the number of groups)."""
+    m, n = len(forms[0]), X.shape[1]
+    top = X[0] if top is None else top
+    K = np.array(forms, np.int64)  # (G, m, 3)
+    Kr = np.ascontiguousarray(K.transpose(1, 2, 0), np.float64)[:, :, gi]  # (m, 3, n)
+    v = np.multiply(Kr[:, 0], X[0], out=np.empty((m, n)))  # C order: its flat view is written below
+    Kr[:, 1] *= X[1]
+    v += Kr[:, 1]
+    Kr[:, 2] *= X[2]
+    v += Kr[:, 2]
+    norm = np.ascontiguousarray(np.abs(K).sum(axis=2).T, np.float64) * _FORM_REL  # (m, G)
+    norm[norm == 0] = -np.inf  # identically zero: v = 0 exactly, proved
+    S = np.multiply(norm[:, gi], top, out=np.empty((m, n)))
+    unproved = ~(np.abs(v) > S)  # True for nan
+    sign = (v > 0).view(np.int8) - (v < 0).view(np.int8)
+    if res is not None:
+        q = np.flatnonzero(unproved)
+        if q.size:
+            R0, R1, scale = res
+            f, col = np.divmod(q, n)
+            Kt = K[gi[col], f].T.copy()  # (3, q)
+            f0 = (Kt.view(np.uint64) * R0[:, col]).sum(axis=0, dtype=np.uint64)  # wrapping: exact mod 2^64
+            r1 = R1[:, col]
+            Kt %= _P
+            Kt *= r1
+            Kt %= _P
+            f1 = Kt.sum(axis=0) % _P
+            f1[r1[0] < 0] = -1
+            sg, ok = _residue_signs(v.reshape(-1)[q], S.reshape(-1)[q], f0, f1, scale[col])
+            sign.reshape(-1)[q] = sg
+            unproved.reshape(-1)[q] = ~ok
+    return sign, unproved
+
+
+def _prove_groups(forms: list, gi, X, res):
+    """:func:`_prove` of column ``r`` by the forms ``forms[gi[r]]`` (each ``m`` forms; columns
+    ``gi < 0``: none, sign 0, proved): the largest group over every column when it holds half of
+    them, the other columns in one pass (:func:`_prove_rows`)."""
+    n, m = X.shape[1], len(forms[0])
+    counts = np.bincount(gi[gi >= 0], minlength=len(forms))
+    big = int(counts.argmax())
+    if counts[big] == n:
+        return _prove(forms[big], X, res)
+    if 2 * counts[big] >= n:
+        sign, unproved = _prove(forms[big], X, res)
+        sel = np.flatnonzero(gi != big)
+    else:
+        sign, unproved = np.zeros((m, n), np.int8), np.zeros((m, n), bool)
+        sel = np.arange(n)
+    if sel.size:
+        g = gi[sel]
+        out = g < 0
+        g[out] = 0
+        sg, up = _prove_rows(forms, g, X[:, sel], None if res is None else (res[0][:, sel], res[1][:, sel], res[2][sel]))
+        up[:, out] = False
+        sign[:, sel], unproved[:, sel] = sg, up
+    return sign, unproved
+
+
+def _present(keys, size: int) -> np.ndarray:
+    """The distinct values of ``keys`` (non-negative, below ``size``), ascending, by a table."""
+    seen = np.zeros(size, bool)
+    seen[keys] = True
+    return np.flatnonzero(seen)
+
+
+#: the forms of a class and of the class after it, by the classes' matrices (pure: shared by every walk)
+_SIGN_FORMS: dict = {}
+_CLOSURES: dict = {}
+
+
+def _sign_forms(M):
+    """The forms ``d - b, d - c, b - c`` of the class of matrix ``M`` (None: coefficients too large)."""
+    f = _SIGN_FORMS.get(M)
+    if f is None:
+        A, B, C = M
+        D = _comb((2, B), (2, C), (-1, A))
+        ks = (_comb((1, D), (-1, B)), _comb((1, D), (-1, C)), _comb((1, B), (-1, C)))
+        f = _SIGN_FORMS[M] = ks if max(abs(c) for k in ks for c in k) <= _FORM_MAX else False
+    return f
+
+
+def _closure(hist, code):
+    """``(N, forms, i0, ra, rb)`` after the classes of matrices ``hist`` (0 … j) when class j's
+    signs are ``code``: the next class's matrix, the forms ``(j + 1)·3`` of its differences from
+    classes 0 … j (None: too large), the class it equals identically (or None), the roles of the
+    middle children."""
+    key = (hist, code)
+    c = _CLOSURES.get(key)
+    if c is None:
+        A, B, C = hist[-1]
+        D = _comb((2, B), (2, C), (-1, A))
+        b_, c_, d_ = code // 9 - 1, code // 3 % 3 - 1, code % 3 - 1
+        le_b, le_c = b_ <= 0, c_ <= 0
+        N = (B if le_b else D, C if le_c else (D if le_b else B), D if le_c else C)  # sorted (b, c, d)
+        i0 = next((i for i, H in enumerate(hist) if H == N), None)
+        F = tuple(_comb((1, n), (-1, h)) for H in hist for n, h in zip(N, H))
+        big = max(abs(v) for f in F for v in f) > _FORM_MAX
+        ra = tuple(int(v) for v in _ROLES[b_ + 1, c_ + 1, d_ + 1])
+        rb = tuple(int(v) for v in _ROLES[c_ + 1, b_ + 1, 1 - d_])
+        c = _CLOSURES[key] = (N, None if big else F, i0, ra, rb)
+    return c
+
+
+class _Orbits:
+    """The tree of the orbits' paths to ``level``, shared by the elements that walk it: node 0 is
+    class 0 (the identity matrix); a node holds the matrices of its classes 0 … j (``hist``) and its
+    table rows so far (``tab``: the class after each class, the roles of its middle children); a
+    path that closes, or reaches ``level``, ends in a leaf (``leaves``: node, count)."""
+
+    def __init__(self, level: int):
+        self.level = level
+        self.hist = [(_ID,)]
+        self.tab = [((), (), ())]
+        self.kids: dict = {}
+        self.leaves: list = []  # (node, count) per leaf
+
+    def _kid(self, node, code, nxt):
+        """``(node, leaf)`` after ``node`` with signs ``code`` and next class ``nxt`` (leaf -1: not an end)."""
+        key = (node, code, nxt)
+        k = self.kids.get(key)
+        if k is None:
+            N, _, _, ra, rb = _closure(self.hist[node], code)
+            nxl, ral, rbl = self.tab[node]
+            j = len(nxl)
+            self.tab.append((nxl + (nxt,), ral + (ra,), rbl + (rb,)))
+            self.hist.append(self.hist[node] + (N,))
+            new = len(self.tab) - 1
+            leaf = -1
+            if nxt <= j or j + 1 == self.level:
+                leaf = len(self.leaves)
+                self.leaves.append((new, j + 1 if nxt <= j else j + 2))
+            k = self.kids[key] = (new, leaf)
+        return k
+
+    def walk(self, X, res=None) -> np.ndarray:
+        """The leaf ``(n,)`` of each column of ``X (3, n)`` (sorted float squared edges ``a, b, c``,
+        in ``_FLOAT_RANGE``; ``res``: their residues as :func:`_prove` takes them), -1 where a sign
+        or an equality is not proved."""
+        n = X.shape[1]
+        L = self.level
+        leaf = np.full(n, -1, np.int64)
+        if L == 0:
+            if not self.leaves:
+                self.leaves.append((0, 1))
+            leaf[:] = 0
+            return leaf
+        act = np.arange(n)
+        nd = np.zeros(n, np.int64)
+        for j in range(L):
+            if not act.size:
+                break
+            whole = act.size == n
+            Xa = X if whole else X[:, act]
+            ra_ = res if res is None or whole else (res[0][:, act], res[1][:, act], res[2][act])
+            # the signs of d - b, d - c, b - c at each element's class j
+            nodes = _present(nd, len(self.tab)).tolist()
+            ok = np.ones(act.size, bool)
+            forms = [_sign_forms(self.hist[u][-1]) for u in nodes]
+            gi = None
+            if len(nodes) > 1:
+                lut = np.zeros(nodes[-1] + 1, np.int64)
+                lut[nodes] = np.arange(len(nodes))
+                gi = lut[nd]
+            for g, f in enumerate(forms):
+                if f is False:  # coefficients too large: the exact path
+                    ok &= (gi != g) if gi is not None else False
+                    forms[g] = ((0, 0, 0),) * 3
+            sg, up = _prove(forms[0], Xa, ra_) if gi is None else _prove_groups(forms, gi, Xa, ra_)
+            ok &= ~(up[0] | up[1] | up[2])
+            gk = nd * 27
+            gk += sg[0] * 9
+            gk += sg[1] * 3
+            gk += sg[2]
+            gk += 13
+            # the class after class j: an earlier one i (the orbit closes) or a new one; a class
+            # equal to class i identically is no other (classes 0 … j are distinct)
+            gk[~ok] = -1
+            groups = _present(gk[ok], len(self.tab) * 27).tolist()
+            if not groups:
+                break
+            nxt = np.full(act.size, j + 1, np.int64)
+            lut = np.full(groups[-1] + 1, -1, np.int64)
+            Kc, same = [], []
+            for key in groups:
+                _, f, i0, _, _ = _closure(self.hist[key // 27], key % 27)
+                if i0 is not None:
+                    same.append((key, i0))
+                elif f is None:  # coefficients too large: the exact path
+                    ok &= gk != key
+                else:
+                    lut[key] = len(Kc)
+                    Kc.append(f)
+            if len(same) == len(groups):
+                if len(same) == 1:
+                    nxt[:] = same[0][1]
+                else:
+                    for key, i0 in same:
+                        nxt[gk == key] = i0
+            else:
+                for key, i0 in same:
+                    nxt[gk == key] = i0
+                ci = lut[np.maximum(gk, 0)]
+                ci[gk < 0] = -1
+                if len(Kc) == 1 and not (ci < 0).any():
+                    cs, cu = _prove(Kc[0], Xa, ra_)
+                else:
+                    cs, cu = _prove_groups(Kc, ci, Xa, ra_)
+                cs, cu = cs.reshape(j + 1, 3, -1), cu.reshape(j + 1, 3, -1)
+                nz = cs != 0
+                eq = ~(cu | nz).any(axis=1)  # (j + 1, n): every form proved zero
+                has = eq.any(axis=0)
+                ev = ci >= 0
+                nxt[ev & has] = eq.argmax(axis=0)[ev & has]
+                nz &= ~cu
+                # else proved different from every class
+                ok &= ~ev | has | nz.any(axis=1).all(axis=0)
+            # the next nodes
+            gl = np.zeros(groups[-1] + 1, np.int64)
+            gl[groups] = np.arange(len(groups))
+            kk = gl[np.maximum(gk, 0)] * (j + 2) + nxt
+            kk[~ok] = -1
+            keys = _present(kk[ok], len(groups) * (j + 2)).tolist()
+            nlut = np.full(keys[-1] + 1 if keys else 1, -1, np.int64)
+            llut = np.full(nlut.size, -1, np.int64)
+            for key in keys:
+                g, v = divmod(key, j + 2)
+                nlut[key], llut[key] = self._kid(groups[g] // 27, groups[g] % 27, v)
+            kk = np.maximum(kk, 0)
+            nn, ll = nlut[kk], llut[kk]
+            end = ok & (ll >= 0)
+            leaf[act[end]] = ll[end]
+            go = ok & (ll < 0)
+            act, nd = act[go], nn[go]
+        return leaf
+
+    def tables(self) -> _Leaves:
+        """The leaves' tables, and a last row for the unproved (class 0 only)."""
+        L = self.level
+        G = len(self.leaves) + 1
+        count = np.ones(G, np.int64)
+        nx = np.full((G, L), -1, np.int64)
+        ra = np.zeros((G, L, 3), np.intp)
+        rb = np.zeros((G, L, 3), np.intp)
+        for g, (node, c) in enumerate(self.leaves):
+            count[g] = c
+            nxl, ral, rbl = self.tab[node]
+            k = len(nxl)
+            if k:
+                nx[g, :k] = nxl
+                ra[g, :k] = ral
+                rb[g, :k] = rbl
+        return _Leaves(np.empty(0, np.int64), count, nx, ra, rb)
 
 
 @dataclass
@@ -607,98 +908,6 @@ class _Leaves:
         g = np.where(ok, leaf, self.count.size - 1)
         count, nx, ra, rb = self.count[g], self.nx[g], self.ra[g], self.rb[g]
         return count, nx, ra, rb
-
-
-def _classes_by_forms(x, res, level: int) -> _Leaves:
-    """The :func:`_element_classes` tables of elements whose sorted exact squared edges are the rows
-    of ``x = (a, b, c)`` (float arrays; ``res``: their residues ``(r0 (n, 3) uint64, r1 (n, 3) int64,
-    scale (n,))`` or None: floats only), by the linear forms above, as groups of elements
-    (:class:`_Leaves`); rows where a sign or an equality is not proved have leaf -1."""
-    n = x[0].size
-    leaf = np.full(n, -1, np.int64)
-    tabs = []  # per leaf: (count, nx list, ra list, rb list)
-
-    def finish(idx, count, nxl, ral, rbl):
-        leaf[idx] = len(tabs)
-        tabs.append((count, nxl, ral, rbl))
-
-    groups = [(np.arange(n), x, res, [_ID], [], [], [])]
-    for j in range(level):
-        nxt_groups = []
-        for idx, gx, gres, hist, nxl, ral, rbl in groups:
-            A, B, C = hist[j]
-            D = _comb((2, B), (2, C), (-1, A))
-            sg, un = _form_signs([_comb((1, D), (-1, B)), _comb((1, D), (-1, C)), _comb((1, B), (-1, C))], gx, gres)
-            label = (sg[0] + 1) * 9 + (sg[1] + 1) * 3 + (sg[2] + 1)
-            label = label.astype(np.int64)
-            label[un.any(axis=0)] = 27
-            present = np.flatnonzero(np.bincount(label, minlength=28))
-            for code in present.tolist():
-                if code == 27:
-                    continue  # unproved: leaf -1
-                if len(present) == 1:
-                    sx, sres, sidx = gx, gres, idx
-                else:
-                    sel = np.flatnonzero(label == code)
-                    sx, sres = _take_rows(gx, gres, sel)
-                    sidx = idx[sel]
-                b_, c_, d_ = code // 9 - 1, code // 3 % 3 - 1, code % 3 - 1
-                le_b, le_c = b_ <= 0, c_ <= 0
-                NA = B if le_b else D
-                NB = C if le_c else (D if le_b else B)
-                NC = D if le_c else C
-                ra_j = tuple(int(v) for v in _ROLES[b_ + 1, c_ + 1, d_ + 1])
-                rb_j = tuple(int(v) for v in _ROLES[c_ + 1, b_ + 1, 1 - d_])
-                # the class after class j: an earlier one i (closed) or a new one (j + 1)
-                nxt = np.full(sidx.size, j + 1, np.int64)
-                closed = np.zeros(sidx.size, bool)
-                for i in range(j + 1):
-                    F = [_comb((1, N), (-1, H)) for N, H in zip((NA, NB, NC), hist[i])]
-                    if not any(any(f) for f in F):
-                        nxt[~closed] = i
-                        closed[:] = True
-                        break
-                    fs, fu = _form_signs([f for f in F if any(f)], sx, sres)
-                    eq = ~closed & ((fs == 0) & ~fu).all(axis=0)  # proved equal: every form proved zero
-                    diff = ((fs != 0) & ~fu).any(axis=0)  # proved different: some form proved nonzero
-                    nxt[~closed & ~eq & ~diff] = -2  # unproved
-                    nxt[eq] = i
-                    closed |= eq
-                values = np.flatnonzero(np.bincount(nxt + 2, minlength=j + 4)) - 2
-                for v in values.tolist():
-                    if len(values) == 1:
-                        vx, vres, vidx = sx, sres, sidx
-                    else:
-                        sel = np.flatnonzero(nxt == v)
-                        vidx = sidx[sel]
-                        vx, vres = (None, None) if v != j + 1 else _take_rows(sx, sres, sel)
-                    if v == -2:
-                        continue
-                    tab = (nxl + [v], ral + [ra_j], rbl + [rb_j])
-                    if v <= j:  # closed
-                        finish(vidx, j + 1, *tab)
-                    elif j + 1 == level:
-                        finish(vidx, j + 2, *tab)
-                    else:
-                        nxt_groups.append((vidx, vx, vres, hist + [(NA, NB, NC)], *tab))
-        groups = nxt_groups
-        if not groups:
-            break
-    if level == 0:
-        finish(np.arange(n), 1, [], [], [])
-    G = len(tabs) + 1  # and a last row for the unproved
-    count = np.ones(G, np.int64)
-    nx = np.full((G, level), -1, np.int64)
-    ra = np.zeros((G, level, 3), np.intp)
-    rb = np.zeros((G, level, 3), np.intp)
-    for g, (c, nxl, ral, rbl) in enumerate(tabs):
-        count[g] = c
-        k = len(nxl)
-        if k:
-            nx[g, :k] = nxl
-            ra[g, :k] = ral
-            rb[g, :k] = rbl
-    return _Leaves(leaf, count, nx, ra, rb)
 
 
 def _classes_of_elements(count, nx, ra, rb, level: int) -> _Classes:
@@ -845,13 +1054,16 @@ def _level1_sure_codes() -> np.ndarray:
 
 
 _L1_FACES = _level1_face_table()
+#: roles ``(P, Q, X)`` by the three role bits of :func:`_level1_sure_codes` (``sig >> 2``; strict orders)
+_SIG_ROLES = _ROLES[[2 * (b >> 2 & 1) for b in range(8)], [2 * (b >> 1 & 1) for b in range(8)],
+                    [2 * (b & 1) for b in range(8)]].astype(np.int64)
 #: elements per block of the level-1 float pass (its dozen temporaries stay in the cache)
 _CHUNK = 16384
 _L1_SURE = _level1_sure_codes()
 
 
 @np.errstate(all="ignore")
-def _level1_by_floats(pts: np.ndarray, tri: np.ndarray):
+def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False):
     """``(code, sure)`` per element: its level-1 face-table code (:func:`_level1_face_table`) where
     it is proved by floats alone, and then its middle children are of a new class (``nx[:, 0] = 1``,
     ``d != a``): the squared edges strictly ordered (``_FLOAT_MARGIN``) and in ``_FLOAT_RANGE``, and
@@ -859,7 +1071,8 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray):
     each linear form ``v`` of the float squared edges (each within ``4.001u`` of the exact one,
     relative) is within ``6.01u·S`` of the exact form (``S`` the sum of its terms' absolute values:
     the inputs' errors and two roundings), so ``|v| > 2^-50·S`` (``8u``, computed sum) proves its
-    sign.  Elsewhere (``sure`` False) ``code`` is to be replaced."""
+    sign.  Elsewhere (``sure`` False) ``code`` is to be replaced.  ``with_sig``: and ``sig``, the
+    bits of the signs (:func:`_level1_sure_codes`)."""
     e01, e12, e02 = _squared_edges(pts, tri)
     a = np.maximum(e01, e12)
     c = np.minimum(e01, e12)
@@ -881,11 +1094,13 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray):
             sig += (v > 0) * bit
     code = _L1_SURE[sig]
     sure &= code >= 0
+    if with_sig:
+        return code, sure, sig
     return code, sure
 
 
 # --------------------------------------------------------------------------- refinement
-#: up to this level faces are made once per topology (a leaf of :func:`_classes_by_forms` and the roles), above it per element
+#: up to this level faces are made once per topology (a leaf of :class:`_Orbits` and the roles), above it per element
 _TEMPLATE_LEVEL = 5
 
 
@@ -946,76 +1161,107 @@ def _squared_edges(pts: np.ndarray, tri: np.ndarray):
 
 
 _EDGE_OF = np.array([[-1, 0, 2], [0, -1, 1], [2, 1, -1]])  # vertices -> column of (e01, e12, e02)
+#: the role comparisons as forms of the squared edges (e01, e12, e02): e01 - e12, e01 - e02, e12 - e02
+_ROLE_FORMS = ((1, -1, 0), (1, 0, -1), (0, 1, -1))
+
+
+def _exact_roles(pts, tri, L_sq, res):
+    """:func:`element_roles` from the float squared edges ``L_sq (n, 3)`` and their residues (as
+    :func:`_residue_edges` gives them): the three comparisons as forms (:func:`_prove`); the elements
+    neither proves (or whose floats under- or overflow) from their exact integers."""
+    X = np.ascontiguousarray(L_sq.T)
+    sg, up = _prove(_ROLE_FORMS, X, (np.ascontiguousarray(res[0].T), np.ascontiguousarray(res[1].T), -2 * res[2]),
+                    top=np.maximum(np.maximum(X[0], X[1]), X[2]))
+    roles = _ROLES[sg[0] + 1, sg[1] + 1, sg[2] + 1].astype(np.int64)
+    bad = np.flatnonzero(up[0] | up[1] | up[2] | ~_in_range(L_sq))
+    if bad.size:
+        roles[bad] = element_roles(pts, tri[bad])
+    return roles
 
 
 @np.errstate(all="ignore")
 def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
     """``(roles, leaves)``: the exact roles ``(T, 3)`` of the elements ``tri`` and their
-    :func:`_element_classes` tables to level ``L`` as :class:`_Leaves` (no leaf -1), by
-    :func:`_classes_by_forms`: first by floats alone, the elements they leave from residues too,
-    the few left then from their exact triples (``triple_of(i)`` the triple of row ``i``; one leaf
-    per distinct triple, the tables of the per-shape reference _classes).  ``floats_first`` False:
-    the elements are known to need residues (straight to them)."""
+    :func:`_element_classes` tables to level ``L`` as :class:`_Leaves` (no leaf -1), by the walk of
+    :class:`_Orbits`: first by floats alone, the elements they leave from residues too, the few left
+    then from their exact triples (``triple_of(i)`` the triple of row ``i``; one leaf per distinct
+    triple, the tables of the per-shape reference _classes).  ``floats_first`` False: the elements
+    are known to need residues (straight to them)."""
     T = tri.shape[0]
     e01, e12, e02 = _squared_edges(pts, tri)
-    if not floats_first:
-        leaf = np.full(T, -1, np.int64)
-        roles = np.zeros((T, 3), np.int64)
-        first = _Leaves(leaf[:0], np.ones(0, np.int64), np.full((0, L), -1, np.int64),
-                        np.zeros((0, L, 3), np.intp), np.zeros((0, L, 3), np.intp))
-        return _tables_by_residues(pts, tri, L, triple_of, e01, e12, e02, roles, leaf, first)
-    lo, hi = _FLOAT_RANGE
-    sure = np.ones(T, bool)
-    sig = np.zeros(T, np.int64)
-    for w, (u, v) in ((9, (e01, e12)), (3, (e01, e02)), (1, (e12, e02))):
-        diff = u - v
-        sure &= (np.abs(diff) > _FLOAT_MARGIN * (u + v)) & (u >= lo) & (u <= hi)
-        sig += ((diff > 0).astype(np.int64) * 2) * w
-    roles = _ROLES.reshape(27, 3)[sig].astype(np.int64)
-    sure &= roles[:, 0] >= 0
-    s = None if sure.all() else np.flatnonzero(sure)
-    u, v, w = (e01, e12, e02) if s is None else (e01[s], e12[s], e02[s])
-    m = np.maximum(u, v)
-    n = np.minimum(u, v)
-    x = (np.maximum(m, w), np.maximum(np.minimum(m, w), n), np.minimum(n, w))
-    first = _classes_by_forms(x, None, L)
-    leaf = first.leaf if s is None else np.full(T, -1, np.int64)
-    if s is not None:
-        leaf[s] = first.leaf
-    return _tables_by_residues(pts, tri, L, triple_of, e01, e12, e02, roles, leaf, first)
-
-
-@np.errstate(all="ignore")
-def _tables_by_residues(pts, tri, L, triple_of, e01, e12, e02, roles, leaf, first):
-    """:func:`_element_tables` of the elements ``leaf < 0`` (the others: ``first``'s leaves)."""
-    parts = [first]
+    orbits = _Orbits(L)
+    leaf = np.full(T, -1, np.int64)
+    roles = np.zeros((T, 3), np.int64)
+    if floats_first and L >= 1:
+        # the level-1 float pass (in blocks that stay in the cache): where it proves the edges
+        # strictly ordered and d = 2(b + c) - a > b, class 1 is (d, b, c), new (d != a proved), and the
+        # class after it sort(b, c, 2(b + c) - d) = (a, b, c) = class 0 identically: every such
+        # element has the same tables at every level
+        sig = np.empty(T, np.int64)
+        sure = np.empty(T, bool)
+        for c in range(0, T, _CHUNK):
+            _, sure[c:c + _CHUNK], sig[c:c + _CHUNK] = _level1_by_floats(pts, tri[c:c + _CHUNK], True)
+        roles = _SIG_ROLES[sig >> 2]
+        node, lf = orbits._kid(0, 26, 1)
+        if lf < 0:
+            node, lf = orbits._kid(node, 26, 0)
+        dom = sure & (sig & 2 > 0)
+        leaf[dom] = lf
+        sure &= ~dom  # the others proved strictly ordered: walked by floats from class 0
+        s = np.flatnonzero(sure)
+        u, v, w = e01[s], e12[s], e02[s]
+    elif floats_first:
+        lo, hi = _FLOAT_RANGE
+        sure = np.ones(T, bool)
+        sig = np.zeros(T, np.int64)
+        for w, (u, v) in ((9, (e01, e12)), (3, (e01, e02)), (1, (e12, e02))):
+            diff = u - v
+            sure &= (np.abs(diff) > _FLOAT_MARGIN * (u + v)) & (u >= lo) & (u <= hi)
+            sig += ((diff > 0).astype(np.int64) * 2) * w
+        roles = _ROLES.reshape(27, 3)[sig].astype(np.int64)
+        sure &= roles[:, 0] >= 0
+        s = None if sure.all() else np.flatnonzero(sure)
+        u, v, w = (e01, e12, e02) if s is None else (e01[s], e12[s], e02[s])
+    if floats_first:
+        m = np.maximum(u, v)
+        n = np.minimum(u, v)
+        X = np.empty((3, u.size))  # sorted: a > b > c
+        np.maximum(m, w, out=X[0])
+        np.maximum(np.minimum(m, w), n, out=X[1])
+        np.minimum(n, w, out=X[2])
+        if s is None:
+            leaf = orbits.walk(X)
+        else:
+            leaf[s] = orbits.walk(X)
     d = np.flatnonzero(leaf < 0)
+    exact = None
     if d.size:  # residues: ties, right angles, near-equal edges
         sub = tri[d]
         L_sq = np.stack([e01[d], e12[d], e02[d]], axis=1)
         res = _residue_edges(pts, sub, L_sq, L)
-        rd, _ = _roles_by_residues(pts, sub, L_sq, res)  # exact (the exact integers where unproved)
+        rd = _exact_roles(pts, sub, L_sq, res)
         roles[d] = rd
-        cols = np.stack([_EDGE_OF[rd[:, 0], rd[:, 1]], _EDGE_OF[rd[:, 0], rd[:, 2]], _EDGE_OF[rd[:, 1], rd[:, 2]]], 1)
-        xd = np.take_along_axis(L_sq, cols, 1)
-        r0 = np.take_along_axis(res[0], cols, 1)
-        r1 = np.take_along_axis(res[1], cols, 1)
-        second = _classes_by_forms((xd[:, 0], xd[:, 1], xd[:, 2]), (r0, r1, -2 * res[2]), L)
-        ld = second.leaf
-        ld[~_in_range(L_sq)] = -1  # floats under- or overflowed: their bounds prove nothing
-        off = first.count.size
-        leaf[d] = np.where(ld >= 0, ld + off, -1)
-        parts.append(second)
+        ld = np.full(d.size, -1, np.int64)
+        r = np.flatnonzero(_in_range(L_sq))  # else the floats under- or overflowed: their bounds prove nothing
+        if r.size:
+            rr = rd[r]
+            cols = np.stack([_EDGE_OF[rr[:, 0], rr[:, 1]], _EDGE_OF[rr[:, 0], rr[:, 2]], _EDGE_OF[rr[:, 1], rr[:, 2]]])
+            ld[r] = orbits.walk(np.take_along_axis(L_sq[r].T, cols, 0),
+                                (np.take_along_axis(res[0][r].T, cols, 0), np.take_along_axis(res[1][r].T, cols, 0),
+                                 -2 * res[2][r]))
+        leaf[d] = ld
         e = d[ld < 0]
-        if e.size:
-            index = {}
+        if e.size:  # from the exact triples, one leaf per distinct triple
+            index: dict = {}
             es = np.fromiter((index.setdefault(triple_of(int(k)), len(index)) for k in e), np.int64, e.size)
-            c, nx, ra, rb = _per_element_tables(_classes(list(index), L), np.arange(len(index)), L)
-            leaf[e] = es + off + second.count.size
-            parts.append(_Leaves(es, c, nx, ra, rb))
-    if len(parts) == 1:
-        return roles, _Leaves(leaf, first.count, first.nx, first.ra, first.rb)
-    return roles, _Leaves(leaf, *(np.concatenate([getattr(q, f) for q in parts]) for f in ("count", "nx", "ra", "rb")))
+            exact = _per_element_tables(_classes(list(index), L), np.arange(len(index)), L)
+            leaf[e] = es + len(orbits.leaves)
+    tabs = orbits.tables()
+    if exact is None:
+        return roles, _Leaves(leaf, tabs.count, tabs.nx, tabs.ra, tabs.rb)
+    G = len(orbits.leaves)
+    return roles, _Leaves(leaf, *(np.concatenate([t[:G], x, t[G:]])
+                                  for t, x in zip((tabs.count, tabs.nx, tabs.ra, tabs.rb), exact)))
 
 
 #: the level-1 forms of the sorted squared edges (a, b, c), d = 2(b + c) - a: d - b, d - c, b - c, d - a
@@ -1027,19 +1273,17 @@ def _level1_undecided(pts, tri, triple_of):
     """``(code, nx0)`` of the elements ``tri`` that :func:`_level1_by_floats` left: their level-1
     face-table code and the class after class 0 (1 new, 0 back to class 0), in one pass of the four
     forms :data:`_L1_FORMS` (class 1 = sort(b, c, d) is class 0 exactly when ``d = a``), each sign
-    proved by floats or residues (:func:`_form_signs`); the roles by :func:`_roles_by_residues`
-    (exact); the rows neither proves from their exact triples (``triple_of(i)``, the per-shape
-    reference :func:`_classes`)."""
+    proved by floats or residues (:func:`_prove`); the roles by :func:`_exact_roles`; the rows
+    neither proves from their exact triples (``triple_of(i)``, the per-shape reference
+    :func:`_classes`)."""
     e01, e12, e02 = _squared_edges(pts, tri)
     L_sq = np.stack([e01, e12, e02], axis=1)
     res = _residue_edges(pts, tri, L_sq, 1)
-    roles, _ = _roles_by_residues(pts, tri, L_sq, res)
+    roles = _exact_roles(pts, tri, L_sq, res)
     cols = np.stack([_EDGE_OF[roles[:, 0], roles[:, 1]], _EDGE_OF[roles[:, 0], roles[:, 2]],
-                     _EDGE_OF[roles[:, 1], roles[:, 2]]], 1)
-    xd = np.take_along_axis(L_sq, cols, 1)
-    r0 = np.take_along_axis(res[0], cols, 1)
-    r1 = np.take_along_axis(res[1], cols, 1)
-    sg, un = _form_signs(_L1_FORMS, (xd[:, 0], xd[:, 1], xd[:, 2]), (r0, r1, -2 * res[2]))
+                     _EDGE_OF[roles[:, 1], roles[:, 2]]])
+    sg, un = _prove(_L1_FORMS, np.take_along_axis(L_sq.T, cols, 0),
+                    (np.take_along_axis(res[0].T, cols, 0), np.take_along_axis(res[1].T, cols, 0), -2 * res[2]))
     smb, smc, sbc = sg[0].astype(np.intp), sg[1].astype(np.intp), sg[2].astype(np.intp)
     ra = _ROLES[smb + 1, smc + 1, sbc + 1].astype(np.int64)
     rb = _ROLES[smc + 1, smb + 1, 1 - sbc].astype(np.int64)
