@@ -978,10 +978,11 @@ def _grid(level: int) -> _Grid:
 
 # --------------------------------------------------------------------------- edges, one sort
 def _edge_numbers(tri: np.ndarray, V: int):
-    """``(edge_u, edge_w, eid)``: the mesh's edges, sorted by (lower, higher) point number, and per
-    element the numbers of its edges ``(v0, v1), (v0, v2), (v1, v2)`` (``eid (T, 3)``), as
-    ``np.unique`` of the keys ``lower·V + higher`` numbers them.  When a key and its position fit in
-    63 bits together they are sorted as one int64 (one value sort, no argsort), else by np.unique."""
+    """``(edge_u, edge_w, eid, edges)``: the mesh's edges, sorted by (lower, higher) point number
+    (``edges (E, 2)``, ``edge_u`` and ``edge_w`` its columns), and per element the numbers of its
+    edges ``(v0, v1), (v0, v2), (v1, v2)`` (``eid (T, 3)``), as ``np.unique`` of the keys
+    ``lower·V + higher`` numbers them.  When a key and its position fit in 63 bits together they are
+    sorted as one int64 (one value sort, no argsort), else by np.unique."""
     T = tri.shape[0]
     n = 3 * T
     a = np.take(tri, [0, 0, 1], axis=1, out=np.empty((T, 3), np.int64))  # C order: reshaped as views
@@ -989,11 +990,13 @@ def _edge_numbers(tri: np.ndarray, V: int):
     key = np.minimum(a, b)
     key *= V
     key += np.maximum(a, b, out=b)
-    key = key.reshape(n)
     ib = max(n - 1, 1).bit_length()
     if max(V * V - 1, 1).bit_length() + ib <= 63:
         key <<= ib
-        key |= np.arange(n, dtype=np.int64)
+        key += np.arange(0, n, 3, dtype=np.int64)[:, None]  # the position 3t + k (no arange of 3T)
+        key[:, 1] += 1
+        key[:, 2] += 2
+        key = key.reshape(n)
         key.sort()
         pos = np.bitwise_and(key, (1 << ib) - 1, out=a.reshape(n))  # a, b reused: fewer fresh pages
         key >>= ib
@@ -1006,9 +1009,13 @@ def _edge_numbers(tri: np.ndarray, V: int):
         eid[pos] = rank
         ukey = key[new]
     else:
-        ukey, eid = np.unique(key, return_inverse=True)
-    edge_u = ukey // V
-    return edge_u, ukey - edge_u * V, eid.reshape(T, 3)
+        ukey, eid = np.unique(key.reshape(n), return_inverse=True)
+    edges = np.empty((ukey.size, 2), np.int64)
+    u, w = edges[:, 0], edges[:, 1]
+    np.floor_divide(ukey, V, out=u)
+    np.multiply(u, V, out=w)
+    np.subtract(ukey, w, out=w)
+    return u, w, eid.reshape(T, 3), edges
 
 
 # --------------------------------------------------------------------------- level 1 by floats
@@ -1345,7 +1352,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         def triple_of(e):
             return triples()[e]
 
-    edge_u, edge_w, eid = _edge_numbers(tri, V)
+    edge_u, edge_w, eid, edges = _edge_numbers(tri, V)
     if L == 1:  # the faces from one table, by floats; the undecided elements as below
         code = np.empty(T, np.int64)
         sure = np.empty(T, bool)
@@ -1368,25 +1375,43 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     base = V + E * (n - 1)
 
     # ---- points: the mesh's, then n - 1 on every edge, then the inner ones of every element
+    # (in blocks: the gathers and products stay in the cache, only the points are fresh memory)
     points = np.empty((base + T * nI, 2), np.float64)
     points[:V] = pts
+    xy = (np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]))
     if n > 1:
         k = np.arange(1, n, dtype=np.int64)
         s = (k / n)[None, :]
         r = 1.0 - s
-        for c in range(2):
-            pw = pts[edge_w, c][:, None] * s
-            pw += pts[edge_u, c][:, None] * r
-            points[V:base, c] = pw.reshape(-1)
+        pe = points[V:base].reshape(E, n - 1, 2)
+        B = max(1, 2 * _CHUNK // (n - 1))
+        tmp = np.empty((min(B, E), n - 1))
+        for c0 in range(0, E, B):
+            c1 = min(E, c0 + B)
+            t = tmp[:c1 - c0]
+            for c in range(2):
+                o = pe[c0:c1, :, c]
+                np.multiply(xy[c][edge_w[c0:c1]][:, None], s, out=o)
+                np.multiply(xy[c][edge_u[c0:c1]][:, None], r, out=t)
+                o += t
     if nI:
         si, ti = (ii[inner] / n)[None, :], (jj[inner] / n)[None, :]
         wi = (1.0 - si) - ti
-        for c in range(2):
-            v0, v1, v2 = (pts[tri[:, q], c][:, None] for q in range(3))
-            col = points[base:].reshape(T, nI, 2)[:, :, c]  # a view: written in place
-            np.multiply(si, v1, out=col)
-            col += ti * v2
-            col += wi * v0
+        pin = points[base:].reshape(T, nI, 2)
+        B = max(1, 2 * _CHUNK // nI)
+        tmp = np.empty((min(B, T), nI))
+        for c0 in range(0, T, B):
+            c1 = min(T, c0 + B)
+            t = tmp[:c1 - c0]
+            tb = tri[c0:c1]
+            for c in range(2):
+                v0, v1, v2 = (xy[c][tb[:, q]][:, None] for q in range(3))
+                o = pin[c0:c1, :, c]  # a view: written in place
+                np.multiply(si, v1, out=o)
+                np.multiply(ti, v2, out=t)
+                o += t
+                np.multiply(wi, v0, out=t)
+                o += t
 
     if L == 0:
         out = tri[np.arange(T)[:, None], roles]
@@ -1414,7 +1439,6 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         # ---- global numbering of every grid point of every element: gmap[t, column], the columns
         # in blocks (corners v0, v1, v2; the points of edges (v0, v1), (v0, v2), (v1, v2); the inner
         # points), each block written as one slice; col[grid id] = the column of a grid point
-        frm = (tri[:, 0], tri[:, 0], tri[:, 1])  # fractions are counted from this end
         gid = ii * w + jj  # grid id of each compact point
         W = w * w
         edge_sel = (((jj == 0) & (ii > 0) & (ii < n), ii), ((ii == 0) & (jj > 0) & (jj < n), jj),
@@ -1425,16 +1449,25 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         nP = order.size
         col = np.zeros(W, np.intp)
         col[gid[order]] = np.arange(nP)
-        gmap = np.empty((T, nP), np.int64)
-        gmap[:, :3] = tri
-        for e_loc, (sel, f) in enumerate(edge_sel):
-            fr = f[np.flatnonzero(sel)][None, :]
-            e = eid[:, e_loc]
-            flip = (frm[e_loc] != edge_u[e])[:, None]
-            blk = gmap[:, 3 + e_loc * (n - 1):3 + (e_loc + 1) * (n - 1)]
-            np.add((V - 1 + e * (n - 1))[:, None], np.where(flip, n - fr, fr), out=blk)
-        blk = gmap[:, 3 + 3 * (n - 1):]
-        np.add((base + np.arange(T, dtype=np.int64) * nI)[:, None], np.arange(nI)[None, :], out=blk)
+        fracs = [f[np.flatnonzero(sel)][None, :] for sel, f in edge_sel]
+
+        def fill(gm, c0, c1):
+            """``gmap`` rows ``c0 … c1 - 1`` into ``gm``: each element's grid points' numbers."""
+            tb, eb = tri[c0:c1], eid[c0:c1]
+            gm[:, :3] = tb
+            # fractions are counted from the edge's first end: from its lower-numbered end unless
+            # that one is the higher (the edge's points are numbered from its lower end)
+            for e_loc, (p, q) in enumerate(((0, 1), (0, 2), (1, 2))):
+                flip = tb[:, p] > tb[:, q]
+                start = eb[:, e_loc] * (n - 1)
+                start += V - 1
+                start += flip * n
+                step = 1 - 2 * flip.astype(np.int64)
+                blk = gm[:, 3 + e_loc * (n - 1):3 + (e_loc + 1) * (n - 1)]
+                np.multiply(step[:, None], fracs[e_loc], out=blk)
+                blk += start[:, None]
+            blk = gm[:, 3 + 3 * (n - 1):]
+            np.add((base + np.arange(c0, c1, dtype=np.int64) * nI)[:, None], np.arange(nI)[None, :], out=blk)
 
         # ---- descent on the grid ids (faces element-major)
         dt = np.intp  # numpy gathers fastest with intp indices (int32 ones are converted on every gather)
@@ -1464,13 +1497,17 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             out = np.empty((T, 4**L, 3), np.int64)
             B = min(T, max(1, 4 * _CHUNK >> 2 * L))
             offsets = (np.arange(B, dtype=dt) * dt(nP))[:, None, None]
+            gmap = np.empty((B, nP), np.int64)
             for c in range(0, T, B):
                 k = min(B, T - c)
+                fill(gmap[:k], c, c + k)
                 loc = tl[inv[c:c + k]]
                 loc += offsets[:k]
-                np.take(gmap[c:c + k].reshape(-1), loc, out=out[c:c + k])
+                np.take(gmap[:k].reshape(-1), loc, out=out[c:c + k])
             cls = tj[inv].ravel()
         else:  # the descent's ids t·W + grid id look the points up in a map by grid id
+            gmap = np.empty((T, nP), np.int64)
+            fill(gmap, 0, T)
             flat = np.empty((T, W), np.int64)
             flat[:, gid[order]] = gmap
             flat = flat.reshape(-1)
@@ -1490,7 +1527,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
 
     return RefinedTriMesh(
         points=points, triangles=out.reshape(-1, 3), element=element,
-        cls=cls, level=L, element_ids=np.asarray(mesh.element_ids), edges=np.column_stack([edge_u, edge_w]),
+        cls=cls, level=L, element_ids=np.asarray(mesh.element_ids), edges=edges,
         n_mesh_points=V, shape_tables=shape_tables,
     )
 
