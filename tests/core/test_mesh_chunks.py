@@ -271,7 +271,7 @@ def test_keys_the_floats_cannot_use_are_compared_exactly(monkeypatch):
     monkeypatch.setattr(C, "float_classes", unfit)
     for mesh, k in (repeated_mesh(), (triangle_mesh(7, 30), 13)):
         r, js = merged(mesh, k, 1)
-        assert js == one_shot(mesh, 1) and r.exact_compared == sum(len(p[0]) for p in r._float_classes.parts)
+        assert js == one_shot(mesh, 1) and r.exact_compared == r._float_classes.n_classes
 
 
 def test_forced_key_collisions_are_told_apart_by_hashes_then_exactly(monkeypatch):
@@ -286,8 +286,7 @@ def test_forced_key_collisions_are_told_apart_by_hashes_then_exactly(monkeypatch
     for level in (0, 3):
         r, js = merged(mesh, 11, level)
         assert js == one_shot(mesh, level)
-    fr, fine, flags, rows, jj, chunk = r._float_classes.parts[0]
-    n0 = int(np.count_nonzero(jj == 0))
+    n0 = int(np.count_nonzero(r._float_classes.js == 0))
     assert r.hashed == n0 and r.exact_compared == 0  # distinct shapes: their hashes prove them distinct
     monkeypatch.setattr(C, "class_hashes", lambda pts, tri, rows, js: np.zeros(len(rows), np.int64))
     r, js = merged(mesh, 11, 3)  # every hash equal too: the shapes on their exact triples

@@ -176,7 +176,8 @@ def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
 #: rename there must break ``tests/core/test_mesh_chunks.py::test_fast_tables_attributes_the_merge_reads``)
 FAST_TABLE_ATTRIBUTES = ("_fr", "_fr_ok", "_class_triples", "uid", "shape", "j", "cs", "first_element")
 #: and of :mod:`fourtle.core.mesh_fast` itself (the same test)
-FAST_MODULE_NAMES = ("FastTables", "_PHI", "_TOL_R", "_close_runs", "exact_triples", "_residues", "similarity_invariant", "_P")
+FAST_MODULE_NAMES = ("FastTables", "_PHI", "_TOL_R", "_value_order", "exact_triples", "_residues", "similarity_invariant",
+                     "_P")
 
 
 def class_hashes(points, triangles, rows, js) -> np.ndarray:
@@ -284,11 +285,12 @@ def float_classes(rep) -> tuple | None:
     m = rep.level
     for bit, mask in ((1, j == 0), (2, j <= m), (4, j >= cs)):
         flags[np.bincount(u[mask], minlength=U) > 0] |= bit
-    o = np.argsort(fr[first], kind="stable")  # sorted by key here: the merge's sort then merges sorted runs
-    first, flags = first[o], flags[o]
     fr = fr[first]
     with np.errstate(invalid="ignore"):
         fine = np.isfinite(fr) & (fr > 0)
+    ok = np.flatnonzero(fine)  # sorted by key here (in the worker: the merge merges sorted runs), the unfit after
+    o = np.concatenate([ok[mesh_fast._value_order(fr[ok])], np.flatnonzero(~fine)])
+    first, flags, fr, fine = first[o], flags[o], fr[o], fine[o]
     return fr, fine, flags, np.asarray(t.first_element, dtype=np.int64)[t.shape[first]], j[first]
 
 
@@ -339,19 +341,39 @@ class _Sub:
     path: str | None = None
 
 
-def analyze_chunk(points, triangles, ids, level, threshold_deg, bins, bins_largest, triples=None) -> ChunkPartial:
+def checked_chunk(points, triangles, ids, floats=None):
+    """The :class:`~fourtle.io.mesh_read.TriMesh` of a chunk of a mesh ``read_mesh`` or ``from_arrays`` checked
+    (its own points, renumbered; no duplicate, every point used, no degenerate element: as the whole mesh),
+    made as :func:`~fourtle.io.mesh_read.from_arrays` makes it without checking it again: triples lazy, the
+    report's first floats ``floats`` (the mesh's, sliced: :func:`fourtle.core.mesh_fast.element_floats` of
+    each element depends on its three points only) or made here."""
+    from ..io.mesh_read import TriMesh
+    from .mesh_fast import _LAZY, element_floats
+
+    pts = np.asarray(points, dtype=np.float64)
+    tri = np.asarray(triangles, dtype=np.int64)
+    sub = TriMesh(pts, tri, np.asarray(ids, dtype=np.int64), [], [], None, _LAZY)
+    sub.__dict__["_floats"] = element_floats(pts, tri) if floats is None else floats
+    return sub
+
+
+def analyze_chunk(points, triangles, ids, level, threshold_deg, bins, bins_largest, triples=None, *,
+                  checked=False, floats=None) -> ChunkPartial:
     """One chunk: ``points`` its own (renumbered) points, ``triangles`` into them, ``ids`` the
     elements' numbers in the file; ``triples`` the exact triples when the mesh's are not those of its
-    float points (then ``analyze_mesh`` takes them), else the chunk is checked and read from its
-    floats as :func:`fourtle.io.mesh_read.from_arrays` does (the float-decided report)."""
+    float points (then ``analyze_mesh`` takes them), else the float-decided report of the chunk, checked
+    as :func:`fourtle.io.mesh_read.from_arrays` checks a mesh, or (``checked``: a chunk of a checked mesh)
+    not again (:func:`checked_chunk`, with the mesh's ``floats`` of the chunk if given)."""
     ids = np.asarray(ids, dtype=np.int64)
-    if triples is None:
+    if triples is not None:
+        sub = _Sub(np.asarray(points, dtype=np.float64), np.asarray(triangles, dtype=np.int64), ids, list(triples))
+    elif checked:
+        sub = checked_chunk(points, triangles, ids, floats)
+    else:
         from ..io.mesh_read import from_arrays
 
         sub = from_arrays(np.asarray(points, dtype=np.float64), np.asarray(triangles, dtype=np.int64))
         sub.element_ids = ids
-    else:
-        sub = _Sub(np.asarray(points, dtype=np.float64), np.asarray(triangles, dtype=np.int64), ids, list(triples))
     rep = analyze_mesh(sub, level, threshold_deg=threshold_deg, bins=bins, bins_largest=bins_largest)
     return partial_of_report(rep)
 
@@ -458,28 +480,96 @@ class _Classes:
         return sum(r.nbytes + f.nbytes for r, f in [self.done] + self.pending)
 
 
+def _merge_sorted(k1, i1, k2, i2):
+    """Two sorted runs of keys (and their class numbers) as one sorted run (no sort: the places of the second
+    run's keys in the first by a binary search, the first's the places left)."""
+    if not len(k1):
+        return k2, i2
+    if not len(k2):
+        return k1, i1
+    n = len(k1) + len(k2)
+    pos = np.searchsorted(k1, k2, side="right")
+    pos += np.arange(len(k2))
+    k, i = np.empty(n, dtype=k1.dtype), np.empty(n, dtype=i1.dtype)
+    rest = np.ones(n, dtype=bool)
+    rest[pos] = False
+    k[pos], i[pos] = k2, i2
+    k[rest], i[rest] = k1, i1
+    return k, i
+
+
+def _sorted_runs(k: np.ndarray):
+    """Of sorted finite positive keys, ``(close, run)`` as :func:`fourtle.core.mesh_fast._close_runs` makes them
+    (within ``4·_TOL_R`` relative of a neighbour; a run of small gaps one run number), without its sort."""
+    from .mesh_fast import _TOL_R
+
+    n = len(k)
+    close = np.zeros(n, dtype=bool)
+    if n < 2:
+        return close, np.zeros(n, dtype=np.int64)
+    with np.errstate(invalid="ignore"):
+        gap = (k[1:] - k[:-1]) <= 4 * _TOL_R * k[1:]
+    close[1:] |= gap
+    close[:-1] |= gap
+    run = np.empty(n, dtype=np.int64)
+    run[0] = 0
+    np.cumsum(~gap, out=run[1:])
+    return close, run
+
+
 class _FloatClasses:
-    """The distinct classes of float-decided chunks: every chunk's distinct classes by their float keys
-    (sorted once at the end); keys of classes of different chunks that the error bounds cannot tell apart
-    (a run of keys within ``4·_TOL_R`` relative, as :func:`fourtle.core.mesh_fast._close_runs` makes them,
-    holding classes of two chunks or more), and keys not finite, are compared on their exact triples, made
-    here from the mesh's points (the reduced triple of the element the chunk named, then ``f^j``).  Classes
-    of one chunk are distinct already (the chunk's ``uid``)."""
+    """The distinct classes of float-decided chunks: every chunk's distinct classes by their float keys;
+    keys of classes of different chunks that the error bounds cannot tell apart (a run of keys within
+    ``4·_TOL_R`` relative, as :func:`fourtle.core.mesh_fast._close_runs` makes them, holding classes of two
+    chunks or more), and keys not finite, are compared on their exact triples, made here from the mesh's
+    points (the reduced triple of the element the chunk named, then ``f^j``).  Classes of one chunk are
+    distinct already (the chunk's ``uid``).
+
+    The keys are merged as the chunks come (while the workers make the next ones): each chunk's keys come
+    sorted (:func:`float_classes`), and the sorted runs are merged two by two as a binary counter would (a run
+    merged into the one below it when that one is at most twice as long: every key moved ``log2(chunks)``
+    times, at the end only the last few runs left to merge); the end finds the close runs on the one sorted
+    run without a sort."""
 
     def __init__(self, points, triangles):
         self.points, self.triangles = points, triangles
-        self.parts: list = []
+        self.parts: list = []  # per chunk: flags, element rows (the mesh's), j
+        self.stack: list = []  # sorted runs of (keys, class numbers) of the fine keys
+        self.unfit: list = []  # class numbers of keys not finite and positive
+        self.n_classes = 0
+        self.bits = np.zeros(3, dtype=np.int64)  # the classes with flag 1, 2, 4
         self.exact_compared = 0  # classes compared on their exact triples (for the benchmarks and tests)
         self.hashed = 0  # classes given a hash of their exact triple (class_hashes)
 
     def add(self, p: ChunkPartial, chunk: int) -> None:
-        if len(p.fr):
-            self.parts.append((p.fr, p.fine, p.flags, p.rep_element + p.offset, p.rep_j,
-                               np.full(len(p.fr), chunk, np.int32)))
+        n = len(p.fr)
+        if not n:
+            return
+        gi = np.arange(self.n_classes, self.n_classes + n, dtype=np.int64)
+        self.n_classes += n
+        flags = np.asarray(p.flags, dtype=np.uint8)
+        self.parts.append((flags, np.asarray(p.rep_element, dtype=np.int64) + p.offset,
+                           np.asarray(p.rep_j, dtype=np.int32)))
+        for i, bit in enumerate((1, 2, 4)):
+            self.bits[i] += np.count_nonzero(flags & bit)
+        fine = np.asarray(p.fine, dtype=bool)
+        ok = np.flatnonzero(fine)
+        if len(ok) < n:
+            self.unfit.append(gi[~fine])
+        k = np.asarray(p.fr, dtype=np.float64)[ok]
+        i = gi[ok]
+        if len(k) > 1 and not (k[1:] >= k[:-1]).all():  # (float_classes sorts them: any other sender, here)
+            o = np.argsort(k, kind="stable")
+            k, i = k[o], i[o]
+        self.stack.append((k, i))
+        while len(self.stack) > 1 and len(self.stack[-2][0]) <= 2 * len(self.stack[-1][0]):
+            (k2, i2), (k1, i1) = self.stack.pop(), self.stack.pop()
+            self.stack.append(_merge_sorted(k1, i1, k2, i2))
 
     @property
     def nbytes(self) -> int:
-        return sum(a.nbytes for part in self.parts for a in part)
+        return (sum(a.nbytes for part in self.parts for a in part) + sum(a.nbytes for r in self.stack for a in r)
+                + sum(a.nbytes for a in self.unfit))
 
     def exact_class_triples(self, rows: np.ndarray, js: np.ndarray) -> list:
         """The exact triples ``f^j(shape of element row)``."""
@@ -498,23 +588,28 @@ class _FloatClasses:
         return out
 
     def counts(self) -> dict:
-        from .mesh_fast import _close_runs
-
         if not self.parts:
             return {"ever": 0, "shapes": 0, "level": 0, "limit": 0}
-        fr, fine, flags, rows, js, chunk = (np.concatenate(x) for x in zip(*self.parts))
-        self.parts = [(fr, fine, flags, rows, js, chunk)]
-        ok = np.flatnonzero(fine)
-        close, run = _close_runs(fr[ok], runs=True)
-        cand = ~fine
-        c = ok[close]
-        if len(c):
+        while len(self.stack) > 1:
+            (k2, i2), (k1, i1) = self.stack.pop(), self.stack.pop()
+            self.stack.append(_merge_sorted(k1, i1, k2, i2))
+        keys, order = self.stack.pop() if self.stack else (np.zeros(0), np.zeros(0, np.int64))
+        flags, rows, js = (np.concatenate(x) for x in zip(*self.parts))
+        sizes = [len(f) for f, _, _ in self.parts]
+        chunk = np.repeat(np.arange(len(sizes), dtype=np.int32), sizes)
+        self.parts = [(flags, rows, js)]
+        self.js = js
+        cand = np.zeros(self.n_classes, dtype=bool)
+        for u in self.unfit:
+            cand[u] = True
+        self.unfit = []
+        close, run = _sorted_runs(keys)
+        pos = np.flatnonzero(close)
+        if len(pos):
             # runs of close keys holding classes of two chunks or more: where every class of the run has a
             # hash, classes of different hashes are distinct (equal classes, equal hashes) and only the
             # groups of one hash spanning two chunks are compared; a run with a class without one, all of it
-            r = run[close]
-            o = np.argsort(r, kind="stable")
-            c, rs = c[o], r[o]
+            c, rs = order[pos], run[pos]  # (in key order: each run's classes together)
             ch = chunk[c]
             start = np.flatnonzero(np.r_[True, rs[1:] != rs[:-1]])
             lens = np.diff(np.r_[start, len(rs)])
@@ -535,20 +630,16 @@ class _FloatClasses:
                 cand[c[g[np.repeat(gm, np.diff(np.r_[st, len(g)]))]]] = True
         ci = np.flatnonzero(cand)
         self.exact_compared = len(ci)
-        keep = ~cand
-        out = {"ever": int(keep.sum())}
-        f_keep = flags[keep]
         ex: dict = {}
         if len(ci):
             for t, f in zip(self.exact_class_triples(rows[ci], js[ci]), flags[ci].tolist()):
                 ex[t] = ex.get(t, 0) | f
         f_ex = np.fromiter(ex.values(), np.uint8, len(ex))
-        out["ever"] += len(ex)
-        for name, bit in (("shapes", 1), ("level", 2), ("limit", 4)):
-            out[name] = int(np.count_nonzero(f_keep & bit)) + int(np.count_nonzero(f_ex & bit))
+        f_ci = flags[ci]
+        out = {"ever": self.n_classes - len(ci) + len(ex)}
+        for i, (name, bit) in enumerate((("shapes", 1), ("level", 2), ("limit", 4))):
+            out[name] = int(self.bits[i]) - int(np.count_nonzero(f_ci & bit)) + int(np.count_nonzero(f_ex & bit))
         return out
-
-
 
 
 class ChunkedReport:
@@ -666,20 +757,58 @@ def check_chunk_elements(k) -> int:
     return int(k)
 
 
-def _chunk_args(points, tri, ids, a, b):
-    """Points, triangles and element numbers of the chunk of elements ``a … b-1`` (its own points)."""
-    t = tri[a:b]
-    used, local = np.unique(t, return_inverse=True)
-    t = local.reshape(-1, 3).astype(np.int32 if len(used) < 2**31 else np.int64)
+class _Renumber:
+    """The points a chunk uses and its triangles renumbered onto them (ascending: ``np.unique``'s order), by
+    marks in two arrays of the mesh's points kept between chunks (no sort; the marks cleared after each)."""
+
+    def __init__(self):
+        self.used = np.zeros(0, dtype=bool)
+        self.local = np.zeros(0, dtype=np.int64)
+
+    def __call__(self, t: np.ndarray, P: int) -> tuple[np.ndarray, np.ndarray]:
+        if len(self.used) < P:
+            self.used = np.zeros(P, dtype=bool)
+            self.local = np.zeros(P, dtype=np.int64)
+        used = self.used
+        used[t] = True
+        idx = np.flatnonzero(used[:P])
+        used[idx] = False
+        self.local[idx] = np.arange(len(idx), dtype=np.int64)
+        return idx, self.local[t]
+
+
+_renumber = _Renumber()
+
+
+def _chunk_args(points, tri, ids, a, b, small=True):
+    """Points, triangles and element numbers of the chunk of elements ``a … b-1`` (its own points;
+    ``small``: the triangles as int32 where they fit, to be sent)."""
+    used, t = _renumber(tri[a:b], len(points))
+    if small and len(used) < 2**31:
+        t = t.astype(np.int32)
     return np.ascontiguousarray(points[used]), t, ids[a:b]
+
+
+def _floats_of(floats, a: int, b: int):
+    """The mesh's first floats (``element_floats``) of the elements ``a … b-1``: read-only views."""
+    if floats is None:
+        return None
+
+    def view(x):
+        v = x[a:b]
+        v.flags.writeable = False  # (shared by every chunk of this process: a write would be a bug, loudly)
+        return v
+
+    Ls, *rest = floats
+    return (tuple(view(x) for x in Ls), *(view(x) for x in rest))
 
 
 class _InProcess:
     def __init__(self):
         self.workers = 1
 
-    def submit(self, fn, *args):
-        return fn(*args)
+    def submit(self, fn, *args, **kw):
+        return fn(*args, **kw)
 
     @staticmethod
     def result(fut):
@@ -703,11 +832,19 @@ def _fork_ok() -> bool:
     return "fork" in mp.get_all_start_methods() and threading.active_count() == 1
 
 
+def analyze_range(arrays: dict, a: int, b: int, level, threshold_deg, bins, bins_largest) -> ChunkPartial:
+    """:func:`analyze_chunk` of the elements ``a … b-1`` of the mesh whose arrays (points, triangles, ids,
+    triples, floats) this process holds: this one's, or the reading process's a forked worker inherited."""
+    points, tri, ids, triples, floats = (arrays.get(k) for k in ("points", "triangles", "ids", "triples", "floats"))
+    args = _chunk_args(points, tri, ids, a, b, False)
+    if triples is not None:
+        return analyze_chunk(*args, level, threshold_deg, bins, bins_largest, triples[a:b])
+    return analyze_chunk(*args, level, threshold_deg, bins, bins_largest, checked=True, floats=_floats_of(floats, a, b))
+
+
 def analyze_forked_range(a: int, b: int, level, threshold_deg, bins, bins_largest) -> ChunkPartial:
-    """:func:`analyze_chunk` of the elements ``a … b-1`` of the mesh this forked worker inherited."""
-    points, tri, ids, triples = (_FORKED[k] for k in ("points", "triangles", "ids", "triples"))
-    return analyze_chunk(*_chunk_args(points, tri, ids, a, b), level, threshold_deg, bins, bins_largest,
-                         None if triples is None else triples[a:b])
+    """:func:`analyze_range` of the mesh this forked worker inherited."""
+    return analyze_range(_FORKED, a, b, level, threshold_deg, bins, bins_largest)
 
 
 class _Pool:
@@ -736,8 +873,8 @@ class _Pool:
         self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=WORKER_INITIALIZER)
         self.workers = workers
 
-    def submit(self, fn, *args):
-        return self.pool.submit(fn, *args)
+    def submit(self, fn, *args, **kw):
+        return self.pool.submit(fn, *args, **kw)
 
     @staticmethod
     def result(fut):
@@ -802,8 +939,8 @@ class _Dask:
         n = len(self.client.scheduler_info().get("workers", {}))
         self.workers = max(n, workers if self.cluster else 1)
 
-    def submit(self, fn, *args):
-        return self.client.submit(fn, *args, pure=False)
+    def submit(self, fn, *args, **kw):
+        return self.client.submit(fn, *args, pure=False, **kw)
 
     @staticmethod
     def result(fut):
@@ -865,8 +1002,12 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
     tri = np.asarray(mesh.triangles, dtype=np.int64)
     ids = np.asarray(mesh.element_ids, dtype=np.int64)
     triples = None if mesh_fast.applies(mesh) else mesh.triples
-    eng = engine(workers, scheduler, {"points": points, "triangles": tri, "ids": ids, "triples": triples})
+    # the reader's first floats of every element (read_mesh / from_arrays of a mesh without degenerate elements)
+    floats = getattr(mesh, "__dict__", {}).get("_floats") if triples is None else None
+    arrays = {"points": points, "triangles": tri, "ids": ids, "triples": triples, "floats": floats}
+    eng = engine(workers, scheduler, arrays)
     forked = getattr(eng, "forked", False)
+    here = isinstance(eng, _InProcess)
     merged = ChunkedReport(mesh, m, thr, bins, bins_largest, list(getattr(mesh, "skipped", [])))
     try:
         window = 2 * max(1, eng.workers)
@@ -879,9 +1020,14 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
                 b = min(a + k, T)
                 if forked:  # the worker has the mesh: two numbers sent
                     futures[nxt] = eng.submit(analyze_forked_range, a, b, m, thr, bins, bins_largest)
-                else:
+                elif here:
+                    futures[nxt] = eng.submit(analyze_range, arrays, a, b, m, thr, bins, bins_largest)
+                elif triples is not None:
                     futures[nxt] = eng.submit(analyze_chunk, *_chunk_args(points, tri, ids, a, b), m, thr, bins,
-                                              bins_largest, None if triples is None else triples[a:b])
+                                              bins_largest, triples[a:b])
+                else:  # (its floats made there: fewer bytes sent)
+                    futures[nxt] = eng.submit(analyze_chunk, *_chunk_args(points, tri, ids, a, b), m, thr, bins,
+                                              bins_largest, checked=True)
                 nxt += 1
             part = eng.result(futures.pop(i))
             part.offset = starts[i]
