@@ -480,24 +480,6 @@ class _Classes:
         return sum(r.nbytes + f.nbytes for r, f in [self.done] + self.pending)
 
 
-def _merge_sorted(k1, i1, k2, i2):
-    """Two sorted runs of keys (and their class numbers) as one sorted run (no sort: the places of the second
-    run's keys in the first by a binary search, the first's the places left)."""
-    if not len(k1):
-        return k2, i2
-    if not len(k2):
-        return k1, i1
-    n = len(k1) + len(k2)
-    pos = np.searchsorted(k1, k2, side="right")
-    pos += np.arange(len(k2))
-    k, i = np.empty(n, dtype=k1.dtype), np.empty(n, dtype=i1.dtype)
-    rest = np.ones(n, dtype=bool)
-    rest[pos] = False
-    k[pos], i[pos] = k2, i2
-    k[rest], i[rest] = k1, i1
-    return k, i
-
-
 def _sorted_runs(k: np.ndarray):
     """Of sorted finite positive keys, ``(close, run)`` as :func:`fourtle.core.mesh_fast._close_runs` makes them
     (within ``4·_TOL_R`` relative of a neighbour; a run of small gaps one run number), without its sort."""
@@ -517,6 +499,15 @@ def _sorted_runs(k: np.ndarray):
     return close, run
 
 
+#: fewer classes to hash than twice this: hashed in the reading process, not sent to the workers
+_HASH_SPLIT = 20_000
+
+
+def forked_class_hashes(rows, js) -> np.ndarray:
+    """:func:`class_hashes` in a forked worker, on the mesh it inherited."""
+    return class_hashes(_FORKED["points"], _FORKED["triangles"], rows, js)
+
+
 class _FloatClasses:
     """The distinct classes of float-decided chunks: every chunk's distinct classes by their float keys;
     keys of classes of different chunks that the error bounds cannot tell apart (a run of keys within
@@ -525,16 +516,14 @@ class _FloatClasses:
     points (the reduced triple of the element the chunk named, then ``f^j``).  Classes of one chunk are
     distinct already (the chunk's ``uid``).
 
-    The keys are merged as the chunks come (while the workers make the next ones): each chunk's keys come
-    sorted (:func:`float_classes`), and the sorted runs are merged two by two as a binary counter would (a run
-    merged into the one below it when that one is at most twice as long: every key moved ``log2(chunks)``
-    times, at the end only the last few runs left to merge); the end finds the close runs on the one sorted
-    run without a sort."""
+    Each chunk's keys come sorted (:func:`float_classes`, in the worker): the end sorts them all by a merge
+    of sorted runs (numpy's stable sort) and finds the close runs on the one sorted run."""
 
     def __init__(self, points, triangles):
         self.points, self.triangles = points, triangles
+        self.engine = None  # forked workers to make the hashes in (else this process)
         self.parts: list = []  # per chunk: flags, element rows (the mesh's), j
-        self.stack: list = []  # sorted runs of (keys, class numbers) of the fine keys
+        self.runs: list = []  # per chunk, its fine keys sorted and their class numbers
         self.unfit: list = []  # class numbers of keys not finite and positive
         self.n_classes = 0
         self.bits = np.zeros(3, dtype=np.int64)  # the classes with flag 1, 2, 4
@@ -561,15 +550,22 @@ class _FloatClasses:
         if len(k) > 1 and not (k[1:] >= k[:-1]).all():  # (float_classes sorts them: any other sender, here)
             o = np.argsort(k, kind="stable")
             k, i = k[o], i[o]
-        self.stack.append((k, i))
-        while len(self.stack) > 1 and len(self.stack[-2][0]) <= 2 * len(self.stack[-1][0]):
-            (k2, i2), (k1, i1) = self.stack.pop(), self.stack.pop()
-            self.stack.append(_merge_sorted(k1, i1, k2, i2))
+        self.runs.append((k, i))
 
     @property
     def nbytes(self) -> int:
-        return (sum(a.nbytes for part in self.parts for a in part) + sum(a.nbytes for r in self.stack for a in r)
+        return (sum(a.nbytes for part in self.parts for a in part) + sum(a.nbytes for r in self.runs for a in r)
                 + sum(a.nbytes for a in self.unfit))
+
+    def hashes(self, rows: np.ndarray, js: np.ndarray) -> np.ndarray:
+        """:func:`class_hashes` of the classes ``f^j(shape of element row)``: here, or split over the workers
+        (``self.engine``: forked workers, which hold the mesh)."""
+        eng = self.engine
+        if eng is None or len(rows) < 2 * _HASH_SPLIT:
+            return class_hashes(self.points, self.triangles, rows, js)
+        parts = np.array_split(np.arange(len(rows)), eng.workers)
+        futures = [eng.submit(forked_class_hashes, rows[q], js[q]) for q in parts]
+        return np.concatenate([eng.result(f) for f in futures])
 
     def exact_class_triples(self, rows: np.ndarray, js: np.ndarray) -> list:
         """The exact triples ``f^j(shape of element row)``."""
@@ -590,10 +586,12 @@ class _FloatClasses:
     def counts(self) -> dict:
         if not self.parts:
             return {"ever": 0, "shapes": 0, "level": 0, "limit": 0}
-        while len(self.stack) > 1:
-            (k2, i2), (k1, i1) = self.stack.pop(), self.stack.pop()
-            self.stack.append(_merge_sorted(k1, i1, k2, i2))
-        keys, order = self.stack.pop() if self.stack else (np.zeros(0), np.zeros(0, np.int64))
+        keys = np.concatenate([k for k, _ in self.runs])
+        order = np.concatenate([i for _, i in self.runs])
+        self.runs = []
+        o = np.argsort(keys, kind="stable")  # (sorted runs, one per chunk: merged, not sorted again)
+        keys, order = keys[o], order[o]
+        del o
         flags, rows, js = (np.concatenate(x) for x in zip(*self.parts))
         sizes = [len(f) for f, _, _ in self.parts]
         chunk = np.repeat(np.arange(len(sizes), dtype=np.int32), sizes)
@@ -616,7 +614,7 @@ class _FloatClasses:
             mixed = np.minimum.reduceat(ch, start) != np.maximum.reduceat(ch, start)
             mm = np.flatnonzero(np.repeat(mixed, lens))
             hc = np.full(len(c), -1, dtype=np.int64)
-            hc[mm] = class_hashes(self.points, self.triangles, rows[c[mm]], js[c[mm]])  # (these only)
+            hc[mm] = self.hashes(rows[c[mm]], js[c[mm]])  # (these only)
             self.hashed = len(mm)
             unhashed = np.minimum.reduceat(hc, start) < 0
             cand[c[np.repeat(mixed & unhashed, lens)]] = True
@@ -699,7 +697,9 @@ class ChunkedReport:
         else:
             self._classes.add(p.rows, p.flags)
 
-    def finish(self) -> "ChunkedReport":
+    def finish(self, engine=None) -> "ChunkedReport":
+        """The merged report (``engine``: forked workers, still running, to share the merge's hashes)."""
+        self._float_classes.engine = engine
         cl = self._float_classes if self._float else self._classes
         self.merge_bytes = cl.nbytes
         c = cl.counts()
@@ -1032,9 +1032,11 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
             part = eng.result(futures.pop(i))
             part.offset = starts[i]
             merged.add(part)
+        merged.finish(eng if forked else None)
     finally:
+        merged._float_classes.engine = None
         eng.close()
-    return merged.finish()
+    return merged
 
 
 # ------------------------------------------------------------------------------ reading
