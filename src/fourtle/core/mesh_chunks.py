@@ -176,8 +176,7 @@ def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
 #: rename there must break ``tests/core/test_mesh_chunks.py::test_fast_tables_attributes_the_merge_reads``)
 FAST_TABLE_ATTRIBUTES = ("_fr", "_fr_ok", "_class_triples", "uid", "shape", "j", "cs", "first_element")
 #: and of :mod:`fourtle.core.mesh_fast` itself (the same test)
-FAST_MODULE_NAMES = ("FastTables", "_PHI", "_TOL_R", "_value_order", "exact_triples", "_residues", "similarity_invariant",
-                     "_P")
+FAST_MODULE_NAMES = ("FastTables", "_PHI", "_close_runs", "exact_triples", "_residues", "similarity_invariant", "_P")
 
 
 def class_hashes(points, triangles, rows, js) -> np.ndarray:
@@ -276,21 +275,20 @@ def float_classes(rep) -> tuple | None:
     loose = np.flatnonzero(~np.asarray(t._fr_ok, dtype=bool))
     if len(loose):
         fr[loose] = [q / p + mesh_fast._PHI * (v / p) for p, q, v in t._class_triples(loose)]
-    U = int(u.max()) + 1 if len(u) else 0
-    first = np.full(U, len(u), dtype=np.int64)
-    np.minimum.at(first, u, np.arange(len(u), dtype=np.int64))
+    n = len(u)
+    U = int(u.max()) + 1 if n else 0
+    first = np.full(U, n, dtype=np.int64)
+    np.minimum.at(first, u, np.arange(n, dtype=np.int64))
     j = np.asarray(t.j, dtype=np.int64)
     cs = np.asarray(t.cs, dtype=np.int64)[t.shape]
-    flags = np.zeros(U, np.uint8)
-    m = rep.level
-    for bit, mask in ((1, j == 0), (2, j <= m), (4, j >= cs)):
-        flags[np.bincount(u[mask], minlength=U) > 0] |= bit
+    bits = (j == 0).view(np.uint8) | ((j <= rep.level).view(np.uint8) << 1) | ((j >= cs).view(np.uint8) << 2)
+    flags = bits[first]  # (nearly every class of a chunk is its uid's only one: the others OR-ed in)
+    dup = np.flatnonzero(first[u] != np.arange(n))
+    if len(dup):
+        np.bitwise_or.at(flags, u[dup], bits[dup])
     fr = fr[first]
     with np.errstate(invalid="ignore"):
         fine = np.isfinite(fr) & (fr > 0)
-    ok = np.flatnonzero(fine)  # sorted by key here (in the worker: the merge merges sorted runs), the unfit after
-    o = np.concatenate([ok[mesh_fast._value_order(fr[ok])], np.flatnonzero(~fine)])
-    first, flags, fr, fine = first[o], flags[o], fr[o], fine[o]
     return fr, fine, flags, np.asarray(t.first_element, dtype=np.int64)[t.shape[first]], j[first]
 
 
@@ -299,6 +297,12 @@ def _numerator(x: Fraction, den: int) -> int:
     v = x * den
     assert v.denominator == 1
     return v.numerator
+
+
+def _degrading(rep) -> np.ndarray:
+    """The report's degrading elements as an array (``MeshReport._degrading``: not its list of ints)."""
+    f = getattr(rep, "_degrading", None)
+    return np.asarray(f() if callable(f) else rep.degrading_elements, dtype=np.int64)
 
 
 def partial_of_report(rep) -> ChunkPartial:
@@ -324,7 +328,7 @@ def partial_of_report(rep) -> ChunkPartial:
         hl=[_numerator(Fraction(s), 2 * n) for s in h["limit_fraction_exact"]],
         g0=list(g["level_0"]), gm=list(g["level_m"]),
         below=(_numerator(fb["level_0"], n), _numerator(fb["level_m"], total), _numerator(fb["limit"], 2 * n)),
-        degrading=np.asarray(rep.degrading_elements, dtype=np.int64), rows=rows, flags=flags, **extra,
+        degrading=_degrading(rep), rows=rows, flags=flags, **extra,
         pid=os.getpid(), peak_rss=_peak_rss())
 
 
@@ -480,25 +484,6 @@ class _Classes:
         return sum(r.nbytes + f.nbytes for r, f in [self.done] + self.pending)
 
 
-def _sorted_runs(k: np.ndarray):
-    """Of sorted finite positive keys, ``(close, run)`` as :func:`fourtle.core.mesh_fast._close_runs` makes them
-    (within ``4·_TOL_R`` relative of a neighbour; a run of small gaps one run number), without its sort."""
-    from .mesh_fast import _TOL_R
-
-    n = len(k)
-    close = np.zeros(n, dtype=bool)
-    if n < 2:
-        return close, np.zeros(n, dtype=np.int64)
-    with np.errstate(invalid="ignore"):
-        gap = (k[1:] - k[:-1]) <= 4 * _TOL_R * k[1:]
-    close[1:] |= gap
-    close[:-1] |= gap
-    run = np.empty(n, dtype=np.int64)
-    run[0] = 0
-    np.cumsum(~gap, out=run[1:])
-    return close, run
-
-
 #: fewer classes to hash than twice this: hashed in the reading process, not sent to the workers
 _HASH_SPLIT = 20_000
 
@@ -516,14 +501,14 @@ class _FloatClasses:
     points (the reduced triple of the element the chunk named, then ``f^j``).  Classes of one chunk are
     distinct already (the chunk's ``uid``).
 
-    Each chunk's keys come sorted (:func:`float_classes`, in the worker): the end sorts them all by a merge
-    of sorted runs (numpy's stable sort) and finds the close runs on the one sorted run."""
+    The keys are sorted once, at the end (:func:`fourtle.core.mesh_fast._close_runs`: a sort of values, not
+    an argsort; sorting each chunk's keys in its worker cost the workers more than it saved here)."""
 
     def __init__(self, points, triangles):
         self.points, self.triangles = points, triangles
         self.engine = None  # forked workers to make the hashes in (else this process)
         self.parts: list = []  # per chunk: flags, element rows (the mesh's), j
-        self.runs: list = []  # per chunk, its fine keys sorted and their class numbers
+        self.runs: list = []  # per chunk, its fine keys and their class numbers
         self.unfit: list = []  # class numbers of keys not finite and positive
         self.n_classes = 0
         self.bits = np.zeros(3, dtype=np.int64)  # the classes with flag 1, 2, 4
@@ -545,12 +530,7 @@ class _FloatClasses:
         ok = np.flatnonzero(fine)
         if len(ok) < n:
             self.unfit.append(gi[~fine])
-        k = np.asarray(p.fr, dtype=np.float64)[ok]
-        i = gi[ok]
-        if len(k) > 1 and not (k[1:] >= k[:-1]).all():  # (float_classes sorts them: any other sender, here)
-            o = np.argsort(k, kind="stable")
-            k, i = k[o], i[o]
-        self.runs.append((k, i))
+        self.runs.append((np.asarray(p.fr, dtype=np.float64)[ok], gi[ok]))
 
     @property
     def nbytes(self) -> int:
@@ -586,12 +566,11 @@ class _FloatClasses:
     def counts(self) -> dict:
         if not self.parts:
             return {"ever": 0, "shapes": 0, "level": 0, "limit": 0}
+        from .mesh_fast import _close_runs
+
         keys = np.concatenate([k for k, _ in self.runs])
         order = np.concatenate([i for _, i in self.runs])
         self.runs = []
-        o = np.argsort(keys, kind="stable")  # (sorted runs, one per chunk: merged, not sorted again)
-        keys, order = keys[o], order[o]
-        del o
         flags, rows, js = (np.concatenate(x) for x in zip(*self.parts))
         sizes = [len(f) for f, _, _ in self.parts]
         chunk = np.repeat(np.arange(len(sizes), dtype=np.int32), sizes)
@@ -601,13 +580,15 @@ class _FloatClasses:
         for u in self.unfit:
             cand[u] = True
         self.unfit = []
-        close, run = _sorted_runs(keys)
+        close, run = _close_runs(keys, runs=True)
         pos = np.flatnonzero(close)
         if len(pos):
             # runs of close keys holding classes of two chunks or more: where every class of the run has a
             # hash, classes of different hashes are distinct (equal classes, equal hashes) and only the
             # groups of one hash spanning two chunks are compared; a run with a class without one, all of it
-            c, rs = order[pos], run[pos]  # (in key order: each run's classes together)
+            rs = run[pos]
+            o = np.argsort(rs, kind="stable")
+            c, rs = order[pos[o]], rs[o]
             ch = chunk[c]
             start = np.flatnonzero(np.r_[True, rs[1:] != rs[:-1]])
             lens = np.diff(np.r_[start, len(rs)])
