@@ -94,6 +94,7 @@ class ChunkPartial:
     gm: list = field(default_factory=list)
     below: tuple = (0, 0, 0)  # level 0 (over n), level m (over n 4^m), limit (over 2n)
     degrading: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    degrading_text: str | None = None  # their part of the JSON's list (made in the worker: DEGRADING_SEP)
     rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.uint64))  # (classes, 3·limbs)
     flags: np.ndarray = field(default_factory=lambda: np.zeros(0, np.uint8))
     # the float-decided report's distinct classes instead of ``rows`` (``fr is not None``): per class its
@@ -176,7 +177,8 @@ def _classes(rep) -> tuple[np.ndarray, np.ndarray]:
 #: rename there must break ``tests/core/test_mesh_chunks.py::test_fast_tables_attributes_the_merge_reads``)
 FAST_TABLE_ATTRIBUTES = ("_fr", "_fr_ok", "_class_triples", "uid", "shape", "j", "cs", "first_element")
 #: and of :mod:`fourtle.core.mesh_fast` itself (the same test)
-FAST_MODULE_NAMES = ("FastTables", "_PHI", "_close_runs", "exact_triples", "_residues", "similarity_invariant", "_P")
+FAST_MODULE_NAMES = ("FastTables", "_PHI", "_TOL_R", "_value_order", "exact_triples", "_residues", "similarity_invariant",
+                     "_P")
 
 
 def class_hashes(points, triangles, rows, js) -> np.ndarray:
@@ -299,6 +301,10 @@ def _numerator(x: Fraction, den: int) -> int:
     return v.numerator
 
 
+#: the separator of the JSON's list of degrading elements (:func:`fourtle.core.mesh_analysis.report_json`'s)
+DEGRADING_SEP = ",\n    "
+
+
 def _degrading(rep) -> np.ndarray:
     """The report's degrading elements as an array (``MeshReport._degrading``: not its list of ints)."""
     f = getattr(rep, "_degrading", None)
@@ -321,6 +327,7 @@ def partial_of_report(rep) -> ChunkPartial:
         rows = np.zeros((0, 3), np.uint64)
         extra = dict(fr=fr, fine=fine, rep_element=re_, rep_j=rj)
     sa, ww = rep.smallest_angle_deg, rep.worst_where
+    deg = _degrading(rep)
     return ChunkPartial(
         n=n, K_distribution=dict(rep.K_distribution), K_max=rep.K_max,
         worst={k: (sa[k], ww[k]["element"], ww[k]["class"]) for k in ("level_0", "level_m", "limit")},
@@ -328,7 +335,8 @@ def partial_of_report(rep) -> ChunkPartial:
         hl=[_numerator(Fraction(s), 2 * n) for s in h["limit_fraction_exact"]],
         g0=list(g["level_0"]), gm=list(g["level_m"]),
         below=(_numerator(fb["level_0"], n), _numerator(fb["level_m"], total), _numerator(fb["limit"], 2 * n)),
-        degrading=_degrading(rep), rows=rows, flags=flags, **extra,
+        degrading=deg, degrading_text=MA._join_ints(deg, DEGRADING_SEP) if len(deg) else "", rows=rows, flags=flags,
+        **extra,
         pid=os.getpid(), peak_rss=_peak_rss())
 
 
@@ -484,6 +492,30 @@ class _Classes:
         return sum(r.nbytes + f.nbytes for r, f in [self.done] + self.pending)
 
 
+def _close_groups(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The entries of ``r`` (finite, > 0) in :func:`fourtle.core.mesh_fast._close_runs`'s close runs (within
+    ``4·_TOL_R`` relative of a neighbour in sorted order), in sorted order, and a run number for each
+    (ascending: a run's entries one after the other; equal exact values, one run), from the same sort of
+    values, without its run number for every entry."""
+    from .mesh_fast import _TOL_R, _value_order
+
+    n = len(r)
+    if n < 2:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    o = _value_order(r)
+    rs = r[o]
+    with np.errstate(invalid="ignore"):
+        gap = (rs[1:] - rs[:-1]) <= 4 * _TOL_R * rs[1:]  # (sorted neighbours i, i + 1 close)
+    del rs
+    close = np.zeros(n, dtype=bool)
+    close[1:] |= gap
+    close[:-1] |= gap
+    p = np.flatnonzero(close)
+    new_run = np.ones(len(p), dtype=bool)
+    new_run[1:] = ~((p[1:] == p[:-1] + 1) & gap[p[:-1]])
+    return o[p], np.cumsum(new_run) - 1
+
+
 #: fewer classes to hash than twice this: hashed in the reading process, not sent to the workers
 _HASH_SPLIT = 20_000
 
@@ -501,15 +533,13 @@ class _FloatClasses:
     points (the reduced triple of the element the chunk named, then ``f^j``).  Classes of one chunk are
     distinct already (the chunk's ``uid``).
 
-    The keys are sorted once, at the end (:func:`fourtle.core.mesh_fast._close_runs`: a sort of values, not
-    an argsort; sorting each chunk's keys in its worker cost the workers more than it saved here)."""
+    The keys are sorted once, at the end (:func:`_close_groups`: a sort of values, not an argsort; sorting
+    each chunk's keys in its worker cost the workers more than it saved here)."""
 
     def __init__(self, points, triangles):
         self.points, self.triangles = points, triangles
         self.engine = None  # forked workers to make the hashes in (else this process)
-        self.parts: list = []  # per chunk: flags, element rows (the mesh's), j
-        self.runs: list = []  # per chunk, its fine keys and their class numbers
-        self.unfit: list = []  # class numbers of keys not finite and positive
+        self.parts: list = []  # per chunk: flags, element rows (the mesh's), j, keys, whether each key is fine
         self.n_classes = 0
         self.bits = np.zeros(3, dtype=np.int64)  # the classes with flag 1, 2, 4
         self.exact_compared = 0  # classes compared on their exact triples (for the benchmarks and tests)
@@ -519,23 +549,17 @@ class _FloatClasses:
         n = len(p.fr)
         if not n:
             return
-        gi = np.arange(self.n_classes, self.n_classes + n, dtype=np.int64)
         self.n_classes += n
         flags = np.asarray(p.flags, dtype=np.uint8)
         self.parts.append((flags, np.asarray(p.rep_element, dtype=np.int64) + p.offset,
-                           np.asarray(p.rep_j, dtype=np.int32)))
+                           np.asarray(p.rep_j, dtype=np.int32), np.asarray(p.fr, dtype=np.float64),
+                           np.asarray(p.fine, dtype=bool)))
         for i, bit in enumerate((1, 2, 4)):
             self.bits[i] += np.count_nonzero(flags & bit)
-        fine = np.asarray(p.fine, dtype=bool)
-        ok = np.flatnonzero(fine)
-        if len(ok) < n:
-            self.unfit.append(gi[~fine])
-        self.runs.append((np.asarray(p.fr, dtype=np.float64)[ok], gi[ok]))
 
     @property
     def nbytes(self) -> int:
-        return (sum(a.nbytes for part in self.parts for a in part) + sum(a.nbytes for r in self.runs for a in r)
-                + sum(a.nbytes for a in self.unfit))
+        return sum(a.nbytes for part in self.parts for a in part)
 
     def hashes(self, rows: np.ndarray, js: np.ndarray) -> np.ndarray:
         """:func:`class_hashes` of the classes ``f^j(shape of element row)``: here, or split over the workers
@@ -566,29 +590,20 @@ class _FloatClasses:
     def counts(self) -> dict:
         if not self.parts:
             return {"ever": 0, "shapes": 0, "level": 0, "limit": 0}
-        from .mesh_fast import _close_runs
-
-        keys = np.concatenate([k for k, _ in self.runs])
-        order = np.concatenate([i for _, i in self.runs])
-        self.runs = []
-        flags, rows, js = (np.concatenate(x) for x in zip(*self.parts))
-        sizes = [len(f) for f, _, _ in self.parts]
+        flags, rows, js, keys, fine = (np.concatenate(x) for x in zip(*self.parts))
+        sizes = [len(part[0]) for part in self.parts]
         chunk = np.repeat(np.arange(len(sizes), dtype=np.int32), sizes)
-        self.parts = [(flags, rows, js)]
+        self.parts = []
         self.js = js
-        cand = np.zeros(self.n_classes, dtype=bool)
-        for u in self.unfit:
-            cand[u] = True
-        self.unfit = []
-        close, run = _close_runs(keys, runs=True)
-        pos = np.flatnonzero(close)
-        if len(pos):
+        cand = ~fine
+        ok = np.flatnonzero(fine)
+        c, rs = _close_groups(keys[ok])
+        del keys
+        if len(c):
             # runs of close keys holding classes of two chunks or more: where every class of the run has a
             # hash, classes of different hashes are distinct (equal classes, equal hashes) and only the
             # groups of one hash spanning two chunks are compared; a run with a class without one, all of it
-            rs = run[pos]
-            o = np.argsort(rs, kind="stable")
-            c, rs = order[pos[o]], rs[o]
+            c = ok[c]
             ch = chunk[c]
             start = np.flatnonzero(np.r_[True, rs[1:] != rs[:-1]])
             lens = np.diff(np.r_[start, len(rs)])
@@ -642,6 +657,7 @@ class ChunkedReport:
         self._g0, self._gm = [0] * ng, [0] * ng
         self._below = [0, 0, 0]
         self._degrading: list = []
+        self._deg_text: list | None = []  # the chunks' parts of the JSON's list (None: one did not send its own)
         self._classes = _Classes()
         self._float_classes = _FloatClasses(np.asarray(mesh.points, dtype=np.float64),
                                             np.asarray(mesh.triangles, dtype=np.int64))
@@ -668,6 +684,9 @@ class ChunkedReport:
             self._below[i] += v
         if len(p.degrading):
             self._degrading.append(p.degrading)
+            self._deg_text = None if p.degrading_text is None or self._deg_text is None else self._deg_text
+            if self._deg_text is not None:
+                self._deg_text.append(p.degrading_text)
         isf = p.fr is not None
         if self._float is None:
             self._float = isf
@@ -719,9 +738,13 @@ class ChunkedReport:
                               self.degrading_elements)
 
     def to_json(self) -> str:
-        """The one-shot report's text (:func:`fourtle.core.mesh_analysis.report_json`)."""
+        """The one-shot report's text (:func:`fourtle.core.mesh_analysis.report_json`; the list of degrading
+        elements joined from the chunks' parts of it, each written in its worker)."""
         d = MA.report_dict(self, self.distinct_shapes, self.classes_at_level, self.limit_classes, MA._SPLICE)
-        return MA.report_json(d, self._deg)
+        if self._deg_text is None or not len(self._deg):
+            return MA.report_json(d, self._deg)
+        inner = "[\n    " + DEGRADING_SEP.join(self._deg_text) + "\n  ]"
+        return MA.report_json(d, []).replace('"degrading_elements": []', f'"degrading_elements": {inner}', 1)
 
 
 # ------------------------------------------------------------------------------ the engines
