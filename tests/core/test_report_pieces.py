@@ -141,3 +141,37 @@ def test_bins_of_equal_steps_by_a_floor_as_by_searchsorted(edges):
     j0, ok0 = _bins_searchsorted(deg, err, edges)
     assert np.array_equal(ok, ok0) and ok.sum() > 4000
     assert np.array_equal(j[ok], j0[ok0])
+
+
+def test_active_records_at_level_0_and_past_every_record_as_by_reduceat():
+    pts, tri = _grid_for_levels()
+    r = MA.analyze_mesh(from_arrays(pts, tri))
+    t = r._t
+    top = int(t.rec_j.max())
+    assert top >= 1  # (orbits with records past class 0)
+    for m in (0, 1, top - 1, top, top + 3):
+        idx = np.where(t.rec_j <= m, np.arange(len(t.rec_j)), -1)
+        assert np.array_equal(r._active_records(m), t.rec_cls[np.maximum.reduceat(idx, t.rec_off[:-1])]), m
+
+
+def _grid_for_levels():
+    rng = np.random.default_rng(6)
+    pts = rng.random((120, 2))
+    pts[:, 1] *= 0.05  # flat elements: long obtuse runs
+    from scipy.spatial import Delaunay
+
+    return pts, Delaunay(pts).simplices.astype(np.int64)
+
+
+def test_read_triangles_not_copied_unless_read_only():
+    pts = np.array([[0, 0], [1, 0], [0, 1], [1, 1.0]])
+    tri = np.array([[0, 1, 2], [1, 3, 2]], dtype=np.int64)
+    assert from_arrays(pts, tri).triangles is not tri  # the caller's array: copied
+    assert from_arrays(pts, tri, _own=True).triangles is tri  # read from a file: kept
+    tri.flags.writeable = False
+    m = from_arrays(pts, tri, _own=True)
+    assert m.triangles is not tri and m.triangles.flags.writeable
+    with pytest.raises(MeshError, match="Element 1 refers to point 7"):
+        from_arrays(pts, [[0, 1, 2], [1, 7, 2]])
+    with pytest.raises(MeshError, match="Point 3 has a coordinate that is not a finite number"):
+        from_arrays(np.r_[pts[:3], [[np.nan, 1]]], tri)

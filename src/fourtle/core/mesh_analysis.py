@@ -801,6 +801,10 @@ class MeshReport:
     def _active_records(self, m: int) -> np.ndarray:
         """Per shape, the class (flat index) with the smallest smallest angle among ``t_0 … t_m``."""
         t = self._t
+        if t.S and m == 0:  # (each orbit's first record is its class 0, the others come after it)
+            return t.rec_cls[t.rec_off[:-1]]
+        if t.S and m >= int(t.rec_j.max()):  # every record present: each orbit's last
+            return t.rec_cls[t.rec_off[1:] - 1]
         idx = np.where(t.rec_j <= m, np.arange(len(t.rec_j)), -1)
         return t.rec_cls[np.maximum.reduceat(idx, t.rec_off[:-1])] if t.S else idx
 

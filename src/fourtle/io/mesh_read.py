@@ -99,11 +99,12 @@ def _say(path, text: str) -> str:
 
 
 def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str | None = None,
-                notes: list | None = None, other_cells=()) -> TriMesh:
+                notes: list | None = None, other_cells=(), _own: bool = False) -> TriMesh:
     """Check points and triangles given as arrays (the same checks as :func:`read_mesh`).
 
     ``other_cells``: point-number arrays of the cells that are not triangles (ignored, but their
-    points are not "unused")."""
+    points are not "unused").  ``_own``: the arrays are the caller's to give (read from a file here),
+    not copied."""
     notes = list(notes or [])
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
@@ -113,10 +114,10 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
         raise MeshError(_say(path, "the mesh holds no triangles."))
     if tri.ndim != 2 or tri.shape[1] != 3 or not np.issubdtype(tri.dtype, np.integer):
         raise MeshError(_say(path, "the triangles are not a list of three point numbers each."))
-    tri = tri.astype(np.int64)
+    tri = tri.astype(np.int64, copy=not (_own and tri.flags.writeable))
     P = pts.shape[0]
-    bad = ~np.isfinite(pts).all(axis=1)
-    if bad.any():
+    if not np.isfinite(pts).all():
+        bad = ~np.isfinite(pts).all(axis=1)
         i = int(np.argmax(bad))
         raise MeshError(_say(path, f"point {grouped(i)} has a coordinate that is not a finite number: "
                                    f"{tuple(float(v) for v in pts[i])}."))
@@ -129,8 +130,8 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
                                        f"point 0 has z = {float(z[0])!r}; fourtle analyses plane triangulations "
                                        "(constant z)."))
         pts = np.ascontiguousarray(pts[:, :2])
-    out = (tri < 0) | (tri >= P)
-    if out.any():
+    if tri.min() < 0 or tri.max() >= P:
+        out = (tri < 0) | (tri >= P)
         e = int(np.argmax(out.any(axis=1)))
         raise MeshError(_say(path, f"element {grouped(e)} refers to point {grouped(int(tri[out][0]))}, "
                                    f"but the mesh has {grouped(P)} points."))
@@ -321,7 +322,7 @@ def _checked(p: Path, points, tri, other: dict, other_cells, skip_degenerate: bo
         raise MeshError(f"{p} holds no triangles{held}; fourtle analyses triangulations.")
     notes = [f"ignored {kinds}: fourtle analyses the triangles"] if other else []
     return from_arrays(points, tri, skip_degenerate=skip_degenerate, path=str(p), notes=notes,
-                       other_cells=other_cells)
+                       other_cells=other_cells, _own=True)
 
 
 # ------------------------------------------------------------------ what meshio does not check
