@@ -436,17 +436,25 @@ class _Tables:
         g_of = (np.cumsum(present) - 1)[g_key]
         self.P = P
         self.groups = [(int(gk) // 2, int(gk) % 2 + 1) for gk in groups]  # (cs, L)
-        cs_c, L_c = cs[self.shape], L[self.shape]
-        pos = self.j - cs_c
-        self.cid = np.where(pos < 0, self.j, P + 2 * g_of.reshape(-1)[self.shape] + np.maximum(pos, 0))
+        # (a cycle class's id, P + 2g + (j - cs), is its shape's P + 2g - cs plus its j)
+        cycle = self.cycle = self.j >= cs[self.shape]
+        cid = (P + 2 * g_of.reshape(-1) - cs)[self.shape]
+        cid += self.j
+        self.cid = np.where(cycle, cid, self.j)
+        del cid
+        self.L_c = L[self.shape]
         self.n_ids = P + 2 * len(groups)
-        wc = self._wc = self.w[self.shape].astype(np.float64)  # exact: weights are element counts < 2^53
+        self._wi = self.w[self.shape]  # (the weights per class: element counts)
+        wc = self._wc = self._wi.astype(np.float64)  # exact: weights are element counts < 2^53
         nb, ng = len(bins) - 1, len(bins_largest) - 1
-        self.W_s = np.bincount(self.cid * nb + self.bs, wc, self.n_ids * nb).reshape(self.n_ids, nb)
-        self.W_g = np.bincount(self.cid * ng + self.bg, wc, self.n_ids * ng).reshape(self.n_ids, ng)
+        flat = np.multiply(self.cid, nb)
+        flat += self.bs
+        self.W_s = np.bincount(flat, wc, self.n_ids * nb).reshape(self.n_ids, nb)
+        np.multiply(self.cid, ng, out=flat)
+        flat += self.bg
+        self.W_g = np.bincount(flat, wc, self.n_ids * ng).reshape(self.n_ids, ng)
+        del flat
         self.W_below = np.bincount(self.cid, wc * below, self.n_ids)
-        self.cycle = pos >= 0
-        self.L_c = L_c
 
     def argmin_alpha(self, idx: np.ndarray) -> tuple[int, float]:
         """``(k, alpha[idx[k]])`` with ``k`` the first position of the smallest exact angle."""
@@ -762,7 +770,9 @@ class MeshReport:
         self._g0 = np.bincount(t.bg[o], wf, ng).astype(np.int64).tolist()
         self._below0 = Fraction(int(t.w[t.below[o]].sum()), n)
         # Corollary 11: the cycle holds everything in the limit, half each in a 2-cycle (over 2n)
-        share = np.where(t.L_c == 1, 2, 1) * t.w[t.shape] * t.cycle
+        share = np.where(t.L_c == 1, 2, 1)
+        share *= t._wi
+        share *= t.cycle
         self._share = share
         hl = np.bincount(t.bs, share.astype(np.float64), nb).astype(np.int64).tolist()
         self._hl = [Fraction(v, 2 * n) for v in hl]
