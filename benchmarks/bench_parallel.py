@@ -1,13 +1,16 @@
 """The mesh report by chunks and over both cores (issue 20 item 5): what ``fourtle analyze --mesh F --json``
 does, file in, JSON out, in one process (one shot: today's report), in one process by chunks, in 2 processes
 (``concurrent.futures``, ``--workers 2``) and on a local Dask cluster of 2 worker processes
-(``--scheduler local-dask --workers 2``), all by the chunks fourtle makes for 2 workers, at 100 k and 1 M elements (10 M with ``--10m``: by chunks only,
-2 processes; the one-shot report of 10 M elements is ~10 times the memory and ~2 times the lock's 5 minutes).
+(``--scheduler local-dask --workers 2``), all by the chunks fourtle makes for 2 workers, at 100 k and 1 M elements (10 M with ``--10m``: the
+one-shot report and 2 processes, once each: ~12 GB and ~1 minute for the one shot).
 
-Each (size, mode) runs in a fresh subprocess, once (cold: start-up of the pool or cluster included, imports
-not); seconds, the speed-up over the one-shot report of the same size, the peak resident size of the main
-process and of each worker (``ru_maxrss``: imports included, ~80 MB per process) and their sum, and the
-load average (1 min) before and after.  The JSONs' sha256 are printed: every mode gives the same text.
+Each (size, mode) runs in a fresh subprocess (cold: start-up of the pool or cluster included, imports not),
+``--repeat`` times, the modes alternated (one round of every mode, then the next round: a load that comes and
+goes falls on every mode alike); each run prints its seconds, its CPU seconds (the main process and its
+children: the workers), the peak resident size of the main process and of each worker (``ru_maxrss``:
+imports included, ~80 MB per process) and the load average (1 min) before and after; the table after the
+runs gives each mode's median seconds and its speed-up: the one-shot report's median over the mode's median,
+of the same size.  The JSONs' sha256 are printed: every mode gives the same text.
 
 Each worker process starts its own session (``os.setsid``; ``BENCH_SETSID=0`` not): this kernel schedules by
 autogroup, the processes of one session sharing one session's CPU time when others load the machine, which would
@@ -16,7 +19,7 @@ make two workers as fast as one whatever the code does (a report run from two sh
 The meshes are Shewchuk's Triangle meshes of the unit square (``qaA``), as in ``bench_scale.py``, kept in
 ``--cache``.
 
-    flock /work/wt/notes/bench.lock python benchmarks/bench_parallel.py [--sizes 100k,1m] [--10m] [--modes ...]
+    flock /work/wt/notes/bench.lock python benchmarks/bench_parallel.py [--sizes 100k,1m] [--10m] [--modes ...] [--repeat 3]
 
 Prints a table and writes benchmarks/results/bench_parallel.json (the rows of this run merged into the file's
 rows of other sizes).
@@ -30,6 +33,7 @@ import json
 import os
 import platform
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -50,6 +54,12 @@ def load() -> float:
     return os.getloadavg()[0]
 
 
+def cpu() -> tuple[float, float]:
+    """CPU seconds (user + system) of this process and of its children waited for (the pool's workers)."""
+    s, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return s.ru_utime + s.ru_stime, c.ru_utime + c.ru_stime
+
+
 def child(path: str, mode: str, chunk: int) -> None:
     import fourtle.core.mesh_analysis  # noqa: F401
     import fourtle.io.mesh_read  # noqa: F401
@@ -63,6 +73,7 @@ def child(path: str, mode: str, chunk: int) -> None:
         # session's CPU time, so on a machine loaded by others two workers would get one worker's time
         C.WORKER_INITIALIZER = os.setsid
     l0 = load()
+    c0 = cpu()
     t0 = time.perf_counter()
     workers = {}
     if mode == "one-shot":
@@ -83,8 +94,10 @@ def child(path: str, mode: str, chunk: int) -> None:
         workers = {str(p): v for p, v in getattr(r, "workers", {}).items() if p != os.getpid()}
         chunks = getattr(r, "chunks", 1)
     sec = time.perf_counter() - t0
+    c1 = cpu()
     main_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     print(json.dumps({"elements": n, "seconds": sec, "read_s": t_read, "load_before": l0, "load_after": load(),
+                      "cpu_main_s": c1[0] - c0[0], "cpu_children_s": c1[1] - c0[1],
                       "main_peak_bytes": main_peak, "worker_peak_bytes": workers,
                       "chunks": None if mode == "one-shot" else chunks,
                       "sha256": hashlib.sha256(out.encode()).hexdigest()[:16]}))
@@ -118,8 +131,9 @@ def save(out: Path, rows: list) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", default="100k,1m")
-    ap.add_argument("--10m", dest="ten_m", action="store_true", help="also 10 M elements (2 processes only)")
+    ap.add_argument("--10m", dest="ten_m", action="store_true", help="also 10 M elements (one shot and 2 processes, once)")
     ap.add_argument("--modes", default=",".join(MODES))
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each mode, alternated (10 M: once)")
     ap.add_argument("--chunk", type=int, default=0, help="elements per chunk (default: fourtle's default)")
     ap.add_argument("--cache", default="/tmp/fourtle_bench_scale", help="where the meshes are kept")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results" / "bench_parallel.json"))
@@ -133,33 +147,52 @@ def main() -> None:
     cache = Path(args.cache)
     cache.mkdir(parents=True, exist_ok=True)
     rows = []
-    print(f"bench_parallel: {platform.node()}, {os.cpu_count()} cores, python {platform.python_version()}")
-    head = f"{'size':>6} {'elements':>10}  {'mode':<34} {'s':>8} {'speed-up':>8} {'main MB':>8} " \
+    print(f"bench_parallel: {platform.node()}, {os.cpu_count()} cores, python {platform.python_version()}, "
+          f"{args.repeat} run(s) of each mode, alternated")
+    head = f"{'size':>6} {'elements':>10}  {'mode':<34} {'s':>7} {'cpu s':>11} {'main MB':>8} " \
            f"{'workers MB':>14} {'total MB':>9} {'B/elem':>7}  load      sha256"
-    print(head)
     for s in sizes:
         path = cache / f"triangle_{s}.msh"
         if not path.exists():
             make_mesh(path, AREAS[s])
         modes = [m for m in args.modes.split(",") if m]
+        repeat = args.repeat
         if s == "10m":
-            modes = [m for m in modes if m == "workers2"] or ["workers2"]
-        base = None
+            modes = [m for m in modes if m in ("one-shot", "workers2")] or ["workers2"]
+            repeat = 1
+        print(head)
+        runs: dict = {m: [] for m in modes}
+        for _ in range(repeat):
+            for mode in modes:
+                r = run_child(path, mode, args.chunk)
+                runs[mode].append(r)
+                wk = list(r["worker_peak_bytes"].values())
+                total = r["main_peak_bytes"] + sum(wk)
+                wtxt = "+".join(mb(w) for w in wk) or "-"
+                n = r["elements"]
+                cpu_txt = f"{r['cpu_main_s']:.2f}+{r['cpu_children_s']:.2f}"
+                print(f"{s:>6} {n:>10,}  {MODES[mode]:<34} {r['seconds']:7.2f} {cpu_txt:>11} "
+                      f"{mb(r['main_peak_bytes']):>8} {wtxt:>14} {mb(total):>9} {total / n:7.0f}  "
+                      f"{r['load_before']:.1f}→{r['load_after']:.1f}  {r['sha256']}", flush=True)
+        shas = {r["sha256"] for rs in runs.values() for r in rs}
+        base = statistics.median(r["seconds"] for r in runs["one-shot"]) if runs.get("one-shot") else None
+        print(f"{s}: medians of {repeat} (the speed-up: the one shot's median over the mode's); "
+              f"{'the same JSON in every run' if len(shas) == 1 else 'JSONs DIFFER: ' + ', '.join(sorted(shas))}")
         for mode in modes:
-            r = run_child(path, mode, args.chunk)
-            n = r["elements"]
-            if mode == "one-shot":
-                base = r["seconds"]
-            wk = list(r["worker_peak_bytes"].values())
-            total = r["main_peak_bytes"] + sum(wk)
-            sp = base / r["seconds"] if base else None
-            row = {"size": s, "mode": mode, "mode_name": MODES[mode], **r,
-                   "total_peak_bytes": total, "speedup_vs_one_shot": sp}
+            rs = runs[mode]
+            med = statistics.median(r["seconds"] for r in rs)
+            total = max(r["main_peak_bytes"] + sum(r["worker_peak_bytes"].values()) for r in rs)
+            sp = base / med if base else None
+            loads = [r["load_before"] for r in rs] + [r["load_after"] for r in rs]
+            row = {"size": s, "mode": mode, "mode_name": MODES[mode], "runs": rs, "elements": rs[0]["elements"],
+                   "seconds_median": med, "speedup_vs_one_shot": sp, "total_peak_bytes_max": total,
+                   "main_peak_bytes_max": max(r["main_peak_bytes"] for r in rs),
+                   "worker_peak_bytes_max": max((max(r["worker_peak_bytes"].values(), default=0) for r in rs)),
+                   "load_min": min(loads), "load_max": max(loads), "sha256": rs[0]["sha256"]}
             rows.append(row)
-            wtxt = "+".join(mb(w) for w in wk) or "-"
-            print(f"{s:>6} {n:>10,}  {MODES[mode]:<34} {r['seconds']:8.2f} {(f'{sp:.2f}×' if sp else '-'):>8} "
-                  f"{mb(r['main_peak_bytes']):>8} {wtxt:>14} {mb(total):>9} {total / n:7.0f}  "
-                  f"{r['load_before']:.1f}→{r['load_after']:.1f}  {r['sha256']}", flush=True)
+            print(f"    {MODES[mode]:<34} {med:7.2f} s  {(f'{sp:.2f}×' if sp else '-'):>6}  "
+                  f"main ≤ {mb(row['main_peak_bytes_max'])} MB, each worker ≤ {mb(row['worker_peak_bytes_max'])} MB, "
+                  f"total ≤ {mb(total)} MB  (load {min(loads):.1f}–{max(loads):.1f})", flush=True)
         save(Path(args.out), rows)  # after each size (a run cut short keeps the sizes done)
     print(f"wrote {args.out}")
 

@@ -139,3 +139,32 @@ def test_the_merge_hashes_are_made_in_the_forked_workers():
     out = subprocess.run([sys.executable, "-c", FORKED_HASHES, here], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout == ref
+
+
+def test_a_local_dask_cluster_takes_the_mesh_from_the_reading_process(monkeypatch):
+    # its workers forked from this process when it runs no other thread (then they inherit the mesh, and each
+    # chunk is sent as two numbers); here threads of this process stand for them (quick to start in a test)
+    pytest.importorskip("dask.distributed")
+    monkeypatch.setitem(C.LOCAL_DASK, "processes", False)
+    monkeypatch.setattr(C, "_fork_ok", lambda: True)
+    monkeypatch.setattr(C, "_HASH_SPLIT", 1)
+    sent = []  # what each task was, and its arguments
+    real_engine = C.engine
+
+    def engine(*a):
+        eng = real_engine(*a)
+        submit = eng.submit
+        eng.submit = lambda fn, *args, **kw: sent.append((fn.__name__, args)) or submit(fn, *args, **kw)
+        return eng
+
+    monkeypatch.setattr(C, "engine", engine)
+    pts, tri = grid_mesh(5, 4, jitter=0.3, seed=4)
+    mesh = from_arrays(np.vstack([pts, -pts[1:]]), np.vstack([tri, np.where(tri == 0, 0, tri + len(pts) - 1)]))
+    ref = analyze_mesh(mesh, 1).to_json()
+    mesh = from_arrays(mesh.points, mesh.triangles)
+    r = C.analyze_chunked(mesh, 1, chunk_elements=len(tri), workers=2, scheduler="local-dask")
+    assert r.to_json() == ref
+    assert [a[:2] for fn, a in sent if fn == "analyze_forked_range"] == [(0, len(tri)), (len(tri), 2 * len(tri))]
+    assert sum(len(a[0]) for fn, a in sent if fn == "forked_class_hashes") == r.hashed > 2
+    assert {fn for fn, _ in sent} == {"analyze_forked_range", "forked_class_hashes"}  # (no arrays of a chunk sent)
+    assert not C._FORKED  # (let go)

@@ -926,11 +926,21 @@ def _check_reachable(address: str) -> None:
 class _Dask:
     """A ``dask.distributed`` client: a local cluster of ``workers`` processes, or an existing one."""
 
-    def __init__(self, scheduler: str, workers: int):
+    def __init__(self, scheduler: str, workers: int, mesh_arrays: dict | None = None):
         dd = import_distributed()
         self.cluster = None
+        self.forked = False
         if scheduler == "local-dask":
-            self.cluster = dd.LocalCluster(n_workers=workers, **LOCAL_DASK)
+            self.forked = mesh_arrays is not None and _fork_ok()
+            if self.forked:  # the workers forked from this process: no start-up of a fresh Python, the mesh inherited
+                import dask
+
+                _FORKED.clear()
+                _FORKED.update(mesh_arrays)
+                with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+                    self.cluster = dd.LocalCluster(n_workers=workers, **LOCAL_DASK)
+            else:
+                self.cluster = dd.LocalCluster(n_workers=workers, **LOCAL_DASK)
             self.client = dd.Client(self.cluster)
         else:
             _check_reachable(scheduler)
@@ -954,6 +964,8 @@ class _Dask:
         self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+        if self.forked:
+            _FORKED.clear()
 
 
 def engine(workers: int = 1, scheduler: str | None = None, mesh_arrays: dict | None = None):
@@ -961,7 +973,7 @@ def engine(workers: int = 1, scheduler: str | None = None, mesh_arrays: dict | N
     triples) for processes forked from this one."""
     workers = check_workers(workers)
     if scheduler is not None:
-        return _Dask(scheduler, workers)
+        return _Dask(scheduler, workers, mesh_arrays)
     return _Pool(workers, mesh_arrays) if workers > 1 else _InProcess()
 
 
