@@ -70,6 +70,51 @@ MAX_DRAWN_LEVEL = 9
 _DEFAULT_TITLES = {"graph": "Class graph", "comparison": "Compare partitions"}
 
 
+#: what the views of AFTER_FIRST_FRAME add to their plot's size hint: the mesh view its margins (2 a
+#: side), the spacing (6) and the legend's column (170 at most) beside the plot, and the level controls
+#: and the two captions below it; the strip its margins and its caption (3 lines) above the plot.
+#: Only an estimate for the placeholders (placeholder_hint): the window checks it once the views are in
+HINT_EXTRA = {"mesh": (180, 109), "strip": (4, 56)}
+
+
+def plot_hint() -> QtCore.QSize:
+    """The size hint of a pyqtgraph plot (its ``GraphicsView``'s: 640×480 within ¾ of the screen),
+    from a bare ``GraphicsView``, which takes a millisecond to build where a ``PlotWidget`` takes
+    tens."""
+    import pyqtgraph as pg
+    import shiboken6
+
+    view = pg.GraphicsView()
+    try:
+        return view.sizeHint()
+    finally:
+        shiboken6.delete(view)
+
+
+def placeholder_hint(name: str) -> QtCore.QSize:
+    """The size hint of the view of dock ``name`` (one of AFTER_FIRST_FRAME), without building it."""
+    plot = plot_hint()
+    dw, dh = HINT_EXTRA[name]
+    return QtCore.QSize(plot.width() + dw, plot.height() + dh)
+
+
+class Placeholder(QtWidgets.QWidget):
+    """The empty content of a dock until its view is built (LazyView).
+
+    ``hint``: the size hint of the view it stands for (AFTER_FIRST_FRAME): the window's first
+    arrangement gives the docks the sizes they keep once the views are in (before its first layout
+    the window gives the mesh dock its content's size hint, and the editors share the rest), so the
+    first frame is arranged as the settled window and nothing is arranged or painted a second time.
+    """
+
+    def __init__(self, hint: QtCore.QSize | None = None):
+        super().__init__()
+        self.hint = hint
+
+    def sizeHint(self) -> QtCore.QSize:  # noqa: N802
+        return QtCore.QSize(self.hint) if self.hint is not None else super().sizeHint()
+
+
 class LazyView:
     """A window attribute (``win.counts_panel``) whose view is built on first use.
 
@@ -216,7 +261,7 @@ class MainWindow(QtWidgets.QMainWindow):
             self._hold_place(name, dock)
 
     def _hold_place(self, name: str, dock: QtWidgets.QDockWidget) -> None:
-        placeholder = QtWidgets.QWidget()
+        placeholder = Placeholder(placeholder_hint(name) if name in AFTER_FIRST_FRAME else None)
         placeholder.setObjectName(f"placeholder_{name}")
         dock.setWidget(placeholder)
         dock.visibilityChanged.connect(lambda visible, n=name: self._on_dock_shown(n, visible))
@@ -300,12 +345,17 @@ class MainWindow(QtWidgets.QMainWindow):
     firstFrameFilled = QtCore.Signal()
 
     _arrange_again = False  # set by showEvent: arranged with placeholders for AFTER_FIRST_FRAME
+    _default_start = True  # no saved dock state was restored: the first arrangement starts from the default one
 
     def _after_first_frame(self) -> None:
+        held = {name: self.docks[name].widget() for name in AFTER_FIRST_FRAME if name in self.docks}
         for name in AFTER_FIRST_FRAME:
             self.build_view(name)
         ws = self.docks.get("workspace")
+        if self._arrange_again and self._default_start and self._places_held(held):
+            self._arrange_again = False
         if self._arrange_again and (ws is None or ws.isHidden()):
+            # (placeholders whose hints were not the views', or docks restored from the settings)
             # (a Mesh workspace shown since, with a mesh named at start, has arranged the docks anew)
             # the arrangement of the first show, as it is with the views in: before its first layout
             # the window gives the mesh dock its size hint (the mesh view's) and the editors the
@@ -317,6 +367,24 @@ class MainWindow(QtWidgets.QMainWindow):
             self._arrange()
             self.hide_stray_tab_bars()
         self.firstFrameFilled.emit()
+
+    def _places_held(self, held: dict) -> bool:
+        """Whether the placeholders ``held`` (dock name -> the placeholder it had) kept the places of
+        the views now in: the first arrangement took the mesh view's size hint (its width is what the
+        arrangement uses), and no view needs more room than its placeholder had."""
+        import shiboken6
+
+        mesh = self.built_view("mesh")
+        hint = getattr(held.get("mesh"), "hint", None)
+        if mesh is None or hint is None or mesh.sizeHint().width() != hint.width():
+            return False
+        for name, placeholder in held.items():
+            view = self.built_view(name)
+            if view is not None and shiboken6.isValid(placeholder):
+                need, had = view.minimumSizeHint(), placeholder.size()
+                if need.width() > had.width() or need.height() > had.height():
+                    return False
+        return True
 
     def first_frame_pending(self) -> bool:
         """Whether views of :data:`AFTER_FIRST_FRAME` are still to be built after the first frame."""
@@ -829,6 +897,9 @@ class MainWindow(QtWidgets.QMainWindow):
             self._chosen_geometry = self.geometry()
         if isinstance(state, QtCore.QByteArray) and not state.isEmpty():
             restored = self.restoreState(state, STATE_VERSION)
+            # the docks' sizes before the first arrangement are the saved ones, not the placeholders'
+            # size hints: arranged again once the views are in, as always (_after_first_frame)
+            self._default_start = not restored
         kind = fit.arrangement_for(self.size())
         if self.arrangement != kind:
             # docks saved side by side on a larger screen would not fit this one
@@ -863,7 +934,9 @@ class MainWindow(QtWidgets.QMainWindow):
             self.place_docks(fit.arrangement_for(self.size()))
             self._arrange()
             # the docks took sizes from their contents' size hints, placeholders for the views built
-            # after the first frame: arranged again once those are in (_after_first_frame)
+            # after the first frame that say those views' hints (Placeholder): arranged again once
+            # the views are in only if a view's hint is not its placeholder's, or the docks started
+            # from a saved state (_after_first_frame)
             self._arrange_again = self.first_frame_pending()
         if self._chosen_geometry is not None:
             if self._chosen_geometry.size() == self.size():
