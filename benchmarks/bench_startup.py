@@ -35,7 +35,10 @@ The rows are alternated (one run of each row per round), medians of ``--repeat``
 the load average (1 min) is printed beside every number.  Prints a table and writes
 ``benchmarks/results/bench_startup.json``.
 
-    python benchmarks/bench_startup.py [--repeat 7] [--display :66] [--only window]
+``--against SRC`` adds the window of another checkout (its ``src``, e.g. main's before a change), run
+the same way in the same rounds, so a change is measured against what it changes in one run.
+
+    python benchmarks/bench_startup.py [--repeat 7] [--display :66] [--only window] [--against SRC]
 """
 
 from __future__ import annotations
@@ -54,6 +57,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 TARGET_RATIO = 1.3  # the window's first paint within 1.3× the bare window's (issue 20, item 8)
+#: the row of ``--against SRC``: the same window from another checkout, alternated with this one's
+AGAINST = "window: fourtle (against)"
 
 #: the bare window: PySide6 + pyqtgraph, one PlotWidget in a QMainWindow, the probe of FirstPaintProbe
 BARE = r"""
@@ -152,11 +157,12 @@ def run_exit(cmd: list[str]) -> float:
     return t
 
 
-def run_window(cmd: list[str], display: str, tries: int = 3) -> tuple[float, float, float | None]:
+def run_window(cmd: list[str], display: str, tries: int = 3, **env_extra) -> tuple[float, float, float | None]:
     """``(first paint s, exit s, every view drawn s or None)`` from spawn of ``cmd``, a window that
-    prints the probe's lines."""
+    prints the probe's lines (``env_extra`` in its environment)."""
     for attempt in range(tries):
-        t0, t_exit, r = timed_run(cmd, DISPLAY=display, QT_QPA_PLATFORM="xcb", FOURTLE_STARTUP_PROBE="quit")
+        t0, t_exit, r = timed_run(cmd, DISPLAY=display, QT_QPA_PLATFORM="xcb", FOURTLE_STARTUP_PROBE="quit",
+                                  **env_extra)
         stamps = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
         views = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-views-drawn ")]
         if r.returncode == 0 and stamps:
@@ -184,6 +190,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--display", default=None, help="X display for the window rows (default: $DISPLAY, "
                     "else a private Xvfb)")
     ap.add_argument("--only", choices=("cli", "window"), default=None, help="only the command rows or the window rows")
+    ap.add_argument("--against", default=None, metavar="SRC",
+                    help="also time the window of another checkout's src directory (e.g. main's), alternated "
+                         "with this one's in the same rounds: its rows are named 'window: fourtle (against)'")
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "results" / "bench_startup.json"))
     args = ap.parse_args(argv)
 
@@ -212,6 +221,8 @@ def main(argv: list[str] | None = None) -> int:
                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
                 time.sleep(1.5)
             w, h = _window_size(display)
+            if args.against:
+                rows[AGAINST] = ("window", [fourtle], {"PYTHONPATH": str(Path(args.against).resolve())})
             rows["window: fourtle"] = ("window", [fourtle])
             rows["window: bare PySide6 + pyqtgraph"] = ("window", [py, "-c", BARE, str(w), str(h)])
         print(f"# bench_startup: {platform.node()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
@@ -219,17 +230,17 @@ def main(argv: list[str] | None = None) -> int:
         samples: dict[str, list] = {k: [] for k in rows}
         loads: dict[str, list] = {k: [] for k in rows}
         exits: dict[str, list] = {k: [] for k in rows}
-        views: list[float] = []  # fourtle's every-view-drawn stamps, from the runs of its window row
-        for name, (kind, cmd) in rows.items():  # unmeasured: fills the bytecode and the file cache
-            run_window(cmd, display) if kind == "window" else run_exit(cmd)
+        views: dict[str, list] = {k: [] for k in rows}  # every-view-drawn stamps of fourtle's window rows
+        for name, (kind, cmd, *extra) in rows.items():  # unmeasured: fills the bytecode and the file cache
+            run_window(cmd, display, **(extra[0] if extra else {})) if kind == "window" else run_exit(cmd)
         for _ in range(args.repeat):
-            for name, (kind, cmd) in rows.items():
+            for name, (kind, cmd, *extra) in rows.items():
                 l0 = load()
                 if kind == "window":
-                    t, t_exit, t_views = run_window(cmd, display)
+                    t, t_exit, t_views = run_window(cmd, display, **(extra[0] if extra else {}))
                     exits[name].append(t_exit)
-                    if name == "window: fourtle" and t_views is not None:
-                        views.append(t_views)
+                    if t_views is not None:
+                        views[name].append(t_views)
                 else:
                     t = run_exit(cmd)
                 samples[name].append(t)
@@ -241,40 +252,45 @@ def main(argv: list[str] | None = None) -> int:
         shutil.rmtree(PYCACHE, ignore_errors=True)
 
     med = {k: statistics.median(v) for k, v in samples.items()}
+    bare = med.get("window: bare PySide6 + pyqtgraph")
     out_rows = []
     print(f"{'row':<36} {'median s':>9} {'min s':>7} {'max s':>7} {'load':>5}  note")
     for name in rows:
         note = ""
         if name.startswith("fourtle") and "python -c pass" in med:
             note = f"{med[name] - med['python -c pass']:+.3f} s over the interpreter"
-        if name == "window: fourtle" and "window: bare PySide6 + pyqtgraph" in med:
-            ratio = med[name] / med["window: bare PySide6 + pyqtgraph"]
-            note = f"{ratio:.2f}× the bare window (target ≤ {TARGET_RATIO}×)"
+        if name in ("window: fourtle", AGAINST) and bare:
+            note = f"{med[name] / bare:.2f}× the bare window (target ≤ {TARGET_RATIO}×)"
         if exits.get(name):
             note += f"; exit after {statistics.median(exits[name]):.2f} s"
         print(f"{name:<36} {med[name]:9.3f} {min(samples[name]):7.3f} {max(samples[name]):7.3f} "
               f"{statistics.mean(loads[name]):5.1f}  {note}")
-        if name == "window: fourtle" and views:
-            v = statistics.median(views)
-            bare = med.get("window: bare PySide6 + pyqtgraph")
+        row_views = views.get(name)
+        if row_views:
+            v = statistics.median(row_views)
             vnote = f"{v / bare:.2f}× the bare window's first paint" if bare else ""
-            print(f"{'window: fourtle, every view drawn':<36} {v:9.3f} {min(views):7.3f} {max(views):7.3f} "
+            print(f"{name + ', every view drawn':<36} {v:9.3f} {min(row_views):7.3f} {max(row_views):7.3f} "
                   f"{statistics.mean(loads[name]):5.1f}  {vnote}")
         out_rows.append({"row": name, "command": rows[name][1] if name != "window: bare PySide6 + pyqtgraph"
                          else ["python", "-c", "<BARE>", *rows[name][1][3:]],
                          "kind": "first paint" if rows[name][0] == "window" else "exit",
                          "median_s": med[name], "min_s": min(samples[name]), "max_s": max(samples[name]),
                          "samples_s": samples[name], "load": statistics.mean(loads[name]),
-                         "exit_median_s": statistics.median(exits[name]) if exits.get(name) else None})
+                         "exit_median_s": statistics.median(exits[name]) if exits.get(name) else None,
+                         **({"pythonpath": rows[name][2]["PYTHONPATH"]} if len(rows[name]) > 2 else {}),
+                         **({"every_view_drawn": {"median_s": statistics.median(row_views), "min_s": min(row_views),
+                                                  "max_s": max(row_views), "samples_s": row_views,
+                                                  "ratio_to_bare": statistics.median(row_views) / bare if bare else None}}
+                            if row_views else {})})
     result = {"host": platform.node(), "cores": os.cpu_count(), "python": platform.python_version(),
               "rounds": args.repeat, "display": display, "rows": out_rows}
-    if "window: fourtle" in med and "window: bare PySide6 + pyqtgraph" in med:
-        result["window_ratio"] = med["window: fourtle"] / med["window: bare PySide6 + pyqtgraph"]
+    if "window: fourtle" in med and bare:
+        result["window_ratio"] = med["window: fourtle"] / bare
         result["target_ratio"] = TARGET_RATIO
-        if views:
-            result["every_view_drawn"] = {"median_s": statistics.median(views), "min_s": min(views),
-                                          "max_s": max(views), "samples_s": views,
-                                          "ratio_to_bare": statistics.median(views) / med["window: bare PySide6 + pyqtgraph"]}
+        v = views.get("window: fourtle")
+        if v:
+            result["every_view_drawn"] = {"median_s": statistics.median(v), "min_s": min(v), "max_s": max(v),
+                                          "samples_s": v, "ratio_to_bare": statistics.median(v) / bare}
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
     print(f"# wrote {args.json}")
