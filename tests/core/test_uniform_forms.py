@@ -70,8 +70,8 @@ def test_identical_closures_need_no_residues(monkeypatch):
     mesh = triangle_mesh(0.004)
     tri = np.asarray(mesh.triangles, np.int64)
     rows = []
-    real = MR._residue_edges
-    monkeypatch.setattr(MR, "_residue_edges", lambda p, t, *a: rows.append(len(t)) or real(p, t, *a))
+    real = MR._residues
+    monkeypatch.setattr(MR, "_residues", lambda p, t, *a: rows.append(len(t)) or real(p, t, *a))
     MR._element_tables(mesh.points, tri, 4, lambda i: mesh.triples[i])
     code, sure = MR._level1_by_floats(mesh.points, tri)  # ties and right angles
     assert int((~sure).sum()) <= sum(rows) < mesh.n_elements // 2

@@ -357,6 +357,48 @@ def _residue_edges(points: np.ndarray, triangles: np.ndarray, L_sq=None, level: 
     return R0, R1, e0 - 53
 
 
+def _residues(points: np.ndarray, triangles: np.ndarray, top, level: int):
+    """``(R0, R1, scale)``, in the layout :func:`_prove` takes: per element its squared edges
+    ``e01, e12, e02`` on its own dyadic grid modulo 2^64 (``R0 (3, n)`` uint64) and modulo p
+    (``R1 (3, n)`` int64, -1 where not computed; None: nowhere), ``scale (n,)`` the log2 of the squared grid unit
+    in natural units (:func:`_residue_edges`, transposed).  ``top (n,)``: the largest float squared
+    edge: the residues modulo p only of the elements whose values in grid units are so large that
+    the floats' bound on a form at ``level`` may reach 2^62 (else read modulo 2^64 alone)."""
+    c = np.take(points, triangles, axis=0)  # (n, 3, 2); take: several times faster than fancy indexing
+    n = c.shape[0]
+    fr, ex = np.frexp(c)
+    m = (fr * 2.0**53).astype(np.int64)  # exact: c = m·2^(ex - 53)
+    zero = m == 0
+    q = ex.astype(np.int64)
+    q[zero] = 1 << 20
+    qq = q.reshape(n, 6)
+    e0 = np.minimum(np.minimum(np.minimum(qq[:, 0], qq[:, 1]), np.minimum(qq[:, 2], qq[:, 3])),
+                    np.minimum(qq[:, 4], qq[:, 5]))
+    k = q - e0[:, None, None]
+    k[zero] = 0
+    r64 = np.where(k < 64, m.view(np.uint64) << np.minimum(k, 63).astype(np.uint64), np.uint64(0))
+    R0 = np.empty((3, n), np.uint64)
+    for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
+        dx = r64[:, w, 0] - r64[:, u, 0]
+        dx *= dx
+        dy = r64[:, w, 1] - r64[:, u, 1]
+        dy *= dy
+        np.add(dx, dy, out=R0[col])  # wrapping: exact modulo 2^64
+    e0 -= 53
+    scale = e0 * -2
+    R1 = None
+    with np.errstate(over="ignore", invalid="ignore"):
+        big = np.flatnonzero(~(np.ldexp(top, scale) * (5.0**level * 2.0**-45) < 2.0**61))
+    if big.size:
+        R1 = np.full((3, n), -1, np.int64)
+        # 2^31 = 1 (mod p): 2^k = 2^(k mod 31)
+        rp = np.mod(m[big], _P) * np.left_shift(1, k[big] % 31) % _P
+        for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
+            dx, dy = rp[:, w, 0] - rp[:, u, 0], rp[:, w, 1] - rp[:, u, 1]  # in (-p, p): squares < 2^62
+            R1[col, big] = (dx * dx % _P + dy * dy % _P) % _P
+    return R0, R1, scale
+
+
 class _Vals:
     """Exact integers known by a float ``v``, an error bound ``e`` (``|v - exact| <= e``, natural
     units) and residues ``r0`` (mod 2^64), ``r1`` (mod p); arrays of one shape."""
@@ -588,6 +630,42 @@ def _form_into(out, k, X, tmp):
             out += tmp
 
 
+def _take_res(res, sel):
+    """The residues ``res`` (:func:`_prove`) of the columns ``sel``."""
+    if res is None:
+        return None
+    return np.take(res[0], sel, axis=1), None if res[1] is None else np.take(res[1], sel, axis=1), res[2][sel]
+
+
+def _form_residues(Kt, R0, R1, col):
+    """``(f0, f1)``: the residues mod 2^64 and mod p (-1: not computed; ``R1`` None: none are) of the
+    forms of coefficients ``Kt (3, q)`` at the columns ``col`` of the edges' residues."""
+    Ku = Kt.view(np.uint64)
+    f0 = Ku[0] * R0[0][col]  # wrapping: exact mod 2^64
+    f0 += Ku[1] * R0[1][col]
+    f0 += Ku[2] * R0[2][col]
+    if R1 is None:
+        return f0, np.full(col.size, -1, np.int64)
+    r1 = np.take(R1, col, axis=1)
+    Kt = Kt % _P
+    Kt *= r1
+    Kt %= _P
+    f1 = Kt.sum(axis=0) % _P
+    f1[r1[0] < 0] = -1
+    return f0, f1
+
+
+_COEFFS: dict = {}
+
+
+def _coefficients(forms) -> np.ndarray:
+    """``(3, m)`` int64: the coefficients of ``forms`` (cached)."""
+    K = _COEFFS.get(forms)
+    if K is None:
+        K = _COEFFS[forms] = np.array(forms, np.int64).T.copy()
+    return K
+
+
 @np.errstate(all="ignore")
 def _prove(forms, X, res, top=None):
     """``(sign (m, n) int8, unproved (m, n) bool)``: the exact signs of the ``m`` linear forms
@@ -617,14 +695,8 @@ def _prove(forms, X, res, top=None):
         if q.size:
             R0, R1, scale = res
             f, col = np.divmod(q, n)
-            Kt = np.array(forms, np.int64).T[:, f]  # (3, q)
-            f0 = (Kt.view(np.uint64) * R0[:, col]).sum(axis=0, dtype=np.uint64)  # wrapping: exact mod 2^64
-            r1 = R1[:, col]
-            Kt %= _P
-            Kt *= r1
-            Kt %= _P
-            f1 = Kt.sum(axis=0) % _P
-            f1[r1[0] < 0] = -1
+            Kt = np.take(_coefficients(forms), f, axis=1)  # (3, q)
+            f0, f1 = _form_residues(Kt, R0, R1, col)
             sg, ok = _residue_signs(v.reshape(-1)[q], S.reshape(-1)[q], f0, f1, scale[col])
             sign.reshape(-1)[q] = sg
             unproved.reshape(-1)[q] = ~ok
@@ -655,13 +727,7 @@ def _prove_rows(forms: list, gi, X, res, top=None):
             R0, R1, scale = res
             f, col = np.divmod(q, n)
             Kt = K[gi[col], f].T.copy()  # (3, q)
-            f0 = (Kt.view(np.uint64) * R0[:, col]).sum(axis=0, dtype=np.uint64)  # wrapping: exact mod 2^64
-            r1 = R1[:, col]
-            Kt %= _P
-            Kt *= r1
-            Kt %= _P
-            f1 = Kt.sum(axis=0) % _P
-            f1[r1[0] < 0] = -1
+            f0, f1 = _form_residues(Kt, R0, R1, col)
             sg, ok = _residue_signs(v.reshape(-1)[q], S.reshape(-1)[q], f0, f1, scale[col])
             sign.reshape(-1)[q] = sg
             unproved.reshape(-1)[q] = ~ok
@@ -687,7 +753,7 @@ def _prove_groups(forms: list, gi, X, res):
         g = gi[sel]
         out = g < 0
         g[out] = 0
-        sg, up = _prove_rows(forms, g, X[:, sel], None if res is None else (res[0][:, sel], res[1][:, sel], res[2][sel]))
+        sg, up = _prove_rows(forms, g, np.take(X, sel, axis=1), _take_res(res, sel))
         up[:, out] = False
         sign[:, sel], unproved[:, sel] = sg, up
     return sign, unproved
@@ -787,8 +853,8 @@ class _Orbits:
             if not act.size:
                 break
             whole = act.size == n
-            Xa = X if whole else X[:, act]
-            ra_ = res if res is None or whole else (res[0][:, act], res[1][:, act], res[2][act])
+            Xa = X if whole else np.take(X, act, axis=1)
+            ra_ = res if whole else _take_res(res, act)
             # the signs of d - b, d - c, b - c at each element's class j
             nodes = _present(nd, len(self.tab)).tolist()
             ok = np.ones(act.size, bool)
@@ -1172,15 +1238,35 @@ _EDGE_OF = np.array([[-1, 0, 2], [0, -1, 1], [2, 1, -1]])  # vertices -> column 
 _ROLE_FORMS = ((1, -1, 0), (1, 0, -1), (0, 1, -1))
 
 
-def _exact_roles(pts, tri, L_sq, res):
-    """:func:`element_roles` from the float squared edges ``L_sq (n, 3)`` and their residues (as
-    :func:`_residue_edges` gives them): the three comparisons as forms (:func:`_prove`); the elements
-    neither proves (or whose floats under- or overflow) from their exact integers."""
-    X = np.ascontiguousarray(L_sq.T)
-    sg, up = _prove(_ROLE_FORMS, X, (np.ascontiguousarray(res[0].T), np.ascontiguousarray(res[1].T), -2 * res[2]),
-                    top=np.maximum(np.maximum(X[0], X[1]), X[2]))
-    roles = _ROLES[sg[0] + 1, sg[1] + 1, sg[2] + 1].astype(np.int64)
-    bad = np.flatnonzero(up[0] | up[1] | up[2] | ~_in_range(L_sq))
+def _edges_and_residues(pts, tri, level: int):
+    """``(X, ok, top, res)`` of the elements ``tri``: their float squared edges ``X (3, n)`` (e01,
+    e12, e02), ``ok`` where all three are in ``_FLOAT_RANGE`` (elsewhere the floats' bounds prove
+    nothing), the largest of each, and their residues (:func:`_residues`)."""
+    X = np.stack(_squared_edges(pts, tri))
+    lo, hi = _FLOAT_RANGE
+    ok = ((X >= lo) & (X <= hi)).all(axis=0)
+    top = np.maximum(np.maximum(X[0], X[1]), X[2])
+    return X, ok, top, _residues(pts, tri, top, level)
+
+
+def _role_signs(X, top, res):
+    """``(sc, unproved)``: the sign code ``9·s0 + 3·s1 + s2 + 13`` of ``e01 - e12, e01 - e02, e12 - e02``
+    (:func:`_prove`) and where a sign is not proved."""
+    sg, up = _prove(_ROLE_FORMS, X, res, top=top)
+    sc = sg[0] * 9
+    sc += sg[1] * 3
+    sc += sg[2]
+    sc += 13
+    return sc, up.any(axis=0)
+
+
+def _exact_roles(pts, tri, X, top, res, ok):
+    """:func:`element_roles` from the float squared edges ``X (3, n)`` and their residues (as
+    :func:`_edges_and_residues` gives them): the three comparisons as forms (:func:`_prove`); the
+    elements neither proves (or ``ok`` False: floats out of range) from their exact integers."""
+    sc, up = _role_signs(X, top, res)
+    roles = np.take(_ROLES.reshape(27, 3), sc, axis=0).astype(np.int64)
+    bad = np.flatnonzero(up | ~ok)
     if bad.size:
         roles[bad] = element_roles(pts, tri[bad])
     return roles
@@ -1195,7 +1281,6 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
     triple, the tables of the per-shape reference _classes).  ``floats_first`` False: the elements
     are known to need residues (straight to them)."""
     T = tri.shape[0]
-    e01, e12, e02 = _squared_edges(pts, tri)
     orbits = _Orbits(L)
     leaf = np.full(T, -1, np.int64)
     roles = np.zeros((T, 3), np.int64)
@@ -1208,7 +1293,7 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
         sure = np.empty(T, bool)
         for c in range(0, T, _CHUNK):
             _, sure[c:c + _CHUNK], sig[c:c + _CHUNK] = _level1_by_floats(pts, tri[c:c + _CHUNK], True)
-        roles = _SIG_ROLES[sig >> 2]
+        roles = np.take(_SIG_ROLES, sig >> 2, axis=0)
         node, lf = orbits._kid(0, 26, 1)
         if lf < 0:
             node, lf = orbits._kid(node, 26, 0)
@@ -1216,8 +1301,9 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
         leaf[dom] = lf
         sure &= ~dom  # the others proved strictly ordered: walked by floats from class 0
         s = np.flatnonzero(sure)
-        u, v, w = e01[s], e12[s], e02[s]
+        u, v, w = _squared_edges(pts, tri[s])
     elif floats_first:
+        e01, e12, e02 = _squared_edges(pts, tri)
         lo, hi = _FLOAT_RANGE
         sure = np.ones(T, bool)
         sig = np.zeros(T, np.int64)
@@ -1244,18 +1330,18 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
     exact = None
     if d.size:  # residues: ties, right angles, near-equal edges
         sub = tri[d]
-        L_sq = np.stack([e01[d], e12[d], e02[d]], axis=1)
-        res = _residue_edges(pts, sub, L_sq, L)
-        rd = _exact_roles(pts, sub, L_sq, res)
+        X, ok, top, res = _edges_and_residues(pts, sub, L)
+        rd = _exact_roles(pts, sub, X, top, res, ok)
         roles[d] = rd
         ld = np.full(d.size, -1, np.int64)
-        r = np.flatnonzero(_in_range(L_sq))  # else the floats under- or overflowed: their bounds prove nothing
+        r = np.flatnonzero(ok)  # else the floats under- or overflowed: their bounds prove nothing
         if r.size:
             rr = rd[r]
             cols = np.stack([_EDGE_OF[rr[:, 0], rr[:, 1]], _EDGE_OF[rr[:, 0], rr[:, 2]], _EDGE_OF[rr[:, 1], rr[:, 2]]])
-            ld[r] = orbits.walk(np.take_along_axis(L_sq[r].T, cols, 0),
-                                (np.take_along_axis(res[0][r].T, cols, 0), np.take_along_axis(res[1][r].T, cols, 0),
-                                 -2 * res[2][r]))
+            R0, R1, scale = _take_res(res, r) if r.size < d.size else res
+            ld[r] = orbits.walk(np.take_along_axis(np.take(X, r, axis=1), cols, 0),
+                                (np.take_along_axis(R0, cols, 0),
+                                 None if R1 is None else np.take_along_axis(R1, cols, 0), scale))
         leaf[d] = ld
         e = d[ld < 0]
         if e.size:  # from the exact triples, one leaf per distinct triple
@@ -1275,33 +1361,62 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
 _L1_FORMS = ((-1, 1, 2), (-1, 2, 1), (0, 1, -1), (-2, 2, 2))
 
 
+def _sign_code_tables():
+    """By the sign code ``sc = 9·s0 + 3·s1 + s2 + 13`` of the role comparisons (``e01 - e12``,
+    ``e01 - e02``, ``e12 - e02``): the columns of ``(a, b, c)`` among ``(e01, e12, e02)`` and the roles'
+    part of the level-1 face code; by the code of ``d - b, d - c, b - c``: the middle children's part."""
+    cols = np.zeros((27, 3), np.intp)
+    rc = np.full(27, -(1 << 20), np.int64)
+    ab = np.full(27, -(1 << 20), np.int64)
+    for sc in range(27):
+        r = _ROLES.reshape(27, 3)[sc]
+        if r[0] >= 0:
+            cols[sc] = _EDGE_OF[r[0], r[1]], _EDGE_OF[r[0], r[2]], _EDGE_OF[r[1], r[2]]
+            rc[sc] = _perm_code(r) * 81
+        smb, smc, sbc = sc // 9 - 1, sc // 3 % 3 - 1, sc % 3 - 1
+        ra, rb = _ROLES[smb + 1, smc + 1, sbc + 1], _ROLES[smc + 1, smb + 1, 1 - sbc]
+        if ra[0] >= 0 and rb[0] >= 0:
+            ab[sc] = _perm_code(ra) * 9 + _perm_code(rb)
+    return cols, rc, ab
+
+
+_SC_COLS, _SC_RC, _SC_AB = _sign_code_tables()
+#: the level-1 forms of the sorted squared edges (a, b, c), d = 2(b + c) - a: d - b, d - c, b - c, d - a
+_L1_FORMS = ((-1, 1, 2), (-1, 2, 1), (0, 1, -1), (-2, 2, 2))
+
+
 @np.errstate(all="ignore")
 def _level1_undecided(pts, tri, triple_of):
     """``(code, nx0)`` of the elements ``tri`` that :func:`_level1_by_floats` left: their level-1
-    face-table code and the class after class 0 (1 new, 0 back to class 0), in one pass of the four
-    forms :data:`_L1_FORMS` (class 1 = sort(b, c, d) is class 0 exactly when ``d = a``), each sign
-    proved by floats or residues (:func:`_prove`); the roles by :func:`_exact_roles`; the rows
-    neither proves from their exact triples (``triple_of(i)``, the per-shape reference
-    :func:`_classes`)."""
-    e01, e12, e02 = _squared_edges(pts, tri)
-    L_sq = np.stack([e01, e12, e02], axis=1)
-    res = _residue_edges(pts, tri, L_sq, 1)
-    roles = _exact_roles(pts, tri, L_sq, res)
-    cols = np.stack([_EDGE_OF[roles[:, 0], roles[:, 1]], _EDGE_OF[roles[:, 0], roles[:, 2]],
-                     _EDGE_OF[roles[:, 1], roles[:, 2]]])
-    sg, un = _prove(_L1_FORMS, np.take_along_axis(L_sq.T, cols, 0),
-                    (np.take_along_axis(res[0].T, cols, 0), np.take_along_axis(res[1].T, cols, 0), -2 * res[2]))
-    smb, smc, sbc = sg[0].astype(np.intp), sg[1].astype(np.intp), sg[2].astype(np.intp)
-    ra = _ROLES[smb + 1, smc + 1, sbc + 1].astype(np.int64)
-    rb = _ROLES[smc + 1, smb + 1, 1 - sbc].astype(np.int64)
+    face-table code and the class after class 0 (1 new, 0 back to class 0), in two passes of forms
+    (:func:`_prove`, floats or residues): the role comparisons, then the four forms
+    :data:`_L1_FORMS` of the sorted squared edges (class 1 = sort(b, c, d) is class 0 exactly when
+    ``d = a``); the rows neither proves from their exact roles and triples (``triple_of(i)``, the
+    per-shape reference :func:`_classes`)."""
+    X, ok, top, res = _edges_and_residues(pts, tri, 1)
+    R0, R1, scale = res
+    sc, up = _role_signs(X, top, res)
+    ok &= ~up
+    cols = np.take(_SC_COLS, sc, axis=0).T  # (3, n): the columns of a, b, c
+    sg, up = _prove(_L1_FORMS, np.take_along_axis(X, cols, 0),
+                    (np.take_along_axis(R0, cols, 0), None if R1 is None else np.take_along_axis(R1, cols, 0), scale))
+    ok &= ~up.any(axis=0)
+    c2 = sg[0] * 9
+    c2 += sg[1] * 3
+    c2 += sg[2]
+    c2 += 13
+    code = _SC_RC[sc] + _SC_AB[c2]
     nx0 = (sg[3] != 0).astype(np.int32)
-    bad = np.flatnonzero(un.any(axis=0) | ~_in_range(L_sq))
-    if bad.size:  # from the exact triples, one table per distinct triple
+    bad = np.flatnonzero(~ok)
+    if bad.size:  # from the exact roles and triples, one table per distinct triple
+        roles = element_roles(pts, tri[bad])
         index: dict = {}
         es = np.fromiter((index.setdefault(triple_of(int(k)), len(index)) for k in bad), np.int64, bad.size)
-        _, nx, tra, trb = _per_element_tables(_classes(list(index), 1), es, 1)
-        ra[bad], rb[bad], nx0[bad] = tra[:, 0], trb[:, 0], nx[:, 0]
-    code = (roles[:, 0] * 3 + roles[:, 1]) * 81 + (ra[:, 0] * 3 + ra[:, 1]) * 9 + rb[:, 0] * 3 + rb[:, 1]
+        _, nx, ra, rb = _per_element_tables(_classes(list(index), 1), es, 1)
+        ra, rb = ra[:, 0], rb[:, 0]
+        code[bad] = ((roles[:, 0] * 3 + roles[:, 1]) * 81 + (ra[:, 0] * 3 + ra[:, 1]) * 9
+                     + rb[:, 0] * 3 + rb[:, 1])
+        nx0[bad] = nx[:, 0]
     return code, nx0
 
 
@@ -1429,7 +1544,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             loc = local[:k]
             loc[:, :3] = tri[c:c + k]
             np.add(eid[c:c + k], V, out=loc[:, 3:])
-            idx = _L1_FACES[code[c:c + k]]
+            idx = np.take(_L1_FACES, code[c:c + k], axis=0)
             idx += offsets[:k]
             np.take(local.reshape(-1), idx, out=out[c:c + k])
         cls = np.zeros((T, 4), np.int32)
@@ -1501,10 +1616,10 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             for c in range(0, T, B):
                 k = min(B, T - c)
                 fill(gmap[:k], c, c + k)
-                loc = tl[inv[c:c + k]]
+                loc = np.take(tl, inv[c:c + k], axis=0)
                 loc += offsets[:k]
                 np.take(gmap[:k].reshape(-1), loc, out=out[c:c + k])
-            cls = tj[inv].ravel()
+            cls = np.take(tj, inv, axis=0).ravel()
         else:  # the descent's ids t·W + grid id look the points up in a map by grid id
             gmap = np.empty((T, nP), np.int64)
             fill(gmap, 0, T)
