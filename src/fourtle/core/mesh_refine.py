@@ -666,6 +666,21 @@ def _coefficients(forms) -> np.ndarray:
     return K
 
 
+_FLOAT_COEFFS: dict = {}
+
+
+def _float_coefficients(forms):
+    """``(K (m, 3) float64, rel (m,))``: the coefficients of ``forms`` and ``_FORM_REL·|k|_1`` (-inf
+    for an identically zero form: proved, its value 0 exactly), cached."""
+    c = _FLOAT_COEFFS.get(forms)
+    if c is None:
+        K = np.array(forms, np.float64).reshape(len(forms), 3)
+        rel = np.abs(K).sum(axis=1) * _FORM_REL
+        rel[rel == 0] = -np.inf
+        c = _FLOAT_COEFFS[forms] = (K, rel)
+    return c
+
+
 @np.errstate(all="ignore")
 def _prove(forms, X, res, top=None):
     """``(sign (m, n) int8, unproved (m, n) bool)``: the exact signs of the ``m`` linear forms
@@ -679,15 +694,20 @@ def _prove(forms, X, res, top=None):
     scale (n,))`` (None: floats only).  Identically zero forms are 0."""
     m, n = len(forms), X.shape[1]
     top = X[0] if top is None else top
-    v = np.zeros((m, n))
-    S = np.empty((m, n))
-    tmp = np.empty(n)
-    for f, k in enumerate(forms):
-        if k == (0, 0, 0):
-            S[f] = -1.0  # v = 0 exactly: proved
-            continue
-        _form_into(v[f], k, X, tmp)
-        np.multiply(top, _FORM_REL * float(abs(k[0]) + abs(k[1]) + abs(k[2])), out=S[f])
+    if n <= _CHUNK:  # one product (few columns: the calls cost more than the arithmetic)
+        Kf, rel = _float_coefficients(forms)
+        v = np.matmul(Kf, X, out=np.empty((m, n)))
+        S = np.multiply(rel[:, None], top, out=np.empty((m, n)))
+    else:  # term by term (no BLAS temporaries on long columns)
+        v = np.zeros((m, n))
+        S = np.empty((m, n))
+        tmp = np.empty(n)
+        for f, k in enumerate(forms):
+            if k == (0, 0, 0):
+                S[f] = -1.0  # v = 0 exactly: proved
+                continue
+            _form_into(v[f], k, X, tmp)
+            np.multiply(top, _FORM_REL * float(abs(k[0]) + abs(k[1]) + abs(k[2])), out=S[f])
     unproved = ~(np.abs(v) > S)  # True for nan
     sign = (v > 0).view(np.int8) - (v < 0).view(np.int8)
     if res is not None:
