@@ -91,7 +91,8 @@ def test_join_of_sorted_numbers_by_digit_count():
     sep = ",\n    "
     rng = np.random.default_rng(7)
     for v in (np.sort(rng.choice(10**6, 3000, replace=False)), np.array([0, 1, 9, 10, 99, 100, 999, 1000, 10**17]),
-              np.array([0, 0, 5]), np.array([42]), np.arange(1200)):
+              np.array([0, 0, 5]), np.array([42]), np.arange(1200),
+              np.array([7, 2**32 - 1, 2**32, 10**12 + 5, 10**18 - 1]), np.array([10**9, 10**10])):
         assert MA._join_sorted_ints(v, sep) == MA._join_ints(v, sep) == sep.join(map(str, v.tolist()))
 
 

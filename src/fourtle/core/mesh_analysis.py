@@ -406,10 +406,12 @@ class _Tables:
         # exact extremes of each orbit from the exact rank of every class's key within its orbit
         o = self.off[:-1]
         self.below = below
-        big = r + self.shape * (int(K.max()) + 1)  # one increasing run per orbit: a segmented max
+        big = self.shape * (int(K.max()) + 1)  # one increasing run per orbit: a segmented max
+        big += r
         run = np.maximum.accumulate(big)
         rec = np.ones(Ct, dtype=bool)
-        rec[1:] = big[1:] > run[:-1]  # a new strict maximum of the key: a new smallest angle
+        np.greater(big[1:], run[:-1], out=rec[1:])  # a new strict maximum of the key: a new smallest angle
+        del big, run
         rec[o] = True
         self.rec_cls = np.flatnonzero(rec)
         self.rec_j = self.j[self.rec_cls]
@@ -421,6 +423,7 @@ class _Tables:
         sz = self.shape[zero]  # non-decreasing: every orbit has one; the first of each
         first = np.flatnonzero(np.concatenate([[True], sz[1:] != sz[:-1]])) if len(sz) else sz
         self.jmax = zero[first] - o
+        del zero, sz, first
         two_cycle = (K - cs) == 2
         c1 = np.minimum(o + cs + 1, Ct - 1)
         self.jcyc = np.where(two_cycle & (r[c1] > r[o + cs]), cs + 1, cs)
@@ -440,8 +443,8 @@ class _Tables:
         cycle = self.cycle = self.j >= cs[self.shape]
         cid = (P + 2 * g_of.reshape(-1) - cs)[self.shape]
         cid += self.j
-        self.cid = np.where(cycle, cid, self.j)
-        del cid
+        np.copyto(cid, self.j, where=~cycle)
+        self.cid = cid
         self.L_c = L[self.shape]
         self.n_ids = P + 2 * len(groups)
         self._wi = self.w[self.shape]  # (the weights per class: element counts)
@@ -1131,28 +1134,31 @@ def _join_ints(v: np.ndarray, sep: str) -> str:
 
 def _join_sorted_ints(v: np.ndarray, sep: str) -> str:
     """:func:`_join_ints` of ascending ``v``: the numbers of ``d`` digits are one run, written as
-    rows of ``sep`` and ``d`` digits (no mask of leading zeros to apply)."""
+    rows of ``sep`` and ``d`` digits (no mask of leading zeros to apply), all in one buffer; the
+    digits three at a time from the least significant (in uint32 where the numbers fit)."""
     sb = np.frombuffer(sep.encode("ascii"), dtype=np.uint8)
     n0 = len(sb)
-    parts = []
-    lo = 0
-    d = 1
-    while lo < len(v):
-        hi = int(np.searchsorted(v, 10**d, side="left")) if d < 19 else len(v)
-        if hi > lo:
-            x = v[lo:hi]
-            chunks = -(-d // 3)
-            rows = np.empty((hi - lo, n0 + 3 * chunks), dtype=np.uint8)
-            rows[:, :n0] = sb
-            for k in range(chunks - 1, -1, -1):
-                x, r = np.divmod(x, 1000)
-                rows[:, n0 + 3 * k:n0 + 3 * k + 3] = _DIGITS3[r]
-            if 3 * chunks > d:  # the leading zeros of the first three-digit group out
-                rows = np.concatenate([rows[:, :n0], rows[:, n0 + 3 * chunks - d:]], axis=1)
-            parts.append(rows.reshape(-1))
-        lo = hi
-        d += 1
-    return np.concatenate(parts)[n0:].tobytes().decode("ascii")
+    his = np.searchsorted(v, 10 ** np.arange(1, 19, dtype=np.int64), side="left").tolist() + [len(v)]
+    los = [0] + his[:-1]
+    sizes = [(hi - lo) * (n0 + d) for d, (lo, hi) in enumerate(zip(los, his), 1)]
+    buf = np.empty(sum(sizes), dtype=np.uint8)
+    small = int(v[-1]) < 2**32
+    at = 0
+    for d, (lo, hi) in enumerate(zip(los, his), 1):
+        if hi <= lo:
+            continue
+        rows = buf[at:at + sizes[d - 1]].reshape(hi - lo, n0 + d)
+        at += sizes[d - 1]
+        rows[:, :n0] = sb
+        x = v[lo:hi].astype(np.uint32) if small else v[lo:hi]
+        col, rem = n0 + d, d
+        while rem > 0:
+            x, r = np.divmod(x, 1000)
+            take = min(3, rem)
+            rows[:, col - take:col] = _DIGITS3[r] if take == 3 else _DIGITS3[r][:, 3 - take:]
+            col -= take
+            rem -= take
+    return buf[n0:].tobytes().decode("ascii")
 
 
 #: a placeholder :meth:`MeshReport.to_json` writes a list in place of

@@ -325,7 +325,9 @@ def _value_order(r: np.ndarray) -> np.ndarray:
         m[:-1] |= tie
         pos = np.flatnonzero(m)
         sub = o[pos]
-        o[pos] = sub[np.lexsort((r[sub], pk[pos]))]
+        # (by value alone: the groups' high bits are in the order of their values, so one sort by
+        # value keeps the groups where they are and sorts each)
+        o[pos] = sub[np.argsort(r[sub])]
     return o
 
 
@@ -687,8 +689,6 @@ class FastTables(MA._Tables):
         self._alpha_known[spos] = base.alpha
         del fsh
         del key, Ek, alpha, ea, bs, bg, oks, okg, okc, below  # (peak memory)
-        self._derive(r, blw, bins, bins_largest)
-        del r, blw
         # distinct classes: normalized triples, exact where two may be equal
         with np.errstate(all="ignore"):
             fr = classes(_nkey(A, B, C), [q / p + _PHI * (w / p) for p, q, w in base.trip], np.float64)
@@ -698,6 +698,10 @@ class FastTables(MA._Tables):
             self._fa = classes(A + _PHI * C, np.nan, np.float64)  # (both edges: a + φ·c, within the same bound)
         self._La = np.full(S, np.nan)
         self._La[fast_s] = a
+        # (the float rows and per-shape float results are all placed: freed before the tables' rest)
+        del fr, tol_ok, classes, fpos, spos, A, B, C, E, sh, jj, rk, ok, K, cs, N, case, a, b, c, base
+        self._derive(r, blw, bins, bins_largest)
+        del r, blw
 
     # ------------------------------------------------------------ exact, when asked
     def _prefetch(self, shapes) -> None:
@@ -907,18 +911,26 @@ class FastTables(MA._Tables):
         if u is not None:
             return u
         Ct = len(self.shape)
-        fr = self._fr.copy()
+        fr = self._fr
         loose = np.flatnonzero(~self._fr_ok)  # floats too loose: the key from the integers
-        t_loose = self._class_triples(loose)
-        fr[loose] = [q / p + _PHI * (v / p) for p, q, v in t_loose]
-        fine = np.isfinite(fr) & (fr > 0)
-        cand = ~fine
-        ok = np.flatnonzero(fine)
-        close, run = _close_runs(fr[ok], runs=True)
-        runs = np.full(Ct, -1, dtype=np.int64)
-        runs[ok] = run
-        cand[ok[close]] = True
+        if len(loose):
+            fr = fr.copy()
+            fr[loose] = [q / p + _PHI * (v / p) for p, q, v in self._class_triples(loose)]
+        with np.errstate(invalid="ignore"):
+            fine = np.isfinite(fr) & (fr > 0)
+        if fine.all():  # (nearly always: no class left out of the runs)
+            del fine
+            cand, runs = _close_runs(fr, runs=True)
+        else:
+            cand = ~fine
+            ok = np.flatnonzero(fine)
+            close, run = _close_runs(fr[ok], runs=True)
+            runs = np.full(Ct, -1, dtype=np.int64)
+            runs[ok] = run
+            cand[ok[close]] = True
+            del ok, close, run, fine
         cl = np.flatnonzero(cand)
+        del cand
         if len(cl):  # runs where two classes may be equal (see _may_meet), then of equal size
             cl = cl[self._may_meet(cl, runs[cl])]
         if len(cl):  # (a class not similar to any other of the candidates: distinct)
