@@ -1292,6 +1292,33 @@ def _exact_roles(pts, tri, X, top, res, ok):
     return roles
 
 
+#: forms of the sorted squared edges (a, b, c), d = 2(b + c) - a: d - b, d - c, b - c, d - a, a - b, a - c
+_ACUTE_FORMS = ((-1, 1, 2), (-1, 2, 1), (0, 1, -1), (-2, 2, 2), (1, -1, 0), (1, 0, -1))
+
+
+def _acute_leaves(orbits, X, res):
+    """``(leaf, rest)``: the leaves of the columns of ``X`` (sorted squared edges, their residues
+    ``res``) whose class 1 is ``(d, b, c)`` (``d > b``) and new (``d != a``), ties or not: then the
+    class after it is sort(b, c, 2(b + c) - d) = sort(b, c, a) = class 0, so the path is fixed by the
+    signs of ``d - c``, ``b - c`` (class 0) and of ``a - b, a - c, b - c`` (class 1), all proved in one
+    pass of forms (floats or residues); ``rest``: the other columns (leaf -1), to be walked."""
+    sg, up = _prove(_ACUTE_FORMS, X, res)
+    fast = ~up.any(axis=0) & (sg[0] > 0) & (sg[3] != 0)
+    leaf = np.full(X.shape[1], -1, np.int64)
+    key = sg[1] * 3  # the signs of b - c, d - c, a - b, a - c as digits 1, 3, 9, 27 (+ 1 each)
+    key += sg[2]
+    key += sg[4] * 9
+    key += sg[5] * 27
+    key += 40
+    for k in _present(key[fast].astype(np.int64), 81).tolist():
+        bc, dc, ab, ac = k % 3, k // 3 % 3, k // 9 % 3, k // 27
+        node, lf = orbits._kid(0, 18 + dc * 3 + bc, 1)  # d - b > 0
+        if lf < 0:  # class 1 = (d, b, c): its d is a; the next class is class 0
+            node, lf = orbits._kid(node, ab * 9 + ac * 3 + bc, 0)
+        leaf[fast & (key == k)] = lf
+    return leaf, np.flatnonzero(~fast)
+
+
 @np.errstate(all="ignore")
 def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
     """``(roles, leaves)``: the exact roles ``(T, 3)`` of the elements ``tri`` and their
@@ -1319,8 +1346,10 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
             node, lf = orbits._kid(node, 26, 0)
         dom = sure & (sig & 2 > 0)
         leaf[dom] = lf
-        sure &= ~dom  # the others proved strictly ordered: walked by floats from class 0
+        sure &= ~dom  # the others proved strictly ordered: walked by floats from class 0 …
         s = np.flatnonzero(sure)
+        if s.size <= max(256, T >> 4):  # … or, when few, with the elements left to residues (one walk)
+            s = s[:0]
         u, v, w = _squared_edges(pts, tri[s])
     elif floats_first:
         e01, e12, e02 = _squared_edges(pts, tri)
@@ -1344,7 +1373,7 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
         np.minimum(n, w, out=X[2])
         if s is None:
             leaf = orbits.walk(X)
-        else:
+        elif s.size:
             leaf[s] = orbits.walk(X)
     d = np.flatnonzero(leaf < 0)
     exact = None
@@ -1359,9 +1388,15 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
             rr = rd[r]
             cols = np.stack([_EDGE_OF[rr[:, 0], rr[:, 1]], _EDGE_OF[rr[:, 0], rr[:, 2]], _EDGE_OF[rr[:, 1], rr[:, 2]]])
             R0, R1, scale = _take_res(res, r) if r.size < d.size else res
-            ld[r] = orbits.walk(np.take_along_axis(np.take(X, r, axis=1), cols, 0),
-                                (np.take_along_axis(R0, cols, 0),
-                                 None if R1 is None else np.take_along_axis(R1, cols, 0), scale))
+            Xs = np.take_along_axis(np.take(X, r, axis=1), cols, 0)
+            rs = (np.take_along_axis(R0, cols, 0), None if R1 is None else np.take_along_axis(R1, cols, 0), scale)
+            if L >= 1:  # the elements whose class 1 is (d, b, c) and new, ties or not, at once
+                lr, rest = _acute_leaves(orbits, Xs, rs)
+                ld[r] = lr
+                if rest.size:
+                    ld[r[rest]] = orbits.walk(np.take(Xs, rest, axis=1), _take_res(rs, rest))
+            else:
+                ld[r] = orbits.walk(Xs, rs)
         leaf[d] = ld
         e = d[ld < 0]
         if e.size:  # from the exact triples, one leaf per distinct triple
