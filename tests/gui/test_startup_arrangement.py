@@ -94,3 +94,34 @@ def test_a_restored_layout_is_arranged_again_once_the_views_are_in(qtbot, settin
     assert again._default_start is False
     assert arranged == 2
     assert again.mesh_view is again.docks["mesh"].widget()
+
+
+def test_the_views_are_painted_once_when_they_come_in(qtbot, settings):
+    """A view put in a dock on the screen was painted twice (once in, once more after the dock's
+    layout); the docks' updates wait for that layout, so the mesh view and the strip are painted once."""
+    from fourtle.gui.app import FirstPaintProbe
+
+    win = MainWindow(Document(level=6, throttle_ms=0), settings)
+    qtbot.addWidget(win)
+    paints: dict = {"mesh": 0, "strip": 0}
+
+    class Count(QtCore.QObject):
+        def eventFilter(self, obj, ev):  # noqa: N802
+            if ev.type() == QtCore.QEvent.Type.Paint:
+                for name in paints:
+                    if obj is win.built_view(name):
+                        paints[name] += 1
+            return False
+
+    count = Count()
+    app = QtCore.QCoreApplication.instance()
+    app.installEventFilter(count)
+    probe = FirstPaintProbe(app, win)  # the frame that shows the views: its time is views_at
+    try:
+        win.resize(1280, 760)
+        win.show()
+        qtbot.waitExposed(win)
+        qtbot.waitUntil(lambda: probe.views_at is not None)
+    finally:
+        app.removeEventFilter(count)
+    assert paints == {"mesh": 1, "strip": 1}

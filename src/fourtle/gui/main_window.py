@@ -349,8 +349,19 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def _after_first_frame(self) -> None:
         held = {name: self.docks[name].widget() for name in AFTER_FIRST_FRAME if name in self.docks}
-        for name in AFTER_FIRST_FRAME:
-            self.build_view(name)
+        # a view put in a dock on the screen is painted twice: once when it is in, and again, whole,
+        # once the dock and the window have laid it out (events Qt posts from setWidget): with the
+        # docks' updates off until those events are done, the views are painted once
+        quiet = [self.docks[n] for n in held if self.docks[n].updatesEnabled()]
+        for dock in quiet:
+            dock.setUpdatesEnabled(False)
+        try:
+            for name in AFTER_FIRST_FRAME:
+                self.build_view(name)
+            QtCore.QCoreApplication.sendPostedEvents()
+        finally:
+            for dock in quiet:
+                dock.setUpdatesEnabled(True)
         ws = self.docks.get("workspace")
         if self._arrange_again and self._default_start and self._places_held(held):
             self._arrange_again = False
