@@ -10,7 +10,10 @@ goes falls on every mode alike); each run prints its seconds, its CPU seconds (t
 children: the workers), the peak resident size of the main process and of each worker (``ru_maxrss``:
 imports included, ~80 MB per process) and the load average (1 min) before and after; the table after the
 runs gives each mode's median seconds and its speed-up: the one-shot report's median over the mode's median,
-of the same size.  The JSONs' sha256 are printed: every mode gives the same text.
+of the same size; and its critical CPU seconds (:func:`critical`: the main process's CPU seconds and its
+busiest worker's) with the one shot's over them: the speed-up on free cores (other users' processes take
+cores, not CPU time: on this shared machine the wall-clock speed-up of two workers is bounded by the cores
+the others leave).  The JSONs' sha256 are printed: every mode gives the same text.
 
 Each worker process starts its own session (``os.setsid``; ``BENCH_SETSID=0`` not): this kernel schedules by
 autogroup, the processes of one session sharing one session's CPU time when others load the machine, which would
@@ -75,7 +78,7 @@ def child(path: str, mode: str, chunk: int) -> None:
     l0 = load()
     c0 = cpu()
     t0 = time.perf_counter()
-    workers = {}
+    workers, workers_cpu = {}, {}
     if mode == "one-shot":
         from fourtle.core.mesh_analysis import analyze_mesh
         from fourtle.io.mesh_read import read_mesh
@@ -92,12 +95,13 @@ def child(path: str, mode: str, chunk: int) -> None:
         r = C.analyze_chunked(mesh, 0, chunk_elements=k, **kw)
         out, n = r.to_json(), r.n_elements
         workers = {str(p): v for p, v in getattr(r, "workers", {}).items() if p != os.getpid()}
+        workers_cpu = {str(p): v for p, v in getattr(r, "workers_cpu", {}).items() if p != os.getpid()}
         chunks = getattr(r, "chunks", 1)
     sec = time.perf_counter() - t0
     c1 = cpu()
     main_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     print(json.dumps({"elements": n, "seconds": sec, "read_s": t_read, "load_before": l0, "load_after": load(),
-                      "cpu_main_s": c1[0] - c0[0], "cpu_children_s": c1[1] - c0[1],
+                      "cpu_main_s": c1[0] - c0[0], "cpu_children_s": c1[1] - c0[1], "worker_cpu_s": workers_cpu,
                       "main_peak_bytes": main_peak, "worker_peak_bytes": workers,
                       "chunks": None if mode == "one-shot" else chunks,
                       "sha256": hashlib.sha256(out.encode()).hexdigest()[:16]}))
@@ -112,6 +116,13 @@ def run_child(path: Path, mode: str, chunk: int) -> dict:
     if r.returncode:
         raise SystemExit(f"{mode} on {path} failed:\n{r.stderr}")
     return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def critical(r: dict) -> float:
+    """The CPU seconds on the run's longest path: the main process's, plus its busiest worker's (the workers run
+    side by side; the main process waits for them).  On a machine whose cores are free, the run's seconds; on a
+    loaded one, what the run would take on free cores (other users' processes take the cores, not CPU time)."""
+    return r["cpu_main_s"] + max(r.get("worker_cpu_s", {}).values(), default=0.0)
 
 
 def mb(b) -> str:
@@ -176,6 +187,7 @@ def main() -> None:
                       f"{r['load_before']:.1f}→{r['load_after']:.1f}  {r['sha256']}", flush=True)
         shas = {r["sha256"] for rs in runs.values() for r in rs}
         base = statistics.median(r["seconds"] for r in runs["one-shot"]) if runs.get("one-shot") else None
+        base_cpu = statistics.median(critical(r) for r in runs["one-shot"]) if runs.get("one-shot") else None
         print(f"{s}: medians of {repeat} (the speed-up: the one shot's median over the mode's); "
               f"{'the same JSON in every run' if len(shas) == 1 else 'JSONs DIFFER: ' + ', '.join(sorted(shas))}")
         for mode in modes:
@@ -184,13 +196,17 @@ def main() -> None:
             total = max(r["main_peak_bytes"] + sum(r["worker_peak_bytes"].values()) for r in rs)
             sp = base / med if base else None
             loads = [r["load_before"] for r in rs] + [r["load_after"] for r in rs]
+            crit = statistics.median(critical(r) for r in rs)
+            sp_cpu = base_cpu / crit if base_cpu else None
             row = {"size": s, "mode": mode, "mode_name": MODES[mode], "runs": rs, "elements": rs[0]["elements"],
                    "seconds_median": med, "speedup_vs_one_shot": sp, "total_peak_bytes_max": total,
+                   "critical_cpu_s_median": crit, "speedup_on_free_cores": sp_cpu,
                    "main_peak_bytes_max": max(r["main_peak_bytes"] for r in rs),
                    "worker_peak_bytes_max": max((max(r["worker_peak_bytes"].values(), default=0) for r in rs)),
                    "load_min": min(loads), "load_max": max(loads), "sha256": rs[0]["sha256"]}
             rows.append(row)
             print(f"    {MODES[mode]:<34} {med:7.2f} s  {(f'{sp:.2f}×' if sp else '-'):>6}  "
+                  f"critical CPU {crit:6.2f} s {(f'{sp_cpu:.2f}×' if sp_cpu else '-'):>6}  "
                   f"main ≤ {mb(row['main_peak_bytes_max'])} MB, each worker ≤ {mb(row['worker_peak_bytes_max'])} MB, "
                   f"total ≤ {mb(total)} MB  (load {min(loads):.1f}–{max(loads):.1f})", flush=True)
         save(Path(args.out), rows)  # after each size (a run cut short keeps the sizes done)

@@ -107,10 +107,16 @@ class ChunkPartial:
     offset: int = 0  # the chunk's first element row in the mesh (set by the merge)
     pid: int = 0
     peak_rss: int = 0  # this process's peak resident size (bytes) when the chunk was done
+    cpu_s: float = 0.0  # this process's CPU seconds (user + system) when the chunk was done
 
 
 def _peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def _cpu_s() -> float:
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
 
 
 def _limbs(triples: list) -> np.ndarray:
@@ -337,7 +343,7 @@ def partial_of_report(rep) -> ChunkPartial:
         below=(_numerator(fb["level_0"], n), _numerator(fb["level_m"], total), _numerator(fb["limit"], 2 * n)),
         degrading=deg, degrading_text=MA._join_ints(deg, DEGRADING_SEP) if len(deg) else "", rows=rows, flags=flags,
         **extra,
-        pid=os.getpid(), peak_rss=_peak_rss())
+        pid=os.getpid(), peak_rss=_peak_rss(), cpu_s=_cpu_s())
 
 
 @dataclass
@@ -664,11 +670,13 @@ class ChunkedReport:
         self._float = None  # whether the chunks are float-decided (all are, or none)
         self.chunks = 0
         self.workers: dict = {}  # pid -> peak resident bytes reported by that process
+        self.workers_cpu: dict = {}  # pid -> CPU seconds of that process after its last chunk
 
     def add(self, p: ChunkPartial) -> None:
         """Merge the next chunk (chunks in the file's order of elements)."""
         self.chunks += 1
         self.workers[p.pid] = max(self.workers.get(p.pid, 0), p.peak_rss)
+        self.workers_cpu[p.pid] = max(self.workers_cpu.get(p.pid, 0.0), p.cpu_s)
         if not p.n:
             return
         self.n_elements += p.n
