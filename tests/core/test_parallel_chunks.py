@@ -168,3 +168,29 @@ def test_a_local_dask_cluster_takes_the_mesh_from_the_reading_process(monkeypatc
     assert sum(len(a[0]) for fn, a in sent if fn == "forked_class_hashes") == r.hashed > 2
     assert {fn for fn, _ in sent} == {"analyze_forked_range", "forked_class_hashes"}  # (no arrays of a chunk sent)
     assert not C._FORKED  # (let go)
+
+
+@pytest.mark.parametrize("workers", [2, 3])
+def test_the_close_runs_split_by_key_ranges_are_the_same(monkeypatch, workers):
+    rng = np.random.default_rng(workers)
+    base = rng.uniform(0.5, 2.0, 20000)
+    tol = mesh_fast._TOL_R
+    chains = np.concatenate([b * (1 + 3.5 * tol * np.arange(5)) for b in base[:300]])
+    r = rng.permutation(np.concatenate([base, base[:200], chains]))
+    fc = C._FloatClasses(None, None)
+    ref_members, ref_runs = C._close_groups(r)
+    monkeypatch.setattr(C, "_SORT_SPLIT", 10)
+    eng = C._InProcess()
+    eng.workers = workers
+    submitted = []
+    eng.submit = lambda fn, *a: submitted.append(len(a[0])) or fn(*a)
+    fc.engine = eng
+    members, runs = fc.close_groups(r)
+    assert len(submitted) == workers and max(submitted) < 0.7 * len(r)  # (about equal ranges)
+    assert members.tolist() == ref_members.tolist() or sorted(members.tolist()) == sorted(ref_members.tolist())
+    assert (np.diff(r[members]) >= 0).all() and (np.diff(runs) >= 0).all()
+    assert partition(members, runs) == partition(ref_members, ref_runs)
+    crowded = np.full(5000, 1.25) * (1 + tol * rng.uniform(0, 1, 5000))  # one run: no cut, in one piece
+    submitted.clear()
+    members, runs = fc.close_groups(crowded)
+    assert not submitted and partition(members, runs) == {frozenset(range(5000))}

@@ -297,7 +297,9 @@ def float_classes(rep) -> tuple | None:
     fr = fr[first]
     with np.errstate(invalid="ignore"):
         fine = np.isfinite(fr) & (fr > 0)
-    return fr, fine, flags, np.asarray(t.first_element, dtype=np.int64)[t.shape[first]], j[first]
+    rows = np.asarray(t.first_element, dtype=np.int64)[t.shape[first]]  # (narrow: fewer bytes sent)
+    small = np.int32 if len(t.first_element) < 2**31 else np.int64
+    return fr, fine, flags, rows.astype(small), j[first].astype(np.int32)
 
 
 def _numerator(x: Fraction, den: int) -> int:
@@ -545,7 +547,8 @@ class _FloatClasses:
     def __init__(self, points, triangles):
         self.points, self.triangles = points, triangles
         self.engine = None  # forked workers to make the hashes in (else this process)
-        self.parts: list = []  # per chunk: flags, element rows (the mesh's), j, keys, whether each key is fine
+        self.parts: list = []  # per chunk: flags, element rows (the chunk's), j, keys, whether each key is fine
+        self.row_offsets: list = []  # per chunk, its first element's row in the mesh
         self.n_classes = 0
         self.bits = np.zeros(3, dtype=np.int64)  # the classes with flag 1, 2, 4
         self.exact_compared = 0  # classes compared on their exact triples (for the benchmarks and tests)
@@ -557,9 +560,9 @@ class _FloatClasses:
             return
         self.n_classes += n
         flags = np.asarray(p.flags, dtype=np.uint8)
-        self.parts.append((flags, np.asarray(p.rep_element, dtype=np.int64) + p.offset,
-                           np.asarray(p.rep_j, dtype=np.int32), np.asarray(p.fr, dtype=np.float64),
+        self.parts.append((flags, np.asarray(p.rep_element), np.asarray(p.rep_j), np.asarray(p.fr, dtype=np.float64),
                            np.asarray(p.fine, dtype=bool)))
+        self.row_offsets.append(p.offset)
         for i, bit in enumerate((1, 2, 4)):
             self.bits[i] += np.count_nonzero(flags & bit)
 
@@ -593,33 +596,49 @@ class _FloatClasses:
                 out[i] = t
         return out
 
+    def _gather(self, col: int, g: np.ndarray) -> np.ndarray:
+        """Column ``col`` of the parts (0 flags, 1 element rows, 2 j) at the global class numbers ``g``, without
+        concatenating the column (only these classes are read)."""
+        out = np.empty(len(g), dtype=np.uint8 if col == 0 else np.int64)
+        if not len(g):
+            return out
+        part = np.searchsorted(self.offsets, g, side="right") - 1
+        o = np.argsort(part, kind="stable")
+        bounds = np.searchsorted(part[o], np.arange(len(self.parts) + 1))
+        for k in np.flatnonzero(np.diff(bounds)).tolist():
+            sel = o[bounds[k]:bounds[k + 1]]
+            out[sel] = self.parts[k][col][g[sel] - self.offsets[k]]
+        if col == 1:  # (element rows: the chunk's, plus its first element's row in the mesh)
+            out += np.asarray(self.row_offsets, dtype=np.int64)[part]
+        return out
+
     def counts(self) -> dict:
         if not self.parts:
             return {"ever": 0, "shapes": 0, "level": 0, "limit": 0}
-        flags, rows, js, keys, fine = (np.concatenate(x) for x in zip(*self.parts))
-        sizes = [len(part[0]) for part in self.parts]
-        chunk = np.repeat(np.arange(len(sizes), dtype=np.int32), sizes)
-        self.parts = []
-        self.js = js
-        cand = ~fine
-        ok = np.flatnonzero(fine)
-        c, rs = _close_groups(keys[ok])
+        sizes = np.array([len(part[0]) for part in self.parts], dtype=np.int64)
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)])
+        all_fine = all(part[4].all() for part in self.parts)
+        keys = np.concatenate([part[3] if all_fine else part[3][part[4]] for part in self.parts])
+        ok = None if all_fine else np.flatnonzero(np.concatenate([part[4] for part in self.parts]))
+        cands = [] if all_fine else [np.flatnonzero(~np.concatenate([part[4] for part in self.parts]))]
+        c, rs = self.close_groups(keys)
         del keys
         if len(c):
             # runs of close keys holding classes of two chunks or more: where every class of the run has a
             # hash, classes of different hashes are distinct (equal classes, equal hashes) and only the
             # groups of one hash spanning two chunks are compared; a run with a class without one, all of it
-            c = ok[c]
-            ch = chunk[c]
+            if ok is not None:
+                c = ok[c]
+            ch = np.searchsorted(self.offsets, c, side="right") - 1
             start = np.flatnonzero(np.r_[True, rs[1:] != rs[:-1]])
             lens = np.diff(np.r_[start, len(rs)])
             mixed = np.minimum.reduceat(ch, start) != np.maximum.reduceat(ch, start)
             mm = np.flatnonzero(np.repeat(mixed, lens))
             hc = np.full(len(c), -1, dtype=np.int64)
-            hc[mm] = self.hashes(rows[c[mm]], js[c[mm]])  # (these only)
+            hc[mm] = self.hashes(self._gather(1, c[mm]), self._gather(2, c[mm]))  # (these only)
             self.hashed = len(mm)
             unhashed = np.minimum.reduceat(hc, start) < 0
-            cand[c[np.repeat(mixed & unhashed, lens)]] = True
+            cands.append(c[np.repeat(mixed & unhashed, lens)])
             g = np.flatnonzero(np.repeat(mixed & ~unhashed, lens))
             if len(g):
                 o2 = np.lexsort((hc[g], rs[g]))
@@ -627,19 +646,76 @@ class _FloatClasses:
                 gr, gh, gc = rs[g], hc[g], ch[g]
                 st = np.flatnonzero(np.r_[True, (gr[1:] != gr[:-1]) | (gh[1:] != gh[:-1])])
                 gm = np.minimum.reduceat(gc, st) != np.maximum.reduceat(gc, st)
-                cand[c[g[np.repeat(gm, np.diff(np.r_[st, len(g)]))]]] = True
-        ci = np.flatnonzero(cand)
+                cands.append(c[g[np.repeat(gm, np.diff(np.r_[st, len(g)]))]])
+        ci = np.unique(np.concatenate(cands)) if cands else np.zeros(0, dtype=np.int64)
         self.exact_compared = len(ci)
+        self.js = np.concatenate([part[2] for part in self.parts])  # (for the tests)
         ex: dict = {}
+        f_ci = self._gather(0, ci)
         if len(ci):
-            for t, f in zip(self.exact_class_triples(rows[ci], js[ci]), flags[ci].tolist()):
+            for t, f in zip(self.exact_class_triples(self._gather(1, ci), self._gather(2, ci)), f_ci.tolist()):
                 ex[t] = ex.get(t, 0) | f
+        self.parts = []
         f_ex = np.fromiter(ex.values(), np.uint8, len(ex))
-        f_ci = flags[ci]
         out = {"ever": self.n_classes - len(ci) + len(ex)}
         for i, (name, bit) in enumerate((("shapes", 1), ("level", 2), ("limit", 4))):
             out[name] = int(self.bits[i]) - int(np.count_nonzero(f_ci & bit)) + int(np.count_nonzero(f_ex & bit))
         return out
+
+    def close_groups(self, keys: np.ndarray):
+        """:func:`_close_groups` of the keys: here, or split over the forked workers (``self.engine``) by key
+        ranges cut where two sorted neighbours are far apart (no run crosses a cut)."""
+        eng = self.engine
+        if eng is None or len(keys) < _SORT_SPLIT or eng.workers < 2:
+            return _close_groups(keys)
+        cuts = _key_cuts(keys, eng.workers)
+        if cuts is None:
+            return _close_groups(keys)
+        part = np.searchsorted(cuts, keys)  # (no key at a cut)
+        futures = []
+        idx = []
+        for k in range(len(cuts) + 1):
+            sel = np.flatnonzero(part == k)
+            idx.append(sel)
+            futures.append(eng.submit(_close_groups, keys[sel]))
+        c_all, r_all, base = [], [], 0
+        for sel, f in zip(idx, futures):  # (parts in ascending key order: their runs one after the other)
+            c, r = eng.result(f)
+            c_all.append(sel[c])
+            r_all.append(r + base)
+            base += int(r[-1]) + 1 if len(r) else 0
+        return np.concatenate(c_all), np.concatenate(r_all)
+
+
+#: more keys than this: their close runs found by the forked workers, split by key ranges
+_SORT_SPLIT = 2_000_000
+
+
+def _key_cuts(keys: np.ndarray, n: int):
+    """``n - 1`` values that cut the keys into ``n`` ranges of about as many keys, each cut between two
+    sorted neighbours farther apart than ``8·_TOL_R`` relative (no key within ``4·_TOL_R`` of it: no close
+    run across it), near the quantiles of a sample; ``None`` where none is found (keys crowded: one range)."""
+    from .mesh_fast import _TOL_R
+
+    rng = np.random.default_rng(0)
+    sample = np.sort(keys[rng.integers(0, len(keys), 4096)])
+    cuts = []
+    for q in range(1, n):
+        i = len(sample) * q // n
+        v = sample[i]
+        for w in (1, 8, 64):  # (the keys about the quantile: ~2w/4096 of them; wider if they hold no gap)
+            lo, hi = sample[max(i - w, 0)], sample[min(i + w, len(sample) - 1)]
+            near = np.sort(keys[(keys >= lo) & (keys <= hi)])
+            with np.errstate(invalid="ignore"):
+                gaps = np.flatnonzero(near[1:] - near[:-1] > 8 * _TOL_R * near[1:])
+            if len(gaps):
+                break
+        else:
+            return None
+        i = gaps[np.argmin(np.abs(near[gaps] - v))]
+        cuts.append(0.5 * (near[i] + near[i + 1]))  # (strictly between: the gap is far wider than an ulp)
+    cuts = np.array(cuts)
+    return cuts if (np.diff(cuts) > 0).all() else None
 
 
 class ChunkedReport:
@@ -707,7 +783,7 @@ class ChunkedReport:
 
     def finish(self, engine=None) -> "ChunkedReport":
         """The merged report (``engine``: forked workers, still running, to share the merge's hashes)."""
-        self._float_classes.engine = engine
+        self._float_classes.engine = engine  # (its hashes and its sort on the workers)
         cl = self._float_classes if self._float else self._classes
         self.merge_bytes = cl.nbytes
         c = cl.counts()
