@@ -596,21 +596,24 @@ class _FloatClasses:
                 out[i] = t
         return out
 
-    def _gather(self, col: int, g: np.ndarray) -> np.ndarray:
-        """Column ``col`` of the parts (0 flags, 1 element rows, 2 j) at the global class numbers ``g``, without
-        concatenating the column (only these classes are read)."""
-        out = np.empty(len(g), dtype=np.uint8 if col == 0 else np.int64)
+    def _gather(self, g: np.ndarray, *cols: int) -> list:
+        """Columns ``cols`` of the parts (0 flags, 1 element rows in the mesh, 2 j) at the global class numbers
+        ``g``, without concatenating the columns (only these classes are read)."""
+        outs = [np.empty(len(g), dtype=np.uint8 if col == 0 else np.int64) for col in cols]
         if not len(g):
-            return out
+            return outs
         part = np.searchsorted(self.offsets, g, side="right") - 1
         o = np.argsort(part, kind="stable")
         bounds = np.searchsorted(part[o], np.arange(len(self.parts) + 1))
         for k in np.flatnonzero(np.diff(bounds)).tolist():
             sel = o[bounds[k]:bounds[k + 1]]
-            out[sel] = self.parts[k][col][g[sel] - self.offsets[k]]
-        if col == 1:  # (element rows: the chunk's, plus its first element's row in the mesh)
-            out += np.asarray(self.row_offsets, dtype=np.int64)[part]
-        return out
+            local = g[sel] - self.offsets[k]
+            for out, col in zip(outs, cols):
+                out[sel] = self.parts[k][col][local]
+        for out, col in zip(outs, cols):
+            if col == 1:  # (element rows: the chunk's, plus its first element's row in the mesh)
+                out += np.asarray(self.row_offsets, dtype=np.int64)[part]
+        return outs
 
     def counts(self) -> dict:
         if not self.parts:
@@ -635,7 +638,7 @@ class _FloatClasses:
             mixed = np.minimum.reduceat(ch, start) != np.maximum.reduceat(ch, start)
             mm = np.flatnonzero(np.repeat(mixed, lens))
             hc = np.full(len(c), -1, dtype=np.int64)
-            hc[mm] = self.hashes(self._gather(1, c[mm]), self._gather(2, c[mm]))  # (these only)
+            hc[mm] = self.hashes(*self._gather(c[mm], 1, 2))  # (these only)
             self.hashed = len(mm)
             unhashed = np.minimum.reduceat(hc, start) < 0
             cands.append(c[np.repeat(mixed & unhashed, lens)])
@@ -651,9 +654,9 @@ class _FloatClasses:
         self.exact_compared = len(ci)
         self.js = np.concatenate([part[2] for part in self.parts])  # (for the tests)
         ex: dict = {}
-        f_ci = self._gather(0, ci)
+        f_ci, r_ci, j_ci = self._gather(ci, 0, 1, 2)
         if len(ci):
-            for t, f in zip(self.exact_class_triples(self._gather(1, ci), self._gather(2, ci)), f_ci.tolist()):
+            for t, f in zip(self.exact_class_triples(r_ci, j_ci), f_ci.tolist()):
                 ex[t] = ex.get(t, 0) | f
         self.parts = []
         f_ex = np.fromiter(ex.values(), np.uint8, len(ex))
