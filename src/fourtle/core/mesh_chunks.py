@@ -784,9 +784,9 @@ class ChunkedReport:
         else:
             self._classes.add(p.rows, p.flags)
 
-    def finish(self, engine=None) -> "ChunkedReport":
-        """The merged report (``engine``: forked workers, still running, to share the merge's hashes)."""
-        self._float_classes.engine = engine  # (its hashes and its sort on the workers)
+    def finish(self) -> "ChunkedReport":
+        """The merged report (``self._float_classes.engine``: forked workers, still running, for the merge's
+        hashes and its sort, if set)."""
         cl = self._float_classes if self._float else self._classes
         self.merge_bytes = cl.nbytes
         c = cl.counts()
@@ -1135,7 +1135,8 @@ def analyze_chunked(mesh, level: int = 0, *, threshold_deg: float = 20.0, chunk_
             part = eng.result(futures.pop(i))
             part.offset = starts[i]
             merged.add(part)
-        merged.finish(eng if forked else None)
+        merged._float_classes.engine = eng if forked else None  # (the merge's hashes and sort on the workers)
+        merged.finish()
     finally:
         merged._float_classes.engine = None
         eng.close()
