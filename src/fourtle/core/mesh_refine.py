@@ -1619,23 +1619,22 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         nP = order.size
         col = np.zeros(W, np.intp)
         col[gid[order]] = np.arange(nP)
-        fracs = [f[np.flatnonzero(sel)][None, :] for sel, f in edge_sel]
+        fracs = np.stack([f[np.flatnonzero(sel)] for sel, f in edge_sel])  # (3, n - 1)
 
         def fill(gm, c0, c1):
             """``gmap`` rows ``c0 … c1 - 1`` into ``gm``: each element's grid points' numbers."""
-            tb, eb = tri[c0:c1], eid[c0:c1]
+            tb = tri[c0:c1]
             gm[:, :3] = tb
             # fractions are counted from the edge's first end: from its lower-numbered end unless
             # that one is the higher (the edge's points are numbered from its lower end)
-            for e_loc, (p, q) in enumerate(((0, 1), (0, 2), (1, 2))):
-                flip = tb[:, p] > tb[:, q]
-                start = eb[:, e_loc] * (n - 1)
-                start += V - 1
-                start += flip * n
-                step = 1 - 2 * flip.astype(np.int64)
-                blk = gm[:, 3 + e_loc * (n - 1):3 + (e_loc + 1) * (n - 1)]
-                np.multiply(step[:, None], fracs[e_loc], out=blk)
-                blk += start[:, None]
+            flip = np.take(tb, [0, 0, 1], axis=1) > np.take(tb, [1, 2, 2], axis=1)  # (k, 3)
+            start = eid[c0:c1] * (n - 1)
+            start += V - 1
+            start += flip * n
+            step = 1 - 2 * flip.astype(np.int64)
+            blk = gm[:, 3:3 + 3 * (n - 1)].reshape(-1, 3, n - 1)
+            np.multiply(step[:, :, None], fracs, out=blk)
+            blk += start[:, :, None]
             blk = gm[:, 3 + 3 * (n - 1):]
             np.add((base + np.arange(c0, c1, dtype=np.int64) * nI)[:, None], np.arange(nI)[None, :], out=blk)
 
