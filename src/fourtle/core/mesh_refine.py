@@ -1545,43 +1545,56 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     base = V + E * (n - 1)
 
     # ---- points: the mesh's, then n - 1 on every edge, then the inner ones of every element
-    # (in blocks: the gathers and products stay in the cache, only the points are fresh memory)
+    # (in blocks: the gathers and products stay in the cache, only the points are fresh memory;
+    # one point of every edge or element per operation: long loops over the block, whose strided
+    # writes numpy does not reorder)
     points = np.empty((base + T * nI, 2), np.float64)
     points[:V] = pts
-    xy = (np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]))
     if n > 1:
-        k = np.arange(1, n, dtype=np.int64)
-        s = (k / n)[None, :]
-        r = 1.0 - s
+        s = np.arange(1, n, dtype=np.int64) / n
         pe = points[V:base].reshape(E, n - 1, 2)
-        B = max(1, 2 * _CHUNK // (n - 1))
-        tmp = np.empty((min(B, E), n - 1))
+        B = 2 * _CHUNK
+        tmp = np.empty(min(B, E))
         for c0 in range(0, E, B):
             c1 = min(E, c0 + B)
             t = tmp[:c1 - c0]
+            pw, pu = np.take(pts, edge_w[c0:c1], axis=0), np.take(pts, edge_u[c0:c1], axis=0)  # both coordinates
             for c in range(2):
-                o = pe[c0:c1, :, c]
-                np.multiply(xy[c][edge_w[c0:c1]][:, None], s, out=o)
-                np.multiply(xy[c][edge_u[c0:c1]][:, None], r, out=t)
-                o += t
+                if n - 1 > 16:  # long enough rows
+                    o = pe[c0:c1, :, c]
+                    np.multiply(pw[:, c, None], s, out=o)
+                    o += pu[:, c, None] * (1.0 - s)
+                    continue
+                for f, sf in enumerate(s.tolist()):
+                    o = pe[c0:c1, f, c]
+                    np.multiply(pw[:, c], sf, out=o)
+                    np.multiply(pu[:, c], 1.0 - sf, out=t)
+                    o += t
     if nI:
-        si, ti = (ii[inner] / n)[None, :], (jj[inner] / n)[None, :]
+        si, ti = ii[inner] / n, jj[inner] / n
         wi = (1.0 - si) - ti
         pin = points[base:].reshape(T, nI, 2)
-        B = max(1, 2 * _CHUNK // nI)
-        tmp = np.empty((min(B, T), nI))
+        B = 2 * _CHUNK
+        tmp = np.empty(min(B, T))
         for c0 in range(0, T, B):
             c1 = min(T, c0 + B)
             t = tmp[:c1 - c0]
-            tb = tri[c0:c1]
+            p3 = np.take(pts, tri[c0:c1], axis=0)  # (k, 3, 2): the corners, both coordinates in one gather
             for c in range(2):
-                v0, v1, v2 = (xy[c][tb[:, q]][:, None] for q in range(3))
-                o = pin[c0:c1, :, c]  # a view: written in place
-                np.multiply(si, v1, out=o)
-                np.multiply(ti, v2, out=t)
-                o += t
-                np.multiply(wi, v0, out=t)
-                o += t
+                v0, v1, v2 = p3[:, 0, c], p3[:, 1, c], p3[:, 2, c]
+                if nI > 32:  # long enough rows
+                    o = pin[c0:c1, :, c]
+                    np.multiply(si, v1[:, None], out=o)
+                    o += ti * v2[:, None]
+                    o += wi * v0[:, None]
+                    continue
+                for i in range(nI):
+                    o = pin[c0:c1, i, c]  # a view: written in place
+                    np.multiply(v1, si[i], out=o)
+                    np.multiply(v2, ti[i], out=t)
+                    o += t
+                    np.multiply(v0, wi[i], out=t)
+                    o += t
 
     if L == 0:
         out = tri[np.arange(T)[:, None], roles]
@@ -1592,18 +1605,19 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         # in blocks: the temporaries stay in the cache, only the output is fresh memory
         out = np.empty((T, 12), np.int64)
         B = min(T, _CHUNK)
-        local = np.empty((B, 6), np.int64)
-        offsets = np.arange(0, 6 * B, 6, dtype=np.int64)[:, None]
+        local = np.empty((6, B), np.int64)  # point-major: point j of element row i at j·B + i
+        faces = _L1_FACES * B
+        offsets = np.arange(B, dtype=np.int64)[:, None]
         for c in range(0, T, B):
             k = min(B, T - c)
-            loc = local[:k]
-            loc[:, :3] = tri[c:c + k]
-            np.add(eid[c:c + k], V, out=loc[:, 3:])
-            idx = np.take(_L1_FACES, code[c:c + k], axis=0)
+            local[:3, :k] = tri[c:c + k].T
+            np.add(eid[c:c + k].T, V, out=local[3:, :k])
+            idx = np.take(faces, code[c:c + k], axis=0)
             idx += offsets[:k]
             np.take(local.reshape(-1), idx, out=out[c:c + k])
         cls = np.zeros((T, 4), np.int32)
-        cls[:, 2:] = nx0[:, None]
+        cls[:, 2] = nx0
+        cls[:, 3] = nx0
         cls = cls.reshape(-1)
     else:
         # ---- global numbering of every grid point of every element: gmap[t, column], the columns
@@ -1622,21 +1636,21 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         fracs = np.stack([f[np.flatnonzero(sel)] for sel, f in edge_sel])  # (3, n - 1)
 
         def fill(gm, c0, c1):
-            """``gmap`` rows ``c0 … c1 - 1`` into ``gm``: each element's grid points' numbers."""
-            tb = tri[c0:c1]
-            gm[:, :3] = tb
+            """``gmap`` rows ``c0 … c1 - 1`` into the columns of ``gm (nP, c1 - c0)`` (point-major: every
+            write a long row): each element's grid points' numbers."""
+            tb = tri[c0:c1].T
+            gm[:3] = tb
             # fractions are counted from the edge's first end: from its lower-numbered end unless
             # that one is the higher (the edge's points are numbered from its lower end)
-            flip = np.take(tb, [0, 0, 1], axis=1) > np.take(tb, [1, 2, 2], axis=1)  # (k, 3)
-            start = eid[c0:c1] * (n - 1)
+            flip = np.take(tb, [0, 0, 1], axis=0) > np.take(tb, [1, 2, 2], axis=0)  # (3, k)
+            start = eid[c0:c1].T * (n - 1)
             start += V - 1
             start += flip * n
             step = 1 - 2 * flip.astype(np.int64)
-            blk = gm[:, 3:3 + 3 * (n - 1)].reshape(-1, 3, n - 1)
-            np.multiply(step[:, :, None], fracs, out=blk)
-            blk += start[:, :, None]
-            blk = gm[:, 3 + 3 * (n - 1):]
-            np.add((base + np.arange(c0, c1, dtype=np.int64) * nI)[:, None], np.arange(nI)[None, :], out=blk)
+            blk = gm[3:3 + 3 * (n - 1)].reshape(3, n - 1, -1)
+            np.multiply(step[:, None, :], fracs[:, :, None], out=blk)
+            blk += start[:, None, :]
+            np.add(base + np.arange(c0, c1, dtype=np.int64) * nI, np.arange(nI)[:, None], out=gm[3 + 3 * (n - 1):])
 
         # ---- descent on the grid ids (faces element-major)
         dt = np.intp  # numpy gathers fastest with intp indices (int32 ones are converted on every gather)
@@ -1665,18 +1679,20 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             # only the output is fresh memory
             out = np.empty((T, 4**L, 3), np.int64)
             B = min(T, max(1, 4 * _CHUNK >> 2 * L))
-            offsets = (np.arange(B, dtype=dt) * dt(nP))[:, None, None]
-            gmap = np.empty((B, nP), np.int64)
+            offsets = np.arange(B, dtype=dt)[:, None, None]
+            gmap = np.empty((nP, B), np.int64)  # point-major: grid point j of element row i at j·B + i
+            tl *= B
             for c in range(0, T, B):
                 k = min(B, T - c)
-                fill(gmap[:k], c, c + k)
+                fill(gmap[:, :k], c, c + k)
                 loc = np.take(tl, inv[c:c + k], axis=0)
                 loc += offsets[:k]
-                np.take(gmap[:k].reshape(-1), loc, out=out[c:c + k])
+                np.take(gmap.reshape(-1), loc, out=out[c:c + k])
             cls = np.take(tj, inv, axis=0).ravel()
         else:  # the descent's ids t·W + grid id look the points up in a map by grid id
-            gmap = np.empty((T, nP), np.int64)
+            gmap = np.empty((nP, T), np.int64)
             fill(gmap, 0, T)
+            gmap = gmap.T
             flat = np.empty((T, W), np.int64)
             flat[:, gid[order]] = gmap
             flat = flat.reshape(-1)
