@@ -176,3 +176,24 @@ def test_read_triangles_not_copied_unless_read_only():
         from_arrays(pts, [[0, 1, 2], [1, 7, 2]])
     with pytest.raises(MeshError, match="Point 3 has a coordinate that is not a finite number"):
         from_arrays(np.r_[pts[:3], [[np.nan, 1]]], tri)
+
+
+def test_kept_heap_around_a_large_report_sets_and_restores_glibc(monkeypatch):
+    calls = []
+    fake = (lambda p, v: calls.append((p, v)) or 1, lambda pad: calls.append(("trim", pad)) or 1)
+    monkeypatch.setattr(F, "_MALLOPT", [fake])
+    monkeypatch.setattr(F, "HEAP_KEPT_ELEMENTS", 2)
+    pts = np.array([[0, 0], [1, 0], [0, 1], [1, 1.0]])
+    tri = np.array([[0, 1, 2], [1, 3, 2]])
+    text = MA.analyze_mesh(from_arrays(pts, tri)).to_json()
+    assert calls == [(F._M_MMAP_MAX, 0), (F._M_TRIM_THRESHOLD, 2**31 - 1), (F._M_MMAP_MAX, 65536),
+                     (F._M_MMAP_THRESHOLD, 32 << 20), (F._M_TRIM_THRESHOLD, 64 << 20), ("trim", 0)]
+    calls.clear()
+    with F.kept_heap(1):  # a small mesh: nothing set
+        pass
+    assert calls == []
+    monkeypatch.setattr(F, "_MALLOPT", [])
+    assert text == MA.analyze_mesh(from_arrays(pts, tri)).to_json()  # (the real one, if any: the same report)
+    monkeypatch.setenv("FOURTLE_KEEP_HEAP", "0")
+    monkeypatch.setattr(F, "_MALLOPT", [])
+    assert F._mallopt() is None

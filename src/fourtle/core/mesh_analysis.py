@@ -1218,9 +1218,10 @@ def analyze_mesh(mesh, level: int = 0, *, threshold_deg: float = 20.0,
     if not (0.0 <= thr <= 180.0):
         raise FourtleError(f"The threshold angle {threshold_deg!r} is not between 0 and 180 degrees.")
     if mesh_fast.applies(mesh):  # float points, triples not made: decided by floats where proven
-        tables = mesh_fast.FastTables(mesh, bins, bins_largest, thr)
-        return MeshReport(mesh, tables, tables.exact_shapes, tables.element_shape, tables.first_element, m, thr,
-                          bins, bins_largest)
+        with mesh_fast.kept_heap(len(mesh.triangles)):
+            tables = mesh_fast.FastTables(mesh, bins, bins_largest, thr)
+            return MeshReport(mesh, tables, tables.exact_shapes, tables.element_shape, tables.first_element, m, thr,
+                              bins, bins_largest)
     return analyze_mesh_exact(mesh, m, threshold_deg=thr, bins=bins, bins_largest=bins_largest)
 
 

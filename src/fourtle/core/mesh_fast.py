@@ -24,7 +24,10 @@ the few classes that may be the worst ones (:meth:`FastTables.argmin_alpha`).
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
 
 import numpy as np
 
@@ -44,6 +47,59 @@ _MAX_RUN = 24
 #: relative tolerance of a normalized triple's key ``b/a + φ·c/a`` (elements and classes)
 _TOL_R = 2.0**-40
 _PHI = 0.6180339887498949
+
+
+#: meshes from this many elements are read and reported with glibc's freed memory kept (:func:`kept_heap`)
+HEAP_KEPT_ELEMENTS = 2_000_000
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD, _M_MMAP_MAX = -1, -3, -4
+_MALLOPT: list = []
+
+
+def _mallopt():
+    """glibc's ``mallopt`` (None elsewhere, or with ``FOURTLE_KEEP_HEAP=0``)."""
+    if not _MALLOPT:
+        f = None
+        if sys.platform.startswith("linux") and os.environ.get("FOURTLE_KEEP_HEAP", "1") != "0":
+            try:
+                import ctypes
+                import platform
+
+                if platform.libc_ver()[0] == "glibc":
+                    libc = ctypes.CDLL(None)
+                    f = libc.mallopt
+                    f.argtypes, f.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+                    trim = libc.malloc_trim
+                    trim.argtypes, trim.restype = [ctypes.c_size_t], ctypes.c_int
+                    f = (f, trim)
+            except (OSError, AttributeError):
+                f = None
+        _MALLOPT.append(f)
+    return _MALLOPT[0]
+
+
+@contextlib.contextmanager
+def kept_heap(n_elements: int):
+    """While a mesh of ``n_elements`` (from :data:`HEAP_KEPT_ELEMENTS` on) is read or reported, glibc
+    keeps the memory numpy frees for the next whole-mesh temporary (no ``mmap`` per array, no trim):
+    otherwise each temporary above 32 MiB is fresh pages the kernel zeroes (at 10 M elements half of
+    the time was system time).  After it: ``mmap`` again from 32 MiB and trim above 64 MiB (where
+    glibc's own dynamic threshold goes with arrays that large), and the freed memory given back
+    (``malloc_trim``).  Linux with glibc only; ``FOURTLE_KEEP_HEAP=0`` turns it off."""
+    f = _mallopt() if n_elements >= HEAP_KEPT_ELEMENTS else None
+    if f is None:
+        yield
+        return
+    mallopt, trim = f
+    mallopt(_M_MMAP_MAX, 0)
+    mallopt(_M_TRIM_THRESHOLD, 2**31 - 1)
+    try:
+        yield
+    finally:
+        mallopt(_M_MMAP_MAX, 65536)
+        mallopt(_M_MMAP_THRESHOLD, 32 << 20)
+        mallopt(_M_TRIM_THRESHOLD, 64 << 20)
+        if os.environ.get("FOURTLE_HEAP_TRIM", "1") != "0":
+            trim(0)
 
 
 def _nkey(a, b, c):

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..core.errors import MeshError
 from ..core.mesh_analysis import element_triples
-from ..core.mesh_fast import _LAZY, degenerate_elements, element_floats
+from ..core.mesh_fast import _LAZY, degenerate_elements, element_floats, kept_heap
 
 
 def grouped(n: int) -> str:
@@ -206,14 +206,23 @@ def _duplicate_points(pts: np.ndarray):
 
 def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
     """Read and check a plane triangulation; raise :class:`MeshError` with a sentence otherwise."""
-    import meshio
-
     p = Path(os.fspath(path))
     if not p.is_file():
         raise MeshError(f"There is no mesh file {p}." if not p.exists() else f"{p} is not a file.")
     if p.suffix.lower() == ".obj":  # meshio refuses relative indices and v/vt/vn faces
         points, tri, other, other_cells = _read_obj(p)
         return _checked(p, points, tri, other, other_cells, skip_degenerate)
+    with kept_heap(p.stat().st_size // _FILE_BYTES_PER_ELEMENT):
+        return _read_meshio(p, skip_degenerate)
+
+
+#: a binary Gmsh file's size per triangle, about (the size that says a mesh is large, before reading it)
+_FILE_BYTES_PER_ELEMENT = 48
+
+
+def _read_meshio(p: Path, skip_degenerate: bool) -> TriMesh:
+    import meshio
+
     said = io.StringIO()
     try:
         # meshio prints why a format failed and then calls sys.exit(1): keep both to ourselves
