@@ -289,7 +289,7 @@ def _invmod_batch(x: np.ndarray) -> np.ndarray:
             v = np.concatenate([v, [1]])
         levels.append(v)
         v = v[0::2] * v[1::2] % _P
-    inv = _invmod(v)
+    inv = np.array([pow(int(v[0]), _P - 2, _P)], dtype=np.int64) if len(v) == 1 else _invmod(v)  # (one number)
     for lv in reversed(levels):
         inv = inv[:len(lv) // 2]  # (the padding's 1 left out)
         up = np.empty(len(lv), dtype=np.int64)
