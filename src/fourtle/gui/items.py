@@ -146,7 +146,9 @@ def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
     -------
     The widget, its ``PlotItem`` and its ``ViewBox``.
     """
-    plot = widget if widget is not None else pg.PlotWidget(background=style.BACKGROUND, axisItems=fast_axis_items())
+    # no context menu: made without pyqtgraph's view-box menu, which it builds (16 ms a plot) to drop it
+    plot = widget if widget is not None else pg.PlotWidget(background=style.BACKGROUND, axisItems=fast_axis_items(),
+                                                           enableMenu=False)
     # items move on every frame of a drag: a BSP index re-sorts them each time, and a plot holds
     # a few dozen items, which a linear walk finds as fast
     plot.scene().setItemIndexMethod(QtWidgets.QGraphicsScene.ItemIndexMethod.NoIndex)

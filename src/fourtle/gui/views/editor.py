@@ -110,7 +110,7 @@ class _EditorViewBox(DoubleClickFits, pg.ViewBox):
     moves that vertex."""
 
     def __init__(self, editor: "TriangleEditor"):
-        super().__init__()
+        super().__init__(enableMenu=False)  # plain_plot has no menu: pyqtgraph's is not built to be dropped
         self._editor = editor
 
     def wheelEvent(self, ev, axis=None):  # noqa: N802 - pyqtgraph's name

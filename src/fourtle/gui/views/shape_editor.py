@@ -185,7 +185,7 @@ class ShapeViewBox(DoubleClickFits, pg.ViewBox):
     """Pans and zooms as usual, except that a drag starting on the ring moves the shape."""
 
     def __init__(self, editor: "ShapeEditor"):
-        super().__init__()
+        super().__init__(enableMenu=False)  # plain_plot has no menu: pyqtgraph's is not built to be dropped
         self._editor = editor
         self._drag = None
 
