@@ -155,6 +155,10 @@ def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
     pi = plot.getPlotItem()
     pi.hideButtons()
     pi.setMenuEnabled(False)
+    # the top and right axes are never shown: without an SI prefix to follow, a change of the view's
+    # range does not set their (hidden) labels' rich text again (twice per range change and plot)
+    for ax in ("top", "right"):
+        pi.getAxis(ax).enableAutoSIPrefix(False)
     if not axes:
         pi.hideAxis("left")
         pi.hideAxis("bottom")
