@@ -740,7 +740,6 @@ class MeshReport:
         self.notes = list(getattr(mesh, "notes", []))
         self.threshold_deg = thr
         self._shapes = shapes  # a list, or a function making it (the fast report: when first read)
-        self.multiplicity = t.w.tolist()
         self.element_shape = element_shape
         self._first = first_element  # (S,) the first element holding each shape
         self._bins, self._bins_largest = list(bins), list(bins_largest)
@@ -750,6 +749,11 @@ class MeshReport:
         self._fixed()
         self.level = level
         self._stats = self.stats_at(level)
+
+    @cached_property
+    def multiplicity(self) -> list:
+        """The elements of each shape (a list of ints, made when first read: the JSON does not need it)."""
+        return self._t.w.tolist()
 
     @property
     def shapes(self) -> list:
