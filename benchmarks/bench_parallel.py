@@ -8,7 +8,9 @@ Each (size, mode) runs in a fresh subprocess (cold: start-up of the pool or clus
 ``--repeat`` times, the modes alternated (one round of every mode, then the next round: a load that comes and
 goes falls on every mode alike); each run prints its seconds, its CPU seconds (the main process and its
 children: the workers), the peak resident size of the main process and of each worker (``ru_maxrss``:
-imports included, ~80 MB per process) and the load average (1 min) before and after; the table after the
+imports included, ~80 MB per process; a forked worker's counts the pages of the inherited mesh it read, shared
+with the main process: the most memory of its own it held after a chunk, ``smaps_rollup``'s private pages, is
+in the table after the runs) and the load average (1 min) before and after; the table after the
 runs gives each mode's median seconds and its speed-up: the one-shot report's median over the mode's median,
 of the same size; and its critical CPU seconds (:func:`critical`: the main process's CPU seconds and its
 busiest worker's) with the one shot's over them: the speed-up on free cores (other users' processes take
@@ -78,7 +80,7 @@ def child(path: str, mode: str, chunk: int) -> None:
     l0 = load()
     c0 = cpu()
     t0 = time.perf_counter()
-    workers, workers_cpu = {}, {}
+    workers, workers_cpu, workers_private = {}, {}, {}
     if mode == "one-shot":
         from fourtle.core.mesh_analysis import analyze_mesh
         from fourtle.io.mesh_read import read_mesh
@@ -96,12 +98,14 @@ def child(path: str, mode: str, chunk: int) -> None:
         out, n = r.to_json(), r.n_elements
         workers = {str(p): v for p, v in getattr(r, "workers", {}).items() if p != os.getpid()}
         workers_cpu = {str(p): v for p, v in getattr(r, "workers_cpu", {}).items() if p != os.getpid()}
+        workers_private = {str(p): v for p, v in getattr(r, "workers_private", {}).items() if p != os.getpid()}
         chunks = getattr(r, "chunks", 1)
     sec = time.perf_counter() - t0
     c1 = cpu()
     main_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     print(json.dumps({"elements": n, "seconds": sec, "read_s": t_read, "load_before": l0, "load_after": load(),
                       "cpu_main_s": c1[0] - c0[0], "cpu_children_s": c1[1] - c0[1], "worker_cpu_s": workers_cpu,
+                      "worker_private_bytes": workers_private,
                       "main_peak_bytes": main_peak, "worker_peak_bytes": workers,
                       "chunks": None if mode == "one-shot" else chunks,
                       "sha256": hashlib.sha256(out.encode()).hexdigest()[:16]}))
@@ -203,11 +207,14 @@ def main() -> None:
                    "critical_cpu_s_median": crit, "speedup_on_free_cores": sp_cpu,
                    "main_peak_bytes_max": max(r["main_peak_bytes"] for r in rs),
                    "worker_peak_bytes_max": max((max(r["worker_peak_bytes"].values(), default=0) for r in rs)),
+                   "worker_private_bytes_max": max((max(r.get("worker_private_bytes", {}).values(), default=0)
+                                                    for r in rs)),
                    "load_min": min(loads), "load_max": max(loads), "sha256": rs[0]["sha256"]}
             rows.append(row)
             print(f"    {MODES[mode]:<34} {med:7.2f} s  {(f'{sp:.2f}×' if sp else '-'):>6}  "
                   f"critical CPU {crit:6.2f} s {(f'{sp_cpu:.2f}×' if sp_cpu else '-'):>6}  "
-                  f"main ≤ {mb(row['main_peak_bytes_max'])} MB, each worker ≤ {mb(row['worker_peak_bytes_max'])} MB, "
+                  f"main ≤ {mb(row['main_peak_bytes_max'])} MB, each worker ≤ {mb(row['worker_peak_bytes_max'])} MB "
+                  f"({mb(row['worker_private_bytes_max'])} MB its own), "
                   f"total ≤ {mb(total)} MB  (load {min(loads):.1f}–{max(loads):.1f})", flush=True)
         save(Path(args.out), rows)  # after each size (a run cut short keeps the sizes done)
     print(f"wrote {args.out}")

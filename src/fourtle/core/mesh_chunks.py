@@ -108,10 +108,21 @@ class ChunkPartial:
     pid: int = 0
     peak_rss: int = 0  # this process's peak resident size (bytes) when the chunk was done
     cpu_s: float = 0.0  # this process's CPU seconds (user + system) when the chunk was done
+    private_bytes: int = 0  # this process's memory of its own (not shared with the reading process) then
 
 
 def _peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def _private_bytes() -> int:
+    """This process's private resident memory (Linux ``smaps_rollup``: pages not shared with another process,
+    e.g. not the mesh a forked worker inherited and only reads); 0 where not known."""
+    try:
+        with open("/proc/self/smaps_rollup") as f:
+            return sum(int(line.split()[1]) for line in f if line.startswith(("Private_Clean:", "Private_Dirty:"))) * 1024
+    except (OSError, ValueError, IndexError):
+        return 0
 
 
 def _cpu_s() -> float:
@@ -345,7 +356,7 @@ def partial_of_report(rep) -> ChunkPartial:
         below=(_numerator(fb["level_0"], n), _numerator(fb["level_m"], total), _numerator(fb["limit"], 2 * n)),
         degrading=deg, degrading_text=MA._join_ints(deg, DEGRADING_SEP) if len(deg) else "", rows=rows, flags=flags,
         **extra,
-        pid=os.getpid(), peak_rss=_peak_rss(), cpu_s=_cpu_s())
+        pid=os.getpid(), peak_rss=_peak_rss(), cpu_s=_cpu_s(), private_bytes=_private_bytes())
 
 
 @dataclass
@@ -750,12 +761,14 @@ class ChunkedReport:
         self.chunks = 0
         self.workers: dict = {}  # pid -> peak resident bytes reported by that process
         self.workers_cpu: dict = {}  # pid -> CPU seconds of that process after its last chunk
+        self.workers_private: dict = {}  # pid -> the most private memory (bytes) that process had after a chunk
 
     def add(self, p: ChunkPartial) -> None:
         """Merge the next chunk (chunks in the file's order of elements)."""
         self.chunks += 1
         self.workers[p.pid] = max(self.workers.get(p.pid, 0), p.peak_rss)
         self.workers_cpu[p.pid] = max(self.workers_cpu.get(p.pid, 0.0), p.cpu_s)
+        self.workers_private[p.pid] = max(self.workers_private.get(p.pid, 0), p.private_bytes)
         if not p.n:
             return
         self.n_elements += p.n
