@@ -2,7 +2,7 @@
 does, file in, JSON out, in one process (one shot: today's report), in one process by chunks, in 2 processes
 (``concurrent.futures``, ``--workers 2``) and on a local Dask cluster of 2 worker processes
 (``--scheduler local-dask --workers 2``), all by the chunks fourtle makes for 2 workers, at 100 k and 1 M elements (10 M with ``--10m``: the
-one-shot report and 2 processes, once each: ~12 GB and ~1 minute for the one shot).
+one-shot report, 2 processes and Dask, once each: ~7 GB and ~1 minute for the one shot).
 
 Each (size, mode) runs in a fresh subprocess (cold: start-up of the pool or cluster included, imports not),
 ``--repeat`` times, the modes alternated (one round of every mode, then the next round: a load that comes and
@@ -146,7 +146,7 @@ def save(out: Path, rows: list) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", default="100k,1m")
-    ap.add_argument("--10m", dest="ten_m", action="store_true", help="also 10 M elements (one shot and 2 processes, once)")
+    ap.add_argument("--10m", dest="ten_m", action="store_true", help="also 10 M elements (one shot, 2 processes, Dask: once each)")
     ap.add_argument("--modes", default=",".join(MODES))
     ap.add_argument("--repeat", type=int, default=3, help="runs of each mode, alternated (10 M: once)")
     ap.add_argument("--chunk", type=int, default=0, help="elements per chunk (default: fourtle's default)")
@@ -173,7 +173,7 @@ def main() -> None:
         modes = [m for m in args.modes.split(",") if m]
         repeat = args.repeat
         if s == "10m":
-            modes = [m for m in modes if m in ("one-shot", "workers2")] or ["workers2"]
+            modes = [m for m in modes if m in ("one-shot", "workers2", "dask2")] or ["workers2"]
             repeat = 1
         print(head)
         runs: dict = {m: [] for m in modes}

@@ -14,30 +14,37 @@ What merges, and how (everything exact):
 * the worst smallest angles: the smallest float (a class's angle is a function of its exact triple:
   the same in every chunk), a tie to the earlier chunk — the one-shot report names the first element
   (in the file's order) holding the worst shape, and so does this;
-* the degrading elements: the chunks' lists one after the other (chunks are in the file's order);
+* the degrading elements: the chunks' lists one after the other (chunks are in the file's order), and the
+  JSON's text of them joined from each chunk's part, written in its worker;
 * the distinct shapes, the distinct classes ever, at the level and in the limit: a float-decided chunk
   (a mesh read from float points: :mod:`.mesh_fast`) sends its distinct classes as float keys (``b/a + φ·c/a``,
-  each within a proven bound of the exact value), sorted, with flags and the element whose shape's ``f^j``
-  each is; the merge sorts all keys and compares exactly only classes of different chunks whose keys the
-  bounds cannot part AND whose similarity hashes modulo a prime (of the exact triples, :func:`class_hashes`)
-  are equal or not made: their exact triples are made in the reading process from the mesh's points.  On a
-  random Triangle mesh of 100 k elements, 9 474 of 200 k keys are close across chunks, 800 compared exactly.
-  A chunk with exact triples given (a refinement's) sends its classes as rows of 64-bit limbs of the exact
-  integers, sorted by a hash and compared limb by limb.
+  each within a proven bound of the exact value), with flags and the element whose shape's ``f^j`` each is;
+  the merge sorts all keys once (split over the forked workers by key ranges cut in gaps, above
+  :data:`_SORT_SPLIT` keys) and compares exactly only classes of different chunks whose keys the bounds cannot
+  part AND whose similarity hashes modulo a prime (of the exact triples, :func:`class_hashes`, made on the
+  forked workers) are equal or not made: their exact triples are made in the reading process from the mesh's
+  points.  At 1 M elements (Triangle, the unit square, chunks of 83 k): 2.0 M keys, 104 k hashed, ~400
+  compared exactly.  A chunk with exact triples given (a refinement's) sends its classes as rows of 64-bit
+  limbs of the exact integers, sorted by a hash and compared limb by limb.
 
 Where the chunks run: in this process (``workers=1``), in ``workers`` processes of
 :class:`concurrent.futures.ProcessPoolExecutor` (forked from the reading process where it runs no other
-thread: each worker inherits the mesh's arrays and is sent two numbers per chunk; else ``forkserver``: clean
-workers that import fourtle once, sent each chunk's points and triangles), or on Dask
-(``scheduler="local-dask"``: a local ``dask.distributed`` cluster of ``workers`` processes;
+thread: each worker inherits the mesh's arrays and the reader's first floats (:func:`checked_chunk`: a chunk
+of a checked mesh is not checked again) and is sent two numbers per chunk; else ``forkserver``: clean workers
+that import fourtle once, sent each chunk's points and triangles), or on Dask (``scheduler="local-dask"``: a
+local ``dask.distributed`` cluster of ``workers`` processes, forked from the reading process as the pool's are
+where it runs no other thread (Dask's ``multiprocessing-method`` ``fork``), else spawned and sent the chunks;
 ``scheduler="tcp://host:8786"``: an existing cluster; each chunk sent its points and triangles).  No Python
-integer travels; a chunk returns its counts and its distinct classes.  At most ``2 × workers`` chunks are in flight.
+integer travels; a chunk returns its counts and its distinct classes.  At most ``2 × workers`` chunks are in
+flight.
 
-Memory (measured on Triangle meshes of the unit square, ``benchmarks/bench_parallel.py``): the reading
-process peaks at :data:`BYTES_PER_MESH_ELEMENT` per element (the reader's peak; then it holds the mesh's
-arrays, ~40 bytes per element, and the chunks' distinct classes, 30 bytes each for float-decided chunks
-(``24·⌈bits/64⌉ + 1`` as limbs), ~2 distinct classes per element for a random mesh); each worker at :data:`BYTES_PER_CHUNK_ELEMENT` per element
-of its chunk.  The one-shot report peaks at ~1.2 KB per element, in one process.
+Memory (measured on Triangle meshes of the unit square, ``benchmarks/bench_parallel.py``, 1 M and 10 M
+elements): the reading process peaks at :data:`BYTES_PER_MESH_ELEMENT` per element (the reader's peak; it
+then holds the mesh's arrays and first floats, and the chunks' distinct classes, ~2 per element, 15 bytes
+each); each forked worker holds :data:`BYTES_PER_CHUNK_ELEMENT` per element of its chunk of its own (its
+resident size also counts the pages of the inherited mesh it reads: shared, not copied).  The one-shot report
+peaks at ~650 bytes per element, in one process.  At 10 M elements: 2.4 GB in the reading process and
+0.26 GB of its own in each worker, against 6.1 GB for the one-shot report.
 """
 
 from __future__ import annotations
