@@ -96,11 +96,13 @@ DEFAULT_CHUNK_ELEMENTS = 100_000
 #: ~4 KB per element of its chunk; in one process the chunks cost about the one-shot report's time
 #: (bench_parallel, 1 M elements: 5.23 s against 5.18 s)
 AUTO_CHUNK_ELEMENTS = 12_000_000
-#: the reading process's peak per element when the report goes by chunks (measured, 1 M elements)
-BYTES_PER_MESH_ELEMENT = 720
-#: a worker's peak resident size per element of its chunks (measured on Triangle meshes of the unit square,
-#: 1 M elements in chunks of 125 k: 480-490 MB per worker after 4 chunks, its imports included)
-BYTES_PER_CHUNK_ELEMENT = 4_000
+#: the reading process's peak per element when the report goes by chunks (measured, bench_parallel:
+#: 301 MB at 1 M elements, 2.41 GB at 10 M, its imports included)
+BYTES_PER_MESH_ELEMENT = 300
+#: a worker's own memory per element of its chunks (measured on Triangle meshes of the unit square, private
+#: pages after a chunk, imports included: 170 MB for chunks of 83 k at 1 M, 256 MB for chunks of 100 k at 10 M;
+#: a forked worker's resident size also counts the inherited mesh's pages it reads, shared with the reader)
+BYTES_PER_CHUNK_ELEMENT = 2_600
 
 #: largest squared edge accepted, in bits (float vertices give at most about 4 300 bits)
 MAX_EDGE_BITS = 100_000
