@@ -35,9 +35,9 @@ def add_mesh_arguments(p: argparse.ArgumentParser) -> None:
         f"The report by chunks of elements gives the same text and JSON as the one-shot report. A mesh of more than "
         f"{C.AUTO_CHUNK_ELEMENTS:,} elements is reported by chunks even with one worker. Memory by chunks: "
         f"~{C.BYTES_PER_MESH_ELEMENT:,} bytes per element of the mesh in this process (the reader's peak) and "
-        f"~{C.BYTES_PER_CHUNK_ELEMENT:,} bytes per element of a chunk in each worker (the default chunk of "
+        f"~{C.BYTES_PER_CHUNK_ELEMENT:,} bytes per element of a chunk in each worker, of its own (the default chunk of "
         f"{C.DEFAULT_CHUNK_ELEMENTS:,} elements: ~{C.DEFAULT_CHUNK_ELEMENTS * C.BYTES_PER_CHUNK_ELEMENT / 1e6:.0f} MB "
-        f"per worker); the one-shot report: ~1,200 bytes per element in one process, about as fast as the "
+        f"per worker); the one-shot report: ~650 bytes per element in one process, about as fast as the "
         f"chunks in one process.")
     g.add_argument("--workers", type=whole, default=None, metavar="N",
                    help="split the report over N processes (concurrent.futures; default 1: this process)")
