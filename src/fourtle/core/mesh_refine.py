@@ -712,8 +712,19 @@ def _prove(forms, X, res, top=None):
     sign = (v > 0).view(np.int8) - (v < 0).view(np.int8)
     if res is not None:
         q = np.flatnonzero(unproved)
+        R0, R1, scale = res
+        if 4 * q.size >= unproved.size:  # many: the residues mod 2^64 of every form at once (no gathers)
+            Ku = _coefficients(forms).view(np.uint64)
+            f0 = Ku[0][:, None] * R0[0]  # wrapping: exact mod 2^64
+            f0 += Ku[1][:, None] * R0[1]
+            f0 += Ku[2][:, None] * R0[2]
+            bound = np.ldexp((np.abs(v) * (1 + 2 * _U) + S * (1 + 4 * _U)) * (1 + 4 * _U), scale)
+            small = bound < 2.0**62  # (as _residue_signs) False for nan too
+            small &= unproved
+            np.copyto(sign, np.sign(f0.view(np.int64)).astype(np.int8), where=small)
+            unproved &= ~small
+            q = np.flatnonzero(unproved) if R1 is not None else q[:0]  # the rest: by Garner, where computed
         if q.size:
-            R0, R1, scale = res
             f, col = np.divmod(q, n)
             Kt = np.take(_coefficients(forms), f, axis=1)  # (3, q)
             f0, f1 = _form_residues(Kt, R0, R1, col)
