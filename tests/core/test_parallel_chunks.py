@@ -194,3 +194,15 @@ def test_the_close_runs_split_by_key_ranges_are_the_same(monkeypatch, workers):
     submitted.clear()
     members, runs = fc.close_groups(crowded)
     assert not submitted and partition(members, runs) == {frozenset(range(5000))}
+
+
+def test_each_thread_renumbers_with_its_own_marks():
+    import threading
+
+    seen = []
+    t = threading.Thread(target=lambda: seen.append(C._per_thread.renumber))
+    t.start()
+    t.join()
+    assert seen[0] is not C._per_thread.renumber  # (two reports at once in two threads: no shared marks)
+    used, local = C._renumber(np.array([[5, 2, 9]]), 10)
+    assert used.tolist() == [2, 5, 9] and local.tolist() == [[1, 0, 2]]

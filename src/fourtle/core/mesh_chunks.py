@@ -54,6 +54,7 @@ import math
 import operator
 import os
 import resource
+import threading
 from collections import Counter
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -888,7 +889,18 @@ class _Renumber:
         return idx, self.local[t]
 
 
-_renumber = _Renumber()
+class _PerThread(threading.local):
+    """One :class:`_Renumber` per thread (its marks are state: two threads reporting at once keep their own)."""
+
+    def __init__(self):
+        self.renumber = _Renumber()
+
+
+_per_thread = _PerThread()
+
+
+def _renumber(t: np.ndarray, P: int):
+    return _per_thread.renumber(t, P)
 
 
 def _chunk_args(points, tri, ids, a, b, small=True):
