@@ -286,6 +286,8 @@ def element_roles(points: np.ndarray, triangles: np.ndarray, edges=None) -> np.n
 
 
 # --------------------------------------------------------------------------- classes per element, by floats
+# (_residue_edges, _Vals, _compare, _roles_by_residues and _element_classes are the session-7 path,
+# kept as the tests' reference: the refinement uses _residues, _prove and the walk of _Orbits below)
 # The classes an element meets to level L (the orbit of its triple cut at L, the roles of the middle
 # children, where the orbit closes) depend only on the signs of differences of the orbit's squared
 # edges (all of one element scaled alike), so they are found per element, exactly, without Python
