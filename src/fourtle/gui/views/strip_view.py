@@ -225,8 +225,8 @@ class StripView(QtWidgets.QWidget):
         if (stretch > 1.0 and self.stretch > 1.0 and axis == self.stretch_axis
                 and abs(stretch / self.stretch - 1) < slack):
             stretch = self.stretch  # kept: a new aspect re-zooms the whole view
-        if (stretch, axis) != (self.stretch, self.stretch_axis):
-            live = False  # a new aspect: framed anew
+        if stretch != self.stretch or (stretch > 1.0 and axis != self.stretch_axis):
+            live = False  # a new aspect: framed anew (at equal aspect the axis is no matter)
         self._set_stretch(stretch, axis)
         scale = self._scale()
         # the room around the picture, the same on screen on both sides
