@@ -1488,6 +1488,119 @@ def _level1_undecided(pts, tri, triple_of):
     return code, nx0
 
 
+def _level1_forms():
+    """The forms of the unsorted squared edges ``(e01, e12, e02)`` that level 1 reads, all at once
+    (no gathers by the roles): the role comparisons ``e01 - e12, e01 - e02, e12 - e02``, then
+    ``b + 2c - a`` for every permutation ``(a, b, c)`` of the columns (``d - b``; ``d - c`` is the
+    permutation ``(a, c, b)``), then ``b + c - a`` for each column ``a`` (``d - a``, halved); and by
+    the role sign code, the rows of ``d - b, d - c, b - c, d - a`` (:data:`_L1_FORMS`) and the sign
+    of ``b - c`` against its role row."""
+    perms = list(itertools.permutations(range(3)))
+    forms = list(_ROLE_FORMS)
+    for a, b, c in perms:
+        k = [0, 0, 0]
+        k[a], k[b], k[c] = -1, 1, 2
+        forms.append(tuple(k))
+    for a in range(3):
+        k = [1, 1, 1]
+        k[a] = -1
+        forms.append(tuple(k))
+    role_row = {(0, 1): (0, 1), (1, 0): (0, -1), (0, 2): (1, 1), (2, 0): (1, -1), (1, 2): (2, 1), (2, 1): (2, -1)}
+    rows = np.zeros((27, 4), np.intp)
+    flip = np.ones(27, np.int8)
+    for sc in range(27):
+        a, b, c = (int(v) for v in _SC_COLS[sc])
+        if _SC_RC[sc] < 0:
+            continue
+        r, f = role_row[(b, c)]
+        rows[sc] = 3 + perms.index((a, b, c)), 3 + perms.index((a, c, b)), r, 9 + a
+        flip[sc] = f
+    return tuple(forms), rows, flip
+
+
+_L1_ALL, _L1_ROWS, _L1_FLIP = _level1_forms()
+
+
+@np.errstate(all="ignore")
+def _residues_short(pts, tri, top, level: int):
+    """``(res, fine)``: the residues of :func:`_residues` (the same values, the same rows modulo p)
+    of the elements ``tri`` whose six coordinates on their grid (unit ``2^e0``, ``e0`` the exponent
+    of the smallest nonzero one's last bit) are below 2^62: then ``x·2^-e0`` is that integer exactly
+    (a product by a power of two, no rounding) as a float and as an int64; ``fine`` False for the
+    others (their residues here are 0: not to be read)."""
+    n = tri.shape[0]
+    c = np.take(pts, tri, axis=0).reshape(n, 6)
+    a = np.abs(c)
+    big = np.maximum(np.maximum(np.maximum(a[:, 0], a[:, 1]), np.maximum(a[:, 2], a[:, 3])),
+                     np.maximum(a[:, 4], a[:, 5]))
+    a[a == 0] = np.inf
+    small = np.minimum(np.minimum(np.minimum(a[:, 0], a[:, 1]), np.minimum(a[:, 2], a[:, 3])),
+                       np.minimum(a[:, 4], a[:, 5]))
+    q0 = np.frexp(small)[1]
+    fine = np.frexp(big)[1] - q0 <= 9  # every |x|·2^-e0 < 2^(q_max - q0 + 53) <= 2^62
+    fine &= (q0 >= -960) & (small < np.inf)  # 2^-e0 a finite float
+    e0 = np.where(fine, q0 - 53, 0)
+    c *= np.ldexp(1.0, -e0)[:, None]  # exact: a power of two, every product an integer below 2^62
+    c[~fine] = 0
+    Xi = c.astype(np.int64)
+    R = Xi.view(np.uint64)
+    R0 = np.empty((3, n), np.uint64)
+    for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
+        dx = R[:, 2 * w] - R[:, 2 * u]
+        dx *= dx
+        dy = R[:, 2 * w + 1] - R[:, 2 * u + 1]
+        dy *= dy
+        np.add(dx, dy, out=R0[col])  # wrapping: exact modulo 2^64
+    scale = e0 * -2
+    R1 = None
+    big = np.flatnonzero(~(np.ldexp(top, scale) * (5.0**level * 2.0**-45) < 2.0**61))  # as _residues
+    if big.size:
+        R1 = np.full((3, n), -1, np.int64)
+        rp = np.take(Xi, big, axis=0) % _P
+        for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
+            dx, dy = rp[:, 2 * w] - rp[:, 2 * u], rp[:, 2 * w + 1] - rp[:, 2 * u + 1]  # in (-p, p)
+            R1[col, big] = (dx * dx % _P + dy * dy % _P) % _P
+    return (R0, R1, scale), fine
+
+
+@np.errstate(all="ignore")
+def _level1_undecided_fast(pts, tri, triple_of, X=None):
+    """:func:`_level1_undecided` (the same codes), in one pass of forms: the 12 forms
+    :data:`_L1_ALL` of the unsorted squared edges ``X (3, n)`` (None: computed) proved by floats or
+    by their residues modulo 2^64 (:func:`_residues_short`), the four level-1 signs then read by the
+    role sign code; the rows this leaves (coordinates too far apart for int64, floats out of range,
+    a bound past 2^62 grid units) by :func:`_level1_undecided`."""
+    n = tri.shape[0]
+    if X is None:
+        X = np.stack(_squared_edges(pts, tri))
+    lo, hi = _FLOAT_RANGE
+    ok = ((X >= lo) & (X <= hi)).all(axis=0)
+    top = np.maximum(np.maximum(X[0], X[1]), X[2])
+    res, fine = _residues_short(pts, tri, top, 1)
+    ok &= fine
+    sg, up = _prove(_L1_ALL, X, res, top=top)
+    sc = sg[0] * 9
+    sc += sg[1] * 3
+    sc += sg[2]
+    sc += 13
+    ok &= ~(up[0] | up[1] | up[2])
+    at = np.take(_L1_ROWS, sc, axis=0).T * n  # (4, n): flat positions in sg
+    at += np.arange(n)
+    s4 = np.take(sg.reshape(-1), at)
+    ok &= ~np.take(up.reshape(-1), at).any(axis=0)
+    s4[2] *= np.take(_L1_FLIP, sc)
+    c2 = s4[0] * 9
+    c2 += s4[1] * 3
+    c2 += s4[2]
+    c2 += 13
+    code = np.take(_SC_RC, sc) + np.take(_SC_AB, c2)
+    nx0 = (s4[3] != 0).astype(np.int32)
+    bad = np.flatnonzero(~ok)
+    if bad.size:  # the reference path
+        code[bad], nx0[bad] = _level1_undecided(pts, tri[bad], lambda i: triple_of(int(bad[i])))
+    return code, nx0
+
+
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
     """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
@@ -1544,7 +1657,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         nx0 = np.ones(T, np.int32)
         u = np.flatnonzero(~sure)
         if u.size:
-            code[u], nx0[u] = _level1_undecided(pts, tri[u], lambda i: triple_of(int(u[i])))
+            code[u], nx0[u] = _level1_undecided_fast(pts, tri[u], lambda i: triple_of(int(u[i])))
     else:
         roles, leaves = _element_tables(pts, tri, L, triple_of)
 
