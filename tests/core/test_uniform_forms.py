@@ -37,11 +37,17 @@ def _unique_numbering(tri, V):
     return ukey // V, ukey % V, inv.reshape(-1, 3)
 
 
-@pytest.mark.parametrize("V_extra", [0, 2**30])  # 2^30 points: key and position need > 63 bits (np.unique)
+# 0: keys lower·2^vb + higher; "mid": 2^26 + 1 points and 600 positions (10 bits): lower·V + higher
+# fits 63 bits with them, the power-of-two key not; 2^30 points: > 63 bits (np.unique)
+@pytest.mark.parametrize("V_extra", [0, "mid", 2**30])
 def test_edges_by_one_sort_equal_np_unique(V_extra):
     mesh = triangle_mesh(0.004)
     tri = np.asarray(mesh.triangles, np.int64)
-    V = mesh.points.shape[0] + V_extra
+    V = mesh.points.shape[0] + (V_extra if V_extra != "mid" else 0)
+    if V_extra == "mid":
+        tri, V = tri[:200], 2**26 + 1
+        ib, vb = (3 * 200 - 1).bit_length(), (V - 1).bit_length()
+        assert 2 * vb + ib > 63 >= (V * V - 1).bit_length() + ib
     got = MR._edge_numbers(tri, V)
     for g, w in zip(got, _unique_numbering(tri, V)):
         assert g.dtype == np.int64 and np.array_equal(g, w)

@@ -1081,9 +1081,40 @@ def _edge_numbers(tri: np.ndarray, V: int):
     (``edges (E, 2)``, ``edge_u`` and ``edge_w`` its columns), and per element the numbers of its
     edges ``(v0, v1), (v0, v2), (v1, v2)`` (``eid (T, 3)``), as ``np.unique`` of the keys
     ``lower·V + higher`` numbers them.  When a key and its position fit in 63 bits together they are
-    sorted as one int64 (one value sort, no argsort), else by np.unique."""
+    sorted as one int64 (one value sort, no argsort), else by np.unique; when ``lower·2^vb + higher``
+    (``2^vb >= V``: the same order) does, that key (its columns by shifts and masks, not division),
+    and ``eid`` is then a view of a ``(3, T)`` array (each edge's column contiguous)."""
     T = tri.shape[0]
     n = 3 * T
+    ib = max(n - 1, 1).bit_length()
+    vb = max(V - 1, 1).bit_length()
+    if 2 * vb + ib <= 63:  # keys lower·2^vb + higher (the same order), no multiplication or division
+        t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
+        key = np.empty((3, T), np.int64)  # edge-major: position k·T + t (its eid rows are contiguous)
+        for r, (x, y) in enumerate(((t0, t1), (t0, t2), (t1, t2))):
+            kr = key[r]
+            np.minimum(x, y, out=kr)
+            kr <<= vb
+            kr |= np.maximum(x, y)
+            kr <<= ib
+        key = key.reshape(n)
+        key |= np.arange(n, dtype=np.int64)
+        key.sort()
+        pos = key & ((1 << ib) - 1)
+        key >>= ib
+        new = np.empty(n, bool)
+        new[0] = True
+        np.not_equal(key[1:], key[:-1], out=new[1:])
+        rank = np.cumsum(new)
+        rank -= 1
+        eid = np.empty(n, np.int64)
+        eid[pos] = rank
+        ukey = key[new]
+        edges = np.empty((ukey.size, 2), np.int64)
+        u, w = edges[:, 0], edges[:, 1]
+        np.right_shift(ukey, vb, out=u)
+        np.bitwise_and(ukey, (1 << vb) - 1, out=w)
+        return u, w, eid.reshape(3, T).T, edges
     a = np.take(tri, [0, 0, 1], axis=1, out=np.empty((T, 3), np.int64))  # C order: reshaped as views
     b = np.take(tri, [1, 2, 2], axis=1, out=np.empty((T, 3), np.int64))
     key = np.minimum(a, b)
