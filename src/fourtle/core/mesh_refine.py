@@ -1200,7 +1200,7 @@ _L1_SURE = _level1_sure_codes()
 
 
 @np.errstate(all="ignore")
-def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False):
+def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False, X=None):
     """``(code, sure)`` per element: its level-1 face-table code (:func:`_level1_face_table`) where
     it is proved by floats alone, and then its middle children are of a new class (``nx[:, 0] = 1``,
     ``d != a``): the squared edges strictly ordered (``_FLOAT_MARGIN``) and in ``_FLOAT_RANGE``, and
@@ -1209,8 +1209,8 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False):
     relative) is within ``6.01u·S`` of the exact form (``S`` the sum of its terms' absolute values:
     the inputs' errors and two roundings), so ``|v| > 2^-50·S`` (``8u``, computed sum) proves its
     sign.  Elsewhere (``sure`` False) ``code`` is to be replaced.  ``with_sig``: and ``sig``, the
-    bits of the signs (:func:`_level1_sure_codes`)."""
-    e01, e12, e02 = _squared_edges(pts, tri)
+    bits of the signs (:func:`_level1_sure_codes`).  ``X (3, n)``: the squared edges are written there."""
+    e01, e12, e02 = _squared_edges(pts, tri, X)
     a = np.maximum(e01, e12)
     c = np.minimum(e01, e12)
     b = np.minimum(a, e02)
@@ -1279,22 +1279,25 @@ def _descend(P, Q, X, Gc, classes: _Classes, L: int, dt, flat=None):
 
 
 @np.errstate(all="ignore")
-def _squared_edges(pts: np.ndarray, tri: np.ndarray):
+def _squared_edges(pts: np.ndarray, tri: np.ndarray, out=None):
     """The float squared edges ``e01, e12, e02`` of every element, each ``fl(fl(dx²) + fl(dy²))`` of
-    ``dx = fl(x1 - x0)`` (within ``4.001u`` of the exact one, see ``_FLOAT_MARGIN``)."""
+    ``dx = fl(x1 - x0)`` (within ``4.001u`` of the exact one, see ``_FLOAT_MARGIN``); ``out (3, n)``:
+    written there (its rows returned)."""
     x, y = pts[:, 0], pts[:, 1]
     t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
     x0, x1, x2, y0, y1, y2 = x[t0], x[t1], x[t2], y[t0], y[t1], y[t2]
 
-    def sq(xa, xb, ya, yb):
+    def sq(xa, xb, ya, yb, r):
         dx = xb - xa
         dx *= dx
         dy = yb - ya
         dy *= dy
-        dx += dy
-        return dx
+        if out is None:
+            dx += dy
+            return dx
+        return np.add(dx, dy, out=out[r])
 
-    return sq(x0, x1, y0, y1), sq(x1, x2, y1, y2), sq(x0, x2, y0, y2)
+    return sq(x0, x1, y0, y1, 0), sq(x1, x2, y1, y2, 1), sq(x0, x2, y0, y2, 2)
 
 
 _EDGE_OF = np.array([[-1, 0, 2], [0, -1, 1], [2, 1, -1]])  # vertices -> column of (e01, e12, e02)
@@ -1683,12 +1686,15 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     if L == 1:  # the faces from one table, by floats; the undecided elements as below
         code = np.empty(T, np.int64)
         sure = np.empty(T, bool)
+        X = np.empty((3, T))  # the squared edges, kept for the undecided elements
         for c in range(0, T, _CHUNK):  # blocks that stay in the cache
-            code[c:c + _CHUNK], sure[c:c + _CHUNK] = _level1_by_floats(pts, tri[c:c + _CHUNK])
+            code[c:c + _CHUNK], sure[c:c + _CHUNK] = _level1_by_floats(pts, tri[c:c + _CHUNK], X=X[:, c:c + _CHUNK])
         nx0 = np.ones(T, np.int32)
         u = np.flatnonzero(~sure)
         if u.size:
-            code[u], nx0[u] = _level1_undecided_fast(pts, tri[u], lambda i: triple_of(int(u[i])))
+            code[u], nx0[u] = _level1_undecided_fast(pts, tri[u], lambda i: triple_of(int(u[i])),
+                                                     np.take(X, u, axis=1))
+        del X
     else:
         roles, leaves = _element_tables(pts, tri, L, triple_of)
 
@@ -1771,7 +1777,8 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             np.add(eid[c:c + k].T, V, out=local[3:, :k])
             idx = np.take(faces, code[c:c + k], axis=0)
             idx += offsets[:k]
-            np.take(local.reshape(-1), idx, out=out[c:c + k])
+            # (mode 'wrap': numpy buffers ``out`` in mode 'raise'; the indices are in range)
+            np.take(local.reshape(-1), idx, out=out[c:c + k], mode="wrap")
         cls = np.zeros((T, 4), np.int32)
         cls[:, 2] = nx0
         cls[:, 3] = nx0
@@ -1844,7 +1851,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
                 fill(gmap[:, :k], c, c + k)
                 loc = np.take(tl, inv[c:c + k], axis=0)
                 loc += offsets[:k]
-                np.take(gmap.reshape(-1), loc, out=out[c:c + k])
+                np.take(gmap.reshape(-1), loc, out=out[c:c + k], mode="wrap")  # (unbuffered, as above)
             cls = np.take(tj, inv, axis=0).ravel()
         else:  # the descent's ids t·W + grid id look the points up in a map by grid id
             gmap = np.empty((nP, T), np.int64)
