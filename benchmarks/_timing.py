@@ -12,3 +12,31 @@ def timed(fn, repeat):
         out = fn()
         ts.append(time.perf_counter() - t0)
     return statistics.median(ts), min(ts), out
+
+
+def compile_sources(*dirs) -> str:
+    """Compile fourtle's modules to bytecode before anything is timed, as a user's install has them.
+
+    ``pip install`` compiles a package's modules, and an editable install's first run writes their
+    ``__pycache__``; only then are starts and first calls what a user sees again and again.  A
+    process run with ``PYTHONDONTWRITEBYTECODE=1`` (this project's shared machines set it) never
+    writes them, so without this every fresh process would compile fourtle's ~100 modules from source
+    (~0.3 s of a window's start, ~10 ms of a small mesh's report) while the peers' (numpy,
+    matplotlib, PySide6, pyqtgraph) bytecode came with their wheels.  ``dirs``: source trees to
+    compile besides the ``fourtle`` package this process imports.  Returns a line saying what it did.
+    """
+    import compileall
+    import importlib.util
+    import os
+    from pathlib import Path
+
+    spec = importlib.util.find_spec("fourtle")
+    trees = [Path(p) for p in (spec.submodule_search_locations or [])] if spec else []
+    trees += [Path(d) / "fourtle" if (Path(d) / "fourtle").is_dir() else Path(d) for d in dirs]
+    done = []
+    for t in dict.fromkeys(p.resolve() for p in trees if p.is_dir()):
+        compileall.compile_dir(str(t), quiet=1, workers=1)
+        done.append(str(t))
+    said = "PYTHONDONTWRITEBYTECODE=1 here, so " if os.environ.get("PYTHONDONTWRITEBYTECODE") else ""
+    return (f"bytecode: {said}fourtle's modules compiled before timing ({', '.join(done) or 'none found'}), "
+            "as an installed fourtle has them")

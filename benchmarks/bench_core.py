@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from _timing import timed  # benchmarks/ is on sys.path when a script runs
+from _timing import compile_sources, timed  # benchmarks/ is on sys.path when a script runs
 from fourtle import Triangle, class_counts, preset, refine
 from fourtle.core.orbit import compute_orbit
 
@@ -80,6 +80,7 @@ def main() -> None:
     ap.add_argument("--cold-runs", type=int, default=3, help="fresh processes for the cold call (median)")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_core.json"))
     args = ap.parse_args()
+    print(compile_sources(Path(__file__).resolve().parent.parent / "src"))
     L = args.level
     t = preset("T1")
     orbit = compute_orbit(t.squared_edges)

@@ -162,6 +162,9 @@ def main() -> None:
     cache = Path(args.cache)
     cache.mkdir(parents=True, exist_ok=True)
     rows = []
+    from _timing import compile_sources  # benchmarks/ is on sys.path when a script runs
+
+    print(compile_sources(Path(__file__).resolve().parent.parent / "src"))
     print(f"bench_parallel: {platform.node()}, {os.cpu_count()} cores, python {platform.python_version()}, "
           f"{args.repeat} run(s) of each mode, alternated")
     head = f"{'size':>6} {'elements':>10}  {'mode':<34} {'s':>7} {'cpu s':>11} {'main MB':>8} " \

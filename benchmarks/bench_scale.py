@@ -845,6 +845,10 @@ def main(argv=None) -> int:
     t_start = time.time()
     rows, notes = [], []
     args.lock = Lock(args.lock) if args.lock else None
+    from _timing import compile_sources
+
+    notes.append(compile_sources(HERE.parent / "src"))
+    print(notes[-1], flush=True)
     print(f"load {load():.2f} at the start; {os.cpu_count()} cpus; rounds {args.repeat}", flush=True)
     print(table([]), flush=True)
     if "report" in works:
