@@ -1219,11 +1219,14 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False, 
     np.minimum(c, e02, out=c)
     lo, hi = _FLOAT_RANGE
     sure = (c >= lo) & (a <= hi)
-    sig = np.zeros(e01.shape, np.int64)
-    for bit, (u, w) in ((16, (e01, e12)), (8, (e01, e02)), (4, (e12, e02))):
-        diff = u - w
-        sure &= np.abs(diff) > _FLOAT_MARGIN * (u + w)
-        sig += (diff > 0) * bit
+    # strictly ordered: a - b and b - c above the margin (the sorting network moves values, so they
+    # are two of the three differences; then a - c >= a - b and a + c <= a + b pass too)
+    for u, w in ((a, b), (b, c)):
+        sure &= (u - w) > _FLOAT_MARGIN * (u + w)
+    sig = np.greater(e01, e12).astype(np.int64)  # fl(u - w) > 0 exactly when u > w
+    sig *= 16
+    for bit, (u, w) in ((8, (e01, e02)), (4, (e12, e02))):
+        sig += np.greater(u, w) * bit
     tot = a + b + c
     for bit, v, S in ((2, (b + 2 * c) - a, tot + c), (1, (2 * b + c) - a, tot + b), (0, (b + c) - a, tot)):
         sure &= np.abs(v) > 2.0**-50 * S
@@ -1713,7 +1716,13 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     # writes numpy does not reorder)
     points = np.empty((base + T * nI, 2), np.float64)
     points[:V] = pts
-    if n > 1:
+    if n == 2:  # the midpoints: both coordinates in each operation (one long row), in blocks
+        for c0 in range(0, E, 4 * _CHUNK):
+            c1 = min(E, c0 + 4 * _CHUNK)
+            pm = points[V + c0:V + c1]
+            np.multiply(np.take(pts, edge_w[c0:c1], axis=0), 0.5, out=pm)
+            pm += np.take(pts, edge_u[c0:c1], axis=0) * 0.5  # (the products and the sum of the general case)
+    elif n > 1:
         s = np.arange(1, n, dtype=np.int64) / n
         pe = points[V:base].reshape(E, n - 1, 2)
         B = 2 * _CHUNK
