@@ -377,6 +377,9 @@ class MainWindow(QtWidgets.QMainWindow):
             self.layout().activate()
             self._arrange()
             self.hide_stray_tab_bars()
+            # the layout this arrangement posts is done now, not after the next events (a press on
+            # an editor then met the editors at their old size: tests/gui/test_large_k's drag)
+            QtCore.QCoreApplication.sendPostedEvents()
         self.firstFrameFilled.emit()
 
     def _places_held(self, held: dict) -> bool:
