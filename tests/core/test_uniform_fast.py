@@ -5,6 +5,7 @@ residues equal the exact per-shape tables."""
 
 import numpy as np
 import pytest
+import uniform_fast_reference as REF
 import uniform_reference as ref
 from mesh_samples import gmsh_square_with_hole, grid_mesh
 
@@ -82,10 +83,10 @@ def test_per_element_classes_equal_the_exact_tables(meshes):
         es = np.fromiter((index.setdefault(t, len(index)) for t in mesh.triples), np.int64, mesh.n_elements)
         for L in (1, 2, 4, 7):
             L_sq = mesh_refine._float_edges(pts, tri)[0]
-            res = mesh_refine._residue_edges(pts, tri)
-            roles, unsure = mesh_refine._roles_by_residues(pts, tri, L_sq, res)
+            res = REF._residue_edges(pts, tri)
+            roles, unsure = REF._roles_by_residues(pts, tri, L_sq, res)
             np.testing.assert_array_equal(roles, ref.element_roles(pts, tri))
-            got = mesh_refine._element_classes(L_sq, res, roles, L, unsure)
+            got = REF._element_classes(L_sq, res, roles, L, unsure)
             want = mesh_refine._per_element_tables(mesh_refine._classes(list(index), L), es, L)
             ok = ~got[4]
             decided += int(ok.sum())
@@ -98,10 +99,10 @@ def test_ties_are_proved_by_residues_not_left_to_the_exact_path():
     # right isosceles elements: |PX| = |QX| exactly, and class 1 equals class 0
     mesh = from_arrays(*grid_mesh(4, 3))
     L_sq = mesh_refine._float_edges(mesh.points, mesh.triangles)[0]
-    res = mesh_refine._residue_edges(mesh.points, mesh.triangles)
-    roles, unsure = mesh_refine._roles_by_residues(mesh.points, mesh.triangles, L_sq, res)
+    res = REF._residue_edges(mesh.points, mesh.triangles)
+    roles, unsure = REF._roles_by_residues(mesh.points, mesh.triangles, L_sq, res)
     assert not unsure.any()
-    count, nx, ra, rb, unsure = mesh_refine._element_classes(L_sq, res, roles, 3, unsure)
+    count, nx, ra, rb, unsure = REF._element_classes(L_sq, res, roles, 3, unsure)
     assert not unsure.any()
     assert count.tolist() == [1] * mesh.n_elements and (nx[:, 0] == 0).all()
 

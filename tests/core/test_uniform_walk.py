@@ -5,6 +5,7 @@ the shared orbit tree equals the exact per-shape tables on elements of every kin
 
 import numpy as np
 import pytest
+import uniform_fast_reference as REF
 from mesh_samples import grid_mesh
 
 from fourtle.core import mesh_refine as MR
@@ -34,7 +35,7 @@ def test_residues_in_the_forms_layout_equal_residue_edges(level):
         pts, tri = mesh.points, np.asarray(mesh.triangles)
         X, ok, top, (R0, R1, scale) = MR._edges_and_residues(pts, tri, level)
         L_sq = np.stack(MR._squared_edges(pts, tri), axis=1)
-        W0, W1, e0 = MR._residue_edges(pts, tri, L_sq, level)
+        W0, W1, e0 = REF._residue_edges(pts, tri, L_sq, level)
         assert np.array_equal(X, L_sq.T) and np.array_equal(top, L_sq.max(axis=1)), name
         assert R0.dtype == np.uint64 and np.array_equal(R0, W0.T), name
         assert np.array_equal(scale, -2 * e0), name
@@ -44,7 +45,7 @@ def test_residues_in_the_forms_layout_equal_residue_edges(level):
             assert np.array_equal(R1, W1.T), name
         # every element's residues mod p (as if every float bound were too large for mod 2^64 alone)
         R1 = MR._residues(pts, tri, np.full(tri.shape[0], np.inf), level)[1]
-        assert np.array_equal(R1, MR._residue_edges(pts, tri)[1].T) and (R1 >= 0).all(), name
+        assert np.array_equal(R1, REF._residue_edges(pts, tri)[1].T) and (R1 >= 0).all(), name
 
 
 def _cases():
