@@ -40,3 +40,33 @@ def compile_sources(*dirs) -> str:
     said = "PYTHONDONTWRITEBYTECODE=1 here, so " if os.environ.get("PYTHONDONTWRITEBYTECODE") else ""
     return (f"bytecode: {said}fourtle's modules compiled before timing ({', '.join(done) or 'none found'}), "
             "as an installed fourtle has them")
+
+
+def reset_peak() -> bool:
+    """Make this process's peak resident size its present size (Linux ≥ 4.0: ``/proc/self/clear_refs``),
+    so that :func:`peak_rss` then tells the peak of what runs after; False where it cannot."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+        return True
+    except OSError:
+        return False
+
+
+def peak_rss() -> int:
+    """This process's own peak resident size in bytes since it started (or since :func:`reset_peak`).
+
+    Not ``getrusage(...).ru_maxrss``: Linux carries a process's maximum over ``fork`` and ``exec``,
+    so a child started by a benchmark that already held gigabytes reports the parent's peak, not
+    its own (measured: a child of a 2 GB parent says 2 073 MB, its ``VmHWM`` 8 MB).  ``VmHWM`` of
+    ``/proc/self/status`` is the process's own; ``ru_maxrss`` only where there is no ``/proc``."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024

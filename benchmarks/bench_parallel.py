@@ -7,7 +7,8 @@ one-shot report, 2 processes and Dask, once each: ~7 GB and ~1 minute for the on
 Each (size, mode) runs in a fresh subprocess (cold: start-up of the pool or cluster included, imports not),
 ``--repeat`` times, the modes alternated (one round of every mode, then the next round: a load that comes and
 goes falls on every mode alike); each run prints its seconds, its CPU seconds (the main process and its
-children: the workers), the peak resident size of the main process and of each worker (``ru_maxrss``:
+children: the workers), the peak resident size of the main process (``VmHWM``: its own, where ``ru_maxrss``
+would start from this script's) and of each worker (forked: ``ru_maxrss`` is its own;
 imports included, ~80 MB per process; a forked worker's counts the pages of the inherited mesh it read, shared
 with the main process: the most memory of its own it held after a chunk, ``smaps_rollup``'s private pages, is
 in the table after the runs) and the load average (1 min) before and after; the table after the
@@ -45,6 +46,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import peak_rss  # noqa: E402
 from bench_scale import AREAS, make_mesh  # noqa: E402
 
 MODES = {
@@ -102,7 +104,7 @@ def child(path: str, mode: str, chunk: int) -> None:
         chunks = getattr(r, "chunks", 1)
     sec = time.perf_counter() - t0
     c1 = cpu()
-    main_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    main_peak = peak_rss()
     print(json.dumps({"elements": n, "seconds": sec, "read_s": t_read, "load_before": l0, "load_after": load(),
                       "cpu_main_s": c1[0] - c0[0], "cpu_children_s": c1[1] - c0[1], "worker_cpu_s": workers_cpu,
                       "worker_private_bytes": workers_private,

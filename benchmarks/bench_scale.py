@@ -22,8 +22,9 @@ Rows (``--works``, default all four):
 Every measurement runs in fresh subprocesses (``--repeat`` rounds; the round alternates fourtle
 and its peers, the order reversed every other round): *cold* is a process's first call (after its
 imports, which are not timed), *warm* its next calls (at least 1, up to 5 within a second); the table
-gives the medians over the rounds.  Peak memory is the process's peak resident size
-(``ru_maxrss``) minus its size before the first call, per element (per face, per touched element).
+gives the medians over the rounds.  Peak memory is the process's peak resident size during the
+first call (``VmHWM``, reset before it) minus its size before it, per element (per face, per touched
+element); not ``ru_maxrss``, which a child inherits from this script's own peak.
 The load average (1 min) is beside every number: this machine has 2 cores shared by many people,
 so the ratios measured in one run are the result, not the seconds.
 
@@ -51,12 +52,13 @@ import io
 import json
 import os
 import platform
-import resource
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from _timing import peak_rss, reset_peak  # benchmarks/ is on sys.path when a script runs
 
 HERE = Path(__file__).resolve().parent
 
@@ -89,8 +91,6 @@ def rss_now() -> int:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
-def peak_rss() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
 # ------------------------------------------------------------------ the table and its verdicts
@@ -327,6 +327,7 @@ def measure(kind: str, a: dict, *, warm_max: int = 5, warm_budget: float = 1.0) 
     fn, inp, copy = _setup(kind, a)
     t_setup = time.perf_counter() - t0
     base = rss_now()
+    reset_peak()  # the call's own peak, not the set-up's (reading the mesh)
     loads = [load()]
     t0 = time.perf_counter()
     out = fn(inp)

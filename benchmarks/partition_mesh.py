@@ -13,7 +13,7 @@ import subprocess
 import sys
 
 CHILD = r"""
-import json, resource, sys, time
+import json, os, sys, time
 from fourtle import Triangle
 from fourtle.core.class_graph import class_graph
 from fourtle.core.partition_mesh import refine_partition
@@ -21,11 +21,19 @@ verts = {"T1": [(0, 0), (1, 0), (0.3, 0.45)], "needle": [(0, 0), (1, 0), (0.0005
 p, name, level = sys.argv[1], sys.argv[2], int(sys.argv[3])
 t = Triangle.from_vertices(verts[name])
 g = class_graph(t.squared_edges, p, max_depth=level)
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+def rss():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+def hwm():  # this process's own peak (getrusage's ru_maxrss starts from the parent's: kept over exec)
+    with open("/proc/self/status") as f:
+        return next(int(l.split()[1]) * 1024 for l in f if l.startswith("VmHWM:"))
+base = rss()
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")  # the peak from here on
 t0 = time.perf_counter()
 m = refine_partition(t, p, level, graph=g)
 dt = time.perf_counter() - t0
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+peak = hwm()
 print(json.dumps({"partition": p, "triangle": name, "level": level, "faces": m.n_faces,
                   "points": int(m.points.shape[0]), "seconds": dt, "peak_bytes": peak - base,
                   "bytes_per_face": (peak - base) / m.n_faces}))

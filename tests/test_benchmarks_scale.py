@@ -160,3 +160,30 @@ def test_lock_is_held_in_rounds_and_let_go_past_its_budget(tmp_path):
     assert free()
     with bs.held(None):
         assert free()
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="VmHWM is Linux's")
+def test_child_peak_is_its_own_not_its_parents():
+    """A fresh child's peak memory is its own: ``ru_maxrss`` carries the parent's peak over ``exec``, so after
+    a 10 M-element run the one-triangle row once said 5 487 B per face (5.7 GB) where its child used ~46."""
+    import numpy as np
+
+    big = np.ones(300 * 2**20 // 8)  # this process's peak goes 300 MB up, and stays there when it is freed
+    del big
+    got = bs.run_child("triangle", {"level": 4})
+    assert got["faces"] == 4**4
+    assert got["peak_bytes"] < 100 * 2**20, got["peak_bytes"]
+
+
+def test_reset_peak_forgets_what_was_freed():
+    import subprocess
+
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import _timing, numpy as np\n"
+            "a = np.ones(200 * 2**20 // 8); del a\n"
+            "before = _timing.peak_rss(); ok = _timing.reset_peak(); after = _timing.peak_rss()\n"
+            "print(before, ok, after)")
+    out = subprocess.run([sys.executable, "-c", code, str(BENCH)], capture_output=True, text=True, check=True)
+    before, ok, after = out.stdout.split()
+    assert int(before) > 200 * 2**20
+    if ok == "True":
+        assert int(after) < int(before) - 150 * 2**20
