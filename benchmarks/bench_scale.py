@@ -781,6 +781,28 @@ def readme_update(path: Path, text: str) -> None:
     path.write_text(s[:i] + text + "\n" + s[j:], "utf-8")
 
 
+def provenance(res: dict) -> str:
+    """How the JSON's rows were measured, for the README under its table: each run's command line (the
+    lock's and the output's paths left out), when it started, how long it took, and the load over the rows."""
+    lines = []
+    for run in res.get("runs", []):
+        shown_argv, it = [], iter(run.get("argv", []))
+        for a in it:
+            if a in ("--lock", "--out"):  # a path of this machine: the lock shown as "…", the output not at all
+                next(it, None)
+                if a == "--lock":
+                    shown_argv += [a, "…"]
+            elif not a.startswith(("--lock=", "--out=")):
+                shown_argv.append(a)
+        cmd = " ".join(["python benchmarks/bench_scale.py"] + shown_argv)
+        lines.append(f"`{cmd}` (started {run.get('started', '?')}, {run.get('seconds', 0) / 60:.1f} min)")
+    loads = [r["load"] for r in res.get("rows", []) if r.get("load") is not None]
+    said = f"Measured by {len(lines)} run{'s' if len(lines) != 1 else ''}: " + "; then ".join(lines) + "."
+    if loads:
+        said += f" Load average (1 min) over the rows {min(loads):.1f}–{max(loads):.1f}."
+    return said
+
+
 def summary(rows: list) -> str:
     judged = [r for r in rows if r["holds"] in ("PASS", "MISS")]
     out = []
@@ -830,8 +852,11 @@ def main(argv=None) -> int:
         print(text)
         if not args.readme:
             print(summary(res["rows"]))
-        elif args.readme_file:
-            readme_update(Path(args.readme_file), text)
+        else:
+            print()
+            print(provenance(res))
+            if args.readme_file:
+                readme_update(Path(args.readme_file), text + "\n\n" + provenance(res))
         return 0
     sizes = [s.strip().lower() for s in args.sizes.split(",") if s.strip()]
     if args.quick:
@@ -885,7 +910,7 @@ def main(argv=None) -> int:
         keys = {row_key(r) for r in rows}
         res["rows"] = [r for r in res["rows"] if row_key(r) not in keys and r["target_key"] not in
                        ("report flat", "local linear")]
-    res.setdefault("runs", []).append({"argv": argv, "started": time.strftime("%Y-%m-%d %H:%M:%S"),
+    res.setdefault("runs", []).append({"argv": argv, "started": time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(t_start)),
                                        "seconds": time.time() - t_start, "notes": notes})
     res["rows"] = [r for r in res["rows"] if r["target_key"] not in ("report flat", "local linear")] + rows
     for extra in (flat_row(res["rows"]), linear_row(res["rows"])):

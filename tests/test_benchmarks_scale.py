@@ -113,6 +113,28 @@ def test_summary_and_table_from_json(tmp_path, capsys):
     assert bs.parse_table(text) == short
 
 
+def test_readme_says_how_its_table_was_measured(tmp_path):
+    """Under the README's table: each run's command line (no machine paths), its start and length, and the
+    load over the rows, from the JSON: a sentence written by hand went stale (it named a run of the day before)."""
+    rows = bs.ordered(synthetic_rows())
+    runs = [{"argv": ["--repeat", "2", "--lock", "/secret/bench.lock", "--out", "/tmp/x.json"],
+             "started": "2026-12-24 03:00:00", "seconds": 516.0, "notes": []},
+            {"argv": ["--works", "report", "--append", "--lock=/secret/l"], "started": "2026-12-24 03:09:00",
+             "seconds": 75.0, "notes": []}]
+    out = tmp_path / "r.json"
+    out.write_text(json.dumps({"rows": rows, "runs": runs}))
+    readme = tmp_path / "README.md"
+    readme.write_text(f"intro\n{bs.README_BEGIN} x -->\nold\n{bs.README_END}\n")
+    assert bs.main(["--table", "--readme", "--out", str(out), "--readme-file", str(readme)]) == 0
+    text = readme.read_text()
+    said = text[text.index("Measured by"):text.index(bs.README_END)]
+    assert "`python benchmarks/bench_scale.py --repeat 2 --lock …` (started 2026-12-24 03:00:00, 8.6 min)" in said
+    assert "`python benchmarks/bench_scale.py --works report --append` (started 2026-12-24 03:09:00, 1.2 min)" in said
+    assert "/secret" not in said and "x.json" not in said
+    loads = [r["load"] for r in rows if r["load"] is not None]
+    assert f"over the rows {min(loads):.1f}–{max(loads):.1f}." in said
+
+
 def test_children_measure_in_process(tmp_path):
     pytest.importorskip("triangle")
     path, n = bs.triangle_mesh(tmp_path, "1k")
