@@ -635,8 +635,8 @@ def _long_orbit(t, element_id):
 class _LazyList(Sequence):
     """A read-only list whose items are made when read (orbits, shape infos of 64 000 shapes)."""
 
-    def __init__(self, n, make):
-        self._n, self._make, self._made = n, make, {}
+    def __init__(self, n, make, made=None):
+        self._n, self._make, self._made = n, make, ({} if made is None else made)
 
     def __len__(self):
         return self._n
@@ -743,12 +743,24 @@ class MeshReport:
         self.element_shape = element_shape
         self._first = first_element  # (S,) the first element holding each shape
         self._bins, self._bins_largest = list(bins), list(bins_largest)
-        self.orbits = _LazyList(t.S, self._make_orbit)
-        self.shape_info = _LazyList(t.S, self._make_info)
+        self._made_orbits, self._made_info = {}, {}  # (the lists' items, kept here: see ``orbits``)
         self.distinct_shapes_ever = int(t.uid.max()) + 1 if len(t.uid) else 0
         self._fixed()
         self.level = level
         self._stats = self.stats_at(level)
+
+    @property
+    def orbits(self) -> Sequence:
+        """Each shape's :class:`Orbit`, made when first read."""
+        # (a new list on each read, on the items kept by the report: a report holding a list of its
+        # own bound method would be a reference cycle, and every array of the report would then
+        # wait for the garbage collector instead of being freed with the report)
+        return _LazyList(self._t.S, self._make_orbit, self._made_orbits)
+
+    @property
+    def shape_info(self) -> Sequence:
+        """Each shape's orbit summary (a dict), made when first read."""
+        return _LazyList(self._t.S, self._make_info, self._made_info)
 
     @cached_property
     def multiplicity(self) -> list:
