@@ -48,9 +48,32 @@ def test_edges_by_one_sort_equal_np_unique(V_extra):
         tri, V = tri[:200], 2**26 + 1
         ib, vb = (3 * 200 - 1).bit_length(), (V - 1).bit_length()
         assert 2 * vb + ib > 63 >= (V * V - 1).bit_length() + ib
+    want = _unique_numbering(tri, V)
     got = MR._edge_numbers(tri, V)
-    for g, w in zip(got, _unique_numbering(tri, V)):
+    for g, w in zip(got, want):
         assert g.dtype == np.int64 and np.array_equal(g, w)
+    # eid as the numbers of the edges' first points (level 1: V + e; level L: V - 1 + e·(2^L - 1))
+    for first, step in ((V, 1), (V - 1, 7)):
+        u, w, eid, edges = MR._edge_numbers(tri, V, first, step)
+        assert np.array_equal(u, want[0]) and np.array_equal(w, want[1])
+        assert eid.dtype == np.int64 and np.array_equal(eid, first + step * want[2])
+
+
+def test_ranks_of_sorted_keys_equal_np_unique():
+    rng = np.random.default_rng(5)
+    for key in (np.array([7]), np.array([3, 3, 3]), np.sort(rng.integers(0, 40, 500))):
+        rank, distinct = MR._ranks(key)
+        u, inv = np.unique(key, return_inverse=True)
+        assert np.array_equal(distinct, u) and np.array_equal(rank, inv)
+        rank, _ = MR._ranks(key, 11, 3)
+        assert np.array_equal(rank, 11 + 3 * inv)
+
+
+def test_the_barycentric_grids_are_made_once_and_read_only():
+    g = MR._grid(3)
+    assert MR._grid(3) is g and not g.ii.flags.writeable and not g.lut.flags.writeable
+    assert np.array_equal(g.ii, MR._make_grid(3).ii) and np.array_equal(g.jj, MR._make_grid(3).jj)
+    assert MR._grid(9) is not MR._grid(9)  # large ones are not kept
 
 
 def _exact_tables(mesh, L):

@@ -849,7 +849,22 @@ class _Grid:
     lut: np.ndarray  # grid id i*w + j -> compact point
 
 
+_GRIDS: dict = {}
+
+
 def _grid(level: int) -> _Grid:
+    """The level's barycentric grid (read-only arrays; kept up to level 6, a few kB)."""
+    g = _GRIDS.get(level)
+    if g is None:
+        g = _make_grid(level)
+        if level <= 6:
+            for a in (g.ii, g.jj, g.lut):
+                a.flags.writeable = False
+            _GRIDS[level] = g
+    return g
+
+
+def _make_grid(level: int) -> _Grid:
     n = 1 << level
     w = n + 1
     i = np.arange(w, dtype=np.int64)
@@ -862,14 +877,32 @@ def _grid(level: int) -> _Grid:
 
 
 # --------------------------------------------------------------------------- edges, one sort
-def _edge_numbers(tri: np.ndarray, V: int):
+def _ranks(key: np.ndarray, first: int = 0, step: int = 1):
+    """``(rank, distinct)`` of sorted ``key``: ``first + step·`` each one's number among the distinct
+    values, and those values (``np.unique``'s inverse and values of a sorted array): from where each
+    run starts (one ``flatnonzero``, a ``take``, a ``repeat`` of the run lengths; no boolean mask
+    indexing and no ``cumsum``, both several times slower)."""
+    n = key.size
+    new = np.empty(n, bool)
+    new[0] = True
+    np.not_equal(key[1:], key[:-1], out=new[1:])
+    start = np.flatnonzero(new)
+    length = np.empty_like(start)
+    np.subtract(start[1:], start[:-1], out=length[:-1])
+    length[-1] = n - start[-1]
+    ranks = np.arange(first, first + step * start.size, step, dtype=np.int64)
+    return np.repeat(ranks, length), np.take(key, start)
+
+
+def _edge_numbers(tri: np.ndarray, V: int, first: int = 0, step: int = 1):
     """``(edge_u, edge_w, eid, edges)``: the mesh's edges, sorted by (lower, higher) point number
     (``edges (E, 2)``, ``edge_u`` and ``edge_w`` its columns), and per element the numbers of its
     edges ``(v0, v1), (v0, v2), (v1, v2)`` (``eid (T, 3)``), as ``np.unique`` of the keys
     ``lower·V + higher`` numbers them.  When a key and its position fit in 63 bits together they are
     sorted as one int64 (one value sort, no argsort), else by np.unique; when ``lower·2^vb + higher``
     (``2^vb >= V``: the same order) does, that key (its columns by shifts and masks, not division),
-    and ``eid`` is then a view of a ``(3, T)`` array (each edge's column contiguous)."""
+    and ``eid`` is then a view of a ``(3, T)`` array (each edge's column contiguous).  ``first``, ``step``:
+    ``eid`` holds ``first + step·`` the edges' numbers (the number of an edge's first point)."""
     T = tri.shape[0]
     n = 3 * T
     ib = max(n - 1, 1).bit_length()
@@ -888,14 +921,8 @@ def _edge_numbers(tri: np.ndarray, V: int):
         key.sort()
         pos = key & ((1 << ib) - 1)
         key >>= ib
-        new = np.empty(n, bool)
-        new[0] = True
-        np.not_equal(key[1:], key[:-1], out=new[1:])
-        rank = np.cumsum(new)
-        rank -= 1
         eid = np.empty(n, np.int64)
-        eid[pos] = rank
-        ukey = key[new]
+        eid[pos], ukey = _ranks(key, first, step)
         edges = np.empty((ukey.size, 2), np.int64)
         u, w = edges[:, 0], edges[:, 1]
         np.right_shift(ukey, vb, out=u)
@@ -916,16 +943,13 @@ def _edge_numbers(tri: np.ndarray, V: int):
         key.sort()
         pos = np.bitwise_and(key, (1 << ib) - 1, out=a.reshape(n))  # a, b reused: fewer fresh pages
         key >>= ib
-        new = np.empty(n, bool)
-        new[0] = True
-        np.not_equal(key[1:], key[:-1], out=new[1:])
-        rank = np.cumsum(new, out=b.reshape(n))
-        rank -= 1
         eid = np.empty(n, np.int64)
-        eid[pos] = rank
-        ukey = key[new]
+        eid[pos], ukey = _ranks(key, first, step)
     else:
         ukey, eid = np.unique(key.reshape(n), return_inverse=True)
+        if (first, step) != (0, 1):
+            eid *= step
+            eid += first
     edges = np.empty((ukey.size, 2), np.int64)
     u, w = edges[:, 0], edges[:, 1]
     np.floor_divide(ukey, V, out=u)
@@ -1472,7 +1496,9 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         def triple_of(e):
             return triples()[e]
 
-    edge_u, edge_w, eid, edges = _edge_numbers(tri, V)
+    # eid: at level 1 each element edge's midpoint number (V + e for edge e), above it the number of
+    # the point before its first (V - 1 + e·(2^L - 1)); at level 0 the edge numbers (unused)
+    edge_u, edge_w, eid, edges = _edge_numbers(tri, V, *((V, 1) if L == 1 else (V - 1, (1 << L) - 1) if L else (0, 1)))
     if L == 1:  # the faces from one table, by floats; the undecided elements as below
         code = np.empty(T, np.int64)
         sure = np.empty(T, bool)
@@ -1570,7 +1596,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         for c in range(0, T, B):
             k = min(B, T - c)
             local[:3, :k] = tri[c:c + k].T
-            np.add(eid[c:c + k].T, V, out=local[3:, :k])
+            local[3:, :k] = eid[c:c + k].T
             idx = np.take(faces, code[c:c + k], axis=0)
             idx += offsets[:k]
             # (mode 'wrap': numpy buffers ``out`` in mode 'raise'; the indices are in range)
@@ -1603,9 +1629,8 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             # fractions are counted from the edge's first end: from its lower-numbered end unless
             # that one is the higher (the edge's points are numbered from its lower end)
             flip = np.take(tb, [0, 0, 1], axis=0) > np.take(tb, [1, 2, 2], axis=0)  # (3, k)
-            start = eid[c0:c1].T * (n - 1)
-            start += V - 1
-            start += flip * n
+            start = flip * n
+            start += eid[c0:c1].T
             step = 1 - 2 * flip.astype(np.int64)
             blk = gm[3:3 + 3 * (n - 1)].reshape(3, n - 1, -1)
             np.multiply(step[:, None, :], fracs[:, :, None], out=blk)
