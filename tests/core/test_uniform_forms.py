@@ -76,6 +76,23 @@ def test_the_barycentric_grids_are_made_once_and_read_only():
     assert MR._grid(9) is not MR._grid(9)  # large ones are not kept
 
 
+def test_refinement_keeps_freed_memory_for_the_next_arrays(monkeypatch):
+    from fourtle.core import mesh_fast
+
+    calls = []
+    monkeypatch.setattr(MR, "_HEAP_SET", [])
+    monkeypatch.setattr(mesh_fast, "_MALLOPT", [(lambda k, v: calls.append((k, v)) or 1, lambda pad: 0)])
+    mesh = from_arrays(*grid_mesh(3, 3))
+    MR.refine_trimesh(mesh, 1)
+    assert calls == [(mesh_fast._M_MMAP_THRESHOLD, 32 << 20), (mesh_fast._M_TRIM_THRESHOLD, 64 << 20)]
+    MR.refine_trimesh(mesh, 2)
+    assert len(calls) == 2  # once per process
+    monkeypatch.setattr(MR, "_HEAP_SET", [])
+    monkeypatch.setattr(mesh_fast, "_MALLOPT", [None])  # not glibc, or FOURTLE_KEEP_HEAP=0
+    MR.refine_trimesh(mesh, 1)
+    assert len(calls) == 2
+
+
 def _exact_tables(mesh, L):
     index: dict = {}
     es = np.fromiter((index.setdefault(t, len(index)) for t in mesh.triples), np.int64, mesh.n_elements)

@@ -1449,6 +1449,29 @@ def _level1_undecided_fast(pts, tri, triple_of, X=None):
     return code, nx0
 
 
+_HEAP_SET: list = []
+
+
+def keep_freed_memory() -> None:
+    """From the first call on, glibc's ``malloc`` keeps the memory numpy frees for the next arrays:
+    ``mmap`` only from 32 MiB and the heap trimmed above 64 MiB (the setting
+    :func:`fourtle.core.mesh_fast.kept_heap` leaves after a large mesh; glibc's own dynamic threshold
+    goes there with arrays that large).  Else every array from 128 kB to the last one freed is a fresh
+    ``mmap`` the kernel zeroes page by page (a 10 k-element level-1 refinement's 2 MB output: ~500
+    page faults, a sixth of its time), and the heap is trimmed under the next call.  Linux with glibc
+    only; ``FOURTLE_KEEP_HEAP=0`` turns it off."""
+    if _HEAP_SET:
+        return
+    _HEAP_SET.append(True)
+    from .mesh_fast import _M_MMAP_THRESHOLD, _M_TRIM_THRESHOLD, _mallopt
+
+    f = _mallopt()
+    if f is not None:
+        mallopt = f[0]
+        mallopt(_M_MMAP_THRESHOLD, 32 << 20)
+        mallopt(_M_TRIM_THRESHOLD, 64 << 20)
+
+
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
     """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
@@ -1457,6 +1480,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     shapes and element grouping are then reused.  Raises :class:`LevelTooLargeError` before any
     work when the result would not fit in the memory budget.
     """
+    keep_freed_memory()
     tri = np.asarray(mesh.triangles, dtype=np.int64)
     pts = np.asarray(mesh.points, dtype=np.float64)
     T, V = tri.shape[0], pts.shape[0]
