@@ -357,8 +357,9 @@ def _f_exact(t):
 def _value_order(r: np.ndarray) -> np.ndarray:
     """An order sorting ``r`` (ties in any order), as ``np.argsort(r)``, by a sort of values: the
     bits of a positive float, in order as integers, shifted left of the entry's number in one
-    uint64 (a value sort, ~4x faster than an argsort); entries sharing the high bits (values
-    within ``2^-(52-s)`` relative, ``s`` the bits of the number) are sorted again by value."""
+    uint64 (a value sort, ~4x faster than an argsort; sorted as float64, see below); entries sharing
+    the high bits (values within ``2^-(52-s)`` relative, ``s`` the bits of the number) are sorted
+    again by value."""
     n = len(r)
     if n < 4096:
         return np.argsort(r)
@@ -371,7 +372,10 @@ def _value_order(r: np.ndarray) -> np.ndarray:
     pk = np.ascontiguousarray(r, dtype=np.float64).view(np.uint64) >> sh
     pk <<= sh
     pk |= np.arange(n, dtype=np.uint64)
-    pk.sort()
+    # sorted as the float64 of the same bits: non-negative and finite (r's sign and exponent kept),
+    # in order as floats exactly as in order as integers, and numpy sorts float64 faster than
+    # uint64 (1.5x here)
+    pk.view(np.float64).sort()
     o = (pk & np.uint64((1 << s) - 1)).astype(np.int64)
     pk >>= sh
     tie = pk[1:] == pk[:-1]
@@ -531,12 +535,25 @@ def _ranks(key, Ek, sh, jj, K, lead: bool = False):
 
 
 def _angles(y, Ey, x, Ex, *, y_abs=None, e_sum=None):
-    """``degrees(atan2(y, x))`` and a bound on its error (first order: ``(|Δx| + |Δy|)/|(x, y)|``
-    radians, plus the float evaluation).  ``y_abs`` (``|y|``) and ``e_sum`` (``Ex + Ey``) may be
-    given, made once for two calls."""
+    """``degrees(atan2(y, x))`` for ``y >= 0`` and a bound on its error (first order: ``(|Δx| +
+    |Δy|)/|(x, y)|`` radians, plus the float evaluation).  ``y_abs`` (``|y|``) and ``e_sum`` (``Ex +
+    Ey``) may be given, made once for two calls.
+
+    The angle is ``90° - degrees(atan(x/y))`` (``atan2(y, x)`` for ``y >= 0``, ``y = 0`` included:
+    ``x/0 = ±inf``), a quarter of ``arctan2``'s cost (glibc's ``atan2`` is a slow correctly rounded
+    one): ``x/y`` within ``u`` relative moves ``atan`` by at most ``u/2`` radians, ``atan`` is within
+    one ulp (of at most π/2) and the product with ``fl(180/π)`` and the sum with 90 round within
+    ``u·90°`` each: under 1e-13° in all, which the ``1e-12`` degrees added covers (as it covered
+    ``arctan2``'s own error).  Where the ratio is not a number (``x = y = 0``, both infinite,
+    NaN), ``arctan2`` itself."""
     with np.errstate(all="ignore"):
-        deg = np.arctan2(y, x)
-        np.degrees(deg, out=deg)
+        deg = np.divide(x, y)
+        np.arctan(deg, out=deg)
+        deg *= -MA._RAD2DEG
+        deg += 90.0
+        bad = np.flatnonzero(np.isnan(deg))
+        if len(bad):
+            deg[bad] = np.degrees(np.arctan2(np.take(y, bad), np.take(x, bad)))
         # max(|x|, |y|) <= hypot(x, y): a bound as valid, at a third of the cost (no overflow either);
         # in place, (1 + 2^-20) covering the roundings in any order
         m = np.abs(x)
