@@ -238,6 +238,22 @@ def test_small_int64_grid_equal_reference():
     assert new.X.dtype == np.int64
 
 
+@pytest.mark.parametrize("block", [1, 7, 32])
+def test_float_longest_edges_in_blocks_equal_reference(block, monkeypatch, hole_mesh):
+    """The float filter block after block (its temporaries in the cache) says what the one pass over
+    the whole mesh said, at every block boundary: the refinement with tiny blocks equals the reference,
+    and so does the filter itself on far and tied coordinates."""
+    monkeypatch.setattr(R, "LONGEST_BLOCK", block)
+    run_both(hole_mesh, 4, 9, near_corner)
+    m = delaunay(80, 8, scale=1e-3, shift=1e6)
+    pts, tri = grid_mesh(5, 5)  # isosceles ties: every right triangle's legs
+    for P, t in ((m.points, m.triangles), (pts.astype(float), tri)):
+        got, want = R._longest_float(P, t), _ref_longest_float(P, t)
+        assert got[0].dtype == want[0].dtype and np.array_equal(got[0][~want[1]], want[0][~want[1]])
+        assert np.array_equal(got[1], want[1])
+        assert t.shape[0] > block
+
+
 def test_every_element_marked_is_uniform():
     pts, tri = grid_mesh(3, 3, jitter=0.2, seed=1)
     run_both(from_arrays(pts, tri), 3, 7, lambda rng, m: np.ones(m.n_elements, bool))

@@ -150,7 +150,25 @@ def _floats(X, Y, exp) -> np.ndarray:
 _EPS = 2.0**-52
 
 
+#: elements per block of :func:`_longest_float`: its ~20 temporaries of a block stay in the cache
+#: (one pass over the whole mesh per quantity went to memory and back each time: at 7 M elements
+#: the function took 2-3 s, in blocks ~1 s, the same answer)
+LONGEST_BLOCK = 16384
+
+
 def _longest_float(P: np.ndarray, tri: np.ndarray):
+    """Longest edge from float coordinates where an error bound proves it, and the rows it does not
+    (:func:`_longest_float_block`, block after block)."""
+    T = tri.shape[0]
+    if T <= LONGEST_BLOCK:
+        return _longest_float_block(P, tri)
+    k, unsure = np.empty(T, np.int8), np.empty(T, bool)
+    for i in range(0, T, LONGEST_BLOCK):
+        k[i:i + LONGEST_BLOCK], unsure[i:i + LONGEST_BLOCK] = _longest_float_block(P, tri[i:i + LONGEST_BLOCK])
+    return k, unsure
+
+
+def _longest_float_block(P: np.ndarray, tri: np.ndarray):
     """Longest edge from float coordinates where an error bound proves it, and the rows it does not.
 
     Each float coordinate is the exact one rounded (relative error ≤ 2⁻⁵³); a difference of two of
@@ -159,9 +177,9 @@ def _longest_float(P: np.ndarray, tri: np.ndarray):
     its largest float length exceeds each other by more than both bounds; ties (isosceles) and
     anything near a tie, an overflow or an underflow go to the exact integers.  Column by column
     (one pass of numpy per quantity, no ``(T, 3, 2)`` temporaries)."""
-    x, y = P[:, 0], P[:, 1]
-    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
-    x0, x1, x2, y0, y1, y2 = x[t0], x[t1], x[t2], y[t0], y[t1], y[t2]
+    # a vertex's x and y in one gather (one cache line, not two: the points are far apart in memory)
+    p0, p1, p2 = (np.take(P, tri[:, j], axis=0) for j in range(3))
+    x0, x1, x2, y0, y1, y2 = p0[:, 0], p1[:, 0], p2[:, 0], p0[:, 1], p1[:, 1], p2[:, 1]
     with np.errstate(over="ignore", under="ignore", invalid="ignore"):
         M = np.maximum(np.maximum(np.maximum(np.abs(x0), np.abs(x1)), np.maximum(np.abs(x2), np.abs(y0))),
                        np.maximum(np.abs(y1), np.abs(y2)))
