@@ -254,6 +254,74 @@ def test_float_longest_edges_in_blocks_equal_reference(block, monkeypatch, hole_
         assert t.shape[0] > block
 
 
+def _big_ints(rng, n, bits):
+    """``n`` random integers of magnitude below 2^(bits-1) (Python integers)."""
+    words = rng.integers(0, 2**32, (n, 3)).tolist()
+    return np.array([((w[0] << 64 | w[1] << 32 | w[2]) % (1 << bits)) - (1 << (bits - 1)) for w in words], dtype=object)
+
+
+def test_limbs_against_python_integers():
+    """Coordinates between 2^30 and 2^84 as int64 limbs: every operation a step does on them equals
+    the same operation on Python integers (sums, parity, halving, shifts, floats rounded as float())."""
+    rng = np.random.default_rng(11)
+    for bits in (31, 52, 63, 70, 82):
+        a, b = _big_ints(rng, 400, bits), _big_ints(rng, 400, bits)
+        a[:4] = [0, -1, 1, -(1 << (bits - 1))]
+        la, lb = R._to_limbs(a), R._to_limbs(b)
+        assert la.dtype == np.int64 and (la[:, 1] >= 0).all() and (la[:, 1] < 2**32).all()
+        assert R._from_limbs(la).tolist() == a.tolist()
+        sm = R._limbs_sum(la, lb)
+        assert R._from_limbs(sm).tolist() == (a + b).tolist()
+        assert R._limbs_odd(sm).tolist() == [bool(v & 1) for v in (a + b).tolist()]
+        even = (a + b) - ((a + b) & 1)
+        assert R._from_limbs(R._limbs_half(R._to_limbs(even))).tolist() == (even >> 1).tolist()
+        for sh in (1, 5, 31, 33) if bits <= 50 else (1,):
+            assert R._from_limbs(R._limbs_shifted(la, sh)).tolist() == (a << sh).tolist()
+        for e in (0, -70, 40):
+            want = np.ldexp(a.astype(np.float64), e)
+            assert np.array_equal(R._limbs_float(la, e).view(np.int64), want.view(np.int64))
+
+
+def _far_grid_mesh():
+    """Points whose common grid needs 2^82: 1 and a point 2^-30·(1 + 2^-52) from the origin."""
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [2.0**-30 * (1 + 2.0**-52), 0.5],
+                    [0.5, 2.0**-30 * (1 + 2.0**-52)], [0.37, 0.61]])
+    tri = np.array([[0, 4, 6], [4, 2, 6], [2, 3, 6], [3, 1, 6], [1, 5, 6], [5, 0, 6]])
+    return from_arrays(pts, tri)
+
+
+def test_limbs_used_then_outgrown_equal_reference():
+    """A mesh whose grid starts below 2^84 keeps limbs, and when its halvings take the grid past 2^84
+    the new chunks are Python integers; every step equals the reference (which never had limbs)."""
+    m = _far_grid_mesh()
+    lm = R.from_trimesh(m)
+    assert lm.xy.limbs and 2**80 < lm.xy.top < 2**84
+    seen = []
+    rng = np.random.default_rng(12)
+    new, ref = lm, as_reference(lm)
+    for _ in range(6):
+        mask = np.ones(new.n_elements, bool)
+        new, info = R.refine_step(new, mask)
+        ref, ref_info = reference_step(ref, mask)
+        assert info == ref_info
+        assert_same(new, ref)
+        seen.append(new.xy.limbs)
+    assert seen[0] and not seen[-1], seen  # limbs, then Python integers
+    # a mesh refined from limbs refines on: a random marking from the last one
+    mask = rng.random(new.n_elements) < 0.3
+    new2, _ = R.refine_step(new, mask)
+    ref2, _ = reference_step(ref, mask)
+    assert_same(new2, ref2)
+
+
+def test_gmsh_coordinates_keep_limbs(hole_mesh):
+    """gmsh's coordinates (53-bit mantissas at several exponents) need 2^62 and more: limbs, every step."""
+    new = R.from_trimesh(hole_mesh)
+    assert new.xy.limbs and new.xy.top >= 2**40
+    new = run_both(hole_mesh, 5, 13, near_corner)
+    assert new.xy.limbs
+
+
 def test_every_element_marked_is_uniform():
     pts, tri = grid_mesh(3, 3, jitter=0.2, seed=1)
     run_both(from_arrays(pts, tri), 3, 7, lambda rng, m: np.ones(m.n_elements, bool))

@@ -284,7 +284,11 @@ class _Coords:
         if self.full is not None and self.full[0] == exp:
             return self.full[1], self.full[2]
         xs, ys = [], []
+        limbs = False
         for Xc, Yc, ec in self.chunks:
+            if Xc.ndim == 2:
+                limbs = True
+                Xc, Yc = _from_limbs(Xc), _from_limbs(Yc)
             s = ec - exp
             if s:
                 if Xc.dtype != object and self.top >= _INT64_SAFE:
@@ -295,32 +299,48 @@ class _Coords:
         X = _coords(np.concatenate(xs) if len(xs) > 1 else xs[0])
         Y = _coords(np.concatenate(ys) if len(ys) > 1 else ys[0])
         self.full = (exp, X, Y)
-        self.chunks = [(X, Y, exp)]  # the same values in one chunk: later gathers are one take
-        self.off = np.array([0, X.shape[0]])
+        if not limbs:  # the same values in one chunk: later gathers are one take
+            self.chunks = [(X, Y, exp)]
+            self.off = np.array([0, X.shape[0]])
         return X, Y
 
-    def gather(self, idx: np.ndarray, exp: int):
+    def gather(self, idx: np.ndarray, exp: int, limbs: bool = False):
         """The exact coordinates of the points ``idx`` on the grid ``2^exp``: int64 when every
         coordinate of the mesh is small enough (sums and squares of differences exact), else
-        Python integers."""
-        big = self.top >= _INT64_SAFE
-        dt = object if big else np.int64
+        Python integers; with ``limbs``, ``(n, 2)`` limbs (:func:`_to_limbs`) where the mesh keeps
+        its coordinates so (see :attr:`limbs`)."""
+        want = "limbs" if limbs and self.limbs else ("object" if self.top >= _INT64_SAFE else "int64")
         if len(self.chunks) == 1:
-            Xc, Yc, ec = self.chunks[0]
-            x, y = Xc[idx].astype(dt, copy=False), Yc[idx].astype(dt, copy=False)
-            s = ec - exp
-            return (x << s, y << s) if s else (x, y)
+            return self._gather_chunk(self.chunks[0], idx, exp, want)
         c = np.searchsorted(self.off, idx, side="right") - 1
-        x = np.empty(idx.shape, dt)
-        y = np.empty(idx.shape, dt)
+        shape = (idx.shape[0], 2) if want == "limbs" else idx.shape
+        dt = object if want == "object" else np.int64
+        x = np.empty(shape, dt)
+        y = np.empty(shape, dt)
         for j in np.unique(c).tolist():
-            Xc, Yc, ec = self.chunks[j]
             sel = np.flatnonzero(c == j)
-            loc = idx[sel] - self.off[j]
-            s = ec - exp
-            xv, yv = Xc[loc].astype(dt, copy=False), Yc[loc].astype(dt, copy=False)
-            x[sel], y[sel] = (xv << s, yv << s) if s else (xv, yv)
+            x[sel], y[sel] = self._gather_chunk(self.chunks[j], idx[sel] - self.off[j], exp, want)
         return x, y
+
+    @property
+    def limbs(self) -> bool:
+        """Whether every chunk holds limbs."""
+        return all(c[0].ndim == 2 for c in self.chunks)
+
+    @staticmethod
+    def _gather_chunk(chunk, loc, exp: int, want: str):
+        Xc, Yc, ec = chunk
+        s = ec - exp
+        if want == "limbs":  # every chunk holds limbs
+            x, y = np.take(Xc, loc, axis=0), np.take(Yc, loc, axis=0)
+            return (_limbs_shifted(x, s), _limbs_shifted(y, s)) if s else (x, y)
+        if Xc.ndim == 2:
+            x, y = _from_limbs(np.take(Xc, loc, axis=0)), _from_limbs(np.take(Yc, loc, axis=0))
+        else:
+            x, y = Xc[loc], Yc[loc]
+        dt = object if want == "object" else np.int64
+        x, y = x.astype(dt, copy=False), y.astype(dt, copy=False)
+        return (x << s, y << s) if s else (x, y)
 
 
 def _top(X, Y) -> int:
@@ -328,6 +348,74 @@ def _top(X, Y) -> int:
     if X.size == 0:
         return 1
     return max(abs(int(X.max())), abs(int(Y.max())), abs(int(X.min())), abs(int(Y.min())), 1)
+
+
+#: exact coordinates between 2^30 and 2^84 are kept as two int64 limbs, ``v = hi·2^32 + lo`` with
+#: ``0 ≤ lo < 2^32`` and ``|hi| < 2^52``, not as Python integers: a step's sums, halvings, parity and float
+#: conversion are then int64 operations (a Python integer is a heap object: at 7 M elements a step spent
+#: a third of its time in them); the exact squared lengths are still made of Python integers
+_LIMB = 32
+_LIMB_MASK = (1 << _LIMB) - 1
+_LIMBS_TOP = 1 << 84
+
+
+def _limbs_for(top: int) -> bool:
+    """Whether coordinates of magnitude up to ``top`` are kept as limbs."""
+    return _INT64_SAFE <= top < _LIMBS_TOP
+
+
+def _to_limbs(v: np.ndarray) -> np.ndarray:
+    """``(n, 2)`` int64 ``[hi, lo]`` of the integers ``v`` (int64 or Python integers below 2^84)."""
+    out = np.empty((v.shape[0], 2), np.int64)
+    if v.dtype == object:
+        out[:, 0] = (v >> _LIMB).astype(np.int64)
+        out[:, 1] = (v & _LIMB_MASK).astype(np.int64)
+    else:
+        out[:, 0] = v >> _LIMB
+        out[:, 1] = v & _LIMB_MASK
+    return out
+
+
+def _from_limbs(l: np.ndarray) -> np.ndarray:
+    """The Python integers of limbs."""
+    return (l[:, 0].astype(object) << _LIMB) + l[:, 1].astype(object)
+
+
+def _limbs_shifted(l: np.ndarray, s: int) -> np.ndarray:
+    """``v·2^s`` of limbs (a new array; ``s ≥ 0``, the result below 2^84)."""
+    hi, lo = l[:, 0].copy(), l[:, 1].copy()
+    while s > 0:
+        k = min(s, _LIMB - 1)
+        hi <<= k
+        hi += lo >> (_LIMB - k)
+        lo <<= k
+        lo &= _LIMB_MASK
+        s -= k
+    return np.column_stack([hi, lo])
+
+
+def _limbs_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    lo = a[:, 1] + b[:, 1]
+    hi = a[:, 0] + b[:, 0]
+    hi += lo >> _LIMB
+    lo &= _LIMB_MASK
+    return np.column_stack([hi, lo])
+
+
+def _limbs_odd(l: np.ndarray) -> np.ndarray:
+    return (l[:, 1] & 1).astype(bool)
+
+
+def _limbs_half(l: np.ndarray) -> np.ndarray:
+    """``v >> 1`` (exact where ``v`` is even)."""
+    hi, lo = l[:, 0], l[:, 1]
+    return np.column_stack([hi >> 1, (lo >> 1) | ((hi & 1) << (_LIMB - 1))])
+
+
+def _limbs_float(l: np.ndarray, exp: int) -> np.ndarray:
+    """``v·2^exp`` as floats, rounded as ``float(v)`` rounds (``hi·2^32`` and ``lo`` are exact floats:
+    their one sum is the correctly rounded ``v``), then scaled as :func:`_to_float` scales."""
+    return np.ldexp(np.ldexp(l[:, 0].astype(np.float64), _LIMB) + l[:, 1].astype(np.float64), exp)
 
 
 def from_trimesh(mesh) -> LocalMesh:
@@ -339,7 +427,8 @@ def from_trimesh(mesh) -> LocalMesh:
     tri = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
     T = tri.shape[0]
     P = _floats(X, Y, exp)
-    xy = _Coords([(X, Y, exp)], _top(X, Y))
+    top = _top(X, Y)
+    xy = _Coords([(_to_limbs(X), _to_limbs(Y), exp) if _limbs_for(top) else (X, Y, exp)], top)
     xy.full = (exp, X, Y)
     return LocalMesh(xy, exp, tri, _longest(X, Y, tri), np.zeros(T, np.int8), np.arange(T, dtype=np.int64),
                      P=P)
@@ -533,26 +622,38 @@ def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tup
 
     # midpoints, numbered by edge; the grid halves if a midpoint is not on it
     xy, exp = mesh.xy, mesh.exp
-    xa, ya = xy.gather(a, exp)
-    xb, yb = xy.gather(b, exp)
-    sx, sy = xa + xb, ya + yb
-    top = xy.top
-    if sx.size and np.any((sx | sy) & 1):  # a sum is odd: its midpoint is not on the grid
-        exp, top = exp - 1, top * 2
-        mx, my = sx, sy
-    else:
-        mx, my = sx >> 1, sy >> 1  # exact: every sum is even
     n0 = mesh.n_points
-    tm = _top(mx, my)  # one pass for both the chunk's integer type and the float conversion
-    if mx.dtype == object and tm < _INT64_SAFE:
-        mx, my = mx.astype(np.int64), my.astype(np.int64)
-    elif mx.dtype != object and tm >= _INT64_SAFE:
-        mx, my = mx.astype(object), my.astype(object)
-    xy_new = xy.appended(mx, my, exp, top)
-    if tm.bit_length() < 1000:
-        new_P = np.column_stack([np.ldexp(mx.astype(np.float64), exp), np.ldexp(my.astype(np.float64), exp)])
+    top = xy.top
+    xa, ya = xy.gather(a, exp, limbs=True)
+    xb, yb = xy.gather(b, exp, limbs=True)
+    if xa.ndim == 2:  # limbs (see _LIMB): the same steps on int64 pairs
+        sx, sy = _limbs_sum(xa, xb), _limbs_sum(ya, yb)
+        if K and np.any(_limbs_odd(sx) | _limbs_odd(sy)):
+            exp, top = exp - 1, top * 2
+            mx, my = sx, sy
+        else:
+            mx, my = _limbs_half(sx), _limbs_half(sy)
+        new_P = np.column_stack([_limbs_float(mx, exp), _limbs_float(my, exp)])
+        if not _limbs_for(top):  # the grid outgrew the limbs: this chunk of Python integers
+            mx, my = _from_limbs(mx), _from_limbs(my)
+        xy_new = xy.appended(mx, my, exp, top)
     else:
-        new_P = _floats(mx, my, exp)
+        sx, sy = xa + xb, ya + yb
+        if sx.size and np.any((sx | sy) & 1):  # a sum is odd: its midpoint is not on the grid
+            exp, top = exp - 1, top * 2
+            mx, my = sx, sy
+        else:
+            mx, my = sx >> 1, sy >> 1  # exact: every sum is even
+        tm = _top(mx, my)  # one pass for both the chunk's integer type and the float conversion
+        if mx.dtype == object and tm < _INT64_SAFE:
+            mx, my = mx.astype(np.int64), my.astype(np.int64)
+        elif mx.dtype != object and tm >= _INT64_SAFE:
+            mx, my = mx.astype(object), my.astype(object)
+        xy_new = xy.appended(mx, my, exp, top)
+        if tm.bit_length() < 1000:
+            new_P = np.column_stack([np.ldexp(mx.astype(np.float64), exp), np.ldexp(my.astype(np.float64), exp)])
+        else:
+            new_P = _floats(mx, my, exp)
     Pf = np.concatenate([mesh.points(), new_P])  # old points keep their values
     mid_of = n0 + np.arange(K)  # midpoint of the k-th bisected edge
 
