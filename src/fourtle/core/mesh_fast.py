@@ -226,8 +226,41 @@ def exact_triples(points, triangles, elements) -> list:
     elements = np.asarray(elements, dtype=np.int64)
     if not len(elements):
         return []
+    if len(elements) <= _FEW:
+        few = _few_triples(points, triangles, elements)
+        if few is not None:
+            return few
     sub_pts, sub_tri = _submesh(points, np.asarray(triangles, dtype=np.int64)[elements])
     return MA.element_triples(sub_pts, sub_tri)[0]
+
+
+#: up to this many elements, :func:`exact_triples` steps them in Python (numpy's ~60 calls on small
+#: object arrays cost ~0.4 ms whatever their size, + ~4 µs an element; ~10 µs an element here)
+_FEW = 48
+
+
+def _few_triples(points, triangles, elements):
+    """:func:`exact_triples` of a few elements, one at a time on Python integers: each element's six
+    coordinates exact on its own grid (``n/d``, ``d`` a power of 2: ``n·(D/d)`` over the largest
+    ``D``), its squared edges, sorted, divided by their gcd; the reduced triple does not depend on
+    the grid.  None if one of them is degenerate (then :func:`mesh_analysis.element_triples` says
+    how)."""
+    pts = np.asarray(points, dtype=np.float64)
+    rows = pts[np.asarray(triangles, dtype=np.int64)[elements]][:, :, :2].reshape(-1, 6).tolist()
+    out = []
+    gcd = math.gcd
+    for row in rows:
+        r = [v.as_integer_ratio() for v in row]
+        D = max(d for _, d in r)
+        x0, y0, x1, y1, x2, y2 = [n * (D // d) for n, d in r]
+        ux, uy, vx, vy = x1 - x0, y1 - y0, x2 - x0, y2 - y0
+        if ux * vy == uy * vx:  # (collinear, or a repeated vertex)
+            return None
+        wx, wy = x2 - x1, y2 - y1
+        a, b, c = sorted((wx * wx + wy * wy, vx * vx + vy * vy, ux * ux + uy * uy), reverse=True)
+        g = gcd(a, b, c)
+        out.append((a // g, b // g, c // g))
+    return out
 
 
 #: the prime of :func:`shape_hash` (products of two residues fit an int64)
