@@ -1013,36 +1013,49 @@ _L1_SURE = _level1_sure_codes()
 def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False, X=None):
     """``(code, sure)`` per element: its level-1 face-table code (:func:`_level1_face_table`) where
     it is proved by floats alone, and then its middle children are of a new class (``nx[:, 0] = 1``,
-    ``d != a``): the squared edges strictly ordered (``_FLOAT_MARGIN``) and in ``_FLOAT_RANGE``, and
-    the signs of ``d - b = b + 2c - a``, ``d - c = 2b + c - a`` and ``d - a = 2(b + c - a)`` proved:
-    each linear form ``v`` of the float squared edges (each within ``4.001u`` of the exact one,
-    relative) is within ``6.01u·S`` of the exact form (``S`` the sum of its terms' absolute values:
-    the inputs' errors and two roundings), so ``|v| > 2^-50·S`` (``8u``, computed sum) proves its
-    sign.  Elsewhere (``sure`` False) ``code`` is to be replaced.  ``with_sig``: and ``sig``, the
-    bits of the signs (:func:`_level1_sure_codes`).  ``X (3, n)``: the squared edges are written there."""
+    ``d != a``): the squared edges in ``_FLOAT_RANGE`` and the signs of five linear forms of the
+    sorted ones ``a >= b >= c`` proved: ``a - b`` and ``b - c`` (strictly ordered), ``d - b = b + 2c - a``,
+    ``d - c = 2b + c - a`` and ``(d - a)/2 = b + c - a``.  A form ``v = Σ k_i·x_i`` of the float squared
+    edges (each within ``4.001u`` of the exact one, relative), its terms summed in any order, is
+    within ``γ_3·S' + 4.001u·S < 7.01u·S`` of the exact form (``S = Σ|k_i|·x_i``, ``S'`` the same of the
+    floats, four terms at most); the computed ``S`` is within ``γ_3`` of ``S'``, so ``2^50·|v| > S``
+    (computed; the power of two exact) proves the sign.  Elsewhere (``sure`` False) ``code`` is to
+    be replaced.  ``with_sig``: and ``sig``, the bits of the signs (:func:`_level1_sure_codes`).
+    ``X (3, n)``: the squared edges are written there."""
     e01, e12, e02 = _squared_edges(pts, tri, X)
-    a = np.maximum(e01, e12)
-    c = np.minimum(e01, e12)
-    b = np.minimum(a, e02)
+    n = e01.size
+    srt = np.empty((3, n))
+    a, b, c = srt  # a sorting network: values moved, none rounded
+    np.maximum(e01, e12, out=a)
+    np.minimum(e01, e12, out=c)
+    np.minimum(a, e02, out=b)
     np.maximum(a, e02, out=a)
     np.maximum(c, b, out=b)
     np.minimum(c, e02, out=c)
+    V = np.empty((5, n))  # the forms a - b, b - c, d - b, d - c, (d - a)/2
+    S = np.empty((5, n))  # and their S
+    np.subtract(a, b, out=V[0])
+    np.subtract(b, c, out=V[1])
+    np.add(b, c, out=S[1])
+    np.subtract(S[1], a, out=V[4])
+    np.add(V[4], c, out=V[2])
+    np.add(V[4], b, out=V[3])
+    np.add(a, b, out=S[0])
+    np.add(S[0], c, out=S[4])
+    np.add(S[4], c, out=S[2])
+    np.add(S[4], b, out=S[3])
+    sig = np.greater(e01, e12).view(np.uint8) << 4  # (comparisons of floats are exact: where sure, the exact ones)
+    sig |= np.greater(e01, e02).view(np.uint8) << 3
+    sig |= np.greater(e12, e02).view(np.uint8) << 2
+    sig |= np.greater(V[2], 0).view(np.uint8) << 1
+    sig |= np.greater(V[3], 0).view(np.uint8)
+    np.abs(V, out=V)
+    V *= 2.0**50
     lo, hi = _FLOAT_RANGE
-    sure = (c >= lo) & (a <= hi)
-    # strictly ordered: a - b and b - c above the margin (the sorting network moves values, so they
-    # are two of the three differences; then a - c >= a - b and a + c <= a + b pass too)
-    for u, w in ((a, b), (b, c)):
-        sure &= (u - w) > _FLOAT_MARGIN * (u + w)
-    sig = np.greater(e01, e12).astype(np.int64)  # fl(u - w) > 0 exactly when u > w
-    sig *= 16
-    for bit, (u, w) in ((8, (e01, e02)), (4, (e12, e02))):
-        sig += np.greater(u, w) * bit
-    tot = a + b + c
-    for bit, v, S in ((2, (b + 2 * c) - a, tot + c), (1, (2 * b + c) - a, tot + b), (0, (b + c) - a, tot)):
-        sure &= np.abs(v) > 2.0**-50 * S
-        if bit:
-            sig += (v > 0) * bit
-    code = _L1_SURE[sig]
+    sure = np.greater(V, S).all(axis=0)  # False for nan
+    sure &= c >= lo
+    sure &= a <= hi
+    code = np.take(_L1_SURE, sig)
     sure &= code >= 0
     if with_sig:
         return code, sure, sig
@@ -1095,22 +1108,19 @@ def _descend(P, Q, X, Gc, classes: _Classes, L: int, dt, flat=None):
 def _squared_edges(pts: np.ndarray, tri: np.ndarray, out=None):
     """The float squared edges ``e01, e12, e02`` of every element, each ``fl(fl(dx²) + fl(dy²))`` of
     ``dx = fl(x1 - x0)`` (within ``4.001u`` of the exact one, see ``_FLOAT_MARGIN``); ``out (3, n)``:
-    written there (its rows returned)."""
-    x, y = pts[:, 0], pts[:, 1]
-    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
-    x0, x1, x2, y0, y1, y2 = x[t0], x[t1], x[t2], y[t0], y[t1], y[t2]
-
-    def sq(xa, xb, ya, yb, r):
-        dx = xb - xa
-        dx *= dx
-        dy = yb - ya
-        dy *= dy
-        if out is None:
-            dx += dy
-            return dx
-        return np.add(dx, dy, out=out[r])
-
-    return sq(x0, x1, y0, y1, 0), sq(x1, x2, y1, y2, 1), sq(x0, x2, y0, y2, 2)
+    written there (its rows returned).  The corners by one gather ``(3, n, 2)`` (each corner's points
+    one contiguous block: every difference is of two long rows)."""
+    n = tri.shape[0]
+    p3 = np.take(pts if pts.shape[1] == 2 else pts[:, :2], tri.T, axis=0)
+    d = np.empty((3, n, 2))
+    np.subtract(p3[1], p3[0], out=d[0])
+    np.subtract(p3[2], p3[1], out=d[1])
+    np.subtract(p3[2], p3[0], out=d[2])
+    d *= d
+    if out is None:
+        out = np.empty((3, n))
+    np.add(d[:, :, 0], d[:, :, 1], out=out)
+    return out[0], out[1], out[2]
 
 
 _EDGE_OF = np.array([[-1, 0, 2], [0, -1, 1], [2, 1, -1]])  # vertices -> column of (e01, e12, e02)
