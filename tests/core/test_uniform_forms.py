@@ -77,20 +77,29 @@ def test_the_barycentric_grids_are_made_once_and_read_only():
 
 
 def test_refinement_keeps_freed_memory_for_the_next_arrays(monkeypatch):
-    from fourtle.core import mesh_fast
-
     calls = []
     monkeypatch.setattr(MR, "_HEAP_SET", [])
-    monkeypatch.setattr(mesh_fast, "_MALLOPT", [(lambda k, v: calls.append((k, v)) or 1, lambda pad: 0)])
+    monkeypatch.setattr(MR, "_glibc_mallopt", lambda: lambda k, v: calls.append((k, v)) or 1)
     mesh = from_arrays(*grid_mesh(3, 3))
     MR.refine_trimesh(mesh, 1)
-    assert calls == [(mesh_fast._M_MMAP_THRESHOLD, 32 << 20), (mesh_fast._M_TRIM_THRESHOLD, 64 << 20)]
+    assert calls == [(-3, 32 << 20), (-1, 64 << 20)]  # M_MMAP_THRESHOLD, M_TRIM_THRESHOLD
     MR.refine_trimesh(mesh, 2)
     assert len(calls) == 2  # once per process
     monkeypatch.setattr(MR, "_HEAP_SET", [])
-    monkeypatch.setattr(mesh_fast, "_MALLOPT", [None])  # not glibc, or FOURTLE_KEEP_HEAP=0
+    monkeypatch.setattr(MR, "_glibc_mallopt", lambda: None)  # not glibc, or FOURTLE_KEEP_HEAP=0
     MR.refine_trimesh(mesh, 1)
     assert len(calls) == 2
+
+
+def test_glibc_mallopt_is_found_unless_turned_off(monkeypatch):
+    import os
+    import sys
+
+    if sys.platform.startswith("linux") and os.confstr("CS_GNU_LIBC_VERSION"):
+        f = MR._glibc_mallopt()
+        assert f is not None and f(-3, 32 << 20) == 1  # (the value the refinement sets anyway)
+    monkeypatch.setenv("FOURTLE_KEEP_HEAP", "0")
+    assert MR._glibc_mallopt() is None
 
 
 def _exact_tables(mesh, L):

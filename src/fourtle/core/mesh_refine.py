@@ -1473,13 +1473,30 @@ def keep_freed_memory() -> None:
     if _HEAP_SET:
         return
     _HEAP_SET.append(True)
-    from .mesh_fast import _M_MMAP_THRESHOLD, _M_TRIM_THRESHOLD, _mallopt
+    mallopt = _glibc_mallopt()
+    if mallopt is not None:
+        mallopt(-3, 32 << 20)  # M_MMAP_THRESHOLD
+        mallopt(-1, 64 << 20)  # M_TRIM_THRESHOLD
 
-    f = _mallopt()
-    if f is not None:
-        mallopt = f[0]
-        mallopt(_M_MMAP_THRESHOLD, 32 << 20)
-        mallopt(_M_TRIM_THRESHOLD, 64 << 20)
+
+def _glibc_mallopt():
+    """glibc's ``mallopt`` (None elsewhere, or with ``FOURTLE_KEEP_HEAP=0``), found among the
+    process's symbols (``ctypes.pythonapi``: no ``dlopen``, a tenth of a millisecond less)."""
+    import os
+    import sys
+
+    if not sys.platform.startswith("linux") or os.environ.get("FOURTLE_KEEP_HEAP", "1") == "0":
+        return None
+    try:
+        if not os.confstr("CS_GNU_LIBC_VERSION"):  # not glibc
+            return None
+        import ctypes
+
+        f = ctypes.pythonapi.mallopt
+        f.argtypes, f.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+        return f
+    except (AttributeError, OSError, ValueError):  # pragma: no cover - no such symbol or confstr name
+        return None
 
 
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
