@@ -1387,36 +1387,39 @@ def _residues_short(pts, tri, top, level: int):
     (a product by a power of two, no rounding) as a float and as an int64; ``fine`` False for the
     others (their residues here are 0: not to be read)."""
     n = tri.shape[0]
-    c = np.take(pts, tri, axis=0).reshape(n, 6)
-    a = np.abs(c)
-    big = np.maximum(np.maximum(np.maximum(a[:, 0], a[:, 1]), np.maximum(a[:, 2], a[:, 3])),
-                     np.maximum(a[:, 4], a[:, 5]))
-    a[a == 0] = np.inf
-    small = np.minimum(np.minimum(np.minimum(a[:, 0], a[:, 1]), np.minimum(a[:, 2], a[:, 3])),
-                       np.minimum(a[:, 4], a[:, 5]))
-    q0 = np.frexp(small)[1]
-    fine = np.frexp(big)[1] - q0 <= 9  # every |x|·2^-e0 < 2^(q_max - q0 + 53) <= 2^62
-    fine &= (q0 >= -960) & (small < np.inf)  # 2^-e0 a finite float
-    e0 = np.where(fine, q0 - 53, 0)
-    c *= np.ldexp(1.0, -e0)[:, None]  # exact: a power of two, every product an integer below 2^62
-    c[~fine] = 0
-    Xi = c.astype(np.int64)
+    C = np.take(pts.T, tri.T, axis=1)  # (2, 3, n): x0, x1, x2 and y0, y1, y2, each a row
+    # exponents from the bits: |x|'s bits ordered as |x| (finite floats), the biased exponent E the
+    # top 11 (frexp's exponent E - 1022 for a normal x); 0 left out of the smallest
+    B = C.view(np.int64) & np.int64(0x7FFF_FFFF_FFFF_FFFF)
+    Eb = B.reshape(6, n).max(axis=0) >> 52
+    B[B == 0] = np.iinfo(np.int64).max
+    Es = B.reshape(6, n).min(axis=0) >> 52  # 2047: all six are 0
+    fine = Eb - Es <= 9  # every |x|·2^-e0 < 2^(E_max - E_min + 53) <= 2^62
+    fine &= (Es >= 62) & (Es < 2047)  # a normal smallest coordinate (q0 >= -960): 2^-e0 a finite float
+    e0 = np.where(fine, Es - 1075, 0)  # q0 - 53
+    f = ((1023 - e0) << 52).view(np.float64)  # 2^-e0 (its bits)
+    f[~fine] = 0.0  # (the others' residues 0: not read)
+    C *= f  # exact: a power of two, every product an integer below 2^62
+    Xi = C.astype(np.int64)
     R = Xi.view(np.uint64)
     R0 = np.empty((3, n), np.uint64)
     for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
-        dx = R[:, 2 * w] - R[:, 2 * u]
+        dx = R[0, w] - R[0, u]
         dx *= dx
-        dy = R[:, 2 * w + 1] - R[:, 2 * u + 1]
+        dy = R[1, w] - R[1, u]
         dy *= dy
         np.add(dx, dy, out=R0[col])  # wrapping: exact modulo 2^64
     scale = e0 * -2
     R1 = None
-    big = np.flatnonzero(~(np.ldexp(top, scale) * (5.0**level * 2.0**-45) < 2.0**61))  # as _residues
+    tg = top * f  # the largest squared edge in grid units (f² exact unless it overflows: then inf, big)
+    tg *= f
+    tg *= 5.0**level * 2.0**-45
+    big = np.flatnonzero(~(tg < 2.0**61) & fine)  # as _residues
     if big.size:
         R1 = np.full((3, n), -1, np.int64)
-        rp = np.take(Xi, big, axis=0) % _P
+        rp = np.take(Xi, big, axis=2) % _P
         for col, (u, w) in enumerate(((0, 1), (1, 2), (0, 2))):
-            dx, dy = rp[:, 2 * w] - rp[:, 2 * u], rp[:, 2 * w + 1] - rp[:, 2 * u + 1]  # in (-p, p)
+            dx, dy = rp[0, w] - rp[0, u], rp[1, w] - rp[1, u]  # in (-p, p)
             R1[col, big] = (dx * dx % _P + dy * dy % _P) % _P
     return (R0, R1, scale), fine
 
