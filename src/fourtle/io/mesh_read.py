@@ -189,6 +189,7 @@ def _duplicate_points(pts: np.ndarray):
         hx = (pts[:, 0] + 0.0).view(np.uint64)  # (+ 0.0: -0.0 becomes 0.0, equal as floats)
         hy = (pts[:, 1] + 0.0).view(np.uint64)
         h = hx * _H1 + (hy ^ (hy >> np.uint64(29))) * _H2
+    h = h.view(np.int64)  # (equal exactly when equal as uint64; sorted faster)
     hs = np.sort(h)
     rep = hs[1:][hs[1:] == hs[:-1]]
     if not len(rep):
