@@ -1151,7 +1151,9 @@ def _join_ints(v: np.ndarray, sep: str) -> str:
 def _join_sorted_ints(v: np.ndarray, sep: str) -> str:
     """:func:`_join_ints` of ascending ``v``: the numbers of ``d`` digits are one run, written as
     rows of ``sep`` and ``d`` digits (no mask of leading zeros to apply), all in one buffer; the
-    digits three at a time from the least significant (in uint32 where the numbers fit)."""
+    digits one column at a time from the least significant, by a division by 10 (numpy divides by a
+    constant with a multiplication), a product and a difference into buffers made once (in uint32
+    where the numbers fit): ~2x faster than divmod by 1000 and a table of three-digit rows."""
     sb = np.frombuffer(sep.encode("ascii"), dtype=np.uint8)
     n0 = len(sb)
     his = np.searchsorted(v, 10 ** np.arange(1, 19, dtype=np.int64), side="left").tolist() + [len(v)]
@@ -1166,14 +1168,15 @@ def _join_sorted_ints(v: np.ndarray, sep: str) -> str:
         rows = buf[at:at + sizes[d - 1]].reshape(hi - lo, n0 + d)
         at += sizes[d - 1]
         rows[:, :n0] = sb
-        x = v[lo:hi].astype(np.uint32) if small else v[lo:hi]
-        col, rem = n0 + d, d
-        while rem > 0:
-            x, r = np.divmod(x, 1000)
-            take = min(3, rem)
-            rows[:, col - take:col] = _DIGITS3[r] if take == 3 else _DIGITS3[r][:, 3 - take:]
-            col -= take
-            rem -= take
+        x = v[lo:hi].astype(np.uint32 if small else np.int64)  # (a copy: divided in place below)
+        q, r = np.empty_like(x), np.empty_like(x)
+        for col in range(n0 + d - 1, n0 - 1, -1):
+            np.floor_divide(x, 10, out=q)
+            np.multiply(q, 10, out=r)
+            np.subtract(x, r, out=r)
+            r += 48  # (ord("0"))
+            rows[:, col] = r
+            x, q = q, x
     return buf[n0:].tobytes().decode("ascii")
 
 
