@@ -375,3 +375,29 @@ def test_errors_unchanged(hole_mesh):
     m1, _ = R.refine_step(m, [0])
     ref, _ = reference_step(as_reference(m), np.isin(np.arange(m.n_elements), [0]))
     assert_same(m1, ref)
+
+
+def test_a_step_keeps_glibcs_freed_memory_by_its_mesh_size(monkeypatch):
+    """A step runs inside mesh_fast.kept_heap with its mesh's size (from 2 M elements glibc keeps the
+    memory numpy frees: a step's whole-mesh temporaries are not fresh pages each), and the heap is
+    given back whatever the step does, also when it refuses."""
+    import contextlib
+
+    seen = []
+
+    @contextlib.contextmanager
+    def spy(n):
+        seen.append(("in", n))
+        try:
+            yield
+        finally:
+            seen.append(("out", n))
+
+    monkeypatch.setattr(R, "kept_heap", spy)
+    pts, tri = grid_mesh(3, 3)
+    lm = R.from_trimesh(from_arrays(pts, tri))
+    out, _ = R.refine_step(lm, np.ones(lm.n_elements, bool))
+    assert seen == [("in", 18), ("out", 18)]
+    with pytest.raises(FourtleError):
+        R.refine_step(out, np.zeros(out.n_elements, bool))
+    assert seen[2:] == [("in", out.n_elements), ("out", out.n_elements)]

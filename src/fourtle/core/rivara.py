@@ -29,6 +29,7 @@ import numpy as np
 from . import limits
 from .errors import FourtleError
 from .mesh_analysis import grid
+from .mesh_fast import kept_heap
 
 #: where a triangle of a step came from
 KEPT, MARKED, PROPAGATED = 0, 1, 2
@@ -600,6 +601,11 @@ def refine_step(mesh: LocalMesh, marked, *, max_bytes: int | None = None) -> tup
     The work is in proportion to the elements the step cuts and makes (the closure walks the
     edges from the marked elements; the edges, their elements and the coordinates are updated,
     not rebuilt), plus copies of the per-element arrays (the kept elements keep their order)."""
+    with kept_heap(mesh.n_elements):  # a step of millions: glibc reuses its freed temporaries (no fresh pages)
+        return _refine_step(mesh, marked, max_bytes)
+
+
+def _refine_step(mesh: LocalMesh, marked, max_bytes: int | None) -> tuple[LocalMesh, dict]:
     mask = marked_mask(mesh, marked)
     marked_rows = np.flatnonzero(mask)
     if not marked_rows.size:
