@@ -261,16 +261,23 @@ def _atan2_deg(d: np.ndarray, x: np.ndarray) -> np.ndarray:
     return out
 
 
+def _clip(i: np.ndarray, hi: int) -> np.ndarray:
+    """``np.clip(i, 0, hi)`` of an int array (``np.clip`` looks up the dtype's limits on each call:
+    ~60 µs, most of a small call's time)."""
+    out = np.maximum(i, 0)
+    return np.minimum(out, hi, out=out)
+
+
 def _bins_of(deg: np.ndarray, edges) -> np.ndarray:
     """:func:`_bin_index` of every entry (``round(deg, 9)`` as Python rounds it near the edges)."""
     e = np.asarray(edges, dtype=np.float64)
     idx = np.searchsorted(e, np.round(deg, 9), side="right") - 1
-    lo, hi = e[np.clip(idx, 0, len(e) - 1)], e[np.clip(idx + 1, 0, len(e) - 1)]
+    lo, hi = e[_clip(idx, len(e) - 1)], e[_clip(idx + 1, len(e) - 1)]
     near = (np.abs(deg - lo) < 1e-7) | (np.abs(deg - hi) < 1e-7)  # where the two roundings could differ
     el = list(edges)
     for i in np.flatnonzero(near).tolist():
         idx[i] = bisect_right(el, round(float(deg[i]), 9)) - 1
-    return np.clip(idx, 0, len(e) - 2)
+    return _clip(idx, len(e) - 2)
 
 
 def _largest_bins(d: np.ndarray, x: np.ndarray, edges) -> np.ndarray:
@@ -292,9 +299,9 @@ def _largest_bins(d: np.ndarray, x: np.ndarray, edges) -> np.ndarray:
     e = np.asarray(edges, dtype=np.float64)
     ok = np.isfinite(df) & np.isfinite(xf) & (df >= exact._NORMAL_MIN) & (np.abs(xf) >= exact._NORMAL_MIN)
     j = np.searchsorted(e, est, side="right") - 1
-    lo, hi = e[np.clip(j, 0, len(e) - 1)], e[np.clip(j + 1, 0, len(e) - 1)]
+    lo, hi = e[_clip(j, len(e) - 1)], e[_clip(j + 1, len(e) - 1)]
     ok &= (np.abs(est - lo) > 1e-6) & (np.abs(est - hi) > 1e-6)  # (a NaN is not ok)
-    idx = np.clip(j, 0, len(e) - 2)
+    idx = _clip(j, len(e) - 2)
     bad = np.flatnonzero(~ok)
     if len(bad):
         idx[bad] = _bins_of(_atan2_deg(d[bad], x[bad]), edges)
