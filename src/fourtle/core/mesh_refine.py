@@ -1001,6 +1001,8 @@ def _level1_sure_codes() -> np.ndarray:
 
 
 _L1_FACES = _level1_face_table()
+_L1_FACES_2048 = _L1_FACES * 2048  # (the blocks' table, made once; read-only)
+_L1_FACES_2048.flags.writeable = False
 #: roles ``(P, Q, X)`` by the three role bits of :func:`_level1_sure_codes` (``sig >> 2``; strict orders)
 _SIG_ROLES = _ROLES[[2 * (b >> 2 & 1) for b in range(8)], [2 * (b >> 1 & 1) for b in range(8)],
                     [2 * (b & 1) for b in range(8)]].astype(np.int64)
@@ -1609,6 +1611,8 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
                     np.multiply(pw[:, c], sf, out=o)
                     np.multiply(pu[:, c], 1.0 - sf, out=t)
                     o += t
+            del pw, pu  # (before the next block's: one block's gathers alive at a time)
+        del tmp, t  # (the temporaries freed as soon as done: the faces take their memory, not fresh pages)
     if nI:
         si, ti = ii[inner] / n, jj[inner] / n
         wi = (1.0 - si) - ti
@@ -1634,6 +1638,8 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
                     o += t
                     np.multiply(v0, wi[i], out=t)
                     o += t
+            del p3, v0, v1, v2
+        del tmp, t
 
     if L == 0:
         out = tri[np.arange(T)[:, None], roles]
@@ -1645,7 +1651,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         out = np.empty((T, 12), np.int64)
         B = min(T, max(1, _CHUNK >> 3))  # (2048 elements: the 12·B indices stay in the L2 cache, 2x faster than 16 384)
         local = np.empty((6, B), np.int64)  # point-major: point j of element row i at j·B + i
-        faces = _L1_FACES * B
+        faces = _L1_FACES_2048 if B == 2048 else _L1_FACES * B
         offsets = np.arange(B, dtype=np.int64)[:, None]
         for c in range(0, T, B):
             k = min(B, T - c)
@@ -1655,6 +1661,9 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
             idx += offsets[:k]
             # (mode 'wrap': numpy buffers ``out`` in mode 'raise'; the indices are in range)
             np.take(local.reshape(-1), idx, out=out[c:c + k], mode="wrap")
+        # (the temporaries freed first: the classes and the element numbers take their memory, not
+        # fresh pages)
+        del local, idx, faces, offsets, eid, code
         cls = np.zeros((T, 4), np.int32)
         cls[:, 2] = nx0
         cls[:, 3] = nx0
@@ -1727,6 +1736,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
                 loc = np.take(tl, inv[c:c + k], axis=0)
                 loc += offsets[:k]
                 np.take(gmap.reshape(-1), loc, out=out[c:c + k], mode="wrap")  # (unbuffered, as above)
+            del loc, gmap, tl  # (first: the classes and the element numbers take their memory)
             cls = np.take(tj, inv, axis=0).ravel()
         else:  # the descent's ids t·W + grid id look the points up in a map by grid id
             gmap = np.empty((nP, T), np.int64)
