@@ -401,3 +401,55 @@ def test_a_step_keeps_glibcs_freed_memory_by_its_mesh_size(monkeypatch):
     with pytest.raises(FourtleError):
         R.refine_step(out, np.zeros(out.n_elements, bool))
     assert seen[2:] == [("in", out.n_elements), ("out", out.n_elements)]
+
+
+def _angles_reference(lm):
+    """Today's smallest angles: the Python integers' edge vectors of every element, nothing carried."""
+    d = R._edge_vectors(lm.X, lm.Y, lm.triangles)
+    k = np.argmin((d * d).sum(axis=2), axis=1)
+    rows = np.arange(d.shape[0])
+    u, v = d[rows, (k + 2) % 3], -d[rows, (k + 1) % 3]
+    return np.degrees(np.arctan2(np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]), (u * v).sum(axis=1)))
+
+
+@pytest.mark.parametrize("which", ["hole", "far", "far-big"])
+def test_smallest_angles_from_limbs_and_carried_equal_reference(which, hole_mesh, monkeypatch):
+    """The smallest angles from limbs (int64 passes) and, after a step, the kept elements' carried from
+    the mesh before: bit for bit today's from Python integers over the whole mesh, step after step, also
+    across the grid outgrowing the limbs ("far-big": blocks of 5 elements)."""
+    if which == "far-big":
+        monkeypatch.setattr(R, "LONGEST_BLOCK", 5)
+    lm = R.from_trimesh(hole_mesh if which == "hole" else _far_grid_mesh())
+    rng = np.random.default_rng(14)
+    for step in range(6):
+        got = R.smallest_angles_deg(lm)
+        want = _angles_reference(lm)
+        assert np.array_equal(got.view(np.int64), want.view(np.int64)), (which, step)
+        if lm.xy.limbs:
+            ev = R._edge_vectors_limbs(lm.xy, lm.exp, lm.triangles)
+            assert np.array_equal(ev.view(np.int64), R._edge_vectors(lm.X, lm.Y, lm.triangles).view(np.int64))
+        mask = rng.random(lm.n_elements) < (0.3 if which == "hole" else 1.0)
+        mask[0] = True
+        lm, _ = R.refine_step(lm, mask)
+        assert ("smallest_from" in lm.cache) == True  # noqa: E712  (the angles were asked for before the step)
+
+
+def test_edge_vectors_from_limbs_at_bit_length_boundaries():
+    """Differences just below and at powers of two, negative and positive (where a negative number's
+    magnitude has one bit less than its high limb suggests), with random ones: the same floats."""
+    rng = np.random.default_rng(15)
+    specials = []
+    for k in (31, 32, 33, 59, 60, 61, 62, 64, 70, 83):
+        specials += [1 << k, (1 << k) - 1, (1 << k) + 1]
+    vals = specials + [-v for v in specials] + _big_ints(rng, 60, 80).tolist()
+    n = len(vals)
+    X = np.array([0] + vals + [5] * n, dtype=object)  # point 0 at the origin: the edges to it are -v
+    Y = np.array([0] + [3] * n + vals[::-1], dtype=object)
+    idx = np.arange(1, n + 1)
+    tri = np.column_stack([np.zeros(n, np.int64), idx, idx + n])
+    top = max(abs(int(v)) for v in list(X) + list(Y))
+    assert R._limbs_for(top)
+    xy = R._Coords([(R._to_limbs(X), R._to_limbs(Y), -3)], top)
+    want = R._edge_vectors(X, Y, tri)
+    got = R._edge_vectors_limbs(xy, -3, tri)
+    assert np.array_equal(got.view(np.int64), want.view(np.int64))

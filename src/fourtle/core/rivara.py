@@ -797,6 +797,8 @@ def _refine_step(mesh: LocalMesh, marked, max_bytes: int | None) -> tuple[LocalM
     out.cache["adjacency"] = (E_new, ends_new, ee_new)
     if mesh.cache.get("triples") is not None:  # kept elements keep their triples, computed when asked
         out.cache["triples_from"] = (mesh, kept_rows, n_keep)
+    if mesh.cache.get("smallest_deg") is not None:  # and their smallest angles
+        out.cache["smallest_from"] = (mesh.cache["smallest_deg"], kept_rows, n_keep)
     n_marked = int(marked_rows.size)
     n_from_marked = int(np.count_nonzero(origin[n_keep:] == MARKED))
     info = {"marked": n_marked, "bisected_edges": int(K), "kept": n_keep,
@@ -887,14 +889,60 @@ def _edge_vectors(X, Y, tri) -> np.ndarray:
     return (d >> shift.astype(object)[:, None, None]).astype(np.float64)
 
 
+def _edge_vectors_limbs(xy: _Coords, exp: int, tri: np.ndarray) -> np.ndarray:
+    """:func:`_edge_vectors` of coordinates kept as limbs, in int64 passes, the same floats: each
+    exact difference as limbs, its magnitude's bit length, the element's shift to 60 bits and the
+    floor shift ``d >> shift`` (|result| < 2^60, rounded to a float once as ``float()`` rounds)."""
+    n = tri.shape[0]
+    if n > LONGEST_BLOCK:  # the temporaries of a block in the cache
+        return np.concatenate([_edge_vectors_limbs(xy, exp, tri[s:s + LONGEST_BLOCK])
+                               for s in range(0, n, LONGEST_BLOCK)])
+    lx, ly = xy.gather(tri.ravel(), exp, limbs=True)
+    hi = np.empty((n, 3, 2), np.int64)
+    lo = np.empty((n, 3, 2), np.int64)
+    for c, l in enumerate((lx.reshape(n, 3, 2), ly.reshape(n, 3, 2))):
+        a, b = l[:, [2, 0, 1]], l[:, [1, 2, 0]]  # the edge opposite vertex j runs from a[:, j] to ... b[:, j]
+        dl = a[..., 1] - b[..., 1]
+        dh = a[..., 0] - b[..., 0]
+        borrow = dl < 0
+        dl[borrow] += 1 << _LIMB
+        dh -= borrow
+        hi[..., c], lo[..., c] = dh, dl
+    # |d|'s bit length where it can pass 60 (the high limb of |d|: -hi - 1 when d < 0 has a low limb);
+    # below 2^32 it is taken as 32: no shift either way
+    ahi = np.where(hi < 0, -hi - (lo > 0), hi)
+    bits = np.frexp(ahi.astype(np.float64))[1] + _LIMB  # exact: |hi| < 2^53
+    # |d| < 2^85 (coordinates below 2^84): shift ≤ 25, so d >> shift = (hi << (32 - shift)) + (lo >> shift)
+    shift = np.maximum(bits.max(axis=(1, 2)) - 60, 0)[:, None, None]
+    v = (hi << (_LIMB - shift)) + (lo >> shift)
+    return v.astype(np.float64)
+
+
 def smallest_angles_deg(mesh: LocalMesh) -> np.ndarray:
     """Each element's smallest angle in degrees, for showing: ``atan2(|u × v|, u · v)`` of the two
     edges at the vertex opposite the shortest edge, from the exact integer edge vectors rounded
-    once per element (:func:`_edge_vectors`): scale-invariant, never overflowing."""
+    once per element (:func:`_edge_vectors`): scale-invariant, never overflowing.  The elements a
+    step kept have their angles from the mesh before it, when it had them."""
     a = mesh.cache.get("smallest_deg")
     if a is not None:
         return a
-    d = _edge_vectors(mesh.X, mesh.Y, mesh.triangles)  # d[:, j] is the edge opposite vertex j
+    src = mesh.cache.pop("smallest_from", None)
+    if src is not None:
+        before, kept, n_keep = src
+        a = np.empty(mesh.n_elements)
+        a[:n_keep] = before[kept]
+        a[n_keep:] = _smallest_angles(mesh, mesh.triangles[n_keep:])
+    else:
+        a = _smallest_angles(mesh, mesh.triangles)
+    mesh.cache["smallest_deg"] = a
+    return a
+
+
+def _smallest_angles(mesh: LocalMesh, tri: np.ndarray) -> np.ndarray:
+    if mesh.xy.limbs:
+        d = _edge_vectors_limbs(mesh.xy, mesh.exp, tri)
+    else:
+        d = _edge_vectors(mesh.X, mesh.Y, tri)  # d[:, j] is the edge opposite vertex j
     k = np.argmin((d * d).sum(axis=2), axis=1)
     rows = np.arange(d.shape[0])
     # the apex is vertex k: its edges are those opposite k + 2 and k + 1 (reversed)
@@ -902,8 +950,7 @@ def smallest_angles_deg(mesh: LocalMesh) -> np.ndarray:
     v = -d[rows, (k + 1) % 3]   # from vertex k to vertex k + 2
     cross = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
     dot = (u * v).sum(axis=1)
-    a = mesh.cache["smallest_deg"] = np.degrees(np.arctan2(cross, dot))
-    return a
+    return np.degrees(np.arctan2(cross, dot))
 
 
 def stats(mesh: LocalMesh, info: dict | None = None) -> StepStats:
