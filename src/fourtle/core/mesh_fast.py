@@ -446,6 +446,13 @@ def _close_runs(r: np.ndarray, runs: bool = False):
     return out
 
 
+def _take(i, *arrays) -> list:
+    """``[x[m] for x in arrays]`` for the mask ``m`` whose ``np.flatnonzero`` is ``i``: the same
+    entries by ``np.take`` (boolean indexing with a mask of scattered entries is ~4x slower than a
+    ``flatnonzero`` and a ``take``: its loop branches on each entry)."""
+    return [np.take(x, i, axis=0) for x in arrays]
+
+
 def _float_orbits(a, b, c, E):
     """The orbits of shapes given by float triples ``a > b > c`` with absolute error bound ``E``,
     as long as every decision is proven.  Returns per shape ``ok, K, cs, N, case`` and the classes
@@ -467,12 +474,15 @@ def _float_orbits(a, b, c, E):
             s = a - (b + c)
             err = 4 * E + 2.0**-49 * (a + b + c)
             acute, obtuse = s < -err, s > err
-            ok[idx[~(acute | obtuse)]] = False  # a right angle or too close to one: exact
-            if acute.any():
-                fi = idx[acute]
+            not_ok = np.flatnonzero(~(acute | obtuse))
+            if len(not_ok):
+                ok[idx[not_ok]] = False  # a right angle or too close to one: exact
+            ia = np.flatnonzero(acute)
+            if len(ia):
+                fi = idx[ia]
                 N[fi] = j
                 if j:
-                    back = newlarge[acute]
+                    back = newlarge[ia]
                     case[fi] = np.where(back, 1, 3)
                     K[fi] = j + 1 + ~back
                     cs[fi] = np.where(back, j - 1, j)
@@ -482,15 +492,15 @@ def _float_orbits(a, b, c, E):
                     three = None
                 if three is None or three.any():  # t_{N+1} = (2(b+c) - a, b, c): its new edge the longest (acute)
                     if three is None:
-                        fa, fb, fc, fE = a[acute], b[acute], c[acute], E[acute]
                         fi3 = fi
                     else:
-                        fa, fb, fc, fE = a[acute][three], b[acute][three], c[acute][three], E[acute][three]
-                        fi3 = fi[three]
+                        i3 = np.flatnonzero(three)
+                        ia, fi3 = ia[i3], fi[i3]
+                    fa, fb, fc, fE = _take(ia, a, b, c, E)
                     d = 2 * (fb + fc) - fa
                     rows.append((d, fb, fc, np.maximum(fE, 5 * fE + 2.0**-49 * (2 * (fb + fc) + fa)),
                                  fi3, j + 1))
-            idx, a, b, c, E = idx[obtuse], a[obtuse], b[obtuse], c[obtuse], E[obtuse]
+            idx, a, b, c, E = _take(np.flatnonzero(obtuse), idx, a, b, c, E)
             if not len(idx):
                 break
             if j + 1 > _MAX_RUN:
@@ -500,8 +510,10 @@ def _float_orbits(a, b, c, E):
             Ed = 5 * E + 2.0**-49 * (2 * (b + c) + a)
             tol = Ed + E
             sure = (np.abs(d - b) > tol + 2.0**-50 * (d + b)) & (np.abs(d - c) > tol + 2.0**-50 * (d + c)) & (d > 0)
-            ok[idx[~sure]] = False
-            idx, a, b, c, d, E, Ed = idx[sure], a[sure], b[sure], c[sure], d[sure], E[sure], Ed[sure]
+            not_ok = np.flatnonzero(~sure)
+            if len(not_ok):
+                ok[idx[not_ok]] = False
+            idx, a, b, c, d, E, Ed = _take(np.flatnonzero(sure), idx, a, b, c, d, E, Ed)
             gb, gc = d > b, d > c
             newlarge = gb
             a, b, c = np.where(gb, d, b), np.where(gb, b, np.where(gc, d, c)), np.where(gc, c, d)
