@@ -844,6 +844,19 @@ class MeshReport:
         idx = np.where(t.rec_j <= m, np.arange(len(t.rec_j)), -1)
         return t.rec_cls[np.maximum.reduceat(idx, t.rec_off[:-1])] if t.S else idx
 
+    def _worst_at(self, m: int) -> tuple:
+        """``(angle, shape, class)`` of the smallest angle at level ``m``: at level 0 each orbit's
+        record is its class 0, from the last record's level on its last record (``o + jmin``):
+        there the worst of level 0 or of the limit, found once (:meth:`_fixed`)."""
+        t = self._t
+        if m == 0:
+            return self._worst0
+        if t.S and m >= int(t.rec_j.max()):
+            return self._worstl
+        act = self._active_records(m)
+        sm, am = t.argmin_alpha(act)
+        return am, sm, int(t.j[act[sm]])
+
     def stats_at(self, m: int) -> LevelStats:
         """The level-``m`` statistics, exact, from the orbits already computed (any ``m`` up to
         :data:`MAX_MESH_LEVEL`)."""
@@ -861,10 +874,7 @@ class MeshReport:
         total = n << (2 * m)
         full = 1 << (2 * m)
         mean = _LazyMean(t, cv, full, nz, n)  # the exact angles of every class: made when read
-        act = self._active_records(m)
-        sm, am = t.argmin_alpha(act)
-        worst = {"level_0": self._worst0, "level_m": (am, sm, int(t.j[act[sm]])),
-                 "limit": self._worstl}
+        worst = {"level_0": self._worst0, "level_m": self._worst_at(m), "limit": self._worstl}
         hl = self._hl
         hist = {"edges_deg": list(self._bins), "level_0": list(self._h0), "level_m": hm,
                 "limit_fraction": [float(x) for x in hl],
@@ -888,10 +898,9 @@ class MeshReport:
         A = t.A_sum
         ids = np.flatnonzero(A).tolist()
         for m in levels:
-            act = self._active_records(m)
-            s, am = t.argmin_alpha(act)
+            am, s, j = self._worst_at(m)
             worst.append(am)
-            where.append(self._where(s, int(t.j[act[s]])))
+            where.append(self._where(s, j))
             cv, full = t.count_values(m), 1 << (2 * m)
             mean.append(float(sum((cv[i] / full) * float(A[i]) for i in ids)) / n)
         return {"levels": levels, "worst": worst, "mean": mean, "worst_where": where}
