@@ -39,6 +39,7 @@ def same(points, tri, level=0, **kw):
     assert text == ref.to_json()
     assert json.loads(text) == ref.as_dict()
     assert np.array_equal(fast.element_shape, ref.element_shape)
+    assert np.array_equal(fast._t.shape, ref._t.shape) and np.array_equal(fast._t.j, ref._t.j)  # (per class)
     assert fast.multiplicity == ref.multiplicity
     assert fast.distinct_shapes_ever == ref.distinct_shapes_ever
     for m in (0, 1, 4):

@@ -793,8 +793,11 @@ class FastTables(MA._Tables):
             out[spos] = sv
             return out[:Ct]
 
-        self.shape = classes(fsh, ssh)
-        self.j = classes(jj, base.j)
+        # (each shape's classes one after the other, K of them from off: its number and the
+        # class's place in it from the sizes alone, sequential passes instead of two scatters)
+        self.shape = np.repeat(np.arange(S, dtype=np.int64), Kall)
+        self.j = np.arange(Ct, dtype=np.int64)
+        self.j -= self.off[self.shape]
         r = classes(rk, base.r)
         self.bs = classes(bs, base.bs)
         self.bg = classes(bg, base.bg)
