@@ -77,16 +77,18 @@ def test_the_barycentric_grids_are_made_once_and_read_only():
 
 
 def test_refinement_keeps_freed_memory_for_the_next_arrays(monkeypatch):
+    from fourtle.core import mesh_fast as F
+
     calls = []
-    monkeypatch.setattr(MR, "_HEAP_SET", [])
-    monkeypatch.setattr(MR, "_glibc_mallopt", lambda: lambda k, v: calls.append((k, v)) or 1)
+    monkeypatch.setattr(F, "_HEAP_SET", [])
+    monkeypatch.setattr(F, "_MALLOPT", [(lambda k, v: calls.append((k, v)) or 1, None)])
     mesh = from_arrays(*grid_mesh(3, 3))
     MR.refine_trimesh(mesh, 1)
     assert calls == [(-3, 32 << 20), (-1, 64 << 20)]  # M_MMAP_THRESHOLD, M_TRIM_THRESHOLD
     MR.refine_trimesh(mesh, 2)
     assert len(calls) == 2  # once per process
-    monkeypatch.setattr(MR, "_HEAP_SET", [])
-    monkeypatch.setattr(MR, "_glibc_mallopt", lambda: None)  # not glibc, or FOURTLE_KEEP_HEAP=0
+    monkeypatch.setattr(F, "_HEAP_SET", [])
+    monkeypatch.setattr(F, "_MALLOPT", [None])  # not glibc, or FOURTLE_KEEP_HEAP=0
     MR.refine_trimesh(mesh, 1)
     assert len(calls) == 2
 
@@ -95,11 +97,16 @@ def test_glibc_mallopt_is_found_unless_turned_off(monkeypatch):
     import os
     import sys
 
+    from fourtle.core import mesh_fast as F
+
+    monkeypatch.setattr(F, "_MALLOPT", [])
     if sys.platform.startswith("linux") and os.confstr("CS_GNU_LIBC_VERSION"):
-        f = MR._glibc_mallopt()
-        assert f is not None and f(-3, 32 << 20) == 1  # (the value the refinement sets anyway)
+        f = F._mallopt()
+        assert f is not None and f[0](-3, 32 << 20) == 1  # (the value the refinement sets anyway)
+        assert f[1](0) in (0, 1)  # malloc_trim: 1 when memory was given back
+    monkeypatch.setattr(F, "_MALLOPT", [])
     monkeypatch.setenv("FOURTLE_KEEP_HEAP", "0")
-    assert MR._glibc_mallopt() is None
+    assert F._mallopt() is None
 
 
 def _exact_tables(mesh, L):

@@ -56,25 +56,43 @@ _MALLOPT: list = []
 
 
 def _mallopt():
-    """glibc's ``mallopt`` (None elsewhere, or with ``FOURTLE_KEEP_HEAP=0``)."""
+    """glibc's ``(mallopt, malloc_trim)`` (None elsewhere, or with ``FOURTLE_KEEP_HEAP=0``), found
+    among the process's own symbols (``ctypes.pythonapi``: no ``dlopen``, ~0.1 ms)."""
     if not _MALLOPT:
         f = None
         if sys.platform.startswith("linux") and os.environ.get("FOURTLE_KEEP_HEAP", "1") != "0":
             try:
-                import ctypes
-                import platform
+                if os.confstr("CS_GNU_LIBC_VERSION"):  # glibc
+                    import ctypes
 
-                if platform.libc_ver()[0] == "glibc":
-                    libc = ctypes.CDLL(None)
-                    f = libc.mallopt
-                    f.argtypes, f.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
-                    trim = libc.malloc_trim
+                    mallopt, trim = ctypes.pythonapi.mallopt, ctypes.pythonapi.malloc_trim
+                    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
                     trim.argtypes, trim.restype = [ctypes.c_size_t], ctypes.c_int
-                    f = (f, trim)
-            except (OSError, AttributeError):
+                    f = (mallopt, trim)
+            except (OSError, AttributeError, ValueError):  # no such symbol or confstr name
                 f = None
         _MALLOPT.append(f)
     return _MALLOPT[0]
+
+
+_HEAP_SET: list = []
+
+
+def keep_freed_memory() -> None:
+    """From the first call on (the uniform refinement's), glibc's ``malloc`` keeps the memory numpy
+    frees for the next arrays: ``mmap`` only from 32 MiB and the heap trimmed above 64 MiB (what
+    :func:`kept_heap` leaves after a large mesh; glibc's own dynamic threshold goes there with arrays
+    that large).  Else every array from 128 kB to the last one freed is a fresh ``mmap`` the kernel
+    zeroes page by page (a 10 k-element level-1 refinement's 2 MB output: ~500 page faults, a sixth of
+    its time), and the heap is trimmed under the next call.  A setting of the whole process; Linux with
+    glibc only; ``FOURTLE_KEEP_HEAP=0`` turns it off."""
+    if _HEAP_SET:
+        return
+    _HEAP_SET.append(True)
+    f = _mallopt()
+    if f is not None:
+        f[0](_M_MMAP_THRESHOLD, 32 << 20)
+        f[0](_M_TRIM_THRESHOLD, 64 << 20)
 
 
 @contextlib.contextmanager

@@ -40,6 +40,7 @@ import numpy as np
 from . import exact, limits
 from .errors import LevelTooLargeError, MeshError
 from .mesh_analysis import _grid_integers
+from .mesh_fast import keep_freed_memory
 from .partition import f_arrays
 
 #: peak bytes per output face of :func:`refine_trimesh`, an upper estimate (outputs are 44 B per
@@ -1462,46 +1463,6 @@ def _level1_undecided_fast(pts, tri, triple_of, X=None):
     if bad.size:  # the reference path
         code[bad], nx0[bad] = _level1_undecided(pts, tri[bad], lambda i: triple_of(int(bad[i])))
     return code, nx0
-
-
-_HEAP_SET: list = []
-
-
-def keep_freed_memory() -> None:
-    """From the first call on, glibc's ``malloc`` keeps the memory numpy frees for the next arrays:
-    ``mmap`` only from 32 MiB and the heap trimmed above 64 MiB (the setting
-    :func:`fourtle.core.mesh_fast.kept_heap` leaves after a large mesh; glibc's own dynamic threshold
-    goes there with arrays that large).  Else every array from 128 kB to the last one freed is a fresh
-    ``mmap`` the kernel zeroes page by page (a 10 k-element level-1 refinement's 2 MB output: ~500
-    page faults, a sixth of its time), and the heap is trimmed under the next call.  Linux with glibc
-    only; ``FOURTLE_KEEP_HEAP=0`` turns it off."""
-    if _HEAP_SET:
-        return
-    _HEAP_SET.append(True)
-    mallopt = _glibc_mallopt()
-    if mallopt is not None:
-        mallopt(-3, 32 << 20)  # M_MMAP_THRESHOLD
-        mallopt(-1, 64 << 20)  # M_TRIM_THRESHOLD
-
-
-def _glibc_mallopt():
-    """glibc's ``mallopt`` (None elsewhere, or with ``FOURTLE_KEEP_HEAP=0``), found among the
-    process's symbols (``ctypes.pythonapi``: no ``dlopen``, a tenth of a millisecond less)."""
-    import os
-    import sys
-
-    if not sys.platform.startswith("linux") or os.environ.get("FOURTLE_KEEP_HEAP", "1") == "0":
-        return None
-    try:
-        if not os.confstr("CS_GNU_LIBC_VERSION"):  # not glibc
-            return None
-        import ctypes
-
-        f = ctypes.pythonapi.mallopt
-        f.argtypes, f.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
-        return f
-    except (AttributeError, OSError, ValueError):  # pragma: no cover - no such symbol or confstr name
-        return None
 
 
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
