@@ -8,11 +8,13 @@ changed.
 from __future__ import annotations
 
 import math
+import sys
 import weakref
 from typing import Callable
 
 import numpy as np
 import pyqtgraph as pg
+from pyqtgraph import functions as fn
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import style
@@ -105,7 +107,26 @@ def lock_axis_widths(pi: pg.PlotItem) -> None:
         pi.getAxis(name).setStyle(autoReduceTextSpace=False)
 
 
-class FastAxis(pg.AxisItem):
+class QuietAxis(pg.AxisItem):
+    """``pg.AxisItem`` that sets its label's rich text only when that text changes.
+
+    pyqtgraph lays the label's HTML out anew on every change of the axis' range, pens or label
+    (six times while an axis is made, twice per change of its view's range), the same text each
+    time but for a new SI prefix or label: ~0.15 M instructions a time, ~150 times in the start
+    of the window.  The text, the size and the repaint are as pyqtgraph's.
+    """
+
+    def _updateLabel(self):  # noqa: N802 - pyqtgraph's name
+        html = self.labelString()
+        if self.__dict__.get("_fourtle_label") != html:
+            self.label.setHtml(html)
+            self._fourtle_label = html
+        self._adjustSize()
+        self.picture = None
+        self.update()
+
+
+class FastAxis(QuietAxis):
     """``pg.AxisItem`` whose bounding rectangle is kept while its geometry and its view's stay.
 
     pyqtgraph maps both rectangles anew on every call, and the scene asks each axis (its grid
@@ -125,8 +146,242 @@ class FastAxis(pg.AxisItem):
 
 
 def fast_axis_items() -> dict:
-    """``axisItems`` for a new ``pg.PlotWidget``: :class:`FastAxis` on the left and bottom."""
+    """``axisItems`` for a new :func:`plot_widget`: :class:`FastAxis` on the left and bottom."""
     return {"left": FastAxis("left"), "bottom": FastAxis("bottom")}
+
+
+class LightPlotItem(pg.PlotItem):
+    """``pg.PlotItem`` whose options menu ("Plot Options": transforms, downsampling, average, alpha,
+    grid, points) is built when first used, and whose hidden top and right axes are
+    :class:`QuietAxis`.
+
+    pyqtgraph builds that menu, a form of ~50 widgets, for every plot (~7 M instructions, a third
+    of a plot); fourtle's plots never show it (:func:`plain_plot`), and only a few of its settings
+    are asked for (``setLogMode``, a ``PlotDataItem`` added through the plot): those build it then,
+    as anything reading ``ctrl``, ``ctrlMenu`` or ``stateGroup`` does.  ``showGrid`` sets the axes'
+    grids as pyqtgraph's does without it, and the menu, once built, says the same grid.
+
+    ``__init__`` is pyqtgraph 0.14's ``PlotItem.__init__`` without the menu (:data:`LIGHT_PLOT_ITEM`:
+    another pyqtgraph gets its own ``PlotItem``); tests/gui/test_startup_plots.py holds the two to
+    the same state.
+    """
+
+    def __init__(self, parent=None, name=None, labels=None, title=None, viewBox=None, axisItems=None,
+                 enableMenu=True, **kwargs):
+        pg.GraphicsWidget.__init__(self, parent)
+        self._light_menu = None  # (ctrl, ctrlMenu, stateGroup) once built
+        self._light_grid = (False, False, 128)  # the menu's grid checks and alpha slider, until it is built
+        P = QtWidgets.QSizePolicy.Policy
+        self.setSizePolicy(P.Expanding, P.Expanding)
+        self.autoBtn = pg.ButtonItem(pg.icons.getGraphPixmap("auto"), 14, self)
+        self.autoBtn.mode = "auto"
+        self.autoBtn.clicked.connect(self.autoBtnClicked)
+        self.buttonsHidden = False
+        self.mouseHovering = False
+        self.layout = QtWidgets.QGraphicsGridLayout()
+        self.layout.setContentsMargins(1, 1, 1, 1)
+        self.setLayout(self.layout)
+        self.layout.setHorizontalSpacing(0)
+        self.layout.setVerticalSpacing(0)
+        if viewBox is None:
+            viewBox = pg.ViewBox(parent=self, enableMenu=enableMenu)
+        self.vb = viewBox
+        self.vb.sigStateChanged.connect(self.viewStateChanged)
+        self.setMenuEnabled(enableMenu, None)
+        if name is not None:
+            self.vb.register(name)
+        self.vb.sigRangeChanged.connect(self.sigRangeChanged)
+        self.vb.sigXRangeChanged.connect(self.sigXRangeChanged)
+        self.vb.sigYRangeChanged.connect(self.sigYRangeChanged)
+        self.vb.sigRangeChangedManually.connect(self.sigRangeChangedManually)
+        self.layout.addItem(self.vb, 2, 1)
+        self.alpha = 1.0
+        self.autoAlpha = True
+        self.spectrumMode = False
+        self.legend = None
+        self.axes = {}
+        given = dict(axisItems or {})
+        # (no parent: the layout takes them in pyqtgraph's order, top, bottom, left, right)
+        quiet = {k: QuietAxis(k) for k in ("top", "right") if k not in given}
+        self.setAxisItems({**given, **quiet})
+        for k in quiet:  # pyqtgraph shows the axes it is given: hidden, as its own top and right are
+            self.showAxis(k, False)
+        self.titleLabel = pg.LabelItem("", size="11pt", parent=self)
+        self.layout.addItem(self.titleLabel, 0, 1)
+        self.setTitle(None)
+        for i in range(4):
+            self.layout.setRowPreferredHeight(i, 0)
+            self.layout.setRowMinimumHeight(i, 0)
+            self.layout.setRowSpacing(i, 0)
+            self.layout.setRowStretchFactor(i, 1)
+        for i in range(3):
+            self.layout.setColumnPreferredWidth(i, 0)
+            self.layout.setColumnMinimumWidth(i, 0)
+            self.layout.setColumnSpacing(i, 0)
+            self.layout.setColumnStretchFactor(i, 1)
+        self.layout.setRowStretchFactor(2, 100)
+        self.layout.setColumnStretchFactor(1, 100)
+        self.items = []
+        self.curves = []
+        self.itemMeta = weakref.WeakKeyDictionary()
+        self.dataItems = []
+        self.paramList = {}
+        self.avgCurves = {}
+        self.avgPen = pg.mkPen((0, 200, 0))
+        self.avgShadowPen = pg.mkPen((0, 0, 0), width=4)
+        self.fileDialog = None
+        if labels is None:
+            labels = {}
+        for label in list(self.axes.keys()):
+            if label in kwargs:
+                labels[label] = kwargs[label]
+                del kwargs[label]
+        for k in labels:
+            if isinstance(labels[k], str):
+                labels[k] = (labels[k],)
+            self.setLabel(k, *labels[k])
+        if title is not None:
+            self.setTitle(title)
+        if kwargs:
+            self.plot(**kwargs)
+
+    def _menu(self) -> tuple:
+        """``(ctrl, ctrlMenu, stateGroup)``: built now, as pyqtgraph's ``PlotItem.__init__`` builds them."""
+        if self._light_menu is not None:
+            return self._light_menu
+        mod = sys.modules[pg.PlotItem.__module__]
+        translate = QtCore.QCoreApplication.translate
+        w = QtWidgets.QWidget()
+        c = mod.ui_template.Ui_Form()
+        c.setupUi(w)
+        x, y, alpha = self._light_grid  # what showGrid set before the menu was there
+        c.xGridCheck.setChecked(x)
+        c.yGridCheck.setChecked(y)
+        c.gridAlphaSlider.setValue(alpha)
+        menuItems = [
+            (translate("PlotItem", "Transforms"), c.transformGroup),
+            (translate("PlotItem", "Downsample"), c.decimateGroup),
+            (translate("PlotItem", "Average"), c.averageGroup),
+            (translate("PlotItem", "Alpha"), c.alphaGroup),
+            (translate("PlotItem", "Grid"), c.gridGroup),
+            (translate("PlotItem", "Points"), c.pointsGroup),
+        ]
+        menu = QtWidgets.QMenu(translate("PlotItem", "Plot Options"))
+        for name, grp in menuItems:
+            sm = menu.addMenu(name)
+            act = QtWidgets.QWidgetAction(self)
+            act.setDefaultWidget(grp)
+            sm.addAction(act)
+        group = mod.WidgetGroup()
+        for _name, grp in menuItems:
+            group.autoAdd(grp)
+        self._light_menu = (c, menu, group)
+        c.alphaGroup.toggled.connect(self.updateAlpha)
+        c.alphaSlider.valueChanged.connect(self.updateAlpha)
+        c.autoAlphaCheck.toggled.connect(self.updateAlpha)
+        c.xGridCheck.toggled.connect(self.updateGrid)
+        c.yGridCheck.toggled.connect(self.updateGrid)
+        c.gridAlphaSlider.valueChanged.connect(self.updateGrid)
+        c.fftCheck.toggled.connect(self.updateSpectrumMode)
+        c.subtractMeanCheck.toggled.connect(self.updateSubtractMeanMode)
+        c.logXCheck.toggled.connect(self.updateLogMode)
+        c.logYCheck.toggled.connect(self.updateLogMode)
+        c.derivativeCheck.toggled.connect(self.updateDerivativeMode)
+        c.phasemapCheck.toggled.connect(self.updatePhasemapMode)
+        c.downsampleSpin.valueChanged.connect(self.updateDownsampling)
+        c.downsampleCheck.toggled.connect(self.updateDownsampling)
+        c.autoDownsampleCheck.toggled.connect(self.updateDownsampling)
+        c.subsampleRadio.toggled.connect(self.updateDownsampling)
+        c.meanRadio.toggled.connect(self.updateDownsampling)
+        c.clipToViewCheck.toggled.connect(self.updateDownsampling)
+        c.avgParamList.itemClicked.connect(self.avgParamListClicked)
+        c.averageGroup.toggled.connect(self.avgToggled)
+        c.maxTracesCheck.toggled.connect(self._handle_max_traces_toggle)
+        c.forgetTracesCheck.toggled.connect(self.updateDecimation)
+        c.maxTracesSpin.valueChanged.connect(self.updateDecimation)
+        return self._light_menu
+
+    def close(self):
+        if self._light_menu is None:  # never built: not built to be closed
+            self._light_menu = (None, _ClosedMenu(), None)
+        super().close()
+
+    def menu_built(self) -> bool:
+        """Whether the options menu has been built (by a use of it)."""
+        return self._light_menu is not None
+
+    ctrl = property(lambda self: self._menu()[0])
+    stateGroup = property(lambda self: self._menu()[2])
+
+    @property
+    def ctrlMenu(self):  # noqa: N802 - pyqtgraph's name
+        return self._menu()[1]
+
+    @ctrlMenu.setter
+    def ctrlMenu(self, menu):  # noqa: N802 - close() drops it
+        c, _menu, group = self._menu()
+        self._light_menu = (c, menu, group)
+
+    def showGrid(self, x=None, y=None, alpha=None):  # noqa: N802 - pyqtgraph's name
+        """pyqtgraph's ``showGrid``; without the menu, the grid its checks and slider would give, set
+        as they set it: once for each of them that changes, in their order."""
+        if self._light_menu is not None:
+            return super().showGrid(x, y, alpha)
+        if x is None and y is None and alpha is None:
+            raise ValueError("Must specify at least one of x, y, or alpha.")
+        gx, gy, ga = self._light_grid
+        if x is not None and bool(x) != gx:
+            gx = bool(x)
+            self._light_grid = (gx, gy, ga)
+            self._apply_grid()
+        if y is not None and bool(y) != gy:
+            gy = bool(y)
+            self._light_grid = (gx, gy, ga)
+            self._apply_grid()
+        if alpha is not None:  # the slider's value (0 … 255), as pyqtgraph sets it
+            v = min(max(int(fn.clip_scalar(alpha, 0, 1) * 255), 0), 255)
+            if v != ga:
+                self._light_grid = (gx, gy, v)
+                self._apply_grid()
+
+    def updateGrid(self, *args):  # noqa: N802 - pyqtgraph's name
+        if self._light_menu is not None:
+            return super().updateGrid(*args)
+        self._apply_grid()
+
+    def _apply_grid(self) -> None:
+        gx, gy, alpha = self._light_grid
+        x = alpha if gx else False
+        y = alpha if gy else False
+        self.getAxis("top").setGrid(x)
+        self.getAxis("bottom").setGrid(x)
+        self.getAxis("left").setGrid(y)
+        self.getAxis("right").setGrid(y)
+
+
+class _ClosedMenu:
+    """What ``PlotItem.close`` takes for the options menu of a :class:`LightPlotItem` that never built it."""
+
+    def setParent(self, _parent):  # noqa: N802 - Qt's name
+        pass
+
+
+#: the pyqtgraph whose ``PlotItem.__init__`` :class:`LightPlotItem` repeats (another one: pyqtgraph's own)
+LIGHT_PLOT_ITEM = pg.__version__ == "0.14.0"
+
+
+def light_plot_item(**kwargs) -> dict:
+    """``{"plotItem": LightPlotItem(**kwargs)}``: the arguments that give a ``pg.PlotWidget`` (subclass)
+    a :class:`LightPlotItem` (with another pyqtgraph, ``kwargs`` for its own plot item)."""
+    return {"plotItem": LightPlotItem(**kwargs)} if LIGHT_PLOT_ITEM else kwargs
+
+
+def plot_widget(parent=None, background=None, **kwargs) -> pg.PlotWidget:
+    """``pg.PlotWidget(parent, background, **kwargs)`` on a :class:`LightPlotItem` (``kwargs`` are the
+    plot item's: ``viewBox``, ``axisItems``, ``enableMenu`` …), on the views' background by default."""
+    if background is None:
+        background = style.BACKGROUND
+    return pg.PlotWidget(parent, background=background, **light_plot_item(**kwargs))
 
 
 def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
@@ -147,8 +402,7 @@ def plain_plot(x_label: str | None = None, y_label: str | None = None, *,
     The widget, its ``PlotItem`` and its ``ViewBox``.
     """
     # no context menu: made without pyqtgraph's view-box menu, which it builds (16 ms a plot) to drop it
-    plot = widget if widget is not None else pg.PlotWidget(background=style.BACKGROUND, axisItems=fast_axis_items(),
-                                                           enableMenu=False)
+    plot = widget if widget is not None else plot_widget(axisItems=fast_axis_items(), enableMenu=False)
     # items move on every frame of a drag: a BSP index re-sorts them each time, and a plot holds
     # a few dozen items, which a linear walk finds as fast
     plot.scene().setItemIndexMethod(QtWidgets.QGraphicsScene.ItemIndexMethod.NoIndex)
@@ -311,6 +565,13 @@ def set_html(item: pg.TextItem, html: str) -> None:
     if getattr(item, "_fourtle_html", None) != html:
         item.setHtml(html)
         item._fourtle_html = html
+
+
+def escape_html(text: str) -> str:
+    """``html.escape(text)``: ``&``, ``<``, ``>``, ``"`` and ``'`` as entities, the same text, without
+    importing :mod:`html` (and its table of entities) at start (issue 20 item 8)."""
+    return (text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+            .replace('"', "&quot;").replace("'", "&#x27;"))
 
 
 def set_text(widget, text: str) -> None:

@@ -26,7 +26,8 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from .. import style
 from ..document import Document, Preview
-from ..items import MAX_RANGE, Caption, Curve, DoubleClickFits, LabelsItem, equal_aspect_plot, fast_axis_items, safe_range, set_text
+from ..items import (MAX_RANGE, Caption, Curve, DoubleClickFits, LabelsItem, equal_aspect_plot, fast_axis_items,
+                     light_plot_item, safe_range, set_text)
 
 VERTEX_NAMES = "ABC"
 GRID_STEPS = (1 / 16, 1 / 64, 1 / 256, 1 / 1024)  # powers of two: snapped vertices stay exact
@@ -136,7 +137,8 @@ class _EditorPlot(pg.PlotWidget):
     """The plot, with arrow keys routed to the editor (before QGraphicsView scrolls with them)."""
 
     def __init__(self, editor: "TriangleEditor"):
-        super().__init__(background=style.BACKGROUND, viewBox=_EditorViewBox(editor), axisItems=fast_axis_items())
+        super().__init__(background=style.BACKGROUND, **light_plot_item(viewBox=_EditorViewBox(editor),
+                                                                       axisItems=fast_axis_items()))
         self._editor = editor
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
 

@@ -17,7 +17,6 @@ decades), labelled short.
 
 from __future__ import annotations
 
-import html
 import math
 
 import numpy as np
@@ -28,8 +27,8 @@ from ...core import family_views as fv
 from ...core.shape_space import log_apex_points
 from .. import style
 from ..document import SHAPE, Document
-from ..items import (LIVE_ROOM, Caption, ClassBrushes, Curve, DoubleClickFits, FastAxis, Scatter, cached, move_points,
-                     plain_plot, restyle_points, set_text)
+from ..items import (LIVE_ROOM, Caption, ClassBrushes, Curve, DoubleClickFits, FastAxis, Scatter, cached, escape_html,
+                     move_points, plain_plot, plot_widget, restyle_points, set_text)
 
 #: lowest log10 Im z the editor goes to (a float apex below 1e-300 would underflow its square)
 LOG_Y_MIN = -300.0
@@ -158,11 +157,18 @@ def linear_ticks(v0: float, v1: float, pixels: float, width) -> tuple[list[float
     if not (span > 0 and pixels > 0 and math.isfinite(span)):
         return [], 0
     for step in _nice_steps(span / 200, span * 10):
+        room = step / span * pixels
+        if room < 12:  # not even an empty label fits: nothing to measure (issue 20 item 8)
+            continue
         d = max(0, -math.floor(math.log10(step) + 1e-9))
         ks = range(math.ceil(v0 / step - 1e-9), math.floor(v1 / step + 1e-9) + 1)
         ticks = [k * step for k in ks]
         texts = [f"{v:.{d}f}" for v in ticks]
-        if step / span * pixels >= max((width(t) for t in texts), default=0) + 12:
+        # the longest text first: one label too wide already rules the step out (a step of a
+        # few hundred ticks was measured label by label, ~1000 text layouts a paint)
+        if texts and room < width(max(texts, key=len)) + 12:
+            continue
+        if room >= max((width(t) for t in texts), default=0) + 12:
             return ticks, d
     return [], 0
 
@@ -220,8 +226,8 @@ class ShapeEditor(QtWidgets.QWidget):
         self.doc = document
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
         self.vb = ShapeViewBox(self)
-        self.plot, pi, _ = plain_plot("Re z", "Im z (log scale)", widget=pg.PlotWidget(
-            background=style.BACKGROUND, viewBox=self.vb, axisItems={"left": LogAxis("left"), "bottom": LinearAxis("bottom")}))
+        self.plot, pi, _ = plain_plot("Re z", "Im z (log scale)", widget=plot_widget(
+            viewBox=self.vb, axisItems={"left": LogAxis("left"), "bottom": LinearAxis("bottom")}))
         self.plot.setObjectName("shapeEditorPlot")
         pi.showGrid(x=True, y=True, alpha=0.15)
         self.vb.setLimits(xMin=-0.05, xMax=0.55, yMin=LOG_Y_MIN - 5, yMax=LOG_Y_MAX + 0.5)
@@ -393,7 +399,7 @@ class ShapeEditor(QtWidgets.QWidget):
         if preview is not None and preview.error:
             a = self.doc.analysis
             set_text(self.caption, f"<span style='color:#b00000'><b>Not analysed:</b> "
-                                   f"{html.escape(preview.error)}</span> (showing K = {a.K})")
+                                   f"{escape_html(preview.error)}</span> (showing K = {a.K})")
         else:
             self._caption(self.doc.analysis, self._degraded)
 
