@@ -273,7 +273,7 @@ def describe_mesh(window) -> Decoration:
     if bar is not None:
         from ..views import mesh_view
 
-        cmap = mesh_view._COLORMAP
+        cmap = mesh_view.colormap()
         colours = tuple(cmap.map(s / 8, mode="qcolor") for s in range(9))
         lo, hi = bar
         deco.bar = ColourBar("smallest angle α (°)", lo, hi, colours, "°", 1 if hi - lo >= 1 else 3)

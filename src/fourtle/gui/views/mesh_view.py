@@ -138,7 +138,24 @@ def _class_rgba(n: int) -> np.ndarray:
 
 
 _class_rgba.cache = np.zeros((0, 4), np.uint8)
-_COLORMAP = pg.colormap.get("viridis")
+
+
+def colormap() -> pg.ColorMap:
+    """viridis, the colours of the smallest angle: read (pyqtgraph parses it from a file, ~17 M
+    instructions) when first asked for, not when the module is imported (issue 20 item 8)."""
+    cm = colormap.cache
+    if cm is None:
+        cm = colormap.cache = pg.colormap.get("viridis")
+    return cm
+
+
+colormap.cache = None
+
+
+def __getattr__(name: str):
+    if name == "_COLORMAP":  # the module's old constant, for code that reads it
+        return colormap()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class MeshItem(pg.GraphicsObject):
@@ -506,7 +523,7 @@ class PictureNotes(pg.GraphicsObject):
             top, bottom = y + lh + 4, r.bottom() - self.PAD - lh
             grad = QtGui.QLinearGradient(0, bottom, 0, top)
             for s in np.linspace(0, 1, 9):
-                grad.setColorAt(float(s), _COLORMAP.map(float(s), mode="qcolor"))
+                grad.setColorAt(float(s), colormap().map(float(s), mode="qcolor"))
             p.setPen(QtCore.Qt.PenStyle.NoPen)
             p.setBrush(QtGui.QBrush(grad))
             p.drawRect(QtCore.QRectF(x, top, 14, bottom - top))
@@ -944,7 +961,7 @@ class MeshView(QtWidgets.QWidget):
         alphas = self._smallest_angles(a, n)
         lo, hi = self._angle_range(a, n)
         s = np.zeros(n) if hi <= lo else (alphas - lo) / (hi - lo)
-        return _COLORMAP.map(s, mode="byte").astype(np.uint8)
+        return colormap().map(s, mode="byte").astype(np.uint8)
 
     def _smallest_angles(self, a, n: int) -> np.ndarray:
         key = (a.triangle, n)
@@ -1433,7 +1450,7 @@ class MeshView(QtWidgets.QWidget):
         al = np.array([self._pclass_angles(int(j))[2] for j in present], np.float64)
         lo, hi = self._partition_alpha_range(present)
         s = np.zeros(len(al)) if hi <= lo else (al - lo) / (hi - lo)
-        return _COLORMAP.map(s, mode="byte").astype(np.uint8)
+        return colormap().map(s, mode="byte").astype(np.uint8)
 
     def _partition_angle_rgba(self, n: int) -> np.ndarray:
         present = np.arange(n)
