@@ -143,3 +143,52 @@ print(json.dumps(out))
     assert out["built"] == ["mesh"] and out["in_dock"] and out["interval"] == 250
     assert out["same_level"] and "0 … 9" in out["tip"]
     assert out["playing"] and out["unchecked"]
+
+
+LAZY_CHILD = r"""
+import json, os, sys, tempfile
+from PySide6 import QtCore
+import pyqtgraph as pg
+from fourtle.gui.app import application
+from fourtle.gui.launch import build_window
+app = application()
+settings = QtCore.QSettings(os.path.join(tempfile.mkdtemp(), "f.ini"), QtCore.QSettings.Format.IniFormat)
+win = build_window(settings=settings)
+win.resize(1280, 760)
+win.show()
+for _ in range(5):
+    app.processEvents()
+heavy = ("html", "fourtle.io.session", "fourtle.gui.dialogs")
+plots = [w.getPlotItem() for w in win.findChildren(pg.PlotWidget)]
+out = {"pending": win.first_frame_pending(), "imported": [m for m in heavy if m in sys.modules],
+       "viridis": "viridis" in pg.colormap._mapCache, "plots": len(plots),
+       "menus_built": [p.menu_built() for p in plots],
+       "about": win.act_about.text(), "exact": win.act_exact.text() if hasattr(win, "act_exact") else None}
+from fourtle.gui.views import mesh_view
+out["colormap_same"] = mesh_view._COLORMAP is mesh_view.colormap() is pg.colormap.get("viridis")
+from fourtle.gui.actions.sessions import current_session
+s = current_session(win)                        # a session asked for: io.session imported then
+out["session"] = [type(s).__module__, s.level, "fourtle.io.session" in sys.modules]
+out["help"] = "<h3>" in win.editor.whatsThis()
+from fourtle.gui import dialogs                 # the About box: imported when first opened
+shown = []
+dialogs.AboutDialog.exec = lambda self: shown.append(self.windowTitle()) or 0
+win.act_about.trigger()
+out["about_shown"] = shown
+win.close()
+print(json.dumps(out))
+"""
+
+
+def test_the_window_starts_without_what_its_first_frames_do_not_use():
+    """The dialogs, the session files' module, :mod:`html`, viridis and the plots' option menus are
+    there when asked for, not loaded or built at start (issue 20 item 8)."""
+    out = _child(LAZY_CHILD)
+    assert out["pending"] is False and out["plots"] >= 4
+    assert out["imported"] == [] and out["viridis"] is False
+    assert out["menus_built"] == [False] * out["plots"]
+    assert out["about"] == "&About fourtle" and out["exact"] == "&Enter triangle exactly…"
+    assert len(out["about_shown"]) == 1
+    assert out["colormap_same"] is True
+    assert out["session"] == ["fourtle.io.session", 6, True]
+    assert out["help"] is True

@@ -10,7 +10,6 @@ from .actions.atlas import install_atlas
 from .actions.mesh import install_mesh
 from . import fit
 from .app import STATE_VERSION
-from .dialogs import AboutDialog, ExactEntryDialog
 from .document import Document
 from .views.editor import GRID_STEPS, TriangleEditor
 from .actions.export import install_export
@@ -604,7 +603,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.act_picture = self._action("Save window &picture…", self.save_picture, S.Save,
                                         "Save a PNG of the whole window")
         self.act_quit = self._action("&Quit", self.close, S.Quit)
-        self.act_about = self._action("&About fourtle", lambda: AboutDialog(self).exec())
+        self.act_about = self._action("&About fourtle", self._about)
         self.preset_actions = []
         for i, (name, p) in enumerate(presets().items()):
             a = self._action(f"{name} — {p.title}", lambda _c=False, n=name: self.doc.load_preset(n),
@@ -864,7 +863,14 @@ class MainWindow(QtWidgets.QMainWindow):
         for a in self.grid_actions:
             a.setChecked(a.data() == self.editor.grid_step)
 
+    def _about(self, _checked: bool = False) -> None:
+        from .dialogs import AboutDialog  # imported when first opened (issue 20 item 8)
+
+        AboutDialog(self).exec()
+
     def enter_exactly(self) -> None:
+        from .dialogs import ExactEntryDialog  # imported when first opened (issue 20 item 8)
+
         dlg = ExactEntryDialog(self.doc.triangle, self, level=self.doc.level)
         if dlg.exec() == QtWidgets.QDialog.DialogCode.Accepted and dlg.triangle() is not None:
             self.doc.set_triangle(dlg.triangle(), "Enter triangle")

@@ -17,10 +17,9 @@ Every window shows these dialogs without ``exec``: nothing here waits in a modal
 
 from __future__ import annotations
 
-import html
-
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from ..items import escape_html
 from .export import find_menu
 
 SETTINGS_KEY = "Help/firstStartShown"
@@ -179,7 +178,7 @@ def view_keys(window) -> list[str]:
 
 def help_html(key: str) -> str:
     title, text = VIEW_HELP[key]
-    return f"<h3>{html.escape(title)}</h3><p>{text}</p>"
+    return f"<h3>{escape_html(title)}</h3><p>{text}</p>"
 
 
 # ================================================================================ shortcuts

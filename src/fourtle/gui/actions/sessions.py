@@ -38,20 +38,57 @@ import json
 import os
 import struct
 import sys
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ...core.errors import FourtleError
-from ...io.session import (Session, SessionError, decode_window_state, encode_window_state, load_session, mesh_path,
-                           save_session)
 from .export import find_menu
+
+if TYPE_CHECKING:
+    from ...io.session import Session, SessionError
 
 MAX_RECENT = 8
 SESSION_FILTER = "fourtle sessions (*.fourtle.json *.json);;All files (*)"
 SETTINGS_GROUP = "Sessions"
 #: QMainWindow.saveState() starts with this marker, then the state version (big-endian int32)
 _STATE_MARKER = b"\x00\x00\x00\xff"
+
+
+def _io():
+    """:mod:`fourtle.io.session`, imported when a session is first read, written or compared, not
+    when the window starts (issue 20 item 8)."""
+    from ...io import session
+
+    return session
+
+
+# io.session's functions as this module's own names (what it always offered, what a test may replace),
+# each importing io.session when first called
+def load_session(*args, **kwargs):
+    return _io().load_session(*args, **kwargs)
+
+
+def save_session(*args, **kwargs):
+    return _io().save_session(*args, **kwargs)
+
+
+def mesh_path(*args, **kwargs):
+    return _io().mesh_path(*args, **kwargs)
+
+
+def encode_window_state(*args, **kwargs):
+    return _io().encode_window_state(*args, **kwargs)
+
+
+def decode_window_state(*args, **kwargs):
+    return _io().decode_window_state(*args, **kwargs)
+
+
+def __getattr__(name: str):
+    if name in ("Session", "SessionError"):  # io.session's classes, as this module offered them
+        return getattr(_io(), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # ================================================================================ view options
@@ -109,7 +146,7 @@ def current_session(window) -> Session:
     """The window as a session: the document, the views' options, the arrangement."""
     doc = window.doc
     state = encode_window_state(bytes(window.saveState(_state_version())))
-    return Session(doc.triangle, doc.level, view_options(window), state,
+    return _io().Session(doc.triangle, doc.level, view_options(window), state,
                    doc.selected if doc.selected >= 0 else None, _mesh_of(window), _steps_of(window),
                    _partition_of(window))
 
@@ -200,7 +237,7 @@ def apply_session(window, session: Session, *, name: str = "session", arrangemen
     from ..document import MAX_LEVEL, analyze_for_window
 
     def fail(problem: str) -> SessionError:
-        return SessionError(f"Cannot open session {name}: {problem}.")
+        return _io().SessionError(f"Cannot open session {name}: {problem}.")
 
     doc = window.doc
     if session.level > MAX_LEVEL:
