@@ -162,7 +162,7 @@ def _window(argv: list[str]) -> int:
 
 #: what the window imports before it makes any Qt object (nothing of it needs a display); numpy and
 #: the core first: once shiboken6 is loaded, its import hook reads the source of every module imported
-WINDOW_MODULES = ("numpy", "fourtle.core.analysis", "fourtle.core.family", "fourtle.io.session",
+WINDOW_MODULES = ("numpy", "fourtle.core.analysis", "fourtle.core.family",
                   "PySide6.QtWidgets", "pyqtgraph", "fourtle.gui.launch", "fourtle.gui.main_window")
 
 
