@@ -161,6 +161,7 @@ for _ in range(5):
 heavy = ("html", "fourtle.io.session", "fourtle.gui.dialogs")
 plots = [w.getPlotItem() for w in win.findChildren(pg.PlotWidget)]
 out = {"pending": win.first_frame_pending(), "imported": [m for m in heavy if m in sys.modules],
+       "style": [type(app.style()).__name__, app.style().baseStyle().name()],
        "viridis": "viridis" in pg.colormap._mapCache, "plots": len(plots),
        "menus_built": [p.menu_built() for p in plots],
        "about": win.act_about.text(), "exact": win.act_exact.text() if hasattr(win, "act_exact") else None}
@@ -185,6 +186,7 @@ def test_the_window_starts_without_what_its_first_frames_do_not_use():
     there when asked for, not loaded or built at start (issue 20 item 8)."""
     out = _child(LAZY_CHILD)
     assert out["pending"] is False and out["plots"] >= 4
+    assert out["style"] == ["IconCachingStyle", "fusion"]  # the default style, its docks' icons made once
     assert out["imported"] == [] and out["viridis"] is False
     assert out["menus_built"] == [False] * out["plots"]
     assert out["about"] == "&About fourtle" and out["exact"] == "&Enter triangle exactly…"

@@ -38,6 +38,7 @@ def application(argv: list[str] | None = None):
     if app is None:
         app = QtWidgets.QApplication(["fourtle", *(argv or [])])
         _register_shutdown()
+        app.setStyle(icon_caching_style())
     app.setOrganizationName("fourtle")
     app.setApplicationName("fourtle")
     # no setApplicationDisplayName: once set, X11 and Wayland append it to every window title
@@ -45,6 +46,37 @@ def application(argv: list[str] | None = None):
     # antialiasing makes million-face meshes many times slower to paint (DESIGN.md pitfalls)
     pg.setConfigOptions(antialias=False, foreground="k", background="w")
     return app
+
+
+def icon_caching_style():
+    """The platform's default style (a ``QProxyStyle`` of it) that makes the docks' title-bar icons once.
+
+    Qt's styles build the close and float icons of a dock's title bar anew each time they are asked
+    for (Fusion reads each of their sizes from its resources and probes the image plugins for it), and
+    a ``QDockWidget`` asks on every layout of its title bar: ~250 k instructions a time, ~130 times in
+    the window's start (38 M of its ~2 570 M, issue 20 item 8).  This style keeps the first answer
+    for those two icons (the same icon: they depend on nothing else) and leaves everything else to
+    the default style, so every pixel is the default style's.
+    """
+    from PySide6 import QtWidgets
+
+    SP = QtWidgets.QStyle.StandardPixmap
+    cached = (SP.SP_TitleBarCloseButton, SP.SP_TitleBarNormalButton)
+
+    class IconCachingStyle(QtWidgets.QProxyStyle):
+        def __init__(self):
+            super().__init__()  # on the application's default style
+            self._icons: dict = {}
+
+        def standardIcon(self, standard, option=None, widget=None):  # noqa: N802 - Qt's name
+            if standard not in cached:
+                return super().standardIcon(standard, option, widget)
+            icon = self._icons.get(standard)
+            if icon is None:
+                icon = self._icons[standard] = super().standardIcon(standard, option, widget)
+            return icon
+
+    return IconCachingStyle()
 
 
 # ================================================================================ teardown
