@@ -453,3 +453,29 @@ def test_edge_vectors_from_limbs_at_bit_length_boundaries():
     want = R._edge_vectors(X, Y, tri)
     got = R._edge_vectors_limbs(xy, -3, tri)
     assert np.array_equal(got.view(np.int64), want.view(np.int64))
+
+
+def _unit_points_reference(lm):
+    X, Y = lm.X, lm.Y
+    top = max(abs(int(X.max())), abs(int(X.min())), abs(int(Y.max())), abs(int(Y.min())), 1)
+    bits = top.bit_length()
+    k = max(0, bits - 62)
+    X = np.array([v >> k for v in X.tolist()], dtype=np.int64)
+    Y = np.array([v >> k for v in Y.tolist()], dtype=np.int64)
+    return np.column_stack([np.ldexp(X.astype(np.float64), k - bits), np.ldexp(Y.astype(np.float64), k - bits)]), \
+        lm.exp + bits
+
+
+@pytest.mark.parametrize("which", ["hole", "far"])
+def test_unit_points_from_limbs_equal_reference(which, hole_mesh):
+    """The unit points every step of `fourtle refine` marks on: from the limbs, the same floats and
+    exponent as from the Python integers (and after the grid outgrows the limbs, that path itself)."""
+    lm = R.from_trimesh(hole_mesh if which == "hole" else _far_grid_mesh())
+    kinds = []
+    for _ in range(5):
+        U, e = R.unit_points(lm)
+        Ur, er = _unit_points_reference(lm)
+        assert e == er and np.array_equal(U.view(np.int64), Ur.view(np.int64))
+        kinds.append(lm.xy.limbs)
+        lm, _ = R.refine_step(lm, np.ones(lm.n_elements, bool))
+    assert kinds[0]

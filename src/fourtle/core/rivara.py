@@ -859,6 +859,13 @@ def unit_points(mesh: LocalMesh) -> tuple[np.ndarray, int]:
     Float work on these neither overflows (a mesh at 1e300) nor loses digits to subnormals (a
     mesh at 1e-320: its points rounded to floats coincide), and a mesh scaled by ``2^k`` has the
     same ``U`` (its grid holds the same integers) and ``e + k``."""
+    if mesh.xy.limbs and mesh.n_points:  # the same integers v >> k from the limbs, in int64 passes
+        bits = mesh.xy.top.bit_length()  # (the grid's largest magnitude, kept exactly by each step)
+        k = max(0, bits - 62)  # ≤ 22: the limbs are below 2^84
+        lx, ly = mesh.xy.gather(np.arange(mesh.n_points), mesh.exp, limbs=True)
+        U = np.column_stack([np.ldexp(((l[:, 0] << (_LIMB - k)) + (l[:, 1] >> k)).astype(np.float64), k - bits)
+                             for l in (lx, ly)])
+        return U, mesh.exp + bits
     X, Y = mesh.X, mesh.Y
     if X.size == 0:
         return np.zeros((0, 2)), 0
