@@ -31,6 +31,7 @@ import sys
 
 import numpy as np
 
+from . import exact
 from . import mesh_analysis as MA
 from .errors import MeshError
 from .partition import f_arrays
@@ -266,7 +267,6 @@ def _few_triples(points, triangles, elements):
     pts = np.asarray(points, dtype=np.float64)
     rows = pts[np.asarray(triangles, dtype=np.int64)[elements]][:, :, :2].reshape(-1, 6).tolist()
     out = []
-    gcd = math.gcd
     for row in rows:
         r = [v.as_integer_ratio() for v in row]
         D = max(d for _, d in r)
@@ -275,9 +275,7 @@ def _few_triples(points, triangles, elements):
         if ux * vy == uy * vx:  # (collinear, or a repeated vertex)
             return None
         wx, wy = x2 - x1, y2 - y1
-        a, b, c = sorted((wx * wx + wy * wy, vx * vx + vy * vy, ux * ux + uy * uy), reverse=True)
-        g = gcd(a, b, c)
-        out.append((a // g, b // g, c // g))
+        out.append(exact.reduce_triple(exact.sort_desc(wx * wx + wy * wy, vx * vx + vy * vy, ux * ux + uy * uy)))
     return out
 
 
