@@ -42,6 +42,14 @@ def compile_sources(*dirs) -> str:
             "as an installed fourtle has them")
 
 
+def rss_now() -> int:
+    """This process's resident size in bytes now (Linux ``/proc/self/statm``)."""
+    import os
+
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
 def reset_peak() -> bool:
     """Make this process's peak resident size its present size (Linux ≥ 4.0: ``/proc/self/clear_refs``),
     so that :func:`peak_rss` then tells the peak of what runs after; False where it cannot."""

@@ -34,32 +34,11 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT))
+from _timing import peak_rss, reset_peak, rss_now  # noqa: E402
 
 
 def _load() -> float:
     return os.getloadavg()[0]
-
-
-def _rss() -> int:
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
-
-
-def _reset_peak() -> bool:
-    try:
-        with open("/proc/self/clear_refs", "w") as f:
-            f.write("5")  # resets VmHWM (Linux ≥ 4.0)
-        return True
-    except OSError:
-        return False
-
-
-def _peak() -> int:
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith("VmHWM:"):
-                return int(line.split()[1]) * 1024
-    return 0
 
 
 def held_bytes(m) -> int:
@@ -99,13 +78,13 @@ def run_local(max_elements: int = 1_000_000, repeat: int = 1, size: float = 0.07
         peak = None
         for i in range(repeat):
             loads.append(_load())
-            before = _rss()
-            ok = _reset_peak()
+            before = rss_now()
+            ok = reset_peak()
             t0 = time.perf_counter()
             nxt, info = rivara.refine_step(ours, m_ours, max_bytes=budget)
             t_ours.append(time.perf_counter() - t0)
             if i == 0 and ok:
-                peak = _peak() - before
+                peak = peak_rss() - before
             if i < repeat - 1:
                 del nxt
             t0 = time.perf_counter()

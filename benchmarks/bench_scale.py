@@ -58,7 +58,7 @@ import sys
 import time
 from pathlib import Path
 
-from _timing import peak_rss, reset_peak  # benchmarks/ is on sys.path when a script runs
+from _timing import peak_rss, reset_peak, rss_now  # benchmarks/ is on sys.path when a script runs
 
 HERE = Path(__file__).resolve().parent
 
@@ -84,11 +84,6 @@ COLUMNS = ["work", "size", "elements", "case", "fourtle s cold / warm", "µs per
 
 def load() -> float:
     return os.getloadavg()[0]
-
-
-def rss_now() -> int:
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
 
