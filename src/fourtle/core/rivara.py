@@ -413,6 +413,12 @@ def _limbs_half(l: np.ndarray) -> np.ndarray:
     return np.column_stack([hi >> 1, (lo >> 1) | ((hi & 1) << (_LIMB - 1))])
 
 
+def _limbs_shr(hi: np.ndarray, lo: np.ndarray, k) -> np.ndarray:
+    """``v >> k`` (floor) as int64 of limbs ``hi, lo`` for ``0 <= k <= 32`` (an int or an array),
+    where the result is below 2^62."""
+    return (hi << (_LIMB - k)) + (lo >> k)
+
+
 def _limbs_float(l: np.ndarray, exp: int) -> np.ndarray:
     """``v·2^exp`` as floats, rounded as ``float(v)`` rounds (``hi·2^32`` and ``lo`` are exact floats:
     their one sum is the correctly rounded ``v``), then scaled as :func:`_to_float` scales."""
@@ -863,7 +869,7 @@ def unit_points(mesh: LocalMesh) -> tuple[np.ndarray, int]:
         bits = mesh.xy.top.bit_length()  # (the grid's largest magnitude, kept exactly by each step)
         k = max(0, bits - 62)  # ≤ 22: the limbs are below 2^84
         lx, ly = mesh.xy.gather(np.arange(mesh.n_points), mesh.exp, limbs=True)
-        U = np.column_stack([np.ldexp(((l[:, 0] << (_LIMB - k)) + (l[:, 1] >> k)).astype(np.float64), k - bits)
+        U = np.column_stack([np.ldexp(_limbs_shr(l[:, 0], l[:, 1], k).astype(np.float64), k - bits)
                              for l in (lx, ly)])
         return U, mesh.exp + bits
     X, Y = mesh.X, mesh.Y
@@ -919,10 +925,9 @@ def _edge_vectors_limbs(xy: _Coords, exp: int, tri: np.ndarray) -> np.ndarray:
     # below 2^32 it is taken as 32: no shift either way
     ahi = np.where(hi < 0, -hi - (lo > 0), hi)
     bits = np.frexp(ahi.astype(np.float64))[1] + _LIMB  # exact: |hi| < 2^53
-    # |d| < 2^85 (coordinates below 2^84): shift ≤ 25, so d >> shift = (hi << (32 - shift)) + (lo >> shift)
+    # |d| < 2^85 (coordinates below 2^84): shift ≤ 25
     shift = np.maximum(bits.max(axis=(1, 2)) - 60, 0)[:, None, None]
-    v = (hi << (_LIMB - shift)) + (lo >> shift)
-    return v.astype(np.float64)
+    return _limbs_shr(hi, lo, shift).astype(np.float64)
 
 
 def smallest_angles_deg(mesh: LocalMesh) -> np.ndarray:
