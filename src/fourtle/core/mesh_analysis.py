@@ -99,8 +99,13 @@ def _grid_integers(values: np.ndarray) -> list[int]:
 
 
 def _grid_objects(values: np.ndarray) -> np.ndarray:
-    """The integers of :func:`grid` as an object array of Python ints (vectorized: each value's
-    53-bit significand without its trailing zero bits, shifted left onto the common grid)."""
+    """The integers of :func:`grid` as an object array of Python ints."""
+    return grid_objects(values)[0]
+
+
+def grid_objects(values: np.ndarray) -> tuple[np.ndarray, int]:
+    """:func:`grid` as ``(object array of Python ints, kmin)``, vectorized: each value's 53-bit
+    significand without its trailing zero bits, shifted left onto the common grid."""
     v = np.ascontiguousarray(values, dtype=np.float64).ravel()
     m, e = np.frexp(v)
     M = np.ldexp(m, 53).astype(np.int64)
@@ -108,13 +113,13 @@ def _grid_objects(values: np.ndarray) -> np.ndarray:
     nz = M != 0
     out = np.zeros(v.size, dtype=object)
     if not nz.any():
-        return out
+        return out, 0
     a = np.abs(M[nz])
     tz = np.zeros(v.size, dtype=np.int64)
     tz[nz] = np.log2((a & -a).astype(np.float64)).astype(np.int64)
     kmin = int((k[nz] + tz[nz]).min())
     out[:] = (M >> tz).tolist()  # exact: drops zero bits only
-    return out << np.where(nz, k + tz - kmin, 0)  # every shift >= 0 (a zero stays 0)
+    return out << np.where(nz, k + tz - kmin, 0), kmin  # every shift >= 0 (a zero stays 0)
 
 
 #: Shewchuk's first-stage error bound of orient2d, and a relative bound (with room) for a float

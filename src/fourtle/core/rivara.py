@@ -28,7 +28,7 @@ import numpy as np
 
 from . import limits
 from .errors import FourtleError
-from .mesh_analysis import grid
+from .mesh_analysis import grid_objects
 from .mesh_fast import kept_heap
 
 #: where a triangle of a step came from
@@ -425,20 +425,31 @@ def _limbs_float(l: np.ndarray, exp: int) -> np.ndarray:
     return np.ldexp(np.ldexp(l[:, 0].astype(np.float64), _LIMB) + l[:, 1].astype(np.float64), exp)
 
 
-def from_trimesh(mesh) -> LocalMesh:
-    """The start of a local refinement: a checked :class:`~fourtle.io.mesh_read.TriMesh`."""
+def from_trimesh(mesh, report=None) -> LocalMesh:
+    """The start of a local refinement: a checked :class:`~fourtle.io.mesh_read.TriMesh`.
+
+    ``report``: the mesh's :class:`~fourtle.core.mesh_analysis.MeshReport` when there is one (the
+    workspace has it): the elements' reduced triples are then its shapes', not computed again."""
     pts = np.asarray(mesh.points, dtype=np.float64)[:, :2]
-    ints, exp = grid(pts)
-    X = _coords(np.array(ints[0::2], dtype=object))
-    Y = _coords(np.array(ints[1::2], dtype=object))
+    ints, exp = grid_objects(pts)  # (vectorized: the same integers as ``grid``)
+    # the largest magnitude is the integer of the largest |float| (one grid: n_i = v_i·2^-exp), not
+    # four reductions over Python integers
+    top = max(abs(int(ints[int(np.argmax(np.abs(pts).ravel()))])), 1) if pts.size else 1
+    X, Y = ints[0::2].copy(), ints[1::2].copy()
+    if top < _INT64_SAFE:  # (what :func:`_coords` decides)
+        X, Y = X.astype(np.int64), Y.astype(np.int64)
     tri = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
     T = tri.shape[0]
     P = _floats(X, Y, exp)
-    top = _top(X, Y)
     xy = _Coords([(_to_limbs(X), _to_limbs(Y), exp) if _limbs_for(top) else (X, Y, exp)], top)
     xy.full = (exp, X, Y)
-    return LocalMesh(xy, exp, tri, _longest(X, Y, tri), np.zeros(T, np.int8), np.arange(T, dtype=np.int64),
-                     P=P)
+    out = LocalMesh(xy, exp, tri, _longest(X, Y, tri, P), np.zeros(T, np.int8), np.arange(T, dtype=np.int64),
+                    P=P)
+    if report is not None and report.n_elements == T:
+        shapes = report.shapes  # (reduced triples, the same as :func:`_triples_of` makes: SPEC §2)
+        out.cache["triples"] = [shapes[s] for s in np.asarray(report.element_shape).tolist()]
+        out.cache["distinct"] = len(shapes)
+    return out
 
 
 def _edges(tri: np.ndarray):
@@ -975,7 +986,15 @@ def stats(mesh: LocalMesh, info: dict | None = None) -> StepStats:
                      bisected_edges=info.get("bisected_edges", 0),
                      from_marked=info.get("from_marked", 0), from_propagation=info.get("from_propagation", 0),
                      smallest_angle_deg=float(ang.min()) if ang.size else math.nan,
-                     distinct_shapes=_distinct_count(reduced_triples(mesh)))
+                     distinct_shapes=_distinct_shapes(mesh))
+
+
+def _distinct_shapes(mesh: LocalMesh) -> int:
+    """How many distinct shapes the elements have (the report's count when it gave the triples)."""
+    n = mesh.cache.get("distinct")
+    if n is None:
+        n = mesh.cache["distinct"] = _distinct_count(reduced_triples(mesh))
+    return n
 
 
 def _distinct_count(triples: list) -> int:

@@ -1635,7 +1635,7 @@ class MeshWorkspace(QtWidgets.QWidget):
                 return None
             progress(0.7)
             series = report.level_series(list(levels))
-            local = rivara.from_trimesh(mesh)
+            local = rivara.from_trimesh(mesh, report=report)  # (the elements' triples: the report's)
             rows = [rivara.stats(local).as_dict()]
             state = MeshState(session, mesh, local, mesh, report, series, np.arange(mesh.n_elements), rows,
                               fields=cell_fields(path))
