@@ -421,3 +421,23 @@ def test_the_workspace_shows_its_progress_while_a_mesh_opens_and_hides_again_if_
     gate["open"] = True
     assert wait_for(lambda: len(errors) > 0 and not ws.busy, 20000)
     assert not dock.isVisible() and "Opening" not in window.statusBar().currentMessage()
+
+
+def test_the_open_messages_name_the_file_and_fit_beside_the_status_labels(qtbot, window):
+    """The status bar's message sits left of its permanent labels (the triangle, the level): a whole
+    path there was cut at 1280x800 ("…/meshes/hole.msh: 1 32"); the file's name and its counts fit."""
+    window.resize(1280, 800)
+    qtbot.waitUntil(lambda: not window.first_frame_pending())
+    ws = window.mesh_workspace
+    path = str(sample_path("hole"))
+    window.mesh_actions.open_mesh(path)
+    assert "Opening the mesh hole.msh" in window.statusBar().currentMessage()
+    wait_opened(ws)
+    qtbot.wait(20)
+    sb = window.statusBar()
+    text = sb.currentMessage()
+    assert text.startswith("Opened the mesh hole.msh: ") and os.path.dirname(path) not in text
+    assert f"{ws.mesh.n_elements:,} elements".replace(",", " ") in text
+    labels = [w for w in sb.findChildren(QtWidgets.QWidget) if w.isVisible() and w.parent() is sb]
+    left = min((w.geometry().left() for w in labels), default=sb.width())
+    assert sb.fontMetrics().horizontalAdvance(text) < left, (text, left)

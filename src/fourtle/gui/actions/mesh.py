@@ -106,7 +106,8 @@ class MeshActions(QtCore.QObject):
             return False
         # until the open ends (a million elements take half a minute): the workspace is shown at
         # once, with its progress bar and Cancel, not only when the mesh is read and analysed
-        self.window.statusBar().showMessage(f"Opening the mesh {path}…")
+        # (the file's name: a whole path ran under the status bar's permanent labels at 1280x800)
+        self.window.statusBar().showMessage(f"Opening the mesh {os.path.basename(path)}…")
         pending = getattr(self.window, "first_frame_pending", lambda: False)
         if self.window.isVisible() and not pending():
             # (a mesh named at start is shown when it is read: the window's first arrangement
@@ -126,7 +127,7 @@ class MeshActions(QtCore.QObject):
         self._show_dock()
         ws = self.workspace
         self.window.statusBar().showMessage(
-            f"Opened the mesh {path}: {ws.mesh.n_elements:,} elements, {len(ws.report.shapes):,} distinct shapes."
+            f"Opened the mesh {os.path.basename(path)}: {ws.mesh.n_elements:,} elements, {len(ws.report.shapes):,} distinct shapes."
             .replace(",", " "), 8000)
 
     def _show_dock(self) -> bool:
