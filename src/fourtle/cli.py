@@ -162,7 +162,8 @@ def _window(argv: list[str]) -> int:
 
 #: what the window imports before it makes any Qt object (nothing of it needs a display); numpy and
 #: the core first: once shiboken6 is loaded, its import hook reads the source of every module imported
-WINDOW_MODULES = ("numpy", "fourtle.core.analysis", "fourtle.core.family",
+#: (made cheaper right after shiboken6: fourtle.gui.app.quick_feature_checks)
+WINDOW_MODULES = ("numpy", "fourtle.core.analysis", "fourtle.core.family", "shiboken6",
                   "PySide6.QtWidgets", "pyqtgraph", "fourtle.gui.launch", "fourtle.gui.main_window")
 
 
@@ -192,6 +193,10 @@ def _probe_screen_while_importing():
     for name in WINDOW_MODULES:
         try:
             importlib.import_module(name)
+            if name == "shiboken6":
+                from .gui.app import quick_feature_checks
+
+                quick_feature_checks()
         except Exception:  # noqa: BLE001 - see above
             break
     t.join()

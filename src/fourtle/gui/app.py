@@ -79,6 +79,51 @@ def icon_caching_style():
     return IconCachingStyle()
 
 
+def quick_feature_checks() -> bool:
+    """Make PySide's check of every module imported after it read the file, not the source lines.
+
+    Once ``shiboken6`` is imported, PySide's import hook (``shibokensupport.feature``, for ``from
+    __feature__ import snake_case``) asks of each module imported afterwards, once, whether its source
+    mentions ``PySide6``, by ``inspect.getsource``: ``linecache`` reads and decodes the whole file
+    into lines, which are kept for the rest of the process.  For the window's start that is ~250
+    modules (pyqtgraph's, fourtle's, and the standard library's imported again there), ~55-90 ms of
+    its ~1.4 s (issue 20 item 8).  This replaces that check (``_mod_uses_pyside``) with the same
+    question asked of the file's bytes: the same answer for every module (``PySide6`` is ASCII, and
+    an ASCII text is the same bytes in UTF-8 and every other source encoding Python reads; a module
+    without a source file, a zip's, a builtin one, is asked PySide's own way), so the hook records
+    the same thing for each module.  Once; a PySide without that check is left alone.  Whether it
+    is in place.
+    """
+    import inspect
+
+    import shiboken6  # noqa: F401  installs the hook and loads its module
+
+    feature = sys.modules.get("shibokensupport.feature")
+    original = getattr(feature, "_mod_uses_pyside", None)
+    if original is None:
+        return False
+    if getattr(original, "fourtle_quick", False):
+        return True
+
+    def _mod_uses_pyside(module) -> bool:
+        try:
+            path = inspect.getsourcefile(module)
+        except TypeError:  # a builtin module: no source (as inspect.getsource says)
+            return False
+        if path:
+            try:
+                with open(path, "rb") as f:
+                    return b"PySide6" in f.read()
+            except OSError:
+                pass
+        return original(module)
+
+    _mod_uses_pyside.fourtle_quick = True
+    _mod_uses_pyside.original = original
+    feature._mod_uses_pyside = _mod_uses_pyside
+    return True
+
+
 # ================================================================================ teardown
 def _flush_deletes() -> None:
     """Run every pending ``deleteLater`` now (outside an event loop Qt would keep them to exit)."""
