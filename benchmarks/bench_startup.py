@@ -22,6 +22,14 @@ install an application-wide event filter (:class:`fourtle.gui.app.FirstPaintProb
 on stderr and quits.  The bare window runs the same filter (copied below, so it imports no fourtle).
 ``time.monotonic()`` is the system's monotonic clock, shared by this process and its children.
 
+Where a window's time goes: with its time the probe prints the seconds of CPU the process has had,
+its main thread's, and how long the main thread waited, ready, for a core (``/proc/…/schedstat``);
+the rest of the main thread's wall time is what it slept (a blocking wait: the X server, a lock, a
+file, a timer).  Printed as medians under the table.  (Session 11: both windows sleep ~0.03 s before
+their first paint; what the clock adds to the CPU time is the wait for a core, the other processes'
+load, and it grows with the CPU time.)  Each round's ratio to the bare window of the same round is
+printed beside the ratio of the medians: the machine's speed swings between rounds.
+
 The window rows run on a real X server through the xcb platform: ``DISPLAY`` if set, else a private
 ``Xvfb`` started here (``--display :N`` to choose).  Each window run has a fresh ``HOME`` (no saved
 layout, no last session, the first-start hint already shown), as ``tools/screenshots.py`` does.
@@ -77,8 +85,20 @@ win.resize(int(sys.argv[1]), int(sys.argv[2]))
 painted = []
 
 
+def cpu_accounting():  # fourtle.gui.app.cpu_accounting
+    import os
+    t = os.times()
+    out = f"cpu={t.user + t.system:.3f}"
+    try:
+        with open(f"/proc/self/task/{os.getpid()}/schedstat") as f:
+            run_ns, queued_ns = f.read().split()[:2]
+    except (OSError, ValueError):
+        return out
+    return f"{out} main={int(run_ns) / 1e9:.3f} queued={int(queued_ns) / 1e9:.3f}"
+
+
 def report():
-    print(f"fourtle-first-paint {time.monotonic():.6f}", file=sys.stderr, flush=True)
+    print(f"fourtle-first-paint {time.monotonic():.6f} {cpu_accounting()}", file=sys.stderr, flush=True)
     win.close()
     app.quit()
 
@@ -157,16 +177,26 @@ def run_exit(cmd: list[str]) -> float:
     return t
 
 
-def run_window(cmd: list[str], display: str, tries: int = 3, **env_extra) -> tuple[float, float, float | None]:
-    """``(first paint s, exit s, every view drawn s or None)`` from spawn of ``cmd``, a window that
-    prints the probe's lines (``env_extra`` in its environment)."""
+def accounting(line: str, wall: float) -> dict:
+    """The probe's ``cpu=… main=… queued=…`` of one line, and what is left of the main thread's
+    ``wall`` seconds, ``slept``: the time it waited for something other than a core."""
+    acc = {k: float(v) for k, v in (w.split("=", 1) for w in line.split()[2:] if "=" in w)}
+    if "main" in acc and "queued" in acc:
+        acc["slept"] = wall - acc["main"] - acc["queued"]
+    return acc
+
+
+def run_window(cmd: list[str], display: str, tries: int = 3, **env_extra) -> tuple[float, float, float | None, dict]:
+    """``(first paint s, exit s, every view drawn s or None, the CPU accounting at the first paint)``
+    from spawn of ``cmd``, a window that prints the probe's lines (``env_extra`` in its environment)."""
     for attempt in range(tries):
         t0, t_exit, r = timed_run(cmd, DISPLAY=display, QT_QPA_PLATFORM="xcb", FOURTLE_STARTUP_PROBE="quit",
                                   **env_extra)
-        stamps = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
+        stamps = [line for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
         views = [float(line.split()[1]) for line in r.stderr.splitlines() if line.startswith("fourtle-views-drawn ")]
         if r.returncode == 0 and stamps:
-            return stamps[0] - t0, t_exit, (views[0] - t0 if views else None)
+            first = float(stamps[0].split()[1]) - t0
+            return first, t_exit, (views[0] - t0 if views else None), accounting(stamps[0], first)
         # a loaded X server sometimes refuses one connection: fourtle then falls back to the
         # headless report (exit 0, no stamp); try again, then give up with what it said
         print(f"  (run {attempt + 1} of {' '.join(cmd[-2:])} gave no first paint, exit {r.returncode}; again)",
@@ -231,14 +261,16 @@ def main(argv: list[str] | None = None) -> int:
         loads: dict[str, list] = {k: [] for k in rows}
         exits: dict[str, list] = {k: [] for k in rows}
         views: dict[str, list] = {k: [] for k in rows}  # every-view-drawn stamps of fourtle's window rows
+        accts: dict[str, list] = {k: [] for k in rows}  # the CPU accounting at each first paint
         for name, (kind, cmd, *extra) in rows.items():  # unmeasured: fills the bytecode and the file cache
             run_window(cmd, display, **(extra[0] if extra else {})) if kind == "window" else run_exit(cmd)
         for _ in range(args.repeat):
             for name, (kind, cmd, *extra) in rows.items():
                 l0 = load()
                 if kind == "window":
-                    t, t_exit, t_views = run_window(cmd, display, **(extra[0] if extra else {}))
+                    t, t_exit, t_views, acct = run_window(cmd, display, **(extra[0] if extra else {}))
                     exits[name].append(t_exit)
+                    accts[name].append(acct)
                     if t_views is not None:
                         views[name].append(t_views)
                 else:
@@ -252,7 +284,12 @@ def main(argv: list[str] | None = None) -> int:
         shutil.rmtree(PYCACHE, ignore_errors=True)
 
     med = {k: statistics.median(v) for k, v in samples.items()}
-    bare = med.get("window: bare PySide6 + pyqtgraph")
+    BARE_ROW = "window: bare PySide6 + pyqtgraph"
+    bare = med.get(BARE_ROW)
+
+    def paired(name: str) -> list[float]:
+        """Each round's first paint of ``name`` over the bare window's in the same round."""
+        return [a / b for a, b in zip(samples[name], samples[BARE_ROW])] if bare else []
     out_rows = []
     print(f"{'row':<36} {'median s':>9} {'min s':>7} {'max s':>7} {'load':>5}  note")
     for name in rows:
@@ -260,7 +297,8 @@ def main(argv: list[str] | None = None) -> int:
         if name.startswith("fourtle") and "python -c pass" in med:
             note = f"{med[name] - med['python -c pass']:+.3f} s over the interpreter"
         if name in ("window: fourtle", AGAINST) and bare:
-            note = f"{med[name] / bare:.2f}× the bare window (target ≤ {TARGET_RATIO}×)"
+            note = (f"{med[name] / bare:.2f}× the bare window (target ≤ {TARGET_RATIO}×; round by round "
+                    f"median {statistics.median(paired(name)):.2f}×)")
         if exits.get(name):
             note += f"; exit after {statistics.median(exits[name]):.2f} s"
         print(f"{name:<36} {med[name]:9.3f} {min(samples[name]):7.3f} {max(samples[name]):7.3f} "
@@ -282,10 +320,30 @@ def main(argv: list[str] | None = None) -> int:
                                                   "max_s": max(row_views), "samples_s": row_views,
                                                   "ratio_to_bare": statistics.median(row_views) / bare if bare else None}}
                             if row_views else {})})
+    window_rows = [n for n in rows if accts.get(n) and all("slept" in a for a in accts[n])]
+    if window_rows:
+        # where the main thread's time to the first paint went: its work, its wait for a core (the
+        # load of other processes) and its sleep (waiting on the X server, a lock, a file, a timer)
+        print("# to the first paint, medians s: the process's CPU (every thread), the main thread's, its wait "
+              "for a core, its sleep (wall - main - queued)")
+        for name in window_rows:
+            a = accts[name]
+            cols = "  ".join(f"{k} {statistics.median(x[k] for x in a):.3f}" for k in ("cpu", "main", "queued", "slept"))
+            ratio = ""
+            if name != BARE_ROW and BARE_ROW in window_rows:
+                ratio = (f"  (main thread's CPU {statistics.median(x['main'] for x in a) / statistics.median(x['main'] for x in accts[BARE_ROW]):.2f}×"
+                         f" the bare window's)")
+            print(f"  {name:<34} {cols}{ratio}")
+        for row in out_rows:
+            if row["row"] in window_rows:
+                row["accounting"] = accts[row["row"]]
+                if row["row"] != BARE_ROW and bare:
+                    row["paired_ratios"] = paired(row["row"])
     result = {"host": platform.node(), "cores": os.cpu_count(), "python": platform.python_version(),
               "rounds": args.repeat, "display": display, "rows": out_rows}
     if "window: fourtle" in med and bare:
         result["window_ratio"] = med["window: fourtle"] / bare
+        result["window_ratio_paired_median"] = statistics.median(paired("window: fourtle"))
         result["target_ratio"] = TARGET_RATIO
         v = views.get("window: fourtle")
         if v:

@@ -109,6 +109,10 @@ def test_the_first_paint_probe_reports_and_quits():
     assert r.returncode == 0, r.stderr
     stamps = [line for line in r.stderr.splitlines() if line.startswith("fourtle-first-paint ")]
     assert len(stamps) == 1 and float(stamps[0].split()[1]) > 0
+    # with where the time went: the process's CPU, its main thread's and that thread's wait for a core
+    acct = dict(w.split("=") for w in stamps[0].split()[2:])
+    assert set(acct) == ({"cpu", "main", "queued"} if sys.platform.startswith("linux") else {"cpu"})
+    assert 0 < float(acct["cpu"]) < 600 and all(float(v) >= 0 for v in acct.values())
     # and the frame with the mesh and the strip, built after the first one
     drawn = [line for line in r.stderr.splitlines() if line.startswith("fourtle-views-drawn ")]
     assert len(drawn) == 1 and float(drawn[0].split()[1]) >= float(stamps[0].split()[1])

@@ -246,8 +246,8 @@ def quiet_platform_notes() -> Iterator[None]:
 
 
 # ================================================================================ start-up probe
-#: ``FOURTLE_STARTUP_PROBE=1``: the window prints ``fourtle-first-paint <time.monotonic()>`` on stderr
-#: once its first frame is painted, and ``fourtle-views-drawn <time.monotonic()>`` once the frame that
+#: ``FOURTLE_STARTUP_PROBE=1``: the window prints ``fourtle-first-paint <time.monotonic()> <cpu_accounting()>``
+#: on stderr once its first frame is painted, and ``fourtle-views-drawn <…>`` once the frame that
 #: shows the views built after it (``MainWindow.AFTER_FIRST_FRAME``: the mesh, the strip) is painted
 #: (``=quit``: and then quits, as File > Quit); benchmarks/bench_startup.py
 PROBE_ENV = "FOURTLE_STARTUP_PROBE"
@@ -290,7 +290,7 @@ class FirstPaintProbe:
 
         at = time.monotonic()
         self.app.removeEventFilter(self._filter)
-        print(f"{self._line} {at:.6f}", file=sys.stderr, flush=True)
+        print(f"{self._line} {at:.6f} {cpu_accounting()}", file=sys.stderr, flush=True)
         if self.at is None:
             self.at = at
             pending = getattr(self.win, "first_frame_pending", None)
@@ -308,6 +308,24 @@ class FirstPaintProbe:
         self.win.firstFrameFilled.disconnect(self._views_built)
         self._line, self.painted = "fourtle-views-drawn", False
         self.app.installEventFilter(self._filter)
+
+
+def cpu_accounting() -> str:
+    """``cpu=S main=S queued=S``: the seconds of CPU this process has had (every thread), its main
+    thread's, and how long its main thread waited, ready to run, for a core (Linux's
+    ``/proc/self/task/<pid>/schedstat``); the probe prints them beside its time, so the benchmark
+    splits a start's wall time into the main thread's work, its wait for a core (other processes: the
+    load) and the rest, the time it slept (a blocking wait: the X server, a lock, a file, a timer)."""
+    import os
+
+    t = os.times()
+    out = f"cpu={t.user + t.system:.3f}"
+    try:
+        with open(f"/proc/self/task/{os.getpid()}/schedstat") as f:
+            run_ns, queued_ns = f.read().split()[:2]
+    except (OSError, ValueError):
+        return out
+    return f"{out} main={int(run_ns) / 1e9:.3f} queued={int(queued_ns) / 1e9:.3f}"
 
 
 def startup_probe(app, win):
