@@ -112,3 +112,47 @@ def test_one_pass_on_a_triangle_mesh_needs_no_reference_rows(monkeypatch):
     want_code, want_nx = exact_codes(pts, tri[u], [triples[k] for k in u])
     np.testing.assert_array_equal(code, want_code)
     np.testing.assert_array_equal(nx0, want_nx)
+
+
+def _near_ties_on_fine_grids():
+    """Isosceles-but-one-unit triangles ``(0, 0), (2^52, 0), (2^51 + 1, 2^k)`` (``e02 - e12 = 2^53``) and
+    exact isosceles ones ``(2^51, 2^k)``: their grid unit is ``2^(k - 52)``, so their largest squared edge is
+    ``2^(208 - 2k)`` units (2^108 … 2^114 for k = 50 … 47) and the near tie ``2^(157 - 2k)`` units."""
+    pts, ks = [], []
+    for k in (50, 49, 48, 47):
+        for apex in (2.0**51 + 1, 2.0**51):
+            pts += [(0.0, 0.0), (2.0**52, 0.0), (apex, 2.0**k)]
+            ks.append(k)
+    pts = np.array(pts)
+    return pts, np.arange(len(pts)).reshape(-1, 3), np.array(ks)
+
+
+def test_one_pass_settles_near_ties_whose_bounds_stay_below_2_63_units(monkeypatch):
+    pts, tri, ks = _near_ties_on_fine_grids()
+    triples = element_triples(pts, tri)[0]
+    _, sure = MR._level1_by_floats(pts, tri)
+    assert not sure.any()  # no float decides them
+    left = []
+    real = MR._level1_undecided_mod
+    monkeypatch.setattr(MR, "_level1_undecided_mod", lambda p, t, f, X: left.extend(t[:, 0].tolist()) or real(p, t, f, X))
+    code, nx0 = MR._level1_undecided_fast(pts, tri, lambda i: triples[i])
+    want_code, want_nx = exact_codes(pts, tri, triples)
+    np.testing.assert_array_equal(code, want_code)
+    np.testing.assert_array_equal(nx0, want_nx)
+    # up to 2^110 units (k >= 49) every sign is read modulo 2^64 (the forms' bounds below 2^63 units, though
+    # the largest squared edge is past _L1_GRID_TOP); at 2^112 units the exact tie's too (its float form is 0,
+    # its bound 14.02u·2^112 ~ 2^62.8 units), the near tie's not (2^61 units more); beyond, the residues modulo p
+    assert 2.0**(208 - 2 * 49) > MR._L1_GRID_TOP
+    near = np.arange(len(ks)) % 2 == 0
+    np.testing.assert_array_equal(np.isin(tri[:, 0], left), (ks <= 47) | ((ks == 48) & near))
+
+
+def test_the_twelve_forms_in_floats_and_modulo_2_64():
+    rng = np.random.default_rng(3)
+    K = np.array(MR._L1_ALL)
+    X = rng.integers(-(2**40), 2**40, (3, 40))
+    np.testing.assert_array_equal(MR._level1_forms_of(X.astype(np.float64), np.empty((12, 40))), K @ X)
+    U = rng.integers(0, 2**63, (3, 40), dtype=np.uint64) | np.uint64(1 << 63)
+    got = MR._level1_forms_of(U, np.empty((12, 40), np.uint64))
+    want = [[sum(int(k) * int(U[i, j]) for i, k in enumerate(f)) % 2**64 for j in range(40)] for f in MR._L1_ALL]
+    assert got.tolist() == want

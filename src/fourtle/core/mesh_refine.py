@@ -1427,13 +1427,146 @@ def _residues_short(pts, tri, top, level: int):
     return (R0, R1, scale), fine
 
 
+#: the twelve level-1 forms' coefficients: ``(3, 12)`` as uint64 (two's complement: products and
+#: sums modulo 2^64) and ``(12, 3)`` as floats, with ``_FORM_REL·|k|_1`` (each ``|k|_1 <= 4``)
+_L1_KU = np.array(_L1_ALL, np.int64).T.copy().view(np.uint64)
+_L1_KF = np.array(_L1_ALL, np.float64)
+_L1_REL = np.abs(_L1_KF).sum(axis=1)[:, None] * _FORM_REL
+assert _L1_REL.max() <= 4 * _FORM_REL
+#: a row's largest float squared edge in units of its grid below this: every form the floats leave
+#: (``|v| <= S``, ``S <= 2^-47·top``; the form within ``2^-48·top`` of ``v``) is below
+#: ``2^-46·2^107 = 2^61`` units, its residue modulo 2^64 read as signed is the form itself; above it
+#: each form's own bound (:data:`_L1_ERR`) is checked
+_L1_GRID_TOP = 2.0**107
+#: each level-1 form's float error bound per unit of the largest squared edge: ``7.01u·|k|_1`` (the
+#: inputs' ``4.001u`` and the evaluation's ``γ_2``, relative to ``S = Σ|k_i|·x_i <= |k|_1·top``)
+_L1_ERR = np.abs(_L1_KF).sum(axis=1)[:, None] * (7.01 * 2.0**-53)
+
+
 @np.errstate(all="ignore")
 def _level1_undecided_fast(pts, tri, triple_of, X=None):
+    """:func:`_level1_undecided` (the same codes), in one pass of forms over every row at once: the
+    12 forms :data:`_L1_ALL` of the unsorted squared edges ``X (3, n)`` (None: computed), each sign
+    the float's where ``|v| > S`` (:func:`_prove`'s bound) and else the form's residue modulo 2^64
+    read as signed, of the squared edges on the row's grid (:func:`_residues_short`'s, here from
+    the corners of one gather): exact wherever the row's coordinates are integers below 2^62 on
+    its grid and its largest squared edge below :data:`_L1_GRID_TOP` units (then every form the
+    floats leave is below 2^61 units), or above it where each such form's own bound is below 2^63
+    units (a near tie's up to ~2^111 units).  The four level-1 signs then read by the role sign
+    code.  The other rows (floats out of range, coordinates too far apart for int64 on their grid,
+    a form's bound past 2^63 units) by :func:`_level1_undecided_mod` (residues modulo p too, then
+    the reference path)."""
+    n = tri.shape[0]
+    if X is None:
+        X = np.stack(_squared_edges(pts, tri))
+    lo, hi = _FLOAT_RANGE
+    top = X.max(axis=0)  # (nan: nan, refused below)
+    ok = X.min(axis=0) >= lo
+    ok &= top <= hi
+    # the grid (as _residues_short): e0 the exponent of the last bit of the smallest nonzero |x|
+    C = np.take(pts if pts.shape[1] == 2 else pts[:, :2], tri.T, axis=0)  # (3, n, 2): the corners
+    B = C.view(np.int64) & np.int64(0x7FFF_FFFF_FFFF_FFFF)  # |x|'s bits, ordered as |x|
+    m = np.maximum(B[0], B[1])
+    np.maximum(m, B[2], out=m)
+    Eb = np.maximum(m[:, 0], m[:, 1])
+    Eb >>= 52  # the largest's biased exponent
+    Bu = B.view(np.uint64)
+    Bu -= np.uint64(1)  # 0 becomes the largest: left out of the smallest (all six 0: 0 below)
+    mu = m.view(np.uint64)
+    np.minimum(Bu[0], Bu[1], out=mu)
+    np.minimum(mu, Bu[2], out=mu)
+    Es = np.minimum(mu[:, 0], mu[:, 1])
+    Es += np.uint64(1)
+    Es >>= np.uint64(52)
+    Es = Es.view(np.int64)  # the smallest nonzero one's biased exponent (subnormal or all 0: 0)
+    fine = Eb - Es <= 9  # every |x|·2^-e0 < 2^62
+    fine &= Es >= 62  # 2^-e0 a finite float
+    fine &= Eb < 2047
+    ok &= fine
+    np.maximum(Es, 62, out=Es)
+    f = ((2098 - Es) << 52).view(np.float64)  # 2^-e0, e0 = E_s - 1075 (the last bit of the smallest)
+    f *= fine  # (the others 0: not read)
+    tg = top * f  # the largest squared edge in grid units (exact: products by powers of two)
+    tg *= f
+    C.reshape(3, 2 * n)[:] *= np.repeat(f, 2)  # exact: every product an integer below 2^62
+    Xi = C.astype(np.int64)
+    R = Xi.view(np.uint64)
+    D = np.empty((3, n, 2), np.uint64)
+    np.subtract(R[1:], R[:2], out=D[:2])  # (01, 12) of both coordinates
+    np.subtract(R[2], R[0], out=D[2])  # (02)
+    D *= D  # wrapping: exact modulo 2^64
+    R0 = np.add(D[:, :, 0], D[:, :, 1])  # (3, n): e01, e12, e02 on the grid modulo 2^64
+    F = _level1_forms_of(R0, np.empty((12, n), np.uint64)).view(np.int64)  # the forms modulo 2^64
+    v = _level1_forms_of(X, np.empty((12, n)))  # and by floats
+    S = np.multiply(_L1_REL, top)
+    proved = np.abs(v) > S
+    sg = np.greater(F, 0).view(np.int8) - np.less(F, 0).view(np.int8)  # the residues read as signed
+    np.copyto(sg, np.greater(v, 0).view(np.int8) - np.less(v, 0).view(np.int8), where=proved)
+    big = np.flatnonzero(~(tg < _L1_GRID_TOP) & ok)
+    if big.size:  # each form the floats leave within 2^63 units: its bound (|v| + 7.01u·|k|_1·top)·2^-2e0
+        bound = np.abs(v[:, big])
+        bound += _L1_ERR * top[big]
+        bound *= f[big]
+        bound *= f[big]
+        far = ~(bound < 2.0**63 * (1 - 2.0**-40)) & ~proved[:, big]
+        ok[big[far.any(axis=0)]] = False
+    code, nx0 = _level1_codes(sg, n)
+    rest = np.flatnonzero(~ok)
+    if rest.size:
+        code[rest], nx0[rest] = _level1_undecided_mod(pts, tri[rest], lambda i: triple_of(int(rest[i])),
+                                                      np.take(X, rest, axis=1))
+    return code, nx0
+
+
+def _level1_forms_of(X, out):
+    """The forms :data:`_L1_ALL` of the rows of ``X (3, n)`` into ``out (12, n)`` (floats: each form
+    an inner product of its three terms, in some order; uint64: modulo 2^64), with the role
+    differences, ``2·X`` and the pair sums shared: 16 passes over ``n`` columns."""
+    x0, x1, x2 = X
+    d01, d02, d12 = out[0], out[1], out[2]
+    np.subtract(x0, x1, out=d01)
+    np.subtract(x0, x2, out=d02)
+    np.subtract(x1, x2, out=d12)
+    t0, t1, t2 = np.add(X, X)  # 2·x (exact)
+    np.subtract(t2, d01, out=out[3])  # -x0 + x1 + 2x2
+    np.subtract(t1, d02, out=out[4])  # -x0 + 2x1 + x2
+    np.add(d01, t2, out=out[5])  # x0 - x1 + 2x2
+    np.subtract(t0, d12, out=out[6])  # 2x0 - x1 + x2
+    np.add(d02, t1, out=out[7])  # x0 + 2x1 - x2
+    np.add(d12, t0, out=out[8])  # 2x0 + x1 - x2
+    np.add(x1, x2, out=out[9])
+    out[9] -= x0  # -x0 + x1 + x2
+    np.add(x0, x2, out=out[10])
+    out[10] -= x1  # x0 - x1 + x2
+    np.add(x0, x1, out=out[11])
+    out[11] -= x2  # x0 + x1 - x2
+    return out
+
+
+def _level1_codes(sg, n: int):
+    """``(code, nx0)`` from the exact signs ``sg (12, n)`` of the forms :data:`_L1_ALL`."""
+    sc = sg[0] * 9
+    sc += sg[1] * 3
+    sc += sg[2]
+    sc += 13
+    at = np.take(_L1_ROWS, sc, axis=0).T * n  # (4, n): flat positions in sg
+    at += np.arange(n)
+    s4 = np.take(sg.reshape(-1), at)
+    s4[2] *= np.take(_L1_FLIP, sc)
+    c2 = s4[0] * 9
+    c2 += s4[1] * 3
+    c2 += s4[2]
+    c2 += 13
+    return np.take(_SC_RC, sc) + np.take(_SC_AB, c2), (s4[3] != 0).astype(np.int32)
+
+
+@np.errstate(all="ignore")
+def _level1_undecided_mod(pts, tri, triple_of, X=None):
     """:func:`_level1_undecided` (the same codes), in one pass of forms: the 12 forms
     :data:`_L1_ALL` of the unsorted squared edges ``X (3, n)`` (None: computed) proved by floats or
-    by their residues modulo 2^64 (:func:`_residues_short`), the four level-1 signs then read by the
-    role sign code; the rows this leaves (coordinates too far apart for int64, floats out of range,
-    a bound past 2^62 grid units) by :func:`_level1_undecided`."""
+    by their residues modulo 2^64 and p (:func:`_residues_short`, each form's own bound), the four
+    level-1 signs then read by the role sign code; the rows this leaves (coordinates too far apart
+    for int64, floats out of range, a bound past 2^93 grid units) by :func:`_level1_undecided`."""
     n = tri.shape[0]
     if X is None:
         X = np.stack(_squared_edges(pts, tri))
