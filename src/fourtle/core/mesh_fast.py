@@ -140,11 +140,13 @@ def _all_safe(pts: np.ndarray) -> bool:
         return bool(a.min() >= 2.0**-428)
 
 
-def element_floats(points: np.ndarray, triangles: np.ndarray):
+def element_floats(points: np.ndarray, triangles: np.ndarray, order: bool = False):
     """Per element, in floats with proven error bounds: ``L`` (T, 3) the squared edges sorted
     descending (three arrays), ``det`` the cross product
     and its bound ``det_err``, and the masks ``same`` (a repeated vertex), ``sure`` (not collinear,
-    proven) and ``apart`` (the three squared edges strictly ordered, proven)."""
+    proven) and ``apart`` (the three squared edges strictly ordered, proven).  ``order``: and, last,
+    the order of the unsorted squared edges ``e01, e12, e02`` (``e01`` of the vertices 0 and 1 …),
+    ``4·[e01 > e12] + 2·[e01 > e02] + [e12 > e02]`` (uint8: the uniform refinement's level-1 roles)."""
     pts = np.asarray(points, dtype=np.float64)
     tri = np.asarray(triangles, dtype=np.int64)
     i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
@@ -184,6 +186,12 @@ def element_floats(points: np.ndarray, triangles: np.ndarray):
         z = np.multiply(fx01, fx01, out=fx01)
         z += np.multiply(fy01, fy01, out=fy01)
         del fy12, fy02, fy01
+        if order:  # (x, y, z: e12, e02, e01)
+            od = np.greater(z, x).view(np.uint8)
+            od <<= 1
+            od |= np.greater(z, y).view(np.uint8)
+            od <<= 1
+            od |= np.greater(x, y).view(np.uint8)
         # a sorting network: values moved, none rounded
         m1 = np.maximum(x, y)
         n1 = np.minimum(x, y, out=x)
@@ -197,6 +205,8 @@ def element_floats(points: np.ndarray, triangles: np.ndarray):
         if safe is not None:
             apart &= safe
     same = (i0 == i1) | (i1 == i2) | (i0 == i2)
+    if order:
+        return (La, Lb, Lc), det, det_err, same, sure, apart, od
     return (La, Lb, Lc), det, det_err, same, sure, apart
 
 

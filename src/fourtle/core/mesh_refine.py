@@ -1065,6 +1065,52 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False, 
     return code, sure
 
 
+def _sorted_edges(mesh, T: int):
+    """``((La, Lb, Lc), order)``: the float squared edges sorted descending and the order of the
+    unsorted ones (:func:`fourtle.core.mesh_fast.element_floats` with ``order``) that
+    :func:`fourtle.io.mesh_read.from_arrays` computed for its checks and keeps with the mesh for the
+    report (read here, not taken: the report takes them); None when it did not (or the report took
+    them)."""
+    d = getattr(mesh, "__dict__", {})
+    floats, order = d.get("_floats"), d.get("_edge_order")
+    if floats is None or order is None or len(order) != T or len(floats[0][0]) != T:
+        return None
+    return floats[0], order
+
+
+@np.errstate(all="ignore")
+def _level1_by_sorted(a, b, c, order):
+    """:func:`_level1_by_floats` (the same ``(code, sure)``, bit for bit) of elements whose float
+    squared edges are known sorted, ``a >= b >= c``, with the order of the unsorted ones
+    (``order = 4·[e01 > e12] + 2·[e01 > e02] + [e12 > e02]``, the top three bits of its ``sig``): the
+    same squared edges (``fl(fl(dx²) + fl(dy²))`` of ``dx = fl(x1 - x0)``), the same five forms."""
+    n = a.size
+    V = np.empty((5, n))  # the forms a - b, b - c, d - b, d - c, (d - a)/2
+    S = np.empty((5, n))  # and their S
+    np.subtract(a, b, out=V[0])
+    np.subtract(b, c, out=V[1])
+    np.add(b, c, out=S[1])
+    np.subtract(S[1], a, out=V[4])
+    np.add(V[4], c, out=V[2])
+    np.add(V[4], b, out=V[3])
+    np.add(a, b, out=S[0])
+    np.add(S[0], c, out=S[4])
+    np.add(S[4], c, out=S[2])
+    np.add(S[4], b, out=S[3])
+    sig = order << 2
+    sig |= np.greater(V[2], 0).view(np.uint8) << 1
+    sig |= np.greater(V[3], 0).view(np.uint8)
+    np.abs(V, out=V)
+    V *= 2.0**50
+    lo, hi = _FLOAT_RANGE
+    sure = np.greater(V, S).all(axis=0)  # False for nan
+    sure &= c >= lo
+    sure &= a <= hi
+    code = np.take(_L1_SURE, sig)
+    sure &= code >= 0
+    return code, sure
+
+
 # --------------------------------------------------------------------------- refinement
 #: up to this level faces are made once per topology (a leaf of :class:`_Orbits` and the roles), above it per element
 _TEMPLATE_LEVEL = 5
@@ -1652,13 +1698,23 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     if L == 1:  # the faces from one table, by floats; the undecided elements as below
         code = np.empty(T, np.int64)
         sure = np.empty(T, bool)
-        X = np.empty((3, T))  # the squared edges, kept for the undecided elements
-        for c in range(0, T, _CHUNK):  # blocks that stay in the cache
-            code[c:c + _CHUNK], sure[c:c + _CHUNK] = _level1_by_floats(pts, tri[c:c + _CHUNK], X=X[:, c:c + _CHUNK])
+        given = _sorted_edges(mesh, T)
+        if given is not None:  # the squared edges from_arrays sorted (and their order)
+            (La, Lb, Lc), order = given
+            for c in range(0, T, _CHUNK):  # blocks that stay in the cache
+                b = slice(c, c + _CHUNK)
+                code[b], sure[b] = _level1_by_sorted(La[b], Lb[b], Lc[b], order[b])
+            X = None
+        else:
+            X = np.empty((3, T))  # the squared edges, kept for the undecided elements
+            for c in range(0, T, _CHUNK):
+                code[c:c + _CHUNK], sure[c:c + _CHUNK] = _level1_by_floats(pts, tri[c:c + _CHUNK], X=X[:, c:c + _CHUNK])
         nx0 = np.ones(T, np.int32)
         u = np.flatnonzero(~sure)
         if u.size:
-            code[u], nx0[u] = _level1_undecided_fast(pts, tri[u], lambda i: triple_of(int(u[i])),
+            tu = np.take(tri, u, axis=0)
+            code[u], nx0[u] = _level1_undecided_fast(pts, tu, lambda i: triple_of(int(u[i])),
+                                                     np.stack(_squared_edges(pts, tu)) if X is None else
                                                      np.take(X, u, axis=1))
         del X
     else:

@@ -154,7 +154,7 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
         i, j = dup
         raise MeshError(_say(path, f"points {grouped(i)} and {grouped(j)} are duplicates: both are at "
                                    f"({float(pts[i, 0])!r}, {float(pts[i, 1])!r})."))
-    floats = element_floats(pts, tri)
+    *floats, order = element_floats(pts, tri, order=True)
     degenerate = degenerate_elements(pts, tri, floats)
     ids = np.arange(tri.shape[0], dtype=np.int64)
     skipped: list = []
@@ -173,7 +173,8 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
         tri, ids = tri[keep], ids[keep]
     out = TriMesh(pts, tri, ids, skipped, notes, path, _LAZY)  # triples: made when first read
     if not degenerate:  # the report's first floats (it takes them: not kept with the mesh)
-        out.__dict__["_floats"] = floats
+        out.__dict__["_floats"] = tuple(floats)
+        out.__dict__["_edge_order"] = order  # (the uniform refinement's, with the sorted squared edges)
     return out
 
 
