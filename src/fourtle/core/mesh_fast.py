@@ -132,12 +132,20 @@ def _all_safe(pts: np.ndarray) -> bool:
     (``_SAFE_LO … _SAFE_HI``), by the points alone: every ``|x| <= 2^479`` (so ``|x - y| <= 2^480``)
     and every nonzero ``|x| >= 2^-428`` (so two different coordinates are multiples of a common
     ``2^-480`` and differ by at least that, and a difference with 0 is the other)."""
-    with np.errstate(invalid="ignore"):
-        a = np.abs(pts)
-        if not a.size or not (a.max() <= 2.0**479):  # (NaN: not safe)
-            return False
-        a[a == 0] = np.inf
-        return bool(a.min() >= 2.0**-428)
+    if not pts.size:
+        return False
+    # by the bits of |x| (ordered as |x|; NaN's above infinity's): no mask, no copy of the nonzero ones
+    b = np.asarray(pts, np.float64).view(np.int64) & np.int64(0x7FFF_FFFF_FFFF_FFFF)
+    if not int(b.max()) <= _BITS_HI:
+        return False
+    u = b.view(np.uint64)
+    u -= np.uint64(1)  # 0 becomes the largest: left out of the smallest
+    low = (int(u.min()) + 1) % 2**64  # the smallest nonzero |x|'s bits (0: every x is 0)
+    return low == 0 or low >= _BITS_LO
+
+
+_BITS_HI = int(np.float64(2.0**479).view(np.int64))
+_BITS_LO = int(np.float64(2.0**-428).view(np.int64))
 
 
 def element_floats(points: np.ndarray, triangles: np.ndarray, order: bool = False):
@@ -204,7 +212,12 @@ def element_floats(points: np.ndarray, triangles: np.ndarray, order: bool = Fals
         apart &= (Lb - Lc) > MA._LEN_REL * Lb
         if safe is not None:
             apart &= safe
-    same = (i0 == i1) | (i1 == i2) | (i0 == i2)
+    # a repeated vertex makes a squared edge 0 (or NaN): the vertices compared there only
+    same = np.zeros(len(tri), bool)
+    q = np.flatnonzero(~(Lc > 0))
+    if q.size:
+        tq = tri[q]
+        same[q] = (tq[:, 0] == tq[:, 1]) | (tq[:, 1] == tq[:, 2]) | (tq[:, 0] == tq[:, 2])
     if order:
         return (La, Lb, Lc), det, det_err, same, sure, apart, od
     return (La, Lb, Lc), det, det_err, same, sure, apart

@@ -1503,14 +1503,19 @@ def _level1_undecided_fast(pts, tri, triple_of, X=None):
     a form's bound past 2^63 units) by :func:`_level1_undecided_mod` (residues modulo p too, then
     the reference path)."""
     n = tri.shape[0]
-    if X is None:
-        X = np.stack(_squared_edges(pts, tri))
+    C = np.take(pts if pts.shape[1] == 2 else pts[:, :2], tri.T, axis=0)  # (3, n, 2): the corners
+    if X is None:  # (from these corners: _squared_edges's, bit for bit)
+        d = np.empty_like(C)
+        np.subtract(C[1:], C[:2], out=d[:2])
+        np.subtract(C[2], C[0], out=d[2])
+        d *= d
+        X = np.add(d[:, :, 0], d[:, :, 1])
+        del d
     lo, hi = _FLOAT_RANGE
     top = X.max(axis=0)  # (nan: nan, refused below)
     ok = X.min(axis=0) >= lo
     ok &= top <= hi
     # the grid (as _residues_short): e0 the exponent of the last bit of the smallest nonzero |x|
-    C = np.take(pts if pts.shape[1] == 2 else pts[:, :2], tri.T, axis=0)  # (3, n, 2): the corners
     B = C.view(np.int64) & np.int64(0x7FFF_FFFF_FFFF_FFFF)  # |x|'s bits, ordered as |x|
     m = np.maximum(B[0], B[1])
     np.maximum(m, B[2], out=m)
@@ -1714,8 +1719,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
         if u.size:
             tu = np.take(tri, u, axis=0)
             code[u], nx0[u] = _level1_undecided_fast(pts, tu, lambda i: triple_of(int(u[i])),
-                                                     np.stack(_squared_edges(pts, tu)) if X is None else
-                                                     np.take(X, u, axis=1))
+                                                     None if X is None else np.take(X, u, axis=1))
         del X
     else:
         roles, leaves = _element_tables(pts, tri, L, triple_of)
@@ -1902,7 +1906,8 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
                               classes.first.astype(np.int32)[:, None], classes, L, dt, flat)
             cls = classes.j[G].ravel()
 
-    element = np.repeat(np.arange(T, dtype=np.int64), 4**L)
+    element = np.arange(T << 2 * L, dtype=np.int64)  # (a shift: several times faster than np.repeat)
+    element >>= 2 * L
 
     def shape_tables():
         element_shape, t0s = exact_shapes()

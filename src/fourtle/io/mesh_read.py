@@ -130,7 +130,7 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
                                        f"point 0 has z = {float(z[0])!r}; fourtle analyses plane triangulations "
                                        "(constant z)."))
         pts = np.ascontiguousarray(pts[:, :2])
-    if tri.min() < 0 or tri.max() >= P:
+    if int(tri.view(np.uint64).max()) >= P:  # (one pass: a negative number is 2^63 or more as unsigned)
         out = (tri < 0) | (tri >= P)
         e = int(np.argmax(out.any(axis=1)))
         raise MeshError(_say(path, f"element {grouped(e)} refers to point {grouped(int(tri[out][0]))}, "
