@@ -183,14 +183,16 @@ _H1, _H2 = np.uint64(0x9E3779B97F4A7C15), np.uint64(0xC2B2AE3D27D4EB4F)
 
 def _duplicate_points(pts: np.ndarray):
     """The two smallest point numbers of the smallest point (by x, then y) that is there twice or
-    more, or None.  Equal points have equal 64-bit hashes of their coordinates (``-0.0`` as
+    more, or None.  Equal points have equal 32-bit hashes of their coordinates (``-0.0`` as
     ``0.0``): one sort of the hashes (no lexsort of every point) finds the candidates, and only
-    they are sorted by coordinates."""
+    they are sorted by coordinates (equal points are next to each other there: other candidates
+    whose hash is the same do not come between them)."""
     with np.errstate(over="ignore"):
         hx = (pts[:, 0] + 0.0).view(np.uint64)  # (+ 0.0: -0.0 becomes 0.0, equal as floats)
         hy = (pts[:, 1] + 0.0).view(np.uint64)
         h = hx * _H1 + (hy ^ (hy >> np.uint64(29))) * _H2
-    h = h.view(np.int64)  # (equal exactly when equal as uint64; sorted faster)
+    h ^= h >> np.uint64(32)
+    h = h.astype(np.uint32).view(np.int32)  # 32 bits of it (sorted twice as fast; a few more candidates)
     hs = np.sort(h)
     rep = hs[1:][hs[1:] == hs[:-1]]
     if not len(rep):
