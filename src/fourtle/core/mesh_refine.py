@@ -1906,8 +1906,7 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
                               classes.first.astype(np.int32)[:, None], classes, L, dt, flat)
             cls = classes.j[G].ravel()
 
-    element = np.arange(T << 2 * L, dtype=np.int64)  # (a shift: several times faster than np.repeat)
-    element >>= 2 * L
+    element = np.repeat(np.arange(T, dtype=np.int64), 4**L)
 
     def shape_tables():
         element_shape, t0s = exact_shapes()
