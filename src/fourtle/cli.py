@@ -162,7 +162,8 @@ def _window(argv: list[str]) -> int:
 
 #: what the window imports before it makes any Qt object (nothing of it needs a display); numpy and
 #: the core first: once shiboken6 is loaded, its import hook reads the source of every module imported
-#: (made cheaper right after shiboken6: fourtle.gui.app.quick_feature_checks)
+#: (made cheaper right after shiboken6 by fourtle.gui.app.quick_feature_checks, where a display server is
+#: named: without one nothing is imported here, and the window's own imports keep PySide's check)
 WINDOW_MODULES = ("numpy", "fourtle.core.analysis", "fourtle.core.family", "shiboken6",
                   "PySide6.QtWidgets", "pyqtgraph", "fourtle.gui.launch", "fourtle.gui.main_window")
 

@@ -111,7 +111,8 @@ def test_the_first_paint_probe_reports_and_quits():
     assert len(stamps) == 1 and float(stamps[0].split()[1]) > 0
     # with where the time went: the process's CPU, its main thread's and that thread's wait for a core
     acct = dict(w.split("=") for w in stamps[0].split()[2:])
-    assert set(acct) == ({"cpu", "main", "queued"} if sys.platform.startswith("linux") else {"cpu"})
+    has_schedstat = os.path.exists(f"/proc/self/task/{os.getpid()}/schedstat")
+    assert set(acct) == ({"cpu", "main", "queued"} if has_schedstat else {"cpu"})
     assert 0 < float(acct["cpu"]) < 600 and all(float(v) >= 0 for v in acct.values())
     # and the frame with the mesh and the strip, built after the first one
     drawn = [line for line in r.stderr.splitlines() if line.startswith("fourtle-views-drawn ")]

@@ -100,3 +100,10 @@ def test_a_report_of_another_mesh_is_not_taken(tmp_path):
     m = _meshes(tmp_path)
     lm = R.from_trimesh(m["lshape"], report=analyze_mesh(m["hole"], 0))
     assert "triples" not in lm.cache and "distinct" not in lm.cache
+    # the same elements and element count, another shape (a square stretched 3x): not its report
+    pts, tri = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), np.array([[0, 1, 2], [0, 2, 3]])
+    square, stretched = from_arrays(pts, tri), from_arrays(pts * [3.0, 1.0], tri)
+    lm = R.from_trimesh(stretched, report=analyze_mesh(square, 0))
+    assert "triples" not in lm.cache
+    assert R.reduced_triples(lm) == [(10, 9, 1), (10, 9, 1)]
+    assert R.from_trimesh(square, report=analyze_mesh(square, 0)).cache["triples"] == [(2, 1, 1), (2, 1, 1)]

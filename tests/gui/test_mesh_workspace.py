@@ -439,5 +439,6 @@ def test_the_open_messages_name_the_file_and_fit_beside_the_status_labels(qtbot,
     assert text.startswith("Opened the mesh hole.msh: ") and os.path.dirname(path) not in text
     assert f"{ws.mesh.n_elements:,} elements".replace(",", " ") in text
     labels = [w for w in sb.findChildren(QtWidgets.QWidget) if w.isVisible() and w.parent() is sb]
-    left = min((w.geometry().left() for w in labels), default=sb.width())
+    assert labels  # (the triangle's and the level's labels at least)
+    left = min(w.geometry().left() for w in labels)
     assert sb.fontMetrics().horizontalAdvance(text) < left, (text, left)

@@ -48,6 +48,7 @@ import json
 import math
 from bisect import bisect_right
 import operator
+import weakref
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -745,6 +746,10 @@ class MeshReport:
 
     def __init__(self, mesh, tables: _Tables, shapes, element_shape, first_element, level, thr, bins, bins_largest):
         self._t = t = tables
+        try:  # (which mesh this is the report of: :meth:`describes`)
+            self._mesh = weakref.ref(mesh)
+        except TypeError:
+            self._mesh = None
         self.path = getattr(mesh, "path", None)
         self.element_ids = np.asarray(mesh.element_ids)
         self.n_elements = int(len(element_shape))
@@ -760,6 +765,10 @@ class MeshReport:
         self._fixed()
         self.level = level
         self._stats = self.stats_at(level)
+
+    def describes(self, mesh) -> bool:
+        """Whether this is the report of ``mesh`` (that very object, still alive)."""
+        return self._mesh is not None and self._mesh() is mesh
 
     @property
     def orbits(self) -> Sequence:

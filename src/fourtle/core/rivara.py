@@ -445,7 +445,7 @@ def from_trimesh(mesh, report=None) -> LocalMesh:
     xy.full = (exp, X, Y)
     out = LocalMesh(xy, exp, tri, _longest(X, Y, tri, P), np.zeros(T, np.int8), np.arange(T, dtype=np.int64),
                     P=P)
-    if report is not None and report.n_elements == T:
+    if report is not None and report.describes(mesh):
         shapes = report.shapes  # (reduced triples, the same as :func:`_triples_of` makes: SPEC §2)
         out.cache["triples"] = [shapes[s] for s in np.asarray(report.element_shape).tolist()]
         out.cache["distinct"] = len(shapes)

@@ -104,6 +104,9 @@ def quick_feature_checks() -> bool:
         return False
     if getattr(original, "fourtle_quick", False):
         return True
+    code = getattr(original, "__code__", None)
+    if code is None or "getsource" not in code.co_names or "PySide6" not in code.co_consts:
+        return False  # another check than the one this stands for (checked on PySide 6.12): left alone
 
     def _mod_uses_pyside(module) -> bool:
         try:
@@ -322,10 +325,10 @@ def cpu_accounting() -> str:
     out = f"cpu={t.user + t.system:.3f}"
     try:
         with open(f"/proc/self/task/{os.getpid()}/schedstat") as f:
-            run_ns, queued_ns = f.read().split()[:2]
-    except (OSError, ValueError):
+            run_ns, queued_ns = (int(v) for v in f.read().split()[:2])
+    except (OSError, ValueError):  # (no schedstat: a kernel without CONFIG_SCHED_INFO, a sandbox)
         return out
-    return f"{out} main={int(run_ns) / 1e9:.3f} queued={int(queued_ns) / 1e9:.3f}"
+    return f"{out} main={run_ns / 1e9:.3f} queued={queued_ns / 1e9:.3f}"
 
 
 def startup_probe(app, win):

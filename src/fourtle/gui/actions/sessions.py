@@ -302,7 +302,7 @@ def _reopen_mesh(window, session: Session, name: str) -> list[str]:
             and _steps_of(window) == session.mesh_steps:
         return []
     if session.mesh_steps:
-        window.statusBar().showMessage(f"Opening the mesh {path} and its {len(session.mesh_steps)} local "
+        window.statusBar().showMessage(f"Opening the mesh {os.path.basename(path)} and its {len(session.mesh_steps)} local "
                                        "refinement steps…", 4000)
         workspace.open_path(path, steps=session.mesh_steps)
     else:
