@@ -229,7 +229,9 @@ def degenerate_elements(points, triangles, floats=None) -> list:
     tri = np.asarray(triangles, dtype=np.int64)
     if floats is None:
         floats = element_floats(points, tri)
-    _, _, _, same, sure, _ = floats
+    _, _, _, same, sure, _ = floats[:6]
+    if sure.all() and not same.any():  # (nearly always: no mask made)
+        return []
     flat = same.copy()
     q = np.flatnonzero(~sure & ~same)
     if len(q):

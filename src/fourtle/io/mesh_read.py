@@ -137,14 +137,17 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
                                    f"but the mesh has {grouped(P)} points."))
     used = np.zeros(P, dtype=bool)
     used[tri.ravel()] = True
-    on_triangles = int(used.sum())
+    on_triangles = on_any = int(used.sum())
     for c in other_cells:
         c = np.asarray(c, dtype=np.int64).ravel()
         used[c[(c >= 0) & (c < P)]] = True
-    if int(used.sum()) > on_triangles:
-        k = int(used.sum()) - on_triangles
+        on_any = -1
+    if on_any < 0:
+        on_any = int(used.sum())
+    if on_any > on_triangles:
+        k = on_any - on_triangles
         notes.append(f"{grouped(k)} {'point is' if k == 1 else 'points are'} on ignored cells only")
-    if not used.all():
+    if on_any < P:
         unused = np.flatnonzero(~used)
         more = f" (and {grouped(len(unused) - 1)} more)" if len(unused) > 1 else ""
         raise MeshError(_say(path, f"point {grouped(int(unused[0]))} is used by no element{more}: "
