@@ -23,7 +23,7 @@ or the drag to end, which a bench drag never does: they are marked stale (listed
     QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui.py [--moves 120] [--launches 3]
         [--profile NAME]   # cProfile the drag of one row (e.g. K20000) and print the top functions
 
-Rows ``mesh1m`` (``--mesh-rows``, alone: ``--rows`` none and ``--launches 0`` skip the rest): a
+Rows ``mesh1m`` (``--mesh-rows``, alone: ``--rows`` with no names and ``--launches 0`` skip the rest): a
 1 M-element mesh in the Mesh workspace (Triangle, unit square, area 1.55e-6, made once in
 ``--mesh-cache`` as benchmarks/bench_scale.py does; or ``--mesh-file``), 1600x1000 window:
 opening it (the worker's seconds, the GUI thread's longest stall meanwhile, the first picture),
