@@ -197,3 +197,22 @@ def test_kept_heap_around_a_large_report_sets_and_restores_glibc(monkeypatch):
     monkeypatch.setenv("FOURTLE_KEEP_HEAP", "0")
     monkeypatch.setattr(F, "_MALLOPT", [])
     assert F._mallopt() is None
+
+
+def test_the_callers_points_changed_after_the_checks_change_nothing():
+    """``from_arrays`` keeps floats made from the points (for the report and the level-1 pass): a
+    caller's array changed afterwards must not reach the mesh, and the mesh's points are read-only."""
+    from fourtle.core.mesh_refine import refine_trimesh
+
+    pts = np.array([[0, 0], [4, 0], [4, 1], [0, 3.0]])
+    tri = np.array([[0, 1, 2], [0, 2, 3]])
+    clean = refine_trimesh(from_arrays(pts.copy(), tri), 1)
+    want_json = MA.analyze_mesh(from_arrays(pts.copy(), tri)).to_json()
+    m, m2 = from_arrays(pts, tri), from_arrays(pts, tri)
+    pts[2] = [1, 3]  # the caller moves a vertex
+    got = refine_trimesh(m, 1)
+    assert np.array_equal(got.triangles, clean.triangles) and np.array_equal(got.cls, clean.cls)
+    assert np.array_equal(got.points, clean.points)
+    assert MA.analyze_mesh(m2).to_json() == want_json
+    with pytest.raises(ValueError):
+        m.points[0, 0] = 1.0

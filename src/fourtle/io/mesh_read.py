@@ -174,6 +174,11 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
         if not keep.any():
             raise MeshError(_say(path, "every element of the mesh is degenerate."))
         tri, ids = tri[keep], ids[keep]
+    if not _own and isinstance(points, np.ndarray) and np.may_share_memory(pts, points):
+        pts = pts.copy()  # the mesh's own points: the caller's array may change after the checks
+    # read-only: the checks, the floats kept below and every triple made later are of these points
+    # (the triangles are the mesh's own already: copied from a caller's array, see above)
+    pts.flags.writeable = False
     out = TriMesh(pts, tri, ids, skipped, notes, path, _LAZY)  # triples: made when first read
     if not degenerate:  # the report's first floats (it takes them: not kept with the mesh)
         out.__dict__["_floats"] = tuple(floats)
