@@ -1026,8 +1026,7 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False, 
     be replaced.  ``with_sig``: and ``sig``, the bits of the signs (:func:`_level1_sure_codes`).
     ``X (3, n)``: the squared edges are written there."""
     e01, e12, e02 = _squared_edges(pts, tri, X)
-    n = e01.size
-    srt = np.empty((3, n))
+    srt = np.empty((3, e01.size))
     a, b, c = srt  # a sorting network: values moved, none rounded
     np.maximum(e01, e12, out=a)
     np.minimum(e01, e12, out=c)
@@ -1035,34 +1034,10 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False, 
     np.maximum(a, e02, out=a)
     np.maximum(c, b, out=b)
     np.minimum(c, e02, out=c)
-    V = np.empty((5, n))  # the forms a - b, b - c, d - b, d - c, (d - a)/2
-    S = np.empty((5, n))  # and their S
-    np.subtract(a, b, out=V[0])
-    np.subtract(b, c, out=V[1])
-    np.add(b, c, out=S[1])
-    np.subtract(S[1], a, out=V[4])
-    np.add(V[4], c, out=V[2])
-    np.add(V[4], b, out=V[3])
-    np.add(a, b, out=S[0])
-    np.add(S[0], c, out=S[4])
-    np.add(S[4], c, out=S[2])
-    np.add(S[4], b, out=S[3])
-    sig = np.greater(e01, e12).view(np.uint8) << 4  # (comparisons of floats are exact: where sure, the exact ones)
-    sig |= np.greater(e01, e02).view(np.uint8) << 3
-    sig |= np.greater(e12, e02).view(np.uint8) << 2
-    sig |= np.greater(V[2], 0).view(np.uint8) << 1
-    sig |= np.greater(V[3], 0).view(np.uint8)
-    np.abs(V, out=V)
-    V *= 2.0**50
-    lo, hi = _FLOAT_RANGE
-    sure = np.greater(V, S).all(axis=0)  # False for nan
-    sure &= c >= lo
-    sure &= a <= hi
-    code = np.take(_L1_SURE, sig)
-    sure &= code >= 0
-    if with_sig:
-        return code, sure, sig
-    return code, sure
+    order = np.greater(e01, e12).view(np.uint8) << 2  # (comparisons of floats are exact: where sure, the exact ones)
+    order |= np.greater(e01, e02).view(np.uint8) << 1
+    order |= np.greater(e12, e02).view(np.uint8)
+    return _level1_by_sorted(a, b, c, order, with_sig)
 
 
 def _sorted_edges(mesh, T: int):
@@ -1079,7 +1054,7 @@ def _sorted_edges(mesh, T: int):
 
 
 @np.errstate(all="ignore")
-def _level1_by_sorted(a, b, c, order):
+def _level1_by_sorted(a, b, c, order, with_sig: bool = False):
     """:func:`_level1_by_floats` (the same ``(code, sure)``, bit for bit) of elements whose float
     squared edges are known sorted, ``a >= b >= c``, with the order of the unsorted ones
     (``order = 4·[e01 > e12] + 2·[e01 > e02] + [e12 > e02]``, the top three bits of its ``sig``): the
@@ -1108,6 +1083,8 @@ def _level1_by_sorted(a, b, c, order):
     sure &= a <= hi
     code = np.take(_L1_SURE, sig)
     sure &= code >= 0
+    if with_sig:
+        return code, sure, sig
     return code, sure
 
 
@@ -1473,9 +1450,7 @@ def _residues_short(pts, tri, top, level: int):
     return (R0, R1, scale), fine
 
 
-#: the twelve level-1 forms' coefficients: ``(3, 12)`` as uint64 (two's complement: products and
-#: sums modulo 2^64) and ``(12, 3)`` as floats, with ``_FORM_REL·|k|_1`` (each ``|k|_1 <= 4``)
-_L1_KU = np.array(_L1_ALL, np.int64).T.copy().view(np.uint64)
+#: the twelve level-1 forms' coefficients ``(12, 3)`` as floats, with ``_FORM_REL·|k|_1`` (each ``|k|_1 <= 4``)
 _L1_KF = np.array(_L1_ALL, np.float64)
 _L1_REL = np.abs(_L1_KF).sum(axis=1)[:, None] * _FORM_REL
 assert _L1_REL.max() <= 4 * _FORM_REL
