@@ -437,7 +437,8 @@ def test_the_open_messages_name_the_file_and_fit_beside_the_status_labels(qtbot,
     sb = window.statusBar()
     text = sb.currentMessage()
     assert text.startswith("Opened the mesh hole.msh: ") and os.path.dirname(path) not in text
-    assert f"{ws.mesh.n_elements:,} elements".replace(",", " ") in text
+    n = f"{ws.mesh.n_elements:,}".replace(",", " ")
+    assert f": {n} elements, " in text  # ("1 320 elements, 1 316 distinct shapes": the sentence's comma kept)
     labels = [w for w in sb.findChildren(QtWidgets.QWidget) if w.isVisible() and w.parent() is sb]
     assert labels  # (the triangle's and the level's labels at least)
     left = min(w.geometry().left() for w in labels)

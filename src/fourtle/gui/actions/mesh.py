@@ -127,8 +127,8 @@ class MeshActions(QtCore.QObject):
         self._show_dock()
         ws = self.workspace
         self.window.statusBar().showMessage(
-            f"Opened the mesh {os.path.basename(path)}: {ws.mesh.n_elements:,} elements, {len(ws.report.shapes):,} distinct shapes."
-            .replace(",", " "), 8000)
+            f"Opened the mesh {os.path.basename(path)}: {_grouped(ws.mesh.n_elements)} elements, "
+            f"{_grouped(len(ws.report.shapes))} distinct shapes.", 8000)  # (its comma kept: only the numbers grouped)
 
     def _show_dock(self) -> bool:
         """Show and raise the workspace's dock (tabbed with the mesh view, given room the first
@@ -250,3 +250,8 @@ def install_mesh(window) -> MeshActions:
     actions = MeshActions(window, d)
     window.mesh_actions = actions
     return actions
+
+
+def _grouped(n: int) -> str:
+    """``1 320``: thousands grouped by spaces, as the workspace's caption writes them."""
+    return f"{n:,}".replace(",", " ")
