@@ -107,3 +107,16 @@ def test_a_report_of_another_mesh_is_not_taken(tmp_path):
     assert "triples" not in lm.cache
     assert R.reduced_triples(lm) == [(10, 9, 1), (10, 9, 1)]
     assert R.from_trimesh(square, report=analyze_mesh(square, 0)).cache["triples"] == [(2, 1, 1), (2, 1, 1)]
+
+
+def test_the_uniform_refinement_takes_only_its_own_meshs_report():
+    from fourtle.core.mesh_refine import refine_trimesh
+
+    pts, tri = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), np.array([[0, 1, 2], [0, 2, 3]])
+    square, stretched = from_arrays(pts, tri), from_arrays(pts * [3.0, 1.0], tri)
+    want = refine_trimesh(from_arrays(pts * [3.0, 1.0], tri), 2)
+    got = refine_trimesh(stretched, 2, report=analyze_mesh(square, 0))  # the square's: not taken
+    assert got.shapes == want.shapes and np.array_equal(got.shape, want.shape)
+    assert np.array_equal(got.cls, want.cls) and np.array_equal(got.triangles, want.triangles)
+    own = refine_trimesh(stretched, 2, report=analyze_mesh(stretched, 0))
+    assert own.shapes == want.shapes and np.array_equal(own.cls, want.cls)

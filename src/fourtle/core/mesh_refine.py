@@ -1637,9 +1637,11 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     pts = np.asarray(mesh.points, dtype=np.float64)
     T, V = tri.shape[0], pts.shape[0]
     L = check_level(T, level, max_bytes)
+    if report is not None and report.n_elements != T:
+        raise MeshError(f"The report is of a mesh of {report.n_elements:,} elements, not of this one ({T:,}).")
+    if report is not None and not report.describes(mesh):
+        report = None  # another mesh's report (as many elements, other shapes maybe): not taken
     if report is not None:
-        if report.n_elements != T:
-            raise MeshError(f"The report is of a mesh of {report.n_elements:,} elements, not of this one ({T:,}).")
 
         def exact_shapes():  # the report's shapes and grouping
             return np.asarray(report.element_shape, np.int64), list(report.shapes)
