@@ -123,12 +123,14 @@ class MeshActions(QtCore.QObject):
     _shown_for_open = False  # the dock was shown by the open under way (hidden again if it fails)
 
     def _opened(self, path: str) -> None:
+        from ...io.mesh_read import grouped  # (loaded with the workspace by now)
+
         self._shown_for_open = False
         self._show_dock()
         ws = self.workspace
         self.window.statusBar().showMessage(
-            f"Opened the mesh {os.path.basename(path)}: {_grouped(ws.mesh.n_elements)} elements, "
-            f"{_grouped(len(ws.report.shapes))} distinct shapes.", 8000)  # (its comma kept: only the numbers grouped)
+            f"Opened the mesh {os.path.basename(path)}: {grouped(ws.mesh.n_elements)} elements, "
+            f"{grouped(len(ws.report.shapes))} distinct shapes.", 8000)  # (its comma kept: only the numbers grouped)
 
     def _show_dock(self) -> bool:
         """Show and raise the workspace's dock (tabbed with the mesh view, given room the first
@@ -250,8 +252,3 @@ def install_mesh(window) -> MeshActions:
     actions = MeshActions(window, d)
     window.mesh_actions = actions
     return actions
-
-
-def _grouped(n: int) -> str:
-    """``1 320``: thousands grouped by spaces, as the workspace's caption writes them."""
-    return f"{n:,}".replace(",", " ")
