@@ -148,6 +148,17 @@ _BITS_HI = int(np.float64(2.0**479).view(np.int64))
 _BITS_LO = int(np.float64(2.0**-428).view(np.int64))
 
 
+def edge_order(e01: np.ndarray, e12: np.ndarray, e02: np.ndarray) -> np.ndarray:
+    """The order of a triangle's three float squared edges (``e01`` of its vertices 0 and 1 …),
+    ``4·[e01 > e12] + 2·[e01 > e02] + [e12 > e02]`` (uint8): the top bits of the uniform refinement's
+    level-1 role code, made here for :func:`element_floats` and there for its own float pass (the
+    two must agree bit for bit)."""
+    od = np.greater(e01, e12).view(np.uint8) << 2
+    od |= np.greater(e01, e02).view(np.uint8) << 1
+    od |= np.greater(e12, e02).view(np.uint8)
+    return od
+
+
 def element_floats(points: np.ndarray, triangles: np.ndarray, order: bool = False):
     """Per element, in floats with proven error bounds: ``L`` (T, 3) the squared edges sorted
     descending (three arrays), ``det`` the cross product
@@ -195,11 +206,7 @@ def element_floats(points: np.ndarray, triangles: np.ndarray, order: bool = Fals
         z += np.multiply(fy01, fy01, out=fy01)
         del fy12, fy02, fy01
         if order:  # (x, y, z: e12, e02, e01)
-            od = np.greater(z, x).view(np.uint8)
-            od <<= 1
-            od |= np.greater(z, y).view(np.uint8)
-            od <<= 1
-            od |= np.greater(x, y).view(np.uint8)
+            od = edge_order(z, x, y)
         # a sorting network: values moved, none rounded
         m1 = np.maximum(x, y)
         n1 = np.minimum(x, y, out=x)

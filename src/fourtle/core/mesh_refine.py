@@ -40,7 +40,7 @@ import numpy as np
 from . import exact, limits
 from .errors import LevelTooLargeError, MeshError
 from .mesh_analysis import _grid_integers
-from .mesh_fast import keep_freed_memory
+from .mesh_fast import edge_order, keep_freed_memory
 from .partition import f_arrays
 
 #: peak bytes per output face of :func:`refine_trimesh`, an upper estimate (outputs are 44 B per
@@ -1034,10 +1034,8 @@ def _level1_by_floats(pts: np.ndarray, tri: np.ndarray, with_sig: bool = False, 
     np.maximum(a, e02, out=a)
     np.maximum(c, b, out=b)
     np.minimum(c, e02, out=c)
-    order = np.greater(e01, e12).view(np.uint8) << 2  # (comparisons of floats are exact: where sure, the exact ones)
-    order |= np.greater(e01, e02).view(np.uint8) << 1
-    order |= np.greater(e12, e02).view(np.uint8)
-    return _level1_by_sorted(a, b, c, order, with_sig)
+    # (comparisons of floats are exact: where sure, the exact ones)
+    return _level1_by_sorted(a, b, c, edge_order(e01, e12, e02), with_sig)
 
 
 def _sorted_edges(mesh, T: int):
