@@ -91,10 +91,10 @@ def cpu_accounting():  # fourtle.gui.app.cpu_accounting
     out = f"cpu={t.user + t.system:.3f}"
     try:
         with open(f"/proc/self/task/{os.getpid()}/schedstat") as f:
-            run_ns, queued_ns = f.read().split()[:2]
+            run_ns, queued_ns = (int(v) for v in f.read().split()[:2])
     except (OSError, ValueError):
         return out
-    return f"{out} main={int(run_ns) / 1e9:.3f} queued={int(queued_ns) / 1e9:.3f}"
+    return f"{out} main={run_ns / 1e9:.3f} queued={queued_ns / 1e9:.3f}"
 
 
 def report():

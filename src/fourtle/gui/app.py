@@ -122,7 +122,6 @@ def quick_feature_checks() -> bool:
         return original(module)
 
     _mod_uses_pyside.fourtle_quick = True
-    _mod_uses_pyside.original = original
     feature._mod_uses_pyside = _mod_uses_pyside
     return True
 

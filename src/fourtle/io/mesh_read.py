@@ -137,13 +137,13 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
                                    f"but the mesh has {grouped(P)} points."))
     used = np.zeros(P, dtype=bool)
     used[tri.ravel()] = True
-    on_triangles = on_any = int(used.sum())
+    on_triangles = int(used.sum())
+    named = False  # (whether other cells name points: only then counted again)
     for c in other_cells:
         c = np.asarray(c, dtype=np.int64).ravel()
         used[c[(c >= 0) & (c < P)]] = True
-        on_any = -1
-    if on_any < 0:
-        on_any = int(used.sum())
+        named = True
+    on_any = int(used.sum()) if named else on_triangles
     if on_any > on_triangles:
         k = on_any - on_triangles
         notes.append(f"{grouped(k)} {'point is' if k == 1 else 'points are'} on ignored cells only")
