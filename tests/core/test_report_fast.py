@@ -232,3 +232,70 @@ def test_meshes_of_no_float_shape_and_of_no_exact_shape():
     same(np.array([[0, 0], [1e-300, 0], [0, 1e-300], [1e-300, 1e-300]]), [[0, 1, 2], [1, 3, 2]], level=1)
     r = same(np.array([[0, 0], [1, 0], [0.3, 0.8]]), [[0, 1, 2]], level=2)
     assert n_fast(r) == 1
+
+
+def test_blocks_of_shapes_give_the_report_of_one_pass(monkeypatch):
+    """The float pipeline runs on blocks of shapes (mesh_fast._BLOCK): with blocks of 7 shapes,
+    float-decided and exact shapes interleaved across many blocks, the report is still the exact
+    one, field by field."""
+    seen = []
+    real = mesh_fast._float_block
+
+    def spy(a, *rest):
+        seen.append(len(a))
+        return real(a, *rest)
+
+    monkeypatch.setattr(mesh_fast, "_BLOCK", 7)
+    monkeypatch.setattr(mesh_fast, "_float_block", spy)
+    triangle = pytest.importorskip("triangle")
+    sq = triangle.triangulate({"vertices": np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])}, "qa0.01")
+    gp, gt = grid_mesh(4, 3, jitter=0.0, seed=0)  # right angles: shapes on the exact integers
+    pts = np.concatenate([sq["vertices"], gp + 5.0])
+    gt = gt + len(sq["vertices"])
+    h = len(gt) // 2
+    tri = np.concatenate([gt[:h], sq["triangles"].astype(np.int64), gt[h:]])  # before, among and after
+    r = same(pts, tri, level=2)
+    assert len(seen) > 10 and max(seen) == 7
+    assert 0 < n_fast(r) < len(r.shapes)  # both kinds of shapes, in blocks
+    h = math.sqrt(3) / 2
+    pts = np.array([[0, 0], [1, 0], [0, 1], [0.5, h], [0.5, 0.5], [0.3, 0.8], [1, 1], [0.5, 0.1], [2, 0.3]])
+    tri = np.array([[0, 1, 2], [0, 1, 3], [0, 1, 4], [0, 1, 5], [1, 6, 2], [0, 1, 7], [1, 8, 6], [0, 1, 8]])
+    same(pts, tri, level=1)
+
+
+def test_reports_run_on_small_pages(monkeypatch):
+    """numpy's huge-page advice is off while a report runs (mesh_fast.small_pages) and as it was
+    after; FOURTLE_HUGE_PAGES=1 keeps it."""
+    get = getattr(np._core.multiarray, "_get_madvise_hugepage", None)
+    if get is None or mesh_fast._madvise_switch() is None:
+        pytest.skip("this numpy has no huge-page switch")
+    seen = []
+    real = mesh_fast._float_block
+
+    def spy(*args):
+        seen.append(get())
+        return real(*args)
+
+    monkeypatch.setattr(mesh_fast, "_float_block", spy)
+    pts, tri = triangle_mesh(1, n=60)
+    before = get()
+    for setting, expected in ((None, False), ("1", before)):
+        if setting is None:
+            monkeypatch.delenv("FOURTLE_HUGE_PAGES", raising=False)
+        else:
+            monkeypatch.setenv("FOURTLE_HUGE_PAGES", setting)
+        seen.clear()
+        analyze_mesh(from_arrays(pts, tri)).to_json()
+        assert seen and set(seen) == {expected}
+        assert get() == before
+    monkeypatch.delenv("FOURTLE_HUGE_PAGES")
+    was = mesh_fast._madvise_switch()(True)
+    try:
+        with mesh_fast.small_pages():
+            assert get() is False
+            with mesh_fast.small_pages():
+                assert get() is False
+            assert get() is False
+        assert get() is True
+    finally:
+        mesh_fast._madvise_switch()(was)

@@ -96,6 +96,34 @@ def keep_freed_memory() -> None:
         f[0](_M_TRIM_THRESHOLD, 64 << 20)
 
 
+def _madvise_switch():
+    """numpy's switch of the huge-page advice it gives for arrays from 4 MiB
+    (``_set_madvise_hugepage``: sets it, returns what it was), or None where there is none."""
+    core = getattr(np, "_core", None)  # numpy 2 (``np.core`` warns there)
+    if core is None:  # pragma: no cover  (numpy 1)
+        core = np.core
+    return getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+
+
+@contextlib.contextmanager
+def small_pages():
+    """While it lasts, numpy does not ask the kernel for transparent huge pages for its large arrays.
+    Where the kernel takes the advice with ``defrag=madvise`` (Debian's default), the first touch of
+    each 2 MiB page compacts memory synchronously when no free huge page is at hand: in a fresh
+    process that was 0.5–1.4 s of system time in a 1 M-element report or level-2 refinement (cold
+    2.9 → 2.5 s, 2.4 → 1.4 s), where the same work's arrays on 4 KiB pages fault in ~0.1 s.
+    ``FOURTLE_HUGE_PAGES=1`` keeps numpy's advice."""
+    f = _madvise_switch() if os.environ.get("FOURTLE_HUGE_PAGES", "0") != "1" else None
+    if f is None:
+        yield
+        return
+    was = f(False)
+    try:
+        yield
+    finally:
+        f(was)
+
+
 @contextlib.contextmanager
 def kept_heap(n_elements: int):
     """While a mesh of ``n_elements`` (from :data:`HEAP_KEPT_ELEMENTS` on) is read or reported, glibc
@@ -103,16 +131,19 @@ def kept_heap(n_elements: int):
     otherwise each temporary above 32 MiB is fresh pages the kernel zeroes (at 10 M elements half of
     the time was system time).  After it: ``mmap`` again from 32 MiB and trim above 64 MiB (where
     glibc's own dynamic threshold goes with arrays that large), and the freed memory given back
-    (``malloc_trim``).  Linux with glibc only; ``FOURTLE_KEEP_HEAP=0`` turns it off."""
+    (``malloc_trim``).  Linux with glibc only; ``FOURTLE_KEEP_HEAP=0`` turns it off.  Whatever the
+    size, numpy's arrays are on small pages while it lasts (:func:`small_pages`)."""
     f = _mallopt() if n_elements >= HEAP_KEPT_ELEMENTS else None
     if f is None:
-        yield
+        with small_pages():
+            yield
         return
     mallopt, trim = f
     mallopt(_M_MMAP_MAX, 0)
     mallopt(_M_TRIM_THRESHOLD, 2**31 - 1)
     try:
-        yield
+        with small_pages():
+            yield
     finally:
         mallopt(_M_MMAP_MAX, 65536)
         mallopt(_M_MMAP_THRESHOLD, 32 << 20)
@@ -698,6 +729,58 @@ def _bins_sure(deg, err, edges):
     return j, ok
 
 
+#: shapes per block of the float pipeline (:func:`_float_block`): its arrays stay in the cache
+_BLOCK = 1 << 15
+
+
+def _float_block(a, b, c, det, det_err, bins, bins_largest, thr):
+    """The float decisions of shapes given by their sorted float squared edges ``a > b > c``, the
+    cross products ``det`` and their bounds (own arrays: changed in place).  Returns ``ok`` per shape
+    (every decision proven), ``(K, cs, N, case)`` per shape, and per class ``(sh, jj, rank, bs, bg,
+    below, alpha, alpha's bound, b/a + φ·c/a, that key's bound small enough, a + φ·c)``."""
+    ok, K, cs, N, case, (A, B, C, E, sh, jj) = _float_orbits(a, b, c, _REL_L * a)
+    # per class: keys (exact ranks), angles, bins, threshold
+    with np.errstate(all="ignore"):
+        # (per shape, then gathered: the same values with fewer passes over the classes)
+        np.abs(det, out=det)
+        det *= 2
+        y = det[sh]  # (>= 0: its own absolute value)
+        det_err *= 2
+        det_err *= 1 + 2.0**-40
+        Ey = det_err[sh]
+        Ek = np.add(A, B)
+        key = np.subtract(Ek, C)
+        Ek += C
+        Ek *= 2.0**-49
+        Ek += 3 * E
+        xg = np.add(B, C)
+        xg -= A
+        e_sum = np.add(Ek, Ey)
+        del Ey
+    alpha, ea = _angles(y, None, key, Ek, y_abs=y, e_sum=e_sum)
+    gamma, eg = _angles(y, None, xg, Ek, y_abs=y, e_sum=e_sum)
+    del y, e_sum, xg
+    bs, oks = _bins_sure(alpha, ea, bins)
+    bg, okg = _bins_sure(gamma, eg, bins_largest)
+    del gamma, eg
+    okc = oks
+    okc &= okg
+    with np.errstate(invalid="ignore"):
+        near = np.subtract(alpha, thr)
+        np.abs(near, out=near)
+        okc &= near > _ANGLE_MARGIN
+        del near
+        below = alpha < thr
+    rk, gap_ok = _ranks(key, Ek, sh, jj, K, lead=True)  # the exact ranks where the keys are proven apart
+    okc &= gap_ok
+    ok[sh[~okc]] = False
+    with np.errstate(all="ignore"):
+        nk = _nkey(A, B, C)
+        tol_ok = (E / C + E / A + 8 * _U) < _TOL_R / 2
+        fa = A + _PHI * C
+    return ok, (K, cs, N, case), (sh, jj, rk, bs, bg, below, alpha, ea, nk, tol_ok, fa)
+
+
 class FastTables(MA._Tables):
     """:class:`mesh_analysis._Tables` of a mesh of float points, certain shapes from floats (see the
     module); the exact angles ``alpha``, their sums ``A_sum`` and the triples ``trip`` are made
@@ -764,46 +847,16 @@ class FastTables(MA._Tables):
         # the shapes decided by floats if every decision is proven: those of an eligible element
         fast_s = np.flatnonzero(eligible[first_element])
         fe = first_element[fast_s]
-        a, b, c = La[fe], Lb[fe], Lc[fe]
-        det, det_err = det[fe], det_err[fe]
-        del fl, Ls, La, Lb, Lc, same, sure, apart, r1, rep, is_first, sid, h, inv, cnt, share  # (peak memory)
-        ok, K, cs, N, case, (A, B, C, E, sh, jj) = _float_orbits(a, b, c, _REL_L * a)
-        # per class: keys (exact ranks), angles, bins, threshold
-        with np.errstate(all="ignore"):
-            # (per shape, then gathered: the same values with fewer passes over the classes)
-            np.abs(det, out=det)
-            det *= 2
-            y = det[sh]  # (>= 0: its own absolute value)
-            det_err *= 2
-            det_err *= 1 + 2.0**-40
-            Ey = det_err[sh]
-            del det, det_err
-            Ek = np.add(A, B)
-            key = np.subtract(Ek, C)
-            Ek += C
-            Ek *= 2.0**-49
-            Ek += 3 * E
-            xg = np.add(B, C)
-            xg -= A
-            e_sum = np.add(Ek, Ey)
-            del Ey
-        alpha, ea = _angles(y, None, key, Ek, y_abs=y, e_sum=e_sum)
-        gamma, eg = _angles(y, None, xg, Ek, y_abs=y, e_sum=e_sum)
-        del y, e_sum, xg
-        bs, oks = _bins_sure(alpha, ea, bins)
-        bg, okg = _bins_sure(gamma, eg, bins_largest)
-        del gamma, eg
-        okc = oks
-        okc &= okg
-        with np.errstate(invalid="ignore"):
-            near = np.subtract(alpha, thr)
-            np.abs(near, out=near)
-            okc &= near > _ANGLE_MARGIN
-            del near
-            below = alpha < thr
-        rk, gap_ok = _ranks(key, Ek, sh, jj, K, lead=True)  # the exact ranks where the keys are proven apart
-        okc &= gap_ok
-        ok[sh[~okc]] = False
+        self._La = np.full(S, np.nan)
+        self._La[fast_s] = La[fe]
+        # the float pipeline in blocks of shapes that stay in the cache (each shape's decisions are
+        # its own: the values are those of one pass over all, at a third of the first touches)
+        blocks = []
+        for c0 in range(0, len(fe), _BLOCK):
+            e = fe[c0:c0 + _BLOCK]
+            blocks.append((c0, *_float_block(La[e], Lb[e], Lc[e], det[e], det_err[e], bins, bins_largest, thr)))
+        del fl, Ls, La, Lb, Lc, det, det_err, same, sure, apart, r1, rep, is_first, sid, h, inv, cnt, share  # (peak memory)
+        ok = np.concatenate([bk[1] for bk in blocks]) if blocks else np.zeros(0, dtype=bool)
         # the slow shapes: everything not proven, on the exact integers
         fast_mask = np.zeros(S, dtype=bool)
         fast_mask[fast_s[ok]] = True
@@ -816,10 +869,12 @@ class FastTables(MA._Tables):
         self.w = np.asarray(w, dtype=np.int64)
         Kall = np.zeros(S, dtype=np.int64)
         csall, Nall, caseall = (np.zeros(S, dtype=np.int64) for _ in range(3))
-        fk = fast_s[ok]
-        self.n_float_shapes = len(fk)  # the shapes decided by the floats alone
-        for dst, fv, sv in ((Kall, K, base.K), (csall, cs, base.cs), (Nall, N, base.N), (caseall, case, base.case)):
-            dst[fk] = fv[ok]
+        self.n_float_shapes = int(ok.sum())  # the shapes decided by the floats alone
+        for c0, okb, per_shape, _ in blocks:
+            fk = fast_s[c0:c0 + len(okb)][okb]
+            for dst, fv in zip((Kall, csall, Nall, caseall), per_shape):
+                dst[fk] = fv[okb]
+        for dst, sv in ((Kall, base.K), (csall, base.cs), (Nall, base.N), (caseall, base.case)):
             dst[slow_s] = sv
         self.K, self.cs, self.N, self.case = Kall, csall, Nall, caseall
         self.off = np.zeros(S + 1, dtype=np.int64)
@@ -828,16 +883,20 @@ class FastTables(MA._Tables):
         # per class: the fast ones where their shape starts, the exact ones likewise
         # (every float row is written: those of shapes not proven to a slot past the classes, ``Ct``,
         # which the arrays drop; no row is gathered by a mask first)
-        fsh = fast_s[sh]
-        fpos = self.off[fsh]
-        fpos += jj
-        fpos[~ok[sh]] = Ct
+        fpos = []
+        for c0, okb, _, per_class in blocks:
+            sh, jj = per_class[:2]
+            fp = self.off[fast_s[c0 + sh]]
+            fp += jj
+            fp[~okb[sh]] = Ct
+            fpos.append(fp)
         ssh = slow_s[base.shape]
         spos = self.off[ssh] + base.j
 
-        def classes(fv, sv, dtype=np.int64):
+        def classes(k, sv, dtype=np.int64):  # the blocks' float values ``k`` (see _float_block), the exact ``sv``
             out = np.empty(Ct + 1, dtype=dtype)
-            out[fpos] = fv
+            for fp, bk in zip(fpos, blocks):
+                out[fp] = bk[3][k]
             out[spos] = sv
             return out[:Ct]
 
@@ -846,29 +905,25 @@ class FastTables(MA._Tables):
         self.shape = np.repeat(np.arange(S, dtype=np.int64), Kall)
         self.j = np.arange(Ct, dtype=np.int64)
         self.j -= self.off[self.shape]
-        r = classes(rk, base.r)
-        self.bs = classes(bs, base.bs)
-        self.bg = classes(bg, base.bg)
-        blw = classes(below, base.alpha < thr, bool)
+        r = classes(2, base.r)
+        self.bs = classes(3, base.bs)
+        self.bg = classes(4, base.bg)
+        blw = classes(5, base.alpha < thr, bool)
         # what argmin_alpha needs: bounds of every class's angle, exact where known
         # (the float angle and its bound, 0 for an exact one: lo, hi = angle ∓ bound when asked)
-        self._alpha_c = classes(alpha, base.alpha, np.float64)
-        self._alpha_e = classes(ea, 0.0, np.float64)
+        self._alpha_c = classes(6, base.alpha, np.float64)
+        self._alpha_e = classes(7, 0.0, np.float64)
         self._alpha_known = np.full(Ct, np.nan)
         self._alpha_known[spos] = base.alpha
-        del fsh
-        del key, Ek, alpha, ea, bs, bg, oks, okg, okc, below  # (peak memory)
         # distinct classes: normalized triples, exact where two may be equal
         with np.errstate(all="ignore"):
-            fr = classes(_nkey(A, B, C), [q / p + _PHI * (w / p) for p, q, w in base.trip], np.float64)
-            tol_ok = classes((E / C + E / A + 8 * _U) < _TOL_R / 2, True, bool)
+            fr = classes(8, [q / p + _PHI * (w / p) for p, q, w in base.trip], np.float64)
+            tol_ok = classes(9, True, bool)
             self._fr, self._fr_ok = fr, tol_ok & np.isfinite(fr) & (fr > 0)
             # the float longest edge of a float-decided class, and of its shape
-            self._fa = classes(A + _PHI * C, np.nan, np.float64)  # (both edges: a + φ·c, within the same bound)
-        self._La = np.full(S, np.nan)
-        self._La[fast_s] = a
+            self._fa = classes(10, np.nan, np.float64)  # (both edges: a + φ·c, within the same bound)
         # (the float rows and per-shape float results are all placed: freed before the tables' rest)
-        del fr, tol_ok, classes, fpos, spos, A, B, C, E, sh, jj, rk, ok, K, cs, N, case, a, b, c, base
+        del fr, tol_ok, classes, fpos, spos, blocks, ok, base
         self._derive(r, blw, bins, bins_largest)
         del r, blw
 
