@@ -190,68 +190,82 @@ def edge_order(e01: np.ndarray, e12: np.ndarray, e02: np.ndarray) -> np.ndarray:
     return od
 
 
+#: elements per block of :func:`element_floats` (its dozen temporaries stay in the cache; a mesh of
+#: fewer elements is one block)
+_EF_BLOCK = 16384
+
+
 def element_floats(points: np.ndarray, triangles: np.ndarray, order: bool = False):
     """Per element, in floats with proven error bounds: ``L`` (T, 3) the squared edges sorted
     descending (three arrays), ``det`` the cross product
     and its bound ``det_err``, and the masks ``same`` (a repeated vertex), ``sure`` (not collinear,
     proven) and ``apart`` (the three squared edges strictly ordered, proven).  ``order``: and, last,
     the order of the unsorted squared edges ``e01, e12, e02`` (``e01`` of the vertices 0 and 1 …),
-    ``4·[e01 > e12] + 2·[e01 > e02] + [e12 > e02]`` (uint8: the uniform refinement's level-1 roles)."""
+    ``4·[e01 > e12] + 2·[e01 > e02] + [e12 > e02]`` (uint8: the uniform refinement's level-1 roles).
+    In blocks of :data:`_EF_BLOCK` elements written into the outputs (the temporaries stay in the
+    cache and are not fresh memory; every value is computed as in one pass)."""
     pts = np.asarray(points, dtype=np.float64)
     tri = np.asarray(triangles, dtype=np.int64)
-    i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    T = len(tri)
+    La, Lb, Lc, det, det_err = (np.empty(T) for _ in range(5))
+    sure, apart = np.empty(T, bool), np.empty(T, bool)
+    od = np.empty(T, np.uint8) if order else None
     with np.errstate(all="ignore"):
         # (each coordinate gathered once; the differences in the gathered arrays where they are free)
         px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
-        x0, x1, x2 = px[i0], px[i1], px[i2]
-        fx01 = x1 - x0
-        fx12 = np.subtract(x2, x1, out=x1)
-        fx02 = np.subtract(x2, x0, out=x2)
-        y0, y1, y2 = py[i0], py[i1], py[i2]
-        fy01 = y1 - y0
-        fy12 = np.subtract(y2, y1, out=y1)
-        fy02 = np.subtract(y2, y0, out=y2)
-        del x0, y0
-        if _all_safe(pts[:, :2]):  # (nearly always: no per-element check)
-            safe = None
-        else:
-            safe = np.ones(len(tri), dtype=bool)
-            for v in (fx01, fy01, fx02, fy02, fx12, fy12):
-                av = np.abs(v)
-                safe &= (av == 0) | ((av >= MA._SAFE_LO) & (av <= MA._SAFE_HI))
-        left, right = fx01 * fy02, fy01 * fx02
-        det = left - right
-        np.abs(left, out=left)
-        np.abs(right, out=right)
-        det_err = np.add(left, right, out=left)
-        det_err *= MA._CCW_BOUND
-        del right
-        sure = np.abs(det) > det_err
-        if safe is not None:
-            sure &= safe
-        x = np.multiply(fx12, fx12, out=fx12)
-        x += np.multiply(fy12, fy12, out=fy12)
-        y = np.multiply(fx02, fx02, out=fx02)
-        y += np.multiply(fy02, fy02, out=fy02)
-        z = np.multiply(fx01, fx01, out=fx01)
-        z += np.multiply(fy01, fy01, out=fy01)
-        del fy12, fy02, fy01
-        if order:  # (x, y, z: e12, e02, e01)
-            od = edge_order(z, x, y)
-        # a sorting network: values moved, none rounded
-        m1 = np.maximum(x, y)
-        n1 = np.minimum(x, y, out=x)
-        La = np.maximum(m1, z)
-        t = np.minimum(m1, z, out=m1)
-        Lb = np.maximum(n1, t, out=y)
-        Lc = np.minimum(n1, t, out=z)
-        del t, n1
-        apart = (La - Lb) > MA._LEN_REL * La
-        apart &= (Lb - Lc) > MA._LEN_REL * Lb
-        if safe is not None:
-            apart &= safe
+        all_safe = _all_safe(pts[:, :2])  # (nearly always: no per-element check)
+        for c0 in range(0, T, _EF_BLOCK):
+            b = slice(c0, min(T, c0 + _EF_BLOCK))
+            tb = tri[b]
+            i0, i1, i2 = tb[:, 0], tb[:, 1], tb[:, 2]
+            x0, x1, x2 = px[i0], px[i1], px[i2]
+            fx01 = x1 - x0
+            fx12 = np.subtract(x2, x1, out=x1)
+            fx02 = np.subtract(x2, x0, out=x2)
+            y0, y1, y2 = py[i0], py[i1], py[i2]
+            fy01 = y1 - y0
+            fy12 = np.subtract(y2, y1, out=y1)
+            fy02 = np.subtract(y2, y0, out=y2)
+            del x0, y0
+            if all_safe:
+                safe = None
+            else:
+                safe = np.ones(len(tb), dtype=bool)
+                for v in (fx01, fy01, fx02, fy02, fx12, fy12):
+                    av = np.abs(v)
+                    safe &= (av == 0) | ((av >= MA._SAFE_LO) & (av <= MA._SAFE_HI))
+            left, right = fx01 * fy02, fy01 * fx02
+            d = np.subtract(left, right, out=det[b])
+            np.abs(left, out=left)
+            np.abs(right, out=right)
+            e = np.add(left, right, out=det_err[b])
+            e *= MA._CCW_BOUND
+            s = np.greater(np.abs(d, out=left), e, out=sure[b])
+            del right
+            if safe is not None:
+                s &= safe
+            x = np.multiply(fx12, fx12, out=fx12)
+            x += np.multiply(fy12, fy12, out=fy12)
+            y = np.multiply(fx02, fx02, out=fx02)
+            y += np.multiply(fy02, fy02, out=fy02)
+            z = np.multiply(fx01, fx01, out=fx01)
+            z += np.multiply(fy01, fy01, out=fy01)
+            if order:  # (x, y, z: e12, e02, e01)
+                od[b] = edge_order(z, x, y)
+            # a sorting network: values moved, none rounded
+            a, bb, c = La[b], Lb[b], Lc[b]
+            m1 = np.maximum(x, y, out=left)
+            n1 = np.minimum(x, y, out=x)
+            np.maximum(m1, z, out=a)
+            t = np.minimum(m1, z, out=m1)
+            np.maximum(n1, t, out=bb)
+            np.minimum(n1, t, out=c)
+            p = np.greater(np.subtract(a, bb, out=y), np.multiply(a, MA._LEN_REL, out=z), out=apart[b])
+            p &= np.greater(np.subtract(bb, c, out=y), np.multiply(bb, MA._LEN_REL, out=z))
+            if safe is not None:
+                p &= safe
     # a repeated vertex makes a squared edge 0 (or NaN): the vertices compared there only
-    same = np.zeros(len(tri), bool)
+    same = np.zeros(T, bool)
     q = np.flatnonzero(~(Lc > 0))
     if q.size:
         tq = tri[q]

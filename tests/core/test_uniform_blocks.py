@@ -1,0 +1,112 @@
+"""The uniform refinement's passes made in blocks of elements (issue 20 item 2: the temporaries stay in
+the cache and are not fresh memory): every value equals the one pass over the whole mesh, bit for bit,
+whatever the block size (blocks of a few elements here, so that a small mesh has many, the last one
+short), and equals the one pass that was there before (kept below as the reference)."""
+
+import numpy as np
+import pytest
+from mesh_samples import grid_mesh
+
+from fourtle.core import mesh_analysis as MA
+from fourtle.core import mesh_fast as MF
+
+
+def _one_pass(points: np.ndarray, triangles: np.ndarray, order: bool = False):
+    """The one pass of session 12's start (4e2a657), kept as the reference."""
+    pts = np.asarray(points, dtype=np.float64)
+    tri = np.asarray(triangles, dtype=np.int64)
+    i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    with np.errstate(all="ignore"):
+        # (each coordinate gathered once; the differences in the gathered arrays where they are free)
+        px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
+        x0, x1, x2 = px[i0], px[i1], px[i2]
+        fx01 = x1 - x0
+        fx12 = np.subtract(x2, x1, out=x1)
+        fx02 = np.subtract(x2, x0, out=x2)
+        y0, y1, y2 = py[i0], py[i1], py[i2]
+        fy01 = y1 - y0
+        fy12 = np.subtract(y2, y1, out=y1)
+        fy02 = np.subtract(y2, y0, out=y2)
+        del x0, y0
+        if MF._all_safe(pts[:, :2]):  # (nearly always: no per-element check)
+            safe = None
+        else:
+            safe = np.ones(len(tri), dtype=bool)
+            for v in (fx01, fy01, fx02, fy02, fx12, fy12):
+                av = np.abs(v)
+                safe &= (av == 0) | ((av >= MA._SAFE_LO) & (av <= MA._SAFE_HI))
+        left, right = fx01 * fy02, fy01 * fx02
+        det = left - right
+        np.abs(left, out=left)
+        np.abs(right, out=right)
+        det_err = np.add(left, right, out=left)
+        det_err *= MA._CCW_BOUND
+        del right
+        sure = np.abs(det) > det_err
+        if safe is not None:
+            sure &= safe
+        x = np.multiply(fx12, fx12, out=fx12)
+        x += np.multiply(fy12, fy12, out=fy12)
+        y = np.multiply(fx02, fx02, out=fx02)
+        y += np.multiply(fy02, fy02, out=fy02)
+        z = np.multiply(fx01, fx01, out=fx01)
+        z += np.multiply(fy01, fy01, out=fy01)
+        del fy12, fy02, fy01
+        if order:  # (x, y, z: e12, e02, e01)
+            od = MF.edge_order(z, x, y)
+        # a sorting network: values moved, none rounded
+        m1 = np.maximum(x, y)
+        n1 = np.minimum(x, y, out=x)
+        La = np.maximum(m1, z)
+        t = np.minimum(m1, z, out=m1)
+        Lb = np.maximum(n1, t, out=y)
+        Lc = np.minimum(n1, t, out=z)
+        del t, n1
+        apart = (La - Lb) > MA._LEN_REL * La
+        apart &= (Lb - Lc) > MA._LEN_REL * Lb
+        if safe is not None:
+            apart &= safe
+    # a repeated vertex makes a squared edge 0 (or NaN): the vertices compared there only
+    same = np.zeros(len(tri), bool)
+    q = np.flatnonzero(~(Lc > 0))
+    if q.size:
+        tq = tri[q]
+        same[q] = (tq[:, 0] == tq[:, 1]) | (tq[:, 1] == tq[:, 2]) | (tq[:, 0] == tq[:, 2])
+    if order:
+        return (La, Lb, Lc), det, det_err, same, sure, apart, od
+    return (La, Lb, Lc), det, det_err, same, sure, apart
+
+
+def _cases():
+    pts, tri = grid_mesh(9, 7, jitter=0.3, seed=5)
+    rng = np.random.default_rng(3)
+    tri = np.concatenate([tri, rng.integers(0, len(pts), (300, 3))])  # every order, repeated vertices too
+    tri[:5, 1] = tri[:5, 0]
+    # differences past the float filters' range (their products still finite and normal): the
+    # per-element check decides
+    huge = pts * 2.0**483
+    tiny = pts * 2.0**-483
+    nan = pts.copy()
+    nan[3] = np.nan
+    assert not MF._all_safe(huge) and not MF._all_safe(tiny) and MF._all_safe(pts)
+    return {"plain": (pts, tri), "huge": (huge, tri), "tiny": (tiny, tri), "nan": (nan, tri),
+            "3-d": (np.c_[pts, np.zeros(len(pts))], tri)}
+
+
+def _flat(floats):
+    return [*floats[0], *floats[1:]]
+
+
+@pytest.mark.parametrize("name", ["plain", "huge", "tiny", "nan", "3-d"])
+@pytest.mark.parametrize("block", [1, 7, 64])
+def test_element_floats_in_blocks_equal_one_pass(monkeypatch, name, block):
+    pts, tri = _cases()[name]
+    for order in (False, True):
+        want = _flat(_one_pass(pts, tri, order=order))
+        for size in (block, 1 << 30):  # many blocks, and one
+            monkeypatch.setattr(MF, "_EF_BLOCK", size)
+            got = _flat(MF.element_floats(pts, tri, order=order))
+            assert len(got) == len(want) == (9 if order else 8)
+            for k, (a, b) in enumerate(zip(got, want)):
+                assert a.dtype == b.dtype and a.shape == b.shape == (len(tri),), k
+                assert a.tobytes() == b.tobytes(), (name, size, order, k)
