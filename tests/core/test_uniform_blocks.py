@@ -110,3 +110,43 @@ def test_element_floats_in_blocks_equal_one_pass(monkeypatch, name, block):
             for k, (a, b) in enumerate(zip(got, want)):
                 assert a.dtype == b.dtype and a.shape == b.shape == (len(tri),), k
                 assert a.tobytes() == b.tobytes(), (name, size, order, k)
+
+
+def test_refinement_and_from_arrays_run_on_small_pages(monkeypatch):
+    """numpy's huge-page advice is off while ``from_arrays`` and ``refine_trimesh`` run
+    (mesh_fast.small_pages: a fresh huge page's first touch compacted memory) and as it was after;
+    FOURTLE_HUGE_PAGES=1 keeps it."""
+    import fourtle.io.mesh_read as RD
+    from fourtle.core import mesh_refine as MR
+
+    get = getattr(np._core.multiarray, "_get_madvise_hugepage", None)
+    if get is None or MF._madvise_switch() is None:
+        pytest.skip("this numpy has no huge-page switch")
+    seen = {"read": [], "refine": []}
+    real_floats, real_edges = RD.element_floats, MR._edge_numbers
+
+    def floats(*a, **k):
+        seen["read"].append(get())
+        return real_floats(*a, **k)
+
+    def edges(*a, **k):
+        seen["refine"].append(get())
+        return real_edges(*a, **k)
+
+    monkeypatch.setattr(RD, "element_floats", floats)
+    monkeypatch.setattr(MR, "_edge_numbers", edges)
+    pts, tri = grid_mesh(4, 3, jitter=0.2, seed=1)
+    before = get()
+    for setting, expected in ((None, False), ("1", before)):
+        if setting is None:
+            monkeypatch.delenv("FOURTLE_HUGE_PAGES", raising=False)
+        else:
+            monkeypatch.setenv("FOURTLE_HUGE_PAGES", setting)
+        for v in seen.values():
+            v.clear()
+        mesh = RD.from_arrays(pts, tri)
+        assert get() == before
+        for level in (1, 2):
+            MR.refine_trimesh(mesh, level)
+            assert get() == before
+        assert seen["read"] == [expected] and seen["refine"] == [expected, expected]

@@ -40,7 +40,7 @@ import numpy as np
 from . import exact, limits
 from .errors import LevelTooLargeError, MeshError
 from .mesh_analysis import _grid_integers
-from .mesh_fast import edge_order, keep_freed_memory
+from .mesh_fast import edge_order, keep_freed_memory, small_pages
 from .partition import f_arrays
 
 #: peak bytes per output face of :func:`refine_trimesh`, an upper estimate (outputs are 44 B per
@@ -1628,9 +1628,17 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
 
     ``report``: a :class:`~fourtle.core.mesh_analysis.MeshReport` of this mesh, whose distinct
     shapes and element grouping are then reused.  Raises :class:`LevelTooLargeError` before any
-    work when the result would not fit in the memory budget.
+    work when the result would not fit in the memory budget.  numpy's arrays are on small pages
+    while it runs (:func:`fourtle.core.mesh_fast.small_pages`: the first touch of a fresh huge
+    page compacted memory, ~1.2 ms per MB of output in a fresh process against ~0.4 ms on 4 KiB
+    pages).
     """
     keep_freed_memory()
+    with small_pages():
+        return _refine_trimesh(mesh, level, report, max_bytes)
+
+
+def _refine_trimesh(mesh, level: int, report, max_bytes) -> RefinedTriMesh:
     tri = np.asarray(mesh.triangles, dtype=np.int64)
     pts = np.asarray(mesh.points, dtype=np.float64)
     T, V = tri.shape[0], pts.shape[0]

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..core.errors import MeshError
 from ..core.mesh_analysis import element_triples
-from ..core.mesh_fast import _LAZY, degenerate_elements, element_floats, kept_heap
+from ..core.mesh_fast import _LAZY, degenerate_elements, element_floats, kept_heap, small_pages
 
 
 def grouped(n: int) -> str:
@@ -104,7 +104,12 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
 
     ``other_cells``: point-number arrays of the cells that are not triangles (ignored, but their
     points are not "unused").  ``_own``: the arrays are the caller's to give (read from a file here),
-    not copied."""
+    not copied.  numpy's arrays are on small pages while it runs (``mesh_fast.small_pages``)."""
+    with small_pages():
+        return _from_arrays(points, triangles, skip_degenerate, path, notes, other_cells, _own)
+
+
+def _from_arrays(points, triangles, skip_degenerate, path, notes, other_cells, _own) -> TriMesh:
     notes = list(notes or [])
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
