@@ -14,9 +14,11 @@ each of three works against matplotlib's ``UniformTriRefiner.refine_triangulatio
   against refine of a new ``Triangulation`` of the same arrays (matplotlib keeps its edge tables on
   the Triangulation object, so a reused one would be cached work).
 
-Each (size, level, work, side) runs in a fresh subprocess: *cold* is its first call (after the
-imports and, for ``mesh``/``arrays``, after reading the file), *warm* the median of ``--repeat``
-calls after it.  ``copy_s`` is a copy of every array fourtle's result holds: points, triangles and the
+Each (size, level, work, side) runs in fresh subprocesses, ``--rounds`` rounds of one child per side
+(default ``--repeat``; the order reversed every other round; as many as fit in ``--budget`` seconds per
+case, at least one): *cold* is the median of the children's first calls (after the imports and, for
+``mesh``/``arrays``, after reading the file), *warm* the median of the ``--repeat`` calls after them
+(the rows keep each round's ``ratio_rounds``).  ``copy_s`` is a copy of every array fourtle's result holds: points, triangles and the
 labels ``element`` and ``cls``, and ``edges`` (median of 5, in the same process; ``shape`` is made on first use).  The faces and points of both sides are checked equal (both refine every
 element into ``4^L`` faces and share the points of shared edges).  Combinations over
 ``--max-faces`` output faces (60 M) are skipped and said so.
@@ -397,25 +399,72 @@ HEADER = (f"{'work':>12} {'size':>5} {'elements':>9} {'L':>2} {'faces':>11} {'ru
 HEADER_BEFORE = f" {'before s':>9} {'bef. cpu':>9} {'cpu b/a':>6}"
 
 
-def run_uniform(sizes=SIZES, levels=LEVELS, repeat=3, works=WORKS, max_faces=MAX_FACES, echo=False) -> list[dict]:
+#: the most seconds one (size, level, work) case spends in rounds of children (at least one round)
+ROUND_BUDGET = 40.0
+
+
+def _merged(runs: list) -> dict:
+    """One side's children of a case's rounds as one: the median cold call (and its CPU time), the
+    median of every warm call, the median copy, the mean load; ``rounds`` and each round's cold and
+    warm seconds beside them."""
+    import statistics
+
+    warm = [w for r in runs for w in r["warm_all_s"]] or [r["cold_s"] for r in runs]
+    med = statistics.median
+    out = {"cold_s": med(r["cold_s"] for r in runs), "warm_s": med(warm), "warm_all_s": warm,
+           "cold_cpu_s": med(r["cold_cpu_s"] for r in runs), "warm_cpu_s": med(r["warm_cpu_s"] for r in runs),
+           "faces": runs[0]["faces"], "points": runs[0]["points"], "load": statistics.mean(r["load"] for r in runs),
+           "rounds": len(runs), "cold_rounds_s": [r["cold_s"] for r in runs],
+           "warm_rounds_s": [r["warm_s"] for r in runs]}
+    copies = [r["copy_s"] for r in runs if r.get("copy_s") is not None]
+    out["copy_s"] = med(copies) if copies else None
+    return out
+
+
+def run_uniform(sizes=SIZES, levels=LEVELS, repeat=3, works=WORKS, max_faces=MAX_FACES, echo=False,
+                rounds=None, budget=None) -> list[dict]:
     """Rows of the uniform refinement of the Triangle meshes of ``sizes`` to ``levels`` (see the module
-    docstring), fourtle against matplotlib, each (size, level, work, side) in a fresh subprocess."""
+    docstring), fourtle against matplotlib (and ``--before``'s sources), each (size, level, work, side)
+    in fresh subprocesses: ``rounds`` rounds (default ``repeat``) of one child per side, the order
+    reversed every other round, as many as fit in ``budget`` seconds per case (:data:`ROUND_BUDGET`;
+    at least one); cold = the median of the rounds' first calls, warm = the median of all their
+    ``repeat`` later calls (the machine's speed swings between processes: one child per side made a
+    single cold sample of each)."""
+    import time
+
+    rounds = max(1, repeat if rounds is None else rounds)
+    budget = ROUND_BUDGET if budget is None else budget
     rows = []
     for size in sizes:
         path = mesh_path(size)
         for level in levels:
             for work in works:
-                ours = _run_child("uniform", path, level, "fourtle", work, repeat)
+                sides = [("fourtle", None), ("matplotlib", None)] + ([("before", BEFORE[0])] if BEFORE[0] else [])
+                got = {name: [] for name, _ in sides}
+                t0 = time.monotonic()
+                for r in range(rounds):
+                    for name, src in (sides if r % 2 == 0 else sides[::-1]):
+                        got[name].append(_run_child("uniform", path, level, "matplotlib" if name == "matplotlib"
+                                                    else "fourtle", work, repeat, src=src))
+                    spent = time.monotonic() - t0
+                    if got["fourtle"][0]["faces"] > max_faces or spent * (r + 2) / (r + 1) > budget:
+                        break
+                ours, theirs = _merged(got["fourtle"]), _merged(got["matplotlib"])
+                before = _merged(got["before"]) if BEFORE[0] else None
                 elements = ours["faces"] // 4**level
                 if ours["faces"] > max_faces:  # pragma: no cover - guarded below before running
                     continue
-                theirs = _run_child("uniform", path, level, "matplotlib", work, repeat)
-                before = (_run_child("uniform", path, level, "fourtle", work, repeat, src=BEFORE[0])
-                          if BEFORE[0] else None)
                 if (theirs["faces"], theirs["points"]) != (ours["faces"], ours["points"]):
                     raise SystemExit(f"{size} level {level}: matplotlib made {theirs['faces']:,} faces and "
                                      f"{theirs['points']:,} points, fourtle {ours['faces']:,} and {ours['points']:,}")
                 new = _rows(work, size, elements, level, ours, theirs, "matplotlib UniformTriRefiner", before=before)
+                for row in new:
+                    run = row["run"]
+                    row["rounds"] = ours["rounds"]
+                    # each round's ratio (peer / fourtle of the same round): how far the median ratio is to trust
+                    row["ratio_rounds"] = [p / f for p, f in zip(theirs[f"{run}_rounds_s"], ours[f"{run}_rounds_s"])]
+                    row["fourtle_rounds_s"] = ours[f"{run}_rounds_s"]
+                    row["peer_rounds_s"] = theirs[f"{run}_rounds_s"]
                 rows += new
                 if echo:
                     for r in new:
@@ -477,7 +526,9 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", default=",".join(SIZES))
     ap.add_argument("--levels", default=",".join(map(str, LEVELS)))
     ap.add_argument("--works", default=",".join(WORKS))
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=3, help="warm calls per child, and rounds of children")
+    ap.add_argument("--rounds", type=int, default=None, help="rounds of children per case (default --repeat)")
+    ap.add_argument("--budget", type=float, default=ROUND_BUDGET, help="most seconds of rounds per case")
     ap.add_argument("--max-faces", type=int, default=MAX_FACES)
     ap.add_argument("--triangle-level", type=int, default=10)
     ap.add_argument("--no-triangle", action="store_true")
@@ -506,7 +557,8 @@ def main(argv=None) -> int:
         for s in sizes:
             lv = [L for L in levels if (s, L) not in {(a, b) for a, b, _ in skip}]
             for L in lv:  # the JSON rewritten after every level: a run cut short keeps what it measured
-                res["rows"] += run_uniform([s], [L], args.repeat, works, args.max_faces, echo=True)
+                res["rows"] += run_uniform([s], [L], args.repeat, works, args.max_faces, echo=True,
+                                           rounds=args.rounds, budget=args.budget)
                 Path(args.out).parent.mkdir(parents=True, exist_ok=True)
                 Path(args.out).write_text(json.dumps(res, indent=2) + "\n")
         for s, L, f in skip:

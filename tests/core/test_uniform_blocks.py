@@ -150,3 +150,36 @@ def test_refinement_and_from_arrays_run_on_small_pages(monkeypatch):
             MR.refine_trimesh(mesh, level)
             assert get() == before
         assert seen["read"] == [expected] and seen["refine"] == [expected, expected]
+
+
+def _edge_cases():
+    pts, tri = grid_mesh(9, 7, jitter=0.3, seed=5)
+    fan = np.array([[0, 1, k] for k in range(2, 40)])  # one edge (0, 1) in 38 elements: a run over blocks
+    rng = np.random.default_rng(8)
+    return {"grid": (tri, len(pts)), "fan": (np.concatenate([fan, tri[:9]]), len(pts)),
+            "random": (rng.integers(0, 30, (500, 3)), 30), "one": (tri[:1], len(pts))}
+
+
+@pytest.mark.parametrize("name", ["grid", "fan", "random", "one"])
+@pytest.mark.parametrize("block", [1, 2, 5, 64])
+def test_edge_numbers_in_blocks_equal_np_unique(monkeypatch, name, block):
+    from test_uniform_forms import _unique_numbering
+
+    from fourtle.core import mesh_refine as MR
+
+    tri, V = _edge_cases()[name]
+    tri = np.asarray(tri, np.int64)
+    want = _unique_numbering(tri, V)
+    calls = []
+    real = MR._edge_numbers_blocked
+    monkeypatch.setattr(MR, "_edge_numbers_blocked", lambda *a: calls.append(1) or real(*a))
+    for size in (block, 1 << 30):  # many blocks (runs of equal keys across them), and the one pass
+        monkeypatch.setattr(MR, "_EDGE_BLOCK", size)
+        calls.clear()
+        for first, step in ((0, 1), (V, 1), (V - 1, 7)):
+            u, w, eid, edges = MR._edge_numbers(tri, V, first, step)
+            assert np.array_equal(u, want[0]) and np.array_equal(w, want[1])
+            assert np.array_equal(edges, np.stack([want[0], want[1]], axis=1))
+            assert eid.dtype == np.int64 and eid.shape == (len(tri), 3)
+            assert np.array_equal(eid, first + step * want[2]), (size, first, step)
+        assert len(calls) == (3 if len(tri) > size else 0)

@@ -908,6 +908,8 @@ def _edge_numbers(tri: np.ndarray, V: int, first: int = 0, step: int = 1):
     n = 3 * T
     ib = max(n - 1, 1).bit_length()
     vb = max(V - 1, 1).bit_length()
+    if 2 * vb + ib <= 63 and T > _EDGE_BLOCK:  # the same keys, in blocks
+        return _edge_numbers_blocked(tri, V, first, step, ib, vb)
     if 2 * vb + ib <= 63:  # keys lower·2^vb + higher (the same order), no multiplication or division
         t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
         key = np.empty((3, T), np.int64)  # edge-major: position k·T + t (its eid rows are contiguous)
@@ -957,6 +959,75 @@ def _edge_numbers(tri: np.ndarray, V: int, first: int = 0, step: int = 1):
     np.multiply(u, V, out=w)
     np.subtract(ukey, w, out=w)
     return u, w, eid.reshape(T, 3), edges
+
+
+#: elements per block of the edge keys (and 4x as many sorted keys per block after the sort) of
+#: :func:`_edge_numbers_blocked`; a mesh of at most this many elements takes the one pass
+_EDGE_BLOCK = 16384
+
+
+def _edge_numbers_blocked(tri: np.ndarray, V: int, first: int, step: int, ib: int, vb: int):
+    """:func:`_edge_numbers` (the same arrays) with its keys ``lower·2^vb + higher`` and their
+    positions made in blocks of :data:`_EDGE_BLOCK` elements, and the sorted keys read in blocks of
+    4x as many (each block's positions, runs and ranks stay in the cache: no whole-mesh temporary
+    but the keys and ``eid``); a run of equal keys may go on from one block into the next."""
+    T = tri.shape[0]
+    n = 3 * T
+    B = _EDGE_BLOCK
+    key = np.empty((3, T), np.int64)  # edge-major: position k·T + t (its eid rows are contiguous)
+    at = np.arange(B, dtype=np.int64)
+    tmp = np.empty(B, np.int64)
+    for c0 in range(0, T, B):
+        k = min(B, T - c0)
+        tb = tri[c0:c0 + k]
+        t0, t1, t2 = tb[:, 0], tb[:, 1], tb[:, 2]
+        for r, (x, y) in enumerate(((t0, t1), (t0, t2), (t1, t2))):
+            kr = key[r, c0:c0 + k]
+            np.minimum(x, y, out=kr)
+            kr <<= vb
+            kr |= np.maximum(x, y, out=tmp[:k])
+            kr <<= ib
+            kr |= at[:k]
+            kr += r * T + c0  # (the low ib bits were 0 below it: the position k·T + t)
+    key = key.reshape(n)
+    key.sort()
+    eid = np.empty(n, np.int64)
+    ukey = np.empty(n, np.int64)  # the distinct keys (at most n), in order
+    mask = (1 << ib) - 1
+    Bs = 4 * B
+    pos = np.empty(min(Bs, n), np.int64)
+    new = np.empty(min(Bs, n), bool)
+    E, prev = 0, -1
+    for c0 in range(0, n, Bs):
+        k = min(Bs, n - c0)
+        kb = key[c0:c0 + k]
+        p = np.bitwise_and(kb, mask, out=pos[:k])
+        kb >>= ib
+        nb = new[:k]
+        nb[0] = kb[0] != prev
+        np.not_equal(kb[1:], kb[:-1], out=nb[1:])
+        start = np.flatnonzero(nb)
+        ns = start.size
+        on = int(ns == 0 or start[0] != 0)  # the block's first run goes on from the last block's
+        length = np.empty(ns + on, np.int64)
+        if ns:
+            np.subtract(start[1:], start[:-1], out=length[on:-1])
+            length[-1] = k - start[-1]
+            if on:
+                length[0] = start[0]
+        else:
+            length[0] = k
+        ranks = np.arange(first + step * (E - on), first + step * (E + ns), step, dtype=np.int64)
+        eid[p] = np.repeat(ranks, length)
+        np.take(kb, start, out=ukey[E:E + ns])
+        E += ns
+        prev = int(kb[-1])
+    ukey = ukey[:E]
+    edges = np.empty((E, 2), np.int64)
+    u, w = edges[:, 0], edges[:, 1]
+    np.right_shift(ukey, vb, out=u)
+    np.bitwise_and(ukey, (1 << vb) - 1, out=w)
+    return u, w, eid.reshape(3, T).T, edges
 
 
 # --------------------------------------------------------------------------- level 1 by floats
