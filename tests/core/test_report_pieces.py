@@ -216,3 +216,47 @@ def test_the_callers_points_changed_after_the_checks_change_nothing():
     assert MA.analyze_mesh(m2).to_json() == want_json
     with pytest.raises(ValueError):
         m.points[0, 0] = 1.0
+
+
+
+DERIVED = ("below", "rec_cls", "rec_j", "rec_off", "jmin", "jmax", "jcyc", "degrades", "improves", "P", "groups",
+           "cycle", "cid", "L_c", "n_ids", "_wi", "_wc", "W_s", "W_g", "W_below")
+
+
+@pytest.mark.parametrize("block", [1, 3, 7, 1 << 15])
+def test_derive_in_blocks_is_the_whole_derivation(monkeypatch, block):
+    """_Tables._derive runs on blocks of DERIVE_BLOCK shapes; on the orbits of a Triangle mesh and
+    of a mesh with long orbits and 2-cycles (needles, right angles), for the exact tables and the
+    float-decided ones, every attribute equals the derivation of the whole at once
+    (tests/core/derive_reference.py) given the same arguments."""
+    from derive_reference import derive_whole
+
+    monkeypatch.setattr(MA, "DERIVE_BLOCK", block)
+    calls = []
+    real = MA._Tables._derive
+
+    def spy(self, *args):
+        real(self, *args)
+        calls.append((self, args))
+
+    monkeypatch.setattr(MA._Tables, "_derive", spy)
+    triangle = pytest.importorskip("triangle")
+    sq = triangle.triangulate({"vertices": np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])}, "qa0.01")
+    needles = (np.array([[0, 0], [1, 0], [0.5, 2.0**-30], [0.5, 1e-4], [0, 1], [0.3, 0.02], [2, 0.5]]),
+               np.array([[0, 1, 2], [0, 1, 3], [0, 1, 4], [1, 5, 0], [1, 6, 4], [0, 5, 3]]))
+    for pts, tri in ((sq["vertices"], sq["triangles"].astype(np.int64)), needles):
+        MA.analyze_mesh(from_arrays(pts, tri)).to_json()
+        MA.analyze_mesh_exact(from_arrays(pts, tri)).to_json()
+    assert len(calls) == 4 and sum(isinstance(t, F.FastTables) for t, _ in calls) == 2
+    assert max(int(t.K.max()) for t, _ in calls) > 3 and any((t.K - t.cs == 2).any() for t, _ in calls)
+    for t, args in calls:
+        ref = type("Ref", (), {})()
+        for name in ("S", "K", "cs", "off", "shape", "j", "w", "bs", "bg"):
+            setattr(ref, name, getattr(t, name))
+        derive_whole(ref, *args)
+        for name in DERIVED:
+            a, b = getattr(t, name), getattr(ref, name)
+            if isinstance(a, np.ndarray):
+                assert a.dtype == b.dtype and np.array_equal(a, b), name
+            else:
+                assert a == b, name

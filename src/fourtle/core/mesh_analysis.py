@@ -386,6 +386,10 @@ def _triples_list(A, B, C) -> list:
     return out
 
 
+#: shapes per block of :meth:`_Tables._derive`
+DERIVE_BLOCK = 1 << 15
+
+
 class _Tables:
     """The orbits of a mesh's distinct shapes as flat arrays (built once per mesh, any level after).
 
@@ -413,35 +417,12 @@ class _Tables:
     def _derive(self, r, below, bins, bins_largest):
         """Everything else from the orbits' structure (``K, cs, off, shape, j, w``), the exact rank
         ``r`` of each class's key within its orbit, its bins ``bs, bg`` and ``below`` (its smallest
-        angle below the threshold)."""
-        S, K, cs = self.S, self.K, self.cs
-        Ct = int(self.off[-1])
-        # exact extremes of each orbit from the exact rank of every class's key within its orbit
-        o = self.off[:-1]
+        angle below the threshold).  Per block of :data:`DERIVE_BLOCK` shapes (their classes one
+        contiguous slice: every value but the sums is the shape's own, and the sums are of element
+        counts, exact in any order): the arrays of a block stay in the cache."""
+        S, K, cs, off = self.S, self.K, self.cs, self.off
+        Ct = int(off[-1])
         self.below = below
-        big = self.shape * (int(K.max()) + 1)  # one increasing run per orbit: a segmented max
-        big += r
-        run = np.maximum.accumulate(big)
-        rec = np.ones(Ct, dtype=bool)
-        np.greater(big[1:], run[:-1], out=rec[1:])  # a new strict maximum of the key: a new smallest angle
-        del big, run
-        rec[o] = True
-        self.rec_cls = np.flatnonzero(rec)
-        self.rec_j = self.j[self.rec_cls]
-        rec_counts = np.bincount(self.shape[self.rec_cls], minlength=S)
-        self.rec_off = np.zeros(S + 1, dtype=np.int64)
-        np.cumsum(rec_counts, out=self.rec_off[1:])
-        self.jmin = self.rec_j[self.rec_off[1:] - 1]  # the last record: the first class of largest key
-        zero = np.flatnonzero(r == 0)  # rank 0: the smallest key, the largest smallest angle
-        sz = self.shape[zero]  # non-decreasing: every orbit has one; the first of each
-        first = np.flatnonzero(np.concatenate([[True], sz[1:] != sz[:-1]])) if len(sz) else sz
-        self.jmax = zero[first] - o
-        del zero, sz, first
-        two_cycle = (K - cs) == 2
-        c1 = np.minimum(o + cs + 1, Ct - 1)
-        self.jcyc = np.where(two_cycle & (r[c1] > r[o + cs]), cs + 1, cs)
-        self.degrades = self.jmin > 0
-        self.improves = r[o + self.jcyc] < r[o]
         # count ids: class j < cs takes 2^m C(m, j) (id j); a cycle class takes the cycle's
         # share, which depends on (cs, cycle length, position): ids P + 2g + position
         P = int(cs.max()) + 1 if S else 1
@@ -452,25 +433,79 @@ class _Tables:
         g_of = (np.cumsum(present) - 1)[g_key]
         self.P = P
         self.groups = [(int(gk) // 2, int(gk) % 2 + 1) for gk in groups]  # (cs, L)
+        self.n_ids = n_ids = P + 2 * len(groups)
         # (a cycle class's id, P + 2g + (j - cs), is its shape's P + 2g - cs plus its j)
-        cycle = self.cycle = self.j >= cs[self.shape]
-        cid = (P + 2 * g_of.reshape(-1) - cs)[self.shape]
-        cid += self.j
-        np.copyto(cid, self.j, where=~cycle)
-        self.cid = cid
-        self.L_c = L[self.shape]
-        self.n_ids = P + 2 * len(groups)
-        self._wi = self.w[self.shape]  # (the weights per class: element counts)
-        wc = self._wc = self._wi.astype(np.float64)  # exact: weights are element counts < 2^53
+        cid_of = P + 2 * g_of.reshape(-1) - cs
+        two_cycle = L == 2
+        kw = int(K.max()) + 1 if S else 1
         nb, ng = len(bins) - 1, len(bins_largest) - 1
-        flat = np.multiply(self.cid, nb)
-        flat += self.bs
-        self.W_s = np.bincount(flat, wc, self.n_ids * nb).reshape(self.n_ids, nb)
-        np.multiply(self.cid, ng, out=flat)
-        flat += self.bg
-        self.W_g = np.bincount(flat, wc, self.n_ids * ng).reshape(self.n_ids, ng)
-        del flat
-        self.W_below = np.bincount(self.cid, wc * below, self.n_ids)
+        self.jmin, self.jmax, self.jcyc = (np.empty(S, dtype=np.int64) for _ in range(3))
+        self.degrades, self.improves = np.empty(S, dtype=bool), np.empty(S, dtype=bool)
+        rec_counts = np.empty(S, dtype=np.int64)
+        self.cycle = np.empty(Ct, dtype=bool)
+        self.cid = np.empty(Ct, dtype=np.int64)
+        self.L_c = np.empty(Ct, dtype=np.int64)
+        self._wi = np.empty(Ct, dtype=np.int64)  # (the weights per class: element counts)
+        self._wc = np.empty(Ct, dtype=np.float64)  # exact: weights are element counts < 2^53
+        W_s, W_g, W_below = np.zeros(n_ids * nb), np.zeros(n_ids * ng), np.zeros(n_ids)
+        rec_cls, rec_j = [], []
+        for s0 in range(0, S, DERIVE_BLOCK):
+            s1 = min(S, s0 + DERIVE_BLOCK)
+            c0, c1 = int(off[s0]), int(off[s1])
+            sh, j, rb = self.shape[c0:c1], self.j[c0:c1], r[c0:c1]
+            o = off[s0:s1] - c0  # the block's orbits' first classes, in the block
+            # exact extremes of each orbit from the exact rank of every class's key within its orbit
+            big = sh - s0
+            big *= kw  # one increasing run per orbit: a segmented max
+            big += rb
+            run = np.maximum.accumulate(big)
+            rec = np.ones(c1 - c0, dtype=bool)
+            np.greater(big[1:], run[:-1], out=rec[1:])  # a new strict maximum of the key: a new smallest angle
+            del big, run
+            rec[o] = True
+            rc = np.flatnonzero(rec)
+            rj = j[rc]
+            rec_cls.append(rc + c0)
+            rec_j.append(rj)
+            counts = np.bincount(sh[rc] - s0, minlength=s1 - s0)
+            rec_counts[s0:s1] = counts
+            self.jmin[s0:s1] = rj[np.cumsum(counts) - 1]  # the last record: the first class of largest key
+            zero = np.flatnonzero(rb == 0)  # rank 0: the smallest key, the largest smallest angle
+            sz = sh[zero]  # non-decreasing: every orbit has one; the first of each
+            first = np.flatnonzero(np.concatenate([[True], sz[1:] != sz[:-1]])) if len(sz) else sz
+            self.jmax[s0:s1] = zero[first] - o
+            csb = cs[s0:s1]
+            nxt = np.minimum(o + csb + 1, c1 - c0 - 1)  # (read only where a 2-cycle: within its orbit)
+            jcyc = np.where(two_cycle[s0:s1] & (rb[nxt] > rb[o + csb]), csb + 1, csb)
+            self.jcyc[s0:s1] = jcyc
+            self.degrades[s0:s1] = self.jmin[s0:s1] > 0
+            self.improves[s0:s1] = rb[o + jcyc] < rb[o]
+            cycle = self.cycle[c0:c1]
+            np.greater_equal(j, cs[sh], out=cycle)
+            cid = self.cid[c0:c1]
+            np.take(cid_of, sh, out=cid)
+            cid += j
+            np.copyto(cid, j, where=~cycle)
+            np.take(L, sh, out=self.L_c[c0:c1])
+            wi = self._wi[c0:c1]
+            np.take(self.w, sh, out=wi)
+            wc = self._wc[c0:c1]
+            wc[:] = wi
+            flat = np.multiply(cid, nb)
+            flat += self.bs[c0:c1]
+            W_s += np.bincount(flat, wc, n_ids * nb)
+            np.multiply(cid, ng, out=flat)
+            flat += self.bg[c0:c1]
+            W_g += np.bincount(flat, wc, n_ids * ng)
+            del flat
+            W_below += np.bincount(cid, wc * below[c0:c1], n_ids)
+        self.rec_cls = np.concatenate(rec_cls) if rec_cls else np.zeros(0, dtype=np.int64)
+        self.rec_j = np.concatenate(rec_j) if rec_j else np.zeros(0, dtype=np.int64)
+        self.rec_off = np.zeros(S + 1, dtype=np.int64)
+        np.cumsum(rec_counts, out=self.rec_off[1:])
+        self.W_s = W_s.reshape(n_ids, nb)
+        self.W_g = W_g.reshape(n_ids, ng)
+        self.W_below = W_below
 
     def argmin_alpha(self, idx: np.ndarray) -> tuple[int, float]:
         """``(k, alpha[idx[k]])`` with ``k`` the first position of the smallest exact angle."""
