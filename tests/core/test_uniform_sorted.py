@@ -53,3 +53,22 @@ def test_refine_reads_the_sorted_edges_and_leaves_them_to_the_report(monkeypatch
     assert "_floats" in mesh.__dict__ and "_edge_order" in mesh.__dict__  # the report's still
     assert MR._sorted_edges(bare, bare.n_elements) is None
     assert MR._sorted_edges(mesh, mesh.n_elements + 1) is None  # not this mesh's
+
+
+@pytest.mark.parametrize("level", [2, 3])
+@pytest.mark.parametrize("name", ["triangle", "poor", "right grid", "slivers", "tiny"])
+def test_levels_above_one_read_the_sorted_edges_too(monkeypatch, name, level):
+    """Above level 1 the float pass of the element tables reads the squared edges from_arrays sorted
+    (not the points again), with the same result as a mesh without them."""
+    mesh = meshes()[name]
+    bare = from_arrays(mesh.points, mesh.triangles)
+    del bare.__dict__["_floats"]
+    want = MR.refine_trimesh(bare, level)
+    seen = []
+    real = MR._level1_by_sorted
+    monkeypatch.setattr(MR, "_level1_by_floats", lambda *a, **k: pytest.fail("the squared edges were computed again"))
+    monkeypatch.setattr(MR, "_level1_by_sorted", lambda *a, **k: seen.append(len(a[0])) or real(*a, **k))
+    got = MR.refine_trimesh(mesh, level)
+    assert sum(seen) == mesh.n_elements
+    for k in ("points", "triangles", "element", "cls", "edges", "shape"):
+        assert np.array_equal(getattr(got, k), getattr(want, k)), k

@@ -1285,14 +1285,16 @@ def _acute_leaves(orbits, X, res):
 
 
 @np.errstate(all="ignore")
-def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
+def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True, given=None):
     """``(roles, leaves)``: the exact roles ``(T, 3)`` of the elements ``tri`` and their
     per-element tables (the reference ``_element_classes``') to level ``L`` as :class:`_Leaves` (no
     leaf -1), by the walk of
     :class:`_Orbits`: first by floats alone, the elements they leave from residues too, the few left
     then from their exact triples (``triple_of(i)`` the triple of row ``i``; one leaf per distinct
     triple, the tables of the per-shape reference _classes).  ``floats_first`` False: the elements
-    are known to need residues (straight to them)."""
+    are known to need residues (straight to them).  ``given``: the float squared edges sorted and
+    their order (:func:`_sorted_edges`, what ``from_arrays`` made for its checks): the level-1 float
+    pass reads them (the same bits as from the points)."""
     T = tri.shape[0]
     orbits = _Orbits(L)
     leaf = np.full(T, -1, np.int64)
@@ -1305,7 +1307,12 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
         sig = np.empty(T, np.int64)
         sure = np.empty(T, bool)
         for c in range(0, T, _CHUNK):
-            _, sure[c:c + _CHUNK], sig[c:c + _CHUNK] = _level1_by_floats(pts, tri[c:c + _CHUNK], True)
+            b = slice(c, c + _CHUNK)
+            if given is None:
+                _, sure[b], sig[b] = _level1_by_floats(pts, tri[b], True)
+            else:
+                (La, Lb, Lc), order = given
+                _, sure[b], sig[b] = _level1_by_sorted(La[b], Lb[b], Lc[b], order[b], True)
         roles = np.take(_SIG_ROLES, sig >> 2, axis=0)
         node, lf = orbits._kid(0, 26, 1)
         if lf < 0:
@@ -1316,7 +1323,12 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
         s = np.flatnonzero(sure)
         if s.size <= max(256, T >> 4):  # … or, when few, with the elements left to residues (one walk)
             s = s[:0]
-        u, v, w = _squared_edges(pts, tri[s])
+        if given is not None:  # (sorted already)
+            X = np.empty((3, s.size))
+            for k in range(3):
+                np.take(given[0][k], s, out=X[k])
+        else:
+            u, v, w = _squared_edges(pts, tri[s])
     elif floats_first:
         e01, e12, e02 = _squared_edges(pts, tri)
         lo, hi = _FLOAT_RANGE
@@ -1331,12 +1343,13 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True):
         s = None if sure.all() else np.flatnonzero(sure)
         u, v, w = (e01, e12, e02) if s is None else (e01[s], e12[s], e02[s])
     if floats_first:
-        m = np.maximum(u, v)
-        n = np.minimum(u, v)
-        X = np.empty((3, u.size))  # sorted: a > b > c
-        np.maximum(m, w, out=X[0])
-        np.maximum(np.minimum(m, w), n, out=X[1])
-        np.minimum(n, w, out=X[2])
+        if given is None or L < 1:
+            m = np.maximum(u, v)
+            n = np.minimum(u, v)
+            X = np.empty((3, u.size))  # sorted: a > b > c
+            np.maximum(m, w, out=X[0])
+            np.maximum(np.minimum(m, w), n, out=X[1])
+            np.minimum(n, w, out=X[2])
         if s is None:
             leaf = orbits.walk(X)
         elif s.size:
@@ -1776,7 +1789,7 @@ def _refine_trimesh(mesh, level: int, report, max_bytes) -> RefinedTriMesh:
                                                      None if X is None else np.take(X, u, axis=1))
         del X
     else:
-        roles, leaves = _element_tables(pts, tri, L, triple_of)
+        roles, leaves = _element_tables(pts, tri, L, triple_of, given=_sorted_edges(mesh, T))
 
     g = _grid(L)
     n, w = g.n, g.w
