@@ -709,25 +709,31 @@ def _bins_sure(deg, err, edges):
     e = np.asarray(edges, dtype=np.float64)
     n = len(e)
     step = float(e[1] - e[0]) if n >= 2 else 0.0
-    q = None
-    if n >= 3 and step > 0 and np.array_equal(e, e[0] + step * np.arange(n)) and np.all(e == np.round(e)):
-        # equal integer steps (the default bins): the count of edges <= deg by a floor, which is
-        # searchsorted's wherever deg is farther than 1e-13 from an edge; nearer, the edge it
-        # may miscount is one of the two compared below, and the angle is not proven
+    if n >= 3 and step >= 1 and np.array_equal(e, e[0] + step * np.arange(n)) and np.all(e == np.round(e)):
+        # equal integer steps (the default bins): in steps from the first edge, q = (deg - e0)/step,
+        # within 1e-13 of the exact quotient (deg <= 180, two roundings); the bin is floor(q) clipped
+        # to the bins (searchsorted's count below e0 and from the last edge on), proven when q is
+        # farther than the margin from the nearest edges below and above it (floor(q) and floor(q) + 1
+        # clipped to the edges: beyond the bins, the end edge), the 1e-12 added covering the roundings
         with np.errstate(invalid="ignore"):
             q = np.subtract(deg, e[0])
             q /= step
-            np.floor(q, out=q)
-            q += 1
-            np.maximum(q, 0, out=q)
-            np.minimum(q, n, out=q)  # (NaN stays NaN: its cast below is clamped, its angle not proven)
-            j = q.astype(np.int64)
-        np.maximum(j, 0, out=j)
-        np.minimum(j, n, out=j)
-    else:
-        j = np.searchsorted(e, deg, side="right")  # the bin + 1, in 0 … len(e)
+            f = np.floor(q)
+            lo = np.fmin(f, n - 2)  # (NaN: n - 2, its angle not proven below)
+            np.fmax(lo, 0, out=lo)
+            j = lo.astype(np.int64)
+            mg = _ANGLE_MARGIN / step + 1e-12
+            ok = err < _ANGLE_ERR
+            for k in (0, 1):  # the edge below, then the one above
+                np.add(f, k, out=lo)
+                np.clip(lo, 0, n - 1, out=lo)
+                lo -= q
+                np.abs(lo, out=lo)
+                ok &= lo > mg
+        return j, ok
+    j = np.searchsorted(e, deg, side="right")  # the bin + 1, in 0 … len(e)
     ext = np.concatenate([e[:1], e, e[-1:]])  # ext[j] = e[clip(j - 1)], ext[j + 1] = e[clip(j)]
-    t = np.empty(len(deg)) if q is None else q  # (one buffer for both distances)
+    t = np.empty(len(deg))  # (one buffer for both distances)
     far = np.empty(len(deg), dtype=bool)
     with np.errstate(invalid="ignore"):
         ok = err < _ANGLE_ERR
