@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core import tags as core_tags  # (every file read makes its tags: imported with the reader, not in its first call)
 from ..core.errors import MeshError
 from ..core.mesh_analysis import element_triples
 from ..core.mesh_fast import _LAZY, degenerate_elements, element_floats, kept_heap, small_pages
@@ -282,8 +283,6 @@ _ENTITY_DATA = ("gmsh:physical", "gmsh:geometrical")
 
 def _tags(m, mesh: TriMesh):
     """The :class:`~fourtle.core.tags.MeshTags` of a meshio mesh read into ``mesh`` (or None)."""
-    from ..core import tags as T
-
     names = {str(k): (int(np.ravel(v)[0]), int(np.ravel(v)[1])) for k, v in (m.field_data or {}).items()
              if np.size(v) >= 2}
     sets = {k: v for k, v in (m.cell_sets or {}).items() if not str(k).startswith("gmsh:")}
@@ -319,26 +318,26 @@ def _tags(m, mesh: TriMesh):
         d = per[k]
         n = d["cells"].shape[0]
         rows = np.arange(n) if rows is None else rows
-        return T.CellTags(None if k == "triangle" else d["cells"][rows], {a: v[rows] for a, v in d["data"].items()},
+        return core_tags.CellTags(None if k == "triangle" else d["cells"][rows], {a: v[rows] for a, v in d["data"].items()},
                           {a: v[rows] for a, v in d["sets"].items()}, np.arange(n, dtype=np.int64)[rows],
                           np.zeros(rows.size, np.int8))
 
     tri = kind("triangle", np.asarray(mesh.element_ids, np.int64))
     data_like = per["triangle"]["data"]
     if named and per["line"]["cells"].shape[0]:
-        on = T.lines_on_edges(per["line"]["cells"], mesh.triangles, mesh.points.shape[0])
+        on = core_tags.lines_on_edges(per["line"]["cells"], mesh.triangles, mesh.points.shape[0])
         if not on.all():
             k = int((~on).sum())
             notes.append(f"left out {grouped(k)} line {'element' if k == 1 else 'elements'} on no edge of the "
                          "triangles")
         line = kind("line", np.flatnonzero(on))
     else:
-        line = T.empty_cells(2, data_like)
+        line = core_tags.empty_cells(2, data_like)
     if named and per["vertex"]["cells"].shape[0]:
         vertex = kind("vertex")
     else:
-        vertex = T.empty_cells(1, data_like)
-    return T.MeshTags(tri, line, vertex, names, notes)
+        vertex = core_tags.empty_cells(1, data_like)
+    return core_tags.MeshTags(tri, line, vertex, names, notes)
 
 
 def _checked(p: Path, points, tri, other: dict, other_cells, skip_degenerate: bool) -> TriMesh:
