@@ -19,7 +19,11 @@ Each (size, level, work, side) runs in fresh subprocesses, ``--rounds`` rounds o
 case, at least one): *cold* is the median of the children's first calls (after the imports and, for
 ``mesh``/``arrays``, after reading the file), *warm* the median of the ``--repeat`` calls after them
 (the rows keep each round's ``ratio_rounds``).  ``copy_s`` is a copy of every array fourtle's result holds: points, triangles and the
-labels ``element`` and ``cls``, and ``edges`` (median of 5, in the same process; ``shape`` is made on first use).  The faces and points of both sides are checked equal (both refine every
+labels ``element`` and ``cls``, and ``edges`` (``shape`` is made on first use), in the same process, made
+in the same state of memory as the call it is set against: the warm row's the median of 5 copies
+(each reusing the memory the one before freed, as the warm calls do), the cold row's
+``copy_cold_s``, the median of 3 copies into memory mapped fresh for them (the cold call's output
+is fresh pages too; on this VM a fresh 4 KiB page costs ~2.7 µs, a recycled one nothing).  The faces and points of both sides are checked equal (both refine every
 element into ``4^L`` faces and share the points of shared edges).  Combinations over
 ``--max-faces`` output faces (60 M) are skipped and said so.
 
@@ -279,11 +283,34 @@ def _child_uniform(path: str, level: int, side: str, work: str, repeat: int) -> 
                 a.copy()
             cs.append(time.perf_counter() - t0)
         copy = statistics.median(cs)
+        copy_cold = statistics.median(_fresh_copy(arrays) for _ in range(3))
     del out
     warm, wcpu = _warm_calls(fn, repeat, loads)
     return {"cold_s": cold, "warm_s": statistics.median(warm) if warm else cold, "warm_all_s": warm,
             "cold_cpu_s": cold_cpu, "warm_cpu_s": statistics.median(wcpu) if wcpu else cold_cpu,
-            "faces": int(faces), "points": int(points), "copy_s": copy, "load": statistics.mean(loads)}
+            "faces": int(faces), "points": int(points), "copy_s": copy, "load": statistics.mean(loads),
+            **({"copy_cold_s": copy_cold} if side == "fourtle" else {})}
+
+
+def _fresh_copy(arrays) -> float:
+    """Seconds to copy ``arrays`` into memory the kernel maps fresh for them (an anonymous ``mmap``
+    each, on 4 KiB pages, untouched before): what writing the output costs a cold call, whose
+    output is fresh pages too (the copies of ``copy_s`` reuse the memory the copies before them
+    freed)."""
+    import mmap
+    import time
+
+    maps = [mmap.mmap(-1, max(a.nbytes, 1)) for a in arrays]
+    dst = [np.frombuffer(m, a.dtype, a.size).reshape(a.shape) for m, a in zip(maps, arrays)]
+    t0 = time.perf_counter()
+    for d, a in zip(dst, arrays):
+        np.copyto(d, a)
+    seconds = time.perf_counter() - t0
+    d = None  # (no view of a map left: then each closes)
+    dst.clear()
+    for m in maps:
+        m.close()
+    return seconds
 
 
 def _child_triangle(level: int, side: str, repeat: int) -> dict:
@@ -366,11 +393,13 @@ def _run_child(*args, src=None) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-def _rows(work, size, elements, level, ours, theirs, peer, copy_s=None, before=None):
+def _rows(work, size, elements, level, ours, theirs, peer, copy_s=None, before=None, cold_copy=False):
     rows = []
     for run in ("cold", "warm"):
         f, p = ours[f"{run}_s"], theirs[f"{run}_s"]
         c = copy_s if copy_s is not None else ours["copy_s"]
+        if cold_copy and run == "cold" and ours.get("copy_cold_s"):
+            c = ours["copy_cold_s"]  # (the cold call against the copy into fresh pages)
         rows.append({"work": work, "size": size, "elements": elements, "level": level, "faces": ours["faces"],
                      "run": run, "fourtle_s": f, "peer": peer, "peer_s": p, "ratio": p / f, "copy_s": c,
                      "copy_ratio": f / c, "load": ours["load"], "peer_load": theirs["load"],
@@ -416,8 +445,9 @@ def _merged(runs: list) -> dict:
            "faces": runs[0]["faces"], "points": runs[0]["points"], "load": statistics.mean(r["load"] for r in runs),
            "rounds": len(runs), "cold_rounds_s": [r["cold_s"] for r in runs],
            "warm_rounds_s": [r["warm_s"] for r in runs]}
-    copies = [r["copy_s"] for r in runs if r.get("copy_s") is not None]
-    out["copy_s"] = med(copies) if copies else None
+    for k in ("copy_s", "copy_cold_s"):
+        copies = [r[k] for r in runs if r.get(k) is not None]
+        out[k] = med(copies) if copies else None
     return out
 
 
@@ -457,7 +487,8 @@ def run_uniform(sizes=SIZES, levels=LEVELS, repeat=3, works=WORKS, max_faces=MAX
                 if (theirs["faces"], theirs["points"]) != (ours["faces"], ours["points"]):
                     raise SystemExit(f"{size} level {level}: matplotlib made {theirs['faces']:,} faces and "
                                      f"{theirs['points']:,} points, fourtle {ours['faces']:,} and {ours['points']:,}")
-                new = _rows(work, size, elements, level, ours, theirs, "matplotlib UniformTriRefiner", before=before)
+                new = _rows(work, size, elements, level, ours, theirs, "matplotlib UniformTriRefiner", before=before,
+                            cold_copy=True)
                 for row in new:
                     run = row["run"]
                     row["rounds"] = ours["rounds"]
