@@ -131,12 +131,16 @@ def test_identical_closures_need_no_residues(monkeypatch):
     # elements with clearly ordered edges and no right angle (before: residues of every element)
     mesh = triangle_mesh(0.004)
     tri = np.asarray(mesh.triangles, np.int64)
-    rows = []
-    real = MR._residues
+    rows, signs = [], []
+    real, real_signs = MR._residues, MR._level1_signs
     monkeypatch.setattr(MR, "_residues", lambda p, t, *a: rows.append(len(t)) or real(p, t, *a))
+    monkeypatch.setattr(MR, "_level1_signs", lambda p, t, *a: signs.append(len(t)) or real_signs(p, t, *a))
     MR._element_tables(mesh.points, tri, 4, lambda i: mesh.triples[i])
     code, sure = MR._level1_by_floats(mesh.points, tri)  # ties and right angles
-    assert int((~sure).sum()) <= sum(rows) < mesh.n_elements // 2
+    # the float pass's leftovers in one pass of the twelve level-1 signs; the residues only for the
+    # ones whose class 1 is not (d, b, c) and new
+    assert int((~sure).sum()) <= sum(signs) < mesh.n_elements // 2
+    assert sum(rows) < sum(signs) // 4
 
 
 def test_level1_codes_by_floats_equal_the_exact_roles():

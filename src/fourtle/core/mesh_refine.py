@@ -1269,7 +1269,13 @@ def _acute_leaves(orbits, X, res):
     pass of forms (floats or residues); ``rest``: the other columns (leaf -1), to be walked."""
     sg, up = _prove(_ACUTE_FORMS, X, res)
     fast = ~up.any(axis=0) & (sg[0] > 0) & (sg[3] != 0)
-    leaf = np.full(X.shape[1], -1, np.int64)
+    return _acute_of_signs(orbits, sg, fast), np.flatnonzero(~fast)
+
+
+def _acute_of_signs(orbits, sg, fast):
+    """The leaves (-1 elsewhere) of the columns ``fast`` of the exact signs ``sg (6, n)`` of
+    :data:`_ACUTE_FORMS` (:func:`_acute_leaves`: ``d > b`` and ``d != a`` there)."""
+    leaf = np.full(sg.shape[1], -1, np.int64)
     key = sg[1] * 3  # the signs of b - c, d - c, a - b, a - c as digits 1, 3, 9, 27 (+ 1 each)
     key += sg[2]
     key += sg[4] * 9
@@ -1281,7 +1287,55 @@ def _acute_leaves(orbits, X, res):
         if lf < 0:  # class 1 = (d, b, c): its d is a; the next class is class 0
             node, lf = orbits._kid(node, ab * 9 + ac * 3 + bc, 0)
         leaf[fast & (key == k)] = lf
-    return leaf, np.flatnonzero(~fast)
+    return leaf
+
+
+def _acute_forms_rows():
+    """By the role sign code ``sc``: the rows of :data:`_ACUTE_FORMS` (``d - b, d - c, b - c, d - a,
+    a - b, a - c`` of the sorted squared edges) among the twelve :data:`_L1_ALL` of the unsorted ones,
+    and the sign each is read with (``d - a`` as ``b + c - a``, half of it)."""
+    role_row = {(0, 1): (0, 1), (1, 0): (0, -1), (0, 2): (1, 1), (2, 0): (1, -1), (1, 2): (2, 1), (2, 1): (2, -1)}
+    rows = np.zeros((27, 6), np.intp)
+    flip = np.ones((27, 6), np.int8)
+    for sc in range(27):
+        if _SC_RC[sc] < 0:
+            continue
+        a, b, c = (int(v) for v in _SC_COLS[sc])
+        rows[sc, :4] = _L1_ROWS[sc]
+        flip[sc, 2] = _L1_FLIP[sc]
+        (rows[sc, 4], flip[sc, 4]), (rows[sc, 5], flip[sc, 5]) = role_row[(a, b)], role_row[(a, c)]
+    return rows, flip
+
+
+@np.errstate(all="ignore")
+def _acute_by_level1_signs(pts, tri, d, orbits, leaf, roles):
+    """The elements ``d`` the float pass left (mostly near ties): where the twelve level-1 signs are
+    exact (:func:`_level1_signs`: floats or residues modulo 2^64, one pass) and class 1 is
+    ``(d, b, c)`` and new, their roles and leaves (:func:`_acute_leaves`' from the same signs) are
+    written into ``roles`` and ``leaf``; returns the others (for the residues' path)."""
+    sg, ok, _ = _level1_signs(pts, tri[d])
+    f = np.flatnonzero(ok)
+    if not f.size:
+        return d
+    s = np.take(sg, f, axis=1)  # (12, m)
+    m = f.size
+    sc = s[0].astype(np.intp) * 9
+    sc += s[1] * 3
+    sc += s[2]
+    sc += 13
+    at = np.take(_AC_ROWS, sc, axis=0).T * m  # (6, m): flat positions in s
+    at += np.arange(m)
+    s6 = np.take(s.reshape(-1), at)
+    s6 *= np.take(_AC_FLIP, sc, axis=0).T
+    fast = (s6[0] > 0) & (s6[3] != 0) & (np.take(_SC_RC, sc) >= 0)
+    g = f[fast]
+    if not g.size:
+        return d
+    leaf[d[g]] = _acute_of_signs(orbits, s6, fast)[fast]
+    roles[d[g]] = np.take(_ROLES.reshape(27, 3), sc[fast], axis=0)
+    rest = np.ones(d.size, bool)
+    rest[g] = False
+    return d[rest]
 
 
 @np.errstate(all="ignore")
@@ -1356,6 +1410,8 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True, give
             leaf[s] = orbits.walk(X)
     d = np.flatnonzero(leaf < 0)
     exact = None
+    if d.size and floats_first and L >= 1:  # the float pass's near ties, most of them at once
+        d = _acute_by_level1_signs(pts, tri, d, orbits, leaf, roles)
     if d.size:  # residues: ties, right angles, near-equal edges
         sub = tri[d]
         X, ok, top, res = _edges_and_residues(pts, sub, L)
@@ -1485,6 +1541,8 @@ def _level1_forms():
 
 
 _L1_ALL, _L1_ROWS, _L1_FLIP = _level1_forms()
+#: the rows of :data:`_ACUTE_FORMS` among the twelve level-1 forms, by the role sign code (and their signs)
+_AC_ROWS, _AC_FLIP = _acute_forms_rows()
 
 
 @np.errstate(all="ignore")
@@ -1560,6 +1618,22 @@ def _level1_undecided_fast(pts, tri, triple_of, X=None):
     a form's bound past 2^63 units) by :func:`_level1_undecided_mod` (residues modulo p too, then
     the reference path)."""
     n = tri.shape[0]
+    sg, ok, X = _level1_signs(pts, tri, X)
+    code, nx0 = _level1_codes(sg, n)
+    rest = np.flatnonzero(~ok)
+    if rest.size:
+        code[rest], nx0[rest] = _level1_undecided_mod(pts, tri[rest], lambda i: triple_of(int(rest[i])),
+                                                      np.take(X, rest, axis=1))
+    return code, nx0
+
+
+@np.errstate(all="ignore")
+def _level1_signs(pts, tri, X=None):
+    """``(sg, ok, X)``: the signs ``sg (12, n)`` (int8) of the forms :data:`_L1_ALL` of the unsorted
+    squared edges of the elements ``tri``, exact where ``ok`` (:func:`_level1_undecided_fast`'s
+    pass: the float's sign where it is proved, else the residue's modulo 2^64 on the row's grid), and
+    the float squared edges ``X (3, n)`` (e01, e12, e02; None given: computed here)."""
+    n = tri.shape[0]
     C = np.take(pts if pts.shape[1] == 2 else pts[:, :2], tri.T, axis=0)  # (3, n, 2): the corners
     if X is None:  # (from these corners: _squared_edges's, bit for bit)
         d = np.empty_like(C)
@@ -1618,12 +1692,7 @@ def _level1_undecided_fast(pts, tri, triple_of, X=None):
         bound *= f[big]
         far = ~(bound < 2.0**63 * (1 - 2.0**-40)) & ~proved[:, big]
         ok[big[far.any(axis=0)]] = False
-    code, nx0 = _level1_codes(sg, n)
-    rest = np.flatnonzero(~ok)
-    if rest.size:
-        code[rest], nx0[rest] = _level1_undecided_mod(pts, tri[rest], lambda i: triple_of(int(rest[i])),
-                                                      np.take(X, rest, axis=1))
-    return code, nx0
+    return sg, ok, X
 
 
 def _level1_forms_of(X, out):
