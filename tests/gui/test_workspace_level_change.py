@@ -87,12 +87,23 @@ def test_value_colours_is_the_bins_and_table_of_the_reference():
     assert np.array_equal(rgba[:, :3], [c.getRgb()[:3] for c in style.viridis_bins()])
 
 
-def test_progress_bar_over_the_plot_resizes_nothing(qtbot, window, large):
+def test_progress_bar_over_the_plot_resizes_nothing(qtbot, window, large, monkeypatch):
     ws = _open(window, large)
     qtbot.wait(5)
     sizes = [(ws.plot.size(), ws.hist_plot.size(), ws.series_plot.size())]
     resized = []
     ws.vb.sigResized.connect(lambda *_: resized.append(1))
+    go = threading.Event()  # the job's refinement waits for it: the bar is looked at while the job runs,
+    real = W._refine  # however fast the machine refines
+
+    def held(*args):
+        held.calls += 1
+        go.wait(20)
+        return real(*args)
+
+    held.calls = 0
+
+    monkeypatch.setattr(W, "_refine", held)
     ws.set_level(3)
     qtbot.wait(1)  # the layout settles with the bar shown
     assert ws.busy and ws.progress_row.isVisibleTo(ws)
@@ -100,7 +111,8 @@ def test_progress_bar_over_the_plot_resizes_nothing(qtbot, window, large):
     g = ws.progress_row.geometry()
     assert ws.progress_row.parent() is ws.plot and g.top() >= 0 and g.width() > ws.plot.width() // 2
     assert ws.cancel_button.isVisibleTo(ws)
-    assert wait_for(lambda: not ws.busy and ws.shown_level == 3, 20000)
+    go.set()
+    assert wait_for(lambda: not ws.busy and ws.shown_level == 3, 20000) and held.calls == 1
     qtbot.wait(1)
     sizes.append((ws.plot.size(), ws.hist_plot.size(), ws.series_plot.size()))
     assert not ws.progress_row.isVisibleTo(ws)
