@@ -107,12 +107,13 @@ def _madvise_switch():
 
 @contextlib.contextmanager
 def small_pages():
-    """While it lasts, numpy does not ask the kernel for transparent huge pages for its large arrays.
-    Where the kernel takes the advice with ``defrag=madvise`` (Debian's default), the first touch of
-    each 2 MiB page compacts memory synchronously when no free huge page is at hand: in a fresh
-    process that was 0.5–1.4 s of system time in a 1 M-element report or level-2 refinement (cold
-    2.9 → 2.5 s, 2.4 → 1.4 s), where the same work's arrays on 4 KiB pages fault in ~0.1 s.
-    ``FOURTLE_HUGE_PAGES=1`` keeps numpy's advice."""
+    """While it lasts, numpy does not ask the kernel for transparent huge pages for its arrays from
+    4 MiB (the advice it gives by default where THP is ``madvise``).  On this project's machine (a
+    virtual machine) the first touch of an advised 2 MiB page in a fresh process cost anything from
+    0.35 to 3.9 ms (256 MiB: 44–490 ms, against 120–180 ms on 4 KiB pages; no compaction stall in
+    ``/proc/vmstat``): at its slowest 0.5–1.4 s of system time in a 1 M-element report or level-2
+    refinement.  Alternated, the 1 M report was faster on small pages, cold (medians 2.26 against
+    2.40 s) and warm (2.13 against 2.56 s).  ``FOURTLE_HUGE_PAGES=1`` keeps numpy's advice."""
     f = _madvise_switch() if os.environ.get("FOURTLE_HUGE_PAGES", "0") != "1" else None
     if f is None:
         yield
