@@ -112,9 +112,9 @@ def test_element_floats_in_blocks_equal_one_pass(monkeypatch, name, block):
                 assert a.tobytes() == b.tobytes(), (name, size, order, k)
 
 
-def test_refinement_and_from_arrays_run_on_small_pages(monkeypatch):
-    """numpy's huge-page advice is off while ``from_arrays`` and ``refine_trimesh`` run
-    (mesh_fast.small_pages: a fresh huge page's first touch compacted memory) and as it was after;
+def test_large_refinements_run_on_small_pages(monkeypatch):
+    """numpy's huge-page advice is off while ``refine_trimesh`` makes SMALL_PAGES_FACES faces or more
+    (mesh_fast.small_pages), as it was below that and after; ``from_arrays`` leaves it as it is;
     FOURTLE_HUGE_PAGES=1 keeps it."""
     import fourtle.io.mesh_read as RD
     from fourtle.core import mesh_refine as MR
@@ -136,20 +136,24 @@ def test_refinement_and_from_arrays_run_on_small_pages(monkeypatch):
     monkeypatch.setattr(RD, "element_floats", floats)
     monkeypatch.setattr(MR, "_edge_numbers", edges)
     pts, tri = grid_mesh(4, 3, jitter=0.2, seed=1)
-    before = get()
-    for setting, expected in ((None, False), ("1", before)):
-        if setting is None:
-            monkeypatch.delenv("FOURTLE_HUGE_PAGES", raising=False)
-        else:
-            monkeypatch.setenv("FOURTLE_HUGE_PAGES", setting)
-        for v in seen.values():
-            v.clear()
-        mesh = RD.from_arrays(pts, tri)
-        assert get() == before
-        for level in (1, 2):
-            MR.refine_trimesh(mesh, level)
-            assert get() == before
-        assert seen["read"] == [expected] and seen["refine"] == [expected, expected]
+    monkeypatch.setattr(MR, "SMALL_PAGES_FACES", len(tri) * 16)  # level 2 and above
+    was = MF._madvise_switch()(True)
+    try:
+        for setting, expected in ((None, False), ("1", True)):
+            if setting is None:
+                monkeypatch.delenv("FOURTLE_HUGE_PAGES", raising=False)
+            else:
+                monkeypatch.setenv("FOURTLE_HUGE_PAGES", setting)
+            for v in seen.values():
+                v.clear()
+            mesh = RD.from_arrays(pts, tri)
+            assert get() is True
+            for level in (1, 2, 3):
+                MR.refine_trimesh(mesh, level)
+                assert get() is True
+            assert seen["read"] == [True] and seen["refine"] == [True, expected, expected]
+    finally:
+        MF._madvise_switch()(was)
 
 
 def _edge_cases():

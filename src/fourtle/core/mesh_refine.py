@@ -32,6 +32,7 @@ shared points are one point whatever the rounding.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 from dataclasses import dataclass, field
 
@@ -1775,19 +1776,28 @@ def _level1_undecided_mod(pts, tri, triple_of, X=None):
     return code, nx0
 
 
+
+#: output faces from which :func:`refine_trimesh` runs with numpy's huge-page advice off: alternated in
+#: fresh processes here, 1 M elements to level 2 (16 M faces) took 1.14-1.23 s cold on small pages
+#: against 1.58-2.47 s with the advice (warm about the same), while below (100 k to level 2, 1 M to
+#: level 1: 1.6 M and 4.0 M faces) the advice was 5-15 % faster warm and as fast or faster cold
+SMALL_PAGES_FACES = 1 << 22
+
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
     """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
 
     ``report``: a :class:`~fourtle.core.mesh_analysis.MeshReport` of this mesh, whose distinct
     shapes and element grouping are then reused.  Raises :class:`LevelTooLargeError` before any
-    work when the result would not fit in the memory budget.  numpy's arrays are on small pages
-    while it runs (:func:`fourtle.core.mesh_fast.small_pages`: the first touch of a fresh huge
-    page compacted memory, ~1.2 ms per MB of output in a fresh process against ~0.4 ms on 4 KiB
-    pages).
+    work when the result would not fit in the memory budget.  From :data:`SMALL_PAGES_FACES` output
+    faces numpy's arrays are on small pages while it runs (:func:`fourtle.core.mesh_fast.small_pages`).
     """
     keep_freed_memory()
-    with small_pages():
+    try:
+        faces = len(mesh.triangles) * 4 ** max(int(level), 0)
+    except (TypeError, ValueError, OverflowError):  # (check_level says what is wrong with it)
+        faces = 0
+    with small_pages() if faces >= SMALL_PAGES_FACES else contextlib.nullcontext():
         return _refine_trimesh(mesh, level, report, max_bytes)
 
 

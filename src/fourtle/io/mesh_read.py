@@ -31,7 +31,7 @@ import numpy as np
 from ..core import tags as core_tags  # (every file read makes its tags: imported with the reader, not in its first call)
 from ..core.errors import MeshError
 from ..core.mesh_analysis import element_triples
-from ..core.mesh_fast import _LAZY, degenerate_elements, element_floats, kept_heap, small_pages
+from ..core.mesh_fast import _LAZY, degenerate_elements, element_floats, kept_heap
 
 
 def grouped(n: int) -> str:
@@ -105,9 +105,8 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
 
     ``other_cells``: point-number arrays of the cells that are not triangles (ignored, but their
     points are not "unused").  ``_own``: the arrays are the caller's to give (read from a file here),
-    not copied.  numpy's arrays are on small pages while it runs (``mesh_fast.small_pages``)."""
-    with small_pages():
-        return _from_arrays(points, triangles, skip_degenerate, path, notes, other_cells, _own)
+    not copied."""
+    return _from_arrays(points, triangles, skip_degenerate, path, notes, other_cells, _own)
 
 
 def _from_arrays(points, triangles, skip_degenerate, path, notes, other_cells, _own) -> TriMesh:
