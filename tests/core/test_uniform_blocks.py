@@ -119,8 +119,8 @@ def test_large_refinements_run_on_small_pages(monkeypatch):
     import fourtle.io.mesh_read as RD
     from fourtle.core import mesh_refine as MR
 
-    get = getattr(np._core.multiarray, "_get_madvise_hugepage", None)
-    if get is None or MF._madvise_switch() is None:
+    get = MF.huge_page_advice
+    if get() is None or MF._madvise_switch() is None:
         pytest.skip("this numpy has no huge-page switch")
     seen = {"read": [], "refine": []}
     real_floats, real_edges = RD.element_floats, MR._edge_numbers
@@ -154,6 +154,22 @@ def test_large_refinements_run_on_small_pages(monkeypatch):
             assert seen["read"] == [True] and seen["refine"] == [True, expected, expected]
     finally:
         MF._madvise_switch()(was)
+
+
+def test_a_level_too_large_is_said_before_any_other_work():
+    """refine_trimesh checks the level first (the small-pages choice counts faces from it): a level of
+    2^70 or 1e300 is one clear error, not a computation of 4^level."""
+    import fourtle.io.mesh_read as RD
+    from fourtle.core import mesh_refine as MR
+    from fourtle.core.errors import FourtleError, LevelTooLargeError
+
+    mesh = RD.from_arrays(np.array([[0, 0], [1, 0], [0.3, 0.8]]), np.array([[0, 1, 2]]))
+    for level in (2**70, 1e300, 10**8):
+        with pytest.raises(LevelTooLargeError, match="at most|between"):
+            MR.refine_trimesh(mesh, level)
+    for level in (-1, "a", 2.5):
+        with pytest.raises(FourtleError, match="mesh level"):
+            MR.refine_trimesh(mesh, level)
 
 
 def _edge_cases():

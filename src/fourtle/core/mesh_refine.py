@@ -1783,6 +1783,7 @@ def _level1_undecided_mod(pts, tri, triple_of, X=None):
 #: level 1: 1.6 M and 4.0 M faces) the advice was 5-15 % faster warm and as fast or faster cold
 SMALL_PAGES_FACES = 1 << 22
 
+
 def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = None) -> RefinedTriMesh:
     """The uniform 4T-LE refinement of every element of ``mesh`` (a checked
     :class:`~fourtle.io.mesh_read.TriMesh`) to ``level``: ``T·4^level`` faces, conforming.
@@ -1793,12 +1794,10 @@ def refine_trimesh(mesh, level: int, *, report=None, max_bytes: int | None = Non
     faces numpy's arrays are on small pages while it runs (:func:`fourtle.core.mesh_fast.small_pages`).
     """
     keep_freed_memory()
-    try:
-        faces = len(mesh.triangles) * 4 ** max(int(level), 0)
-    except (TypeError, ValueError, OverflowError):  # (check_level says what is wrong with it)
-        faces = 0
-    with small_pages() if faces >= SMALL_PAGES_FACES else contextlib.nullcontext():
-        return _refine_trimesh(mesh, level, report, max_bytes)
+    L = limits.check_level(level, "The mesh level", limits.MAX_MESH_LEVEL)  # (a bad level: its error at once)
+    big = len(mesh.triangles) << (2 * L) >= SMALL_PAGES_FACES
+    with small_pages() if big else contextlib.nullcontext():
+        return _refine_trimesh(mesh, L, report, max_bytes)
 
 
 def _refine_trimesh(mesh, level: int, report, max_bytes) -> RefinedTriMesh:
