@@ -266,8 +266,8 @@ def test_blocks_of_shapes_give_the_report_of_one_pass(monkeypatch):
 def test_reports_run_on_small_pages(monkeypatch):
     """numpy's huge-page advice is off while a report runs (mesh_fast.small_pages) and as it was
     after; FOURTLE_HUGE_PAGES=1 keeps it."""
-    get = getattr(np._core.multiarray, "_get_madvise_hugepage", None)
-    if get is None or mesh_fast._madvise_switch() is None:
+    get = mesh_fast.huge_page_advice
+    if get() is None or mesh_fast._madvise_switch() is None:
         pytest.skip("this numpy has no huge-page switch")
     seen = []
     real = mesh_fast._float_block
@@ -299,3 +299,37 @@ def test_reports_run_on_small_pages(monkeypatch):
         assert get() is True
     finally:
         mesh_fast._madvise_switch()(was)
+
+
+def test_small_pages_in_two_threads_that_overlap():
+    """Two threads' small_pages that overlap (A in, B in, A out, B out): the advice stays off until
+    the last one is out, and is as it was after both."""
+    import threading
+
+    get = mesh_fast.huge_page_advice
+    if get() is None or mesh_fast._madvise_switch() is None:
+        pytest.skip("this numpy has no huge-page switch")
+    was = mesh_fast._madvise_switch()(True)
+    steps = [threading.Event() for _ in range(3)]
+    seen = []
+
+    def a():
+        with mesh_fast.small_pages():
+            steps[0].set()  # A is in
+            steps[1].wait(10)  # … until B is in
+        steps[2].set()  # A is out
+
+    try:
+        t = threading.Thread(target=a)
+        t.start()
+        assert steps[0].wait(10)
+        with mesh_fast.small_pages():
+            steps[1].set()
+            assert steps[2].wait(10)
+            seen.append(get())  # B still in, A out
+        t.join(10)
+        seen.append(get())
+    finally:
+        steps[1].set()
+        mesh_fast._madvise_switch()(was)
+    assert seen == [False, True]

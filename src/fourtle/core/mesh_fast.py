@@ -28,6 +28,7 @@ import contextlib
 import math
 import os
 import sys
+import threading
 
 import numpy as np
 
@@ -96,13 +97,37 @@ def keep_freed_memory() -> None:
         f[0](_M_TRIM_THRESHOLD, 64 << 20)
 
 
+def _madvise_calls():
+    """numpy's ``(_set_madvise_hugepage, _get_madvise_hugepage)``: the switch of the huge-page advice
+    it gives for arrays from 4 MiB (sets it, returns what it was) and its reading, from
+    ``numpy._core.multiarray`` (numpy 2) or ``numpy.core.multiarray`` (numpy 1), the first that has
+    them; ``(None, None)`` where neither does."""
+    import importlib
+
+    for name in ("numpy._core.multiarray", "numpy.core.multiarray"):
+        try:
+            mod = importlib.import_module(name)
+        except ImportError:  # pragma: no cover  (numpy 1 has no numpy._core)
+            continue
+        f = getattr(mod, "_set_madvise_hugepage", None)
+        if f is not None:
+            return f, getattr(mod, "_get_madvise_hugepage", None)
+    return None, None  # pragma: no cover
+
+
 def _madvise_switch():
-    """numpy's switch of the huge-page advice it gives for arrays from 4 MiB
-    (``_set_madvise_hugepage``: sets it, returns what it was), or None where there is none."""
-    core = getattr(np, "_core", None)  # numpy 2 (``np.core`` warns there)
-    if core is None:  # pragma: no cover  (numpy 1)
-        core = np.core
-    return getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+    """numpy's switch of its huge-page advice (:func:`_madvise_calls`), or None."""
+    return _madvise_calls()[0]
+
+
+def huge_page_advice():
+    """Whether numpy gives its huge-page advice now (True/False), or None where it cannot say."""
+    get = _madvise_calls()[1]
+    return None if get is None else bool(get())
+
+
+_PAGES_LOCK = threading.Lock()
+_PAGES = {"depth": 0, "was": None}
 
 
 @contextlib.contextmanager
@@ -113,16 +138,23 @@ def small_pages():
     0.35 to 3.9 ms (256 MiB: 44–490 ms, against 120–180 ms on 4 KiB pages; no compaction stall in
     ``/proc/vmstat``): at its slowest 0.5–1.4 s of system time in a 1 M-element report or level-2
     refinement.  Alternated, the 1 M report was faster on small pages, cold (medians 2.26 against
-    2.40 s) and warm (2.13 against 2.56 s).  ``FOURTLE_HUGE_PAGES=1`` keeps numpy's advice."""
+    2.40 s) and warm (2.13 against 2.56 s).  ``FOURTLE_HUGE_PAGES=1`` keeps numpy's advice.  The advice
+    is numpy's, for the whole process: other threads' arrays meanwhile are on small pages too."""
     f = _madvise_switch() if os.environ.get("FOURTLE_HUGE_PAGES", "0") != "1" else None
     if f is None:
         yield
         return
-    was = f(False)
+    with _PAGES_LOCK:  # (threads: the first in turns the advice off, the last out sets it back)
+        if _PAGES["depth"] == 0:
+            _PAGES["was"] = f(False)
+        _PAGES["depth"] += 1
     try:
         yield
     finally:
-        f(was)
+        with _PAGES_LOCK:
+            _PAGES["depth"] -= 1
+            if _PAGES["depth"] == 0:
+                f(_PAGES["was"])
 
 
 @contextlib.contextmanager
@@ -711,11 +743,14 @@ def _bins_sure(deg, err, edges):
     n = len(e)
     step = float(e[1] - e[0]) if n >= 2 else 0.0
     if n >= 3 and step >= 1 and np.array_equal(e, e[0] + step * np.arange(n)) and np.all(e == np.round(e)):
-        # equal integer steps (the default bins): in steps from the first edge, q = (deg - e0)/step,
-        # within 1e-13 of the exact quotient (deg <= 180, two roundings); the bin is floor(q) clipped
-        # to the bins (searchsorted's count below e0 and from the last edge on), proven when q is
-        # farther than the margin from the nearest edges below and above it (floor(q) and floor(q) + 1
-        # clipped to the edges: beyond the bins, the end edge), the 1e-12 added covering the roundings
+        # equal integer steps (the default bins): in steps from the first edge, q = (deg - e0)/step;
+        # the bin is floor(q) clipped to the bins (searchsorted's count below e0 and from the last
+        # edge on), proven when q is farther than the margin from the nearest edges below and above
+        # it (floor(q) and floor(q) + 1 clipped to the edges: beyond the bins, the end edge).  The 1e-12
+        # steps added to the margin make the proven angles a subset of the edge-by-edge test's (a few
+        # within 1e-12 steps of the margin are left to the integers); the roundings of q and of the
+        # distances (~1e-13 relative to |deg - e0|) are far inside the margin itself (1e-6 degrees,
+        # ten times the angle's own error bound), so a proven bin is the exact angle's
         with np.errstate(invalid="ignore"):
             q = np.subtract(deg, e[0])
             q /= step
@@ -799,7 +834,7 @@ def _float_block(a, b, c, det, det_err, bins, bins_largest, thr):
         nk = _nkey(A, B, C)
         tol_ok = (E / C + E / A + 8 * _U) < _TOL_R / 2
         fa = A + _PHI * C
-    return ok, (K, cs, N, case), (sh, jj, rk, bs, bg, below, alpha, ea, nk, tol_ok, fa)
+    return ok, (K, cs, N, case), [sh, jj, rk, bs, bg, below, alpha, ea, nk, tol_ok, fa]
 
 
 class FastTables(MA._Tables):
@@ -911,6 +946,7 @@ class FastTables(MA._Tables):
             fp += jj
             fp[~okb[sh]] = Ct
             fpos.append(fp)
+            per_class[0] = per_class[1] = sh = jj = None  # (each block's arrays freed once placed: peak memory)
         ssh = slow_s[base.shape]
         spos = self.off[ssh] + base.j
 
@@ -918,6 +954,7 @@ class FastTables(MA._Tables):
             out = np.empty(Ct + 1, dtype=dtype)
             for fp, bk in zip(fpos, blocks):
                 out[fp] = bk[3][k]
+                bk[3][k] = None  # (placed: freed)
             out[spos] = sv
             return out[:Ct]
 
