@@ -142,6 +142,15 @@ def test_bins_of_equal_steps_by_a_floor_as_by_searchsorted(edges):
     j0, ok0 = _bins_searchsorted(deg, err, edges)
     assert np.array_equal(ok, ok0) and ok.sum() > 4000
     assert np.array_equal(j[ok], j0[ok0])
+    # just past the margin (within 1e-12 steps of it), huge and infinite values: proven only where the
+    # edge-by-edge test proves them, in the same bin
+    step = float(e[1] - e[0])
+    band = np.concatenate([e + s * (F._ANGLE_MARGIN + f * step * 1e-12) for s in (1, -1) for f in (0.1, 0.5, 1.0, 3.0)])
+    deg = np.concatenate([band, [np.inf, -np.inf, 1e300, -1e300, np.nan]])
+    err = np.full(len(deg), 1e-12)
+    j, ok = F._bins_sure(deg, err, edges)
+    j0, ok0 = _bins_searchsorted(deg, err, edges)
+    assert not (ok & ~ok0).any() and np.array_equal(j[ok], j0[ok])
 
 
 def test_active_records_at_level_0_and_past_every_record_as_by_reduceat():

@@ -105,13 +105,15 @@ def test_progress_bar_over_the_plot_resizes_nothing(qtbot, window, large, monkey
 
     monkeypatch.setattr(W, "_refine", held)
     ws.set_level(3)
-    qtbot.wait(1)  # the layout settles with the bar shown
-    assert ws.busy and ws.progress_row.isVisibleTo(ws)
-    sizes.append((ws.plot.size(), ws.hist_plot.size(), ws.series_plot.size()))
-    g = ws.progress_row.geometry()
-    assert ws.progress_row.parent() is ws.plot and g.top() >= 0 and g.width() > ws.plot.width() // 2
-    assert ws.cancel_button.isVisibleTo(ws)
-    go.set()
+    try:
+        qtbot.wait(1)  # the layout settles with the bar shown
+        assert ws.busy and ws.progress_row.isVisibleTo(ws)
+        sizes.append((ws.plot.size(), ws.hist_plot.size(), ws.series_plot.size()))
+        g = ws.progress_row.geometry()
+        assert ws.progress_row.parent() is ws.plot and g.top() >= 0 and g.width() > ws.plot.width() // 2
+        assert ws.cancel_button.isVisibleTo(ws)
+    finally:
+        go.set()  # (the job goes on whatever was found)
     assert wait_for(lambda: not ws.busy and ws.shown_level == 3, 20000) and held.calls == 1
     qtbot.wait(1)
     sizes.append((ws.plot.size(), ws.hist_plot.size(), ws.series_plot.size()))

@@ -106,10 +106,6 @@ def from_arrays(points, triangles, *, skip_degenerate: bool = False, path: str |
     ``other_cells``: point-number arrays of the cells that are not triangles (ignored, but their
     points are not "unused").  ``_own``: the arrays are the caller's to give (read from a file here),
     not copied."""
-    return _from_arrays(points, triangles, skip_degenerate, path, notes, other_cells, _own)
-
-
-def _from_arrays(points, triangles, skip_degenerate, path, notes, other_cells, _own) -> TriMesh:
     notes = list(notes or [])
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
