@@ -1318,15 +1318,7 @@ def _acute_by_level1_signs(pts, tri, d, orbits, leaf, roles):
     f = np.flatnonzero(ok)
     if not f.size:
         return d
-    s = np.take(sg, f, axis=1)  # (12, m)
-    m = f.size
-    sc = s[0].astype(np.intp) * 9
-    sc += s[1] * 3
-    sc += s[2]
-    sc += 13
-    at = np.take(_AC_ROWS, sc, axis=0).T * m  # (6, m): flat positions in s
-    at += np.arange(m)
-    s6 = np.take(s.reshape(-1), at)
+    sc, s6 = _sign_rows(np.take(sg, f, axis=1), _AC_ROWS)  # (6, m)
     s6 *= np.take(_AC_FLIP, sc, axis=0).T
     fast = (s6[0] > 0) & (s6[3] != 0) & (np.take(_SC_RC, sc) >= 0)
     g = f[fast]
@@ -1620,7 +1612,7 @@ def _level1_undecided_fast(pts, tri, triple_of, X=None):
     the reference path)."""
     n = tri.shape[0]
     sg, ok, X = _level1_signs(pts, tri, X)
-    code, nx0 = _level1_codes(sg, n)
+    code, nx0 = _level1_codes(sg)
     rest = np.flatnonzero(~ok)
     if rest.size:
         code[rest], nx0[rest] = _level1_undecided_mod(pts, tri[rest], lambda i: triple_of(int(rest[i])),
@@ -1721,15 +1713,23 @@ def _level1_forms_of(X, out):
     return out
 
 
-def _level1_codes(sg, n: int):
-    """``(code, nx0)`` from the exact signs ``sg (12, n)`` of the forms :data:`_L1_ALL`."""
-    sc = sg[0] * 9
+def _sign_rows(sg, rows):
+    """``(sc, picked)``: per column of the signs ``sg (12, n)`` of the forms :data:`_L1_ALL`, the
+    code ``sc`` of its first three signs (``9·s0 + 3·s1 + s2 + 13``, 0 … 26) and the signs of the
+    rows ``rows[sc]`` names (``rows (27, k)``: ``picked (k, n)``)."""
+    n = sg.shape[1]
+    sc = sg[0].astype(np.intp) * 9
     sc += sg[1] * 3
     sc += sg[2]
     sc += 13
-    at = np.take(_L1_ROWS, sc, axis=0).T * n  # (4, n): flat positions in sg
+    at = np.take(rows, sc, axis=0).T * n  # (k, n): flat positions in sg
     at += np.arange(n)
-    s4 = np.take(sg.reshape(-1), at)
+    return sc, np.take(sg.reshape(-1), at)
+
+
+def _level1_codes(sg):
+    """``(code, nx0)`` from the exact signs ``sg (12, n)`` of the forms :data:`_L1_ALL`."""
+    sc, s4 = _sign_rows(sg, _L1_ROWS)  # (4, n)
     s4[2] *= np.take(_L1_FLIP, sc)
     c2 = s4[0] * 9
     c2 += s4[1] * 3
