@@ -1127,8 +1127,12 @@ class MeshReport:
 
     def to_json(self) -> str:
         """``json.dumps(self.as_dict(), indent=2, ensure_ascii=False) + "\\n"``, the same text
-        (:func:`report_json`)."""
-        return report_json(self._as_dict(_SPLICE), self._degrading())
+        (:func:`report_json`); in :func:`mesh_fast.kept_heap` as the report was made (its level's
+        counts and the degrading elements are made here: a large mesh's from the memory kept)."""
+        from . import mesh_fast
+
+        with mesh_fast.kept_heap(self.n_elements):
+            return report_json(self._as_dict(_SPLICE), self._degrading())
 
     def _repr_png_(self) -> bytes:
         """The picture a notebook shows: the smallest-angle histogram at level 0, the report's

@@ -51,7 +51,8 @@ _TOL_R = 2.0**-40
 _PHI = 0.6180339887498949
 
 
-#: meshes from this many elements are read and reported with glibc's freed memory kept (:func:`kept_heap`)
+#: meshes from this many elements are read, reported and refined locally with glibc's freed memory kept
+#: (:func:`kept_heap`)
 HEAP_KEPT_ELEMENTS = 2_000_000
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD, _M_MMAP_MAX = -1, -3, -4
 _MALLOPT: list = []
@@ -82,11 +83,12 @@ _HEAP_SET: list = []
 
 def keep_freed_memory() -> None:
     """From the first call on (the uniform refinement's), glibc's ``malloc`` keeps the memory numpy
-    frees for the next arrays: ``mmap`` only from 32 MiB and the heap trimmed above 64 MiB (what
-    :func:`kept_heap` leaves after a large mesh; glibc's own dynamic threshold goes there with arrays
-    that large).  Else every array from 128 kB to the last one freed is a fresh ``mmap`` the kernel
-    zeroes page by page (a 10 k-element level-1 refinement's 2 MB output: ~500 page faults, a sixth of
-    its time), and the heap is trimmed under the next call.  A setting of the whole process; Linux with
+    frees for the next arrays: ``mmap`` only from 32 MiB and the heap trimmed above 64 MiB (glibc's
+    own dynamic threshold goes there with arrays that large; after a large mesh :func:`kept_heap`
+    leaves the heap never trimmed, and this does not lower it).  Else every array from 128 kB to the
+    last one freed is a fresh ``mmap`` the kernel zeroes page by page (a 10 k-element level-1
+    refinement's 2 MB output: ~500 page faults, a sixth of its time), and the heap is trimmed under
+    the next call.  A setting of the whole process; Linux with
     glibc only; ``FOURTLE_KEEP_HEAP=0`` turns it off."""
     if _HEAP_SET:
         return
@@ -157,32 +159,50 @@ def small_pages():
                 f(_PAGES["was"])
 
 
+_HEAP_LOCK = threading.Lock()
+_HEAP = {"depth": 0}
+
+
 @contextlib.contextmanager
 def kept_heap(n_elements: int):
-    """While a mesh of ``n_elements`` (from :data:`HEAP_KEPT_ELEMENTS` on) is read or reported, glibc
-    keeps the memory numpy frees for the next whole-mesh temporary (no ``mmap`` per array, no trim):
-    otherwise each temporary above 32 MiB is fresh pages the kernel zeroes (at 10 M elements half of
-    the time was system time).  After it: ``mmap`` again from 32 MiB and trim above 64 MiB (where
-    glibc's own dynamic threshold goes with arrays that large), and the freed memory given back
-    (``malloc_trim``).  Linux with glibc only; ``FOURTLE_KEEP_HEAP=0`` turns it off.  Whatever the
-    size, numpy's arrays are on small pages while it lasts (:func:`small_pages`)."""
+    """While a mesh of ``n_elements`` (from :data:`HEAP_KEPT_ELEMENTS` on) is read, reported or
+    refined, glibc keeps the memory numpy frees for the next whole-mesh temporary: no ``mmap`` per
+    array and nothing trimmed (``M_TRIM_THRESHOLD`` -1; a finite threshold is at most 2 GiB, which a
+    10 M-element report's heap passes), else each temporary above 32 MiB is fresh pages the kernel
+    zeroes.  After it, ``mmap`` again from 32 MiB, but the heap still never trimmed: the process
+    keeps the memory (up to the largest such work's peak) for the next large mesh or call.  On this
+    project's machine (a virtual machine whose freed memory goes back to the host) a page given back
+    and taken again seconds later cost 4-6 µs against ~2 µs for one the process kept: at 10 M
+    elements a report's second call in a process faulted 1.4 M pages again (7-8 s of system time of
+    ~28 s) where it now faults none.  ``FOURTLE_HEAP_TRIM=1`` gives the memory back after each
+    (``malloc_trim``; the trim threshold 64 MiB again).  Linux with glibc only; ``FOURTLE_KEEP_HEAP=0``
+    turns it all off.  Whatever the size, numpy's arrays are on small pages while it lasts
+    (:func:`small_pages`).  Nested or in two threads: set by the first in, restored by the last out."""
     f = _mallopt() if n_elements >= HEAP_KEPT_ELEMENTS else None
     if f is None:
         with small_pages():
             yield
         return
     mallopt, trim = f
-    mallopt(_M_MMAP_MAX, 0)
-    mallopt(_M_TRIM_THRESHOLD, 2**31 - 1)
+    with _HEAP_LOCK:
+        if _HEAP["depth"] == 0:
+            mallopt(_M_MMAP_MAX, 0)
+            mallopt(_M_TRIM_THRESHOLD, -1)  # (man mallopt: -1 disables trimming completely)
+        _HEAP["depth"] += 1
     try:
         with small_pages():
             yield
     finally:
-        mallopt(_M_MMAP_MAX, 65536)
-        mallopt(_M_MMAP_THRESHOLD, 32 << 20)
-        mallopt(_M_TRIM_THRESHOLD, 64 << 20)
-        if os.environ.get("FOURTLE_HEAP_TRIM", "1") != "0":
-            trim(0)
+        with _HEAP_LOCK:
+            _HEAP["depth"] -= 1
+            if _HEAP["depth"] == 0:
+                mallopt(_M_MMAP_MAX, 65536)
+                mallopt(_M_MMAP_THRESHOLD, 32 << 20)
+                if os.environ.get("FOURTLE_HEAP_TRIM", "0") == "1":
+                    mallopt(_M_TRIM_THRESHOLD, 64 << 20)
+                    trim(0)
+                else:  # (kept: the uniform refinement's setting would trim it above 64 MiB)
+                    _HEAP_SET[:] = [True]
 
 
 def _nkey(a, b, c):
