@@ -111,12 +111,15 @@ def test_shapes_are_made_on_first_use_only(meshes, monkeypatch):
     mesh = meshes["triangle"]
     calls = []
     real = mesh_refine._classes
-    monkeypatch.setattr(mesh_refine, "_classes", lambda *a: calls.append(1) or real(*a))
+    monkeypatch.setattr(mesh_refine, "_classes", lambda t0s, L: calls.append(len(t0s)) or real(t0s, L))
     r = refine_trimesh(mesh, 2)
-    assert calls == []  # the floats decided every element: no exact tables yet
+    # the floats decided every element but a few exact right angles (their own tables): no shapes yet
+    made = list(calls)
+    assert len(made) <= 1 and sum(made) <= mesh_refine._FEW_LEFT
     shape = r.shape
-    assert calls == [1] and r.shape is shape and len(r.shapes) >= len(set(mesh.triples))
-    assert calls == [1]
+    assert len(calls) == len(made) + 1 and calls[-1] == len(set(mesh.triples))
+    assert r.shape is shape and len(r.shapes) >= len(set(mesh.triples))
+    assert len(calls) == len(made) + 1
 
 
 def test_a_mesh_from_points_is_refined_without_its_exact_triples(monkeypatch):

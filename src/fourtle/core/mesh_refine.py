@@ -1331,6 +1331,40 @@ def _acute_by_level1_signs(pts, tri, d, orbits, leaf, roles):
     return d[rest]
 
 
+#: at most this many elements that neither the floats nor the level-1 signs decide go to
+#: :func:`_few_exact` (their classes from their exact triples) instead of the residues' walk, whose
+#: ~1 000 numpy calls cost ~2-3 ms whatever their number (a 10 k-element Triangle mesh leaves 39,
+#: its exact right angles, to level 2)
+_FEW_LEFT = 64
+
+
+def _sign(x: int, y: int) -> int:
+    return (x > y) - (x < y)
+
+
+def _few_exact(pts, tri, d):
+    """``(roles, triples)`` of the elements ``d`` one at a time on Python integers, or None where one
+    is degenerate: each element's six coordinates exact on its own dyadic grid (``n/q`` with ``q`` a
+    power of 2: ``n·(Q/q)`` over the largest ``Q``), its squared edges ``e01, e12, e02``, the roles by
+    their signs (:func:`element_roles`' signs, exactly) and the reduced sorted triple (which does not
+    depend on the grid: :func:`fourtle.core.mesh_fast.exact_triples`')."""
+    rows = np.asarray(pts, dtype=np.float64)[np.take(tri, d, axis=0)][:, :, :2].reshape(-1, 6).tolist()
+    roles = np.empty((len(rows), 3), np.int64)
+    out = []
+    for i, row in enumerate(rows):
+        r = [v.as_integer_ratio() for v in row]
+        Q = max(q for _, q in r)
+        x0, y0, x1, y1, x2, y2 = [n * (Q // q) for n, q in r]
+        ux, uy, vx, vy = x1 - x0, y1 - y0, x2 - x0, y2 - y0
+        if ux * vy == uy * vx:  # (collinear, or a repeated vertex)
+            return None
+        wx, wy = x2 - x1, y2 - y1
+        e01, e12, e02 = ux * ux + uy * uy, wx * wx + wy * wy, vx * vx + vy * vy
+        roles[i] = _ROLES[_sign(e01, e12) + 1, _sign(e01, e02) + 1, _sign(e12, e02) + 1]
+        out.append(exact.reduce_triple(exact.sort_desc(e12, e02, e01)))
+    return roles, out
+
+
 @np.errstate(all="ignore")
 def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True, given=None):
     """``(roles, leaves)``: the exact roles ``(T, 3)`` of the elements ``tri`` and their
@@ -1405,6 +1439,14 @@ def _element_tables(pts, tri, L: int, triple_of, floats_first: bool = True, give
     exact = None
     if d.size and floats_first and L >= 1:  # the float pass's near ties, most of them at once
         d = _acute_by_level1_signs(pts, tri, d, orbits, leaf, roles)
+    few = _few_exact(pts, tri, d) if 0 < d.size <= _FEW_LEFT else None
+    if few is not None:  # a few left (exact ties: right angles …): their roles and tables from integers
+        roles[d], trip = few
+        index: dict = {}
+        es = np.fromiter((index.setdefault(t, len(index)) for t in trip), np.int64, d.size)
+        exact = _per_element_tables(_classes(list(index), L), np.arange(len(index)), L)
+        leaf[d] = es + len(orbits.leaves)
+        d = d[:0]
     if d.size:  # residues: ties, right angles, near-equal edges
         sub = tri[d]
         X, ok, top, res = _edges_and_residues(pts, sub, L)
