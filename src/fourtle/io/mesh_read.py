@@ -206,7 +206,7 @@ def _duplicate_points(pts: np.ndarray):
     rep = hs[1:][hs[1:] == hs[:-1]]
     if not len(rep):
         return None
-    cand = np.flatnonzero(np.isin(h, rep))  # (ascending: the lexsort below keeps their order on ties)
+    cand = _positions_in(h, rep)  # (ascending: the lexsort below keeps their order on ties)
     sub = pts[cand]
     order = cand[np.lexsort((sub[:, 1], sub[:, 0]))]
     sp = pts[order]
@@ -215,6 +215,21 @@ def _duplicate_points(pts: np.ndarray):
         return None
     k = int(np.argmax(same))
     return tuple(sorted((int(order[k]), int(order[k + 1]))))
+
+
+def _positions_in(h: np.ndarray, rep: np.ndarray) -> np.ndarray:
+    """``np.flatnonzero(np.isin(h, rep))`` for int32 ``h`` and sorted int32 ``rep``: the positions
+    whose top 20 bits are some ``rep``'s (one gather from a table of 2^20), then a binary search in
+    ``rep`` for these few.  np.isin sorts all of ``h`` again once ``rep`` has more than
+    ~10·len(h)^0.145 values (a 10 M-element mesh's 5 M points: ~2 900 chance equal hashes, 1.0 s
+    against 0.03 s for 500 k points)."""
+    top = np.zeros(1 << 20, dtype=bool)
+    top[rep.view(np.uint32) >> np.uint32(12)] = True
+    maybe = np.flatnonzero(top[h.view(np.uint32) >> np.uint32(12)])
+    hm = h[maybe]
+    at = np.searchsorted(rep, hm)
+    at[at == len(rep)] = 0
+    return maybe[rep[at] == hm]
 
 
 def read_mesh(path, *, skip_degenerate: bool = False) -> TriMesh:
