@@ -196,10 +196,12 @@ def test_edge_numbers_in_blocks_equal_np_unique(monkeypatch, name, block):
     for size in (block, 1 << 30):  # many blocks (runs of equal keys across them), and the one pass
         monkeypatch.setattr(MR, "_EDGE_BLOCK", size)
         calls.clear()
-        for first, step in ((0, 1), (V, 1), (V - 1, 7)):
+        for first, step in ((0, 1), (V, 1), (V - 1, 7), (2**31 - 1 - 3 * len(tri), 1), (2**31 - 3 * len(tri), 1)):
             u, w, eid, edges = MR._edge_numbers(tri, V, first, step)
             assert np.array_equal(u, want[0]) and np.array_equal(w, want[1])
             assert np.array_equal(edges, np.stack([want[0], want[1]], axis=1))
-            assert eid.dtype == np.int64 and eid.shape == (len(tri), 3)
+            # in blocks int32 where every number fits (first + step·3T below 2^31), else int64
+            small = len(tri) > size and first + step * 3 * len(tri) < 2**31
+            assert eid.dtype == (np.int32 if small else np.int64) and eid.shape == (len(tri), 3)
             assert np.array_equal(eid, first + step * want[2]), (size, first, step)
-        assert len(calls) == (3 if len(tri) > size else 0)
+        assert len(calls) == (5 if len(tri) > size else 0)

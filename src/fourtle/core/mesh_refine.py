@@ -971,7 +971,9 @@ def _edge_numbers_blocked(tri: np.ndarray, V: int, first: int, step: int, ib: in
     """:func:`_edge_numbers` (the same arrays) with its keys ``lower·2^vb + higher`` and their
     positions made in blocks of :data:`_EDGE_BLOCK` elements, and the sorted keys read in blocks of
     4x as many (each block's positions, runs and ranks stay in the cache: no whole-mesh temporary
-    but the keys and ``eid``); a run of equal keys may go on from one block into the next."""
+    but the keys and ``eid``); a run of equal keys may go on from one block into the next.  ``eid``
+    is int32 where every number fits (``first + step·3T < 2^31``): its scatter, the one random access
+    of the pass, moves half the bytes (1 M elements to level 1: ~5 % of the call)."""
     T = tri.shape[0]
     n = 3 * T
     B = _EDGE_BLOCK
@@ -992,7 +994,8 @@ def _edge_numbers_blocked(tri: np.ndarray, V: int, first: int, step: int, ib: in
             kr += r * T + c0  # (the low ib bits were 0 below it: the position k·T + t)
     key = key.reshape(n)
     key.sort()
-    eid = np.empty(n, np.int64)
+    edt = np.int32 if first + step * n < 2**31 else np.int64
+    eid = np.empty(n, edt)
     ukey = np.empty(n, np.int64)  # the distinct keys (at most n), in order
     mask = (1 << ib) - 1
     Bs = 4 * B
@@ -1018,7 +1021,7 @@ def _edge_numbers_blocked(tri: np.ndarray, V: int, first: int, step: int, ib: in
                 length[0] = start[0]
         else:
             length[0] = k
-        ranks = np.arange(first + step * (E - on), first + step * (E + ns), step, dtype=np.int64)
+        ranks = np.arange(first + step * (E - on), first + step * (E + ns), step, dtype=edt)
         eid[p] = np.repeat(ranks, length)
         np.take(kb, start, out=ukey[E:E + ns])
         E += ns
