@@ -170,14 +170,16 @@ def kept_heap(n_elements: int):
     array and nothing trimmed (``M_TRIM_THRESHOLD`` -1; a finite threshold is at most 2 GiB, which a
     10 M-element report's heap passes), else each temporary above 32 MiB is fresh pages the kernel
     zeroes.  After it, ``mmap`` again from 32 MiB, but the heap still never trimmed: the process
-    keeps the memory (up to the largest such work's peak) for the next large mesh or call.  On this
-    project's machine (a virtual machine whose freed memory goes back to the host) a page given back
-    and taken again seconds later cost 4-6 µs against ~2 µs for one the process kept: at 10 M
-    elements a report's second call in a process faulted 1.4 M pages again (7-8 s of system time of
-    ~28 s) where it now faults none.  ``FOURTLE_HEAP_TRIM=1`` gives the memory back after each
-    (``malloc_trim``; the trim threshold 64 MiB again).  Linux with glibc only; ``FOURTLE_KEEP_HEAP=0``
-    turns it all off.  Whatever the size, numpy's arrays are on small pages while it lasts
-    (:func:`small_pages`).  Nested or in two threads: set by the first in, restored by the last out."""
+    keeps the memory (up to the largest such work's peak: ~670 B per element of a report) for the
+    next large mesh or call.  On this project's machine (a virtual machine whose freed memory goes
+    back to the host) a page given back and taken again seconds later cost 4-6 µs: at 10 M elements
+    a report's second call in a process faulted 1.4-1.5 M pages again (6-8.5 s of system time of
+    26-30 s) where it now faults 15-55 k (0.1-0.5 s).  A setting of the whole process, as
+    :func:`keep_freed_memory` is.  ``FOURTLE_HEAP_TRIM=1`` gives the memory back after each
+    (``malloc_trim``; the trim threshold 64 MiB again).  Linux with glibc only;
+    ``FOURTLE_KEEP_HEAP=0`` turns it all off.  Whatever the size, numpy's arrays are on small pages
+    while it lasts (:func:`small_pages`).  Nested or in two threads: set by the first in, restored
+    by the last out."""
     f = _mallopt() if n_elements >= HEAP_KEPT_ELEMENTS else None
     if f is None:
         with small_pages():
