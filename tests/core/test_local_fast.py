@@ -379,8 +379,8 @@ def test_errors_unchanged(hole_mesh):
 
 def test_a_step_keeps_glibcs_freed_memory_by_its_mesh_size(monkeypatch):
     """A step runs inside mesh_fast.kept_heap with its mesh's size (from 2 M elements glibc keeps the
-    memory numpy frees: a step's whole-mesh temporaries are not fresh pages each), and the heap is
-    given back whatever the step does, also when it refuses."""
+    memory numpy frees: a step's whole-mesh temporaries are not fresh pages each), and the setting
+    ends whatever the step does, also when it refuses."""
     import contextlib
 
     seen = []
