@@ -52,6 +52,7 @@ def test_class_hashes_are_the_invariants_of_the_exact_class_triples(make):
 @pytest.mark.parametrize("make, drops", [(_square, True), (_flat_grid, False)])
 def test_uid_as_the_exact_paths_with_the_hash_filter_dropping_candidates(make, drops, monkeypatch):
     pts, tri = make()
+    monkeypatch.setattr(F, "_FEW_CLASSES", 0)  # (the filters, also for a few candidates)
     fast = analyze_mesh(from_arrays(pts, tri))._t
     seen = []
     real = F.FastTables._may_be_similar
@@ -73,6 +74,7 @@ def test_a_class_of_unknown_invariant_keeps_its_run_compared(monkeypatch):
     """With every invariant unknown the filter keeps every candidate, and the numbers are the same."""
     pts, tri = _flat_grid()
     ref = analyze_mesh_exact(from_arrays(pts, tri))._t.uid
+    monkeypatch.setattr(F, "_FEW_CLASSES", 0)
     monkeypatch.setattr(F.FastTables, "_class_hashes", lambda self, cl: np.full(len(cl), -1, dtype=np.int64))
     t = analyze_mesh(from_arrays(pts, tri))._t
     cl = np.arange(len(t.shape))

@@ -555,7 +555,12 @@ class _Base:
 def _exact_base(shapes, element_of, bins, bins_largest) -> _Base:
     """The orbits of ``shapes`` (reduced triples) on exact integers: per shape ``K, cs, N, case``;
     per class (ordered by shape, class) ``shape, j, trip, alpha, bs, bg`` and ``r`` (the exact rank
-    of its key within its orbit).  ``element_of(s)`` names an element for a message."""
+    of its key within its orbit).  ``element_of(s)`` names an element for a message.  A few shapes
+    (:data:`FEW_SHAPES`) one at a time on Python integers (:func:`_exact_base_few`: the same values)."""
+    if len(shapes) <= FEW_SHAPES:
+        few = _exact_base_few(shapes, element_of, bins, bins_largest)
+        if few is not None:
+            return few
     A0 = _obj([t[0] for t in shapes])
     B0 = _obj([t[1] for t in shapes])
     C0 = _obj([t[2] for t in shapes])
@@ -574,6 +579,92 @@ def _exact_base(shapes, element_of, bins, bins_largest) -> _Base:
     out.bs = _bins_of(out.alpha, bins)
     out.bg = _largest_bins(dc, _in_blocks(lambda a, b, c: b + c - a, A, B, C), bins_largest)
     out.r = _dense_ranks(key, out.shape)
+    return out
+
+
+#: up to this many shapes, :func:`_exact_base` steps them one at a time on Python integers (its ~100
+#: numpy calls on small object arrays cost ~0.9 ms whatever their size: a small mesh's few exact shapes)
+FEW_SHAPES = 64
+#: the longest obtuse run :func:`_exact_base_few` steps (longer: the arrays' path, its caps and messages)
+_FEW_RUN = 500
+
+
+def _exact_base_few(shapes, element_of, bins, bins_largest):
+    """:func:`_exact_base` of a few shapes, each stepped on Python integers as :func:`_orbits` steps
+    the arrays (Theorem 3's endings recognised the same way), the angles by
+    :func:`exact._atan2_exact` (the floats :func:`_atan2_deg` gives, entry by entry), the bins of both
+    by one :func:`_bins_of` each (:func:`_largest_bins` gives the bins of these exact floats), the
+    ranks of the keys within each orbit.  None (the arrays' path then) where an entry is not a Python
+    int, a shape is degenerate without :func:`orbit.compute_orbit` saying so, or an obtuse run is
+    longer than :data:`_FEW_RUN` (below every orbit cap: the arrays' path would give the same orbit)."""
+    bad = []
+    for s, t in enumerate(shapes):
+        a, b, c = t
+        if type(a) is not int or type(b) is not int or type(c) is not int:
+            return None
+        k = a + b - c
+        if 4 * (a * b) - k * k <= 0 or c <= 0:
+            bad.append(s)
+    for s in bad:  # compute_orbit says why, as the arrays' path does
+        _orbit_or_mesh_error(shapes[s], element_of(s))
+    if bad:
+        return None
+    S = len(shapes)
+    K, cs, N, case = [0] * S, [0] * S, [0] * S, [0] * S
+    trip, shape, jj, alpha, gamma, r = [], [], [], [], [], []
+    atan2 = exact._atan2_exact
+    for s, t in enumerate(shapes):
+        a, b, c = t
+        k = a + b - c
+        d0 = 4 * (a * b) - k * k  # 16·Area², one per orbit
+        seq = [t]
+        prev = None
+        j = 0
+        while a > b + c:  # obtuse: the next class
+            if j >= _FEW_RUN:
+                return None
+            d = 2 * (b + c) - a
+            prev, t = t, ((b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c))
+            a, b, c = t
+            seq.append(t)
+            j += 1
+        d = 2 * (b + c) - a
+        u = (b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c)
+        if u == t:
+            K[s], cs[s], case[s] = j + 1, j, 2
+        elif j and u == prev:
+            K[s], cs[s], case[s] = j + 1, j - 1, 1
+        else:
+            p, q, w = u
+            e = 2 * (q + w) - p
+            v = (q, w, e) if e <= w else (q, e, w) if e <= q else (e, q, w)
+            if v != t:  # pragma: no cover - contradicts Theorem 3; compute_orbit raises it
+                _orbit_or_mesh_error(shapes[s], element_of(s))
+                raise AssertionError("an orbit that ends in none of Theorem 3's ways")
+            K[s], cs[s], case[s] = j + 2, j, 3
+            seq.append(u)
+        N[s] = j
+        keys = [p + q - w for p, q, w in seq]
+        rank = {v: i for i, v in enumerate(sorted(set(keys)))}
+        for i, (cl, key) in enumerate(zip(seq, keys)):
+            p, q, w = cl
+            trip.append(cl)
+            shape.append(s)
+            jj.append(i)
+            alpha.append(atan2(d0, key))
+            gamma.append(atan2(d0, q + w - p))
+            r.append(rank[key])
+    out = _Base()
+    out.K, out.cs, out.N, out.case = (np.array(v, dtype=np.int64) for v in (K, cs, N, case))
+    out.shape, out.j, out.r = (np.array(v, dtype=np.int64) for v in (shape, jj, r))
+    out.A, out.B, out.C = (_obj([x[i] for x in trip]) for i in range(3))
+    out.trip = trip
+    out.alpha = np.array(alpha, dtype=np.float64)
+    out.alpha *= _RAD2DEG  # (as _atan2_deg multiplies)
+    g = np.array(gamma, dtype=np.float64)
+    g *= _RAD2DEG
+    out.bs = _bins_of(out.alpha, bins)
+    out.bg = _bins_of(g, bins_largest)
     return out
 
 
@@ -1192,7 +1283,7 @@ def _join_ints(v: np.ndarray, sep: str) -> str:
     number's digits (three at a time, from a table) right-aligned in a row of bytes after ``sep``,
     the leading zeros masked out."""
     v = np.asarray(v, dtype=np.int64)
-    if not len(v) or v.min() < 0 or v.max() >= 10**18:
+    if len(v) < _JOIN_FEW or v.min() < 0 or v.max() >= 10**18:
         return sep.join(map(str, v.tolist()))
     if len(v) > 1 and bool((v[1:] >= v[:-1]).all()):
         return _join_sorted_ints(v, sep)
@@ -1281,12 +1372,89 @@ def report_dict(r, distinct_shapes: int, classes_at_level, limit_classes, degrad
     }
 
 
+class _NotPlain(Exception):
+    """A value :func:`_dumps_indented` leaves to ``json.dumps``."""
+
+
+_encode_str = json.encoder.encode_basestring  # (ensure_ascii=False: json's own, the C one where built)
+
+
+def _json_float(o: float) -> str:
+    """json's text of a float (``allow_nan``: NaN, Infinity, -Infinity; else ``float.__repr__``)."""
+    if o != o:
+        return "NaN"
+    if o == math.inf:
+        return "Infinity"
+    if o == -math.inf:
+        return "-Infinity"
+    return float.__repr__(o)
+
+
+def _json_value(o, ind: str) -> str:
+    # (the type tests in json's own order: str, None, True, False, int, float, list/tuple, dict)
+    if isinstance(o, str):
+        return _encode_str(o)
+    if o is None:
+        return "null"
+    if o is True:
+        return "true"
+    if o is False:
+        return "false"
+    if isinstance(o, int):
+        return int.__repr__(o)
+    if isinstance(o, float):
+        return _json_float(o)
+    inner = ind + "  "
+    if isinstance(o, (list, tuple)):
+        if not o:
+            return "[]"
+        return "[\n" + inner + (",\n" + inner).join([_json_value(v, inner) for v in o]) + "\n" + ind + "]"
+    if isinstance(o, dict):
+        if not o:
+            return "{}"
+        items = []
+        for k, v in o.items():
+            if isinstance(k, str):
+                pass
+            elif isinstance(k, float):
+                k = _json_float(k)
+            elif k is True:
+                k = "true"
+            elif k is False:
+                k = "false"
+            elif k is None:
+                k = "null"
+            elif isinstance(k, int):
+                k = int.__repr__(k)
+            else:
+                raise _NotPlain
+            items.append(inner + _encode_str(k) + ": " + _json_value(v, inner))
+        return "{\n" + ",\n".join(items) + "\n" + ind + "}"
+    raise _NotPlain
+
+
+def _dumps_indented(d) -> str:
+    """``json.dumps(d, indent=2, ensure_ascii=False)``, the same text, by one recursive join
+    (json's indenting encoder is its pure-Python one, a generator per list and dict: ~0.3 ms of a
+    small mesh's report); anything but strings, numbers, booleans, None, lists, tuples and dicts
+    goes to ``json.dumps`` itself (its errors and ``default``)."""
+    try:
+        return _json_value(d, "")
+    except (_NotPlain, RecursionError):
+        return json.dumps(d, indent=2, ensure_ascii=False)
+
+
+#: below this many degrading elements, :func:`_join_ints` is Python's join (its numpy passes cost
+#: ~0.12 ms whatever the size)
+_JOIN_FEW = 400
+
+
 def report_json(d: dict, degrading) -> str:
     """``json.dumps`` of a :func:`report_dict` made with ``degrading=_SPLICE``, indented, with the
     degrading elements (one per element at worst) written by a join, not by the indenting encoder
     (pure Python: ~4 µs per number): the text ``json.dumps(as_dict(), indent=2,
     ensure_ascii=False) + "\\n"`` gives."""
-    text = json.dumps(d, indent=2, ensure_ascii=False) + "\n"
+    text = _dumps_indented(d) + "\n"
     inner = "[\n    " + _join_ints(degrading, ",\n    ") + "\n  ]" if len(degrading) else "[]"
     return text.replace(f'"degrading_elements": "{_SPLICE}"', f'"degrading_elements": {inner}', 1)
 

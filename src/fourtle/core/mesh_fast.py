@@ -457,11 +457,17 @@ def _invmod(x: np.ndarray) -> np.ndarray:
     return out
 
 
+#: up to this many entries, :func:`_invmod_batch` takes Python's ``pow`` of each
+_INV_FEW = 64
+
+
 def _invmod_batch(x: np.ndarray) -> np.ndarray:
     """:func:`_invmod` of every entry (``x`` in ``0 … P-1``; 0 stays 0) by a product tree: the
     products of pairs, of pairs of pairs … up to one number, one inversion of it, and the inverses
     back down (``1/u = v·(1/uv)``): three multiplications per entry instead of sixty."""
     x = np.asarray(x, dtype=np.int64)
+    if len(x) <= _INV_FEW:  # (a few: one pow each; the tree's ~6 numpy calls per level cost more)
+        return np.array([pow(v, _P - 2, _P) if v else 0 for v in x.tolist()], dtype=np.int64).reshape(x.shape)
     z = x == 0
     v = np.where(z, 1, x)
     levels = []
@@ -523,6 +529,12 @@ def _uniq(v: np.ndarray) -> np.ndarray:
     keep[0] = True
     np.not_equal(s[1:], s[:-1], out=keep[1:])
     return s[keep]
+
+
+#: up to this many classes, their exact triples and angles are made one at a time on Python integers
+#: (:meth:`FastTables._class_triples`, :meth:`FastTables._exact_alpha_of`), and the distinct classes'
+#: candidates go to the exact comparison without the filters (:attr:`FastTables.uid`)
+_FEW_CLASSES = 48
 
 
 def _tuples(lst) -> np.ndarray:
@@ -1024,6 +1036,14 @@ class FastTables(MA._Tables):
         sh = self.shape[cls]
         self._prefetch(sh)
         js = self.j[cls]
+        if len(cls) <= _FEW_CLASSES:  # (one at a time: ``f`` on Python integers, as f_arrays steps them)
+            xs = self._xs
+            for i, (s, jv) in enumerate(zip(sh.tolist(), js.tolist())):
+                t = xs[s]
+                for _ in range(jv):
+                    t = _f_exact(t)
+                out[i] = t
+            return out
         for jv in _uniq(js).tolist():
             sel = np.flatnonzero(js == jv)
             t0 = self._xs[sh[sel]].tolist()
@@ -1042,9 +1062,16 @@ class FastTables(MA._Tables):
             km = cls[miss]
             trips = self._class_triples(km)
             t0 = self._xs[self.shape[km]].tolist()
-            dc = MA._obj([4 * a * b - (a + b - c) ** 2 for a, b, c in t0])
-            key = MA._obj([a + b - c for a, b, c in trips])
-            out[miss] = MA._atan2_deg(dc, key)
+            if len(km) <= _FEW_CLASSES:  # (one at a time: the floats of _atan2_deg, entry by entry)
+                atan2 = exact._atan2_exact
+                v = np.array([atan2(4 * a * b - (a + b - c) ** 2, p + q - w) for (a, b, c), (p, q, w) in zip(t0, trips)],
+                             dtype=np.float64)
+                v *= MA._RAD2DEG
+                out[miss] = v
+            else:
+                dc = MA._obj([4 * a * b - (a + b - c) ** 2 for a, b, c in t0])
+                key = MA._obj([a + b - c for a, b, c in trips])
+                out[miss] = MA._atan2_deg(dc, key)
             self._alpha_known[km] = out[miss]
         return out
 
@@ -1237,9 +1264,11 @@ class FastTables(MA._Tables):
         del cand
         if len(cl):  # runs where two classes may be equal (see _may_meet), then of equal size
             cl = cl[self._may_meet(cl, runs[cl])]
-        if len(cl):  # (a class not similar to any other of the candidates: distinct)
+        # (a class not similar to any other of the candidates: distinct; a few candidates are compared
+        # by their exact triples at once, below: every class equal to another is among them)
+        if len(cl) > _FEW_CLASSES:
             cl = cl[self._may_be_similar(cl, runs[cl])]
-        if len(cl):
+        if len(cl) > _FEW_CLASSES:
             cl = cl[self._same_size(cl, runs[cl])]
         rep = np.arange(Ct, dtype=np.int64)
         if len(cl):
