@@ -78,24 +78,3 @@ def peak_rss() -> int:
     import resource
 
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-
-
-def heap_free_bytes() -> int:
-    """The free bytes glibc's ``malloc`` holds for reuse now (``mallinfo2().fordblks``; 0 where there
-    is no glibc 2.33+).  From 2 M elements fourtle keeps the memory a large mesh's work freed
-    (``mesh_fast.kept_heap``): it stays resident, so a step's peak above "the size before it" must
-    count from the memory in use, ``rss_now() - heap_free_bytes()``, or a step after a large one
-    would read low (it reuses the kept pages before it takes new ones)."""
-    import ctypes
-
-    class _MallInfo2(ctypes.Structure):
-        _fields_ = [(n, ctypes.c_size_t) for n in
-                    ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks", "uordblks",
-                     "fordblks", "keepcost")]
-
-    try:
-        f = ctypes.CDLL(None).mallinfo2
-    except (OSError, AttributeError):
-        return 0
-    f.restype = _MallInfo2
-    return int(f().fordblks)

@@ -1,5 +1,5 @@
 """Why the uniform refinement's warm rows miss "at most 10x a copy of its output" (issue 20 item 2):
-what numpy itself costs against that copy, in one process, alternated.
+what numpy's sort and this code's fixed cost take against that copy, in one process, alternated.
 
 For each mesh (Shewchuk's Triangle meshes of the unit square, as in ``bench_scale.py``) and level, one
 fresh process times, round after round (``--repeat``), each of:
@@ -11,13 +11,16 @@ fresh process times, round after round (``--repeat``), each of:
 * ``sort``: numpy's sort of the ``3T`` int64 edge keys ``(lower·2^vb + higher)·2^ib + position``
   the refinement numbers its edges by (``mesh_refine._edge_numbers``): one step any edge numbering by
   sorting has, timed alone (the keys copied before the clock starts);
-* ``fixed``: the same work on a one-element mesh at the same level (what a call costs whatever the
-  mesh: ~300 numpy calls of argument checks, dispatch and small arrays).
+* ``fixed``: the same work on a one-element mesh at the same level (what a call of this code costs
+  whatever the mesh: its ~300 numpy calls of argument checks, dispatch and small arrays).
 
 It prints each one's median milliseconds and their ratios to the copy: ``sort/copy + fixed/copy`` is the
 part of the 10x budget these two spend before any other work (the squared edges, the checks of
-``from_arrays``, the level-1 roles, the midpoints, the faces); above 10 the bound is out of numpy's
-reach whatever the rest costs. No target is asserted here: it is an explanation, measured.
+``from_arrays``, the level-1 roles, the midpoints, the faces).  ``sort`` is numpy's own price for one
+step of any sort-based numbering; ``fixed`` is this implementation's (a one-element mesh need not take
+every branch a large one does): above 10 the bound is out of reach of this code's structure whatever
+the rest costs, and only fewer numpy calls or compiled code would reach it.  No target is asserted
+here: it is an explanation, measured.
 
     flock /work/wt/notes/bench.lock python benchmarks/bench_copy_floor.py [--sizes 10k,100k,1m] [--levels 1,2] [--repeat 7]
 
@@ -124,7 +127,7 @@ def ratios(row: dict) -> dict:
     c = row["copy_s"]
     out = {f"{k}/copy": row[f"{k}_s"] / c for k in ("fourtle", "sort", "fixed")}
     out["(sort+fixed)/copy"] = out["sort/copy"] + out["fixed/copy"]
-    out["beyond numpy"] = out["(sort+fixed)/copy"] > 10.0
+    out["beyond reach"] = out["(sort+fixed)/copy"] > 10.0
     return out
 
 
@@ -155,13 +158,13 @@ def run_size(npz: Path, size: str, levels: list, repeat: int) -> list:
 
 def table(rows: list) -> str:
     head = ("size", "level", "faces", "fourtle ms", "copy ms", "sort ms", "fixed ms", "fourtle/copy",
-            "sort/copy", "fixed/copy", "(sort+fixed)/copy", "beyond numpy", "load")
+            "sort/copy", "fixed/copy", "(sort+fixed)/copy", "beyond reach", "load")
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     for r in rows:
         q = ratios(r)
         cells = (r["size"], str(r["level"]), f"{r['faces']:,}", *(f"{1e3 * r[f'{k}_s']:.3g}" for k in PARTS),
                  *(f"{q[k]:.2f}" for k in ("fourtle/copy", "sort/copy", "fixed/copy", "(sort+fixed)/copy")),
-                 "yes" if q["beyond numpy"] else "no", f"{r['load']:.1f}")
+                 "yes" if q["beyond reach"] else "no", f"{r['load']:.1f}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

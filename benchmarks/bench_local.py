@@ -11,8 +11,7 @@ not timed) and refines them: ``rivara.refine_step(mesh, mask)`` against
 Per step: elements in and out, *touched* (the elements the step cuts plus those it makes: the
 work of a local step), the seconds of both and their ratio, fourtle's µs per touched element,
 its peak memory during the step per element made (the process's high-water resident size,
-reset before the step, minus the memory in use before it: the resident size less the free memory
-glibc holds for reuse, which from 2 M elements fourtle keeps after a step) and the bytes the new mesh holds per
+reset before the step, minus the resident size before it) and the bytes the new mesh holds per
 element (its arrays, the edge structures handed to the next step, the exact coordinates), and the
 1-minute load average.  Prints a table, writes ``benchmarks/results/bench_local.json``.
 
@@ -35,7 +34,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT))
-from _timing import heap_free_bytes, peak_rss, reset_peak, rss_now  # noqa: E402
+from _timing import peak_rss, reset_peak, rss_now  # noqa: E402
 
 
 def _load() -> float:
@@ -79,7 +78,7 @@ def run_local(max_elements: int = 1_000_000, repeat: int = 1, size: float = 0.07
         peak = None
         for i in range(repeat):
             loads.append(_load())
-            before = rss_now() - heap_free_bytes()  # (in use: not the freed memory kept for reuse)
+            before = rss_now()
             ok = reset_peak()
             t0 = time.perf_counter()
             nxt, info = rivara.refine_step(ours, m_ours, max_bytes=budget)

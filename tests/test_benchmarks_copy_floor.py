@@ -49,9 +49,9 @@ def test_ratios_and_the_verdict_are_the_rows_own_numbers():
            "fixed_s": 4.5e-4, "load": 0.5}
     q = cf.ratios(row)
     assert q["fourtle/copy"] == pytest.approx(40) and q["(sort+fixed)/copy"] == pytest.approx(10.5)
-    assert q["beyond numpy"] is True
+    assert q["beyond reach"] is True
     row["fixed_s"] = 3.9e-4  # 6 + 3.9 = 9.9: within reach of the 10x bound by these two
-    assert cf.ratios(row)["beyond numpy"] is False
+    assert cf.ratios(row)["beyond reach"] is False
     text = cf.table([row])
     cells = [c.strip() for c in text.splitlines()[2].strip("|").split("|")]
     assert cells[7:12] == ["40.00", "6.00", "3.90", "9.90", "no"]

@@ -209,20 +209,3 @@ def test_reset_peak_forgets_what_was_freed():
     assert int(before) > 200 * 2**20
     if ok == "True":
         assert int(after) < int(before) - 150 * 2**20
-
-
-def test_heap_free_is_the_memory_malloc_keeps_for_reuse():
-    import subprocess
-
-    # 20 000 arrays of 8 kB (from glibc's heap, not mmap), freed below a fence (so not trimmed away)
-    code = ("import sys; sys.path.insert(0, sys.argv[1]); import _timing, numpy as np\n"
-            "a = [np.ones(1000) for _ in range(20000)]; fence = np.ones(1000)\n"
-            "before = _timing.heap_free_bytes(); rss = _timing.rss_now(); del a\n"
-            "print(before, _timing.heap_free_bytes(), rss, _timing.rss_now())")
-    out = subprocess.run([sys.executable, "-c", code, str(BENCH)], capture_output=True, text=True, check=True)
-    before, after, rss0, rss1 = (int(v) for v in out.stdout.split())
-    if before == after == 0:
-        pytest.skip("no glibc mallinfo2 here")
-    freed = 20000 * 8000
-    assert after - before >= 0.9 * freed  # counted as free ...
-    assert rss0 - rss1 < 0.2 * freed  # ... and still resident: what the peak must not count as in use

@@ -1,7 +1,7 @@
-"""A large mesh's memory is kept by the process for the next (issue 20 item 1, the 10 M report): the
-second report of a 10 M-element mesh in one process faulted 1.4 M pages again when ``kept_heap``
-gave the heap back after each.  Checked on the real glibc in a fresh process (the settings are the
-process's): the pages a large work freed are those the next one takes, no new page faults."""
+"""A large mesh's memory is given back when its work is done, or with FOURTLE_HEAP_TRIM=0 kept by the
+process for the next (issue 20 item 1, the 10 M report: its second call in one process faulted 1.4 M
+pages again when given back).  Checked on the real glibc in a fresh process (the settings are the
+process's): kept, the pages a large work freed are those the next one takes, no new page faults."""
 
 from __future__ import annotations
 
@@ -49,9 +49,9 @@ def _second_work_faults(trim: str | None) -> dict:
 
 
 def test_the_next_large_work_takes_the_kept_memory_without_page_faults():
-    kept = _second_work_faults(None)
+    kept = _second_work_faults("0")  # FOURTLE_HEAP_TRIM=0: kept for the next
     if not kept["glibc"]:
         pytest.skip("not glibc: nothing kept")
     assert kept["faults"] < kept["pages"] // 20  # (a few: numpy's own small allocations)
-    given = _second_work_faults("1")  # FOURTLE_HEAP_TRIM=1: given back after each, faulted again
+    given = _second_work_faults(None)  # by default given back after each, faulted again
     assert given["faults"] > kept["pages"] // 2

@@ -190,9 +190,9 @@ def test_read_triangles_not_copied_unless_read_only():
 def test_kept_heap_around_a_large_report_sets_and_restores_glibc(monkeypatch):
     """From HEAP_KEPT_ELEMENTS on, a report (made and written) runs with glibc's ``mmap`` off and the
     heap never trimmed (-1: a finite threshold is at most 2 GiB, which a 10 M-element report's heap
-    passes), and after it ``mmap`` again but the memory kept for the next large mesh (no trim; the
-    uniform refinement's 64 MiB threshold not set over it); FOURTLE_HEAP_TRIM=1 gives it back after
-    each.  Nested: set by the first in, restored by the last out."""
+    passes), and after it ``mmap`` again and the memory given back (trim threshold 64 MiB, trimmed);
+    FOURTLE_HEAP_TRIM=0 keeps it for the next large mesh (no trim; the uniform refinement's 64 MiB
+    threshold not set over it).  Nested: set by the first in, restored by the last out."""
     calls = []
     fake = (lambda p, v: calls.append((p, v)) or 1, lambda pad: calls.append(("trim", pad)) or 1)
     monkeypatch.setattr(F, "_MALLOPT", [fake])
@@ -203,6 +203,16 @@ def test_kept_heap_around_a_large_report_sets_and_restores_glibc(monkeypatch):
     tri = np.array([[0, 1, 2], [1, 3, 2]])
     on = [(F._M_MMAP_MAX, 0), (F._M_TRIM_THRESHOLD, -1)]
     off = [(F._M_MMAP_MAX, 65536), (F._M_MMAP_THRESHOLD, 32 << 20)]
+    given = [(F._M_TRIM_THRESHOLD, 64 << 20), ("trim", 0)]
+    report = MA.analyze_mesh(from_arrays(pts, tri))
+    assert calls == on + off + given
+    calls.clear()
+    with F.kept_heap(5):  # the uniform refinement's first call inside one: the trim threshold left to it
+        F.keep_freed_memory()
+    assert calls == on + [(F._M_MMAP_THRESHOLD, 32 << 20)] + off + given
+    monkeypatch.setattr(F, "_HEAP_SET", [])
+    monkeypatch.setenv("FOURTLE_HEAP_TRIM", "0")  # kept for the next large mesh
+    calls.clear()
     report = MA.analyze_mesh(from_arrays(pts, tri))
     assert calls == on + off
     calls.clear()
@@ -216,10 +226,10 @@ def test_kept_heap_around_a_large_report_sets_and_restores_glibc(monkeypatch):
             assert calls == on
         assert calls == on
     assert calls == on + off
-    monkeypatch.setenv("FOURTLE_HEAP_TRIM", "1")
+    monkeypatch.delenv("FOURTLE_HEAP_TRIM")
     calls.clear()
     assert MA.analyze_mesh(from_arrays(pts, tri)).to_json() == text
-    assert calls == 2 * (on + off + [(F._M_TRIM_THRESHOLD, 64 << 20), ("trim", 0)])
+    assert calls == 2 * (on + off + given)
     calls.clear()
     with F.kept_heap(1):  # a small mesh: nothing set
         pass

@@ -120,6 +120,12 @@ def test_shapes_are_made_on_first_use_only(meshes, monkeypatch):
     assert len(calls) == len(made) + 1 and calls[-1] == len(set(mesh.triples))
     assert r.shape is shape and len(r.shapes) >= len(set(mesh.triples))
     assert len(calls) == len(made) + 1
+    monkeypatch.setattr(mesh_refine, "_FEW_LEFT", 0)  # the few by the residues' walk: nothing exact made
+    calls.clear()
+    r = refine_trimesh(mesh, 2)
+    assert calls == []
+    r.shape
+    assert calls == [len(set(mesh.triples))]
 
 
 def test_a_mesh_from_points_is_refined_without_its_exact_triples(monkeypatch):

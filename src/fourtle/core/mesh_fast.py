@@ -84,8 +84,8 @@ _HEAP_SET: list = []
 def keep_freed_memory() -> None:
     """From the first call on (the uniform refinement's), glibc's ``malloc`` keeps the memory numpy
     frees for the next arrays: ``mmap`` only from 32 MiB and the heap trimmed above 64 MiB (glibc's
-    own dynamic threshold goes there with arrays that large; after a large mesh :func:`kept_heap`
-    leaves the heap never trimmed, and this does not lower it).  Else every array from 128 kB to the
+    own dynamic threshold goes there with arrays that large; inside a :func:`kept_heap` it leaves the
+    trim threshold to it, and after one with ``FOURTLE_HEAP_TRIM=0`` it does not lower it).  Else every array from 128 kB to the
     last one freed is a fresh ``mmap`` the kernel zeroes page by page (a 10 k-element level-1
     refinement's 2 MB output: ~500 page faults, a sixth of its time), and the heap is trimmed under
     the next call.  A setting of the whole process; Linux with
@@ -95,8 +95,10 @@ def keep_freed_memory() -> None:
     _HEAP_SET.append(True)
     f = _mallopt()
     if f is not None:
-        f[0](_M_MMAP_THRESHOLD, 32 << 20)
-        f[0](_M_TRIM_THRESHOLD, 64 << 20)
+        with _HEAP_LOCK:  # (inside a kept_heap of another thread: its end sets the trim threshold)
+            f[0](_M_MMAP_THRESHOLD, 32 << 20)
+            if _HEAP["depth"] == 0:
+                f[0](_M_TRIM_THRESHOLD, 64 << 20)
 
 
 def _madvise_calls():
@@ -168,15 +170,16 @@ def kept_heap(n_elements: int):
     """While a mesh of ``n_elements`` (from :data:`HEAP_KEPT_ELEMENTS` on) is read, reported or
     refined, glibc keeps the memory numpy frees for the next whole-mesh temporary: no ``mmap`` per
     array and nothing trimmed (``M_TRIM_THRESHOLD`` -1; a finite threshold is at most 2 GiB, which a
-    10 M-element report's heap passes), else each temporary above 32 MiB is fresh pages the kernel
-    zeroes.  After it, ``mmap`` again from 32 MiB, but the heap still never trimmed: the process
-    keeps the memory (up to the largest such work's peak: ~670 B per element of a report) for the
-    next large mesh or call.  On this project's machine (a virtual machine whose freed memory goes
-    back to the host) a page given back and taken again seconds later cost 4-6 µs: at 10 M elements
-    a report's second call in a process faulted 1.4-1.5 M pages again (6-8.5 s of system time of
-    26-30 s) where it now faults 15-55 k (0.1-0.5 s).  A setting of the whole process, as
-    :func:`keep_freed_memory` is.  ``FOURTLE_HEAP_TRIM=1`` gives the memory back after each
-    (``malloc_trim``; the trim threshold 64 MiB again).  Linux with glibc only;
+    10 M-element report's heap passes: it was trimmed in the middle of the work), else each
+    temporary above 32 MiB is fresh pages the kernel zeroes.  After it, ``mmap`` again from 32 MiB,
+    the trim threshold 64 MiB and the freed memory given back (``malloc_trim``), as a program that
+    is done with a large mesh should.  ``FOURTLE_HEAP_TRIM=0`` keeps it instead, for the next large
+    mesh of a long batch process (the heap then never trimmed: what it keeps can grow past one
+    work's peak when results stay alive between works): on this project's machine (a virtual
+    machine whose freed memory goes back to the host) a page given back and taken again seconds
+    later cost 4-6 µs, and a 10 M-element report's second call in a process faulted 1.4-1.5 M
+    pages again (6-8.5 s of system time of 26-30 s) where with the memory kept it faults 15-55 k.
+    A setting of the whole process, as :func:`keep_freed_memory` is.  Linux with glibc only;
     ``FOURTLE_KEEP_HEAP=0`` turns it all off.  Whatever the size, numpy's arrays are on small pages
     while it lasts (:func:`small_pages`).  Nested or in two threads: set by the first in, restored
     by the last out."""
@@ -200,7 +203,7 @@ def kept_heap(n_elements: int):
             if _HEAP["depth"] == 0:
                 mallopt(_M_MMAP_MAX, 65536)
                 mallopt(_M_MMAP_THRESHOLD, 32 << 20)
-                if os.environ.get("FOURTLE_HEAP_TRIM", "0") == "1":
+                if os.environ.get("FOURTLE_HEAP_TRIM", "1") != "0":
                     mallopt(_M_TRIM_THRESHOLD, 64 << 20)
                     trim(0)
                 else:  # (kept: the uniform refinement's setting would trim it above 64 MiB)

@@ -968,7 +968,7 @@ _EDGE_BLOCK = 16384
 
 
 def _edge_numbers_blocked(tri: np.ndarray, V: int, first: int, step: int, ib: int, vb: int):
-    """:func:`_edge_numbers` (the same arrays) with its keys ``lower·2^vb + higher`` and their
+    """:func:`_edge_numbers` (the same numbers; ``eid`` int32 where they fit, below) with its keys ``lower·2^vb + higher`` and their
     positions made in blocks of :data:`_EDGE_BLOCK` elements, and the sorted keys read in blocks of
     4x as many (each block's positions, runs and ranks stay in the cache: no whole-mesh temporary
     but the keys and ``eid``); a run of equal keys may go on from one block into the next.  ``eid``

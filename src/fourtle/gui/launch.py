@@ -82,9 +82,6 @@ def run_app(argv: list[str], start=None) -> int:
     """
     from . import fit
 
-    # a desktop window gives a large mesh's memory back when its work is done (the commands and the
-    # library keep it for the next large mesh: fourtle.core.mesh_fast.kept_heap); the user's say first
-    os.environ.setdefault("FOURTLE_HEAP_TRIM", "1")
     app = application(argv)
     named = start is not None and start.named
     level = start.level if start is not None and start.level is not None and start.session is None else 6
