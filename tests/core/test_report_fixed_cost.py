@@ -161,3 +161,18 @@ def test_a_few_candidate_classes_compared_exactly_at_once(monkeypatch, make):
     cl = np.arange(min(40, len(r._t.shape)))
     assert r._t._class_triples(cl) == r0._t._class_triples(cl)
     assert r._t._exact_alpha_of(cl).tobytes() == r0._t._exact_alpha_of(cl).tobytes()
+
+
+@pytest.mark.parametrize("least", [0, 10**9])
+def test_the_residues_by_shifts_are_those_of_the_division(monkeypatch, least):
+    monkeypatch.setattr(F, "_MODP_MIN", least)  # (by shifts, and by the division)
+    P = F._P
+    rng = np.random.default_rng(2)
+    x = np.concatenate([rng.integers(0, 2**63 - 1, 5000, dtype=np.int64), rng.integers(0, 3 * P, 5000),
+                        np.array([0, 1, P - 1, P, P + 1, 2 * P, 2**31, 2**32 - 1, 3 * 2**31, P * P, 2**62,
+                                  2**63 - 1, (P - 1) ** 2 * 2], dtype=np.int64)])
+    got = F._modp(x)
+    assert got.dtype == np.int64 and np.array_equal(got, x % P)
+    assert int(F._modp(np.int64(P + 5))) == 5
+    a, b = rng.integers(0, P, 3000), rng.integers(0, P, 3000)
+    assert np.array_equal(F._mulmod(a, b), (a * b) % P)

@@ -674,7 +674,7 @@ def _distinct(ids: np.ndarray) -> int:
         return 0
     seen = np.zeros(int(ids.max()) + 1, dtype=bool)
     seen[ids] = True
-    return int(seen.sum())
+    return int(np.count_nonzero(seen))
 
 
 def _binomials(n: int, count: int) -> list[int]:
@@ -817,6 +817,8 @@ class LevelStats:
         if "class_counts" in self.__dict__:
             return len(self.class_counts)
         t = self._tables
+        if self.level == 0:  # (every element is its class 0: the distinct shapes, distinct triples)
+            return int(t.S)
         held = np.array([c != 0 for c in self._cv], dtype=bool)[t.cid]
         return _distinct(t.uid[held])
 

@@ -389,28 +389,42 @@ def exact_triples(points, triangles, elements) -> list:
 
 
 #: up to this many elements, :func:`exact_triples` steps them in Python (numpy's ~60 calls on small
-#: object arrays cost ~0.4 ms whatever their size, + ~4 µs an element; ~10 µs an element here)
-_FEW = 48
+#: object arrays cost ~0.5 ms whatever their size, + ~4 µs an element; ~6 µs an element here)
+_FEW = 128
 
 
 def _few_triples(points, triangles, elements):
     """:func:`exact_triples` of a few elements, one at a time on Python integers: each element's six
-    coordinates exact on its own grid (``n/d``, ``d`` a power of 2: ``n·(D/d)`` over the largest
-    ``D``), its squared edges, sorted, divided by their gcd; the reduced triple does not depend on
-    the grid.  None if one of them is degenerate (then :func:`mesh_analysis.element_triples` says
-    how)."""
+    coordinates ``M·2^k`` (``M`` the 53-bit significand, by ``frexp`` for all at once) on the
+    element's own grid ``2^kmin`` (``M << (k - kmin)``), its squared edges, sorted, divided by their
+    gcd; the reduced triple does not depend on the grid.  None if one of them is degenerate (then
+    :func:`mesh_analysis.element_triples` says how)."""
     pts = np.asarray(points, dtype=np.float64)
-    rows = pts[np.asarray(triangles, dtype=np.int64)[elements]][:, :, :2].reshape(-1, 6).tolist()
+    v = pts[np.asarray(triangles, dtype=np.int64)[elements]][:, :, :2].reshape(-1, 6)
+    m, e = np.frexp(v)
+    M = np.ldexp(m, 53).astype(np.int64)  # v = M·2^(e-53), exact
+    k = e.astype(np.int64)
+    zero = M == 0
+    k[zero] = np.iinfo(np.int64).max  # (a zero is on every grid)
+    sh = k - k.min(axis=1, keepdims=True)
+    sh[zero] = 0
     out = []
-    for row in rows:
-        r = [v.as_integer_ratio() for v in row]
-        D = max(d for _, d in r)
-        x0, y0, x1, y1, x2, y2 = [n * (D // d) for n, d in r]
+    gcd = math.gcd
+    for row, srow in zip(M.tolist(), sh.tolist()):
+        x0, y0, x1, y1, x2, y2 = [n << q for n, q in zip(row, srow)]
         ux, uy, vx, vy = x1 - x0, y1 - y0, x2 - x0, y2 - y0
         if ux * vy == uy * vx:  # (collinear, or a repeated vertex)
             return None
         wx, wy = x2 - x1, y2 - y1
-        out.append(exact.reduce_triple(exact.sort_desc(wx * wx + wy * wy, vx * vx + vy * vy, ux * ux + uy * uy)))
+        a, b, c = wx * wx + wy * wy, vx * vx + vy * vy, ux * ux + uy * uy
+        if a < b:  # (exact.sort_desc, inlined)
+            a, b = b, a
+        if b < c:
+            b, c = c, b
+            if a < b:
+                a, b = b, a
+        g = gcd(a, b, c)
+        out.append((a // g, b // g, c // g))
     return out
 
 
@@ -439,12 +453,34 @@ def _residues(v: np.ndarray) -> np.ndarray:
     if not nz.any():
         return np.zeros(len(M), dtype=np.int64)
     s = np.where(nz, k - k[nz].min(), 0)
-    r = (np.abs(M) % _P) * _pow2(int(s.max()) + 1)[s] % _P
-    return np.where(M < 0, (_P - r) % _P, r)
+    r = _modp(_modp(np.abs(M)) * _pow2(int(s.max()) + 1)[s])
+    return np.where(M < 0, _modp(_P - r), r)
+
+
+#: from this many entries :func:`_modp` reduces by shifts (1 428 elements' shape_hash: the same 1.5 ms)
+_MODP_MIN = 4096
+
+
+def _modp(x):
+    """``x % _P`` of an int64 array ``0 <= x < 2^63``: as ``_P = 2^31 - 1`` and ``2^31 ≡ 1``,
+    ``x ≡ (x & _P) + (x >> 31)``; twice (under ``3·2^31``, then ``_P + 2``) and one subtraction give
+    the residue ``%`` gives, with no division (numpy's int64 ``%`` divides: a 15 000-element
+    ``shape_hash`` 10.1 -> 7.0 ms); below :data:`_MODP_MIN` entries ``%`` itself (one call, not
+    seven: no faster there)."""
+    x = np.asarray(x)
+    if x.ndim == 0 or x.size < _MODP_MIN:
+        return x % _P
+    r = np.bitwise_and(x, _P)
+    r += x >> 31
+    t = np.bitwise_and(r, _P)
+    r >>= 31
+    t += r
+    np.subtract(t, _P, out=t, where=t >= _P)
+    return t
 
 
 def _mulmod(x, y):
-    return x * y % _P
+    return _modp(x * y)
 
 
 def _invmod(x: np.ndarray) -> np.ndarray:
@@ -478,13 +514,13 @@ def _invmod_batch(x: np.ndarray) -> np.ndarray:
         if len(v) % 2:
             v = np.concatenate([v, [1]])
         levels.append(v)
-        v = v[0::2] * v[1::2] % _P
+        v = _modp(v[0::2] * v[1::2])
     inv = np.array([pow(int(v[0]), _P - 2, _P)], dtype=np.int64) if len(v) == 1 else _invmod(v)  # (one number)
     for lv in reversed(levels):
         inv = inv[:len(lv) // 2]  # (the padding's 1 left out)
         up = np.empty(len(lv), dtype=np.int64)
-        up[0::2] = inv * lv[1::2] % _P
-        up[1::2] = inv * lv[0::2] % _P
+        up[0::2] = _modp(inv * lv[1::2])
+        up[1::2] = _modp(inv * lv[0::2])
         inv = up
     inv = inv[:len(x)]
     inv[z] = 0
@@ -505,8 +541,11 @@ def shape_hash(points, triangles) -> np.ndarray:
     X, Y = kx[: len(pts)], kx[len(pts):]
     L = []
     for p, q in ((i1, i2), (i0, i2), (i0, i1)):
-        dx, dy = (X[q] - X[p]) % _P, (Y[q] - Y[p]) % _P
-        L.append((dx * dx % _P + dy * dy % _P) % _P)
+        dx, dy = _modp(X[q] - X[p] + _P), _modp(Y[q] - Y[p] + _P)  # (residues: the differences above -P)
+        dx *= dx
+        dy *= dy
+        dx += dy  # (below 2^63)
+        L.append(_modp(dx))
     return similarity_invariant(*L)
 
 
@@ -514,8 +553,8 @@ def similarity_invariant(a, b, c) -> np.ndarray:
     """``(e2/e1², e3/e1³) mod P`` of residues ``a, b, c`` (int64 arrays of squared edges mod
     ``_P``) packed in one int64, ``-1`` where ``e1 ≡ 0``: a function of the multiset ``{a, b, c}``
     up to a common factor not divisible by ``P`` (:func:`shape_hash`, and the chunks' merge)."""
-    e1 = (a + b + c) % _P
-    e2 = (_mulmod(a, b) + _mulmod(b, c) + _mulmod(c, a)) % _P
+    e1 = _modp(a + b + c)
+    e2 = _modp(_mulmod(a, b) + _mulmod(b, c) + _mulmod(c, a))
     e3 = _mulmod(_mulmod(a, b), c)
     i1 = _invmod_batch(e1)
     i2 = _mulmod(i1, i1)
@@ -1127,8 +1166,8 @@ class FastTables(MA._Tables):
         R, F = [], []
         safe = np.ones(len(ue), dtype=bool)
         for p, q in ((sub_tri[:, 1], sub_tri[:, 2]), (sub_tri[:, 0], sub_tri[:, 2]), (sub_tri[:, 0], sub_tri[:, 1])):
-            dx, dy = (X[q] - X[p]) % _P, (Y[q] - Y[p]) % _P
-            R.append((dx * dx % _P + dy * dy % _P) % _P)
+            dx, dy = _modp(X[q] - X[p] + _P), _modp(Y[q] - Y[p] + _P)
+            R.append(_modp(dx * dx + dy * dy))
             with np.errstate(all="ignore"):
                 fx, fy = px[q] - px[p], py[q] - py[p]
                 for v in (fx, fy):
@@ -1136,7 +1175,6 @@ class FastTables(MA._Tables):
                     safe &= (av == 0) | ((av >= MA._SAFE_LO) & (av <= MA._SAFE_HI))
                 F.append(fx * fx + fy * fy)
         R, F = np.stack(R, axis=1), np.stack(F, axis=1)
-        h0 = similarity_invariant(R[:, 0], R[:, 1], R[:, 2])
         m = np.argmax(F, axis=1)  # the longest edge, where proven strictly longest
         rows = np.arange(len(ue))
         top = F[rows, m]
@@ -1145,10 +1183,12 @@ class FastTables(MA._Tables):
         with np.errstate(all="ignore"):
             strict = safe & (top - F2.max(axis=1) > MA._LEN_REL * top)
         a = R[rows, m]
-        bc = (R.sum(axis=1) - a) % _P  # b + c
+        bc = _modp(R.sum(axis=1) - a)  # b + c
         R1 = R.copy()
-        R1[rows, m] = (2 * bc - a) % _P
-        h1 = np.where(strict, similarity_invariant(R1[:, 0], R1[:, 1], R1[:, 2]), -1)
+        R1[rows, m] = _modp(2 * bc - a + _P)
+        both = np.concatenate([R, R1])  # (t_0 and t_1 in one call: one inversion tree)
+        h = similarity_invariant(both[:, 0], both[:, 1], both[:, 2])
+        h0, h1 = h[:len(ue)], np.where(strict, h[len(ue):], -1)
         out[sel] = np.where(j[sel] == 0, h0[inv], h1[inv])
         return out
 
