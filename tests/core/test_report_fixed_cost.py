@@ -176,3 +176,22 @@ def test_the_residues_by_shifts_are_those_of_the_division(monkeypatch, least):
     assert int(F._modp(np.int64(P + 5))) == 5
     a, b = rng.integers(0, P, 3000), rng.integers(0, P, 3000)
     assert np.array_equal(F._mulmod(a, b), (a * b) % P)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-5, 2.0**-1000, 1e300, 5e-324])
+def test_the_residues_from_the_float_bits_are_those_of_frexp(scale):
+    rng = np.random.default_rng(8)
+    v = np.concatenate([(rng.random(6000) - 0.3) * scale, [0.0, -0.0, scale, -scale, 3 * scale]])
+    if scale == 1.0:
+        v[:5] = [1e-300, -2.5e-200, 1e300, 7.0, 0.0]  # (exponents far apart)
+    got = F._residues(v)
+    assert got.dtype == np.int64 and np.array_equal(got, F._residues_frexp(v))
+    assert np.array_equal(F._residues(np.zeros(5)), np.zeros(5, dtype=np.int64))
+
+
+def test_the_repeated_values_are_those_of_unique_counts():
+    rng = np.random.default_rng(9)
+    for h in (rng.integers(0, 50, 300), rng.integers(-1, 3, 20), np.array([5]), np.zeros(0, np.int64),
+              np.array([7, 7]), rng.integers(0, 2**62, 1000)):
+        _, inv, cnt = np.unique(h, return_inverse=True, return_counts=True)
+        assert np.array_equal(F._repeated(h), (cnt[inv] > 1).reshape(-1))

@@ -445,7 +445,32 @@ def _pow2(n: int) -> np.ndarray:
 
 def _residues(v: np.ndarray) -> np.ndarray:
     """``n_i mod _P`` for the integers ``n_i`` of :func:`mesh_analysis.grid` (``v_i = n_i·2^kmin``
-    with one ``kmin``; any common ``kmin`` does: the invariants below do not depend on the scale)."""
+    with one ``kmin``; any common ``kmin`` does: the invariants below do not depend on the scale).
+    From the float bits (significand and exponent fields: no ``frexp``), subnormals by ``frexp``."""
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    bits = v.view(np.int64)
+    ex = bits >> 52
+    ex &= 0x7FF
+    nz = ex > 0
+    M = bits & _SIGNIFICAND
+    if not nz.all() and (M[~nz] != 0).any():  # subnormal values
+        return _residues_frexp(v)
+    if not nz.any():
+        return np.zeros(len(v), dtype=np.int64)
+    M |= 1 << 52  # v = ±M·2^(ex - 1075), exact (M = 0 where v = 0, below)
+    kmin = int(ex[nz].min())
+    ex -= kmin  # (the shifts, where v != 0)
+    ex[~nz] = 0
+    M[~nz] = 0
+    r = _modp(_modp(M) * _pow2(int(ex.max()) + 1)[ex])
+    return np.where(bits < 0, _modp(_P - r), r)
+
+
+_SIGNIFICAND = (1 << 52) - 1
+
+
+def _residues_frexp(v: np.ndarray) -> np.ndarray:
+    """:func:`_residues` by ``frexp`` (subnormals too)."""
     m, e = np.frexp(np.asarray(v, dtype=np.float64))
     M = np.ldexp(m, 53).astype(np.int64)  # v = M·2^(e-53), exact
     k = e.astype(np.int64) - 53
@@ -577,6 +602,20 @@ def _uniq(v: np.ndarray) -> np.ndarray:
 #: (:meth:`FastTables._class_triples`, :meth:`FastTables._exact_alpha_of`), and the distinct classes'
 #: candidates go to the exact comparison without the filters (:attr:`FastTables.uid`)
 _FEW_CLASSES = 48
+
+
+def _repeated(h: np.ndarray) -> np.ndarray:
+    """Mask of the entries of ``h`` whose value another entry holds too (``np.unique``'s counts
+    above 1, by one sort: no inverse made)."""
+    o = np.argsort(h)
+    hs = h[o]
+    eq = hs[1:] == hs[:-1]
+    dup = np.zeros(len(h), dtype=bool)
+    dup[1:] |= eq
+    dup[:-1] |= eq
+    out = np.empty(len(h), dtype=bool)
+    out[o] = dup
+    return out
 
 
 def _tuples(lst) -> np.ndarray:
@@ -765,7 +804,11 @@ def _ranks(key, Ek, sh, jj, K, lead: bool = False):
         if not len(rows):
             continue
         s_, j_ = sh[rows], jj[rows]
-        u, loc = np.unique(s_, return_inverse=True) if len(rows) < len(key) else (None, s_)
+        if len(rows) < len(key):  # (np.unique's inverse, by one sort of the values and a search)
+            u = _uniq(s_)
+            loc = np.searchsorted(u, s_)
+        else:
+            u, loc = None, s_
         n, width = (len(u) if u is not None else int(K.shape[0])), int(j_.max()) + 1
         M = np.full((n, width), np.inf)
         EM = np.zeros((n, width))
@@ -948,8 +991,7 @@ class FastTables(MA._Tables):
             r1[rest] = [q / p + _PHI * (v / p) for p, q, v in t_rest]
         ci = np.flatnonzero(_close_runs(r1) | ~eligible)
         h = shape_hash(pts, tri[ci])
-        _, inv, cnt = np.unique(h, return_inverse=True, return_counts=True)
-        share = cnt[inv] > 1
+        share = _repeated(h)
         if (h < 0).any():  # P divides a sum of squared edges (or a scale): the integers for all
             share[:] = True
         more = np.setdiff1d(ci[share], rest, assume_unique=True)
@@ -987,7 +1029,7 @@ class FastTables(MA._Tables):
         for c0 in range(0, len(fe), _BLOCK):
             e = fe[c0:c0 + _BLOCK]
             blocks.append((c0, *_float_block(La[e], Lb[e], Lc[e], det[e], det_err[e], bins, bins_largest, thr)))
-        del fl, Ls, La, Lb, Lc, det, det_err, same, sure, apart, r1, rep, is_first, sid, h, inv, cnt, share  # (peak memory)
+        del fl, Ls, La, Lb, Lc, det, det_err, same, sure, apart, r1, rep, is_first, sid, h, share  # (peak memory)
         ok = np.concatenate([bk[1] for bk in blocks]) if blocks else np.zeros(0, dtype=bool)
         # the slow shapes: everything not proven, on the exact integers
         fast_mask = np.zeros(S, dtype=bool)
