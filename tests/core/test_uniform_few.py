@@ -5,33 +5,15 @@ the reference, and the walk no longer runs for them."""
 
 import numpy as np
 import pytest
-from mesh_samples import grid_mesh
+from test_uniform_forms import meshes, triangle_mesh
 
 from fourtle.core import mesh_refine as MR
 from fourtle.core.mesh_fast import exact_triples
-from fourtle.io.mesh_read import from_arrays, read_mesh
-from fourtle.io.samples import sample_path
-
-
-def triangle_mesh(area, seed=0):
-    tr = pytest.importorskip("triangle")
-    rng = np.random.default_rng(seed)
-    box = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])
-    r = tr.triangulate({"vertices": np.vstack([box, rng.random((12, 2)) * 0.9 + 0.05])}, f"qa{area}")
-    return from_arrays(r["vertices"], r["triangles"])
-
-
-def _meshes():
-    pts, tri = grid_mesh(6, 3, jitter=0.35, seed=3)
-    pts[:, 1] *= 0.08  # obtuse slivers
-    return {"triangle": triangle_mesh(0.004), "poor": from_arrays(pts, tri),
-            "right grid": from_arrays(*grid_mesh(4, 3)), "slivers": read_mesh(sample_path("slivers")),
-            "tiny": from_arrays(grid_mesh(3, 3, jitter=0.2, seed=1)[0] * 1e-300, grid_mesh(3, 3, jitter=0.2, seed=1)[1])}
 
 
 def test_few_exact_equals_the_exact_roles_and_triples():
     rng = np.random.default_rng(5)
-    for name, mesh in _meshes().items():
+    for name, mesh in meshes().items():
         tri = np.asarray(mesh.triangles, np.int64)
         d = np.sort(rng.choice(len(tri), size=min(40, len(tri)), replace=False))
         roles, triples = MR._few_exact(mesh.points, tri, d)
