@@ -153,14 +153,15 @@ def test_a_few_candidate_classes_compared_exactly_at_once(monkeypatch, make):
     u = r._t.uid
     text = r.to_json()
     assert not filtered  # (a few candidates: no filter)
+    cl = np.arange(min(40, len(r._t.shape)))
+    few_triples, few_alpha = r._t._class_triples(cl), r._t._exact_alpha_of(cl).tobytes()  # (the few path)
     monkeypatch.setattr(F, "_FEW_CLASSES", 0)
     r0 = analyze_mesh(from_arrays(pts, tri))
     assert filtered
     assert np.array_equal(u, r0._t.uid) and text == r0.to_json()
     assert np.array_equal(u, analyze_mesh_exact(from_arrays(pts, tri))._t.uid)
-    cl = np.arange(min(40, len(r._t.shape)))
-    assert r._t._class_triples(cl) == r0._t._class_triples(cl)
-    assert r._t._exact_alpha_of(cl).tobytes() == r0._t._exact_alpha_of(cl).tobytes()
+    assert few_triples == r0._t._class_triples(cl)  # (the arrays' path)
+    assert few_alpha == r0._t._exact_alpha_of(cl).tobytes()
 
 
 @pytest.mark.parametrize("least", [0, 10**9])
@@ -195,3 +196,11 @@ def test_the_repeated_values_are_those_of_unique_counts():
               np.array([7, 7]), rng.integers(0, 2**62, 1000)):
         _, inv, cnt = np.unique(h, return_inverse=True, return_counts=True)
         assert np.array_equal(F._repeated(h), (cnt[inv] > 1).reshape(-1))
+
+
+def test_a_few_triples_of_a_point_that_is_not_finite_are_left_to_the_arrays():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.25, 0.5], [np.nan, 1.0], [np.inf, 0.0]])
+    tri = np.array([[0, 1, 2], [0, 1, 3], [0, 1, 4]])
+    assert F._few_triples(pts, tri, np.array([0])) == [(16, 13, 5)]  # (1.0625, 0.8125, 0.3125 times 16)
+    assert F._few_triples(pts, tri, np.array([0, 1])) is None
+    assert F._few_triples(pts, tri, np.array([2])) is None

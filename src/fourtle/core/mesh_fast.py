@@ -397,10 +397,12 @@ def _few_triples(points, triangles, elements):
     """:func:`exact_triples` of a few elements, one at a time on Python integers: each element's six
     coordinates ``M·2^k`` (``M`` the 53-bit significand, by ``frexp`` for all at once) on the
     element's own grid ``2^kmin`` (``M << (k - kmin)``), its squared edges, sorted, divided by their
-    gcd; the reduced triple does not depend on the grid.  None if one of them is degenerate (then
-    :func:`mesh_analysis.element_triples` says how)."""
+    gcd; the reduced triple does not depend on the grid.  None if one of them is degenerate or a
+    coordinate is not finite (then :func:`mesh_analysis.element_triples` says how)."""
     pts = np.asarray(points, dtype=np.float64)
     v = pts[np.asarray(triangles, dtype=np.int64)[elements]][:, :, :2].reshape(-1, 6)
+    if not np.isfinite(v).all():  # (no grid: the arrays' path says how; the readers refuse them first)
+        return None
     m, e = np.frexp(v)
     M = np.ldexp(m, 53).astype(np.int64)  # v = M·2^(e-53), exact
     k = e.astype(np.int64)
