@@ -62,7 +62,7 @@ from .counts import counts_at
 from .errors import FourtleError, MeshError
 from .limits import check_level
 from .orbit import ClassSequence, Orbit, compute_orbit
-from .partition import f_arrays
+from .partition import f, f_arrays
 
 #: default histogram bins of the smallest angle (degrees) and of the largest angle
 SMALLEST_BINS = tuple(range(0, 61, 5))
@@ -623,22 +623,17 @@ def _exact_base_few(shapes, element_of, bins, bins_largest):
         while a > b + c:  # obtuse: the next class
             if j >= _FEW_RUN:
                 return None
-            d = 2 * (b + c) - a
-            prev, t = t, ((b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c))
+            prev, t = t, f(t)
             a, b, c = t
             seq.append(t)
             j += 1
-        d = 2 * (b + c) - a
-        u = (b, c, d) if d <= c else (b, d, c) if d <= b else (d, b, c)
+        u = f(t)
         if u == t:
             K[s], cs[s], case[s] = j + 1, j, 2
         elif j and u == prev:
             K[s], cs[s], case[s] = j + 1, j - 1, 1
         else:
-            p, q, w = u
-            e = 2 * (q + w) - p
-            v = (q, w, e) if e <= w else (q, e, w) if e <= q else (e, q, w)
-            if v != t:  # pragma: no cover - contradicts Theorem 3; compute_orbit raises it
+            if f(u) != t:  # pragma: no cover - contradicts Theorem 3; compute_orbit raises it
                 _orbit_or_mesh_error(shapes[s], element_of(s))
                 raise AssertionError("an orbit that ends in none of Theorem 3's ways")
             K[s], cs[s], case[s] = j + 2, j, 3

@@ -35,6 +35,7 @@ import numpy as np
 from . import exact
 from . import mesh_analysis as MA
 from .errors import MeshError
+from .partition import f as _f
 from .partition import f_arrays
 
 _U = 2.0**-53
@@ -393,12 +394,13 @@ def exact_triples(points, triangles, elements) -> list:
 _FEW = 128
 
 
-def _few_triples(points, triangles, elements):
-    """:func:`exact_triples` of a few elements, one at a time on Python integers: each element's six
-    coordinates ``M·2^k`` (``M`` the 53-bit significand, by ``frexp`` for all at once) on the
-    element's own grid ``2^kmin`` (``M << (k - kmin)``), its squared edges, sorted, divided by their
-    gcd; the reduced triple does not depend on the grid.  None if one of them is degenerate or a
-    coordinate is not finite (then :func:`mesh_analysis.element_triples` says how)."""
+def few_squared_edges(points, triangles, elements):
+    """The exact squared edges ``(e01, e12, e02)`` (``e01`` of the vertices 0 and 1 …) of a few
+    elements, one at a time on Python integers: each element's six coordinates ``M·2^k`` (``M`` the
+    53-bit significand, by ``frexp`` for all at once) on the element's own grid ``2^kmin``
+    (``M << (k - kmin)``), so each element's three are its true ones times one power of 4 (their
+    order and ratios do not depend on the grid).  None if one of them is degenerate or a coordinate
+    is not finite (then :func:`mesh_analysis.element_triples` says how)."""
     pts = np.asarray(points, dtype=np.float64)
     v = pts[np.asarray(triangles, dtype=np.int64)[elements]][:, :, :2].reshape(-1, 6)
     if not np.isfinite(v).all():  # (no grid: the arrays' path says how; the readers refuse them first)
@@ -411,14 +413,25 @@ def _few_triples(points, triangles, elements):
     sh = k - k.min(axis=1, keepdims=True)
     sh[zero] = 0
     out = []
-    gcd = math.gcd
     for row, srow in zip(M.tolist(), sh.tolist()):
         x0, y0, x1, y1, x2, y2 = [n << q for n, q in zip(row, srow)]
         ux, uy, vx, vy = x1 - x0, y1 - y0, x2 - x0, y2 - y0
         if ux * vy == uy * vx:  # (collinear, or a repeated vertex)
             return None
         wx, wy = x2 - x1, y2 - y1
-        a, b, c = wx * wx + wy * wy, vx * vx + vy * vy, ux * ux + uy * uy
+        out.append((ux * ux + uy * uy, wx * wx + wy * wy, vx * vx + vy * vy))
+    return out
+
+
+def _few_triples(points, triangles, elements):
+    """:func:`exact_triples` of a few elements: their :func:`few_squared_edges`, sorted, divided by
+    their gcd (the reduced triple does not depend on the grid); None where that is None."""
+    edges = few_squared_edges(points, triangles, elements)
+    if edges is None:
+        return None
+    out = []
+    gcd = math.gcd
+    for c, a, b in edges:  # (e01, e12, e02)
         if a < b:  # (exact.sort_desc, inlined)
             a, b = b, a
         if b < c:
@@ -623,11 +636,6 @@ def _repeated(h: np.ndarray) -> np.ndarray:
 def _tuples(lst) -> np.ndarray:
     """An object array of the tuples of ``lst`` (one entry each)."""
     return np.fromiter(lst, dtype=object, count=len(lst))
-
-
-def _f_exact(t):
-    a, b, c = t
-    return tuple(sorted((b, c, 2 * (b + c) - a), reverse=True))
 
 
 def _value_order(r: np.ndarray) -> np.ndarray:
@@ -1122,12 +1130,12 @@ class FastTables(MA._Tables):
         sh = self.shape[cls]
         self._prefetch(sh)
         js = self.j[cls]
-        if len(cls) <= _FEW_CLASSES:  # (one at a time: ``f`` on Python integers, as f_arrays steps them)
+        if len(cls) <= _FEW_CLASSES:  # (one at a time: partition.f on Python integers, as f_arrays steps them)
             xs = self._xs
             for i, (s, jv) in enumerate(zip(sh.tolist(), js.tolist())):
                 t = xs[s]
                 for _ in range(jv):
-                    t = _f_exact(t)
+                    t = _f(t)
                 out[i] = t
             return out
         for jv in _uniq(js).tolist():

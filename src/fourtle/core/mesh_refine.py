@@ -41,7 +41,7 @@ import numpy as np
 from . import exact, limits
 from .errors import LevelTooLargeError, MeshError
 from .mesh_analysis import _grid_integers
-from .mesh_fast import edge_order, keep_freed_memory, small_pages
+from .mesh_fast import edge_order, few_squared_edges, keep_freed_memory, small_pages
 from .partition import f_arrays
 
 #: peak bytes per output face of :func:`refine_trimesh`, an upper estimate (outputs are 44 B per
@@ -1341,31 +1341,16 @@ def _acute_by_level1_signs(pts, tri, d, orbits, leaf, roles):
 _FEW_LEFT = 64
 
 
-def _sign(x: int, y: int) -> int:
-    return (x > y) - (x < y)
-
-
 def _few_exact(pts, tri, d):
     """``(roles, triples)`` of the elements ``d`` one at a time on Python integers, or None where one
-    is degenerate: each element's six coordinates exact on its own dyadic grid (``n/q`` with ``q`` a
-    power of 2: ``n·(Q/q)`` over the largest ``Q``), its squared edges ``e01, e12, e02``, the roles by
-    their signs (:func:`element_roles`' signs, exactly) and the reduced sorted triple (which does not
-    depend on the grid: :func:`fourtle.core.mesh_fast.exact_triples`')."""
-    rows = np.asarray(pts, dtype=np.float64)[np.take(tri, d, axis=0)][:, :, :2].reshape(-1, 6).tolist()
-    roles = np.empty((len(rows), 3), np.int64)
-    out = []
-    for i, row in enumerate(rows):
-        r = [v.as_integer_ratio() for v in row]
-        Q = max(q for _, q in r)
-        x0, y0, x1, y1, x2, y2 = [n * (Q // q) for n, q in r]
-        ux, uy, vx, vy = x1 - x0, y1 - y0, x2 - x0, y2 - y0
-        if ux * vy == uy * vx:  # (collinear, or a repeated vertex)
-            return None
-        wx, wy = x2 - x1, y2 - y1
-        e01, e12, e02 = ux * ux + uy * uy, wx * wx + wy * wy, vx * vx + vy * vy
-        roles[i] = _ROLES[_sign(e01, e12) + 1, _sign(e01, e02) + 1, _sign(e12, e02) + 1]
-        out.append(exact.reduce_triple(exact.sort_desc(e12, e02, e01)))
-    return roles, out
+    is degenerate: their exact squared edges (:func:`fourtle.core.mesh_fast.few_squared_edges`, each
+    on its own dyadic grid), the roles by them (:func:`exact.roles`, whose table :func:`element_roles`
+    reads) and the reduced sorted triple (which does not depend on the grid)."""
+    edges = few_squared_edges(pts, tri, d)
+    if edges is None:
+        return None
+    roles = np.array([exact.roles(*e) for e in edges], np.int64).reshape(-1, 3)
+    return roles, [exact.reduce_triple(exact.sort_desc(*e)) for e in edges]
 
 
 @np.errstate(all="ignore")
@@ -1819,7 +1804,6 @@ def _level1_undecided_mod(pts, tri, triple_of, X=None):
     if bad.size:  # the reference path
         code[bad], nx0[bad] = _level1_undecided(pts, tri[bad], lambda i: triple_of(int(bad[i])))
     return code, nx0
-
 
 
 #: output faces from which :func:`refine_trimesh` runs with numpy's huge-page advice off: alternated in
